@@ -1,0 +1,231 @@
+/* core/common.c — status names, contexts, allocation, messages, growable arrays. */
+#include "internal.h"
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+const char *svam_version(void) { return SVAM_VERSION_STRING; }
+
+const char *svam_status_name(svam_status s)
+{
+    switch (s) {
+    case SVAM_OK: return "SVAM_OK";
+    case SVAM_E_NOMEM: return "SVAM_E_NOMEM";
+    case SVAM_E_INVALID_ARG: return "SVAM_E_INVALID_ARG";
+    case SVAM_E_IO: return "SVAM_E_IO";
+    case SVAM_E_PARSE: return "SVAM_E_PARSE";
+    case SVAM_E_BAD_MESH: return "SVAM_E_BAD_MESH";
+    case SVAM_E_GEOMETRY: return "SVAM_E_GEOMETRY";
+    case SVAM_E_TETGEN: return "SVAM_E_TETGEN";
+    case SVAM_E_NOT_CONVERGED: return "SVAM_E_NOT_CONVERGED";
+    case SVAM_E_CANCELLED: return "SVAM_E_CANCELLED";
+    case SVAM_E_LIMIT: return "SVAM_E_LIMIT";
+    case SVAM_E_UNSUPPORTED: return "SVAM_E_UNSUPPORTED";
+    case SVAM_E_INTERNAL: return "SVAM_E_INTERNAL";
+    }
+    return "SVAM_E_UNKNOWN";
+}
+
+void svam_ctx_init(svam_ctx *ctx)
+{
+    memset(ctx, 0, sizeof *ctx);
+    ctx->struct_size = sizeof *ctx;
+}
+
+static int uses_custom_allocator(const svam_ctx *ctx)
+{
+    return ctx->allocator.malloc_fn != NULL;
+}
+
+void *svam__malloc(svam_ctx *ctx, size_t size)
+{
+    if (size == 0)
+        size = 1;
+    if (uses_custom_allocator(ctx))
+        return ctx->allocator.malloc_fn(ctx->allocator.user, size);
+    return malloc(size);
+}
+
+void *svam__malloc_array(svam_ctx *ctx, size_t n, size_t size)
+{
+    if (size != 0 && n > (size_t)-1 / size)
+        return NULL;
+    return svam__malloc(ctx, n * size);
+}
+
+void *svam__calloc(svam_ctx *ctx, size_t n, size_t size)
+{
+    void *p = svam__malloc_array(ctx, n, size);
+    if (p)
+        memset(p, 0, n * size);
+    return p;
+}
+
+void *svam__realloc_array(svam_ctx *ctx, void *ptr, size_t n, size_t size)
+{
+    size_t bytes;
+    if (size != 0 && n > (size_t)-1 / size)
+        return NULL;
+    bytes = n * size;
+    if (bytes == 0)
+        bytes = 1;
+    if (uses_custom_allocator(ctx))
+        return ctx->allocator.realloc_fn(ctx->allocator.user, ptr, bytes);
+    return realloc(ptr, bytes);
+}
+
+void svam__free(svam_ctx *ctx, void *ptr)
+{
+    if (!ptr)
+        return;
+    if (uses_custom_allocator(ctx))
+        ctx->allocator.free_fn(ctx->allocator.user, ptr);
+    else
+        free(ptr);
+}
+
+svam_status svam__fail(svam_ctx *ctx, svam_status status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(ctx->message, sizeof ctx->message, fmt, ap);
+    va_end(ap);
+    return status;
+}
+
+svam_status svam__nomem(svam_ctx *ctx, const char *what)
+{
+    return svam__fail(ctx, SVAM_E_NOMEM, "out of memory (%s)", what);
+}
+
+svam_status svam__prefix(svam_ctx *ctx, svam_status status, const char *fmt, ...)
+{
+    char prefix[SVAM_MESSAGE_SIZE], old[SVAM_MESSAGE_SIZE];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(prefix, sizeof prefix, fmt, ap);
+    va_end(ap);
+    memcpy(old, ctx->message, sizeof old);
+    old[sizeof old - 1] = '\0';
+    snprintf(ctx->message, sizeof ctx->message, "%s: %s", prefix, old);
+    return status;
+}
+
+void svam__log(svam_ctx *ctx, int level, const char *fmt, ...)
+{
+    char text[SVAM_MESSAGE_SIZE];
+    va_list ap;
+    if (!ctx->log)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(text, sizeof text, fmt, ap);
+    va_end(ap);
+    ctx->log(ctx->log_user, level, text);
+}
+
+svam_status svam__progress(svam_ctx *ctx, const char *stage, double fraction)
+{
+    if (ctx->progress && ctx->progress(ctx->progress_user, stage, fraction))
+        return svam__fail(ctx, SVAM_E_CANCELLED, "cancelled by the caller during %s", stage);
+    return SVAM_OK;
+}
+
+void svam__vec_init(svam__vec *v, size_t elem_size)
+{
+    v->data = NULL;
+    v->len = 0;
+    v->cap = 0;
+    v->elem = elem_size;
+}
+
+svam_status svam__vec_reserve(svam_ctx *ctx, svam__vec *v, size_t n)
+{
+    size_t cap;
+    void *p;
+    if (n <= v->cap)
+        return SVAM_OK;
+    cap = v->cap ? v->cap : 16;
+    while (cap < n) {
+        if (cap > (size_t)-1 / 2)
+            return svam__nomem(ctx, "array growth");
+        cap *= 2;
+    }
+    p = svam__realloc_array(ctx, v->data, cap, v->elem);
+    if (!p)
+        return svam__nomem(ctx, "array growth");
+    v->data = p;
+    v->cap = cap;
+    return SVAM_OK;
+}
+
+svam_status svam__vec_push(svam_ctx *ctx, svam__vec *v, const void *src, size_t count)
+{
+    svam_status st;
+    if (count > (size_t)-1 - v->len)
+        return svam__nomem(ctx, "array growth");
+    st = svam__vec_reserve(ctx, v, v->len + count);
+    if (st)
+        return st;
+    if (src)
+        memcpy((char *)v->data + v->len * v->elem, src, count * v->elem);
+    else
+        memset((char *)v->data + v->len * v->elem, 0, count * v->elem);
+    v->len += count;
+    return SVAM_OK;
+}
+
+void svam__vec_free(svam_ctx *ctx, svam__vec *v)
+{
+    svam__free(ctx, v->data);
+    v->data = NULL;
+    v->len = v->cap = 0;
+}
+
+void *svam__vec_release(svam__vec *v)
+{
+    void *p = v->data;
+    v->data = NULL;
+    v->len = v->cap = 0;
+    return p;
+}
+
+void svam_mesh_free(svam_ctx *ctx, svam_mesh *m)
+{
+    if (!m)
+        return;
+    svam__free(ctx, m->V);
+    svam__free(ctx, m->T);
+    memset(m, 0, sizeof *m);
+}
+
+svam_status svam_mesh_copy(svam_ctx *ctx, const svam_mesh *src, svam_mesh *dst)
+{
+    svam_mesh out;
+    memset(&out, 0, sizeof out);
+    out.V = (double *)svam__malloc_array(ctx, src->nv * 3, sizeof(double));
+    out.T = (uint32_t *)svam__malloc_array(ctx, src->nt * 3, sizeof(uint32_t));
+    if (!out.V || !out.T) {
+        svam_mesh_free(ctx, &out);
+        return svam__nomem(ctx, "mesh copy");
+    }
+    if (src->nv)
+        memcpy(out.V, src->V, src->nv * 3 * sizeof(double));
+    if (src->nt)
+        memcpy(out.T, src->T, src->nt * 3 * sizeof(uint32_t));
+    out.nv = src->nv;
+    out.nt = src->nt;
+    *dst = out;
+    return SVAM_OK;
+}
+
+void svam_tetmesh_free(svam_ctx *ctx, svam_tetmesh *m)
+{
+    if (!m)
+        return;
+    svam__free(ctx, m->V);
+    svam__free(ctx, m->T);
+    svam__free(ctx, m->region);
+    svam__free(ctx, m->F);
+    svam__free(ctx, m->fmarker);
+    memset(m, 0, sizeof *m);
+}

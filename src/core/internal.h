@@ -1,0 +1,60 @@
+/* core/internal.h — helpers every svam module uses internally: allocation through the
+ * context, error reporting, growable arrays. Not installed; symbols are svam__*. */
+#ifndef SVAM_CORE_INTERNAL_H
+#define SVAM_CORE_INTERNAL_H
+
+#include "svam/common.h"
+#include <stddef.h>
+#include <string.h>
+
+#if defined(__GNUC__)
+#define SVAM__PRINTF(a, b) __attribute__((format(printf, a, b)))
+#define SVAM__UNUSED __attribute__((unused))
+#else
+#define SVAM__PRINTF(a, b)
+#define SVAM__UNUSED
+#endif
+
+/* Allocation through ctx's allocator. They return NULL on failure and on overflow
+ * of n*size, and do NOT write a message (use svam__nomem for that). Size 0 allocates
+ * one byte so that NULL always means failure. */
+void *svam__malloc(svam_ctx *ctx, size_t size);
+void *svam__calloc(svam_ctx *ctx, size_t n, size_t size);      /* zeroed */
+void *svam__malloc_array(svam_ctx *ctx, size_t n, size_t size); /* overflow-checked */
+/* Resize to n*size bytes; on failure the old block is untouched and NULL is returned. */
+void *svam__realloc_array(svam_ctx *ctx, void *ptr, size_t n, size_t size);
+void svam__free(svam_ctx *ctx, void *ptr);
+
+/* Write a formatted message into ctx->message and return status. */
+svam_status svam__fail(svam_ctx *ctx, svam_status status, const char *fmt, ...)
+    SVAM__PRINTF(3, 4);
+/* Shorthand: SVAM_E_NOMEM with "out of memory (<what>)". */
+svam_status svam__nomem(svam_ctx *ctx, const char *what);
+/* Prefix the current message with "<prefix>: " (e.g. the file name). Returns status. */
+svam_status svam__prefix(svam_ctx *ctx, svam_status status, const char *fmt, ...)
+    SVAM__PRINTF(3, 4);
+/* Log through ctx->log if set. */
+void svam__log(svam_ctx *ctx, int level, const char *fmt, ...) SVAM__PRINTF(3, 4);
+/* Report progress; returns SVAM_E_CANCELLED (with message) if the callback asks to stop. */
+svam_status svam__progress(svam_ctx *ctx, const char *stage, double fraction);
+
+/* Growable array of fixed-size elements. */
+typedef struct svam__vec {
+    void *data;
+    size_t len;      /* elements in use */
+    size_t cap;      /* elements allocated */
+    size_t elem;     /* bytes per element */
+} svam__vec;
+
+void svam__vec_init(svam__vec *v, size_t elem_size);
+/* Make room for at least n elements in total. */
+svam_status svam__vec_reserve(svam_ctx *ctx, svam__vec *v, size_t n);
+/* Append count elements copied from src (src may be NULL: zero-filled). */
+svam_status svam__vec_push(svam_ctx *ctx, svam__vec *v, const void *src, size_t count);
+void svam__vec_free(svam_ctx *ctx, svam__vec *v);
+/* Hand the buffer to the caller (shrunk to len, may be NULL when len == 0). */
+void *svam__vec_release(svam__vec *v);
+
+#define SVAM__VEC_AT(v, type, i) (((type *)(v)->data)[i])
+
+#endif

@@ -1,0 +1,10 @@
+# src/fem — owned by the fem module. List this module's sources here.
+fem_sources = files()
+if fem_sources.length() > 0
+  svam_fem = static_library('svam_fem', fem_sources,
+    include_directories: inc, dependencies: [core_dep, m_dep, thread_dep], pic: true)
+  module_libs += svam_fem
+  fem_dep = declare_dependency(link_with: svam_fem, include_directories: inc, dependencies: [core_dep, m_dep, thread_dep])
+else
+  fem_dep = declare_dependency(include_directories: inc, dependencies: [core_dep, m_dep, thread_dep])
+endif

@@ -1,0 +1,133 @@
+/* svam/layers.h — interval volumes: from a P1 field on a tetrahedral mesh to the two
+ * closed material solids of a layered metamaterial (pipeline step 5, DESIGN.md §2).
+ *
+ * The module works on a generic svam_tetmesh (V #nv×3 doubles, T #nt×4 uint32 positively
+ * oriented: det[b−a, c−a, d−a] > 0) and a P1 field u (#nv doubles, linear in each tet).
+ * It knows nothing of where the mesh or the field came from.
+ *
+ * Levels and bands. With N layers and fill factor f the field range [u_min, u_max] is
+ * mapped to s = (u − u_min)/(u_max − u_min) ∈ [0, 1]. Period p covers 2p/N ≤ s <
+ * (2p+2)/N: material 1 for 2p/N ≤ s < (2p+2f)/N, material 2 for the rest. The interface
+ * levels are the distinct values {2p/N, (2p+2f)/N} strictly inside (0, 1), sorted
+ * ascending: level index k = 0..nlevels−1. Band j (j = 0..nlevels) is the set between
+ * level j−1 and level j (band 0 starts at s = −∞, the last band ends at +∞, so values
+ * outside [u_min, u_max] join the first/last band). Band j is material 1 for even j and
+ * material 2 for odd j: the band touching s = 0 (the component) is material 1. With
+ * f = 0.5 there are exactly N bands. With N odd the last half period follows the same
+ * rule (so with f < 0.5 it has two bands).
+ *
+ * Symbolic rule for ties: a vertex whose value equals a level counts as ABOVE it. The
+ * classification of each vertex is computed once, so all tets agree. Geometrically a
+ * level through a vertex produces zero-size pieces; those are removed (see below).
+ *
+ * Surfaces. material[k] is the closed boundary of material k+1's solid: (a) the level
+ * surfaces between the materials (each one appears in both outputs with opposite
+ * orientation), (b) the domain-boundary tet faces (faces of in-domain tets whose
+ * neighbour is absent or out of domain) clipped to the material's part of the face.
+ * Faces between two in-domain tets never appear. Every output is built watertight by
+ * construction: a vertex on a tet edge is keyed by (sorted global vertex pair, level
+ * index); a point that falls exactly on a mesh vertex (value equal to the level) IS that
+ * mesh vertex. Zero-area and coincident opposite pairs of triangles that ties create are
+ * removed exactly (combinatorially, by vertex ids). Where two parts of the same material
+ * touch only along an edge or at a vertex, the output is made 2-manifold by pairing the
+ * triangles around such an edge by angle (each pair bounds one wedge of material) and by
+ * giving each fan of triangles around a vertex its own copy of the vertex: every edge is
+ * then used exactly twice (in opposite directions) and every vertex has a single fan,
+ * counted by index. (Copies share coordinates, so a checker that welds vertices by
+ * coordinates still sees the touching.)
+ *
+ * Volumes are computed independently of the surfaces, per tet, from the exact formula
+ * for the volume of {x ∈ tet : u(x) < c} (DESIGN.md §5) in a cancellation-free form that
+ * is valid for equal vertex values.
+ */
+#ifndef SVAM_LAYERS_H
+#define SVAM_LAYERS_H
+
+#include "svam/common.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* "No neighbour" in a neighbour table. */
+#define SVAM_LAYERS_NO_TET UINT32_MAX
+
+typedef struct svam_layers_options {
+    size_t struct_size;            /* = sizeof(svam_layers_options); set by _init */
+    int layers;                    /* N >= 1; default 1 */
+    double fill;                   /* f in (0, 1) (open interval); default 0.5 */
+    const uint8_t *tet_in_domain;  /* #nt bytes, nonzero = in the domain; NULL = all.
+                                      Borrowed, not copied. */
+    double u_min, u_max;           /* field values mapped to s = 0 and s = 1; finite,
+                                      u_min < u_max; default 0 and 1 */
+    const uint32_t *neighbors;     /* optional #nt×4: neighbors[4t+i] is the tet across
+                                      the face opposite vertex i of tet t, or
+                                      SVAM_LAYERS_NO_TET. NULL: computed internally
+                                      (svam_layers_tet_neighbors). Borrowed. Must be
+                                      consistent with T; it is trusted, not checked. */
+} svam_layers_options;
+
+/* Defaults as documented above. */
+void svam_layers_options_init(svam_layers_options *opt);
+
+/* Codes in tri_level for a triangle on a domain-boundary tet face: −1 − i where i = 0..3
+ * is the tet's local face (the face opposite local vertex i). */
+#define SVAM_LAYERS_FACE_CODE(i) (-1 - (int32_t)(i))
+
+typedef struct svam_layers_result {
+    svam_mesh material[2];   /* closed, outward-oriented, 2-manifold boundary of
+                                material 1 (index 0) and material 2 (index 1); owned */
+    uint32_t *tri_tet[2];    /* #material[k].nt: the tet each triangle lies in; owned */
+    int32_t *tri_level[2];   /* #material[k].nt: the level index (0..nlevels−1) of a
+                                level-surface triangle, or SVAM_LAYERS_FACE_CODE(i) for a
+                                triangle on local face i of its tet; owned */
+    double volume[2];        /* volume of each material (exact per-tet formula) */
+    double *levels;          /* #nlevels doubles: the interface levels in u units
+                                (u_min + s·(u_max − u_min)), ascending; owned */
+    size_t nlevels;
+    double *band_volume;     /* #nbands doubles: volume of band j (exact formula); owned */
+    size_t nbands;           /* = nlevels + 1 */
+    double domain_volume;    /* Σ volume of the in-domain tets */
+} svam_layers_result;
+
+/* Build both material solids. opt may be NULL (defaults: N = 1, i.e. one band, the whole
+ * domain is material 1 and material[1] is empty). On failure *out is zeroed.
+ * Preconditions: coordinates and u finite; tets positively oriented (not checked: a
+ * negative tet gives inward triangles and negative volume); each face shared by at most
+ * two tets (checked when the neighbour table is computed: SVAM_E_BAD_MESH).
+ * Errors: SVAM_E_INVALID_ARG (N < 1, f ∉ (0,1), bad range, index out of range, NaN u,
+ * more than 2^32−2 output vertices), SVAM_E_BAD_MESH, SVAM_E_NOMEM,
+ * SVAM_E_INTERNAL (an output invariant failed: a bug). */
+svam_status svam_layers_build(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
+                              const svam_layers_options *opt, svam_layers_result *out);
+
+/* Free every array of r and zero it. NULL-safe. */
+void svam_layers_result_free(svam_ctx *ctx, svam_layers_result *r);
+
+/* The open isosurface u = level over the in-domain tets (tet_in_domain may be NULL = all),
+ * with the same tie rule (u == level counts as above). Triangles are oriented with their
+ * right-hand normal towards increasing u. Coincident opposite pairs (a level lying in a
+ * face between two tets that are both below) cancel. On failure *out is zeroed.
+ * Errors: SVAM_E_INVALID_ARG (level or u not finite, bad index), SVAM_E_NOMEM. */
+svam_status svam_layers_isosurface(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
+                                   double level, const uint8_t *tet_in_domain,
+                                   svam_mesh *out);
+
+/* Face adjacency: *neighbors becomes a new #nt×4 array (owned by the caller, free with
+ * the ctx allocator, e.g. svam_layers_neighbors_free): entry 4t+i is the tet across the
+ * face of t opposite its local vertex i, or SVAM_LAYERS_NO_TET. Cost O(nt) with a
+ * per-vertex bucket sort. Errors: SVAM_E_BAD_MESH (a face shared by more than two tets,
+ * or a repeated vertex in a tet), SVAM_E_INVALID_ARG (index out of range), SVAM_E_NOMEM. */
+svam_status svam_layers_tet_neighbors(svam_ctx *ctx, const svam_tetmesh *m,
+                                      uint32_t **neighbors);
+void svam_layers_neighbors_free(svam_ctx *ctx, uint32_t *neighbors);
+
+/* Volume of {x ∈ tet : u(x) < c} divided by the tet's volume, for a linear field with
+ * vertex values f[0..3] (any order, ties allowed), in [0, 1]. Exact formula of DESIGN.md
+ * §5 in a form without cancellation. */
+double svam_layers_fraction_below(const double f[4], double c);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,243 @@
+/* layers/build.c — the layers driver: classify vertices, walk the tets once (band volumes,
+ * level polygons, clipped boundary faces), then clean and assemble both material meshes.
+ * Based on: interval volumes (Nielson & Sung 1997); exact per-tet band volumes
+ * (DESIGN.md §5) accumulated with Neumaier's compensated summation. */
+#include "layers/internal.h"
+#include <math.h>
+
+typedef struct ksum {
+    double s, c;
+} ksum;
+
+static void ksum_add(ksum *k, double x)
+{
+    double t = k->s + x;
+    if (fabs(k->s) >= fabs(x))
+        k->c += (k->s - t) + x;
+    else
+        k->c += (x - t) + k->s;
+    k->s = t;
+}
+
+typedef struct builder {
+    svam__lx x;
+    const uint8_t *dom;
+    const uint32_t *nb;
+    ksum *band;
+    ksum domain;
+} builder;
+
+static int face_on_boundary(const builder *b, uint32_t t, int i)
+{
+    uint32_t o = b->nb[4 * (size_t)t + (size_t)i];
+    return o == SVAM_LAYERS_NO_TET || (b->dom && !b->dom[o]);
+}
+
+static svam_status do_tet(builder *b, uint32_t t)
+{
+    svam__lx *x = &b->x;
+    const uint32_t *q = x->m->T + 4 * (size_t)t;
+    uint32_t c[4], lo, hi, k;
+    double vol = svam__tet_volume(x->m, t), f[4], prev = 0.0;
+    svam_status st = SVAM_OK;
+    int i;
+    for (i = 0; i < 4; i++)
+        c[i] = x->cls[q[i]];
+    lo = hi = c[0];
+    for (i = 1; i < 4; i++) {
+        lo = c[i] < lo ? c[i] : lo;
+        hi = c[i] > hi ? c[i] : hi;
+    }
+    ksum_add(&b->domain, vol);
+    if (lo == hi) {
+        ksum_add(&b->band[lo], vol);
+    } else {
+        for (i = 0; i < 4; i++)
+            f[i] = x->u[q[i]];
+        for (k = lo; k < hi && !st; k++) {
+            uint32_t p[4];
+            int n;
+            double fr = svam_layers_fraction_below(f, x->lev[k]);
+            ksum_add(&b->band[k], vol * (fr - prev));
+            prev = fr;
+            st = svam__lx_level_polygon(x, t, c, k, p, &n);
+            if (!st) /* below side: normal towards increasing u is outward */
+                st = svam__lx_emit(x, (int)(k & 1u), p, n, 0, t, (int32_t)k);
+            if (!st)
+                st = svam__lx_emit(x, (int)((k + 1) & 1u), p, n, 1, t, (int32_t)k);
+        }
+        ksum_add(&b->band[hi], vol * (1.0 - prev));
+    }
+    for (i = 0; i < 4 && !st; i++)
+        if (face_on_boundary(b, t, i))
+            st = svam__lx_clip_face(x, t, i, c);
+    return st;
+}
+
+static svam_status walk_tets(builder *b)
+{
+    size_t t, nt = b->x.m->nt;
+    svam_status st = SVAM_OK;
+    for (t = 0; t < nt && !st; t++) {
+        if ((t & 0xFFFFu) == 0 && (st = svam__progress(b->x.ctx, "layers", 0.9 * t / nt)))
+            break;
+        if (!b->dom || b->dom[t])
+            st = do_tet(b, (uint32_t)t);
+    }
+    return st;
+}
+
+static svam_status finish(builder *b, svam_layers_result *r)
+{
+    svam_ctx *ctx = b->x.ctx;
+    svam_status st = SVAM_OK;
+    int k;
+    ksum mat[2] = {{0, 0}, {0, 0}};
+    size_t j;
+    for (k = 0; k < 2 && !st; k++)
+        if (b->x.collapsed)
+            st = svam__layers_cancel_pairs(ctx, &b->x.tris[k]);
+    for (k = 0; k < 2 && !st; k++)
+        st = svam__layers_assemble(ctx, &b->x.pts, &b->x.tris[k], 1, &r->material[k],
+                                   &r->tri_tet[k], &r->tri_level[k]);
+    if (st)
+        return st;
+    r->band_volume = (double *)svam__malloc_array(ctx, r->nbands, sizeof(double));
+    if (!r->band_volume)
+        return svam__nomem(ctx, "band volumes");
+    for (j = 0; j < r->nbands; j++) {
+        r->band_volume[j] = b->band[j].s + b->band[j].c;
+        ksum_add(&mat[j & 1], b->band[j].s);
+        ksum_add(&mat[j & 1], b->band[j].c);
+    }
+    r->volume[0] = mat[0].s + mat[0].c;
+    r->volume[1] = mat[1].s + mat[1].c;
+    r->domain_volume = b->domain.s + b->domain.c;
+    return SVAM_OK;
+}
+
+static svam_status run(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
+                       const svam_layers_options *opt, svam_layers_result *r)
+{
+    builder b;
+    uint32_t *cls = NULL, *own_nb = NULL;
+    svam_status st;
+    memset(&b, 0, sizeof b);
+    b.x.ctx = ctx;
+    st = svam__layers_levels(ctx, opt, &r->levels, &r->nlevels);
+    if (st)
+        return st;
+    r->nbands = r->nlevels + 1;
+    st = svam__layers_classify(ctx, m, u, r->levels, r->nlevels, &cls);
+    if (!st && !opt->neighbors)
+        st = svam_layers_tet_neighbors(ctx, m, &own_nb);
+    if (!st) {
+        b.band = (ksum *)svam__calloc(ctx, r->nbands, sizeof *b.band);
+        if (!b.band)
+            st = svam__nomem(ctx, "band sums");
+    }
+    if (!st)
+        st = svam__lx_init(&b.x, ctx, m, u);
+    if (!st) {
+        b.x.lev = r->levels;
+        b.x.nlev = r->nlevels;
+        b.x.cls = cls;
+        b.dom = opt->tet_in_domain;
+        b.nb = opt->neighbors ? opt->neighbors : own_nb;
+        st = walk_tets(&b);
+    }
+    svam__free(ctx, cls);
+    svam__free(ctx, own_nb);
+    if (!st) {
+        svam__free(ctx, b.x.pts.vmap); /* not needed any more: shrink the peak */
+        b.x.pts.vmap = NULL;
+        svam__free(ctx, b.x.pts.slots);
+        b.x.pts.slots = NULL;
+        st = finish(&b, r);
+    }
+    svam__lx_free(&b.x);
+    svam__free(ctx, b.band);
+    if (!st)
+        st = svam__progress(ctx, "layers", 1.0);
+    return st;
+}
+
+svam_status svam_layers_build(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
+                              const svam_layers_options *opt, svam_layers_result *out)
+{
+    svam_layers_options def;
+    svam_status st;
+    memset(out, 0, sizeof *out);
+    if (!opt) {
+        svam_layers_options_init(&def);
+        opt = &def;
+    } else if (opt->struct_size != sizeof *opt) {
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: options struct_size %zu, expected %zu "
+                          "(call svam_layers_options_init)", opt->struct_size, sizeof *opt);
+    }
+    st = svam__layers_check_input(ctx, m, u);
+    if (!st && m->nt > UINT32_MAX / 4)
+        st = svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: %zu tets exceed 32-bit ids", m->nt);
+    if (!st)
+        st = run(ctx, m, u, opt, out);
+    if (st)
+        svam_layers_result_free(ctx, out);
+    return st;
+}
+
+void svam_layers_result_free(svam_ctx *ctx, svam_layers_result *r)
+{
+    int k;
+    if (!r)
+        return;
+    for (k = 0; k < 2; k++) {
+        svam_mesh_free(ctx, &r->material[k]);
+        svam__free(ctx, r->tri_tet[k]);
+        svam__free(ctx, r->tri_level[k]);
+    }
+    svam__free(ctx, r->levels);
+    svam__free(ctx, r->band_volume);
+    memset(r, 0, sizeof *r);
+}
+
+svam_status svam_layers_isosurface(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
+                                   double level, const uint8_t *tet_in_domain, svam_mesh *out)
+{
+    svam__lx x;
+    uint32_t *cls = NULL;
+    size_t t;
+    svam_status st;
+    memset(out, 0, sizeof *out);
+    if (!isfinite(level))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: isosurface level is not finite");
+    st = svam__layers_check_input(ctx, m, u);
+    if (!st)
+        st = svam__layers_classify(ctx, m, u, &level, 1, &cls);
+    if (st)
+        return st;
+    st = svam__lx_init(&x, ctx, m, u);
+    x.lev = &level;
+    x.nlev = 1;
+    x.cls = cls;
+    for (t = 0; t < m->nt && !st; t++) {
+        const uint32_t *q = m->T + 4 * t;
+        uint32_t c[4], p[4];
+        int n, i, above = 0;
+        if (tet_in_domain && !tet_in_domain[t])
+            continue;
+        for (i = 0; i < 4; i++)
+            above += (int)(c[i] = cls[q[i]]);
+        if (above == 0 || above == 4)
+            continue;
+        st = svam__lx_level_polygon(&x, (uint32_t)t, c, 0, p, &n);
+        if (!st)
+            st = svam__lx_emit(&x, 0, p, n, 0, (uint32_t)t, 0);
+    }
+    if (!st && x.collapsed)
+        st = svam__layers_cancel_pairs(ctx, &x.tris[0]);
+    if (!st)
+        st = svam__layers_assemble(ctx, &x.pts, &x.tris[0], 0, out, NULL, NULL);
+    svam__lx_free(&x);
+    svam__free(ctx, cls);
+    return st;
+}

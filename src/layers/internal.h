@@ -1,0 +1,81 @@
+/* layers/internal.h — private cross-file helpers of the layers module (interval volumes).
+ * Based on: marching tetrahedra / interval volumes (Nielson & Sung 1997), exact per-tet
+ * band volumes (DESIGN.md §5). */
+#ifndef SVAM_LAYERS_INTERNAL_H
+#define SVAM_LAYERS_INTERNAL_H
+
+#include "svam/layers.h"
+#include "core/internal.h"
+
+/* One output triangle before renumbering: v are global point ids. */
+typedef struct svam__ltri {
+    uint32_t v[3];
+    uint32_t tet;
+    int32_t level;
+} svam__ltri;
+
+/* Entry of the edge-point table: point on edge (a < b) at level k. */
+typedef struct svam__lslot {
+    uint32_t a, b;
+    uint32_t k;
+    uint32_t id;   /* UINT32_MAX: empty slot */
+} svam__lslot;
+
+/* Points shared by both materials: mesh vertices (through vmap) and edge points (through
+ * an open-addressing table keyed by what defines them, never by coordinates). */
+typedef struct svam__lpoints {
+    svam__vec xyz;        /* 3 doubles per point */
+    uint32_t *vmap;       /* #nv: 1 + point id of mesh vertex v, 0 = not yet a point */
+    svam__lslot *slots;
+    size_t cap, count;    /* table capacity (power of two) and edge points stored */
+} svam__lpoints;
+
+/* State of one extraction pass over the tets. */
+typedef struct svam__lx {
+    svam_ctx *ctx;
+    const svam_tetmesh *m;
+    const double *u;
+    const double *lev;    /* #nlev levels in u units, ascending */
+    size_t nlev;
+    const uint32_t *cls;  /* #nv: number of levels <= u[v] (the band of v) */
+    svam__lpoints pts;
+    svam__vec tris[2];    /* svam__ltri per output (material index = band & 1) */
+    int collapsed;        /* a point fell on a mesh vertex: ties need cleaning */
+} svam__lx;
+
+/* levels.c */
+svam_status svam__layers_levels(svam_ctx *ctx, const svam_layers_options *opt,
+                                double **levels, size_t *nlevels);
+svam_status svam__layers_check_input(svam_ctx *ctx, const svam_tetmesh *m, const double *u);
+svam_status svam__layers_classify(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
+                                  const double *lev, size_t nlev, uint32_t **cls);
+double svam__tet_volume(const svam_tetmesh *m, uint32_t t);
+
+/* extract.c */
+svam_status svam__lx_init(svam__lx *x, svam_ctx *ctx, const svam_tetmesh *m, const double *u);
+void svam__lx_free(svam__lx *x);
+/* Point id of mesh vertex v. */
+svam_status svam__lx_vertex(svam__lx *x, uint32_t v, uint32_t *id);
+/* Point id where level k crosses the edge from vertex lo (below) to hi (above). */
+svam_status svam__lx_edge(svam__lx *x, uint32_t lo, uint32_t hi, uint32_t k, uint32_t *id);
+/* Level-k polygon of tet t (normal towards increasing u) into p (<= 4 ids); *n its size. */
+svam_status svam__lx_level_polygon(svam__lx *x, uint32_t t, const uint32_t c[4], uint32_t k,
+                                   uint32_t *p, int *n);
+/* Fan-triangulate polygon p (consecutive repeats removed first) into tris[out]. */
+svam_status svam__lx_emit(svam__lx *x, int out, const uint32_t *p, int n, int reverse,
+                          uint32_t tet, int32_t level);
+
+/* Emit the parts of local face `face` of tet t (outward) into the band of each part. */
+svam_status svam__lx_clip_face(svam__lx *x, uint32_t t, int face, const uint32_t c[4]);
+
+/* manifold.c */
+/* Remove coincident opposite pairs (by vertex ids) from tris. */
+svam_status svam__layers_cancel_pairs(svam_ctx *ctx, svam__vec *tris);
+/* Turn tris into a mesh: with manifold != 0, pair triangles around every edge and give
+ * each vertex fan its own vertex copy; otherwise just renumber used points. Writes the
+ * mesh and (if not NULL) provenance arrays. */
+svam_status svam__layers_assemble(svam_ctx *ctx, const svam__lpoints *pts, const svam__vec *tris,
+                                  int manifold, svam_mesh *mesh, uint32_t **tri_tet,
+                                  int32_t **tri_level);
+
+#endif

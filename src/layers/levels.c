@@ -1,0 +1,161 @@
+/* layers/levels.c — options, interface levels, vertex classification and the exact
+ * per-tet volume fraction below a level.
+ * Based on: the truncated-power (B-spline) formula for the distribution of a linear
+ * function over a simplex, Σ_i (c − f_i)_+³ / Π_{j≠i}(f_j − f_i) (DESIGN.md §5), rewritten
+ * per case so that every term is a non-negative ratio (no cancellation, ties allowed). */
+#include "layers/internal.h"
+#include <math.h>
+
+#define SVAM__LAYERS_MAX_N (1 << 24)
+
+void svam_layers_options_init(svam_layers_options *opt)
+{
+    memset(opt, 0, sizeof *opt);
+    opt->struct_size = sizeof *opt;
+    opt->layers = 1;
+    opt->fill = 0.5;
+    opt->u_min = 0.0;
+    opt->u_max = 1.0;
+}
+
+svam_status svam__layers_levels(svam_ctx *ctx, const svam_layers_options *opt,
+                                double **levels, size_t *nlevels)
+{
+    int n = opt->layers, p;
+    double f = opt->fill, span = opt->u_max - opt->u_min;
+    double *lev;
+    size_t cnt = 0, i;
+    *levels = NULL;
+    *nlevels = 0;
+    if (n < 1 || n > SVAM__LAYERS_MAX_N)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: N = %d layers, must be 1..%d", n,
+                          SVAM__LAYERS_MAX_N);
+    if (!(f > 0.0 && f < 1.0))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: fill factor %g not in (0, 1)", f);
+    if (!isfinite(opt->u_min) || !isfinite(opt->u_max) || !(span > 0.0) || !isfinite(span))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: field range [%g, %g] is not a finite "
+                          "increasing interval", opt->u_min, opt->u_max);
+    lev = (double *)svam__malloc_array(ctx, 2 * (size_t)n + 1, sizeof *lev);
+    if (!lev)
+        return svam__nomem(ctx, "layer levels");
+    for (p = 0; 2.0 * p < n; p++) {
+        double s0 = 2.0 * p / n, s1 = (2.0 * p + 2.0 * f) / n;
+        if (p > 0)
+            lev[cnt++] = opt->u_min + s0 * span;
+        if (s1 < 1.0)
+            lev[cnt++] = opt->u_min + s1 * span;
+    }
+    for (i = 1; i < cnt; i++)
+        if (!(lev[i] > lev[i - 1])) {
+            svam__free(ctx, lev);
+            return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: levels %zu and %zu coincide in "
+                              "double precision (range [%g, %g] too narrow for %d layers)",
+                              i - 1, i, opt->u_min, opt->u_max, n);
+        }
+    *levels = lev;
+    *nlevels = cnt;
+    return SVAM_OK;
+}
+
+svam_status svam__layers_check_input(svam_ctx *ctx, const svam_tetmesh *m, const double *u)
+{
+    size_t i;
+    if (!m || !u || (m->nt && (!m->T || !m->V)))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: NULL mesh, field or array");
+    if (m->nv >= UINT32_MAX)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: %zu vertices exceed 32-bit ids", m->nv);
+    for (i = 0; i < 4 * m->nt; i++)
+        if (m->T[i] >= m->nv)
+            return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: tet %zu uses vertex %u, only %zu "
+                              "vertices", i / 4, m->T[i], m->nv);
+    for (i = 0; i < m->nv; i++) {
+        if (!isfinite(u[i]))
+            return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: field value at vertex %zu is "
+                              "not finite", i);
+        if (!isfinite(m->V[3 * i]) || !isfinite(m->V[3 * i + 1]) || !isfinite(m->V[3 * i + 2]))
+            return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: vertex %zu has a non-finite "
+                              "coordinate", i);
+    }
+    return SVAM_OK;
+}
+
+/* Number of levels <= x (so a value equal to a level counts as above it). */
+static uint32_t band_of(const double *lev, size_t nlev, double x)
+{
+    size_t lo = 0, hi = nlev;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (lev[mid] <= x)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return (uint32_t)lo;
+}
+
+svam_status svam__layers_classify(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
+                                  const double *lev, size_t nlev, uint32_t **cls)
+{
+    size_t i;
+    uint32_t *c = (uint32_t *)svam__malloc_array(ctx, m->nv, sizeof *c);
+    *cls = NULL;
+    if (!c)
+        return svam__nomem(ctx, "vertex classes");
+    for (i = 0; i < m->nv; i++)
+        c[i] = band_of(lev, nlev, u[i]);
+    *cls = c;
+    return SVAM_OK;
+}
+
+double svam__tet_volume(const svam_tetmesh *m, uint32_t t)
+{
+    const uint32_t *q = m->T + 4 * (size_t)t;
+    const double *a = m->V + 3 * (size_t)q[0], *b = m->V + 3 * (size_t)q[1];
+    const double *c = m->V + 3 * (size_t)q[2], *d = m->V + 3 * (size_t)q[3];
+    double x[3], y[3], z[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        x[k] = b[k] - a[k];
+        y[k] = c[k] - a[k];
+        z[k] = d[k] - a[k];
+    }
+    return (x[0] * (y[1] * z[2] - y[2] * z[1]) - x[1] * (y[0] * z[2] - y[2] * z[0]) +
+            x[2] * (y[0] * z[1] - y[1] * z[0])) / 6.0;
+}
+
+static void sort4(double f[4])
+{
+    int i, j;
+    for (i = 1; i < 4; i++) {
+        double v = f[i];
+        for (j = i; j > 0 && f[j - 1] > v; j--)
+            f[j] = f[j - 1];
+        f[j] = v;
+    }
+}
+
+double svam_layers_fraction_below(const double fin[4], double c)
+{
+    double f[4], a, b, p, q, num, den;
+    memcpy(f, fin, sizeof f);
+    sort4(f);
+    if (c <= f[0])
+        return 0.0;
+    if (c >= f[3])
+        return 1.0;
+    if (c <= f[1]) /* one vertex below: a corner tet, product of edge fractions */
+        return ((c - f[0]) / (f[1] - f[0])) * ((c - f[0]) / (f[2] - f[0])) *
+               ((c - f[0]) / (f[3] - f[0]));
+    if (c >= f[2]) /* one vertex above */
+        return 1.0 - ((f[3] - c) / (f[3] - f[0])) * ((f[3] - c) / (f[3] - f[1])) *
+                     ((f[3] - c) / (f[3] - f[2]));
+    /* Two below, two above: the two-term formula with the common factor (f1 − f0)
+     * divided out; a, b, p, q > 0 so no term cancels. */
+    a = c - f[0];
+    b = c - f[1];
+    p = f[2] - c;
+    q = f[3] - c;
+    num = p * q * (a * a + a * b + b * b) + (p + q) * a * b * (a + b) + a * a * b * b;
+    den = (p + a) * (q + a) * (p + b) * (q + b);
+    return num / den;
+}

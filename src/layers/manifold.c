@@ -1,0 +1,441 @@
+/* layers/manifold.c — from raw triangles to a 2-manifold mesh: cancel coincident opposite
+ * pairs, pair the triangles around every edge, give each vertex fan its own vertex.
+ * Based on: the chain view of marching volumes (the raw output is a 2-cycle, so every
+ * edge is used equally often in both directions); pairing around an edge by angle so that
+ * each pair bounds one wedge of solid; splitting vertices per fan with union-find. */
+#include "layers/internal.h"
+#include <math.h>
+#include <stdlib.h>
+
+typedef struct tri_key {
+    uint32_t s[3];   /* sorted vertex ids */
+    uint32_t idx;
+    uint32_t even;   /* 1 when v is a rotation of s */
+} tri_key;
+
+static int tri_key_cmp(const void *pa, const void *pb)
+{
+    const tri_key *x = (const tri_key *)pa, *y = (const tri_key *)pb;
+    int i;
+    for (i = 0; i < 3; i++)
+        if (x->s[i] != y->s[i])
+            return x->s[i] < y->s[i] ? -1 : 1;
+    return x->idx < y->idx ? -1 : (x->idx > y->idx);
+}
+
+static tri_key make_key(const svam__ltri *t, uint32_t idx)
+{
+    tri_key k;
+    int m = 0, i;
+    for (i = 1; i < 3; i++)
+        if (t->v[i] < t->v[m])
+            m = i;
+    k.s[0] = t->v[m];
+    k.s[1] = t->v[(m + 1) % 3];
+    k.s[2] = t->v[(m + 2) % 3];
+    k.even = k.s[1] < k.s[2];
+    if (!k.even) {
+        uint32_t tmp = k.s[1];
+        k.s[1] = k.s[2];
+        k.s[2] = tmp;
+    }
+    k.idx = idx;
+    return k;
+}
+
+/* Within a group of equal vertex sets, drop one even and one odd copy at a time. */
+static void cancel_group(const tri_key *g, size_t n, uint8_t *drop)
+{
+    size_t i, j;
+    for (i = 0; i < n; i++) {
+        if (drop[g[i].idx])
+            continue;
+        for (j = i + 1; j < n; j++)
+            if (!drop[g[j].idx] && g[j].even != g[i].even) {
+                drop[g[i].idx] = drop[g[j].idx] = 1;
+                break;
+            }
+    }
+}
+
+svam_status svam__layers_cancel_pairs(svam_ctx *ctx, svam__vec *tris)
+{
+    size_t n = tris->len, i, j, w;
+    svam__ltri *t = (svam__ltri *)tris->data;
+    tri_key *k;
+    uint8_t *drop;
+    if (n < 2)
+        return SVAM_OK;
+    k = (tri_key *)svam__malloc_array(ctx, n, sizeof *k);
+    drop = (uint8_t *)svam__calloc(ctx, n, 1);
+    if (!k || !drop) {
+        svam__free(ctx, k);
+        svam__free(ctx, drop);
+        return svam__nomem(ctx, "triangle keys");
+    }
+    for (i = 0; i < n; i++)
+        k[i] = make_key(&t[i], (uint32_t)i);
+    qsort(k, n, sizeof *k, tri_key_cmp);
+    for (i = 0; i < n; i = j) {
+        for (j = i + 1; j < n && memcmp(k[j].s, k[i].s, sizeof k[i].s) == 0; j++)
+            ;
+        if (j - i > 1)
+            cancel_group(k + i, j - i, drop);
+    }
+    for (i = w = 0; i < n; i++)
+        if (!drop[i])
+            t[w++] = t[i];
+    tris->len = w;
+    svam__free(ctx, k);
+    svam__free(ctx, drop);
+    return SVAM_OK;
+}
+
+/* ---- Edge table and pairing ------------------------------------------------------ */
+
+typedef struct edge_slot {
+    uint32_t a, b;   /* a < b */
+    uint32_t head;   /* first half-edge, UINT32_MAX = empty slot */
+    uint32_t count;
+} edge_slot;
+
+typedef struct pairing {
+    svam_ctx *ctx;
+    const double *P;        /* point coordinates */
+    const svam__ltri *t;
+    size_t nt;
+    uint32_t *next;         /* #3nt: next half-edge of the same edge */
+    uint32_t *mate;         /* #3nt: the half-edge paired with h */
+    uint32_t *corner;       /* #3nt: union-find over corners (corner 3t+c = vertex v[c]) */
+    edge_slot *slots;
+    size_t cap;
+} pairing;
+
+static uint32_t he_from(const pairing *p, uint32_t h)
+{
+    return p->t[h / 3].v[h % 3];
+}
+
+static uint32_t he_to(const pairing *p, uint32_t h)
+{
+    return p->t[h / 3].v[(h % 3 + 1) % 3];
+}
+
+static uint32_t edge_hash(uint32_t a, uint32_t b)
+{
+    uint32_t h = a * 0x9E3779B1u ^ (b * 0x85EBCA77u + (a << 6) + (a >> 2));
+    h ^= h >> 16;
+    h *= 0x7FEB352Du;
+    h ^= h >> 15;
+    return h;
+}
+
+static void build_edges(pairing *p)
+{
+    uint32_t h;
+    for (h = 0; h < 3 * p->nt; h++) {
+        uint32_t a = he_from(p, h), b = he_to(p, h), tmp;
+        size_t s;
+        if (a > b) {
+            tmp = a;
+            a = b;
+            b = tmp;
+        }
+        s = edge_hash(a, b) & (p->cap - 1);
+        while (p->slots[s].head != UINT32_MAX && (p->slots[s].a != a || p->slots[s].b != b))
+            s = (s + 1) & (p->cap - 1);
+        if (p->slots[s].head == UINT32_MAX) {
+            p->slots[s].a = a;
+            p->slots[s].b = b;
+            p->slots[s].count = 0;
+            p->next[h] = UINT32_MAX;
+        } else {
+            p->next[h] = p->slots[s].head;
+        }
+        p->slots[s].head = h;
+        p->slots[s].count++;
+    }
+}
+
+typedef struct he_angle {
+    double angle;
+    uint32_t h;
+    int up;          /* 1 when the half-edge runs a → b */
+} he_angle;
+
+static int he_angle_cmp(const void *pa, const void *pb)
+{
+    const he_angle *x = (const he_angle *)pa, *y = (const he_angle *)pb;
+    if (x->angle != y->angle)
+        return x->angle < y->angle ? -1 : 1;
+    return x->h < y->h ? -1 : (x->h > y->h);
+}
+
+static double dot3(const double *x, const double *y)
+{
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+}
+
+static void cross3(const double *x, const double *y, double *z)
+{
+    z[0] = x[1] * y[2] - x[2] * y[1];
+    z[1] = x[2] * y[0] - x[0] * y[2];
+    z[2] = x[0] * y[1] - x[1] * y[0];
+}
+
+/* Angle of each half-edge's triangle around the axis a → b. */
+static void edge_angles(const pairing *p, const edge_slot *e, he_angle *w)
+{
+    const double *pa = p->P + 3 * (size_t)e->a, *pb = p->P + 3 * (size_t)e->b;
+    double ax[3], n1[3], n2[3], pick[3] = {0, 0, 0}, len;
+    uint32_t h;
+    int i, m = 0;
+    for (i = 0; i < 3; i++)
+        ax[i] = pb[i] - pa[i];
+    for (i = 1; i < 3; i++)
+        if (fabs(ax[i]) < fabs(ax[m]))
+            m = i;
+    pick[m] = 1.0;
+    cross3(ax, pick, n1);
+    cross3(ax, n1, n2);
+    len = sqrt(dot3(ax, ax));
+    for (i = 0, h = e->head; h != UINT32_MAX; h = p->next[h], i++) {
+        const svam__ltri *t = &p->t[h / 3];
+        const double *px = p->P + 3 * (size_t)t->v[(h % 3 + 2) % 3];
+        double d[3];
+        int k;
+        for (k = 0; k < 3; k++)
+            d[k] = px[k] - pa[k];
+        w[i].angle = atan2(dot3(d, n2) / len, dot3(d, n1));
+        w[i].h = h;
+        w[i].up = he_from(p, h) == e->a;
+    }
+}
+
+/* Pair the n > 2 uses of edge e: the solid lies clockwise (smaller angle) of a triangle
+ * using a → b, so each such use pairs with its angular predecessor. */
+static svam_status pair_nonmanifold(pairing *p, const edge_slot *e, svam__vec *tmp)
+{
+    he_angle *w;
+    size_t n = e->count, i, nup = 0;
+    int alternating = 1;
+    svam_status st = svam__vec_reserve(p->ctx, tmp, n);
+    if (st)
+        return st;
+    w = (he_angle *)tmp->data;
+    edge_angles(p, e, w);
+    qsort(w, n, sizeof *w, he_angle_cmp);
+    for (i = 0; i < n; i++) {
+        nup += (size_t)w[i].up;
+        if (w[i].up == w[(i + 1) % n].up)
+            alternating = 0;
+    }
+    if (2 * nup != n)
+        return svam__fail(p->ctx, SVAM_E_INTERNAL, "layers: edge (%u, %u) is used %zu times a->b "
+                          "and %zu times b->a", e->a, e->b, nup, n - nup);
+    if (alternating) {
+        for (i = 0; i < n; i++)
+            if (w[i].up) {
+                uint32_t prev = w[(i + n - 1) % n].h;
+                p->mate[w[i].h] = prev;
+                p->mate[prev] = w[i].h;
+            }
+        return SVAM_OK;
+    }
+    /* Angles too close to order reliably: any balanced pairing keeps the mesh manifold. */
+    {
+        size_t iu = 0, id = 0;
+        for (;;) {
+            while (iu < n && !w[iu].up)
+                iu++;
+            while (id < n && w[id].up)
+                id++;
+            if (iu >= n || id >= n)
+                break;
+            p->mate[w[iu].h] = w[id].h;
+            p->mate[w[id].h] = w[iu].h;
+            iu++;
+            id++;
+        }
+    }
+    return SVAM_OK;
+}
+
+static svam_status pair_edges(pairing *p)
+{
+    size_t s;
+    svam__vec tmp;
+    svam_status st = SVAM_OK;
+    svam__vec_init(&tmp, sizeof(he_angle));
+    for (s = 0; s < p->cap && !st; s++) {
+        const edge_slot *e = &p->slots[s];
+        uint32_t h0, h1;
+        if (e->head == UINT32_MAX)
+            continue;
+        h0 = e->head;
+        h1 = p->next[h0];
+        if (e->count == 2 && he_from(p, h0) == he_to(p, h1)) {
+            p->mate[h0] = h1;
+            p->mate[h1] = h0;
+        } else if (e->count > 2 && e->count % 2 == 0) {
+            st = pair_nonmanifold(p, e, &tmp);
+        } else {
+            st = svam__fail(p->ctx, SVAM_E_INTERNAL, "layers: output edge (%u, %u) is used %u "
+                            "times%s", e->a, e->b, e->count,
+                            e->count == 2 ? " in the same direction" : "");
+        }
+    }
+    svam__vec_free(p->ctx, &tmp);
+    return st;
+}
+
+static uint32_t uf_find(uint32_t *par, uint32_t x)
+{
+    while (par[x] != x) {
+        par[x] = par[par[x]];
+        x = par[x];
+    }
+    return x;
+}
+
+static void uf_union(uint32_t *par, uint32_t x, uint32_t y)
+{
+    x = uf_find(par, x);
+    y = uf_find(par, y);
+    if (x < y)
+        par[y] = x;
+    else if (y < x)
+        par[x] = y;
+}
+
+/* Corners at the same vertex joined across a paired edge belong to one fan. */
+static void join_fans(pairing *p)
+{
+    uint32_t h;
+    for (h = 0; h < 3 * p->nt; h++)
+        p->corner[h] = h;
+    for (h = 0; h < 3 * p->nt; h++) {
+        uint32_t g = p->mate[h];
+        uint32_t hn = h / 3 * 3 + (h % 3 + 1) % 3, gn = g / 3 * 3 + (g % 3 + 1) % 3;
+        if (g < h)
+            continue;
+        /* h runs a → b, g runs b → a: corner h is a, corner after g is a; and vice versa. */
+        uf_union(p->corner, h, gn);
+        uf_union(p->corner, hn, g);
+    }
+}
+
+static svam_status write_mesh(svam_ctx *ctx, const double *P, const svam__ltri *t, size_t nt,
+                              const uint32_t *key, size_t nkeys, svam_mesh *mesh,
+                              uint32_t **tri_tet, int32_t **tri_level)
+{
+    uint32_t *map = (uint32_t *)svam__malloc_array(ctx, nkeys ? nkeys : 1, sizeof *map);
+    size_t i, nv = 0;
+    int c;
+    svam_mesh out = {NULL, NULL, 0, 0};
+    uint32_t *tt = NULL;
+    int32_t *tl = NULL;
+    if (map) {
+        out.V = (double *)svam__malloc_array(ctx, nt ? 3 * nt : 1, 3 * sizeof(double));
+        out.T = (uint32_t *)svam__malloc_array(ctx, nt ? nt : 1, 3 * sizeof(uint32_t));
+        tt = tri_tet ? (uint32_t *)svam__malloc_array(ctx, nt ? nt : 1, sizeof *tt) : NULL;
+        tl = tri_level ? (int32_t *)svam__malloc_array(ctx, nt ? nt : 1, sizeof *tl) : NULL;
+    }
+    if (!map || !out.V || !out.T || (tri_tet && !tt) || (tri_level && !tl)) {
+        svam__free(ctx, map);
+        svam_mesh_free(ctx, &out);
+        svam__free(ctx, tt);
+        svam__free(ctx, tl);
+        return svam__nomem(ctx, "layer meshes");
+    }
+    for (i = 0; i < nkeys; i++)
+        map[i] = UINT32_MAX;
+    for (i = 0; i < nt; i++) {
+        for (c = 0; c < 3; c++) {
+            uint32_t k = key ? key[3 * i + (size_t)c] : t[i].v[c];
+            if (map[k] == UINT32_MAX) {
+                memcpy(out.V + 3 * nv, P + 3 * (size_t)t[i].v[c], 3 * sizeof(double));
+                map[k] = (uint32_t)nv++;
+            }
+            out.T[3 * i + (size_t)c] = map[k];
+        }
+        if (tt)
+            tt[i] = t[i].tet;
+        if (tl)
+            tl[i] = t[i].level;
+    }
+    svam__free(ctx, map);
+    out.nv = nv;
+    out.nt = nt;
+    if (nt == 0) {
+        svam_mesh_free(ctx, &out);
+        svam__free(ctx, tt);
+        svam__free(ctx, tl);
+        tt = NULL;
+        tl = NULL;
+    }
+    /* Shrink V to what is used; a failed shrink keeps the larger block. */
+    if (nv) {
+        double *v2 = (double *)svam__realloc_array(ctx, out.V, nv, 3 * sizeof(double));
+        if (v2)
+            out.V = v2;
+    }
+    *mesh = out;
+    if (tri_tet)
+        *tri_tet = tt;
+    if (tri_level)
+        *tri_level = tl;
+    return SVAM_OK;
+}
+
+svam_status svam__layers_assemble(svam_ctx *ctx, const svam__lpoints *pts, const svam__vec *tris,
+                                  int manifold, svam_mesh *mesh, uint32_t **tri_tet,
+                                  int32_t **tri_level)
+{
+    pairing p;
+    size_t nh = 3 * tris->len, i;
+    svam_status st;
+    memset(mesh, 0, sizeof *mesh);
+    if (tri_tet)
+        *tri_tet = NULL;
+    if (tri_level)
+        *tri_level = NULL;
+    if (tris->len > UINT32_MAX / 6)
+        return svam__fail(ctx, SVAM_E_LIMIT, "layers: %zu triangles exceed 32-bit ids", tris->len);
+    if (!manifold)
+        return write_mesh(ctx, (const double *)pts->xyz.data, (const svam__ltri *)tris->data,
+                          tris->len, NULL, pts->xyz.len, mesh, tri_tet, tri_level);
+    memset(&p, 0, sizeof p);
+    p.ctx = ctx;
+    p.P = (const double *)pts->xyz.data;
+    p.t = (const svam__ltri *)tris->data;
+    p.nt = tris->len;
+    for (p.cap = 16; p.cap < 2 * nh; p.cap *= 2)
+        ;
+    p.next = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
+    p.mate = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
+    p.corner = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
+    p.slots = (edge_slot *)svam__malloc_array(ctx, p.cap, sizeof(edge_slot));
+    if (!p.next || !p.mate || !p.corner || !p.slots) {
+        st = svam__nomem(ctx, "edge pairing");
+        goto done;
+    }
+    for (i = 0; i < p.cap; i++)
+        p.slots[i].head = UINT32_MAX;
+    build_edges(&p);
+    st = pair_edges(&p);
+    if (st)
+        goto done;
+    svam__free(ctx, p.slots);
+    p.slots = NULL;
+    join_fans(&p);
+    for (i = 0; i < nh; i++)
+        p.next[i] = uf_find(p.corner, (uint32_t)i);
+    st = write_mesh(ctx, p.P, p.t, p.nt, p.next, nh, mesh, tri_tet, tri_level);
+done:
+    svam__free(ctx, p.next);
+    svam__free(ctx, p.mate);
+    svam__free(ctx, p.corner);
+    svam__free(ctx, p.slots);
+    return st;
+}

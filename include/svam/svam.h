@@ -1,0 +1,179 @@
+/* svam/svam.h — the manual.
+ *
+ * svam fills the space between the components of a 3D-printed volumetric circuit with a
+ * spatially-variant anisotropic metamaterial (SVAM): thin alternating layers of two
+ * dielectrics that wrap every component, meet smoothly between components and are
+ * clipped to the circuit's outline. It returns one closed, printable mesh per material
+ * and a report of what the layers do electromagnetically.
+ *
+ * The method, one stage per module (each usable on its own through its header):
+ *   io       read/validate STL and OBJ, write STL/OBJ/VTK atomically      (svam/io.h)
+ *   geom     exact predicates, mesh diagnosis and repair                   (svam/predicates.h, svam/mesh.h)
+ *   voronoi  exact 3D Delaunay of surface samples, one Voronoi cell per
+ *            component, clipped to a bounding box                          (svam/voronoi.h)
+ *   tet      TetGen 1.5 behind a C shim, run isolated in a child process   (svam/tet.h)
+ *   fem      P1 Laplace, CSR, preconditioned CG                           (svam/fem.h)
+ *   layers   interval volumes of the field: two closed material solids     (svam/layers.h)
+ *   csg      exact Booleans (clip the solids to the outline)               (svam/csg.h)
+ *   svam     this header: the pipeline that ties them together
+ *
+ * Units: svam does not care, but the report's physics (wavelengths, printable wall)
+ * assumes millimetres.
+ *
+ * Minimal use:
+ *
+ *     svam_ctx ctx;             svam_ctx_init(&ctx);
+ *     svam_options opt;         svam_options_init(&opt);  opt.layers = 8;
+ *     svam_input in[2] = {{&relay, "relay.stl"}, {&chip, "chip.stl"}};
+ *     svam_result res;
+ *     if (svam_generate(&ctx, in, 2, &outline, &opt, &res) != SVAM_OK)
+ *         fprintf(stderr, "%s\n", ctx.message);
+ *     ... res.material[0], res.material[1], res.report ...
+ *     svam_result_free(&ctx, &res);
+ *
+ * Threading: svam_generate is reentrant; run several at once with separate contexts.
+ * Determinism: the same inputs and options give byte-identical outputs.
+ * TetGen (AGPL-3.0) is linked behind src/tet only; see README.
+ */
+#ifndef SVAM_SVAM_H
+#define SVAM_SVAM_H
+
+#include "svam/common.h"
+#include "svam/predicates.h"
+#include "svam/mesh.h"
+#include "svam/io.h"
+#include "svam/voronoi.h"
+#include "svam/tet.h"
+#include "svam/fem.h"
+#include "svam/layers.h"
+#include "svam/csg.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- Options ---------------------------------------------------------------------- */
+
+typedef struct svam_options {
+    size_t struct_size;      /* = sizeof(svam_options); set by svam_options_init */
+    int layers;              /* N, number of layers (bands of u), 1..1000; default 8 */
+    double fill;             /* fill factor f of material 1 in each period, (0,1); 0.5 */
+    double eps1, eps2;       /* relative permittivities of material 1 and 2; 10 and 2.5 */
+    double box_scale;        /* bounding box side / largest component distance; 5 */
+    double spacing;          /* surface sampling spacing h for the Voronoi sites; 0 = auto */
+    double mesh_size;        /* target tet edge length near components; 0 = auto */
+    double quality;          /* TetGen radius-edge bound (>= 1.2), 0 = none; 1.6 */
+    double solver_tol;       /* relative residual of the Laplace solve; 1e-8 */
+    double min_wall;         /* thinnest printable layer (warning below it), mm; 0.4 */
+    double design_frequency; /* Hz; 0 = none. Reported against f_c. */
+    size_t max_tets;         /* stop with SVAM_E_LIMIT beyond this many tets; 0 = 20M */
+    int check_outputs;       /* verify the material solids exactly (slower); 1 */
+} svam_options;
+
+void svam_options_init(svam_options *opt);
+
+/* One component: a closed, outward, 2-manifold mesh, and a name for messages
+ * ("relay.stl"; may be NULL). The mesh is only read. */
+typedef struct svam_input {
+    const svam_mesh *mesh;
+    const char *name;
+} svam_input;
+
+/* ---- Report ----------------------------------------------------------------------- */
+
+#define SVAM_MAX_WARNINGS 16
+
+typedef struct svam_stage_stats {
+    double seconds;
+} svam_stage_stats;
+
+typedef struct svam_report {
+    size_t struct_size;
+    /* sizes */
+    size_t components;
+    size_t sites, delaunay_tets, cell_triangles;
+    size_t tet_vertices, tets, unknowns;
+    int cg_iterations;
+    double cg_residual;
+    size_t output_triangles[2];
+    size_t output_shells[2];
+    /* stage times (seconds) */
+    double t_validate, t_cells, t_tetgen, t_fem, t_layers, t_clip, t_check, t_total;
+    /* geometry */
+    double box[6];             /* xmin ymin zmin xmax ymax zmax of the bounding box */
+    double spacing_used;       /* surface sampling h actually used */
+    double volume[2];          /* of each material solid after clipping */
+    double volume_components;  /* of the components inside the outline */
+    double volume_outline;
+    double volume_error;       /* |V1 + V2 + Vc - Vo| / Vo */
+    double fill_measured;      /* V1 / (V1 + V2) */
+    /* physics (DESIGN.md §2) */
+    double eps_o, eps_e;       /* ordinary (along layers) and extraordinary permittivity */
+    double stretch;            /* a = sqrt(eps_o / eps_e) */
+    double eps_transform;      /* sqrt(eps_o * eps_e) */
+    double t_max, t_min, t_mean;  /* layer thickness found inside the outline, mm */
+    double thickness_spread;   /* (t_max - t_min) / t_mean */
+    double f_c;                /* c0 / (4 t_max sqrt(eps_max)), Hz */
+    /* warnings and repairs, each one line */
+    int nwarnings;
+    char warnings[SVAM_MAX_WARNINGS][160];
+} svam_report;
+
+/* ---- Generation ------------------------------------------------------------------- */
+
+typedef struct svam_result {
+    svam_mesh material[2];  /* material_1, material_2: closed, outward, 2-manifold; their
+                               shared faces coincide with opposite orientation. Owned. */
+    svam_report report;
+    svam_tetmesh tets;      /* the tet mesh of box minus components (for --vtk). Owned. */
+    double *u;              /* #tets.nv Laplace field. Owned. */
+    int32_t *tet_cell;      /* #tets.nt the component whose cell holds the tet. Owned. */
+} svam_result;
+
+/* Run the whole method. components: #n inputs (n >= 1); outline: the shapefile, a closed
+ * outward mesh that the result is clipped to (NULL = no clipping: the bounding box).
+ * Progress goes to ctx->progress with stages "validate", "cells", "tetgen", "fem",
+ * "layers", "clip", "check"; a nonzero return cancels (SVAM_E_CANCELLED). On failure
+ * *out is zeroed and ctx->message names the component / defect. */
+svam_status svam_generate(svam_ctx *ctx, const svam_input *components, size_t n,
+                          const svam_mesh *outline, const svam_options *opt,
+                          svam_result *out);
+
+void svam_result_free(svam_ctx *ctx, svam_result *res);
+
+/* The report as a JSON object (UTF-8, NUL-terminated, deterministic key order) allocated
+ * with ctx's allocator; free with the same allocator (svam_free). opt = the options used
+ * (echoed); names = #n component names (may be NULL). */
+svam_status svam_report_json(svam_ctx *ctx, const svam_report *rep, const svam_options *opt,
+                             const svam_input *components, size_t n, char **json);
+
+/* Free memory svam returned as a plain block (e.g. svam_report_json's string). */
+void svam_free(svam_ctx *ctx, void *ptr);
+
+/* ---- The demo circuit and simple shapes ------------------------------------------- */
+
+/* A circuit like the one of the paper svam implements: six components (SMD-like boxes,
+ * through-hole-like cylinders, one box rotated at an odd angle) inside a box outline.
+ * components: #n meshes allocated as one array (free each mesh, then svam_free the array);
+ * names: static strings. */
+svam_status svam_demo_circuit(svam_ctx *ctx, svam_mesh **components, const char *const **names,
+                              size_t *n, svam_mesh *outline);
+
+/* Placement: rotate about z, then y, then x (degrees), then translate. */
+typedef struct svam_placement {
+    double rotate_deg[3];
+    double translate[3];
+} svam_placement;
+
+/* Closed, outward meshes centred at the origin before placement (p may be NULL). */
+svam_status svam_shape_box(svam_ctx *ctx, const double size[3], const svam_placement *p,
+                           svam_mesh *out);
+svam_status svam_shape_cylinder(svam_ctx *ctx, double radius, double height, int segments,
+                                const svam_placement *p, svam_mesh *out);
+svam_status svam_shape_sphere(svam_ctx *ctx, double radius, int rings, int segments,
+                              const svam_placement *p, svam_mesh *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

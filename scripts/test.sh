@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# scripts/test.sh — build svam and run the whole test suite:
+#   1. a release build (warnings are errors) and every test,
+#   2. the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer,
+#   3. each libFuzzer target for a bounded time (SVAM_FUZZ_SECONDS, default 15 s each).
+# Ends with the line "N passed, N failed" counted over all of them.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/deps.sh --test || { echo "deps: installation failed"; echo "0 passed, 1 failed"; exit 1; }
+
+passed=0; failed=0
+count_log() {   # add up meson's per-test results from a testlog.json
+  local log="$1/meson-logs/testlog.json"
+  if [ -f "$log" ]; then
+    local ok bad
+    ok=$(grep -c '"result": "OK"' "$log" || true)
+    bad=$(grep -c -E '"result": "(FAIL|TIMEOUT|ERROR|UNEXPECTEDPASS)"' "$log" || true)
+    passed=$((passed + ok)); failed=$((failed + bad))
+  fi
+}
+run_suite() {   # run_suite BUILDDIR [meson setup args...]
+  local dir="$1"; shift
+  if [ ! -d "$dir" ]; then
+    meson setup "$dir" --werror "$@" >"$dir.setup.log" 2>&1 || { cat "$dir.setup.log"; failed=$((failed + 1)); return; }
+  fi
+  if ! ninja -C "$dir" -j 2 >"$dir.build.log" 2>&1; then
+    tail -40 "$dir.build.log"; echo "build failed: $dir"; failed=$((failed + 1)); return
+  fi
+  rm -f "$dir/meson-logs/testlog.json"
+  meson test -C "$dir" --num-processes 2 --print-errorlogs ${SVAM_TEST_ARGS:-} || true
+  count_log "$dir"
+}
+
+run_suite build-test --buildtype=release
+if [ "${SVAM_SKIP_SANITIZERS:-0}" != 1 ]; then
+  ASAN_OPTIONS=detect_leaks=1 run_suite build-asan --buildtype=debug -Db_sanitize=address,undefined -Db_lundef=false
+fi
+if [ "${SVAM_SKIP_FUZZ:-0}" != 1 ] && [ -f scripts/fuzz.sh ]; then
+  if bash scripts/fuzz.sh "${SVAM_FUZZ_SECONDS:-15}"; then passed=$((passed + 1)); else failed=$((failed + 1)); fi
+fi
+echo "$passed passed, $failed failed"
+[ "$failed" = 0 ]

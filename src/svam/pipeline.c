@@ -1,0 +1,854 @@
+/* svam/pipeline.c — svam_generate: components and outline in, two material solids and a
+ * report out, one module per stage (DESIGN.md §2).
+ * Based on: the SVAM method for 3D volumetric circuits (Voronoi cells per component,
+ * Laplace field per cell, layers at its isosurfaces, clipped to the outline). */
+#define _XOPEN_SOURCE 700
+#include "svam/internal.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#define COMPONENT_MARKER_BASE 10 /* facet marker of component c's surface: base + c */
+#define INTERFACE_MARKER 1       /* a facet between two cells */
+#define BOX_MARKER 2             /* a piece of the bounding box */
+
+void svam_options_init(svam_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->struct_size = sizeof *o;
+    o->layers = 8;
+    o->fill = 0.5;
+    o->eps1 = 10.0;
+    o->eps2 = 2.5;
+    o->box_scale = 5.0;
+    o->quality = 1.6;
+    o->solver_tol = 1e-8;
+    o->min_wall = 0.4;
+    o->check_outputs = 1;
+}
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int is_finite_positive(double x) { return isfinite(x) && x > 0; }
+
+static svam_status check_options(svam_ctx *ctx, const svam_options *o)
+{
+    if (o->struct_size < sizeof *o)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "options: struct_size %lu is smaller than this library's %lu "
+                          "(call svam_options_init)",
+                          (unsigned long)o->struct_size, (unsigned long)sizeof *o);
+    if (o->layers < 1 || o->layers > 1000)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers must be 1..1000 (got %d)",
+                          o->layers);
+    if (!(isfinite(o->fill) && o->fill > 0 && o->fill < 1))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "fill factor must be strictly between 0 and 1 (got %g)", o->fill);
+    if (!is_finite_positive(o->eps1) || !is_finite_positive(o->eps2))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "permittivities must be positive and finite (eps1 %g, eps2 %g)",
+                          o->eps1, o->eps2);
+    if (!(isfinite(o->box_scale) && o->box_scale >= 1.5 && o->box_scale <= 1000))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "box scale must be 1.5..1000 (got %g)",
+                          o->box_scale);
+    if (!(isfinite(o->spacing) && o->spacing >= 0))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "spacing must be >= 0 (0 = automatic; got %g)", o->spacing);
+    if (!(isfinite(o->mesh_size) && o->mesh_size >= 0))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "mesh size must be >= 0 (0 = automatic; got %g)", o->mesh_size);
+    if (!(isfinite(o->quality) && (o->quality == 0 || o->quality >= 1.2)))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "quality (radius-edge ratio) must be 0 or >= 1.2 (got %g)",
+                          o->quality);
+    if (!(isfinite(o->solver_tol) && o->solver_tol > 0 && o->solver_tol < 1))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "solver tolerance must be in (0, 1) (got %g)", o->solver_tol);
+    if (!(isfinite(o->min_wall) && o->min_wall >= 0))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "minimum wall must be >= 0 (got %g)",
+                          o->min_wall);
+    if (!(isfinite(o->design_frequency) && o->design_frequency >= 0))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "design frequency must be >= 0 Hz (got %g)", o->design_frequency);
+    return SVAM_OK;
+}
+
+static void component_label(const svam_input *in, size_t i, char *buf, size_t size)
+{
+    if (in[i].name && in[i].name[0])
+        snprintf(buf, size, "component %lu (%s)", (unsigned long)i + 1, in[i].name);
+    else
+        snprintf(buf, size, "component %lu", (unsigned long)i + 1);
+}
+
+/* ---- stage 1: validation ---------------------------------------------------------- */
+
+static int bbox_inside(const double in[6], const double out[6])
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        if (in[k] < out[k] || in[k + 3] > out[k + 3])
+            return 0;
+    return 1;
+}
+
+static svam_status validate_inputs(svam_ctx *ctx, const svam_input *comps, size_t n,
+                                   const svam_mesh *outline)
+{
+    char what[160];
+    size_t i;
+    svam_status st;
+    double obox[6], cbox[6];
+    if (n < 1 || !comps)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "no components given");
+    for (i = 0; i < n; i++) {
+        component_label(comps, i, what, sizeof what);
+        if (!comps[i].mesh)
+            return svam__fail(ctx, SVAM_E_INVALID_ARG, "%s: no mesh", what);
+        st = svam_mesh_require_solid(ctx, comps[i].mesh, what);
+        if (st)
+            return st;
+        st = svam__progress(ctx, "validate", (double)(i + 1) / (double)(n + 1));
+        if (st)
+            return st;
+    }
+    if (!outline)
+        return SVAM_OK;
+    st = svam_mesh_require_solid(ctx, outline, "outline");
+    if (st)
+        return st;
+    svam_mesh_bbox(outline, obox);
+    for (i = 0; i < n; i++) {
+        svam_mesh_bbox(comps[i].mesh, cbox);
+        if (cbox[3] <= obox[0] || cbox[0] >= obox[3] || cbox[4] <= obox[1] ||
+            cbox[1] >= obox[4] || cbox[5] <= obox[2] || cbox[2] >= obox[5]) {
+            component_label(comps, i, what, sizeof what);
+            return svam__fail(ctx, SVAM_E_GEOMETRY,
+                              "%s lies outside the outline (its bounding box does not meet "
+                              "the outline's)",
+                              what);
+        }
+    }
+    (void)bbox_inside;
+    return SVAM_OK;
+}
+
+/* ---- stage 3: the PLC ------------------------------------------------------------- */
+
+/* A point strictly inside a closed outward mesh: from the centroid of its largest
+ * triangle, half-way along the inward normal to the next surface crossing. */
+static int interior_point(const svam_mesh *m, double out[3])
+{
+    size_t t, best = 0;
+    double best_area = -1, c[3], nrm[3], nlen, tmin = HUGE_VAL;
+    for (t = 0; t < m->nt; t++) {
+        const double *a = m->V + 3 * m->T[3 * t], *b = m->V + 3 * m->T[3 * t + 1],
+                     *d = m->V + 3 * m->T[3 * t + 2];
+        double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        double v[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+        double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2],
+               z = u[0] * v[1] - u[1] * v[0];
+        double area = x * x + y * y + z * z;
+        if (area > best_area) {
+            best_area = area, best = t;
+            nrm[0] = x, nrm[1] = y, nrm[2] = z;
+        }
+    }
+    nlen = sqrt(best_area);
+    if (!(nlen > 0))
+        return 0;
+    {
+        const double *a = m->V + 3 * m->T[3 * best], *b = m->V + 3 * m->T[3 * best + 1],
+                     *d = m->V + 3 * m->T[3 * best + 2];
+        int k;
+        for (k = 0; k < 3; k++) {
+            c[k] = (a[k] + b[k] + d[k]) / 3.0;
+            nrm[k] = -nrm[k] / nlen; /* inward */
+        }
+    }
+    /* Möller–Trumbore against every other triangle. */
+    for (t = 0; t < m->nt; t++) {
+        const double *a = m->V + 3 * m->T[3 * t], *b = m->V + 3 * m->T[3 * t + 1],
+                     *d = m->V + 3 * m->T[3 * t + 2];
+        double e1[3], e2[3], p[3], q[3], s[3], det, inv, uu, vv, tt;
+        int k;
+        if (t == best)
+            continue;
+        for (k = 0; k < 3; k++)
+            e1[k] = b[k] - a[k], e2[k] = d[k] - a[k], s[k] = c[k] - a[k];
+        p[0] = nrm[1] * e2[2] - nrm[2] * e2[1];
+        p[1] = nrm[2] * e2[0] - nrm[0] * e2[2];
+        p[2] = nrm[0] * e2[1] - nrm[1] * e2[0];
+        det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
+        if (det == 0)
+            continue;
+        inv = 1.0 / det;
+        uu = (s[0] * p[0] + s[1] * p[1] + s[2] * p[2]) * inv;
+        if (uu < 0 || uu > 1)
+            continue;
+        q[0] = s[1] * e1[2] - s[2] * e1[1];
+        q[1] = s[2] * e1[0] - s[0] * e1[2];
+        q[2] = s[0] * e1[1] - s[1] * e1[0];
+        vv = (nrm[0] * q[0] + nrm[1] * q[1] + nrm[2] * q[2]) * inv;
+        if (vv < 0 || uu + vv > 1)
+            continue;
+        tt = (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) * inv;
+        if (tt > 0 && tt < tmin)
+            tmin = tt;
+    }
+    if (!isfinite(tmin))
+        return 0;
+    out[0] = c[0] + 0.5 * tmin * nrm[0];
+    out[1] = c[1] + 0.5 * tmin * nrm[1];
+    out[2] = c[2] + 0.5 * tmin * nrm[2];
+    return 1;
+}
+
+/* Midpoint subdivision (each triangle into four) until no edge is longer than h, at
+ * most 6 times. A midpoint is keyed by its edge, so neighbours split identically. */
+typedef struct edge_mid {
+    uint32_t a, b, mid;
+} edge_mid;
+
+static int cmp_edge_mid(const void *x, const void *y)
+{
+    const edge_mid *p = (const edge_mid *)x, *q = (const edge_mid *)y;
+    if (p->a != q->a)
+        return p->a < q->a ? -1 : 1;
+    if (p->b != q->b)
+        return p->b < q->b ? -1 : 1;
+    return 0;
+}
+
+static double longest_edge(const svam_mesh *m)
+{
+    double best = 0;
+    size_t t;
+    int e, k;
+    for (t = 0; t < m->nt; t++)
+        for (e = 0; e < 3; e++) {
+            const double *a = m->V + 3 * m->T[3 * t + e], *b = m->V + 3 * m->T[3 * t + (e + 1) % 3];
+            double d = 0;
+            for (k = 0; k < 3; k++)
+                d += (a[k] - b[k]) * (a[k] - b[k]);
+            if (d > best)
+                best = d;
+        }
+    return sqrt(best);
+}
+
+static svam_status subdivide_once(svam_ctx *ctx, const svam_mesh *in, svam_mesh *out)
+{
+    size_t ne = 3 * in->nt, t, i, nuniq = 0;
+    edge_mid *edges = (edge_mid *)svam__malloc_array(ctx, ne, sizeof *edges);
+    svam_mesh m = {0};
+    int e, k;
+    if (!edges)
+        return svam__nomem(ctx, "surface refinement");
+    for (t = 0; t < in->nt; t++)
+        for (e = 0; e < 3; e++) {
+            uint32_t a = in->T[3 * t + e], b = in->T[3 * t + (e + 1) % 3];
+            edges[3 * t + e].a = a < b ? a : b;
+            edges[3 * t + e].b = a < b ? b : a;
+        }
+    qsort(edges, ne, sizeof *edges, cmp_edge_mid);
+    for (i = 0; i < ne; i++)
+        if (nuniq == 0 || cmp_edge_mid(&edges[nuniq - 1], &edges[i]) != 0)
+            edges[nuniq++] = edges[i];
+    m.nv = in->nv + nuniq;
+    m.nt = 4 * in->nt;
+    m.V = (double *)svam__malloc_array(ctx, m.nv * 3, sizeof(double));
+    m.T = (uint32_t *)svam__malloc_array(ctx, m.nt * 3, sizeof(uint32_t));
+    if (!m.V || !m.T || m.nv > UINT32_MAX) {
+        svam__free(ctx, edges);
+        svam_mesh_free(ctx, &m);
+        return svam__nomem(ctx, "surface refinement");
+    }
+    memcpy(m.V, in->V, in->nv * 3 * sizeof(double));
+    for (i = 0; i < nuniq; i++) {
+        edges[i].mid = (uint32_t)(in->nv + i);
+        for (k = 0; k < 3; k++)
+            m.V[3 * (in->nv + i) + k] = 0.5 * (in->V[3 * edges[i].a + k] + in->V[3 * edges[i].b + k]);
+    }
+    for (t = 0; t < in->nt; t++) {
+        uint32_t v[3], mid[3];
+        uint32_t *T = m.T + 12 * t;
+        for (e = 0; e < 3; e++) {
+            edge_mid key, *hit;
+            uint32_t a = in->T[3 * t + e], b = in->T[3 * t + (e + 1) % 3];
+            v[e] = a;
+            key.a = a < b ? a : b;
+            key.b = a < b ? b : a;
+            hit = (edge_mid *)bsearch(&key, edges, nuniq, sizeof *edges, cmp_edge_mid);
+            mid[e] = hit->mid; /* every edge was inserted above */
+        }
+        T[0] = v[0], T[1] = mid[0], T[2] = mid[2];
+        T[3] = mid[0], T[4] = v[1], T[5] = mid[1];
+        T[6] = mid[2], T[7] = mid[1], T[8] = v[2];
+        T[9] = mid[0], T[10] = mid[1], T[11] = mid[2];
+    }
+    svam__free(ctx, edges);
+    *out = m;
+    return SVAM_OK;
+}
+
+static svam_status refine_surface(svam_ctx *ctx, const svam_mesh *in, double h,
+                                  size_t max_triangles, svam_mesh *out)
+{
+    svam_mesh cur;
+    svam_status st = svam_mesh_copy(ctx, in, &cur);
+    int round;
+    if (st)
+        return st;
+    for (round = 0; round < 6 && longest_edge(&cur) > h && 4 * cur.nt <= max_triangles;
+         round++) {
+        svam_mesh next;
+        st = subdivide_once(ctx, &cur, &next);
+        svam_mesh_free(ctx, &cur);
+        if (st)
+            return st;
+        cur = next;
+    }
+    *out = cur;
+    return SVAM_OK;
+}
+
+typedef struct plc_build {
+    svam__vec V;       /* doubles */
+    svam__vec T;       /* uint32 */
+    svam__vec marker;  /* int32 */
+    svam__vec holes;   /* doubles */
+    size_t comp_vertex_first; /* component vertices start here in V */
+    size_t *comp_vfirst;      /* #n+1: component c's vertices are [comp_vfirst[c], [c+1]) */
+} plc_build;
+
+static void plc_free(svam_ctx *ctx, plc_build *p)
+{
+    svam__vec_free(ctx, &p->V);
+    svam__vec_free(ctx, &p->T);
+    svam__vec_free(ctx, &p->marker);
+    svam__vec_free(ctx, &p->holes);
+    svam__free(ctx, p->comp_vfirst);
+    p->comp_vfirst = NULL;
+}
+
+static svam_status plc_add_mesh(svam_ctx *ctx, plc_build *p, const svam_mesh *m, int32_t marker)
+{
+    size_t base = p->V.len / 3, t;
+    svam_status st = svam__vec_push(ctx, &p->V, m->V, 3 * m->nv);
+    if (st)
+        return st;
+    for (t = 0; t < m->nt && !st; t++) {
+        uint32_t tri[3];
+        int k;
+        for (k = 0; k < 3; k++)
+            tri[k] = (uint32_t)(base + m->T[3 * t + k]);
+        st = svam__vec_push(ctx, &p->T, tri, 3);
+        if (!st)
+            st = svam__vec_push(ctx, &p->marker, &marker, 1);
+    }
+    return st;
+}
+
+static svam_status build_plc(svam_ctx *ctx, const svam_input *comps, size_t n,
+                             const svam_cells *cells, double h, plc_build *p)
+{
+    svam_status st;
+    size_t t, c;
+    svam__vec_init(&p->V, sizeof(double));
+    svam__vec_init(&p->T, sizeof(uint32_t));
+    svam__vec_init(&p->marker, sizeof(int32_t));
+    svam__vec_init(&p->holes, sizeof(double));
+    p->comp_vfirst = (size_t *)svam__calloc(ctx, n + 1, sizeof(size_t));
+    if (!p->comp_vfirst)
+        return svam__nomem(ctx, "PLC");
+    st = svam__vec_push(ctx, &p->V, cells->V, 3 * cells->nv);
+    for (t = 0; t < cells->nt && !st; t++) {
+        int32_t mk = cells->label[2 * t + 1] < 0 ? BOX_MARKER : INTERFACE_MARKER;
+        st = svam__vec_push(ctx, &p->T, cells->T + 3 * t, 3);
+        if (!st)
+            st = svam__vec_push(ctx, &p->marker, &mk, 1);
+    }
+    p->comp_vertex_first = cells->nv;
+    for (c = 0; c < n && !st; c++) {
+        svam_mesh fine;
+        double inside[3];
+        char what[160];
+        p->comp_vfirst[c] = p->V.len / 3;
+        st = refine_surface(ctx, comps[c].mesh, h, 200000, &fine);
+        if (st)
+            break;
+        st = plc_add_mesh(ctx, p, &fine, (int32_t)(COMPONENT_MARKER_BASE + c));
+        if (!st && !interior_point(&fine, inside)) {
+            component_label(comps, c, what, sizeof what);
+            st = svam__fail(ctx, SVAM_E_BAD_MESH, "%s: no interior point found (flat mesh?)",
+                            what);
+        }
+        if (!st)
+            st = svam__vec_push(ctx, &p->holes, inside, 3);
+        svam_mesh_free(ctx, &fine);
+    }
+    p->comp_vfirst[n] = p->V.len / 3;
+    if (!st && p->V.len / 3 > UINT32_MAX)
+        st = svam__fail(ctx, SVAM_E_LIMIT, "PLC has more than 2^32 vertices");
+    return st;
+}
+
+/* ---- stage 4: Dirichlet data, cells per tet --------------------------------------- */
+
+static svam_status dirichlet_from_faces(svam_ctx *ctx, const svam_tetmesh *tm, uint8_t **fixed,
+                                        double **u)
+{
+    size_t f;
+    *fixed = (uint8_t *)svam__calloc(ctx, tm->nv, 1);
+    *u = (double *)svam__calloc(ctx, tm->nv, sizeof(double));
+    if (!*fixed || !*u) {
+        svam__free(ctx, *fixed), svam__free(ctx, *u);
+        *fixed = NULL, *u = NULL;
+        return svam__nomem(ctx, "boundary conditions");
+    }
+    /* Cell boundaries first (u = 1), then component surfaces (u = 0): a vertex on both
+     * would be a component touching a cell wall, which the cells stage refuses. */
+    for (f = 0; f < tm->nf; f++)
+        if (tm->fmarker[f] == INTERFACE_MARKER || tm->fmarker[f] == BOX_MARKER) {
+            int k;
+            for (k = 0; k < 3; k++)
+                (*fixed)[tm->F[3 * f + k]] = 1, (*u)[tm->F[3 * f + k]] = 1.0;
+        }
+    for (f = 0; f < tm->nf; f++)
+        if (tm->fmarker[f] >= COMPONENT_MARKER_BASE) {
+            int k;
+            for (k = 0; k < 3; k++)
+                (*fixed)[tm->F[3 * f + k]] = 1, (*u)[tm->F[3 * f + k]] = 0.0;
+        }
+    return SVAM_OK;
+}
+
+/* Cell of each tet: TetGen numbers the regions the interfaces enclose; a region's cell
+ * is the component whose surface vertices its tets touch. */
+static svam_status tet_cells(svam_ctx *ctx, const svam_tetmesh *tm, const plc_build *p,
+                             size_t n, int32_t **out)
+{
+    int32_t rmax = 0, *region_cell, *cell;
+    size_t t, c;
+    for (t = 0; t < tm->nt; t++)
+        if (tm->region[t] > rmax)
+            rmax = tm->region[t];
+    region_cell = (int32_t *)svam__malloc_array(ctx, (size_t)rmax + 1, sizeof(int32_t));
+    cell = (int32_t *)svam__malloc_array(ctx, tm->nt, sizeof(int32_t));
+    if (!region_cell || !cell) {
+        svam__free(ctx, region_cell), svam__free(ctx, cell);
+        return svam__nomem(ctx, "cells per tet");
+    }
+    for (t = 0; t <= (size_t)rmax; t++)
+        region_cell[t] = -1;
+    for (t = 0; t < tm->nt; t++) {
+        int k;
+        if (tm->region[t] < 0)
+            continue;
+        for (k = 0; k < 4; k++) {
+            size_t v = tm->T[4 * t + k];
+            if (v >= p->comp_vertex_first && v < p->comp_vfirst[n]) {
+                for (c = 0; c < n; c++)
+                    if (v >= p->comp_vfirst[c] && v < p->comp_vfirst[c + 1])
+                        region_cell[tm->region[t]] = (int32_t)c;
+                break;
+            }
+        }
+    }
+    for (t = 0; t < tm->nt; t++)
+        cell[t] = tm->region[t] >= 0 ? region_cell[tm->region[t]] : -1;
+    svam__free(ctx, region_cell);
+    *out = cell;
+    return SVAM_OK;
+}
+
+/* ---- stage 7: layer thickness inside the outline ----------------------------------- */
+
+/* Generalised winding number of a closed mesh at p (1 inside, 0 outside). */
+static double winding_number(const svam_mesh *m, const double p[3])
+{
+    double sum = 0;
+    size_t t;
+    for (t = 0; t < m->nt; t++) {
+        double a[3], b[3], c[3], la, lb, lc, det, den;
+        int k;
+        for (k = 0; k < 3; k++) {
+            a[k] = m->V[3 * m->T[3 * t] + k] - p[k];
+            b[k] = m->V[3 * m->T[3 * t + 1] + k] - p[k];
+            c[k] = m->V[3 * m->T[3 * t + 2] + k] - p[k];
+        }
+        la = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+        lb = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+        lc = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+              a[2] * (b[0] * c[1] - b[1] * c[0]);
+        den = la * lb * lc + (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) * lc +
+              (b[0] * c[0] + b[1] * c[1] + b[2] * c[2]) * la +
+              (c[0] * a[0] + c[1] * a[1] + c[2] * a[2]) * lb;
+        sum += 2.0 * atan2(det, den);
+    }
+    return sum / (4.0 * 3.14159265358979323846);
+}
+
+static svam_status layer_thickness(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
+                                   const svam_mesh *outline, const svam_options *o,
+                                   svam_report *rep)
+{
+    double *grad = (double *)svam__malloc_array(ctx, tm->nt * 3, sizeof(double));
+    double obox[6] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL};
+    double wsum = 0, tsum = 0, band_m1 = 2.0 * o->fill / o->layers,
+           band_m2 = 2.0 * (1.0 - o->fill) / o->layers;
+    double thin = band_m1 < band_m2 ? band_m1 : band_m2;
+    double thick = band_m1 > band_m2 ? band_m1 : band_m2;
+    size_t t, stride = 1;
+    svam_status st;
+    if (!grad)
+        return svam__nomem(ctx, "layer thickness");
+    st = svam_fem_gradient(ctx, tm, u, grad);
+    if (st) {
+        svam__free(ctx, grad);
+        return st;
+    }
+    if (o->layers == 1)
+        thin = thick = 1.0;
+    if (outline) {
+        svam_mesh_bbox(outline, obox);
+        /* Bound the cost of the winding numbers to about 2e8 triangle visits. */
+        if (tm->nt * outline->nt > 200000000u)
+            stride = (tm->nt * outline->nt) / 200000000u + 1;
+    }
+    rep->t_max = 0, rep->t_min = HUGE_VAL;
+    for (t = 0; t < tm->nt; t += stride) {
+        double c[3] = {0, 0, 0}, g, vol, e1[3], e2[3], e3[3];
+        int k;
+        for (k = 0; k < 4; k++) {
+            const double *v = tm->V + 3 * tm->T[4 * t + k];
+            c[0] += 0.25 * v[0], c[1] += 0.25 * v[1], c[2] += 0.25 * v[2];
+        }
+        if (c[0] < obox[0] || c[1] < obox[1] || c[2] < obox[2] || c[0] > obox[3] ||
+            c[1] > obox[4] || c[2] > obox[5])
+            continue;
+        if (outline && winding_number(outline, c) < 0.5)
+            continue;
+        g = sqrt(grad[3 * t] * grad[3 * t] + grad[3 * t + 1] * grad[3 * t + 1] +
+                 grad[3 * t + 2] * grad[3 * t + 2]);
+        if (!(g > 0))
+            continue;
+        for (k = 0; k < 3; k++) {
+            const double *a = tm->V + 3 * tm->T[4 * t];
+            e1[k] = tm->V[3 * tm->T[4 * t + 1] + k] - a[k];
+            e2[k] = tm->V[3 * tm->T[4 * t + 2] + k] - a[k];
+            e3[k] = tm->V[3 * tm->T[4 * t + 3] + k] - a[k];
+        }
+        vol = (e1[0] * (e2[1] * e3[2] - e2[2] * e3[1]) - e1[1] * (e2[0] * e3[2] - e2[2] * e3[0]) +
+               e1[2] * (e2[0] * e3[1] - e2[1] * e3[0])) / 6.0;
+        if (thick / g > rep->t_max)
+            rep->t_max = thick / g;
+        if (thin / g < rep->t_min)
+            rep->t_min = thin / g;
+        wsum += vol;
+        tsum += vol * 0.5 * (band_m1 + band_m2) / g;
+    }
+    svam__free(ctx, grad);
+    if (!(rep->t_min < HUGE_VAL))
+        rep->t_min = 0;
+    rep->t_mean = wsum > 0 ? tsum / wsum : 0;
+    return SVAM_OK;
+}
+
+/* ---- the whole pipeline ------------------------------------------------------------ */
+
+typedef struct pipeline {
+    svam_cells cells;
+    plc_build plc;
+    svam_layers_result layers;
+    uint8_t *fixed;
+} pipeline;
+
+static void pipeline_free(svam_ctx *ctx, pipeline *p)
+{
+    svam_cells_free(ctx, &p->cells);
+    plc_free(ctx, &p->plc);
+    svam_layers_result_free(ctx, &p->layers);
+    svam__free(ctx, p->fixed);
+}
+
+static size_t count_shells(svam_ctx *ctx, const svam_mesh *m)
+{
+    svam_mesh_report r;
+    svam_diagnose_options d;
+    svam_diagnose_options_init(&d);
+    d.skip_self_intersections = 1;
+    if (svam_mesh_diagnose(ctx, m, &d, &r))
+        return 0;
+    return r.shells;
+}
+
+static svam_status clip_to_outline(svam_ctx *ctx, const svam_mesh *solid,
+                                   const svam_mesh *outline, svam_mesh *out)
+{
+    svam_csg_result cr;
+    svam_status st;
+    if (solid->nt == 0)
+        return svam_mesh_copy(ctx, solid, out);
+    st = svam_csg_boolean(ctx, solid, outline, SVAM_CSG_INTERSECTION, NULL, &cr);
+    if (st)
+        return st;
+    *out = cr.mesh;
+    memset(&cr.mesh, 0, sizeof cr.mesh);
+    svam_csg_result_free(ctx, &cr);
+    return SVAM_OK;
+}
+
+static svam_status components_in_outline_volume(svam_ctx *ctx, const svam_input *comps,
+                                                size_t n, const svam_mesh *outline,
+                                                double *vol)
+{
+    size_t c;
+    *vol = 0;
+    for (c = 0; c < n; c++) {
+        svam_mesh clipped = {0};
+        svam_status st = outline ? clip_to_outline(ctx, comps[c].mesh, outline, &clipped)
+                                 : svam_mesh_copy(ctx, comps[c].mesh, &clipped);
+        if (st)
+            return st;
+        *vol += svam_mesh_volume(&clipped);
+        svam_mesh_free(ctx, &clipped);
+    }
+    return SVAM_OK;
+}
+
+static svam_status check_output(svam_ctx *ctx, const svam_mesh *m, const char *name)
+{
+    svam_mesh_report r;
+    char buf[200];
+    svam_status st;
+    if (m->nt == 0)
+        return SVAM_OK;
+    st = svam_mesh_diagnose(ctx, m, NULL, &r);
+    if (st)
+        return st;
+    if (!svam_mesh_report_is_solid(&r)) {
+        svam_mesh_report_describe(&r, buf, sizeof buf);
+        return svam__fail(ctx, SVAM_E_INTERNAL,
+                          "%s failed its final check: %s (please report this input)", name,
+                          buf);
+    }
+    return SVAM_OK;
+}
+
+static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
+                       const svam_mesh *outline, const svam_options *o, pipeline *p,
+                       svam_result *res)
+{
+    svam_report *rep = &res->report;
+    svam_cells_options co;
+    svam_tet_options to;
+    svam_solver_options so;
+    svam_solver_report sr;
+    svam_layers_options lo;
+    svam_plc plc;
+    svam_mesh *meshes = NULL;
+    double t0 = now_seconds(), t, h_mesh, side;
+    svam_status st;
+    size_t c;
+    int k;
+
+    /* 1. validate */
+    st = validate_inputs(ctx, comps, n, outline);
+    if (st)
+        return st;
+    rep->components = n;
+    rep->t_validate = now_seconds() - t0;
+
+    /* 2. Voronoi cells */
+    t = now_seconds();
+    meshes = (svam_mesh *)svam__malloc_array(ctx, n, sizeof *meshes);
+    if (!meshes)
+        return svam__nomem(ctx, "component list");
+    for (c = 0; c < n; c++)
+        meshes[c] = *comps[c].mesh;
+    svam_cells_options_init(&co);
+    co.box_scale = o->box_scale;
+    co.spacing = o->spacing;
+    if (outline) {
+        co.has_extra_bbox = 1;
+        svam_mesh_bbox(outline, co.extra_bbox);
+    }
+    st = svam_voronoi_cells(ctx, meshes, n, &co, &p->cells);
+    svam__free(ctx, meshes);
+    if (st)
+        return st;
+    rep->sites = p->cells.nsites;
+    rep->delaunay_tets = p->cells.ntets;
+    rep->cell_triangles = p->cells.nt;
+    rep->spacing_used = p->cells.spacing;
+    memcpy(rep->box, p->cells.box, sizeof rep->box);
+    rep->t_cells = now_seconds() - t;
+    if ((st = svam__progress(ctx, "cells", 1.0)))
+        return st;
+
+    /* 3. tetrahedral mesh of the box minus the components */
+    t = now_seconds();
+    h_mesh = o->mesh_size > 0 ? o->mesh_size : p->cells.spacing;
+    st = build_plc(ctx, comps, n, &p->cells, h_mesh, &p->plc);
+    if (st)
+        return st;
+    memset(&plc, 0, sizeof plc);
+    plc.V = (const double *)p->plc.V.data;
+    plc.nv = p->plc.V.len / 3;
+    plc.T = (const uint32_t *)p->plc.T.data;
+    plc.nt = p->plc.T.len / 3;
+    plc.marker = (const int32_t *)p->plc.marker.data;
+    plc.holes = (const double *)p->plc.holes.data;
+    plc.nholes = p->plc.holes.len / 3;
+    svam_tet_options_init(&to);
+    to.radius_edge_ratio = o->quality;
+    side = p->cells.box[3] - p->cells.box[0];
+    to.max_volume = pow(side / 12.0, 3) / 8.48528137423857; /* regular tet of edge side/12 */
+    if (o->mesh_size > 0)
+        to.max_volume = pow(o->mesh_size * 4.0, 3) / 8.48528137423857;
+    to.max_tets = o->max_tets ? o->max_tets : 20000000u;
+    st = svam_tet_mesh_plc(ctx, &plc, &to, &res->tets);
+    if (st)
+        return st;
+    rep->tet_vertices = res->tets.nv;
+    rep->tets = res->tets.nt;
+    st = tet_cells(ctx, &res->tets, &p->plc, n, &res->tet_cell);
+    if (st)
+        return st;
+    rep->t_tetgen = now_seconds() - t;
+    if ((st = svam__progress(ctx, "tetgen", 1.0)))
+        return st;
+
+    /* 4. Laplace: u = 0 on components, 1 on cell walls */
+    t = now_seconds();
+    st = dirichlet_from_faces(ctx, &res->tets, &p->fixed, &res->u);
+    if (st)
+        return st;
+    svam_solver_options_init(&so);
+    so.rel_tol = o->solver_tol;
+    so.max_iter = 5000;
+    svam_solver_report_init(&sr);
+    st = svam_fem_solve_laplace(ctx, &res->tets, p->fixed, res->u, &so, &sr);
+    if (st)
+        return st;
+    rep->unknowns = sr.unknowns;
+    rep->cg_iterations = sr.iterations;
+    rep->cg_residual = sr.rel_residual;
+    rep->t_fem = now_seconds() - t;
+
+    /* 5. layers */
+    t = now_seconds();
+    svam_layers_options_init(&lo);
+    lo.layers = o->layers;
+    lo.fill = o->fill;
+    st = svam_layers_build(ctx, &res->tets, res->u, &lo, &p->layers);
+    if (st)
+        return st;
+    rep->t_layers = now_seconds() - t;
+    if ((st = svam__progress(ctx, "layers", 1.0)))
+        return st;
+
+    /* 6. clip to the outline */
+    t = now_seconds();
+    for (k = 0; k < 2; k++) {
+        if (outline)
+            st = clip_to_outline(ctx, &p->layers.material[k], outline, &res->material[k]);
+        else {
+            res->material[k] = p->layers.material[k];
+            memset(&p->layers.material[k], 0, sizeof(svam_mesh));
+        }
+        if (st)
+            return st;
+        if ((st = svam__progress(ctx, "clip", 0.5 * (k + 1))))
+            return st;
+    }
+    rep->t_clip = now_seconds() - t;
+
+    /* 7. check and report */
+    t = now_seconds();
+    for (k = 0; k < 2; k++) {
+        if (o->check_outputs) {
+            st = check_output(ctx, &res->material[k], k ? "material_2" : "material_1");
+            if (st)
+                return st;
+        }
+        rep->volume[k] = svam_mesh_volume(&res->material[k]);
+        rep->output_triangles[k] = res->material[k].nt;
+        rep->output_shells[k] = count_shells(ctx, &res->material[k]);
+    }
+    st = components_in_outline_volume(ctx, comps, n, outline, &rep->volume_components);
+    if (st)
+        return st;
+    if (outline)
+        rep->volume_outline = svam_mesh_volume(outline);
+    else {
+        const double *b = p->cells.box;
+        rep->volume_outline = (b[3] - b[0]) * (b[4] - b[1]) * (b[5] - b[2]);
+    }
+    rep->volume_error = fabs(rep->volume[0] + rep->volume[1] + rep->volume_components -
+                             rep->volume_outline) / rep->volume_outline;
+    rep->fill_measured = rep->volume[0] + rep->volume[1] > 0
+                             ? rep->volume[0] / (rep->volume[0] + rep->volume[1])
+                             : 0;
+    st = layer_thickness(ctx, &res->tets, res->u, outline, o, rep);
+    if (st)
+        return st;
+    svam__report_physics(rep, o);
+    if (rep->t_min > 0 && rep->t_min < o->min_wall)
+        svam__report_warn(rep, "thinnest layer %.3g mm is below the printable wall %.3g mm",
+                          rep->t_min, o->min_wall);
+    if (o->design_frequency > 0 && rep->f_c > 0 && o->design_frequency > rep->f_c)
+        svam__report_warn(rep,
+                          "design frequency %.4g GHz is above f_c = %.4g GHz: the layers are "
+                          "too thick for the effective medium to hold",
+                          o->design_frequency * 1e-9, rep->f_c * 1e-9);
+    if (rep->volume_error > 1e-6)
+        svam__report_warn(rep, "volume balance off by %.3g (relative)", rep->volume_error);
+    rep->t_check = now_seconds() - t;
+    rep->t_total = now_seconds() - t0;
+    return svam__progress(ctx, "check", 1.0);
+}
+
+svam_status svam_generate(svam_ctx *ctx, const svam_input *components, size_t n,
+                          const svam_mesh *outline, const svam_options *opt,
+                          svam_result *out)
+{
+    svam_options defaults;
+    pipeline p;
+    svam_status st;
+    memset(out, 0, sizeof *out);
+    memset(&p, 0, sizeof p);
+    out->report.struct_size = sizeof out->report;
+    if (!opt) {
+        svam_options_init(&defaults);
+        opt = &defaults;
+    }
+    st = check_options(ctx, opt);
+    if (!st)
+        st = run(ctx, components, n, outline, opt, &p, out);
+    pipeline_free(ctx, &p);
+    if (st)
+        svam_result_free(ctx, out);
+    return st;
+}
+
+void svam_result_free(svam_ctx *ctx, svam_result *res)
+{
+    if (!res)
+        return;
+    svam_mesh_free(ctx, &res->material[0]);
+    svam_mesh_free(ctx, &res->material[1]);
+    svam_tetmesh_free(ctx, &res->tets);
+    svam__free(ctx, res->u);
+    svam__free(ctx, res->tet_cell);
+    memset(res, 0, sizeof *res);
+}

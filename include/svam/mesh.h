@@ -1,0 +1,183 @@
+/* svam/mesh.h — the triangle-mesh core: bounding box, signed volume, diagnosis
+ * (closed, manifold, oriented, outward, self-intersections) and the repairs a user asks for.
+ *
+ * The mesh type is svam_mesh of svam/common.h: V is #nv×3 doubles, T is #nt×3 uint32,
+ * triangles counter-clockwise seen from outside (right-hand normal points out).
+ *
+ * How the diagnosis sees a mesh:
+ *   - Vertices are first welded by EXACT coordinate equality (0.0 == -0.0); every count
+ *     below is about the welded mesh. Indices this module reports (first offending edge,
+ *     vertex, triangle) are indices into the caller's arrays: for a welded vertex, the
+ *     smallest input index with those coordinates.
+ *   - A triangle with a repeated (welded) vertex is "combinatorially degenerate": it is
+ *     counted in degenerate_triangles and otherwise ignored (it has no edges, joins no
+ *     shell). A triangle with three distinct but collinear vertices (zero area, decided
+ *     exactly) is also counted as degenerate, but it keeps its edges, since it may be
+ *     what closes the surface; it is skipped by the self-intersection test.
+ *   - An edge is an unordered pair of welded vertices; its uses are the triangles that
+ *     have it. Used once: boundary. More than twice: non-manifold. Twice in the same
+ *     direction: misoriented.
+ *   - A vertex is non-manifold when the triangles around it form more than one fan
+ *     (groups of triangles joined through edges at that vertex), e.g. two cubes touching
+ *     at a corner. Vertices of a non-manifold EDGE are not counted here unless they also
+ *     have several fans.
+ *   - Shells are the connected components of triangles joined by shared edges.
+ *   - Sign conventions: volume is Σ det[a, b, c]/6 over the triangles, positive for a
+ *     closed surface whose triangles are counter-clockwise seen from outside.
+ *
+ * Preconditions of every function here: coordinates are finite, indices < nv (both are
+ * checked: SVAM_E_INVALID_ARG with the offending triangle/vertex named).
+ */
+#ifndef SVAM_MESH_H
+#define SVAM_MESH_H
+
+#include "svam/common.h"
+#include "svam/predicates.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* "No such element" in the first-offender fields of svam_mesh_report. */
+#define SVAM_NONE UINT32_MAX
+
+/* Axis-aligned bounding box of the vertices that triangles use, as
+ * {xmin, ymin, zmin, xmax, ymax, zmax}. With no triangles: all six zero. */
+void svam_mesh_bbox(const svam_mesh *m, double bbox[6]);
+
+/* Signed volume Σ det[a, b, c]/6 (see the sign convention above), summed with
+ * compensated (Neumaier) summation of terms taken relative to the bbox centre, so that a
+ * closed mesh far from the origin loses no precision. Meaningful for closed meshes. */
+double svam_mesh_volume(const svam_mesh *m);
+
+typedef struct svam_diagnose_options {
+    size_t struct_size;           /* = sizeof(svam_diagnose_options); set by _init */
+    int skip_self_intersections;  /* nonzero: do not run the (expensive) intersection test;
+                                     report.self_intersections_tested is then 0 */
+} svam_diagnose_options;
+
+/* Defaults: everything tested. */
+void svam_diagnose_options_init(svam_diagnose_options *opt);
+
+typedef struct svam_mesh_report {
+    size_t struct_size;           /* = sizeof(svam_mesh_report); set by diagnose */
+    size_t triangles;             /* nt of the input */
+    size_t vertices;              /* distinct vertex positions (exact weld) among all nv */
+    size_t unreferenced_vertices; /* distinct positions no triangle uses (not a defect) */
+    size_t boundary_edges;        /* edges used once */
+    size_t nonmanifold_edges;     /* edges used more than twice */
+    size_t misoriented_edges;     /* edges used twice in the same direction */
+    size_t nonmanifold_vertices;  /* vertices with more than one fan */
+    size_t degenerate_triangles;  /* repeated vertex, or three collinear vertices (exact) */
+    size_t duplicate_triangles;   /* triangles whose vertex set equals an earlier one's */
+    size_t self_intersections;    /* improperly intersecting pairs of non-degenerate
+                                     triangles (exact): pairs that meet anywhere except in
+                                     the vertices/edge they share */
+    int self_intersections_tested;/* 1 if self_intersections was computed */
+    size_t shells;                /* connected components (see above) */
+    int closed;                   /* at least one triangle and no boundary edge */
+    int oriented;                 /* no misoriented edge */
+    int outward;                  /* every shell closed and consistently oriented, and each
+                                     shell's signed volume has the sign its nesting calls
+                                     for: positive when inside an even number of the other
+                                     shells (exact ray parity), negative when odd. */
+    double volume;                /* signed volume (svam_mesh_volume) */
+    double bbox[6];               /* svam_mesh_bbox */
+    /* First offenders (input indices, SVAM_NONE when there is none). "First" is in a
+     * deterministic order: edges by welded vertex ids, triangles by index. */
+    uint32_t first_boundary_edge[2];
+    uint32_t first_nonmanifold_edge[2];
+    uint32_t first_misoriented_edge[2];
+    uint32_t first_nonmanifold_vertex;
+    uint32_t first_degenerate_triangle;
+    uint32_t first_duplicate_triangle[2];  /* [earlier, later] */
+    uint32_t first_intersecting_pair[2];   /* smallest pair (i < j) in (i, j) order */
+    uint32_t first_inverted_shell_triangle;/* a triangle of the first shell whose volume
+                                              has the wrong sign */
+} svam_mesh_report;
+
+/* Diagnose m. opt may be NULL (defaults). On failure *out is zeroed.
+ * Cost: O(T log T) plus the intersection test (BVH broad phase, exact narrow phase;
+ * about a second per million triangles of a smooth surface on one core).
+ * Errors: SVAM_E_INVALID_ARG (index out of range, non-finite coordinate, too many
+ * vertices for uint32 ids), SVAM_E_NOMEM. */
+svam_status svam_mesh_diagnose(svam_ctx *ctx, const svam_mesh *m,
+                               const svam_diagnose_options *opt, svam_mesh_report *out);
+
+/* 1 when the report describes a valid solid: closed, oriented, outward, no non-manifold
+ * edge or vertex, no degenerate or duplicate triangle, and (if tested) no
+ * self-intersection. */
+int svam_mesh_report_is_solid(const svam_mesh_report *r);
+
+/* Write the first defect of r as a one-line message (e.g. "4 boundary edges, the mesh is
+ * open (first: vertices 10-11)") into buf (always NUL-terminated; truncated to size).
+ * "valid solid" when there is none. */
+void svam_mesh_report_describe(const svam_mesh_report *r, char *buf, size_t size);
+
+/* Diagnose m (with the self-intersection test) and return SVAM_OK if it is a valid solid,
+ * else SVAM_E_BAD_MESH with a message prefixed by what, e.g.
+ * "component 2 (relay.stl): 4 boundary edges, the mesh is open (first: vertices 10-11)".
+ * what may be NULL ("mesh"). */
+svam_status svam_mesh_require_solid(svam_ctx *ctx, const svam_mesh *m, const char *what);
+
+/* ---- Repairs -------------------------------------------------------------------------
+ * Applied in this order, each only when its flag is set. Nothing is done silently: every
+ * change is counted in svam_repair_report (and logged through ctx->log at level 0). */
+enum {
+    SVAM_REPAIR_WELD = 1u << 0,        /* merge vertices with identical coordinates */
+    SVAM_REPAIR_WELD_NEAR = 1u << 1,   /* merge vertices closer than weld_tolerance
+                                          (Euclidean, transitively: clusters linked by
+                                          such pairs); a cluster keeps the coordinates of
+                                          its smallest-index vertex */
+    SVAM_REPAIR_DEGENERATE = 1u << 2,  /* drop triangles with a repeated vertex or zero
+                                          area (exact); runs after the welds */
+    SVAM_REPAIR_DUPLICATES = 1u << 3,  /* drop triangles whose vertex set repeats an
+                                          earlier triangle's (the first one is kept) */
+    SVAM_REPAIR_ORIENT = 1u << 4,      /* make each shell consistently oriented: breadth-
+                                          first over edges used exactly twice, starting from
+                                          the shell's lowest-index triangle, which keeps its
+                                          orientation */
+    SVAM_REPAIR_OUTWARD = 1u << 5,     /* flip closed shells whose signed volume has the
+                                          wrong sign for their nesting (outer shells
+                                          positive, a shell inside an odd number of others
+                                          negative) */
+    SVAM_REPAIR_UNREFERENCED = 1u << 6,/* drop vertices no triangle uses (renumbering
+                                          keeps the order of the rest) */
+    SVAM_REPAIR_ALL = 0x7Fu & ~(1u << 1)/* everything except near welding */
+};
+
+typedef struct svam_repair_options {
+    size_t struct_size;     /* = sizeof(svam_repair_options); set by _init */
+    unsigned flags;         /* SVAM_REPAIR_* ; default 0 (a plain copy) */
+    double weld_tolerance;  /* for SVAM_REPAIR_WELD_NEAR: > 0 and finite; default 0 */
+} svam_repair_options;
+
+void svam_repair_options_init(svam_repair_options *opt);
+
+typedef struct svam_repair_report {
+    size_t struct_size;              /* = sizeof(svam_repair_report) */
+    size_t vertices_welded;          /* vertices removed by the exact weld */
+    size_t vertices_welded_near;     /* vertices removed by the near weld */
+    size_t degenerate_removed;       /* triangles dropped as degenerate */
+    size_t duplicates_removed;       /* triangles dropped as duplicates */
+    size_t triangles_flipped;        /* triangles flipped to make shells consistent */
+    size_t shells_nonorientable;     /* shells where no consistent orientation exists
+                                        (e.g. a Möbius strip); left as found */
+    size_t shells_flipped;           /* closed shells flipped to face outward */
+    size_t shells_outward_skipped;   /* shells the outward repair had to leave as they
+                                        are: open, not consistently oriented or of zero
+                                        volume (their inside is not defined) */
+    size_t unreferenced_removed;     /* vertices dropped as unused */
+} svam_repair_report;
+
+/* Repair in into *out (a new mesh owned by the caller; free with svam_mesh_free). in is
+ * not modified. rep may be NULL. Triangle order is kept (minus dropped triangles);
+ * vertex order is kept (minus merged/dropped vertices). On failure *out and *rep are
+ * zeroed. Errors: SVAM_E_INVALID_ARG (bad tolerance or mesh), SVAM_E_NOMEM. */
+svam_status svam_mesh_repair(svam_ctx *ctx, const svam_mesh *in, const svam_repair_options *opt,
+                             svam_mesh *out, svam_repair_report *rep);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

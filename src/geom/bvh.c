@@ -1,0 +1,292 @@
+/* geom/bvh.c — bounding-volume hierarchy over axis-aligned boxes: box queries, all
+ * overlapping pairs of one tree (self) or two trees.
+ * Based on: top-down median-split BVH (Kay & Kajiya 1986; Ericson, "Real-Time Collision
+ * Detection", 2005, ch. 6) and simultaneous descent of two trees for pair queries. */
+#include "internal.h"
+
+#define LEAF_SIZE 4
+
+typedef struct build_state {
+    svam__bvh *b;
+    double *centre; /* #n×3 box centres */
+    size_t next;    /* next free node */
+} build_state;
+
+static int box_overlap(const double *a, const double *b)
+{
+    return a[0] <= b[3] && b[0] <= a[3] && a[1] <= b[4] && b[1] <= a[4] && a[2] <= b[5] &&
+           b[2] <= a[5];
+}
+
+/* (centre[axis], index) total order, so the split never depends on the algorithm */
+static int less_on(const double *centre, int axis, uint32_t i, uint32_t j)
+{
+    double a = centre[3 * (size_t)i + (size_t)axis], b = centre[3 * (size_t)j + (size_t)axis];
+    return a < b || (a == b && i < j);
+}
+
+/* Quickselect: put the k-th smallest of p[0..n) at p[k], smaller ones before it. */
+static void select_kth(const double *centre, int axis, uint32_t *p, size_t n, size_t k)
+{
+    size_t lo = 0, hi = n - 1;
+    while (hi > lo) {
+        size_t mid = lo + (hi - lo) / 2, i, j;
+        uint32_t pivot, tmp;
+        /* median of three keeps sorted inputs (common: meshes in scan order) linear */
+        if (less_on(centre, axis, p[mid], p[lo]))
+            tmp = p[mid], p[mid] = p[lo], p[lo] = tmp;
+        if (less_on(centre, axis, p[hi], p[lo]))
+            tmp = p[hi], p[hi] = p[lo], p[lo] = tmp;
+        if (less_on(centre, axis, p[hi], p[mid]))
+            tmp = p[hi], p[hi] = p[mid], p[mid] = tmp;
+        pivot = p[mid];
+        i = lo;
+        j = hi;
+        while (i <= j) {
+            while (less_on(centre, axis, p[i], pivot))
+                i++;
+            while (less_on(centre, axis, pivot, p[j]))
+                j--;
+            if (i <= j) {
+                tmp = p[i], p[i] = p[j], p[j] = tmp;
+                i++;
+                if (j == 0)
+                    break;
+                j--;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            return;
+    }
+}
+
+static void node_box(const svam__bvh *b, size_t first, size_t count, double *out)
+{
+    size_t i;
+    int k;
+    for (k = 0; k < 3; k++) {
+        out[k] = b->box[6 * (size_t)b->perm[first] + (size_t)k];
+        out[k + 3] = b->box[6 * (size_t)b->perm[first] + 3 + (size_t)k];
+    }
+    for (i = first + 1; i < first + count; i++) {
+        const double *q = b->box + 6 * (size_t)b->perm[i];
+        for (k = 0; k < 3; k++) {
+            if (q[k] < out[k])
+                out[k] = q[k];
+            if (q[k + 3] > out[k + 3])
+                out[k + 3] = q[k + 3];
+        }
+    }
+}
+
+/* Recursion depth is about log2(n / LEAF_SIZE): the median split halves every range. */
+static void build_node(build_state *s, size_t node, size_t first, size_t count)
+{
+    svam__bvh *b = s->b;
+    double *nb = b->nbox + 6 * node;
+    node_box(b, first, count, nb);
+    if (count <= LEAF_SIZE) {
+        b->left[node] = SVAM_NONE;
+        b->first[node] = (uint32_t)first;
+        b->count[node] = (uint32_t)count;
+    } else {
+        double ext[3];
+        int axis = 0, k;
+        size_t half = count / 2, l = s->next;
+        for (k = 0; k < 3; k++)
+            ext[k] = nb[k + 3] - nb[k];
+        if (ext[1] > ext[axis])
+            axis = 1;
+        if (ext[2] > ext[axis])
+            axis = 2;
+        select_kth(s->centre, axis, b->perm + first, count, half);
+        s->next += 2;
+        b->left[node] = (uint32_t)l;
+        b->first[node] = (uint32_t)first;
+        b->count[node] = 0;
+        build_node(s, l, first, half);
+        build_node(s, l + 1, first + half, count - half);
+    }
+}
+
+void svam__bvh_free(svam_ctx *ctx, svam__bvh *b)
+{
+    svam__free(ctx, b->nbox);
+    svam__free(ctx, b->left);
+    svam__free(ctx, b->first);
+    svam__free(ctx, b->count);
+    svam__free(ctx, b->perm);
+    svam__free(ctx, b->box);
+    memset(b, 0, sizeof *b);
+}
+
+svam_status svam__bvh_build(svam_ctx *ctx, const double *boxes, size_t n, svam__bvh *out)
+{
+    build_state s;
+    size_t i, maxnodes = n ? 2 * n : 1;
+    memset(out, 0, sizeof *out);
+    if (n >= (size_t)UINT32_MAX / 2)
+        return svam__fail(ctx, SVAM_E_LIMIT, "too many boxes for the BVH (%zu)", n);
+    out->n = n;
+    out->nbox = (double *)svam__malloc_array(ctx, 6 * maxnodes, sizeof(double));
+    out->left = (uint32_t *)svam__malloc_array(ctx, maxnodes, sizeof(uint32_t));
+    out->first = (uint32_t *)svam__malloc_array(ctx, maxnodes, sizeof(uint32_t));
+    out->count = (uint32_t *)svam__malloc_array(ctx, maxnodes, sizeof(uint32_t));
+    out->perm = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
+    out->box = (double *)svam__malloc_array(ctx, 6 * n, sizeof(double));
+    s.centre = (double *)svam__malloc_array(ctx, 3 * n, sizeof(double));
+    if (!out->nbox || !out->left || !out->first || !out->count || !out->perm || !out->box ||
+        !s.centre) {
+        svam__free(ctx, s.centre);
+        svam__bvh_free(ctx, out);
+        return svam__nomem(ctx, "BVH");
+    }
+    if (n == 0) {
+        svam__free(ctx, s.centre);
+        out->nnodes = 0;
+        return SVAM_OK;
+    }
+    memcpy(out->box, boxes, 6 * n * sizeof(double));
+    for (i = 0; i < n; i++) {
+        int k;
+        out->perm[i] = (uint32_t)i;
+        for (k = 0; k < 3; k++)
+            s.centre[3 * i + (size_t)k] = 0.5 * boxes[6 * i + (size_t)k] + 0.5 * boxes[6 * i + 3 + (size_t)k];
+    }
+    s.b = out;
+    s.next = 1;
+    build_node(&s, 0, 0, n);
+    out->nnodes = s.next;
+    svam__free(ctx, s.centre);
+    return SVAM_OK;
+}
+
+/* ---- traversal ---------------------------------------------------------------------- */
+
+typedef struct node_pair {
+    uint32_t a, b;
+} node_pair;
+
+svam_status svam__bvh_query(svam_ctx *ctx, const svam__bvh *b, const double q[6],
+                            svam__bvh_hit_fn fn, void *user)
+{
+    svam__vec stack;
+    svam_status st = SVAM_OK;
+    uint32_t root = 0;
+    if (b->nnodes == 0)
+        return SVAM_OK;
+    svam__vec_init(&stack, sizeof(uint32_t));
+    st = svam__vec_push(ctx, &stack, &root, 1);
+    while (st == SVAM_OK && stack.len > 0) {
+        uint32_t nd = SVAM__VEC_AT(&stack, uint32_t, --stack.len);
+        if (!box_overlap(b->nbox + 6 * (size_t)nd, q))
+            continue;
+        if (b->left[nd] == SVAM_NONE) {
+            uint32_t i;
+            for (i = b->first[nd]; i < b->first[nd] + b->count[nd] && st == SVAM_OK; i++)
+                if (box_overlap(b->box + 6 * (size_t)b->perm[i], q))
+                    st = fn(user, b->perm[i]);
+        } else {
+            uint32_t kids[2];
+            kids[0] = b->left[nd] + 1;
+            kids[1] = b->left[nd];
+            st = svam__vec_push(ctx, &stack, kids, 2);
+        }
+    }
+    svam__vec_free(ctx, &stack);
+    return st;
+}
+
+static svam_status leaf_pairs(const svam__bvh *a, uint32_t na, const svam__bvh *b, uint32_t nb,
+                              int self, svam__bvh_pair_fn fn, void *user)
+{
+    uint32_t i, j;
+    svam_status st = SVAM_OK;
+    for (i = a->first[na]; i < a->first[na] + a->count[na]; i++) {
+        uint32_t j0 = self && na == nb ? i + 1 : b->first[nb];
+        const double *bi = a->box + 6 * (size_t)a->perm[i];
+        for (j = j0; j < b->first[nb] + b->count[nb]; j++) {
+            uint32_t x = a->perm[i], y = b->perm[j];
+            if (!box_overlap(bi, b->box + 6 * (size_t)y))
+                continue;
+            if (self && y < x) {
+                uint32_t t = x;
+                x = y;
+                y = t;
+            }
+            st = fn(user, x, y);
+            if (st != SVAM_OK)
+                return st;
+        }
+    }
+    return SVAM_OK;
+}
+
+/* Simultaneous descent. In self mode a pair (n, n) stands for "all pairs inside n". */
+static svam_status descend(svam_ctx *ctx, const svam__bvh *a, const svam__bvh *b, int self,
+                           svam__bvh_pair_fn fn, void *user)
+{
+    svam__vec stack;
+    node_pair p;
+    svam_status st;
+    if (a->nnodes == 0 || b->nnodes == 0)
+        return SVAM_OK;
+    svam__vec_init(&stack, sizeof(node_pair));
+    p.a = p.b = 0;
+    st = svam__vec_push(ctx, &stack, &p, 1);
+    while (st == SVAM_OK && stack.len > 0) {
+        node_pair q[3];
+        size_t nq = 0;
+        int la, lb;
+        p = SVAM__VEC_AT(&stack, node_pair, --stack.len);
+        la = a->left[p.a] == SVAM_NONE;
+        lb = b->left[p.b] == SVAM_NONE;
+        if (self && p.a == p.b) {
+            if (la) {
+                st = leaf_pairs(a, p.a, b, p.b, 1, fn, user);
+                continue;
+            }
+            q[0].a = q[0].b = a->left[p.a];
+            q[1].a = q[1].b = a->left[p.a] + 1;
+            q[2].a = a->left[p.a];
+            q[2].b = a->left[p.a] + 1;
+            nq = 3;
+        } else {
+            if (!box_overlap(a->nbox + 6 * (size_t)p.a, b->nbox + 6 * (size_t)p.b))
+                continue;
+            if (la && lb) {
+                st = leaf_pairs(a, p.a, b, p.b, self, fn, user);
+                continue;
+            }
+            /* split the node that is not a leaf (the one with more boxes when both can) */
+            if (lb || (!la && a->nbox[6 * (size_t)p.a + 3] - a->nbox[6 * (size_t)p.a] >=
+                                  b->nbox[6 * (size_t)p.b + 3] - b->nbox[6 * (size_t)p.b])) {
+                q[0].a = a->left[p.a], q[0].b = p.b;
+                q[1].a = a->left[p.a] + 1, q[1].b = p.b;
+            } else {
+                q[0].a = p.a, q[0].b = b->left[p.b];
+                q[1].a = p.a, q[1].b = b->left[p.b] + 1;
+            }
+            nq = 2;
+        }
+        st = svam__vec_push(ctx, &stack, q, nq);
+    }
+    svam__vec_free(ctx, &stack);
+    return st;
+}
+
+svam_status svam__bvh_self_pairs(svam_ctx *ctx, const svam__bvh *b, svam__bvh_pair_fn fn,
+                                 void *user)
+{
+    return descend(ctx, b, b, 1, fn, user);
+}
+
+svam_status svam__bvh_pairs(svam_ctx *ctx, const svam__bvh *a, const svam__bvh *b,
+                            svam__bvh_pair_fn fn, void *user)
+{
+    return descend(ctx, a, b, 0, fn, user);
+}

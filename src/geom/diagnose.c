@@ -1,0 +1,663 @@
+/* geom/diagnose.c — mesh diagnosis: edges, fans, shells, degenerate and duplicate
+ * triangles, exact self-intersections (BVH broad phase) and exact shell nesting parity.
+ * Based on: Shewchuk's adaptive exact orientation predicates (1997) via svam/predicates.h;
+ * Simulation of Simplicity (Edelsbrunner & Mücke 1990) for the perturbed ray of the
+ * point-in-closed-surface parity test; the exact improper triangle-pair test of
+ * svam/predicates.h for self-intersections. */
+#include "internal.h"
+#include <stdio.h>
+
+/* ---- exact helpers ------------------------------------------------------------------ */
+
+/* orient2d of the projection of a, b, c onto coordinates (u, v) */
+static int orient2_proj(const double *a, const double *b, const double *c, int u, int v)
+{
+    double pa[2], pb[2], pc[2];
+    pa[0] = a[u], pa[1] = a[v];
+    pb[0] = b[u], pb[1] = b[v];
+    pc[0] = c[u], pc[1] = c[v];
+    return svam_orient2d_sign(pa, pb, pc);
+}
+
+/* sign of det[b-a, c-a, d-a] (> 0: d on the side the right-hand normal of abc points to) */
+static int orient3(const double *a, const double *b, const double *c, const double *d)
+{
+    return svam_orient3d_sign(a, b, c, d);
+}
+
+int svam__collinear3(const double *a, const double *b, const double *c)
+{
+    return orient2_proj(a, b, c, 0, 1) == 0 && orient2_proj(a, b, c, 1, 2) == 0 &&
+           orient2_proj(a, b, c, 2, 0) == 0;
+}
+
+/* Non-degenerate triangles a, b (input indices): do they meet anywhere except in the
+ * vertices/edge they share (by welded id)? */
+static int improper_pair(const svam_mesh *m, const svam__topo *tp, uint32_t a, uint32_t b)
+{
+    const double *A[3], *B[3];
+    uint64_t ia[3], ib[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        A[k] = m->V + 3 * (size_t)m->T[3 * (size_t)a + (size_t)k];
+        B[k] = m->V + 3 * (size_t)m->T[3 * (size_t)b + (size_t)k];
+        ia[k] = tp->tw[3 * (size_t)a + (size_t)k];
+        ib[k] = tp->tw[3 * (size_t)b + (size_t)k];
+    }
+    return svam_tri_tri_improper(A, ia, B, ib);
+}
+
+/* ---- exact nesting parity ------------------------------------------------------------
+ * Ray from q = p + (δ, ε, ε²) along +x, with ε ≫ ε² ≫ δ > 0 infinitesimal: it never
+ * meets an edge or vertex, so the number of triangles it crosses has the parity of
+ * "q inside the closed surface". */
+
+/* sign of orient2d((u,w), q) in the (y, z) projection at the perturbed q */
+static int perturbed_side_yz(const double *u, const double *w, const double *p)
+{
+    int s = orient2_proj(u, w, p, 1, 2);
+    if (s)
+        return s;
+    if (w[2] != u[2])
+        return u[2] > w[2] ? 1 : -1; /* coefficient of ε: -(w_z - u_z) */
+    return w[1] > u[1] ? 1 : -1;     /* coefficient of ε²: w_y - u_y */
+}
+
+static int ray_crosses(const double *a, const double *b, const double *c, const double *p)
+{
+    int nx = orient2_proj(a, b, c, 1, 2), d;
+    if (nx == 0)
+        return 0;
+    if (perturbed_side_yz(a, b, p) != nx || perturbed_side_yz(b, c, p) != nx ||
+        perturbed_side_yz(c, a, p) != nx)
+        return 0;
+    /* det[b-a, c-a, q-a] = D(p) + n_y ε + n_z ε² + n_x δ; the hit is beyond q iff its sign
+     * is -sign(n_x) */
+    d = orient3(a, b, c, p);
+    if (!d)
+        d = orient2_proj(a, b, c, 2, 0);
+    if (!d)
+        d = orient2_proj(a, b, c, 0, 1);
+    if (!d)
+        d = nx;
+    return d == -nx;
+}
+
+static svam_status shell_boxes(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
+                               double **out)
+{
+    size_t t, s;
+    double *bb = (double *)svam__malloc_array(ctx, 6 * tp->nshells, sizeof *bb);
+    unsigned char *seen = (unsigned char *)svam__calloc(ctx, tp->nshells, 1);
+    *out = NULL;
+    if (!bb || !seen) {
+        svam__free(ctx, bb);
+        svam__free(ctx, seen);
+        return svam__nomem(ctx, "shell boxes");
+    }
+    for (t = 0; t < tp->nt; t++) {
+        int k, c;
+        if ((s = tp->shell[t]) == SVAM_NONE)
+            continue;
+        for (c = 0; c < 3; c++) {
+            const double *p = m->V + 3 * (size_t)m->T[3 * t + (size_t)c];
+            for (k = 0; k < 3; k++) {
+                if (!seen[s] || p[k] < bb[6 * s + (size_t)k])
+                    bb[6 * s + (size_t)k] = p[k];
+                if (!seen[s] || p[k] > bb[6 * s + 3 + (size_t)k])
+                    bb[6 * s + 3 + (size_t)k] = p[k];
+            }
+            seen[s] = 1;
+        }
+    }
+    svam__free(ctx, seen);
+    *out = bb;
+    return SVAM_OK;
+}
+
+typedef struct parity_query {
+    const svam_mesh *m;
+    const svam__topo *tp;
+    const unsigned char *closed;
+    const uint32_t *start, *tri; /* triangles of shell b: tri[start[b]..start[b+1]) */
+    const double *p;             /* probe */
+    size_t self;                 /* the probe's own shell */
+    unsigned char parity;
+} parity_query;
+
+static svam_status parity_hit(void *user, uint32_t b)
+{
+    parity_query *q = (parity_query *)user;
+    uint32_t i;
+    unsigned char odd = 0;
+    if (b == q->self || !q->closed[b])
+        return SVAM_OK;
+    for (i = q->start[b]; i < q->start[b + 1]; i++) {
+        const uint32_t *f = q->m->T + 3 * (size_t)q->tri[i];
+        odd ^= (unsigned char)ray_crosses(q->m->V + 3 * (size_t)f[0], q->m->V + 3 * (size_t)f[1],
+                                          q->m->V + 3 * (size_t)f[2], q->p);
+    }
+    q->parity ^= odd;
+    return SVAM_OK;
+}
+
+svam_status svam__shell_parity(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
+                               const unsigned char *closed, unsigned char *par)
+{
+    double *bb = NULL;
+    uint32_t *start, *tri;
+    size_t s, t, ns = tp->nshells;
+    svam__bvh bvh;
+    parity_query q;
+    svam_status st;
+    memset(par, 0, ns);
+    if (ns < 2)
+        return SVAM_OK;
+    start = (uint32_t *)svam__calloc(ctx, ns + 1, sizeof *start);
+    tri = (uint32_t *)svam__malloc_array(ctx, tp->nt, sizeof *tri);
+    if (!start || !tri) {
+        svam__free(ctx, start);
+        svam__free(ctx, tri);
+        return svam__nomem(ctx, "shell nesting");
+    }
+    /* triangles grouped by shell (counting sort keeps triangle order) */
+    for (t = 0; t < tp->nt; t++)
+        if (tp->shell[t] != SVAM_NONE)
+            start[tp->shell[t] + 1]++;
+    for (s = 0; s < ns; s++)
+        start[s + 1] += start[s];
+    for (t = 0; t < tp->nt; t++)
+        if (tp->shell[t] != SVAM_NONE)
+            tri[start[tp->shell[t]]++] = (uint32_t)t;
+    for (s = ns; s > 0; s--)
+        start[s] = start[s - 1];
+    start[0] = 0;
+    st = shell_boxes(ctx, m, tp, &bb);
+    if (st == SVAM_OK)
+        st = svam__bvh_build(ctx, bb, ns, &bvh);
+    if (st == SVAM_OK) {
+        q.m = m;
+        q.tp = tp;
+        q.closed = closed;
+        q.start = start;
+        q.tri = tri;
+        /* probe: the first vertex of the shell's lowest triangle; a shell whose box does
+         * not contain the probe cannot contain the probe */
+        for (s = 0; s < ns && st == SVAM_OK; s++) {
+            double box[6];
+            int k;
+            q.p = m->V + 3 * (size_t)m->T[3 * (size_t)tri[start[s]]];
+            q.self = s;
+            q.parity = 0;
+            for (k = 0; k < 3; k++)
+                box[k] = box[k + 3] = q.p[k];
+            st = svam__bvh_query(ctx, &bvh, box, parity_hit, &q);
+            par[s] = q.parity;
+        }
+        svam__bvh_free(ctx, &bvh);
+    }
+    svam__free(ctx, bb);
+    svam__free(ctx, start);
+    svam__free(ctx, tri);
+    if (st != SVAM_OK)
+        memset(par, 0, ns);
+    return st;
+}
+
+/* ---- diagnosis ---------------------------------------------------------------------- */
+
+void svam_diagnose_options_init(svam_diagnose_options *opt)
+{
+    memset(opt, 0, sizeof *opt);
+    opt->struct_size = sizeof *opt;
+}
+
+static void report_init(svam_mesh_report *r)
+{
+    memset(r, 0, sizeof *r);
+    r->struct_size = sizeof *r;
+    r->first_boundary_edge[0] = r->first_boundary_edge[1] = SVAM_NONE;
+    r->first_nonmanifold_edge[0] = r->first_nonmanifold_edge[1] = SVAM_NONE;
+    r->first_misoriented_edge[0] = r->first_misoriented_edge[1] = SVAM_NONE;
+    r->first_nonmanifold_vertex = SVAM_NONE;
+    r->first_degenerate_triangle = SVAM_NONE;
+    r->first_duplicate_triangle[0] = r->first_duplicate_triangle[1] = SVAM_NONE;
+    r->first_intersecting_pair[0] = r->first_intersecting_pair[1] = SVAM_NONE;
+    r->first_inverted_shell_triangle = SVAM_NONE;
+}
+
+static void set_first_edge(uint32_t *dst, const svam__topo *tp, uint32_t h)
+{
+    uint32_t a = SVAM__HE_FROM(tp, h), b = SVAM__HE_TO(tp, h);
+    if (dst[0] != SVAM_NONE)
+        return;
+    dst[0] = tp->rep[a < b ? a : b];
+    dst[1] = tp->rep[a < b ? b : a];
+}
+
+/* Edge counts; marks shells touching a boundary edge as open. */
+static void classify_edges(const svam__topo *tp, svam_mesh_report *r, unsigned char *open)
+{
+    size_t e;
+    for (e = 0; e < tp->ne; e++) {
+        uint32_t i0 = tp->edge[e], n = tp->edge[e + 1] - i0;
+        uint32_t h0 = tp->he[i0];
+        if (n == 1) {
+            r->boundary_edges++;
+            set_first_edge(r->first_boundary_edge, tp, h0);
+            open[tp->shell[h0 / 3]] = 1;
+        } else if (n > 2) {
+            r->nonmanifold_edges++;
+            set_first_edge(r->first_nonmanifold_edge, tp, h0);
+        } else if (SVAM__HE_FROM(tp, h0) == SVAM__HE_FROM(tp, tp->he[i0 + 1])) {
+            r->misoriented_edges++;
+            set_first_edge(r->first_misoriented_edge, tp, h0);
+        }
+    }
+}
+
+/* corner of triangle t at welded vertex v */
+static uint32_t corner_at(const svam__topo *tp, uint32_t t, uint32_t v)
+{
+    const uint32_t *f = tp->tw + 3 * (size_t)t;
+    return 3 * t + (f[0] == v ? 0u : f[1] == v ? 1u : 2u);
+}
+
+/* Fans: corners at the same vertex joined through the edges at that vertex. */
+static svam_status count_fans(svam_ctx *ctx, const svam__topo *tp, svam_mesh_report *r)
+{
+    svam__uf uf;
+    uint32_t *fans;
+    size_t e, c, v;
+    svam_status st = svam__uf_init(ctx, &uf, 3 * tp->nt);
+    if (st != SVAM_OK)
+        return st;
+    fans = (uint32_t *)svam__calloc(ctx, tp->nu, sizeof *fans);
+    if (!fans) {
+        svam__uf_free(ctx, &uf);
+        return svam__nomem(ctx, "vertex fans");
+    }
+    for (e = 0; e < tp->ne; e++) {
+        uint32_t i, h0 = tp->he[tp->edge[e]];
+        uint32_t a = SVAM__HE_FROM(tp, h0), b = SVAM__HE_TO(tp, h0);
+        for (i = tp->edge[e] + 1; i < tp->edge[e + 1]; i++) {
+            uint32_t t = tp->he[i] / 3;
+            svam__uf_union(&uf, corner_at(tp, h0 / 3, a), corner_at(tp, t, a));
+            svam__uf_union(&uf, corner_at(tp, h0 / 3, b), corner_at(tp, t, b));
+        }
+    }
+    for (c = 0; c < 3 * tp->nt; c++)
+        if (!tp->cdeg[c / 3] && svam__uf_find(&uf, (uint32_t)c) == c)
+            fans[tp->tw[c]]++;
+    for (v = 0; v < tp->nu; v++)
+        if (fans[v] > 1) {
+            if (r->nonmanifold_vertices++ == 0)
+                r->first_nonmanifold_vertex = tp->rep[v];
+        }
+    svam__free(ctx, fans);
+    svam__uf_free(ctx, &uf);
+    return SVAM_OK;
+}
+
+/* Sorted welded triple of triangle t */
+static void sorted_triple(const svam__topo *tp, size_t t, uint32_t *abc)
+{
+    const uint32_t *f = tp->tw + 3 * t;
+    uint32_t a = f[0], b = f[1], c = f[2], x;
+    if (a > b)
+        x = a, a = b, b = x;
+    if (b > c)
+        x = b, b = c, c = x;
+    if (a > b)
+        x = a, a = b, b = x;
+    abc[0] = a, abc[1] = b, abc[2] = c;
+}
+
+svam_status svam__find_duplicates(svam_ctx *ctx, const svam__topo *tp, uint32_t *dup_of)
+{
+    uint64_t *keys;
+    uint32_t *ord;
+    size_t t, n = 0, i, first = 0;
+    uint32_t abc[3], prev[3];
+    svam_status st;
+    for (t = 0; t < tp->nt; t++)
+        dup_of[t] = SVAM_NONE;
+    keys = (uint64_t *)svam__malloc_array(ctx, tp->nt, sizeof *keys);
+    ord = (uint32_t *)svam__malloc_array(ctx, tp->nt, sizeof *ord);
+    if (!keys || !ord) {
+        st = svam__nomem(ctx, "duplicate triangles");
+        goto done;
+    }
+    /* order by (a, b, c, t): stable sort by c, then stably by a·nu + b */
+    for (t = 0; t < tp->nt; t++) {
+        if (tp->cdeg[t])
+            continue;
+        sorted_triple(tp, t, abc);
+        ord[n] = (uint32_t)t;
+        keys[n++] = abc[2];
+    }
+    st = svam__radix_sort_u64(ctx, keys, ord, n, tp->nu);
+    if (st != SVAM_OK)
+        goto done;
+    for (i = 0; i < n; i++) {
+        sorted_triple(tp, ord[i], abc);
+        keys[i] = (uint64_t)abc[0] * tp->nu + abc[1];
+    }
+    st = svam__radix_sort_u64(ctx, keys, ord, n, (uint64_t)tp->nu * tp->nu);
+    if (st != SVAM_OK)
+        goto done;
+    for (i = 0; i < n; i++) {
+        sorted_triple(tp, ord[i], abc);
+        if (i > 0 && abc[0] == prev[0] && abc[1] == prev[1] && abc[2] == prev[2])
+            dup_of[ord[i]] = ord[first]; /* runs are in triangle order: first is earliest */
+        else
+            first = i;
+        memcpy(prev, abc, sizeof prev);
+    }
+done:
+    svam__free(ctx, keys);
+    svam__free(ctx, ord);
+    if (st != SVAM_OK)
+        for (t = 0; t < tp->nt; t++)
+            dup_of[t] = SVAM_NONE;
+    return st;
+}
+
+static svam_status count_duplicates(svam_ctx *ctx, const svam__topo *tp, svam_mesh_report *r)
+{
+    size_t t;
+    svam_status st;
+    uint32_t *dup_of = (uint32_t *)svam__malloc_array(ctx, tp->nt, sizeof *dup_of);
+    if (!dup_of)
+        return svam__nomem(ctx, "duplicate triangles");
+    st = svam__find_duplicates(ctx, tp, dup_of);
+    for (t = 0; st == SVAM_OK && t < tp->nt; t++)
+        if (dup_of[t] != SVAM_NONE && r->duplicate_triangles++ == 0) {
+            r->first_duplicate_triangle[0] = dup_of[t];
+            r->first_duplicate_triangle[1] = (uint32_t)t;
+        }
+    svam__free(ctx, dup_of);
+    return st;
+}
+
+typedef struct isect_state {
+    const svam_mesh *m;
+    const svam__topo *tp;
+    const uint32_t *tri; /* BVH box index -> triangle */
+    svam_mesh_report *r;
+} isect_state;
+
+static svam_status isect_pair(void *user, uint32_t i, uint32_t j)
+{
+    isect_state *s = (isect_state *)user;
+    uint32_t a = s->tri[i], b = s->tri[j], x;
+    if (a > b)
+        x = a, a = b, b = x;
+    if (improper_pair(s->m, s->tp, a, b)) {
+        svam_mesh_report *r = s->r;
+        if (r->self_intersections++ == 0 || a < r->first_intersecting_pair[0] ||
+            (a == r->first_intersecting_pair[0] && b < r->first_intersecting_pair[1])) {
+            r->first_intersecting_pair[0] = a;
+            r->first_intersecting_pair[1] = b;
+        }
+    }
+    return SVAM_OK;
+}
+
+static svam_status count_intersections(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
+                                       const unsigned char *deg, svam_mesh_report *r)
+{
+    size_t t, n = 0;
+    double *boxes;
+    uint32_t *tri;
+    svam__bvh bvh;
+    isect_state s;
+    svam_status st;
+    boxes = (double *)svam__malloc_array(ctx, 6 * m->nt, sizeof *boxes);
+    tri = (uint32_t *)svam__malloc_array(ctx, m->nt, sizeof *tri);
+    if (!boxes || !tri) {
+        svam__free(ctx, boxes);
+        svam__free(ctx, tri);
+        return svam__nomem(ctx, "self-intersection test");
+    }
+    for (t = 0; t < m->nt; t++) {
+        int c, k;
+        double *b = boxes + 6 * n;
+        if (deg[t])
+            continue;
+        for (c = 0; c < 3; c++) {
+            const double *p = m->V + 3 * (size_t)m->T[3 * t + (size_t)c];
+            for (k = 0; k < 3; k++) {
+                if (c == 0 || p[k] < b[k])
+                    b[k] = p[k];
+                if (c == 0 || p[k] > b[k + 3])
+                    b[k + 3] = p[k];
+            }
+        }
+        tri[n++] = (uint32_t)t;
+    }
+    st = svam__bvh_build(ctx, boxes, n, &bvh);
+    svam__free(ctx, boxes);
+    if (st == SVAM_OK) {
+        s.m = m;
+        s.tp = tp;
+        s.tri = tri;
+        s.r = r;
+        st = svam__bvh_self_pairs(ctx, &bvh, isect_pair, &s);
+        svam__bvh_free(ctx, &bvh);
+    }
+    svam__free(ctx, tri);
+    r->self_intersections_tested = (st == SVAM_OK);
+    return st;
+}
+
+static void shell_volumes(const svam_mesh *m, const svam__topo *tp, const double *bb,
+                          double *vol)
+{
+    double o[3];
+    size_t t;
+    int k;
+    for (k = 0; k < 3; k++)
+        o[k] = 0.5 * (bb[k] + bb[k + 3]);
+    for (t = 0; t < tp->nt; t++) {
+        const uint32_t *f = m->T + 3 * t;
+        if (tp->shell[t] == SVAM_NONE)
+            continue;
+        svam__sum_add(vol + 2 * (size_t)tp->shell[t],
+                      svam__det_rel(m->V + 3 * (size_t)f[0], m->V + 3 * (size_t)f[1],
+                                    m->V + 3 * (size_t)f[2], o));
+    }
+}
+
+svam_status svam__shell_signs(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
+                              const unsigned char *open, int *sign_ok, uint32_t *first_bad)
+{
+    double bb[6], *vol;
+    unsigned char *closed, *par;
+    size_t s, t, ns = tp->nshells;
+    svam_status st;
+    *first_bad = SVAM_NONE;
+    vol = (double *)svam__calloc(ctx, 2 * ns, sizeof *vol);
+    closed = (unsigned char *)svam__malloc_array(ctx, ns, 1);
+    par = (unsigned char *)svam__malloc_array(ctx, ns, 1);
+    if (!vol || !closed || !par) {
+        svam__free(ctx, vol);
+        svam__free(ctx, closed);
+        svam__free(ctx, par);
+        return svam__nomem(ctx, "shell orientation");
+    }
+    for (s = 0; s < ns; s++)
+        closed[s] = !open[s];
+    svam_mesh_bbox(m, bb);
+    shell_volumes(m, tp, bb, vol);
+    st = svam__shell_parity(ctx, m, tp, closed, par);
+    if (st == SVAM_OK) {
+        for (s = 0; s < ns; s++) {
+            double v = vol[2 * s] + vol[2 * s + 1];
+            if (par[s])
+                v = -v;
+            sign_ok[s] = v > 0 ? 1 : v < 0 ? -1 : 0;
+        }
+        for (t = 0; t < tp->nt && *first_bad == SVAM_NONE; t++)
+            if (tp->shell[t] != SVAM_NONE && sign_ok[tp->shell[t]] != 1)
+                *first_bad = (uint32_t)t;
+    }
+    svam__free(ctx, vol);
+    svam__free(ctx, closed);
+    svam__free(ctx, par);
+    return st;
+}
+
+static svam_status diagnose_topology(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
+                                     const svam_diagnose_options *opt, svam_mesh_report *r)
+{
+    unsigned char *deg, *open, *used;
+    int *sign_ok = NULL;
+    size_t t, v;
+    svam_status st = SVAM_OK;
+    deg = (unsigned char *)svam__malloc_array(ctx, m->nt, 1);
+    open = (unsigned char *)svam__calloc(ctx, tp->nshells, 1);
+    used = (unsigned char *)svam__calloc(ctx, tp->nu, 1);
+    if (!deg || !open || !used) {
+        st = svam__nomem(ctx, "diagnosis");
+        goto done;
+    }
+    r->vertices = tp->nu;
+    for (t = 0; t < 3 * m->nt; t++)
+        used[tp->tw[t]] = 1;
+    for (v = 0; v < tp->nu; v++)
+        r->unreferenced_vertices += !used[v];
+    for (t = 0; t < m->nt; t++) {
+        const uint32_t *f = m->T + 3 * t;
+        deg[t] = tp->cdeg[t] || svam__collinear3(m->V + 3 * (size_t)f[0], m->V + 3 * (size_t)f[1],
+                                                 m->V + 3 * (size_t)f[2]);
+        if (deg[t] && r->degenerate_triangles++ == 0)
+            r->first_degenerate_triangle = (uint32_t)t;
+    }
+    classify_edges(tp, r, open);
+    r->shells = tp->nshells;
+    r->closed = m->nt > 0 && r->boundary_edges == 0;
+    r->oriented = r->misoriented_edges == 0;
+    st = count_fans(ctx, tp, r);
+    if (st == SVAM_OK)
+        st = count_duplicates(ctx, tp, r);
+    if (st == SVAM_OK && r->closed && r->oriented) {
+        sign_ok = (int *)svam__malloc_array(ctx, tp->nshells, sizeof *sign_ok);
+        if (!sign_ok)
+            st = svam__nomem(ctx, "diagnosis");
+        else
+            st = svam__shell_signs(ctx, m, tp, open, sign_ok, &r->first_inverted_shell_triangle);
+        r->outward = st == SVAM_OK && tp->nshells > 0 &&
+                     r->first_inverted_shell_triangle == SVAM_NONE;
+    }
+    if (st == SVAM_OK && !(opt && opt->skip_self_intersections))
+        st = count_intersections(ctx, m, tp, deg, r);
+done:
+    svam__free(ctx, deg);
+    svam__free(ctx, open);
+    svam__free(ctx, used);
+    svam__free(ctx, sign_ok);
+    return st;
+}
+
+svam_status svam_mesh_diagnose(svam_ctx *ctx, const svam_mesh *m,
+                               const svam_diagnose_options *opt, svam_mesh_report *out)
+{
+    svam__topo tp;
+    svam_status st;
+    report_init(out);
+    if (opt && opt->struct_size < sizeof *opt) {
+        memset(out, 0, sizeof *out);
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "svam_diagnose_options: struct_size %zu is "
+                          "not that of this library (%zu)", opt->struct_size, sizeof *opt);
+    }
+    st = svam__topo_build(ctx, m, &tp);
+    if (st == SVAM_OK) {
+        out->triangles = m->nt;
+        svam_mesh_bbox(m, out->bbox);
+        out->volume = svam_mesh_volume(m);
+        st = diagnose_topology(ctx, m, &tp, opt, out);
+        svam__topo_free(ctx, &tp);
+    }
+    if (st != SVAM_OK)
+        memset(out, 0, sizeof *out);
+    return st;
+}
+
+int svam_mesh_report_is_solid(const svam_mesh_report *r)
+{
+    return r->triangles > 0 && r->closed && r->oriented && r->outward &&
+           r->nonmanifold_edges == 0 && r->nonmanifold_vertices == 0 &&
+           r->degenerate_triangles == 0 && r->duplicate_triangles == 0 &&
+           r->self_intersections == 0;
+}
+
+static const char *plural(size_t n, const char *one, const char *many)
+{
+    return n == 1 ? one : many;
+}
+
+void svam_mesh_report_describe(const svam_mesh_report *r, char *buf, size_t size)
+{
+    if (size == 0)
+        return;
+    if (r->triangles == 0)
+        snprintf(buf, size, "the mesh has no triangles");
+    else if (r->boundary_edges)
+        snprintf(buf, size, "%zu boundary %s, the mesh is open (first: vertices %lu-%lu)",
+                 r->boundary_edges, plural(r->boundary_edges, "edge", "edges"),
+                 (unsigned long)r->first_boundary_edge[0],
+                 (unsigned long)r->first_boundary_edge[1]);
+    else if (r->nonmanifold_edges)
+        snprintf(buf, size, "%zu non-manifold %s, used by more than two triangles "
+                 "(first: vertices %lu-%lu)", r->nonmanifold_edges,
+                 plural(r->nonmanifold_edges, "edge", "edges"),
+                 (unsigned long)r->first_nonmanifold_edge[0],
+                 (unsigned long)r->first_nonmanifold_edge[1]);
+    else if (r->misoriented_edges)
+        snprintf(buf, size, "%zu misoriented %s, used twice in the same direction: "
+                 "neighbouring triangles disagree on the outside (first: vertices %lu-%lu)",
+                 r->misoriented_edges, plural(r->misoriented_edges, "edge", "edges"),
+                 (unsigned long)r->first_misoriented_edge[0],
+                 (unsigned long)r->first_misoriented_edge[1]);
+    else if (r->nonmanifold_vertices)
+        snprintf(buf, size, "%zu non-manifold %s where separate sheets touch (first: vertex %lu)",
+                 r->nonmanifold_vertices, plural(r->nonmanifold_vertices, "vertex", "vertices"),
+                 (unsigned long)r->first_nonmanifold_vertex);
+    else if (r->degenerate_triangles)
+        snprintf(buf, size, "%zu degenerate %s with a repeated vertex or zero area "
+                 "(first: triangle %lu)", r->degenerate_triangles,
+                 plural(r->degenerate_triangles, "triangle", "triangles"),
+                 (unsigned long)r->first_degenerate_triangle);
+    else if (r->duplicate_triangles)
+        snprintf(buf, size, "%zu duplicate %s (first: triangles %lu and %lu)",
+                 r->duplicate_triangles, plural(r->duplicate_triangles, "triangle", "triangles"),
+                 (unsigned long)r->first_duplicate_triangle[0],
+                 (unsigned long)r->first_duplicate_triangle[1]);
+    else if (r->self_intersections)
+        snprintf(buf, size, "%zu self-intersecting triangle %s (first: triangles %lu and %lu)",
+                 r->self_intersections, plural(r->self_intersections, "pair", "pairs"),
+                 (unsigned long)r->first_intersecting_pair[0],
+                 (unsigned long)r->first_intersecting_pair[1]);
+    else if (!r->outward)
+        snprintf(buf, size, "the mesh is inside out (signed volume %.17g; the shell of "
+                 "triangle %lu faces the wrong way)", r->volume,
+                 (unsigned long)r->first_inverted_shell_triangle);
+    else
+        snprintf(buf, size, "valid solid");
+}
+
+svam_status svam_mesh_require_solid(svam_ctx *ctx, const svam_mesh *m, const char *what)
+{
+    svam_mesh_report r;
+    char text[SVAM_MESSAGE_SIZE];
+    svam_status st = svam_mesh_diagnose(ctx, m, NULL, &r);
+    if (!what)
+        what = "mesh";
+    if (st != SVAM_OK)
+        return svam__prefix(ctx, st, "%s", what);
+    if (svam_mesh_report_is_solid(&r))
+        return SVAM_OK;
+    svam_mesh_report_describe(&r, text, sizeof text);
+    return svam__fail(ctx, SVAM_E_BAD_MESH, "%s: %s", what, text);
+}

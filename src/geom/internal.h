@@ -1,0 +1,128 @@
+/* geom/internal.h — helpers shared inside src/geom and by other modules that need them:
+ * stable radix sort, exact welding and edge topology of a triangle mesh, and a BVH over
+ * axis-aligned boxes (box overlap queries and all overlapping pairs). Symbols svam__*. */
+#ifndef SVAM_GEOM_INTERNAL_H
+#define SVAM_GEOM_INTERNAL_H
+
+#include "core/internal.h"
+#include "svam/mesh.h"
+
+/* ---- Sorting ------------------------------------------------------------------------ */
+
+/* Sort the pairs (keys[i], vals[i]) by key, stably (equal keys keep their order).
+ * maxkey bounds every key (passes over zero high digits are skipped). O(n) extra memory. */
+svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, size_t n,
+                                 uint64_t maxkey);
+
+/* Order-preserving map of a finite double to uint64 (-0.0 maps like +0.0). */
+uint64_t svam__double_key(double x);
+
+/* Neumaier compensated summation: s[0] sum, s[1] compensation; the total is s[0] + s[1]. */
+void svam__sum_add(double *s, double x);
+/* det[a-o, b-o, c-o] in doubles (6 × the signed volume of the tet o, a, b, c). */
+double svam__det_rel(const double *a, const double *b, const double *c, const double *o);
+
+/* ---- Exact weld and edge topology ---------------------------------------------------- */
+
+/* Check T's indices < nv, nv fits uint32, coordinates finite. what names the mesh in
+ * messages. */
+svam_status svam__mesh_validate(svam_ctx *ctx, const svam_mesh *m);
+
+/* Exact weld: vid[i] (#nv) is the welded id of input vertex i; ids are numbered in order
+ * of first occurrence; rep[id] (#nu) is the smallest input index of id. Both allocated. */
+svam_status svam__weld_exact(svam_ctx *ctx, const double *V, size_t nv, uint32_t **vid,
+                             uint32_t **rep, size_t *nu);
+
+typedef struct svam__topo {
+    size_t nt, nu;
+    uint32_t *vid;        /* #nv input vertex -> welded id */
+    uint32_t *rep;        /* #nu welded id -> smallest input index */
+    uint32_t *tw;         /* #nt×3 triangles in welded ids */
+    unsigned char *cdeg;  /* #nt: 1 if the triangle repeats a welded vertex (ignored by
+                             the edge structure) */
+    uint32_t *he;         /* #nhe half-edges 3t+k (edge tw[3t+k] -> tw[3t+(k+1)%3]) of the
+                             non-cdeg triangles, sorted by (min, max) vertex then by 3t+k */
+    size_t nhe;
+    uint32_t *edge;       /* #ne+1 offsets into he: edge e's uses are he[edge[e]..edge[e+1]) */
+    size_t ne;
+    uint32_t *shell;      /* #nt shell id (numbered by lowest triangle), SVAM_NONE if cdeg */
+    size_t nshells;
+} svam__topo;
+
+/* Build the topology of m (validated first). */
+svam_status svam__topo_build(svam_ctx *ctx, const svam_mesh *m, svam__topo *out);
+void svam__topo_free(svam_ctx *ctx, svam__topo *t);
+
+/* Endpoints (welded) of half-edge h = 3t+k of topo. */
+#define SVAM__HE_FROM(tp, h) ((tp)->tw[(h)])
+#define SVAM__HE_TO(tp, h) ((tp)->tw[3 * ((h) / 3) + ((h) % 3 + 1) % 3])
+
+/* Union-find with path halving over n elements. */
+typedef struct svam__uf {
+    uint32_t *parent;
+    size_t n;
+} svam__uf;
+svam_status svam__uf_init(svam_ctx *ctx, svam__uf *uf, size_t n);
+uint32_t svam__uf_find(svam__uf *uf, uint32_t x);
+/* Join: the smaller root becomes the root (keeps numbering deterministic). */
+void svam__uf_union(svam__uf *uf, uint32_t a, uint32_t b);
+void svam__uf_free(svam_ctx *ctx, svam__uf *uf);
+
+/* Exact: are the three points collinear (or coincident)? (all three coordinate-plane
+ * projections have orient2d == 0) */
+int svam__collinear3(const double *a, const double *b, const double *c);
+
+/* Nesting parity of closed shells: for each shell s (of topo/m), par[s] = number of OTHER
+ * closed shells (closed[s] != 0) containing a vertex of s, mod 2, by exact ray parity
+ * (symbolically perturbed ray along +x). Shells with closed[s] == 0 get parity 0 and are
+ * not used as containers. par is #nshells. */
+svam_status svam__shell_parity(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
+                               const unsigned char *closed, unsigned char *par);
+
+/* Orientation of closed shells. open[s] (#nshells) marks shells with a boundary edge.
+ * sign_ok[s] = 1 when shell s's signed volume has the sign its nesting parity asks for
+ * (> 0 when inside an even number of other closed shells, < 0 when odd), -1 when it has
+ * the opposite sign (flipping the shell fixes it), 0 when the volume is zero. Open shells
+ * get whatever their volume says and should be judged by the caller. first_bad: lowest
+ * triangle of a shell with sign_ok != 1, or SVAM_NONE. */
+svam_status svam__shell_signs(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
+                              const unsigned char *open, int *sign_ok, uint32_t *first_bad);
+
+/* dup_of[t] (#nt) = the earliest triangle with the same welded vertex set as t, or
+ * SVAM_NONE when t is the first of its set (or combinatorially degenerate). */
+svam_status svam__find_duplicates(svam_ctx *ctx, const svam__topo *tp, uint32_t *dup_of);
+
+/* ---- BVH over axis-aligned boxes ---------------------------------------------------- */
+
+/* Boxes are {xmin, ymin, zmin, xmax, ymax, zmax}; overlap is of CLOSED boxes (touching
+ * counts). Build: top-down median split of the box centres along the widest axis; leaves
+ * hold at most 4 boxes. Deterministic (ties by box index). */
+typedef struct svam__bvh {
+    size_t n;          /* boxes */
+    size_t nnodes;
+    double *nbox;      /* #nnodes×6 node boxes */
+    uint32_t *left;    /* #nnodes: first child (second child is left+1), or SVAM_NONE for a leaf */
+    uint32_t *first;   /* #nnodes: leaf range start in perm */
+    uint32_t *count;   /* #nnodes: leaf box count (0 for inner nodes) */
+    uint32_t *perm;    /* #n box indices in leaf order */
+    double *box;       /* #n×6 copy of the input boxes */
+} svam__bvh;
+
+svam_status svam__bvh_build(svam_ctx *ctx, const double *boxes, size_t n, svam__bvh *out);
+void svam__bvh_free(svam_ctx *ctx, svam__bvh *b);
+
+/* Callbacks return SVAM_OK to go on; any other status stops the query and is returned. */
+typedef svam_status (*svam__bvh_hit_fn)(void *user, uint32_t i);
+typedef svam_status (*svam__bvh_pair_fn)(void *user, uint32_t i, uint32_t j);
+
+/* Every box i overlapping q, in no particular (but deterministic) order. */
+svam_status svam__bvh_query(svam_ctx *ctx, const svam__bvh *b, const double q[6],
+                            svam__bvh_hit_fn fn, void *user);
+/* Every unordered pair i < j of overlapping boxes of b, once each. */
+svam_status svam__bvh_self_pairs(svam_ctx *ctx, const svam__bvh *b, svam__bvh_pair_fn fn,
+                                 void *user);
+/* Every pair (i of a, j of b) of overlapping boxes. */
+svam_status svam__bvh_pairs(svam_ctx *ctx, const svam__bvh *a, const svam__bvh *b,
+                            svam__bvh_pair_fn fn, void *user);
+
+#endif

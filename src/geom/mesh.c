@@ -1,0 +1,394 @@
+/* geom/mesh.c — mesh basics: bbox, signed volume, stable radix sort, exact weld, edge
+ * topology (sorted half-edges), shells by union-find.
+ * Based on: LSD radix sort (Knuth, TAOCP vol. 3, 5.2.5); Neumaier's improved Kahan
+ * summation (Neumaier 1974); union-find with path halving (Tarjan & van Leeuwen 1984). */
+#include "internal.h"
+#include <math.h>
+
+/* ---- bbox and volume ---------------------------------------------------------------- */
+
+void svam_mesh_bbox(const svam_mesh *m, double bbox[6])
+{
+    size_t i;
+    int k, any = 0;
+    for (k = 0; k < 6; k++)
+        bbox[k] = 0.0;
+    for (i = 0; i < 3 * m->nt; i++) {
+        const double *p = m->V + 3 * (size_t)m->T[i];
+        for (k = 0; k < 3; k++) {
+            if (!any || p[k] < bbox[k])
+                bbox[k] = p[k];
+            if (!any || p[k] > bbox[k + 3])
+                bbox[k + 3] = p[k];
+        }
+        any = 1;
+    }
+}
+
+void svam__sum_add(double *s, double x)
+{
+    double t = s[0] + x;
+    if (fabs(s[0]) >= fabs(x))
+        s[1] += (s[0] - t) + x;
+    else
+        s[1] += (x - t) + s[0];
+    s[0] = t;
+}
+
+double svam__det_rel(const double *a, const double *b, const double *c, const double *o)
+{
+    double ax = a[0] - o[0], ay = a[1] - o[1], az = a[2] - o[2];
+    double bx = b[0] - o[0], by = b[1] - o[1], bz = b[2] - o[2];
+    double cx = c[0] - o[0], cy = c[1] - o[1], cz = c[2] - o[2];
+    return ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx);
+}
+
+double svam_mesh_volume(const svam_mesh *m)
+{
+    double bb[6], o[3];
+    double s[2] = {0.0, 0.0};
+    size_t t;
+    int k;
+    svam_mesh_bbox(m, bb);
+    for (k = 0; k < 3; k++)
+        o[k] = 0.5 * (bb[k] + bb[k + 3]);
+    for (t = 0; t < m->nt; t++) {
+        const uint32_t *f = m->T + 3 * t;
+        svam__sum_add(s, svam__det_rel(m->V + 3 * (size_t)f[0], m->V + 3 * (size_t)f[1],
+                                 m->V + 3 * (size_t)f[2], o));
+    }
+    return (s[0] + s[1]) / 6.0;
+}
+
+/* ---- radix sort --------------------------------------------------------------------- */
+
+#define RADIX_BITS 11
+#define RADIX_SIZE (1u << RADIX_BITS)
+
+svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, size_t n,
+                                 uint64_t maxkey)
+{
+    uint64_t *k2;
+    uint32_t *v2, *cnt, *tv;
+    uint64_t *tk;
+    unsigned shift;
+    int swapped = 0;
+    if (n < 2)
+        return SVAM_OK;
+    k2 = (uint64_t *)svam__malloc_array(ctx, n, sizeof *k2);
+    v2 = (uint32_t *)svam__malloc_array(ctx, n, sizeof *v2);
+    cnt = (uint32_t *)svam__malloc_array(ctx, RADIX_SIZE, sizeof *cnt);
+    if (!k2 || !v2 || !cnt) {
+        svam__free(ctx, k2);
+        svam__free(ctx, v2);
+        svam__free(ctx, cnt);
+        return svam__nomem(ctx, "radix sort");
+    }
+    for (shift = 0; shift < 64 && (maxkey >> shift) != 0; shift += RADIX_BITS) {
+        size_t i;
+        uint32_t sum = 0;
+        memset(cnt, 0, RADIX_SIZE * sizeof *cnt);
+        for (i = 0; i < n; i++)
+            cnt[(keys[i] >> shift) & (RADIX_SIZE - 1)]++;
+        if (cnt[(keys[0] >> shift) & (RADIX_SIZE - 1)] == n)
+            continue; /* one digit value only: the pass would not move anything */
+        for (i = 0; i < RADIX_SIZE; i++) {
+            uint32_t c = cnt[i];
+            cnt[i] = sum;
+            sum += c;
+        }
+        for (i = 0; i < n; i++) {
+            uint32_t d = cnt[(keys[i] >> shift) & (RADIX_SIZE - 1)]++;
+            k2[d] = keys[i];
+            v2[d] = vals[i];
+        }
+        tk = keys, keys = k2, k2 = tk;
+        tv = vals, vals = v2, v2 = tv;
+        swapped = !swapped;
+    }
+    if (swapped) { /* the result is in the scratch arrays: copy it home */
+        memcpy(k2, keys, n * sizeof *keys);
+        memcpy(v2, vals, n * sizeof *vals);
+        tk = keys, keys = k2, k2 = tk;
+        tv = vals, vals = v2, v2 = tv;
+    }
+    svam__free(ctx, k2);
+    svam__free(ctx, v2);
+    svam__free(ctx, cnt);
+    return SVAM_OK;
+}
+
+uint64_t svam__double_key(double x)
+{
+    uint64_t b;
+    if (x == 0.0)
+        x = 0.0; /* -0.0 and +0.0 are the same coordinate */
+    memcpy(&b, &x, sizeof b);
+    return (b >> 63) ? ~b : (b | ((uint64_t)1 << 63));
+}
+
+/* ---- validation and weld ------------------------------------------------------------ */
+
+svam_status svam__mesh_validate(svam_ctx *ctx, const svam_mesh *m)
+{
+    size_t i;
+    if (!m || (m->nt && !m->T) || (m->nv && !m->V))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "mesh with NULL arrays");
+    if (m->nv >= (size_t)UINT32_MAX || m->nt > (size_t)UINT32_MAX / 3)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "mesh too large (%zu vertices, %zu triangles)",
+                          m->nv, m->nt);
+    for (i = 0; i < 3 * m->nv; i++)
+        if (!isfinite(m->V[i]))
+            return svam__fail(ctx, SVAM_E_INVALID_ARG, "vertex %zu has a non-finite coordinate",
+                              i / 3);
+    for (i = 0; i < 3 * m->nt; i++)
+        if (m->T[i] >= m->nv)
+            return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                              "triangle %zu uses vertex %lu but the mesh has %zu vertices", i / 3,
+                              (unsigned long)m->T[i], m->nv);
+    return SVAM_OK;
+}
+
+/* Sort vertex indices lexicographically by (x, y, z, index): three stable passes. */
+static svam_status sort_vertices(svam_ctx *ctx, const double *V, size_t nv, uint32_t *order)
+{
+    uint64_t *keys = (uint64_t *)svam__malloc_array(ctx, nv ? nv : 1, sizeof *keys);
+    size_t i;
+    int axis;
+    svam_status st = SVAM_OK;
+    if (!keys)
+        return svam__nomem(ctx, "weld");
+    for (i = 0; i < nv; i++)
+        order[i] = (uint32_t)i;
+    for (axis = 2; axis >= 0 && st == SVAM_OK; axis--) {
+        for (i = 0; i < nv; i++)
+            keys[i] = svam__double_key(V[3 * (size_t)order[i] + (size_t)axis]);
+        st = svam__radix_sort_u64(ctx, keys, order, nv, UINT64_MAX);
+    }
+    svam__free(ctx, keys);
+    return st;
+}
+
+static int same_point(const double *a, const double *b)
+{
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
+svam_status svam__weld_exact(svam_ctx *ctx, const double *V, size_t nv, uint32_t **vid_out,
+                             uint32_t **rep_out, size_t *nu_out)
+{
+    uint32_t *order, *vid, *rep;
+    size_t i, nu = 0;
+    svam_status st;
+    *vid_out = *rep_out = NULL;
+    *nu_out = 0;
+    order = (uint32_t *)svam__malloc_array(ctx, nv, sizeof *order);
+    vid = (uint32_t *)svam__malloc_array(ctx, nv, sizeof *vid);
+    if (!order || !vid) {
+        svam__free(ctx, order);
+        svam__free(ctx, vid);
+        return svam__nomem(ctx, "weld");
+    }
+    st = sort_vertices(ctx, V, nv, order);
+    if (st != SVAM_OK) {
+        svam__free(ctx, order);
+        svam__free(ctx, vid);
+        return st;
+    }
+    /* vid[i] = smallest index with the same point (first of its sorted run) */
+    for (i = 0; i < nv; i++) {
+        uint32_t v = order[i];
+        if (i > 0 && same_point(V + 3 * (size_t)v, V + 3 * (size_t)order[i - 1]))
+            vid[v] = vid[order[i - 1]];
+        else
+            vid[v] = v;
+    }
+    svam__free(ctx, order);
+    for (i = 0; i < nv; i++)
+        if (vid[i] == i)
+            nu++;
+    rep = (uint32_t *)svam__malloc_array(ctx, nu, sizeof *rep);
+    if (!rep) {
+        svam__free(ctx, vid);
+        return svam__nomem(ctx, "weld");
+    }
+    nu = 0;
+    for (i = 0; i < nv; i++) {
+        if (vid[i] == i) {
+            rep[nu] = (uint32_t)i;
+            vid[i] = (uint32_t)nu++;
+        } else {
+            vid[i] = vid[vid[i]]; /* the representative is earlier: already renumbered */
+        }
+    }
+    *vid_out = vid;
+    *rep_out = rep;
+    *nu_out = nu;
+    return SVAM_OK;
+}
+
+/* ---- union-find --------------------------------------------------------------------- */
+
+svam_status svam__uf_init(svam_ctx *ctx, svam__uf *uf, size_t n)
+{
+    size_t i;
+    uf->n = n;
+    uf->parent = (uint32_t *)svam__malloc_array(ctx, n, sizeof *uf->parent);
+    if (!uf->parent)
+        return svam__nomem(ctx, "union-find");
+    for (i = 0; i < n; i++)
+        uf->parent[i] = (uint32_t)i;
+    return SVAM_OK;
+}
+
+uint32_t svam__uf_find(svam__uf *uf, uint32_t x)
+{
+    while (uf->parent[x] != x) {
+        uf->parent[x] = uf->parent[uf->parent[x]];
+        x = uf->parent[x];
+    }
+    return x;
+}
+
+void svam__uf_union(svam__uf *uf, uint32_t a, uint32_t b)
+{
+    a = svam__uf_find(uf, a);
+    b = svam__uf_find(uf, b);
+    if (a < b)
+        uf->parent[b] = a;
+    else if (b < a)
+        uf->parent[a] = b;
+}
+
+void svam__uf_free(svam_ctx *ctx, svam__uf *uf)
+{
+    svam__free(ctx, uf->parent);
+    uf->parent = NULL;
+    uf->n = 0;
+}
+
+/* ---- topology ----------------------------------------------------------------------- */
+
+void svam__topo_free(svam_ctx *ctx, svam__topo *t)
+{
+    svam__free(ctx, t->vid);
+    svam__free(ctx, t->rep);
+    svam__free(ctx, t->tw);
+    svam__free(ctx, t->cdeg);
+    svam__free(ctx, t->he);
+    svam__free(ctx, t->edge);
+    svam__free(ctx, t->shell);
+    memset(t, 0, sizeof *t);
+}
+
+static svam_status sort_half_edges(svam_ctx *ctx, svam__topo *tp)
+{
+    size_t t, n = 0;
+    uint64_t *keys;
+    svam_status st;
+    for (t = 0; t < tp->nt; t++)
+        n += tp->cdeg[t] ? 0 : 3;
+    tp->he = (uint32_t *)svam__malloc_array(ctx, n, sizeof *tp->he);
+    keys = (uint64_t *)svam__malloc_array(ctx, n, sizeof *keys);
+    if (!tp->he || !keys) {
+        svam__free(ctx, keys);
+        return svam__nomem(ctx, "edge list");
+    }
+    n = 0;
+    for (t = 0; t < tp->nt; t++) {
+        int k;
+        if (tp->cdeg[t])
+            continue;
+        for (k = 0; k < 3; k++) {
+            uint32_t h = (uint32_t)(3 * t + (size_t)k);
+            uint64_t a = SVAM__HE_FROM(tp, h), b = SVAM__HE_TO(tp, h);
+            tp->he[n] = h;
+            keys[n++] = a < b ? a * tp->nu + b : b * tp->nu + a;
+        }
+    }
+    tp->nhe = n;
+    st = svam__radix_sort_u64(ctx, keys, tp->he, n, (uint64_t)tp->nu * tp->nu);
+    if (st == SVAM_OK) {
+        size_t i, ne = 0;
+        for (i = 0; i < n; i++)
+            ne += (i == 0 || keys[i] != keys[i - 1]);
+        tp->edge = (uint32_t *)svam__malloc_array(ctx, ne + 1, sizeof *tp->edge);
+        if (!tp->edge) {
+            st = svam__nomem(ctx, "edge list");
+        } else {
+            ne = 0;
+            for (i = 0; i < n; i++)
+                if (i == 0 || keys[i] != keys[i - 1])
+                    tp->edge[ne++] = (uint32_t)i;
+            tp->edge[ne] = (uint32_t)n;
+            tp->ne = ne;
+        }
+    }
+    svam__free(ctx, keys);
+    return st;
+}
+
+static svam_status find_shells(svam_ctx *ctx, svam__topo *tp)
+{
+    svam__uf uf;
+    size_t e, t, ns = 0;
+    svam_status st = svam__uf_init(ctx, &uf, tp->nt);
+    if (st != SVAM_OK)
+        return st;
+    tp->shell = (uint32_t *)svam__malloc_array(ctx, tp->nt, sizeof *tp->shell);
+    if (!tp->shell) {
+        svam__uf_free(ctx, &uf);
+        return svam__nomem(ctx, "shells");
+    }
+    for (e = 0; e < tp->ne; e++) {
+        uint32_t i, t0 = tp->he[tp->edge[e]] / 3;
+        for (i = tp->edge[e] + 1; i < tp->edge[e + 1]; i++)
+            svam__uf_union(&uf, t0, tp->he[i] / 3);
+    }
+    /* roots are the smallest triangle of their set, so numbering in triangle order
+     * gives shells ordered by their lowest triangle */
+    for (t = 0; t < tp->nt; t++) {
+        uint32_t r;
+        if (tp->cdeg[t]) {
+            tp->shell[t] = SVAM_NONE;
+            continue;
+        }
+        r = svam__uf_find(&uf, (uint32_t)t);
+        tp->shell[t] = (r == t) ? (uint32_t)ns++ : tp->shell[r];
+    }
+    tp->nshells = ns;
+    svam__uf_free(ctx, &uf);
+    return SVAM_OK;
+}
+
+svam_status svam__topo_build(svam_ctx *ctx, const svam_mesh *m, svam__topo *tp)
+{
+    size_t t;
+    svam_status st;
+    memset(tp, 0, sizeof *tp);
+    st = svam__mesh_validate(ctx, m);
+    if (st != SVAM_OK)
+        return st;
+    tp->nt = m->nt;
+    st = svam__weld_exact(ctx, m->V, m->nv, &tp->vid, &tp->rep, &tp->nu);
+    if (st != SVAM_OK)
+        return st;
+    tp->tw = (uint32_t *)svam__malloc_array(ctx, 3 * m->nt, sizeof *tp->tw);
+    tp->cdeg = (unsigned char *)svam__malloc_array(ctx, m->nt, 1);
+    if (!tp->tw || !tp->cdeg) {
+        svam__topo_free(ctx, tp);
+        return svam__nomem(ctx, "topology");
+    }
+    for (t = 0; t < 3 * m->nt; t++)
+        tp->tw[t] = tp->vid[m->T[t]];
+    for (t = 0; t < m->nt; t++) {
+        const uint32_t *f = tp->tw + 3 * t;
+        tp->cdeg[t] = (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]);
+    }
+    st = sort_half_edges(ctx, tp);
+    if (st == SVAM_OK)
+        st = find_shells(ctx, tp);
+    if (st != SVAM_OK)
+        svam__topo_free(ctx, tp);
+    return st;
+}

@@ -1,2 +1,8 @@
 # Benchmarks print figures as JSON lines; each module adds its programs here.
 bench_programs = {}
+
+# fem: assembly and Laplace solves (fem_bench [all|assemble|svam|grid] [threads])
+bench_fem = executable('fem_bench', files('fem_bench.c', '../tests/fem/fem_meshes.c'),
+  include_directories: [inc, include_directories('../tests/fem')],
+  dependencies: [fem_dep, m_dep, thread_dep])
+bench_programs += {'fem_bench': bench_fem}

@@ -1,0 +1,196 @@
+/* fem/csr.c — compressed sparse row storage: allocation, transpose, product, diagonal.
+ * Based on: Gustavson 1978, "Two fast algorithms for sparse matrices: multiplication and
+ * permuted transposition" (row-wise product with a dense marker; counting transpose). */
+#include "fem/internal.h"
+#include <math.h>
+
+svam_status svam__csr_alloc(svam_ctx *ctx, size_t n, size_t nnz, svam_csr *A)
+{
+    memset(A, 0, sizeof *A);
+    A->rowptr = (size_t *)svam__calloc(ctx, n + 1, sizeof(size_t));
+    A->col = (uint32_t *)svam__malloc_array(ctx, nnz, sizeof(uint32_t));
+    A->val = (double *)svam__malloc_array(ctx, nnz, sizeof(double));
+    if (!A->rowptr || !A->col || !A->val) {
+        svam_csr_free(ctx, A);
+        return svam__nomem(ctx, "sparse matrix");
+    }
+    A->n = n;
+    A->nnz = nnz;
+    return SVAM_OK;
+}
+
+void svam_csr_free(svam_ctx *ctx, svam_csr *A)
+{
+    if (!A)
+        return;
+    svam__free(ctx, A->rowptr);
+    svam__free(ctx, A->col);
+    svam__free(ctx, A->val);
+    memset(A, 0, sizeof *A);
+}
+
+void svam_csr_mul(const svam_csr *A, const double *x, double *y)
+{
+    size_t i, k;
+    for (i = 0; i < A->n; i++) {
+        double s = 0.0;
+        for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++)
+            s += A->val[k] * x[A->col[k]];
+        y[i] = s;
+    }
+}
+
+svam_status svam__csr_transpose(svam_ctx *ctx, const svam_csr *A, size_t m, size_t ncols,
+                                svam_csr *At)
+{
+    size_t i, k, nnz = A->rowptr[m];
+    size_t *next;
+    svam_status st = svam__csr_alloc(ctx, ncols, nnz, At);
+    if (st)
+        return st;
+    for (k = 0; k < nnz; k++)
+        At->rowptr[A->col[k] + 1]++;
+    for (i = 0; i < ncols; i++)
+        At->rowptr[i + 1] += At->rowptr[i];
+    next = (size_t *)svam__malloc_array(ctx, ncols + 1, sizeof(size_t));
+    if (!next) {
+        svam_csr_free(ctx, At);
+        return svam__nomem(ctx, "matrix transpose");
+    }
+    memcpy(next, At->rowptr, (ncols + 1) * sizeof(size_t));
+    for (i = 0; i < m; i++)
+        for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++) {
+            size_t d = next[A->col[k]]++;
+            At->col[d] = (uint32_t)i;
+            At->val[d] = A->val[k];
+        }
+    svam__free(ctx, next);
+    return SVAM_OK;
+}
+
+typedef struct mm_job {
+    const svam_csr *A, *B;
+    svam_csr *C;
+    size_t m, ncols;
+    size_t *mark; /* nthreads × ncols */
+    size_t *count;
+    int pass, nthreads;
+} mm_job;
+
+static void mm_count_row(const mm_job *j, size_t i, size_t *mark)
+{
+    const svam_csr *A = j->A, *B = j->B;
+    size_t ka, kb, c = 0;
+    for (ka = A->rowptr[i]; ka < A->rowptr[i + 1]; ka++) {
+        size_t r = A->col[ka];
+        for (kb = B->rowptr[r]; kb < B->rowptr[r + 1]; kb++) {
+            uint32_t col = B->col[kb];
+            if (mark[col] != i) {
+                mark[col] = i;
+                c++;
+            }
+        }
+    }
+    j->count[i] = c;
+}
+
+/* mark[col] holds the position of col in row i when it lies in [start, end). */
+static void mm_fill_row(const mm_job *j, size_t i, size_t *mark)
+{
+    const svam_csr *A = j->A, *B = j->B;
+    svam_csr *C = j->C;
+    size_t ka, kb, start = C->rowptr[i], end = start;
+    for (ka = A->rowptr[i]; ka < A->rowptr[i + 1]; ka++) {
+        size_t r = A->col[ka];
+        double a = A->val[ka];
+        for (kb = B->rowptr[r]; kb < B->rowptr[r + 1]; kb++) {
+            uint32_t col = B->col[kb];
+            size_t p = mark[col];
+            if (p >= start && p < end) {
+                C->val[p] += a * B->val[kb];
+            } else {
+                mark[col] = end;
+                C->col[end] = col;
+                C->val[end] = a * B->val[kb];
+                end++;
+            }
+        }
+    }
+}
+
+static void mm_worker(void *arg, int tid)
+{
+    const mm_job *j = (const mm_job *)arg;
+    size_t *mark = j->mark + (size_t)tid * j->ncols;
+    size_t nb = svam__nblocks(j->m), b0, b1, i, k;
+    svam__team_range(nb, tid, j->nthreads, &b0, &b1);
+    for (k = 0; k < j->ncols; k++)
+        mark[k] = (size_t)-1;
+    for (i = b0 * SVAM__BLOCK; i < b1 * SVAM__BLOCK && i < j->m; i++) {
+        if (j->pass == 0)
+            mm_count_row(j, i, mark);
+        else
+            mm_fill_row(j, i, mark);
+    }
+}
+
+svam_status svam__csr_matmul(svam_ctx *ctx, svam__team *team, const svam_csr *A, size_t m,
+                             const svam_csr *B, size_t ncols, svam_csr *C)
+{
+    mm_job j;
+    size_t i, nnz = 0;
+    svam_status st;
+    memset(C, 0, sizeof *C);
+    memset(&j, 0, sizeof j);
+    j.A = A;
+    j.B = B;
+    j.C = C;
+    j.m = m;
+    j.ncols = ncols;
+    j.nthreads = svam__team_size(team);
+    j.mark = (size_t *)svam__malloc_array(ctx, (size_t)j.nthreads * (ncols ? ncols : 1),
+                                          sizeof(size_t));
+    j.count = (size_t *)svam__malloc_array(ctx, m + 1, sizeof(size_t));
+    if (!j.mark || !j.count) {
+        svam__free(ctx, j.mark);
+        svam__free(ctx, j.count);
+        return svam__nomem(ctx, "sparse matrix product");
+    }
+    svam__team_run(team, mm_worker, &j);
+    for (i = 0; i < m; i++)
+        nnz += j.count[i];
+    st = svam__csr_alloc(ctx, m, nnz, C);
+    if (st == SVAM_OK) {
+        for (i = 0; i < m; i++)
+            C->rowptr[i + 1] = C->rowptr[i] + j.count[i];
+        j.pass = 1;
+        svam__team_run(team, mm_worker, &j);
+    }
+    svam__free(ctx, j.mark);
+    svam__free(ctx, j.count);
+    return st;
+}
+
+svam_status svam__inv_diag(svam_ctx *ctx, const svam_csr *A, double **dinv)
+{
+    size_t i, k;
+    double *d = (double *)svam__malloc_array(ctx, A->n ? A->n : 1, sizeof(double));
+    *dinv = NULL;
+    if (!d)
+        return svam__nomem(ctx, "matrix diagonal");
+    for (i = 0; i < A->n; i++) {
+        double a = 0.0;
+        for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++)
+            if (A->col[k] == i)
+                a = A->val[k];
+        if (!(a > 0.0) || !isfinite(a)) {
+            svam__free(ctx, d);
+            return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                              "matrix row %lu: diagonal %g is not positive and finite "
+                              "(the system is not SPD)", (unsigned long)i, a);
+        }
+        d[i] = 1.0 / a;
+    }
+    *dinv = d;
+    return SVAM_OK;
+}

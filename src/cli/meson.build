@@ -1,12 +1,19 @@
-# The svam command: main.c dispatches to one file per subcommand (cmd_*.c).
+# The svam command: main.c dispatches to one file per subcommand (cmd_*.c); a
+# subcommand is compiled in when its file exists.
 cli_sources = files('main.c')
-foreach f : ['cmd_check.c', 'cmd_cells.c', 'cmd_boolean.c', 'cmd_generate.c', 'cmd_export.c', 'cmd_slice.c', 'cli_util.c']
-  if import('fs').exists(f)
-    cli_sources += files(f)
+cli_args = []
+foreach name : ['check', 'cells', 'boolean', 'generate', 'export', 'slice']
+  if import('fs').exists('cmd_' + name + '.c')
+    cli_sources += files('cmd_' + name + '.c')
+    cli_args += '-DSVAM_CLI_HAVE_' + name.to_upper()
   endif
 endforeach
+if import('fs').exists('cli_util.c')
+  cli_sources += files('cli_util.c')
+endif
 svam_exe = executable('svam', cli_sources,
   include_directories: inc,
+  c_args: cli_args,
   dependencies: [svam_dep],
   link_language: tetgen_found ? 'cpp' : 'c',
   install: true)

@@ -1,0 +1,167 @@
+/* svam/voronoi.h — exact 3D Delaunay tetrahedralization and one Voronoi cell per
+ * component (step 2 of the svam pipeline, DESIGN.md §2).
+ *
+ * 1. svam_delaunay3d: incremental Delaunay (Bowyer–Watson cavities) of a point set,
+ *    points inserted in a BRIO order (random rounds, Hilbert-sorted inside a round) and
+ *    located by a visibility walk from the last created tetrahedron. Every decision is
+ *    an exact predicate of svam/predicates.h: svam_orient3d for orientation, and
+ *    svam_insphere_sos (symbolic perturbation of the lifted coordinate, by point index)
+ *    for the empty-sphere test, so degenerate inputs (grids, points on box faces, on
+ *    spheres, coplanar hull facets) get one definite, consistent triangulation with no
+ *    epsilon anywhere. The hull is closed by an infinite vertex; a point lying in the
+ *    plane of a hull facet conflicts with the infinite tetrahedron over that facet iff it
+ *    conflicts with the finite tetrahedron under it (the perturbed sphere restricted to
+ *    the facet's plane is the facet's perturbed circle), which is what keeps flat
+ *    tetrahedra out of the result.
+ *    Exactly coincident input points are merged: vmap says which vertex each input
+ *    point became.
+ *
+ * 2. svam_voronoi_cells: given the component meshes, samples their surfaces, labels each
+ *    sample by its component, computes the Delaunay tetrahedralization of the samples
+ *    plus 8 far "sentinel" sites (so that every sample's Voronoi cell is bounded and no
+ *    sentinel's cell reaches into the box), and returns for each component the union of
+ *    its samples' Voronoi cells clipped to the bounding box: the cells partition the box.
+ *    The combinatorics come from the exact predicates only; every output vertex is
+ *    identified by what defines it (a class of co-spherical Delaunay tetrahedra = one
+ *    Voronoi vertex; a Voronoi edge and a box plane; a Voronoi facet and a box edge; a
+ *    box corner), so neighbouring cells share their facets exactly.
+ *
+ * All output arrays are allocated through ctx's allocator and owned by the caller, who
+ * releases them with svam_delaunay_free / svam_cells_free (same ctx). On failure the
+ * outputs are zeroed and nothing is leaked.
+ */
+#ifndef SVAM_VORONOI_H
+#define SVAM_VORONOI_H
+
+#include "svam/common.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- Delaunay ------------------------------------------------------------------------ */
+
+typedef struct svam_delaunay_options {
+    size_t struct_size;   /* = sizeof(svam_delaunay_options); set by _init */
+    int no_sort;          /* nonzero: insert in input order (no BRIO / Hilbert sort);
+                             for tests — much slower on large inputs */
+} svam_delaunay_options;
+
+void svam_delaunay_options_init(svam_delaunay_options *opt);
+
+/* The result. Vertex ids are 0..nv-1, numbered in order of first occurrence in the input
+ * (vertex k has the coordinates of the first input point that maps to it).
+ *   V     #nv×3 doubles: the distinct points;
+ *   T     #nt×4 uint32: the finite tetrahedra, every one positively oriented
+ *         (svam_orient3d(V[a], V[b], V[c], V[d]) > 0, i.e. det[b−a, c−a, d−a] > 0);
+ *   N     #nt×4 int32: N[4t+i] is the tetrahedron across the face opposite T[4t+i]
+ *         (-1 when that face is on the convex hull);
+ *   vmap  #n uint32: input point -> vertex id;
+ *   ndup  number of input points that duplicated an earlier one (n - nv). */
+typedef struct svam_delaunay {
+    double *V;
+    uint32_t *T;
+    int32_t *N;
+    uint32_t *vmap;
+    size_t n, nv, nt, ndup;
+} svam_delaunay;
+
+/* Delaunay tetrahedralization of pts (#n×3 doubles, finite). opt may be NULL (defaults).
+ * The triangulation is the unique Delaunay tetrahedralization when the points are in
+ * general position, and otherwise the one selected by the symbolic perturbation (which
+ * depends on the input order of the points, never on the insertion order).
+ * Errors: SVAM_E_INVALID_ARG (NULL pointers, non-finite coordinate — named),
+ * SVAM_E_GEOMETRY (fewer than 4 distinct points, or all points coplanar),
+ * SVAM_E_LIMIT (more than 2^29 tetrahedra), SVAM_E_NOMEM, SVAM_E_CANCELLED (progress
+ * stage "delaunay"). */
+svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
+                            const svam_delaunay_options *opt, svam_delaunay *out);
+
+/* Free every array and zero *d. NULL-safe. */
+void svam_delaunay_free(svam_ctx *ctx, svam_delaunay *d);
+
+/* ---- Voronoi cells ----------------------------------------------------------------- */
+
+typedef struct svam_cells_options {
+    size_t struct_size;   /* = sizeof(svam_cells_options); set by _init */
+    double box_scale;     /* default 5: the box is a cube centred on the centre of the
+                             components' joint bounding box, of side
+                             box_scale × D, where D is the largest distance between two
+                             components' bounding-box centres (with one component: its
+                             bounding-box diagonal). The side is then enlarged, if
+                             needed, so that the box contains every component's bbox
+                             and extra_bbox (when set) with a margin of 10% of D on
+                             every side. */
+    double spacing;       /* h > 0: sample every surface so that no two neighbouring
+                             samples along an edge or inside a triangle are more than h
+                             apart (vertices are always samples; triangles are split
+                             into a regular barycentric grid of ceil(longest edge / h)
+                             steps). 0 = automatic: h = 1/3 of the smallest distance
+                             between two samples of different components found on the
+                             vertices (refined by halving while a cell facet still
+                             crosses a component, at most 3 times), capped below by
+                             max_sites (default 0: h = the largest bbox diagonal / 20
+                             for a single component) */
+    size_t max_sites;     /* 0 = 4,000,000: refuse (SVAM_E_LIMIT) finer samplings */
+    int has_extra_bbox;   /* nonzero: extra_bbox is set (e.g. the shapefile's bbox) */
+    double extra_bbox[6]; /* {xmin, ymin, zmin, xmax, ymax, zmax} the box must contain */
+    int skip_checks;      /* nonzero: skip the exact "no cell facet crosses a component"
+                             test (for benchmarks) */
+} svam_cells_options;
+
+void svam_cells_options_init(svam_cells_options *opt);
+
+/* The cells. One vertex array for everything.
+ *   V        #nv×3 doubles, every vertex of every cell (each once);
+ *   T        #nt×3 uint32: the interface complex: every facet between two different
+ *            cells ONCE, and every piece of the box surface once;
+ *   label    #nt×2 int32: label[2i] is the cell behind triangle i, label[2i+1] the cell
+ *            its right-hand normal points into (-1 = outside the box). Cells are numbered
+ *            like the components (0..ncomp-1); label[2i] is never -1;
+ *   cell_first #ncomp+1 uint32, cell_tris #cell_first[ncomp] uint32: the triangles of
+ *            cell c are the entries cell_tris[cell_first[c] .. cell_first[c+1]) (indices
+ *            into T); cell_flip (same shape, 0/1) says which of them must be reversed
+ *            for the cell's boundary to be outward (those whose label[2i+1] == c);
+ *   cell_volume #ncomp doubles: each cell's volume; box[6] the box (as extra_bbox);
+ *   sites    #nsites×3 doubles and site_label #nsites int32: the Delaunay sites (the
+ *            8 sentinels last, labelled -1); ntets: finite Delaunay tetrahedra;
+ *   spacing: the h that was used. */
+typedef struct svam_cells {
+    double *V;
+    uint32_t *T;
+    int32_t *label;
+    uint32_t *cell_first;
+    uint32_t *cell_tris;
+    unsigned char *cell_flip;
+    double *cell_volume;
+    double *sites;
+    int32_t *site_label;
+    size_t nv, nt, ncomp, nsites, ntets;
+    double box[6];
+    double spacing;
+} svam_cells;
+
+/* Voronoi cell of each component (components: #ncomp closed meshes; opt may be NULL).
+ * Guarantees (each verified before returning; a failed verification is
+ * SVAM_E_INTERNAL): each cell is a closed, outward, 2-manifold triangle mesh inside the
+ * box; two cells share their common facets exactly (same vertices, opposite
+ * orientation); the volumes sum to the box volume; no cell facet crosses or touches a
+ * component surface (exact triangle–triangle tests), so cell c contains component c and
+ * no part of any other.
+ * Errors: SVAM_E_INVALID_ARG (no components, bad options, invalid mesh),
+ * SVAM_E_GEOMETRY (two components overlap/touch, or are too close for the spacing: the
+ * message names both and their distance), SVAM_E_LIMIT (too many sites), SVAM_E_NOMEM,
+ * SVAM_E_CANCELLED. */
+svam_status svam_voronoi_cells(svam_ctx *ctx, const svam_mesh *components, size_t ncomp,
+                               const svam_cells_options *opt, svam_cells *out);
+
+/* Cell c as a standalone outward mesh (compact vertex numbering, allocated). */
+svam_status svam_cells_extract(svam_ctx *ctx, const svam_cells *cells, size_t c,
+                               svam_mesh *out);
+
+void svam_cells_free(svam_ctx *ctx, svam_cells *c);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

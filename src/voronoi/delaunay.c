@@ -1,0 +1,576 @@
+/* voronoi/delaunay.c — incremental 3D Delaunay tetrahedralization with exact predicates.
+ * Based on: Bowyer 1981 and Watson 1981 (cavity insertion); Amenta, Choi & Rote 2003
+ * (BRIO); Devillers, Pion & Teillaud 2002 (visibility walk); Edelsbrunner & Mücke 1990
+ * and Devillers & Teillaud 2011 (symbolic perturbation of the lifted coordinate, and the
+ * treatment of the infinite vertex when a point lies in a hull facet's plane). */
+#include "voronoi/internal.h"
+#include <math.h>
+
+#define INF 0xFFFFFFFFu        /* the infinite vertex */
+#define DEAD 0xFFFFFFFEu       /* tv[4t] of a free slot */
+#define MAX_TETS (1u << 29)
+
+typedef struct bface {
+    uint32_t v[4];  /* the new tetrahedron (p already substituted at position f) */
+    uint32_t f;     /* position of p */
+    uint32_t outer; /* packed neighbour across face f (outside the cavity) */
+} bface;
+
+typedef struct dt {
+    svam_ctx *ctx;
+    const double *P;
+    size_t n;
+    uint32_t *tv, *tn, *mark;
+    size_t nt, cap;
+    svam__vec freel, stack, bnd, newt;
+    uint64_t *hkey;
+    uint32_t *hval, *hstamp;
+    size_t hcap;
+    uint32_t stamp, hgen, last;
+    uint64_t rng;
+} dt;
+
+static const double *pt(const dt *d, uint32_t v) { return d->P + 3 * (size_t)v; }
+
+static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
+{
+    const double *q[5];
+    uint64_t id[5];
+    int i;
+    for (i = 0; i < 4; i++) {
+        q[i] = pt(d, v[i]);
+        id[i] = v[i];
+    }
+    q[4] = pt(d, p);
+    id[4] = p;
+    return svam_insphere_sos(q, id);
+}
+
+/* Orientation of tet t with its vertex f replaced by point p. */
+static int orient_sub(const dt *d, const uint32_t *v, int f, uint32_t p)
+{
+    const double *q[4];
+    int i;
+    for (i = 0; i < 4; i++)
+        q[i] = i == f ? pt(d, p) : pt(d, v[i]);
+    return VOR_ORIENT(q[0], q[1], q[2], q[3]);
+}
+
+static int inf_pos(const uint32_t *v)
+{
+    return v[0] == INF ? 0 : v[1] == INF ? 1 : v[2] == INF ? 2 : v[3] == INF ? 3 : -1;
+}
+
+/* Is tet t in conflict with p? s is the current stamp (s: in cavity, s+1: not). */
+static int conflict(const dt *d, uint32_t t, uint32_t p, uint32_t s)
+{
+    const uint32_t *v = d->tv + 4 * (size_t)t;
+    int k = inf_pos(v), o;
+    uint32_t u;
+    if (k < 0)
+        return insphere_sos(d, v, p) > 0;
+    o = orient_sub(d, v, k, p);
+    if (o != 0)
+        return o > 0;
+    /* p in the hull facet's plane: same answer as the finite tet under the facet */
+    u = d->tn[4 * (size_t)t + (size_t)k] >> 2;
+    if (d->mark[u] == s)
+        return 1;
+    if (d->mark[u] == s + 1)
+        return 0;
+    return insphere_sos(d, d->tv + 4 * (size_t)u, p) > 0;
+}
+
+static svam_status grow(dt *d, size_t need)
+{
+    size_t nc = d->cap ? d->cap : 1024;
+    uint32_t *a;
+    while (nc < need)
+        nc += nc / 2;
+    if (nc > MAX_TETS)
+        nc = MAX_TETS;
+    if (need > nc)
+        return svam__fail(d->ctx, SVAM_E_LIMIT, "delaunay: more than %u tetrahedra",
+                          (unsigned)MAX_TETS);
+    a = svam__realloc_array(d->ctx, d->tv, nc, 4 * sizeof *a);
+    if (!a)
+        return svam__nomem(d->ctx, "tetrahedra");
+    d->tv = a;
+    a = svam__realloc_array(d->ctx, d->tn, nc, 4 * sizeof *a);
+    if (!a)
+        return svam__nomem(d->ctx, "tetrahedra");
+    d->tn = a;
+    a = svam__realloc_array(d->ctx, d->mark, nc, sizeof *a);
+    if (!a)
+        return svam__nomem(d->ctx, "tetrahedra");
+    memset(a + d->cap, 0, (nc - d->cap) * sizeof *a);
+    d->mark = a;
+    d->cap = nc;
+    return SVAM_OK;
+}
+
+static svam_status hash_reserve(dt *d, size_t nfaces)
+{
+    size_t need = 64;
+    while (need < 4 * nfaces)
+        need *= 2;
+    if (need <= d->hcap)
+        return SVAM_OK;
+    svam__free(d->ctx, d->hkey);
+    svam__free(d->ctx, d->hval);
+    svam__free(d->ctx, d->hstamp);
+    d->hkey = svam__malloc_array(d->ctx, need, sizeof *d->hkey);
+    d->hval = svam__malloc_array(d->ctx, need, sizeof *d->hval);
+    d->hstamp = svam__calloc(d->ctx, need, sizeof *d->hstamp);
+    d->hcap = need;
+    d->hgen = 0;
+    if (!d->hkey || !d->hval || !d->hstamp)
+        return svam__nomem(d->ctx, "cavity hash");
+    return SVAM_OK;
+}
+
+/* Pair up new tet faces through their shared edge (a, b) (the third vertex is p). */
+static void link_edge(dt *d, uint32_t a, uint32_t b, uint32_t packed)
+{
+    uint64_t key = a < b ? ((uint64_t)a << 32 | b) : ((uint64_t)b << 32 | a);
+    size_t mask = d->hcap - 1;
+    size_t h = (size_t)((key * 0x9E3779B97F4A7C15ull) >> 32) & mask;
+    for (;;) {
+        if (d->hstamp[h] != d->hgen) {
+            d->hstamp[h] = d->hgen;
+            d->hkey[h] = key;
+            d->hval[h] = packed;
+            return;
+        }
+        if (d->hkey[h] == key) {
+            uint32_t o = d->hval[h];
+            d->tn[(size_t)packed] = o;
+            d->tn[(size_t)o] = packed;
+            d->hkey[h] = ~(uint64_t)0; /* used up: each edge links exactly two faces */
+            return;
+        }
+        h = (h + 1) & mask;
+    }
+}
+
+static uint32_t rnd(dt *d)
+{
+    uint64_t x = d->rng;
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    d->rng = x;
+    return (uint32_t)(x >> 32);
+}
+
+/* Walk to a tet in conflict with p, or find the vertex p duplicates (*dup). */
+static uint32_t locate(dt *d, uint32_t p, uint32_t *dup)
+{
+    uint32_t t = d->last, from = 4;
+    const double *pp = pt(d, p);
+    *dup = INF;
+    {
+        const uint32_t *v = d->tv + 4 * (size_t)t;
+        int k = inf_pos(v);
+        if (k >= 0) {
+            if (orient_sub(d, v, k, p) > 0)
+                return t;
+            from = d->tn[4 * (size_t)t + (size_t)k];
+            t = from >> 2;
+            from &= 3;
+        }
+    }
+    for (;;) {
+        const uint32_t *v = d->tv + 4 * (size_t)t;
+        uint32_t r = rnd(d) & 3, i;
+        int moved = 0;
+        for (i = 0; i < 4; i++) {
+            uint32_t f = (r + i) & 3;
+            if (f == from)
+                continue;
+            if (orient_sub(d, v, (int)f, p) < 0) {
+                uint32_t nb = d->tn[4 * (size_t)t + f];
+                t = nb >> 2;
+                from = nb & 3;
+                if (inf_pos(d->tv + 4 * (size_t)t) >= 0)
+                    return t;
+                moved = 1;
+                break;
+            }
+        }
+        if (!moved)
+            break;
+    }
+    {
+        const uint32_t *v = d->tv + 4 * (size_t)t;
+        int i;
+        for (i = 0; i < 4; i++) {
+            const double *q = pt(d, v[i]);
+            if (q[0] == pp[0] && q[1] == pp[1] && q[2] == pp[2]) {
+                *dup = v[i];
+                break;
+            }
+        }
+    }
+    return t;
+}
+
+static svam_status new_tet(dt *d, uint32_t *id)
+{
+    svam_status st;
+    if (d->freel.len) {
+        *id = SVAM__VEC_AT(&d->freel, uint32_t, --d->freel.len);
+        return SVAM_OK;
+    }
+    if (d->nt == d->cap && (st = grow(d, d->nt + 1)) != SVAM_OK)
+        return st;
+    *id = (uint32_t)d->nt++;
+    return SVAM_OK;
+}
+
+static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
+{
+    svam_status st;
+    uint32_t t0 = locate(d, p, dup), s, *cav;
+    size_t i, ncav;
+    if (*dup != INF)
+        return SVAM_OK;
+    d->stamp += 2;
+    s = d->stamp;
+    d->stack.len = 0;
+    d->bnd.len = 0;
+    if ((st = svam__vec_push(d->ctx, &d->stack, &t0, 1)) != SVAM_OK)
+        return st;
+    d->mark[t0] = s;
+    /* BFS over the conflict region; the stack keeps every cavity tet (read by index) */
+    for (i = 0; i < d->stack.len; i++) {
+        uint32_t t = SVAM__VEC_AT(&d->stack, uint32_t, i), f;
+        for (f = 0; f < 4; f++) {
+            uint32_t nb = d->tn[4 * (size_t)t + f], u = nb >> 2;
+            int in;
+            if (d->mark[u] == s)
+                continue;
+            if (d->mark[u] == s + 1) {
+                in = 0;
+            } else {
+                in = conflict(d, u, p, s);
+                d->mark[u] = in ? s : s + 1;
+            }
+            if (in) {
+                if ((st = svam__vec_push(d->ctx, &d->stack, &u, 1)) != SVAM_OK)
+                    return st;
+            } else {
+                bface b;
+                memcpy(b.v, d->tv + 4 * (size_t)t, sizeof b.v);
+                b.v[f] = p;
+                b.f = f;
+                b.outer = nb;
+                if ((st = svam__vec_push(d->ctx, &d->bnd, &b, 1)) != SVAM_OK)
+                    return st;
+            }
+        }
+    }
+    /* make sure every allocation succeeds before the structure is touched */
+    ncav = d->stack.len;
+    if ((st = hash_reserve(d, d->bnd.len)) != SVAM_OK)
+        return st;
+    if ((st = svam__vec_reserve(d->ctx, &d->freel, d->freel.len + ncav)) != SVAM_OK)
+        return st;
+    if (d->bnd.len > ncav + d->freel.len &&
+        d->nt + d->bnd.len > d->cap && (st = grow(d, d->nt + d->bnd.len)) != SVAM_OK)
+        return st;
+    if ((st = svam__vec_reserve(d->ctx, &d->newt, d->bnd.len)) != SVAM_OK)
+        return st;
+    cav = (uint32_t *)d->stack.data;
+    for (i = 0; i < ncav; i++) {
+        d->tv[4 * (size_t)cav[i]] = DEAD;
+        SVAM__VEC_AT(&d->freel, uint32_t, d->freel.len++) = cav[i];
+    }
+    d->hgen++;
+    if (d->hgen == 0) {
+        memset(d->hstamp, 0, d->hcap * sizeof *d->hstamp);
+        d->hgen = 1;
+    }
+    for (i = 0; i < d->bnd.len; i++) {
+        const bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
+        uint32_t id = 0, j;
+        new_tet(d, &id); /* cannot fail: room reserved above */
+        memcpy(d->tv + 4 * (size_t)id, b->v, sizeof b->v);
+        d->mark[id] = 0;
+        d->tn[4 * (size_t)id + b->f] = b->outer;
+        d->tn[(size_t)b->outer] = id << 2 | b->f;
+        for (j = 0; j < 4; j++) {
+            uint32_t e[2], k, ne = 0;
+            if (j == b->f)
+                continue;
+            for (k = 0; k < 4; k++)
+                if (k != j && k != b->f)
+                    e[ne++] = b->v[k];
+            link_edge(d, e[0], e[1], id << 2 | j);
+        }
+        d->last = id;
+    }
+    return SVAM_OK;
+}
+
+/* Four points in general position, as far apart as floating point suggests. */
+static svam_status initial(dt *d, const uint32_t *order, size_t n, uint32_t q[4])
+{
+    const double *a = pt(d, order[0]);
+    double best = 0;
+    size_t i, ib = n, ic = n, id = n;
+    for (i = 1; i < n; i++) {
+        const double *b = pt(d, order[i]);
+        double dx = b[0] - a[0], dy = b[1] - a[1], dz = b[2] - a[2];
+        double l = dx * dx + dy * dy + dz * dz;
+        if (l > best || (ib == n && (dx != 0 || dy != 0 || dz != 0))) {
+            best = l;
+            ib = i;
+        }
+    }
+    if (ib == n)
+        return svam__fail(d->ctx, SVAM_E_GEOMETRY, "delaunay: all %zu points coincide", n);
+    best = -1;
+    for (i = 1; i < n; i++) {
+        const double *b = pt(d, order[ib]), *c = pt(d, order[i]);
+        double u[3], w[3], x[3], l;
+        int k;
+        for (k = 0; k < 3; k++) {
+            u[k] = b[k] - a[k];
+            w[k] = c[k] - a[k];
+        }
+        x[0] = u[1] * w[2] - u[2] * w[1];
+        x[1] = u[2] * w[0] - u[0] * w[2];
+        x[2] = u[0] * w[1] - u[1] * w[0];
+        l = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+        if (l > best) {
+            best = l;
+            ic = i;
+        }
+    }
+    best = -1;
+    for (i = 1; i < n; i++) {
+        const double *b = pt(d, order[ib]), *c = pt(d, order[ic]), *e = pt(d, order[i]);
+        double o = fabs(svam_orient3d(a, b, c, e));
+        if (o > best) {
+            best = o;
+            id = i;
+        }
+    }
+    if (ic == n || id == n || best <= 0)
+        return svam__fail(d->ctx, SVAM_E_GEOMETRY,
+                          "delaunay: all %zu points are coplanar (no tetrahedron)", n);
+    q[0] = order[0];
+    q[1] = order[ib];
+    q[2] = order[ic];
+    q[3] = order[id];
+    return SVAM_OK;
+}
+
+/* The first tetrahedron and the four infinite ones over its faces. */
+static svam_status start(dt *d, uint32_t q[4])
+{
+    svam_status st = grow(d, 5);
+    uint32_t f, i, j, g;
+    if (st)
+        return st;
+    if (VOR_ORIENT(pt(d, q[0]), pt(d, q[1]), pt(d, q[2]), pt(d, q[3])) < 0) {
+        uint32_t t = q[0];
+        q[0] = q[1];
+        q[1] = t;
+    }
+    memcpy(d->tv, q, 4 * sizeof *q);
+    for (f = 0; f < 4; f++) {
+        uint32_t *v = d->tv + 4 * (f + 1);
+        memcpy(v, q, 4 * sizeof *q);
+        v[f] = INF;
+        /* odd permutation: the infinite tet lies on the other side of face f */
+        i = (f + 1) & 3;
+        j = (f + 2) & 3;
+        {
+            uint32_t t = v[i];
+            v[i] = v[j];
+            v[j] = t;
+        }
+    }
+    d->nt = 5;
+    /* brute-force adjacency among the 5 tets: faces with equal vertex sets */
+    for (i = 0; i < 5; i++)
+        for (f = 0; f < 4; f++)
+            for (j = 0; j < 5; j++)
+                for (g = 0; g < 4; g++) {
+                    uint32_t a[3], b[3], na = 0, nb = 0, k, m, same = 0;
+                    if (i == j)
+                        continue;
+                    for (k = 0; k < 4; k++) {
+                        if (k != f) a[na++] = d->tv[4 * i + k];
+                        if (k != g) b[nb++] = d->tv[4 * j + k];
+                    }
+                    for (k = 0; k < 3; k++)
+                        for (m = 0; m < 3; m++)
+                            same += a[k] == b[m];
+                    if (same == 3)
+                        d->tn[4 * i + f] = j << 2 | g;
+                }
+    d->last = 0;
+    return SVAM_OK;
+}
+
+void svam_delaunay_options_init(svam_delaunay_options *opt)
+{
+    memset(opt, 0, sizeof *opt);
+    opt->struct_size = sizeof *opt;
+}
+
+void svam_delaunay_free(svam_ctx *ctx, svam_delaunay *d)
+{
+    if (!d)
+        return;
+    svam__free(ctx, d->V);
+    svam__free(ctx, d->T);
+    svam__free(ctx, d->N);
+    svam__free(ctx, d->vmap);
+    memset(d, 0, sizeof *d);
+}
+
+static void dt_free(dt *d)
+{
+    svam__free(d->ctx, d->tv);
+    svam__free(d->ctx, d->tn);
+    svam__free(d->ctx, d->mark);
+    svam__free(d->ctx, d->hkey);
+    svam__free(d->ctx, d->hval);
+    svam__free(d->ctx, d->hstamp);
+    svam__vec_free(d->ctx, &d->freel);
+    svam__vec_free(d->ctx, &d->stack);
+    svam__vec_free(d->ctx, &d->bnd);
+    svam__vec_free(d->ctx, &d->newt);
+}
+
+/* Number vertices by first occurrence, compact the finite tets, translate neighbours. */
+static svam_status finish(dt *d, const uint32_t *rep, svam_delaunay *out)
+{
+    svam_ctx *ctx = d->ctx;
+    size_t n = d->n, i, nv = 0, nt = 0;
+    uint32_t *id = svam__malloc_array(ctx, n, sizeof *id);
+    uint32_t *tid = svam__malloc_array(ctx, d->nt ? d->nt : 1, sizeof *tid);
+    if (!id || !tid) {
+        svam__free(ctx, id);
+        svam__free(ctx, tid);
+        return svam__nomem(ctx, "delaunay output");
+    }
+    for (i = 0; i < n; i++)
+        id[i] = INF;
+    for (i = 0; i < n; i++)
+        if (id[rep[i]] == INF)
+            id[rep[i]] = (uint32_t)nv++;
+    for (i = 0; i < d->nt; i++) {
+        const uint32_t *v = d->tv + 4 * i;
+        tid[i] = (v[0] == DEAD || inf_pos(v) >= 0) ? INF : (uint32_t)nt++;
+    }
+    out->V = svam__malloc_array(ctx, nv, 3 * sizeof *out->V);
+    out->T = svam__malloc_array(ctx, nt, 4 * sizeof *out->T);
+    out->N = svam__malloc_array(ctx, nt, 4 * sizeof *out->N);
+    out->vmap = svam__malloc_array(ctx, n, sizeof *out->vmap);
+    if (!out->V || !out->T || !out->N || !out->vmap) {
+        svam__free(ctx, id);
+        svam__free(ctx, tid);
+        svam_delaunay_free(ctx, out);
+        return svam__nomem(ctx, "delaunay output");
+    }
+    for (i = 0; i < n; i++) {
+        out->vmap[i] = id[rep[i]];
+        memcpy(out->V + 3 * (size_t)id[rep[i]], d->P + 3 * (size_t)rep[i], 3 * sizeof(double));
+    }
+    for (i = 0; i < d->nt; i++) {
+        uint32_t t = tid[i], k;
+        if (t == INF)
+            continue;
+        for (k = 0; k < 4; k++) {
+            uint32_t nb = tid[d->tn[4 * i + k] >> 2];
+            out->T[4 * (size_t)t + k] = id[d->tv[4 * i + k]];
+            out->N[4 * (size_t)t + k] = nb == INF ? -1 : (int32_t)nb;
+        }
+    }
+    out->n = n;
+    out->nv = nv;
+    out->nt = nt;
+    out->ndup = n - nv;
+    svam__free(ctx, id);
+    svam__free(ctx, tid);
+    return SVAM_OK;
+}
+
+/* rep[i]: the inserted input point that input point i became (itself unless it
+ * duplicates an earlier-inserted one). */
+svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
+                            const svam_delaunay_options *opt, svam_delaunay *out)
+{
+    dt d;
+    svam_status st = SVAM_OK;
+    uint32_t *order = NULL, *rep = NULL, q[4] = {0, 0, 0, 0};
+    size_t i;
+    if (!ctx || !out)
+        return SVAM_E_INVALID_ARG;
+    memset(out, 0, sizeof *out);
+    if (!pts && n)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "delaunay: NULL points");
+    if (opt && opt->struct_size < sizeof(size_t))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "delaunay: options not initialised");
+    if (n > MAX_TETS / 8)
+        return svam__fail(ctx, SVAM_E_LIMIT, "delaunay: %zu points is too many", n);
+    for (i = 0; i < 3 * n; i++)
+        if (!isfinite(pts[i]))
+            return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                              "delaunay: point %zu has a non-finite coordinate", i / 3);
+    if (n < 4)
+        return svam__fail(ctx, SVAM_E_GEOMETRY,
+                          "delaunay: %zu points, at least 4 are needed", n);
+    memset(&d, 0, sizeof d);
+    d.ctx = ctx;
+    d.P = pts;
+    d.n = n;
+    d.rng = 0x2545F4914F6CDD1Dull;
+    svam__vec_init(&d.freel, sizeof(uint32_t));
+    svam__vec_init(&d.stack, sizeof(uint32_t));
+    svam__vec_init(&d.bnd, sizeof(bface));
+    svam__vec_init(&d.newt, sizeof(uint32_t));
+    order = svam__malloc_array(ctx, n, sizeof *order);
+    rep = svam__malloc_array(ctx, n, sizeof *rep);
+    if (!order || !rep) {
+        st = svam__nomem(ctx, "delaunay order");
+        goto done;
+    }
+    if (opt && opt->no_sort) {
+        for (i = 0; i < n; i++)
+            order[i] = (uint32_t)i;
+    } else if ((st = svam__brio_order(ctx, pts, n, order)) != SVAM_OK) {
+        goto done;
+    }
+    if ((st = initial(&d, order, n, q)) != SVAM_OK)
+        goto done;
+    for (i = 0; i < n; i++)
+        rep[i] = INF;
+    for (i = 0; i < 4; i++)
+        rep[q[i]] = q[i];
+    if ((st = start(&d, q)) != SVAM_OK)
+        goto done;
+    if ((st = grow(&d, 7 * n + 64)) != SVAM_OK)
+        goto done;
+    for (i = 0; i < n; i++) {
+        uint32_t p = order[i], dup;
+        if (rep[p] != INF)
+            continue;
+        if ((i & 0xFFFF) == 0xFFFF && (st = svam__progress(ctx, "delaunay", (double)i / (double)n)))
+            goto done;
+        if ((st = insert(&d, p, &dup)) != SVAM_OK)
+            goto done;
+        rep[p] = dup == INF ? p : dup;
+    }
+    st = finish(&d, rep, out);
+done:
+    svam__free(ctx, order);
+    svam__free(ctx, rep);
+    dt_free(&d);
+    return st;
+}

@@ -1,0 +1,28 @@
+/* voronoi/internal.h — private helpers shared by the voronoi module's files. */
+#ifndef SVAM_VORONOI_INTERNAL_H
+#define SVAM_VORONOI_INTERNAL_H
+
+#include "core/internal.h"
+#include "svam/voronoi.h"
+#include "svam/predicates.h"
+
+/* Sign (-1, 0, 1) of the exact orientation det[b−a, c−a, d−a]. */
+#define VOR_ORIENT(a, b, c, d) svam_orient3d_sign((a), (b), (c), (d))
+
+static inline int svam__sgn(double x) { return (x > 0) - (x < 0); }
+
+/* BRIO order of pts (#n×3): order (#n) receives a permutation of 0..n-1. */
+svam_status svam__brio_order(svam_ctx *ctx, const double *pts, size_t n, uint32_t *order);
+
+/* 63-bit Hilbert index of integer coordinates < 2^21. */
+uint64_t svam__hilbert3(uint32_t x, uint32_t y, uint32_t z);
+
+/* Upper bound of the number of samples svam__sample_mesh adds for m at spacing h. */
+double svam__sample_count(const svam_mesh *m, double h);
+
+/* Append the samples of m at spacing h (vertices, edge points, barycentric grid) to pts
+ * (elements double[3]) and their label to lab (elements int32). */
+svam_status svam__sample_mesh(svam_ctx *ctx, const svam_mesh *m, double h, int32_t label,
+                              svam__vec *pts, svam__vec *lab);
+
+#endif

@@ -1,0 +1,2 @@
+/* tests/voronoi/test_cells.inc — Voronoi cell cases (included by test_voronoi.c). */
+#define CELL_CASES

@@ -1,0 +1,184 @@
+/* svam/io.h — reading and writing meshes (STL binary/ASCII, OBJ, legacy VTK), and
+ * all-or-nothing file writing (one file or a transaction of several).
+ *
+ * Reading
+ *   svam_io_read_mesh(ctx, "part.stl", NULL, &mesh) reads a whole file; the format is
+ *   found from the content (and the extension when the content is ambiguous):
+ *     - binary STL when the file size is exactly 84 + 50 × (the header's triangle
+ *       count), whatever the header says ("solid ..." headers are common in binary files);
+ *     - ASCII STL when it does not match that size, has no NUL byte and starts with
+ *       the keyword `solid`; several `solid ... endsolid` blocks are concatenated;
+ *     - OBJ when the extension is .obj, or when the text starts with an OBJ statement.
+ *   STL vertices are NOT welded (triangle t uses vertices 3t, 3t+1, 3t+2: the mesh core
+ *   welds them); OBJ keeps its own indexing (polygons are fan-split: (0,k,k+1)).
+ *   A file with no triangle at all is an error (SVAM_E_PARSE, "no triangles").
+ *
+ *   On failure the output mesh stays zeroed, nothing is leaked, and ctx->message names
+ *   the file, the line (text formats) or the triangle (binary STL, 0-based), and the
+ *   defect, e.g.
+ *     "part.obj: line 12: vertex index 0 is invalid (OBJ indices start at 1)"
+ *     "part.stl: truncated binary STL: header says 12 triangles (684 bytes), file has 600"
+ *   Statuses: SVAM_E_IO (cannot open/read, a directory), SVAM_E_PARSE (not a valid mesh
+ *   file), SVAM_E_LIMIT (larger than the limits in svam_read_options), SVAM_E_NOMEM.
+ *
+ * Numbers
+ *   Reading and writing never depend on the C locale: a decimal point is always '.'.
+ *   Numbers are parsed with the C library's strtod after the token has been checked
+ *   against the plain decimal grammar  [+-] digits [. digits] [(e|E) [+-] digits]
+ *   (so hex floats, "nan" and "inf" are refused); the token's '.' is translated to the
+ *   locale's decimal point first, so strtod's exact rounding holds in any locale.
+ *   Written coordinates use "%.17g" (again with '.'), which round-trips exactly.
+ *
+ * Writing
+ *   Every writer writes into a temporary file "<path>.tmp-<pid>-<n>" in the target's
+ *   directory, fsyncs it and renames it over <path> only when everything was written:
+ *   a failed or interrupted write leaves an earlier file of that name untouched and no
+ *   temporary behind. A target that exists and is not a regular file (/dev/stdout,
+ *   /dev/full, a FIFO) is written directly, without that guarantee.
+ *   Written bytes are deterministic (no dates, no names of the machine).
+ */
+#ifndef SVAM_IO_H
+#define SVAM_IO_H
+
+#include "svam/common.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum svam_mesh_format {
+    SVAM_FORMAT_AUTO = 0,     /* reading: by content and extension; writing: by extension */
+    SVAM_FORMAT_STL_BINARY,
+    SVAM_FORMAT_STL_ASCII,
+    SVAM_FORMAT_OBJ
+} svam_mesh_format;
+
+#define SVAM_IO_DEFAULT_MAX_TRIANGLES ((size_t)50000000)
+
+typedef struct svam_read_options {
+    size_t struct_size;       /* = sizeof(svam_read_options); set by svam_read_options_init */
+    size_t max_triangles;     /* 0 = SVAM_IO_DEFAULT_MAX_TRIANGLES; more is SVAM_E_LIMIT
+                                 (after fan-splitting OBJ polygons) */
+    size_t max_file_bytes;    /* 0 = default: 8 GiB (SIZE_MAX/2 on 32-bit); more is
+                                 SVAM_E_LIMIT before anything is read */
+    size_t max_vertices;      /* OBJ vertices; 0 = default 3 × max_triangles (at most
+                                 UINT32_MAX); more is SVAM_E_LIMIT */
+    svam_mesh_format format;  /* AUTO = detect (see above); a fixed format is parsed as
+                                 that format only (STL_BINARY then needs the exact size) */
+} svam_read_options;
+
+/* Defaults: all limits 0 (= built-in defaults), format AUTO. */
+void svam_read_options_init(svam_read_options *o);
+
+/* Read a mesh file. opt may be NULL (defaults). out: V #nv×3 doubles, T #nt×3 uint32,
+ * allocated with ctx's allocator, owned by the caller (svam_mesh_free). */
+svam_status svam_io_read_mesh(svam_ctx *ctx, const char *path, const svam_read_options *opt,
+                              svam_mesh *out);
+
+/* Read a mesh from memory (size bytes at data; not modified, not retained).
+ * name_for_messages: used in messages and, with fmt == AUTO, its extension helps
+ * detection (may be NULL: "<memory>"). fmt overrides opt->format unless it is AUTO. */
+svam_status svam_io_read_mesh_memory(svam_ctx *ctx, const void *data, size_t size,
+                                     const char *name_for_messages, svam_mesh_format fmt,
+                                     const svam_read_options *opt, svam_mesh *out);
+
+/* ---- all-or-nothing writing ------------------------------------------------------- */
+
+/* Where the bytes go: tests replace these to inject failures. NULL members = POSIX
+ * write(2) / rename(2). write_fn returns the number of bytes written (possibly fewer
+ * than n) or -1 with errno set; rename_fn returns 0 or -1 with errno set. */
+typedef struct svam_io_hooks {
+    long (*write_fn)(void *user, int fd, const void *buf, size_t n);
+    int (*rename_fn)(void *user, const char *from, const char *to);
+    void *user;
+} svam_io_hooks;
+
+/* A transaction: several files written into temporaries, committed together.
+ *
+ *   svam_io_txn *t; svam_io_writer *a, *b;
+ *   st = svam_io_txn_begin(ctx, NULL, &t);
+ *   if (!st) st = svam_io_txn_add(t, "out/material_1.stl", &a);
+ *   if (!st) st = svam_io_write_mesh_to(a, &m1, SVAM_FORMAT_STL_BINARY);
+ *   if (!st) st = svam_io_txn_add(t, "out/report.json", &b);
+ *   if (!st) st = svam_io_puts(b, "{...}");
+ *   st = st ? (svam_io_txn_abort(t), st) : svam_io_txn_commit(t);
+ *
+ * Commit flushes and fsyncs every temporary, then renames them into place one by one;
+ * if a rename fails, the files already renamed are put back as they were (earlier
+ * files are kept as hard-linked backups until the end) and every temporary is removed.
+ * Either all targets are replaced or none is (barring a crash during the renames).
+ * Writers belong to the transaction: they become invalid after commit/abort.
+ * Errors are sticky: after a failed write every later write and the commit return
+ * the first failure's status (its message stays in ctx->message).
+ * ctx must outlive the transaction; hooks is copied (NULL = POSIX calls). */
+typedef struct svam_io_txn svam_io_txn;
+typedef struct svam_io_writer svam_io_writer;
+
+svam_status svam_io_txn_begin(svam_ctx *ctx, const svam_io_hooks *hooks, svam_io_txn **out);
+/* Create the temporary for path (SVAM_E_IO if its directory is not writable, path is a
+ * directory, or path was already added to this transaction). */
+svam_status svam_io_txn_add(svam_io_txn *t, const char *path, svam_io_writer **out);
+/* Commit (see above) and free t, whatever the outcome. */
+svam_status svam_io_txn_commit(svam_io_txn *t);
+/* Remove every temporary and free t. NULL-safe. */
+void svam_io_txn_abort(svam_io_txn *t);
+
+/* Append bytes to a writer (buffered). */
+svam_status svam_io_write(svam_io_writer *w, const void *data, size_t n);
+svam_status svam_io_puts(svam_io_writer *w, const char *s);
+/* printf-style; numbers printed with %f/%g/%e follow the C locale: for coordinates use
+ * svam_io_put_double, which always writes '.'. */
+svam_status svam_io_printf(svam_io_writer *w, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+/* x as "%.17g" with '.' as the decimal point (round-trips exactly). */
+svam_status svam_io_put_double(svam_io_writer *w, double x);
+/* The target path the writer was added with. */
+const char *svam_io_writer_path(const svam_io_writer *w);
+
+/* ---- mesh writers ------------------------------------------------------------------ */
+
+/* Write m to path atomically. fmt AUTO: ".stl" → binary STL, ".obj" → OBJ (extension
+ * case-insensitive; anything else is SVAM_E_INVALID_ARG).
+ *   binary STL: 80-byte header "svam binary STL" (never starting with "solid"),
+ *     float32 little-endian coordinates, unit normals from the right-hand rule (0 for
+ *     degenerate triangles), attribute 0. Coordinates beyond float range are refused.
+ *   ASCII STL: "solid svam" ... "endsolid svam", coordinates "%.17g".
+ *   OBJ: "v x y z" lines ("%.17g"), then "f a b c" (1-based).
+ * The mesh is checked first: every index < nv, every coordinate finite
+ * (SVAM_E_INVALID_ARG naming the triangle/vertex), nt and nv < 2^32. */
+svam_status svam_io_write_mesh(svam_ctx *ctx, const char *path, const svam_mesh *m,
+                               svam_mesh_format fmt);
+/* The same into an open writer (fmt AUTO = by the writer's path). */
+svam_status svam_io_write_mesh_to(svam_io_writer *w, const svam_mesh *m, svam_mesh_format fmt);
+
+/* ---- legacy VTK (for ParaView) ----------------------------------------------------- */
+
+/* One named array on the points or the cells of a tet mesh.
+ *   values: #n×components doubles (n = nv for point data, nt for cell data), borrowed.
+ *   components: 1 (SCALARS) or 3 (VECTORS).
+ *   name: letters, digits, '_' , '-' or '.' only (VTK names cannot contain blanks). */
+typedef struct svam_vtk_field {
+    const char *name;
+    const double *values;
+    int components;
+} svam_vtk_field;
+
+/* Write m as a legacy ASCII VTK unstructured grid of tetrahedra (VTK_TETRA = 10):
+ * POINTS, CELLS, CELL_TYPES, then POINT_DATA with point_fields and CELL_DATA with
+ * cell_fields, plus an int SCALARS "region" cell array when m->region is not NULL.
+ * Checked first like svam_io_write_mesh (indices, finite coordinates, field names and
+ * component counts). Atomic as above. */
+svam_status svam_io_write_vtk(svam_ctx *ctx, const char *path, const svam_tetmesh *m,
+                              const svam_vtk_field *point_fields, size_t n_point_fields,
+                              const svam_vtk_field *cell_fields, size_t n_cell_fields);
+svam_status svam_io_write_vtk_to(svam_io_writer *w, const svam_tetmesh *m,
+                                 const svam_vtk_field *point_fields, size_t n_point_fields,
+                                 const svam_vtk_field *cell_fields, size_t n_cell_fields);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

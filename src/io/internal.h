@@ -1,0 +1,75 @@
+/* io/internal.h — helpers shared by the io module's readers and writers (not installed). */
+#ifndef SVAM_IO_INTERNAL_H
+#define SVAM_IO_INTERNAL_H
+
+#include "core/internal.h"
+#include "svam/io.h"
+
+/* Resolved read limits (defaults filled in). */
+typedef struct svam__read_limits {
+    size_t max_triangles;
+    size_t max_file_bytes;
+    size_t max_vertices;
+    svam_mesh_format format;
+} svam__read_limits;
+
+void svam__read_limits_resolve(const svam_read_options *opt, svam__read_limits *out);
+
+/* A cursor over text in memory. Lines are counted from 1. */
+typedef struct svam__text {
+    const char *p;
+    const char *end;
+    unsigned long line;
+    const char *name;      /* file name for messages */
+    char dp[8];            /* the C locale's decimal point, for strtod */
+} svam__text;
+
+void svam__text_init(svam__text *s, const void *data, size_t size, const char *name);
+
+/* Number parsing results. */
+enum {
+    SVAM__NUM_OK = 0,
+    SVAM__NUM_SYNTAX = 1,      /* not a decimal number */
+    SVAM__NUM_NONFINITE = 2,   /* "nan", "inf", or a value beyond double range */
+    SVAM__NUM_TOO_LONG = 3     /* more characters than any sensible number */
+};
+
+/* Parse the token [tok, tok+len) as a decimal double, independently of the locale. */
+int svam__parse_double(const svam__text *s, const char *tok, size_t len, double *out);
+/* True if the token spells NaN or infinity (any case, optional sign, "nan(...)"). */
+int svam__is_nonfinite_word(const char *tok, size_t len);
+/* Case-insensitive comparison of a token with a lower-case keyword. */
+int svam__token_is(const char *tok, size_t len, const char *kw);
+/* Quote a token for a message: at most ~24 characters, non-printables as '?'. */
+void svam__token_show(const char *tok, size_t len, char out[40]);
+
+/* The parsers: data is the whole file; they fill *out only on success. */
+svam_status svam__read_stl_binary(svam_ctx *ctx, const unsigned char *data, size_t size,
+                                  const char *name, const svam__read_limits *lim,
+                                  svam_mesh *out);
+svam_status svam__read_stl_ascii(svam_ctx *ctx, const char *data, size_t size,
+                                 const char *name, const svam__read_limits *lim, svam_mesh *out);
+svam_status svam__read_obj(svam_ctx *ctx, const char *data, size_t size, const char *name,
+                           const svam__read_limits *lim, svam_mesh *out);
+
+/* Turn n unwelded triangles (V of 9n doubles, owned) into a mesh with T = 0..3n-1. */
+svam_status svam__mesh_from_soup(svam_ctx *ctx, double *V, size_t nt, svam_mesh *out);
+
+/* "%.17g" with '.' as decimal point; returns the length. buf must hold 32 chars. */
+int svam__format_double(char *buf, double x);
+
+/* Case-insensitive check of a path's extension (ext given with the dot, lower case). */
+int svam__has_extension(const char *path, const char *ext);
+
+/* Check a mesh before writing it: finite coordinates, corners (3 or 4 per cell) < nv,
+ * counts within 32 bits. Messages name path and the cell kind ("triangle", "tet"). */
+svam_status svam__check_cells(svam_ctx *ctx, const char *path, const double *V, size_t nv,
+                              const uint32_t *C, size_t nc, int corners, const char *cell);
+
+/* The context a writer's transaction reports through. */
+svam_ctx *svam__writer_ctx(const svam_io_writer *w);
+
+/* POSIX error text, thread-safe. */
+void svam__errno_text(int err, char *buf, size_t size);
+
+#endif

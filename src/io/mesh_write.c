@@ -1,0 +1,203 @@
+/* io/mesh_write.c — binary STL, ASCII STL and OBJ writers (deterministic bytes).
+ * Based on: the STL format (3D Systems, 1989) and Wavefront OBJ; "%.17g" prints the
+ * shortest-safe decimal that reads back to the same double (IEEE 754 §5.12.2). */
+#include "internal.h"
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+
+svam_status svam__check_cells(svam_ctx *ctx, const char *path, const double *V, size_t nv,
+                              const uint32_t *C, size_t nc, int corners, const char *cell)
+{
+    size_t i;
+    if (nv > UINT32_MAX || nc > UINT32_MAX)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "%s: too many vertices or %ss for 32 bits",
+                          path, cell);
+    if ((nv && !V) || (nc && !C))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "%s: NULL mesh arrays", path);
+    for (i = 0; i < 3 * nv; i++)
+        if (!isfinite(V[i]))
+            return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                              "%s: vertex %zu has a non-finite coordinate (%s)", path, i / 3,
+                              isnan(V[i]) ? "NaN" : "Inf");
+    for (i = 0; i < (size_t)corners * nc; i++)
+        if (C[i] >= nv)
+            return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                              "%s: %s %zu references vertex %lu but the mesh has %zu vertices",
+                              path, cell, i / (size_t)corners, (unsigned long)C[i], nv);
+    return SVAM_OK;
+}
+
+static void put_le32(unsigned char *p, uint32_t u)
+{
+    p[0] = (unsigned char)(u & 0xff);
+    p[1] = (unsigned char)(u >> 8 & 0xff);
+    p[2] = (unsigned char)(u >> 16 & 0xff);
+    p[3] = (unsigned char)(u >> 24 & 0xff);
+}
+
+static void put_float(unsigned char *p, double x)
+{
+    float f = (float)x;
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    put_le32(p, u);
+}
+
+/* Unit normal of triangle t by the right-hand rule; zero when degenerate. */
+static void triangle_normal(const svam_mesh *m, size_t t, double n[3])
+{
+    const double *a = m->V + 3 * (size_t)m->T[3 * t], *b = m->V + 3 * (size_t)m->T[3 * t + 1],
+                 *c = m->V + 3 * (size_t)m->T[3 * t + 2];
+    double u[3], v[3], len;
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        v[k] = c[k] - a[k];
+    }
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+    len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (k = 0; k < 3; k++)
+        n[k] = (len > 0 && isfinite(len)) ? n[k] / len : 0.0;
+}
+
+static svam_status write_stl_binary(svam_io_writer *w, svam_ctx *ctx, const svam_mesh *m)
+{
+    unsigned char head[84], rec[50];
+    size_t t, i;
+    svam_status s;
+    for (i = 0; i < 3 * m->nv; i++)
+        if (fabs(m->V[i]) > FLT_MAX)
+            return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                              "%s: vertex %zu: coordinate %g is beyond the float range of "
+                              "binary STL",
+                              svam_io_writer_path(w), i / 3, m->V[i]);
+    memset(head, 0, sizeof head);
+    memcpy(head, "svam binary STL", 15);
+    put_le32(head + 80, (uint32_t)m->nt);
+    if ((s = svam_io_write(w, head, sizeof head)))
+        return s;
+    memset(rec, 0, sizeof rec);
+    for (t = 0; t < m->nt; t++) {
+        double n[3];
+        int k, c;
+        triangle_normal(m, t, n);
+        for (k = 0; k < 3; k++)
+            put_float(rec + 4 * k, n[k]);
+        for (c = 0; c < 3; c++)
+            for (k = 0; k < 3; k++)
+                put_float(rec + 12 + 12 * c + 4 * k, m->V[3 * (size_t)m->T[3 * t + c] + k]);
+        if ((s = svam_io_write(w, rec, sizeof rec)))
+            return s;
+    }
+    return SVAM_OK;
+}
+
+/* "<prefix>x y z\n" with exact round-trip numbers. */
+static svam_status put_xyz(svam_io_writer *w, const char *prefix, const double *x)
+{
+    char line[128];
+    size_t n = strlen(prefix);
+    int k;
+    memcpy(line, prefix, n);
+    for (k = 0; k < 3; k++) {
+        if (k)
+            line[n++] = ' ';
+        n += (size_t)svam__format_double(line + n, x[k]);
+    }
+    line[n++] = '\n';
+    return svam_io_write(w, line, n);
+}
+
+static svam_status write_stl_ascii(svam_io_writer *w, const svam_mesh *m)
+{
+    size_t t;
+    svam_status s;
+    if ((s = svam_io_puts(w, "solid svam\n")))
+        return s;
+    for (t = 0; t < m->nt; t++) {
+        double n[3];
+        int c;
+        triangle_normal(m, t, n);
+        if ((s = put_xyz(w, "  facet normal ", n)) || (s = svam_io_puts(w, "    outer loop\n")))
+            return s;
+        for (c = 0; c < 3; c++)
+            if ((s = put_xyz(w, "      vertex ", m->V + 3 * (size_t)m->T[3 * t + c])))
+                return s;
+        if ((s = svam_io_puts(w, "    endloop\n  endfacet\n")))
+            return s;
+    }
+    return svam_io_puts(w, "endsolid svam\n");
+}
+
+static svam_status write_obj(svam_io_writer *w, const svam_mesh *m)
+{
+    size_t i;
+    svam_status s;
+    if ((s = svam_io_printf(w, "# svam mesh: %zu vertices, %zu triangles\n", m->nv, m->nt)))
+        return s;
+    for (i = 0; i < m->nv; i++)
+        if ((s = put_xyz(w, "v ", m->V + 3 * i)))
+            return s;
+    for (i = 0; i < m->nt; i++)
+        if ((s = svam_io_printf(w, "f %lu %lu %lu\n", (unsigned long)m->T[3 * i] + 1,
+                                (unsigned long)m->T[3 * i + 1] + 1,
+                                (unsigned long)m->T[3 * i + 2] + 1)))
+            return s;
+    return SVAM_OK;
+}
+
+static svam_status format_from_path(svam_ctx *ctx, const char *path, svam_mesh_format *fmt)
+{
+    if (*fmt != SVAM_FORMAT_AUTO)
+        return SVAM_OK;
+    if (svam__has_extension(path, ".stl"))
+        *fmt = SVAM_FORMAT_STL_BINARY;
+    else if (svam__has_extension(path, ".obj"))
+        *fmt = SVAM_FORMAT_OBJ;
+    else
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "%s: cannot tell the mesh format from the extension (use .stl or .obj)",
+                          path ? path : "(null)");
+    return SVAM_OK;
+}
+
+svam_status svam_io_write_mesh_to(svam_io_writer *w, const svam_mesh *m, svam_mesh_format fmt)
+{
+    svam_ctx *ctx = svam__writer_ctx(w);
+    const char *path = svam_io_writer_path(w);
+    svam_status s;
+    if ((s = format_from_path(ctx, path, &fmt)))
+        return s;
+    if ((s = svam__check_cells(ctx, path, m->V, m->nv, m->T, m->nt, 3, "triangle")))
+        return s;
+    switch (fmt) {
+    case SVAM_FORMAT_STL_BINARY: return write_stl_binary(w, ctx, m);
+    case SVAM_FORMAT_STL_ASCII: return write_stl_ascii(w, m);
+    case SVAM_FORMAT_OBJ: return write_obj(w, m);
+    default: break;
+    }
+    return svam__fail(ctx, SVAM_E_INVALID_ARG, "%s: unknown mesh format %d", path, (int)fmt);
+}
+
+svam_status svam_io_write_mesh(svam_ctx *ctx, const char *path, const svam_mesh *m,
+                               svam_mesh_format fmt)
+{
+    svam_io_txn *t;
+    svam_io_writer *w;
+    svam_status s;
+    if ((s = format_from_path(ctx, path, &fmt)))
+        return s;
+    if ((s = svam__check_cells(ctx, path, m->V, m->nv, m->T, m->nt, 3, "triangle")))
+        return s;
+    if ((s = svam_io_txn_begin(ctx, NULL, &t)))
+        return s;
+    if ((s = svam_io_txn_add(t, path, &w)) || (s = svam_io_write_mesh_to(w, m, fmt))) {
+        svam_io_txn_abort(t);
+        return s;
+    }
+    return svam_io_txn_commit(t);
+}

@@ -1,0 +1,32 @@
+# tests/geom — the predicates block (test_predicates) goes first, owned by the predicates
+# work; the mesh block below is independent of it.
+
+# ---- mesh core (mesh.c, diagnose.c, repair.c, bvh.c) ----
+test_mesh = executable('test_mesh', files('test_mesh.c', 'mesh_gen.c'),
+  include_directories: [inc, include_directories('..')], link_with: harness,
+  dependencies: [geom_dep, m_dep])
+module_tests += {'mesh': [test_mesh, [
+  'mesh_cube_is_a_valid_solid_with_exact_volume',
+  'mesh_volume_is_exact_far_from_the_origin',
+  'mesh_open_cube_has_four_boundary_edges',
+  'mesh_require_solid_names_the_component_and_defect',
+  'mesh_flipped_face_has_three_misoriented_edges',
+  'mesh_cubes_sharing_an_edge_have_one_nonmanifold_edge',
+  'mesh_cubes_sharing_a_vertex_have_one_nonmanifold_vertex',
+  'mesh_triangle_through_a_cube_cuts_exactly_eight_side_triangles',
+  'mesh_overlapping_cubes_intersect_and_touching_ones_do_not',
+  'mesh_hollow_cube_with_reversed_inner_surface_is_outward',
+  'mesh_inverted_cube_is_not_outward',
+  'mesh_degenerate_and_duplicate_triangles_are_counted',
+  'mesh_invalid_index_is_rejected_with_the_triangle_named',
+  'mesh_skipping_the_intersection_test_is_reported',
+  'mesh_repair_orient_fixes_a_flipped_face',
+  'mesh_repair_outward_flips_inverted_shells_by_nesting',
+  'mesh_repair_weld_merges_split_vertices',
+  'mesh_repair_drops_degenerate_duplicate_and_unused',
+  'mesh_repair_rejects_bad_tolerance',
+  'mesh_sphere_is_solid_and_overlapping_spheres_match_brute_force',
+  'mesh_bvh_finds_exactly_the_overlapping_box_pairs',
+  'mesh_diagnose_survives_every_allocation_failure',
+  'mesh_repair_survives_every_allocation_failure',
+]]}

@@ -1,0 +1,747 @@
+/* tests/geom/test_mesh.c — mesh core: exact diagnosis counts on hand-built meshes,
+ * repairs, BVH against brute force, allocation-failure injection. */
+#include "harness.h"
+#include "mesh_gen.h"
+#include "svam/mesh.h"
+#include "geom/internal.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static svam_mesh_report diagnose_ok(const svam_mesh *m)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh_report r;
+    test_ctx_init(&ctx, &ta);
+    CHECK_STATUS(svam_mesh_diagnose(&ctx, m, NULL, &r), SVAM_OK);
+    CHECK_NO_LEAKS(&ta);
+    return r;
+}
+
+static int report_is_clean(const svam_mesh_report *r)
+{
+    return r->boundary_edges == 0 && r->nonmanifold_edges == 0 && r->misoriented_edges == 0 &&
+           r->nonmanifold_vertices == 0 && r->degenerate_triangles == 0 &&
+           r->duplicate_triangles == 0 && r->self_intersections == 0;
+}
+
+TEST(mesh_cube_is_a_valid_solid_with_exact_volume)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    r = diagnose_ok(&g.m);
+    CHECK(r.struct_size == sizeof r);
+    CHECK(r.triangles == 12 && r.vertices == 8 && r.unreferenced_vertices == 0);
+    CHECK(report_is_clean(&r));
+    CHECK(r.self_intersections_tested == 1);
+    CHECK(r.shells == 1 && r.closed && r.oriented && r.outward);
+    CHECK(r.volume == 1.0);
+    CHECK(r.bbox[0] == 0 && r.bbox[1] == 0 && r.bbox[2] == 0);
+    CHECK(r.bbox[3] == 1 && r.bbox[4] == 1 && r.bbox[5] == 1);
+    CHECK(r.first_boundary_edge[0] == SVAM_NONE && r.first_intersecting_pair[0] == SVAM_NONE);
+    CHECK(svam_mesh_report_is_solid(&r));
+    gen_free(&g);
+}
+
+TEST(mesh_volume_is_exact_far_from_the_origin)
+{
+    gen_mesh g;
+    gen_init(&g);
+    /* terms relative to the bbox centre stay exact where raw det[a,b,c] would round */
+    gen_cube(&g, 1e9 + 0.5, -3e9, 7e8, 2, 0);
+    CHECK(svam_mesh_volume(&g.m) == 8.0);
+    gen_free(&g);
+}
+
+TEST(mesh_open_cube_has_four_boundary_edges)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    char text[256];
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    /* drop the top face (triangles 2 and 3): its four sides become boundary edges, the
+     * diagonal 4-7 disappears */
+    memmove(g.m.T + 6, g.m.T + 12, 8 * 3 * sizeof(uint32_t));
+    g.m.nt = 10;
+    r = diagnose_ok(&g.m);
+    CHECK(r.boundary_edges == 4);
+    CHECK(r.nonmanifold_edges == 0 && r.misoriented_edges == 0 && r.nonmanifold_vertices == 0);
+    CHECK(!r.closed && r.oriented && !r.outward && r.shells == 1);
+    CHECK(r.first_boundary_edge[0] == 4 && r.first_boundary_edge[1] == 5);
+    CHECK(!svam_mesh_report_is_solid(&r));
+    svam_mesh_report_describe(&r, text, sizeof text);
+    CHECK_MSG(!strcmp(text, "4 boundary edges, the mesh is open (first: vertices 4-5)"), "%s",
+              text);
+    gen_free(&g);
+}
+
+TEST(mesh_require_solid_names_the_component_and_defect)
+{
+    gen_mesh g;
+    svam_ctx ctx;
+    test_alloc ta;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    test_ctx_init(&ctx, &ta);
+    CHECK_STATUS(svam_mesh_require_solid(&ctx, &g.m, "component 2 (relay.stl)"), SVAM_OK);
+    g.m.nt = 10; /* drops the two x=1 triangles */
+    CHECK_STATUS(svam_mesh_require_solid(&ctx, &g.m, "component 2 (relay.stl)"),
+                 SVAM_E_BAD_MESH);
+    CHECK_MSG(!strcmp(ctx.message, "component 2 (relay.stl): 4 boundary edges, the mesh is "
+                                   "open (first: vertices 1-3)"), "%s", ctx.message);
+    CHECK_NO_LEAKS(&ta);
+    gen_free(&g);
+}
+
+TEST(mesh_flipped_face_has_three_misoriented_edges)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    uint32_t x;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    /* flip triangle 5: each of its three edges is now traversed in the same direction by
+     * its neighbour */
+    x = g.m.T[3 * 5 + 1], g.m.T[3 * 5 + 1] = g.m.T[3 * 5 + 2], g.m.T[3 * 5 + 2] = x;
+    r = diagnose_ok(&g.m);
+    CHECK(r.misoriented_edges == 3);
+    CHECK(r.boundary_edges == 0 && r.nonmanifold_edges == 0 && r.nonmanifold_vertices == 0);
+    CHECK(r.closed && !r.oriented && !r.outward);
+    CHECK(r.self_intersections == 0);
+    /* triangle 5 is (0,5,4): edges 0-4, 0-5, 4-5; the smallest is 0-4 */
+    CHECK(r.first_misoriented_edge[0] == 0 && r.first_misoriented_edge[1] == 4);
+    /* 1 - 2·(1/12): the tet of the flipped triangle and the bbox centre changes sign */
+    CHECK_NEAR(r.volume, 5.0 / 6.0, 1e-15);
+    gen_free(&g);
+}
+
+TEST(mesh_cubes_sharing_an_edge_have_one_nonmanifold_edge)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    gen_cube(&g, 1, 1, 0, 1, 0); /* touches the first along x = y = 1 */
+    r = diagnose_ok(&g.m);
+    CHECK(r.vertices == 14);
+    CHECK(r.nonmanifold_edges == 1);
+    CHECK(r.first_nonmanifold_edge[0] == 3 && r.first_nonmanifold_edge[1] == 7);
+    /* the four uses join all triangles at each end into one fan */
+    CHECK(r.nonmanifold_vertices == 0);
+    CHECK(r.boundary_edges == 0 && r.misoriented_edges == 0);
+    CHECK(r.shells == 1 && r.closed && r.oriented && r.outward);
+    /* coplanar faces meet only along the shared edge: a touch, not an intersection */
+    CHECK(r.self_intersections == 0);
+    CHECK(r.volume == 2.0);
+    CHECK(!svam_mesh_report_is_solid(&r));
+    gen_free(&g);
+}
+
+TEST(mesh_cubes_sharing_a_vertex_have_one_nonmanifold_vertex)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    gen_cube(&g, 1, 1, 1, 1, 0);
+    r = diagnose_ok(&g.m);
+    CHECK(r.vertices == 15);
+    CHECK(r.nonmanifold_vertices == 1 && r.first_nonmanifold_vertex == 7);
+    CHECK(r.nonmanifold_edges == 0 && r.boundary_edges == 0 && r.misoriented_edges == 0);
+    CHECK(r.shells == 2 && r.closed && r.oriented && r.outward);
+    CHECK(r.self_intersections == 0);
+    CHECK(!svam_mesh_report_is_solid(&r));
+    gen_free(&g);
+}
+
+TEST(mesh_triangle_through_a_cube_cuts_exactly_eight_side_triangles)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    uint32_t a, b, c;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    /* a horizontal triangle at z = 1/2 covering the whole cross-section: it crosses both
+     * triangles of each of the four side faces and none of the top or bottom */
+    a = gen_vertex(&g, -1, -1, 0.5);
+    b = gen_vertex(&g, 4, -1, 0.5);
+    c = gen_vertex(&g, -1, 4, 0.5);
+    gen_triangle(&g, a, b, c);
+    r = diagnose_ok(&g.m);
+    CHECK_MSG(r.self_intersections == 8, "%zu", r.self_intersections);
+    CHECK(r.first_intersecting_pair[0] == 4 && r.first_intersecting_pair[1] == 12);
+    CHECK(r.boundary_edges == 3 && r.shells == 2);
+    gen_free(&g);
+}
+
+TEST(mesh_overlapping_cubes_intersect_and_touching_ones_do_not)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 2, 0);
+    gen_cube(&g, 1, 1, 1, 2, 0);
+    r = diagnose_ok(&g.m);
+    CHECK(r.self_intersections > 0);
+    CHECK(r.first_intersecting_pair[0] < 12 && r.first_intersecting_pair[1] >= 12);
+    CHECK(r.shells == 2 && r.closed && report_is_clean(&r) == 0);
+    CHECK(!svam_mesh_report_is_solid(&r));
+    gen_free(&g);
+    /* the same cubes side by side, sharing a face region but no vertex: the coplanar
+     * faces overlap, which is an intersection */
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 2, 0);
+    gen_cube(&g, 2, 1, 1, 2, 0);
+    r = diagnose_ok(&g.m);
+    CHECK(r.self_intersections > 0);
+    gen_free(&g);
+    /* and apart by a hair: nothing */
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 2, 0);
+    gen_cube(&g, nextafter(2.0, 3.0), 1, 1, 2, 0);
+    r = diagnose_ok(&g.m);
+    CHECK(r.self_intersections == 0 && svam_mesh_report_is_solid(&r));
+    gen_free(&g);
+}
+
+TEST(mesh_hollow_cube_with_reversed_inner_surface_is_outward)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 3, 0);
+    gen_cube(&g, 1, 1, 1, 1, 1); /* inner surface facing the cavity */
+    r = diagnose_ok(&g.m);
+    CHECK(r.shells == 2 && r.closed && r.oriented && r.outward);
+    CHECK(r.volume == 26.0);
+    CHECK(report_is_clean(&r) && svam_mesh_report_is_solid(&r));
+    gen_free(&g);
+    /* with the inner surface facing out the solid is not outward */
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 3, 0);
+    gen_cube(&g, 1, 1, 1, 1, 0);
+    r = diagnose_ok(&g.m);
+    CHECK(r.closed && r.oriented && !r.outward && r.volume == 28.0);
+    CHECK(r.first_inverted_shell_triangle == 12);
+    gen_free(&g);
+    /* a cube inside the cavity of a hollow cube is an island again: outward */
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 5, 0);
+    gen_cube(&g, 1, 1, 1, 3, 1);
+    gen_cube(&g, 2, 2, 2, 1, 0);
+    r = diagnose_ok(&g.m);
+    CHECK(r.shells == 3 && r.outward && r.volume == 125.0 - 27.0 + 1.0);
+    gen_free(&g);
+}
+
+TEST(mesh_inverted_cube_is_not_outward)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    char text[256];
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 1);
+    r = diagnose_ok(&g.m);
+    CHECK(r.closed && r.oriented && !r.outward && r.volume == -1.0);
+    CHECK(report_is_clean(&r) && !svam_mesh_report_is_solid(&r));
+    svam_mesh_report_describe(&r, text, sizeof text);
+    CHECK_MSG(strstr(text, "inside out") != NULL, "%s", text);
+    gen_free(&g);
+}
+
+TEST(mesh_degenerate_and_duplicate_triangles_are_counted)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    uint32_t mid;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    gen_triangle(&g, g.m.T[9], g.m.T[10], g.m.T[11]); /* 12: duplicate of 3 */
+    r = diagnose_ok(&g.m);
+    CHECK(r.duplicate_triangles == 1);
+    CHECK(r.first_duplicate_triangle[0] == 3 && r.first_duplicate_triangle[1] == 12);
+    CHECK(r.nonmanifold_edges == 3);  /* its edges are used three times */
+    CHECK(r.self_intersections == 1); /* the coincident pair */
+    CHECK(r.degenerate_triangles == 0);
+    gen_free(&g);
+
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    gen_triangle(&g, 0, 0, 1);                /* 12: repeated vertex */
+    mid = gen_vertex(&g, 0.5, 0, 0);
+    gen_triangle(&g, 0, mid, 1);              /* 13: three collinear vertices */
+    gen_triangle(&g, 0, gen_vertex(&g, 0, 0, 0), 1); /* 14: coincident after welding */
+    r = diagnose_ok(&g.m);
+    CHECK(r.degenerate_triangles == 3 && r.first_degenerate_triangle == 12);
+    CHECK(r.vertices == 9);
+    /* 13 keeps its edges 0-8, 8-1 (boundary) and 1-0 (now used three times) */
+    CHECK(r.boundary_edges == 2 && r.nonmanifold_edges == 1);
+    CHECK(r.self_intersections == 0); /* degenerate triangles are not tested */
+    gen_free(&g);
+}
+
+TEST(mesh_invalid_index_is_rejected_with_the_triangle_named)
+{
+    gen_mesh g;
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh_report r;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    g.m.T[3 * 7 + 2] = 8;
+    test_ctx_init(&ctx, &ta);
+    CHECK_STATUS(svam_mesh_diagnose(&ctx, &g.m, NULL, &r), SVAM_E_INVALID_ARG);
+    CHECK_MSG(strstr(ctx.message, "triangle 7") != NULL, "%s", ctx.message);
+    CHECK(r.triangles == 0 && r.struct_size == 0);
+    g.m.T[3 * 7 + 2] = 3;
+    g.m.V[5] = NAN;
+    CHECK_STATUS(svam_mesh_diagnose(&ctx, &g.m, NULL, &r), SVAM_E_INVALID_ARG);
+    CHECK_MSG(strstr(ctx.message, "vertex 1") != NULL, "%s", ctx.message);
+    CHECK_NO_LEAKS(&ta);
+    gen_free(&g);
+}
+
+TEST(mesh_skipping_the_intersection_test_is_reported)
+{
+    gen_mesh g;
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh_report r;
+    svam_diagnose_options o;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 2, 0);
+    gen_cube(&g, 1, 1, 1, 2, 0);
+    svam_diagnose_options_init(&o);
+    o.skip_self_intersections = 1;
+    test_ctx_init(&ctx, &ta);
+    CHECK_STATUS(svam_mesh_diagnose(&ctx, &g.m, &o, &r), SVAM_OK);
+    CHECK(r.self_intersections == 0 && r.self_intersections_tested == 0);
+    CHECK_NO_LEAKS(&ta);
+    gen_free(&g);
+}
+
+/* ---- repairs ---------------------------------------------------------------------- */
+
+static svam_mesh repair_ok(const svam_mesh *m, unsigned flags, double tol, svam_repair_report *rr)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_repair_options o;
+    svam_mesh out;
+    test_ctx_init(&ctx, &ta);
+    svam_repair_options_init(&o);
+    o.flags = flags;
+    o.weld_tolerance = tol;
+    CHECK_STATUS(svam_mesh_repair(&ctx, m, &o, &out, rr), SVAM_OK);
+    /* hand the arrays over to malloc ownership so the caller can free them plainly */
+    {
+        svam_mesh copy;
+        copy.nv = out.nv;
+        copy.nt = out.nt;
+        copy.V = (double *)malloc(3 * out.nv * sizeof(double) + 1);
+        copy.T = (uint32_t *)malloc(3 * out.nt * sizeof(uint32_t) + 1);
+        memcpy(copy.V, out.V, 3 * out.nv * sizeof(double));
+        memcpy(copy.T, out.T, 3 * out.nt * sizeof(uint32_t));
+        svam_mesh_free(&ctx, &out);
+        CHECK_NO_LEAKS(&ta);
+        return copy;
+    }
+}
+
+static void free_plain(svam_mesh *m)
+{
+    free(m->V);
+    free(m->T);
+}
+
+TEST(mesh_repair_orient_fixes_a_flipped_face)
+{
+    gen_mesh g;
+    svam_repair_report rr;
+    svam_mesh out;
+    svam_mesh_report r;
+    uint32_t x;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    x = g.m.T[3 * 5 + 1], g.m.T[3 * 5 + 1] = g.m.T[3 * 5 + 2], g.m.T[3 * 5 + 2] = x;
+    out = repair_ok(&g.m, SVAM_REPAIR_ORIENT, 0, &rr);
+    CHECK(rr.triangles_flipped == 1 && rr.shells_nonorientable == 0 && rr.shells_flipped == 0);
+    r = diagnose_ok(&out);
+    CHECK(svam_mesh_report_is_solid(&r) && r.volume == 1.0);
+    free_plain(&out);
+    /* flipped seed: the consistent orientation is inward, OUTWARD turns the shell */
+    x = g.m.T[3 * 5 + 1], g.m.T[3 * 5 + 1] = g.m.T[3 * 5 + 2], g.m.T[3 * 5 + 2] = x;
+    x = g.m.T[1], g.m.T[1] = g.m.T[2], g.m.T[2] = x;
+    out = repair_ok(&g.m, SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD, 0, &rr);
+    CHECK(rr.triangles_flipped == 11 && rr.shells_flipped == 1);
+    r = diagnose_ok(&out);
+    CHECK(svam_mesh_report_is_solid(&r) && r.volume == 1.0);
+    CHECK(out.T[0] == g.m.T[0] && out.T[1] == g.m.T[2] && out.T[2] == g.m.T[1]);
+    free_plain(&out);
+    gen_free(&g);
+}
+
+TEST(mesh_repair_outward_flips_inverted_shells_by_nesting)
+{
+    gen_mesh g;
+    svam_repair_report rr;
+    svam_mesh out;
+    svam_mesh_report r;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 1);
+    out = repair_ok(&g.m, SVAM_REPAIR_OUTWARD, 0, &rr);
+    CHECK(rr.shells_flipped == 1 && rr.shells_outward_skipped == 0);
+    r = diagnose_ok(&out);
+    CHECK(svam_mesh_report_is_solid(&r) && r.volume == 1.0);
+    free_plain(&out);
+    gen_free(&g);
+    /* hollow cube with both surfaces outward: only the inner one is flipped */
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 3, 0);
+    gen_cube(&g, 1, 1, 1, 1, 0);
+    out = repair_ok(&g.m, SVAM_REPAIR_OUTWARD, 0, &rr);
+    CHECK(rr.shells_flipped == 1);
+    r = diagnose_ok(&out);
+    CHECK(svam_mesh_report_is_solid(&r) && r.volume == 26.0);
+    CHECK(memcmp(out.T, g.m.T, 36 * sizeof(uint32_t)) == 0);
+    free_plain(&out);
+    gen_free(&g);
+    /* an open shell is left alone and counted */
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 1);
+    g.m.nt = 11;
+    out = repair_ok(&g.m, SVAM_REPAIR_OUTWARD, 0, &rr);
+    CHECK(rr.shells_flipped == 0 && rr.shells_outward_skipped == 1);
+    CHECK(memcmp(out.T, g.m.T, 33 * sizeof(uint32_t)) == 0);
+    free_plain(&out);
+    gen_free(&g);
+}
+
+TEST(mesh_repair_weld_merges_split_vertices)
+{
+    gen_mesh g;
+    svam_repair_report rr;
+    svam_mesh out;
+    svam_mesh_report r;
+    size_t i;
+    gen_init(&g);
+    gen_cube_soup(&g, 0, 0, 0, 1);
+    r = diagnose_ok(&g.m); /* the diagnosis welds by itself */
+    CHECK(r.vertices == 8 && svam_mesh_report_is_solid(&r));
+    out = repair_ok(&g.m, SVAM_REPAIR_WELD, 0, &rr);
+    CHECK(rr.vertices_welded == 28 && out.nv == 8 && out.nt == 12);
+    r = diagnose_ok(&out);
+    CHECK(svam_mesh_report_is_solid(&r) && r.volume == 1.0);
+    free_plain(&out);
+    /* moved by a nanometre: exact welding cannot close it, near welding can */
+    for (i = 0; i < g.m.nv; i += 5)
+        g.m.V[3 * i] += 1e-9;
+    r = diagnose_ok(&g.m);
+    CHECK(r.boundary_edges > 0);
+    out = repair_ok(&g.m, SVAM_REPAIR_WELD, 0, &rr);
+    r = diagnose_ok(&out);
+    CHECK(!r.closed);
+    free_plain(&out);
+    out = repair_ok(&g.m, SVAM_REPAIR_WELD_NEAR, 1e-6, &rr);
+    CHECK(rr.vertices_welded_near == 28 && out.nv == 8);
+    r = diagnose_ok(&out);
+    CHECK(svam_mesh_report_is_solid(&r));
+    /* clusters keep the coordinates of their smallest-index vertex */
+    CHECK(out.V[0] == g.m.V[0] && out.V[1] == g.m.V[1] && out.V[2] == g.m.V[2]);
+    free_plain(&out);
+    gen_free(&g);
+}
+
+TEST(mesh_repair_drops_degenerate_duplicate_and_unused)
+{
+    gen_mesh g;
+    svam_repair_report rr;
+    svam_mesh out;
+    svam_mesh_report r;
+    uint32_t mid;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    gen_triangle(&g, 0, 0, 1);
+    mid = gen_vertex(&g, 0.5, 0, 0);
+    gen_triangle(&g, 0, mid, 1);
+    gen_triangle(&g, g.m.T[9], g.m.T[10], g.m.T[11]);
+    gen_triangle(&g, g.m.T[11], g.m.T[10], g.m.T[9]); /* same set, other orientation */
+    out = repair_ok(&g.m, SVAM_REPAIR_DEGENERATE | SVAM_REPAIR_DUPLICATES |
+                              SVAM_REPAIR_UNREFERENCED, 0, &rr);
+    CHECK(rr.degenerate_removed == 2 && rr.duplicates_removed == 2);
+    CHECK(rr.unreferenced_removed == 1 && out.nv == 8 && out.nt == 12);
+    CHECK(memcmp(out.T, g.m.T, 36 * sizeof(uint32_t)) == 0);
+    r = diagnose_ok(&out);
+    CHECK(svam_mesh_report_is_solid(&r));
+    free_plain(&out);
+    gen_free(&g);
+}
+
+TEST(mesh_repair_rejects_bad_tolerance)
+{
+    gen_mesh g;
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_repair_options o;
+    svam_repair_report rr;
+    svam_mesh out;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    test_ctx_init(&ctx, &ta);
+    svam_repair_options_init(&o);
+    o.flags = SVAM_REPAIR_WELD_NEAR;
+    o.weld_tolerance = 0;
+    CHECK_STATUS(svam_mesh_repair(&ctx, &g.m, &o, &out, &rr), SVAM_E_INVALID_ARG);
+    CHECK(out.V == NULL && out.nt == 0);
+    o.weld_tolerance = NAN;
+    CHECK_STATUS(svam_mesh_repair(&ctx, &g.m, &o, &out, &rr), SVAM_E_INVALID_ARG);
+    CHECK_MSG(strstr(ctx.message, "tolerance") != NULL, "%s", ctx.message);
+    CHECK_NO_LEAKS(&ta);
+    gen_free(&g);
+}
+
+/* ---- spheres, BVH ----------------------------------------------------------------- */
+
+static size_t brute_force_intersections(const svam_mesh *m)
+{
+    svam_ctx ctx;
+    svam__topo tp;
+    size_t a, b, n = 0;
+    svam_ctx_init(&ctx);
+    if (svam__topo_build(&ctx, m, &tp) != SVAM_OK)
+        return (size_t)-1;
+    for (a = 0; a < m->nt; a++)
+        for (b = a + 1; b < m->nt; b++) {
+            const double *A[3], *B[3];
+            uint64_t ia[3], ib[3];
+            int k;
+            for (k = 0; k < 3; k++) {
+                A[k] = m->V + 3 * (size_t)m->T[3 * a + (size_t)k];
+                B[k] = m->V + 3 * (size_t)m->T[3 * b + (size_t)k];
+                ia[k] = tp.tw[3 * a + (size_t)k];
+                ib[k] = tp.tw[3 * b + (size_t)k];
+            }
+            n += (size_t)svam_tri_tri_improper(A, ia, B, ib);
+        }
+    svam__topo_free(&ctx, &tp);
+    return n;
+}
+
+TEST(mesh_sphere_is_solid_and_overlapping_spheres_match_brute_force)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    const double c0[3] = {0, 0, 0}, c1[3] = {0.7, 0.3, 0.2};
+    const double pi = 3.14159265358979323846;
+    size_t brute;
+    gen_init(&g);
+    gen_sphere(&g, c0, 1.0, 12, 16);
+    r = diagnose_ok(&g.m);
+    CHECK(svam_mesh_report_is_solid(&r));
+    CHECK(r.triangles == 2 * 16 * 11 && r.vertices == 2 + 11 * 16);
+    CHECK(r.volume > 0.9 * 4.0 / 3.0 * pi && r.volume < 4.0 / 3.0 * pi);
+    gen_sphere(&g, c1, 0.8, 10, 14);
+    r = diagnose_ok(&g.m);
+    brute = brute_force_intersections(&g.m);
+    CHECK(r.shells == 2 && brute > 0);
+    CHECK_MSG(r.self_intersections == brute, "bvh %zu vs brute force %zu", r.self_intersections,
+              brute);
+    gen_free(&g);
+}
+
+typedef struct pair_list {
+    size_t n;
+    unsigned long long sum; /* order-free fingerprint of the pairs */
+} pair_list;
+
+static svam_status collect_pair(void *user, uint32_t i, uint32_t j)
+{
+    pair_list *p = (pair_list *)user;
+    p->n++;
+    p->sum += (unsigned long long)i * 1000003ull + j * 7ull + (unsigned long long)i * j;
+    return i < j ? SVAM_OK : SVAM_E_INTERNAL;
+}
+
+static svam_status count_hit(void *user, uint32_t i)
+{
+    (void)i;
+    ++*(size_t *)user;
+    return SVAM_OK;
+}
+
+static svam_status count_pair(void *user, uint32_t i, uint32_t j)
+{
+    (void)i, (void)j;
+    ++*(size_t *)user;
+    return SVAM_OK;
+}
+
+static int overlap(const double *a, const double *b)
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        if (a[k] > b[k + 3] || b[k] > a[k + 3])
+            return 0;
+    return 1;
+}
+
+TEST(mesh_bvh_finds_exactly_the_overlapping_box_pairs)
+{
+    enum { N = 700 };
+    double *box = (double *)malloc(6 * N * sizeof(double));
+    unsigned long long state = 12345;
+    pair_list got = {0, 0}, want = {0, 0};
+    svam__bvh bvh;
+    svam_ctx ctx;
+    test_alloc ta;
+    size_t i, j, hits = 0, want_hits = 0;
+    const double q[6] = {0.2, 0.2, 0.2, 0.5, 0.6, 0.4};
+    for (i = 0; i < 6 * N; i += 6) {
+        int k;
+        for (k = 0; k < 3; k++) {
+            double lo, w;
+            state = state * 6364136223846793005ull + 1442695040888963407ull;
+            lo = (double)(state >> 11) / 9007199254740992.0;
+            state = state * 6364136223846793005ull + 1442695040888963407ull;
+            w = 0.05 * (double)(state >> 11) / 9007199254740992.0;
+            /* a few exact touches: snapped to a grid of 1/64 */
+            if (i % 36 == 0)
+                lo = floor(lo * 64) / 64, w = 1.0 / 64;
+            box[i + (size_t)k] = lo;
+            box[i + 3 + (size_t)k] = lo + w;
+        }
+    }
+    for (i = 0; i < N; i++) {
+        for (j = i + 1; j < N; j++)
+            if (overlap(box + 6 * i, box + 6 * j))
+                collect_pair(&want, (uint32_t)i, (uint32_t)j);
+        want_hits += (size_t)overlap(box + 6 * i, q);
+    }
+    test_ctx_init(&ctx, &ta);
+    CHECK_STATUS(svam__bvh_build(&ctx, box, N, &bvh), SVAM_OK);
+    CHECK_STATUS(svam__bvh_self_pairs(&ctx, &bvh, collect_pair, &got), SVAM_OK);
+    CHECK(got.n == want.n && got.sum == want.sum);
+    CHECK_STATUS(svam__bvh_query(&ctx, &bvh, q, count_hit, &hits), SVAM_OK);
+    CHECK(hits == want_hits);
+    /* two trees (here the same one twice): every ordered pair, self pairs included */
+    hits = 0;
+    CHECK_STATUS(svam__bvh_pairs(&ctx, &bvh, &bvh, count_pair, &hits), SVAM_OK);
+    CHECK(hits == N + 2 * want.n);
+    svam__bvh_free(&ctx, &bvh);
+    CHECK_NO_LEAKS(&ta);
+    free(box);
+}
+
+/* ---- allocation failures ---------------------------------------------------------- */
+
+static void fill_everything(gen_mesh *g)
+{
+    const double c[3] = {0.5, 0.5, 0.5};
+    uint32_t x;
+    gen_init(g);
+    gen_cube(g, -1, -1, -1, 3, 0);
+    gen_cube(g, 0, 0, 0, 1, 0);       /* inside, facing out: not outward */
+    gen_sphere(g, c, 0.7, 4, 5);      /* overlaps the inner cube */
+    gen_cube_soup(g, 5, 0, 0, 1);     /* separate, split vertices */
+    gen_triangle(g, 0, 0, 1);         /* degenerate */
+    gen_triangle(g, 1, 2, 3);         /* stray */
+    x = g->m.T[3 * 14 + 1], g->m.T[3 * 14 + 1] = g->m.T[3 * 14 + 2], g->m.T[3 * 14 + 2] = x;
+}
+
+TEST(mesh_diagnose_survives_every_allocation_failure)
+{
+    gen_mesh g;
+    svam_mesh_report ref, r;
+    long k;
+    int reached_ok = 0;
+    fill_everything(&g);
+    ref = diagnose_ok(&g.m);
+    CHECK(ref.self_intersections > 0 && ref.shells >= 4 && ref.degenerate_triangles == 1);
+    for (k = 1; k < 10000 && !reached_ok; k++) {
+        svam_ctx ctx;
+        test_alloc ta;
+        svam_status st;
+        test_ctx_init(&ctx, &ta);
+        ta.fail_at = k;
+        st = svam_mesh_diagnose(&ctx, &g.m, NULL, &r);
+        if (st == SVAM_OK) {
+            reached_ok = 1;
+            CHECK(memcmp(&r, &ref, sizeof r) == 0);
+        } else {
+            CHECK_STATUS(st, SVAM_E_NOMEM);
+            CHECK(r.struct_size == 0 && r.triangles == 0);
+        }
+        CHECK_NO_LEAKS(&ta);
+    }
+    CHECK(reached_ok);
+    gen_free(&g);
+}
+
+TEST(mesh_repair_survives_every_allocation_failure)
+{
+    gen_mesh g;
+    svam_repair_options o;
+    svam_repair_report rr, ref;
+    long k;
+    int reached_ok = 0;
+    fill_everything(&g);
+    svam_repair_options_init(&o);
+    o.flags = SVAM_REPAIR_ALL | SVAM_REPAIR_WELD_NEAR;
+    o.weld_tolerance = 1e-3;
+    {
+        svam_mesh out = repair_ok(&g.m, o.flags, o.weld_tolerance, &ref);
+        free_plain(&out);
+    }
+    for (k = 1; k < 10000 && !reached_ok; k++) {
+        svam_ctx ctx;
+        test_alloc ta;
+        svam_mesh out;
+        svam_status st;
+        test_ctx_init(&ctx, &ta);
+        ta.fail_at = k;
+        st = svam_mesh_repair(&ctx, &g.m, &o, &out, &rr);
+        if (st == SVAM_OK) {
+            reached_ok = 1;
+            CHECK(memcmp(&rr, &ref, sizeof rr) == 0);
+            svam_mesh_free(&ctx, &out);
+        } else {
+            CHECK_STATUS(st, SVAM_E_NOMEM);
+            CHECK(out.V == NULL && out.T == NULL && rr.struct_size == 0);
+        }
+        CHECK_NO_LEAKS(&ta);
+    }
+    CHECK(reached_ok);
+    gen_free(&g);
+}
+
+static const test_case cases[] = {
+    T(mesh_cube_is_a_valid_solid_with_exact_volume),
+    T(mesh_volume_is_exact_far_from_the_origin),
+    T(mesh_open_cube_has_four_boundary_edges),
+    T(mesh_require_solid_names_the_component_and_defect),
+    T(mesh_flipped_face_has_three_misoriented_edges),
+    T(mesh_cubes_sharing_an_edge_have_one_nonmanifold_edge),
+    T(mesh_cubes_sharing_a_vertex_have_one_nonmanifold_vertex),
+    T(mesh_triangle_through_a_cube_cuts_exactly_eight_side_triangles),
+    T(mesh_overlapping_cubes_intersect_and_touching_ones_do_not),
+    T(mesh_hollow_cube_with_reversed_inner_surface_is_outward),
+    T(mesh_inverted_cube_is_not_outward),
+    T(mesh_degenerate_and_duplicate_triangles_are_counted),
+    T(mesh_invalid_index_is_rejected_with_the_triangle_named),
+    T(mesh_skipping_the_intersection_test_is_reported),
+    T(mesh_repair_orient_fixes_a_flipped_face),
+    T(mesh_repair_outward_flips_inverted_shells_by_nesting),
+    T(mesh_repair_weld_merges_split_vertices),
+    T(mesh_repair_drops_degenerate_duplicate_and_unused),
+    T(mesh_repair_rejects_bad_tolerance),
+    T(mesh_sphere_is_solid_and_overlapping_spheres_match_brute_force),
+    T(mesh_bvh_finds_exactly_the_overlapping_box_pairs),
+    T(mesh_diagnose_survives_every_allocation_failure),
+    T(mesh_repair_survives_every_allocation_failure),
+};
+
+int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

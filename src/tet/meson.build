@@ -1,14 +1,28 @@
-# src/tet — the TetGen shim: the only C++ in svam.
+# src/tet — the TetGen shim: the only C++ in svam (tetgen_shim.cpp); the C files hold
+# the public API, the exact validation and the process isolation.
 tet_deps = []
-tet_sources = []
+tet_sources = files('tet.c', 'tet_check.c', 'tet_run.c')
+tet_c_args = []
 tetgen_found = false
 if get_option('tetgen').allowed()
-  add_languages('cpp', native: false, required: get_option('tetgen'))
-  cxx = meson.get_compiler('cpp')
-  tetlib = cxx.find_library('tet', has_headers: ['tetgen.h'], required: get_option('tetgen'))
-  if tetlib.found()
-    tetgen_found = true
-    tet_deps += [tetlib]
+  have_cpp = add_languages('cpp', native: false, required: get_option('tetgen'))
+  if have_cpp
+    cxx = meson.get_compiler('cpp')
+    tetlib = cxx.find_library('tet', has_headers: ['tetgen.h'], required: get_option('tetgen'))
+    if tetlib.found()
+      tetgen_found = true
+      tet_deps += [tetlib]
+      tet_sources += files('tetgen_shim.cpp')
+      tet_c_args += ['-DSVAM_HAVE_TETGEN']
+    endif
   endif
 endif
-tet_dep = declare_dependency(include_directories: inc, dependencies: [geom_dep, core_dep] + tet_deps)
+svam_tet = static_library('svam_tet', tet_sources,
+  include_directories: inc,
+  c_args: tet_c_args,
+  cpp_args: ['-DTETLIBRARY', '-DSVAM_HAVE_TETGEN'],
+  dependencies: [geom_dep, core_dep, m_dep] + tet_deps,
+  pic: true)
+module_libs += svam_tet
+tet_dep = declare_dependency(link_with: svam_tet, include_directories: inc,
+  dependencies: [geom_dep, core_dep] + tet_deps)

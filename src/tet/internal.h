@@ -1,0 +1,95 @@
+/* tet/internal.h — what the C side of the TetGen shim shares between its files and with
+ * the one C++ file (tetgen_shim.cpp). Not installed; symbols are svam__*. */
+#ifndef SVAM_TET_INTERNAL_H
+#define SVAM_TET_INTERNAL_H
+
+#include "svam/common.h"
+#include "svam/tet.h"
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Input handed to TetGen: the PLC (or bare points when T == NULL), already validated
+ * and with counts that fit TetGen's int. */
+typedef struct svam__tg_input {
+    const double *V;
+    int nv;
+    const uint32_t *T;   /* #nt×3, NULL for a plain Delaunay */
+    int nt;
+    const int32_t *marker; /* #nt or NULL */
+    const double *holes;
+    int nholes;
+    const double *regions;
+    int nregions;
+} svam__tg_input;
+
+/* TetGen's output, borrowed: valid only during the sink call. Counts are TetGen's. */
+typedef struct svam__tg_view {
+    const double *V;       /* #nv×3 */
+    const int *T;          /* #nt×4 */
+    const double *attr;    /* #nt region attributes or NULL */
+    const int *F;          /* #nf×3 */
+    const int *fmarker;    /* #nf or NULL */
+    long nv, nt, nf;
+} svam__tg_view;
+
+/* Receives TetGen's result; returns 0 when it kept it, nonzero to fail the run. */
+typedef int (*svam__tg_sink)(void *user, const svam__tg_view *view);
+
+enum {
+    SVAM__TG_OK = 0,
+    SVAM__TG_ERROR = 1,    /* TetGen reported an error (message written) */
+    SVAM__TG_NOMEM = 2,    /* std::bad_alloc while building or running */
+    SVAM__TG_SINK = 3,     /* the sink refused the result */
+    SVAM__TG_NOTETGEN = 4  /* built without TetGen */
+};
+
+/* Run tetrahedralize(switches, in, out) and pass the output to sink. Never throws;
+ * writes a one-line reason into msg[msgsize] on failure. (tetgen_shim.cpp) */
+int svam__tetgen_run(const svam__tg_input *in, const char *switches, svam__tg_sink sink,
+                     void *user, char *msg, size_t msgsize);
+
+#ifdef __cplusplus
+}
+#endif
+
+#ifndef __cplusplus
+/* ---- C side only -------------------------------------------------------------- */
+
+/* A TetGen result copied into ctx-allocated arrays, as TetGen numbers them. */
+typedef struct svam__tg_raw {
+    double *V;
+    int32_t *T;
+    double *attr;   /* may be NULL */
+    int32_t *F;
+    int32_t *fmarker; /* may be NULL */
+    size_t nv, nt, nf;
+} svam__tg_raw;
+
+void svam__tg_raw_free(svam_ctx *ctx, svam__tg_raw *r);
+/* Allocate r's arrays for the counts already in r (attr/fmarker when the flags say). */
+svam_status svam__tg_raw_alloc(svam_ctx *ctx, svam__tg_raw *r, int has_attr, int has_fmarker);
+
+/* How to run TetGen (tet_run.c). */
+typedef struct svam__tg_job {
+    const svam__tg_input *in;
+    const char *switches;
+    int isolate;
+    double max_seconds;
+    size_t max_tets;   /* a larger result is refused with SVAM_E_LIMIT */
+    int debug_fault;
+    const char *what;  /* "a PLC of 8 vertices and 12 facets", for messages */
+} svam__tg_job;
+
+/* Run the job (in a child when job->isolate) and copy the result into *raw. */
+svam_status svam__tg_execute(svam_ctx *ctx, const svam__tg_job *job, svam__tg_raw *raw);
+
+/* Validation (tet_check.c). Each writes a message naming the defect. */
+svam_status svam__tet_check_points(svam_ctx *ctx, const double *V, size_t nv, const char *what);
+svam_status svam__tet_check_plc(svam_ctx *ctx, const svam_plc *plc, int self_intersections);
+#endif
+
+#endif

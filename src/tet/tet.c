@@ -1,0 +1,431 @@
+/* tet/tet.c — public API of the TetGen shim: options, switches, and the conversion of
+ * TetGen's output into a checked, positively oriented svam_tetmesh.
+ * Based on: TetGen 1.5 user manual (H. Si, WIAS technical report 13, 2013) for the
+ * command-line switches and output conventions. */
+#define _XOPEN_SOURCE 700
+#include "internal.h"
+#include "core/internal.h"
+
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+void svam_tet_options_init(svam_tet_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->struct_size = sizeof *o;
+    o->isolate = 1;
+    o->validate = 1;
+}
+
+int svam_tet_available(void)
+{
+#ifdef SVAM_HAVE_TETGEN
+    return 1;
+#else
+    return 0;
+#endif
+}
+
+/* Copy the caller's options over the defaults (older, shorter structs keep defaults). */
+static svam_status read_options(svam_ctx *ctx, const svam_tet_options *in, svam_tet_options *o)
+{
+    svam_tet_options_init(o);
+    if (in) {
+        size_t n = in->struct_size < sizeof *o ? in->struct_size : sizeof *o;
+        if (n < sizeof(size_t))
+            return svam__fail(ctx, SVAM_E_INVALID_ARG, "tet options: struct_size not set (use svam_tet_options_init)");
+        memcpy(o, in, n);
+        o->struct_size = sizeof *o;
+    }
+    if (isnan(o->max_volume) || isinf(o->max_volume))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "tet options: max_volume %g is not finite", o->max_volume);
+    if (!(o->radius_edge_ratio == 0 || (o->radius_edge_ratio > 1.0 && o->radius_edge_ratio < 1e6)))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "tet options: radius_edge_ratio %g must be 0 (no quality) or above 1.0",
+                          o->radius_edge_ratio);
+    if (!(o->min_dihedral >= 0 && o->min_dihedral < 70))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "tet options: min_dihedral %g must be in [0, 70) degrees",
+                          o->min_dihedral);
+    if (isnan(o->max_seconds))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "tet options: max_seconds is NaN");
+    if (o->max_tets == 0)
+        o->max_tets = SVAM_TET_DEFAULT_MAX_TETS;
+    return SVAM_OK;
+}
+
+/* TetGen numbers everything with int. */
+static svam_status check_counts(svam_ctx *ctx, const svam_plc *plc)
+{
+    const size_t lim = (size_t)INT_MAX / 8;
+    if (plc->nv > lim || plc->nt > lim || plc->nholes > lim || plc->nregions > lim)
+        return svam__fail(ctx, SVAM_E_LIMIT, "PLC: %lu vertices, %lu facets: too many for TetGen's int",
+                          (unsigned long)plc->nv, (unsigned long)plc->nt);
+    if ((plc->nv && !plc->V) || (plc->nt && !plc->T) || (plc->nholes && !plc->holes) ||
+        (plc->nregions && !plc->regions))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "PLC: an array is NULL but its count is not 0");
+    return SVAM_OK;
+}
+
+/* Steiner points TetGen may add: tets ≈ 6 × points in a Delaunay-based mesh, so this
+ * cap stops it well before max_tets and bounds its memory. */
+static size_t steiner_cap(const svam_tet_options *o, size_t nv)
+{
+    size_t cap = o->max_tets / 4;
+    if (cap > (size_t)INT_MAX / 2 - nv)
+        cap = (size_t)INT_MAX / 2 - nv;
+    return cap < 1 ? 1 : cap;
+}
+
+/* p: PLC; z: zero-based; A: region attributes; Q: quiet; q/a: quality and size; Y: keep boundary; S: Steiner cap.
+ * The output faces of -p (without -f) are exactly the subfaces: the faces on input
+ * facets, internal ones included, each once, with their facet markers. */
+static void plc_switches(const svam_plc *plc, const svam_tet_options *o, char *sw, size_t n)
+{
+    size_t len, i;
+    int region_volumes = 0;
+    for (i = 0; i < plc->nregions; i++)
+        region_volumes |= plc->regions[5 * i + 4] > 0;
+    len = (size_t)snprintf(sw, n, "pzAQ");
+    if (o->radius_edge_ratio > 0 && len < n) {
+        if (o->min_dihedral > 0)
+            len += (size_t)snprintf(sw + len, n - len, "q%.17g/%.17g", o->radius_edge_ratio, o->min_dihedral);
+        else
+            len += (size_t)snprintf(sw + len, n - len, "q%.17g", o->radius_edge_ratio);
+    }
+    if (o->max_volume > 0 && len < n)
+        len += (size_t)snprintf(sw + len, n - len, "a%.17g", o->max_volume);
+    if (region_volumes && len < n)
+        len += (size_t)snprintf(sw + len, n - len, "a");
+    if (o->preserve_boundary && len < n)
+        len += (size_t)snprintf(sw + len, n - len, "Y");
+    if (len < n)
+        snprintf(sw + len, n - len, "S%lu", (unsigned long)steiner_cap(o, plc->nv));
+}
+
+/* ---- output ----------------------------------------------------------------------- */
+
+static svam_status check_raw(svam_ctx *ctx, const svam__tg_raw *r, size_t nv_in, const char *what)
+{
+    size_t i;
+    if (r->nt == 0)
+        return svam__fail(ctx, SVAM_E_TETGEN, "TetGen produced no tets for %s (an open or inverted surface?)", what);
+    if (r->nv < nv_in)
+        return svam__fail(ctx, SVAM_E_TETGEN, "TetGen returned fewer vertices (%lu) than it was given (%lu) for %s",
+                          (unsigned long)r->nv, (unsigned long)nv_in, what);
+    for (i = 0; i < 4 * r->nt; i++)
+        if (r->T[i] < 0 || (size_t)r->T[i] >= r->nv)
+            return svam__fail(ctx, SVAM_E_INTERNAL, "TetGen returned tet %lu with vertex %ld out of range",
+                              (unsigned long)(i / 4), (long)r->T[i]);
+    for (i = 0; i < 3 * r->nf; i++)
+        if (r->F[i] < 0 || (size_t)r->F[i] >= r->nv)
+            return svam__fail(ctx, SVAM_E_INTERNAL, "TetGen returned face %lu with vertex %ld out of range",
+                              (unsigned long)(i / 3), (long)r->F[i]);
+    for (i = 0; i < 3 * r->nv; i++)
+        if (!isfinite(r->V[i]))
+            return svam__fail(ctx, SVAM_E_TETGEN, "TetGen returned a non-finite coordinate (vertex %lu)",
+                              (unsigned long)(i / 3));
+    for (i = 0; r->attr && i < r->nt; i++)
+        if (r->attr[i] != floor(r->attr[i]) || !(fabs(r->attr[i]) < 2147483647.0))
+            return svam__fail(ctx, SVAM_E_TETGEN, "TetGen returned region attribute %g (tet %lu), not an int32",
+                              r->attr[i], (unsigned long)i);
+    return SVAM_OK;
+}
+
+/* The face of positively oriented tet (a,b,c,d) opposite its vertex k, with the
+ * right-hand normal pointing out of the tet. */
+static void outward_face(const uint32_t *t, int k, uint32_t f[3])
+{
+    static const int opp[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+    int j;
+    for (j = 0; j < 3; j++)
+        f[j] = t[opp[k][j]];
+}
+
+/* Tets around each vertex (CSR): off[v]..off[v+1] index into tets. */
+typedef struct incidence {
+    uint32_t *off;
+    uint32_t *tets;
+} incidence;
+
+static svam_status build_incidence(svam_ctx *ctx, const svam__tg_raw *r, incidence *inc)
+{
+    size_t i;
+    inc->off = (uint32_t *)svam__calloc(ctx, r->nv + 1, sizeof *inc->off);
+    inc->tets = (uint32_t *)svam__malloc_array(ctx, 4 * r->nt, sizeof *inc->tets);
+    if (!inc->off || !inc->tets) {
+        svam__free(ctx, inc->off);
+        svam__free(ctx, inc->tets);
+        return svam__nomem(ctx, "tet incidence");
+    }
+    for (i = 0; i < 4 * r->nt; i++)
+        inc->off[r->T[i] + 1]++;
+    for (i = 0; i < r->nv; i++)
+        inc->off[i + 1] += inc->off[i];
+    for (i = 0; i < 4 * r->nt; i++)
+        inc->tets[inc->off[r->T[i]]++] = (uint32_t)(i / 4);
+    for (i = r->nv; i > 0; i--) /* the fill advanced each start to the next one's */
+        inc->off[i] = inc->off[i - 1];
+    inc->off[0] = 0;
+    return SVAM_OK;
+}
+
+/* Index (0..3) in tet q of the vertex not in face f, or 4 if f is not a face of q. */
+static int opposite(const uint32_t *q, const uint32_t *f)
+{
+    int k, j, missing = 4, hits = 0;
+    for (k = 0; k < 4; k++) {
+        int in = 0;
+        for (j = 0; j < 3; j++)
+            in |= q[k] == f[j];
+        hits += in;
+        if (!in)
+            missing = k;
+    }
+    return hits == 3 ? missing : 4;
+}
+
+/* Orient face f out of the tet containing it with the smaller (region, index): for a
+ * boundary face that is its only tet, so the normal points out of the domain. (TetGen
+ * 1.5.0's own adjacent-tet list for subfaces is unreliable, so this looks the tets up.) */
+static svam_status orient_face(svam_ctx *ctx, uint32_t *f, const incidence *inc, const uint32_t *T,
+                               const int32_t *region)
+{
+    uint32_t i, best = UINT32_MAX;
+    int bestk = 4;
+    for (i = inc->off[f[0]]; i < inc->off[f[0] + 1]; i++) {
+        uint32_t t = inc->tets[i];
+        int k = opposite(T + 4 * (size_t)t, f);
+        if (k < 4 && (best == UINT32_MAX || region[t] < region[best]))
+            best = t, bestk = k; /* tets are visited in increasing index */
+    }
+    if (best == UINT32_MAX)
+        return svam__fail(ctx, SVAM_E_INTERNAL, "TetGen returned a face that is no tet's face");
+    outward_face(T + 4 * (size_t)best, bestk, f);
+    return SVAM_OK;
+}
+
+static svam_status orient_faces(svam_ctx *ctx, svam__tg_raw *r, const int32_t *region)
+{
+    incidence inc;
+    size_t i;
+    svam_status st = build_incidence(ctx, r, &inc);
+    if (st != SVAM_OK)
+        return st;
+    for (i = 0; st == SVAM_OK && i < r->nf; i++)
+        st = orient_face(ctx, (uint32_t *)r->F + 3 * i, &inc, (const uint32_t *)r->T, region);
+    svam__free(ctx, inc.off);
+    svam__free(ctx, inc.tets);
+    return st;
+}
+
+/* Take raw's arrays into out (raw is emptied either way). TetGen's tets are already
+ * positively oriented in svam's sense: its orient3d (Shewchuk's, det[a−d, b−d, c−d])
+ * is negative for them, which is det[b−a, c−a, d−a] > 0. */
+static svam_status finish(svam_ctx *ctx, svam__tg_raw *raw, size_t nv_in, const char *what, svam_tetmesh *out)
+{
+    svam_status st = check_raw(ctx, raw, nv_in, what);
+    size_t i;
+    int32_t *region = NULL, *fmarker = raw->fmarker;
+    if (st == SVAM_OK) {
+        region = (int32_t *)svam__calloc(ctx, raw->nt, sizeof *region);
+        if (!fmarker)
+            fmarker = (int32_t *)svam__calloc(ctx, raw->nf, sizeof *fmarker);
+        if (!region || !fmarker)
+            st = svam__nomem(ctx, "tet mesh");
+    }
+    for (i = 0; st == SVAM_OK && raw->attr && i < raw->nt; i++)
+        region[i] = (int32_t)raw->attr[i];
+    if (st == SVAM_OK)
+        st = orient_faces(ctx, raw, region);
+    if (st != SVAM_OK) {
+        svam__free(ctx, region);
+        if (fmarker != raw->fmarker)
+            svam__free(ctx, fmarker);
+        svam__tg_raw_free(ctx, raw);
+        return st;
+    }
+    out->V = raw->V, out->nv = raw->nv;
+    out->T = (uint32_t *)raw->T, out->nt = raw->nt;
+    out->F = (uint32_t *)raw->F, out->nf = raw->nf;
+    out->region = region;
+    out->fmarker = fmarker;
+    raw->V = NULL, raw->T = NULL, raw->F = NULL, raw->fmarker = NULL;
+    svam__tg_raw_free(ctx, raw);
+    return SVAM_OK;
+}
+
+/* The caller's vertices must come back first, unchanged, so that its indices hold. */
+static svam_status check_input_kept(svam_ctx *ctx, const svam__tg_raw *r, const double *V, size_t nv,
+                                    const char *what)
+{
+    size_t i;
+    for (i = 0; i < 3 * nv && i < 3 * r->nv; i++)
+        if (r->V[i] != V[i])
+            return svam__fail(ctx, SVAM_E_TETGEN, "TetGen moved or dropped input vertex %lu of %s",
+                              (unsigned long)(i / 3), what);
+    return SVAM_OK;
+}
+
+/* TetGen drops coincident points from a Delaunay's output (renumbering the rest, in
+ * order): map its numbering back onto the caller's points, which become out->V. */
+static svam_status restore_points(svam_ctx *ctx, svam__tg_raw *r, const double *P, size_t n)
+{
+    uint32_t *map;
+    double *V;
+    size_t i = 0, j, k;
+    if (r->nv == n)
+        return SVAM_OK;
+    map = (uint32_t *)svam__malloc_array(ctx, r->nv, sizeof *map);
+    V = (double *)svam__malloc_array(ctx, n, 3 * sizeof *V);
+    if (!map || !V) {
+        svam__free(ctx, map);
+        svam__free(ctx, V);
+        return svam__nomem(ctx, "Delaunay points");
+    }
+    for (j = 0; j < r->nv; j++, i++) {
+        while (i < n && (P[3 * i] != r->V[3 * j] || P[3 * i + 1] != r->V[3 * j + 1] || P[3 * i + 2] != r->V[3 * j + 2]))
+            i++;
+        if (i == n)
+            break;
+        map[j] = (uint32_t)i;
+    }
+    if (j < r->nv) {
+        svam__free(ctx, map);
+        svam__free(ctx, V);
+        return svam__fail(ctx, SVAM_E_INTERNAL, "TetGen returned a Delaunay vertex that is no input point");
+    }
+    for (k = 0; k < 4 * r->nt; k++)
+        r->T[k] = (int32_t)map[r->T[k]];
+    for (k = 0; k < 3 * r->nf; k++)
+        r->F[k] = (int32_t)map[r->F[k]];
+    memcpy(V, P, n * 3 * sizeof *V);
+    svam__free(ctx, r->V);
+    svam__free(ctx, map);
+    r->V = V, r->nv = n;
+    return SVAM_OK;
+}
+
+static svam_status run_and_finish(svam_ctx *ctx, const svam__tg_job *job, size_t nv_in, size_t steiner,
+                                  svam_tetmesh *out)
+{
+    svam__tg_raw raw;
+    svam_status st = svam__progress(ctx, "tetgen", 0.0);
+    if (st != SVAM_OK)
+        return st;
+    st = svam__tg_execute(ctx, job, &raw);
+    if (st != SVAM_OK)
+        return st;
+    if (job->in->T == NULL)
+        st = check_raw(ctx, &raw, 0, job->what);
+    if (st == SVAM_OK && job->in->T == NULL)
+        st = restore_points(ctx, &raw, job->in->V, nv_in);
+    if (st == SVAM_OK)
+        st = check_input_kept(ctx, &raw, job->in->V, nv_in, job->what);
+    if (st != SVAM_OK) {
+        svam__tg_raw_free(ctx, &raw);
+        return st;
+    }
+    if (steiner && raw.nv - nv_in >= steiner) {
+        svam__tg_raw_free(ctx, &raw);
+        return svam__fail(ctx, SVAM_E_LIMIT,
+                          "TetGen reached its cap of %lu added points on %s (max_tets %lu): "
+                          "the size or quality bounds ask for too many tets",
+                          (unsigned long)steiner, job->what, (unsigned long)job->max_tets);
+    }
+    st = finish(ctx, &raw, nv_in, job->what, out);
+    if (st == SVAM_OK)
+        st = svam__progress(ctx, "tetgen", 1.0);
+    if (st != SVAM_OK)
+        svam_tetmesh_free(ctx, out);
+    return st;
+}
+
+/* Refuse early what max_volume alone makes too big: at least bbox volume / max_volume
+ * tets would be needed if the domain filled its box. */
+static svam_status estimate_size(svam_ctx *ctx, const svam_plc *plc, const svam_tet_options *o)
+{
+    double lo[3], hi[3], vol = 1;
+    size_t i;
+    int k;
+    if (o->max_volume <= 0)
+        return SVAM_OK;
+    for (k = 0; k < 3; k++)
+        lo[k] = hi[k] = plc->V[k];
+    for (i = 1; i < plc->nv; i++)
+        for (k = 0; k < 3; k++) {
+            double x = plc->V[3 * i + k];
+            lo[k] = x < lo[k] ? x : lo[k];
+            hi[k] = x > hi[k] ? x : hi[k];
+        }
+    for (k = 0; k < 3; k++)
+        vol *= hi[k] - lo[k];
+    if (vol / o->max_volume > (double)o->max_tets)
+        return svam__fail(ctx, SVAM_E_LIMIT,
+                          "PLC: max_volume %g over a bounding box of volume %g would need about %.3g tets, "
+                          "more than max_tets %lu",
+                          o->max_volume, vol, vol / o->max_volume, (unsigned long)o->max_tets);
+    return SVAM_OK;
+}
+
+svam_status svam_tet_mesh_plc(svam_ctx *ctx, const svam_plc *plc, const svam_tet_options *opt,
+                              svam_tetmesh *out)
+{
+    svam_tet_options o;
+    svam__tg_input in;
+    svam__tg_job job;
+    char sw[160], what[96];
+    svam_status st;
+    if (!ctx || !out)
+        return SVAM_E_INVALID_ARG;
+    memset(out, 0, sizeof *out);
+    if (!plc)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "svam_tet_mesh_plc: plc is NULL");
+    if (!svam_tet_available())
+        return svam__fail(ctx, SVAM_E_UNSUPPORTED, "svam was built without TetGen");
+    st = read_options(ctx, opt, &o);
+    if (st == SVAM_OK)
+        st = check_counts(ctx, plc);
+    if (st == SVAM_OK)
+        st = svam__tet_check_plc(ctx, plc, o.validate);
+    if (st == SVAM_OK)
+        st = estimate_size(ctx, plc, &o);
+    if (st != SVAM_OK)
+        return st;
+    in.V = plc->V, in.nv = (int)plc->nv, in.T = plc->T, in.nt = (int)plc->nt, in.marker = plc->marker;
+    in.holes = plc->holes, in.nholes = (int)plc->nholes, in.regions = plc->regions;
+    in.nregions = (int)plc->nregions;
+    plc_switches(plc, &o, sw, sizeof sw);
+    snprintf(what, sizeof what, "a PLC of %lu vertices and %lu facets", (unsigned long)plc->nv,
+             (unsigned long)plc->nt);
+    job.in = &in, job.switches = sw, job.isolate = o.isolate != 0, job.max_seconds = o.max_seconds;
+    job.max_tets = o.max_tets, job.debug_fault = o.debug_fault, job.what = what;
+    return run_and_finish(ctx, &job, plc->nv, steiner_cap(&o, plc->nv), out);
+}
+
+svam_status svam_tet_delaunay(svam_ctx *ctx, const double *pts, size_t n, svam_tetmesh *out)
+{
+    svam__tg_input in;
+    svam__tg_job job;
+    char what[64];
+    svam_status st;
+    if (!ctx || !out)
+        return SVAM_E_INVALID_ARG;
+    memset(out, 0, sizeof *out);
+    if (!svam_tet_available())
+        return svam__fail(ctx, SVAM_E_UNSUPPORTED, "svam was built without TetGen");
+    if (n && !pts)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "svam_tet_delaunay: pts is NULL");
+    if (n > (size_t)INT_MAX / 8)
+        return svam__fail(ctx, SVAM_E_LIMIT, "Delaunay: %lu points, too many for TetGen's int", (unsigned long)n);
+    st = svam__tet_check_points(ctx, pts, n, "Delaunay");
+    if (st != SVAM_OK)
+        return st;
+    memset(&in, 0, sizeof in);
+    in.V = pts, in.nv = (int)n;
+    snprintf(what, sizeof what, "the Delaunay of %lu points", (unsigned long)n);
+    job.in = &in, job.switches = "zQ", job.isolate = 1, job.max_seconds = 0;
+    job.max_tets = (size_t)INT_MAX, job.debug_fault = 0, job.what = what;
+    return run_and_finish(ctx, &job, n, 0, out);
+}

@@ -6,3 +6,10 @@ bench_fem = executable('fem_bench', files('fem_bench.c', '../tests/fem/fem_meshe
   include_directories: [inc, include_directories('../tests/fem')],
   dependencies: [fem_dep, m_dep, thread_dep])
 bench_programs += {'fem_bench': bench_fem}
+
+# tet: TetGen Delaunay of random points and a quality PLC mesh (tet_bench [points] [holes/axis] [max_volume])
+bench_tet = executable('tet_bench', files('tet_bench.c'),
+  include_directories: inc,
+  dependencies: [tet_dep, m_dep],
+  link_language: tetgen_found ? 'cpp' : 'c')
+bench_programs += {'tet_bench': bench_tet}

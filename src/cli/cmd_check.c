@@ -1,0 +1,320 @@
+/* cli/cmd_check.c — `svam check`: diagnose mesh files (text or JSON), optionally repair.
+ * Based on: the mesh diagnosis and repairs of svam/mesh.h. */
+#include "svam/io.h"
+#include "svam/mesh.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int svam_cli_check(int argc, char **argv);
+
+typedef struct check_args {
+    int json;
+    int skip_intersections;
+    unsigned repair;
+    double tol;
+    const char *out;
+    int first_file, nfiles;
+} check_args;
+
+static void check_usage(FILE *f)
+{
+    fprintf(f,
+            "usage: svam check [--json] [--no-intersections] [--repair LIST -o OUT] FILE...\n"
+            "Diagnose triangle meshes (STL binary/ASCII, OBJ): boundary, non-manifold and\n"
+            "misoriented edges, non-manifold vertices, degenerate and duplicate triangles,\n"
+            "self-intersecting triangle pairs (exact), shells, closed, oriented, outward,\n"
+            "volume, bounding box. Vertices are welded by exact coordinates first.\n"
+            "  --json              one JSON object per file on stdout\n"
+            "  --no-intersections  skip the self-intersection test (the expensive part)\n"
+            "  --repair LIST       comma list of: weld, weld=TOL (merge vertices closer than\n"
+            "                      TOL), degenerate, duplicates, orient (consistent and\n"
+            "                      outward), outward, unreferenced, all; needs -o and one FILE\n"
+            "  -o OUT              where the repaired mesh goes (format by extension)\n"
+            "Exit status: 0 every file is a valid solid (after repair, if asked), 1 some is\n"
+            "not, 2 a file cannot be read or written, or bad usage.\n");
+}
+
+static int parse_tolerance(const char *s, double *tol)
+{
+    char *end;
+    double v = strtod(s, &end);
+    if (end == s || *end != '\0' || !(v > 0) || !isfinite(v))
+        return 0;
+    *tol = v;
+    return 1;
+}
+
+/* "weld,degenerate,weld=0.001" -> flags */
+static int parse_repair(const char *list, check_args *a)
+{
+    char buf[512], *tok, *save = NULL;
+    size_t n = strlen(list);
+    if (n == 0 || n >= sizeof buf)
+        return 0;
+    memcpy(buf, list, n + 1);
+    for (tok = buf; tok; tok = save) {
+        save = strchr(tok, ',');
+        if (save)
+            *save++ = '\0';
+        if (!strcmp(tok, "weld"))
+            a->repair |= SVAM_REPAIR_WELD;
+        else if (!strncmp(tok, "weld=", 5)) {
+            if (!parse_tolerance(tok + 5, &a->tol)) {
+                fprintf(stderr, "svam check: weld tolerance '%s' is not a positive number\n",
+                        tok + 5);
+                return 0;
+            }
+            a->repair |= SVAM_REPAIR_WELD_NEAR;
+        } else if (!strcmp(tok, "degenerate"))
+            a->repair |= SVAM_REPAIR_DEGENERATE;
+        else if (!strcmp(tok, "duplicates"))
+            a->repair |= SVAM_REPAIR_DUPLICATES;
+        else if (!strcmp(tok, "orient"))
+            a->repair |= SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD;
+        else if (!strcmp(tok, "outward"))
+            a->repair |= SVAM_REPAIR_OUTWARD;
+        else if (!strcmp(tok, "unreferenced"))
+            a->repair |= SVAM_REPAIR_UNREFERENCED;
+        else if (!strcmp(tok, "all"))
+            a->repair |= SVAM_REPAIR_ALL;
+        else {
+            fprintf(stderr, "svam check: unknown repair '%s' (try svam check --help)\n", tok);
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* 0 ok, 1 help printed, 2 usage error */
+static int parse_check_args(int argc, char **argv, check_args *a)
+{
+    int i;
+    memset(a, 0, sizeof *a);
+    for (i = 1; i < argc; i++) {
+        const char *s = argv[i];
+        if (!strcmp(s, "--")) {
+            i++;
+            break;
+        }
+        if (s[0] != '-' || s[1] == '\0')
+            break;
+        if (!strcmp(s, "--help") || !strcmp(s, "-h")) {
+            check_usage(stdout);
+            return 1;
+        } else if (!strcmp(s, "--json")) {
+            a->json = 1;
+        } else if (!strcmp(s, "--no-intersections")) {
+            a->skip_intersections = 1;
+        } else if (!strcmp(s, "--repair") && i + 1 < argc) {
+            if (!parse_repair(argv[++i], a))
+                return 2;
+        } else if (!strcmp(s, "-o") && i + 1 < argc) {
+            a->out = argv[++i];
+        } else {
+            fprintf(stderr, "svam check: unknown or incomplete option '%s' (try --help)\n", s);
+            return 2;
+        }
+    }
+    a->first_file = i;
+    a->nfiles = argc - i;
+    if (a->nfiles == 0) {
+        fprintf(stderr, "svam check: no FILE given (try svam check --help)\n");
+        return 2;
+    }
+    if ((a->repair != 0) != (a->out != NULL) || (a->out && a->nfiles != 1)) {
+        fprintf(stderr, "svam check: --repair and -o OUT go together, with one FILE\n");
+        return 2;
+    }
+    return 0;
+}
+
+static void json_string(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            fprintf(f, "\\%c", c);
+        else if (c < 0x20)
+            fprintf(f, "\\u%04x", c);
+        else
+            fputc(c, f);
+    }
+    fputc('"', f);
+}
+
+static const char *tf(int b) { return b ? "true" : "false"; }
+
+static void json_report(FILE *f, const svam_mesh_report *r)
+{
+    char text[SVAM_MESSAGE_SIZE];
+    svam_mesh_report_describe(r, text, sizeof text);
+    fprintf(f, "\"triangles\":%zu,\"vertices\":%zu,\"boundary_edges\":%zu,"
+               "\"nonmanifold_edges\":%zu,\"misoriented_edges\":%zu,"
+               "\"nonmanifold_vertices\":%zu,\"degenerate_triangles\":%zu,"
+               "\"duplicate_triangles\":%zu,",
+            r->triangles, r->vertices, r->boundary_edges, r->nonmanifold_edges,
+            r->misoriented_edges, r->nonmanifold_vertices, r->degenerate_triangles,
+            r->duplicate_triangles);
+    if (r->self_intersections_tested)
+        fprintf(f, "\"self_intersections\":%zu,", r->self_intersections);
+    else
+        fprintf(f, "\"self_intersections\":null,");
+    fprintf(f, "\"shells\":%zu,\"closed\":%s,\"oriented\":%s,\"outward\":%s,"
+               "\"volume\":%.17g,\"bbox\":[%.17g,%.17g,%.17g,%.17g,%.17g,%.17g],"
+               "\"unreferenced_vertices\":%zu,\"solid\":%s,\"defect\":",
+            r->shells, tf(r->closed), tf(r->oriented), tf(r->outward), r->volume, r->bbox[0],
+            r->bbox[1], r->bbox[2], r->bbox[3], r->bbox[4], r->bbox[5],
+            r->unreferenced_vertices, tf(svam_mesh_report_is_solid(r)));
+    if (svam_mesh_report_is_solid(r))
+        fprintf(f, "null");
+    else
+        json_string(f, text);
+}
+
+static void text_report(FILE *f, const char *file, const svam_mesh_report *r)
+{
+    char text[SVAM_MESSAGE_SIZE];
+    svam_mesh_report_describe(r, text, sizeof text);
+    if (svam_mesh_report_is_solid(r))
+        fprintf(f, "%s: valid solid\n", file);
+    else
+        fprintf(f, "%s: NOT a valid solid: %s\n", file, text);
+    fprintf(f, "  triangles %zu, vertices %zu (welded), shells %zu, volume %.17g\n",
+            r->triangles, r->vertices, r->shells, r->volume);
+    fprintf(f, "  bbox [%.17g %.17g %.17g] .. [%.17g %.17g %.17g]\n", r->bbox[0], r->bbox[1],
+            r->bbox[2], r->bbox[3], r->bbox[4], r->bbox[5]);
+    fprintf(f, "  boundary edges %zu, non-manifold edges %zu, misoriented edges %zu, "
+               "non-manifold vertices %zu\n",
+            r->boundary_edges, r->nonmanifold_edges, r->misoriented_edges,
+            r->nonmanifold_vertices);
+    fprintf(f, "  degenerate triangles %zu, duplicate triangles %zu, ", r->degenerate_triangles,
+            r->duplicate_triangles);
+    if (r->self_intersections_tested)
+        fprintf(f, "self-intersecting pairs %zu\n", r->self_intersections);
+    else
+        fprintf(f, "self-intersections not tested\n");
+    fprintf(f, "  closed %s, oriented %s, outward %s\n", r->closed ? "yes" : "no",
+            r->oriented ? "yes" : "no", r->outward ? "yes" : "no");
+}
+
+static void json_repair(FILE *f, const svam_repair_report *rr)
+{
+    fprintf(f, "\"vertices_welded\":%zu,\"vertices_welded_near\":%zu,"
+               "\"degenerate_removed\":%zu,\"duplicates_removed\":%zu,"
+               "\"triangles_flipped\":%zu,\"shells_nonorientable\":%zu,"
+               "\"shells_flipped\":%zu,\"shells_outward_skipped\":%zu,"
+               "\"unreferenced_removed\":%zu",
+            rr->vertices_welded, rr->vertices_welded_near, rr->degenerate_removed,
+            rr->duplicates_removed, rr->triangles_flipped, rr->shells_nonorientable,
+            rr->shells_flipped, rr->shells_outward_skipped, rr->unreferenced_removed);
+}
+
+static void text_repair(FILE *f, const char *out, const svam_repair_report *rr)
+{
+    fprintf(f, "repaired -> %s: welded %zu vertices (exact) and %zu (near), dropped %zu "
+               "degenerate and %zu duplicate triangles, flipped %zu triangles and %zu shells, "
+               "%zu non-orientable shells, %zu shells left (open or inconsistent), dropped "
+               "%zu unused vertices\n",
+            out, rr->vertices_welded, rr->vertices_welded_near, rr->degenerate_removed,
+            rr->duplicates_removed, rr->triangles_flipped, rr->shells_flipped,
+            rr->shells_nonorientable, rr->shells_outward_skipped, rr->unreferenced_removed);
+}
+
+/* Repair m into a->out and diagnose the result into *after. 0 ok, 2 failure. */
+static int repair_and_write(svam_ctx *ctx, const check_args *a, const svam_mesh *m,
+                            const svam_diagnose_options *dopt, svam_repair_report *rr,
+                            svam_mesh_report *after)
+{
+    svam_repair_options ro;
+    svam_mesh fixed;
+    svam_status st;
+    svam_repair_options_init(&ro);
+    ro.flags = a->repair;
+    ro.weld_tolerance = a->tol;
+    st = svam_mesh_repair(ctx, m, &ro, &fixed, rr);
+    if (st == SVAM_OK)
+        st = svam_mesh_diagnose(ctx, &fixed, dopt, after);
+    if (st == SVAM_OK)
+        st = svam_io_write_mesh(ctx, a->out, &fixed, SVAM_FORMAT_AUTO);
+    svam_mesh_free(ctx, &fixed);
+    if (st != SVAM_OK) {
+        fprintf(stderr, "svam check: %s\n", ctx->message);
+        return 2;
+    }
+    return 0;
+}
+
+/* Returns 0 valid solid, 1 not, 2 cannot be read/repaired/written. */
+static int check_one(const check_args *a, const char *file)
+{
+    svam_ctx ctx;
+    svam_mesh m;
+    svam_mesh_report r, after;
+    svam_repair_report rr;
+    svam_diagnose_options dopt;
+    svam_status st;
+    int rc;
+    svam_ctx_init(&ctx);
+    svam_diagnose_options_init(&dopt);
+    dopt.skip_self_intersections = a->skip_intersections;
+    st = svam_io_read_mesh(&ctx, file, NULL, &m);
+    if (st == SVAM_OK)
+        st = svam_mesh_diagnose(&ctx, &m, &dopt, &r);
+    if (st != SVAM_OK) {
+        fprintf(stderr, "svam check: %s\n", ctx.message);
+        svam_mesh_free(&ctx, &m);
+        return 2;
+    }
+    rc = svam_mesh_report_is_solid(&r) ? 0 : 1;
+    if (a->repair) {
+        if (repair_and_write(&ctx, a, &m, &dopt, &rr, &after) != 0) {
+            svam_mesh_free(&ctx, &m);
+            return 2;
+        }
+        rc = svam_mesh_report_is_solid(&after) ? 0 : 1;
+    }
+    svam_mesh_free(&ctx, &m);
+    if (a->json) {
+        printf("{\"file\":");
+        json_string(stdout, file);
+        putchar(',');
+        json_report(stdout, &r);
+        if (a->repair) {
+            printf(",\"repair\":{\"output\":");
+            json_string(stdout, a->out);
+            putchar(',');
+            json_repair(stdout, &rr);
+            printf(",\"result\":{");
+            json_report(stdout, &after);
+            printf("}}");
+        }
+        printf("}\n");
+    } else {
+        text_report(stdout, file, &r);
+        if (a->repair) {
+            text_repair(stdout, a->out, &rr);
+            text_report(stdout, a->out, &after);
+        }
+    }
+    return rc;
+}
+
+int svam_cli_check(int argc, char **argv)
+{
+    check_args a;
+    int i, worst = 0, rc = parse_check_args(argc, argv, &a);
+    if (rc == 1)
+        return 0;
+    if (rc == 2)
+        return 2;
+    for (i = 0; i < a.nfiles; i++) {
+        rc = check_one(&a, argv[a.first_file + i]);
+        if (rc > worst)
+            worst = rc;
+    }
+    fflush(stdout);
+    return worst;
+}

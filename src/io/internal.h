@@ -34,7 +34,8 @@ enum {
     SVAM__NUM_TOO_LONG = 3     /* more characters than any sensible number */
 };
 
-/* Parse the token [tok, tok+len) as a decimal double, independently of the locale. */
+/* Parse the token [tok, tok+len) as a decimal double, independently of the locale.
+ * out == NULL only checks the grammar (a value beyond double range then passes). */
 int svam__parse_double(const svam__text *s, const char *tok, size_t len, double *out);
 /* True if the token spells NaN or infinity (any case, optional sign, "nan(...)"). */
 int svam__is_nonfinite_word(const char *tok, size_t len);

@@ -161,12 +161,16 @@ static svam_status read_stl_auto(svam_ctx *ctx, const unsigned char *d, size_t s
                       name, size);
 }
 
+static svam_status read_memory(svam_ctx *ctx, const unsigned char *d, size_t size,
+                               const char *name, svam_mesh_format fmt,
+                               const svam__read_limits *lim, svam_mesh *out);
+
 svam_status svam_io_read_mesh_memory(svam_ctx *ctx, const void *data, size_t size,
                                      const char *name, svam_mesh_format fmt,
                                      const svam_read_options *opt, svam_mesh *out)
 {
     svam__read_limits lim;
-    const unsigned char *d = (const unsigned char *)data;
+    svam_status s;
     memset(out, 0, sizeof *out);
     if (!name)
         name = "<memory>";
@@ -175,35 +179,45 @@ svam_status svam_io_read_mesh_memory(svam_ctx *ctx, const void *data, size_t siz
         fmt = lim.format;
     if (!data && size)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "%s: NULL data", name);
-    if (size > lim.max_file_bytes)
+    s = read_memory(ctx, (const unsigned char *)data, size, name, fmt, &lim, out);
+    if (s == SVAM_E_NOMEM)
+        svam__prefix(ctx, s, "%s", name); /* the parsers' NOMEM messages name no file */
+    return s;
+}
+
+static svam_status read_memory(svam_ctx *ctx, const unsigned char *d, size_t size,
+                               const char *name, svam_mesh_format fmt,
+                               const svam__read_limits *lim, svam_mesh *out)
+{
+    if (size > lim->max_file_bytes)
         return svam__fail(ctx, SVAM_E_LIMIT, "%s: %zu bytes exceeds the limit of %zu bytes",
-                          name, size, lim.max_file_bytes);
+                          name, size, lim->max_file_bytes);
     if (size == 0)
         return svam__fail(ctx, SVAM_E_PARSE, "%s: empty file (0 bytes)", name);
     switch (fmt) {
     case SVAM_FORMAT_STL_BINARY:
         if (!binary_size_matches(d, size))
             return stl_size_error(ctx, name, d, size);
-        return svam__read_stl_binary(ctx, d, size, name, &lim, out);
+        return svam__read_stl_binary(ctx, d, size, name, lim, out);
     case SVAM_FORMAT_STL_ASCII:
         if (has_nul(d, size))
             return svam__fail(ctx, SVAM_E_PARSE, "%s: not an ASCII STL: contains NUL bytes",
                               name);
-        return svam__read_stl_ascii(ctx, (const char *)d, size, name, &lim, out);
+        return svam__read_stl_ascii(ctx, (const char *)d, size, name, lim, out);
     case SVAM_FORMAT_OBJ:
-        return svam__read_obj(ctx, (const char *)d, size, name, &lim, out);
+        return svam__read_obj(ctx, (const char *)d, size, name, lim, out);
     case SVAM_FORMAT_AUTO:
         break;
     default:
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "%s: unknown mesh format %d", name, (int)fmt);
     }
     if (svam__has_extension(name, ".obj"))
-        return svam__read_obj(ctx, (const char *)d, size, name, &lim, out);
+        return svam__read_obj(ctx, (const char *)d, size, name, lim, out);
     if (svam__has_extension(name, ".stl") || binary_size_matches(d, size) ||
         starts_with_solid(d, size))
-        return read_stl_auto(ctx, d, size, name, &lim, out);
+        return read_stl_auto(ctx, d, size, name, lim, out);
     if (!has_nul(d, size) && looks_like_obj(d, size))
-        return svam__read_obj(ctx, (const char *)d, size, name, &lim, out);
+        return svam__read_obj(ctx, (const char *)d, size, name, lim, out);
     return svam__fail(ctx, SVAM_E_PARSE,
                       "%s: not a mesh file: neither STL (binary size or 'solid') nor OBJ", name);
 }
@@ -297,6 +311,8 @@ svam_status svam_io_read_mesh(svam_ctx *ctx, const char *path, const svam_read_o
     }
     s = slurp(ctx, fd, path, &st, lim.max_file_bytes, &buf, &size);
     close(fd);
+    if (s == SVAM_E_NOMEM)
+        return svam__prefix(ctx, s, "%s", path);
     if (s)
         return s;
     s = svam_io_read_mesh_memory(ctx, buf, size, path, SVAM_FORMAT_AUTO, opt, out);

@@ -140,13 +140,13 @@ static svam_status number(stl_parser *P, double *x, int is_normal, size_t tri)
 static svam_status facet(stl_parser *P)
 {
     size_t tri = P->V.len / 9;
-    double n[3], v[9];
+    double v[9];
     svam_status s;
     int k;
     if ((s = expect(P, "normal")))
         return s;
     for (k = 0; k < 3; k++)
-        if ((s = number(P, &n[k], 1, tri)))
+        if ((s = number(P, NULL, 1, tri)))
             return s;
     if ((s = expect(P, "outer")) || (s = expect(P, "loop")))
         return s;

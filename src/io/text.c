@@ -70,6 +70,8 @@ int svam__parse_double(const svam__text *s, const char *tok, size_t len, double 
         return SVAM__NUM_TOO_LONG;
     if (decimal_grammar(tok, tok + len) != len)
         return svam__is_nonfinite_word(tok, len) ? SVAM__NUM_NONFINITE : SVAM__NUM_SYNTAX;
+    if (!out)
+        return SVAM__NUM_OK; /* checked, value not wanted */
     /* strtod reads the locale's decimal point: translate ours to it. */
     for (i = 0; i < len; i++) {
         if (tok[i] == '.') {

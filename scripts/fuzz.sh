@@ -1,0 +1,31 @@
+#!/bin/sh
+# scripts/fuzz.sh — build the libFuzzer targets with clang in build-fuzz and run each for
+# a bounded time. Usage: scripts/fuzz.sh [seconds per fuzzer, default 20]
+# Exit status: 0 = no crash, 1 = a fuzzer found a crash (input kept in
+# build-fuzz/fuzz-work/<reader>/artifacts/), 2 = build failure.
+set -u
+secs=${1:-20}
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root" || exit 2
+if [ ! -f build-fuzz/build.ninja ]; then
+    CC=clang CXX=clang++ meson setup build-fuzz -Dfuzz=true -Dtests=false \
+        -Dbuildtype=debugoptimized >/dev/null || exit 2
+fi
+targets="stl_binary stl_ascii obj"
+ninja -C build-fuzz -j2 $(for t in $targets; do printf 'fuzz/fuzz_%s ' "$t"; done) >/dev/null || exit 2
+status=0
+for t in $targets; do
+    work="build-fuzz/fuzz-work/$t"
+    mkdir -p "$work/corpus" "$work/artifacts"
+    if build-fuzz/fuzz/fuzz_"$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
+        -max_len=65536 -print_final_stats=1 -artifact_prefix="$work/artifacts/" \
+        "$work/corpus" "fuzz/corpus/$t" >"$work/log" 2>&1; then
+        runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/log" | grep -o '[0-9]*$')
+        echo "fuzz_$t: ok (${runs:-?} runs in ${secs}s)"
+    else
+        echo "fuzz_$t: CRASH — see $work/log and $work/artifacts/"
+        tail -n 30 "$work/log"
+        status=1
+    fi
+done
+exit $status

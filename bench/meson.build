@@ -13,3 +13,9 @@ bench_tet = executable('tet_bench', files('tet_bench.c'),
   dependencies: [tet_dep, m_dep],
   link_language: tetgen_found ? 'cpp' : 'c')
 bench_programs += {'tet_bench': bench_tet}
+
+# io: write + read 1M triangles as binary STL, ASCII STL, OBJ (io_bench [triangles] [dir])
+bench_io = executable('io_bench', files('io_bench.c'),
+  include_directories: inc,
+  dependencies: [io_dep, m_dep])
+bench_programs += {'io_bench': bench_io}

@@ -212,14 +212,15 @@ static void edge_angles(const pairing *p, const edge_slot *e, he_angle *w)
     }
 }
 
-/* Pair the n > 2 uses of edge e: the solid lies clockwise (smaller angle) of a triangle
- * using a → b, so each such use pairs with its angular predecessor. */
+/* Pair the n > 2 uses of edge e. The solid lies clockwise (smaller angle) of a triangle
+ * using a → b, so each such use pairs with its angular predecessor: each pair bounds one
+ * wedge of solid. */
 static svam_status pair_nonmanifold(pairing *p, const edge_slot *e, svam__vec *tmp)
 {
     he_angle *w;
     size_t n = e->count, i, nup = 0;
     int alternating = 1;
-    svam_status st = svam__vec_reserve(p->ctx, tmp, n);
+    svam_status st = svam__vec_reserve(p->ctx, tmp, 2 * n);
     if (st)
         return st;
     w = (he_angle *)tmp->data;
@@ -236,15 +237,16 @@ static svam_status pair_nonmanifold(pairing *p, const edge_slot *e, svam__vec *t
     if (alternating) {
         for (i = 0; i < n; i++)
             if (w[i].up) {
-                uint32_t prev = w[(i + n - 1) % n].h;
-                p->mate[w[i].h] = prev;
-                p->mate[prev] = w[i].h;
+                uint32_t other = w[(i + n - 1) % n].h;
+                p->mate[w[i].h] = other;
+                p->mate[other] = w[i].h;
             }
         return SVAM_OK;
     }
     /* Angles too close to order reliably: any balanced pairing keeps the mesh manifold. */
     {
-        size_t iu = 0, id = 0;
+        size_t iu = 0, id = 0, k = 0;
+        he_angle *o = w + n;
         for (;;) {
             while (iu < n && !w[iu].up)
                 iu++;
@@ -252,24 +254,28 @@ static svam_status pair_nonmanifold(pairing *p, const edge_slot *e, svam__vec *t
                 id++;
             if (iu >= n || id >= n)
                 break;
-            p->mate[w[iu].h] = w[id].h;
-            p->mate[w[id].h] = w[iu].h;
+            o[k].h = w[iu].h; /* (up, down) pairs in angular order */
+            o[k + 1].h = w[id].h;
+            k += 2;
             iu++;
             id++;
+        }
+        for (k = 0; k < n; k += 2) {
+            uint32_t up = o[k].h, down = o[k + 1].h;
+            p->mate[up] = down;
+            p->mate[down] = up;
         }
     }
     return SVAM_OK;
 }
 
-static svam_status pair_edges(pairing *p)
+static svam_status pair_edges(pairing *p, svam__vec *multi)
 {
     size_t s;
-    svam__vec tmp;
     svam_status st = SVAM_OK;
-    svam__vec_init(&tmp, sizeof(he_angle));
     for (s = 0; s < p->cap && !st; s++) {
         const edge_slot *e = &p->slots[s];
-        uint32_t h0, h1;
+        uint32_t h0, h1, idx = (uint32_t)s;
         if (e->head == UINT32_MAX)
             continue;
         h0 = e->head;
@@ -278,14 +284,13 @@ static svam_status pair_edges(pairing *p)
             p->mate[h0] = h1;
             p->mate[h1] = h0;
         } else if (e->count > 2 && e->count % 2 == 0) {
-            st = pair_nonmanifold(p, e, &tmp);
+            st = svam__vec_push(p->ctx, multi, &idx, 1);
         } else {
             st = svam__fail(p->ctx, SVAM_E_INTERNAL, "layers: output edge (%u, %u) is used %u "
                             "times%s", e->a, e->b, e->count,
                             e->count == 2 ? " in the same direction" : "");
         }
     }
-    svam__vec_free(p->ctx, &tmp);
     return st;
 }
 
@@ -323,6 +328,84 @@ static void join_fans(pairing *p)
         uf_union(p->corner, h, gn);
         uf_union(p->corner, hn, g);
     }
+}
+
+/* 1 when two pairs of the edge still end at the same two vertex copies. */
+static int edge_still_shared(pairing *p, const edge_slot *e)
+{
+    uint32_t h, g;
+    for (h = e->head; h != UINT32_MAX; h = p->next[h]) {
+        uint32_t ha, hb;
+        if (he_from(p, h) != e->a)
+            continue;
+        ha = uf_find(p->corner, h);
+        hb = uf_find(p->corner, h / 3 * 3 + (h % 3 + 1) % 3);
+        for (g = p->next[h]; g != UINT32_MAX; g = p->next[g])
+            if (he_from(p, g) == e->a && uf_find(p->corner, g) == ha &&
+                uf_find(p->corner, g / 3 * 3 + (g % 3 + 1) % 3) == hb)
+                return 1;
+    }
+    return 0;
+}
+
+static uint32_t he_next(uint32_t h)
+{
+    return h / 3 * 3 + (h % 3 + 1) % 3;
+}
+
+/* Re-pair the uses of edge e so that each pair closes its own fan at vertex `at`. Around
+ * `at`, stepping from a corner over its outgoing half-edge to the neighbour's corner
+ * follows a path of triangles that starts at a use of e coming into `at` and ends at a use
+ * of e going out of it; pairing the two ends of every path makes each path one fan, so
+ * `at` gets one copy per pair and the pairs no longer share both vertex copies. */
+static svam_status close_paths_at(pairing *p, const edge_slot *e, uint32_t at)
+{
+    uint32_t other = at == e->a ? e->b : e->a, g, c;
+    size_t guard;
+    for (g = e->head; g != UINT32_MAX; g = p->next[g]) {
+        if (he_from(p, g) != other)
+            continue;
+        c = he_next(g);
+        for (guard = 0; he_to(p, c) != other; guard++) {
+            if (guard > 3 * p->nt)
+                return svam__fail(p->ctx, SVAM_E_INTERNAL, "layers: fan walk around vertex %u "
+                                  "does not return to edge (%u, %u)", at, e->a, e->b);
+            c = he_next(p->mate[c]);
+        }
+        p->mate[c] = g;
+        p->mate[g] = c;
+    }
+    return SVAM_OK;
+}
+
+/* Pair the uses of non-manifold edges by angle (each pair bounds one wedge of solid),
+ * then, for every edge whose pairs the vertex copies do not separate (its endpoints keep
+ * one fan that passes the edge twice), re-pair it around one endpoint (alternately a and
+ * b) until every edge is separated. */
+static svam_status choose_pairings(pairing *p, const svam__vec *multi)
+{
+    svam__vec tmp;
+    svam_status st = SVAM_OK;
+    size_t i;
+    int round, shared = 1;
+    svam__vec_init(&tmp, sizeof(he_angle));
+    for (i = 0; i < multi->len && !st; i++)
+        st = pair_nonmanifold(p, &p->slots[SVAM__VEC_AT(multi, uint32_t, i)], &tmp);
+    svam__vec_free(p->ctx, &tmp);
+    for (round = 0; round < 16 && shared && !st; round++) {
+        shared = 0;
+        join_fans(p);
+        for (i = 0; i < multi->len && !st; i++) {
+            const edge_slot *e = &p->slots[SVAM__VEC_AT(multi, uint32_t, i)];
+            if (edge_still_shared(p, e)) {
+                shared = 1;
+                st = close_paths_at(p, e, round % 2 ? e->b : e->a);
+            }
+        }
+    }
+    if (!st && shared)
+        join_fans(p);
+    return st;
 }
 
 static svam_status write_mesh(svam_ctx *ctx, const double *P, const svam__ltri *t, size_t nt,
@@ -395,6 +478,8 @@ svam_status svam__layers_assemble(svam_ctx *ctx, const svam__lpoints *pts, const
     pairing p;
     size_t nh = 3 * tris->len, i;
     svam_status st;
+    svam__vec multi;
+    svam__vec_init(&multi, sizeof(uint32_t));
     memset(mesh, 0, sizeof *mesh);
     if (tri_tet)
         *tri_tet = NULL;
@@ -423,16 +508,18 @@ svam_status svam__layers_assemble(svam_ctx *ctx, const svam__lpoints *pts, const
     for (i = 0; i < p.cap; i++)
         p.slots[i].head = UINT32_MAX;
     build_edges(&p);
-    st = pair_edges(&p);
+    st = pair_edges(&p, &multi);
+    if (!st && multi.len)
+        st = choose_pairings(&p, &multi);
     if (st)
         goto done;
-    svam__free(ctx, p.slots);
-    p.slots = NULL;
-    join_fans(&p);
+    if (!multi.len)
+        join_fans(&p);
     for (i = 0; i < nh; i++)
         p.next[i] = uf_find(p.corner, (uint32_t)i);
     st = write_mesh(ctx, p.P, p.t, p.nt, p.next, nh, mesh, tri_tet, tri_level);
 done:
+    svam__vec_free(ctx, &multi);
     svam__free(ctx, p.next);
     svam__free(ctx, p.mate);
     svam__free(ctx, p.corner);

@@ -1,6 +1,26 @@
+# The project's mesh checker is used when geom provides it (it is being written in
+# parallel); without it the tests still count edges and fans by index themselves.
+layers_test_args = []
+if import('fs').exists('../../src/geom/diagnose.c') and import('fs').exists('../../src/geom/predicates.c') and import('fs').exists('../../src/geom/tritri.c')
+  layers_test_args += '-DSVAM_TEST_HAVE_DIAGNOSE'
+endif
 test_layers = executable('test_layers', files('test_layers.c'),
   include_directories: [inc, include_directories('..')], link_with: harness,
+  c_args: layers_test_args,
   dependencies: [layers_dep, geom_dep, core_dep, m_dep])
 module_tests += {'layers': [test_layers, [
-  'layers_smoke',
+  'layers_fraction_formula_matches_truncated_powers',
+  'layers_linear_field_gives_slabs_with_analytic_volumes',
+  'layers_fill_03_gives_material1_fraction_03',
+  'layers_distance_field_gives_closed_spherical_shells',
+  'layers_random_field_matches_formula_and_closes',
+  'layers_cube_minus_inner_cube_domain_is_closed_and_exact',
+  'layers_levels_through_vertices_still_give_valid_solids',
+  'layers_domain_touching_along_edge_and_vertex_is_split_per_shell',
+  'layers_odd_layer_count_ends_with_a_half_period',
+  'layers_isosurface_of_linear_field_is_a_flat_open_square',
+  'layers_neighbors_are_symmetric_and_boundary_count_is_right',
+  'layers_rejects_bad_options_and_input',
+  'layers_output_is_deterministic',
+  'layers_allocation_failure_at_every_step_leaks_nothing',
 ]]}

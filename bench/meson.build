@@ -19,3 +19,10 @@ bench_io = executable('io_bench', files('io_bench.c'),
   include_directories: inc,
   dependencies: [io_dep, m_dep])
 bench_programs += {'io_bench': bench_io}
+
+# mesh: diagnosis (with exact self-intersections) and repair of a ~1M-triangle sphere
+# (mesh_bench [triangles])
+bench_mesh = executable('mesh_bench', files('mesh_bench.c', '../tests/geom/mesh_gen.c'),
+  include_directories: [inc, include_directories('../tests/geom')],
+  dependencies: [geom_dep, m_dep])
+bench_programs += {'mesh_bench': bench_mesh}

@@ -1,0 +1,92 @@
+/* bench/mesh_bench.c — diagnosis of a finely tessellated sphere (default ~1M triangles):
+ * topology only, and with the exact self-intersection test; repair (weld + orient) of the
+ * same mesh as a triangle soup. Prints one JSON line per figure.
+ *   mesh_bench [triangles] */
+#define _XOPEN_SOURCE 700
+#include "mesh_gen.h"
+#include "svam/mesh.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <sys/resource.h>
+#include <time.h>
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double peak_rss_mb(void)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return (double)ru.ru_maxrss / 1024.0;
+}
+
+static void figure(const char *name, size_t n, double s)
+{
+    printf("{\"bench\": \"%s\", \"size\": %zu, \"seconds\": %.3f, \"throughput\": %.0f, "
+           "\"peak_rss_mb\": %.1f}\n", name, n, s, (double)n / s, peak_rss_mb());
+    fflush(stdout);
+}
+
+int main(int argc, char **argv)
+{
+    long want = argc > 1 ? atol(argv[1]) : 1000000;
+    int nlat, nlon;
+    const double c[3] = {0.25, -0.5, 1.0};
+    gen_mesh g;
+    svam_ctx ctx;
+    svam_mesh_report r;
+    svam_diagnose_options o;
+    double t;
+    if (want < 100)
+        want = 100;
+    /* 2·nlon·(nlat-1) triangles with nlon = 2·nlat */
+    nlat = (int)ceil(sqrt((double)want / 4.0));
+    nlon = 2 * nlat;
+    gen_init(&g);
+    gen_sphere(&g, c, 10.0, nlat, nlon);
+    svam_ctx_init(&ctx);
+    svam_diagnose_options_init(&o);
+
+    o.skip_self_intersections = 1;
+    t = now();
+    if (svam_mesh_diagnose(&ctx, &g.m, &o, &r) != SVAM_OK) {
+        fprintf(stderr, "mesh_bench: %s\n", ctx.message);
+        return 1;
+    }
+    figure("mesh_diagnose_topology", g.m.nt, now() - t);
+
+    o.skip_self_intersections = 0;
+    t = now();
+    if (svam_mesh_diagnose(&ctx, &g.m, &o, &r) != SVAM_OK) {
+        fprintf(stderr, "mesh_bench: %s\n", ctx.message);
+        return 1;
+    }
+    figure("mesh_diagnose_full", g.m.nt, now() - t);
+    if (!svam_mesh_report_is_solid(&r)) {
+        char text[512];
+        svam_mesh_report_describe(&r, text, sizeof text);
+        fprintf(stderr, "mesh_bench: the sphere is not a valid solid: %s\n", text);
+        return 1;
+    }
+    {
+        svam_repair_options ro;
+        svam_repair_report rr;
+        svam_mesh out;
+        svam_repair_options_init(&ro);
+        ro.flags = SVAM_REPAIR_WELD | SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD;
+        t = now();
+        if (svam_mesh_repair(&ctx, &g.m, &ro, &out, &rr) != SVAM_OK) {
+            fprintf(stderr, "mesh_bench: %s\n", ctx.message);
+            return 1;
+        }
+        figure("mesh_repair_weld_orient", g.m.nt, now() - t);
+        svam_mesh_free(&ctx, &out);
+    }
+    gen_free(&g);
+    return 0;
+}

@@ -113,7 +113,7 @@ void svam_tet_options_init(svam_tet_options *o);
 /* 1 if this build has TetGen, 0 if every call returns SVAM_E_UNSUPPORTED. */
 int svam_tet_available(void);
 
-/* Tetrahedralize the PLC (TetGen -pzAQ plus -q, -a, -Y, -S from opt; opt may be NULL
+/* Tetrahedralize the PLC (TetGen -pzA plus -q, -a, -Y, -S from opt; opt may be NULL
  * for the defaults). Constrained Delaunay when there is no quality bound; with one,
  * TetGen adds Steiner points to meet radius_edge_ratio, max_volume and the regions'
  * volume bounds.
@@ -134,7 +134,7 @@ svam_status svam_tet_mesh_plc(svam_ctx *ctx, const svam_plc *plc, const svam_tet
                               svam_tetmesh *out);
 
 /* Delaunay tetrahedralization of the convex hull of pts (#n×3 doubles, finite, at least
- * 4 not coplanar; duplicates are allowed and left unreferenced), by TetGen (-zQ),
+ * 4 not coplanar; duplicates are allowed and left unreferenced), by TetGen (-z),
  * isolated in a child process. out->V is a copy of pts (no Steiner points), T the
  * Delaunay tets (positively oriented), F the hull faces (outward), region all 0.
  * For points in general position the result is unique, which makes it an oracle for

@@ -76,7 +76,7 @@ svam_status svam__tg_raw_alloc(svam_ctx *ctx, svam__tg_raw *r, int has_attr, int
 /* How to run TetGen (tet_run.c). */
 typedef struct svam__tg_job {
     const svam__tg_input *in;
-    const char *switches;
+    const char *switches; /* without Q: the in-process run adds it */
     int isolate;
     double max_seconds;
     size_t max_tets;   /* a larger result is refused with SVAM_E_LIMIT */

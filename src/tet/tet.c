@@ -78,7 +78,9 @@ static size_t steiner_cap(const svam_tet_options *o, size_t nv)
     return cap < 1 ? 1 : cap;
 }
 
-/* p: PLC; z: zero-based; A: region attributes; Q: quiet; q/a: quality and size; Y: keep boundary; S: Steiner cap.
+/* p: PLC; z: zero-based; A: region attributes; q/a: quality and size; Y: keep boundary;
+ * S: Steiner cap. (Q, quiet, is added for in-process runs only: in the child TetGen's
+ * progress lines are captured, and the last one says where it failed.)
  * The output faces of -p (without -f) are exactly the subfaces: the faces on input
  * facets, internal ones included, each once, with their facet markers. */
 static void plc_switches(const svam_plc *plc, const svam_tet_options *o, char *sw, size_t n)
@@ -87,7 +89,7 @@ static void plc_switches(const svam_plc *plc, const svam_tet_options *o, char *s
     int region_volumes = 0;
     for (i = 0; i < plc->nregions; i++)
         region_volumes |= plc->regions[5 * i + 4] > 0;
-    len = (size_t)snprintf(sw, n, "pzAQ");
+    len = (size_t)snprintf(sw, n, "pzA");
     if (o->radius_edge_ratio > 0 && len < n) {
         if (o->min_dihedral > 0)
             len += (size_t)snprintf(sw + len, n - len, "q%.17g/%.17g", o->radius_edge_ratio, o->min_dihedral);
@@ -425,7 +427,7 @@ svam_status svam_tet_delaunay(svam_ctx *ctx, const double *pts, size_t n, svam_t
     memset(&in, 0, sizeof in);
     in.V = pts, in.nv = (int)n;
     snprintf(what, sizeof what, "the Delaunay of %lu points", (unsigned long)n);
-    job.in = &in, job.switches = "zQ", job.isolate = 1, job.max_seconds = 0;
+    job.in = &in, job.switches = "z", job.isolate = 1, job.max_seconds = 0;
     job.max_tets = (size_t)INT_MAX, job.debug_fault = 0, job.what = what;
     return run_and_finish(ctx, &job, n, 0, out);
 }

@@ -111,11 +111,12 @@ static int copy_view(void *user, const svam__tg_view *v)
 
 static svam_status run_in_process(svam_ctx *ctx, const svam__tg_job *job, svam__tg_raw *raw)
 {
-    char msg[256] = "";
+    char msg[256] = "", sw[200];
     copy_sink s;
     int rc;
     s.ctx = ctx, s.raw = raw, s.max_tets = job->max_tets, s.status = SVAM_OK;
-    rc = svam__tetgen_run(job->in, job->switches, copy_view, &s, msg, sizeof msg);
+    snprintf(sw, sizeof sw, "Q%s", job->switches); /* nothing may print in the host */
+    rc = svam__tetgen_run(job->in, sw, copy_view, &s, msg, sizeof msg);
     if (rc == SVAM__TG_OK)
         return SVAM_OK;
     svam__tg_raw_free(ctx, raw);
@@ -376,7 +377,8 @@ static void read_log(tg_reader *rd, int fd, int *eof)
 static svam_status pump(svam_ctx *ctx, const svam__tg_job *job, tg_reader *rd, svam__tg_raw *raw,
                         int data_fd, int log_fd)
 {
-    double deadline = job->max_seconds > 0 ? now_seconds() + job->max_seconds : 0;
+    double start = now_seconds(), next_poll = start + 0.1;
+    double deadline = job->max_seconds > 0 ? start + job->max_seconds : 0;
     int data_eof = 0, log_eof = 0;
     while (!data_eof || !log_eof) {
         struct pollfd p[2];
@@ -403,9 +405,12 @@ static svam_status pump(svam_ctx *ctx, const svam__tg_job *job, tg_reader *rd, s
         if (deadline > 0 && now_seconds() > deadline)
             return svam__fail(ctx, SVAM_E_LIMIT, "TetGen took longer than the limit of %g s on %s",
                               job->max_seconds, job->what);
-        st = svam__progress(ctx, "tetgen", 0.0);
-        if (st != SVAM_OK)
-            return st;
+        if (now_seconds() >= next_poll) { /* the caller may cancel; at most 10 times a second */
+            st = svam__progress(ctx, "tetgen", 0.0);
+            if (st != SVAM_OK)
+                return st;
+            next_poll = now_seconds() + 0.1;
+        }
     }
     return SVAM_OK;
 }
@@ -425,7 +430,7 @@ static svam_status judge(svam_ctx *ctx, const svam__tg_job *job, const tg_reader
     char said[240] = "", tail[260] = "";
     tail_line(rd, said, sizeof said);
     if (said[0])
-        snprintf(tail, sizeof tail, "; TetGen said: \"%s\"", said);
+        snprintf(tail, sizeof tail, "; TetGen's last output: \"%s\"", said);
     if (WIFSIGNALED(wstatus))
         return svam__fail(ctx, SVAM_E_TETGEN, "TetGen crashed (signal %d, %s) on %s%s", WTERMSIG(wstatus),
                           signal_name(WTERMSIG(wstatus)), job->what, tail);
@@ -476,8 +481,14 @@ static svam_status run_isolated(svam_ctx *ctx, const svam__tg_job *job, svam__tg
     if (st != SVAM_OK)
         kill(pid, SIGKILL);
     close(data[0]), close(logp[0]);
-    if (wait_child(pid, &wstatus) < 0 && st == SVAM_OK)
-        st = svam__fail(ctx, SVAM_E_TETGEN, "lost TetGen's child process: %s", strerror(errno));
+    if (wait_child(pid, &wstatus) < 0) {
+        /* a host that ignores SIGCHLD has its children reaped for it: a complete
+         * result is then as good as an exit status of 0 */
+        if (errno == ECHILD && rd->have_header && rd->h.status == SVAM__TG_OK && rd->cur == rd->nseg)
+            wstatus = 0;
+        else if (st == SVAM_OK)
+            st = svam__fail(ctx, SVAM_E_TETGEN, "lost TetGen's child process: %s", strerror(errno));
+    }
     if (st == SVAM_OK)
         st = judge(ctx, job, rd, wstatus);
     svam__free(ctx, rd);

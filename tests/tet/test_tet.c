@@ -876,4 +876,23 @@ static const test_case cases[] = {
     T(tet_delaunay_leaves_duplicate_points_unreferenced),
 };
 
-int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }
+/* A build without TetGen: every case checks that the API says so. */
+static int unsupported_main(void)
+{
+    svam_ctx ctx;
+    cube_fixture f;
+    svam_tetmesh m;
+    svam_ctx_init(&ctx);
+    unit_cube(&f);
+    CHECK_STATUS(svam_tet_mesh_plc(&ctx, &f.plc, NULL, &m), SVAM_E_UNSUPPORTED);
+    CHECK_STATUS(svam_tet_delaunay(&ctx, f.V, 8, &m), SVAM_E_UNSUPPORTED);
+    CHECK(m.nt == 0);
+    return test_failures != 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (!svam_tet_available())
+        return unsupported_main();
+    return test_main(argc, argv, cases, N_CASES(cases));
+}

@@ -1,0 +1,87 @@
+/* svam/csg.h — exact Boolean operations (union, intersection, difference) of closed,
+ * oriented, 2-manifold triangle meshes.
+ *
+ * How it works (and what "exact" means here):
+ *   1. Both inputs are snapped to one common integer grid: a power-of-two step chosen so
+ *      that the combined bounding box spans at most 2^17 steps per axis (or the step you
+ *      give, rounded down to a power of two). The step used is reported. Snapping is the
+ *      only approximation of the input: features smaller than a step may vanish.
+ *   2. Every face becomes a plane with integer coefficients; every new vertex is kept
+ *      implicitly as the intersection of three such planes (plane-based geometry). Each
+ *      triangle is cut by the planes of the other mesh's triangles that meet it (a small
+ *      binary space partition per triangle), every sign decided exactly (floating-point
+ *      filter, then multiword integer arithmetic). No epsilon decides any topology.
+ *   3. Each fragment is classified by an exact, symbolically perturbed ray cast (winding
+ *      number of the other mesh just in front of and just behind the fragment), which
+ *      treats coplanar and coincident faces, touching shells and nested shells alike.
+ *   4. Kept fragments are welded by exact vertex identity, T-junctions are resolved
+ *      exactly, and the polygons triangulated. Coordinates are rounded to doubles only at
+ *      the very end, and the rounded mesh is checked (closed, 2-manifold, oriented, no
+ *      self-intersection, by svam_mesh_diagnose's exact tests); if the check fails the
+ *      call fails with SVAM_E_INTERNAL rather than return a broken mesh.
+ *
+ * Inputs: each mesh must be a closed, oriented, 2-manifold solid with outward
+ * (counter-clockwise seen from outside) triangles; nested shells (holes, layered shells)
+ * are fine. A mesh's own faces must not coincide with each other (touching shells of ONE
+ * input may touch at vertices/edges; coincident faces between A and B are fine).
+ * With check_inputs set, inputs that are not closed, oriented and manifold are refused
+ * (SVAM_E_BAD_MESH naming the defect and "A"/"B"). Self-intersection of the inputs is not
+ * tested (costly); a self-intersecting input gives the Boolean of its winding-number
+ * interior (winding > 0).
+ *
+ * The result is a regularised Boolean: zero-thickness parts (two solids touching along a
+ * face) disappear. Where the result touches itself along an edge or at a vertex (two cubes
+ * sharing only an edge, united), the mesh keeps separate copies of those vertices so it
+ * stays 2-manifold.
+ */
+#ifndef SVAM_CSG_H
+#define SVAM_CSG_H
+
+#include "svam/common.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum svam_csg_op {
+    SVAM_CSG_UNION,        /* A ∪ B */
+    SVAM_CSG_INTERSECTION, /* A ∩ B */
+    SVAM_CSG_DIFFERENCE    /* A − B */
+} svam_csg_op;
+
+typedef struct svam_csg_options {
+    size_t struct_size; /* = sizeof(svam_csg_options); set by svam_csg_options_init */
+    double grid_step;   /* snapping step in model units; 0 (default) = automatic (the
+                           smallest power of two giving at most 2^17 steps across the
+                           combined bounding box). A given step is rounded down to a power
+                           of two; if it gives more than 2^17 steps: SVAM_E_LIMIT. */
+    int check_inputs;   /* default 1: refuse open / non-manifold / misoriented inputs */
+} svam_csg_options;
+
+/* Defaults: automatic step, inputs checked. */
+void svam_csg_options_init(svam_csg_options *opt);
+
+typedef struct svam_csg_result {
+    svam_mesh mesh;       /* the result, outward CCW triangles; may be empty (nt == 0) */
+    uint8_t *tri_source;  /* #nt: 0 = the triangle lies on a face of A, 1 = of B */
+    uint32_t *tri_face;   /* #nt: index of that input triangle in its mesh */
+    double grid_step_used;/* the snapping step actually used */
+} svam_csg_result;
+
+/* out = a op b. opt may be NULL (defaults). On success out owns its arrays (release with
+ * svam_csg_result_free); on failure out is zeroed and nothing is leaked.
+ * Errors: SVAM_E_INVALID_ARG (NULL, bad op, non-finite coordinate, bad index),
+ * SVAM_E_BAD_MESH (input not a closed oriented manifold), SVAM_E_LIMIT (grid_step too
+ * fine), SVAM_E_NOMEM, SVAM_E_CANCELLED (progress callback), SVAM_E_INTERNAL (the result
+ * failed its own exact check — please report the inputs). */
+svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b,
+                             svam_csg_op op, const svam_csg_options *opt,
+                             svam_csg_result *out);
+
+/* Free out's arrays and zero it. NULL-safe. */
+void svam_csg_result_free(svam_ctx *ctx, svam_csg_result *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

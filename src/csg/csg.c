@@ -1,0 +1,1058 @@
+/* csg/csg.c — exact Boolean of two closed triangle meshes: snapping, integer planes,
+ * per-triangle BSP splitting by the other mesh's planes, exact ray-cast classification.
+ * Based on: plane-based geometry (Bernstein & Fussell 2009; Campen & Kobbelt 2010,
+ * "Exact and robust (self-)intersections for polygonal meshes"), per-face BSPs as in
+ * Nehring-Wirxel, Trettner & Kobbelt 2021 (localised here by the triangle itself and
+ * random insertion order, Paterson & Yao 1990), winding numbers by ray casting with
+ * Simulation of Simplicity (Edelsbrunner & Mücke 1990). */
+#include "csg/csg_impl.h"
+#include "geom/internal.h"
+#include "svam/mesh.h"
+#include <math.h>
+#include <stdlib.h>
+
+void svam_csg_options_init(svam_csg_options *opt)
+{
+    memset(opt, 0, sizeof *opt);
+    opt->struct_size = sizeof *opt;
+    opt->check_inputs = 1;
+}
+
+void svam_csg_result_free(svam_ctx *ctx, svam_csg_result *out)
+{
+    if (!out)
+        return;
+    svam_mesh_free(ctx, &out->mesh);
+    svam__free(ctx, out->tri_source);
+    svam__free(ctx, out->tri_face);
+    memset(out, 0, sizeof *out);
+}
+
+/* ---- snapping and planes ------------------------------------------------------------ */
+
+static int64_t gcd64(int64_t a, int64_t b)
+{
+    if (a < 0)
+        a = -a;
+    if (b < 0)
+        b = -b;
+    while (b) {
+        int64_t t = a % b;
+        a = b;
+        b = t;
+    }
+    return a;
+}
+
+static int32_t add_plane(csg_state *S, int64_t a, int64_t b, int64_t c, int64_t d)
+{
+    svam__plane p;
+    int64_t g = gcd64(gcd64(a, b), gcd64(c, d));
+    if (g > 1) {
+        a /= g;
+        b /= g;
+        c /= g;
+        d /= g;
+    }
+    p.a = (double)a;
+    p.b = (double)b;
+    p.c = (double)c;
+    p.d = (double)d;
+    if (svam__vec_push(S->ctx, &S->planes, &p, 1) != SVAM_OK)
+        return -1;
+    return (int32_t)(S->planes.len - 1);
+}
+
+static svam_status choose_step(csg_state *S, const svam_mesh *a, const svam_mesh *b,
+                               const svam_csg_options *opt)
+{
+    double lo[3], hi[3], ext = 0.0, step;
+    size_t i;
+    int k, e;
+    for (k = 0; k < 3; k++) {
+        lo[k] = HUGE_VAL;
+        hi[k] = -HUGE_VAL;
+    }
+    for (i = 0; i < a->nv + b->nv; i++) {
+        const double *p = i < a->nv ? a->V + 3 * i : b->V + 3 * (i - a->nv);
+        for (k = 0; k < 3; k++) {
+            if (p[k] < lo[k])
+                lo[k] = p[k];
+            if (p[k] > hi[k])
+                hi[k] = p[k];
+        }
+    }
+    if (a->nv + b->nv == 0)
+        for (k = 0; k < 3; k++)
+            lo[k] = hi[k] = 0.0;
+    for (k = 0; k < 3; k++)
+        if (hi[k] - lo[k] > ext)
+            ext = hi[k] - lo[k];
+    if (!(ext < HUGE_VAL))
+        return svam__fail(S->ctx, SVAM_E_INVALID_ARG, "csg: coordinates out of range");
+    if (opt && opt->grid_step > 0.0) {
+        frexp(opt->grid_step, &e);
+        step = ldexp(1.0, e - 1);
+        if (ext / step > CSG_GRID_SPAN)
+            return svam__fail(S->ctx, SVAM_E_LIMIT,
+                              "csg: grid_step %g gives %.0f steps across the inputs (at most %d)",
+                              opt->grid_step, ext / step, CSG_GRID_SPAN);
+    } else if (ext == 0.0) {
+        step = 1.0;
+    } else {
+        frexp(ext / CSG_GRID_SPAN, &e);
+        step = ldexp(1.0, e);
+        while (ext / (step * 0.5) <= CSG_GRID_SPAN)
+            step *= 0.5;
+        while (ext / step > CSG_GRID_SPAN)
+            step *= 2.0;
+    }
+    S->step = step;
+    for (k = 0; k < 3; k++)
+        S->origin[k] = floor(0.5 * (lo[k] + hi[k]) / step + 0.5) * step;
+    return SVAM_OK;
+}
+
+static svam_status snap_mesh(csg_state *S, const svam_mesh *m, int mi)
+{
+    csg_mesh *M = &S->m[mi];
+    size_t i, t;
+    int k;
+    M->nv = m->nv;
+    M->nt = m->nt;
+    M->T = m->T;
+    M->P = (int64_t *)svam__malloc_array(S->ctx, 3 * (m->nv ? m->nv : 1), sizeof(int64_t));
+    M->sup = (int32_t *)svam__malloc_array(S->ctx, m->nt ? m->nt : 1, sizeof(int32_t));
+    M->bnd = (int32_t *)svam__malloc_array(S->ctx, 3 * (m->nt ? m->nt : 1), sizeof(int32_t));
+    M->cop = (uint8_t *)svam__calloc(S->ctx, m->nt ? m->nt : 1, 1);
+    M->box = (int32_t *)svam__malloc_array(S->ctx, 6 * (m->nt ? m->nt : 1), sizeof(int32_t));
+    if (!M->P || !M->sup || !M->bnd || !M->cop || !M->box)
+        return svam__nomem(S->ctx, "csg snapped mesh");
+    for (i = 0; i < m->nv; i++)
+        for (k = 0; k < 3; k++)
+            M->P[3 * i + k] = (int64_t)floor((m->V[3 * i + k] - S->origin[k]) / S->step + 0.5);
+    for (t = 0; t < m->nt; t++) {
+        const int64_t *p[3];
+        int64_t u[3], v[3], n[3], d;
+        int j, ax;
+        for (j = 0; j < 3; j++)
+            p[j] = M->P + 3 * m->T[3 * t + j];
+        for (k = 0; k < 3; k++) {
+            int64_t l = p[0][k], h = p[0][k];
+            for (j = 1; j < 3; j++) {
+                if (p[j][k] < l)
+                    l = p[j][k];
+                if (p[j][k] > h)
+                    h = p[j][k];
+            }
+            M->box[6 * t + k] = (int32_t)l;
+            M->box[6 * t + 3 + k] = (int32_t)h;
+            u[k] = p[1][k] - p[0][k];
+            v[k] = p[2][k] - p[0][k];
+        }
+        n[0] = u[1] * v[2] - u[2] * v[1];
+        n[1] = u[2] * v[0] - u[0] * v[2];
+        n[2] = u[0] * v[1] - u[1] * v[0];
+        M->sup[t] = -1;
+        M->bnd[3 * t] = M->bnd[3 * t + 1] = M->bnd[3 * t + 2] = -1;
+        if (!n[0] && !n[1] && !n[2])
+            continue; /* collapsed by snapping or degenerate: no area, no part in the result */
+        d = -(n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2]);
+        M->sup[t] = add_plane(S, n[0], n[1], n[2], d);
+        if (M->sup[t] < 0)
+            return svam__nomem(S->ctx, "csg planes");
+        ax = 0;
+        for (k = 1; k < 3; k++)
+            if ((n[k] < 0 ? -n[k] : n[k]) > (n[ax] < 0 ? -n[ax] : n[ax]))
+                ax = k;
+        /* bnd order: E20, E01, E12 so that vertex i of the root polygon is corner i */
+        for (j = 0; j < 3; j++) {
+            int i0 = (j + 2) % 3, i1 = j, i2 = (j + 1) % 3;
+            int64_t e[3], mm[3], dd, val;
+            int32_t id;
+            for (k = 0; k < 3; k++)
+                e[k] = p[i1][k] - p[i0][k];
+            /* m = e × axis: a plane through the edge containing the dominant axis */
+            if (ax == 0) {
+                mm[0] = 0; mm[1] = e[2]; mm[2] = -e[1];
+            } else if (ax == 1) {
+                mm[0] = -e[2]; mm[1] = 0; mm[2] = e[0];
+            } else {
+                mm[0] = e[1]; mm[1] = -e[0]; mm[2] = 0;
+            }
+            dd = -(mm[0] * p[i0][0] + mm[1] * p[i0][1] + mm[2] * p[i0][2]);
+            val = mm[0] * p[i2][0] + mm[1] * p[i2][1] + mm[2] * p[i2][2] + dd;
+            id = add_plane(S, mm[0], mm[1], mm[2], dd);
+            if (id < 0)
+                return svam__nomem(S->ctx, "csg planes");
+            M->bnd[3 * t + j] = 2 * id + (val > 0 ? 1 : 0);
+        }
+    }
+    return SVAM_OK;
+}
+
+/* ---- candidate pairs ---------------------------------------------------------------- */
+
+typedef struct pair_acc {
+    csg_state *S;
+    svam__vec pairs; /* uint32 pairs (a, b) */
+} pair_acc;
+
+static svam_status on_pair(void *user, uint32_t i, uint32_t j)
+{
+    pair_acc *pa = (pair_acc *)user;
+    uint32_t p[2];
+    p[0] = i;
+    p[1] = j;
+    return svam__vec_push(pa->S->ctx, &pa->pairs, p, 2);
+}
+
+static svam_status build_boxes(csg_state *S, int mi, double **out)
+{
+    csg_mesh *M = &S->m[mi];
+    double *bx = (double *)svam__malloc_array(S->ctx, 6 * (M->nt ? M->nt : 1), sizeof(double));
+    size_t t;
+    int k;
+    if (!bx)
+        return svam__nomem(S->ctx, "csg boxes");
+    for (t = 0; t < M->nt; t++)
+        for (k = 0; k < 6; k++)
+            bx[6 * t + k] = (double)M->box[6 * t + k];
+    *out = bx;
+    return SVAM_OK;
+}
+
+static svam_status csr_from_pairs(csg_state *S, const uint32_t *pr, size_t np, int side)
+{
+    int other = 1 - side;
+    size_t nt = S->m[side].nt, i;
+    uint32_t *off = (uint32_t *)svam__calloc(S->ctx, nt + 1, sizeof(uint32_t));
+    uint32_t *lst = (uint32_t *)svam__malloc_array(S->ctx, np ? np : 1, sizeof(uint32_t));
+    if (!off || !lst) {
+        svam__free(S->ctx, off);
+        svam__free(S->ctx, lst);
+        return svam__nomem(S->ctx, "csg candidates");
+    }
+    for (i = 0; i < np; i++)
+        off[pr[2 * i + side] + 1]++;
+    for (i = 0; i < nt; i++)
+        off[i + 1] += off[i];
+    for (i = 0; i < np; i++)
+        lst[off[pr[2 * i + side]]++] = pr[2 * i + other];
+    for (i = nt; i > 0; i--)
+        off[i] = off[i - 1];
+    off[0] = 0;
+    S->coff[side] = off;
+    S->cand[side] = lst;
+    return SVAM_OK;
+}
+
+static svam_status find_candidates(csg_state *S)
+{
+    double *ba = NULL, *bb = NULL;
+    svam__bvh ta, tb;
+    pair_acc pa;
+    svam_status st;
+    memset(&ta, 0, sizeof ta);
+    memset(&tb, 0, sizeof tb);
+    pa.S = S;
+    svam__vec_init(&pa.pairs, sizeof(uint32_t));
+    st = build_boxes(S, 0, &ba);
+    if (!st)
+        st = build_boxes(S, 1, &bb);
+    if (!st && S->m[0].nt && S->m[1].nt) {
+        st = svam__bvh_build(S->ctx, ba, S->m[0].nt, &ta);
+        if (!st)
+            st = svam__bvh_build(S->ctx, bb, S->m[1].nt, &tb);
+        if (!st)
+            st = svam__bvh_pairs(S->ctx, &ta, &tb, on_pair, &pa);
+    }
+    if (!st)
+        st = csr_from_pairs(S, (const uint32_t *)pa.pairs.data, pa.pairs.len / 2, 0);
+    if (!st)
+        st = csr_from_pairs(S, (const uint32_t *)pa.pairs.data, pa.pairs.len / 2, 1);
+    svam__bvh_free(S->ctx, &ta);
+    svam__bvh_free(S->ctx, &tb);
+    svam__vec_free(S->ctx, &pa.pairs);
+    svam__free(S->ctx, ba);
+    svam__free(S->ctx, bb);
+    return st;
+}
+
+/* ---- per-triangle BSP --------------------------------------------------------------- */
+
+static int64_t plane_at(const svam__plane *p, const int64_t *x)
+{
+    return (int64_t)p->a * x[0] + (int64_t)p->b * x[1] + (int64_t)p->c * x[2] + (int64_t)p->d;
+}
+
+static void oriented(svam__plane *out, const svam__plane *pl, int32_t ref)
+{
+    *out = pl[ref >> 1];
+    if (ref & 1) {
+        out->a = -out->a;
+        out->b = -out->b;
+        out->c = -out->c;
+        out->d = -out->d;
+    }
+}
+
+static svam_status new_vertex(csg_state *S, int32_t p, int32_t q, int32_t r, int32_t *id)
+{
+    svam__vtx v;
+    if (!svam__vtx_make(&v, (const svam__plane *)S->planes.data, p, q, r))
+        return svam__fail(S->ctx, SVAM_E_INTERNAL, "csg: parallel planes at a split");
+    if (svam__vec_push(S->ctx, &S->verts, &v, 1) != SVAM_OK)
+        return svam__nomem(S->ctx, "csg vertices");
+    *id = (int32_t)(S->verts.len - 1);
+    return SVAM_OK;
+}
+
+typedef struct bsp {
+    svam__vec nodes; /* bnode */
+    svam__vec polys; /* lpoly */
+    svam__vec fe;    /* csg_fe */
+    svam__vec stack; /* int32 */
+    svam__vec sig;   /* int */
+    svam__vec cross; /* int32 */
+    svam__vec order; /* uint64 key<<32 | candidate */
+} bsp;
+
+typedef struct bnode {
+    int32_t plane; /* split plane index, -1 for a leaf */
+    int32_t neg, pos, poly;
+} bnode;
+
+typedef struct lpoly {
+    uint32_t off, n;
+} lpoly;
+
+static svam_status push_leaf(csg_state *S, bsp *B, uint32_t off, uint32_t n, int32_t *node)
+{
+    lpoly lp;
+    bnode nd;
+    lp.off = off;
+    lp.n = n;
+    if (svam__vec_push(S->ctx, &B->polys, &lp, 1) != SVAM_OK)
+        return svam__nomem(S->ctx, "csg bsp");
+    nd.plane = -1;
+    nd.neg = nd.pos = -1;
+    nd.poly = (int32_t)(B->polys.len - 1);
+    if (svam__vec_push(S->ctx, &B->nodes, &nd, 1) != SVAM_OK)
+        return svam__nomem(S->ctx, "csg bsp");
+    *node = (int32_t)(B->nodes.len - 1);
+    return SVAM_OK;
+}
+
+/* Append one side (dir = +1: h >= 0 part, -1: h <= 0 part) of polygon P split by h. */
+static svam_status split_side(csg_state *S, bsp *B, uint32_t off, uint32_t n, int32_t h,
+                              int dir, uint32_t *noff, uint32_t *nn)
+{
+    const int *sg = (const int *)B->sig.data;
+    const int32_t *cr = (const int32_t *)B->cross.data;
+    uint32_t i, start = (uint32_t)B->fe.len;
+    for (i = 0; i < n; i++) {
+        uint32_t prev = (i + n - 1) % n;
+        csg_fe in = SVAM__VEC_AT(&B->fe, csg_fe, off + i), o;
+        if (!(dir * sg[prev] > 0 || dir * sg[i] > 0))
+            continue;
+        o.ref = in.ref;
+        if (dir * sg[i] > 0) {
+            o.vid = in.vid;
+            if (svam__vec_push(S->ctx, &B->fe, &o, 1) != SVAM_OK)
+                return svam__nomem(S->ctx, "csg bsp");
+        } else {
+            uint32_t a = (i + 1) % n, ap;
+            o.vid = sg[i] == 0 ? in.vid : cr[i];
+            if (svam__vec_push(S->ctx, &B->fe, &o, 1) != SVAM_OK)
+                return svam__nomem(S->ctx, "csg bsp");
+            while (!(dir * sg[(a + n - 1) % n] > 0 || dir * sg[a] > 0))
+                a = (a + 1) % n;
+            ap = (a + n - 1) % n;
+            o.ref = 2 * h + (dir > 0 ? 1 : 0);
+            o.vid = sg[ap] == 0 ? SVAM__VEC_AT(&B->fe, csg_fe, off + ap).vid : cr[a];
+            if (svam__vec_push(S->ctx, &B->fe, &o, 1) != SVAM_OK)
+                return svam__nomem(S->ctx, "csg bsp");
+        }
+    }
+    *noff = start;
+    *nn = (uint32_t)B->fe.len - start;
+    return SVAM_OK;
+}
+
+/* Split leaf node nd by plane h if its polygon straddles h. */
+static svam_status split_leaf(csg_state *S, bsp *B, int32_t nd, int32_t sup, int32_t h)
+{
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    lpoly P = SVAM__VEC_AT(&B->polys, lpoly, SVAM__VEC_AT(&B->nodes, bnode, nd).poly);
+    uint32_t i, noff, nn, poff, pn;
+    int npos = 0, nneg = 0;
+    int32_t cneg = -1, cpos = -1;
+    svam_status st;
+    B->sig.len = 0;
+    B->cross.len = 0;
+    if (svam__vec_push(S->ctx, &B->sig, NULL, P.n) || svam__vec_push(S->ctx, &B->cross, NULL, P.n))
+        return svam__nomem(S->ctx, "csg bsp");
+    for (i = 0; i < P.n; i++) {
+        int32_t vid = SVAM__VEC_AT(&B->fe, csg_fe, P.off + i).vid;
+        int s = svam__side(&SVAM__VEC_AT(&S->verts, svam__vtx, vid), pl, &pl[h]);
+        SVAM__VEC_AT(&B->sig, int, i) = s;
+        npos += s > 0;
+        nneg += s < 0;
+    }
+    if (!npos || !nneg)
+        return SVAM_OK;
+    for (i = 0; i < P.n; i++) {
+        uint32_t prev = (i + P.n - 1) % P.n;
+        int a = SVAM__VEC_AT(&B->sig, int, prev), b = SVAM__VEC_AT(&B->sig, int, i);
+        if (a * b < 0) {
+            int32_t ref = SVAM__VEC_AT(&B->fe, csg_fe, P.off + i).ref, id = -1;
+            st = new_vertex(S, sup, ref >> 1, h, &id);
+            if (st)
+                return st;
+            SVAM__VEC_AT(&B->cross, int32_t, i) = id;
+        }
+    }
+    st = split_side(S, B, P.off, P.n, h, -1, &noff, &nn);
+    if (!st)
+        st = split_side(S, B, P.off, P.n, h, 1, &poff, &pn);
+    if (!st)
+        st = push_leaf(S, B, noff, nn, &cneg);
+    if (!st)
+        st = push_leaf(S, B, poff, pn, &cpos);
+    if (st)
+        return st;
+    SVAM__VEC_AT(&B->nodes, bnode, nd).plane = h;
+    SVAM__VEC_AT(&B->nodes, bnode, nd).neg = cneg;
+    SVAM__VEC_AT(&B->nodes, bnode, nd).pos = cpos;
+    SVAM__VEC_AT(&B->nodes, bnode, nd).poly = -1;
+    return SVAM_OK;
+}
+
+/* Insert plane h, belonging to other-mesh triangle with corners q[3], into the BSP. */
+static svam_status insert_plane(csg_state *S, bsp *B, int32_t sup, int32_t h,
+                                const int64_t *const q[3])
+{
+    const svam__plane *pl;
+    svam_status st;
+    int32_t root = 0;
+    B->stack.len = 0;
+    if (svam__vec_push(S->ctx, &B->stack, &root, 1))
+        return svam__nomem(S->ctx, "csg bsp");
+    while (B->stack.len) {
+        int32_t nd = SVAM__VEC_AT(&B->stack, int32_t, --B->stack.len);
+        bnode N = SVAM__VEC_AT(&B->nodes, bnode, nd);
+        if (N.plane < 0) {
+            st = split_leaf(S, B, nd, sup, h);
+            if (st)
+                return st;
+        } else {
+            int gneg = 0, gpos = 0, j;
+            pl = (const svam__plane *)S->planes.data;
+            for (j = 0; j < 3; j++) {
+                int64_t v = plane_at(&pl[N.plane], q[j]);
+                gneg |= v < 0;
+                gpos |= v > 0;
+            }
+            if (gneg && svam__vec_push(S->ctx, &B->stack, &N.neg, 1))
+                return svam__nomem(S->ctx, "csg bsp");
+            if (gpos && svam__vec_push(S->ctx, &B->stack, &N.pos, 1))
+                return svam__nomem(S->ctx, "csg bsp");
+        }
+    }
+    return SVAM_OK;
+}
+
+static uint64_t mix64(uint64_t x)
+{
+    x ^= x >> 33;
+    x *= 0xff51afd7ed558ccdULL;
+    x ^= x >> 33;
+    x *= 0xc4ceb9fe1a85ec53ULL;
+    x ^= x >> 33;
+    return x;
+}
+
+static int cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Fragments of triangle t of mesh mi, appended to S->frags. */
+static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
+{
+    csg_mesh *M = &S->m[mi], *O = &S->m[1 - mi];
+    const uint32_t *cl = S->cand[mi] + S->coff[mi][t];
+    uint32_t nc = S->coff[mi][t + 1] - S->coff[mi][t], c, i;
+    int32_t sup = M->sup[t], root;
+    const int64_t *p[3];
+    svam_status st;
+    int j;
+    if (sup < 0)
+        return SVAM_OK;
+    for (j = 0; j < 3; j++)
+        p[j] = M->P + 3 * M->T[3 * t + j];
+    B->nodes.len = B->polys.len = B->fe.len = B->order.len = 0;
+    for (j = 0; j < 3; j++) {
+        csg_fe f;
+        f.ref = M->bnd[3 * t + j];
+        f.vid = (int32_t)(S->vbase[mi] + M->T[3 * t + j]);
+        if (svam__vec_push(S->ctx, &B->fe, &f, 1))
+            return svam__nomem(S->ctx, "csg bsp");
+    }
+    st = push_leaf(S, B, 0, 3, &root);
+    if (st)
+        return st;
+    /* prune candidates exactly, then insert in a fixed pseudo-random order */
+    for (c = 0; c < nc; c++) {
+        uint32_t s = cl[c];
+        const svam__plane *pl = (const svam__plane *)S->planes.data;
+        const int64_t *q[3];
+        int32_t ss = O->sup[s];
+        int lt = 0, gt = 0, zero = 0, tl = 0, tg = 0, tz = 0;
+        uint64_t key;
+        if (ss < 0)
+            continue;
+        for (j = 0; j < 3; j++) {
+            int64_t v;
+            q[j] = O->P + 3 * O->T[3 * s + j];
+            v = plane_at(&pl[sup], q[j]);
+            lt |= v < 0;
+            gt |= v > 0;
+            zero += v == 0;
+            v = plane_at(&pl[ss], p[j]);
+            tl |= v < 0;
+            tg |= v > 0;
+            tz += v == 0;
+        }
+        if (zero == 0 && (!lt || !gt))
+            continue; /* s strictly on one side of t's plane */
+        if (tz == 0 && (!tl || !tg))
+            continue; /* t strictly on one side of s's plane */
+        /* s entirely outside one of t's edge planes: it meets t at most on t's boundary */
+        {
+            int out = 0, e;
+            for (e = 0; e < 3 && !out; e++) {
+                svam__plane E;
+                int allge = 1;
+                oriented(&E, pl, M->bnd[3 * t + e]);
+                for (j = 0; j < 3; j++)
+                    if (plane_at(&E, q[j]) < 0)
+                        allge = 0;
+                out = allge;
+            }
+            if (out)
+                continue;
+        }
+        if (zero == 3)
+            M->cop[t] = 1;
+        key = (mix64(((uint64_t)s << 32) ^ t ^ ((uint64_t)mi << 63)) & ~0xffffffffULL) | s;
+        if (svam__vec_push(S->ctx, &B->order, &key, 1))
+            return svam__nomem(S->ctx, "csg bsp");
+    }
+    if (B->order.len > 1)
+        qsort(B->order.data, B->order.len, sizeof(uint64_t), cmp_u64);
+    for (c = 0; c < B->order.len; c++) {
+        uint32_t s = (uint32_t)(SVAM__VEC_AT(&B->order, uint64_t, c) & 0xffffffffu);
+        const int64_t *q[3];
+        const svam__plane *pl = (const svam__plane *)S->planes.data;
+        int coplanar = 1;
+        for (j = 0; j < 3; j++) {
+            q[j] = O->P + 3 * O->T[3 * s + j];
+            if (plane_at(&pl[sup], q[j]) != 0)
+                coplanar = 0;
+        }
+        if (coplanar) {
+            for (j = 0; j < 3; j++) {
+                st = insert_plane(S, B, sup, O->bnd[3 * s + j] >> 1, q);
+                if (st)
+                    return st;
+            }
+        } else {
+            st = insert_plane(S, B, sup, O->sup[s], q);
+            if (st)
+                return st;
+        }
+    }
+    /* leaves become fragments */
+    for (i = 0; i < B->nodes.len; i++) {
+        bnode N = SVAM__VEC_AT(&B->nodes, bnode, i);
+        lpoly P;
+        csg_frag f;
+        if (N.plane >= 0)
+            continue;
+        P = SVAM__VEC_AT(&B->polys, lpoly, N.poly);
+        f.off = (uint32_t)S->fes.len;
+        f.n = P.n;
+        f.tri = t;
+        f.mesh = (uint8_t)mi;
+        f.keep = 0;
+        if (svam__vec_push(S->ctx, &S->fes, (const csg_fe *)B->fe.data + P.off, P.n) ||
+            svam__vec_push(S->ctx, &S->frags, &f, 1))
+            return svam__nomem(S->ctx, "csg fragments");
+    }
+    return SVAM_OK;
+}
+
+static svam_status split_all(csg_state *S)
+{
+    bsp B;
+    svam_status st = SVAM_OK;
+    int mi;
+    uint32_t t;
+    memset(&B, 0, sizeof B);
+    svam__vec_init(&B.nodes, sizeof(bnode));
+    svam__vec_init(&B.polys, sizeof(lpoly));
+    svam__vec_init(&B.fe, sizeof(csg_fe));
+    svam__vec_init(&B.stack, sizeof(int32_t));
+    svam__vec_init(&B.sig, sizeof(int));
+    svam__vec_init(&B.cross, sizeof(int32_t));
+    svam__vec_init(&B.order, sizeof(uint64_t));
+    for (mi = 0; mi < 2 && !st; mi++) {
+        S->ffirst[mi] = (uint32_t)S->frags.len;
+        for (t = 0; t < S->m[mi].nt && !st; t++) {
+            st = process_triangle(S, &B, mi, t);
+            if (!st && (t & 0x3fff) == 0x3fff)
+                st = svam__progress(S->ctx, "csg", 0.1 + 0.4 * (mi + (double)t / S->m[mi].nt) / 2);
+        }
+    }
+    S->ffirst[2] = (uint32_t)S->frags.len;
+    svam__vec_free(S->ctx, &B.nodes);
+    svam__vec_free(S->ctx, &B.polys);
+    svam__vec_free(S->ctx, &B.fe);
+    svam__vec_free(S->ctx, &B.stack);
+    svam__vec_free(S->ctx, &B.sig);
+    svam__vec_free(S->ctx, &B.cross);
+    svam__vec_free(S->ctx, &B.order);
+    return st;
+}
+
+/* ---- classification: exact ray casting ---------------------------------------------- */
+
+static svam_status build_ray_grid(csg_state *S, int mi)
+{
+    csg_mesh *M = &S->m[mi];
+    csg_grid *G = &S->grid[mi];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    size_t t, total = 0;
+    int32_t lo[2] = {INT32_MAX, INT32_MAX}, hi[2] = {INT32_MIN, INT32_MIN};
+    int pass, k;
+    uint32_t n = 0;
+    for (t = 0; t < M->nt; t++) {
+        if (M->sup[t] < 0 || pl[M->sup[t]].a == 0.0)
+            continue;
+        n++;
+        for (k = 0; k < 2; k++) {
+            if (M->box[6 * t + 1 + k] - 1 < lo[k])
+                lo[k] = M->box[6 * t + 1 + k] - 1;
+            if (M->box[6 * t + 4 + k] + 1 > hi[k])
+                hi[k] = M->box[6 * t + 4 + k] + 1;
+        }
+    }
+    G->g = 1;
+    while ((size_t)G->g * G->g * 2 < n && G->g < 2048)
+        G->g *= 2;
+    if (!n) {
+        lo[0] = lo[1] = 0;
+        hi[0] = hi[1] = 1;
+    }
+    for (k = 0; k < 2; k++) {
+        G->lo[k] = lo[k];
+        G->cell[k] = ((double)hi[k] - lo[k] + 1.0) / G->g;
+    }
+    G->off = (uint32_t *)svam__calloc(S->ctx, (size_t)G->g * G->g + 1, sizeof(uint32_t));
+    if (!G->off)
+        return svam__nomem(S->ctx, "csg ray grid");
+    for (pass = 0; pass < 2; pass++) {
+        for (t = 0; t < M->nt; t++) {
+            int c0[2], c1[2], a, b;
+            if (M->sup[t] < 0 || pl[M->sup[t]].a == 0.0)
+                continue;
+            for (k = 0; k < 2; k++) {
+                c0[k] = (int)floor((M->box[6 * t + 1 + k] - 1 - G->lo[k]) / G->cell[k]);
+                c1[k] = (int)floor((M->box[6 * t + 4 + k] + 1 - G->lo[k]) / G->cell[k]);
+                if (c0[k] < 0)
+                    c0[k] = 0;
+                if (c1[k] >= G->g)
+                    c1[k] = G->g - 1;
+            }
+            for (a = c0[0]; a <= c1[0]; a++)
+                for (b = c0[1]; b <= c1[1]; b++) {
+                    size_t cell = (size_t)a * G->g + b;
+                    if (pass == 0)
+                        G->off[cell + 1]++;
+                    else
+                        G->item[G->off[cell]++] = (uint32_t)t;
+                }
+        }
+        if (pass == 0) {
+            for (t = 0; t < (size_t)G->g * G->g; t++)
+                G->off[t + 1] += G->off[t];
+            total = G->off[(size_t)G->g * G->g];
+            G->item = (uint32_t *)svam__malloc_array(S->ctx, total ? total : 1, sizeof(uint32_t));
+            if (!G->item)
+                return svam__nomem(S->ctx, "csg ray grid");
+        } else {
+            for (t = (size_t)G->g * G->g; t > 0; t--)
+                G->off[t] = G->off[t - 1];
+            G->off[0] = 0;
+        }
+    }
+    return SVAM_OK;
+}
+
+/* The symbolic ray origin: vertex v0 of a fragment, moved into it along edge 0 then
+ * edge 1, then off its plane by side·n (side = +1 front, -1 back), then by ε(e_y + ε e_z)
+ * perpendicular to the ray direction +x. */
+typedef struct ray {
+    const svam__vtx *v;
+    const svam__plane *S, *B0, *B1;
+    int s1, s2, side;
+    double pt[3];
+} ray;
+
+static int sgn(double x)
+{
+    return (x > 0) - (x < 0);
+}
+
+static int lex_sign(const csg_state *S, const ray *R, const svam__plane *q)
+{
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    int s = svam__side(R->v, pl, q);
+    if (s)
+        return s;
+    s = R->s1 * svam__det3n_sign(q, R->S, R->B0);
+    if (s)
+        return s;
+    s = R->s2 * svam__det3n_sign(q, R->S, R->B1);
+    if (s)
+        return s;
+    s = R->side * svam__dot_sign(q, R->S);
+    if (s)
+        return s;
+    s = sgn(q->b);
+    if (s)
+        return s;
+    return sgn(q->c);
+}
+
+static svam_status ray_winding(csg_state *S, const ray *R, int oi, int *w)
+{
+    const csg_mesh *O = &S->m[oi];
+    const csg_grid *G = &S->grid[oi];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    int a = (int)floor((R->pt[1] - G->lo[0]) / G->cell[0]);
+    int b = (int)floor((R->pt[2] - G->lo[1]) / G->cell[1]);
+    uint32_t i, i0, i1;
+    int acc = 0;
+    *w = 0;
+    if (a < 0 || b < 0 || a >= G->g || b >= G->g)
+        return SVAM_OK;
+    i0 = G->off[(size_t)a * G->g + b];
+    i1 = G->off[(size_t)a * G->g + b + 1];
+    for (i = i0; i < i1; i++) {
+        uint32_t s = G->item[i];
+        const int32_t *bx = O->box + 6 * s;
+        const svam__plane *ps;
+        int sx, j, inside = 1;
+        if (R->pt[1] < bx[1] - 1 || R->pt[1] > bx[4] + 1 || R->pt[2] < bx[2] - 1 ||
+            R->pt[2] > bx[5] + 1 || bx[3] + 1 < R->pt[0])
+            continue;
+        ps = &pl[O->sup[s]];
+        sx = sgn(ps->a);
+        j = lex_sign(S, R, ps);
+        if (j == 0)
+            return svam__fail(S->ctx, SVAM_E_INTERNAL, "csg: degenerate ray");
+        if (j != -sx)
+            continue;
+        for (j = 0; j < 3 && inside; j++) {
+            const int64_t *pa = O->P + 3 * O->T[3 * s + j];
+            const int64_t *pb = O->P + 3 * O->T[3 * s + (j + 1) % 3];
+            svam__plane q;
+            q.a = 0.0;
+            q.b = (double)(-(pb[2] - pa[2]));
+            q.c = (double)(pb[1] - pa[1]);
+            q.d = (double)(-((int64_t)q.b * pa[1] + (int64_t)q.c * pa[2]));
+            if (lex_sign(S, R, &q) != sx)
+                inside = 0;
+        }
+        if (inside)
+            acc += sx;
+    }
+    *w = acc;
+    return SVAM_OK;
+}
+
+static void make_ray(const csg_state *S, const csg_frag *f, int side, ray *R, svam__plane *tmp)
+{
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    const csg_fe *fe = (const csg_fe *)S->fes.data + f->off;
+    const csg_mesh *M = &S->m[f->mesh];
+    svam__plane b0o, b1o;
+    R->v = &SVAM__VEC_AT(&S->verts, svam__vtx, fe[0].vid);
+    R->S = &pl[M->sup[f->tri]];
+    R->B0 = &pl[fe[0].ref >> 1];
+    R->B1 = &pl[fe[1].ref >> 1];
+    oriented(&b0o, pl, fe[0].ref);
+    oriented(&b1o, pl, fe[1].ref);
+    R->s1 = -svam__det3n_sign(&b1o, R->S, R->B0);
+    R->s2 = -svam__det3n_sign(&b0o, R->S, R->B1);
+    R->side = side;
+    svam__vtx_point(R->v, pl, R->pt);
+    (void)tmp;
+}
+
+static int op_in(svam_csg_op op, int a, int b)
+{
+    switch (op) {
+    case SVAM_CSG_UNION:
+        return a || b;
+    case SVAM_CSG_INTERSECTION:
+        return a && b;
+    default:
+        return a && !b;
+    }
+}
+
+static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo)
+{
+    int oi = 1 - f->mesh, wf, wb, inA[2], inB[2], r[2];
+    ray R;
+    svam_status st;
+    if (memo && *memo != INT32_MIN) {
+        wf = wb = *memo;
+    } else {
+        make_ray(S, f, 1, &R, NULL);
+        st = ray_winding(S, &R, oi, &wf);
+        if (st)
+            return st;
+        wb = wf;
+        if (S->m[f->mesh].cop[f->tri]) {
+            R.side = -1;
+            st = ray_winding(S, &R, oi, &wb);
+            if (st)
+                return st;
+        }
+        if (memo)
+            *memo = wf;
+    }
+    /* index 0: just behind the fragment, 1: just in front */
+    if (f->mesh == 0) {
+        inA[0] = 1;
+        inA[1] = 0;
+        inB[0] = wb > 0;
+        inB[1] = wf > 0;
+    } else {
+        if (wb != wf) {
+            f->keep = 0; /* lies on a face of A: A's fragment represents it */
+            return SVAM_OK;
+        }
+        inB[0] = 1;
+        inB[1] = 0;
+        inA[0] = wb > 0;
+        inA[1] = wf > 0;
+    }
+    r[0] = op_in(S->op, inA[0], inB[0]);
+    r[1] = op_in(S->op, inA[1], inB[1]);
+    f->keep = (int8_t)(r[0] && !r[1] ? 1 : (!r[0] && r[1] ? -1 : 0));
+    return SVAM_OK;
+}
+
+/* Triangles no candidate touches are whole fragments; edge-connected groups of them
+ * share one classification (one ray per group). */
+static svam_status classify_all(csg_state *S, const svam_mesh *in[2])
+{
+    int mi;
+    svam_status st = SVAM_OK;
+    for (mi = 0; mi < 2 && !st; mi++) {
+        csg_mesh *M = &S->m[mi];
+        svam__topo tp;
+        svam__uf uf;
+        int *memo = NULL;
+        uint32_t *fof = NULL;
+        uint8_t *untouched = NULL;
+        uint32_t f, e;
+        memset(&tp, 0, sizeof tp);
+        memset(&uf, 0, sizeof uf);
+        st = svam__topo_build(S->ctx, in[mi], &tp);
+        if (!st)
+            st = svam__uf_init(S->ctx, &uf, M->nt ? M->nt : 1);
+        if (!st) {
+            memo = (int *)svam__malloc_array(S->ctx, M->nt ? M->nt : 1, sizeof(int));
+            fof = (uint32_t *)svam__malloc_array(S->ctx, M->nt ? M->nt : 1, sizeof(uint32_t));
+            untouched = (uint8_t *)svam__calloc(S->ctx, M->nt ? M->nt : 1, 1);
+            if (!memo || !fof || !untouched)
+                st = svam__nomem(S->ctx, "csg classification");
+        }
+        if (!st) {
+            uint32_t t;
+            for (t = 0; t < M->nt; t++) {
+                memo[t] = INT32_MIN;
+                fof[t] = UINT32_MAX;
+            }
+            for (f = S->ffirst[mi]; f < S->ffirst[mi + 1]; f++) {
+                csg_frag *fr = &SVAM__VEC_AT(&S->frags, csg_frag, f);
+                fof[fr->tri] = fof[fr->tri] == UINT32_MAX ? f : UINT32_MAX - 1;
+            }
+            for (t = 0; t < M->nt; t++)
+                untouched[t] = fof[t] < UINT32_MAX - 1 && S->coff[mi][t + 1] == S->coff[mi][t];
+            for (e = 0; e < tp.ne; e++) {
+                uint32_t h0 = tp.he[tp.edge[e]], k;
+                for (k = tp.edge[e] + 1; k < tp.edge[e + 1]; k++) {
+                    uint32_t h1 = tp.he[k];
+                    if (untouched[h0 / 3] && untouched[h1 / 3])
+                        svam__uf_union(&uf, h0 / 3, h1 / 3);
+                }
+            }
+            for (f = S->ffirst[mi]; f < S->ffirst[mi + 1] && !st; f++) {
+                csg_frag *fr = &SVAM__VEC_AT(&S->frags, csg_frag, f);
+                if (untouched[fr->tri])
+                    st = classify_fragment(S, fr, &memo[svam__uf_find(&uf, fr->tri)]);
+                else
+                    st = classify_fragment(S, fr, NULL);
+                if (!st && (f & 0xfff) == 0xfff)
+                    st = svam__progress(S->ctx, "csg", 0.5 + 0.2 * (double)f / S->frags.len);
+            }
+        }
+        svam__free(S->ctx, memo);
+        svam__free(S->ctx, fof);
+        svam__free(S->ctx, untouched);
+        svam__uf_free(S->ctx, &uf);
+        svam__topo_free(S->ctx, &tp);
+    }
+    return st;
+}
+
+/* ---- driver ------------------------------------------------------------------------- */
+
+static svam_status check_input(svam_ctx *ctx, const svam_mesh *m, const char *what)
+{
+    svam_diagnose_options o;
+    svam_mesh_report r;
+    svam_status st;
+    svam_diagnose_options_init(&o);
+    o.skip_self_intersections = 1;
+    st = svam_mesh_diagnose(ctx, m, &o, &r);
+    if (st)
+        return svam__prefix(ctx, st, "csg input %s", what);
+    if (!r.closed || !r.oriented || r.nonmanifold_edges || !r.outward) {
+        char buf[256];
+        svam_mesh_report_describe(&r, buf, sizeof buf);
+        return svam__fail(ctx, SVAM_E_BAD_MESH, "csg input %s is not a closed, oriented, outward 2-manifold: %s",
+                          what, buf);
+    }
+    return SVAM_OK;
+}
+
+static void state_free(csg_state *S)
+{
+    int i;
+    for (i = 0; i < 2; i++) {
+        svam__free(S->ctx, S->m[i].P);
+        svam__free(S->ctx, S->m[i].sup);
+        svam__free(S->ctx, S->m[i].bnd);
+        svam__free(S->ctx, S->m[i].cop);
+        svam__free(S->ctx, S->m[i].box);
+        svam__free(S->ctx, S->coff[i]);
+        svam__free(S->ctx, S->cand[i]);
+        svam__free(S->ctx, S->grid[i].off);
+        svam__free(S->ctx, S->grid[i].item);
+    }
+    svam__vec_free(S->ctx, &S->planes);
+    svam__vec_free(S->ctx, &S->verts);
+    svam__vec_free(S->ctx, &S->frags);
+    svam__vec_free(S->ctx, &S->fes);
+}
+
+static svam_status original_vertices(csg_state *S)
+{
+    int mi;
+    size_t i;
+    S->vbase[0] = 0;
+    S->vbase[1] = (uint32_t)S->m[0].nv;
+    for (mi = 0; mi < 2; mi++)
+        for (i = 0; i < S->m[mi].nv; i++) {
+            svam__vtx v;
+            int k;
+            v.p[0] = v.p[1] = v.p[2] = -1;
+            for (k = 0; k < 3; k++) {
+                v.h[k] = (double)S->m[mi].P[3 * i + k];
+                v.e[k] = 0.0;
+            }
+            v.h[3] = 1.0;
+            v.e[3] = 0.0;
+            if (svam__vec_push(S->ctx, &S->verts, &v, 1))
+                return svam__nomem(S->ctx, "csg vertices");
+        }
+    return SVAM_OK;
+}
+
+svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b,
+                             svam_csg_op op, const svam_csg_options *opt,
+                             svam_csg_result *out)
+{
+    csg_state S;
+    svam_status st;
+    const svam_mesh *in[2];
+    int check = opt ? opt->check_inputs : 1;
+    if (out)
+        memset(out, 0, sizeof *out);
+    if (!ctx || !a || !b || !out)
+        return ctx ? svam__fail(ctx, SVAM_E_INVALID_ARG, "csg: NULL argument") : SVAM_E_INVALID_ARG;
+    if (op != SVAM_CSG_UNION && op != SVAM_CSG_INTERSECTION && op != SVAM_CSG_DIFFERENCE)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "csg: unknown operation %d", (int)op);
+    if (opt && opt->struct_size < sizeof *opt)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "csg: options struct_size too small");
+    if ((a->nv + b->nv) >= (size_t)INT32_MAX / 2 || a->nt >= (size_t)INT32_MAX / 8 ||
+        b->nt >= (size_t)INT32_MAX / 8)
+        return svam__fail(ctx, SVAM_E_LIMIT, "csg: meshes too large");
+    st = svam__mesh_validate(ctx, a);
+    if (st)
+        return svam__prefix(ctx, st, "csg input A");
+    st = svam__mesh_validate(ctx, b);
+    if (st)
+        return svam__prefix(ctx, st, "csg input B");
+    if (check) {
+        st = check_input(ctx, a, "A");
+        if (!st)
+            st = check_input(ctx, b, "B");
+        if (st)
+            return st;
+    }
+    memset(&S, 0, sizeof S);
+    S.ctx = ctx;
+    S.op = op;
+    in[0] = a;
+    in[1] = b;
+    svam__vec_init(&S.planes, sizeof(svam__plane));
+    svam__vec_init(&S.verts, sizeof(svam__vtx));
+    svam__vec_init(&S.frags, sizeof(csg_frag));
+    svam__vec_init(&S.fes, sizeof(csg_fe));
+    st = choose_step(&S, a, b, opt);
+    if (!st)
+        st = snap_mesh(&S, a, 0);
+    if (!st)
+        st = snap_mesh(&S, b, 1);
+    if (!st)
+        st = original_vertices(&S);
+    if (!st)
+        st = find_candidates(&S);
+    if (!st)
+        st = split_all(&S);
+    if (!st)
+        st = build_ray_grid(&S, 0);
+    if (!st)
+        st = build_ray_grid(&S, 1);
+    if (!st)
+        st = classify_all(&S, in);
+    if (!st)
+        st = svam__csg_output(&S, out);
+    if (!st)
+        out->grid_step_used = S.step;
+    state_free(&S);
+    if (st)
+        svam_csg_result_free(ctx, out);
+    return st;
+}

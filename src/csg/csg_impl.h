@@ -1,0 +1,66 @@
+/* csg/csg_impl.h — state shared by the files of the Boolean (csg.c, output.c). */
+#ifndef SVAM_CSG_IMPL_H
+#define SVAM_CSG_IMPL_H
+
+#include "csg/internal.h"
+
+/* Steps across the combined bounding box (per axis). With 2^17 the grid coordinates are
+ * within ±2^16, support-plane normals within 2^35 and offsets within 2^53 (exact in
+ * doubles), which is what the filters in exact.c assume. */
+#define CSG_GRID_SPAN 131068
+
+/* Snapped input mesh. */
+typedef struct csg_mesh {
+    size_t nv, nt;
+    int64_t *P;          /* #nv×3 grid coordinates */
+    const uint32_t *T;   /* #nt×3, the caller's */
+    int32_t *sup;        /* #nt support plane index (outward normal), -1 when degenerate */
+    int32_t *bnd;        /* #nt×3 edge planes E20, E01, E12 as refs (2·plane + flip);
+                            the triangle is where every oriented edge plane is <= 0 */
+    uint8_t *cop;        /* #nt: a coplanar triangle of the other mesh may overlap it */
+    int32_t *box;        /* #nt×6 integer bbox */
+} csg_mesh;
+
+/* One edge of a fragment: it lies on plane ref (2·plane + flip, the polygon on the
+ * oriented plane's <= 0 side) and ends at vertex vid. */
+typedef struct csg_fe {
+    int32_t ref;
+    int32_t vid;
+} csg_fe;
+
+/* A convex fragment of an input triangle: edges fes[off..off+n), counter-clockwise seen
+ * from the triangle's outside. */
+typedef struct csg_frag {
+    uint32_t off, n;
+    uint32_t tri;
+    uint8_t mesh;
+    int8_t keep; /* 0 drop, 1 keep as is, -1 keep reversed */
+} csg_frag;
+
+/* 2D grid over the (y, z) projections of a mesh's triangles, for rays along +x. */
+typedef struct csg_grid {
+    int g;
+    double lo[2], cell[2];
+    uint32_t *off; /* #g·g+1 */
+    uint32_t *item;
+} csg_grid;
+
+typedef struct csg_state {
+    svam_ctx *ctx;
+    svam_csg_op op;
+    double step, origin[3];
+    svam__vec planes; /* svam__plane */
+    svam__vec verts;  /* svam__vtx; first the input vertices of A then B */
+    svam__vec frags;  /* csg_frag */
+    svam__vec fes;    /* csg_fe */
+    csg_mesh m[2];
+    uint32_t vbase[2];
+    uint32_t ffirst[3];  /* fragments of mesh k: [ffirst[k], ffirst[k+1]) */
+    uint32_t *coff[2], *cand[2]; /* CSR: candidates of the other mesh per triangle */
+    csg_grid grid[2];
+} csg_state;
+
+/* Build out (mesh + provenance) from the kept fragments. */
+svam_status svam__csg_output(csg_state *S, svam_csg_result *out);
+
+#endif

@@ -1,0 +1,350 @@
+/* csg/exact.c — multiword integers and the filtered exact predicates on plane-based
+ * vertices used by the Boolean.
+ * Based on: plane-based geometry (Bernstein & Fussell 2009; Campen & Kobbelt 2010),
+ * floating-point filters with a priori error bounds (Shewchuk 1997), falling back to
+ * exact integer evaluation (the coefficients are integers of known size). */
+#include "csg/internal.h"
+#include <math.h>
+
+#define NL SVAM__BIG_LIMBS
+/* Relative error factor used in every filter: a generous multiple of the unit roundoff
+ * 2^-53 covering the few operations of each expression. */
+#define FILTER_EPS 4e-15
+
+void svam__big_set(svam__big *r, int64_t v)
+{
+    uint64_t u = (uint64_t)v;
+    uint32_t fill = v < 0 ? 0xffffffffu : 0u;
+    int i;
+    r->w[0] = (uint32_t)u;
+    r->w[1] = (uint32_t)(u >> 32);
+    for (i = 2; i < NL; i++)
+        r->w[i] = fill;
+}
+
+void svam__big_add(svam__big *r, const svam__big *a, const svam__big *b)
+{
+    uint64_t carry = 0;
+    int i;
+    for (i = 0; i < NL; i++) {
+        uint64_t t = (uint64_t)a->w[i] + b->w[i] + carry;
+        r->w[i] = (uint32_t)t;
+        carry = t >> 32;
+    }
+}
+
+static void big_neg(svam__big *r, const svam__big *a)
+{
+    uint64_t carry = 1;
+    int i;
+    for (i = 0; i < NL; i++) {
+        uint64_t t = (uint64_t)(uint32_t)~a->w[i] + carry;
+        r->w[i] = (uint32_t)t;
+        carry = t >> 32;
+    }
+}
+
+void svam__big_sub(svam__big *r, const svam__big *a, const svam__big *b)
+{
+    svam__big nb;
+    big_neg(&nb, b);
+    svam__big_add(r, a, &nb);
+}
+
+int svam__big_sign(const svam__big *a)
+{
+    int i;
+    if (a->w[NL - 1] & 0x80000000u)
+        return -1;
+    for (i = 0; i < NL; i++)
+        if (a->w[i])
+            return 1;
+    return 0;
+}
+
+int svam__big_cmp(const svam__big *a, const svam__big *b)
+{
+    svam__big d;
+    svam__big_sub(&d, a, b);
+    return svam__big_sign(&d);
+}
+
+static int big_len(const svam__big *a)
+{
+    int n = NL;
+    while (n > 0 && a->w[n - 1] == 0)
+        n--;
+    return n;
+}
+
+void svam__big_mul(svam__big *r, const svam__big *a, const svam__big *b)
+{
+    svam__big ma, mb, out;
+    int sa = svam__big_sign(a), sb = svam__big_sign(b);
+    int la, lb, i, j;
+    if (sa < 0)
+        big_neg(&ma, a);
+    else
+        ma = *a;
+    if (sb < 0)
+        big_neg(&mb, b);
+    else
+        mb = *b;
+    la = big_len(&ma);
+    lb = big_len(&mb);
+    memset(&out, 0, sizeof out);
+    for (i = 0; i < la; i++) {
+        uint64_t carry = 0;
+        if (!ma.w[i])
+            continue;
+        for (j = 0; j < lb && i + j < NL; j++) {
+            uint64_t t = (uint64_t)ma.w[i] * mb.w[j] + out.w[i + j] + carry;
+            out.w[i + j] = (uint32_t)t;
+            carry = t >> 32;
+        }
+        if (i + j < NL)
+            out.w[i + j] = (uint32_t)carry;
+    }
+    if (sa * sb < 0)
+        big_neg(r, &out);
+    else
+        *r = out;
+}
+
+double svam__big_to_double(const svam__big *a)
+{
+    svam__big m;
+    int s = svam__big_sign(a), i;
+    double x = 0.0;
+    if (s < 0)
+        big_neg(&m, a);
+    else
+        m = *a;
+    for (i = NL - 1; i >= 0; i--)
+        x = x * 4294967296.0 + (double)m.w[i];
+    return s < 0 ? -x : x;
+}
+
+static void big_i(svam__big *r, double v)
+{
+    svam__big_set(r, (int64_t)v);
+}
+
+/* Exact det of the 3×3 matrix of integer-valued doubles m (row-major). */
+static void det3_exact(const double m[9], svam__big *out)
+{
+    svam__big a[9], t1, t2, c, acc;
+    int i;
+    for (i = 0; i < 9; i++)
+        big_i(&a[i], m[i]);
+    /* a0 (a4 a8 - a5 a7) - a1 (a3 a8 - a5 a6) + a2 (a3 a7 - a4 a6) */
+    svam__big_mul(&t1, &a[4], &a[8]);
+    svam__big_mul(&t2, &a[5], &a[7]);
+    svam__big_sub(&c, &t1, &t2);
+    svam__big_mul(&acc, &a[0], &c);
+    svam__big_mul(&t1, &a[3], &a[8]);
+    svam__big_mul(&t2, &a[5], &a[6]);
+    svam__big_sub(&c, &t1, &t2);
+    svam__big_mul(&t1, &a[1], &c);
+    svam__big_sub(&acc, &acc, &t1);
+    svam__big_mul(&t1, &a[3], &a[7]);
+    svam__big_mul(&t2, &a[4], &a[6]);
+    svam__big_sub(&c, &t1, &t2);
+    svam__big_mul(&t1, &a[2], &c);
+    svam__big_add(out, &acc, &t1);
+}
+
+/* det of m in doubles and its permanent-like bound (same expression with |.|). */
+static double det3_d(const double m[9], double *perm)
+{
+    double c0 = m[4] * m[8] - m[5] * m[7];
+    double c1 = m[3] * m[8] - m[5] * m[6];
+    double c2 = m[3] * m[7] - m[4] * m[6];
+    double p0 = fabs(m[4] * m[8]) + fabs(m[5] * m[7]);
+    double p1 = fabs(m[3] * m[8]) + fabs(m[5] * m[6]);
+    double p2 = fabs(m[3] * m[7]) + fabs(m[4] * m[6]);
+    *perm = fabs(m[0]) * p0 + fabs(m[1]) * p1 + fabs(m[2]) * p2;
+    return m[0] * c0 - m[1] * c1 + m[2] * c2;
+}
+
+static int det3_sign(const double m[9])
+{
+    double perm, d = det3_d(m, &perm);
+    svam__big e;
+    if (d > FILTER_EPS * perm)
+        return 1;
+    if (-d > FILTER_EPS * perm)
+        return -1;
+    det3_exact(m, &e);
+    return svam__big_sign(&e);
+}
+
+static void normals(double m[9], const svam__plane *p, const svam__plane *q, const svam__plane *r)
+{
+    m[0] = p->a; m[1] = p->b; m[2] = p->c;
+    m[3] = q->a; m[4] = q->b; m[5] = q->c;
+    m[6] = r->a; m[7] = r->b; m[8] = r->c;
+}
+
+int svam__det3n_sign(const svam__plane *p, const svam__plane *q, const svam__plane *r)
+{
+    double m[9];
+    normals(m, p, q, r);
+    return det3_sign(m);
+}
+
+/* Cramer matrices of the system N v = -d: column k of N replaced by d (the minus sign is
+ * applied to the result). */
+static void cramer(double m[9], const double n[9], const double d[3], int k)
+{
+    int i;
+    memcpy(m, n, 9 * sizeof(double));
+    for (i = 0; i < 3; i++)
+        m[3 * i + k] = d[i];
+}
+
+int svam__vtx_make(svam__vtx *v, const svam__plane *pl, int32_t i, int32_t j, int32_t k)
+{
+    double n[9], m[9], d[3], perm, w, s;
+    int sw, c;
+    const svam__plane *p = &pl[i], *q = &pl[j], *r = &pl[k];
+    v->p[0] = i;
+    v->p[1] = j;
+    v->p[2] = k;
+    normals(n, p, q, r);
+    sw = det3_sign(n);
+    if (!sw)
+        return 0;
+    d[0] = p->d;
+    d[1] = q->d;
+    d[2] = r->d;
+    s = (double)sw;
+    w = det3_d(n, &perm);
+    v->h[3] = s * w;
+    v->e[3] = FILTER_EPS * perm;
+    for (c = 0; c < 3; c++) {
+        cramer(m, n, d, c);
+        w = det3_d(m, &perm);
+        v->h[c] = -s * w;
+        v->e[c] = FILTER_EPS * perm;
+    }
+    return 1;
+}
+
+void svam__vtx_exact(const svam__vtx *v, const svam__plane *pl, svam__hom *out)
+{
+    double n[9], m[9], d[3];
+    const svam__plane *p = &pl[v->p[0]], *q = &pl[v->p[1]], *r = &pl[v->p[2]];
+    svam__big zero;
+    int c;
+    normals(n, p, q, r);
+    d[0] = p->d;
+    d[1] = q->d;
+    d[2] = r->d;
+    det3_exact(n, &out->c[3]);
+    for (c = 0; c < 3; c++) {
+        cramer(m, n, d, c);
+        det3_exact(m, &out->c[c]);
+        big_neg(&out->c[c], &out->c[c]);
+    }
+    if (svam__big_sign(&out->c[3]) < 0)
+        for (c = 0; c < 4; c++)
+            big_neg(&out->c[c], &out->c[c]);
+    svam__big_set(&zero, 0);
+    (void)zero;
+}
+
+int svam__side_hom(const svam__hom *h, const svam__plane *q)
+{
+    svam__big acc, t, co;
+    double qc[4];
+    int k;
+    qc[0] = q->a;
+    qc[1] = q->b;
+    qc[2] = q->c;
+    qc[3] = q->d;
+    svam__big_set(&acc, 0);
+    for (k = 0; k < 4; k++) {
+        if (qc[k] == 0.0)
+            continue;
+        big_i(&co, qc[k]);
+        svam__big_mul(&t, &co, &h->c[k]);
+        svam__big_add(&acc, &acc, &t);
+    }
+    return svam__big_sign(&acc);
+}
+
+int svam__side(const svam__vtx *v, const svam__plane *pl, const svam__plane *q)
+{
+    double val = q->a * v->h[0] + q->b * v->h[1] + q->c * v->h[2] + q->d * v->h[3];
+    double mag = fabs(q->a * v->h[0]) + fabs(q->b * v->h[1]) + fabs(q->c * v->h[2]) +
+                 fabs(q->d * v->h[3]);
+    double err = (fabs(q->a) * v->e[0] + fabs(q->b) * v->e[1] + fabs(q->c) * v->e[2] +
+                  fabs(q->d) * v->e[3]) * (1.0 + 1e-12) + FILTER_EPS * mag;
+    svam__hom h;
+    if (val > err)
+        return 1;
+    if (-val > err)
+        return -1;
+    svam__vtx_exact(v, pl, &h);
+    return svam__side_hom(&h, q);
+}
+
+int svam__dot_sign(const svam__plane *q, const svam__plane *r)
+{
+    double val = q->a * r->a + q->b * r->b + q->c * r->c;
+    double mag = fabs(q->a * r->a) + fabs(q->b * r->b) + fabs(q->c * r->c);
+    svam__big acc, t, x, y;
+    if (val > FILTER_EPS * mag)
+        return 1;
+    if (-val > FILTER_EPS * mag)
+        return -1;
+    big_i(&x, q->a);
+    big_i(&y, r->a);
+    svam__big_mul(&acc, &x, &y);
+    big_i(&x, q->b);
+    big_i(&y, r->b);
+    svam__big_mul(&t, &x, &y);
+    svam__big_add(&acc, &acc, &t);
+    big_i(&x, q->c);
+    big_i(&y, r->c);
+    svam__big_mul(&t, &x, &y);
+    svam__big_add(&acc, &acc, &t);
+    return svam__big_sign(&acc);
+}
+
+int svam__hom_equal(const svam__hom *a, const svam__hom *b)
+{
+    svam__big l, r;
+    int k;
+    for (k = 0; k < 3; k++) {
+        svam__big_mul(&l, &a->c[k], &b->c[3]);
+        svam__big_mul(&r, &b->c[k], &a->c[3]);
+        if (svam__big_cmp(&l, &r) != 0)
+            return 0;
+    }
+    return 1;
+}
+
+void svam__vtx_point(const svam__vtx *v, const svam__plane *pl, double out[3])
+{
+    int k, ok = v->h[3] > 2.0 * v->e[3];
+    if (ok) {
+        double wlo = v->h[3] - v->e[3];
+        for (k = 0; k < 3 && ok; k++) {
+            double x = v->h[k] / v->h[3];
+            double err = (v->e[k] + fabs(x) * v->e[3]) / wlo;
+            if (!(err < 1e-7))
+                ok = 0;
+            out[k] = x;
+        }
+    }
+    if (!ok) {
+        svam__hom h;
+        double w;
+        svam__vtx_exact(v, pl, &h);
+        w = svam__big_to_double(&h.c[3]);
+        for (k = 0; k < 3; k++)
+            out[k] = svam__big_to_double(&h.c[k]) / w;
+    }
+}

@@ -1,0 +1,611 @@
+/* csg/output.c — from kept fragments to a checked triangle mesh: exact vertex welding,
+ * exact T-junction resolution, triangulation of convex polygons, final rounding.
+ * Based on: plane-based vertex identity (Campen & Kobbelt 2010; Nehring-Wirxel,
+ * Trettner & Kobbelt 2021: T-junctions resolved by exact point-on-edge tests). */
+#include "csg/csg_impl.h"
+#include "geom/internal.h"
+#include "svam/mesh.h"
+#include <math.h>
+#include <stdlib.h>
+
+#define WELD_CELL 0.125 /* grid units; approximations err by < 1e-7 */
+
+typedef struct outb {
+    csg_state *S;
+    uint32_t *canon;   /* #verts: representative vertex id (UINT32_MAX unused) */
+    double *pt;        /* #verts×3 approximate points of used vertices */
+    svam__vec poly;    /* uint32 canonical ids of every kept fragment, output order */
+    svam__vec flat;    /* uint8 per poly entry: inserted on an edge (collinear) */
+    svam__vec poff;    /* uint32 offsets per kept polygon (+1) */
+    svam__vec pfrag;   /* uint32 fragment index per kept polygon */
+} outb;
+
+static uint64_t cell_key(const double *p, double cell)
+{
+    uint64_t k = 0;
+    int i;
+    for (i = 0; i < 3; i++) {
+        int64_t c = (int64_t)floor(p[i] / cell) + ((int64_t)1 << 19);
+        if (c < 0)
+            c = 0;
+        if (c > ((int64_t)1 << 20) - 1)
+            c = ((int64_t)1 << 20) - 1;
+        k = (k << 20) | (uint64_t)c;
+    }
+    return k;
+}
+
+static int vtx_equal(const csg_state *S, uint32_t i, uint32_t j)
+{
+    const svam__vtx *a = &SVAM__VEC_AT(&S->verts, svam__vtx, i);
+    const svam__vtx *b = &SVAM__VEC_AT(&S->verts, svam__vtx, j);
+    svam__hom ha, hb;
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    if (a->p[0] < 0 && b->p[0] < 0)
+        return a->h[0] == b->h[0] && a->h[1] == b->h[1] && a->h[2] == b->h[2];
+    svam__vtx_exact(a, pl, &ha);
+    svam__vtx_exact(b, pl, &hb);
+    return svam__hom_equal(&ha, &hb);
+}
+
+static size_t lower_bound(const uint64_t *keys, size_t n, uint64_t k)
+{
+    size_t lo = 0, hi = n;
+    while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        if (keys[mid] < k)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* Sorted (key, id) index of a point set for neighbourhood probes. */
+typedef struct pindex {
+    uint64_t *key;
+    uint32_t *id;
+    size_t n;
+    double cell;
+} pindex;
+
+static svam_status pindex_build(svam_ctx *ctx, pindex *ix, const double *pt, const uint32_t *ids,
+                                size_t n, double cell)
+{
+    size_t i;
+    uint64_t mx = 0;
+    ix->n = n;
+    ix->cell = cell;
+    ix->key = (uint64_t *)svam__malloc_array(ctx, n ? n : 1, sizeof(uint64_t));
+    ix->id = (uint32_t *)svam__malloc_array(ctx, n ? n : 1, sizeof(uint32_t));
+    if (!ix->key || !ix->id)
+        return svam__nomem(ctx, "csg point index");
+    for (i = 0; i < n; i++) {
+        ix->key[i] = cell_key(pt + 3 * (size_t)ids[i], cell);
+        ix->id[i] = ids[i];
+        if (ix->key[i] > mx)
+            mx = ix->key[i];
+    }
+    return svam__radix_sort_u64(ctx, ix->key, ix->id, n, mx);
+}
+
+static void pindex_free(svam_ctx *ctx, pindex *ix)
+{
+    svam__free(ctx, ix->key);
+    svam__free(ctx, ix->id);
+    ix->key = NULL;
+    ix->id = NULL;
+}
+
+static svam_status weld(outb *O, const uint32_t *used, size_t nused)
+{
+    csg_state *S = O->S;
+    pindex ix;
+    size_t u;
+    svam_status st = pindex_build(S->ctx, &ix, O->pt, used, nused, WELD_CELL);
+    if (st) {
+        pindex_free(S->ctx, &ix);
+        return st;
+    }
+    for (u = 0; u < nused; u++) {
+        uint32_t i = used[u];
+        const double *p = O->pt + 3 * (size_t)i;
+        int dx, dy, dz, found = 0;
+        double q[3];
+        for (dx = -1; dx <= 1 && !found; dx += 2)
+            for (dy = -1; dy <= 1 && !found; dy += 2)
+                for (dz = -1; dz <= 1 && !found; dz += 2) {
+                    uint64_t k;
+                    size_t r;
+                    q[0] = p[0] + dx * 0.25 * WELD_CELL;
+                    q[1] = p[1] + dy * 0.25 * WELD_CELL;
+                    q[2] = p[2] + dz * 0.25 * WELD_CELL;
+                    k = cell_key(q, WELD_CELL);
+                    for (r = lower_bound(ix.key, ix.n, k); r < ix.n && ix.key[r] == k && !found; r++) {
+                        uint32_t j = ix.id[r];
+                        const double *pj = O->pt + 3 * (size_t)j;
+                        if (j >= i || O->canon[j] != j)
+                            continue;
+                        if (fabs(pj[0] - p[0]) > 1e-6 || fabs(pj[1] - p[1]) > 1e-6 ||
+                            fabs(pj[2] - p[2]) > 1e-6)
+                            continue;
+                        if (vtx_equal(S, i, j)) {
+                            O->canon[i] = j;
+                            found = 1;
+                        }
+                    }
+                }
+    }
+    pindex_free(S->ctx, &ix);
+    return SVAM_OK;
+}
+
+/* ---- T-junctions -------------------------------------------------------------------- */
+
+typedef struct hedge {
+    uint64_t key;  /* min<<32 | max */
+    uint32_t poly; /* kept polygon */
+    uint32_t edge; /* edge index i in the fragment's own order */
+    int dir;       /* +1 from min to max */
+} hedge;
+
+static int side_ref(const csg_state *S, uint32_t vid, int32_t ref)
+{
+    svam__plane q;
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    q = pl[ref >> 1];
+    if (ref & 1) {
+        q.a = -q.a;
+        q.b = -q.b;
+        q.c = -q.c;
+        q.d = -q.d;
+    }
+    return svam__side(&SVAM__VEC_AT(&S->verts, svam__vtx, vid), pl, &q);
+}
+
+/* Is w strictly inside edge i of fragment f (exactly)? */
+static int on_open_edge(const csg_state *S, const csg_frag *f, uint32_t i, uint32_t w)
+{
+    const csg_fe *fe = (const csg_fe *)S->fes.data + f->off;
+    uint32_t n = f->n;
+    int32_t sup = S->m[f->mesh].sup[f->tri];
+    if (side_ref(S, w, fe[(i + n - 1) % n].ref) >= 0)
+        return 0;
+    if (side_ref(S, w, fe[(i + 1) % n].ref) >= 0)
+        return 0;
+    if (side_ref(S, w, fe[i].ref) != 0)
+        return 0;
+    return side_ref(S, w, 2 * sup) == 0;
+}
+
+typedef struct ins {
+    uint32_t poly, edge; /* inserted into edge `edge` (fragment order) of kept polygon */
+    double t;            /* approximate parameter along the edge */
+    uint32_t v;
+} ins;
+
+static int cmp_ins(const void *a, const void *b)
+{
+    const ins *x = (const ins *)a, *y = (const ins *)b;
+    if (x->poly != y->poly)
+        return x->poly < y->poly ? -1 : 1;
+    if (x->edge != y->edge)
+        return x->edge < y->edge ? -1 : 1;
+    if (x->t != y->t)
+        return x->t < y->t ? -1 : 1;
+    return x->v < y->v ? -1 : x->v > y->v;
+}
+
+static int cmp_hedge(const void *a, const void *b)
+{
+    const hedge *x = (const hedge *)a, *y = (const hedge *)b;
+    if (x->key != y->key)
+        return x->key < y->key ? -1 : 1;
+    if (x->poly != y->poly)
+        return x->poly < y->poly ? -1 : 1;
+    return x->edge < y->edge ? -1 : x->edge > y->edge;
+}
+
+static int cmp_u32(const void *a, const void *b)
+{
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Canonical endpoints (fragment order) of edge i of kept polygon k. */
+static void edge_ends(const outb *O, const csg_frag *f, uint32_t i, uint32_t *u, uint32_t *v)
+{
+    const csg_fe *fe = (const csg_fe *)O->S->fes.data + f->off;
+    *u = O->canon[fe[(i + f->n - 1) % f->n].vid];
+    *v = O->canon[fe[i].vid];
+}
+
+static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, svam__vec *insv)
+{
+    csg_state *S = O->S;
+    svam__vec hv, cv, cands;
+    size_t k, i, j, nh;
+    hedge *H;
+    pindex ix;
+    double cell = 0.0;
+    svam_status st = SVAM_OK;
+    memset(&ix, 0, sizeof ix);
+    svam__vec_init(&hv, sizeof(hedge));
+    svam__vec_init(&cv, sizeof(uint32_t));
+    svam__vec_init(&cands, sizeof(uint32_t));
+    for (k = 0; k < nk && !st; k++) {
+        const csg_frag *f = &SVAM__VEC_AT(&S->frags, csg_frag, kept[k]);
+        for (i = 0; i < f->n && !st; i++) {
+            hedge h;
+            uint32_t u, v;
+            edge_ends(O, f, (uint32_t)i, &u, &v);
+            if (f->keep < 0) {
+                uint32_t t = u;
+                u = v;
+                v = t;
+            }
+            h.key = u < v ? ((uint64_t)u << 32) | v : ((uint64_t)v << 32) | u;
+            h.dir = u < v ? 1 : -1;
+            h.poly = (uint32_t)k;
+            h.edge = (uint32_t)i;
+            st = svam__vec_push(S->ctx, &hv, &h, 1) ? svam__nomem(S->ctx, "csg edges") : SVAM_OK;
+        }
+    }
+    if (st)
+        goto done;
+    H = (hedge *)hv.data;
+    nh = hv.len;
+    if (nh > 1)
+        qsort(H, nh, sizeof *H, cmp_hedge);
+    /* mark unbalanced groups: their half-edges are candidates for splitting */
+    for (i = 0; i < nh; i = j) {
+        int bal = 0;
+        for (j = i; j < nh && H[j].key == H[i].key; j++)
+            bal += H[j].dir;
+        if (bal != 0) {
+            for (k = i; k < j; k++) {
+                uint32_t e[2];
+                e[0] = (uint32_t)(H[k].key >> 32);
+                e[1] = (uint32_t)H[k].key;
+                H[k].dir *= 2; /* tag as unmatched */
+                if (svam__vec_push(S->ctx, &cv, e, 2)) {
+                    st = svam__nomem(S->ctx, "csg edges");
+                    goto done;
+                }
+            }
+        }
+    }
+    if (cv.len == 0)
+        goto done;
+    qsort(cv.data, cv.len, sizeof(uint32_t), cmp_u32);
+    for (i = 0, j = 0; i < cv.len; i++)
+        if (j == 0 || SVAM__VEC_AT(&cv, uint32_t, i) != SVAM__VEC_AT(&cv, uint32_t, j - 1))
+            SVAM__VEC_AT(&cv, uint32_t, j++) = SVAM__VEC_AT(&cv, uint32_t, i);
+    cv.len = j;
+    /* probe cell: median length of unmatched edges (at least 1/8 unit) */
+    {
+        double tot = 0.0;
+        size_t cnt = 0;
+        for (i = 0; i < nh; i++)
+            if (H[i].dir == 2 || H[i].dir == -2) {
+                const double *a = O->pt + 3 * (H[i].key >> 32), *b = O->pt + 3 * (uint32_t)H[i].key;
+                tot += sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                            (a[2] - b[2]) * (a[2] - b[2]));
+                cnt++;
+            }
+        cell = cnt ? 0.5 * tot / cnt : 1.0;
+        if (cell < WELD_CELL)
+            cell = WELD_CELL;
+    }
+    st = pindex_build(S->ctx, &ix, O->pt, (const uint32_t *)cv.data, cv.len, cell);
+    if (st)
+        goto done;
+    for (i = 0; i < nh && !st; i++) {
+        const csg_frag *f;
+        uint32_t u, v, s, nsteps;
+        const double *a, *b;
+        double d[3], len2;
+        if (!(H[i].dir == 2 || H[i].dir == -2))
+            continue;
+        f = &SVAM__VEC_AT(&S->frags, csg_frag, kept[H[i].poly]);
+        edge_ends(O, f, H[i].edge, &u, &v);
+        a = O->pt + 3 * (size_t)u;
+        b = O->pt + 3 * (size_t)v;
+        d[0] = b[0] - a[0];
+        d[1] = b[1] - a[1];
+        d[2] = b[2] - a[2];
+        len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        nsteps = (uint32_t)(sqrt(len2) / cell) + 1;
+        cands.len = 0;
+        for (s = 0; s <= nsteps && !st; s++) {
+            double q[3], c0[3];
+            int dx, dy, dz;
+            q[0] = a[0] + d[0] * s / nsteps;
+            q[1] = a[1] + d[1] * s / nsteps;
+            q[2] = a[2] + d[2] * s / nsteps;
+            for (dx = -1; dx <= 1; dx++)
+                for (dy = -1; dy <= 1; dy++)
+                    for (dz = -1; dz <= 1; dz++) {
+                        uint64_t key;
+                        size_t r;
+                        c0[0] = q[0] + dx * cell;
+                        c0[1] = q[1] + dy * cell;
+                        c0[2] = q[2] + dz * cell;
+                        key = cell_key(c0, cell);
+                        for (r = lower_bound(ix.key, ix.n, key); r < ix.n && ix.key[r] == key; r++) {
+                            uint32_t w = ix.id[r];
+                            const double *p = O->pt + 3 * (size_t)w;
+                            double t, e[3];
+                            if (w == u || w == v)
+                                continue;
+                            t = ((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1] + (p[2] - a[2]) * d[2]) / len2;
+                            if (t <= -1e-9 || t >= 1 + 1e-9)
+                                continue;
+                            e[0] = a[0] + t * d[0] - p[0];
+                            e[1] = a[1] + t * d[1] - p[1];
+                            e[2] = a[2] + t * d[2] - p[2];
+                            if (e[0] * e[0] + e[1] * e[1] + e[2] * e[2] > 1e-10)
+                                continue;
+                            if (svam__vec_push(S->ctx, &cands, &w, 1))
+                                st = svam__nomem(S->ctx, "csg edges");
+                        }
+                    }
+        }
+        if (st)
+            break;
+        if (cands.len > 1)
+            qsort(cands.data, cands.len, sizeof(uint32_t), cmp_u32);
+        for (s = 0; s < cands.len && !st; s++) {
+            uint32_t w = SVAM__VEC_AT(&cands, uint32_t, s);
+            const double *p = O->pt + 3 * (size_t)w;
+            ins in;
+            if (s && w == SVAM__VEC_AT(&cands, uint32_t, s - 1))
+                continue;
+            if (!on_open_edge(S, f, H[i].edge, w))
+                continue;
+            in.poly = H[i].poly;
+            in.edge = H[i].edge;
+            in.v = w;
+            in.t = ((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1] + (p[2] - a[2]) * d[2]) / len2;
+            if (svam__vec_push(S->ctx, insv, &in, 1))
+                st = svam__nomem(S->ctx, "csg edges");
+        }
+    }
+done:
+    pindex_free(S->ctx, &ix);
+    svam__vec_free(S->ctx, &hv);
+    svam__vec_free(S->ctx, &cv);
+    svam__vec_free(S->ctx, &cands);
+    return st;
+}
+
+/* ---- triangulation ------------------------------------------------------------------ */
+
+/* Triangulate a convex polygon whose vertices flagged flat lie on the segment between
+ * their neighbours: always cut off a corner next to a flat vertex (so no triangle is
+ * degenerate), and fan once none is left. */
+static svam_status triangulate(svam_ctx *ctx, uint32_t *v, uint8_t *flat, uint32_t n,
+                               svam__vec *tris)
+{
+    while (n > 3) {
+        uint32_t i, c = n;
+        for (i = 0; i < n && c == n; i++)
+            if (!flat[i] && (flat[(i + 1) % n] || flat[(i + n - 1) % n]))
+                c = i;
+        if (c == n) {
+            for (i = 1; i + 1 < n; i++) {
+                uint32_t t[3];
+                t[0] = v[0];
+                t[1] = v[i];
+                t[2] = v[i + 1];
+                if (svam__vec_push(ctx, tris, t, 3))
+                    return svam__nomem(ctx, "csg triangles");
+            }
+            return SVAM_OK;
+        }
+        {
+            uint32_t t[3], p = (c + n - 1) % n, q = (c + 1) % n;
+            t[0] = v[p];
+            t[1] = v[c];
+            t[2] = v[q];
+            if (svam__vec_push(ctx, tris, t, 3))
+                return svam__nomem(ctx, "csg triangles");
+            flat[p] = flat[q] = 0;
+            memmove(v + c, v + c + 1, (n - c - 1) * sizeof *v);
+            memmove(flat + c, flat + c + 1, (n - c - 1) * sizeof *flat);
+            n--;
+        }
+    }
+    if (n == 3 && svam__vec_push(ctx, tris, v, 3))
+        return svam__nomem(ctx, "csg triangles");
+    return SVAM_OK;
+}
+
+/* ---- rounding and the final check --------------------------------------------------- */
+
+static svam_status round_and_check(csg_state *S, const uint32_t *outv, size_t nov,
+                                   svam__vec *tris, svam__vec *prov, svam_csg_result *out,
+                                   const double *pt)
+{
+    svam_ctx *ctx = S->ctx;
+    double maxo = 0.0, scale;
+    int k, F, e;
+    size_t i;
+    svam_mesh_report rep;
+    svam_status st;
+    for (k = 0; k < 3; k++)
+        if (fabs(S->origin[k] / S->step) > maxo)
+            maxo = fabs(S->origin[k] / S->step);
+    frexp(maxo + 65540.0, &e);
+    F = 52 - e;
+    if (F < 0)
+        return svam__fail(ctx, SVAM_E_LIMIT, "csg: inputs too far from the origin for their size");
+    scale = ldexp(S->step, -F);
+    out->mesh.nv = nov;
+    out->mesh.nt = tris->len / 3;
+    out->mesh.V = (double *)svam__malloc_array(ctx, 3 * (nov ? nov : 1), sizeof(double));
+    if (!out->mesh.V)
+        return svam__nomem(ctx, "csg result");
+    for (i = 0; i < nov; i++)
+        for (k = 0; k < 3; k++) {
+            int64_t o = (int64_t)(S->origin[k] / S->step);
+            int64_t m = (int64_t)llround(ldexp(pt[3 * (size_t)outv[i] + k], F));
+            out->mesh.V[3 * i + k] = (double)(o * ((int64_t)1 << F) + m) * scale;
+        }
+    out->mesh.T = (uint32_t *)svam__vec_release(tris);
+    out->tri_face = (uint32_t *)svam__malloc_array(ctx, out->mesh.nt ? out->mesh.nt : 1, sizeof(uint32_t));
+    out->tri_source = (uint8_t *)svam__malloc_array(ctx, out->mesh.nt ? out->mesh.nt : 1, 1);
+    if (!out->tri_face || !out->tri_source || (!out->mesh.T && out->mesh.nt))
+        return svam__nomem(ctx, "csg result");
+    for (i = 0; i < out->mesh.nt; i++) {
+        uint32_t pv = SVAM__VEC_AT(prov, uint32_t, i);
+        out->tri_source[i] = (uint8_t)(pv >> 31);
+        out->tri_face[i] = pv & 0x7fffffffu;
+    }
+    if (out->mesh.nt == 0)
+        return SVAM_OK;
+    st = svam_mesh_diagnose(ctx, &out->mesh, NULL, &rep);
+    if (st)
+        return svam__prefix(ctx, st, "csg result check");
+    if (!rep.closed || !rep.oriented || rep.nonmanifold_edges || rep.self_intersections ||
+        rep.degenerate_triangles || rep.duplicate_triangles || !rep.outward) {
+        char buf[256];
+        svam_mesh_report_describe(&rep, buf, sizeof buf);
+        return svam__fail(ctx, SVAM_E_INTERNAL, "csg: the rounded result fails its check: %s", buf);
+    }
+    return SVAM_OK;
+}
+
+svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
+{
+    svam_ctx *ctx = S->ctx;
+    outb O;
+    size_t nverts = S->verts.len, i, nk = 0, nused = 0, nov = 0;
+    uint32_t *kept = NULL, *used = NULL, *outid = NULL, *outv = NULL;
+    svam__vec insv, tris, prov, pv, pf;
+    svam_status st = SVAM_OK;
+    memset(&O, 0, sizeof O);
+    O.S = S;
+    svam__vec_init(&insv, sizeof(ins));
+    svam__vec_init(&tris, sizeof(uint32_t));
+    svam__vec_init(&prov, sizeof(uint32_t));
+    svam__vec_init(&pv, sizeof(uint32_t));
+    svam__vec_init(&pf, sizeof(uint8_t));
+    O.canon = (uint32_t *)svam__malloc_array(ctx, nverts ? nverts : 1, sizeof(uint32_t));
+    O.pt = (double *)svam__malloc_array(ctx, 3 * (nverts ? nverts : 1), sizeof(double));
+    kept = (uint32_t *)svam__malloc_array(ctx, S->frags.len ? S->frags.len : 1, sizeof(uint32_t));
+    used = (uint32_t *)svam__malloc_array(ctx, nverts ? nverts : 1, sizeof(uint32_t));
+    outid = (uint32_t *)svam__malloc_array(ctx, nverts ? nverts : 1, sizeof(uint32_t));
+    outv = (uint32_t *)svam__malloc_array(ctx, nverts ? nverts : 1, sizeof(uint32_t));
+    if (!O.canon || !O.pt || !kept || !used || !outid || !outv) {
+        st = svam__nomem(ctx, "csg output");
+        goto done;
+    }
+    for (i = 0; i < nverts; i++) {
+        O.canon[i] = UINT32_MAX;
+        outid[i] = UINT32_MAX;
+    }
+    for (i = 0; i < S->frags.len; i++) {
+        const csg_frag *f = &SVAM__VEC_AT(&S->frags, csg_frag, i);
+        uint32_t j;
+        if (!f->keep)
+            continue;
+        kept[nk++] = (uint32_t)i;
+        for (j = 0; j < f->n; j++) {
+            uint32_t vid = (uint32_t)SVAM__VEC_AT(&S->fes, csg_fe, f->off + j).vid;
+            if (O.canon[vid] == UINT32_MAX) {
+                O.canon[vid] = vid;
+                used[nused++] = vid;
+                svam__vtx_point(&SVAM__VEC_AT(&S->verts, svam__vtx, vid),
+                                (const svam__plane *)S->planes.data, O.pt + 3 * (size_t)vid);
+            }
+        }
+    }
+    if (nused > 1)
+        qsort(used, nused, sizeof *used, cmp_u32);
+    st = weld(&O, used, nused);
+    if (!st)
+        st = svam__progress(ctx, "csg", 0.8);
+    if (!st)
+        st = find_tjunctions(&O, kept, nk, &insv);
+    if (st)
+        goto done;
+    if (insv.len > 1)
+        qsort(insv.data, insv.len, sizeof(ins), cmp_ins);
+    /* polygons with their inserted vertices, then triangles */
+    {
+        size_t r = 0, k;
+        const ins *IN = (const ins *)insv.data;
+        for (k = 0; k < nk && !st; k++) {
+            const csg_frag *f = &SVAM__VEC_AT(&S->frags, csg_frag, kept[k]);
+            uint32_t e, n0 = (uint32_t)f->n;
+            size_t before = tris.len, t;
+            pv.len = pf.len = 0;
+            /* edge e goes from v_{e-1} to v_e: emit v_{e-1}, the inserted points, then v_e
+               comes as the start of edge e+1 */
+            for (e = 0; e < n0 && !st; e++) {
+                uint32_t u = O.canon[SVAM__VEC_AT(&S->fes, csg_fe, f->off + (e + n0 - 1) % n0).vid];
+                uint8_t zero = 0, one = 1;
+                if (svam__vec_push(ctx, &pv, &u, 1) || svam__vec_push(ctx, &pf, &zero, 1)) {
+                    st = svam__nomem(ctx, "csg polygons");
+                    break;
+                }
+                while (r < insv.len && IN[r].poly == k && IN[r].edge == e) {
+                    if (svam__vec_push(ctx, &pv, &IN[r].v, 1) || svam__vec_push(ctx, &pf, &one, 1)) {
+                        st = svam__nomem(ctx, "csg polygons");
+                        break;
+                    }
+                    r++;
+                }
+            }
+            if (st)
+                break;
+            if (f->keep < 0) {
+                size_t a = 0, b = pv.len - 1;
+                uint32_t *vv = (uint32_t *)pv.data;
+                uint8_t *ff = (uint8_t *)pf.data;
+                while (a < b) {
+                    uint32_t tv = vv[a];
+                    uint8_t tf = ff[a];
+                    vv[a] = vv[b];
+                    ff[a] = ff[b];
+                    vv[b] = tv;
+                    ff[b] = tf;
+                    a++;
+                    b--;
+                }
+            }
+            st = triangulate(ctx, (uint32_t *)pv.data, (uint8_t *)pf.data, (uint32_t)pv.len, &tris);
+            for (t = before / 3; t < tris.len / 3 && !st; t++) {
+                uint32_t p = f->tri | ((uint32_t)f->mesh << 31);
+                if (svam__vec_push(ctx, &prov, &p, 1))
+                    st = svam__nomem(ctx, "csg provenance");
+            }
+        }
+    }
+    if (st)
+        goto done;
+    /* compact vertices in order of first use */
+    for (i = 0; i < tris.len; i++) {
+        uint32_t *tv = &SVAM__VEC_AT(&tris, uint32_t, i);
+        if (outid[*tv] == UINT32_MAX) {
+            outid[*tv] = (uint32_t)nov;
+            outv[nov++] = *tv;
+        }
+        *tv = outid[*tv];
+    }
+    st = round_and_check(S, outv, nov, &tris, &prov, out, O.pt);
+done:
+    svam__free(ctx, O.canon);
+    svam__free(ctx, O.pt);
+    svam__free(ctx, kept);
+    svam__free(ctx, used);
+    svam__free(ctx, outid);
+    svam__free(ctx, outv);
+    svam__vec_free(ctx, &insv);
+    svam__vec_free(ctx, &tris);
+    svam__vec_free(ctx, &prov);
+    svam__vec_free(ctx, &pv);
+    svam__vec_free(ctx, &pf);
+    return st;
+}

@@ -22,8 +22,10 @@
  *
  * Output (svam_tetmesh, see common.h), all arrays allocated through ctx's allocator
  * and owned by the caller (release with svam_tetmesh_free):
- *   V       #nv×3 doubles: the input vertices first, in input order, then the Steiner
- *           points TetGen added;
+ *   V       #nv×3 doubles: the input vertices first, unchanged and in input order
+ *           (input indices stay valid), then the Steiner points TetGen added. Input
+ *           vertices in no tet (a free vertex outside the domain or in a hole, a
+ *           repeated Delaunay point) stay in V, unreferenced;
  *   T       #nt×4 uint32, every tet positively oriented: det[b−a, c−a, d−a] > 0;
  *   region  #nt int32 region attribute of each tet (always allocated; see regions);
  *   F       #nf×3 uint32: every face lying on an input facet, each once: the domain
@@ -52,6 +54,8 @@ extern "C" {
 
 /* A piecewise linear complex. Every array is owned by the caller and only read.
  *   V        #nv×3 doubles, vertex coordinates (finite).
+ *            Vertices in no facet are allowed: inside the domain they become mesh
+ *            vertices (a way to ask for a finer mesh somewhere).
  *   T        #nt×3 uint32, triangular facets (0-based indices into V; any orientation:
  *            internal facets have no inside). Every edge of a facet must be an edge
  *            of at least one other facet (closed surface; an interface edge where

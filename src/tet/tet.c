@@ -258,54 +258,56 @@ static svam_status finish(svam_ctx *ctx, svam__tg_raw *raw, size_t nv_in, const 
     return SVAM_OK;
 }
 
-/* The caller's vertices must come back first, unchanged, so that its indices hold. */
-static svam_status check_input_kept(svam_ctx *ctx, const svam__tg_raw *r, const double *V, size_t nv,
-                                    const char *what)
+static int same_point(const double *a, const double *b)
 {
-    size_t i;
-    for (i = 0; i < 3 * nv && i < 3 * r->nv; i++)
-        if (r->V[i] != V[i])
-            return svam__fail(ctx, SVAM_E_TETGEN, "TetGen moved or dropped input vertex %lu of %s",
-                              (unsigned long)(i / 3), what);
-    return SVAM_OK;
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
 }
 
-/* TetGen drops coincident points from a Delaunay's output (renumbering the rest, in
- * order): map its numbering back onto the caller's points, which become out->V. */
-static svam_status restore_points(svam_ctx *ctx, svam__tg_raw *r, const double *P, size_t n)
+/* TetGen leaves some input points out of its output (coincident Delaunay points, free
+ * PLC vertices outside the domain) and renumbers the rest, keeping their order, before
+ * its Steiner points. Put the caller's points back in front, unchanged, so that the
+ * caller's indices hold; the left-out ones stay unreferenced. *added = Steiner points. */
+static svam_status restore_points(svam_ctx *ctx, svam__tg_raw *r, const double *P, size_t n, size_t *added)
 {
     uint32_t *map;
     double *V;
-    size_t i = 0, j, k;
-    if (r->nv == n)
+    size_t i = 0, j, k, kept, nv;
+    for (kept = 0; kept < r->nv && kept < n && same_point(r->V + 3 * kept, P + 3 * kept); kept++)
+        ;
+    if (kept == n) { /* the usual case: nothing left out */
+        *added = r->nv - n;
         return SVAM_OK;
-    map = (uint32_t *)svam__malloc_array(ctx, r->nv, sizeof *map);
-    V = (double *)svam__malloc_array(ctx, n, 3 * sizeof *V);
-    if (!map || !V) {
-        svam__free(ctx, map);
-        svam__free(ctx, V);
-        return svam__nomem(ctx, "Delaunay points");
     }
+    map = (uint32_t *)svam__malloc_array(ctx, r->nv, sizeof *map);
+    if (!map)
+        return svam__nomem(ctx, "TetGen vertex map");
     for (j = 0; j < r->nv; j++, i++) {
-        while (i < n && (P[3 * i] != r->V[3 * j] || P[3 * i + 1] != r->V[3 * j + 1] || P[3 * i + 2] != r->V[3 * j + 2]))
+        while (i < n && !same_point(P + 3 * i, r->V + 3 * j))
             i++;
         if (i == n)
             break;
         map[j] = (uint32_t)i;
     }
-    if (j < r->nv) {
+    *added = r->nv - j; /* the first unmatched output vertex starts the Steiner points */
+    nv = n + *added;
+    V = (double *)svam__malloc_array(ctx, nv, 3 * sizeof *V);
+    if (!V || nv > UINT32_MAX) {
         svam__free(ctx, map);
         svam__free(ctx, V);
-        return svam__fail(ctx, SVAM_E_INTERNAL, "TetGen returned a Delaunay vertex that is no input point");
+        return V ? svam__fail(ctx, SVAM_E_LIMIT, "too many vertices") : svam__nomem(ctx, "TetGen vertices");
+    }
+    memcpy(V, P, n * 3 * sizeof *V);
+    for (k = j; k < r->nv; k++) {
+        map[k] = (uint32_t)(n + k - j);
+        memcpy(V + 3 * map[k], r->V + 3 * k, 3 * sizeof *V);
     }
     for (k = 0; k < 4 * r->nt; k++)
         r->T[k] = (int32_t)map[r->T[k]];
     for (k = 0; k < 3 * r->nf; k++)
         r->F[k] = (int32_t)map[r->F[k]];
-    memcpy(V, P, n * 3 * sizeof *V);
     svam__free(ctx, r->V);
     svam__free(ctx, map);
-    r->V = V, r->nv = n;
+    r->V = V, r->nv = nv;
     return SVAM_OK;
 }
 
@@ -313,28 +315,24 @@ static svam_status run_and_finish(svam_ctx *ctx, const svam__tg_job *job, size_t
                                   svam_tetmesh *out)
 {
     svam__tg_raw raw;
+    size_t added = 0;
     svam_status st = svam__progress(ctx, "tetgen", 0.0);
     if (st != SVAM_OK)
         return st;
     st = svam__tg_execute(ctx, job, &raw);
     if (st != SVAM_OK)
         return st;
-    if (job->in->T == NULL)
-        st = check_raw(ctx, &raw, 0, job->what);
-    if (st == SVAM_OK && job->in->T == NULL)
-        st = restore_points(ctx, &raw, job->in->V, nv_in);
+    st = check_raw(ctx, &raw, 0, job->what);
     if (st == SVAM_OK)
-        st = check_input_kept(ctx, &raw, job->in->V, nv_in, job->what);
+        st = restore_points(ctx, &raw, job->in->V, nv_in, &added);
+    if (st == SVAM_OK && steiner && added >= steiner)
+        st = svam__fail(ctx, SVAM_E_LIMIT,
+                        "TetGen reached its cap of %lu added points on %s (max_tets %lu): "
+                        "the size or quality bounds ask for too many tets",
+                        (unsigned long)steiner, job->what, (unsigned long)job->max_tets);
     if (st != SVAM_OK) {
         svam__tg_raw_free(ctx, &raw);
         return st;
-    }
-    if (steiner && raw.nv - nv_in >= steiner) {
-        svam__tg_raw_free(ctx, &raw);
-        return svam__fail(ctx, SVAM_E_LIMIT,
-                          "TetGen reached its cap of %lu added points on %s (max_tets %lu): "
-                          "the size or quality bounds ask for too many tets",
-                          (unsigned long)steiner, job->what, (unsigned long)job->max_tets);
     }
     st = finish(ctx, &raw, nv_in, job->what, out);
     if (st == SVAM_OK)

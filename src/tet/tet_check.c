@@ -182,12 +182,20 @@ static svam_status check_point_inside(svam_ctx *ctx, const svam_plc *plc, const 
     for (t = 0; t < plc->nt; t++) {
         const double *a = plc->V + 3 * (size_t)plc->T[3 * t], *b = plc->V + 3 * (size_t)plc->T[3 * t + 1],
                      *c = plc->V + 3 * (size_t)plc->T[3 * t + 2];
-        if (on_triangle(a, b, c, p))
+        int out_axes = 0, out_axis = 0;
+        /* box filter: a ray along ax can only meet a triangle whose box holds p in the two
+         * other coordinates, and p can only lie on it when the box holds p */
+        for (k = 0; k < 3; k++)
+            if ((p[k] < a[k] && p[k] < b[k] && p[k] < c[k]) || (p[k] > a[k] && p[k] > b[k] && p[k] > c[k]))
+                out_axes++, out_axis = k;
+        if (out_axes >= 2)
+            continue;
+        if (out_axes == 0 && on_triangle(a, b, c, p))
             return svam__fail(ctx, SVAM_E_INVALID_ARG, "PLC: %s point %lu (%g, %g, %g) lies on facet %lu",
                               kind, (unsigned long)idx, p[0], p[1], p[2], (unsigned long)t);
         for (ax = 0; ax < 3; ax++)
             for (dir = 0; dir < 2; dir++)
-                if (!met[2 * ax + dir])
+                if (!met[2 * ax + dir] && (out_axes == 0 || ax == out_axis))
                     met[2 * ax + dir] = ray_meets(a, b, c, p, ax, dir ? 1 : -1);
     }
     for (k = 0; k < 6; k++)

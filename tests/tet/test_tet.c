@@ -460,6 +460,34 @@ TEST(tet_in_process_run_gives_the_isolated_result)
     svam_tetmesh_free(&ctx, &b);
 }
 
+TEST(tet_free_vertices_inside_are_used_and_outside_are_kept_unreferenced)
+{
+    svam_ctx ctx;
+    cube_fixture f;
+    svam_tetmesh m;
+    size_t i, uses = 0;
+    svam_ctx_init(&ctx);
+    unit_cube(&f);
+    f.V[24] = 0.5, f.V[25] = 0.25, f.V[26] = 0.5; /* vertex 8, in no facet */
+    f.plc.nv = 9;
+    CHECK_STATUS(svam_tet_mesh_plc(&ctx, &f.plc, NULL, &m), SVAM_OK);
+    CHECK(m.nv == 9 && memcmp(m.V, f.V, 9 * 3 * sizeof(double)) == 0);
+    for (i = 0; i < 4 * m.nt; i++)
+        uses += m.T[i] == 8;
+    CHECK(uses >= 4);
+    CHECK_NEAR(total_volume(&m, 0, 0), 1.0, 1e-12);
+    svam_tetmesh_free(&ctx, &m);
+    f.V[24] = 2.0; /* outside: TetGen leaves it out, svam keeps it (unreferenced) */
+    CHECK_STATUS(svam_tet_mesh_plc(&ctx, &f.plc, NULL, &m), SVAM_OK);
+    CHECK(m.nv >= 9 && memcmp(m.V, f.V, 9 * 3 * sizeof(double)) == 0);
+    for (i = 0, uses = 0; i < 4 * m.nt; i++)
+        uses += m.T[i] == 8;
+    CHECK(uses == 0);
+    CHECK_NEAR(total_volume(&m, 0, 0), 1.0, 1e-12);
+    CHECK_NEAR(face_volume(&m), 1.0, 1e-12);
+    svam_tetmesh_free(&ctx, &m);
+}
+
 /* ---- failure classes: each an error, and this process lives on ---------------------- */
 
 static svam_status mesh_status(cube_fixture *f, svam_tetmesh *m, svam_ctx *ctx)
@@ -857,6 +885,7 @@ static const test_case cases[] = {
     T(tet_quality_bound_adds_tets_and_bounds_radius_edge_ratio),
     T(tet_preserve_boundary_keeps_the_input_triangles),
     T(tet_in_process_run_gives_the_isolated_result),
+    T(tet_free_vertices_inside_are_used_and_outside_are_kept_unreferenced),
     T(tet_self_intersecting_plc_is_refused),
     T(tet_open_surface_is_refused),
     T(tet_fewer_than_four_points_are_refused),

@@ -1,5 +1,6 @@
-/* svam/io.h — reading and writing meshes (STL binary/ASCII, OBJ, legacy VTK), and
- * all-or-nothing file writing (one file or a transaction of several).
+/* svam/io.h — reading and writing meshes (STL binary/ASCII, OBJ; writing also legacy VTK,
+ * two-material 3MF and PNG pictures), and all-or-nothing file writing (one file or a
+ * transaction of several).
  *
  * Reading
  *   svam_io_read_mesh(ctx, "part.stl", NULL, &mesh) reads a whole file; the format is
@@ -177,6 +178,42 @@ svam_status svam_io_write_vtk(svam_ctx *ctx, const char *path, const svam_tetmes
 svam_status svam_io_write_vtk_to(svam_io_writer *w, const svam_tetmesh *m,
                                  const svam_vtk_field *point_fields, size_t n_point_fields,
                                  const svam_vtk_field *cell_fields, size_t n_cell_fields);
+
+/* ---- 3MF for slicers ----------------------------------------------------------------- */
+
+/* One part of a multi-material object. */
+typedef struct svam_3mf_part {
+    const svam_mesh *mesh;  /* borrowed; coordinates in millimetres, placed as they are */
+    const char *name;       /* the part's name in the slicer; NULL = "part_<i+1>" */
+    int extruder;           /* 1-based PrusaSlicer extruder; 0 = i+1 */
+    uint32_t rgb;           /* display colour 0xRRGGBB of the part's base material */
+} svam_3mf_part;
+
+/* Write ONE object made of n_parts parts (e.g. material_1, material_2, components) as a
+ * 3MF package, so that a multi-extruder printer prints every part in place:
+ *   3D/3dmodel.model: one <object> holding every part's vertices and triangles (in part
+ *     order; coordinates baked in, "%.17g"), an identity build transform, and a
+ *     <basematerials> group with one base per part (triangles of part i use base i);
+ *   Metadata/Slic3r_PE_model.config: PrusaSlicer's volumes, part i = its triangle range
+ *     [first_i, last_i] with its name and extruder;
+ *   [Content_Types].xml and _rels/.rels of the Open Packaging Conventions.
+ * The zip is store-only with CRC-32 and a fixed 1980-01-01 timestamp: byte-reproducible.
+ * object_name NULL = "svam". Each part needs at least one triangle; checked like
+ * svam_io_write_mesh. Entries beyond 4 GiB are SVAM_E_LIMIT (no zip64). Atomic. */
+svam_status svam_io_write_3mf(svam_ctx *ctx, const char *path, const char *object_name,
+                              const svam_3mf_part *parts, size_t n_parts);
+svam_status svam_io_write_3mf_to(svam_io_writer *w, const char *object_name,
+                                 const svam_3mf_part *parts, size_t n_parts);
+
+/* ---- PNG ---------------------------------------------------------------------------- */
+
+/* Write an 8-bit RGB image: rgb is #height×#width×3 bytes, row-major from the top row,
+ * borrowed. Uncompressed (stored deflate blocks, zlib Adler-32, chunk CRC-32), so the
+ * file is about 3·width·height bytes; deterministic. Atomic. */
+svam_status svam_io_write_png(svam_ctx *ctx, const char *path, uint32_t width, uint32_t height,
+                              const uint8_t *rgb);
+svam_status svam_io_write_png_to(svam_io_writer *w, uint32_t width, uint32_t height,
+                                 const uint8_t *rgb);
 
 #ifdef __cplusplus
 }

@@ -73,4 +73,47 @@ svam_ctx *svam__writer_ctx(const svam_io_writer *w);
 /* POSIX error text, thread-safe. */
 void svam__errno_text(int err, char *buf, size_t size);
 
+/* ---- CRC-32 (ISO 3309 / zip / PNG polynomial 0xEDB88320, reflected) ------------------ */
+
+/* Fill the 256-entry table (per call: no static mutable state). */
+void svam__crc32_table(uint32_t table[256]);
+/* CRC of the data following data whose CRC was crc (start with 0), like zlib's crc32. */
+uint32_t svam__crc32(const uint32_t table[256], uint32_t crc, const void *data, size_t n);
+
+/* ---- byte sinks: the same producer run once to measure (CRC, size) and once to write -- */
+
+typedef struct svam__sink {
+    svam_io_writer *w;            /* NULL: only measure */
+    const uint32_t *crc_table;
+    uint32_t crc;
+    uint64_t size;
+} svam__sink;
+
+svam_status svam__sink_write(svam__sink *s, const void *data, size_t n);
+svam_status svam__sink_puts(svam__sink *s, const char *text);
+svam_status svam__sink_printf(svam__sink *s, const char *fmt, ...) SVAM__PRINTF(2, 3);
+svam_status svam__sink_double(svam__sink *s, double x);
+/* text with XML's five special characters escaped. */
+svam_status svam__sink_xml_text(svam__sink *s, const char *text);
+
+typedef svam_status (*svam__produce_fn)(void *user, svam__sink *s);
+
+/* ---- store-only zip archive (PKWARE APPNOTE 6.3: local headers, central directory) -- */
+
+typedef struct svam__zip {
+    svam_io_writer *w;
+    svam_ctx *ctx;
+    uint32_t crc_table[256];
+    svam__vec entries;   /* svam__zip_entry */
+    uint64_t offset;     /* bytes written so far */
+} svam__zip;
+
+void svam__zip_init(svam__zip *z, svam_io_writer *w);
+/* Add one stored entry whose bytes produce() emits (called twice: measure, then write;
+ * it must emit the same bytes both times). */
+svam_status svam__zip_add(svam__zip *z, const char *name, svam__produce_fn produce, void *user);
+/* Write the central directory. */
+svam_status svam__zip_finish(svam__zip *z);
+void svam__zip_free(svam__zip *z);
+
 #endif

@@ -27,4 +27,8 @@ module_tests += {'io': [test_io, [
   'io_write_into_missing_or_unwritable_directory_fails_cleanly',
   'io_overwrite_keeps_the_earlier_file_mode',
   'io_vtk_writes_points_tets_and_named_fields',
+  'io_3mf_is_one_object_with_two_parts_in_a_valid_stored_zip',
+  'io_3mf_prusaslicer_prints_the_parts_with_two_extruders',
+  'io_3mf_refuses_empty_or_invalid_parts',
+  'io_png_re_reads_with_valid_crcs_adler_and_identical_pixels',
 ]]}

@@ -781,7 +781,9 @@ TEST(io_every_writer_survives_failure_of_every_allocation)
     int32_t reg[1] = {5};
     svam_tetmesh tm;
     svam_vtk_field pf = {"u", pu, 1}, cf = {"grad", cg, 3};
-    const char *names[4] = {"w.stl", "w_ascii.stl", "w.obj", "w.vtk"};
+    const char *names[6] = {"w.stl", "w_ascii.stl", "w.obj", "w.vtk", "w.3mf", "w.png"};
+    svam_3mf_part part;
+    const uint8_t rgb[12] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
     const svam_mesh_format f[3] = {SVAM_FORMAT_STL_BINARY, SVAM_FORMAT_STL_ASCII,
                                    SVAM_FORMAT_OBJ};
     char path[4096];
@@ -792,7 +794,9 @@ TEST(io_every_writer_survives_failure_of_every_allocation)
     tm.T = T;
     tm.nt = 1;
     tm.region = reg;
-    for (i = 0; i < 4; i++) {
+    memset(&part, 0, sizeof part);
+    part.mesh = &w;
+    for (i = 0; i < 6; i++) {
         long k;
         int done = 0;
         path_in(path, sizeof path, fresh_tmpdir(), names[i]);
@@ -802,8 +806,14 @@ TEST(io_every_writer_survives_failure_of_every_allocation)
             svam_status s;
             test_ctx_init(&ctx, &ta);
             ta.fail_at = k;
-            s = i < 3 ? svam_io_write_mesh(&ctx, path, &w, f[i])
-                      : svam_io_write_vtk(&ctx, path, &tm, &pf, 1, &cf, 1);
+            if (i < 3)
+                s = svam_io_write_mesh(&ctx, path, &w, f[i]);
+            else if (i == 3)
+                s = svam_io_write_vtk(&ctx, path, &tm, &pf, 1, &cf, 1);
+            else if (i == 4)
+                s = svam_io_write_3mf(&ctx, path, NULL, &part, 1);
+            else
+                s = svam_io_write_png(&ctx, path, 2, 2, rgb);
             if (s == SVAM_OK)
                 done = 1;
             else
@@ -1072,6 +1082,329 @@ TEST(io_vtk_writes_points_tets_and_named_fields)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* ---- 3MF and PNG, re-read by independent readers ------------------------------------- */
+
+static uint32_t rd16(const unsigned char *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8; }
+static uint32_t rd32(const unsigned char *p) { return rd16(p) | rd16(p + 2) << 16; }
+static uint32_t rd32be(const unsigned char *p)
+{
+    return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
+}
+
+/* Bit-at-a-time CRC-32: independent of the library's table-driven one. */
+static uint32_t crc32_bitwise(uint32_t crc, const unsigned char *p, size_t n)
+{
+    size_t i;
+    int k;
+    crc = ~crc;
+    for (i = 0; i < n; i++) {
+        crc ^= p[i];
+        for (k = 0; k < 8; k++)
+            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+    }
+    return ~crc;
+}
+
+/* Find a stored zip entry by name through the central directory, checking every
+ * entry's local header, sizes and CRC. Returns its bytes (inside zip) or NULL. */
+static const unsigned char *zip_entry(const unsigned char *zip, size_t n, const char *want,
+                                      size_t *len, int *entries)
+{
+    const unsigned char *end = zip + n - 22, *cd, *found = NULL;
+    uint32_t count, i;
+    *entries = 0;
+    if (n < 22 || rd32(end) != 0x06054b50u)
+        return NULL;
+    count = rd16(end + 10);
+    cd = zip + rd32(end + 16);
+    for (i = 0; i < count; i++) {
+        uint32_t nl = rd16(cd + 28), size = rd32(cd + 24), off = rd32(cd + 42);
+        const unsigned char *lh = zip + off, *data;
+        if (rd32(cd) != 0x02014b50u || rd32(lh) != 0x04034b50u || rd16(cd + 10) != 0 ||
+            rd32(cd + 20) != size || memcmp(lh + 30, cd + 46, nl) != 0 ||
+            rd32(lh + 14) != rd32(cd + 16))
+            return NULL;
+        data = lh + 30 + nl + rd16(lh + 28);
+        if (crc32_bitwise(0, data, size) != rd32(cd + 16))
+            return NULL;
+        if (strlen(want) == nl && memcmp(cd + 46, want, nl) == 0) {
+            found = data;
+            *len = size;
+        }
+        (*entries)++;
+        cd += 46 + nl + rd16(cd + 30) + rd16(cd + 32);
+    }
+    return found;
+}
+
+static size_t count_substr(const unsigned char *p, size_t n, const char *sub)
+{
+    size_t k = strlen(sub), i, c = 0;
+    for (i = 0; i + k <= n; i++)
+        if (memcmp(p + i, sub, k) == 0)
+            c++;
+    return c;
+}
+
+static const uint32_t cube_T[36] = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4,
+                                    1, 2, 6, 1, 6, 5, 2, 3, 7, 2, 7, 6, 3, 0, 4, 3, 4, 7};
+
+/* Axis cube [x0, x0+10] × [0,10] × [0,10] into V (24 doubles). */
+static svam_mesh cube_at(double *V, double x0)
+{
+    svam_mesh m;
+    int i;
+    for (i = 0; i < 8; i++) {
+        V[3 * i] = x0 + ((i == 1 || i == 2 || i == 5 || i == 6) ? 10 : 0);
+        V[3 * i + 1] = (i == 2 || i == 3 || i == 6 || i == 7) ? 10 : 0;
+        V[3 * i + 2] = i >= 4 ? 10 : 0;
+    }
+    m.V = V;
+    m.T = (uint32_t *)cube_T;
+    m.nv = 8;
+    m.nt = 12;
+    return m;
+}
+
+static void write_two_cubes_3mf(svam_ctx *ctx, const char *path, svam_status want)
+{
+    double V1[24], V2[24];
+    svam_mesh a = cube_at(V1, 0), b = cube_at(V2, 10);
+    svam_3mf_part p[2];
+    p[0].mesh = &a;
+    p[0].name = "material_1";
+    p[0].extruder = 1;
+    p[0].rgb = 0xE04020;
+    p[1].mesh = &b;
+    p[1].name = "material <2> & co";
+    p[1].extruder = 2;
+    p[1].rgb = 0x2040E0;
+    CHECK_STATUS(svam_io_write_3mf(ctx, path, "circuit", p, 2), want);
+}
+
+TEST(io_3mf_is_one_object_with_two_parts_in_a_valid_stored_zip)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    char path[4096], path2[4096], cmd[8300];
+    unsigned char *zip;
+    const unsigned char *model, *config;
+    size_t n, nm = 0, nc = 0;
+    int entries;
+    test_ctx_init(&ctx, &ta);
+    path_in(path, sizeof path, fresh_tmpdir(), "two.3mf");
+    path_in(path2, sizeof path2, test_tmpdir(), "two_again.3mf");
+    write_two_cubes_3mf(&ctx, path, SVAM_OK);
+    write_two_cubes_3mf(&ctx, path2, SVAM_OK);
+    CHECK(same_file_bytes(path, path2)); /* byte-reproducible */
+    zip = slurp(path, &n);
+    CHECK(zip != NULL);
+    if (!zip)
+        return;
+    model = zip_entry(zip, n, "3D/3dmodel.model", &nm, &entries);
+    config = zip_entry(zip, n, "Metadata/Slic3r_PE_model.config", &nc, &entries);
+    CHECK(entries == 4);
+    CHECK(zip_entry(zip, n, "[Content_Types].xml", &nc, &entries) != NULL);
+    CHECK(zip_entry(zip, n, "_rels/.rels", &nc, &entries) != NULL);
+    config = zip_entry(zip, n, "Metadata/Slic3r_PE_model.config", &nc, &entries);
+    CHECK(model != NULL && config != NULL);
+    if (model && config) {
+        CHECK(count_substr(model, nm, "<object ") == 1);
+        CHECK(count_substr(model, nm, "<vertex ") == 16);
+        CHECK(count_substr(model, nm, "<triangle ") == 24);
+        CHECK(count_substr(model, nm, "p1=\"1\"") == 12);
+        CHECK(count_substr(model, nm, "<base ") == 2);
+        CHECK(count_substr(model, nm, "displaycolor=\"#2040E0FF\"") == 1);
+        CHECK(count_substr(model, nm, "transform=\"1 0 0 0 1 0 0 0 1 0 0 0\"") == 1);
+        CHECK(count_substr(model, nm, "name=\"material &lt;2&gt; &amp; co\"") == 1);
+        /* part 2's first triangle is offset by part 1's 8 vertices */
+        CHECK(count_substr(model, nm, "<triangle v1=\"8\" v2=\"10\" v3=\"9\" pid=\"1\" p1=\"1\"/>") == 1);
+        CHECK(count_substr(config, nc, "<volume firstid=\"0\" lastid=\"11\">") == 1);
+        CHECK(count_substr(config, nc, "<volume firstid=\"12\" lastid=\"23\">") == 1);
+        CHECK(count_substr(config, nc, "key=\"extruder\" value=\"1\"") == 1);
+        CHECK(count_substr(config, nc, "key=\"extruder\" value=\"2\"") == 1);
+    }
+    free(zip);
+    if (system("unzip -v >/dev/null 2>&1") == 0) {
+        snprintf(cmd, sizeof cmd, "unzip -tq '%s' >/dev/null 2>&1", path);
+        CHECK(system(cmd) == 0);
+    }
+    CHECK(leftovers(test_tmpdir()) == 0);
+    CHECK_NO_LEAKS(&ta);
+}
+
+/* PrusaSlicer (when installed) slices our 3MF as one object of two parts printed by
+ * two extruders: its G-code changes tools between T0 and T1. */
+TEST(io_3mf_prusaslicer_prints_the_parts_with_two_extruders)
+{
+    svam_ctx ctx;
+    char path[4096], gcode[4096], info[4096], cmd[16800];
+    unsigned char *g;
+    size_t n;
+    svam_ctx_init(&ctx);
+    if (system("command -v prusa-slicer >/dev/null 2>&1") != 0) {
+        fprintf(stderr, "prusa-slicer not installed: skipped\n");
+        return;
+    }
+    path_in(path, sizeof path, fresh_tmpdir(), "two.3mf");
+    path_in(gcode, sizeof gcode, test_tmpdir(), "two.gcode");
+    path_in(info, sizeof info, test_tmpdir(), "two.info");
+    write_two_cubes_3mf(&ctx, path, SVAM_OK);
+    snprintf(cmd, sizeof cmd,
+             "prusa-slicer --info '%s' >'%s' 2>/dev/null && prusa-slicer --export-gcode "
+             "--nozzle-diameter 0.4,0.4 --output '%s' '%s' >/dev/null 2>&1",
+             path, info, gcode, path);
+    CHECK(system(cmd) == 0);
+    g = slurp(info, &n);
+    CHECK(g && count_substr(g, n, "number_of_parts =  2") == 1);
+    CHECK(g && count_substr(g, n, "min_x = 0.000000") == 1 &&
+          count_substr(g, n, "max_x = 20.000000") == 1); /* in place, not re-arranged */
+    free(g);
+    g = slurp(gcode, &n);
+    CHECK(g != NULL);
+    if (g) {
+        CHECK(count_substr(g, n, "\nT0") > 0);
+        CHECK(count_substr(g, n, "\nT1") > 0);
+    }
+    free(g);
+}
+
+TEST(io_3mf_refuses_empty_or_invalid_parts)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    double V[24];
+    svam_mesh a = cube_at(V, 0), empty;
+    svam_3mf_part p;
+    char path[4096];
+    test_ctx_init(&ctx, &ta);
+    memset(&empty, 0, sizeof empty);
+    path_in(path, sizeof path, fresh_tmpdir(), "bad.3mf");
+    CHECK_STATUS(svam_io_write_3mf(&ctx, path, NULL, NULL, 0), SVAM_E_INVALID_ARG);
+    memset(&p, 0, sizeof p);
+    p.mesh = &empty;
+    CHECK_STATUS(svam_io_write_3mf(&ctx, path, NULL, &p, 1), SVAM_E_INVALID_ARG);
+    CHECK(strstr(ctx.message, "part 0 has no triangles") != NULL);
+    V[5] = INFINITY;
+    p.mesh = &a;
+    CHECK_STATUS(svam_io_write_3mf(&ctx, path, NULL, &p, 1), SVAM_E_INVALID_ARG);
+    CHECK(strstr(ctx.message, "non-finite") != NULL);
+    CHECK(access(path, F_OK) != 0);
+    CHECK_NO_LEAKS(&ta);
+}
+
+/* Adler-32 by its definition (RFC 1950 §9), independent of the library's. */
+static uint32_t adler_ref(const unsigned char *p, size_t n)
+{
+    uint64_t a = 1, b = 0;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        a = (a + p[i]) % 65521;
+        b = (b + a) % 65521;
+    }
+    return (uint32_t)(b << 16 | a);
+}
+
+/* Decode our PNG: signature, chunk CRCs, IHDR, stored-deflate IDAT, Adler-32, filter 0.
+ * Returns malloc'd RGB pixels or NULL on any defect. */
+static unsigned char *png_decode(const unsigned char *d, size_t n, uint32_t *w, uint32_t *h)
+{
+    static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    unsigned char *z = NULL, *raw = NULL, *rgb = NULL;
+    size_t zn = 0, pos = 8, rn = 0, i, k;
+    int ended = 0;
+    *w = *h = 0;
+    if (n < 8 || memcmp(d, sig, 8) != 0)
+        return NULL;
+    while (pos + 12 <= n && !ended) {
+        uint32_t len = rd32be(d + pos);
+        const unsigned char *type = d + pos + 4, *data = d + pos + 8;
+        if (pos + 12 + len > n || crc32_bitwise(0, type, 4 + (size_t)len) != rd32be(data + len))
+            goto bad;
+        if (memcmp(type, "IHDR", 4) == 0) {
+            if (len != 13 || data[8] != 8 || data[9] != 2 || data[12] != 0)
+                goto bad;
+            *w = rd32be(data);
+            *h = rd32be(data + 4);
+        } else if (memcmp(type, "IDAT", 4) == 0) {
+            z = (unsigned char *)realloc(z, zn + len + 1);
+            memcpy(z + zn, data, len);
+            zn += len;
+        } else if (memcmp(type, "IEND", 4) == 0) {
+            ended = 1;
+        }
+        pos += 12 + (size_t)len;
+    }
+    if (!ended || !z || zn < 6 || ((unsigned)z[0] << 8 | z[1]) % 31 != 0 || (z[0] & 0x0f) != 8)
+        goto bad;
+    raw = (unsigned char *)malloc(zn);
+    for (k = 2;;) {
+        uint32_t len, nlen;
+        int final;
+        if (k + 5 > zn || (z[k] & 6) != 0)
+            goto bad;
+        final = z[k] & 1;
+        len = rd16(z + k + 1);
+        nlen = rd16(z + k + 3);
+        if ((len ^ 0xffffu) != nlen || k + 5 + len > zn)
+            goto bad;
+        memcpy(raw + rn, z + k + 5, len);
+        rn += len;
+        k += 5 + len;
+        if (final)
+            break;
+    }
+    if (k + 4 != zn || rd32be(z + k) != adler_ref(raw, rn) || rn != (size_t)*h * (3 * *w + 1))
+        goto bad;
+    rgb = (unsigned char *)malloc((size_t)*w * *h * 3);
+    for (i = 0; i < *h; i++) {
+        if (raw[i * (3 * *w + 1)] != 0)
+            goto bad;
+        memcpy(rgb + i * 3 * *w, raw + i * (3 * *w + 1) + 1, 3 * (size_t)*w);
+    }
+    free(z);
+    free(raw);
+    return rgb;
+bad:
+    free(z);
+    free(raw);
+    free(rgb);
+    return NULL;
+}
+
+TEST(io_png_re_reads_with_valid_crcs_adler_and_identical_pixels)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    const uint32_t sizes[3][2] = {{1, 1}, {7, 3}, {301, 97}}; /* the last needs 2 blocks */
+    int s;
+    test_ctx_init(&ctx, &ta);
+    for (s = 0; s < 3; s++) {
+        uint32_t w = sizes[s][0], h = sizes[s][1], rw, rh;
+        size_t i, n;
+        unsigned char *img = (unsigned char *)malloc((size_t)w * h * 3), *file, *back;
+        char path[4096];
+        uint64_t seed = 77;
+        for (i = 0; i < (size_t)w * h * 3; i++)
+            img[i] = (unsigned char)(rng_next(&seed) & 0xff);
+        path_in(path, sizeof path, s ? test_tmpdir() : fresh_tmpdir(), "img.png");
+        CHECK_STATUS(svam_io_write_png(&ctx, path, w, h, img), SVAM_OK);
+        file = slurp(path, &n);
+        back = file ? png_decode(file, n, &rw, &rh) : NULL;
+        CHECK_MSG(back != NULL, "%ux%u: not a valid PNG", (unsigned)w, (unsigned)h);
+        if (back) {
+            CHECK(rw == w && rh == h);
+            CHECK(memcmp(back, img, (size_t)w * h * 3) == 0);
+        }
+        free(back);
+        free(file);
+        free(img);
+    }
+    CHECK_STATUS(svam_io_write_png(&ctx, "x.png", 0, 5, (const uint8_t *)"abc"), SVAM_E_INVALID_ARG);
+    CHECK(leftovers(test_tmpdir()) == 0);
+    CHECK_NO_LEAKS(&ta);
+}
+
 static const test_case cases[] = {
     T(io_hostile_files_fail_with_status_file_place_and_defect),
     T(io_hostile_buffers_fail_the_same_from_memory),
@@ -1099,6 +1432,10 @@ static const test_case cases[] = {
     T(io_write_into_missing_or_unwritable_directory_fails_cleanly),
     T(io_overwrite_keeps_the_earlier_file_mode),
     T(io_vtk_writes_points_tets_and_named_fields),
+    T(io_3mf_is_one_object_with_two_parts_in_a_valid_stored_zip),
+    T(io_3mf_prusaslicer_prints_the_parts_with_two_extruders),
+    T(io_3mf_refuses_empty_or_invalid_parts),
+    T(io_png_re_reads_with_valid_crcs_adler_and_identical_pixels),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

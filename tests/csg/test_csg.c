@@ -8,7 +8,14 @@
 #include <math.h>
 #include <string.h>
 
-static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+/* Put every vertex on the lattice of step 2^-12: the Boolean's automatic grid (a finer
+ * power of two for these sizes) then snaps nothing, so volumes are comparable exactly. */
+static void on_lattice(svam_mesh *m)
+{
+    size_t i;
+    for (i = 0; i < 3 * m->nv; i++)
+        m->V[i] = ldexp(floor(ldexp(m->V[i], 12) + 0.5), -12);
+}
 
 /* Valid solid by the project's own exact diagnosis, zero defects. */
 static int result_is_valid(svam_ctx *ctx, const svam_csg_result *r)
@@ -88,8 +95,276 @@ TEST(csg_two_offset_cubes_volume_identities)
     CHECK_NO_LEAKS(&ta);
 }
 
+
+/* kind 0 cube, 1 tetrahedron, 2 low-poly sphere; centred near the origin, size ~1 */
+static svam_status random_solid(svam_ctx *ctx, unsigned long long *rng, int kind, svam_mesh *m)
+{
+    double c[3] = {0, 0, 0}, R[9], t[3];
+    svam_status st;
+    int k;
+    if (kind == 0) {
+        double lo[3] = {-0.5, -0.5, -0.5}, hi[3] = {0.5, 0.5, 0.5};
+        st = shape_box(ctx, lo, hi, m);
+    } else if (kind == 1) {
+        st = shape_tet(ctx, c, 0.8, m);
+    } else {
+        st = shape_sphere(ctx, c, 0.6, 8 + (int)(shape_rand(rng) * 6), 5 + (int)(shape_rand(rng) * 4), m);
+    }
+    if (st)
+        return st;
+    shape_random_rotation(rng, R);
+    for (k = 0; k < 3; k++)
+        t[k] = (shape_rand(rng) - 0.5) * 0.9;
+    shape_transform(m, R, t);
+    on_lattice(m);
+    return SVAM_OK;
+}
+
+static void random_pairs(int kind_a, int kind_b, unsigned long long seed, int n)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    unsigned long long rng = seed;
+    int i, good = 0;
+    test_ctx_init(&ctx, &ta);
+    for (i = 0; i < n; i++) {
+        svam_mesh a, b;
+        memset(&a, 0, sizeof a);
+        memset(&b, 0, sizeof b);
+        CHECK_STATUS(random_solid(&ctx, &rng, kind_a, &a), SVAM_OK);
+        CHECK_STATUS(random_solid(&ctx, &rng, kind_b, &b), SVAM_OK);
+        good += check_identities(&ctx, &a, &b, 1e-9);
+        svam_mesh_free(&ctx, &a);
+        svam_mesh_free(&ctx, &b);
+    }
+    CHECK_MSG(good == n, "%d of %d pairs satisfy the identities", good, n);
+    CHECK_NO_LEAKS(&ta);
+}
+
+TEST(csg_random_cube_pairs_satisfy_volume_identities) { random_pairs(0, 0, 1, 40); }
+TEST(csg_random_tet_cube_pairs_satisfy_volume_identities) { random_pairs(1, 0, 2, 40); }
+TEST(csg_random_sphere_pairs_satisfy_volume_identities) { random_pairs(2, 2, 3, 25); }
+TEST(csg_random_sphere_tet_pairs_satisfy_volume_identities) { random_pairs(2, 1, 4, 25); }
+
+static void boxes(svam_ctx *ctx, svam_mesh *a, svam_mesh *b, const double *la, const double *ha,
+                  const double *lb, const double *hb)
+{
+    memset(a, 0, sizeof *a);
+    memset(b, 0, sizeof *b);
+    CHECK_STATUS(shape_box(ctx, la, ha, a), SVAM_OK);
+    CHECK_STATUS(shape_box(ctx, lb, hb, b), SVAM_OK);
+}
+
+/* Expected volumes of union, intersection, difference. */
+static void expect_volumes(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b, double vu,
+                           double vi, double vd)
+{
+    int ok = 1;
+    CHECK_NEAR(vol_op(ctx, a, b, SVAM_CSG_UNION, &ok), vu, 1e-12);
+    CHECK_NEAR(vol_op(ctx, a, b, SVAM_CSG_INTERSECTION, &ok), vi, 1e-12);
+    CHECK_NEAR(vol_op(ctx, a, b, SVAM_CSG_DIFFERENCE, &ok), vd, 1e-12);
+    CHECK_MSG(ok, "a Boolean failed or returned an invalid mesh");
+}
+
+TEST(csg_cubes_sharing_a_face)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, b;
+    double l0[3] = {0, 0, 0}, h0[3] = {1, 1, 1}, l1[3] = {1, 0, 0}, h1[3] = {2, 1, 1};
+    double l2[3] = {1, 0.25, 0.25}, h2[3] = {2, 0.75, 1.5};
+    test_ctx_init(&ctx, &ta);
+    boxes(&ctx, &a, &b, l0, h0, l1, h1);
+    expect_volumes(&ctx, &a, &b, 2.0, 0.0, 1.0);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    boxes(&ctx, &a, &b, l0, h0, l2, h2);
+    expect_volumes(&ctx, &a, &b, 1.0 + 0.5 * 1.25, 0.0, 1.0);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
+TEST(csg_cubes_overlapping_with_coplanar_faces)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, b;
+    double l0[3] = {0, 0, 0}, h0[3] = {1, 1, 1}, l1[3] = {0.5, 0, 0}, h1[3] = {1.5, 1, 1};
+    double l2[3] = {0.25, 0.25, 0}, h2[3] = {0.75, 0.75, 1};
+    test_ctx_init(&ctx, &ta);
+    boxes(&ctx, &a, &b, l0, h0, l1, h1);
+    expect_volumes(&ctx, &a, &b, 1.5, 0.5, 0.5);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    boxes(&ctx, &a, &b, l0, h0, l2, h2); /* a drilled through: b spans a's height exactly */
+    expect_volumes(&ctx, &a, &b, 1.0, 0.25, 0.75);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
+TEST(csg_cubes_sharing_an_edge_or_a_vertex)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, b;
+    double l0[3] = {0, 0, 0}, h0[3] = {1, 1, 1}, l1[3] = {1, 1, 0}, h1[3] = {2, 2, 1};
+    double l2[3] = {1, 1, 1}, h2[3] = {2, 2, 2};
+    int ok = 1;
+    test_ctx_init(&ctx, &ta);
+    boxes(&ctx, &a, &b, l0, h0, l1, h1);
+    CHECK_NEAR(vol_op(&ctx, &a, &b, SVAM_CSG_INTERSECTION, &ok), 0.0, 1e-12);
+    CHECK_NEAR(vol_op(&ctx, &a, &b, SVAM_CSG_DIFFERENCE, &ok), 1.0, 1e-12);
+    CHECK_NEAR(vol_op(&ctx, &a, &b, SVAM_CSG_UNION, &ok), 2.0, 1e-12);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    boxes(&ctx, &a, &b, l0, h0, l2, h2);
+    CHECK_NEAR(vol_op(&ctx, &a, &b, SVAM_CSG_INTERSECTION, &ok), 0.0, 1e-12);
+    CHECK_NEAR(vol_op(&ctx, &a, &b, SVAM_CSG_DIFFERENCE, &ok), 1.0, 1e-12);
+    CHECK_NEAR(vol_op(&ctx, &a, &b, SVAM_CSG_UNION, &ok), 2.0, 1e-12);
+    CHECK_MSG(ok, "a Boolean failed or returned an invalid mesh");
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
+TEST(csg_identical_meshes)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, b;
+    double c[3] = {0.1, 0.2, 0.3};
+    double v;
+    test_ctx_init(&ctx, &ta);
+    memset(&a, 0, sizeof a);
+    CHECK_STATUS(shape_sphere(&ctx, c, 1.0, 16, 9, &a), SVAM_OK);
+    on_lattice(&a);
+    CHECK_STATUS(svam_mesh_copy(&ctx, &a, &b), SVAM_OK);
+    v = svam_mesh_volume(&a);
+    expect_volumes(&ctx, &a, &b, v, v, 0.0);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
+TEST(csg_contained_and_disjoint)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, b;
+    double l0[3] = {0, 0, 0}, h0[3] = {4, 4, 4}, c[3] = {2, 2, 2}, c2[3] = {7, 2, 2};
+    double va, vb;
+    test_ctx_init(&ctx, &ta);
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    CHECK_STATUS(shape_box(&ctx, l0, h0, &a), SVAM_OK);
+    CHECK_STATUS(shape_sphere(&ctx, c, 1.5, 12, 7, &b), SVAM_OK);
+    on_lattice(&b);
+    va = svam_mesh_volume(&a);
+    vb = svam_mesh_volume(&b);
+    expect_volumes(&ctx, &a, &b, va, vb, va - vb);
+    svam_mesh_free(&ctx, &b);
+    CHECK_STATUS(shape_sphere(&ctx, c2, 1.5, 12, 7, &b), SVAM_OK);
+    on_lattice(&b);
+    expect_volumes(&ctx, &a, &b, va + vb, 0.0, va);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
+/* Nested shells: a thick spherical shell (outer sphere + inward inner sphere) cut by a box
+ * through its centre, and the shell Booleaned with the inner sphere it surrounds. */
+TEST(csg_nested_spheres)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh shell, inner, box;
+    double c[3] = {0, 0, 0}, lo[3] = {0, -2, -2}, hi[3] = {2, 2, 2};
+    double vs;
+    int ok = 1;
+    test_ctx_init(&ctx, &ta);
+    memset(&shell, 0, sizeof shell);
+    memset(&inner, 0, sizeof inner);
+    memset(&box, 0, sizeof box);
+    CHECK_STATUS(shape_sphere(&ctx, c, 1.0, 24, 12, &shell), SVAM_OK);
+    CHECK_STATUS(shape_sphere(&ctx, c, 0.6, 24, 12, &inner), SVAM_OK);
+    on_lattice(&inner);
+    on_lattice(&shell);
+    CHECK_STATUS(shape_append(&ctx, &shell, &inner, 1), SVAM_OK);
+    CHECK_STATUS(shape_box(&ctx, lo, hi, &box), SVAM_OK);
+    vs = svam_mesh_volume(&shell);
+    CHECK_NEAR(vol_op(&ctx, &shell, &box, SVAM_CSG_INTERSECTION, &ok), 0.5 * vs, 1e-9);
+    check_identities(&ctx, &shell, &box, 1e-9);
+    expect_volumes(&ctx, &shell, &inner, vs + svam_mesh_volume(&inner), 0.0, vs);
+    CHECK(ok);
+    svam_mesh_free(&ctx, &shell);
+    svam_mesh_free(&ctx, &inner);
+    svam_mesh_free(&ctx, &box);
+    CHECK_NO_LEAKS(&ta);
+}
+
+static int euler_characteristic(svam_ctx *ctx, const svam_mesh *m)
+{
+    /* V - E + F with vertices welded by exact position */
+    svam_mesh_report rep;
+    if (svam_mesh_diagnose(ctx, m, NULL, &rep) != SVAM_OK)
+        return 9999;
+    return (int)rep.vertices - (int)(3 * m->nt / 2) + (int)m->nt;
+}
+
+/* Menger sponge level 2 (genus 72... its surface has Euler characteristic
+ * 2 - 2g). Intersect with a box containing it: same solid, same topology; intersect with
+ * the lower half: volume halves. */
+TEST(csg_menger_sponge_level2_keeps_its_genus)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh sp, box, big;
+    svam_csg_result r;
+    double lo[3] = {-1, -1, -1}, hi[3] = {10, 10, 10}, lo2[3] = {-1, -1, -1}, hi2[3] = {10, 10, 4.5};
+    int chi_in, chi_out;
+    double v;
+    test_ctx_init(&ctx, &ta);
+    memset(&sp, 0, sizeof sp);
+    memset(&box, 0, sizeof box);
+    memset(&big, 0, sizeof big);
+    CHECK_STATUS(shape_menger(&ctx, 2, 9.0, &sp), SVAM_OK);
+    CHECK_STATUS(shape_box(&ctx, lo, hi, &big), SVAM_OK);
+    CHECK_STATUS(shape_box(&ctx, lo2, hi2, &box), SVAM_OK);
+    v = svam_mesh_volume(&sp);
+    CHECK_NEAR(v, 400.0, 1e-12);
+    chi_in = euler_characteristic(&ctx, &sp);
+    CHECK_STATUS(svam_csg_boolean(&ctx, &sp, &big, SVAM_CSG_INTERSECTION, NULL, &r), SVAM_OK);
+    CHECK(result_is_valid(&ctx, &r));
+    CHECK_NEAR(svam_mesh_volume(&r.mesh), 400.0, 1e-12);
+    chi_out = euler_characteristic(&ctx, &r.mesh);
+    CHECK_MSG(chi_in == chi_out, "chi %d vs %d", chi_in, chi_out);
+    CHECK(chi_in == 2 - 2 * 81);
+    svam_csg_result_free(&ctx, &r);
+    CHECK_STATUS(svam_csg_boolean(&ctx, &sp, &box, SVAM_CSG_INTERSECTION, NULL, &r), SVAM_OK);
+    CHECK(result_is_valid(&ctx, &r));
+    CHECK_NEAR(svam_mesh_volume(&r.mesh), 200.0, 1e-12);
+    svam_csg_result_free(&ctx, &r);
+    svam_mesh_free(&ctx, &sp);
+    svam_mesh_free(&ctx, &box);
+    svam_mesh_free(&ctx, &big);
+    CHECK_NO_LEAKS(&ta);
+}
+
 static const test_case cases[] = {
     T(csg_two_offset_cubes_volume_identities),
+    T(csg_random_cube_pairs_satisfy_volume_identities),
+    T(csg_random_tet_cube_pairs_satisfy_volume_identities),
+    T(csg_random_sphere_pairs_satisfy_volume_identities),
+    T(csg_random_sphere_tet_pairs_satisfy_volume_identities),
+    T(csg_cubes_sharing_a_face),
+    T(csg_cubes_overlapping_with_coplanar_faces),
+    T(csg_cubes_sharing_an_edge_or_a_vertex),
+    T(csg_identical_meshes),
+    T(csg_contained_and_disjoint),
+    T(csg_nested_spheres),
+    T(csg_menger_sponge_level2_keeps_its_genus),
 };
 
 int main(int argc, char **argv)

@@ -1,15 +1,16 @@
 /* geom/bvh.c — bounding-volume hierarchy over axis-aligned boxes: box queries, all
  * overlapping pairs of one tree (self) or two trees.
- * Based on: top-down median-split BVH (Kay & Kajiya 1986; Ericson, "Real-Time Collision
- * Detection", 2005, ch. 6) and simultaneous descent of two trees for pair queries. */
+ * Based on: linear BVH over the Morton order of the box centres (Lauterbach et al.,
+ * "Fast BVH construction on GPUs", 2009), split at the middle of each range; simultaneous
+ * descent of two trees for pair queries (Ericson, "Real-Time Collision Detection", 2005,
+ * ch. 6). */
 #include "internal.h"
 
 #define LEAF_SIZE 4
 
 typedef struct build_state {
     svam__bvh *b;
-    double *centre; /* #n×3 box centres */
-    size_t next;    /* next free node */
+    size_t next; /* next free node */
 } build_state;
 
 static int box_overlap(const double *a, const double *b)
@@ -18,99 +19,95 @@ static int box_overlap(const double *a, const double *b)
            b[2] <= a[5];
 }
 
-/* (centre[axis], index) total order, so the split never depends on the algorithm */
-static int less_on(const double *centre, int axis, uint32_t i, uint32_t j)
+static void box_union(const double *a, const double *b, double *out)
 {
-    double a = centre[3 * (size_t)i + (size_t)axis], b = centre[3 * (size_t)j + (size_t)axis];
-    return a < b || (a == b && i < j);
-}
-
-/* Quickselect: put the k-th smallest of p[0..n) at p[k], smaller ones before it. */
-static void select_kth(const double *centre, int axis, uint32_t *p, size_t n, size_t k)
-{
-    size_t lo = 0, hi = n - 1;
-    while (hi > lo) {
-        size_t mid = lo + (hi - lo) / 2, i, j;
-        uint32_t pivot, tmp;
-        /* median of three keeps sorted inputs (common: meshes in scan order) linear */
-        if (less_on(centre, axis, p[mid], p[lo]))
-            tmp = p[mid], p[mid] = p[lo], p[lo] = tmp;
-        if (less_on(centre, axis, p[hi], p[lo]))
-            tmp = p[hi], p[hi] = p[lo], p[lo] = tmp;
-        if (less_on(centre, axis, p[hi], p[mid]))
-            tmp = p[hi], p[hi] = p[mid], p[mid] = tmp;
-        pivot = p[mid];
-        i = lo;
-        j = hi;
-        while (i <= j) {
-            while (less_on(centre, axis, p[i], pivot))
-                i++;
-            while (less_on(centre, axis, pivot, p[j]))
-                j--;
-            if (i <= j) {
-                tmp = p[i], p[i] = p[j], p[j] = tmp;
-                i++;
-                if (j == 0)
-                    break;
-                j--;
-            }
-        }
-        if (k <= j)
-            hi = j;
-        else if (k >= i)
-            lo = i;
-        else
-            return;
-    }
-}
-
-static void node_box(const svam__bvh *b, size_t first, size_t count, double *out)
-{
-    size_t i;
     int k;
     for (k = 0; k < 3; k++) {
-        out[k] = b->box[6 * (size_t)b->perm[first] + (size_t)k];
-        out[k + 3] = b->box[6 * (size_t)b->perm[first] + 3 + (size_t)k];
-    }
-    for (i = first + 1; i < first + count; i++) {
-        const double *q = b->box + 6 * (size_t)b->perm[i];
-        for (k = 0; k < 3; k++) {
-            if (q[k] < out[k])
-                out[k] = q[k];
-            if (q[k + 3] > out[k + 3])
-                out[k + 3] = q[k + 3];
-        }
+        out[k] = a[k] < b[k] ? a[k] : b[k];
+        out[k + 3] = a[k + 3] > b[k + 3] ? a[k + 3] : b[k + 3];
     }
 }
 
-/* Recursion depth is about log2(n / LEAF_SIZE): the median split halves every range. */
+/* Spread the low 21 bits of x so that there are two zero bits between any two. */
+static uint64_t spread3(uint64_t x)
+{
+    x &= 0x1FFFFF;
+    x = (x | x << 32) & 0x1F00000000FFFFull;
+    x = (x | x << 16) & 0x1F0000FF0000FFull;
+    x = (x | x << 8) & 0x100F00F00F00F00Full;
+    x = (x | x << 4) & 0x10C30C30C30C30C3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+}
+
+/* Morton code of the box centre quantised on a 2^21 grid over the centres' bounds */
+static uint64_t morton(const double *box, const double *lo, const double *scale)
+{
+    uint64_t code = 0;
+    int k;
+    for (k = 0; k < 3; k++) {
+        double c = 0.5 * box[k] + 0.5 * box[k + 3];
+        double q = (c - lo[k]) * scale[k];
+        uint64_t u = q <= 0 ? 0 : q >= 2097151.0 ? 2097151u : (uint64_t)q;
+        code |= spread3(u) << k;
+    }
+    return code;
+}
+
+/* Recursion depth is about log2(n / LEAF_SIZE): every range is halved. */
 static void build_node(build_state *s, size_t node, size_t first, size_t count)
 {
     svam__bvh *b = s->b;
     double *nb = b->nbox + 6 * node;
-    node_box(b, first, count, nb);
     if (count <= LEAF_SIZE) {
+        size_t i;
         b->left[node] = SVAM_NONE;
         b->first[node] = (uint32_t)first;
         b->count[node] = (uint32_t)count;
+        memcpy(nb, b->box + 6 * first, 6 * sizeof *nb);
+        for (i = first + 1; i < first + count; i++)
+            box_union(nb, b->box + 6 * i, nb);
     } else {
-        double ext[3];
-        int axis = 0, k;
         size_t half = count / 2, l = s->next;
-        for (k = 0; k < 3; k++)
-            ext[k] = nb[k + 3] - nb[k];
-        if (ext[1] > ext[axis])
-            axis = 1;
-        if (ext[2] > ext[axis])
-            axis = 2;
-        select_kth(s->centre, axis, b->perm + first, count, half);
         s->next += 2;
         b->left[node] = (uint32_t)l;
         b->first[node] = (uint32_t)first;
         b->count[node] = 0;
         build_node(s, l, first, half);
         build_node(s, l + 1, first + half, count - half);
+        box_union(b->nbox + 6 * l, b->nbox + 6 * (l + 1), nb);
     }
+}
+
+/* Order the boxes along the Morton curve of their centres (ties by index). */
+static svam_status morton_order(svam_ctx *ctx, const double *boxes, size_t n, uint32_t *perm)
+{
+    double lo[3], hi[3], scale[3];
+    uint64_t *code = (uint64_t *)svam__malloc_array(ctx, n, sizeof *code);
+    size_t i;
+    int k;
+    svam_status st;
+    if (!code)
+        return svam__nomem(ctx, "BVH");
+    for (k = 0; k < 3; k++)
+        lo[k] = hi[k] = 0.5 * boxes[k] + 0.5 * boxes[k + 3];
+    for (i = 1; i < n; i++)
+        for (k = 0; k < 3; k++) {
+            double c = 0.5 * boxes[6 * i + (size_t)k] + 0.5 * boxes[6 * i + 3 + (size_t)k];
+            if (c < lo[k])
+                lo[k] = c;
+            if (c > hi[k])
+                hi[k] = c;
+        }
+    for (k = 0; k < 3; k++)
+        scale[k] = hi[k] > lo[k] ? 2097151.0 / (hi[k] - lo[k]) : 0.0;
+    for (i = 0; i < n; i++) {
+        perm[i] = (uint32_t)i;
+        code[i] = morton(boxes + 6 * i, lo, scale);
+    }
+    st = svam__radix_sort_u64(ctx, code, perm, n, (uint64_t)1 << 63);
+    svam__free(ctx, code);
+    return st;
 }
 
 void svam__bvh_free(svam_ctx *ctx, svam__bvh *b)
@@ -128,6 +125,7 @@ svam_status svam__bvh_build(svam_ctx *ctx, const double *boxes, size_t n, svam__
 {
     build_state s;
     size_t i, maxnodes = n ? 2 * n : 1;
+    svam_status st;
     memset(out, 0, sizeof *out);
     if (n >= (size_t)UINT32_MAX / 2)
         return svam__fail(ctx, SVAM_E_LIMIT, "too many boxes for the BVH (%zu)", n);
@@ -138,30 +136,23 @@ svam_status svam__bvh_build(svam_ctx *ctx, const double *boxes, size_t n, svam__
     out->count = (uint32_t *)svam__malloc_array(ctx, maxnodes, sizeof(uint32_t));
     out->perm = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
     out->box = (double *)svam__malloc_array(ctx, 6 * n, sizeof(double));
-    s.centre = (double *)svam__malloc_array(ctx, 3 * n, sizeof(double));
-    if (!out->nbox || !out->left || !out->first || !out->count || !out->perm || !out->box ||
-        !s.centre) {
-        svam__free(ctx, s.centre);
+    if (!out->nbox || !out->left || !out->first || !out->count || !out->perm || !out->box) {
         svam__bvh_free(ctx, out);
         return svam__nomem(ctx, "BVH");
     }
-    if (n == 0) {
-        svam__free(ctx, s.centre);
-        out->nnodes = 0;
+    if (n == 0)
         return SVAM_OK;
+    st = morton_order(ctx, boxes, n, out->perm);
+    if (st != SVAM_OK) {
+        svam__bvh_free(ctx, out);
+        return st;
     }
-    memcpy(out->box, boxes, 6 * n * sizeof(double));
-    for (i = 0; i < n; i++) {
-        int k;
-        out->perm[i] = (uint32_t)i;
-        for (k = 0; k < 3; k++)
-            s.centre[3 * i + (size_t)k] = 0.5 * boxes[6 * i + (size_t)k] + 0.5 * boxes[6 * i + 3 + (size_t)k];
-    }
+    for (i = 0; i < n; i++) /* leaf order keeps the traversal's memory access local */
+        memcpy(out->box + 6 * i, boxes + 6 * (size_t)out->perm[i], 6 * sizeof(double));
     s.b = out;
     s.next = 1;
     build_node(&s, 0, 0, n);
     out->nnodes = s.next;
-    svam__free(ctx, s.centre);
     return SVAM_OK;
 }
 
@@ -188,7 +179,7 @@ svam_status svam__bvh_query(svam_ctx *ctx, const svam__bvh *b, const double q[6]
         if (b->left[nd] == SVAM_NONE) {
             uint32_t i;
             for (i = b->first[nd]; i < b->first[nd] + b->count[nd] && st == SVAM_OK; i++)
-                if (box_overlap(b->box + 6 * (size_t)b->perm[i], q))
+                if (box_overlap(b->box + 6 * (size_t)i, q))
                     st = fn(user, b->perm[i]);
         } else {
             uint32_t kids[2];
@@ -208,10 +199,10 @@ static svam_status leaf_pairs(const svam__bvh *a, uint32_t na, const svam__bvh *
     svam_status st = SVAM_OK;
     for (i = a->first[na]; i < a->first[na] + a->count[na]; i++) {
         uint32_t j0 = self && na == nb ? i + 1 : b->first[nb];
-        const double *bi = a->box + 6 * (size_t)a->perm[i];
+        const double *bi = a->box + 6 * (size_t)i;
         for (j = j0; j < b->first[nb] + b->count[nb]; j++) {
             uint32_t x = a->perm[i], y = b->perm[j];
-            if (!box_overlap(bi, b->box + 6 * (size_t)y))
+            if (!box_overlap(bi, b->box + 6 * (size_t)j))
                 continue;
             if (self && y < x) {
                 uint32_t t = x;

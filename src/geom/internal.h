@@ -95,8 +95,9 @@ svam_status svam__find_duplicates(svam_ctx *ctx, const svam__topo *tp, uint32_t 
 /* ---- BVH over axis-aligned boxes ---------------------------------------------------- */
 
 /* Boxes are {xmin, ymin, zmin, xmax, ymax, zmax}; overlap is of CLOSED boxes (touching
- * counts). Build: top-down median split of the box centres along the widest axis; leaves
- * hold at most 4 boxes. Deterministic (ties by box index). */
+ * counts; exact comparisons of the given doubles). Build: boxes ordered along the Morton
+ * curve of their centres (ties by index), ranges halved; leaves hold at most 4 boxes.
+ * Deterministic. */
 typedef struct svam__bvh {
     size_t n;          /* boxes */
     size_t nnodes;
@@ -105,7 +106,7 @@ typedef struct svam__bvh {
     uint32_t *first;   /* #nnodes: leaf range start in perm */
     uint32_t *count;   /* #nnodes: leaf box count (0 for inner nodes) */
     uint32_t *perm;    /* #n box indices in leaf order */
-    double *box;       /* #n×6 copy of the input boxes */
+    double *box;       /* #n×6 copy of the input boxes in leaf order: box of perm[i] at 6i */
 } svam__bvh;
 
 svam_status svam__bvh_build(svam_ctx *ctx, const double *boxes, size_t n, svam__bvh *out);

@@ -68,39 +68,43 @@ double svam_mesh_volume(const svam_mesh *m)
 svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, size_t n,
                                  uint64_t maxkey)
 {
-    uint64_t *k2;
+    uint64_t *k2, *tk;
     uint32_t *v2, *cnt, *tv;
-    uint64_t *tk;
-    unsigned shift;
+    unsigned npass = 0, p;
+    size_t i;
     int swapped = 0;
     if (n < 2)
         return SVAM_OK;
+    while (npass * RADIX_BITS < 64 && (maxkey >> (npass * RADIX_BITS)) != 0)
+        npass++;
     k2 = (uint64_t *)svam__malloc_array(ctx, n, sizeof *k2);
     v2 = (uint32_t *)svam__malloc_array(ctx, n, sizeof *v2);
-    cnt = (uint32_t *)svam__malloc_array(ctx, RADIX_SIZE, sizeof *cnt);
+    cnt = (uint32_t *)svam__calloc(ctx, (size_t)RADIX_SIZE * (npass ? npass : 1), sizeof *cnt);
     if (!k2 || !v2 || !cnt) {
         svam__free(ctx, k2);
         svam__free(ctx, v2);
         svam__free(ctx, cnt);
         return svam__nomem(ctx, "radix sort");
     }
-    for (shift = 0; shift < 64 && (maxkey >> shift) != 0; shift += RADIX_BITS) {
-        size_t i;
-        uint32_t sum = 0;
-        memset(cnt, 0, RADIX_SIZE * sizeof *cnt);
-        for (i = 0; i < n; i++)
-            cnt[(keys[i] >> shift) & (RADIX_SIZE - 1)]++;
-        if (cnt[(keys[0] >> shift) & (RADIX_SIZE - 1)] == n)
+    /* all digit histograms in one read of the keys */
+    for (i = 0; i < n; i++)
+        for (p = 0; p < npass; p++)
+            cnt[p * RADIX_SIZE + ((keys[i] >> (p * RADIX_BITS)) & (RADIX_SIZE - 1))]++;
+    for (p = 0; p < npass; p++) {
+        uint32_t *c = cnt + p * RADIX_SIZE, sum = 0;
+        unsigned shift = p * RADIX_BITS;
+        size_t d;
+        if (c[(keys[0] >> shift) & (RADIX_SIZE - 1)] == n)
             continue; /* one digit value only: the pass would not move anything */
-        for (i = 0; i < RADIX_SIZE; i++) {
-            uint32_t c = cnt[i];
-            cnt[i] = sum;
-            sum += c;
+        for (d = 0; d < RADIX_SIZE; d++) {
+            uint32_t x = c[d];
+            c[d] = sum;
+            sum += x;
         }
         for (i = 0; i < n; i++) {
-            uint32_t d = cnt[(keys[i] >> shift) & (RADIX_SIZE - 1)]++;
-            k2[d] = keys[i];
-            v2[d] = vals[i];
+            uint32_t at = c[(keys[i] >> shift) & (RADIX_SIZE - 1)]++;
+            k2[at] = keys[i];
+            v2[at] = vals[i];
         }
         tk = keys, keys = k2, k2 = tk;
         tv = vals, vals = v2, v2 = tv;
@@ -149,61 +153,80 @@ svam_status svam__mesh_validate(svam_ctx *ctx, const svam_mesh *m)
     return SVAM_OK;
 }
 
-/* Sort vertex indices lexicographically by (x, y, z, index): three stable passes. */
-static svam_status sort_vertices(svam_ctx *ctx, const double *V, size_t nv, uint32_t *order)
-{
-    uint64_t *keys = (uint64_t *)svam__malloc_array(ctx, nv ? nv : 1, sizeof *keys);
-    size_t i;
-    int axis;
-    svam_status st = SVAM_OK;
-    if (!keys)
-        return svam__nomem(ctx, "weld");
-    for (i = 0; i < nv; i++)
-        order[i] = (uint32_t)i;
-    for (axis = 2; axis >= 0 && st == SVAM_OK; axis--) {
-        for (i = 0; i < nv; i++)
-            keys[i] = svam__double_key(V[3 * (size_t)order[i] + (size_t)axis]);
-        st = svam__radix_sort_u64(ctx, keys, order, nv, UINT64_MAX);
-    }
-    svam__free(ctx, keys);
-    return st;
-}
-
 static int same_point(const double *a, const double *b)
 {
     return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
 }
 
+/* A fixed 64-bit mix of the three coordinate keys (equal points, equal hashes; the hash
+ * only groups candidates, equality is decided on the coordinates). */
+static uint64_t point_hash(const double *p)
+{
+    uint64_t h = 0x9E3779B97F4A7C15ull;
+    int k;
+    for (k = 0; k < 3; k++) {
+        h ^= svam__double_key(p[k]);
+        h *= 0xBF58476D1CE4E5B9ull;
+        h ^= h >> 31;
+        h *= 0x94D049BB133111EBull;
+        h ^= h >> 29;
+    }
+    return h;
+}
+
+/* vid[v] = smallest index with the same coordinates as v */
+static svam_status weld_groups(svam_ctx *ctx, const double *V, size_t nv, uint32_t *vid)
+{
+    uint64_t *keys = (uint64_t *)svam__malloc_array(ctx, nv, sizeof *keys);
+    uint32_t *order = (uint32_t *)svam__malloc_array(ctx, nv, sizeof *order);
+    size_t i, run, j, k;
+    svam_status st;
+    if (!keys || !order) {
+        svam__free(ctx, keys);
+        svam__free(ctx, order);
+        return svam__nomem(ctx, "weld");
+    }
+    for (i = 0; i < nv; i++) {
+        keys[i] = point_hash(V + 3 * i);
+        order[i] = (uint32_t)i;
+    }
+    st = svam__radix_sort_u64(ctx, keys, order, nv, UINT64_MAX);
+    /* runs of equal hash are in index order; inside a run (almost always one point),
+     * each vertex joins the first earlier one with equal coordinates */
+    for (run = 0; st == SVAM_OK && run < nv; run = j) {
+        for (j = run + 1; j < nv && keys[j] == keys[run]; j++)
+            ;
+        for (i = run; i < j; i++) {
+            uint32_t v = order[i];
+            vid[v] = v;
+            for (k = run; k < i; k++)
+                if (vid[order[k]] == order[k] && same_point(V + 3 * (size_t)v, V + 3 * (size_t)order[k])) {
+                    vid[v] = order[k];
+                    break;
+                }
+        }
+    }
+    svam__free(ctx, keys);
+    svam__free(ctx, order);
+    return st;
+}
+
 svam_status svam__weld_exact(svam_ctx *ctx, const double *V, size_t nv, uint32_t **vid_out,
                              uint32_t **rep_out, size_t *nu_out)
 {
-    uint32_t *order, *vid, *rep;
+    uint32_t *vid, *rep;
     size_t i, nu = 0;
     svam_status st;
     *vid_out = *rep_out = NULL;
     *nu_out = 0;
-    order = (uint32_t *)svam__malloc_array(ctx, nv, sizeof *order);
     vid = (uint32_t *)svam__malloc_array(ctx, nv, sizeof *vid);
-    if (!order || !vid) {
-        svam__free(ctx, order);
-        svam__free(ctx, vid);
+    if (!vid)
         return svam__nomem(ctx, "weld");
-    }
-    st = sort_vertices(ctx, V, nv, order);
+    st = weld_groups(ctx, V, nv, vid);
     if (st != SVAM_OK) {
-        svam__free(ctx, order);
         svam__free(ctx, vid);
         return st;
     }
-    /* vid[i] = smallest index with the same point (first of its sorted run) */
-    for (i = 0; i < nv; i++) {
-        uint32_t v = order[i];
-        if (i > 0 && same_point(V + 3 * (size_t)v, V + 3 * (size_t)order[i - 1]))
-            vid[v] = vid[order[i - 1]];
-        else
-            vid[v] = v;
-    }
-    svam__free(ctx, order);
     for (i = 0; i < nv; i++)
         if (vid[i] == i)
             nu++;

@@ -1,10 +1,37 @@
 # tests/geom — the predicates block (test_predicates) goes first, owned by the predicates
 # work; the mesh block below is independent of it.
 
-# ---- mesh core (mesh.c, diagnose.c, repair.c, bvh.c) ----
-test_mesh = executable('test_mesh', files('test_mesh.c', 'mesh_gen.c'),
+# ---- exact predicates and segment/triangle intersection (predicates.c, tritri.c) ----
+test_predicates = executable('test_predicates', files('test_predicates.c'),
   include_directories: [inc, include_directories('..')], link_with: harness,
   dependencies: [geom_dep, m_dep])
+module_tests += {'predicates': [test_predicates, [
+  'predicates_sign_conventions_match_the_header_on_textbook_cases',
+  'predicates_orient_signs_match_bigint_on_random_inputs',
+  'predicates_incircle_insphere_signs_match_bigint_on_random_inputs',
+  'predicates_orient_signs_match_bigint_near_lines_and_planes',
+  'predicates_incircle_insphere_signs_match_bigint_near_circles_and_spheres',
+  'predicates_exact_zero_on_cospherical_and_coplanar_points_with_inexact_differences',
+  'predicates_signs_match_bigint_on_integer_grids_and_lattice_spheres',
+  'predicates_signs_match_bigint_at_extreme_magnitudes',
+  'predicates_antisymmetric_under_swaps_and_invariant_under_exact_translation',
+  'predicates_exact_products_fail_if_arithmetic_is_fma_contracted',
+  'predicates_insphere_sos_matches_the_perturbed_bigint_determinant',
+  'predicates_insphere_sos_is_definite_and_antisymmetric_on_cospherical_points',
+  'predicates_insphere_sos_triangulates_cube_corners_grids_and_lattice_spheres',
+  'predicates_incircle3d_sos_triangulates_a_tilted_square_lattice',
+  'predicates_incircle3d_sos_agrees_with_insphere_sos_for_any_apex',
+  'tritri_segment_triangle_matches_separating_axis_reference',
+  'tritri_closed_intersection_matches_separating_axis_reference',
+  'tritri_improper_matches_cone_and_side_references_for_shared_vertices',
+  'tritri_hand_cases_crossing_touching_sharing_and_coplanar',
+]]}
+
+# ---- mesh core (mesh.c, diagnose.c, repair.c, bvh.c) ----
+# the `svam check` command is compiled in to test it without the rest of the CLI
+test_mesh = executable('test_mesh', files('test_mesh.c', 'mesh_gen.c', '../../src/cli/cmd_check.c'),
+  include_directories: [inc, include_directories('..')], link_with: harness,
+  dependencies: [geom_dep, io_dep, m_dep])
 module_tests += {'mesh': [test_mesh, [
   'mesh_cube_is_a_valid_solid_with_exact_volume',
   'mesh_volume_is_exact_far_from_the_origin',
@@ -29,4 +56,5 @@ module_tests += {'mesh': [test_mesh, [
   'mesh_bvh_finds_exactly_the_overlapping_box_pairs',
   'mesh_diagnose_survives_every_allocation_failure',
   'mesh_repair_survives_every_allocation_failure',
+  'check_command_exit_status_and_json_keys',
 ]]}

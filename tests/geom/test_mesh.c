@@ -1,6 +1,10 @@
 /* tests/geom/test_mesh.c — mesh core: exact diagnosis counts on hand-built meshes,
- * repairs, BVH against brute force, allocation-failure injection. */
+ * repairs, BVH against brute force, allocation-failure injection, `svam check`. */
+#define _XOPEN_SOURCE 700
 #include "harness.h"
+#include "svam/io.h"
+#include <fcntl.h>
+#include <unistd.h>
 #include "mesh_gen.h"
 #include "svam/mesh.h"
 #include "geom/internal.h"
@@ -718,6 +722,105 @@ TEST(mesh_repair_survives_every_allocation_failure)
     gen_free(&g);
 }
 
+/* ---- svam check ------------------------------------------------------------------- */
+
+int svam_cli_check(int argc, char **argv);
+
+static void write_mesh(const char *path, const svam_mesh *m)
+{
+    svam_ctx ctx;
+    svam_ctx_init(&ctx);
+    CHECK_MSG(svam_io_write_mesh(&ctx, path, m, SVAM_FORMAT_AUTO) == SVAM_OK, "%s", ctx.message);
+}
+
+/* Run `svam check ARGS`, stdout captured into out (NUL-terminated). Returns the status. */
+static int run_check(char *out, size_t size, int argc, char **argv)
+{
+    char path[1024];
+    int saved, fd, rc;
+    ssize_t n;
+    snprintf(path, sizeof path, "%s/check_stdout.txt", test_tmpdir());
+    fflush(stdout);
+    saved = dup(1);
+    fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    close(fd);
+    rc = svam_cli_check(argc, argv);
+    fflush(stdout);
+    dup2(saved, 1);
+    close(saved);
+    fd = open(path, O_RDONLY);
+    n = read(fd, out, size - 1);
+    close(fd);
+    out[n > 0 ? n : 0] = '\0';
+    return rc;
+}
+
+TEST(check_command_exit_status_and_json_keys)
+{
+    static const char *keys[] = {"\"file\":", "\"triangles\":12", "\"vertices\":8",
+                                 "\"boundary_edges\":0", "\"nonmanifold_edges\":0",
+                                 "\"misoriented_edges\":0", "\"nonmanifold_vertices\":0",
+                                 "\"degenerate_triangles\":0", "\"duplicate_triangles\":0",
+                                 "\"self_intersections\":0", "\"shells\":1", "\"closed\":true",
+                                 "\"oriented\":true", "\"outward\":true", "\"volume\":1,",
+                                 "\"bbox\":[0,0,0,1,1,1]"};
+    char cube[512], open_[512], flip[512], fixed[512], missing[512], out[8192];
+    gen_mesh g;
+    size_t i;
+    uint32_t x;
+    snprintf(cube, sizeof cube, "%s/check_cube.stl", test_tmpdir());
+    snprintf(open_, sizeof open_, "%s/check_open.obj", test_tmpdir());
+    snprintf(flip, sizeof flip, "%s/check_flip.stl", test_tmpdir());
+    snprintf(fixed, sizeof fixed, "%s/check_fixed.stl", test_tmpdir());
+    snprintf(missing, sizeof missing, "%s/check_missing.stl", test_tmpdir());
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 1, 0);
+    write_mesh(cube, &g.m);
+    g.m.nt = 10;
+    write_mesh(open_, &g.m);
+    g.m.nt = 12;
+    x = g.m.T[3 * 5 + 1], g.m.T[3 * 5 + 1] = g.m.T[3 * 5 + 2], g.m.T[3 * 5 + 2] = x;
+    write_mesh(flip, &g.m);
+    gen_free(&g);
+    {
+        char *argv[] = {"check", "--json", cube, NULL};
+        CHECK(run_check(out, sizeof out, 3, argv) == 0);
+        for (i = 0; i < sizeof keys / sizeof keys[0]; i++)
+            CHECK_MSG(strstr(out, keys[i]) != NULL, "%s missing in %s", keys[i], out);
+        CHECK(out[0] == '{' && strchr(out, '\n') == out + strlen(out) - 1);
+    }
+    {
+        char *argv[] = {"check", cube, open_, NULL};
+        CHECK(run_check(out, sizeof out, 3, argv) == 1);
+        CHECK_MSG(strstr(out, "4 boundary edges, the mesh is open") != NULL, "%s", out);
+    }
+    {
+        char *argv[] = {"check", "--json", cube, missing, open_, NULL};
+        CHECK(run_check(out, sizeof out, 5, argv) == 2);
+        CHECK(strstr(out, "\"boundary_edges\":4") != NULL); /* the others are still checked */
+    }
+    {
+        char *argv[] = {"check", "--bogus", cube, NULL};
+        CHECK(run_check(out, sizeof out, 3, argv) == 2);
+    }
+    {
+        char *argv[] = {"check", "--repair", "weld,nonsense", "-o", fixed, flip, NULL};
+        CHECK(run_check(out, sizeof out, 6, argv) == 2);
+    }
+    {
+        char *argv[] = {"check", "--repair", "weld=0.001,degenerate,duplicates,orient", "-o",
+                        fixed, flip, NULL};
+        CHECK(run_check(out, sizeof out, 6, argv) == 0);
+        CHECK_MSG(strstr(out, "flipped 1 triangles") != NULL, "%s", out);
+    }
+    {
+        char *argv[] = {"check", "--json", fixed, NULL};
+        CHECK(run_check(out, sizeof out, 3, argv) == 0);
+        CHECK(strstr(out, "\"solid\":true") != NULL);
+    }
+}
+
 static const test_case cases[] = {
     T(mesh_cube_is_a_valid_solid_with_exact_volume),
     T(mesh_volume_is_exact_far_from_the_origin),
@@ -742,6 +845,7 @@ static const test_case cases[] = {
     T(mesh_bvh_finds_exactly_the_overlapping_box_pairs),
     T(mesh_diagnose_survives_every_allocation_failure),
     T(mesh_repair_survives_every_allocation_failure),
+    T(check_command_exit_status_and_json_keys),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

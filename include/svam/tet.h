@@ -10,7 +10,8 @@
  *      duplicate vertices, every facet edge shared by at least two facets (the surface
  *      is closed; internal interface facets may meet along an edge in any number), no
  *      two facets intersecting except in a shared vertex or edge (exact predicates),
- *      hole and region points neither on a facet nor outside (see svam_tet_mesh_plc);
+ *      no vertex outside every facet lying on one, hole and region points neither on
+ *      a facet nor outside (see svam_tet_mesh_plc);
  *   2. runs TetGen in a forked child process that sends the mesh back through a pipe,
  *      so that a crash, an abort or a runaway refinement cannot take the caller down
  *      (it becomes SVAM_E_TETGEN or SVAM_E_LIMIT with a message, including TetGen's own

@@ -7,6 +7,7 @@
 #include "core/internal.h"
 #include "svam/mesh.h"
 #include "svam/predicates.h"
+#include "geom/internal.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -169,56 +170,149 @@ static int ray_meets(const double *a, const double *b, const double *c, const do
     return d == 0 || d * n * dir < 0;
 }
 
-static svam_status check_point_inside(svam_ctx *ctx, const svam_plc *plc, const double *p,
-                                      const char *kind, size_t idx, const double bbox[6])
+/* A point tested against the facets the BVH finds near it. */
+typedef struct probe {
+    const svam_plc *plc;
+    const double *p;
+    int ax, dir;      /* the ray along axis ax in direction dir; ax < 0: "on a facet?" */
+    int hit;
+    uint32_t facet;
+} probe;
+
+static svam_status probe_facet(void *user, uint32_t t)
 {
-    size_t t;
-    int ax, dir, met[6] = {0, 0, 0, 0, 0, 0}, k;
-    for (k = 0; k < 3; k++)
-        if (!(p[k] > bbox[k] && p[k] < bbox[3 + k]))
-            return svam__fail(ctx, SVAM_E_INVALID_ARG,
-                              "PLC: %s point %lu (%g, %g, %g) is outside the surface's bounding box",
-                              kind, (unsigned long)idx, p[0], p[1], p[2]);
-    for (t = 0; t < plc->nt; t++) {
-        const double *a = plc->V + 3 * (size_t)plc->T[3 * t], *b = plc->V + 3 * (size_t)plc->T[3 * t + 1],
-                     *c = plc->V + 3 * (size_t)plc->T[3 * t + 2];
-        int out_axes = 0, out_axis = 0;
-        /* box filter: a ray along ax can only meet a triangle whose box holds p in the two
-         * other coordinates, and p can only lie on it when the box holds p */
-        for (k = 0; k < 3; k++)
-            if ((p[k] < a[k] && p[k] < b[k] && p[k] < c[k]) || (p[k] > a[k] && p[k] > b[k] && p[k] > c[k]))
-                out_axes++, out_axis = k;
-        if (out_axes >= 2)
-            continue;
-        if (out_axes == 0 && on_triangle(a, b, c, p))
-            return svam__fail(ctx, SVAM_E_INVALID_ARG, "PLC: %s point %lu (%g, %g, %g) lies on facet %lu",
-                              kind, (unsigned long)idx, p[0], p[1], p[2], (unsigned long)t);
-        for (ax = 0; ax < 3; ax++)
-            for (dir = 0; dir < 2; dir++)
-                if (!met[2 * ax + dir] && (out_axes == 0 || ax == out_axis))
-                    met[2 * ax + dir] = ray_meets(a, b, c, p, ax, dir ? 1 : -1);
-    }
-    for (k = 0; k < 6; k++)
-        if (!met[k])
-            return svam__fail(ctx, SVAM_E_INVALID_ARG,
-                              "PLC: %s point %lu (%g, %g, %g) is outside the surface (the ray along %c%c "
-                              "meets no facet)",
-                              kind, (unsigned long)idx, p[0], p[1], p[2], k % 2 ? '+' : '-', "xyz"[k / 2]);
+    probe *pr = (probe *)user;
+    const double *V = pr->plc->V;
+    const uint32_t *f = pr->plc->T + 3 * (size_t)t;
+    const double *a = V + 3 * (size_t)f[0], *b = V + 3 * (size_t)f[1], *c = V + 3 * (size_t)f[2];
+    if (pr->hit)
+        return SVAM_OK;
+    pr->hit = pr->ax < 0 ? on_triangle(a, b, c, pr->p) : ray_meets(a, b, c, pr->p, pr->ax, pr->dir);
+    pr->facet = t;
     return SVAM_OK;
 }
 
-static void used_bbox(const svam_plc *plc, double bbox[6])
+typedef struct facet_index {
+    svam__bvh bvh;
+    double bbox[6]; /* of the facets' vertices */
+} facet_index;
+
+static void point_box(const double *p, double q[6])
 {
-    size_t i;
     int k;
     for (k = 0; k < 3; k++)
-        bbox[k] = HUGE_VAL, bbox[3 + k] = -HUGE_VAL;
+        q[k] = q[3 + k] = p[k];
+}
+
+/* Which facet p lies on (SVAM_NONE: none). */
+static svam_status facet_under(svam_ctx *ctx, const svam_plc *plc, const facet_index *fi, const double *p,
+                               uint32_t *facet)
+{
+    probe pr;
+    double q[6];
+    svam_status st;
+    point_box(p, q);
+    pr.plc = plc, pr.p = p, pr.ax = -1, pr.dir = 0, pr.hit = 0, pr.facet = SVAM_NONE;
+    st = svam__bvh_query(ctx, &fi->bvh, q, probe_facet, &pr);
+    *facet = pr.hit ? pr.facet : SVAM_NONE;
+    return st;
+}
+
+/* The first of the six axis rays from p that meets no facet (6: all meet one). Each
+ * ray is a degenerate box from p to the facets' bounding box. */
+static svam_status ray_to_nowhere(svam_ctx *ctx, const svam_plc *plc, const facet_index *fi, const double *p,
+                                  int *ray)
+{
+    svam_status st = SVAM_OK;
+    int r;
+    for (r = 0; r < 6 && st == SVAM_OK; r++) {
+        probe pr;
+        double q[6];
+        point_box(p, q);
+        pr.plc = plc, pr.p = p, pr.ax = r / 2, pr.dir = r % 2 ? 1 : -1, pr.hit = 0, pr.facet = SVAM_NONE;
+        if (pr.dir > 0)
+            q[3 + pr.ax] = fi->bbox[3 + pr.ax];
+        else
+            q[pr.ax] = fi->bbox[pr.ax];
+        st = svam__bvh_query(ctx, &fi->bvh, q, probe_facet, &pr);
+        if (st == SVAM_OK && !pr.hit)
+            break;
+    }
+    *ray = r;
+    return st;
+}
+
+static svam_status check_point_inside(svam_ctx *ctx, const svam_plc *plc, const facet_index *fi,
+                                      const double *p, const char *kind, size_t idx)
+{
+    uint32_t facet;
+    int k, ray;
+    svam_status st;
+    for (k = 0; k < 3; k++)
+        if (!(p[k] > fi->bbox[k] && p[k] < fi->bbox[3 + k]))
+            return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                              "PLC: %s point %lu (%g, %g, %g) is outside the surface's bounding box",
+                              kind, (unsigned long)idx, p[0], p[1], p[2]);
+    st = facet_under(ctx, plc, fi, p, &facet);
+    if (st == SVAM_OK && facet != SVAM_NONE)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "PLC: %s point %lu (%g, %g, %g) lies on facet %lu",
+                          kind, (unsigned long)idx, p[0], p[1], p[2], (unsigned long)facet);
+    if (st == SVAM_OK)
+        st = ray_to_nowhere(ctx, plc, fi, p, &ray);
+    if (st == SVAM_OK && ray < 6)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "PLC: %s point %lu (%g, %g, %g) is outside the surface (the ray along %c%c "
+                          "meets no facet)",
+                          kind, (unsigned long)idx, p[0], p[1], p[2], ray % 2 ? '+' : '-', "xyz"[ray / 2]);
+    return st;
+}
+
+/* TetGen crashes on a vertex in no facet that lies on one. */
+static svam_status check_free_vertices(svam_ctx *ctx, const svam_plc *plc, const facet_index *fi)
+{
+    unsigned char *used = (unsigned char *)svam__calloc(ctx, plc->nv, 1);
+    svam_status st = SVAM_OK;
+    size_t i, bad = 0;
+    uint32_t facet = SVAM_NONE;
+    if (!used)
+        return svam__nomem(ctx, "PLC vertex flags");
     for (i = 0; i < 3 * plc->nt; i++)
+        used[plc->T[i]] = 1;
+    for (i = 0; i < plc->nv && st == SVAM_OK && facet == SVAM_NONE; i++)
+        if (!used[i])
+            st = facet_under(ctx, plc, fi, plc->V + 3 * i, &facet), bad = i;
+    svam__free(ctx, used);
+    if (st == SVAM_OK && facet != SVAM_NONE)
+        return svam__fail(ctx, SVAM_E_BAD_MESH, "PLC: vertex %lu is in no facet but lies on facet %lu",
+                          (unsigned long)bad, (unsigned long)facet);
+    return st;
+}
+
+static svam_status build_facet_index(svam_ctx *ctx, const svam_plc *plc, facet_index *fi)
+{
+    double *box = (double *)svam__malloc_array(ctx, plc->nt, 6 * sizeof(double));
+    size_t t;
+    int j, k;
+    svam_status st;
+    if (!box)
+        return svam__nomem(ctx, "PLC facet boxes");
+    for (k = 0; k < 3; k++)
+        fi->bbox[k] = HUGE_VAL, fi->bbox[3 + k] = -HUGE_VAL;
+    for (t = 0; t < plc->nt; t++)
         for (k = 0; k < 3; k++) {
-            double x = plc->V[3 * (size_t)plc->T[i] + k];
-            bbox[k] = x < bbox[k] ? x : bbox[k];
-            bbox[3 + k] = x > bbox[3 + k] ? x : bbox[3 + k];
+            double lo = HUGE_VAL, hi = -HUGE_VAL;
+            for (j = 0; j < 3; j++) {
+                double x = plc->V[3 * (size_t)plc->T[3 * t + j] + k];
+                lo = x < lo ? x : lo;
+                hi = x > hi ? x : hi;
+            }
+            box[6 * t + k] = lo, box[6 * t + 3 + k] = hi;
+            fi->bbox[k] = lo < fi->bbox[k] ? lo : fi->bbox[k];
+            fi->bbox[3 + k] = hi > fi->bbox[3 + k] ? hi : fi->bbox[3 + k];
         }
+    st = svam__bvh_build(ctx, box, plc->nt, &fi->bvh);
+    svam__free(ctx, box);
+    return st;
 }
 
 static svam_status check_regions(svam_ctx *ctx, const svam_plc *plc)
@@ -242,14 +336,17 @@ static svam_status check_regions(svam_ctx *ctx, const svam_plc *plc)
 
 static svam_status check_marked_points(svam_ctx *ctx, const svam_plc *plc)
 {
-    double bbox[6];
+    facet_index fi;
     size_t i;
-    svam_status st = SVAM_OK;
-    used_bbox(plc, bbox);
+    svam_status st = build_facet_index(ctx, plc, &fi);
+    if (st != SVAM_OK)
+        return st;
+    st = check_free_vertices(ctx, plc, &fi);
     for (i = 0; i < plc->nholes && st == SVAM_OK; i++)
-        st = check_point_inside(ctx, plc, plc->holes + 3 * i, "hole", i, bbox);
+        st = check_point_inside(ctx, plc, &fi, plc->holes + 3 * i, "hole", i);
     for (i = 0; i < plc->nregions && st == SVAM_OK; i++)
-        st = check_point_inside(ctx, plc, plc->regions + 5 * i, "region", i, bbox);
+        st = check_point_inside(ctx, plc, &fi, plc->regions + 5 * i, "region", i);
+    svam__bvh_free(ctx, &fi.bvh);
     return st;
 }
 

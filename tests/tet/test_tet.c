@@ -664,6 +664,12 @@ TEST(tet_degenerate_duplicate_facets_and_vertices_are_refused)
     memcpy(f.V + 24, f.V, 3 * sizeof(double)), f.plc.nv = 9;
     CHECK_STATUS(mesh_status(&f, &m, &ctx), SVAM_E_BAD_MESH);
     CHECK(strstr(ctx.message, "duplicate vertices") != NULL);
+    unit_cube(&f); /* a vertex in no facet, on the bottom face (TetGen crashes on it) */
+    f.V[24] = 0.5, f.V[25] = 0.5, f.V[26] = 0.0, f.plc.nv = 9;
+    CHECK_STATUS(mesh_status(&f, &m, &ctx), SVAM_E_BAD_MESH);
+    CHECK(strstr(ctx.message, "vertex 8 is in no facet") != NULL);
+    f.V[24] = 0.0, f.V[25] = 0.5, f.V[26] = 0.5; /* on an edge of two facets */
+    CHECK_STATUS(mesh_status(&f, &m, &ctx), SVAM_E_BAD_MESH);
 }
 
 TEST(tet_bad_options_and_region_attributes_are_refused)

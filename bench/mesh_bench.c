@@ -25,10 +25,20 @@ static double peak_rss_mb(void)
     return (double)ru.ru_maxrss / 1024.0;
 }
 
-static void figure(const char *name, size_t n, double s)
+static double cpu_now(void)
 {
-    printf("{\"bench\": \"%s\", \"size\": %zu, \"seconds\": %.3f, \"throughput\": %.0f, "
-           "\"peak_rss_mb\": %.1f}\n", name, n, s, (double)n / s, peak_rss_mb());
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
+           (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec;
+}
+
+/* wall seconds, plus CPU seconds (the machine may be shared) */
+static void figure(const char *name, size_t n, double s, double cpu)
+{
+    printf("{\"bench\": \"%s\", \"size\": %zu, \"seconds\": %.3f, \"cpu_seconds\": %.3f, "
+           "\"throughput\": %.0f, \"peak_rss_mb\": %.1f}\n", name, n, s, cpu, (double)n / s,
+           peak_rss_mb());
     fflush(stdout);
 }
 
@@ -41,7 +51,7 @@ int main(int argc, char **argv)
     svam_ctx ctx;
     svam_mesh_report r;
     svam_diagnose_options o;
-    double t;
+    double t, tc;
     if (want < 100)
         want = 100;
     /* 2·nlon·(nlat-1) triangles with nlon = 2·nlat */
@@ -54,19 +64,21 @@ int main(int argc, char **argv)
 
     o.skip_self_intersections = 1;
     t = now();
+    tc = cpu_now();
     if (svam_mesh_diagnose(&ctx, &g.m, &o, &r) != SVAM_OK) {
         fprintf(stderr, "mesh_bench: %s\n", ctx.message);
         return 1;
     }
-    figure("mesh_diagnose_topology", g.m.nt, now() - t);
+    figure("mesh_diagnose_topology", g.m.nt, now() - t, cpu_now() - tc);
 
     o.skip_self_intersections = 0;
     t = now();
+    tc = cpu_now();
     if (svam_mesh_diagnose(&ctx, &g.m, &o, &r) != SVAM_OK) {
         fprintf(stderr, "mesh_bench: %s\n", ctx.message);
         return 1;
     }
-    figure("mesh_diagnose_full", g.m.nt, now() - t);
+    figure("mesh_diagnose_full", g.m.nt, now() - t, cpu_now() - tc);
     if (!svam_mesh_report_is_solid(&r)) {
         char text[512];
         svam_mesh_report_describe(&r, text, sizeof text);
@@ -80,11 +92,12 @@ int main(int argc, char **argv)
         svam_repair_options_init(&ro);
         ro.flags = SVAM_REPAIR_WELD | SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD;
         t = now();
+        tc = cpu_now();
         if (svam_mesh_repair(&ctx, &g.m, &ro, &out, &rr) != SVAM_OK) {
             fprintf(stderr, "mesh_bench: %s\n", ctx.message);
             return 1;
         }
-        figure("mesh_repair_weld_orient", g.m.nt, now() - t);
+        figure("mesh_repair_weld_orient", g.m.nt, now() - t, cpu_now() - tc);
         svam_mesh_free(&ctx, &out);
     }
     gen_free(&g);

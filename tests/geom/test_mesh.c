@@ -12,6 +12,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+static svam_mesh repair_ok(const svam_mesh *m, unsigned flags, double tol,
+                           svam_repair_report *rr);
+
 static svam_mesh_report diagnose_ok(const svam_mesh *m)
 {
     svam_ctx ctx;
@@ -328,6 +331,65 @@ TEST(mesh_skipping_the_intersection_test_is_reported)
     gen_free(&g);
 }
 
+TEST(mesh_empty_mesh_is_not_a_solid)
+{
+    svam_mesh m;
+    svam_mesh_report r;
+    char text[128];
+    double v[3] = {1, 2, 3};
+    memset(&m, 0, sizeof m);
+    r = diagnose_ok(&m);
+    CHECK(r.triangles == 0 && r.vertices == 0 && r.shells == 0);
+    CHECK(!r.closed && !r.outward && !svam_mesh_report_is_solid(&r));
+    svam_mesh_report_describe(&r, text, sizeof text);
+    CHECK(!strcmp(text, "the mesh has no triangles"));
+    m.V = v;
+    m.nv = 1;
+    r = diagnose_ok(&m);
+    CHECK(r.vertices == 1 && r.unreferenced_vertices == 1 && !r.closed);
+    CHECK(r.bbox[0] == 0 && r.bbox[5] == 0); /* only used vertices count */
+}
+
+/* Möbius strip of n quads: locally consistent, one misoriented edge at the seam */
+static void gen_moebius(gen_mesh *g, int n)
+{
+    const double pi = 3.14159265358979323846;
+    uint32_t a[64], b[64];
+    int i;
+    for (i = 0; i < n; i++) {
+        double th = 2 * pi * i / n, tw = th / 2;
+        double cx = 2 * cos(th), cy = 2 * sin(th);
+        double dx = 0.5 * cos(tw) * cos(th), dy = 0.5 * cos(tw) * sin(th), dz = 0.5 * sin(tw);
+        a[i] = gen_vertex(g, cx + dx, cy + dy, dz);
+        b[i] = gen_vertex(g, cx - dx, cy - dy, -dz);
+    }
+    for (i = 0; i < n; i++) {
+        uint32_t a1 = i + 1 < n ? a[i + 1] : b[0], b1 = i + 1 < n ? b[i + 1] : a[0];
+        gen_triangle(g, a[i], b[i], b1);
+        gen_triangle(g, a[i], b1, a1);
+    }
+}
+
+TEST(mesh_moebius_strip_cannot_be_oriented)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    svam_repair_report rr;
+    svam_mesh out;
+    gen_init(&g);
+    gen_moebius(&g, 8);
+    r = diagnose_ok(&g.m);
+    CHECK(r.misoriented_edges == 1 && r.boundary_edges == 16 && r.shells == 1);
+    CHECK(r.nonmanifold_edges == 0 && r.nonmanifold_vertices == 0 && r.self_intersections == 0);
+    out = repair_ok(&g.m, SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD, 0, &rr);
+    CHECK(rr.shells_nonorientable == 1 && rr.triangles_flipped == 0);
+    CHECK(rr.shells_flipped == 0 && rr.shells_outward_skipped == 1);
+    CHECK(out.nt == g.m.nt && memcmp(out.T, g.m.T, 3 * g.m.nt * sizeof(uint32_t)) == 0);
+    free(out.V);
+    free(out.T);
+    gen_free(&g);
+}
+
 /* ---- repairs ---------------------------------------------------------------------- */
 
 static svam_mesh repair_ok(const svam_mesh *m, unsigned flags, double tol, svam_repair_report *rr)
@@ -456,6 +518,29 @@ TEST(mesh_repair_weld_merges_split_vertices)
     CHECK(svam_mesh_report_is_solid(&r));
     /* clusters keep the coordinates of their smallest-index vertex */
     CHECK(out.V[0] == g.m.V[0] && out.V[1] == g.m.V[1] && out.V[2] == g.m.V[2]);
+    free_plain(&out);
+    gen_free(&g);
+}
+
+TEST(mesh_repair_near_weld_links_chains_and_keeps_far_points)
+{
+    gen_mesh g;
+    svam_repair_report rr;
+    svam_mesh out;
+    gen_init(&g);
+    /* 0 - 1 - 2 each 0.6·tol apart (a chain: one cluster), 3 at 1.5·tol from 2 (apart) */
+    gen_vertex(&g, 0, 0, 0);
+    gen_vertex(&g, 0.6e-3, 0, 0);
+    gen_vertex(&g, 1.2e-3, 0, 0);
+    gen_vertex(&g, 1.2e-3, 1.5e-3, 0);
+    gen_vertex(&g, 5, 5, 5);
+    gen_triangle(&g, 0, 3, 4);
+    gen_triangle(&g, 2, 3, 4);
+    gen_triangle(&g, 1, 4, 3);
+    out = repair_ok(&g.m, SVAM_REPAIR_WELD_NEAR, 1e-3, &rr);
+    CHECK(rr.vertices_welded_near == 2 && out.nv == 3);
+    CHECK(out.V[0] == 0 && out.V[3] == 1.2e-3 && out.V[4] == 1.5e-3);
+    CHECK(out.T[0] == 0 && out.T[3] == 0 && out.T[6] == 0);
     free_plain(&out);
     gen_free(&g);
 }
@@ -836,9 +921,12 @@ static const test_case cases[] = {
     T(mesh_degenerate_and_duplicate_triangles_are_counted),
     T(mesh_invalid_index_is_rejected_with_the_triangle_named),
     T(mesh_skipping_the_intersection_test_is_reported),
+    T(mesh_empty_mesh_is_not_a_solid),
+    T(mesh_moebius_strip_cannot_be_oriented),
     T(mesh_repair_orient_fixes_a_flipped_face),
     T(mesh_repair_outward_flips_inverted_shells_by_nesting),
     T(mesh_repair_weld_merges_split_vertices),
+    T(mesh_repair_near_weld_links_chains_and_keeps_far_points),
     T(mesh_repair_drops_degenerate_duplicate_and_unused),
     T(mesh_repair_rejects_bad_tolerance),
     T(mesh_sphere_is_solid_and_overlapping_spheres_match_brute_force),

@@ -25,8 +25,11 @@ subdir('src/layers')
 subdir('src/csg')
 subdir('src/svam')
 
+symbol_map = meson.current_source_dir() / 'src' / 'svam.map'
 libsvam = both_libraries('svam',
   link_whole: module_libs,
+  link_args: ['-Wl,--version-script=' + symbol_map],
+  link_depends: files('src/svam.map'),
   dependencies: [m_dep, thread_dep, tet_deps],
   version: meson.project_version(),
   soversion: '0',

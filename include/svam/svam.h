@@ -150,6 +150,22 @@ svam_status svam_report_json(svam_ctx *ctx, const svam_report *rep, const svam_o
 /* Free memory svam returned as a plain block (e.g. svam_report_json's string). */
 void svam_free(svam_ctx *ctx, void *ptr);
 
+/* ---- For language bindings (ctypes, cffi) that cannot mirror the structs --------- */
+
+/* sizeof(svam_ctx), sizeof(svam_options), sizeof(svam_result) of this library. */
+size_t svam_sizeof_ctx(void);
+size_t svam_sizeof_options(void);
+size_t svam_sizeof_result(void);
+/* Set one option by its field name ("layers", "fill", "eps1", "eps2", "box_scale",
+ * "spacing", "mesh_size", "quality", "solver_tol", "min_wall", "design_frequency",
+ * "max_tets", "check_outputs"). SVAM_E_INVALID_ARG for an unknown name. The value is
+ * checked by svam_generate, not here. */
+svam_status svam_options_set(svam_options *opt, const char *name, double value);
+/* Material k (0 or 1) of a result; NULL for another k. */
+const svam_mesh *svam_result_material(const svam_result *res, int k);
+/* The report of a result. */
+const svam_report *svam_result_report(const svam_result *res);
+
 /* ---- The demo circuit and simple shapes ------------------------------------------- */
 
 /* A circuit like the one of the paper svam implements: six components (SMD-like boxes,

@@ -1,9 +1,7 @@
 # src/svam — the pipeline that ties the modules together.
-svam_sources = files()
-if svam_sources.length() > 0
-  svam_pipeline = static_library('svam_pipeline', svam_sources,
-    include_directories: inc,
-    dependencies: [io_dep, geom_dep, voronoi_dep, tet_dep, fem_dep, layers_dep, csg_dep, core_dep, m_dep, thread_dep],
-    pic: true)
-  module_libs += svam_pipeline
-endif
+svam_sources = files('pipeline.c', 'report.c', 'demo.c', 'shapes.c')
+svam_pipeline = static_library('svam_pipeline', svam_sources,
+  include_directories: inc,
+  dependencies: [io_dep, geom_dep, voronoi_dep, tet_dep, fem_dep, layers_dep, csg_dep, core_dep, m_dep, thread_dep],
+  pic: true)
+module_libs += svam_pipeline

@@ -85,11 +85,6 @@ static void jb_number(json_buf *jb, const char *key, double v, int last)
         jb_printf(jb, "    \"%s\": null%s\n", key, last ? "" : ",");
 }
 
-static void jb_count(json_buf *jb, const char *key, size_t v, int last)
-{
-    jb_printf(jb, "    \"%s\": %lu%s\n", key, (unsigned long)v, last ? "" : ",");
-}
-
 svam_status svam_report_json(svam_ctx *ctx, const svam_report *r, const svam_options *o,
                              const svam_input *components, size_t n, char **json)
 {
@@ -176,3 +171,47 @@ svam_status svam_report_json(svam_ctx *ctx, const svam_report *r, const svam_opt
 }
 
 void svam_free(svam_ctx *ctx, void *ptr) { svam__free(ctx, ptr); }
+
+size_t svam_sizeof_ctx(void) { return sizeof(svam_ctx); }
+size_t svam_sizeof_options(void) { return sizeof(svam_options); }
+size_t svam_sizeof_result(void) { return sizeof(svam_result); }
+
+svam_status svam_options_set(svam_options *o, const char *name, double v)
+{
+    if (!strcmp(name, "layers"))
+        o->layers = isfinite(v) && fabs(v) < 1e9 ? (int)v : 0;
+    else if (!strcmp(name, "fill"))
+        o->fill = v;
+    else if (!strcmp(name, "eps1"))
+        o->eps1 = v;
+    else if (!strcmp(name, "eps2"))
+        o->eps2 = v;
+    else if (!strcmp(name, "box_scale"))
+        o->box_scale = v;
+    else if (!strcmp(name, "spacing"))
+        o->spacing = v;
+    else if (!strcmp(name, "mesh_size"))
+        o->mesh_size = v;
+    else if (!strcmp(name, "quality"))
+        o->quality = v;
+    else if (!strcmp(name, "solver_tol"))
+        o->solver_tol = v;
+    else if (!strcmp(name, "min_wall"))
+        o->min_wall = v;
+    else if (!strcmp(name, "design_frequency"))
+        o->design_frequency = v;
+    else if (!strcmp(name, "max_tets"))
+        o->max_tets = isfinite(v) && v >= 0 && v < 1e15 ? (size_t)v : 0;
+    else if (!strcmp(name, "check_outputs"))
+        o->check_outputs = v != 0;
+    else
+        return SVAM_E_INVALID_ARG;
+    return SVAM_OK;
+}
+
+const svam_mesh *svam_result_material(const svam_result *res, int k)
+{
+    return k == 0 || k == 1 ? &res->material[k] : NULL;
+}
+
+const svam_report *svam_result_report(const svam_result *res) { return &res->report; }

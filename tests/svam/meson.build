@@ -1,0 +1,17 @@
+test_pipeline = executable('test_pipeline', files('test_pipeline.c'),
+  include_directories: [inc, include_directories('..')], link_with: harness,
+  dependencies: [svam_dep], link_language: tetgen_found ? 'cpp' : 'c')
+module_tests += {'svam': [test_pipeline, [
+  'generate_demo_materials_are_valid_disjoint_solids_that_conserve_volume',
+  'generate_fill_0_3_gives_material_1_fraction_0_3',
+  'generate_components_rotated_at_arbitrary_angles',
+  'generate_component_touching_the_outline',
+  'generate_twenty_components',
+  'generate_is_deterministic_and_reentrant_across_threads',
+  'generate_cancelled_at_every_progress_call_frees_everything',
+  'generate_refuses_bad_options_with_a_message',
+  'generate_refuses_an_open_component_naming_it',
+  'generate_refuses_overlapping_components_naming_both',
+  'generate_refuses_a_component_outside_the_outline',
+  'report_json_states_the_physics',
+]]}

@@ -1,0 +1,425 @@
+/* tests/svam/test_pipeline.c — svam_generate end to end: the material solids are valid
+ * solids, do not overlap each other or the components, conserve volume, have the fill
+ * asked for; the pipeline is deterministic, reentrant, cancellable, leak-free and
+ * refuses bad input with a message that names the defect. */
+#define _XOPEN_SOURCE 700
+#include "harness.h"
+#include "svam/svam.h"
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct scene {
+    svam_mesh parts[24];
+    svam_input in[24];
+    size_t n;
+    svam_mesh outline;
+} scene;
+
+static void scene_free(svam_ctx *ctx, scene *s)
+{
+    size_t i;
+    for (i = 0; i < s->n; i++)
+        svam_mesh_free(ctx, &s->parts[i]);
+    svam_mesh_free(ctx, &s->outline);
+    memset(s, 0, sizeof *s);
+}
+
+static void scene_add_box(svam_ctx *ctx, scene *s, double sx, double sy, double sz,
+                          double x, double y, double z, double rx, double ry, double rz)
+{
+    double size[3];
+    svam_placement p;
+    size[0] = sx, size[1] = sy, size[2] = sz;
+    memset(&p, 0, sizeof p);
+    p.translate[0] = x, p.translate[1] = y, p.translate[2] = z;
+    p.rotate_deg[0] = rx, p.rotate_deg[1] = ry, p.rotate_deg[2] = rz;
+    CHECK_STATUS(svam_shape_box(ctx, size, &p, &s->parts[s->n]), SVAM_OK);
+    s->in[s->n].mesh = &s->parts[s->n];
+    s->in[s->n].name = "box";
+    s->n++;
+}
+
+static void scene_outline(svam_ctx *ctx, scene *s, double sx, double sy, double sz)
+{
+    double size[3];
+    size[0] = sx, size[1] = sy, size[2] = sz;
+    CHECK_STATUS(svam_shape_box(ctx, size, NULL, &s->outline), SVAM_OK);
+}
+
+static void demo_scene(svam_ctx *ctx, scene *s)
+{
+    svam_mesh *parts;
+    const char *const *names;
+    size_t i;
+    memset(s, 0, sizeof *s);
+    CHECK_STATUS(svam_demo_circuit(ctx, &parts, &names, &s->n, &s->outline), SVAM_OK);
+    for (i = 0; i < s->n; i++) {
+        s->parts[i] = parts[i];
+        s->in[i].mesh = &s->parts[i];
+        s->in[i].name = names[i];
+    }
+    svam_free(ctx, parts);
+}
+
+/* Every property the issue asks of a result. */
+static void check_result(svam_ctx *ctx, const scene *s, const svam_result *r, double fill,
+                         double fill_tol)
+{
+    int k;
+    size_t c;
+    double vc = 0;
+    for (k = 0; k < 2; k++) {
+        svam_mesh_report mr;
+        CHECK(r->material[k].nt > 0);
+        CHECK_STATUS(svam_mesh_diagnose(ctx, &r->material[k], NULL, &mr), SVAM_OK);
+        CHECK_MSG(svam_mesh_report_is_solid(&mr), "material %d: b%lu nm%lu mo%lu nmv%lu si%lu",
+                  k + 1, (unsigned long)mr.boundary_edges, (unsigned long)mr.nonmanifold_edges,
+                  (unsigned long)mr.misoriented_edges, (unsigned long)mr.nonmanifold_vertices,
+                  (unsigned long)mr.self_intersections);
+        CHECK(mr.volume > 0);
+    }
+    /* The materials do not overlap each other or any component: the intersections
+     * have zero volume. */
+    {
+        svam_csg_result x;
+        CHECK_STATUS(svam_csg_boolean(ctx, &r->material[0], &r->material[1],
+                                      SVAM_CSG_INTERSECTION, NULL, &x), SVAM_OK);
+        CHECK_NEAR(svam_mesh_volume(&x.mesh), 0.0, 1e-9 * r->report.volume_outline);
+        svam_csg_result_free(ctx, &x);
+        for (c = 0; c < s->n; c++)
+            for (k = 0; k < 2; k++) {
+                CHECK_STATUS(svam_csg_boolean(ctx, &r->material[k], s->in[c].mesh,
+                                              SVAM_CSG_INTERSECTION, NULL, &x), SVAM_OK);
+                CHECK_NEAR(svam_mesh_volume(&x.mesh), 0.0, 1e-9 * r->report.volume_outline);
+                svam_csg_result_free(ctx, &x);
+            }
+    }
+    /* V1 + V2 + V(components ∩ outline) = V(outline) */
+    for (c = 0; c < s->n; c++) {
+        svam_csg_result x;
+        CHECK_STATUS(svam_csg_boolean(ctx, s->in[c].mesh, &s->outline, SVAM_CSG_INTERSECTION,
+                                      NULL, &x), SVAM_OK);
+        vc += svam_mesh_volume(&x.mesh);
+        svam_csg_result_free(ctx, &x);
+    }
+    CHECK_NEAR(svam_mesh_volume(&r->material[0]) + svam_mesh_volume(&r->material[1]) + vc,
+               svam_mesh_volume(&s->outline), 1e-6);
+    CHECK_MSG(fabs(r->report.fill_measured - fill) <= fill_tol, "fill %.4f wanted %.2f",
+              r->report.fill_measured, fill);
+    /* physics */
+    CHECK(r->report.eps_o >= r->report.eps_e);
+    CHECK(r->report.stretch >= 1.0);
+    CHECK(r->report.t_max >= r->report.t_min && r->report.t_min > 0);
+    CHECK(r->report.f_c > 0);
+}
+
+static void run_scene(scene *s, int layers, double fill, double fill_tol)
+{
+    svam_ctx ctx;
+    svam_options o;
+    svam_result r;
+    svam_ctx_init(&ctx);
+    svam_options_init(&o);
+    o.layers = layers;
+    o.fill = fill;
+    if (!CHECK_STATUS(svam_generate(&ctx, s->in, s->n, &s->outline, &o, &r), SVAM_OK)) {
+        fprintf(stderr, "  %s\n", ctx.message);
+        return;
+    }
+    check_result(&ctx, s, &r, fill, fill_tol);
+    svam_result_free(&ctx, &r);
+}
+
+TEST(generate_demo_materials_are_valid_disjoint_solids_that_conserve_volume)
+{
+    svam_ctx ctx;
+    scene s;
+    svam_ctx_init(&ctx);
+    demo_scene(&ctx, &s);
+    run_scene(&s, 8, 0.5, 0.02);
+    scene_free(&ctx, &s);
+}
+
+TEST(generate_fill_0_3_gives_material_1_fraction_0_3)
+{
+    svam_ctx ctx;
+    scene s;
+    svam_ctx_init(&ctx);
+    demo_scene(&ctx, &s);
+    run_scene(&s, 8, 0.3, 0.02);
+    scene_free(&ctx, &s);
+}
+
+TEST(generate_components_rotated_at_arbitrary_angles)
+{
+    svam_ctx ctx;
+    scene s;
+    svam_ctx_init(&ctx);
+    memset(&s, 0, sizeof s);
+    scene_add_box(&ctx, &s, 4, 3, 2, -6, 0, 0, 17.3, 41.9, 5.7);
+    scene_add_box(&ctx, &s, 3, 3, 3, 6, 1, 0, -33.1, 12.2, 71.4);
+    scene_add_box(&ctx, &s, 5, 2, 1, 0, 7, 1, 3.3, -8.8, 29.9);
+    scene_outline(&ctx, &s, 26, 22, 12);
+    run_scene(&s, 6, 0.5, 0.02);
+    scene_free(&ctx, &s);
+}
+
+TEST(generate_component_touching_the_outline)
+{
+    svam_ctx ctx;
+    scene s;
+    svam_ctx_init(&ctx);
+    memset(&s, 0, sizeof s);
+    /* The second box's top face lies in the outline's top face (z = 5). */
+    scene_add_box(&ctx, &s, 4, 4, 2, -5, 0, 0, 0, 0, 0);
+    scene_add_box(&ctx, &s, 4, 4, 2, 5, 0, 4, 0, 0, 0);
+    scene_outline(&ctx, &s, 24, 16, 10);
+    run_scene(&s, 4, 0.5, 0.02);
+    scene_free(&ctx, &s);
+}
+
+TEST(generate_twenty_components)
+{
+    svam_ctx ctx;
+    scene s;
+    int i, j;
+    svam_ctx_init(&ctx);
+    memset(&s, 0, sizeof s);
+    for (i = 0; i < 5; i++)
+        for (j = 0; j < 4; j++)
+            scene_add_box(&ctx, &s, 2, 1.5, 1, -12 + 6 * i, -9 + 6 * j, (i + j) % 2 ? 1 : -1,
+                          0, 0, 15.0 * (i + j));
+    scene_outline(&ctx, &s, 34, 28, 8);
+    run_scene(&s, 4, 0.5, 0.02);
+    scene_free(&ctx, &s);
+}
+
+static void meshes_equal(const svam_mesh *a, const svam_mesh *b)
+{
+    CHECK(a->nv == b->nv && a->nt == b->nt);
+    if (a->nv == b->nv && a->nt == b->nt) {
+        CHECK(memcmp(a->V, b->V, a->nv * 3 * sizeof(double)) == 0);
+        CHECK(memcmp(a->T, b->T, a->nt * 3 * sizeof(uint32_t)) == 0);
+    }
+}
+
+typedef struct thread_job {
+    scene *s;
+    svam_result r;
+    svam_status st;
+} thread_job;
+
+static void *generate_thread(void *arg)
+{
+    thread_job *j = (thread_job *)arg;
+    svam_ctx ctx;
+    svam_options o;
+    svam_ctx_init(&ctx);
+    svam_options_init(&o);
+    o.layers = 4;
+    o.check_outputs = 0;
+    j->st = svam_generate(&ctx, j->s->in, j->s->n, &j->s->outline, &o, &j->r);
+    return NULL;
+}
+
+TEST(generate_is_deterministic_and_reentrant_across_threads)
+{
+    svam_ctx ctx;
+    scene s;
+    thread_job a, b, c;
+    pthread_t ta, tb;
+    int k;
+    svam_ctx_init(&ctx);
+    memset(&s, 0, sizeof s);
+    scene_add_box(&ctx, &s, 3, 2, 2, -4, 0, 0, 10, 20, 30);
+    scene_add_box(&ctx, &s, 2, 2, 2, 4, 0, 0, 0, 0, 0);
+    scene_outline(&ctx, &s, 18, 10, 8);
+    memset(&a, 0, sizeof a), memset(&b, 0, sizeof b), memset(&c, 0, sizeof c);
+    a.s = b.s = c.s = &s;
+    generate_thread(&c); /* alone */
+    pthread_create(&ta, NULL, generate_thread, &a);
+    pthread_create(&tb, NULL, generate_thread, &b);
+    pthread_join(ta, NULL);
+    pthread_join(tb, NULL);
+    CHECK_STATUS(a.st, SVAM_OK);
+    CHECK_STATUS(b.st, SVAM_OK);
+    CHECK_STATUS(c.st, SVAM_OK);
+    for (k = 0; k < 2; k++) {
+        meshes_equal(&a.r.material[k], &c.r.material[k]);
+        meshes_equal(&b.r.material[k], &c.r.material[k]);
+    }
+    svam_result_free(&ctx, &a.r);
+    svam_result_free(&ctx, &b.r);
+    svam_result_free(&ctx, &c.r);
+    scene_free(&ctx, &s);
+}
+
+typedef struct cancel_at {
+    int calls, cancel_on;
+} cancel_at;
+
+static int cancel_cb(void *user, const char *stage, double fraction)
+{
+    cancel_at *c = (cancel_at *)user;
+    (void)stage, (void)fraction;
+    return ++c->calls == c->cancel_on;
+}
+
+TEST(generate_cancelled_at_every_progress_call_frees_everything)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    scene s;
+    svam_options o;
+    svam_result r;
+    cancel_at ca;
+    int total, k;
+    test_ctx_init(&ctx, &ta);
+    memset(&s, 0, sizeof s);
+    scene_add_box(&ctx, &s, 3, 2, 2, -4, 0, 0, 0, 0, 0);
+    scene_add_box(&ctx, &s, 2, 2, 2, 4, 0, 0, 0, 0, 0);
+    scene_outline(&ctx, &s, 18, 10, 8);
+    svam_options_init(&o);
+    o.layers = 2;
+    o.check_outputs = 0;
+    /* Count the progress calls of a full run, then cancel at each one in turn. */
+    memset(&ca, 0, sizeof ca);
+    ctx.progress = cancel_cb;
+    ctx.progress_user = &ca;
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_OK);
+    svam_result_free(&ctx, &r);
+    total = ca.calls;
+    CHECK(total >= 6);
+    for (k = 1; k <= total; k += (total > 40 ? total / 40 : 1)) {
+        long live_before = ta.live_blocks;
+        ca.calls = 0;
+        ca.cancel_on = k;
+        CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_CANCELLED);
+        CHECK(r.material[0].nt == 0 && r.material[1].nt == 0 && r.u == NULL);
+        CHECK_MSG(ta.live_blocks == live_before, "cancel at call %d leaked %ld blocks", k,
+                  ta.live_blocks - live_before);
+    }
+    scene_free(&ctx, &s);
+    CHECK_NO_LEAKS(&ta);
+}
+
+TEST(generate_refuses_bad_options_with_a_message)
+{
+    svam_ctx ctx;
+    scene s;
+    svam_options o;
+    svam_result r;
+    svam_ctx_init(&ctx);
+    memset(&s, 0, sizeof s);
+    scene_add_box(&ctx, &s, 3, 2, 2, -4, 0, 0, 0, 0, 0);
+    scene_outline(&ctx, &s, 18, 10, 8);
+    svam_options_init(&o);
+    o.layers = 0;
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
+    CHECK(strstr(ctx.message, "layers") != NULL);
+    svam_options_init(&o);
+    o.layers = 10000;
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
+    svam_options_init(&o);
+    o.fill = NAN;
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
+    CHECK(strstr(ctx.message, "fill") != NULL);
+    svam_options_init(&o);
+    o.eps1 = -1;
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
+    CHECK(strstr(ctx.message, "permittivit") != NULL);
+    scene_free(&ctx, &s);
+}
+
+TEST(generate_refuses_an_open_component_naming_it)
+{
+    svam_ctx ctx;
+    scene s;
+    svam_result r;
+    svam_ctx_init(&ctx);
+    memset(&s, 0, sizeof s);
+    scene_add_box(&ctx, &s, 3, 2, 2, -4, 0, 0, 0, 0, 0);
+    scene_add_box(&ctx, &s, 2, 2, 2, 4, 0, 0, 0, 0, 0);
+    s.in[1].name = "relay.stl";
+    s.parts[1].nt -= 2; /* drop a face: 4 boundary edges */
+    scene_outline(&ctx, &s, 18, 10, 8);
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, NULL, &r), SVAM_E_BAD_MESH);
+    CHECK(strstr(ctx.message, "component 2 (relay.stl)") != NULL);
+    CHECK(strstr(ctx.message, "boundary edges") != NULL);
+    s.parts[1].nt += 2;
+    scene_free(&ctx, &s);
+}
+
+TEST(generate_refuses_overlapping_components_naming_both)
+{
+    svam_ctx ctx;
+    scene s;
+    svam_result r;
+    svam_status st;
+    svam_ctx_init(&ctx);
+    memset(&s, 0, sizeof s);
+    scene_add_box(&ctx, &s, 3, 2, 2, -1, 0, 0, 0, 0, 0);
+    scene_add_box(&ctx, &s, 2, 2, 2, 0.5, 0, 0, 0, 0, 0);
+    scene_outline(&ctx, &s, 18, 10, 8);
+    st = svam_generate(&ctx, s.in, s.n, &s.outline, NULL, &r);
+    CHECK_STATUS(st, SVAM_E_GEOMETRY);
+    CHECK_MSG(strstr(ctx.message, "1") && strstr(ctx.message, "2"), "message: %s", ctx.message);
+    scene_free(&ctx, &s);
+}
+
+TEST(generate_refuses_a_component_outside_the_outline)
+{
+    svam_ctx ctx;
+    scene s;
+    svam_result r;
+    svam_ctx_init(&ctx);
+    memset(&s, 0, sizeof s);
+    scene_add_box(&ctx, &s, 3, 2, 2, -4, 0, 0, 0, 0, 0);
+    scene_add_box(&ctx, &s, 2, 2, 2, 40, 0, 0, 0, 0, 0);
+    scene_outline(&ctx, &s, 18, 10, 8);
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, NULL, &r), SVAM_E_GEOMETRY);
+    CHECK(strstr(ctx.message, "component 2") && strstr(ctx.message, "outside the outline"));
+    scene_free(&ctx, &s);
+}
+
+TEST(report_json_states_the_physics)
+{
+    svam_ctx ctx;
+    svam_report rep;
+    svam_options o;
+    char *json;
+    svam_ctx_init(&ctx);
+    svam_options_init(&o);
+    memset(&rep, 0, sizeof rep);
+    rep.eps_o = 0.5 * 10 + 0.5 * 2.5;
+    rep.eps_e = 1.0 / (0.5 / 10 + 0.5 / 2.5);
+    rep.stretch = sqrt(rep.eps_o / rep.eps_e);
+    CHECK_NEAR(rep.eps_o, 6.25, 1e-15);
+    CHECK_NEAR(rep.eps_e, 4.0, 1e-15);
+    CHECK_NEAR(rep.stretch, 1.25, 1e-15);
+    CHECK_STATUS(svam_report_json(&ctx, &rep, &o, NULL, 0, &json), SVAM_OK);
+    CHECK(strstr(json, "\"eps_o\": 6.25") != NULL);
+    CHECK(strstr(json, "\"eps_e\": 4") != NULL);
+    CHECK(strstr(json, "\"stretch\": 1.25") != NULL);
+    CHECK(strstr(json, "\"layers\": 8") != NULL);
+    svam_free(&ctx, json);
+}
+
+static const test_case cases[] = {
+    T(generate_demo_materials_are_valid_disjoint_solids_that_conserve_volume),
+    T(generate_fill_0_3_gives_material_1_fraction_0_3),
+    T(generate_components_rotated_at_arbitrary_angles),
+    T(generate_component_touching_the_outline),
+    T(generate_twenty_components),
+    T(generate_is_deterministic_and_reentrant_across_threads),
+    T(generate_cancelled_at_every_progress_call_frees_everything),
+    T(generate_refuses_bad_options_with_a_message),
+    T(generate_refuses_an_open_component_naming_it),
+    T(generate_refuses_overlapping_components_naming_both),
+    T(generate_refuses_a_component_outside_the_outline),
+    T(report_json_states_the_physics),
+};
+
+int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

@@ -8,7 +8,17 @@ if get_option('tetgen').allowed()
   have_cpp = add_languages('cpp', native: false, required: get_option('tetgen'))
   if have_cpp
     cxx = meson.get_compiler('cpp')
-    tetlib = cxx.find_library('tet', has_headers: ['tetgen.h'], required: get_option('tetgen'))
+    tetgen_dir = get_option('tetgen_dir')
+    if tetgen_dir != ''
+      # A static TetGen built from Debian's source package (scripts/static.sh).
+      tetlib = declare_dependency(
+        dependencies: cxx.find_library('tet', dirs: [tetgen_dir / 'lib'], static: true,
+          has_headers: ['tetgen.h'], header_include_directories: include_directories(tetgen_dir / 'include'),
+          required: get_option('tetgen')),
+        include_directories: include_directories(tetgen_dir / 'include'))
+    else
+      tetlib = cxx.find_library('tet', has_headers: ['tetgen.h'], required: get_option('tetgen'))
+    endif
     if tetlib.found()
       tetgen_found = true
       tet_deps += [tetlib]

@@ -11,6 +11,7 @@ module_tests += {'tet': [test_tet, [
   'tet_quality_bound_adds_tets_and_bounds_radius_edge_ratio',
   'tet_preserve_boundary_keeps_the_input_triangles',
   'tet_in_process_run_gives_the_isolated_result',
+  'tet_two_cells_with_a_component_each_mesh_like_the_svam',
   'tet_free_vertices_inside_are_used_and_outside_are_kept_unreferenced',
   'tet_self_intersecting_plc_is_refused',
   'tet_open_surface_is_refused',

@@ -29,9 +29,9 @@ static void box(double *V, uint32_t *T, uint32_t base, double lo, double hi)
 }
 
 typedef struct cube_fixture {
-    double V[16 * 3];
-    uint32_t T[24 * 3];
-    int32_t marker[24];
+    double V[28 * 3];
+    uint32_t T[46 * 3];
+    int32_t marker[46];
     double holes[3];
     double regions[10];
     svam_plc plc;
@@ -241,9 +241,11 @@ TEST(tet_internal_facet_splits_regions_of_half_volume_with_marked_faces)
     for (i = 0; i < m.nf; i++) {
         const double *a = vtx(&m, m.F[3 * i]), *b = vtx(&m, m.F[3 * i + 1]), *c = vtx(&m, m.F[3 * i + 2]);
         if (m.fmarker[i] == 7) {
+            /* out of region 5 (the smaller attribute, x < 0.5): normal along +x */
+            double nx = (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1]);
             n7++;
             area7 += tri_area(a, b, c);
-            on_plane &= a[0] == 0.5 && b[0] == 0.5 && c[0] == 0.5;
+            on_plane &= a[0] == 0.5 && b[0] == 0.5 && c[0] == 0.5 && nx > 0;
         } else {
             CHECK(m.fmarker[i] == 1);
             outer += det3(a, b, c) / 6.0;
@@ -486,6 +488,61 @@ TEST(tet_free_vertices_inside_are_used_and_outside_are_kept_unreferenced)
     CHECK_NEAR(total_volume(&m, 0, 0), 1.0, 1e-12);
     CHECK_NEAR(face_volume(&m), 1.0, 1e-12);
     svam_tetmesh_free(&ctx, &m);
+}
+
+/* Σ det[a,b,c]/6 over the faces with the given marker. */
+static double marked_face_volume(const svam_tetmesh *m, int32_t marker)
+{
+    double s = 0;
+    size_t f;
+    for (f = 0; f < m->nf; f++)
+        if (m->fmarker[f] == marker)
+            s += det3(vtx(m, m->F[3 * f]), vtx(m, m->F[3 * f + 1]), vtx(m, m->F[3 * f + 2])) / 6.0;
+    return s;
+}
+
+/* The SVAM set-up in small: a box split into two cells by an interface, one component
+ * (a hole) in each cell, a region attribute per cell, a marker per kind of surface. */
+TEST(tet_two_cells_with_a_component_each_mesh_like_the_svam)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    cube_fixture f;
+    svam_tet_options o;
+    svam_tetmesh m;
+    size_t i;
+    double lo[2][3] = {{0.5, 0.5, 0.5}, {2.5, 0.5, 0.5}};
+    int c, k;
+    test_ctx_init(&ctx, &ta);
+    split_cube(&f);
+    for (i = 0; i < 12; i++)
+        f.V[3 * i] *= 4, f.V[3 * i + 1] *= 2, f.V[3 * i + 2] *= 2;
+    for (c = 0; c < 2; c++) {
+        box(f.V, f.T + 66 + 36 * c, (uint32_t)(12 + 8 * c), 0.0, 1.0);
+        for (i = 0; i < 8; i++)
+            for (k = 0; k < 3; k++)
+                f.V[3 * (12 + 8 * c + i) + k] += lo[c][k];
+        for (i = 0; i < 12; i++)
+            f.marker[22 + 12 * c + i] = 100 + c;
+    }
+    {
+        double holes[6] = {1, 1, 1, 3, 1, 1};
+        double regions[10] = {0.2, 1, 1, 5, 0, 3.8, 1, 1, 9, 0};
+        f.plc.nv = 28, f.plc.nt = 46, f.plc.holes = holes, f.plc.nholes = 2;
+        f.plc.regions = regions;
+        svam_tet_options_init(&o);
+        o.max_volume = 0.01, o.radius_edge_ratio = 1.4;
+        CHECK_STATUS(svam_tet_mesh_plc(&ctx, &f.plc, &o, &m), SVAM_OK);
+    }
+    CHECK(negative_tets(&m) == 0);
+    CHECK_NEAR(total_volume(&m, 1, 5), 8.0 - 1.0, 1e-12); /* half the box minus a component */
+    CHECK_NEAR(total_volume(&m, 1, 9), 8.0 - 1.0, 1e-12);
+    CHECK_NEAR(marked_face_volume(&m, 1), 16.0, 1e-12);   /* outer box, outward */
+    CHECK_NEAR(marked_face_volume(&m, 100), -1.0, 1e-12); /* into each component */
+    CHECK_NEAR(marked_face_volume(&m, 101), -1.0, 1e-12);
+    CHECK(m.nt > 1000);
+    svam_tetmesh_free(&ctx, &m);
+    CHECK_NO_LEAKS(&ta);
 }
 
 /* ---- failure classes: each an error, and this process lives on ---------------------- */
@@ -891,6 +948,7 @@ static const test_case cases[] = {
     T(tet_quality_bound_adds_tets_and_bounds_radius_edge_ratio),
     T(tet_preserve_boundary_keeps_the_input_triangles),
     T(tet_in_process_run_gives_the_isolated_result),
+    T(tet_two_cells_with_a_component_each_mesh_like_the_svam),
     T(tet_free_vertices_inside_are_used_and_outside_are_kept_unreferenced),
     T(tet_self_intersecting_plc_is_refused),
     T(tet_open_surface_is_refused),

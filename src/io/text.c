@@ -1,10 +1,15 @@
 /* io/text.c — locale-independent number parsing and token helpers for the text readers.
  * Based on: the C99 strtod contract (correctly rounded decimal conversion, C99 7.20.1.3)
- * applied to tokens pre-checked against the plain decimal grammar. */
+ * applied to tokens pre-checked against the plain decimal grammar, with Clinger's exact
+ * fast path (W. D. Clinger, "How to read floating point numbers accurately", PLDI 1990):
+ * a mantissa below 2^53 times or over an exact power of ten 10^k, k <= 22, is one
+ * correctly rounded IEEE operation. */
 #define _XOPEN_SOURCE 700
 #include "internal.h"
 #include <errno.h>
+#include <float.h>
 #include <locale.h>
+#include <stdint.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -60,6 +65,59 @@ static size_t decimal_grammar(const char *p, const char *end)
     return (size_t)(q - p);
 }
 
+/* Clinger's fast path on a grammar-checked token; 0 if it does not apply. */
+static int fast_decimal(const char *p, const char *end, double *out)
+{
+    static const double pow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                     1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                     1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    uint64_t m = 0;
+    int digits = 0, neg = 0, exp10 = 0, eneg = 0, e = 0;
+    double x;
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+    return 0; /* excess precision (x87) would round twice */
+#endif
+    if (*p == '+' || *p == '-')
+        neg = *p++ == '-';
+    for (; p < end && is_digit(*p); p++) {
+        if (m == 0 && *p == '0')
+            continue; /* leading zeros are not significant */
+        if (++digits > 15)
+            return 0;
+        m = m * 10 + (uint64_t)(*p - '0');
+    }
+    if (p < end && *p == '.')
+        for (p++; p < end && is_digit(*p); p++) {
+            exp10--;
+            if (m == 0 && *p == '0')
+                continue;
+            if (++digits > 15)
+                return 0;
+            m = m * 10 + (uint64_t)(*p - '0');
+        }
+    if (p < end) { /* exponent: the grammar guarantees [eE][+-]?digits */
+        p++;
+        if (*p == '+' || *p == '-')
+            eneg = *p++ == '-';
+        for (; p < end; p++) {
+            if (e > 1000)
+                return 0;
+            e = e * 10 + (*p - '0');
+        }
+        exp10 += eneg ? -e : e;
+    }
+    if (m == 0) {
+        *out = neg ? -0.0 : 0.0;
+        return 1;
+    }
+    if (exp10 < -22 || exp10 > 22)
+        return 0;
+    x = (double)m; /* exact: m < 10^15 < 2^53 */
+    x = exp10 < 0 ? x / pow10[-exp10] : x * pow10[exp10];
+    *out = neg ? -x : x;
+    return 1;
+}
+
 int svam__parse_double(const svam__text *s, const char *tok, size_t len, double *out)
 {
     char buf[NUM_MAX + 16];
@@ -72,6 +130,8 @@ int svam__parse_double(const svam__text *s, const char *tok, size_t len, double 
         return svam__is_nonfinite_word(tok, len) ? SVAM__NUM_NONFINITE : SVAM__NUM_SYNTAX;
     if (!out)
         return SVAM__NUM_OK; /* checked, value not wanted */
+    if (fast_decimal(tok, tok + len, out))
+        return SVAM__NUM_OK;
     /* strtod reads the locale's decimal point: translate ours to it. */
     for (i = 0; i < len; i++) {
         if (tok[i] == '.') {

@@ -31,4 +31,5 @@ module_tests += {'io': [test_io, [
   'io_3mf_prusaslicer_prints_the_parts_with_two_extruders',
   'io_3mf_refuses_empty_or_invalid_parts',
   'io_png_re_reads_with_valid_crcs_adler_and_identical_pixels',
+  'io_number_parser_matches_strtod_bit_for_bit',
 ]]}

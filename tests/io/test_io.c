@@ -3,6 +3,7 @@
 #define _XOPEN_SOURCE 700
 #include "harness.h"
 #include "svam/io.h"
+#include "io/internal.h"
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
@@ -1405,6 +1406,49 @@ TEST(io_png_re_reads_with_valid_crcs_adler_and_identical_pixels)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* The exact fast path (short mantissas, small exponents) and strtod agree bit for bit on
+ * the numbers typical exporters write, and on the boundary cases of that path. */
+TEST(io_number_parser_matches_strtod_bit_for_bit)
+{
+    svam__text t;
+    uint64_t seed = 123;
+    size_t i, bad = 0;
+    static const char *const fixed[] = {
+        "0", "-0", "+0.000", "1e22", "1e23", "-1e-22", "123456789012345", "1234567890123456",
+        "0.1", "9007199254740993", "4.9406564584124654e-324", "1.7976931348623157e308",
+        "2.2250738585072011e-308", "000000000000000000001.5", "1.000000000000000000001",
+        "123456789012345e-22", "123456789012345e7", ".5", "5.", "1E+0", "-7.25e-3"};
+    svam__text_init(&t, "", 0, "n");
+    for (i = 0; i < N_CASES(fixed) + 20000; i++) {
+        char buf[64];
+        const char *s = buf;
+        double got = -1, want;
+        int r;
+        if (i < N_CASES(fixed)) {
+            s = fixed[i];
+        } else if (i % 2) {
+            snprintf(buf, sizeof buf, "%.*e", (int)(rng_next(&seed) % 15),
+                     rng_double(&seed) * 1000);
+        } else {
+            snprintf(buf, sizeof buf, "%llue%d",
+                     (unsigned long long)(rng_next(&seed) % 1000000000000000ULL),
+                     (int)(rng_next(&seed) % 61) - 30);
+        }
+        r = svam__parse_double(&t, s, strlen(s), &got);
+        want = strtod(s, NULL);
+        if (r != SVAM__NUM_OK || !same_double(got, want)) {
+            if (bad++ < 5)
+                fprintf(stderr, "%s: parsed %.17g, strtod %.17g\n", s, got, want);
+        }
+    }
+    CHECK_MSG(bad == 0, "%zu numbers differ", bad);
+    CHECK(svam__parse_double(&t, "1e999", 5, &(double){0}) == SVAM__NUM_NONFINITE);
+    CHECK(svam__parse_double(&t, "0x10", 4, &(double){0}) == SVAM__NUM_SYNTAX);
+    CHECK(svam__parse_double(&t, "1e", 2, &(double){0}) == SVAM__NUM_SYNTAX);
+    CHECK(svam__parse_double(&t, "-.e1", 4, &(double){0}) == SVAM__NUM_SYNTAX);
+    CHECK(svam__parse_double(&t, "NaN", 3, &(double){0}) == SVAM__NUM_NONFINITE);
+}
+
 static const test_case cases[] = {
     T(io_hostile_files_fail_with_status_file_place_and_defect),
     T(io_hostile_buffers_fail_the_same_from_memory),
@@ -1436,6 +1480,7 @@ static const test_case cases[] = {
     T(io_3mf_prusaslicer_prints_the_parts_with_two_extruders),
     T(io_3mf_refuses_empty_or_invalid_parts),
     T(io_png_re_reads_with_valid_crcs_adler_and_identical_pixels),
+    T(io_number_parser_matches_strtod_bit_for_bit),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

@@ -26,3 +26,16 @@ bench_mesh = executable('mesh_bench', files('mesh_bench.c', '../tests/geom/mesh_
   include_directories: [inc, include_directories('../tests/geom')],
   dependencies: [geom_dep, m_dep])
 bench_programs += {'mesh_bench': bench_mesh}
+
+# layers: interval volumes on a ~1M-tet grid, N = 10 (layers_bench [cells/axis] [layers])
+bench_layers = executable('layers_bench', files('layers_bench.c'),
+  include_directories: inc,
+  dependencies: [layers_dep, m_dep])
+bench_programs += {'layers_bench': bench_layers}
+
+# csg: exact Booleans — sphere ∩ box, sphere op sphere, nested shells ∩ box
+# (csg_bench [a|b|c|all] [--no-check-inputs])
+bench_csg = executable('csg_bench', files('csg_bench.c', '../tests/csg/shapes.c'),
+  include_directories: [inc, include_directories('../tests/csg')],
+  dependencies: [csg_dep, geom_dep, core_dep, m_dep])
+bench_programs += {'csg_bench': bench_csg}

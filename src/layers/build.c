@@ -96,7 +96,7 @@ static svam_status finish(builder *b, svam_layers_result *r)
     size_t j;
     for (k = 0; k < 2 && !st; k++)
         if (b->x.collapsed)
-            st = svam__layers_cancel_pairs(ctx, &b->x.tris[k]);
+            st = svam__layers_cancel_pairs(ctx, &b->x.pts, &b->x.tris[k]);
     for (k = 0; k < 2 && !st; k++)
         st = svam__layers_assemble(ctx, &b->x.pts, &b->x.tris[k], 1, &r->material[k],
                                    &r->tri_tet[k], &r->tri_level[k]);
@@ -151,8 +151,7 @@ static svam_status run(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
     if (!st) {
         svam__free(ctx, b.x.pts.vmap); /* not needed any more: shrink the peak */
         b.x.pts.vmap = NULL;
-        svam__free(ctx, b.x.pts.slots);
-        b.x.pts.slots = NULL;
+        svam__vec_free(ctx, &b.x.pts.nodes);
         st = finish(&b, r);
     }
     svam__lx_free(&b.x);
@@ -234,7 +233,7 @@ svam_status svam_layers_isosurface(svam_ctx *ctx, const svam_tetmesh *m, const d
             st = svam__lx_emit(&x, 0, p, n, 0, (uint32_t)t, 0);
     }
     if (!st && x.collapsed)
-        st = svam__layers_cancel_pairs(ctx, &x.tris[0]);
+        st = svam__layers_cancel_pairs(ctx, &x.pts, &x.tris[0]);
     if (!st)
         st = svam__layers_assemble(ctx, &x.pts, &x.tris[0], 0, out, NULL, NULL);
     svam__lx_free(&x);

@@ -12,94 +12,72 @@ static const uint8_t even_pair[16][4] = {
     [3] = {0, 1, 2, 3}, [5] = {0, 2, 3, 1}, [9] = {0, 3, 1, 2},
     [6] = {1, 2, 0, 3}, [10] = {1, 3, 2, 0}, [12] = {2, 3, 0, 1}};
 
-static uint32_t slot_hash(uint32_t a, uint32_t b, uint32_t k)
-{
-    uint32_t h = a * 0x9E3779B1u;
-    h ^= b * 0x85EBCA77u + (h << 6) + (h >> 2);
-    h ^= (k + 1u) * 0xC2B2AE3Du + (h << 6) + (h >> 2);
-    h ^= h >> 15;
-    h *= 0x2C1B3C6Du;
-    h ^= h >> 12;
-    return h;
-}
-
-static svam_status slots_grow(svam__lx *x)
-{
-    svam__lpoints *p = &x->pts;
-    size_t ncap = p->cap ? 2 * p->cap : 1024, i;
-    svam__lslot *ns = (svam__lslot *)svam__malloc_array(x->ctx, ncap, sizeof *ns);
-    if (!ns)
-        return svam__nomem(x->ctx, "edge point table");
-    for (i = 0; i < ncap; i++)
-        ns[i].id = UINT32_MAX;
-    for (i = 0; i < p->cap; i++) {
-        svam__lslot s = p->slots[i];
-        size_t h;
-        if (s.id == UINT32_MAX)
-            continue;
-        h = slot_hash(s.a, s.b, s.k) & (ncap - 1);
-        while (ns[h].id != UINT32_MAX)
-            h = (h + 1) & (ncap - 1);
-        ns[h] = s;
-    }
-    svam__free(x->ctx, p->slots);
-    p->slots = ns;
-    p->cap = ncap;
-    return SVAM_OK;
-}
-
 svam_status svam__lx_init(svam__lx *x, svam_ctx *ctx, const svam_tetmesh *m, const double *u)
 {
+    size_t i;
     memset(x, 0, sizeof *x);
     x->ctx = ctx;
     x->m = m;
     x->u = u;
     svam__vec_init(&x->pts.xyz, 3 * sizeof(double));
+    svam__vec_init(&x->pts.is_vertex, 1);
     svam__vec_init(&x->tris[0], sizeof(svam__ltri));
     svam__vec_init(&x->tris[1], sizeof(svam__ltri));
-    x->pts.vmap = (uint32_t *)svam__calloc(ctx, m->nv ? m->nv : 1, sizeof(uint32_t));
+    svam__vec_init(&x->pts.nodes, sizeof(svam__lnode));
+    x->pts.vmap = (uint32_t *)svam__malloc_array(ctx, m->nv ? m->nv : 1, 2 * sizeof(uint32_t));
     if (!x->pts.vmap)
         return svam__nomem(ctx, "vertex map");
-    return slots_grow(x);
+    for (i = 0; i < m->nv; i++) {
+        x->pts.vmap[2 * i] = 0;
+        x->pts.vmap[2 * i + 1] = UINT32_MAX;
+    }
+    return SVAM_OK;
 }
 
 void svam__lx_free(svam__lx *x)
 {
     svam__vec_free(x->ctx, &x->pts.xyz);
+    svam__vec_free(x->ctx, &x->pts.is_vertex);
     svam__vec_free(x->ctx, &x->tris[0]);
     svam__vec_free(x->ctx, &x->tris[1]);
+    svam__vec_free(x->ctx, &x->pts.nodes);
     svam__free(x->ctx, x->pts.vmap);
-    svam__free(x->ctx, x->pts.slots);
     x->pts.vmap = NULL;
-    x->pts.slots = NULL;
 }
 
-static svam_status new_point(svam__lx *x, const double p[3], uint32_t *id)
+static svam_status new_point(svam__lx *x, const double p[3], uint8_t is_vertex, uint32_t *id)
 {
+    svam_status st;
     if (x->pts.xyz.len >= UINT32_MAX - 1)
         return svam__fail(x->ctx, SVAM_E_INVALID_ARG, "layers: more than 2^32-2 output vertices");
     *id = (uint32_t)x->pts.xyz.len;
-    return svam__vec_push(x->ctx, &x->pts.xyz, p, 1);
+    st = svam__vec_push(x->ctx, &x->pts.is_vertex, &is_vertex, 1);
+    if (!st)
+        st = svam__vec_push(x->ctx, &x->pts.xyz, p, 1);
+    if (st && x->pts.is_vertex.len > x->pts.xyz.len)
+        x->pts.is_vertex.len--;
+    return st;
 }
 
 svam_status svam__lx_vertex(svam__lx *x, uint32_t v, uint32_t *id)
 {
     svam_status st;
-    if (x->pts.vmap[v]) {
-        *id = x->pts.vmap[v] - 1;
+    if (x->pts.vmap[2 * (size_t)v]) {
+        *id = x->pts.vmap[2 * (size_t)v] - 1;
         return SVAM_OK;
     }
-    st = new_point(x, x->m->V + 3 * (size_t)v, id);
+    st = new_point(x, x->m->V + 3 * (size_t)v, 1, id);
     if (!st)
-        x->pts.vmap[v] = *id + 1;
+        x->pts.vmap[2 * (size_t)v] = *id + 1;
     return st;
 }
 
 svam_status svam__lx_edge(svam__lx *x, uint32_t lo, uint32_t hi, uint32_t k, uint32_t *id)
 {
     svam__lpoints *p = &x->pts;
-    uint32_t a = lo < hi ? lo : hi, b = lo < hi ? hi : lo;
-    size_t h;
+    uint32_t a = lo < hi ? lo : hi, b = lo < hi ? hi : lo, n;
+    const svam__lnode *nodes = (const svam__lnode *)p->nodes.data;
+    svam__lnode *nodes_w;
     svam_status st;
     double t, q[3];
     const double *va, *vb;
@@ -108,30 +86,30 @@ svam_status svam__lx_edge(svam__lx *x, uint32_t lo, uint32_t hi, uint32_t k, uin
         x->collapsed = 1;
         return svam__lx_vertex(x, hi, id);
     }
-    h = slot_hash(a, b, k) & (p->cap - 1);
-    while (p->slots[h].id != UINT32_MAX) {
-        const svam__lslot *s = &p->slots[h];
-        if (s->a == a && s->b == b && s->k == k) {
-            *id = s->id;
+    for (n = p->vmap[2 * (size_t)a + 1]; n != UINT32_MAX; n = nodes[n].next)
+        if (nodes[n].b == b && nodes[n].k == k) {
+            *id = nodes[n].id;
             return SVAM_OK;
         }
-        h = (h + 1) & (p->cap - 1);
-    }
     /* Interpolate from the lower vertex, whichever tet asks first. */
     t = (x->lev[k] - x->u[lo]) / (x->u[hi] - x->u[lo]);
     va = x->m->V + 3 * (size_t)lo;
     vb = x->m->V + 3 * (size_t)hi;
     for (i = 0; i < 3; i++)
         q[i] = va[i] + t * (vb[i] - va[i]);
-    st = new_point(x, q, id);
+    if (p->nodes.len >= UINT32_MAX - 1)
+        return svam__fail(x->ctx, SVAM_E_INVALID_ARG, "layers: more than 2^32-2 edge points");
+    st = svam__vec_reserve(x->ctx, &p->nodes, p->nodes.len + 1);
+    if (!st)
+        st = new_point(x, q, 0, id);
     if (st)
         return st;
-    p->slots[h].a = a;
-    p->slots[h].b = b;
-    p->slots[h].k = k;
-    p->slots[h].id = *id;
-    if (++p->count * 2 > p->cap)
-        return slots_grow(x);
+    nodes_w = (svam__lnode *)p->nodes.data;
+    nodes_w[p->nodes.len].b = b;
+    nodes_w[p->nodes.len].k = k;
+    nodes_w[p->nodes.len].id = *id;
+    nodes_w[p->nodes.len].next = p->vmap[2 * (size_t)a + 1];
+    p->vmap[2 * (size_t)a + 1] = (uint32_t)p->nodes.len++;
     return SVAM_OK;
 }
 

@@ -14,20 +14,24 @@ typedef struct svam__ltri {
     int32_t level;
 } svam__ltri;
 
-/* Entry of the edge-point table: point on edge (a < b) at level k. */
-typedef struct svam__lslot {
-    uint32_t a, b;
+/* Edge point on edge (a < b) at level k, in the chain of vertex a. */
+typedef struct svam__lnode {
+    uint32_t b;
     uint32_t k;
-    uint32_t id;   /* UINT32_MAX: empty slot */
-} svam__lslot;
+    uint32_t id;
+    uint32_t next;   /* next node of vertex a's chain, UINT32_MAX = end */
+} svam__lnode;
 
-/* Points shared by both materials: mesh vertices (through vmap) and edge points (through
- * an open-addressing table keyed by what defines them, never by coordinates). */
+/* Points shared by both materials: mesh vertices (through vmap) and edge points, keyed by
+ * what defines them (edge and level), never by coordinates: each edge point hangs in a
+ * chain owned by its edge's smaller vertex (a few nodes per vertex, created close in time
+ * for close vertices, so lookups stay in cache). */
 typedef struct svam__lpoints {
     svam__vec xyz;        /* 3 doubles per point */
-    uint32_t *vmap;       /* #nv: 1 + point id of mesh vertex v, 0 = not yet a point */
-    svam__lslot *slots;
-    size_t cap, count;    /* table capacity (power of two) and edge points stored */
+    svam__vec is_vertex;  /* 1 byte per point: 1 when the point is a mesh vertex */
+    uint32_t *vmap;       /* #nv×2: [2v] = 1 + point id of mesh vertex v (0 = none yet),
+                             [2v+1] = first node of v's chain (UINT32_MAX = none) */
+    svam__vec nodes;      /* svam__lnode */
 } svam__lpoints;
 
 /* State of one extraction pass over the tets. */
@@ -69,8 +73,10 @@ svam_status svam__lx_emit(svam__lx *x, int out, const uint32_t *p, int n, int re
 svam_status svam__lx_clip_face(svam__lx *x, uint32_t t, int face, const uint32_t c[4]);
 
 /* manifold.c */
-/* Remove coincident opposite pairs (by vertex ids) from tris. */
-svam_status svam__layers_cancel_pairs(svam_ctx *ctx, svam__vec *tris);
+/* Remove coincident opposite pairs (by vertex ids) from tris. Only triangles whose three
+ * points are mesh vertices can coincide (a level lying in a tet face), so only those are
+ * compared. */
+svam_status svam__layers_cancel_pairs(svam_ctx *ctx, const svam__lpoints *pts, svam__vec *tris);
 /* Turn tris into a mesh: with manifold != 0, pair triangles around every edge and give
  * each vertex fan its own vertex copy; otherwise just renumber used points. Writes the
  * mesh and (if not NULL) provenance arrays. */

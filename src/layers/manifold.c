@@ -58,26 +58,30 @@ static void cancel_group(const tri_key *g, size_t n, uint8_t *drop)
     }
 }
 
-svam_status svam__layers_cancel_pairs(svam_ctx *ctx, svam__vec *tris)
+svam_status svam__layers_cancel_pairs(svam_ctx *ctx, const svam__lpoints *pts, svam__vec *tris)
 {
-    size_t n = tris->len, i, j, w;
+    size_t n = tris->len, nk = 0, i, j, w;
     svam__ltri *t = (svam__ltri *)tris->data;
+    const uint8_t *isv = (const uint8_t *)pts->is_vertex.data;
     tri_key *k;
     uint8_t *drop;
-    if (n < 2)
+    for (i = 0; i < n; i++)
+        nk += isv[t[i].v[0]] && isv[t[i].v[1]] && isv[t[i].v[2]];
+    if (nk < 2)
         return SVAM_OK;
-    k = (tri_key *)svam__malloc_array(ctx, n, sizeof *k);
+    k = (tri_key *)svam__malloc_array(ctx, nk, sizeof *k);
     drop = (uint8_t *)svam__calloc(ctx, n, 1);
     if (!k || !drop) {
         svam__free(ctx, k);
         svam__free(ctx, drop);
         return svam__nomem(ctx, "triangle keys");
     }
-    for (i = 0; i < n; i++)
-        k[i] = make_key(&t[i], (uint32_t)i);
-    qsort(k, n, sizeof *k, tri_key_cmp);
-    for (i = 0; i < n; i = j) {
-        for (j = i + 1; j < n && memcmp(k[j].s, k[i].s, sizeof k[i].s) == 0; j++)
+    for (i = j = 0; i < n; i++)
+        if (isv[t[i].v[0]] && isv[t[i].v[1]] && isv[t[i].v[2]])
+            k[j++] = make_key(&t[i], (uint32_t)i);
+    qsort(k, nk, sizeof *k, tri_key_cmp);
+    for (i = 0; i < nk; i = j) {
+        for (j = i + 1; j < nk && memcmp(k[j].s, k[i].s, sizeof k[i].s) == 0; j++)
             ;
         if (j - i > 1)
             cancel_group(k + i, j - i, drop);
@@ -107,8 +111,10 @@ typedef struct pairing {
     uint32_t *next;         /* #3nt: next half-edge of the same edge */
     uint32_t *mate;         /* #3nt: the half-edge paired with h */
     uint32_t *corner;       /* #3nt: union-find over corners (corner 3t+c = vertex v[c]) */
-    edge_slot *slots;
-    size_t cap;
+    uint32_t *out_start;    /* #points+1: half-edges leaving point v are */
+    uint32_t *out_list;     /* out_list[out_start[v] .. out_start[v+1]) */
+    uint32_t *out_to;       /* parallel to out_list: the point each one enters */
+    size_t npoints;
 } pairing;
 
 static uint32_t he_from(const pairing *p, uint32_t h)
@@ -121,40 +127,55 @@ static uint32_t he_to(const pairing *p, uint32_t h)
     return p->t[h / 3].v[(h % 3 + 1) % 3];
 }
 
-static uint32_t edge_hash(uint32_t a, uint32_t b)
-{
-    uint32_t h = a * 0x9E3779B1u ^ (b * 0x85EBCA77u + (a << 6) + (a >> 2));
-    h ^= h >> 16;
-    h *= 0x7FEB352Du;
-    h ^= h >> 15;
-    return h;
-}
-
-static void build_edges(pairing *p)
+/* Half-edges grouped by the point they leave (a counting sort). */
+static void build_out_lists(pairing *p)
 {
     uint32_t h;
+    size_t v;
+    memset(p->out_start, 0, (p->npoints + 1) * sizeof(uint32_t));
+    for (h = 0; h < 3 * p->nt; h++)
+        p->out_start[he_from(p, h) + 1]++;
+    for (v = 0; v < p->npoints; v++)
+        p->out_start[v + 1] += p->out_start[v];
     for (h = 0; h < 3 * p->nt; h++) {
-        uint32_t a = he_from(p, h), b = he_to(p, h), tmp;
-        size_t s;
-        if (a > b) {
-            tmp = a;
-            a = b;
-            b = tmp;
-        }
-        s = edge_hash(a, b) & (p->cap - 1);
-        while (p->slots[s].head != UINT32_MAX && (p->slots[s].a != a || p->slots[s].b != b))
-            s = (s + 1) & (p->cap - 1);
-        if (p->slots[s].head == UINT32_MAX) {
-            p->slots[s].a = a;
-            p->slots[s].b = b;
-            p->slots[s].count = 0;
-            p->next[h] = UINT32_MAX;
-        } else {
-            p->next[h] = p->slots[s].head;
-        }
-        p->slots[s].head = h;
-        p->slots[s].count++;
+        uint32_t at = p->out_start[he_from(p, h)]++;
+        p->out_list[at] = h;
+        p->out_to[at] = he_to(p, h);
     }
+    for (v = p->npoints; v > 0; v--)
+        p->out_start[v] = p->out_start[v - 1];
+    p->out_start[0] = 0;
+}
+
+/* The uses of edge {from(h), to(h)}: linked through next[], counted by direction. */
+static edge_slot gather_edge(pairing *p, uint32_t h, uint32_t *up, uint32_t *down)
+{
+    uint32_t a = he_from(p, h), b = he_to(p, h), i, v, w;
+    edge_slot e;
+    int side;
+    e.a = a < b ? a : b;
+    e.b = a < b ? b : a;
+    e.head = UINT32_MAX;
+    e.count = 0;
+    *up = *down = 0;
+    for (side = 0; side < 2; side++) {
+        v = side ? e.b : e.a;
+        w = side ? e.a : e.b;
+        for (i = p->out_start[v]; i < p->out_start[v + 1]; i++) {
+            uint32_t g;
+            if (p->out_to[i] != w)
+                continue;
+            g = p->out_list[i];
+            p->next[g] = e.head;
+            e.head = g;
+            e.count++;
+            if (side)
+                ++*down;
+            else
+                ++*up;
+        }
+    }
+    return e;
 }
 
 typedef struct he_angle {
@@ -269,29 +290,38 @@ static svam_status pair_nonmanifold(pairing *p, const edge_slot *e, svam__vec *t
     return SVAM_OK;
 }
 
+#define SVAM__PENDING (UINT32_MAX - 1)
+
+/* Mate every half-edge of an edge used exactly twice (once each way); collect the other
+ * edges (used 2k > 2 times, k each way) in multi for pair_nonmanifold. */
 static svam_status pair_edges(pairing *p, svam__vec *multi)
 {
-    size_t s;
-    svam_status st = SVAM_OK;
-    for (s = 0; s < p->cap && !st; s++) {
-        const edge_slot *e = &p->slots[s];
-        uint32_t h0, h1, idx = (uint32_t)s;
-        if (e->head == UINT32_MAX)
+    uint32_t h, up, down;
+    for (h = 0; h < 3 * p->nt; h++)
+        p->mate[h] = UINT32_MAX;
+    for (h = 0; h < 3 * p->nt; h++) {
+        edge_slot e;
+        uint32_t g;
+        svam_status st;
+        if (p->mate[h] != UINT32_MAX)
             continue;
-        h0 = e->head;
-        h1 = p->next[h0];
-        if (e->count == 2 && he_from(p, h0) == he_to(p, h1)) {
-            p->mate[h0] = h1;
-            p->mate[h1] = h0;
-        } else if (e->count > 2 && e->count % 2 == 0) {
-            st = svam__vec_push(p->ctx, multi, &idx, 1);
-        } else {
-            st = svam__fail(p->ctx, SVAM_E_INTERNAL, "layers: output edge (%u, %u) is used %u "
-                            "times%s", e->a, e->b, e->count,
-                            e->count == 2 ? " in the same direction" : "");
+        e = gather_edge(p, h, &up, &down);
+        if (up == 1 && down == 1) {
+            g = e.head == h ? p->next[h] : e.head;
+            p->mate[h] = g;
+            p->mate[g] = h;
+            continue;
         }
+        if (up != down)
+            return svam__fail(p->ctx, SVAM_E_INTERNAL, "layers: output edge (%u, %u) is used %u "
+                              "times one way and %u times the other", e.a, e.b, up, down);
+        for (g = e.head; g != UINT32_MAX; g = p->next[g])
+            p->mate[g] = SVAM__PENDING;
+        st = svam__vec_push(p->ctx, multi, &e, 1);
+        if (st)
+            return st;
     }
-    return st;
+    return SVAM_OK;
 }
 
 static uint32_t uf_find(uint32_t *par, uint32_t x)
@@ -390,13 +420,13 @@ static svam_status choose_pairings(pairing *p, const svam__vec *multi)
     int round, shared = 1;
     svam__vec_init(&tmp, sizeof(he_angle));
     for (i = 0; i < multi->len && !st; i++)
-        st = pair_nonmanifold(p, &p->slots[SVAM__VEC_AT(multi, uint32_t, i)], &tmp);
+        st = pair_nonmanifold(p, &SVAM__VEC_AT(multi, edge_slot, i), &tmp);
     svam__vec_free(p->ctx, &tmp);
     for (round = 0; round < 16 && shared && !st; round++) {
         shared = 0;
         join_fans(p);
         for (i = 0; i < multi->len && !st; i++) {
-            const edge_slot *e = &p->slots[SVAM__VEC_AT(multi, uint32_t, i)];
+            const edge_slot *e = &SVAM__VEC_AT(multi, edge_slot, i);
             if (edge_still_shared(p, e)) {
                 shared = 1;
                 st = close_paths_at(p, e, round % 2 ? e->b : e->a);
@@ -479,7 +509,7 @@ svam_status svam__layers_assemble(svam_ctx *ctx, const svam__lpoints *pts, const
     size_t nh = 3 * tris->len, i;
     svam_status st;
     svam__vec multi;
-    svam__vec_init(&multi, sizeof(uint32_t));
+    svam__vec_init(&multi, sizeof(edge_slot));
     memset(mesh, 0, sizeof *mesh);
     if (tri_tet)
         *tri_tet = NULL;
@@ -495,19 +525,18 @@ svam_status svam__layers_assemble(svam_ctx *ctx, const svam__lpoints *pts, const
     p.P = (const double *)pts->xyz.data;
     p.t = (const svam__ltri *)tris->data;
     p.nt = tris->len;
-    for (p.cap = 16; p.cap < 2 * nh; p.cap *= 2)
-        ;
+    p.npoints = pts->xyz.len;
     p.next = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
     p.mate = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
     p.corner = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
-    p.slots = (edge_slot *)svam__malloc_array(ctx, p.cap, sizeof(edge_slot));
-    if (!p.next || !p.mate || !p.corner || !p.slots) {
+    p.out_list = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
+    p.out_to = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
+    p.out_start = (uint32_t *)svam__malloc_array(ctx, p.npoints + 1, sizeof(uint32_t));
+    if (!p.next || !p.mate || !p.corner || !p.out_list || !p.out_to || !p.out_start) {
         st = svam__nomem(ctx, "edge pairing");
         goto done;
     }
-    for (i = 0; i < p.cap; i++)
-        p.slots[i].head = UINT32_MAX;
-    build_edges(&p);
+    build_out_lists(&p);
     st = pair_edges(&p, &multi);
     if (!st && multi.len)
         st = choose_pairings(&p, &multi);
@@ -523,6 +552,8 @@ done:
     svam__free(ctx, p.next);
     svam__free(ctx, p.mate);
     svam__free(ctx, p.corner);
-    svam__free(ctx, p.slots);
+    svam__free(ctx, p.out_list);
+    svam__free(ctx, p.out_to);
+    svam__free(ctx, p.out_start);
     return st;
 }

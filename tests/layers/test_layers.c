@@ -625,6 +625,39 @@ TEST(layers_levels_through_vertices_still_give_valid_solids)
     free_mesh(&m);
 }
 
+TEST(layers_random_ties_over_many_seeds_stay_closed_and_manifold)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_tetmesh m;
+    svam_layers_options o;
+    svam_layers_result r;
+    double *u;
+    uint8_t *dom;
+    size_t i, t;
+    int seed;
+    test_ctx_init(&ctx, &ta);
+    for (seed = 0; seed < 40; seed++) {
+        int n = 3 + seed % 4, vals = 2 + seed % 5;
+        rng_state = 1000 + (uint64_t)seed;
+        grid_mesh(&m, n, seed % 2 ? 0.2 : 0.0);
+        u = (double *)malloc(m.nv * sizeof *u);
+        dom = (uint8_t *)malloc(m.nt);
+        for (i = 0; i < m.nv; i++) /* values on the levels of N = vals − 1... */
+            u[i] = (double)(int)(rnd() * vals) / (vals - 1 > 0 ? vals - 1 : 1);
+        for (t = 0; t < m.nt; t++) /* ... and a ragged domain */
+            dom[t] = seed % 3 == 0 ? 1 : rnd() < 0.8;
+        opts(&o, vals - 1 > 0 ? vals - 1 : 1, 0.5, dom);
+        CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
+        check_result(&m, u, dom, &r, 0, 0);
+        svam_layers_result_free(&ctx, &r);
+        free(u);
+        free(dom);
+        free_mesh(&m);
+    }
+    CHECK_NO_LEAKS(&ta);
+}
+
 TEST(layers_domain_touching_along_edge_and_vertex_is_split_per_shell)
 {
     svam_ctx ctx;
@@ -895,6 +928,7 @@ static const test_case cases[] = {
     T(layers_random_field_matches_formula_and_closes),
     T(layers_cube_minus_inner_cube_domain_is_closed_and_exact),
     T(layers_levels_through_vertices_still_give_valid_solids),
+    T(layers_random_ties_over_many_seeds_stay_closed_and_manifold),
     T(layers_domain_touching_along_edge_and_vertex_is_split_per_shell),
     T(layers_odd_layer_count_ends_with_a_half_period),
     T(layers_isosurface_of_linear_field_is_a_flat_open_square),

@@ -19,15 +19,6 @@ static int box_overlap(const double *a, const double *b)
            b[2] <= a[5];
 }
 
-static void box_union(const double *a, const double *b, double *out)
-{
-    int k;
-    for (k = 0; k < 3; k++) {
-        out[k] = a[k] < b[k] ? a[k] : b[k];
-        out[k + 3] = a[k + 3] > b[k + 3] ? a[k + 3] : b[k + 3];
-    }
-}
-
 /* Spread the low 21 bits of x so that there are two zero bits between any two. */
 static uint64_t spread3(uint64_t x)
 {
@@ -66,7 +57,7 @@ static void build_node(build_state *s, size_t node, size_t first, size_t count)
         b->count[node] = (uint32_t)count;
         memcpy(nb, b->box + 6 * first, 6 * sizeof *nb);
         for (i = first + 1; i < first + count; i++)
-            box_union(nb, b->box + 6 * i, nb);
+            svam__box_grow(nb, b->box + 6 * i);
     } else {
         size_t half = count / 2, l = s->next;
         s->next += 2;
@@ -75,7 +66,8 @@ static void build_node(build_state *s, size_t node, size_t first, size_t count)
         b->count[node] = 0;
         build_node(s, l, first, half);
         build_node(s, l + 1, first + half, count - half);
-        box_union(b->nbox + 6 * l, b->nbox + 6 * (l + 1), nb);
+        memcpy(nb, b->nbox + 6 * l, 6 * sizeof *nb);
+        svam__box_grow(nb, b->nbox + 6 * (l + 1));
     }
 }
 

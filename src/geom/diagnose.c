@@ -96,19 +96,13 @@ static svam_status shell_boxes(svam_ctx *ctx, const svam_mesh *m, const svam__to
         return svam__nomem(ctx, "shell boxes");
     }
     for (t = 0; t < tp->nt; t++) {
-        int k, c;
+        double tb[6];
         if ((s = tp->shell[t]) == SVAM_NONE)
             continue;
-        for (c = 0; c < 3; c++) {
-            const double *p = m->V + 3 * (size_t)m->T[3 * t + (size_t)c];
-            for (k = 0; k < 3; k++) {
-                if (!seen[s] || p[k] < bb[6 * s + (size_t)k])
-                    bb[6 * s + (size_t)k] = p[k];
-                if (!seen[s] || p[k] > bb[6 * s + 3 + (size_t)k])
-                    bb[6 * s + 3 + (size_t)k] = p[k];
-            }
-            seen[s] = 1;
-        }
+        svam__tri_box(m, t, seen[s] ? tb : bb + 6 * s);
+        if (seen[s])
+            svam__box_grow(bb + 6 * s, tb);
+        seen[s] = 1;
     }
     svam__free(ctx, seen);
     *out = bb;
@@ -421,19 +415,9 @@ static svam_status count_intersections(svam_ctx *ctx, const svam_mesh *m, const 
         return svam__nomem(ctx, "self-intersection test");
     }
     for (t = 0; t < m->nt; t++) {
-        int c, k;
-        double *b = boxes + 6 * n;
         if (deg[t])
             continue;
-        for (c = 0; c < 3; c++) {
-            const double *p = m->V + 3 * (size_t)m->T[3 * t + (size_t)c];
-            for (k = 0; k < 3; k++) {
-                if (c == 0 || p[k] < b[k])
-                    b[k] = p[k];
-                if (c == 0 || p[k] > b[k + 3])
-                    b[k + 3] = p[k];
-            }
-        }
+        svam__tri_box(m, t, boxes + 6 * n);
         tri[n++] = (uint32_t)t;
     }
     st = svam__bvh_build(ctx, boxes, n, &bvh);

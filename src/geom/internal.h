@@ -17,6 +17,10 @@ svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, 
 /* Order-preserving map of a finite double to uint64 (-0.0 maps like +0.0). */
 uint64_t svam__double_key(double x);
 
+/* Box {xmin, ymin, zmin, xmax, ymax, zmax} of triangle t of m; grow box by add. */
+void svam__tri_box(const svam_mesh *m, size_t t, double box[6]);
+void svam__box_grow(double box[6], const double add[6]);
+
 /* Neumaier compensated summation: s[0] sum, s[1] compensation; the total is s[0] + s[1]. */
 void svam__sum_add(double *s, double x);
 /* det[a-o, b-o, c-o] in doubles (6 × the signed volume of the tet o, a, b, c). */

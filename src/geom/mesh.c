@@ -7,21 +7,45 @@
 
 /* ---- bbox and volume ---------------------------------------------------------------- */
 
+void svam__tri_box(const svam_mesh *m, size_t t, double box[6])
+{
+    const double *p = m->V + 3 * (size_t)m->T[3 * t];
+    int c, k;
+    for (k = 0; k < 3; k++)
+        box[k] = box[k + 3] = p[k];
+    for (c = 1; c < 3; c++) {
+        p = m->V + 3 * (size_t)m->T[3 * t + (size_t)c];
+        for (k = 0; k < 3; k++) {
+            if (p[k] < box[k])
+                box[k] = p[k];
+            if (p[k] > box[k + 3])
+                box[k + 3] = p[k];
+        }
+    }
+}
+
+void svam__box_grow(double box[6], const double add[6])
+{
+    int k;
+    for (k = 0; k < 3; k++) {
+        if (add[k] < box[k])
+            box[k] = add[k];
+        if (add[k + 3] > box[k + 3])
+            box[k + 3] = add[k + 3];
+    }
+}
+
 void svam_mesh_bbox(const svam_mesh *m, double bbox[6])
 {
-    size_t i;
-    int k, any = 0;
+    size_t t;
+    int k;
     for (k = 0; k < 6; k++)
         bbox[k] = 0.0;
-    for (i = 0; i < 3 * m->nt; i++) {
-        const double *p = m->V + 3 * (size_t)m->T[i];
-        for (k = 0; k < 3; k++) {
-            if (!any || p[k] < bbox[k])
-                bbox[k] = p[k];
-            if (!any || p[k] > bbox[k + 3])
-                bbox[k + 3] = p[k];
-        }
-        any = 1;
+    for (t = 0; t < m->nt; t++) {
+        double tb[6];
+        svam__tri_box(m, t, t ? tb : bbox);
+        if (t)
+            svam__box_grow(bbox, tb);
     }
 }
 

@@ -97,8 +97,10 @@ typedef struct svam_mesh_report {
 } svam_mesh_report;
 
 /* Diagnose m. opt may be NULL (defaults). On failure *out is zeroed.
- * Cost: O(T log T) plus the intersection test (BVH broad phase, exact narrow phase;
- * about a second per million triangles of a smooth surface on one core).
+ * Cost: O(T) sorting and union-find (under a second per million triangles) plus the
+ * intersection test (BVH over the triangles' boxes, then the exact pair test on every
+ * overlapping pair; about 2.5 s of one core for a million-triangle UV sphere, whose
+ * poles are 1000-triangle fans: a vertex of valence d costs d²/2 pair tests).
  * Errors: SVAM_E_INVALID_ARG (index out of range, non-finite coordinate, too many
  * vertices for uint32 ids), SVAM_E_NOMEM. */
 svam_status svam_mesh_diagnose(svam_ctx *ctx, const svam_mesh *m,

@@ -2,7 +2,7 @@
  * pairs, pair the triangles around every edge, give each vertex fan its own vertex.
  * Based on: the chain view of marching volumes (the raw output is a 2-cycle, so every
  * edge is used equally often in both directions); pairing around an edge by angle so that
- * each pair bounds one wedge of solid; splitting vertices per fan with union-find. */
+ * each pair bounds one wedge of solid; splitting vertices per fan (cycles of corners). */
 #include "layers/internal.h"
 #include <math.h>
 #include <stdlib.h>
@@ -110,7 +110,7 @@ typedef struct pairing {
     size_t nt;
     uint32_t *next;         /* #3nt: next half-edge of the same edge */
     uint32_t *mate;         /* #3nt: the half-edge paired with h */
-    uint32_t *corner;       /* #3nt: union-find over corners (corner 3t+c = vertex v[c]) */
+    uint32_t *corner;       /* #3nt: fan label of corner 3t+c (at vertex v[c]) */
     uint32_t *out_start;    /* #points+1: half-edges leaving point v are */
     uint32_t *out_list;     /* out_list[out_start[v] .. out_start[v+1]) */
     uint32_t *out_to;       /* parallel to out_list: the point each one enters */
@@ -324,39 +324,28 @@ static svam_status pair_edges(pairing *p, svam__vec *multi)
     return SVAM_OK;
 }
 
-static uint32_t uf_find(uint32_t *par, uint32_t x)
+static uint32_t he_next(uint32_t h)
 {
-    while (par[x] != x) {
-        par[x] = par[par[x]];
-        x = par[x];
-    }
-    return x;
+    return h / 3 * 3 + (h % 3 + 1) % 3;
 }
 
-static void uf_union(uint32_t *par, uint32_t x, uint32_t y)
-{
-    x = uf_find(par, x);
-    y = uf_find(par, y);
-    if (x < y)
-        par[y] = x;
-    else if (y < x)
-        par[x] = y;
-}
-
-/* Corners at the same vertex joined across a paired edge belong to one fan. */
+/* Label each corner with its fan: around a vertex, a corner's outgoing half-edge and its
+ * mate lead to the next corner (he_next(mate[c]) is at the same vertex); with every
+ * half-edge mated to an opposite one this is a permutation, whose cycles are the fans.
+ * A fan is labelled by its smallest corner, so labels follow corner order. */
 static void join_fans(pairing *p)
 {
-    uint32_t h;
-    for (h = 0; h < 3 * p->nt; h++)
-        p->corner[h] = h;
-    for (h = 0; h < 3 * p->nt; h++) {
-        uint32_t g = p->mate[h];
-        uint32_t hn = h / 3 * 3 + (h % 3 + 1) % 3, gn = g / 3 * 3 + (g % 3 + 1) % 3;
-        if (g < h)
+    uint32_t h, c, nh = (uint32_t)(3 * p->nt);
+    for (h = 0; h < nh; h++)
+        p->corner[h] = UINT32_MAX;
+    for (h = 0; h < nh; h++) {
+        if (p->corner[h] != UINT32_MAX)
             continue;
-        /* h runs a → b, g runs b → a: corner h is a, corner after g is a; and vice versa. */
-        uf_union(p->corner, h, gn);
-        uf_union(p->corner, hn, g);
+        c = h;
+        do {
+            p->corner[c] = h;
+            c = he_next(p->mate[c]);
+        } while (c != h);
     }
 }
 
@@ -368,19 +357,13 @@ static int edge_still_shared(pairing *p, const edge_slot *e)
         uint32_t ha, hb;
         if (he_from(p, h) != e->a)
             continue;
-        ha = uf_find(p->corner, h);
-        hb = uf_find(p->corner, h / 3 * 3 + (h % 3 + 1) % 3);
+        ha = p->corner[h];
+        hb = p->corner[he_next(h)];
         for (g = p->next[h]; g != UINT32_MAX; g = p->next[g])
-            if (he_from(p, g) == e->a && uf_find(p->corner, g) == ha &&
-                uf_find(p->corner, g / 3 * 3 + (g % 3 + 1) % 3) == hb)
+            if (he_from(p, g) == e->a && p->corner[g] == ha && p->corner[he_next(g)] == hb)
                 return 1;
     }
     return 0;
-}
-
-static uint32_t he_next(uint32_t h)
-{
-    return h / 3 * 3 + (h % 3 + 1) % 3;
 }
 
 /* Re-pair the uses of edge e so that each pair closes its own fan at vertex `at`. Around
@@ -506,7 +489,7 @@ svam_status svam__layers_assemble(svam_ctx *ctx, const svam__lpoints *pts, const
                                   int32_t **tri_level)
 {
     pairing p;
-    size_t nh = 3 * tris->len, i;
+    size_t nh = 3 * tris->len;
     svam_status st;
     svam__vec multi;
     svam__vec_init(&multi, sizeof(edge_slot));
@@ -544,9 +527,7 @@ svam_status svam__layers_assemble(svam_ctx *ctx, const svam__lpoints *pts, const
         goto done;
     if (!multi.len)
         join_fans(&p);
-    for (i = 0; i < nh; i++)
-        p.next[i] = uf_find(p.corner, (uint32_t)i);
-    st = write_mesh(ctx, p.P, p.t, p.nt, p.next, nh, mesh, tri_tet, tri_level);
+    st = write_mesh(ctx, p.P, p.t, p.nt, p.corner, nh, mesh, tri_tet, tri_level);
 done:
     svam__vec_free(ctx, &multi);
     svam__free(ctx, p.next);

@@ -127,6 +127,11 @@ static int cmp_u32(const void *a, const void *b)
     uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
     return (x > y) - (x < y);
 }
+static int cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return (x > y) - (x < y);
+}
 static uint32_t *canonical_tets(const uint32_t *T, size_t nt)
 {
     uint32_t *c = malloc(4 * nt * sizeof *c + 1);
@@ -349,7 +354,7 @@ static const test_case cases[] = {
     T(delaunay_duplicates_are_merged_and_reported),
     T(delaunay_rejects_coplanar_and_too_few_points),
     T(delaunay_allocation_failures_leak_nothing),
-    CELL_CASES
+    CELL_CASES,
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

@@ -101,8 +101,10 @@ typedef struct svam_mesh_report {
  * intersection test (BVH over the triangles' boxes, then the exact pair test on every
  * overlapping pair; about 2.5 s of one core for a million-triangle UV sphere, whose
  * poles are 1000-triangle fans: a vertex of valence d costs d²/2 pair tests).
+ * Progress goes to ctx->progress (stages "diagnose", "self-intersections"); a nonzero
+ * return cancels (SVAM_E_CANCELLED).
  * Errors: SVAM_E_INVALID_ARG (index out of range, non-finite coordinate, too many
- * vertices for uint32 ids), SVAM_E_NOMEM. */
+ * vertices for uint32 ids), SVAM_E_NOMEM, SVAM_E_CANCELLED. */
 svam_status svam_mesh_diagnose(svam_ctx *ctx, const svam_mesh *m,
                                const svam_diagnose_options *opt, svam_mesh_report *out);
 

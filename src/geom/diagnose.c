@@ -375,6 +375,8 @@ static svam_status count_duplicates(svam_ctx *ctx, const svam__topo *tp, svam_me
 }
 
 typedef struct isect_state {
+    svam_ctx *ctx;
+    size_t pairs;        /* candidate pairs seen, for progress reports */
     const svam_mesh *m;
     const svam__topo *tp;
     const uint32_t *tri; /* BVH box index -> triangle */
@@ -385,6 +387,13 @@ static svam_status isect_pair(void *user, uint32_t i, uint32_t j)
 {
     isect_state *s = (isect_state *)user;
     uint32_t a = s->tri[i], b = s->tri[j], x;
+    if ((++s->pairs & 0xFFFF) == 0) {
+        /* a smooth mesh has about 9 candidate pairs per triangle: a rough estimate */
+        double f = 0.3 + 0.7 * (double)s->pairs / (9.0 * (double)s->m->nt + 1.0);
+        svam_status st = svam__progress(s->ctx, "self-intersections", f < 0.99 ? f : 0.99);
+        if (st != SVAM_OK)
+            return st;
+    }
     if (a > b)
         x = a, a = b, b = x;
     if (improper_pair(s->m, s->tp, a, b)) {
@@ -423,6 +432,8 @@ static svam_status count_intersections(svam_ctx *ctx, const svam_mesh *m, const 
     st = svam__bvh_build(ctx, boxes, n, &bvh);
     svam__free(ctx, boxes);
     if (st == SVAM_OK) {
+        s.ctx = ctx;
+        s.pairs = 0;
         s.m = m;
         s.tp = tp;
         s.tri = tri;
@@ -534,8 +545,13 @@ static svam_status diagnose_topology(svam_ctx *ctx, const svam_mesh *m, const sv
         r->outward = st == SVAM_OK && tp->nshells > 0 &&
                      r->first_inverted_shell_triangle == SVAM_NONE;
     }
-    if (st == SVAM_OK && !(opt && opt->skip_self_intersections))
-        st = count_intersections(ctx, m, tp, deg, r);
+    if (st == SVAM_OK && !(opt && opt->skip_self_intersections)) {
+        st = svam__progress(ctx, "self-intersections", 0.3);
+        if (st == SVAM_OK)
+            st = count_intersections(ctx, m, tp, deg, r);
+    }
+    if (st == SVAM_OK)
+        st = svam__progress(ctx, "diagnose", 1.0);
 done:
     svam__free(ctx, deg);
     svam__free(ctx, open);
@@ -555,7 +571,9 @@ svam_status svam_mesh_diagnose(svam_ctx *ctx, const svam_mesh *m,
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "svam_diagnose_options: struct_size %zu is "
                           "not that of this library (%zu)", opt->struct_size, sizeof *opt);
     }
-    st = svam__topo_build(ctx, m, &tp);
+    st = svam__progress(ctx, "diagnose", 0.0);
+    if (st == SVAM_OK)
+        st = svam__topo_build(ctx, m, &tp);
     if (st == SVAM_OK) {
         out->triangles = m->nt;
         svam_mesh_bbox(m, out->bbox);

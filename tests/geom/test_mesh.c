@@ -390,6 +390,49 @@ TEST(mesh_moebius_strip_cannot_be_oriented)
     gen_free(&g);
 }
 
+typedef struct progress_log {
+    int calls, cancel_at;
+    double last;
+    int monotone;
+} progress_log;
+
+static int on_progress(void *user, const char *stage, double f)
+{
+    progress_log *p = (progress_log *)user;
+    (void)stage;
+    p->monotone &= f >= p->last && f <= 1.0;
+    p->last = f;
+    return ++p->calls == p->cancel_at;
+}
+
+TEST(mesh_diagnose_reports_progress_and_can_be_cancelled)
+{
+    gen_mesh g;
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh_report r;
+    progress_log p = {0, 0, 0.0, 1};
+    const double c[3] = {0, 0, 0};
+    int k, total;
+    gen_init(&g);
+    gen_sphere(&g, c, 1.0, 64, 128); /* enough pairs for reports inside the pair loop */
+    test_ctx_init(&ctx, &ta);
+    ctx.progress = on_progress;
+    ctx.progress_user = &p;
+    CHECK_STATUS(svam_mesh_diagnose(&ctx, &g.m, NULL, &r), SVAM_OK);
+    CHECK(p.monotone && p.last == 1.0 && p.calls >= 4);
+    total = p.calls;
+    for (k = 1; k <= total; k++) {
+        p.calls = 0;
+        p.cancel_at = k;
+        p.last = 0;
+        CHECK_STATUS(svam_mesh_diagnose(&ctx, &g.m, NULL, &r), SVAM_E_CANCELLED);
+        CHECK(r.struct_size == 0);
+        CHECK_NO_LEAKS(&ta);
+    }
+    gen_free(&g);
+}
+
 /* ---- repairs ---------------------------------------------------------------------- */
 
 static svam_mesh repair_ok(const svam_mesh *m, unsigned flags, double tol, svam_repair_report *rr)
@@ -922,6 +965,7 @@ static const test_case cases[] = {
     T(mesh_invalid_index_is_rejected_with_the_triangle_named),
     T(mesh_skipping_the_intersection_test_is_reported),
     T(mesh_empty_mesh_is_not_a_solid),
+    T(mesh_diagnose_reports_progress_and_can_be_cancelled),
     T(mesh_moebius_strip_cannot_be_oriented),
     T(mesh_repair_orient_fixes_a_flipped_face),
     T(mesh_repair_outward_flips_inverted_shells_by_nesting),

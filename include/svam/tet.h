@@ -108,6 +108,10 @@ typedef struct svam_tet_options {
     int debug_fault;          /* testing the isolation: 1 the child raises SIGSEGV, 2 it
                                  calls abort(), 3 it exits with status 3, before running
                                  TetGen; ignored when isolate = 0. Default 0. */
+    size_t max_memory_mb;     /* isolated runs only: address-space limit of the child in
+                                 MiB (setrlimit RLIMIT_AS); running out is SVAM_E_LIMIT.
+                                 0 (default): none. Either way the child volunteers to be
+                                 the first victim of the Linux OOM killer. */
 } svam_tet_options;
 
 #define SVAM_TET_DEFAULT_MAX_TETS ((size_t)20000000)

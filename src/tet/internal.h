@@ -81,6 +81,7 @@ typedef struct svam__tg_job {
     double max_seconds;
     size_t max_tets;   /* a larger result is refused with SVAM_E_LIMIT */
     int debug_fault;
+    size_t max_memory_mb; /* 0: no address-space limit for the child */
     const char *what;  /* "a PLC of 8 vertices and 12 facets", for messages */
 } svam__tg_job;
 

@@ -11,11 +11,11 @@ if get_option('tetgen').allowed()
     tetgen_dir = get_option('tetgen_dir')
     if tetgen_dir != ''
       # A static TetGen built from Debian's source package (scripts/static.sh).
+      tetgen_inc = '-I' + (tetgen_dir / 'include')
       tetlib = declare_dependency(
         dependencies: cxx.find_library('tet', dirs: [tetgen_dir / 'lib'], static: true,
-          has_headers: ['tetgen.h'], header_include_directories: include_directories(tetgen_dir / 'include'),
-          required: get_option('tetgen')),
-        include_directories: include_directories(tetgen_dir / 'include'))
+          has_headers: ['tetgen.h'], header_args: [tetgen_inc], required: get_option('tetgen')),
+        compile_args: [tetgen_inc])
     else
       tetlib = cxx.find_library('tet', has_headers: ['tetgen.h'], required: get_option('tetgen'))
     endif

@@ -401,6 +401,7 @@ svam_status svam_tet_mesh_plc(svam_ctx *ctx, const svam_plc *plc, const svam_tet
              (unsigned long)plc->nt);
     job.in = &in, job.switches = sw, job.isolate = o.isolate != 0, job.max_seconds = o.max_seconds;
     job.max_tets = o.max_tets, job.debug_fault = o.debug_fault, job.what = what;
+    job.max_memory_mb = o.max_memory_mb;
     return run_and_finish(ctx, &job, plc->nv, steiner_cap(&o, plc->nv), out);
 }
 
@@ -427,5 +428,6 @@ svam_status svam_tet_delaunay(svam_ctx *ctx, const double *pts, size_t n, svam_t
     snprintf(what, sizeof what, "the Delaunay of %lu points", (unsigned long)n);
     job.in = &in, job.switches = "z", job.isolate = 1, job.max_seconds = 0;
     job.max_tets = (size_t)INT_MAX, job.debug_fault = 0, job.what = what;
+    job.max_memory_mb = 0;
     return run_and_finish(ctx, &job, n, 0, out);
 }

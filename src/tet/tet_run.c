@@ -12,6 +12,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -188,6 +190,26 @@ static int pipe_view(void *user, const svam__tg_view *v)
     return 0;
 }
 
+/* If memory runs out it should be TetGen that dies, not the host: volunteer to the
+ * Linux OOM killer (elsewhere the file does not exist and nothing happens), and apply
+ * the caller's address-space limit. */
+static void limit_child(size_t max_memory_mb)
+{
+    static const char most[] = "1000";
+    int fd = open("/proc/self/oom_score_adj", O_WRONLY);
+    if (fd >= 0) {
+        if (write(fd, most, sizeof most - 1) < 0) {
+            /* not allowed: no matter */
+        }
+        close(fd);
+    }
+    if (max_memory_mb > 0) {
+        struct rlimit rl;
+        rl.rlim_cur = rl.rlim_max = (rlim_t)max_memory_mb * 1024 * 1024;
+        setrlimit(RLIMIT_AS, &rl);
+    }
+}
+
 static void child_main(const svam__tg_job *job, int data_fd, int log_fd)
 {
     static const int crash_signals[] = {SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL};
@@ -201,6 +223,7 @@ static void child_main(const svam__tg_job *job, int data_fd, int log_fd)
     dup2(log_fd, STDOUT_FILENO);
     dup2(log_fd, STDERR_FILENO);
     setvbuf(stdout, NULL, _IONBF, 0);
+    limit_child(job->max_memory_mb);
     if (job->debug_fault == 1)
         raise(SIGSEGV);
     if (job->debug_fault == 2)
@@ -427,13 +450,20 @@ static pid_t wait_child(pid_t pid, int *wstatus)
 /* How the child ended, as a status and a message. */
 static svam_status judge(svam_ctx *ctx, const svam__tg_job *job, const tg_reader *rd, int wstatus)
 {
-    char said[240] = "", tail[260] = "";
+    char said[200] = "", tail[300] = "";
     tail_line(rd, said, sizeof said);
+    if (job->max_memory_mb > 0)
+        snprintf(tail, sizeof tail, " (limited to %lu MiB)", (unsigned long)job->max_memory_mb);
     if (said[0])
-        snprintf(tail, sizeof tail, "; TetGen's last output: \"%s\"", said);
+        snprintf(tail + strlen(tail), sizeof tail - strlen(tail), "; TetGen's last output: \"%s\"", said);
+    if (WIFSIGNALED(wstatus) && WTERMSIG(wstatus) == SIGKILL)
+        return svam__fail(ctx, SVAM_E_TETGEN, "TetGen was killed (signal 9, SIGKILL: out of memory?) on %s%s",
+                          job->what, tail);
     if (WIFSIGNALED(wstatus))
         return svam__fail(ctx, SVAM_E_TETGEN, "TetGen crashed (signal %d, %s) on %s%s", WTERMSIG(wstatus),
                           signal_name(WTERMSIG(wstatus)), job->what, tail);
+    if (rd->have_header && rd->h.status == SVAM__TG_NOMEM && job->max_memory_mb > 0)
+        return svam__fail(ctx, SVAM_E_LIMIT, "%s on %s%s", rd->h.msg, job->what, tail);
     if (rd->have_header && rd->h.status == SVAM__TG_NOMEM)
         return svam__fail(ctx, SVAM_E_NOMEM, "%s on %s%s", rd->h.msg, job->what, tail);
     if (rd->have_header && rd->h.status != SVAM__TG_OK)

@@ -96,7 +96,7 @@ int run(const svam__tg_input *in, const char *switches, svam__tg_sink sink, void
         tetrahedralize(sw, &tin, &tout);
     } catch (int code) {
         set_msg(msg, msgsize, tetgen_reason(code));
-        return SVAM__TG_ERROR;
+        return code == 1 ? SVAM__TG_NOMEM : SVAM__TG_ERROR;
     }
 
     svam__tg_view v;

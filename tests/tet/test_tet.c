@@ -823,6 +823,12 @@ TEST(tet_limits_refuse_meshes_that_are_too_big_or_too_slow)
     o.max_seconds = 1e-9;
     CHECK_STATUS(svam_tet_mesh_plc(&ctx, &f.plc, &o, &m), SVAM_E_LIMIT);
     CHECK(strstr(ctx.message, "longer") != NULL);
+#ifndef __SANITIZE_ADDRESS__ /* ASan's allocator aborts instead of failing */
+    svam_tet_options_init(&o);
+    o.max_volume = 1e-5, o.max_memory_mb = 40; /* about 300k tets: near 100 MiB */
+    CHECK_STATUS(svam_tet_mesh_plc(&ctx, &f.plc, &o, &m), SVAM_E_LIMIT);
+    CHECK_MSG(strstr(ctx.message, "40 MiB") != NULL, "%s", ctx.message);
+#endif
     CHECK(m.nt == 0 && m.T == NULL);
     CHECK_NO_LEAKS(&ta);
 }

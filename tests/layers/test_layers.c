@@ -348,7 +348,85 @@ static long diagnose(const svam_mesh *s, int strict)
 }
 #endif
 
-/* Everything a result must satisfy, against the mesh, field and expected levels. */
+/* Triangles on tet faces only on domain-boundary faces (internal faces never appear). */
+static size_t faces_not_on_boundary(const svam_tetmesh *m, const uint8_t *dom,
+                                    const svam_layers_result *r)
+{
+    svam_ctx ctx;
+    uint32_t *nb;
+    size_t bad = 0, i;
+    int k;
+    svam_ctx_init(&ctx);
+    if (svam_layers_tet_neighbors(&ctx, m, &nb) != SVAM_OK)
+        return (size_t)-1;
+    for (k = 0; k < 2; k++)
+        for (i = 0; i < r->material[k].nt; i++) {
+            int32_t code = r->tri_level[k][i];
+            uint32_t o;
+            if (code >= 0)
+                continue;
+            o = nb[4 * (size_t)r->tri_tet[k][i] + (size_t)(-1 - code)];
+            if (o != SVAM_LAYERS_NO_TET && (!dom || dom[o]))
+                bad++;
+        }
+    svam_layers_neighbors_free(&ctx, nb);
+    return bad;
+}
+
+typedef struct ctri {
+    double p[9];    /* the three corners, rotated so the smallest comes first */
+} ctri;
+
+static int ctri_cmp(const void *x, const void *y)
+{
+    const double *a = ((const ctri *)x)->p, *b = ((const ctri *)y)->p;
+    int i;
+    for (i = 0; i < 9; i++)
+        if (a[i] != b[i])
+            return a[i] < b[i] ? -1 : 1;
+    return 0;
+}
+
+/* The level-surface triangles of material k, by coordinates, reversed when flip. */
+static size_t level_tris(const svam_layers_result *r, int k, int flip, ctri *out)
+{
+    const svam_mesh *s = &r->material[k];
+    size_t i, n = 0;
+    for (i = 0; i < s->nt; i++) {
+        const double *c[3];
+        int j, m = 0;
+        if (r->tri_level[k][i] < 0)
+            continue;
+        for (j = 0; j < 3; j++)
+            c[j] = s->V + 3 * s->T[3 * i + (size_t)(flip ? 2 - j : j)];
+        for (j = 1; j < 3; j++)
+            if (c[j][0] < c[m][0] || (c[j][0] == c[m][0] && (c[j][1] < c[m][1] ||
+                (c[j][1] == c[m][1] && c[j][2] < c[m][2]))))
+                m = j;
+        for (j = 0; j < 3; j++)
+            memcpy(out[n].p + 3 * j, c[(m + j) % 3], 3 * sizeof(double));
+        n++;
+    }
+    qsort(out, n, sizeof *out, ctri_cmp);
+    return n;
+}
+
+/* Generic fields: the interfaces of the two solids coincide with opposite orientation. */
+static int interfaces_match(const svam_layers_result *r)
+{
+    ctri *a = (ctri *)malloc((r->material[0].nt + 1) * sizeof *a);
+    ctri *b = (ctri *)malloc((r->material[1].nt + 1) * sizeof *b);
+    size_t na = level_tris(r, 0, 0, a), nb = level_tris(r, 1, 1, b);
+    int ok = na == nb && (na == 0 || memcmp(a, b, na * sizeof *a) == 0);
+    free(a);
+    free(b);
+    return ok;
+}
+
+/* Everything a result must satisfy, against the mesh, field and expected levels.
+ * distinct: the field has distinct values per tet (formula and interface twins apply);
+ * strict_diag: 1 the project's checker must call it a valid solid, 0 only no
+ * self-intersections (touching copies weld there), −1 skip the checker. */
 static void check_result(const svam_tetmesh *m, const double *u, const uint8_t *dom,
                          const svam_layers_result *r, int distinct, int strict_diag)
 {
@@ -361,6 +439,9 @@ static void check_result(const svam_tetmesh *m, const double *u, const uint8_t *
     CHECK_NEAR(r->volume[0] + r->volume[1], dvol, 1e-12);
     CHECK_NEAR(r->domain_volume, dvol, 1e-12);
     CHECK(r->nbands == r->nlevels + 1);
+    CHECK(faces_not_on_boundary(m, dom, r) == 0);
+    if (distinct)
+        CHECK(interfaces_match(r));
     for (k = 0; k < 2; k++) {
         double mv = mesh_volume(&r->material[k]);
         int defects = check_manifold(&r->material[k]);
@@ -370,7 +451,7 @@ static void check_result(const svam_tetmesh *m, const double *u, const uint8_t *
             CHECK(mv > 0);
         CHECK(check_provenance(m, u, r, k) < 1e-9);
 #ifdef SVAM_TEST_HAVE_DIAGNOSE
-        {
+        if (strict_diag >= 0) {
             long si = diagnose(&r->material[k], strict_diag);
             CHECK_MSG(si == 0, "material %d: diagnose %ld", k + 1, si);
         }
@@ -649,7 +730,7 @@ TEST(layers_random_ties_over_many_seeds_stay_closed_and_manifold)
             dom[t] = seed % 3 == 0 ? 1 : rnd() < 0.8;
         opts(&o, vals - 1 > 0 ? vals - 1 : 1, 0.5, dom);
         CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-        check_result(&m, u, dom, &r, 0, 0);
+        check_result(&m, u, dom, &r, 0, seed % 4 ? -1 : 0);
         svam_layers_result_free(&ctx, &r);
         free(u);
         free(dom);

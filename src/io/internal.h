@@ -5,6 +5,10 @@
 #include "core/internal.h"
 #include "svam/io.h"
 
+/* Readers report progress ("read", fraction of the input) and honour cancellation
+ * every 2^16 triangles or lines. */
+#define SVAM__PROGRESS_EVERY 0xffffu
+
 /* Resolved read limits (defaults filled in). */
 typedef struct svam__read_limits {
     size_t max_triangles;

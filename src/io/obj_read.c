@@ -269,6 +269,9 @@ svam_status svam__read_obj(svam_ctx *ctx, const char *data, size_t size, const c
     svam__vec_init(&P.T, sizeof(uint32_t));
     svam__vec_init(&P.poly, sizeof(uint32_t));
     while (P.s.p < P.s.end) {
+        if ((P.s.line & SVAM__PROGRESS_EVERY) == SVAM__PROGRESS_EVERY &&
+            (s = svam__progress(ctx, "read", (double)(P.s.p - data) / (double)(size + 1))))
+            break;
         if ((s = statement(&P)))
             break;
         end_statement(&P);

@@ -36,6 +36,11 @@ svam_status svam__read_stl_binary(svam_ctx *ctx, const unsigned char *data, size
     for (t = 0; t < nt; t++) {
         const unsigned char *f = data + 84 + 50 * t + 12; /* skip the normal */
         int k;
+        if ((t & SVAM__PROGRESS_EVERY) == SVAM__PROGRESS_EVERY &&
+            svam__progress(ctx, "read", (double)t / (double)nt)) {
+            svam__free(ctx, V);
+            return SVAM_E_CANCELLED;
+        }
         for (k = 0; k < 9; k++) {
             double x = (double)le_float(f + 4 * k);
             if (!isfinite(x)) {
@@ -60,6 +65,7 @@ typedef struct stl_parser {
     const char *tok;
     size_t len;
     unsigned long tok_line;
+    const char *start;
 } stl_parser;
 
 static int is_blank(char c)
@@ -183,6 +189,10 @@ static svam_status solid(stl_parser *P)
                               P->s.name, P->tok_line, start);
         if (!svam__token_is(P->tok, P->len, "facet"))
             return unexpected(P, "'facet' or 'endsolid'");
+        if ((P->V.len / 9 & SVAM__PROGRESS_EVERY) == SVAM__PROGRESS_EVERY &&
+            (s = svam__progress(P->ctx, "read",
+                                (double)(P->s.p - P->start) / (double)(P->s.end - P->start + 1))))
+            return s;
         if ((s = facet(P)))
             return s;
     }
@@ -198,6 +208,7 @@ svam_status svam__read_stl_ascii(svam_ctx *ctx, const char *data, size_t size,
     P.ctx = ctx;
     P.lim = lim;
     svam__text_init(&P.s, data, size, name);
+    P.start = data;
     svam__vec_init(&P.V, sizeof(double));
     for (;;) {
         next_token(&P);

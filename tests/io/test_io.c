@@ -1449,6 +1449,70 @@ TEST(io_number_parser_matches_strtod_bit_for_bit)
     CHECK(svam__parse_double(&t, "NaN", 3, &(double){0}) == SVAM__NUM_NONFINITE);
 }
 
+static int cancel_reading(void *user, const char *stage, double fraction)
+{
+    int *calls = (int *)user;
+    (*calls)++;
+    return strcmp(stage, "read") == 0 && fraction > 0 && fraction < 1;
+}
+
+/* n copies of piece between head and tail, as one string (malloc'd). */
+static char *repeat_text(const char *head, const char *piece, size_t n, const char *tail,
+                         size_t *len)
+{
+    size_t hl = strlen(head), pl = strlen(piece), tl = strlen(tail), i;
+    char *s = (char *)malloc(hl + pl * n + tl + 1);
+    memcpy(s, head, hl);
+    for (i = 0; i < n; i++)
+        memcpy(s + hl + i * pl, piece, pl);
+    memcpy(s + hl + n * pl, tail, tl + 1);
+    *len = hl + pl * n + tl;
+    return s;
+}
+
+TEST(io_readers_report_progress_and_stop_when_cancelled)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh m, w = random_mesh(1000, 66000, 1, 8);
+    char path[4096];
+    unsigned char *data[3];
+    size_t len[3];
+    const char *names[3] = {"c.stl", "c_ascii.stl", "c.obj"};
+    int i, calls;
+    test_ctx_init(&ctx, &ta);
+    path_in(path, sizeof path, fresh_tmpdir(), names[0]);
+    CHECK_STATUS(svam_io_write_mesh(&ctx, path, &w, SVAM_FORMAT_STL_BINARY), SVAM_OK);
+    data[0] = slurp(path, &len[0]);
+    data[1] = (unsigned char *)repeat_text(
+        "solid s\n",
+        "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\n"
+        "endfacet\n",
+        66000, "endsolid s\n", &len[1]);
+    data[2] = (unsigned char *)repeat_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n", "f 1 2 3\n", 66000,
+                                           "", &len[2]);
+    for (i = 0; i < 3; i++) {
+        calls = 0;
+        ctx.progress = cancel_reading;
+        ctx.progress_user = &calls;
+        CHECK_STATUS(svam_io_read_mesh_memory(&ctx, data[i], len[i], names[i], SVAM_FORMAT_AUTO,
+                                              NULL, &m),
+                     SVAM_E_CANCELLED);
+        CHECK(calls == 1 && mesh_is_zeroed(&m));
+        CHECK(strstr(ctx.message, "cancelled") != NULL);
+        ctx.progress = NULL;
+        CHECK_STATUS(svam_io_read_mesh_memory(&ctx, data[i], len[i], names[i], SVAM_FORMAT_AUTO,
+                                              NULL, &m),
+                     SVAM_OK);
+        CHECK(m.nt == 66000);
+        svam_mesh_free(&ctx, &m);
+        free(data[i]);
+    }
+    CHECK_NO_LEAKS(&ta);
+    free(w.V);
+    free(w.T);
+}
+
 static const test_case cases[] = {
     T(io_hostile_files_fail_with_status_file_place_and_defect),
     T(io_hostile_buffers_fail_the_same_from_memory),
@@ -1481,6 +1545,7 @@ static const test_case cases[] = {
     T(io_3mf_refuses_empty_or_invalid_parts),
     T(io_png_re_reads_with_valid_crcs_adler_and_identical_pixels),
     T(io_number_parser_matches_strtod_bit_for_bit),
+    T(io_readers_report_progress_and_stop_when_cancelled),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

@@ -174,6 +174,38 @@ static void json_report(FILE *f, const svam_mesh_report *r)
         json_string(f, text);
 }
 
+static void first_edge(FILE *f, const char *what, size_t n, const uint32_t *e)
+{
+    if (n)
+        fprintf(f, "  first %s: vertices %lu-%lu\n", what, (unsigned long)e[0],
+                (unsigned long)e[1]);
+}
+
+/* where to look: the first element of every kind of defect (input indices, 0-based) */
+static void text_offenders(FILE *f, const svam_mesh_report *r)
+{
+    first_edge(f, "boundary edge", r->boundary_edges, r->first_boundary_edge);
+    first_edge(f, "non-manifold edge", r->nonmanifold_edges, r->first_nonmanifold_edge);
+    first_edge(f, "misoriented edge", r->misoriented_edges, r->first_misoriented_edge);
+    if (r->nonmanifold_vertices)
+        fprintf(f, "  first non-manifold vertex: %lu\n",
+                (unsigned long)r->first_nonmanifold_vertex);
+    if (r->degenerate_triangles)
+        fprintf(f, "  first degenerate triangle: %lu\n",
+                (unsigned long)r->first_degenerate_triangle);
+    if (r->duplicate_triangles)
+        fprintf(f, "  first duplicate triangles: %lu and %lu\n",
+                (unsigned long)r->first_duplicate_triangle[0],
+                (unsigned long)r->first_duplicate_triangle[1]);
+    if (r->self_intersections)
+        fprintf(f, "  first intersecting triangles: %lu and %lu\n",
+                (unsigned long)r->first_intersecting_pair[0],
+                (unsigned long)r->first_intersecting_pair[1]);
+    if (r->first_inverted_shell_triangle != SVAM_NONE)
+        fprintf(f, "  first inside-out shell: the one with triangle %lu\n",
+                (unsigned long)r->first_inverted_shell_triangle);
+}
+
 static void text_report(FILE *f, const char *file, const svam_mesh_report *r)
 {
     char text[SVAM_MESSAGE_SIZE];
@@ -198,6 +230,7 @@ static void text_report(FILE *f, const char *file, const svam_mesh_report *r)
         fprintf(f, "self-intersections not tested\n");
     fprintf(f, "  closed %s, oriented %s, outward %s\n", r->closed ? "yes" : "no",
             r->oriented ? "yes" : "no", r->outward ? "yes" : "no");
+    text_offenders(f, r);
 }
 
 static void json_repair(FILE *f, const svam_repair_report *rr)

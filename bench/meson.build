@@ -39,3 +39,12 @@ bench_csg = executable('csg_bench', files('csg_bench.c', '../tests/csg/shapes.c'
   include_directories: [inc, include_directories('../tests/csg')],
   dependencies: [csg_dep, geom_dep, core_dep, m_dep])
 bench_programs += {'csg_bench': bench_csg}
+
+# voronoi: Delaunay of 1M uniform points and of box/sphere/cylinder surface samples, side
+# by side with TetGen when available; Voronoi cells of 6 components of 20k triangles
+# (voronoi_bench [--n N] [--points FILE] [--only uniform|box|sphere|cylinder|cells])
+bench_voronoi = executable('voronoi_bench', files('voronoi_bench.c'),
+  include_directories: inc,
+  dependencies: [voronoi_dep, tet_dep, m_dep],
+  link_language: tetgen_found ? 'cpp' : 'c')
+bench_programs += {'voronoi_bench': bench_voronoi}

@@ -30,30 +30,9 @@ void svam_csg_result_free(svam_ctx *ctx, svam_csg_result *out)
 
 /* ---- snapping and planes ------------------------------------------------------------ */
 
-static int64_t gcd64(int64_t a, int64_t b)
-{
-    if (a < 0)
-        a = -a;
-    if (b < 0)
-        b = -b;
-    while (b) {
-        int64_t t = a % b;
-        a = b;
-        b = t;
-    }
-    return a;
-}
-
 static int32_t add_plane(csg_state *S, int64_t a, int64_t b, int64_t c, int64_t d)
 {
     svam__plane p;
-    int64_t g = gcd64(gcd64(a, b), gcd64(c, d));
-    if (g > 1) {
-        a /= g;
-        b /= g;
-        c /= g;
-        d /= g;
-    }
     p.a = (double)a;
     p.b = (double)b;
     p.c = (double)c;
@@ -650,12 +629,25 @@ static svam_status build_ray_grid(csg_state *S, int mi)
                 hi[k] = M->box[6 * t + 4 + k] + 1;
         }
     }
-    G->g = 1;
-    while ((size_t)G->g * G->g * 2 < n && G->g < 2048)
-        G->g *= 2;
     if (!n) {
         lo[0] = lo[1] = 0;
         hi[0] = hi[1] = 1;
+    }
+    {
+        /* cells about the size of a typical (mean projected extent) triangle, so a ray
+           meets few triangles per surface layer and a triangle covers few cells */
+        double span = (double)(hi[0] - lo[0]) > (double)(hi[1] - lo[1]) ? (double)(hi[0] - lo[0])
+                                                                        : (double)(hi[1] - lo[1]);
+        double mean = 0.0, want;
+        for (t = 0; t < M->nt; t++)
+            if (M->sup[t] >= 0 && pl[M->sup[t]].a != 0.0)
+                mean += (double)(M->box[6 * t + 4] - M->box[6 * t + 1]) +
+                        (double)(M->box[6 * t + 5] - M->box[6 * t + 2]) + 2.0;
+        mean = n ? mean / (2.0 * n) : span;
+        want = span / (1.5 * mean);
+        G->g = 1;
+        while (G->g < want && G->g < 2048 && (size_t)G->g * G->g < 4 * (size_t)n + 16)
+            G->g *= 2;
     }
     for (k = 0; k < 2; k++) {
         G->lo[k] = lo[k];
@@ -1015,12 +1007,17 @@ svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh 
     if (st)
         return svam__prefix(ctx, st, "csg input B");
     if (check) {
-        st = check_input(ctx, a, "A");
+        st = svam__progress(ctx, "csg", 0.0);
+        if (!st)
+            st = check_input(ctx, a, "A");
         if (!st)
             st = check_input(ctx, b, "B");
         if (st)
             return st;
     }
+    st = svam__progress(ctx, "csg", 0.05);
+    if (st)
+        return st;
     memset(&S, 0, sizeof S);
     S.ctx = ctx;
     S.op = op;
@@ -1040,13 +1037,19 @@ svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh 
     if (!st)
         st = find_candidates(&S);
     if (!st)
+        st = svam__progress(ctx, "csg", 0.1);
+    if (!st)
         st = split_all(&S);
+    if (!st)
+        st = svam__progress(ctx, "csg", 0.5);
     if (!st)
         st = build_ray_grid(&S, 0);
     if (!st)
         st = build_ray_grid(&S, 1);
     if (!st)
         st = classify_all(&S, in);
+    if (!st)
+        st = svam__progress(ctx, "csg", 0.7);
     if (!st)
         st = svam__csg_output(&S, out);
     if (!st)

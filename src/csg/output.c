@@ -5,8 +5,12 @@
 #include "csg/csg_impl.h"
 #include "geom/internal.h"
 #include "svam/mesh.h"
+#include "svam/predicates.h"
 #include <math.h>
 #include <stdlib.h>
+#ifdef CSG_DEBUG
+#include <stdio.h>
+#endif
 
 #define WELD_CELL 0.125 /* grid units; approximations err by < 1e-7 */
 
@@ -423,6 +427,264 @@ static svam_status triangulate(svam_ctx *ctx, uint32_t *v, uint8_t *flat, uint32
 
 /* ---- rounding and the final check --------------------------------------------------- */
 
+/* Every directed edge once and its reverse once: closed, oriented, edge-manifold. */
+static svam_status check_edges(svam_ctx *ctx, const svam_mesh *m)
+{
+    size_t ne = 3 * m->nt, i;
+    uint64_t *key = (uint64_t *)svam__malloc_array(ctx, ne, sizeof(uint64_t));
+    uint32_t *val = (uint32_t *)svam__malloc_array(ctx, ne, sizeof(uint32_t));
+    svam_status st = SVAM_OK;
+    if (!key || !val) {
+        st = svam__nomem(ctx, "csg check");
+        goto done;
+    }
+    for (i = 0; i < ne; i++) {
+        uint64_t u = m->T[i], v = m->T[3 * (i / 3) + (i % 3 + 1) % 3];
+        key[i] = u < v ? (u << 32 | v) << 1 : (v << 32 | u) << 1 | 1;
+        val[i] = (uint32_t)i;
+    }
+    st = svam__radix_sort_u64(ctx, key, val, ne, UINT64_MAX);
+    if (st)
+        goto done;
+    for (i = 0; i < ne && !st; i += 2) {
+        if (i + 1 >= ne || (key[i] >> 1) != (key[i + 1] >> 1) || (key[i] & 1) == (key[i + 1] & 1) ||
+            (i + 2 < ne && (key[i + 2] >> 1) == (key[i] >> 1)))
+            st = svam__fail(ctx, (i + 2 < ne && (key[i + 2] >> 1) == (key[i] >> 1)) ? SVAM_E_GEOMETRY : SVAM_E_INTERNAL,
+                            "csg: the result %s at the edge of vertices %u-%u (triangle %u)",
+                            (i + 2 < ne && (key[i + 2] >> 1) == (key[i] >> 1))
+                                ? "touches itself (non-manifold edge: the solids meet along an edge)"
+                                : "is not closed and oriented",
+                            (unsigned)(key[i] >> 33), (unsigned)((key[i] >> 1) & 0xffffffffu),
+                            (unsigned)(val[i] / 3));
+    }
+done:
+    svam__free(ctx, key);
+    svam__free(ctx, val);
+    return st;
+}
+
+typedef struct chk {
+    const svam_mesh *m;
+    const uint8_t *isnew; /* per triangle */
+    uint32_t self;
+    svam_ctx *ctx;
+    size_t hits;
+} chk;
+
+/* Filtered orient3d: +1/-1 when certain, 0 when the filter cannot tell. */
+static int o3d_filter(const double *a, const double *b, const double *c, const double *d)
+{
+    double u[3], v[3], w[3], det, perm;
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        v[k] = c[k] - a[k];
+        w[k] = d[k] - a[k];
+    }
+    det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+          u[2] * (v[0] * w[1] - v[1] * w[0]);
+    perm = (fabs(u[0]) * (fabs(v[1] * w[2]) + fabs(v[2] * w[1])) +
+            fabs(u[1]) * (fabs(v[0] * w[2]) + fabs(v[2] * w[0])) +
+            fabs(u[2]) * (fabs(v[0] * w[1]) + fabs(v[1] * w[0])));
+    if (det > 1e-15 * perm)
+        return 1;
+    if (-det > 1e-15 * perm)
+        return -1;
+    return 0;
+}
+
+static int o2d(const double *a, const double *b, const double *c, int ax)
+{
+    double p[2], q[2], r[2];
+    int u = (ax + 1) % 3, v = (ax + 2) % 3;
+    p[0] = a[u];
+    p[1] = a[v];
+    q[0] = b[u];
+    q[1] = b[v];
+    r[0] = c[u];
+    r[1] = c[v];
+    return svam_orient2d_sign(p, q, r);
+}
+
+/* Are the (closed, projected along ax) triangles a, b separated by a line through an
+ * edge of one of them, with everything of the other strictly on the far side except the
+ * vertices on that line that both share (shared[k]: b's vertex k is one of a's)? */
+static int separated_2d(const double *const a[3], const double *const b[3], int ax,
+                        const int *bshared, const int *ashared)
+{
+    int pass, e, k;
+    for (pass = 0; pass < 2; pass++) {
+        const double *const *x = pass ? b : a, *const *y = pass ? a : b;
+        const int *ysh = pass ? ashared : bshared;
+        int sx = o2d(x[0], x[1], x[2], ax);
+        if (!sx)
+            return 0;
+        for (e = 0; e < 3; e++) {
+            const double *p = x[e], *q = x[(e + 1) % 3];
+            int ok = 1;
+            for (k = 0; k < 3 && ok; k++) {
+                int s2 = o2d(p, q, y[k], ax);
+                if (s2 == 0 && ysh[k] && (y[k] == p || y[k] == q))
+                    continue;
+                if (s2 != -sx)
+                    ok = 0;
+            }
+            if (ok)
+                return 1;
+        }
+    }
+    return 0;
+}
+
+/* 1 when the pair certainly intersects properly (only in shared vertices / the shared
+ * edge), 0 when the exact test must decide. */
+static int proper_fast(const double *const a[3], const uint64_t ia[3], const double *const b[3],
+                       const uint64_t ib[3])
+{
+    int ash[3] = {0, 0, 0}, bsh[3] = {0, 0, 0}, ns = 0, j, k, s[3], ax, side;
+    double n[3], u[3], v[3];
+    for (j = 0; j < 3; j++)
+        for (k = 0; k < 3; k++)
+            if (ia[j] == ib[k]) {
+                ash[j] = 1;
+                bsh[k] = 1;
+                ns++;
+            }
+    if (ns >= 3)
+        return 0;
+    /* a's plane separates b's unshared vertices (strictly, all on one side)? and vice versa */
+    for (j = 0; j < 2; j++) {
+        const double *const *x = j ? b : a, *const *y = j ? a : b;
+        const int *ysh = j ? ash : bsh;
+        side = 0;
+        for (k = 0; k < 3; k++) {
+            if (ysh[k]) {
+                s[k] = 2;
+                continue;
+            }
+            s[k] = o3d_filter(x[0], x[1], x[2], y[k]);
+            if (!s[k] || (side && s[k] != side))
+                break;
+            side = s[k];
+        }
+        if (k == 3)
+            return 1;
+    }
+    /* nearly coplanar: project along a's dominant normal axis */
+    for (k = 0; k < 3; k++) {
+        u[k] = a[1][k] - a[0][k];
+        v[k] = a[2][k] - a[0][k];
+    }
+    n[0] = fabs(u[1] * v[2] - u[2] * v[1]);
+    n[1] = fabs(u[2] * v[0] - u[0] * v[2]);
+    n[2] = fabs(u[0] * v[1] - u[1] * v[0]);
+    ax = n[0] >= n[1] && n[0] >= n[2] ? 0 : (n[1] >= n[2] ? 1 : 2);
+    return separated_2d(a, b, ax, bsh, ash);
+}
+
+static svam_status chk_hit(void *user, uint32_t j)
+{
+    chk *c = (chk *)user;
+    const svam_mesh *m = c->m;
+    const double *a[3], *b[3];
+    uint64_t ia[3], ib[3];
+    uint32_t i = c->self;
+    int k;
+    if (j == i || (c->isnew[j] && j < i))
+        return SVAM_OK;
+#ifdef CSG_DEBUG
+    c->hits++;
+#endif
+    for (k = 0; k < 3; k++) {
+        ia[k] = m->T[3 * i + k];
+        ib[k] = m->T[3 * j + k];
+        a[k] = m->V + 3 * ia[k];
+        b[k] = m->V + 3 * ib[k];
+    }
+    if (!proper_fast(a, ia, b, ib) && svam_tri_tri_improper(a, ia, b, ib))
+        return svam__fail(c->ctx, SVAM_E_INTERNAL,
+                          "csg: rounding to doubles made result triangles %u and %u intersect",
+                          (unsigned)i, (unsigned)j);
+    return SVAM_OK;
+}
+
+/* The result's exact check. Triangles whose corners are all snapped input vertices are
+ * pieces of input triangles, unchanged by rounding; every triangle with a rounded (new)
+ * vertex is tested exactly for degeneracy and against every triangle near it. */
+static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32_t *outv)
+{
+    svam_ctx *ctx = S->ctx;
+    const svam_mesh *m = &out->mesh;
+    uint32_t norig = (uint32_t)(S->m[0].nv + S->m[1].nv);
+    uint8_t *isnew = NULL;
+    double *box = NULL;
+    svam__bvh bvh;
+    size_t t;
+    svam_status st = check_edges(ctx, m);
+    memset(&bvh, 0, sizeof bvh);
+    if (st)
+        return st;
+    isnew = (uint8_t *)svam__malloc_array(ctx, m->nt, 1);
+    box = (double *)svam__malloc_array(ctx, 6 * m->nt, sizeof(double));
+    if (!isnew || !box) {
+        st = svam__nomem(ctx, "csg check");
+        goto done;
+    }
+    for (t = 0; t < m->nt; t++) {
+        int k, j;
+        isnew[t] = 0;
+        for (k = 0; k < 3; k++)
+            if (outv[m->T[3 * t + k]] >= norig)
+                isnew[t] = 1;
+        for (j = 0; j < 3; j++) {
+            box[6 * t + j] = box[6 * t + 3 + j] = m->V[3 * m->T[3 * t] + j];
+            for (k = 1; k < 3; k++) {
+                double x = m->V[3 * m->T[3 * t + k] + j];
+                if (x < box[6 * t + j])
+                    box[6 * t + j] = x;
+                if (x > box[6 * t + 3 + j])
+                    box[6 * t + 3 + j] = x;
+            }
+        }
+        if (isnew[t] && svam__collinear3(m->V + 3 * m->T[3 * t], m->V + 3 * m->T[3 * t + 1],
+                                         m->V + 3 * m->T[3 * t + 2])) {
+            st = svam__fail(ctx, SVAM_E_INTERNAL,
+                            "csg: rounding to doubles made result triangle %u degenerate", (unsigned)t);
+            goto done;
+        }
+    }
+    st = svam__bvh_build(ctx, box, m->nt, &bvh);
+#ifdef CSG_DEBUG
+    {
+        size_t nn = 0;
+        for (t = 0; t < m->nt; t++)
+            nn += isnew[t];
+        fprintf(stderr, "csg: %zu fragments, %zu output triangles, %zu with new vertices\n",
+                S->frags.len, m->nt, nn);
+    }
+#endif
+    for (t = 0; t < m->nt && !st; t++) {
+        chk c;
+        if (!isnew[t])
+            continue;
+        c.m = m;
+        c.isnew = isnew;
+        c.self = (uint32_t)t;
+        c.ctx = ctx;
+        c.hits = 0;
+        st = svam__bvh_query(ctx, &bvh, box + 6 * t, chk_hit, &c);
+#ifdef CSG_DEBUG
+        if (c.hits > 200)
+            fprintf(stderr, "tri %zu: %zu hits (src %d face %u)\n", t, c.hits, out->tri_source[t], out->tri_face[t]);
+#endif
+    }
+done:
+    svam__bvh_free(ctx, &bvh);
+    svam__free(ctx, isnew);
+    svam__free(ctx, box);
+    return st;
+}
+
 static svam_status round_and_check(csg_state *S, const uint32_t *outv, size_t nov,
                                    svam__vec *tris, svam__vec *prov, svam_csg_result *out,
                                    const double *pt)
@@ -431,8 +693,6 @@ static svam_status round_and_check(csg_state *S, const uint32_t *outv, size_t no
     double maxo = 0.0, scale;
     int k, F, e;
     size_t i;
-    svam_mesh_report rep;
-    svam_status st;
     for (k = 0; k < 3; k++)
         if (fabs(S->origin[k] / S->step) > maxo)
             maxo = fabs(S->origin[k] / S->step);
@@ -464,16 +724,7 @@ static svam_status round_and_check(csg_state *S, const uint32_t *outv, size_t no
     }
     if (out->mesh.nt == 0)
         return SVAM_OK;
-    st = svam_mesh_diagnose(ctx, &out->mesh, NULL, &rep);
-    if (st)
-        return svam__prefix(ctx, st, "csg result check");
-    if (!rep.closed || !rep.oriented || rep.nonmanifold_edges || rep.self_intersections ||
-        rep.degenerate_triangles || rep.duplicate_triangles || !rep.outward) {
-        char buf[256];
-        svam_mesh_report_describe(&rep, buf, sizeof buf);
-        return svam__fail(ctx, SVAM_E_INTERNAL, "csg: the rounded result fails its check: %s", buf);
-    }
-    return SVAM_OK;
+    return check_result(S, out, outv);
 }
 
 svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
@@ -532,6 +783,9 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
         goto done;
     if (insv.len > 1)
         qsort(insv.data, insv.len, sizeof(ins), cmp_ins);
+    st = svam__progress(ctx, "csg", 0.85);
+    if (st)
+        goto done;
     /* polygons with their inserted vertices, then triangles */
     {
         size_t r = 0, k;
@@ -594,7 +848,9 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
         }
         *tv = outid[*tv];
     }
-    st = round_and_check(S, outv, nov, &tris, &prov, out, O.pt);
+    st = svam__progress(ctx, "csg", 0.9);
+    if (!st)
+        st = round_and_check(S, outv, nov, &tris, &prov, out, O.pt);
 done:
     svam__free(ctx, O.canon);
     svam__free(ctx, O.pt);

@@ -1,0 +1,134 @@
+/* bench/csg_bench.c — exact Booleans: (a) a 100k-triangle sphere ∩ a box, (b) two
+ * 200k-triangle spheres, each operation, (c) ten nested sphere shells of 20k triangles
+ * each ∩ a box cutting through all of them (the SVAM case). One JSON line per figure;
+ * "size" is the input triangle count, "out_triangles" the result's. If node and the npm
+ * package manifold-3d are available (MANIFOLD_DIR, default /tmp/m3d), the same inputs are
+ * written as binary STL and bench/csg_manifold_peer.mjs times Manifold on them.
+ *   csg_bench [a|b|c|all] [--no-check-inputs] */
+#define _XOPEN_SOURCE 700
+#include "shapes.h"
+#include "svam/csg.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double peak_rss_mb(void)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return (double)ru.ru_maxrss / 1024.0;
+}
+
+static double stage_t0;
+static int stage_cb(void *user, const char *stage, double f)
+{
+    (void)user;
+    fprintf(stderr, "  %s %.2f at %.3f s (cpu %.3f)\n", stage, f, now() - stage_t0, (double)clock() / CLOCKS_PER_SEC);
+    return 0;
+}
+
+static const char *op_name(svam_csg_op op)
+{
+    return op == SVAM_CSG_UNION ? "union" : op == SVAM_CSG_INTERSECTION ? "intersection" : "difference";
+}
+
+static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_mesh *b,
+               svam_csg_op op, int check)
+{
+    svam_csg_options opt;
+    svam_csg_result r;
+    double t0, t;
+    svam_status st;
+    svam_csg_options_init(&opt);
+    opt.check_inputs = check;
+    t0 = now();
+    stage_t0 = t0;
+    if (getenv("CSG_BENCH_STAGES"))
+        ctx->progress = stage_cb;
+    st = svam_csg_boolean(ctx, a, b, op, &opt, &r);
+    t = now() - t0;
+    if (st) {
+        fprintf(stderr, "%s: %s\n", name, ctx->message);
+        return 1;
+    }
+    printf("{\"bench\": \"csg_%s_%s\", \"size\": %zu, \"seconds\": %.3f, \"throughput\": %.0f, "
+           "\"out_triangles\": %zu, \"grid_step\": %g, \"peak_rss_mb\": %.1f}\n",
+           name, op_name(op), a->nt + b->nt, t, (double)(a->nt + b->nt) / t, r.mesh.nt,
+           r.grid_step_used, peak_rss_mb());
+    fflush(stdout);
+    svam_csg_result_free(ctx, &r);
+    return 0;
+}
+
+/* UV sphere with about nt triangles */
+static svam_status sphere(svam_ctx *ctx, const double c[3], double r, size_t nt, int flip, svam_mesh *m)
+{
+    int nv = (int)floor(sqrt((double)nt / 4.0)) + 1, nu = (int)(nt / (2 * (size_t)(nv - 1)));
+    svam_status st = shape_sphere(ctx, c, r, nu, nv, m);
+    size_t i;
+    if (!st && flip)
+        for (i = 0; i < m->nt; i++) {
+            uint32_t t = m->T[3 * i + 1];
+            m->T[3 * i + 1] = m->T[3 * i + 2];
+            m->T[3 * i + 2] = t;
+        }
+    return st;
+}
+
+int main(int argc, char **argv)
+{
+    const char *which = argc > 1 ? argv[1] : "all";
+    int check = !(argc > 2 && !strcmp(argv[2], "--no-check-inputs"));
+    svam_ctx ctx;
+    svam_mesh a, b, box;
+    int fails = 0;
+    svam_ctx_init(&ctx);
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    memset(&box, 0, sizeof box);
+    if (!strcmp(which, "a") || !strcmp(which, "all")) {
+        double c[3] = {0, 0, 0}, lo[3] = {-0.5, -0.6, -0.7}, hi[3] = {2, 2, 2};
+        if (sphere(&ctx, c, 1.0, 100000, 0, &a) || shape_box(&ctx, lo, hi, &box))
+            return 2;
+        fails += run(&ctx, "a_sphere100k_box", &a, &box, SVAM_CSG_INTERSECTION, check);
+        svam_mesh_free(&ctx, &a);
+        svam_mesh_free(&ctx, &box);
+    }
+    if (!strcmp(which, "b") || !strcmp(which, "all")) {
+        double c0[3] = {0, 0, 0}, c1[3] = {0.6, 0.3, 0.2};
+        int op;
+        if (sphere(&ctx, c0, 1.0, 200000, 0, &a) || sphere(&ctx, c1, 1.0, 200000, 0, &b))
+            return 2;
+        for (op = 0; op < 3; op++)
+            fails += run(&ctx, "b_spheres200k", &a, &b, (svam_csg_op)op, check);
+        svam_mesh_free(&ctx, &a);
+        svam_mesh_free(&ctx, &b);
+    }
+    if (!strcmp(which, "c") || !strcmp(which, "all")) {
+        double c[3] = {0, 0, 0}, lo[3] = {-2, -2, -2}, hi[3] = {0.1, 2, 0.05};
+        int k;
+        for (k = 0; k < 10; k++) {
+            svam_mesh s;
+            memset(&s, 0, sizeof s);
+            if (sphere(&ctx, c, 1.0 - 0.045 * k, 20000, k % 2, &s) || shape_append(&ctx, &a, &s, 0))
+                return 2;
+            svam_mesh_free(&ctx, &s);
+        }
+        if (shape_box(&ctx, lo, hi, &box))
+            return 2;
+        fails += run(&ctx, "c_nested10x20k_box", &a, &box, SVAM_CSG_INTERSECTION, check);
+        svam_mesh_free(&ctx, &a);
+        svam_mesh_free(&ctx, &box);
+    }
+    return fails ? 1 : 0;
+}

@@ -42,6 +42,7 @@ module_tests += {'mesh': [test_mesh, [
   'mesh_cubes_sharing_an_edge_have_one_nonmanifold_edge',
   'mesh_cubes_sharing_a_vertex_have_one_nonmanifold_vertex',
   'mesh_triangle_through_a_cube_cuts_exactly_eight_side_triangles',
+  'mesh_prism_through_a_cube_gives_exactly_sixteen_pairs',
   'mesh_overlapping_cubes_intersect_and_touching_ones_do_not',
   'mesh_hollow_cube_with_reversed_inner_surface_is_outward',
   'mesh_inverted_cube_is_not_outward',

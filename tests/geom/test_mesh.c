@@ -185,6 +185,37 @@ TEST(mesh_triangle_through_a_cube_cuts_exactly_eight_side_triangles)
     gen_free(&g);
 }
 
+/* box [x0,x1]×[y0,y1]×[z0,z1] with the cube's triangulation */
+static void gen_box(gen_mesh *g, double x0, double y0, double z0, double x1, double y1, double z1)
+{
+    size_t v0 = g->m.nv, i;
+    gen_cube(g, 0, 0, 0, 1, 0);
+    for (i = v0; i < g->m.nv; i++) {
+        double *p = g->m.V + 3 * i;
+        p[0] = p[0] ? x1 : x0;
+        p[1] = p[1] ? y1 : y0;
+        p[2] = p[2] ? z1 : z0;
+    }
+}
+
+TEST(mesh_prism_through_a_cube_gives_exactly_sixteen_pairs)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 4, 0);
+    /* a square prism piercing the top and bottom faces, strictly on the y < x side of
+     * both faces' diagonals: each of its 8 side triangles crosses the y < x triangle of
+     * the top face and of the bottom face, and nothing else */
+    gen_box(&g, 2.5, 0.5, -1, 3.5, 1.5, 5);
+    r = diagnose_ok(&g.m);
+    CHECK_MSG(r.self_intersections == 16, "%zu", r.self_intersections);
+    CHECK(r.first_intersecting_pair[0] == 1 && r.first_intersecting_pair[1] >= 12);
+    CHECK(r.shells == 2 && r.closed && r.oriented);
+    CHECK(r.volume == 64.0 + 6.0);
+    gen_free(&g);
+}
+
 TEST(mesh_overlapping_cubes_intersect_and_touching_ones_do_not)
 {
     gen_mesh g;
@@ -958,6 +989,7 @@ static const test_case cases[] = {
     T(mesh_cubes_sharing_an_edge_have_one_nonmanifold_edge),
     T(mesh_cubes_sharing_a_vertex_have_one_nonmanifold_vertex),
     T(mesh_triangle_through_a_cube_cuts_exactly_eight_side_triangles),
+    T(mesh_prism_through_a_cube_gives_exactly_sixteen_pairs),
     T(mesh_overlapping_cubes_intersect_and_touching_ones_do_not),
     T(mesh_hollow_cube_with_reversed_inner_surface_is_outward),
     T(mesh_inverted_cube_is_not_outward),

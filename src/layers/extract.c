@@ -72,6 +72,11 @@ svam_status svam__lx_vertex(svam__lx *x, uint32_t v, uint32_t *id)
     return st;
 }
 
+static int same3(const double *a, const double *b)
+{
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
 svam_status svam__lx_edge(svam__lx *x, uint32_t lo, uint32_t hi, uint32_t k, uint32_t *id)
 {
     svam__lpoints *p = &x->pts;
@@ -97,6 +102,19 @@ svam_status svam__lx_edge(svam__lx *x, uint32_t lo, uint32_t hi, uint32_t k, uin
     vb = x->m->V + 3 * (size_t)hi;
     for (i = 0; i < 3; i++)
         q[i] = va[i] + t * (vb[i] - va[i]);
+    if (same3(q, va) || same3(q, vb)) {
+        /* Rounded onto an end: use that vertex, or the triangles here would have zero
+         * area. The choice is made once for this (edge, level), so all tets agree. */
+        uint32_t end = same3(q, va) ? lo : hi, nid;
+        st = svam__vec_reserve(x->ctx, &p->nodes, p->nodes.len + 1);
+        if (!st)
+            st = svam__lx_vertex(x, end, &nid);
+        if (st)
+            return st;
+        x->collapsed = 1;
+        *id = nid;
+        goto remember;
+    }
     if (p->nodes.len >= UINT32_MAX - 1)
         return svam__fail(x->ctx, SVAM_E_INVALID_ARG, "layers: more than 2^32-2 edge points");
     st = svam__vec_reserve(x->ctx, &p->nodes, p->nodes.len + 1);
@@ -104,6 +122,7 @@ svam_status svam__lx_edge(svam__lx *x, uint32_t lo, uint32_t hi, uint32_t k, uin
         st = new_point(x, q, 0, id);
     if (st)
         return st;
+remember:
     nodes_w = (svam__lnode *)p->nodes.data;
     nodes_w[p->nodes.len].b = b;
     nodes_w[p->nodes.len].k = k;

@@ -416,8 +416,13 @@ static svam_status choose_pairings(pairing *p, const svam__vec *multi)
             }
         }
     }
-    if (!st && shared)
+    if (!st && shared) {
         join_fans(p);
+        for (i = 0, round = 0; i < multi->len; i++)
+            round += edge_still_shared(p, &SVAM__VEC_AT(multi, edge_slot, i));
+        svam__log(p->ctx, 1, "layers: %d edges where layers touch stay shared by two "
+                  "sheets (the output is closed but not 2-manifold there)", round);
+    }
     return st;
 }
 

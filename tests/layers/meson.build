@@ -22,6 +22,7 @@ module_tests += {'layers': [test_layers, [
   'layers_isosurface_of_linear_field_is_a_flat_open_square',
   'layers_neighbors_are_symmetric_and_boundary_count_is_right',
   'layers_rejects_bad_options_and_input',
+  'layers_empty_mesh_and_cancellation',
   'layers_output_is_deterministic',
   'layers_allocation_failure_at_every_step_leaks_nothing',
 ]]}

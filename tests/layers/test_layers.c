@@ -922,6 +922,42 @@ TEST(layers_rejects_bad_options_and_input)
     free_mesh(&m);
 }
 
+static int cancel_now(void *user, const char *stage, double fraction)
+{
+    (void)fraction;
+    ++*(int *)user;
+    return strcmp(stage, "layers") == 0;
+}
+
+TEST(layers_empty_mesh_and_cancellation)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_tetmesh m, e;
+    svam_layers_options o;
+    svam_layers_result r;
+    double *u, dummy = 0;
+    size_t i;
+    int calls = 0;
+    test_ctx_init(&ctx, &ta);
+    memset(&e, 0, sizeof e);
+    opts(&o, 4, 0.5, NULL);
+    CHECK_STATUS(svam_layers_build(&ctx, &e, &dummy, &o, &r), SVAM_OK);
+    CHECK(r.material[0].nt == 0 && r.material[1].nt == 0 && r.volume[0] == 0 && r.nbands == 4);
+    svam_layers_result_free(&ctx, &r);
+    grid_mesh(&m, 3, 0.0);
+    u = (double *)malloc(m.nv * sizeof *u);
+    for (i = 0; i < m.nv; i++)
+        u[i] = m.V[3 * i];
+    ctx.progress = cancel_now;
+    ctx.progress_user = &calls;
+    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_E_CANCELLED);
+    CHECK(calls == 1 && r.material[0].V == NULL && r.levels == NULL);
+    CHECK_NO_LEAKS(&ta);
+    free(u);
+    free_mesh(&m);
+}
+
 TEST(layers_output_is_deterministic)
 {
     svam_ctx ctx;
@@ -1015,6 +1051,7 @@ static const test_case cases[] = {
     T(layers_isosurface_of_linear_field_is_a_flat_open_square),
     T(layers_neighbors_are_symmetric_and_boundary_count_is_right),
     T(layers_rejects_bad_options_and_input),
+    T(layers_empty_mesh_and_cancellation),
     T(layers_output_is_deterministic),
     T(layers_allocation_failure_at_every_step_leaks_nothing),
 };

@@ -51,7 +51,9 @@ typedef enum svam_mesh_format {
     SVAM_FORMAT_AUTO = 0,     /* reading: by content and extension; writing: by extension */
     SVAM_FORMAT_STL_BINARY,
     SVAM_FORMAT_STL_ASCII,
-    SVAM_FORMAT_OBJ
+    SVAM_FORMAT_OBJ,
+    SVAM_FORMAT_3MF           /* writing only: one object of one part (svam_io_write_3mf
+                                 for several); reading a zip/3MF is SVAM_E_UNSUPPORTED */
 } svam_mesh_format;
 
 #define SVAM_IO_DEFAULT_MAX_TRIANGLES ((size_t)50000000)
@@ -141,13 +143,14 @@ const char *svam_io_writer_path(const svam_io_writer *w);
 
 /* ---- mesh writers ------------------------------------------------------------------ */
 
-/* Write m to path atomically. fmt AUTO: ".stl" → binary STL, ".obj" → OBJ (extension
- * case-insensitive; anything else is SVAM_E_INVALID_ARG).
+/* Write m to path atomically. fmt AUTO: ".stl" → binary STL, ".obj" → OBJ, ".3mf" → 3MF
+ * (extension case-insensitive; anything else is SVAM_E_INVALID_ARG).
  *   binary STL: 80-byte header "svam binary STL" (never starting with "solid"),
  *     float32 little-endian coordinates, unit normals from the right-hand rule (0 for
  *     degenerate triangles), attribute 0. Coordinates beyond float range are refused.
  *   ASCII STL: "solid svam" ... "endsolid svam", coordinates "%.17g".
  *   OBJ: "v x y z" lines ("%.17g"), then "f a b c" (1-based).
+ *   3MF: as svam_io_write_3mf with one part named "mesh", extruder 1, grey. 
  * The mesh is checked first: every index < nv, every coordinate finite
  * (SVAM_E_INVALID_ARG naming the triangle/vertex), nt and nv < 2^32. */
 svam_status svam_io_write_mesh(svam_ctx *ctx, const char *path, const svam_mesh *m,

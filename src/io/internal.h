@@ -57,6 +57,9 @@ svam_status svam__read_stl_ascii(svam_ctx *ctx, const char *data, size_t size,
 svam_status svam__read_obj(svam_ctx *ctx, const char *data, size_t size, const char *name,
                            const svam__read_limits *lim, svam_mesh *out);
 
+/* Release v's buffer shrunk to its length (the unshrunk one if realloc fails). */
+void *svam__shrink(svam_ctx *ctx, svam__vec *v);
+
 /* Turn n unwelded triangles (V of 9n doubles, owned) into a mesh with T = 0..3n-1. */
 svam_status svam__mesh_from_soup(svam_ctx *ctx, double *V, size_t nt, svam_mesh *out);
 

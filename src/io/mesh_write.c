@@ -158,9 +158,12 @@ static svam_status format_from_path(svam_ctx *ctx, const char *path, svam_mesh_f
         *fmt = SVAM_FORMAT_STL_BINARY;
     else if (svam__has_extension(path, ".obj"))
         *fmt = SVAM_FORMAT_OBJ;
+    else if (svam__has_extension(path, ".3mf"))
+        *fmt = SVAM_FORMAT_3MF;
     else
         return svam__fail(ctx, SVAM_E_INVALID_ARG,
-                          "%s: cannot tell the mesh format from the extension (use .stl or .obj)",
+                          "%s: cannot tell the mesh format from the extension (use .stl, .obj "
+                          "or .3mf)",
                           path ? path : "(null)");
     return SVAM_OK;
 }
@@ -178,6 +181,14 @@ svam_status svam_io_write_mesh_to(svam_io_writer *w, const svam_mesh *m, svam_me
     case SVAM_FORMAT_STL_BINARY: return write_stl_binary(w, ctx, m);
     case SVAM_FORMAT_STL_ASCII: return write_stl_ascii(w, m);
     case SVAM_FORMAT_OBJ: return write_obj(w, m);
+    case SVAM_FORMAT_3MF: {
+        svam_3mf_part part;
+        part.mesh = m;
+        part.name = "mesh";
+        part.extruder = 1;
+        part.rgb = 0xB0B0B0;
+        return svam_io_write_3mf_to(w, NULL, &part, 1);
+    }
     default: break;
     }
     return svam__fail(ctx, SVAM_E_INVALID_ARG, "%s: unknown mesh format %d", path, (int)fmt);

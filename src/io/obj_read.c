@@ -287,7 +287,7 @@ svam_status svam__read_obj(svam_ctx *ctx, const char *data, size_t size, const c
     }
     out->nv = P.V.len / 3;
     out->nt = P.T.len / 3;
-    out->V = (double *)svam__vec_release(&P.V);
-    out->T = (uint32_t *)svam__vec_release(&P.T);
+    out->V = (double *)svam__shrink(ctx, &P.V);
+    out->T = (uint32_t *)svam__shrink(ctx, &P.T);
     return SVAM_OK;
 }

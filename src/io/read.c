@@ -54,6 +54,15 @@ void svam__read_limits_resolve(const svam_read_options *opt, svam__read_limits *
         out->max_vertices = UINT32_MAX;
 }
 
+void *svam__shrink(svam_ctx *ctx, svam__vec *v)
+{
+    void *p = v->len ? svam__realloc_array(ctx, v->data, v->len, v->elem) : NULL;
+    if (!p)
+        p = v->data; /* keep the larger block: shrinking is only an economy */
+    v->data = p;
+    return svam__vec_release(v);
+}
+
 svam_status svam__mesh_from_soup(svam_ctx *ctx, double *V, size_t nt, svam_mesh *out)
 {
     size_t i;
@@ -206,11 +215,19 @@ static svam_status read_memory(svam_ctx *ctx, const unsigned char *d, size_t siz
         return svam__read_stl_ascii(ctx, (const char *)d, size, name, lim, out);
     case SVAM_FORMAT_OBJ:
         return svam__read_obj(ctx, (const char *)d, size, name, lim, out);
+    case SVAM_FORMAT_3MF:
+        return svam__fail(ctx, SVAM_E_UNSUPPORTED,
+                          "%s: reading 3MF is not supported (export STL or OBJ)", name);
     case SVAM_FORMAT_AUTO:
         break;
     default:
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "%s: unknown mesh format %d", name, (int)fmt);
     }
+    if (!binary_size_matches(d, size) && size >= 4 && memcmp(d, "PK\3\4", 4) == 0)
+        return svam__fail(ctx, SVAM_E_UNSUPPORTED,
+                          "%s: a zip archive (3MF?): reading it is not supported (export STL "
+                          "or OBJ)",
+                          name);
     if (svam__has_extension(name, ".obj"))
         return svam__read_obj(ctx, (const char *)d, size, name, lim, out);
     if (svam__has_extension(name, ".stl") || binary_size_matches(d, size) ||

@@ -230,5 +230,5 @@ svam_status svam__read_stl_ascii(svam_ctx *ctx, const char *data, size_t size,
         svam__vec_free(ctx, &P.V);
         return svam__fail(ctx, SVAM_E_PARSE, "%s: ASCII STL with no triangles", name);
     }
-    return svam__mesh_from_soup(ctx, (double *)svam__vec_release(&P.V), nt, out);
+    return svam__mesh_from_soup(ctx, (double *)svam__shrink(ctx, &P.V), nt, out);
 }

@@ -75,3 +75,6 @@ png += struct.pack(">I", 0) + b"IEND" + struct.pack(">I", zlib.crc32(b"IEND"))
 put("not_a_mesh.png", png)
 put("png_renamed.stl", png)
 put("png_renamed.obj", png)
+import zipfile
+with zipfile.ZipFile(os.path.join(D, "zip_archive.3mf"), "w", zipfile.ZIP_STORED) as z:
+    z.writestr(zipfile.ZipInfo("3D/3dmodel.model", date_time=(1980, 1, 1, 0, 0, 0)), "<model/>")

@@ -204,6 +204,7 @@ static const hostile_case hostile_cases[] = {
     {"not_a_mesh.png", SVAM_E_PARSE, "not a mesh file", ""},
     {"png_renamed.stl", SVAM_E_PARSE, "binary STL", ""},
     {"png_renamed.obj", SVAM_E_PARSE, "unknown OBJ statement '?PNG", "line 1"},
+    {"zip_archive.3mf", SVAM_E_UNSUPPORTED, "zip archive (3MF?)", ""},
 };
 
 static void check_hostile(const hostile_case *h, int from_memory)
@@ -1229,6 +1230,19 @@ TEST(io_3mf_is_one_object_with_two_parts_in_a_valid_stored_zip)
     if (system("unzip -v >/dev/null 2>&1") == 0) {
         snprintf(cmd, sizeof cmd, "unzip -tq '%s' >/dev/null 2>&1", path);
         CHECK(system(cmd) == 0);
+    }
+    /* A single mesh by extension: one part; reading 3MF back is refused clearly. */
+    {
+        svam_mesh o = octahedron(), m;
+        path_in(path, sizeof path, test_tmpdir(), "one.3mf");
+        CHECK_STATUS(svam_io_write_mesh(&ctx, path, &o, SVAM_FORMAT_AUTO), SVAM_OK);
+        zip = slurp(path, &n);
+        model = zip ? zip_entry(zip, n, "3D/3dmodel.model", &nm, &entries) : NULL;
+        CHECK(model && count_substr(model, nm, "<vertex ") == 6 &&
+              count_substr(model, nm, "<triangle ") == 8);
+        free(zip);
+        CHECK_STATUS(svam_io_read_mesh(&ctx, path, NULL, &m), SVAM_E_UNSUPPORTED);
+        CHECK(strstr(ctx.message, "one.3mf") && strstr(ctx.message, "not supported"));
     }
     CHECK(leftovers(test_tmpdir()) == 0);
     CHECK_NO_LEAKS(&ta);

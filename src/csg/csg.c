@@ -476,7 +476,7 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
     for (j = 0; j < 3; j++) {
         csg_fe f;
         f.ref = M->bnd[3 * t + j];
-        f.vid = (int32_t)(S->vbase[mi] + M->T[3 * t + j]);
+        f.vid = (int32_t)S->vmap[S->vbase[mi] + M->T[3 * t + j]];
         if (svam__vec_push(S->ctx, &B->fe, &f, 1))
             return svam__nomem(S->ctx, "csg bsp");
     }
@@ -952,33 +952,62 @@ static void state_free(csg_state *S)
         svam__free(S->ctx, S->grid[i].off);
         svam__free(S->ctx, S->grid[i].item);
     }
+    svam__free(S->ctx, S->vmap);
     svam__vec_free(S->ctx, &S->planes);
     svam__vec_free(S->ctx, &S->verts);
     svam__vec_free(S->ctx, &S->frags);
     svam__vec_free(S->ctx, &S->fes);
 }
 
+/* The input vertices become exact vertex records; copies of one snapped position (an STL
+ * triangle soup, or A and B sharing vertices) are merged into the first: vmap (#nvA+nvB)
+ * maps an input vertex to its record. */
 static svam_status original_vertices(csg_state *S)
 {
-    int mi;
-    size_t i;
+    size_t n = S->m[0].nv + S->m[1].nv, i;
+    uint64_t *key = (uint64_t *)svam__malloc_array(S->ctx, n ? n : 1, sizeof(uint64_t));
+    uint32_t *val = (uint32_t *)svam__malloc_array(S->ctx, n ? n : 1, sizeof(uint32_t));
+    svam_status st = SVAM_OK;
     S->vbase[0] = 0;
     S->vbase[1] = (uint32_t)S->m[0].nv;
-    for (mi = 0; mi < 2; mi++)
-        for (i = 0; i < S->m[mi].nv; i++) {
+    S->vmap = (uint32_t *)svam__malloc_array(S->ctx, n ? n : 1, sizeof(uint32_t));
+    if (!key || !val || !S->vmap) {
+        st = svam__nomem(S->ctx, "csg vertices");
+        goto done;
+    }
+    for (i = 0; i < n; i++) {
+        const int64_t *p = i < S->m[0].nv ? S->m[0].P + 3 * i : S->m[1].P + 3 * (i - S->m[0].nv);
+        key[i] = ((uint64_t)(p[0] + 65536) << 34) | ((uint64_t)(p[1] + 65536) << 17) |
+                 (uint64_t)(p[2] + 65536);
+        val[i] = (uint32_t)i;
+    }
+    st = svam__radix_sort_u64(S->ctx, key, val, n, UINT64_MAX >> 13);
+    for (i = 0; i < n && !st; i++) {
+        uint32_t src = val[i];
+        if (i > 0 && key[i] == key[i - 1]) {
+            S->vmap[src] = S->vmap[val[i - 1]];
+        } else {
+            const int64_t *p = src < S->m[0].nv ? S->m[0].P + 3 * (size_t)src
+                                                : S->m[1].P + 3 * ((size_t)src - S->m[0].nv);
             svam__vtx v;
             int k;
             v.p[0] = v.p[1] = v.p[2] = -1;
             for (k = 0; k < 3; k++) {
-                v.h[k] = (double)S->m[mi].P[3 * i + k];
+                v.h[k] = (double)p[k];
                 v.e[k] = 0.0;
             }
             v.h[3] = 1.0;
             v.e[3] = 0.0;
             if (svam__vec_push(S->ctx, &S->verts, &v, 1))
-                return svam__nomem(S->ctx, "csg vertices");
+                st = svam__nomem(S->ctx, "csg vertices");
+            S->vmap[src] = (uint32_t)(S->verts.len - 1);
         }
-    return SVAM_OK;
+    }
+    S->norig = (uint32_t)S->verts.len;
+done:
+    svam__free(S->ctx, key);
+    svam__free(S->ctx, val);
+    return st;
 }
 
 svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b,

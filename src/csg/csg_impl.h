@@ -55,6 +55,8 @@ typedef struct csg_state {
     svam__vec fes;    /* csg_fe */
     csg_mesh m[2];
     uint32_t vbase[2];
+    uint32_t *vmap;   /* #nvA+nvB input vertex -> vertex record (merged by snapped position) */
+    uint32_t norig;   /* records below this are snapped input vertices */
     uint32_t ffirst[3];  /* fragments of mesh k: [ffirst[k], ffirst[k+1]) */
     uint32_t *coff[2], *cand[2]; /* CSR: candidates of the other mesh per triangle */
     csg_grid grid[2];

@@ -46,7 +46,7 @@ static int vtx_equal(const csg_state *S, uint32_t i, uint32_t j)
     svam__hom ha, hb;
     const svam__plane *pl = (const svam__plane *)S->planes.data;
     if (a->p[0] < 0 && b->p[0] < 0)
-        return a->h[0] == b->h[0] && a->h[1] == b->h[1] && a->h[2] == b->h[2];
+        return 0; /* distinct snapped input positions (merged up front) */
     svam__vtx_exact(a, pl, &ha);
     svam__vtx_exact(b, pl, &hb);
     return svam__hom_equal(&ha, &hb);
@@ -615,7 +615,7 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
 {
     svam_ctx *ctx = S->ctx;
     const svam_mesh *m = &out->mesh;
-    uint32_t norig = (uint32_t)(S->m[0].nv + S->m[1].nv);
+    uint32_t norig = S->norig;
     uint8_t *isnew = NULL;
     double *box = NULL;
     svam__bvh bvh;

@@ -29,7 +29,8 @@ static int fuzz_read(const uint8_t *data, size_t size, const char *name, svam_me
     if (s != SVAM_OK) {
         fuzz_require(m.V == NULL && m.T == NULL && m.nv == 0 && m.nt == 0);
         fuzz_require(ctx.message[0] != '\0' && strstr(ctx.message, name) != NULL);
-        fuzz_require(s == SVAM_E_PARSE || s == SVAM_E_LIMIT || s == SVAM_E_NOMEM);
+        fuzz_require(s == SVAM_E_PARSE || s == SVAM_E_LIMIT || s == SVAM_E_NOMEM ||
+                     s == SVAM_E_UNSUPPORTED);
         return 0;
     }
     fuzz_require(m.nt > 0 && m.nt <= opt.max_triangles);

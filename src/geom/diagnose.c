@@ -309,48 +309,45 @@ static void sorted_triple(const svam__topo *tp, size_t t, uint32_t *abc)
 
 svam_status svam__find_duplicates(svam_ctx *ctx, const svam__topo *tp, uint32_t *dup_of)
 {
-    uint64_t *keys;
-    uint32_t *ord;
+    uint32_t *tri, *a, *ord;
+    uint64_t *bc;
     size_t t, n = 0, i, first = 0;
-    uint32_t abc[3], prev[3];
-    svam_status st;
+    uint32_t abc[3], prev[3] = {0, 0, 0};
+    svam_status st = SVAM_OK;
     for (t = 0; t < tp->nt; t++)
         dup_of[t] = SVAM_NONE;
-    keys = (uint64_t *)svam__malloc_array(ctx, tp->nt, sizeof *keys);
+    tri = (uint32_t *)svam__malloc_array(ctx, tp->nt, sizeof *tri);
+    a = (uint32_t *)svam__malloc_array(ctx, tp->nt, sizeof *a);
     ord = (uint32_t *)svam__malloc_array(ctx, tp->nt, sizeof *ord);
-    if (!keys || !ord) {
+    bc = (uint64_t *)svam__malloc_array(ctx, tp->nt, sizeof *bc);
+    if (!tri || !a || !ord || !bc) {
         st = svam__nomem(ctx, "duplicate triangles");
         goto done;
     }
-    /* order by (a, b, c, t): stable sort by c, then stably by a·nu + b */
+    /* order by (a, b, c, t) of the sorted triple a < b < c */
     for (t = 0; t < tp->nt; t++) {
         if (tp->cdeg[t])
             continue;
         sorted_triple(tp, t, abc);
-        ord[n] = (uint32_t)t;
-        keys[n++] = abc[2];
+        tri[n] = (uint32_t)t;
+        a[n] = abc[0];
+        bc[n++] = (uint64_t)abc[1] << 32 | abc[2];
     }
-    st = svam__radix_sort_u64(ctx, keys, ord, n, tp->nu);
-    if (st != SVAM_OK)
-        goto done;
-    for (i = 0; i < n; i++) {
-        sorted_triple(tp, ord[i], abc);
-        keys[i] = (uint64_t)abc[0] * tp->nu + abc[1];
-    }
-    st = svam__radix_sort_u64(ctx, keys, ord, n, (uint64_t)tp->nu * tp->nu);
-    if (st != SVAM_OK)
-        goto done;
-    for (i = 0; i < n; i++) {
-        sorted_triple(tp, ord[i], abc);
+    st = svam__bucket_sort(ctx, a, bc, n, tp->nu, ord);
+    for (i = 0; st == SVAM_OK && i < n; i++) {
+        uint32_t ti = tri[ord[i]];
+        sorted_triple(tp, ti, abc);
         if (i > 0 && abc[0] == prev[0] && abc[1] == prev[1] && abc[2] == prev[2])
-            dup_of[ord[i]] = ord[first]; /* runs are in triangle order: first is earliest */
+            dup_of[ti] = tri[ord[first]]; /* runs are in triangle order: first is earliest */
         else
             first = i;
         memcpy(prev, abc, sizeof prev);
     }
 done:
-    svam__free(ctx, keys);
+    svam__free(ctx, tri);
+    svam__free(ctx, a);
     svam__free(ctx, ord);
+    svam__free(ctx, bc);
     if (st != SVAM_OK)
         for (t = 0; t < tp->nt; t++)
             dup_of[t] = SVAM_NONE;

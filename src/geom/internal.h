@@ -14,6 +14,12 @@
 svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, size_t n,
                                  uint64_t maxkey);
 
+/* order[0..n) = 0..n-1 sorted by (bucket[i], key[i], i); buckets < nbuckets. A counting
+ * sort on the bucket, then each bucket by key (for many small buckets: edges by their
+ * smaller vertex). */
+svam_status svam__bucket_sort(svam_ctx *ctx, const uint32_t *bucket, const uint64_t *key,
+                              size_t n, size_t nbuckets, uint32_t *order);
+
 /* Order-preserving map of a finite double to uint64 (-0.0 maps like +0.0). */
 uint64_t svam__double_key(double x);
 

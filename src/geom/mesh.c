@@ -146,6 +146,61 @@ svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, 
     return SVAM_OK;
 }
 
+/* stable insertion sort of idx[0..n) by key[idx] (small n) */
+static void insertion_by_key(uint32_t *idx, size_t n, const uint64_t *key)
+{
+    size_t i, j;
+    for (i = 1; i < n; i++) {
+        uint32_t x = idx[i];
+        for (j = i; j > 0 && key[idx[j - 1]] > key[x]; j--)
+            idx[j] = idx[j - 1];
+        idx[j] = x;
+    }
+}
+
+/* stable sort of a long bucket: radix on a copy of its keys */
+static svam_status radix_by_key(svam_ctx *ctx, uint32_t *idx, size_t n, const uint64_t *key)
+{
+    uint64_t *k = (uint64_t *)svam__malloc_array(ctx, n, sizeof *k);
+    size_t i;
+    svam_status st;
+    if (!k)
+        return svam__nomem(ctx, "sort");
+    for (i = 0; i < n; i++)
+        k[i] = key[idx[i]];
+    st = svam__radix_sort_u64(ctx, k, idx, n, UINT64_MAX);
+    svam__free(ctx, k);
+    return st;
+}
+
+svam_status svam__bucket_sort(svam_ctx *ctx, const uint32_t *bucket, const uint64_t *key,
+                              size_t n, size_t nbuckets, uint32_t *order)
+{
+    uint32_t *start = (uint32_t *)svam__calloc(ctx, nbuckets + 1, sizeof *start);
+    size_t i, b;
+    svam_status st = SVAM_OK;
+    if (!start)
+        return svam__nomem(ctx, "sort");
+    for (i = 0; i < n; i++)
+        start[bucket[i] + 1]++;
+    for (b = 0; b < nbuckets; b++)
+        start[b + 1] += start[b];
+    for (i = 0; i < n; i++) /* scatter in index order: stable */
+        order[start[bucket[i]]++] = (uint32_t)i;
+    for (b = nbuckets; b > 0; b--)
+        start[b] = start[b - 1];
+    start[0] = 0;
+    for (b = 0; b < nbuckets && st == SVAM_OK; b++) {
+        size_t len = start[b + 1] - start[b];
+        if (len <= 32)
+            insertion_by_key(order + start[b], len, key);
+        else
+            st = radix_by_key(ctx, order + start[b], len, key);
+    }
+    svam__free(ctx, start);
+    return st;
+}
+
 uint64_t svam__double_key(double x)
 {
     uint64_t b;
@@ -198,41 +253,30 @@ static uint64_t point_hash(const double *p)
     return h;
 }
 
-/* vid[v] = smallest index with the same coordinates as v */
+/* vid[v] = smallest index with the same coordinates as v: open addressing over the
+ * vertices in index order (the first of each position claims its slot), so the result
+ * does not depend on the table layout */
 static svam_status weld_groups(svam_ctx *ctx, const double *V, size_t nv, uint32_t *vid)
 {
-    uint64_t *keys = (uint64_t *)svam__malloc_array(ctx, nv, sizeof *keys);
-    uint32_t *order = (uint32_t *)svam__malloc_array(ctx, nv, sizeof *order);
-    size_t i, run, j, k;
-    svam_status st;
-    if (!keys || !order) {
-        svam__free(ctx, keys);
-        svam__free(ctx, order);
+    size_t size = 16, mask, v;
+    uint32_t *slot;
+    while (size < 2 * nv)
+        size *= 2;
+    mask = size - 1;
+    slot = (uint32_t *)svam__malloc_array(ctx, size, sizeof *slot);
+    if (!slot)
         return svam__nomem(ctx, "weld");
+    memset(slot, 0xFF, size * sizeof *slot);
+    for (v = 0; v < nv; v++) {
+        size_t h = (size_t)point_hash(V + 3 * v) & mask;
+        while (slot[h] != SVAM_NONE && !same_point(V + 3 * (size_t)slot[h], V + 3 * v))
+            h = (h + 1) & mask;
+        if (slot[h] == SVAM_NONE)
+            slot[h] = (uint32_t)v;
+        vid[v] = slot[h];
     }
-    for (i = 0; i < nv; i++) {
-        keys[i] = point_hash(V + 3 * i);
-        order[i] = (uint32_t)i;
-    }
-    st = svam__radix_sort_u64(ctx, keys, order, nv, UINT64_MAX);
-    /* runs of equal hash are in index order; inside a run (almost always one point),
-     * each vertex joins the first earlier one with equal coordinates */
-    for (run = 0; st == SVAM_OK && run < nv; run = j) {
-        for (j = run + 1; j < nv && keys[j] == keys[run]; j++)
-            ;
-        for (i = run; i < j; i++) {
-            uint32_t v = order[i];
-            vid[v] = v;
-            for (k = run; k < i; k++)
-                if (vid[order[k]] == order[k] && same_point(V + 3 * (size_t)v, V + 3 * (size_t)order[k])) {
-                    vid[v] = order[k];
-                    break;
-                }
-        }
-    }
-    svam__free(ctx, keys);
-    svam__free(ctx, order);
-    return st;
+    svam__free(ctx, slot);
+    return SVAM_OK;
 }
 
 svam_status svam__weld_exact(svam_ctx *ctx, const double *V, size_t nv, uint32_t **vid_out,
@@ -328,18 +372,53 @@ void svam__topo_free(svam_ctx *ctx, svam__topo *t)
     memset(t, 0, sizeof *t);
 }
 
+/* endpoints of half-edge h as (smaller, larger) welded id */
+static void he_key(const svam__topo *tp, uint32_t h, uint32_t *lo, uint32_t *hi)
+{
+    uint32_t a = SVAM__HE_FROM(tp, h), b = SVAM__HE_TO(tp, h);
+    *lo = a < b ? a : b;
+    *hi = a < b ? b : a;
+}
+
+static svam_status group_edges(svam_ctx *ctx, svam__topo *tp)
+{
+    size_t i, ne = 0;
+    uint32_t lo, hi, plo = 0, phi = 0;
+    for (i = 0; i < tp->nhe; i++, plo = lo, phi = hi) {
+        he_key(tp, tp->he[i], &lo, &hi);
+        ne += (i == 0 || lo != plo || hi != phi);
+    }
+    tp->edge = (uint32_t *)svam__malloc_array(ctx, ne + 1, sizeof *tp->edge);
+    if (!tp->edge)
+        return svam__nomem(ctx, "edge list");
+    ne = 0;
+    for (i = 0; i < tp->nhe; i++, plo = lo, phi = hi) {
+        he_key(tp, tp->he[i], &lo, &hi);
+        if (i == 0 || lo != plo || hi != phi)
+            tp->edge[ne++] = (uint32_t)i;
+    }
+    tp->edge[ne] = (uint32_t)tp->nhe;
+    tp->ne = ne;
+    return SVAM_OK;
+}
+
+/* half-edges ordered by (smaller, larger) endpoint, then by 3t+k: a counting sort on
+ * the smaller endpoint, then the few half-edges of each vertex by the larger one */
 static svam_status sort_half_edges(svam_ctx *ctx, svam__topo *tp)
 {
-    size_t t, n = 0;
-    uint64_t *keys;
+    size_t t, n = 0, i;
+    uint32_t *hes, *lo;
+    uint64_t *hi;
     svam_status st;
     for (t = 0; t < tp->nt; t++)
         n += tp->cdeg[t] ? 0 : 3;
+    hes = (uint32_t *)svam__malloc_array(ctx, n, sizeof *hes);
+    lo = (uint32_t *)svam__malloc_array(ctx, n, sizeof *lo);
+    hi = (uint64_t *)svam__malloc_array(ctx, n, sizeof *hi);
     tp->he = (uint32_t *)svam__malloc_array(ctx, n, sizeof *tp->he);
-    keys = (uint64_t *)svam__malloc_array(ctx, n, sizeof *keys);
-    if (!tp->he || !keys) {
-        svam__free(ctx, keys);
-        return svam__nomem(ctx, "edge list");
+    if (!hes || !lo || !hi || !tp->he) {
+        st = svam__nomem(ctx, "edge list");
+        goto done;
     }
     n = 0;
     for (t = 0; t < tp->nt; t++) {
@@ -347,31 +426,24 @@ static svam_status sort_half_edges(svam_ctx *ctx, svam__topo *tp)
         if (tp->cdeg[t])
             continue;
         for (k = 0; k < 3; k++) {
-            uint32_t h = (uint32_t)(3 * t + (size_t)k);
-            uint64_t a = SVAM__HE_FROM(tp, h), b = SVAM__HE_TO(tp, h);
-            tp->he[n] = h;
-            keys[n++] = a < b ? a * tp->nu + b : b * tp->nu + a;
+            uint32_t h = (uint32_t)(3 * t + (size_t)k), l, u;
+            he_key(tp, h, &l, &u);
+            hes[n] = h;
+            lo[n] = l;
+            hi[n++] = u;
         }
     }
     tp->nhe = n;
-    st = svam__radix_sort_u64(ctx, keys, tp->he, n, (uint64_t)tp->nu * tp->nu);
+    st = svam__bucket_sort(ctx, lo, hi, n, tp->nu, tp->he);
     if (st == SVAM_OK) {
-        size_t i, ne = 0;
         for (i = 0; i < n; i++)
-            ne += (i == 0 || keys[i] != keys[i - 1]);
-        tp->edge = (uint32_t *)svam__malloc_array(ctx, ne + 1, sizeof *tp->edge);
-        if (!tp->edge) {
-            st = svam__nomem(ctx, "edge list");
-        } else {
-            ne = 0;
-            for (i = 0; i < n; i++)
-                if (i == 0 || keys[i] != keys[i - 1])
-                    tp->edge[ne++] = (uint32_t)i;
-            tp->edge[ne] = (uint32_t)n;
-            tp->ne = ne;
-        }
+            tp->he[i] = hes[tp->he[i]];
+        st = group_edges(ctx, tp);
     }
-    svam__free(ctx, keys);
+done:
+    svam__free(ctx, hes);
+    svam__free(ctx, lo);
+    svam__free(ctx, hi);
     return st;
 }
 

@@ -4,6 +4,7 @@
  * Prints JSON lines: neighbours, build with a given neighbour table (classification,
  * volumes and output), and build computing the neighbours itself. */
 #define _XOPEN_SOURCE 700
+#include "layers_grid.h"
 #include "svam/layers.h"
 #include <math.h>
 #include <stdio.h>
@@ -33,65 +34,6 @@ static double peak_rss_mb(void)
     return (double)ru.ru_maxrss / 1024.0;
 }
 
-static uint64_t rng = 12345;
-
-static double rnd(void)
-{
-    rng = rng * 6364136223846793005ull + 1442695040888963407ull;
-    return (double)(rng >> 11) / 9007199254740992.0;
-}
-
-static int make_grid(svam_tetmesh *m, int n)
-{
-    static const int perm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-    size_t nv = (size_t)(n + 1) * (n + 1) * (n + 1), t = 0;
-    int i, j, k, s, a;
-    memset(m, 0, sizeof *m);
-    m->nv = nv;
-    m->nt = 6 * (size_t)n * n * n;
-    m->V = (double *)malloc(3 * nv * sizeof(double));
-    m->T = (uint32_t *)malloc(4 * m->nt * sizeof(uint32_t));
-    if (!m->V || !m->T)
-        return 1;
-    for (k = 0; k <= n; k++)
-        for (j = 0; j <= n; j++)
-            for (i = 0; i <= n; i++) {
-                int idx[3] = {i, j, k};
-                size_t v = ((size_t)k * (n + 1) + j) * (n + 1) + i;
-                int inner = i > 0 && i < n && j > 0 && j < n && k > 0 && k < n;
-                for (a = 0; a < 3; a++)
-                    m->V[3 * v + (size_t)a] = (idx[a] + (inner ? 0.2 * (2 * rnd() - 1) : 0)) / n;
-            }
-    for (k = 0; k < n; k++)
-        for (j = 0; j < n; j++)
-            for (i = 0; i < n; i++)
-                for (s = 0; s < 6; s++) {
-                    int c[3] = {i, j, k}, q;
-                    uint32_t *T = m->T + 4 * t++;
-                    const double *p[4];
-                    double x[3], y[3], z[3], det;
-                    for (q = 0; q < 4; q++) {
-                        if (q > 0)
-                            c[perm[s][q - 1]]++;
-                        T[q] = (uint32_t)(((size_t)c[2] * (n + 1) + c[1]) * (n + 1) + c[0]);
-                        p[q] = m->V + 3 * (size_t)T[q];
-                    }
-                    for (a = 0; a < 3; a++) {
-                        x[a] = p[1][a] - p[0][a];
-                        y[a] = p[2][a] - p[0][a];
-                        z[a] = p[3][a] - p[0][a];
-                    }
-                    det = x[0] * (y[1] * z[2] - y[2] * z[1]) - x[1] * (y[0] * z[2] - y[2] * z[0]) +
-                          x[2] * (y[0] * z[1] - y[1] * z[0]);
-                    if (det < 0) {
-                        uint32_t tmp = T[2];
-                        T[2] = T[3];
-                        T[3] = tmp;
-                    }
-                }
-    return 0;
-}
-
 /* throughput is tets per wall-clock second; cpu_seconds is this process's CPU time (the
  * machine may be shared: tets per CPU second is the per-core figure). */
 static void report(const char *what, size_t size, double sec, double cpu)
@@ -113,7 +55,8 @@ int main(int argc, char **argv)
     double *u, t0, c0, best = 1e30, best_cpu = 1e30, sec, cpu;
     size_t i;
     int rep;
-    if (n < 1 || layers < 1 || make_grid(&m, n))
+    grid_rng rng = {12345};
+    if (n < 1 || layers < 1 || grid_mesh(&m, n, 0.2, &rng))
         return 1;
     u = (double *)malloc(m.nv * sizeof *u);
     if (!u)
@@ -162,7 +105,6 @@ int main(int argc, char **argv)
     svam_layers_result_free(&ctx, &r);
     svam_layers_neighbors_free(&ctx, nb);
     free(u);
-    free(m.V);
-    free(m.T);
+    grid_free(&m);
     return 0;
 }

@@ -28,8 +28,8 @@ bench_mesh = executable('mesh_bench', files('mesh_bench.c', '../tests/geom/mesh_
 bench_programs += {'mesh_bench': bench_mesh}
 
 # layers: interval volumes on a ~1M-tet grid, N = 10 (layers_bench [cells/axis] [layers])
-bench_layers = executable('layers_bench', files('layers_bench.c'),
-  include_directories: inc,
+bench_layers = executable('layers_bench', files('layers_bench.c', '../tests/layers/layers_grid.c'),
+  include_directories: [inc, include_directories('../tests/layers')],
   dependencies: [layers_dep, m_dep])
 bench_programs += {'layers_bench': bench_layers}
 

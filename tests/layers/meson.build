@@ -4,7 +4,7 @@ layers_test_args = []
 if import('fs').exists('../../src/geom/diagnose.c') and import('fs').exists('../../src/geom/predicates.c') and import('fs').exists('../../src/geom/tritri.c')
   layers_test_args += '-DSVAM_TEST_HAVE_DIAGNOSE'
 endif
-test_layers = executable('test_layers', files('test_layers.c'),
+test_layers = executable('test_layers', files('test_layers.c', 'layers_grid.c'),
   include_directories: [inc, include_directories('..')], link_with: harness,
   c_args: layers_test_args,
   dependencies: [layers_dep, geom_dep, core_dep, m_dep])

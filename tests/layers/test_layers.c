@@ -3,6 +3,7 @@
  * the exact per-tet formula (independent long-double evaluation) and analytic slabs;
  * provenance; ties at vertex values; allocation-failure injection. */
 #include "harness.h"
+#include "layers_grid.h"
 #include "svam/layers.h"
 #ifdef SVAM_TEST_HAVE_DIAGNOSE
 #include "svam/mesh.h"
@@ -13,77 +14,14 @@
 
 /* ---- Synthetic tet meshes --------------------------------------------------------- */
 
-static uint64_t rng_state;
+static grid_rng rng;
 
-static double rnd(void) /* deterministic, in [0, 1) */
+static double rnd(void)
 {
-    rng_state = rng_state * 6364136223846793005ull + 1442695040888963407ull;
-    return (double)(rng_state >> 11) / 9007199254740992.0;
+    return grid_rnd(&rng);
 }
 
-static double orient(const double *a, const double *b, const double *c, const double *d)
-{
-    double x[3], y[3], z[3];
-    int k;
-    for (k = 0; k < 3; k++) {
-        x[k] = b[k] - a[k];
-        y[k] = c[k] - a[k];
-        z[k] = d[k] - a[k];
-    }
-    return x[0] * (y[1] * z[2] - y[2] * z[1]) - x[1] * (y[0] * z[2] - y[2] * z[0]) +
-           x[2] * (y[0] * z[1] - y[1] * z[0]);
-}
-
-/* Kuhn subdivision of an n³ grid of the unit cube into 6n³ tets; interior vertices moved
- * by up to jitter·h per axis. Tet 6·cell + s belongs to cell (i, j, k). */
-static void grid_mesh(svam_tetmesh *m, int n, double jitter)
-{
-    static const int perm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-    int i, j, k, s, a;
-    size_t nv = (size_t)(n + 1) * (n + 1) * (n + 1), t = 0;
-    memset(m, 0, sizeof *m);
-    m->nv = nv;
-    m->nt = 6 * (size_t)n * n * n;
-    m->V = (double *)malloc(3 * nv * sizeof(double));
-    m->T = (uint32_t *)malloc(4 * m->nt * sizeof(uint32_t));
-    for (k = 0; k <= n; k++)
-        for (j = 0; j <= n; j++)
-            for (i = 0; i <= n; i++) {
-                size_t v = ((size_t)k * (n + 1) + j) * (n + 1) + i;
-                int idx[3] = {i, j, k};
-                for (a = 0; a < 3; a++) {
-                    double x = (double)idx[a] / n;
-                    if (jitter > 0 && idx[0] > 0 && idx[0] < n && idx[1] > 0 && idx[1] < n &&
-                        idx[2] > 0 && idx[2] < n)
-                        x += jitter * (2 * rnd() - 1) / n;
-                    m->V[3 * v + (size_t)a] = x;
-                }
-            }
-    for (k = 0; k < n; k++)
-        for (j = 0; j < n; j++)
-            for (i = 0; i < n; i++)
-                for (s = 0; s < 6; s++) {
-                    int c[3] = {i, j, k}, q;
-                    uint32_t *T = m->T + 4 * t++;
-                    for (q = 0; q < 4; q++) {
-                        if (q > 0)
-                            c[perm[s][q - 1]]++;
-                        T[q] = (uint32_t)(((size_t)c[2] * (n + 1) + c[1]) * (n + 1) + c[0]);
-                    }
-                    if (orient(m->V + 3 * T[0], m->V + 3 * T[1], m->V + 3 * T[2], m->V + 3 * T[3]) < 0) {
-                        uint32_t x = T[2];
-                        T[2] = T[3];
-                        T[3] = x;
-                    }
-                }
-}
-
-static void free_mesh(svam_tetmesh *m)
-{
-    free(m->V);
-    free(m->T);
-    memset(m, 0, sizeof *m);
-}
+#define orient grid_orient
 
 /* Tets whose cell lies in [lo, hi)³ (in cell units) are out of the domain. */
 static uint8_t *hole_domain(int n, int lo, int hi)
@@ -470,12 +408,65 @@ static void check_result(const svam_tetmesh *m, const double *u, const uint8_t *
     }
 }
 
-static void opts(svam_layers_options *o, int n, double f, const uint8_t *dom)
+
+/* ---- Fixture: a grid, a field, options, a result, a counting allocator ------------ */
+
+typedef struct fixture {
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_tetmesh m;
+    double *u;
+    uint8_t *dom;
+    svam_layers_options o;
+    svam_layers_result r;
+} fixture;
+
+static void fx_init(fixture *f, int n, double jitter, uint64_t seed)
 {
-    svam_layers_options_init(o);
-    o->layers = n;
-    o->fill = f;
-    o->tet_in_domain = dom;
+    memset(f, 0, sizeof *f);
+    test_ctx_init(&f->ctx, &f->ta);
+    rng.state = seed;
+    grid_mesh(&f->m, n, jitter, &rng);
+    f->u = (double *)calloc(f->m.nv, sizeof *f->u);
+    svam_layers_options_init(&f->o);
+}
+
+static void fx_done(fixture *f)
+{
+    svam_layers_result_free(&f->ctx, &f->r);
+    CHECK_NO_LEAKS(&f->ta);
+    free(f->u);
+    free(f->dom);
+    grid_free(&f->m);
+}
+
+/* u = a·x + b·y + c·z + d at every vertex. */
+static void fx_linear(fixture *f, double a, double b, double c, double d)
+{
+    size_t i;
+    for (i = 0; i < f->m.nv; i++)
+        f->u[i] = a * f->m.V[3 * i] + b * f->m.V[3 * i + 1] + c * f->m.V[3 * i + 2] + d;
+}
+
+/* u = |x − p| + noise·rnd(). */
+static void fx_distance(fixture *f, double px, double py, double pz, double noise)
+{
+    size_t i;
+    for (i = 0; i < f->m.nv; i++) {
+        double dx = f->m.V[3 * i] - px, dy = f->m.V[3 * i + 1] - py, dz = f->m.V[3 * i + 2] - pz;
+        f->u[i] = sqrt(dx * dx + dy * dy + dz * dz) + noise * rnd();
+    }
+}
+
+/* Build with N layers and fill, expect success, check everything (see check_result). */
+static void fx_build(fixture *f, int layers, double fill, int distinct, int strict_diag)
+{
+    svam_layers_result_free(&f->ctx, &f->r);
+    f->o.layers = layers;
+    f->o.fill = fill;
+    f->o.tet_in_domain = f->dom;
+    CHECK_STATUS(svam_layers_build(&f->ctx, &f->m, f->u, &f->o, &f->r), SVAM_OK);
+    check_result(&f->m, f->u, f->dom, &f->r, distinct, strict_diag);
 }
 
 /* ---- Tests ------------------------------------------------------------------------ */
@@ -483,7 +474,7 @@ static void opts(svam_layers_options *o, int n, double f, const uint8_t *dom)
 TEST(layers_fraction_formula_matches_truncated_powers)
 {
     int it;
-    rng_state = 1;
+    rng.state = 1;
     for (it = 0; it < 2000; it++) {
         double f[4], c;
         int i;
@@ -507,364 +498,212 @@ TEST(layers_fraction_formula_matches_truncated_powers)
 
 TEST(layers_linear_field_gives_slabs_with_analytic_volumes)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m;
-    svam_layers_options o;
-    svam_layers_result r;
-    double *u;
-    size_t i, j;
-    test_ctx_init(&ctx, &ta);
-    rng_state = 7;
-    grid_mesh(&m, 7, 0.2);
-    u = (double *)malloc(m.nv * sizeof *u);
-    for (i = 0; i < m.nv; i++)
-        u[i] = m.V[3 * i];
-    opts(&o, 5, 0.5, NULL);
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-    CHECK(r.nlevels == 4 && r.nbands == 5);
-    for (j = 0; j < r.nbands; j++)
-        CHECK_NEAR(r.band_volume[j], 0.2, 1e-12);
-    CHECK_NEAR(r.volume[0], 0.6, 1e-12);
-    CHECK_NEAR(r.volume[1], 0.4, 1e-12);
-    check_result(&m, u, NULL, &r, 0, 1);
-    svam_layers_result_free(&ctx, &r);
-    CHECK_NO_LEAKS(&ta);
-    free(u);
-    free_mesh(&m);
+    fixture f;
+    size_t j;
+    fx_init(&f, 7, 0.2, 7);
+    fx_linear(&f, 1, 0, 0, 0);
+    fx_build(&f, 5, 0.5, 0, 1);
+    CHECK(f.r.nlevels == 4 && f.r.nbands == 5);
+    for (j = 0; j < f.r.nbands; j++)
+        CHECK_NEAR(f.r.band_volume[j], 0.2, 1e-12);
+    CHECK_NEAR(f.r.volume[0], 0.6, 1e-12);
+    CHECK_NEAR(f.r.volume[1], 0.4, 1e-12);
+    fx_done(&f);
 }
 
 TEST(layers_fill_03_gives_material1_fraction_03)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m;
-    svam_layers_options o;
-    svam_layers_result r;
-    double *u;
+    fixture f;
+    long double band[8];
+    double v1 = 0;
     size_t i;
-    test_ctx_init(&ctx, &ta);
-    rng_state = 8;
-    grid_mesh(&m, 6, 0.25);
-    u = (double *)malloc(m.nv * sizeof *u);
-    for (i = 0; i < m.nv; i++) /* slabs along z, plus a generic (random) field check */
-        u[i] = m.V[3 * i + 2];
-    opts(&o, 4, 0.3, NULL);
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-    CHECK(r.nlevels == 3);
-    CHECK_NEAR(r.volume[0], 0.3, 1e-12);
-    CHECK_NEAR(r.band_volume[0], 0.15, 1e-12);
-    CHECK_NEAR(r.band_volume[1], 0.35, 1e-12);
-    check_result(&m, u, NULL, &r, 0, 1);
-    svam_layers_result_free(&ctx, &r);
-    for (i = 0; i < m.nv; i++)
-        u[i] = rnd();
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-    {
-        long double band[8];
-        double v1 = 0;
-        formula_bands(&m, u, NULL, r.levels, r.nlevels, band);
-        for (i = 0; i < r.nbands; i += 2)
-            v1 += (double)band[i];
-        CHECK_NEAR(r.volume[0], v1, 1e-9);
-    }
-    check_result(&m, u, NULL, &r, 1, 1);
-    svam_layers_result_free(&ctx, &r);
-    CHECK_NO_LEAKS(&ta);
-    free(u);
-    free_mesh(&m);
+    fx_init(&f, 6, 0.25, 8);
+    fx_linear(&f, 0, 0, 1, 0); /* slabs along z: analytic */
+    fx_build(&f, 4, 0.3, 0, 1);
+    CHECK(f.r.nlevels == 3);
+    CHECK_NEAR(f.r.volume[0], 0.3, 1e-12);
+    CHECK_NEAR(f.r.band_volume[0], 0.15, 1e-12);
+    CHECK_NEAR(f.r.band_volume[1], 0.35, 1e-12);
+    for (i = 0; i < f.m.nv; i++) /* a random field: the formula's fraction */
+        f.u[i] = rnd();
+    fx_build(&f, 4, 0.3, 1, 1);
+    formula_bands(&f.m, f.u, NULL, f.r.levels, f.r.nlevels, band);
+    for (i = 0; i < f.r.nbands; i += 2)
+        v1 += (double)band[i];
+    CHECK_NEAR(f.r.volume[0], v1, 1e-9);
+    fx_done(&f);
 }
 
 TEST(layers_distance_field_gives_closed_spherical_shells)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m;
-    svam_layers_options o;
-    svam_layers_result r;
-    double *u;
-    size_t i;
-    test_ctx_init(&ctx, &ta);
-    rng_state = 9;
-    grid_mesh(&m, 10, 0.2);
-    u = (double *)malloc(m.nv * sizeof *u);
-    for (i = 0; i < m.nv; i++) {
-        double dx = m.V[3 * i] - 0.4321, dy = m.V[3 * i + 1] - 0.5234, dz = m.V[3 * i + 2] - 0.4711;
-        u[i] = sqrt(dx * dx + dy * dy + dz * dz);
-    }
-    opts(&o, 6, 0.5, NULL);
-    o.u_max = 0.9; /* inner shells inside the cube, the outer ones clipped by it */
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-    CHECK(r.nlevels == 5);
-    CHECK(r.material[0].nt > 0 && r.material[1].nt > 0);
-    check_result(&m, u, NULL, &r, 1, 1);
+    fixture f;
+    fx_init(&f, 10, 0.2, 9);
+    fx_distance(&f, 0.4321, 0.5234, 0.4711, 0);
+    f.o.u_max = 0.9; /* inner shells inside the cube, the outer ones clipped by it */
+    fx_build(&f, 6, 0.5, 1, 1);
+    CHECK(f.r.nlevels == 5);
+    CHECK(f.r.material[0].nt > 0 && f.r.material[1].nt > 0);
     /* the ball of the first two bands (radius 0.3) is about 4/3 π r³ (P1 interpolation
      * of a convex function overestimates it, so the ball is slightly smaller) */
-    CHECK_REL(r.band_volume[0] + r.band_volume[1], 4.0 / 3.0 * 3.14159265358979 * 0.027, 0.1);
-    svam_layers_result_free(&ctx, &r);
-    CHECK_NO_LEAKS(&ta);
-    free(u);
-    free_mesh(&m);
+    CHECK_REL(f.r.band_volume[0] + f.r.band_volume[1], 4.0 / 3.0 * 3.14159265358979 * 0.027, 0.1);
+    fx_done(&f);
 }
 
 TEST(layers_random_field_matches_formula_and_closes)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m;
-    svam_layers_options o;
-    svam_layers_result r;
-    double *u;
+    fixture f;
     size_t i;
     int n;
-    test_ctx_init(&ctx, &ta);
-    rng_state = 10;
-    grid_mesh(&m, 6, 0.25);
-    u = (double *)malloc(m.nv * sizeof *u);
-    for (i = 0; i < m.nv; i++)
-        u[i] = rnd();
+    fx_init(&f, 6, 0.25, 10);
+    for (i = 0; i < f.m.nv; i++)
+        f.u[i] = rnd();
     for (n = 1; n <= 7; n += 3) {
-        opts(&o, n, n == 7 ? 0.35 : 0.5, NULL);
-        CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-        check_result(&m, u, NULL, &r, 1, 0);
+        fx_build(&f, n, n == 7 ? 0.35 : 0.5, 1, 0);
         if (n == 1)
-            CHECK(r.material[1].nt == 0 && r.nbands == 1);
-        svam_layers_result_free(&ctx, &r);
+            CHECK(f.r.material[1].nt == 0 && f.r.nbands == 1);
     }
-    CHECK_NO_LEAKS(&ta);
-    free(u);
-    free_mesh(&m);
+    fx_done(&f);
 }
 
 TEST(layers_cube_minus_inner_cube_domain_is_closed_and_exact)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m;
-    svam_layers_options o;
-    svam_layers_result r;
-    double *u;
-    uint8_t *dom;
-    size_t i;
-    test_ctx_init(&ctx, &ta);
-    rng_state = 11;
-    grid_mesh(&m, 8, 0.0);
-    dom = hole_domain(8, 2, 6);
-    u = (double *)malloc(m.nv * sizeof *u);
-    for (i = 0; i < m.nv; i++) {
-        double dx = m.V[3 * i] - 0.5, dy = m.V[3 * i + 1] - 0.5, dz = m.V[3 * i + 2] - 0.5;
-        u[i] = sqrt(dx * dx + dy * dy + dz * dz) + 1e-3 * rnd();
-    }
-    opts(&o, 5, 0.5, dom);
-    o.u_min = 0.2;
-    o.u_max = 0.8;
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-    CHECK_NEAR(r.domain_volume, 1.0 - 0.125, 1e-12);
-    check_result(&m, u, dom, &r, 1, 0);
-    svam_layers_result_free(&ctx, &r);
-    CHECK_NO_LEAKS(&ta);
-    free(dom);
-    free(u);
-    free_mesh(&m);
+    fixture f;
+    fx_init(&f, 8, 0.0, 11);
+    f.dom = hole_domain(8, 2, 6);
+    fx_distance(&f, 0.5, 0.5, 0.5, 1e-3);
+    f.o.u_min = 0.2;
+    f.o.u_max = 0.8;
+    fx_build(&f, 5, 0.5, 1, 0);
+    CHECK_NEAR(f.r.domain_volume, 1.0 - 0.125, 1e-12);
+    fx_done(&f);
 }
 
 TEST(layers_levels_through_vertices_still_give_valid_solids)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m;
-    svam_layers_options o;
-    svam_layers_result r;
-    double *u;
+    fixture f;
     size_t i;
     int it;
-    test_ctx_init(&ctx, &ta);
-    rng_state = 12;
-    grid_mesh(&m, 6, 0.0);
-    u = (double *)malloc(m.nv * sizeof *u);
+    fx_init(&f, 6, 0.0, 12);
     for (it = 0; it < 4; it++) {
-        for (i = 0; i < m.nv; i++) {
+        for (i = 0; i < f.m.nv; i++) {
             if (it == 0) /* integer planes: every level lies on grid planes */
-                u[i] = (double)(i % 7) / 6.0;
+                f.u[i] = (double)(i % 7) / 6.0;
             else if (it == 1) /* diagonal planes through vertices */
-                u[i] = (double)((i % 7) + (i / 7) % 7 + i / 49) / 18.0;
+                f.u[i] = (double)((i % 7) + (i / 7) % 7 + i / 49) / 18.0;
             else /* random integer values: saddles, touching layers, flat tets */
-                u[i] = (double)(int)(rnd() * 7) / 6.0;
+                f.u[i] = (double)(int)(rnd() * 7) / 6.0;
         }
-        opts(&o, 3, 0.5, NULL);
-        if (it == 3)
-            o.layers = 6;
-        CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-        check_result(&m, u, NULL, &r, 0, 0);
-        if (it == 0) {
-            CHECK_NEAR(r.band_volume[0], 1.0 / 3.0, 1e-12);
-        }
-        svam_layers_result_free(&ctx, &r);
+        fx_build(&f, it == 3 ? 6 : 3, 0.5, 0, 0);
+        if (it == 0)
+            CHECK_NEAR(f.r.band_volume[0], 1.0 / 3.0, 1e-12);
     }
-    CHECK_NO_LEAKS(&ta);
-    free(u);
-    free_mesh(&m);
+    fx_done(&f);
 }
 
 TEST(layers_random_ties_over_many_seeds_stay_closed_and_manifold)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m;
-    svam_layers_options o;
-    svam_layers_result r;
-    double *u;
-    uint8_t *dom;
-    size_t i, t;
     int seed;
-    test_ctx_init(&ctx, &ta);
     for (seed = 0; seed < 40; seed++) {
+        fixture f;
         int n = 3 + seed % 4, vals = 2 + seed % 5;
-        rng_state = 1000 + (uint64_t)seed;
-        grid_mesh(&m, n, seed % 2 ? 0.2 : 0.0);
-        u = (double *)malloc(m.nv * sizeof *u);
-        dom = (uint8_t *)malloc(m.nt);
-        for (i = 0; i < m.nv; i++) /* values on the levels of N = vals − 1... */
-            u[i] = (double)(int)(rnd() * vals) / (vals - 1 > 0 ? vals - 1 : 1);
-        for (t = 0; t < m.nt; t++) /* ... and a ragged domain */
-            dom[t] = seed % 3 == 0 ? 1 : rnd() < 0.8;
-        opts(&o, vals - 1 > 0 ? vals - 1 : 1, 0.5, dom);
-        CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-        check_result(&m, u, dom, &r, 0, seed % 4 ? -1 : 0);
-        svam_layers_result_free(&ctx, &r);
-        free(u);
-        free(dom);
-        free_mesh(&m);
+        size_t i, t;
+        fx_init(&f, n, seed % 2 ? 0.2 : 0.0, 1000 + (uint64_t)seed);
+        f.dom = (uint8_t *)malloc(f.m.nt);
+        for (i = 0; i < f.m.nv; i++) /* values on the levels of N = vals − 1 ... */
+            f.u[i] = (double)(int)(rnd() * vals) / (vals - 1);
+        for (t = 0; t < f.m.nt; t++) /* ... and a ragged domain */
+            f.dom[t] = seed % 3 == 0 ? 1 : rnd() < 0.8;
+        fx_build(&f, vals - 1, 0.5, 0, seed % 4 ? -1 : 0);
+        fx_done(&f);
     }
-    CHECK_NO_LEAKS(&ta);
 }
 
 TEST(layers_domain_touching_along_edge_and_vertex_is_split_per_shell)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m;
-    svam_layers_options o;
-    svam_layers_result r;
-    double *u;
-    uint8_t *dom;
-    size_t i, t;
+    fixture f;
+    size_t t;
     int n = 4;
-    test_ctx_init(&ctx, &ta);
-    grid_mesh(&m, n, 0.0);
-    dom = (uint8_t *)calloc(m.nt, 1);
+    fx_init(&f, n, 0.0, 0);
+    f.dom = (uint8_t *)calloc(f.m.nt, 1);
     /* cell (1,1,1) touches (2,2,1) along an edge, (0,0,0) and (2,0,2) at a vertex */
-    for (t = 0; t < m.nt; t++) {
+    for (t = 0; t < f.m.nt; t++) {
         size_t c = t / 6;
         int i0 = (int)(c % n), j0 = (int)(c / n % n), k0 = (int)(c / n / n);
-        dom[t] = (i0 == 1 && j0 == 1 && k0 == 1) || (i0 == 2 && j0 == 2 && k0 == 1) ||
-                 (i0 == 2 && j0 == 0 && k0 == 2) || (i0 == 0 && j0 == 0 && k0 == 0);
+        f.dom[t] = (i0 == 1 && j0 == 1 && k0 == 1) || (i0 == 2 && j0 == 2 && k0 == 1) ||
+                   (i0 == 2 && j0 == 0 && k0 == 2) || (i0 == 0 && j0 == 0 && k0 == 0);
     }
-    u = (double *)malloc(m.nv * sizeof *u);
-    for (i = 0; i < m.nv; i++)
-        u[i] = 0.3 * m.V[3 * i] + 0.2 * m.V[3 * i + 1] + 0.45 * m.V[3 * i + 2] + 0.01;
-    opts(&o, 1, 0.5, dom);
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-    CHECK_NEAR(r.volume[0], 4.0 / 64.0, 1e-12);
-    CHECK(r.material[0].nt == 4 * 12);
-    CHECK(r.material[0].nv == 4 * 8);
-    check_result(&m, u, dom, &r, 0, 0);
-    svam_layers_result_free(&ctx, &r);
-    opts(&o, 4, 0.5, dom);
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-    check_result(&m, u, dom, &r, 1, 0);
-    svam_layers_result_free(&ctx, &r);
-    CHECK_NO_LEAKS(&ta);
-    free(dom);
-    free(u);
-    free_mesh(&m);
+    fx_linear(&f, 0.3, 0.2, 0.45, 0.01);
+    fx_build(&f, 1, 0.5, 0, 0);
+    CHECK_NEAR(f.r.volume[0], 4.0 / 64.0, 1e-12);
+    CHECK(f.r.material[0].nt == 4 * 12);
+    CHECK(f.r.material[0].nv == 4 * 8);
+    fx_build(&f, 4, 0.5, 1, 0);
+    fx_done(&f);
 }
 
 TEST(layers_odd_layer_count_ends_with_a_half_period)
 {
-    svam_ctx ctx;
-    svam_tetmesh m;
-    svam_layers_options o;
-    svam_layers_result r;
-    double *u;
-    size_t i;
-    svam_ctx_init(&ctx);
-    grid_mesh(&m, 5, 0.0);
-    u = (double *)malloc(m.nv * sizeof *u);
-    for (i = 0; i < m.nv; i++)
-        u[i] = m.V[3 * i + 1] * 0.999 + 0.0003;
-    opts(&o, 3, 0.25, NULL);
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
+    fixture f;
+    fx_init(&f, 5, 0.0, 0);
+    fx_linear(&f, 0, 0.999, 0, 0.0003);
+    fx_build(&f, 3, 0.25, 0, 1);
     /* levels 2f/3, 2/3, (2+2f)/3: the last half period is split too */
-    CHECK(r.nlevels == 3);
-    CHECK_NEAR(r.levels[0], 0.5 / 3, 1e-15);
-    CHECK_NEAR(r.levels[1], 2.0 / 3, 1e-15);
-    CHECK_NEAR(r.levels[2], 2.5 / 3, 1e-15);
-    svam_layers_result_free(&ctx, &r);
-    opts(&o, 3, 0.75, NULL);
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-    CHECK(r.nlevels == 2); /* (2+1.5)/3 > 1: the last band is all material 1 */
-    CHECK_NEAR(r.volume[0], (0.5 - 0.0003) / 0.999 + (1 - (2.0 / 3 - 0.0003) / 0.999), 1e-12);
-    check_result(&m, u, NULL, &r, 0, 1);
-    svam_layers_result_free(&ctx, &r);
-    free(u);
-    free_mesh(&m);
+    CHECK(f.r.nlevels == 3);
+    CHECK_NEAR(f.r.levels[0], 0.5 / 3, 1e-15);
+    CHECK_NEAR(f.r.levels[1], 2.0 / 3, 1e-15);
+    CHECK_NEAR(f.r.levels[2], 2.5 / 3, 1e-15);
+    fx_build(&f, 3, 0.75, 0, 1);
+    CHECK(f.r.nlevels == 2); /* (2+1.5)/3 > 1: the last band is all material 1 */
+    CHECK_NEAR(f.r.volume[0], (0.5 - 0.0003) / 0.999 + (1 - (2.0 / 3 - 0.0003) / 0.999), 1e-12);
+    fx_done(&f);
+}
+
+/* Σ of the x-component of the area vectors; *all_flat: every vertex has x == x0. */
+static double area_x(const svam_mesh *s, double x0, int *all_flat, int *all_positive)
+{
+    double area = 0;
+    size_t i;
+    *all_flat = *all_positive = 1;
+    for (i = 0; i < s->nt; i++) {
+        const double *a = s->V + 3 * s->T[3 * i], *b = s->V + 3 * s->T[3 * i + 1];
+        const double *c = s->V + 3 * s->T[3 * i + 2];
+        double nx = (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1]);
+        *all_positive &= nx > 0;
+        *all_flat &= fabs(a[0] - x0) < 1e-12 && fabs(b[0] - x0) < 1e-12 && fabs(c[0] - x0) < 1e-12;
+        area += nx / 2;
+    }
+    return area;
 }
 
 TEST(layers_isosurface_of_linear_field_is_a_flat_open_square)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m;
+    fixture f;
     svam_mesh s;
-    double *u, area = 0;
-    size_t i;
-    test_ctx_init(&ctx, &ta);
-    rng_state = 13;
-    grid_mesh(&m, 5, 0.2);
-    u = (double *)malloc(m.nv * sizeof *u);
-    for (i = 0; i < m.nv; i++)
-        u[i] = m.V[3 * i];
-    CHECK_STATUS(svam_layers_isosurface(&ctx, &m, u, 0.37, NULL, &s), SVAM_OK);
+    int flat, positive;
+    fx_init(&f, 5, 0.2, 13);
+    fx_linear(&f, 1, 0, 0, 0);
+    CHECK_STATUS(svam_layers_isosurface(&f.ctx, &f.m, f.u, 0.37, NULL, &s), SVAM_OK);
     CHECK(s.nt > 0);
-    for (i = 0; i < s.nt; i++) {
-        const double *a = s.V + 3 * s.T[3 * i], *b = s.V + 3 * s.T[3 * i + 1];
-        const double *c = s.V + 3 * s.T[3 * i + 2];
-        /* x-component of the normal: positive (towards increasing u) */
-        double nx = (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1]);
-        CHECK(nx > 0);
-        area += nx / 2;
-        CHECK_NEAR(a[0], 0.37, 1e-12);
-    }
-    CHECK_NEAR(area, 1.0, 1e-12);
-    svam_mesh_free(&ctx, &s);
-    /* a level through vertices: the surface still has the full area, once */
-    CHECK_STATUS(svam_layers_isosurface(&ctx, &m, u, 0.0, NULL, &s), SVAM_OK);
-    area = 0;
-    for (i = 0; i < s.nt; i++) {
-        const double *a = s.V + 3 * s.T[3 * i], *b = s.V + 3 * s.T[3 * i + 1];
-        const double *c = s.V + 3 * s.T[3 * i + 2];
-        area += ((b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1])) / 2;
-    }
-    CHECK(s.nt == 0 || fabs(area) < 1e-12 || fabs(area - 1.0) < 1e-12);
-    svam_mesh_free(&ctx, &s);
-    CHECK_NO_LEAKS(&ta);
-    free(u);
-    free_mesh(&m);
+    CHECK_NEAR(area_x(&s, 0.37, &flat, &positive), 1.0, 1e-12);
+    CHECK(flat && positive); /* normal towards increasing u */
+    svam_mesh_free(&f.ctx, &s);
+    /* a level through the vertices of the plane x = 0.6: still the full area, once */
+    CHECK_STATUS(svam_layers_isosurface(&f.ctx, &f.m, f.u, 0.6, NULL, &s), SVAM_OK);
+    CHECK_NEAR(area_x(&s, 0.6, &flat, &positive), 1.0, 1e-12);
+    CHECK(flat && positive);
+    svam_mesh_free(&f.ctx, &s);
+    fx_done(&f);
 }
 
 TEST(layers_neighbors_are_symmetric_and_boundary_count_is_right)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m;
+    fixture f;
     uint32_t *nb;
     size_t t, nbound = 0;
     int i, j;
-    test_ctx_init(&ctx, &ta);
-    grid_mesh(&m, 4, 0.0);
-    CHECK_STATUS(svam_layers_tet_neighbors(&ctx, &m, &nb), SVAM_OK);
-    for (t = 0; t < m.nt; t++)
+    fx_init(&f, 4, 0.0, 0);
+    CHECK_STATUS(svam_layers_tet_neighbors(&f.ctx, &f.m, &nb), SVAM_OK);
+    for (t = 0; t < f.m.nt; t++)
         for (i = 0; i < 4; i++) {
             uint32_t o = nb[4 * t + (size_t)i];
             int back = 0;
@@ -877,49 +716,44 @@ TEST(layers_neighbors_are_symmetric_and_boundary_count_is_right)
             CHECK(back == 1);
         }
     CHECK(nbound == 6 * 2 * 16);
-    svam_layers_neighbors_free(&ctx, nb);
-    m.T[4 * 5 + 1] = m.T[4 * 5];
-    CHECK_STATUS(svam_layers_tet_neighbors(&ctx, &m, &nb), SVAM_E_BAD_MESH);
+    svam_layers_neighbors_free(&f.ctx, nb);
+    f.m.T[4 * 5 + 1] = f.m.T[4 * 5];
+    CHECK_STATUS(svam_layers_tet_neighbors(&f.ctx, &f.m, &nb), SVAM_E_BAD_MESH);
     CHECK(nb == NULL);
-    CHECK_NO_LEAKS(&ta);
-    free_mesh(&m);
+    fx_done(&f);
 }
 
 TEST(layers_rejects_bad_options_and_input)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m;
+    fixture f;
     svam_layers_options o;
-    svam_layers_result r;
-    double *u;
+    svam_layers_result *r;
     size_t i;
-    test_ctx_init(&ctx, &ta);
-    grid_mesh(&m, 2, 0.0);
-    u = (double *)calloc(m.nv, sizeof *u);
-    opts(&o, 0, 0.5, NULL);
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_E_INVALID_ARG);
-    CHECK(strstr(ctx.message, "layers") != NULL);
-    opts(&o, 3, 1.0, NULL);
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_E_INVALID_ARG);
-    opts(&o, 3, 0.5, NULL);
+    fx_init(&f, 2, 0.0, 0);
+    r = &f.r;
+    svam_layers_options_init(&o);
+    o.layers = 0;
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &o, r), SVAM_E_INVALID_ARG);
+    CHECK(strstr(f.ctx.message, "layers") != NULL);
+    o.layers = 3;
+    o.fill = 1.0;
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &o, r), SVAM_E_INVALID_ARG);
+    o.fill = 0.5;
     o.u_max = o.u_min;
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_E_INVALID_ARG);
-    opts(&o, 3, 0.5, NULL);
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &o, r), SVAM_E_INVALID_ARG);
+    svam_layers_options_init(&o);
     o.struct_size = 3;
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_E_INVALID_ARG);
-    u[3] = NAN;
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, NULL, &r), SVAM_E_INVALID_ARG);
-    CHECK(strstr(ctx.message, "vertex 3") != NULL);
-    u[3] = 0;
-    m.T[7] = (uint32_t)m.nv;
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, NULL, &r), SVAM_E_INVALID_ARG);
-    CHECK(strstr(ctx.message, "tet 1") != NULL);
-    for (i = 0; i < sizeof r; i++)
-        CHECK(((unsigned char *)&r)[i] == 0);
-    CHECK_NO_LEAKS(&ta);
-    free(u);
-    free_mesh(&m);
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &o, r), SVAM_E_INVALID_ARG);
+    f.u[3] = NAN;
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, NULL, r), SVAM_E_INVALID_ARG);
+    CHECK(strstr(f.ctx.message, "vertex 3") != NULL);
+    f.u[3] = 0;
+    f.m.T[7] = (uint32_t)f.m.nv;
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, NULL, r), SVAM_E_INVALID_ARG);
+    CHECK(strstr(f.ctx.message, "tet 1") != NULL);
+    for (i = 0; i < sizeof *r; i++)
+        CHECK(((unsigned char *)r)[i] == 0);
+    fx_done(&f);
 }
 
 static int cancel_now(void *user, const char *stage, double fraction)
@@ -931,110 +765,86 @@ static int cancel_now(void *user, const char *stage, double fraction)
 
 TEST(layers_empty_mesh_and_cancellation)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m, e;
-    svam_layers_options o;
-    svam_layers_result r;
-    double *u, dummy = 0;
-    size_t i;
+    fixture f;
+    svam_tetmesh e;
+    double dummy = 0;
     int calls = 0;
-    test_ctx_init(&ctx, &ta);
+    fx_init(&f, 3, 0.0, 0);
     memset(&e, 0, sizeof e);
-    opts(&o, 4, 0.5, NULL);
-    CHECK_STATUS(svam_layers_build(&ctx, &e, &dummy, &o, &r), SVAM_OK);
-    CHECK(r.material[0].nt == 0 && r.material[1].nt == 0 && r.volume[0] == 0 && r.nbands == 4);
-    svam_layers_result_free(&ctx, &r);
-    grid_mesh(&m, 3, 0.0);
-    u = (double *)malloc(m.nv * sizeof *u);
-    for (i = 0; i < m.nv; i++)
-        u[i] = m.V[3 * i];
-    ctx.progress = cancel_now;
-    ctx.progress_user = &calls;
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_E_CANCELLED);
-    CHECK(calls == 1 && r.material[0].V == NULL && r.levels == NULL);
-    CHECK_NO_LEAKS(&ta);
-    free(u);
-    free_mesh(&m);
+    f.o.layers = 4;
+    CHECK_STATUS(svam_layers_build(&f.ctx, &e, &dummy, &f.o, &f.r), SVAM_OK);
+    CHECK(f.r.material[0].nt == 0 && f.r.material[1].nt == 0 && f.r.volume[0] == 0 &&
+          f.r.nbands == 4);
+    svam_layers_result_free(&f.ctx, &f.r);
+    fx_linear(&f, 1, 0, 0, 0);
+    f.ctx.progress = cancel_now;
+    f.ctx.progress_user = &calls;
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &f.o, &f.r), SVAM_E_CANCELLED);
+    CHECK(calls == 1 && f.r.material[0].V == NULL && f.r.levels == NULL);
+    fx_done(&f);
 }
 
 TEST(layers_output_is_deterministic)
 {
-    svam_ctx ctx;
-    svam_tetmesh m;
-    svam_layers_options o;
-    svam_layers_result a, b;
-    double *u;
+    fixture f;
+    svam_layers_result a;
     size_t i;
     int k;
-    svam_ctx_init(&ctx);
-    rng_state = 14;
-    grid_mesh(&m, 5, 0.2);
-    u = (double *)malloc(m.nv * sizeof *u);
-    for (i = 0; i < m.nv; i++)
-        u[i] = (double)(int)(rnd() * 5) / 4.0;
-    opts(&o, 4, 0.5, NULL);
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &a), SVAM_OK);
-    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &b), SVAM_OK);
+    fx_init(&f, 5, 0.2, 14);
+    for (i = 0; i < f.m.nv; i++)
+        f.u[i] = (double)(int)(rnd() * 5) / 4.0;
+    fx_build(&f, 4, 0.5, 0, -1);
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &f.o, &a), SVAM_OK);
     for (k = 0; k < 2; k++) {
-        CHECK(a.material[k].nv == b.material[k].nv && a.material[k].nt == b.material[k].nt);
-        CHECK(memcmp(a.material[k].V, b.material[k].V, 3 * a.material[k].nv * sizeof(double)) == 0);
-        CHECK(memcmp(a.material[k].T, b.material[k].T, 3 * a.material[k].nt * sizeof(uint32_t)) == 0);
+        const svam_mesh *x = &a.material[k], *y = &f.r.material[k];
+        CHECK(x->nv == y->nv && x->nt == y->nt);
+        CHECK(memcmp(x->V, y->V, 3 * x->nv * sizeof(double)) == 0);
+        CHECK(memcmp(x->T, y->T, 3 * x->nt * sizeof(uint32_t)) == 0);
     }
-    svam_layers_result_free(&ctx, &a);
-    svam_layers_result_free(&ctx, &b);
-    free(u);
-    free_mesh(&m);
+    svam_layers_result_free(&f.ctx, &a);
+    fx_done(&f);
 }
 
 TEST(layers_allocation_failure_at_every_step_leaks_nothing)
 {
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_tetmesh m;
-    svam_layers_options o;
-    svam_layers_result r;
+    fixture f;
     svam_mesh s;
-    double *u;
     size_t i;
     long k, ok_at = 0;
-    rng_state = 15;
-    grid_mesh(&m, 3, 0.2);
-    u = (double *)malloc(m.nv * sizeof *u);
-    for (i = 0; i < m.nv; i++)
-        u[i] = (double)(int)(rnd() * 5) / 4.0;
-    opts(&o, 4, 0.5, NULL);
+    fx_init(&f, 3, 0.2, 15);
+    for (i = 0; i < f.m.nv; i++)
+        f.u[i] = (double)(int)(rnd() * 5) / 4.0;
+    f.o.layers = 4;
     for (k = 1; k < 100000 && !ok_at; k++) {
         svam_status st;
-        test_ctx_init(&ctx, &ta);
-        ta.fail_at = k;
-        st = svam_layers_build(&ctx, &m, u, &o, &r);
+        test_ctx_init(&f.ctx, &f.ta);
+        f.ta.fail_at = k;
+        st = svam_layers_build(&f.ctx, &f.m, f.u, &f.o, &f.r);
         if (st == SVAM_OK) {
             ok_at = k;
-            svam_layers_result_free(&ctx, &r);
+            svam_layers_result_free(&f.ctx, &f.r);
         } else {
             CHECK_STATUS(st, SVAM_E_NOMEM);
-            CHECK(r.material[0].T == NULL && r.band_volume == NULL);
+            CHECK(f.r.material[0].T == NULL && f.r.band_volume == NULL);
         }
-        CHECK_NO_LEAKS(&ta);
+        CHECK_NO_LEAKS(&f.ta);
     }
     CHECK(ok_at > 5);
     for (k = 1, ok_at = 0; k < 100000 && !ok_at; k++) {
         svam_status st;
-        test_ctx_init(&ctx, &ta);
-        ta.fail_at = k;
-        st = svam_layers_isosurface(&ctx, &m, u, 0.5, NULL, &s);
+        test_ctx_init(&f.ctx, &f.ta);
+        f.ta.fail_at = k;
+        st = svam_layers_isosurface(&f.ctx, &f.m, f.u, 0.5, NULL, &s);
         if (st == SVAM_OK) {
             ok_at = k;
-            svam_mesh_free(&ctx, &s);
+            svam_mesh_free(&f.ctx, &s);
         } else {
             CHECK_STATUS(st, SVAM_E_NOMEM);
         }
-        CHECK_NO_LEAKS(&ta);
+        CHECK_NO_LEAKS(&f.ta);
     }
     CHECK(ok_at > 2);
-    free(u);
-    free_mesh(&m);
+    fx_done(&f);
 }
 
 static const test_case cases[] = {

@@ -10,17 +10,34 @@
 #include <math.h>
 
 #define AMG_MAX_LEVELS 12
+/* Strength threshold |a_ij| >= theta sqrt(a_ii a_jj), halved per level. 0 (every edge
+ * strong) gives the largest aggregates: the cheapest setup and cycle for P1 Laplacians. */
+#define AMG_THETA 0.0
+
+
 #define AMG_COARSE_DIRECT 600 /* dense Cholesky at or below this size */
 #define AMG_MAX_GS_BLOCKS 8
-#define AMG_COARSE_SWEEPS 4   /* symmetric sweeps when the coarsest level is too big */
+#define AMG_COARSE_SWEEPS 4
+#define AMG_POWER_STEPS 6    /* for the prolongator smoothing weight */   /* symmetric sweeps when the coarsest level is too big */
 
 typedef struct amg_level {
     svam_csr A;      /* level operator; level 0 borrows the caller's arrays */
     svam_csr P;      /* n × nc prolongator (not on the last level) */
     svam_csr R;      /* nc × n, R = P^T */
     double *dinv;    /* n */
+    double *diag;    /* n */
     double *x, *b, *r, *xo; /* n each (x, b unused on level 0: caller's vectors) */
     size_t nblk;     /* Gauss–Seidel blocks */
+    /* Rows are sorted, so within row i the columns of i's own block form one run:
+     * entries [rowptr+lo[i], rowptr+hi[i]) are in-block, rowptr+dg[i] is the diagonal. */
+    uint32_t *lo, *dg, *hi;
+    /* Single-precision copies used inside the cycle (half the memory traffic of doubles):
+     * fA = sigma·A rounded to float (sigma a power of two, so that the scaling is exact and
+     * the values stay far from float limits), sdinv = 1 / diag(fA); fP, fR = P, R = P^T
+     * rounded, so fR is exactly fP^T and the cycle stays symmetric. */
+    float *fA, *fP, *fR;
+    double sigma;
+    double *sdinv;
 } amg_level;
 
 struct svam__amg {
@@ -29,7 +46,12 @@ struct svam__amg {
     double *chol;    /* dense lower Cholesky factor of the coarsest operator, or NULL */
     size_t nnz_total;
     svam__team *team;
+    double *partial; /* reduction scratch for the kernels during setup */
 };
+
+static svam_status gs_ranges(svam_ctx *ctx, amg_level *L);
+static svam_status level_floats(svam_ctx *ctx, amg_level *L);
+static svam_status transfer_floats(svam_ctx *ctx, amg_level *L);
 
 /* ---- aggregation ------------------------------------------------------------------------ */
 
@@ -118,64 +140,147 @@ static svam_status aggregate(svam_ctx *ctx, const svam_csr *A, const double *din
 
 /* ---- prolongator and coarse operator --------------------------------------------------- */
 
-/* Gershgorin bound of the spectral radius of D^{-1} A. */
-static double rho_bound(const svam_csr *A, const double *dinv)
+/* Largest eigenvalue of D^{-1} A by a few power steps from a fixed pseudo-random start:
+ * the Rayleigh quotient v·Av / v·Dv of the (A, D) pencil, a lower bound that converges. */
+static double rho_estimate(svam__kern *kn, amg_level *L)
 {
-    size_t i, k;
-    double rho = 0.0;
-    for (i = 0; i < A->n; i++) {
-        double s = 0.0;
-        for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++)
-            s += fabs(A->val[k]);
-        if (s * dinv[i] > rho)
-            rho = s * dinv[i];
+    const svam_csr *A = &L->A;
+    double *v = L->xo, *w = L->r, lam = 1.0;
+    size_t i, n = A->n;
+    uint32_t s = 0x9E3779B9u;
+    int it;
+    for (i = 0; i < n; i++) {
+        s = s * 1664525u + 1013904223u;
+        v[i] = (double)(s >> 8) / 16777216.0 + 0.5;
     }
-    return rho;
+    for (it = 0; it < AMG_POWER_STEPS; it++) {
+        double vav = svam__spmv_dot(kn, A, v, w, v), vdv = 0.0, big = 0.0;
+        for (i = 0; i < n; i++) {
+            vdv += v[i] * v[i] * L->diag[i];
+            v[i] = w[i] * L->dinv[i];
+            if (fabs(v[i]) > big)
+                big = fabs(v[i]);
+        }
+        lam = vdv > 0.0 ? vav / vdv : 1.0;
+        if (!(big > 0.0))
+            break;
+        for (i = 0; i < n; i++)
+            v[i] /= big;
+    }
+    return lam > 0.0 ? lam : 1.0;
 }
 
-/* P = (I - ω D^{-1} A) P0 with P0 the aggregate indicator, ω = 4 / (3 ρ). */
-static svam_status smoothed_prolongator(svam_ctx *ctx, svam__team *team, const svam_csr *A,
-                                        const double *dinv, const uint32_t *agg, size_t nagg,
-                                        svam_csr *P)
+typedef struct pj_job {
+    const svam_csr *A;
+    const double *dinv;
+    const uint32_t *agg;
+    double omega;
+    size_t nagg;
+    uint32_t *col; /* nnz(A): row i's entries start at A->rowptr[i] */
+    double *val;
+    size_t *count;
+    size_t *mark;  /* nthreads × nagg */
+    double *acc;   /* nthreads × nagg */
+    int nthreads;
+} pj_job;
+
+/* Row i of P = (I - ω D^{-1} A) P0: one entry per distinct aggregate among the row's
+ * columns, accumulated branch-free in a dense per-thread row. */
+static void pj_row(const pj_job *j, size_t i, size_t *mark, double *acc)
 {
-    svam_csr S, P0;
-    size_t i, k;
-    double omega = 4.0 / (3.0 * rho_bound(A, dinv));
-    svam_status st = svam__csr_alloc(ctx, A->n, A->nnz, &S);
-    if (st)
-        return st;
-    st = svam__csr_alloc(ctx, A->n, A->n, &P0);
-    if (st) {
-        svam_csr_free(ctx, &S);
-        return st;
+    const svam_csr *A = j->A;
+    size_t k, q, base = A->rowptr[i], len = 0;
+    double w = j->omega * j->dinv[i];
+    for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++) {
+        uint32_t c = j->agg[A->col[k]];
+        acc[c] += (A->col[k] == i ? 1.0 : 0.0) - w * A->val[k];
+        j->col[base + len] = c;
+        len += mark[c] != i;
+        mark[c] = i;
     }
-    memcpy(S.rowptr, A->rowptr, (A->n + 1) * sizeof(size_t));
-    memcpy(S.col, A->col, A->nnz * sizeof(uint32_t));
-    for (i = 0; i < A->n; i++) {
-        for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++)
-            S.val[k] = (A->col[k] == i ? 1.0 : 0.0) - omega * dinv[i] * A->val[k];
-        P0.rowptr[i + 1] = i + 1;
-        P0.col[i] = agg[i];
-        P0.val[i] = 1.0;
+    for (q = 0; q < len; q++) {
+        uint32_t c = j->col[base + q];
+        j->val[base + q] = acc[c];
+        acc[c] = 0.0;
     }
-    st = svam__csr_matmul(ctx, team, &S, A->n, &P0, nagg, P);
-    svam_csr_free(ctx, &S);
-    svam_csr_free(ctx, &P0);
+    j->count[i] = len;
+}
+
+static void pj_worker(void *arg, int tid)
+{
+    const pj_job *j = (const pj_job *)arg;
+    size_t nb = svam__nblocks(j->A->n), b0, b1, i;
+    size_t *mark = j->mark + (size_t)tid * j->nagg;
+    double *acc = j->acc + (size_t)tid * j->nagg;
+    svam__team_range(nb, tid, j->nthreads, &b0, &b1);
+    for (i = 0; i < j->nagg; i++) {
+        mark[i] = (size_t)-1;
+        acc[i] = 0.0;
+    }
+    for (i = b0 * SVAM__BLOCK; i < b1 * SVAM__BLOCK && i < j->A->n; i++)
+        pj_row(j, i, mark, acc);
+}
+
+static svam_status smoothed_prolongator(svam_ctx *ctx, svam__kern *kn, amg_level *L,
+                                        const uint32_t *agg, size_t nagg, svam_csr *P)
+{
+    const svam_csr *A = &L->A;
+    pj_job j;
+    size_t i, nnz = 0, m = A->nnz ? A->nnz : 1;
+    svam_status st;
+    j.A = A;
+    j.dinv = L->dinv;
+    j.agg = agg;
+    j.omega = 4.0 / (3.0 * rho_estimate(kn, L));
+    j.nthreads = svam__team_size(kn->team);
+    j.col = (uint32_t *)svam__malloc_array(ctx, m, sizeof(uint32_t));
+    j.val = (double *)svam__malloc_array(ctx, m, sizeof(double));
+    j.count = (size_t *)svam__malloc_array(ctx, A->n + 1, sizeof(size_t));
+    j.nagg = nagg;
+    j.mark = (size_t *)svam__malloc_array(ctx, (size_t)j.nthreads * nagg + 1, sizeof(size_t));
+    j.acc = (double *)svam__malloc_array(ctx, (size_t)j.nthreads * nagg + 1, sizeof(double));
+    st = !j.col || !j.val || !j.count || !j.mark || !j.acc ? svam__nomem(ctx, "AMG prolongator")
+                                                            : SVAM_OK;
+    if (!st) {
+        svam__team_run(kn->team, pj_worker, &j);
+        for (i = 0; i < A->n; i++)
+            nnz += j.count[i];
+        st = svam__csr_alloc(ctx, A->n, nnz, P);
+    }
+    if (!st) {
+        for (i = 0; i < A->n; i++) {
+            size_t d = P->rowptr[i];
+            P->rowptr[i + 1] = d + j.count[i];
+            memcpy(P->col + d, j.col + A->rowptr[i], j.count[i] * sizeof(uint32_t));
+            memcpy(P->val + d, j.val + A->rowptr[i], j.count[i] * sizeof(double));
+        }
+    }
+    svam__free(ctx, j.col);
+    svam__free(ctx, j.val);
+    svam__free(ctx, j.count);
+    svam__free(ctx, j.mark);
+    svam__free(ctx, j.acc);
     return st;
 }
 
 static svam_status galerkin(svam_ctx *ctx, svam__team *team, amg_level *f, size_t nc,
                             svam_csr *Ac)
 {
-    svam_csr AP;
+    svam_csr AP, RAP;
     svam_status st = svam__csr_transpose(ctx, &f->P, f->A.n, nc, &f->R);
     if (st)
         return st;
     st = svam__csr_matmul(ctx, team, &f->A, f->A.n, &f->P, nc, &AP);
     if (st)
         return st;
-    st = svam__csr_matmul(ctx, team, &f->R, nc, &AP, nc, Ac);
+    st = svam__csr_matmul(ctx, team, &f->R, nc, &AP, nc, &RAP);
     svam_csr_free(ctx, &AP);
+    if (st)
+        return st;
+    /* The transpose of RAP (equal to it up to rounding) has sorted rows, which the
+     * smoother's block runs need. */
+    st = svam__csr_transpose(ctx, &RAP, nc, nc, Ac);
+    svam_csr_free(ctx, &RAP);
     return st;
 }
 
@@ -183,24 +288,28 @@ static svam_status galerkin(svam_ctx *ctx, svam__team *team, amg_level *f, size_
 
 static svam_status level_vectors(svam_ctx *ctx, amg_level *L, int first)
 {
-    size_t n = L->A.n ? L->A.n : 1;
+    size_t n = L->A.n ? L->A.n : 1, i;
     svam_status st = svam__inv_diag(ctx, &L->A, &L->dinv);
     if (st)
         return st;
     L->r = (double *)svam__malloc_array(ctx, n, sizeof(double));
+    L->diag = (double *)svam__malloc_array(ctx, n, sizeof(double));
     L->xo = (double *)svam__malloc_array(ctx, n, sizeof(double));
     if (!first) {
         L->x = (double *)svam__malloc_array(ctx, n, sizeof(double));
         L->b = (double *)svam__malloc_array(ctx, n, sizeof(double));
     }
-    if (!L->r || !L->xo || (!first && (!L->x || !L->b)))
+    if (!L->r || !L->xo || !L->diag || (!first && (!L->x || !L->b)))
         return svam__nomem(ctx, "AMG level vectors");
+    for (i = 0; i < L->A.n; i++)
+        L->diag[i] = 1.0 / L->dinv[i];
     L->nblk = L->A.n / SVAM__BLOCK;
     if (L->nblk > AMG_MAX_GS_BLOCKS)
         L->nblk = AMG_MAX_GS_BLOCKS;
     if (L->nblk < 1)
         L->nblk = 1;
-    return SVAM_OK;
+    st = gs_ranges(ctx, L);
+    return st ? st : level_floats(ctx, L);
 }
 
 static svam_status dense_cholesky(svam_ctx *ctx, const svam_csr *A, double **out)
@@ -248,9 +357,12 @@ static svam_status add_level(svam_ctx *ctx, svam__amg *amg, int lev, int *stop)
 {
     amg_level *f = &amg->lev[lev], *c = &amg->lev[lev + 1];
     size_t nagg = 0;
-    double theta = 0.08 * pow(0.5, lev);
+    double theta = AMG_THETA * pow(0.5, lev);
     uint32_t *agg = (uint32_t *)svam__malloc_array(ctx, f->A.n, sizeof(uint32_t));
     svam_status st;
+    svam__kern kn;
+    kn.team = amg->team;
+    kn.partial = amg->partial;
     *stop = 0;
     if (!agg)
         return svam__nomem(ctx, "AMG aggregation");
@@ -261,14 +373,16 @@ static svam_status add_level(svam_ctx *ctx, svam__amg *amg, int lev, int *stop)
         return SVAM_OK;
     }
     if (!st)
-        st = smoothed_prolongator(ctx, amg->team, &f->A, f->dinv, agg, nagg, &f->P);
+        st = smoothed_prolongator(ctx, &kn, f, agg, nagg, &f->P);
     svam__free(ctx, agg);
     if (!st)
         st = galerkin(ctx, amg->team, f, nagg, &c->A);
     if (!st) {
         amg->nlev = lev + 2; /* so that free() releases level lev+1 whatever happens next */
-        st = level_vectors(ctx, c, 0);
+        st = transfer_floats(ctx, f);
     }
+    if (!st)
+        st = level_vectors(ctx, c, 0);
     return st;
 }
 
@@ -284,7 +398,8 @@ svam_status svam__amg_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A,
     amg->team = team;
     amg->lev[0].A = *A;
     amg->nlev = 1;
-    st = level_vectors(ctx, &amg->lev[0], 1);
+    amg->partial = (double *)svam__malloc_array(ctx, 2 * svam__nblocks(A->n + 1), sizeof(double));
+    st = amg->partial ? level_vectors(ctx, &amg->lev[0], 1) : svam__nomem(ctx, "AMG setup");
     for (lev = 0; !st && !stop && amg->lev[lev].A.n > AMG_COARSE_DIRECT; lev++)
         st = add_level(ctx, amg, lev, &stop);
     if (!st && amg->lev[amg->nlev - 1].A.n <= AMG_COARSE_DIRECT)
@@ -311,12 +426,21 @@ void svam__amg_free(svam_ctx *ctx, svam__amg *amg)
         svam_csr_free(ctx, &L->P);
         svam_csr_free(ctx, &L->R);
         svam__free(ctx, L->dinv);
+        svam__free(ctx, L->diag);
         svam__free(ctx, L->x);
         svam__free(ctx, L->b);
         svam__free(ctx, L->r);
         svam__free(ctx, L->xo);
+        svam__free(ctx, L->fA);
+        svam__free(ctx, L->fP);
+        svam__free(ctx, L->fR);
+        svam__free(ctx, L->sdinv);
+        svam__free(ctx, L->lo);
+        svam__free(ctx, L->dg);
+        svam__free(ctx, L->hi);
     }
     svam__free(ctx, amg->chol);
+    svam__free(ctx, amg->partial);
     svam__free(ctx, amg);
 }
 
@@ -330,86 +454,216 @@ double svam__amg_complexity(const svam__amg *amg)
     return amg->lev[0].A.nnz ? (double)amg->nnz_total / (double)amg->lev[0].A.nnz : 1.0;
 }
 
-/* ---- smoothing ---------------------------------------------------------------------------
- * Block-hybrid Gauss–Seidel: the rows are cut into nblk fixed blocks (independent of the
- * thread count); inside a block the sweep is Gauss–Seidel, across blocks it reads the
- * values from before the sweep (xo), i.e. block Jacobi between blocks. The forward sweep
- * is M = D + L_blocks, the backward sweep M^T: pre- and post-smoothing are adjoint. */
+/* Block runs and diagonal slots of every row (rows must be sorted, diagonal present). */
+static svam_status gs_ranges(svam_ctx *ctx, amg_level *L)
+{
+    const svam_csr *A = &L->A;
+    size_t n = A->n, m = n ? n : 1, b, i;
+    L->lo = (uint32_t *)svam__malloc_array(ctx, m, sizeof(uint32_t));
+    L->dg = (uint32_t *)svam__malloc_array(ctx, m, sizeof(uint32_t));
+    L->hi = (uint32_t *)svam__malloc_array(ctx, m, sizeof(uint32_t));
+    if (!L->lo || !L->dg || !L->hi)
+        return svam__nomem(ctx, "AMG smoother");
+    for (b = 0; b < L->nblk; b++) {
+        size_t r0 = n * b / L->nblk, r1 = n * (b + 1) / L->nblk;
+        for (i = r0; i < r1; i++) {
+            size_t k0 = A->rowptr[i], k1 = A->rowptr[i + 1], k;
+            uint32_t lo = 0, dg = SVAM__NONE, hi = 0;
+            for (k = k0; k < k1; k++) {
+                size_t c = A->col[k];
+                if (k > k0 && A->col[k - 1] >= c)
+                    return svam__fail(ctx, SVAM_E_INTERNAL, "AMG: row %lu is not sorted",
+                                      (unsigned long)i);
+                if (c < r0)
+                    lo = (uint32_t)(k - k0 + 1);
+                if (c < r1)
+                    hi = (uint32_t)(k - k0 + 1);
+                if (c == i)
+                    dg = (uint32_t)(k - k0);
+            }
+            if (dg == SVAM__NONE)
+                return svam__fail(ctx, SVAM_E_INTERNAL, "AMG: row %lu has no diagonal",
+                                  (unsigned long)i);
+            L->lo[i] = lo;
+            L->dg[i] = dg;
+            L->hi[i] = hi;
+        }
+    }
+    return SVAM_OK;
+}
 
-typedef struct gs_job {
+/* ---- cycle ------------------------------------------------------------------------------
+ * Smoother: block-hybrid Gauss–Seidel. The rows are cut into nblk fixed blocks (independent
+ * of the thread count); inside a block the sweep is Gauss–Seidel, across blocks it reads
+ * the values from before the sweep (xo), i.e. block Jacobi between blocks. The forward sweep
+ * is M = D + L_blocks, the backward sweep M^T: pre- and post-smoothing are adjoint, and with
+ * R = P^T the V-cycle is a symmetric operator (for the matrices fA it works with). */
+
+enum amg_op { OP_FWD, OP_RES_AFTER_FWD, OP_RES, OP_BWD, OP_RESTRICT, OP_PROLONG };
+
+typedef struct cyc_job {
+    enum amg_op op;
     const amg_level *L;
-    const double *b;
-    double *x;
-    const double *xo; /* NULL: x was zero before the sweep */
-    int backward, nthreads;
-} gs_job;
+    const double *b, *xc;
+    double *x, *r, *bc;
+    int nthreads;
+} cyc_job;
 
-static void gs_forward_block(const gs_job *j, size_t lo, size_t hi)
+static inline double fdot(const float *val, const uint32_t *col, const double *x, size_t k0, size_t k1)
 {
-    const svam_csr *A = &j->L->A;
-    const double *dinv = j->L->dinv;
-    size_t i, k;
-    for (i = lo; i < hi; i++)
-        j->x[i] = 0.0;
-    for (i = lo; i < hi; i++) {
-        double s = j->b[i];
-        for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++) {
-            size_t c = A->col[k];
-            if (c - lo < hi - lo)
-                s -= A->val[k] * j->x[c];
-        }
-        j->x[i] = s * dinv[i];
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    size_t k = k0;
+    for (; k + 4 <= k1; k += 4) {
+        s0 += (double)val[k] * x[col[k]];
+        s1 += (double)val[k + 1] * x[col[k + 1]];
+        s2 += (double)val[k + 2] * x[col[k + 2]];
+        s3 += (double)val[k + 3] * x[col[k + 3]];
+    }
+    for (; k < k1; k++)
+        s0 += (double)val[k] * x[col[k]];
+    return (s0 + s1) + (s2 + s3);
+}
+
+/* Forward sweep from x = 0: only the in-block entries left of the diagonal are nonzero. */
+static void op_fwd(const cyc_job *j, size_t r0, size_t r1)
+{
+    const amg_level *L = j->L;
+    const size_t *rp = L->A.rowptr;
+    size_t i;
+    for (i = r0; i < r1; i++) {
+        size_t k0 = rp[i];
+        double s = L->sigma * j->b[i] - fdot(L->fA, L->A.col, j->x, k0 + L->lo[i], k0 + L->dg[i]);
+        j->x[i] = s * L->sdinv[i];
     }
 }
 
-static void gs_backward_block(const gs_job *j, size_t lo, size_t hi)
+/* After op_fwd the in-block lower part and the diagonal reproduce b exactly (in exact
+ * arithmetic), so the residual is minus the rest of the row: about half the work. */
+static void op_res_after_fwd(const cyc_job *j, size_t r0, size_t r1)
 {
-    const svam_csr *A = &j->L->A;
-    const double *dinv = j->L->dinv;
-    size_t i, k;
-    for (i = hi; i-- > lo;) {
-        double s = j->b[i];
-        for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++) {
-            size_t c = A->col[k];
-            s -= A->val[k] * (c - lo < hi - lo ? j->x[c] : j->xo[c]);
-        }
-        j->x[i] += s * dinv[i];
+    const amg_level *L = j->L;
+    const size_t *rp = L->A.rowptr;
+    size_t i;
+    for (i = r0; i < r1; i++) {
+        size_t k0 = rp[i], k1 = rp[i + 1];
+        double s = fdot(L->fA, L->A.col, j->x, k0, k0 + L->lo[i]) +
+                   fdot(L->fA, L->A.col, j->x, k0 + L->dg[i] + 1, k1);
+        j->r[i] = -s / L->sigma;
     }
 }
 
-static void gs_worker(void *arg, int tid)
+static void op_res(const cyc_job *j, size_t r0, size_t r1)
 {
-    const gs_job *j = (const gs_job *)arg;
-    size_t nb = j->L->nblk, n = j->L->A.n, b0, b1, b;
+    const amg_level *L = j->L;
+    const size_t *rp = L->A.rowptr;
+    size_t i;
+    for (i = r0; i < r1; i++)
+        j->r[i] = j->b[i] - fdot(L->fA, L->A.col, j->x, rp[i], rp[i + 1]) / L->sigma;
+}
+
+static void op_bwd(const cyc_job *j, size_t r0, size_t r1)
+{
+    const amg_level *L = j->L;
+    const size_t *rp = L->A.rowptr;
+    const uint32_t *col = L->A.col;
+    size_t i;
+    for (i = r1; i-- > r0;) {
+        size_t k0 = rp[i], k1 = rp[i + 1];
+        double s = L->sigma * j->b[i] - fdot(L->fA, col, j->x, k0 + L->lo[i], k0 + L->hi[i]);
+        if (L->nblk > 1)
+            s -= fdot(L->fA, col, L->xo, k0, k0 + L->lo[i]) +
+                 fdot(L->fA, col, L->xo, k0 + L->hi[i], k1);
+        j->x[i] += s * L->sdinv[i];
+    }
+}
+
+static void op_restrict(const cyc_job *j, size_t r0, size_t r1)
+{
+    const svam_csr *R = &j->L->R;
+    size_t i;
+    for (i = r0; i < r1; i++)
+        j->bc[i] = fdot(j->L->fR, R->col, j->r, R->rowptr[i], R->rowptr[i + 1]);
+}
+
+/* x += P xc, and keep a copy in xo for the backward sweep's cross-block reads. */
+static void op_prolong(const cyc_job *j, size_t r0, size_t r1)
+{
+    const svam_csr *P = &j->L->P;
+    size_t i;
+    for (i = r0; i < r1; i++) {
+        double v = j->x[i] + fdot(j->L->fP, P->col, j->xc, P->rowptr[i], P->rowptr[i + 1]);
+        j->x[i] = v;
+        j->L->xo[i] = v;
+    }
+}
+
+static size_t op_rows(const cyc_job *j)
+{
+    return j->op == OP_RESTRICT ? j->L->R.n : j->L->A.n;
+}
+
+/* Sweeps use the level's Gauss–Seidel blocks; the other operations plain row blocks. */
+static size_t op_blocks(const cyc_job *j)
+{
+    return j->op == OP_FWD || j->op == OP_BWD ? j->L->nblk : svam__nblocks(op_rows(j));
+}
+
+static void cyc_worker(void *arg, int tid)
+{
+    const cyc_job *j = (const cyc_job *)arg;
+    size_t n = op_rows(j), nb = op_blocks(j), b0, b1, b;
     svam__team_range(nb, tid, j->nthreads, &b0, &b1);
     for (b = b0; b < b1; b++) {
-        size_t lo = n * b / nb, hi = n * (b + 1) / nb;
-        if (j->backward)
-            gs_backward_block(j, lo, hi);
-        else
-            gs_forward_block(j, lo, hi);
+        size_t r0 = n * b / nb, r1 = n * (b + 1) / nb;
+        switch (j->op) {
+        case OP_FWD: op_fwd(j, r0, r1); break;
+        case OP_RES_AFTER_FWD: op_res_after_fwd(j, r0, r1); break;
+        case OP_RES: op_res(j, r0, r1); break;
+        case OP_BWD: op_bwd(j, r0, r1); break;
+        case OP_RESTRICT: op_restrict(j, r0, r1); break;
+        case OP_PROLONG: op_prolong(j, r0, r1); break;
+        }
     }
 }
 
-static void gs_sweep(svam__team *team, const amg_level *L, const double *b, double *x,
-                     int backward)
+static void cyc_run(svam__team *team, enum amg_op op, const amg_level *L, const double *b,
+                    double *x, double *r)
 {
-    gs_job j;
+    cyc_job j;
+    memset(&j, 0, sizeof j);
+    j.op = op;
     j.L = L;
     j.b = b;
     j.x = x;
-    j.xo = L->xo;
-    j.backward = backward;
-    j.nthreads = L->nblk > 1 ? svam__team_size(team) : 1;
-    if (backward && L->nblk > 1)
-        memcpy(L->xo, x, L->A.n * sizeof(double));
-    if (j.nthreads > 1)
-        svam__team_run(team, gs_worker, &j);
-    else
-        gs_worker(&j, 0);
+    j.r = r;
+    j.nthreads = svam__team_size(team);
+    if (j.nthreads > 1 && op_blocks(&j) > 1)
+        svam__team_run(team, cyc_worker, &j);
+    else {
+        j.nthreads = 1;
+        cyc_worker(&j, 0);
+    }
 }
 
-/* ---- cycle ------------------------------------------------------------------------------ */
+static void cyc_transfer(svam__team *team, enum amg_op op, const amg_level *L, double *x,
+                         const double *xc, const double *r, double *bc)
+{
+    cyc_job j;
+    memset(&j, 0, sizeof j);
+    j.op = op;
+    j.L = L;
+    j.x = x;
+    j.xc = xc;
+    j.r = (double *)r;
+    j.bc = bc;
+    j.nthreads = svam__team_size(team);
+    if (j.nthreads > 1 && op_blocks(&j) > 1)
+        svam__team_run(team, cyc_worker, &j);
+    else {
+        j.nthreads = 1;
+        cyc_worker(&j, 0);
+    }
+}
 
 static void dense_solve(const double *c, size_t n, const double *b, double *x)
 {
@@ -428,46 +682,104 @@ static void dense_solve(const double *c, size_t n, const double *b, double *x)
     }
 }
 
-static void coarsest(svam__amg *amg, svam__kern *kn, int l, const double *b, double *x)
+/* Backward sweep on x, refreshing the cross-block snapshot first. */
+static void bwd_sweep(svam__team *team, amg_level *L, const double *b, double *x)
+{
+    if (L->nblk > 1)
+        memcpy(L->xo, x, L->A.n * sizeof(double));
+    cyc_run(team, OP_BWD, L, b, x, NULL);
+}
+
+static void coarsest(svam__amg *amg, int l, const double *b, double *x)
 {
     amg_level *L = &amg->lev[l];
+    size_t i;
     int s;
     if (amg->chol) {
         dense_solve(amg->chol, L->A.n, b, x);
         return;
     }
-    /* Too big for a dense factor: a few symmetric sweeps (still a symmetric operator). */
-    gs_sweep(amg->team, L, b, x, 0);
-    gs_sweep(amg->team, L, b, x, 1);
+    /* Too big for a dense factor: a few symmetric Gauss–Seidel iterations from zero
+     * (still a symmetric operator). */
+    cyc_run(amg->team, OP_FWD, L, b, x, NULL);
+    bwd_sweep(amg->team, L, b, x);
     for (s = 1; s < AMG_COARSE_SWEEPS; s++) {
-        svam__residual(kn, &L->A, b, x, L->r);
-        gs_sweep(amg->team, L, L->r, L->xo, 0);
-        {
-            size_t i;
-            for (i = 0; i < L->A.n; i++)
-                x[i] += L->xo[i];
-        }
-        gs_sweep(amg->team, L, b, x, 1);
+        double *dx = L->xo; /* free until bwd_sweep refreshes it */
+        cyc_run(amg->team, OP_RES, L, b, x, L->r);
+        cyc_run(amg->team, OP_FWD, L, L->r, dx, NULL);
+        for (i = 0; i < L->A.n; i++)
+            x[i] += dx[i];
+        bwd_sweep(amg->team, L, b, x);
     }
 }
 
-static void vcycle(svam__amg *amg, svam__kern *kn, int l, const double *b, double *x)
+static void vcycle(svam__amg *amg, int l, const double *b, double *x)
 {
     amg_level *L = &amg->lev[l], *C;
     if (l == amg->nlev - 1) {
-        coarsest(amg, kn, l, b, x);
+        coarsest(amg, l, b, x);
         return;
     }
     C = &amg->lev[l + 1];
-    gs_sweep(amg->team, L, b, x, 0);
-    svam__residual(kn, &L->A, b, x, L->r);
-    svam__spmv(kn, &L->R, L->r, C->b);
-    vcycle(amg, kn, l + 1, C->b, C->x);
-    svam__spmv_add(kn, &L->P, C->x, x);
-    gs_sweep(amg->team, L, b, x, 1);
+    cyc_run(amg->team, OP_FWD, L, b, x, NULL);
+    cyc_run(amg->team, OP_RES_AFTER_FWD, L, b, x, L->r);
+    cyc_transfer(amg->team, OP_RESTRICT, L, NULL, NULL, L->r, C->b);
+    vcycle(amg, l + 1, C->b, C->x);
+    cyc_transfer(amg->team, OP_PROLONG, L, x, C->x, NULL, NULL);
+    cyc_run(amg->team, OP_BWD, L, b, x, NULL);
 }
 
 void svam__amg_apply(svam__amg *amg, svam__kern *kn, const double *r, double *z)
 {
-    vcycle(amg, kn, 0, r, z);
+    (void)kn;
+    vcycle(amg, 0, r, z);
+}
+
+/* ---- single-precision copies ------------------------------------------------------------ */
+
+static float *to_float(svam_ctx *ctx, const double *v, size_t n, double scale)
+{
+    float *f = (float *)svam__malloc_array(ctx, n ? n : 1, sizeof(float));
+    size_t k;
+    if (!f)
+        return NULL;
+    for (k = 0; k < n; k++) {
+        double a = v[k] * scale;
+        f[k] = fabs(a) < 1e-30 ? 0.0f : (float)a; /* no denormals: they are slow */
+    }
+    return f;
+}
+
+static svam_status level_floats(svam_ctx *ctx, amg_level *L)
+{
+    size_t i;
+    double big = 0.0;
+    int e;
+    for (i = 0; i < L->A.n; i++)
+        if (1.0 / L->dinv[i] > big)
+            big = 1.0 / L->dinv[i];
+    frexp(big > 0.0 ? big : 1.0, &e);
+    L->sigma = ldexp(1.0, -e);
+    L->fA = to_float(ctx, L->A.val, L->A.nnz, L->sigma);
+    L->sdinv = (double *)svam__malloc_array(ctx, L->A.n ? L->A.n : 1, sizeof(double));
+    if (!L->fA || !L->sdinv)
+        return svam__nomem(ctx, "AMG single-precision matrices");
+    for (i = 0; i < L->A.n; i++) {
+        float d = L->fA[L->A.rowptr[i] + L->dg[i]];
+        if (!(d > 0.0f))
+            return svam__fail(ctx, SVAM_E_INTERNAL,
+                              "AMG: diagonal of row %lu is tiny next to the largest one",
+                              (unsigned long)i);
+        L->sdinv[i] = 1.0 / (double)d;
+    }
+    return SVAM_OK;
+}
+
+static svam_status transfer_floats(svam_ctx *ctx, amg_level *L)
+{
+    L->fP = to_float(ctx, L->P.val, L->P.nnz, 1.0);
+    L->fR = to_float(ctx, L->R.val, L->R.nnz, 1.0);
+    if (!L->fP || !L->fR)
+        return svam__nomem(ctx, "AMG single-precision transfers");
+    return SVAM_OK;
 }

@@ -72,11 +72,15 @@ typedef struct mm_job {
     const svam_csr *A, *B;
     svam_csr *C;
     size_t m, ncols;
-    size_t *mark; /* nthreads × ncols */
+    size_t *mark;  /* nthreads × ncols: last row that touched the column */
+    double *acc;   /* nthreads × ncols: dense row accumulator (pass 1) */
+    uint32_t *list; /* nthreads × (ncols + 1): the row's columns (one spare slot) */
     size_t *count;
     int pass, nthreads;
 } mm_job;
 
+/* Both passes are branch-free in the inner loop: whether a column is new to the row is
+ * unpredictable, and a mispredicted branch per product costs more than the product. */
 static void mm_count_row(const mm_job *j, size_t i, size_t *mark)
 {
     const svam_csr *A = j->A, *B = j->B;
@@ -85,36 +89,34 @@ static void mm_count_row(const mm_job *j, size_t i, size_t *mark)
         size_t r = A->col[ka];
         for (kb = B->rowptr[r]; kb < B->rowptr[r + 1]; kb++) {
             uint32_t col = B->col[kb];
-            if (mark[col] != i) {
-                mark[col] = i;
-                c++;
-            }
+            c += mark[col] != i;
+            mark[col] = i;
         }
     }
     j->count[i] = c;
 }
 
-/* mark[col] holds the position of col in row i when it lies in [start, end). */
-static void mm_fill_row(const mm_job *j, size_t i, size_t *mark)
+/* Columns appear in C in the order of their first product: deterministic. */
+static void mm_fill_row(const mm_job *j, size_t i, size_t *mark, double *acc, uint32_t *out)
 {
     const svam_csr *A = j->A, *B = j->B;
     svam_csr *C = j->C;
-    size_t ka, kb, start = C->rowptr[i], end = start;
+    size_t ka, kb, start = C->rowptr[i], len = 0, q;
     for (ka = A->rowptr[i]; ka < A->rowptr[i + 1]; ka++) {
         size_t r = A->col[ka];
         double a = A->val[ka];
         for (kb = B->rowptr[r]; kb < B->rowptr[r + 1]; kb++) {
             uint32_t col = B->col[kb];
-            size_t p = mark[col];
-            if (p >= start && p < end) {
-                C->val[p] += a * B->val[kb];
-            } else {
-                mark[col] = end;
-                C->col[end] = col;
-                C->val[end] = a * B->val[kb];
-                end++;
-            }
+            acc[col] += a * B->val[kb];
+            out[len] = col;
+            len += mark[col] != i;
+            mark[col] = i;
         }
+    }
+    for (q = 0; q < len; q++) {
+        C->col[start + q] = out[q];
+        C->val[start + q] = acc[out[q]];
+        acc[out[q]] = 0.0;
     }
 }
 
@@ -122,15 +124,19 @@ static void mm_worker(void *arg, int tid)
 {
     const mm_job *j = (const mm_job *)arg;
     size_t *mark = j->mark + (size_t)tid * j->ncols;
+    double *acc = j->acc + (size_t)tid * j->ncols;
+    uint32_t *list = j->list + (size_t)tid * (j->ncols + 1);
     size_t nb = svam__nblocks(j->m), b0, b1, i, k;
     svam__team_range(nb, tid, j->nthreads, &b0, &b1);
-    for (k = 0; k < j->ncols; k++)
+    for (k = 0; k < j->ncols; k++) {
         mark[k] = (size_t)-1;
+        acc[k] = 0.0;
+    }
     for (i = b0 * SVAM__BLOCK; i < b1 * SVAM__BLOCK && i < j->m; i++) {
         if (j->pass == 0)
             mm_count_row(j, i, mark);
         else
-            mm_fill_row(j, i, mark);
+            mm_fill_row(j, i, mark, acc, list);
     }
 }
 
@@ -150,9 +156,15 @@ svam_status svam__csr_matmul(svam_ctx *ctx, svam__team *team, const svam_csr *A,
     j.nthreads = svam__team_size(team);
     j.mark = (size_t *)svam__malloc_array(ctx, (size_t)j.nthreads * (ncols ? ncols : 1),
                                           sizeof(size_t));
+    j.acc = (double *)svam__malloc_array(ctx, (size_t)j.nthreads * (ncols ? ncols : 1),
+                                         sizeof(double));
+    j.list = (uint32_t *)svam__malloc_array(ctx, (size_t)j.nthreads * (ncols + 1),
+                                            sizeof(uint32_t));
     j.count = (size_t *)svam__malloc_array(ctx, m + 1, sizeof(size_t));
-    if (!j.mark || !j.count) {
+    if (!j.mark || !j.count || !j.acc || !j.list) {
+        svam__free(ctx, j.list);
         svam__free(ctx, j.mark);
+        svam__free(ctx, j.acc);
         svam__free(ctx, j.count);
         return svam__nomem(ctx, "sparse matrix product");
     }
@@ -167,6 +179,8 @@ svam_status svam__csr_matmul(svam_ctx *ctx, svam__team *team, const svam_csr *A,
         svam__team_run(team, mm_worker, &j);
     }
     svam__free(ctx, j.mark);
+    svam__free(ctx, j.acc);
+    svam__free(ctx, j.list);
     svam__free(ctx, j.count);
     return st;
 }

@@ -29,6 +29,24 @@ void svam__team_range(size_t nblocks, int tid, int nthreads, size_t *b0, size_t 
 
 size_t svam__nblocks(size_t n);
 
+/* Σ_{k in [k0,k1)} val[k] x[col[k]] with four partial sums: a single running sum is
+ * bound by the floating-point add latency. The order is fixed, so it is deterministic. */
+static inline double svam__sparse_dot(const double *val, const uint32_t *col,
+                                      const double *x, size_t k0, size_t k1)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    size_t k = k0;
+    for (; k + 4 <= k1; k += 4) {
+        s0 += val[k] * x[col[k]];
+        s1 += val[k + 1] * x[col[k + 1]];
+        s2 += val[k + 2] * x[col[k + 2]];
+        s3 += val[k + 3] * x[col[k + 3]];
+    }
+    for (; k < k1; k++)
+        s0 += val[k] * x[col[k]];
+    return (s0 + s1) + (s2 + s3);
+}
+
 /* ---- vector / matrix kernels (kernels.c), all parallel over the team ---------------- */
 typedef struct svam__kern {
     svam__team *team;

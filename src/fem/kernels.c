@@ -15,13 +15,9 @@ typedef struct kjob {
     double *partial;
 } kjob;
 
-static double row_dot(const svam_csr *A, size_t i, const double *x)
+static inline double row_dot(const svam_csr *A, size_t i, const double *x)
 {
-    size_t k, e = A->rowptr[i + 1];
-    double s = 0.0;
-    for (k = A->rowptr[i]; k < e; k++)
-        s += A->val[k] * x[A->col[k]];
-    return s;
+    return svam__sparse_dot(A->val, A->col, x, A->rowptr[i], A->rowptr[i + 1]);
 }
 
 static double block_op(const kjob *j, size_t lo, size_t hi)

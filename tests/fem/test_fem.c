@@ -588,8 +588,12 @@ TEST(fem_allocation_failure_at_every_step_returns_nomem_and_leaks_nothing)
             memcpy(u, u0, m.nv * sizeof(double));
             st = svam_fem_solve_laplace(&ctx, &m, fix, u, &o, NULL);
             if (st != SVAM_E_NOMEM || ta.live_blocks != 0 ||
-                memcmp(u, u0, m.nv * sizeof(double)) != 0)
+                memcmp(u, u0, m.nv * sizeof(double)) != 0) {
+                if (bad < 5)
+                    printf("  precond %d, failing allocation %ld: %s, %ld blocks live (%s)\n",
+                           p, k, svam_status_name(st), ta.live_blocks, ctx.message);
                 bad++;
+            }
         }
     }
     CHECK_MSG(bad == 0, "%d injected failures misbehaved", bad);

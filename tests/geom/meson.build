@@ -49,6 +49,7 @@ module_tests += {'mesh': [test_mesh, [
   'mesh_degenerate_and_duplicate_triangles_are_counted',
   'mesh_invalid_index_is_rejected_with_the_triangle_named',
   'mesh_skipping_the_intersection_test_is_reported',
+  'mesh_counts_are_invariant_under_rotation_and_renumbering',
   'mesh_empty_mesh_is_not_a_solid',
   'mesh_diagnose_reports_progress_and_can_be_cancelled',
   'mesh_moebius_strip_cannot_be_oriented',

@@ -464,6 +464,127 @@ TEST(mesh_diagnose_reports_progress_and_can_be_cancelled)
     gen_free(&g);
 }
 
+/* Proper rotations that map the integer grid to itself: cyclic axis permutations and
+ * half turns. The +x ray of the nesting test meets edges and vertices differently in
+ * each, so they exercise its symbolic perturbation. */
+static void rotate(svam_mesh *m, int r)
+{
+    size_t i;
+    for (i = 0; i < m->nv; i++) {
+        double *p = m->V + 3 * i, x = p[0], y = p[1], z = p[2];
+        switch (r) {
+        case 1: p[0] = y, p[1] = z, p[2] = x; break;
+        case 2: p[0] = z, p[1] = x, p[2] = y; break;
+        case 3: p[0] = -x, p[1] = -y; break;
+        case 4: p[0] = -y, p[1] = -x, p[2] = -z; break; /* half turn about x = -y */
+        case 5: p[0] = z + 7, p[1] = -y - 3, p[2] = x + 0.5; break;
+        default: break;
+        }
+    }
+}
+
+static void shuffle_order(gen_mesh *g, unsigned long long seed)
+{
+    size_t i, nv = g->m.nv, nt = g->m.nt;
+    uint32_t *perm = (uint32_t *)malloc(nv * sizeof *perm);
+    double *V = (double *)malloc(3 * nv * sizeof *V);
+    for (i = 0; i < nv; i++)
+        perm[i] = (uint32_t)i;
+    for (i = nv; i > 1; i--) {
+        size_t j;
+        uint32_t x;
+        seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+        j = (size_t)(seed >> 33) % i;
+        x = perm[i - 1], perm[i - 1] = perm[j], perm[j] = x;
+    }
+    for (i = 0; i < nv; i++)
+        memcpy(V + 3 * (size_t)perm[i], g->m.V + 3 * i, 3 * sizeof *V);
+    memcpy(g->m.V, V, 3 * nv * sizeof *V);
+    for (i = 0; i < 3 * nt; i++)
+        g->m.T[i] = perm[g->m.T[i]];
+    for (i = nt; i > 1; i--) { /* triangles too, each rotated cyclically */
+        size_t j;
+        uint32_t t[3];
+        seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+        j = (size_t)(seed >> 33) % i;
+        memcpy(t, g->m.T + 3 * (i - 1), sizeof t);
+        memcpy(g->m.T + 3 * (i - 1), g->m.T + 3 * j, sizeof t);
+        g->m.T[3 * j] = t[(seed >> 20) % 3];
+        g->m.T[3 * j + 1] = t[((seed >> 20) + 1) % 3];
+        g->m.T[3 * j + 2] = t[((seed >> 20) + 2) % 3];
+    }
+    free(perm);
+    free(V);
+}
+
+static void build_scene(gen_mesh *g, int which)
+{
+    const double c0[3] = {0, 0, 0}, c1[3] = {0.7, 0.3, 0.2};
+    gen_init(g);
+    switch (which) {
+    case 0: /* hollow cube with an island in its cavity */
+        gen_cube(g, 0, 0, 0, 5, 0);
+        gen_cube(g, 1, 1, 1, 3, 1);
+        gen_cube(g, 2, 2, 2, 1, 0);
+        break;
+    case 1: /* inner surface facing the wrong way */
+        gen_cube(g, 0, 0, 0, 3, 0);
+        gen_cube(g, 1, 1, 1, 1, 0);
+        break;
+    case 2:
+        gen_cube(g, 0, 0, 0, 4, 0);
+        gen_box(g, 2.5, 0.5, -1, 3.5, 1.5, 5);
+        break;
+    case 3:
+        gen_sphere(g, c0, 1.0, 8, 10);
+        gen_sphere(g, c1, 0.8, 7, 9);
+        break;
+    default: /* cubes sharing an edge and a vertex, plus a flipped face */
+        gen_cube(g, 0, 0, 0, 1, 0);
+        gen_cube(g, 1, 1, 0, 1, 0);
+        gen_cube(g, 2, 2, 1, 1, 0);
+        {
+            uint32_t x = g->m.T[3 * 30 + 1];
+            g->m.T[3 * 30 + 1] = g->m.T[3 * 30 + 2], g->m.T[3 * 30 + 2] = x;
+        }
+        break;
+    }
+}
+
+static int same_counts(const svam_mesh_report *a, const svam_mesh_report *b)
+{
+    return a->triangles == b->triangles && a->vertices == b->vertices &&
+           a->boundary_edges == b->boundary_edges && a->nonmanifold_edges == b->nonmanifold_edges &&
+           a->misoriented_edges == b->misoriented_edges &&
+           a->nonmanifold_vertices == b->nonmanifold_vertices &&
+           a->degenerate_triangles == b->degenerate_triangles &&
+           a->duplicate_triangles == b->duplicate_triangles &&
+           a->self_intersections == b->self_intersections && a->shells == b->shells &&
+           a->closed == b->closed && a->oriented == b->oriented && a->outward == b->outward;
+}
+
+TEST(mesh_counts_are_invariant_under_rotation_and_renumbering)
+{
+    int which, r;
+    for (which = 0; which < 5; which++) {
+        gen_mesh g;
+        svam_mesh_report ref, got;
+        build_scene(&g, which);
+        ref = diagnose_ok(&g.m);
+        for (r = 1; r <= 5; r++) {
+            rotate(&g.m, r);
+            got = diagnose_ok(&g.m);
+            CHECK_MSG(same_counts(&ref, &got), "scene %d rotation %d", which, r);
+            CHECK_NEAR(got.volume, ref.volume, 1e-12);
+        }
+        shuffle_order(&g, 1000u + (unsigned)which);
+        got = diagnose_ok(&g.m);
+        CHECK_MSG(same_counts(&ref, &got), "scene %d renumbered", which);
+        CHECK_NEAR(got.volume, ref.volume, 1e-12);
+        gen_free(&g);
+    }
+}
+
 /* ---- repairs ---------------------------------------------------------------------- */
 
 static svam_mesh repair_ok(const svam_mesh *m, unsigned flags, double tol, svam_repair_report *rr)
@@ -996,6 +1117,7 @@ static const test_case cases[] = {
     T(mesh_degenerate_and_duplicate_triangles_are_counted),
     T(mesh_invalid_index_is_rejected_with_the_triangle_named),
     T(mesh_skipping_the_intersection_test_is_reported),
+    T(mesh_counts_are_invariant_under_rotation_and_renumbering),
     T(mesh_empty_mesh_is_not_a_solid),
     T(mesh_diagnose_reports_progress_and_can_be_cancelled),
     T(mesh_moebius_strip_cannot_be_oriented),

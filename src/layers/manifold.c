@@ -147,6 +147,23 @@ static void build_out_lists(pairing *p)
     p->out_start[0] = 0;
 }
 
+/* 1 when h's edge is used exactly once each way; *twin is then the other use. */
+static int simple_twin(const pairing *p, uint32_t h, uint32_t *twin)
+{
+    uint32_t a = he_from(p, h), b = he_to(p, h), i, n = 0;
+    for (i = p->out_start[b]; i < p->out_start[b + 1]; i++)
+        if (p->out_to[i] == a) {
+            *twin = p->out_list[i];
+            n++;
+        }
+    if (n != 1)
+        return 0;
+    for (i = p->out_start[a]; i < p->out_start[a + 1]; i++)
+        if (p->out_to[i] == b && p->out_list[i] != h)
+            return 0;
+    return 1;
+}
+
 /* The uses of edge {from(h), to(h)}: linked through next[], counted by direction. */
 static edge_slot gather_edge(pairing *p, uint32_t h, uint32_t *up, uint32_t *down)
 {
@@ -305,13 +322,12 @@ static svam_status pair_edges(pairing *p, svam__vec *multi)
         svam_status st;
         if (p->mate[h] != UINT32_MAX)
             continue;
-        e = gather_edge(p, h, &up, &down);
-        if (up == 1 && down == 1) {
-            g = e.head == h ? p->next[h] : e.head;
+        if (simple_twin(p, h, &g)) {
             p->mate[h] = g;
             p->mate[g] = h;
             continue;
         }
+        e = gather_edge(p, h, &up, &down);
         if (up != down)
             return svam__fail(p->ctx, SVAM_E_INTERNAL, "layers: output edge (%u, %u) is used %u "
                               "times one way and %u times the other", e.a, e.b, up, down);

@@ -64,4 +64,5 @@ module_tests += {'mesh': [test_mesh, [
   'mesh_diagnose_survives_every_allocation_failure',
   'mesh_repair_survives_every_allocation_failure',
   'check_command_exit_status_and_json_keys',
+  'mesh_shells_and_volume_agree_with_admesh',
 ]]}

@@ -1101,6 +1101,67 @@ TEST(check_command_exit_status_and_json_keys)
     }
 }
 
+/* ---- independent oracle: admesh (Debian), when installed --------------------------- */
+
+/* admesh's "Number of parts" and "Volume" of a file; 0 if admesh is not available */
+static int admesh_parts_volume(const char *path, long *parts, double *volume)
+{
+    char cmd[1200], line[512];
+    FILE *p;
+    int found = 0;
+    snprintf(cmd, sizeof cmd, "admesh -e -d -v '%s' 2>/dev/null", path);
+    p = popen(cmd, "r");
+    if (!p)
+        return 0;
+    while (fgets(line, sizeof line, p))
+        if (sscanf(line, "Number of parts : %ld Volume : %lf", parts, volume) == 2)
+            found = 1;
+    pclose(p);
+    return found;
+}
+
+TEST(mesh_shells_and_volume_agree_with_admesh)
+{
+    int which;
+    if (system("admesh --version >/dev/null 2>&1") != 0) {
+        fprintf(stderr, "admesh not installed: nothing to compare against\n");
+        return;
+    }
+    for (which = 0; which < 4; which++) {
+        gen_mesh g;
+        svam_mesh_report r;
+        char path[600];
+        long parts = -1;
+        double vol = 0;
+        const double c[3] = {9, 0, 0};
+        gen_init(&g);
+        if (which == 0) {
+            gen_cube(&g, 0, 0, 0, 3, 0);
+            gen_cube(&g, 1, 1, 1, 1, 1);
+            gen_cube(&g, 5, 0, 0, 1, 0);
+        } else if (which == 1) {
+            gen_sphere(&g, c, 2.0, 20, 30);
+        } else if (which == 2) {
+            gen_cube(&g, 0, 0, 0, 4, 0);
+            gen_sphere(&g, c, 1.5, 12, 16);
+            gen_box(&g, -5, 0, 0, -4, 7, 0.5);
+        } else {
+            gen_cube(&g, 0, 0, 0, 1, 0);
+            gen_cube(&g, 1, 1, 1, 1, 0);
+        }
+        snprintf(path, sizeof path, "%s/admesh_%d.stl", test_tmpdir(), which);
+        write_mesh(path, &g.m);
+        r = diagnose_ok(&g.m);
+        CHECK_MSG(admesh_parts_volume(path, &parts, &vol), "admesh output not understood");
+        CHECK_MSG((size_t)parts == r.shells, "scene %d: admesh %ld parts, svam %zu shells",
+                  which, parts, r.shells);
+        /* admesh sums in single precision */
+        CHECK_MSG(fabs(vol - r.volume) <= 1e-5 * fabs(r.volume), "scene %d: admesh %.9g, svam %.9g",
+                  which, vol, r.volume);
+        gen_free(&g);
+    }
+}
+
 static const test_case cases[] = {
     T(mesh_cube_is_a_valid_solid_with_exact_volume),
     T(mesh_volume_is_exact_far_from_the_origin),
@@ -1132,6 +1193,7 @@ static const test_case cases[] = {
     T(mesh_diagnose_survives_every_allocation_failure),
     T(mesh_repair_survives_every_allocation_failure),
     T(check_command_exit_status_and_json_keys),
+    T(mesh_shells_and_volume_agree_with_admesh),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

@@ -33,4 +33,5 @@ module_tests += {'io': [test_io, [
   'io_png_re_reads_with_valid_crcs_adler_and_identical_pixels',
   'io_number_parser_matches_strtod_bit_for_bit',
   'io_readers_report_progress_and_stop_when_cancelled',
+  'io_numbers_ignore_a_comma_decimal_locale',
 ]]}

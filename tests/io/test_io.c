@@ -6,6 +6,7 @@
 #include "io/internal.h"
 #include <dirent.h>
 #include <errno.h>
+#include <locale.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -1527,6 +1528,70 @@ TEST(io_readers_report_progress_and_stop_when_cancelled)
     free(w.T);
 }
 
+static size_t count_digit_comma_digit(const unsigned char *p, size_t n)
+{
+    size_t i, c = 0;
+    for (i = 1; i + 1 < n; i++)
+        c += p[i] == ',' && p[i - 1] >= '0' && p[i - 1] <= '9' && p[i + 1] >= '0' &&
+             p[i + 1] <= '9';
+    return c;
+}
+
+/* Under a locale whose decimal point is ',' (compiled with localedef when the machine
+ * has the sources), files are still written and read with '.'. */
+TEST(io_numbers_ignore_a_comma_decimal_locale)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    char locdir[4096], cmd[8400], path[4096];
+    svam_mesh w = random_mesh(50, 80, 0, 21), m;
+    struct stat st;
+    const char *fmt_names[2] = {"comma.obj", "comma_ascii.stl"};
+    const svam_mesh_format fmts[2] = {SVAM_FORMAT_OBJ, SVAM_FORMAT_STL_ASCII};
+    int i;
+    test_ctx_init(&ctx, &ta);
+    path_in(locdir, sizeof locdir, test_tmpdir(), "locales");
+    path_in(path, sizeof path, locdir, "de_DE.UTF-8");
+    if (stat(path, &st) != 0) {
+        mkdir(locdir, 0755);
+        snprintf(cmd, sizeof cmd, "localedef -i de_DE -f UTF-8 '%s' >/dev/null 2>&1", path);
+        (void)system(cmd);
+    }
+    setenv("LOCPATH", locdir, 1);
+    if (!setlocale(LC_NUMERIC, "de_DE.UTF-8")) {
+        fprintf(stderr, "no de_DE locale could be made here: skipped\n");
+        unsetenv("LOCPATH");
+        free(w.V);
+        free(w.T);
+        return;
+    }
+    {
+        char probe[16];
+        snprintf(probe, sizeof probe, "%.1f", 0.5);
+        CHECK(strcmp(probe, "0,5") == 0); /* the locale really is in effect */
+    }
+    for (i = 0; i < 2; i++) {
+        size_t n, k, bad = 0;
+        unsigned char *text;
+        path_in(path, sizeof path, test_tmpdir(), fmt_names[i]);
+        CHECK_STATUS(svam_io_write_mesh(&ctx, path, &w, fmts[i]), SVAM_OK);
+        text = slurp(path, &n);
+        CHECK(text && count_digit_comma_digit(text, n) == 0 && memchr(text, '.', n) != NULL);
+        free(text);
+        CHECK_STATUS(svam_io_read_mesh(&ctx, path, NULL, &m), SVAM_OK);
+        if (i == 0 && m.nv == w.nv)
+            for (k = 0; k < 3 * w.nv; k++)
+                bad += !same_double(m.V[k], w.V[k]);
+        CHECK(m.nt == w.nt && bad == 0);
+        svam_mesh_free(&ctx, &m);
+    }
+    setlocale(LC_NUMERIC, "C");
+    unsetenv("LOCPATH");
+    CHECK_NO_LEAKS(&ta);
+    free(w.V);
+    free(w.T);
+}
+
 static const test_case cases[] = {
     T(io_hostile_files_fail_with_status_file_place_and_defect),
     T(io_hostile_buffers_fail_the_same_from_memory),
@@ -1560,6 +1625,7 @@ static const test_case cases[] = {
     T(io_png_re_reads_with_valid_crcs_adler_and_identical_pixels),
     T(io_number_parser_matches_strtod_bit_for_bit),
     T(io_readers_report_progress_and_stop_when_cancelled),
+    T(io_numbers_ignore_a_comma_decimal_locale),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

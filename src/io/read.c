@@ -120,6 +120,19 @@ static int looks_like_obj(const unsigned char *d, size_t n)
     return 0;
 }
 
+/* Text, judging by the first KiB: printable ASCII, UTF-8 bytes and whitespace only. */
+static int looks_like_text(const unsigned char *d, size_t n)
+{
+    size_t i;
+    if (n > 1024)
+        n = 1024;
+    for (i = 0; i < n; i++)
+        if (d[i] < 0x20 && d[i] != '\t' && d[i] != '\n' && d[i] != '\r' && d[i] != '\f' &&
+            d[i] != '\v')
+            return 0;
+    return 1;
+}
+
 static uint32_t le32(const unsigned char *p)
 {
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
@@ -162,6 +175,17 @@ static svam_status read_stl_auto(svam_ctx *ctx, const unsigned char *d, size_t s
         return svam__read_stl_binary(ctx, d, size, name, lim, out);
     if (starts_with_solid(d, size) && !has_nul(d, size))
         return svam__read_stl_ascii(ctx, (const char *)d, size, name, lim, out);
+    if (!has_nul(d, size) && looks_like_text(d, size)) {
+        char shown[40];
+        size_t i = skip_space(d, size, 0), len = 0;
+        while (i + len < size && d[i + len] > ' ')
+            len++;
+        svam__token_show((const char *)d + i, len, shown);
+        return svam__fail(ctx, SVAM_E_PARSE,
+                          "%s: not an STL file: text that does not start with 'solid' "
+                          "(found '%s')",
+                          name, shown);
+    }
     if (starts_with_solid(d, size) || has_nul(d, size) || size >= 84)
         return stl_size_error(ctx, name, d, size);
     return svam__fail(ctx, SVAM_E_PARSE,

@@ -78,3 +78,4 @@ put("png_renamed.obj", png)
 import zipfile
 with zipfile.ZipFile(os.path.join(D, "zip_archive.3mf"), "w", zipfile.ZIP_STORED) as z:
     z.writestr(zipfile.ZipInfo("3D/3dmodel.model", date_time=(1980, 1, 1, 0, 0, 0)), "<model/>")
+put("obj_renamed.stl", "# an OBJ file with the wrong extension, long enough to pass 84 bytes\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")

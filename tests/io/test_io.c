@@ -206,6 +206,7 @@ static const hostile_case hostile_cases[] = {
     {"png_renamed.stl", SVAM_E_PARSE, "binary STL", ""},
     {"png_renamed.obj", SVAM_E_PARSE, "unknown OBJ statement '?PNG", "line 1"},
     {"zip_archive.3mf", SVAM_E_UNSUPPORTED, "zip archive (3MF?)", ""},
+    {"obj_renamed.stl", SVAM_E_PARSE, "text that does not start with 'solid' (found '#')", ""},
 };
 
 static void check_hostile(const hostile_case *h, int from_memory)

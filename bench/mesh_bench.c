@@ -1,6 +1,7 @@
 /* bench/mesh_bench.c — diagnosis of a finely tessellated sphere (default ~1M triangles):
  * topology only, and with the exact self-intersection test; repair (weld + orient) of the
- * same mesh as a triangle soup. Prints one JSON line per figure.
+ * same mesh, and tolerance welding of it as a triangle soup. Prints one JSON line per
+ * figure.
  *   mesh_bench [triangles] */
 #define _XOPEN_SOURCE 700
 #include "mesh_gen.h"
@@ -99,6 +100,43 @@ int main(int argc, char **argv)
         }
         figure("mesh_repair_weld_orient", g.m.nt, now() - t, cpu_now() - tc);
         svam_mesh_free(&ctx, &out);
+    }
+    {
+        /* the same sphere as an STL-like soup (3 vertices per triangle), welded with a
+         * tolerance */
+        gen_mesh soup;
+        svam_repair_options ro;
+        svam_repair_report rr;
+        svam_mesh out;
+        size_t t;
+        int k;
+        gen_init(&soup);
+        for (t = 0; t < g.m.nt; t++) {
+            uint32_t id[3];
+            for (k = 0; k < 3; k++) {
+                const double *p = g.m.V + 3 * (size_t)g.m.T[3 * t + (size_t)k];
+                id[k] = gen_vertex(&soup, p[0], p[1], p[2]);
+            }
+            gen_triangle(&soup, id[0], id[1], id[2]);
+        }
+        svam_repair_options_init(&ro);
+        ro.flags = SVAM_REPAIR_WELD_NEAR;
+        ro.weld_tolerance = 1e-6;
+        {
+            double t0 = now(), c0 = cpu_now();
+            if (svam_mesh_repair(&ctx, &soup.m, &ro, &out, &rr) != SVAM_OK) {
+                fprintf(stderr, "mesh_bench: %s\n", ctx.message);
+                return 1;
+            }
+            figure("mesh_repair_weld_near_soup", soup.m.nt, now() - t0, cpu_now() - c0);
+        }
+        if (out.nv != g.m.nv) {
+            fprintf(stderr, "mesh_bench: near weld left %zu vertices, expected %zu\n", out.nv,
+                    g.m.nv);
+            return 1;
+        }
+        svam_mesh_free(&ctx, &out);
+        gen_free(&soup);
     }
     gen_free(&g);
     return 0;

@@ -173,31 +173,50 @@ static void link_near(const work *w, const cell_index *ci, double tol, svam__uf 
     }
 }
 
+/* Near weld: exact duplicates are grouped first (linear time), then the distinct
+ * positions are clustered; a cluster keeps its smallest input index. */
 static svam_status weld_near(svam_ctx *ctx, work *w, double tol, size_t *removed)
 {
     cell_index ci = {NULL, NULL};
     svam__uf uf = {NULL, 0};
-    size_t i, nkeep = 0;
+    work u = {NULL, NULL, 0, 0};
+    uint32_t *vid = NULL, *rep = NULL;
+    size_t i, nkeep = 0, nu = 0;
     svam_status st;
     if (!(tol > 0) || !isfinite(tol))
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "weld tolerance must be positive and "
                           "finite (got %g)", tol);
-    st = build_cells(ctx, w, tol, &ci);
-    if (st == SVAM_OK)
-        st = svam__uf_init(ctx, &uf, w->nv);
+    st = svam__weld_exact(ctx, w->V, w->nv, &vid, &rep, &nu);
     if (st == SVAM_OK) {
-        link_near(w, &ci, tol, &uf);
+        u.nv = nu;
+        u.V = (double *)svam__malloc_array(ctx, 3 * nu, sizeof *u.V);
+        if (!u.V)
+            st = svam__nomem(ctx, "near weld");
+        for (i = 0; st == SVAM_OK && i < nu; i++)
+            memcpy(u.V + 3 * i, w->V + 3 * (size_t)rep[i], 3 * sizeof *u.V);
+    }
+    if (st == SVAM_OK)
+        st = build_cells(ctx, &u, tol, &ci);
+    if (st == SVAM_OK)
+        st = svam__uf_init(ctx, &uf, nu);
+    if (st == SVAM_OK) {
+        link_near(&u, &ci, tol, &uf);
+        /* welded ids follow first occurrence, so the smallest root is the smallest index */
         for (i = 0; i < w->nv; i++) {
-            uf.parent[i] = svam__uf_find(&uf, (uint32_t)i); /* root = smallest index */
-            nkeep += uf.parent[i] == i;
+            vid[i] = rep[svam__uf_find(&uf, vid[i])];
+            nkeep += vid[i] == i;
         }
-        st = renumber(ctx, w, uf.parent, nkeep);
-        if (st == SVAM_OK)
-            *removed = (size_t)(uf.n - nkeep);
+        *removed = w->nv - nkeep;
+        st = renumber(ctx, w, vid, nkeep);
+        if (st != SVAM_OK)
+            *removed = 0;
     }
     svam__uf_free(ctx, &uf);
     svam__free(ctx, ci.cell);
     svam__free(ctx, ci.order);
+    svam__free(ctx, u.V);
+    svam__free(ctx, vid);
+    svam__free(ctx, rep);
     return st;
 }
 

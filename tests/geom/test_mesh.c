@@ -784,6 +784,11 @@ TEST(mesh_repair_rejects_bad_tolerance)
     o.weld_tolerance = NAN;
     CHECK_STATUS(svam_mesh_repair(&ctx, &g.m, &o, &out, &rr), SVAM_E_INVALID_ARG);
     CHECK_MSG(strstr(ctx.message, "tolerance") != NULL, "%s", ctx.message);
+    /* a grid of cells that small cannot be indexed */
+    g.m.V[3 * 7] = 1e300;
+    o.weld_tolerance = 1e-300;
+    CHECK_STATUS(svam_mesh_repair(&ctx, &g.m, &o, &out, &rr), SVAM_E_INVALID_ARG);
+    CHECK_MSG(strstr(ctx.message, "too small") != NULL, "%s", ctx.message);
     CHECK_NO_LEAKS(&ta);
     gen_free(&g);
 }

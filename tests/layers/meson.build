@@ -1,3 +1,5 @@
+# TetGen (through the tet module) supplies an unstructured mesh for one test only; the
+# layers library itself does not depend on it.
 # The project's mesh checker is used when geom provides it (it is being written in
 # parallel); without it the tests still count edges and fans by index themselves.
 layers_test_args = []
@@ -7,7 +9,8 @@ endif
 test_layers = executable('test_layers', files('test_layers.c', 'layers_grid.c'),
   include_directories: [inc, include_directories('..')], link_with: harness,
   c_args: layers_test_args,
-  dependencies: [layers_dep, geom_dep, core_dep, m_dep])
+  dependencies: [layers_dep, tet_dep, geom_dep, core_dep, m_dep],
+  link_language: tetgen_found ? 'cpp' : 'c')
 module_tests += {'layers': [test_layers, [
   'layers_fraction_formula_matches_truncated_powers',
   'layers_linear_field_gives_slabs_with_analytic_volumes',
@@ -23,6 +26,7 @@ module_tests += {'layers': [test_layers, [
   'layers_neighbors_are_symmetric_and_boundary_count_is_right',
   'layers_rejects_bad_options_and_input',
   'layers_empty_mesh_and_cancellation',
+  'layers_random_field_on_tetgen_delaunay_mesh',
   'layers_output_is_deterministic',
   'layers_allocation_failure_at_every_step_leaks_nothing',
 ]]}

@@ -5,6 +5,7 @@
 #include "harness.h"
 #include "layers_grid.h"
 #include "svam/layers.h"
+#include "svam/tet.h"
 #ifdef SVAM_TEST_HAVE_DIAGNOSE
 #include "svam/mesh.h"
 #endif
@@ -784,6 +785,56 @@ TEST(layers_empty_mesh_and_cancellation)
     fx_done(&f);
 }
 
+TEST(layers_random_field_on_tetgen_delaunay_mesh)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_tetmesh m;
+    svam_layers_options o;
+    svam_layers_result r;
+    double *pts, *u;
+    uint8_t *dom;
+    size_t i, n = 1500;
+    test_ctx_init(&ctx, &ta);
+    if (!svam_tet_available()) {
+        CHECK_STATUS(svam_tet_delaunay(&ctx, NULL, 0, &m), SVAM_E_UNSUPPORTED);
+        return;
+    }
+    rng.state = 16;
+    pts = (double *)malloc(3 * n * sizeof *pts);
+    for (i = 0; i < 3 * n; i++)
+        pts[i] = rnd();
+    CHECK_STATUS(svam_tet_delaunay(&ctx, pts, n, &m), SVAM_OK);
+    u = (double *)malloc(m.nv * sizeof *u);
+    dom = (uint8_t *)malloc(m.nt ? m.nt : 1);
+    for (i = 0; i < m.nv; i++)
+        u[i] = rnd();
+    svam_layers_options_init(&o);
+    o.layers = 6;
+    o.fill = 0.4;
+    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
+    check_result(&m, u, NULL, &r, 1, 0);
+    svam_layers_result_free(&ctx, &r);
+    for (i = 0; i < m.nt; i++) { /* the hull minus a ball: a cavity like a component */
+        const uint32_t *q = m.T + 4 * i;
+        double c[3] = {0, 0, 0};
+        int j, k;
+        for (j = 0; j < 4; j++)
+            for (k = 0; k < 3; k++)
+                c[k] += m.V[3 * q[j] + (size_t)k] / 4 - 0.125;
+        dom[i] = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] > 0.09;
+    }
+    o.tet_in_domain = dom;
+    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
+    check_result(&m, u, dom, &r, 1, 0);
+    svam_layers_result_free(&ctx, &r);
+    svam_tetmesh_free(&ctx, &m);
+    CHECK_NO_LEAKS(&ta);
+    free(pts);
+    free(u);
+    free(dom);
+}
+
 TEST(layers_output_is_deterministic)
 {
     fixture f;
@@ -862,6 +913,7 @@ static const test_case cases[] = {
     T(layers_neighbors_are_symmetric_and_boundary_count_is_right),
     T(layers_rejects_bad_options_and_input),
     T(layers_empty_mesh_and_cancellation),
+    T(layers_random_field_on_tetgen_delaunay_mesh),
     T(layers_output_is_deterministic),
     T(layers_allocation_failure_at_every_step_leaks_nothing),
 };

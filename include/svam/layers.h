@@ -38,7 +38,18 @@
  *
  * Volumes are computed independently of the surfaces, per tet, from the exact formula
  * for the volume of {x ∈ tet : u(x) < c} (DESIGN.md §5) in a cancellation-free form that
- * is valid for equal vertex values.
+ * is valid for equal vertex values, summed with compensated summation.
+ *
+ * Cost: one pass over the tets, O(nt + output). Memory: 12 bytes per mesh vertex (band
+ * and point map), 16 bytes per tet for the neighbour table unless the caller passes one
+ * (TetGen can provide it), and about 150 bytes per output triangle at the peak (the
+ * edge pairing), released before returning. Measured on a shared 2-core machine
+ * (bench/layers_bench, 1M-tet jittered grid, distance field, N = 10, 650k output
+ * triangles): about 5M tets per CPU second with a given neighbour table, 3M including
+ * the neighbour computation.
+ *
+ * Determinism and threads: the output depends only on the input (tets are visited in
+ * order, points numbered in order of first use); reentrant, no global state.
  */
 #ifndef SVAM_LAYERS_H
 #define SVAM_LAYERS_H

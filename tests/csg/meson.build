@@ -3,4 +3,18 @@ test_csg = executable('test_csg', files('test_csg.c', 'shapes.c'),
   dependencies: [csg_dep, geom_dep, core_dep, m_dep])
 module_tests += {'csg': [test_csg, [
   'csg_two_offset_cubes_volume_identities',
+  'csg_random_cube_pairs_satisfy_volume_identities',
+  'csg_random_tet_cube_pairs_satisfy_volume_identities',
+  'csg_random_sphere_pairs_satisfy_volume_identities',
+  'csg_random_sphere_tet_pairs_satisfy_volume_identities',
+  'csg_cubes_sharing_a_face',
+  'csg_cubes_overlapping_with_coplanar_faces',
+  'csg_cubes_sharing_an_edge_or_a_vertex',
+  'csg_identical_meshes',
+  'csg_contained_and_disjoint',
+  'csg_nested_spheres',
+  'csg_menger_sponge_level2_keeps_its_genus',
+  'csg_invariant_under_exact_rotations_and_grid_translations',
+  'csg_every_allocation_failure_is_clean',
+  'csg_refuses_open_and_misoriented_inputs',
 ]]}

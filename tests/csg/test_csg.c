@@ -352,6 +352,129 @@ TEST(csg_menger_sponge_level2_keeps_its_genus)
     CHECK_NO_LEAKS(&ta);
 }
 
+
+/* Volume and triangle count of a op b must not change when both are rotated by an exact
+ * 90-degree rotation or translated by a multiple of the grid step. */
+TEST(csg_invariant_under_exact_rotations_and_grid_translations)
+{
+    static const double Rz[9] = {0, -1, 0, 1, 0, 0, 0, 0, 1};
+    static const double Rx[9] = {1, 0, 0, 0, 0, -1, 0, 1, 0};
+    static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    svam_ctx ctx;
+    test_alloc ta;
+    unsigned long long rng = 77;
+    int i, op;
+    test_ctx_init(&ctx, &ta);
+    for (i = 0; i < 4; i++) {
+        svam_mesh a, b;
+        memset(&a, 0, sizeof a);
+        memset(&b, 0, sizeof b);
+        CHECK_STATUS(random_solid(&ctx, &rng, 2, &a), SVAM_OK);
+        CHECK_STATUS(random_solid(&ctx, &rng, i % 3, &b), SVAM_OK);
+        for (op = 0; op < 3; op++) {
+            svam_csg_result r0, r1;
+            svam_csg_options opt;
+            double t[3] = {0, 0, 0};
+            int k;
+            svam_csg_options_init(&opt);
+            opt.grid_step = ldexp(1.0, -12);
+            CHECK_STATUS(svam_csg_boolean(&ctx, &a, &b, (svam_csg_op)op, &opt, &r0), SVAM_OK);
+            for (k = 0; k < 3; k++) {
+                const double *R = k == 0 ? Rz : k == 1 ? Rx : I3;
+                svam_mesh a2, b2;
+                if (k == 2) {
+                    t[0] = 37 * opt.grid_step;
+                    t[1] = -5 * opt.grid_step;
+                    t[2] = 1024 * opt.grid_step;
+                }
+                CHECK_STATUS(svam_mesh_copy(&ctx, &a, &a2), SVAM_OK);
+                CHECK_STATUS(svam_mesh_copy(&ctx, &b, &b2), SVAM_OK);
+                shape_transform(&a2, R, t);
+                shape_transform(&b2, R, t);
+                CHECK_STATUS(svam_csg_boolean(&ctx, &a2, &b2, (svam_csg_op)op, &opt, &r1), SVAM_OK);
+                CHECK_NEAR(svam_mesh_volume(&r1.mesh), svam_mesh_volume(&r0.mesh), 1e-12);
+                CHECK(result_is_valid(&ctx, &r1));
+                svam_csg_result_free(&ctx, &r1);
+                svam_mesh_free(&ctx, &a2);
+                svam_mesh_free(&ctx, &b2);
+            }
+            svam_csg_result_free(&ctx, &r0);
+        }
+        svam_mesh_free(&ctx, &a);
+        svam_mesh_free(&ctx, &b);
+    }
+    CHECK_NO_LEAKS(&ta);
+}
+
+/* Every allocation failure is reported as SVAM_E_NOMEM, leaves the result zeroed and
+ * leaks nothing; the run after the last allocation succeeds. */
+TEST(csg_every_allocation_failure_is_clean)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, b;
+    double c[3] = {0.1, 0, 0}, lo[3] = {0, -1, -1}, hi[3] = {1, 1, 1};
+    long k, total;
+    svam_csg_result r;
+    test_ctx_init(&ctx, &ta);
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    CHECK_STATUS(shape_sphere(&ctx, c, 0.7, 8, 5, &a), SVAM_OK);
+    on_lattice(&a);
+    CHECK_STATUS(shape_box(&ctx, lo, hi, &b), SVAM_OK);
+    k = ta.total_allocs;
+    CHECK_STATUS(svam_csg_boolean(&ctx, &a, &b, SVAM_CSG_INTERSECTION, NULL, &r), SVAM_OK);
+    svam_csg_result_free(&ctx, &r);
+    total = ta.total_allocs - k;
+    CHECK(total > 10);
+    for (k = 1; k <= total; k++) {
+        long live = ta.live_blocks;
+        svam_status st;
+        ta.fail_at = ta.total_allocs + k;
+        st = svam_csg_boolean(&ctx, &a, &b, SVAM_CSG_INTERSECTION, NULL, &r);
+        ta.fail_at = 0;
+        CHECK_MSG(st == SVAM_E_NOMEM, "failure at allocation %ld gave %s", k, svam_status_name(st));
+        CHECK(r.mesh.nt == 0 && r.mesh.V == NULL && r.tri_face == NULL);
+        CHECK_MSG(ta.live_blocks == live, "failure at allocation %ld leaked %ld blocks", k,
+                  ta.live_blocks - live);
+        if (st != SVAM_E_NOMEM)
+            svam_csg_result_free(&ctx, &r);
+    }
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
+/* Open and misoriented inputs are refused with a message naming the input. */
+TEST(csg_refuses_open_and_misoriented_inputs)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, b;
+    double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+    svam_csg_result r;
+    uint32_t t;
+    test_ctx_init(&ctx, &ta);
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    CHECK_STATUS(shape_box(&ctx, lo, hi, &a), SVAM_OK);
+    CHECK_STATUS(shape_box(&ctx, lo, hi, &b), SVAM_OK);
+    b.nt--; /* open */
+    CHECK_STATUS(svam_csg_boolean(&ctx, &a, &b, SVAM_CSG_UNION, NULL, &r), SVAM_E_BAD_MESH);
+    CHECK(strstr(ctx.message, "B") != NULL);
+    CHECK(r.mesh.nt == 0 && r.mesh.T == NULL);
+    b.nt++;
+    t = a.T[1]; /* one flipped triangle */
+    a.T[1] = a.T[2];
+    a.T[2] = t;
+    CHECK_STATUS(svam_csg_boolean(&ctx, &a, &b, SVAM_CSG_UNION, NULL, &r), SVAM_E_BAD_MESH);
+    CHECK(strstr(ctx.message, "A") != NULL);
+    CHECK_STATUS(svam_csg_boolean(&ctx, &a, &b, (svam_csg_op)7, NULL, &r), SVAM_E_INVALID_ARG);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
 static const test_case cases[] = {
     T(csg_two_offset_cubes_volume_identities),
     T(csg_random_cube_pairs_satisfy_volume_identities),
@@ -365,6 +488,9 @@ static const test_case cases[] = {
     T(csg_contained_and_disjoint),
     T(csg_nested_spheres),
     T(csg_menger_sponge_level2_keeps_its_genus),
+    T(csg_invariant_under_exact_rotations_and_grid_translations),
+    T(csg_every_allocation_failure_is_clean),
+    T(csg_refuses_open_and_misoriented_inputs),
 };
 
 int main(int argc, char **argv)

@@ -8,7 +8,7 @@
  * filter with an error bound fixed at compile time answers the easy cases; the hard ones
  * fall back to Shewchuk's adaptive expansion arithmetic. No initialisation call, no
  * global state: every function is reentrant and thread-safe. The exact fall-back of
- * svam_insphere uses about 100 KB of stack; the others use a few KB.
+ * svam_insphere uses about 130 KB of stack; the others use at most a few KB.
  *
  * Sign conventions (read them; svam_orient3d is NOT Shewchuk's sign):
  *   svam_orient2d(a,b,c)     > 0  iff a, b, c are counter-clockwise;

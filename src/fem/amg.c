@@ -186,20 +186,23 @@ typedef struct pj_job {
 
 /* Row i of P = (I - ω D^{-1} A) P0: one entry per distinct aggregate among the row's
  * columns, accumulated branch-free in a dense per-thread row. */
-static void pj_row(const pj_job *j, size_t i, size_t *mark, double *acc)
+static void pj_row(const pj_job *j, size_t i, size_t *restrict mark, double *restrict acc)
 {
-    const svam_csr *A = j->A;
-    size_t k, q, base = A->rowptr[i], len = 0;
+    const size_t *restrict rp = j->A->rowptr;
+    const uint32_t *restrict acol = j->A->col, *restrict agg = j->agg;
+    const double *restrict aval = j->A->val;
+    uint32_t *restrict col = j->col;
+    size_t k, q, base = rp[i], len = 0;
     double w = j->omega * j->dinv[i];
-    for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++) {
-        uint32_t c = j->agg[A->col[k]];
-        acc[c] += (A->col[k] == i ? 1.0 : 0.0) - w * A->val[k];
-        j->col[base + len] = c;
+    for (k = rp[i]; k < rp[i + 1]; k++) {
+        uint32_t c = agg[acol[k]];
+        acc[c] += (acol[k] == i ? 1.0 : 0.0) - w * aval[k];
+        col[base + len] = c;
         len += mark[c] != i;
         mark[c] = i;
     }
     for (q = 0; q < len; q++) {
-        uint32_t c = j->col[base + q];
+        uint32_t c = col[base + q];
         j->val[base + q] = acc[c];
         acc[c] = 0.0;
     }
@@ -509,7 +512,8 @@ typedef struct cyc_job {
     int nthreads;
 } cyc_job;
 
-static inline double fdot(const float *val, const uint32_t *col, const double *x, size_t k0, size_t k1)
+static inline double fdot(const float *restrict val, const uint32_t *restrict col,
+                          const double *restrict x, size_t k0, size_t k1)
 {
     double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
     size_t k = k0;
@@ -528,12 +532,16 @@ static inline double fdot(const float *val, const uint32_t *col, const double *x
 static void op_fwd(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
-    const size_t *rp = L->A.rowptr;
+    const size_t *restrict rp = L->A.rowptr;
+    const uint32_t *restrict col = L->A.col, *restrict lo = L->lo, *restrict dg = L->dg;
+    const float *restrict fa = L->fA;
+    const double *restrict b = j->b, *restrict sdinv = L->sdinv;
+    double *restrict x = j->x;
+    double sigma = L->sigma;
     size_t i;
     for (i = r0; i < r1; i++) {
         size_t k0 = rp[i];
-        double s = L->sigma * j->b[i] - fdot(L->fA, L->A.col, j->x, k0 + L->lo[i], k0 + L->dg[i]);
-        j->x[i] = s * L->sdinv[i];
+        x[i] = (sigma * b[i] - fdot(fa, col, x, k0 + lo[i], k0 + dg[i])) * sdinv[i];
     }
 }
 
@@ -542,58 +550,73 @@ static void op_fwd(const cyc_job *j, size_t r0, size_t r1)
 static void op_res_after_fwd(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
-    const size_t *rp = L->A.rowptr;
+    const size_t *restrict rp = L->A.rowptr;
+    const uint32_t *restrict col = L->A.col, *restrict lo = L->lo, *restrict dg = L->dg;
+    const float *restrict fa = L->fA;
+    const double *restrict x = j->x;
+    double *restrict r = j->r;
+    double is = 1.0 / L->sigma; /* a power of two: exact */
     size_t i;
     for (i = r0; i < r1; i++) {
         size_t k0 = rp[i], k1 = rp[i + 1];
-        double s = fdot(L->fA, L->A.col, j->x, k0, k0 + L->lo[i]) +
-                   fdot(L->fA, L->A.col, j->x, k0 + L->dg[i] + 1, k1);
-        j->r[i] = -s / L->sigma;
+        double s = fdot(fa, col, x, k0, k0 + lo[i]) + fdot(fa, col, x, k0 + dg[i] + 1, k1);
+        r[i] = -s * is;
     }
 }
 
 static void op_res(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
-    const size_t *rp = L->A.rowptr;
+    const size_t *restrict rp = L->A.rowptr;
+    const double *restrict x = j->x, *restrict b = j->b;
+    double *restrict r = j->r;
+    double is = 1.0 / L->sigma;
     size_t i;
     for (i = r0; i < r1; i++)
-        j->r[i] = j->b[i] - fdot(L->fA, L->A.col, j->x, rp[i], rp[i + 1]) / L->sigma;
+        r[i] = b[i] - fdot(L->fA, L->A.col, x, rp[i], rp[i + 1]) * is;
 }
 
 static void op_bwd(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
-    const size_t *rp = L->A.rowptr;
-    const uint32_t *col = L->A.col;
+    const size_t *restrict rp = L->A.rowptr;
+    const uint32_t *restrict col = L->A.col, *restrict lo = L->lo, *restrict hi = L->hi;
+    const float *restrict fa = L->fA;
+    const double *restrict b = j->b, *restrict sdinv = L->sdinv, *restrict xo = L->xo;
+    double *restrict x = j->x;
+    double sigma = L->sigma;
+    int cross = L->nblk > 1;
     size_t i;
     for (i = r1; i-- > r0;) {
         size_t k0 = rp[i], k1 = rp[i + 1];
-        double s = L->sigma * j->b[i] - fdot(L->fA, col, j->x, k0 + L->lo[i], k0 + L->hi[i]);
-        if (L->nblk > 1)
-            s -= fdot(L->fA, col, L->xo, k0, k0 + L->lo[i]) +
-                 fdot(L->fA, col, L->xo, k0 + L->hi[i], k1);
-        j->x[i] += s * L->sdinv[i];
+        double s = sigma * b[i] - fdot(fa, col, x, k0 + lo[i], k0 + hi[i]);
+        if (cross)
+            s -= fdot(fa, col, xo, k0, k0 + lo[i]) + fdot(fa, col, xo, k0 + hi[i], k1);
+        x[i] += s * sdinv[i];
     }
 }
 
 static void op_restrict(const cyc_job *j, size_t r0, size_t r1)
 {
     const svam_csr *R = &j->L->R;
+    const size_t *restrict rp = R->rowptr;
+    double *restrict bc = j->bc;
     size_t i;
     for (i = r0; i < r1; i++)
-        j->bc[i] = fdot(j->L->fR, R->col, j->r, R->rowptr[i], R->rowptr[i + 1]);
+        bc[i] = fdot(j->L->fR, R->col, j->r, rp[i], rp[i + 1]);
 }
 
 /* x += P xc, and keep a copy in xo for the backward sweep's cross-block reads. */
 static void op_prolong(const cyc_job *j, size_t r0, size_t r1)
 {
     const svam_csr *P = &j->L->P;
+    const size_t *restrict rp = P->rowptr;
+    double *restrict x = j->x, *restrict xo = j->L->xo;
     size_t i;
     for (i = r0; i < r1; i++) {
-        double v = j->x[i] + fdot(j->L->fP, P->col, j->xc, P->rowptr[i], P->rowptr[i + 1]);
-        j->x[i] = v;
-        j->L->xo[i] = v;
+        double v = x[i] + fdot(j->L->fP, P->col, j->xc, rp[i], rp[i + 1]);
+        x[i] = v;
+        xo[i] = v;
     }
 }
 

@@ -81,14 +81,15 @@ typedef struct mm_job {
 
 /* Both passes are branch-free in the inner loop: whether a column is new to the row is
  * unpredictable, and a mispredicted branch per product costs more than the product. */
-static void mm_count_row(const mm_job *j, size_t i, size_t *mark)
+static void mm_count_row(const mm_job *j, size_t i, size_t *restrict mark)
 {
-    const svam_csr *A = j->A, *B = j->B;
+    const size_t *restrict arp = j->A->rowptr, *restrict brp = j->B->rowptr;
+    const uint32_t *restrict acol = j->A->col, *restrict bcol = j->B->col;
     size_t ka, kb, c = 0;
-    for (ka = A->rowptr[i]; ka < A->rowptr[i + 1]; ka++) {
-        size_t r = A->col[ka];
-        for (kb = B->rowptr[r]; kb < B->rowptr[r + 1]; kb++) {
-            uint32_t col = B->col[kb];
+    for (ka = arp[i]; ka < arp[i + 1]; ka++) {
+        size_t r = acol[ka];
+        for (kb = brp[r]; kb < brp[r + 1]; kb++) {
+            uint32_t col = bcol[kb];
             c += mark[col] != i;
             mark[col] = i;
         }
@@ -97,25 +98,29 @@ static void mm_count_row(const mm_job *j, size_t i, size_t *mark)
 }
 
 /* Columns appear in C in the order of their first product: deterministic. */
-static void mm_fill_row(const mm_job *j, size_t i, size_t *mark, double *acc, uint32_t *out)
+static void mm_fill_row(const mm_job *j, size_t i, size_t *restrict mark,
+                        double *restrict acc, uint32_t *restrict out)
 {
-    const svam_csr *A = j->A, *B = j->B;
-    svam_csr *C = j->C;
-    size_t ka, kb, start = C->rowptr[i], len = 0, q;
-    for (ka = A->rowptr[i]; ka < A->rowptr[i + 1]; ka++) {
-        size_t r = A->col[ka];
-        double a = A->val[ka];
-        for (kb = B->rowptr[r]; kb < B->rowptr[r + 1]; kb++) {
-            uint32_t col = B->col[kb];
-            acc[col] += a * B->val[kb];
+    const size_t *restrict arp = j->A->rowptr, *restrict brp = j->B->rowptr;
+    const uint32_t *restrict acol = j->A->col, *restrict bcol = j->B->col;
+    const double *restrict aval = j->A->val, *restrict bval = j->B->val;
+    size_t ka, kb, start = j->C->rowptr[i], len = 0, q;
+    uint32_t *restrict ccol = j->C->col + start;
+    double *restrict cval = j->C->val + start;
+    for (ka = arp[i]; ka < arp[i + 1]; ka++) {
+        size_t r = acol[ka];
+        double a = aval[ka];
+        for (kb = brp[r]; kb < brp[r + 1]; kb++) {
+            uint32_t col = bcol[kb];
+            acc[col] += a * bval[kb];
             out[len] = col;
             len += mark[col] != i;
             mark[col] = i;
         }
     }
     for (q = 0; q < len; q++) {
-        C->col[start + q] = out[q];
-        C->val[start + q] = acc[out[q]];
+        ccol[q] = out[q];
+        cval[q] = acc[out[q]];
         acc[out[q]] = 0.0;
     }
 }

@@ -31,8 +31,9 @@ size_t svam__nblocks(size_t n);
 
 /* Σ_{k in [k0,k1)} val[k] x[col[k]] with four partial sums: a single running sum is
  * bound by the floating-point add latency. The order is fixed, so it is deterministic. */
-static inline double svam__sparse_dot(const double *val, const uint32_t *col,
-                                      const double *x, size_t k0, size_t k1)
+static inline double svam__sparse_dot(const double *restrict val,
+                                      const uint32_t *restrict col,
+                                      const double *restrict x, size_t k0, size_t k1)
 {
     double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
     size_t k = k0;

@@ -22,49 +22,53 @@ static inline double row_dot(const svam_csr *A, size_t i, const double *x)
 
 static double block_op(const kjob *j, size_t lo, size_t hi)
 {
+    const svam_csr *A = j->A;
+    const double *restrict x = j->x, *restrict p = j->p, *restrict q = j->q;
+    const double *restrict b = j->b, *restrict dinv = j->dinv;
+    double *restrict y = j->y, *restrict xo = j->xo, *restrict r = j->r;
+    double alpha = j->alpha, s = 0.0;
     size_t i;
-    double s = 0.0;
     switch (j->op) {
     case K_SPMV:
         for (i = lo; i < hi; i++)
-            j->y[i] = row_dot(j->A, i, j->x);
+            y[i] = row_dot(A, i, x);
         break;
     case K_SPMV_ADD:
         for (i = lo; i < hi; i++)
-            j->y[i] += row_dot(j->A, i, j->x);
+            y[i] += row_dot(A, i, x);
         break;
     case K_SPMV_DOT:
         for (i = lo; i < hi; i++) {
-            double v = row_dot(j->A, i, j->x);
-            j->y[i] = v;
-            s += j->p[i] * v;
+            double v = row_dot(A, i, x);
+            y[i] = v;
+            s += p[i] * v;
         }
         break;
     case K_DOT:
         for (i = lo; i < hi; i++)
-            s += j->x[i] * j->p[i];
+            s += x[i] * p[i];
         break;
     case K_CG_UPDATE:
         for (i = lo; i < hi; i++) {
-            double ri = j->r[i] - j->alpha * j->q[i];
-            j->xo[i] += j->alpha * j->p[i];
-            j->r[i] = ri;
+            double ri = r[i] - alpha * q[i];
+            xo[i] += alpha * p[i];
+            r[i] = ri;
             s += ri * ri;
         }
         break;
     case K_CG_DIR:
         for (i = lo; i < hi; i++)
-            j->y[i] = j->x[i] + j->alpha * j->y[i];
+            y[i] = x[i] + alpha * y[i];
         break;
     case K_RESIDUAL:
         for (i = lo; i < hi; i++)
-            j->r[i] = j->b[i] - row_dot(j->A, i, j->x);
+            r[i] = b[i] - row_dot(A, i, x);
         break;
     case K_JACOBI_DOT:
         for (i = lo; i < hi; i++) {
-            double zi = j->dinv[i] * j->x[i];
-            j->y[i] = zi;
-            s += zi * j->x[i];
+            double zi = dinv[i] * x[i];
+            y[i] = zi;
+            s += zi * x[i];
         }
         break;
     }

@@ -442,60 +442,60 @@ static svam_status choose_pairings(pairing *p, const svam__vec *multi)
     return st;
 }
 
+/* Number the vertex copies (keys: a fan label per corner, or the point itself) in order
+ * of first use into out->T; returns the count, or SIZE_MAX when it exceeds 32-bit ids. */
+static size_t number_vertices(const svam__ltri *t, size_t nt, const uint32_t *key,
+                              uint32_t *map, size_t nkeys, uint32_t *T)
+{
+    size_t i, nv = 0;
+    int c;
+    for (i = 0; i < nkeys; i++)
+        map[i] = UINT32_MAX;
+    for (i = 0; i < nt; i++)
+        for (c = 0; c < 3; c++) {
+            uint32_t k = key ? key[3 * i + (size_t)c] : t[i].v[c];
+            if (map[k] == UINT32_MAX)
+                map[k] = (uint32_t)nv++;
+            T[3 * i + (size_t)c] = map[k];
+        }
+    return nv;
+}
+
 static svam_status write_mesh(svam_ctx *ctx, const double *P, const svam__ltri *t, size_t nt,
                               const uint32_t *key, size_t nkeys, svam_mesh *mesh,
                               uint32_t **tri_tet, int32_t **tri_level)
 {
-    uint32_t *map = (uint32_t *)svam__malloc_array(ctx, nkeys ? nkeys : 1, sizeof *map);
-    size_t i, nv = 0;
-    int c;
-    svam_mesh out = {NULL, NULL, 0, 0};
-    uint32_t *tt = NULL;
+    uint32_t *map = NULL, *tt = NULL;
     int32_t *tl = NULL;
-    if (map) {
-        out.V = (double *)svam__malloc_array(ctx, nt ? 3 * nt : 1, 3 * sizeof(double));
-        out.T = (uint32_t *)svam__malloc_array(ctx, nt ? nt : 1, 3 * sizeof(uint32_t));
-        tt = tri_tet ? (uint32_t *)svam__malloc_array(ctx, nt ? nt : 1, sizeof *tt) : NULL;
-        tl = tri_level ? (int32_t *)svam__malloc_array(ctx, nt ? nt : 1, sizeof *tl) : NULL;
+    svam_mesh out = {NULL, NULL, 0, 0};
+    size_t i;
+    int c;
+    if (nt == 0)
+        return SVAM_OK;
+    map = (uint32_t *)svam__malloc_array(ctx, nkeys, sizeof *map);
+    out.T = (uint32_t *)svam__malloc_array(ctx, nt, 3 * sizeof(uint32_t));
+    if (map && out.T) {
+        out.nt = nt;
+        out.nv = number_vertices(t, nt, key, map, nkeys, out.T);
+        out.V = (double *)svam__malloc_array(ctx, out.nv, 3 * sizeof(double));
+        tt = tri_tet ? (uint32_t *)svam__malloc_array(ctx, nt, sizeof *tt) : NULL;
+        tl = tri_level ? (int32_t *)svam__malloc_array(ctx, nt, sizeof *tl) : NULL;
     }
-    if (!map || !out.V || !out.T || (tri_tet && !tt) || (tri_level && !tl)) {
-        svam__free(ctx, map);
+    svam__free(ctx, map);
+    if (!out.V || (tri_tet && !tt) || (tri_level && !tl)) {
         svam_mesh_free(ctx, &out);
         svam__free(ctx, tt);
         svam__free(ctx, tl);
         return svam__nomem(ctx, "layer meshes");
     }
-    for (i = 0; i < nkeys; i++)
-        map[i] = UINT32_MAX;
     for (i = 0; i < nt; i++) {
-        for (c = 0; c < 3; c++) {
-            uint32_t k = key ? key[3 * i + (size_t)c] : t[i].v[c];
-            if (map[k] == UINT32_MAX) {
-                memcpy(out.V + 3 * nv, P + 3 * (size_t)t[i].v[c], 3 * sizeof(double));
-                map[k] = (uint32_t)nv++;
-            }
-            out.T[3 * i + (size_t)c] = map[k];
-        }
+        for (c = 0; c < 3; c++)
+            memcpy(out.V + 3 * (size_t)out.T[3 * i + (size_t)c], P + 3 * (size_t)t[i].v[c],
+                   3 * sizeof(double));
         if (tt)
             tt[i] = t[i].tet;
         if (tl)
             tl[i] = t[i].level;
-    }
-    svam__free(ctx, map);
-    out.nv = nv;
-    out.nt = nt;
-    if (nt == 0) {
-        svam_mesh_free(ctx, &out);
-        svam__free(ctx, tt);
-        svam__free(ctx, tl);
-        tt = NULL;
-        tl = NULL;
-    }
-    /* Shrink V to what is used; a failed shrink keeps the larger block. */
-    if (nv) {
-        double *v2 = (double *)svam__realloc_array(ctx, out.V, nv, 3 * sizeof(double));
-        if (v2)
-            out.V = v2;
     }
     *mesh = out;
     if (tri_tet)

@@ -4,11 +4,16 @@
  * and Devillers & Teillaud 2011 (symbolic perturbation of the lifted coordinate, and the
  * treatment of the infinite vertex when a point lies in a hull facet's plane). */
 #include "voronoi/internal.h"
+#include "voronoi/filter.h"
 #include <math.h>
 
 #define INF 0xFFFFFFFFu        /* the infinite vertex */
-#define DEAD 0xFFFFFFFEu       /* tv[4t] of a free slot */
+#define DEAD 0xFFFFFFFEu       /* first vertex of a free slot */
 #define MAX_TETS (1u << 29)
+/* vertices and neighbours of a tet share one 32-byte record (one cache line access) */
+#define TV(d, t) ((d)->tt + 8 * (size_t)(t))
+#define TN(d, t) ((d)->tt + 8 * (size_t)(t) + 4)
+#define TNP(d, packed) ((d)->tt[8 * (size_t)((packed) >> 2) + 4 + ((packed) & 3u)])
 
 typedef struct bface {
     uint32_t v[4];  /* the new tetrahedron (p already substituted at position f) */
@@ -18,9 +23,11 @@ typedef struct bface {
 
 typedef struct dt {
     svam_ctx *ctx;
-    const double *P;
+    const double *P;      /* #n×3 points in insertion order (spatially coherent) */
+    const uint32_t *orig; /* #n insertion rank -> input index (the perturbation id) */
     size_t n;
-    uint32_t *tv, *tn, *mark;
+    uint32_t *tt;   /* #cap×8: 4 vertices, then 4 packed neighbours (tet << 2 | face) */
+    uint32_t *mark;
     size_t nt, cap;
     svam__vec freel, stack, bnd, newt;
     uint64_t *hkey;
@@ -36,13 +43,15 @@ static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
 {
     const double *q[5];
     uint64_t id[5];
-    int i;
+    int i, f = vor_insphere_filter(pt(d, v[0]), pt(d, v[1]), pt(d, v[2]), pt(d, v[3]), pt(d, p));
+    if (f)
+        return f;
     for (i = 0; i < 4; i++) {
         q[i] = pt(d, v[i]);
-        id[i] = v[i];
+        id[i] = d->orig[v[i]];
     }
     q[4] = pt(d, p);
-    id[4] = p;
+    id[4] = d->orig[p];
     return svam_insphere_sos(q, id);
 }
 
@@ -50,10 +59,11 @@ static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
 static int orient_sub(const dt *d, const uint32_t *v, int f, uint32_t p)
 {
     const double *q[4];
-    int i;
+    int i, s;
     for (i = 0; i < 4; i++)
         q[i] = i == f ? pt(d, p) : pt(d, v[i]);
-    return VOR_ORIENT(q[0], q[1], q[2], q[3]);
+    s = vor_orient3d_filter(q[0], q[1], q[2], q[3]);
+    return s ? s : VOR_ORIENT(q[0], q[1], q[2], q[3]);
 }
 
 static int inf_pos(const uint32_t *v)
@@ -64,7 +74,7 @@ static int inf_pos(const uint32_t *v)
 /* Is tet t in conflict with p? s is the current stamp (s: in cavity, s+1: not). */
 static int conflict(const dt *d, uint32_t t, uint32_t p, uint32_t s)
 {
-    const uint32_t *v = d->tv + 4 * (size_t)t;
+    const uint32_t *v = TV(d, t);
     int k = inf_pos(v), o;
     uint32_t u;
     if (k < 0)
@@ -73,12 +83,12 @@ static int conflict(const dt *d, uint32_t t, uint32_t p, uint32_t s)
     if (o != 0)
         return o > 0;
     /* p in the hull facet's plane: same answer as the finite tet under the facet */
-    u = d->tn[4 * (size_t)t + (size_t)k] >> 2;
+    u = TN(d, t)[k] >> 2;
     if (d->mark[u] == s)
         return 1;
     if (d->mark[u] == s + 1)
         return 0;
-    return insphere_sos(d, d->tv + 4 * (size_t)u, p) > 0;
+    return insphere_sos(d, TV(d, u), p) > 0;
 }
 
 static svam_status grow(dt *d, size_t need)
@@ -92,14 +102,10 @@ static svam_status grow(dt *d, size_t need)
     if (need > nc)
         return svam__fail(d->ctx, SVAM_E_LIMIT, "delaunay: more than %u tetrahedra",
                           (unsigned)MAX_TETS);
-    a = svam__realloc_array(d->ctx, d->tv, nc, 4 * sizeof *a);
+    a = svam__realloc_array(d->ctx, d->tt, nc, 8 * sizeof *a);
     if (!a)
         return svam__nomem(d->ctx, "tetrahedra");
-    d->tv = a;
-    a = svam__realloc_array(d->ctx, d->tn, nc, 4 * sizeof *a);
-    if (!a)
-        return svam__nomem(d->ctx, "tetrahedra");
-    d->tn = a;
+    d->tt = a;
     a = svam__realloc_array(d->ctx, d->mark, nc, sizeof *a);
     if (!a)
         return svam__nomem(d->ctx, "tetrahedra");
@@ -144,8 +150,8 @@ static void link_edge(dt *d, uint32_t a, uint32_t b, uint32_t packed)
         }
         if (d->hkey[h] == key) {
             uint32_t o = d->hval[h];
-            d->tn[(size_t)packed] = o;
-            d->tn[(size_t)o] = packed;
+            TNP(d, packed) = o;
+            TNP(d, o) = packed;
             d->hkey[h] = ~(uint64_t)0; /* used up: each edge links exactly two faces */
             return;
         }
@@ -170,18 +176,18 @@ static uint32_t locate(dt *d, uint32_t p, uint32_t *dup)
     const double *pp = pt(d, p);
     *dup = INF;
     {
-        const uint32_t *v = d->tv + 4 * (size_t)t;
+        const uint32_t *v = TV(d, t);
         int k = inf_pos(v);
         if (k >= 0) {
             if (orient_sub(d, v, k, p) > 0)
                 return t;
-            from = d->tn[4 * (size_t)t + (size_t)k];
+            from = TN(d, t)[k];
             t = from >> 2;
             from &= 3;
         }
     }
     for (;;) {
-        const uint32_t *v = d->tv + 4 * (size_t)t;
+        const uint32_t *v = TV(d, t);
         uint32_t r = rnd(d) & 3, i;
         int moved = 0;
         for (i = 0; i < 4; i++) {
@@ -189,10 +195,10 @@ static uint32_t locate(dt *d, uint32_t p, uint32_t *dup)
             if (f == from)
                 continue;
             if (orient_sub(d, v, (int)f, p) < 0) {
-                uint32_t nb = d->tn[4 * (size_t)t + f];
+                uint32_t nb = TN(d, t)[f];
                 t = nb >> 2;
                 from = nb & 3;
-                if (inf_pos(d->tv + 4 * (size_t)t) >= 0)
+                if (inf_pos(TV(d, t)) >= 0)
                     return t;
                 moved = 1;
                 break;
@@ -202,7 +208,7 @@ static uint32_t locate(dt *d, uint32_t p, uint32_t *dup)
             break;
     }
     {
-        const uint32_t *v = d->tv + 4 * (size_t)t;
+        const uint32_t *v = TV(d, t);
         int i;
         for (i = 0; i < 4; i++) {
             const double *q = pt(d, v[i]);
@@ -246,7 +252,7 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
     for (i = 0; i < d->stack.len; i++) {
         uint32_t t = SVAM__VEC_AT(&d->stack, uint32_t, i), f;
         for (f = 0; f < 4; f++) {
-            uint32_t nb = d->tn[4 * (size_t)t + f], u = nb >> 2;
+            uint32_t nb = TN(d, t)[f], u = nb >> 2;
             int in;
             if (d->mark[u] == s)
                 continue;
@@ -261,7 +267,7 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
                     return st;
             } else {
                 bface b;
-                memcpy(b.v, d->tv + 4 * (size_t)t, sizeof b.v);
+                memcpy(b.v, TV(d, t), sizeof b.v);
                 b.v[f] = p;
                 b.f = f;
                 b.outer = nb;
@@ -283,7 +289,7 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
         return st;
     cav = (uint32_t *)d->stack.data;
     for (i = 0; i < ncav; i++) {
-        d->tv[4 * (size_t)cav[i]] = DEAD;
+        TV(d, cav[i])[0] = DEAD;
         SVAM__VEC_AT(&d->freel, uint32_t, d->freel.len++) = cav[i];
     }
     d->hgen++;
@@ -295,18 +301,18 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
         const bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
         uint32_t id = 0, j;
         new_tet(d, &id); /* cannot fail: room reserved above */
-        memcpy(d->tv + 4 * (size_t)id, b->v, sizeof b->v);
+        memcpy(TV(d, id), b->v, sizeof b->v);
         d->mark[id] = 0;
-        d->tn[4 * (size_t)id + b->f] = b->outer;
-        d->tn[(size_t)b->outer] = id << 2 | b->f;
+        TN(d, id)[b->f] = b->outer;
+        TNP(d, b->outer) = id << 2 | b->f;
         for (j = 0; j < 4; j++) {
-            uint32_t e[2], k, ne = 0;
+            /* face j of the new tet holds p and the edge of the two other vertices */
+            static const unsigned char other[4][4][2] = {
+                {{0, 0}, {2, 3}, {1, 3}, {1, 2}}, {{2, 3}, {0, 0}, {0, 3}, {0, 2}},
+                {{1, 3}, {0, 3}, {0, 0}, {0, 1}}, {{1, 2}, {0, 2}, {0, 1}, {0, 0}}};
             if (j == b->f)
                 continue;
-            for (k = 0; k < 4; k++)
-                if (k != j && k != b->f)
-                    e[ne++] = b->v[k];
-            link_edge(d, e[0], e[1], id << 2 | j);
+            link_edge(d, b->v[other[b->f][j][0]], b->v[other[b->f][j][1]], id << 2 | j);
         }
         d->last = id;
     }
@@ -379,9 +385,9 @@ static svam_status start(dt *d, uint32_t q[4])
         q[0] = q[1];
         q[1] = t;
     }
-    memcpy(d->tv, q, 4 * sizeof *q);
+    memcpy(TV(d, 0), q, 4 * sizeof *q);
     for (f = 0; f < 4; f++) {
-        uint32_t *v = d->tv + 4 * (f + 1);
+        uint32_t *v = TV(d, f + 1);
         memcpy(v, q, 4 * sizeof *q);
         v[f] = INF;
         /* odd permutation: the infinite tet lies on the other side of face f */
@@ -403,14 +409,14 @@ static svam_status start(dt *d, uint32_t q[4])
                     if (i == j)
                         continue;
                     for (k = 0; k < 4; k++) {
-                        if (k != f) a[na++] = d->tv[4 * i + k];
-                        if (k != g) b[nb++] = d->tv[4 * j + k];
+                        if (k != f) a[na++] = TV(d, i)[k];
+                        if (k != g) b[nb++] = TV(d, j)[k];
                     }
                     for (k = 0; k < 3; k++)
                         for (m = 0; m < 3; m++)
                             same += a[k] == b[m];
                     if (same == 3)
-                        d->tn[4 * i + f] = j << 2 | g;
+                        TN(d, i)[f] = j << 2 | g;
                 }
     d->last = 0;
     return SVAM_OK;
@@ -435,8 +441,7 @@ void svam_delaunay_free(svam_ctx *ctx, svam_delaunay *d)
 
 static void dt_free(dt *d)
 {
-    svam__free(d->ctx, d->tv);
-    svam__free(d->ctx, d->tn);
+    svam__free(d->ctx, d->tt);
     svam__free(d->ctx, d->mark);
     svam__free(d->ctx, d->hkey);
     svam__free(d->ctx, d->hval);
@@ -448,7 +453,7 @@ static void dt_free(dt *d)
 }
 
 /* Number vertices by first occurrence, compact the finite tets, translate neighbours. */
-static svam_status finish(dt *d, const uint32_t *rep, svam_delaunay *out)
+static svam_status finish(dt *d, const double *pts, const uint32_t *rep, svam_delaunay *out)
 {
     svam_ctx *ctx = d->ctx;
     size_t n = d->n, i, nv = 0, nt = 0;
@@ -465,7 +470,7 @@ static svam_status finish(dt *d, const uint32_t *rep, svam_delaunay *out)
         if (id[rep[i]] == INF)
             id[rep[i]] = (uint32_t)nv++;
     for (i = 0; i < d->nt; i++) {
-        const uint32_t *v = d->tv + 4 * i;
+        const uint32_t *v = TV(d, i);
         tid[i] = (v[0] == DEAD || inf_pos(v) >= 0) ? INF : (uint32_t)nt++;
     }
     out->V = svam__malloc_array(ctx, nv, 3 * sizeof *out->V);
@@ -480,15 +485,15 @@ static svam_status finish(dt *d, const uint32_t *rep, svam_delaunay *out)
     }
     for (i = 0; i < n; i++) {
         out->vmap[i] = id[rep[i]];
-        memcpy(out->V + 3 * (size_t)id[rep[i]], d->P + 3 * (size_t)rep[i], 3 * sizeof(double));
+        memcpy(out->V + 3 * (size_t)id[rep[i]], pts + 3 * (size_t)rep[i], 3 * sizeof(double));
     }
     for (i = 0; i < d->nt; i++) {
         uint32_t t = tid[i], k;
         if (t == INF)
             continue;
         for (k = 0; k < 4; k++) {
-            uint32_t nb = tid[d->tn[4 * i + k] >> 2];
-            out->T[4 * (size_t)t + k] = id[d->tv[4 * i + k]];
+            uint32_t nb = tid[TN(d, i)[k] >> 2];
+            out->T[4 * (size_t)t + k] = id[d->orig[TV(d, i)[k]]];
             out->N[4 * (size_t)t + k] = nb == INF ? -1 : (int32_t)nb;
         }
     }
@@ -501,14 +506,16 @@ static svam_status finish(dt *d, const uint32_t *rep, svam_delaunay *out)
     return SVAM_OK;
 }
 
-/* rep[i]: the inserted input point that input point i became (itself unless it
- * duplicates an earlier-inserted one). */
+/* Vertices are numbered by insertion rank inside (memory locality); rep[i] is the input
+ * point that input point i became (itself unless it duplicates an earlier-inserted one);
+ * the perturbation ids are input indices. */
 svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
                             const svam_delaunay_options *opt, svam_delaunay *out)
 {
     dt d;
     svam_status st = SVAM_OK;
-    uint32_t *order = NULL, *rep = NULL, q[4] = {0, 0, 0, 0};
+    uint32_t *order = NULL, *rep = NULL, *orig = NULL, q[4] = {0, 0, 0, 0};
+    double *ps = NULL;
     size_t i;
     if (!ctx || !out)
         return SVAM_E_INVALID_ARG;
@@ -537,7 +544,9 @@ svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
     svam__vec_init(&d.newt, sizeof(uint32_t));
     order = svam__malloc_array(ctx, n, sizeof *order);
     rep = svam__malloc_array(ctx, n, sizeof *rep);
-    if (!order || !rep) {
+    orig = svam__malloc_array(ctx, n, sizeof *orig);
+    ps = svam__malloc_array(ctx, n, 3 * sizeof *ps);
+    if (!order || !rep || !orig || !ps) {
         st = svam__nomem(ctx, "delaunay order");
         goto done;
     }
@@ -549,28 +558,48 @@ svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
     }
     if ((st = initial(&d, order, n, q)) != SVAM_OK)
         goto done;
-    for (i = 0; i < n; i++)
-        rep[i] = INF;
-    for (i = 0; i < 4; i++)
-        rep[q[i]] = q[i];
+    /* renumber by insertion rank: the four first, then the BRIO order */
+    {
+        size_t r = 4;
+        for (i = 0; i < n; i++)
+            rep[i] = 0;
+        for (i = 0; i < 4; i++) {
+            orig[i] = q[i];
+            rep[q[i]] = 1;
+        }
+        for (i = 0; i < n; i++)
+            if (!rep[order[i]])
+                orig[r++] = order[i];
+        for (i = 0; i < n; i++)
+            memcpy(ps + 3 * i, pts + 3 * (size_t)orig[i], 3 * sizeof *ps);
+        d.P = ps;
+        d.orig = orig;
+        for (i = 0; i < 4; i++)
+            q[i] = (uint32_t)i;
+    }
     if ((st = start(&d, q)) != SVAM_OK)
         goto done;
     if ((st = grow(&d, 7 * n + 64)) != SVAM_OK)
         goto done;
-    for (i = 0; i < n; i++) {
-        uint32_t p = order[i], dup;
-        if (rep[p] != INF)
-            continue;
+    /* order[] now holds, per rank, the rank of the vertex it became */
+    for (i = 0; i < 4; i++)
+        order[i] = (uint32_t)i;
+    for (i = 4; i < n; i++) {
+        uint32_t dup;
         if ((i & 0xFFFF) == 0xFFFF && (st = svam__progress(ctx, "delaunay", (double)i / (double)n)))
             goto done;
-        if ((st = insert(&d, p, &dup)) != SVAM_OK)
+        if ((st = insert(&d, (uint32_t)i, &dup)) != SVAM_OK)
             goto done;
-        rep[p] = dup == INF ? p : dup;
+        order[i] = dup == INF ? (uint32_t)i : dup;
     }
-    st = finish(&d, rep, out);
+    for (i = 0; i < n; i++)
+        rep[orig[i]] = orig[order[i]];
+    st = finish(&d, pts, rep, out);
 done:
     svam__free(ctx, order);
     svam__free(ctx, rep);
+    svam__free(ctx, orig);
+    svam__free(ctx, ps);
     dt_free(&d);
     return st;
 }

@@ -1,0 +1,190 @@
+/* cli/cmd_cells.c — `svam cells`: the Voronoi cell of each component, as meshes and JSON.
+ * Based on: svam_voronoi_cells of svam/voronoi.h. */
+#define _XOPEN_SOURCE 700
+#include "svam/io.h"
+#include "svam/voronoi.h"
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+int svam_cli_cells(int argc, char **argv);
+
+static void cells_usage(FILE *f)
+{
+    fprintf(f,
+            "usage: svam cells [--spacing H] [--box-scale K] [--max-sites N] COMPONENT... -o DIR\n"
+            "Sample every component surface, compute the exact Delaunay tetrahedralization of\n"
+            "the samples and write the Voronoi cell of each component (the union of its\n"
+            "samples' cells, clipped to the bounding box; the cells partition the box):\n"
+            "  DIR/cell_<i>.stl   closed outward mesh of component i's cell\n"
+            "  DIR/cells.json     box, spacing, sites, Delaunay tets, time, per cell volume\n"
+            "                     and triangle count\n"
+            "  --spacing H     largest gap between samples (default: automatic, a third of\n"
+            "                  the closest approach between two components)\n"
+            "  --box-scale K   box side = K x the largest distance between component\n"
+            "                  bounding-box centres (default 5)\n"
+            "  --max-sites N   refuse samplings with more sites (default 4000000)\n"
+            "Exit status: 0 written, 1 the cells cannot be built (message says why),\n"
+            "2 bad usage or a file cannot be read or written.\n");
+}
+
+static int parse_pos(const char *s, double *v)
+{
+    char *end;
+    double x = strtod(s, &end);
+    if (end == s || *end || !(x > 0) || !isfinite(x))
+        return 0;
+    *v = x;
+    return 1;
+}
+
+static double seconds_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void json_string(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            fprintf(f, "\\%c", c);
+        else if (c < 0x20)
+            fprintf(f, "\\u%04x", c);
+        else
+            fputc(c, f);
+    }
+    fputc('"', f);
+}
+
+static int write_json(const char *path, const svam_cells *c, char **files, double secs)
+{
+    FILE *f = fopen(path, "w");
+    size_t i;
+    if (!f)
+        return 0;
+    fprintf(f, "{\n  \"box\": [%.17g, %.17g, %.17g, %.17g, %.17g, %.17g],\n", c->box[0],
+            c->box[1], c->box[2], c->box[3], c->box[4], c->box[5]);
+    fprintf(f, "  \"spacing\": %.17g,\n  \"sites\": %zu,\n  \"delaunay_tets\": %zu,\n",
+            c->spacing, c->nsites, c->ntets);
+    fprintf(f, "  \"seconds\": %.4f,\n  \"interface_triangles\": %zu,\n  \"cells\": [\n", secs,
+            c->nt);
+    for (i = 0; i < c->ncomp; i++) {
+        size_t j, sites = 0;
+        for (j = 0; j < c->nsites; j++)
+            sites += c->site_label[j] == (int32_t)i;
+        fprintf(f, "    {\"component\": ");
+        json_string(f, files[i]);
+        fprintf(f, ", \"sites\": %zu, \"volume\": %.17g, \"triangles\": %u}%s\n", sites,
+                c->cell_volume[i], (unsigned)(c->cell_first[i + 1] - c->cell_first[i]),
+                i + 1 < c->ncomp ? "," : "");
+    }
+    fprintf(f, "  ]\n}\n");
+    return fclose(f) == 0;
+}
+
+int svam_cli_cells(int argc, char **argv)
+{
+    svam_cells_options o;
+    svam_ctx ctx;
+    svam_cells cells;
+    svam_mesh *comp = NULL;
+    char **files = NULL, path[4096];
+    const char *dir = NULL;
+    size_t n = 0, i;
+    int k, rc = 0;
+    double t0;
+    svam_status st;
+    svam_cells_options_init(&o);
+    svam_ctx_init(&ctx);
+    files = calloc((size_t)argc + 1, sizeof *files);
+    if (!files)
+        return 2;
+    for (k = 1; k < argc; k++) {
+        if (!strcmp(argv[k], "--help") || !strcmp(argv[k], "-h")) {
+            cells_usage(stdout);
+            free(files);
+            return 0;
+        } else if (!strcmp(argv[k], "--spacing") && k + 1 < argc) {
+            if (!parse_pos(argv[++k], &o.spacing))
+                goto usage;
+        } else if (!strcmp(argv[k], "--box-scale") && k + 1 < argc) {
+            if (!parse_pos(argv[++k], &o.box_scale))
+                goto usage;
+        } else if (!strcmp(argv[k], "--max-sites") && k + 1 < argc) {
+            double v;
+            if (!parse_pos(argv[++k], &v))
+                goto usage;
+            o.max_sites = (size_t)v;
+        } else if (!strcmp(argv[k], "-o") && k + 1 < argc) {
+            dir = argv[++k];
+        } else if (argv[k][0] == '-' && argv[k][1]) {
+            goto usage;
+        } else {
+            files[n++] = argv[k];
+        }
+    }
+    if (!dir || n == 0)
+        goto usage;
+    comp = calloc(n, sizeof *comp);
+    if (!comp) {
+        free(files);
+        return 2;
+    }
+    for (i = 0; i < n; i++) {
+        if ((st = svam_io_read_mesh(&ctx, files[i], NULL, &comp[i])) != SVAM_OK) {
+            fprintf(stderr, "svam cells: %s\n", ctx.message);
+            rc = 2;
+            goto done;
+        }
+    }
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "svam cells: cannot create %s: %s\n", dir, strerror(errno));
+        rc = 2;
+        goto done;
+    }
+    t0 = seconds_now();
+    st = svam_voronoi_cells(&ctx, comp, n, &o, &cells);
+    if (st) {
+        fprintf(stderr, "svam cells: %s\n", ctx.message);
+        rc = 1;
+        goto done;
+    }
+    for (i = 0; i < n && !rc; i++) {
+        svam_mesh m;
+        snprintf(path, sizeof path, "%s/cell_%zu.stl", dir, i);
+        if ((st = svam_cells_extract(&ctx, &cells, i, &m)) == SVAM_OK)
+            st = svam_io_write_mesh(&ctx, path, &m, SVAM_FORMAT_AUTO);
+        svam_mesh_free(&ctx, &m);
+        if (st) {
+            fprintf(stderr, "svam cells: %s\n", ctx.message);
+            rc = 2;
+        }
+    }
+    snprintf(path, sizeof path, "%s/cells.json", dir);
+    if (!rc && !write_json(path, &cells, files, seconds_now() - t0)) {
+        fprintf(stderr, "svam cells: cannot write %s\n", path);
+        rc = 2;
+    }
+    if (!rc)
+        printf("svam cells: %zu cells, %zu sites, spacing %g, written to %s\n", n, cells.nsites,
+               cells.spacing, dir);
+    svam_cells_free(&ctx, &cells);
+done:
+    for (i = 0; i < n; i++)
+        svam_mesh_free(&ctx, &comp[i]);
+    free(comp);
+    free(files);
+    return rc;
+usage:
+    cells_usage(stderr);
+    free(files);
+    return 2;
+}

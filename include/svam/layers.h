@@ -60,6 +60,9 @@
 extern "C" {
 #endif
 
+/* Material (1 or 2) of band j. */
+#define SVAM_LAYERS_BAND_MATERIAL(j) (1 + (int)((j) & 1u))
+
 /* "No neighbour" in a neighbour table. */
 #define SVAM_LAYERS_NO_TET UINT32_MAX
 
@@ -97,7 +100,14 @@ typedef struct svam_layers_result {
                                 (u_min + s·(u_max − u_min)), ascending; owned */
     size_t nlevels;
     double *band_volume;     /* #nbands doubles: volume of band j (exact formula); owned */
-    size_t nbands;           /* = nlevels + 1 */
+    size_t nbands;           /* = nlevels + 1; band j is material SVAM_LAYERS_BAND_MATERIAL(j) */
+    double *band_thickness_max;  /* #nbands doubles: the thickest the band gets, in length
+                                    units: max over tets meeting band j of the local
+                                    thickness w_j / |∇u| (w_j: the band's width in u,
+                                    the first and last measured to u_min and u_max); tets
+                                    with ∇u = 0 are skipped; owned */
+    double *band_thickness_mean; /* #nbands doubles: volume-weighted mean of the local
+                                    thickness over band j (0 if no tet counts); owned */
     double domain_volume;    /* Σ volume of the in-domain tets */
 } svam_layers_result;
 

@@ -25,7 +25,49 @@ typedef struct builder {
     const uint32_t *nb;
     ksum *band;
     ksum domain;
+    double *width;        /* #nbands: band width in u (first/last: to u_min/u_max) */
+    double *thick_max;    /* #nbands: largest local thickness width/|∇u| */
+    double *thick_sum;    /* #nbands: Σ volume·thickness over non-flat tets */
+    double *thick_vol;    /* #nbands: Σ volume over non-flat tets */
 } builder;
+
+/* Volume and |∇u| of tet t: ∇u = Σ_i (u_i − u_0) (e_j × e_k) / det, (i, j, k) cyclic. */
+static double tet_volume_grad(const svam__lx *x, uint32_t t, double *gnorm)
+{
+    const uint32_t *q = x->m->T + 4 * (size_t)t;
+    const double *a = x->m->V + 3 * (size_t)q[0];
+    double e[3][3], cr[3][3], du[3], g[3], det;
+    int i, k;
+    for (i = 0; i < 3; i++) {
+        const double *p = x->m->V + 3 * (size_t)q[i + 1];
+        for (k = 0; k < 3; k++)
+            e[i][k] = p[k] - a[k];
+        du[i] = x->u[q[i + 1]] - x->u[q[0]];
+    }
+    for (i = 0; i < 3; i++) {
+        const double *y = e[(i + 1) % 3], *z = e[(i + 2) % 3];
+        cr[i][0] = y[1] * z[2] - y[2] * z[1];
+        cr[i][1] = y[2] * z[0] - y[0] * z[2];
+        cr[i][2] = y[0] * z[1] - y[1] * z[0];
+    }
+    det = e[0][0] * cr[0][0] + e[0][1] * cr[0][1] + e[0][2] * cr[0][2];
+    for (k = 0; k < 3; k++)
+        g[k] = du[0] * cr[0][k] + du[1] * cr[1][k] + du[2] * cr[2][k];
+    *gnorm = det != 0 ? sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) / fabs(det) : 0.0;
+    return det / 6.0;
+}
+
+/* Volume v of band j in a tet with gradient norm g. */
+static void add_band(builder *b, uint32_t j, double v, double g)
+{
+    ksum_add(&b->band[j], v);
+    if (g > 0 && v > 0) {
+        double h = b->width[j] / g;
+        b->thick_max[j] = h > b->thick_max[j] ? h : b->thick_max[j];
+        b->thick_sum[j] += v * h;
+        b->thick_vol[j] += v;
+    }
+}
 
 static int face_on_boundary(const builder *b, uint32_t t, int i)
 {
@@ -38,7 +80,7 @@ static svam_status do_tet(builder *b, uint32_t t)
     svam__lx *x = &b->x;
     const uint32_t *q = x->m->T + 4 * (size_t)t;
     uint32_t c[4], lo, hi, k;
-    double vol = svam__tet_volume(x->m, t), f[4], prev = 0.0;
+    double g, vol = tet_volume_grad(x, t, &g), f[4], prev = 0.0;
     svam_status st = SVAM_OK;
     int i;
     for (i = 0; i < 4; i++)
@@ -50,7 +92,7 @@ static svam_status do_tet(builder *b, uint32_t t)
     }
     ksum_add(&b->domain, vol);
     if (lo == hi) {
-        ksum_add(&b->band[lo], vol);
+        add_band(b, lo, vol, g);
     } else {
         for (i = 0; i < 4; i++)
             f[i] = x->u[q[i]];
@@ -58,7 +100,7 @@ static svam_status do_tet(builder *b, uint32_t t)
             uint32_t p[4];
             int n;
             double fr = svam_layers_fraction_below(f, x->lev[k]);
-            ksum_add(&b->band[k], vol * (fr - prev));
+            add_band(b, k, vol * (fr - prev), g);
             prev = fr;
             st = svam__lx_level_polygon(x, t, c, k, p, &n);
             if (!st) /* below side: normal towards increasing u is outward */
@@ -66,7 +108,7 @@ static svam_status do_tet(builder *b, uint32_t t)
             if (!st)
                 st = svam__lx_emit(x, (int)((k + 1) & 1u), p, n, 1, t, (int32_t)k);
         }
-        ksum_add(&b->band[hi], vol * (1.0 - prev));
+        add_band(b, hi, vol * (1.0 - prev), g);
     }
     for (i = 0; i < 4 && !st; i++)
         if (face_on_boundary(b, t, i))
@@ -103,9 +145,13 @@ static svam_status finish(builder *b, svam_layers_result *r)
     if (st)
         return st;
     r->band_volume = (double *)svam__malloc_array(ctx, r->nbands, sizeof(double));
-    if (!r->band_volume)
+    r->band_thickness_max = (double *)svam__malloc_array(ctx, r->nbands, sizeof(double));
+    r->band_thickness_mean = (double *)svam__malloc_array(ctx, r->nbands, sizeof(double));
+    if (!r->band_volume || !r->band_thickness_max || !r->band_thickness_mean)
         return svam__nomem(ctx, "band volumes");
     for (j = 0; j < r->nbands; j++) {
+        r->band_thickness_max[j] = b->thick_max[j];
+        r->band_thickness_mean[j] = b->thick_vol[j] > 0 ? b->thick_sum[j] / b->thick_vol[j] : 0;
         r->band_volume[j] = b->band[j].s + b->band[j].c;
         ksum_add(&mat[j & 1], b->band[j].s);
         ksum_add(&mat[j & 1], b->band[j].c);
@@ -133,8 +179,18 @@ static svam_status run(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
         st = svam_layers_tet_neighbors(ctx, m, &own_nb);
     if (!st) {
         b.band = (ksum *)svam__calloc(ctx, r->nbands, sizeof *b.band);
-        if (!b.band)
+        b.width = (double *)svam__calloc(ctx, 4 * r->nbands, sizeof(double));
+        if (!b.band || !b.width)
             st = svam__nomem(ctx, "band sums");
+    }
+    if (!st) {
+        size_t j;
+        b.thick_max = b.width + r->nbands;
+        b.thick_sum = b.width + 2 * r->nbands;
+        b.thick_vol = b.width + 3 * r->nbands;
+        for (j = 0; j < r->nbands; j++)
+            b.width[j] = (j < r->nlevels ? r->levels[j] : opt->u_max) -
+                         (j > 0 ? r->levels[j - 1] : opt->u_min);
     }
     if (!st)
         st = svam__lx_init(&b.x, ctx, m, u);
@@ -156,6 +212,7 @@ static svam_status run(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
     }
     svam__lx_free(&b.x);
     svam__free(ctx, b.band);
+    svam__free(ctx, b.width);
     if (!st)
         st = svam__progress(ctx, "layers", 1.0);
     return st;
@@ -196,6 +253,8 @@ void svam_layers_result_free(svam_ctx *ctx, svam_layers_result *r)
     }
     svam__free(ctx, r->levels);
     svam__free(ctx, r->band_volume);
+    svam__free(ctx, r->band_thickness_max);
+    svam__free(ctx, r->band_thickness_mean);
     memset(r, 0, sizeof *r);
 }
 

@@ -53,7 +53,6 @@ svam_status svam__layers_levels(svam_ctx *ctx, const svam_layers_options *opt,
 svam_status svam__layers_check_input(svam_ctx *ctx, const svam_tetmesh *m, const double *u);
 svam_status svam__layers_classify(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
                                   const double *lev, size_t nlev, uint32_t **cls);
-double svam__tet_volume(const svam_tetmesh *m, uint32_t t);
 
 /* extract.c */
 svam_status svam__lx_init(svam__lx *x, svam_ctx *ctx, const svam_tetmesh *m, const double *u);

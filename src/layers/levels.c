@@ -107,22 +107,6 @@ svam_status svam__layers_classify(svam_ctx *ctx, const svam_tetmesh *m, const do
     return SVAM_OK;
 }
 
-double svam__tet_volume(const svam_tetmesh *m, uint32_t t)
-{
-    const uint32_t *q = m->T + 4 * (size_t)t;
-    const double *a = m->V + 3 * (size_t)q[0], *b = m->V + 3 * (size_t)q[1];
-    const double *c = m->V + 3 * (size_t)q[2], *d = m->V + 3 * (size_t)q[3];
-    double x[3], y[3], z[3];
-    int k;
-    for (k = 0; k < 3; k++) {
-        x[k] = b[k] - a[k];
-        y[k] = c[k] - a[k];
-        z[k] = d[k] - a[k];
-    }
-    return (x[0] * (y[1] * z[2] - y[2] * z[1]) - x[1] * (y[0] * z[2] - y[2] * z[0]) +
-            x[2] * (y[0] * z[1] - y[1] * z[0])) / 6.0;
-}
-
 static void sort4(double f[4])
 {
     int i, j;

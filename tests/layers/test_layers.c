@@ -502,11 +502,16 @@ TEST(layers_linear_field_gives_slabs_with_analytic_volumes)
     fixture f;
     size_t j;
     fx_init(&f, 7, 0.2, 7);
-    fx_linear(&f, 1, 0, 0, 0);
+    fx_linear(&f, 0.5, 0, 0, 0);
+    f.o.u_max = 0.5;
     fx_build(&f, 5, 0.5, 0, 1);
     CHECK(f.r.nlevels == 4 && f.r.nbands == 5);
-    for (j = 0; j < f.r.nbands; j++)
+    for (j = 0; j < f.r.nbands; j++) {
         CHECK_NEAR(f.r.band_volume[j], 0.2, 1e-12);
+        CHECK_NEAR(f.r.band_thickness_max[j], 0.2, 1e-12); /* slabs 0.2 thick */
+        CHECK_NEAR(f.r.band_thickness_mean[j], 0.2, 1e-12);
+        CHECK(SVAM_LAYERS_BAND_MATERIAL(j) == (j % 2 ? 2 : 1));
+    }
     CHECK_NEAR(f.r.volume[0], 0.6, 1e-12);
     CHECK_NEAR(f.r.volume[1], 0.4, 1e-12);
     fx_done(&f);

@@ -117,8 +117,10 @@ svam_status svam_fem_pcg(svam_ctx *ctx, const svam_csr *A, const double *b, doub
 /* Solve -∇²u = 0 (P1) with Dirichlet values: vertex i is fixed where is_dirichlet[i] != 0.
  *   is_dirichlet: #nv uint8; u: #nv doubles, in: the Dirichlet values (free entries are
  *   ignored unless opt->use_initial_guess), out: the solution (Dirichlet entries unchanged).
- * The Dirichlet unknowns are eliminated (free unknowns renumbered in increasing vertex
- * order, known values moved to the right-hand side) so the system is SPD. A free vertex
+ * The Dirichlet unknowns are eliminated (known values moved to the right-hand side) so the
+ * system is SPD; internally the free unknowns are numbered along a Morton curve of their
+ * coordinates (cache locality whatever the mesher's vertex order), u is returned in the
+ * caller's numbering. The solution depends only on the geometry, not on the vertex order. A free vertex
  * used by no tet is not an unknown: it gets u = 0. Every connected piece of the mesh must
  * contain a Dirichlet vertex (otherwise the system is singular and the solve may fail).
  * opt may be NULL (defaults), rep may be NULL.

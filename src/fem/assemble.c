@@ -190,7 +190,8 @@ static void count_row(const asm_job *j, uint32_t v, uint32_t *mark)
     j->count[row_of(j->map, v)] = c;
 }
 
-/* Neighbours of v (v included), sorted; pos[w] gives w's slot. Returns the count. */
+/* Neighbours of v (v included), sorted by their row number (vertices outside the system
+ * last); pos[w] gives w's slot. Returns the count. */
 static size_t gather_row(const asm_job *j, uint32_t v, uint32_t *pos, uint32_t *list)
 {
     const uint32_t *T = j->m->T;
@@ -209,8 +210,8 @@ static size_t gather_row(const asm_job *j, uint32_t v, uint32_t *pos, uint32_t *
     if (len == 0)
         list[len++] = v; /* a vertex in no tet: just its (zero) diagonal */
     for (a = 1; a < len; a++) {
-        uint32_t w = list[a];
-        for (b = a; b > 0 && list[b - 1] > w; b--)
+        uint32_t w = list[a], kw = row_of(j->map, w);
+        for (b = a; b > 0 && row_of(j->map, list[b - 1]) > kw; b--)
             list[b] = list[b - 1];
         list[b] = w;
     }

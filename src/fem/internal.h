@@ -97,6 +97,11 @@ svam_status svam__assemble(svam_ctx *ctx, svam__team *team, const svam_tetmesh *
                            svam_csr *K);
 svam_status svam__check_mesh(svam_ctx *ctx, const svam_tetmesh *m);
 
+/* order.c: renumber the vertices with map[v] != NONE (in: any value but NONE) 0..n-1 along
+ * a Morton curve of their coordinates; *nfree = n. */
+svam_status svam__morton_number(svam_ctx *ctx, const svam_tetmesh *m, uint32_t *map,
+                                size_t *nfree);
+
 /* ---- preconditioners (precond.c, amg.c) ---------------------------------------------- */
 typedef struct svam__amg svam__amg;
 svam_status svam__amg_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A,

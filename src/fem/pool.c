@@ -6,6 +6,25 @@
 #include <time.h>
 
 #define SVAM__MAX_THREADS 64
+/* Before sleeping on a condition variable a member polls for a short while: a parallel
+ * region of PCG lasts a few hundred microseconds, a futex wake-up costs tens of them. */
+#define SVAM__SPIN 1000
+
+#if defined(__GNUC__)
+#define LOAD(p) __atomic_load_n((p), __ATOMIC_ACQUIRE)
+#define STORE(p, v) __atomic_store_n((p), (v), __ATOMIC_RELEASE)
+#if defined(__x86_64__) || defined(__i386__)
+#define RELAX() __builtin_ia32_pause()
+#else
+#define RELAX() ((void)0)
+#endif
+#define CAN_SPIN 1
+#else
+#define LOAD(p) (*(p))
+#define STORE(p, v) (*(p) = (v))
+#define RELAX() ((void)0)
+#define CAN_SPIN 0
+#endif
 
 struct svam__team {
     int n;                 /* members including the caller */
@@ -15,7 +34,7 @@ struct svam__team {
     pthread_cond_t go;
     pthread_cond_t done;
     unsigned long generation;
-    int pending;
+    unsigned long pending;
     int quit;
     int sync_ready;        /* mutex and conditions initialised */
     svam__team_fn fn;
@@ -26,6 +45,17 @@ struct svam__team {
     } member[SVAM__MAX_THREADS];
 };
 
+/* Poll *p until it differs from old (or quit is set), at most SVAM__SPIN times. */
+static void spin_while_equal(const unsigned long *p, unsigned long old, const int *quit)
+{
+    int i;
+    for (i = 0; CAN_SPIN && i < SVAM__SPIN; i++) {
+        if (LOAD(p) != old || LOAD(quit))
+            return;
+        RELAX();
+    }
+}
+
 static void *team_worker(void *p)
 {
     struct svam__member *me = (struct svam__member *)p;
@@ -34,20 +64,22 @@ static void *team_worker(void *p)
     for (;;) {
         svam__team_fn fn;
         void *arg;
+        spin_while_equal(&t->generation, seen, &t->quit);
         pthread_mutex_lock(&t->mu);
-        while (t->generation == seen && !t->quit)
+        while (LOAD(&t->generation) == seen && !LOAD(&t->quit))
             pthread_cond_wait(&t->go, &t->mu);
-        if (t->quit) {
+        if (LOAD(&t->quit)) {
             pthread_mutex_unlock(&t->mu);
             return NULL;
         }
-        seen = t->generation;
+        seen = LOAD(&t->generation);
         fn = t->fn;
         arg = t->arg;
         pthread_mutex_unlock(&t->mu);
         fn(arg, me->tid);
         pthread_mutex_lock(&t->mu);
-        if (--t->pending == 0)
+        STORE(&t->pending, LOAD(&t->pending) - 1);
+        if (LOAD(&t->pending) == 0)
             pthread_cond_signal(&t->done);
         pthread_mutex_unlock(&t->mu);
     }
@@ -95,7 +127,7 @@ void svam__team_destroy(svam_ctx *ctx, svam__team *t)
         return;
     if (t->sync_ready) {
         pthread_mutex_lock(&t->mu);
-        t->quit = 1;
+        STORE(&t->quit, 1);
         pthread_cond_broadcast(&t->go);
         pthread_mutex_unlock(&t->mu);
         for (i = 1; i <= t->started; i++)
@@ -121,13 +153,18 @@ void svam__team_run(svam__team *t, svam__team_fn fn, void *arg)
     pthread_mutex_lock(&t->mu);
     t->fn = fn;
     t->arg = arg;
-    t->pending = t->n - 1;
-    t->generation++;
+    STORE(&t->pending, (unsigned long)(t->n - 1));
+    STORE(&t->generation, LOAD(&t->generation) + 1);
     pthread_cond_broadcast(&t->go);
     pthread_mutex_unlock(&t->mu);
     fn(arg, 0);
+    {
+        int i;
+        for (i = 0; CAN_SPIN && i < SVAM__SPIN && LOAD(&t->pending) != 0; i++)
+            RELAX();
+    }
     pthread_mutex_lock(&t->mu);
-    while (t->pending > 0)
+    while (LOAD(&t->pending) > 0)
         pthread_cond_wait(&t->done, &t->mu);
     pthread_mutex_unlock(&t->mu);
 }

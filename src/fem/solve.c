@@ -285,12 +285,13 @@ svam_status svam_fem_pcg(svam_ctx *ctx, const svam_csr *A, const double *b, doub
 
 /* ---- Laplace with Dirichlet elimination ---------------------------------------------- */
 
-/* map[v] = free unknown index of v, or NONE for Dirichlet vertices and vertices in no
- * tet. Out-of-range tet indices are skipped here; assembly reports them. */
+/* map[v] = free unknown index of v (Morton order), or NONE for Dirichlet vertices and
+ * vertices in no tet. Out-of-range tet indices are skipped here; assembly reports them. */
 static svam_status free_map(svam_ctx *ctx, const svam_tetmesh *m, const uint8_t *fixed,
                             uint32_t **map_out, size_t *nfree)
 {
-    size_t v, k, n = 0;
+    size_t v, k;
+    svam_status st;
     uint32_t *map = (uint32_t *)svam__malloc_array(ctx, m->nv ? m->nv : 1, sizeof(uint32_t));
     *map_out = NULL;
     if (!map)
@@ -301,12 +302,14 @@ static svam_status free_map(svam_ctx *ctx, const svam_tetmesh *m, const uint8_t 
         if (m->T[k] < m->nv)
             map[m->T[k]] = 0; /* used */
     for (v = 0; v < m->nv; v++)
-        if (map[v] == 0 && !fixed[v])
-            map[v] = (uint32_t)n++;
-        else
+        if (map[v] != 0 || fixed[v])
             map[v] = SVAM__NONE;
+    st = svam__morton_number(ctx, m, map, nfree);
+    if (st) {
+        svam__free(ctx, map);
+        return st;
+    }
     *map_out = map;
-    *nfree = n;
     return SVAM_OK;
 }
 

@@ -274,6 +274,8 @@ TEST(cells_reject_overlapping_and_too_close_components)
     CHECK(strstr(ctx.message, "components 0 and 1") != NULL);
     CHECK(strstr(ctx.message, "too close") != NULL);
     /* automatic spacing adapts to the gap */
+    free_meshes(comp + 1, 1);
+    box_mesh(1.2, 0.3, 0.2, 1, 1, 1, &comp[1]);
     CHECK_MSG(svam_voronoi_cells(&ctx, comp, 2, NULL, &cells) == SVAM_OK, "%s", ctx.message);
     if (cells.nt)
         check_cells(&cells, comp, 2);

@@ -344,6 +344,40 @@ TEST(delaunay_allocation_failures_leak_nothing)
     free(P);
 }
 
+TEST(delaunay_equals_tetgen_on_points_in_general_position)
+{
+    size_t n = 2000, i;
+    double *P = malloc(3 * n * sizeof *P);
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_delaunay d;
+    svam_tetmesh tm;
+    rng_state = 777;
+    for (i = 0; i < 3 * n; i++)
+        P[i] = urand() * 10.0 - 3.0;
+    test_ctx_init(&ctx, &ta);
+    CHECK_STATUS(svam_delaunay3d(&ctx, P, n, NULL, &d), SVAM_OK);
+    memset(&tm, 0, sizeof tm);
+    if (!svam_tet_available()) {
+        CHECK_STATUS(svam_tet_delaunay(&ctx, P, n, &tm), SVAM_E_UNSUPPORTED);
+    } else {
+        CHECK_MSG(svam_tet_delaunay(&ctx, P, n, &tm) == SVAM_OK, "%s", ctx.message);
+        CHECK_MSG(tm.nt == d.nt, "tetgen %zu tets, svam %zu", tm.nt, d.nt);
+        CHECK(tm.nv >= n);
+        if (tm.nt == d.nt && tm.nv >= n) {
+            uint32_t *a = canonical_tets(d.T, d.nt), *b = canonical_tets(tm.T, tm.nt);
+            /* no duplicates: vertex ids are input indices in both */
+            CHECK(memcmp(a, b, 4 * d.nt * sizeof *a) == 0);
+            free(a);
+            free(b);
+        }
+    }
+    svam_tetmesh_free(&ctx, &tm);
+    svam_delaunay_free(&ctx, &d);
+    CHECK_NO_LEAKS(&ta);
+    free(P);
+}
+
 #include "test_cells.inc"
 
 static const test_case cases[] = {
@@ -354,6 +388,7 @@ static const test_case cases[] = {
     T(delaunay_duplicates_are_merged_and_reported),
     T(delaunay_rejects_coplanar_and_too_few_points),
     T(delaunay_allocation_failures_leak_nothing),
+    T(delaunay_equals_tetgen_on_points_in_general_position),
     CELL_CASES,
 };
 

@@ -45,9 +45,12 @@ extern "C" {
  * {xmin, ymin, zmin, xmax, ymax, zmax}. With no triangles: all six zero. */
 void svam_mesh_bbox(const svam_mesh *m, double bbox[6]);
 
-/* Signed volume Σ det[a, b, c]/6 (see the sign convention above), summed with
- * compensated (Neumaier) summation of terms taken relative to the bbox centre, so that a
- * closed mesh far from the origin loses no precision. Meaningful for closed meshes. */
+/* Signed volume Σ det[a, b, c]/6 over the triangles (about the origin; see the sign
+ * convention above). The sum of the determinants is EXACT, rounded once (then divided by
+ * 6), so it does not depend on triangle order, position or cancellation, when every
+ * coordinate is 0 or of magnitude within 2^-300..2^300; otherwise Neumaier-compensated
+ * terms about the bbox centre. Meaningful for closed meshes (for open ones it depends on
+ * the origin). About 0.4 s per million triangles. */
 double svam_mesh_volume(const svam_mesh *m);
 
 typedef struct svam_diagnose_options {
@@ -81,7 +84,7 @@ typedef struct svam_mesh_report {
                                      shell's signed volume has the sign its nesting calls
                                      for: positive when inside an even number of the other
                                      shells (exact ray parity), negative when odd. */
-    double volume;                /* signed volume (svam_mesh_volume) */
+    double volume;                /* signed volume, as svam_mesh_volume */
     double bbox[6];               /* svam_mesh_bbox */
     /* First offenders (input indices, SVAM_NONE when there is none). "First" is in a
      * deterministic order: edges by welded vertex ids, triangles by index. */

@@ -109,6 +109,35 @@ static svam_status shell_boxes(svam_ctx *ctx, const svam_mesh *m, const svam__to
     return SVAM_OK;
 }
 
+svam_status svam__group_by_shell(svam_ctx *ctx, const svam__topo *tp, uint32_t **start_out,
+                                 uint32_t **tri_out)
+{
+    size_t s, t, ns = tp->nshells;
+    uint32_t *start = (uint32_t *)svam__calloc(ctx, ns + 1, sizeof *start);
+    uint32_t *tri = (uint32_t *)svam__malloc_array(ctx, tp->nt, sizeof *tri);
+    *start_out = *tri_out = NULL;
+    if (!start || !tri) {
+        svam__free(ctx, start);
+        svam__free(ctx, tri);
+        return svam__nomem(ctx, "shells");
+    }
+    /* counting sort: keeps triangle order inside each shell */
+    for (t = 0; t < tp->nt; t++)
+        if (tp->shell[t] != SVAM_NONE)
+            start[tp->shell[t] + 1]++;
+    for (s = 0; s < ns; s++)
+        start[s + 1] += start[s];
+    for (t = 0; t < tp->nt; t++)
+        if (tp->shell[t] != SVAM_NONE)
+            tri[start[tp->shell[t]]++] = (uint32_t)t;
+    for (s = ns; s > 0; s--)
+        start[s] = start[s - 1];
+    start[0] = 0;
+    *start_out = start;
+    *tri_out = tri;
+    return SVAM_OK;
+}
+
 typedef struct parity_query {
     const svam_mesh *m;
     const svam__topo *tp;
@@ -140,32 +169,16 @@ svam_status svam__shell_parity(svam_ctx *ctx, const svam_mesh *m, const svam__to
 {
     double *bb = NULL;
     uint32_t *start, *tri;
-    size_t s, t, ns = tp->nshells;
+    size_t s, ns = tp->nshells;
     svam__bvh bvh;
     parity_query q;
     svam_status st;
     memset(par, 0, ns);
     if (ns < 2)
         return SVAM_OK;
-    start = (uint32_t *)svam__calloc(ctx, ns + 1, sizeof *start);
-    tri = (uint32_t *)svam__malloc_array(ctx, tp->nt, sizeof *tri);
-    if (!start || !tri) {
-        svam__free(ctx, start);
-        svam__free(ctx, tri);
-        return svam__nomem(ctx, "shell nesting");
-    }
-    /* triangles grouped by shell (counting sort keeps triangle order) */
-    for (t = 0; t < tp->nt; t++)
-        if (tp->shell[t] != SVAM_NONE)
-            start[tp->shell[t] + 1]++;
-    for (s = 0; s < ns; s++)
-        start[s + 1] += start[s];
-    for (t = 0; t < tp->nt; t++)
-        if (tp->shell[t] != SVAM_NONE)
-            tri[start[tp->shell[t]]++] = (uint32_t)t;
-    for (s = ns; s > 0; s--)
-        start[s] = start[s - 1];
-    start[0] = 0;
+    st = svam__group_by_shell(ctx, tp, &start, &tri);
+    if (st != SVAM_OK)
+        return st;
     st = shell_boxes(ctx, m, tp, &bb);
     if (st == SVAM_OK)
         st = svam__bvh_build(ctx, bb, ns, &bvh);
@@ -443,58 +456,96 @@ static svam_status count_intersections(svam_ctx *ctx, const svam_mesh *m, const 
     return st;
 }
 
-static void shell_volumes(const svam_mesh *m, const svam__topo *tp, const double *bb,
-                          double *vol)
+/* compensated fallback: terms about the bbox centre (coordinates out of exact range) */
+static void shell_volumes_compensated(const svam_mesh *m, const svam__topo *tp, double *vol)
 {
-    double o[3];
-    size_t t;
+    double bb[6], o[3], *sum = vol + tp->nshells; /* #ns×2 scratch after the results */
+    size_t t, s;
     int k;
+    svam_mesh_bbox(m, bb);
     for (k = 0; k < 3; k++)
         o[k] = 0.5 * (bb[k] + bb[k + 3]);
+    memset(sum, 0, 2 * tp->nshells * sizeof *sum);
     for (t = 0; t < tp->nt; t++) {
         const uint32_t *f = m->T + 3 * t;
         if (tp->shell[t] == SVAM_NONE)
             continue;
-        svam__sum_add(vol + 2 * (size_t)tp->shell[t],
+        svam__sum_add(sum + 2 * (size_t)tp->shell[t],
                       svam__det_rel(m->V + 3 * (size_t)f[0], m->V + 3 * (size_t)f[1],
                                     m->V + 3 * (size_t)f[2], o));
     }
+    for (s = 0; s < tp->nshells; s++)
+        vol[s] = (sum[2 * s] + sum[2 * s + 1]) / 6.0;
+}
+
+svam_status svam__shell_volumes(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
+                                double *vol, double *total)
+{
+    uint32_t *start, *tri;
+    svam__xsum all, one;
+    size_t s, i;
+    svam_status st;
+    if (!svam__exact_range(m)) {
+        double *tmp = (double *)svam__malloc_array(ctx, 3 * tp->nshells, sizeof *tmp);
+        if (!tmp)
+            return svam__nomem(ctx, "shell volumes");
+        shell_volumes_compensated(m, tp, tmp);
+        memcpy(vol, tmp, tp->nshells * sizeof *vol);
+        svam__free(ctx, tmp);
+        if (total)
+            *total = svam_mesh_volume(m);
+        return SVAM_OK;
+    }
+    st = svam__group_by_shell(ctx, tp, &start, &tri);
+    if (st != SVAM_OK)
+        return st;
+    /* combinatorially degenerate triangles have two equal rows: their exact det is 0,
+     * so the shells' exact sums add up to the whole mesh's */
+    svam__xsum_init(&all);
+    for (s = 0; s < tp->nshells; s++) {
+        svam__xsum_init(&one);
+        for (i = start[s]; i < start[s + 1]; i++) {
+            const uint32_t *f = m->T + 3 * (size_t)tri[i];
+            svam__xsum_add_det(&one, m->V + 3 * (size_t)f[0], m->V + 3 * (size_t)f[1],
+                               m->V + 3 * (size_t)f[2]);
+        }
+        vol[s] = svam__xsum_round(&one) / 6.0;
+        svam__xsum_merge(&all, &one);
+    }
+    if (total)
+        *total = svam__xsum_round(&all) / 6.0;
+    svam__free(ctx, start);
+    svam__free(ctx, tri);
+    return SVAM_OK;
 }
 
 svam_status svam__shell_signs(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
-                              const unsigned char *open, int *sign_ok, uint32_t *first_bad)
+                              const unsigned char *open, const double *vol, int *sign_ok,
+                              uint32_t *first_bad)
 {
-    double bb[6], *vol;
     unsigned char *closed, *par;
     size_t s, t, ns = tp->nshells;
     svam_status st;
     *first_bad = SVAM_NONE;
-    vol = (double *)svam__calloc(ctx, 2 * ns, sizeof *vol);
     closed = (unsigned char *)svam__malloc_array(ctx, ns, 1);
     par = (unsigned char *)svam__malloc_array(ctx, ns, 1);
-    if (!vol || !closed || !par) {
-        svam__free(ctx, vol);
+    if (!closed || !par) {
         svam__free(ctx, closed);
         svam__free(ctx, par);
         return svam__nomem(ctx, "shell orientation");
     }
     for (s = 0; s < ns; s++)
         closed[s] = !open[s];
-    svam_mesh_bbox(m, bb);
-    shell_volumes(m, tp, bb, vol);
     st = svam__shell_parity(ctx, m, tp, closed, par);
     if (st == SVAM_OK) {
         for (s = 0; s < ns; s++) {
-            double v = vol[2 * s] + vol[2 * s + 1];
-            if (par[s])
-                v = -v;
+            double v = par[s] ? -vol[s] : vol[s];
             sign_ok[s] = v > 0 ? 1 : v < 0 ? -1 : 0;
         }
         for (t = 0; t < tp->nt && *first_bad == SVAM_NONE; t++)
             if (tp->shell[t] != SVAM_NONE && sign_ok[tp->shell[t]] != 1)
                 *first_bad = (uint32_t)t;
     }
-    svam__free(ctx, vol);
     svam__free(ctx, closed);
     svam__free(ctx, par);
     return st;
@@ -505,6 +556,7 @@ static svam_status diagnose_topology(svam_ctx *ctx, const svam_mesh *m, const sv
 {
     unsigned char *deg, *open, *used;
     int *sign_ok = NULL;
+    double *vol = NULL;
     size_t t, v;
     svam_status st = SVAM_OK;
     deg = (unsigned char *)svam__malloc_array(ctx, m->nt, 1);
@@ -533,12 +585,18 @@ static svam_status diagnose_topology(svam_ctx *ctx, const svam_mesh *m, const sv
     st = count_fans(ctx, tp, r);
     if (st == SVAM_OK)
         st = count_duplicates(ctx, tp, r);
+    if (st == SVAM_OK) {
+        vol = (double *)svam__malloc_array(ctx, tp->nshells, sizeof *vol);
+        st = vol ? svam__shell_volumes(ctx, m, tp, vol, &r->volume)
+                 : svam__nomem(ctx, "diagnosis");
+    }
     if (st == SVAM_OK && r->closed && r->oriented) {
         sign_ok = (int *)svam__malloc_array(ctx, tp->nshells, sizeof *sign_ok);
         if (!sign_ok)
             st = svam__nomem(ctx, "diagnosis");
         else
-            st = svam__shell_signs(ctx, m, tp, open, sign_ok, &r->first_inverted_shell_triangle);
+            st = svam__shell_signs(ctx, m, tp, open, vol, sign_ok,
+                                   &r->first_inverted_shell_triangle);
         r->outward = st == SVAM_OK && tp->nshells > 0 &&
                      r->first_inverted_shell_triangle == SVAM_NONE;
     }
@@ -554,6 +612,7 @@ done:
     svam__free(ctx, open);
     svam__free(ctx, used);
     svam__free(ctx, sign_ok);
+    svam__free(ctx, vol);
     return st;
 }
 
@@ -574,7 +633,6 @@ svam_status svam_mesh_diagnose(svam_ctx *ctx, const svam_mesh *m,
     if (st == SVAM_OK) {
         out->triangles = m->nt;
         svam_mesh_bbox(m, out->bbox);
-        out->volume = svam_mesh_volume(m);
         st = diagnose_topology(ctx, m, &tp, opt, out);
         svam__topo_free(ctx, &tp);
     }

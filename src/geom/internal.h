@@ -32,6 +32,24 @@ void svam__sum_add(double *s, double x);
 /* det[a-o, b-o, c-o] in doubles (6 × the signed volume of the tet o, a, b, c). */
 double svam__det_rel(const double *a, const double *b, const double *c, const double *o);
 
+/* Exact accumulator of sums of determinants (a Kulisch-style long fixed-point sum in
+ * 32-bit limbs covering the whole double range): order-independent and exact; rounded
+ * once at the end. Only for coordinates where svam__exact_range holds (so that Dekker's
+ * products neither overflow nor underflow). */
+#define SVAM__XSUM_LIMBS 72
+typedef struct svam__xsum {
+    int64_t limb[SVAM__XSUM_LIMBS];
+    uint32_t adds;
+} svam__xsum;
+void svam__xsum_init(svam__xsum *x);
+/* add det[a, b, c] = a · (b × c) exactly */
+void svam__xsum_add_det(svam__xsum *x, const double *a, const double *b, const double *c);
+void svam__xsum_merge(svam__xsum *dst, const svam__xsum *src);
+/* the sum, correctly rounded to a double (0.0 exactly when the sum is 0) */
+double svam__xsum_round(const svam__xsum *x);
+/* 1 if every coordinate of m is 0 or has magnitude in [2^-300, 2^300] */
+int svam__exact_range(const svam_mesh *m);
+
 /* ---- Exact weld and edge topology ---------------------------------------------------- */
 
 /* Check T's indices < nv, nv fits uint32, coordinates finite. what names the mesh in
@@ -89,14 +107,25 @@ int svam__collinear3(const double *a, const double *b, const double *c);
 svam_status svam__shell_parity(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
                                const unsigned char *closed, unsigned char *par);
 
-/* Orientation of closed shells. open[s] (#nshells) marks shells with a boundary edge.
- * sign_ok[s] = 1 when shell s's signed volume has the sign its nesting parity asks for
- * (> 0 when inside an even number of other closed shells, < 0 when odd), -1 when it has
- * the opposite sign (flipping the shell fixes it), 0 when the volume is zero. Open shells
- * get whatever their volume says and should be judged by the caller. first_bad: lowest
- * triangle of a shell with sign_ok != 1, or SVAM_NONE. */
+/* Triangles grouped by shell: shell s has tri[start[s]..start[s+1]) in triangle order.
+ * start is #nshells+1, tri #nt (cdeg triangles are in no shell); both allocated. */
+svam_status svam__group_by_shell(svam_ctx *ctx, const svam__topo *tp, uint32_t **start,
+                                 uint32_t **tri);
+
+/* Signed volume of every shell (vol, #nshells) and of the whole mesh (total, may be
+ * NULL): exact sums rounded once when svam__exact_range(m), else compensated. */
+svam_status svam__shell_volumes(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
+                                double *vol, double *total);
+
+/* Orientation of closed shells. open[s] (#nshells) marks shells with a boundary edge;
+ * vol from svam__shell_volumes. sign_ok[s] = 1 when shell s's signed volume has the sign
+ * its nesting parity asks for (> 0 when inside an even number of other closed shells,
+ * < 0 when odd), -1 when it has the opposite sign (flipping the shell fixes it), 0 when
+ * the volume is zero. Open shells get whatever their volume says and should be judged by
+ * the caller. first_bad: lowest triangle of a shell with sign_ok != 1, or SVAM_NONE. */
 svam_status svam__shell_signs(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
-                              const unsigned char *open, int *sign_ok, uint32_t *first_bad);
+                              const unsigned char *open, const double *vol, int *sign_ok,
+                              uint32_t *first_bad);
 
 /* dup_of[t] (#nt) = the earliest triangle with the same welded vertex set as t, or
  * SVAM_NONE when t is the first of its set (or combinatorially degenerate). */

@@ -67,19 +67,179 @@ double svam__det_rel(const double *a, const double *b, const double *c, const do
     return ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx);
 }
 
+/* ---- exact sums of determinants -------------------------------------------------- */
+
+#define XSUM_MIN_EXP (-1120) /* weight of limb 0's lowest bit: below every double */
+#define XSUM_LIMB_BITS 32
+#define XSUM_MASK 0xFFFFFFFFu
+#define XSUM_RENORM (1u << 24) /* adds between carry propagations: limbs stay < 2^57 */
+
+void svam__xsum_init(svam__xsum *x) { memset(x, 0, sizeof *x); }
+
+/* carry propagation: every limb but the top one into [0, 2^32) */
+static void xsum_normalize(svam__xsum *x)
+{
+    int i;
+    for (i = 0; i < SVAM__XSUM_LIMBS - 1; i++) {
+        int64_t c = x->limb[i] / ((int64_t)1 << XSUM_LIMB_BITS);
+        int64_t r = x->limb[i] - c * ((int64_t)1 << XSUM_LIMB_BITS);
+        if (r < 0)
+            r += (int64_t)1 << XSUM_LIMB_BITS, c--;
+        x->limb[i] = r;
+        x->limb[i + 1] += c;
+    }
+    x->adds = 0;
+}
+
+/* add a finite double exactly: its 53-bit integer significand spread over three limbs */
+static void xsum_add(svam__xsum *x, double d)
+{
+    uint64_t b, m, lo, rest;
+    int e, p, idx, off;
+    memcpy(&b, &d, sizeof b);
+    e = (int)((b >> 52) & 0x7FF);
+    if (d == 0.0)
+        return;
+    m = (b & (((uint64_t)1 << 52) - 1)) | (e ? (uint64_t)1 << 52 : 0);
+    p = (e ? e : 1) - 1075 - XSUM_MIN_EXP;
+    idx = p / XSUM_LIMB_BITS;
+    off = p % XSUM_LIMB_BITS;
+    lo = (m << off) & XSUM_MASK;
+    rest = off ? m >> (XSUM_LIMB_BITS - off) : m >> XSUM_LIMB_BITS;
+    if (b >> 63) {
+        x->limb[idx] -= (int64_t)lo;
+        x->limb[idx + 1] -= (int64_t)(rest & XSUM_MASK);
+        x->limb[idx + 2] -= (int64_t)(rest >> XSUM_LIMB_BITS);
+    } else {
+        x->limb[idx] += (int64_t)lo;
+        x->limb[idx + 1] += (int64_t)(rest & XSUM_MASK);
+        x->limb[idx + 2] += (int64_t)(rest >> XSUM_LIMB_BITS);
+    }
+    if (++x->adds == XSUM_RENORM)
+        xsum_normalize(x);
+}
+
+/* Veltkamp split and Dekker's product: a·b = *hi + *lo exactly (no FMA contraction: the
+ * build uses -ffp-contract=off) */
+static void two_product(double a, double b, double *hi, double *lo)
+{
+    const double split = 134217729.0; /* 2^27 + 1 */
+    double p = a * b, ca = split * a, cb = split * b;
+    double ahi = ca - (ca - a), alo = a - ahi, bhi = cb - (cb - b), blo = b - bhi;
+    *hi = p;
+    *lo = alo * blo - (((p - ahi * bhi) - alo * bhi) - ahi * blo);
+}
+
+/* add sign·a·b·c exactly */
+static void xsum_add_product3(svam__xsum *x, double a, double b, double c, int sign)
+{
+    double p, e, q[4];
+    int k;
+    two_product(a, b, &p, &e);
+    two_product(p, c, &q[0], &q[1]);
+    two_product(e, c, &q[2], &q[3]);
+    for (k = 0; k < 4; k++)
+        xsum_add(x, sign > 0 ? q[k] : -q[k]);
+}
+
+void svam__xsum_add_det(svam__xsum *x, const double *a, const double *b, const double *c)
+{
+    xsum_add_product3(x, a[0], b[1], c[2], 1);
+    xsum_add_product3(x, a[0], b[2], c[1], -1);
+    xsum_add_product3(x, a[1], b[0], c[2], -1);
+    xsum_add_product3(x, a[1], b[2], c[0], 1);
+    xsum_add_product3(x, a[2], b[0], c[1], 1);
+    xsum_add_product3(x, a[2], b[1], c[0], -1);
+}
+
+void svam__xsum_merge(svam__xsum *dst, const svam__xsum *src)
+{
+    svam__xsum s = *src;
+    int i;
+    xsum_normalize(&s);
+    xsum_normalize(dst);
+    for (i = 0; i < SVAM__XSUM_LIMBS; i++)
+        dst->limb[i] += s.limb[i];
+    xsum_normalize(dst);
+}
+
+static int top_bit(uint64_t v)
+{
+    int n = -1;
+    while (v) {
+        v >>= 1;
+        n++;
+    }
+    return n;
+}
+
+double svam__xsum_round(const svam__xsum *src)
+{
+    svam__xsum x = *src;
+    int i, h, lead, neg;
+    uint64_t v, sticky = 0, l1, l2;
+    xsum_normalize(&x);
+    neg = x.limb[SVAM__XSUM_LIMBS - 1] < 0;
+    if (neg) { /* magnitude: negate and normalise again */
+        for (i = 0; i < SVAM__XSUM_LIMBS; i++)
+            x.limb[i] = -x.limb[i];
+        xsum_normalize(&x);
+    }
+    for (h = SVAM__XSUM_LIMBS - 1; h >= 0 && x.limb[h] == 0; h--)
+        ;
+    if (h < 0)
+        return 0.0;
+    /* the 64 bits below the leading one, the rest folded into a sticky bit, then one
+     * correctly rounded conversion */
+    lead = top_bit((uint64_t)x.limb[h]);
+    l1 = h >= 1 ? (uint64_t)x.limb[h - 1] : 0;
+    l2 = h >= 2 ? (uint64_t)x.limb[h - 2] : 0;
+    v = ((uint64_t)x.limb[h] << (63 - lead)) | (l1 << (31 - lead)) | (l2 >> (lead + 1));
+    sticky = l2 & ((((uint64_t)1) << (lead + 1)) - 1);
+    for (i = h - 3; i >= 0 && !sticky; i--)
+        sticky = (uint64_t)x.limb[i];
+    if (sticky)
+        v |= 1;
+    {
+        double r = ldexp((double)v, XSUM_LIMB_BITS * (h - 2) + XSUM_MIN_EXP + lead + 1);
+        return neg ? -r : r;
+    }
+}
+
+int svam__exact_range(const svam_mesh *m)
+{
+    size_t i;
+    for (i = 0; i < 3 * m->nv; i++) {
+        double a = fabs(m->V[i]);
+        if (a != 0.0 && !(a >= 0x1p-300 && a <= 0x1p300))
+            return 0;
+    }
+    return 1;
+}
+
 double svam_mesh_volume(const svam_mesh *m)
 {
     double bb[6], o[3];
     double s[2] = {0.0, 0.0};
     size_t t;
     int k;
+    if (svam__exact_range(m)) {
+        svam__xsum x;
+        svam__xsum_init(&x);
+        for (t = 0; t < m->nt; t++) {
+            const uint32_t *f = m->T + 3 * t;
+            svam__xsum_add_det(&x, m->V + 3 * (size_t)f[0], m->V + 3 * (size_t)f[1],
+                               m->V + 3 * (size_t)f[2]);
+        }
+        return svam__xsum_round(&x) / 6.0;
+    }
     svam_mesh_bbox(m, bb);
     for (k = 0; k < 3; k++)
         o[k] = 0.5 * (bb[k] + bb[k + 3]);
     for (t = 0; t < m->nt; t++) {
         const uint32_t *f = m->T + 3 * t;
         svam__sum_add(s, svam__det_rel(m->V + 3 * (size_t)f[0], m->V + 3 * (size_t)f[1],
-                                 m->V + 3 * (size_t)f[2], o));
+                                       m->V + 3 * (size_t)f[2], o));
     }
     return (s[0] + s[1]) / 6.0;
 }

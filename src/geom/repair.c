@@ -437,17 +437,21 @@ static svam_status orient_outward(svam_ctx *ctx, work *w, const svam__topo *tp,
 {
     unsigned char *open = (unsigned char *)svam__calloc(ctx, tp->nshells, 1);
     int *sign = (int *)svam__malloc_array(ctx, tp->nshells, sizeof *sign);
+    double *vol = (double *)svam__malloc_array(ctx, tp->nshells, sizeof *vol);
     svam_mesh m = as_mesh(w);
     uint32_t first_bad;
     size_t s, t;
     svam_status st;
-    if (!open || !sign) {
+    if (!open || !sign || !vol) {
         svam__free(ctx, open);
         svam__free(ctx, sign);
+        svam__free(ctx, vol);
         return svam__nomem(ctx, "repair");
     }
     unjudgeable_shells(w, tp, open);
-    st = svam__shell_signs(ctx, &m, tp, open, sign, &first_bad);
+    st = svam__shell_volumes(ctx, &m, tp, vol, NULL);
+    if (st == SVAM_OK)
+        st = svam__shell_signs(ctx, &m, tp, open, vol, sign, &first_bad);
     if (st == SVAM_OK) {
         for (s = 0; s < tp->nshells; s++) {
             if (open[s] || sign[s] == 0)
@@ -463,6 +467,7 @@ static svam_status orient_outward(svam_ctx *ctx, work *w, const svam__topo *tp,
     }
     svam__free(ctx, open);
     svam__free(ctx, sign);
+    svam__free(ctx, vol);
     return st;
 }
 

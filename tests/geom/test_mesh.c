@@ -61,6 +61,60 @@ TEST(mesh_volume_is_exact_far_from_the_origin)
     gen_cube(&g, 1e9 + 0.5, -3e9, 7e8, 2, 0);
     CHECK(svam_mesh_volume(&g.m) == 8.0);
     gen_free(&g);
+    /* coordinates below the exact range (2^-300) take the compensated path */
+    gen_init(&g);
+    gen_cube(&g, 0, 0, 0, 0x1p-310, 0);
+    CHECK(svam_mesh_volume(&g.m) == 0x1p-930);
+    gen_free(&g);
+    /* inverting every triangle negates the exact sum: the rounding is symmetric */
+    {
+        gen_mesh h;
+        double v;
+        gen_init(&g);
+        gen_init(&h);
+        gen_cube(&g, 0.1, 0.2, 0.3, 0.7, 0);
+        gen_cube(&h, 0.1, 0.2, 0.3, 0.7, 1);
+        v = svam_mesh_volume(&g.m);
+        CHECK(v == -svam_mesh_volume(&h.m) && fabs(v - 0.343) < 1e-15);
+        gen_free(&h);
+        gen_free(&g);
+    }
+}
+
+/* tetrahedron (o, o+x, o+y, o+z), outward */
+static void gen_tet(gen_mesh *g, double ox, double oy, double oz)
+{
+    uint32_t a = gen_vertex(g, ox, oy, oz), b = gen_vertex(g, ox + 1, oy, oz);
+    uint32_t c = gen_vertex(g, ox, oy + 1, oz), d = gen_vertex(g, ox, oy, oz + 1);
+    gen_triangle(g, a, c, b);
+    gen_triangle(g, a, b, d);
+    gen_triangle(g, a, d, c);
+    gen_triangle(g, b, c, d);
+}
+
+TEST(mesh_volume_is_the_exactly_rounded_sum_despite_cancellation)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    gen_init(&g);
+    /* two unit tets 2^41 apart on either side of the origin: each determinant is about
+     * 2^123 and they cancel down to 1 per tet; about the bbox centre (the origin) doubles
+     * would lose everything */
+    gen_tet(&g, 0x1p40, 0x1p40, 0x1p40);
+    gen_tet(&g, -0x1p40, -0x1p40, -0x1p40);
+    CHECK(svam_mesh_volume(&g.m) == 2.0 / 6.0);
+    r = diagnose_ok(&g.m);
+    CHECK(r.volume == 2.0 / 6.0 && r.outward && r.shells == 2);
+    /* a shell's sign is decided exactly as well: invert the second tet */
+    {
+        uint32_t x = g.m.T[3 * 4 + 1];
+        size_t t;
+        for (t = 4; t < 8; t++)
+            x = g.m.T[3 * t + 1], g.m.T[3 * t + 1] = g.m.T[3 * t + 2], g.m.T[3 * t + 2] = x;
+    }
+    r = diagnose_ok(&g.m);
+    CHECK(r.volume == 0.0 && !r.outward && r.first_inverted_shell_triangle == 4);
+    gen_free(&g);
 }
 
 TEST(mesh_open_cube_has_four_boundary_edges)
@@ -121,8 +175,9 @@ TEST(mesh_flipped_face_has_three_misoriented_edges)
     CHECK(r.self_intersections == 0);
     /* triangle 5 is (0,5,4): edges 0-4, 0-5, 4-5; the smallest is 0-4 */
     CHECK(r.first_misoriented_edge[0] == 0 && r.first_misoriented_edge[1] == 4);
-    /* 1 - 2·(1/12): the tet of the flipped triangle and the bbox centre changes sign */
-    CHECK_NEAR(r.volume, 5.0 / 6.0, 1e-15);
+    /* Σ det[a,b,c]/6 is taken about the origin, a vertex of the flipped triangle: its
+     * tetrahedron is flat, so the (meaningless for such a mesh) volume stays 1 */
+    CHECK(r.volume == 1.0);
     gen_free(&g);
 }
 
@@ -575,12 +630,14 @@ TEST(mesh_counts_are_invariant_under_rotation_and_renumbering)
             rotate(&g.m, r);
             got = diagnose_ok(&g.m);
             CHECK_MSG(same_counts(&ref, &got), "scene %d rotation %d", which, r);
-            CHECK_NEAR(got.volume, ref.volume, 1e-12);
+            if (ref.closed && ref.oriented) /* otherwise the volume depends on the origin */
+                CHECK_NEAR(got.volume, ref.volume, 1e-12);
         }
         shuffle_order(&g, 1000u + (unsigned)which);
         got = diagnose_ok(&g.m);
         CHECK_MSG(same_counts(&ref, &got), "scene %d renumbered", which);
-        CHECK_NEAR(got.volume, ref.volume, 1e-12);
+        if (ref.closed && ref.oriented) /* exact sums: bit for bit, whatever the order */
+            CHECK(got.volume == ref.volume);
         gen_free(&g);
     }
 }
@@ -1170,6 +1227,7 @@ TEST(mesh_shells_and_volume_agree_with_admesh)
 static const test_case cases[] = {
     T(mesh_cube_is_a_valid_solid_with_exact_volume),
     T(mesh_volume_is_exact_far_from_the_origin),
+    T(mesh_volume_is_the_exactly_rounded_sum_despite_cancellation),
     T(mesh_open_cube_has_four_boundary_edges),
     T(mesh_require_solid_names_the_component_and_defect),
     T(mesh_flipped_face_has_three_misoriented_edges),

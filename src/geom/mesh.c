@@ -95,61 +95,77 @@ static void xsum_normalize(svam__xsum *x)
 static void xsum_add(svam__xsum *x, double d)
 {
     uint64_t b, m, lo, rest;
-    int e, p, idx, off;
-    memcpy(&b, &d, sizeof b);
-    e = (int)((b >> 52) & 0x7FF);
+    unsigned e, p, idx, off;
+    int64_t sg;
     if (d == 0.0)
         return;
+    memcpy(&b, &d, sizeof b);
+    e = (unsigned)((b >> 52) & 0x7FF);
     m = (b & (((uint64_t)1 << 52) - 1)) | (e ? (uint64_t)1 << 52 : 0);
-    p = (e ? e : 1) - 1075 - XSUM_MIN_EXP;
+    p = (e ? e : 1u) + (unsigned)(-1075 - XSUM_MIN_EXP);
     idx = p / XSUM_LIMB_BITS;
     off = p % XSUM_LIMB_BITS;
     lo = (m << off) & XSUM_MASK;
-    rest = off ? m >> (XSUM_LIMB_BITS - off) : m >> XSUM_LIMB_BITS;
-    if (b >> 63) {
-        x->limb[idx] -= (int64_t)lo;
-        x->limb[idx + 1] -= (int64_t)(rest & XSUM_MASK);
-        x->limb[idx + 2] -= (int64_t)(rest >> XSUM_LIMB_BITS);
-    } else {
-        x->limb[idx] += (int64_t)lo;
-        x->limb[idx + 1] += (int64_t)(rest & XSUM_MASK);
-        x->limb[idx + 2] += (int64_t)(rest >> XSUM_LIMB_BITS);
-    }
+    rest = (m >> 1) >> (XSUM_LIMB_BITS - 1 - off); /* m·2^off / 2^32, also for off = 0 */
+    sg = (b >> 63) ? -1 : 1;
+    x->limb[idx] += sg * (int64_t)lo;
+    x->limb[idx + 1] += sg * (int64_t)(rest & XSUM_MASK);
+    x->limb[idx + 2] += sg * (int64_t)(rest >> XSUM_LIMB_BITS);
     if (++x->adds == XSUM_RENORM)
         xsum_normalize(x);
 }
 
-/* Veltkamp split and Dekker's product: a·b = *hi + *lo exactly (no FMA contraction: the
- * build uses -ffp-contract=off) */
-static void two_product(double a, double b, double *hi, double *lo)
+/* Veltkamp split: a = hi + lo with 26-bit halves */
+static void split(double a, double *hi, double *lo)
 {
-    const double split = 134217729.0; /* 2^27 + 1 */
-    double p = a * b, ca = split * a, cb = split * b;
-    double ahi = ca - (ca - a), alo = a - ahi, bhi = cb - (cb - b), blo = b - bhi;
-    *hi = p;
-    *lo = alo * blo - (((p - ahi * bhi) - alo * bhi) - ahi * blo);
+    double c = 134217729.0 * a; /* 2^27 + 1 */
+    *hi = c - (c - a);
+    *lo = a - *hi;
 }
 
-/* add sign·a·b·c exactly */
-static void xsum_add_product3(svam__xsum *x, double a, double b, double c, int sign)
+/* Dekker's product of pre-split operands: a·b = p + e exactly (no FMA contraction: the
+ * build uses -ffp-contract=off) */
+static double two_product_split(double a, const double *as, double b, const double *bs,
+                                double *e)
 {
-    double p, e, q[4];
-    int k;
-    two_product(a, b, &p, &e);
-    two_product(p, c, &q[0], &q[1]);
-    two_product(e, c, &q[2], &q[3]);
-    for (k = 0; k < 4; k++)
-        xsum_add(x, sign > 0 ? q[k] : -q[k]);
+    double p = a * b;
+    *e = as[1] * bs[1] - (((p - as[0] * bs[0]) - as[1] * bs[0]) - as[0] * bs[1]);
+    return p;
+}
+
+/* add sign·a·b·c exactly (as, bs, cs: the splits of a, b, c) */
+static void xsum_add_product3(svam__xsum *x, double a, const double *as, double b,
+                              const double *bs, double c, const double *cs, double sign)
+{
+    double p, e, q0, q1, r0, r1, ps[2], es[2];
+    p = two_product_split(a, as, b, bs, &e);
+    split(p, &ps[0], &ps[1]);
+    q0 = two_product_split(p, ps, c, cs, &q1);
+    xsum_add(x, sign * q0);
+    xsum_add(x, sign * q1);
+    if (e != 0.0) {
+        split(e, &es[0], &es[1]);
+        r0 = two_product_split(e, es, c, cs, &r1);
+        xsum_add(x, sign * r0);
+        xsum_add(x, sign * r1);
+    }
 }
 
 void svam__xsum_add_det(svam__xsum *x, const double *a, const double *b, const double *c)
 {
-    xsum_add_product3(x, a[0], b[1], c[2], 1);
-    xsum_add_product3(x, a[0], b[2], c[1], -1);
-    xsum_add_product3(x, a[1], b[0], c[2], -1);
-    xsum_add_product3(x, a[1], b[2], c[0], 1);
-    xsum_add_product3(x, a[2], b[0], c[1], 1);
-    xsum_add_product3(x, a[2], b[1], c[0], -1);
+    double sa[3][2], sb[3][2], sc[3][2];
+    int k;
+    for (k = 0; k < 3; k++) {
+        split(a[k], &sa[k][0], &sa[k][1]);
+        split(b[k], &sb[k][0], &sb[k][1]);
+        split(c[k], &sc[k][0], &sc[k][1]);
+    }
+    xsum_add_product3(x, a[0], sa[0], b[1], sb[1], c[2], sc[2], 1.0);
+    xsum_add_product3(x, a[0], sa[0], b[2], sb[2], c[1], sc[1], -1.0);
+    xsum_add_product3(x, a[1], sa[1], b[0], sb[0], c[2], sc[2], -1.0);
+    xsum_add_product3(x, a[1], sa[1], b[2], sb[2], c[0], sc[0], 1.0);
+    xsum_add_product3(x, a[2], sa[2], b[0], sb[0], c[1], sc[1], 1.0);
+    xsum_add_product3(x, a[2], sa[2], b[1], sb[1], c[0], sc[0], -1.0);
 }
 
 void svam__xsum_merge(svam__xsum *dst, const svam__xsum *src)

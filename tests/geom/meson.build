@@ -37,6 +37,7 @@ module_tests += {'mesh': [test_mesh, [
   'mesh_cube_is_a_valid_solid_with_exact_volume',
   'mesh_volume_is_exact_far_from_the_origin',
   'mesh_volume_is_the_exactly_rounded_sum_despite_cancellation',
+  'mesh_volume_matches_integer_arithmetic_on_random_soups',
   'mesh_open_cube_has_four_boundary_edges',
   'mesh_require_solid_names_the_component_and_defect',
   'mesh_flipped_face_has_three_misoriented_edges',

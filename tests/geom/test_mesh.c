@@ -117,6 +117,39 @@ TEST(mesh_volume_is_the_exactly_rounded_sum_despite_cancellation)
     gen_free(&g);
 }
 
+TEST(mesh_volume_matches_integer_arithmetic_on_random_soups)
+{
+    unsigned long long state = 77;
+    int trial;
+    for (trial = 0; trial < 20; trial++) {
+        gen_mesh g;
+        long long sum = 0, c[9];
+        size_t t;
+        int k;
+        /* coordinates: integers below 2^16 scaled by 2^-trial (dyadic: exact) */
+        double scale = ldexp(1.0, -trial);
+        gen_init(&g);
+        for (t = 0; t < 1000; t++) {
+            uint32_t id[3];
+            for (k = 0; k < 9; k++) {
+                state = state * 6364136223846793005ull + 1442695040888963407ull;
+                c[k] = (long long)(state >> 47) - 65536; /* in [-2^16, 2^16) */
+            }
+            for (k = 0; k < 3; k++)
+                id[k] = gen_vertex(&g, (double)c[3 * k] * scale, (double)c[3 * k + 1] * scale,
+                                   (double)c[3 * k + 2] * scale);
+            gen_triangle(&g, id[0], id[1], id[2]);
+            sum += c[0] * (c[4] * c[8] - c[5] * c[7]) - c[1] * (c[3] * c[8] - c[5] * c[6]) +
+                   c[2] * (c[3] * c[7] - c[4] * c[6]);
+        }
+        /* the exact integer sum, rounded once, then /6 and the scale^3 (exact) */
+        CHECK_MSG(svam_mesh_volume(&g.m) == ldexp((double)sum / 6.0, -3 * trial),
+                  "trial %d: %.17g vs %.17g", trial, svam_mesh_volume(&g.m),
+                  ldexp((double)sum / 6.0, -3 * trial));
+        gen_free(&g);
+    }
+}
+
 TEST(mesh_open_cube_has_four_boundary_edges)
 {
     gen_mesh g;
@@ -1228,6 +1261,7 @@ static const test_case cases[] = {
     T(mesh_cube_is_a_valid_solid_with_exact_volume),
     T(mesh_volume_is_exact_far_from_the_origin),
     T(mesh_volume_is_the_exactly_rounded_sum_despite_cancellation),
+    T(mesh_volume_matches_integer_arithmetic_on_random_soups),
     T(mesh_open_cube_has_four_boundary_edges),
     T(mesh_require_solid_names_the_component_and_defect),
     T(mesh_flipped_face_has_three_misoriented_edges),

@@ -234,9 +234,16 @@ int svam__vtx_make(svam__vtx *v, const svam__plane *pl, int32_t i, int32_t j, in
 void svam__vtx_exact(const svam__vtx *v, const svam__plane *pl, svam__hom *out)
 {
     double n[9], m[9], d[3];
-    const svam__plane *p = &pl[v->p[0]], *q = &pl[v->p[1]], *r = &pl[v->p[2]];
-    svam__big zero;
+    const svam__plane *p, *q, *r;
     int c;
+    if (v->p[0] < 0) { /* an input grid point: h is exact */
+        for (c = 0; c < 4; c++)
+            big_i(&out->c[c], v->h[c]);
+        return;
+    }
+    p = &pl[v->p[0]];
+    q = &pl[v->p[1]];
+    r = &pl[v->p[2]];
     normals(n, p, q, r);
     d[0] = p->d;
     d[1] = q->d;
@@ -250,8 +257,6 @@ void svam__vtx_exact(const svam__vtx *v, const svam__plane *pl, svam__hom *out)
     if (svam__big_sign(&out->c[3]) < 0)
         for (c = 0; c < 4; c++)
             big_neg(&out->c[c], &out->c[c]);
-    svam__big_set(&zero, 0);
-    (void)zero;
 }
 
 int svam__side_hom(const svam__hom *h, const svam__plane *q)

@@ -5,23 +5,21 @@
 #include <stdlib.h>
 
 typedef struct face_rec {
-    uint32_t b, c;   /* the two larger vertex ids of the face */
+    uint64_t key;    /* the two larger vertex ids of the face: b·2^32 + c */
     uint32_t f;      /* 4·tet + local face */
 } face_rec;
 
 static int face_cmp(const void *pa, const void *pb)
 {
     const face_rec *x = (const face_rec *)pa, *y = (const face_rec *)pb;
-    if (x->b != y->b)
-        return x->b < y->b ? -1 : 1;
-    if (x->c != y->c)
-        return x->c < y->c ? -1 : 1;
+    if (x->key != y->key)
+        return x->key < y->key ? -1 : 1;
     return x->f < y->f ? -1 : (x->f > y->f);
 }
 
 static int face_less(const face_rec *x, const face_rec *y)
 {
-    return face_cmp(x, y) < 0;
+    return x->key < y->key || (x->key == y->key && x->f < y->f);
 }
 
 static void sort_bucket(face_rec *r, size_t n)
@@ -56,12 +54,12 @@ static svam_status match_bucket(svam_ctx *ctx, face_rec *r, size_t n, uint32_t a
     sort_bucket(r, n);
     while (i < n) {
         size_t j = i + 1;
-        while (j < n && r[j].b == r[i].b && r[j].c == r[i].c)
+        while (j < n && r[j].key == r[i].key)
             j++;
         if (j - i > 2)
             return svam__fail(ctx, SVAM_E_BAD_MESH, "layers: face (%u, %u, %u) is shared by %zu "
-                              "tets (first: tets %u and %u)", a, r[i].b, r[i].c, j - i,
-                              r[i].f / 4, r[i + 1].f / 4);
+                              "tets (first: tets %u and %u)", a, (uint32_t)(r[i].key >> 32),
+                              (uint32_t)r[i].key, j - i, r[i].f / 4, r[i + 1].f / 4);
         if (j - i == 2) {
             nb[r[i].f] = r[i + 1].f / 4;
             nb[r[i + 1].f] = r[i].f / 4;
@@ -94,15 +92,27 @@ svam_status svam_layers_tet_neighbors(svam_ctx *ctx, const svam_tetmesh *m, uint
         st = svam__nomem(ctx, "tet neighbours");
         goto done;
     }
-    for (i = 0; i < nf; i++) {
-        uint32_t s[3];
-        face_sorted(m->T + 4 * (i / 4), (int)(i & 3), s);
-        if (s[0] == s[1] || s[1] == s[2]) {
-            st = svam__fail(ctx, SVAM_E_BAD_MESH, "layers: tet %zu repeats vertex %u", i / 4,
-                            s[1]);
+    for (i = 0; i < m->nt; i++) {
+        /* Three faces contain the tet's smallest vertex; the fourth starts at the second
+         * smallest. */
+        const uint32_t *q = m->T + 4 * i;
+        uint32_t m1 = UINT32_MAX, m2 = UINT32_MAX;
+        int j;
+        for (j = 0; j < 4; j++) {
+            if (q[j] < m1) {
+                m2 = m1;
+                m1 = q[j];
+            } else if (q[j] < m2) {
+                m2 = q[j];
+            }
+        }
+        if (q[0] == q[1] || q[0] == q[2] || q[0] == q[3] || q[1] == q[2] || q[1] == q[3] ||
+            q[2] == q[3]) {
+            st = svam__fail(ctx, SVAM_E_BAD_MESH, "layers: tet %zu repeats a vertex", i);
             goto done;
         }
-        start[s[0] + 1]++;
+        start[m1 + 1] += 3;
+        start[m2 + 1] += 1;
     }
     for (i = 0; i < m->nv; i++)
         start[i + 1] += start[i];
@@ -110,8 +120,7 @@ svam_status svam_layers_tet_neighbors(svam_ctx *ctx, const svam_tetmesh *m, uint
         uint32_t s[3];
         face_rec r;
         face_sorted(m->T + 4 * (i / 4), (int)(i & 3), s);
-        r.b = s[1];
-        r.c = s[2];
+        r.key = (uint64_t)s[1] << 32 | s[2];
         r.f = (uint32_t)i;
         rec[start[s[0]]++] = r;
         nb[i] = SVAM_LAYERS_NO_TET;

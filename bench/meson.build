@@ -48,3 +48,10 @@ bench_voronoi = executable('voronoi_bench', files('voronoi_bench.c'),
   dependencies: [voronoi_dep, tet_dep, m_dep],
   link_language: tetgen_found ? 'cpp' : 'c')
 bench_programs += {'voronoi_bench': bench_voronoi}
+
+# predicates: calls/s of the exact predicates on random, grid (exact differences) and
+# cospherical (inexact differences) inputs, SoS, tri–tri (predicates_bench [millions of calls])
+bench_predicates = executable('predicates_bench', files('predicates_bench.c'),
+  include_directories: inc,
+  dependencies: [geom_dep, m_dep])
+bench_programs += {'predicates_bench': bench_predicates}

@@ -165,6 +165,31 @@ static int exp_scale(int elen, const double *e, double b, double *h)
     return k;
 }
 
+/* Renormalise e in place to an equal expansion with no two adjacent components (usually
+ * far shorter), so that the products that follow stay small (Shewchuk's Compress). */
+static int exp_compress(int elen, double *e)
+{
+    int i, bottom = elen - 1, top = 0;
+    double q = e[bottom], qn, lo;
+    for (i = elen - 2; i >= 0; i--) { /* from the top: gather into few large components */
+        fast_two_sum(q, e[i], &qn, &lo);
+        if (lo != 0.0) {
+            e[bottom--] = qn;
+            q = lo;
+        } else {
+            q = qn;
+        }
+    }
+    for (i = bottom + 1; i < elen; i++) { /* from the bottom: carry the small parts up */
+        fast_two_sum(e[i], q, &qn, &lo);
+        if (lo != 0.0)
+            e[top++] = lo;
+        q = qn;
+    }
+    e[top] = q;
+    return top + 1;
+}
+
 static void exp_negate(int elen, double *e)
 {
     int i;
@@ -287,7 +312,7 @@ static int det4_exp(const double *const p[4], double *h)
         for (k = 0; k < 4; k++)
             if (k != i)
                 r[m++] = p[k];
-        n[i] = det3_exp(r[0], r[1], r[2], d[i]);
+        n[i] = exp_compress(det3_exp(r[0], r[1], r[2], d[i]), d[i]);
         if (i % 2 == 0) /* cofactor sign along the column of ones: (−1)^(i+4) with i 1-based */
             exp_negate(n[i], d[i]);
     }
@@ -370,7 +395,8 @@ static int lifted_det_exp(const double *const *p, int n, int dims, int neg_parit
         for (k = 0; k < n; k++)
             if (k != i)
                 r[m++] = p[k];
-        nw = exp_scale_lift(minor(r, mbuf), mbuf, p[i], dims, t, w);
+        m = exp_compress(minor(r, mbuf), mbuf);
+        nw = exp_compress(exp_scale_lift(m, mbuf, p[i], dims, t, w), w);
         if (i % 2 == neg_parity)
             exp_negate(nw, w);
         if (i == 0) {
@@ -485,9 +511,9 @@ static int insphere_b_exp(const double dx[4], const double dy[4], const double d
         nt[1] = exp_scale(cross_exp(dx[r[0]], dy[r[0]], dx[r[2]], dy[r[2]], m), m, -dz[r[1]], t[1]);
         nt[2] = exp_scale(cross_exp(dx[r[0]], dy[r[0]], dx[r[1]], dy[r[1]], m), m, dz[r[2]], t[2]);
         ns = exp_sum(nt[0], t[0], nt[1], t[1], t[3]);
-        ns = exp_sum(ns, t[3], nt[2], t[2], minor);
+        ns = exp_compress(exp_sum(ns, t[3], nt[2], t[2], minor), minor);
         lift[0] = dx[i], lift[1] = dy[i], lift[2] = dz[i];
-        n[i] = exp_scale_lift(ns, minor, lift, 3, s, w[i]);
+        n[i] = exp_compress(exp_scale_lift(ns, minor, lift, 3, s, w[i]), w[i]);
         if (i % 2 == 0)
             exp_negate(n[i], w[i]);
     }

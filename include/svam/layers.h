@@ -26,8 +26,8 @@
  * neighbour is absent or out of domain) clipped to the material's part of the face.
  * Faces between two in-domain tets never appear. Every output is built watertight by
  * construction: a vertex on a tet edge is keyed by (sorted global vertex pair, level
- * index); a point that falls exactly on a mesh vertex (value equal to the level) IS that
- * mesh vertex. Zero-area and coincident opposite pairs of triangles that ties create are
+ * index); a point that falls exactly on a mesh vertex (value equal to the level, or an
+ * interpolated point that rounds onto an end of its edge) IS that mesh vertex. Zero-area and coincident opposite pairs of triangles that ties create are
  * removed exactly (combinatorially, by vertex ids). Where two parts of the same material
  * touch only along an edge or at a vertex, the output is made 2-manifold by pairing the
  * triangles around such an edge by angle (each pair bounds one wedge of material) and by
@@ -42,7 +42,7 @@
  *
  * Cost: one pass over the tets, O(nt + output). Memory: 12 bytes per mesh vertex (band
  * and point map), 16 bytes per tet for the neighbour table unless the caller passes one
- * (TetGen can provide it), and about 150 bytes per output triangle at the peak (the
+ * (TetGen can provide it; 64 more bytes per tet while it is computed), and about 150 bytes per output triangle at the peak (the
  * edge pairing), released before returning. Measured on a shared 2-core machine
  * (bench/layers_bench, 1M-tet jittered grid, distance field, N = 10, 650k output
  * triangles): about 5M tets per CPU second with a given neighbour table, 3M including

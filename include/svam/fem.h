@@ -105,8 +105,8 @@ typedef struct svam_solver_report {
 void svam_solver_report_init(svam_solver_report *rep);
 
 /* Solve A x = b by preconditioned CG. A: SPD n×n CSR with the diagonal stored (only
- * read; columns need not be sorted except for IC0, which requires sorted rows with the
- * diagonal present). b: #n doubles; x: #n doubles, in: initial guess, out: solution.
+ * read). IC0 and AMG need strictly increasing columns in every row: with unsorted rows they
+ * fall back to Jacobi (reported in precond_used, logged through ctx->log). b: #n doubles; x: #n doubles, in: initial guess, out: solution.
  * opt may be NULL (defaults); rep may be NULL.
  * Errors: SVAM_E_INVALID_ARG (bad options, a non-positive or non-finite diagonal,
  *         non-finite b or x), SVAM_E_NOT_CONVERGED (cap reached: x holds the last iterate and
@@ -120,9 +120,10 @@ svam_status svam_fem_pcg(svam_ctx *ctx, const svam_csr *A, const double *b, doub
  * The Dirichlet unknowns are eliminated (known values moved to the right-hand side) so the
  * system is SPD; internally the free unknowns are numbered along a Morton curve of their
  * coordinates (cache locality whatever the mesher's vertex order), u is returned in the
- * caller's numbering. The solution depends only on the geometry, not on the vertex order. A free vertex
- * used by no tet is not an unknown: it gets u = 0. Every connected piece of the mesh must
- * contain a Dirichlet vertex (otherwise the system is singular and the solve may fail).
+ * caller's numbering; the solution depends only on the geometry, not on the vertex order.
+ * A free vertex used by no tet is not an unknown: it gets u = 0. A connected piece of the
+ * mesh without any Dirichlet vertex is singular but consistent (zero right-hand side): it
+ * gets u = 0 with every preconditioner (AMG logs a warning through ctx->log).
  * opt may be NULL (defaults), rep may be NULL.
  * Errors: those of svam_fem_assemble_laplace and svam_fem_pcg; on any failure u is left
  * as it was given. */

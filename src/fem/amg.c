@@ -315,9 +315,13 @@ static svam_status level_vectors(svam_ctx *ctx, amg_level *L, int first)
     return st ? st : level_floats(ctx, L);
 }
 
+/* A pivot that vanishes to round-off is a null direction (a piece of the mesh without a
+ * Dirichlet vertex: singular but consistent, its right-hand side is zero). Its factor
+ * diagonal is set to +inf so that the solve returns 0 there: the coarse solve becomes the
+ * pseudo-inverse-like operator, still symmetric positive semi-definite. */
 static svam_status dense_cholesky(svam_ctx *ctx, const svam_csr *A, double **out)
 {
-    size_t n = A->n, i, j, k;
+    size_t n = A->n, i, j, k, nnull = 0;
     double *c = (double *)svam__calloc(ctx, n > 0 ? n * n : 1, sizeof(double));
     *out = NULL;
     if (!c)
@@ -329,12 +333,18 @@ static svam_status dense_cholesky(svam_ctx *ctx, const svam_csr *A, double **out
         double d = c[j * n + j];
         for (k = 0; k < j; k++)
             d -= c[j * n + k] * c[j * n + k];
-        if (!(d > 1e-14 * c[j * n + j]) || !isfinite(d)) {
+        if (!(d > -1e-10 * c[j * n + j]) || !isfinite(d)) {
             svam__free(ctx, c);
             return svam__fail(ctx, SVAM_E_INTERNAL,
-                              "AMG: coarsest operator not positive definite at row %lu "
-                              "(is every part of the mesh tied to a Dirichlet vertex?)",
+                              "AMG: coarsest operator not positive semi-definite at row %lu",
                               (unsigned long)j);
+        }
+        if (d <= 1e-10 * c[j * n + j]) {
+            c[j * n + j] = HUGE_VAL;
+            for (i = j + 1; i < n; i++)
+                c[i * n + j] = 0.0;
+            nnull++;
+            continue;
         }
         d = sqrt(d);
         c[j * n + j] = d;
@@ -345,6 +355,9 @@ static svam_status dense_cholesky(svam_ctx *ctx, const svam_csr *A, double **out
             c[i * n + j] = s / d;
         }
     }
+    if (nnull)
+        svam__log(ctx, 1, "fem: %lu null direction(s) in the coarsest AMG operator: a part of "
+                  "the mesh without Dirichlet vertices gets u = 0", (unsigned long)nnull);
     *out = c;
     return SVAM_OK;
 }

@@ -700,6 +700,60 @@ TEST(fem_vertices_in_no_tet_are_not_unknowns_and_get_zero)
     fem_mesh_free(&m);
 }
 
+/* Two disjoint grids; only the first has Dirichlet vertices. The second is singular but
+ * consistent (zero right-hand side): every preconditioner leaves it at u = 0. */
+TEST(fem_a_mesh_piece_without_dirichlet_vertices_gets_zero)
+{
+    svam_tetmesh a, b, m;
+    svam_ctx ctx;
+    test_alloc ta;
+    uint8_t *fix;
+    double *u;
+    size_t v, i;
+    int p;
+    CHECK(fem_grid_mesh(12, 12, 12, 1.0 / 12, 0.1, 1u, &a) == 0);
+    CHECK(fem_grid_mesh(12, 12, 12, 1.0 / 12, 0.1, 2u, &b) == 0);
+    memset(&m, 0, sizeof m);
+    m.nv = a.nv + b.nv;
+    m.nt = a.nt + b.nt;
+    m.V = (double *)malloc(3 * m.nv * sizeof(double));
+    m.T = (uint32_t *)malloc(4 * m.nt * sizeof(uint32_t));
+    memcpy(m.V, a.V, 3 * a.nv * sizeof(double));
+    for (i = 0; i < 3 * b.nv; i++)
+        m.V[3 * a.nv + i] = b.V[i] + (i % 3 == 0 ? 2.0 : 0.0);
+    memcpy(m.T, a.T, 4 * a.nt * sizeof(uint32_t));
+    for (i = 0; i < 4 * b.nt; i++)
+        m.T[4 * a.nt + i] = b.T[i] + (uint32_t)a.nv;
+    fix = (uint8_t *)calloc(m.nv, 1);
+    u = (double *)calloc(m.nv, sizeof(double));
+    grid_boundary(&a, 1.0, fix);
+    for (p = 0; p < 3; p++) {
+        svam_solver_options o;
+        svam_solver_report r;
+        double worst = 0.0;
+        test_ctx_init(&ctx, &ta);
+        svam_solver_options_init(&o);
+        svam_solver_report_init(&r);
+        o.precond = (svam_precond)p;
+        for (v = 0; v < m.nv; v++)
+            u[v] = fix[v] ? linear_field(m.V + 3 * v) : 5.0;
+        CHECK_STATUS(svam_fem_solve_laplace(&ctx, &m, fix, u, &o, &r), SVAM_OK);
+        CHECK(r.precond_used == (svam_precond)p);
+        for (v = a.nv; v < m.nv; v++)
+            CHECK(u[v] == 0.0);
+        for (v = 0; v < a.nv; v++)
+            if (fabs(u[v] - linear_field(m.V + 3 * v)) > worst)
+                worst = fabs(u[v] - linear_field(m.V + 3 * v));
+        CHECK_MSG(worst < 1e-6, "preconditioner %d: error %g on the tied piece", p, worst);
+        CHECK_NO_LEAKS(&ta);
+    }
+    free(fix);
+    free(u);
+    fem_mesh_free(&m);
+    fem_mesh_free(&a);
+    fem_mesh_free(&b);
+}
+
 static const test_case cases[] = {
     T(fem_stiffness_of_the_unit_tet_is_the_reference_element_matrix),
     T(fem_stiffness_is_bitwise_symmetric_with_sorted_edge_pattern_and_positive_diagonal),
@@ -716,6 +770,7 @@ static const test_case cases[] = {
     T(fem_allocation_failure_at_every_step_returns_nomem_and_leaks_nothing),
     T(fem_amg_v_cycle_is_a_symmetric_positive_operator),
     T(fem_vertices_in_no_tet_are_not_unknowns_and_get_zero),
+    T(fem_a_mesh_piece_without_dirichlet_vertices_gets_zero),
 };
 
 int main(int argc, char **argv)

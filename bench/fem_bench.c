@@ -19,6 +19,14 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* CPU seconds of the whole process (all threads): meaningful when the machine is shared. */
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static double peak_rss_mb(void)
 {
     struct rusage ru;
@@ -36,21 +44,23 @@ static void bench_assemble(int n)
     svam_ctx ctx;
     svam_tetmesh m;
     svam_csr K;
-    double t0, t;
+    double t0, t, c0, c;
     int rep;
     svam_ctx_init(&ctx);
     if (fem_grid_mesh(n, n, n, 1.0 / n, 0.15, 7u, &m))
         return;
     for (rep = 0; rep < 3; rep++) {
         t0 = now();
+        c0 = cpu_now();
         if (svam_fem_assemble_laplace(&ctx, &m, &K) != SVAM_OK) {
             fprintf(stderr, "assemble: %s\n", ctx.message);
             break;
         }
         t = now() - t0;
+        c = cpu_now() - c0;
         printf("{\"bench\":\"fem_assemble\",\"size\":%lu,\"seconds\":%.4f,\"throughput\":%.0f,"
-               "\"nnz\":%lu,\"peak_rss_mb\":%.1f}\n", (unsigned long)m.nt, t, (double)m.nt / t,
-               (unsigned long)K.nnz, peak_rss_mb());
+               "\"nnz\":%lu,\"cpu_s\":%.4f,\"peak_rss_mb\":%.1f}\n", (unsigned long)m.nt, t,
+               (double)m.nt / t, (unsigned long)K.nnz, c, peak_rss_mb());
         svam_csr_free(&ctx, &K);
     }
     fem_mesh_free(&m);
@@ -84,7 +94,7 @@ static void bench_solve(const char *name, svam_tetmesh *m, double side, double r
     svam_solver_report r;
     uint8_t *fix = (uint8_t *)malloc(m->nv);
     double *u = (double *)malloc(m->nv * sizeof(double));
-    double t0, t;
+    double t0, t, c0, c;
     svam_status st;
     svam_ctx_init(&ctx);
     svam_solver_options_init(&o);
@@ -95,20 +105,22 @@ static void bench_solve(const char *name, svam_tetmesh *m, double side, double r
         goto done;
     svam_bc(m, side, rin, fix, u);
     t0 = now();
+    c0 = cpu_now();
     st = svam_fem_solve_laplace(&ctx, m, fix, u, &o, &r);
     t = now() - t0;
+    c = cpu_now() - c0;
     if (st != SVAM_OK)
         fprintf(stderr, "%s: %s\n", name, ctx.message);
     printf("{\"bench\":\"%s_%s\",\"size\":%lu,\"seconds\":%.4f,\"throughput\":%.0f,"
            "\"tets\":%lu,\"nnz\":%lu,\"iterations\":%d,\"rel_residual\":%.3g,"
            "\"assemble_s\":%.4f,\"setup_s\":%.4f,\"solve_s\":%.4f,\"setup_plus_solve_s\":%.4f,"
            "\"precond_used\":\"%s\",\"levels\":%d,\"op_complexity\":%.3f,\"threads\":%d,"
-           "\"status\":\"%s\",\"peak_rss_mb\":%.1f}\n",
+           "\"cpu_s\":%.4f,\"status\":\"%s\",\"peak_rss_mb\":%.1f}\n",
            name, pname(pc), (unsigned long)r.unknowns, t, (double)r.unknowns / t,
            (unsigned long)m->nt, (unsigned long)r.nnz, r.iterations, r.rel_residual,
            r.assemble_seconds, r.setup_seconds, r.solve_seconds,
            r.setup_seconds + r.solve_seconds, pname(r.precond_used), r.amg_levels,
-           r.amg_operator_complexity, threads, svam_status_name(st), peak_rss_mb());
+           r.amg_operator_complexity, threads, c, svam_status_name(st), peak_rss_mb());
     fflush(stdout);
 done:
     free(fix);

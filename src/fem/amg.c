@@ -1,8 +1,9 @@
 /* fem/amg.c — smoothed-aggregation algebraic multigrid used as a PCG preconditioner:
- * greedy aggregation on the strength graph, Jacobi-smoothed prolongator, Galerkin coarse
- * operators, and a V-cycle with block-hybrid Gauss–Seidel (forward before, backward after
- * the coarse correction, so the cycle is a symmetric operator) and a dense Cholesky solve
- * on the coarsest level.
+ * greedy aggregation on the strength graph, Jacobi-smoothed prolongator (weight 4/(3ρ),
+ * ρ from power steps), Galerkin coarse operators, and a V-cycle with block-hybrid
+ * Gauss–Seidel (forward before, backward after the coarse correction, so the cycle is a
+ * symmetric operator) over single-precision copies of the matrices, and a dense Cholesky
+ * solve on the coarsest level.
  * Based on: Vaněk, Mandel & Brezina 1996, "Algebraic multigrid by smoothed aggregation for
  * second and fourth order elliptic problems"; Baker, Falgout, Kolev & Yang 2011,
  * "Multigrid smoothers for ultraparallel computing" (hybrid Gauss–Seidel). */
@@ -10,15 +11,15 @@
 #include <math.h>
 
 #define AMG_MAX_LEVELS 12
-/* Strength threshold |a_ij| >= theta sqrt(a_ii a_jj), halved per level. 0 (every edge
- * strong) gives the largest aggregates: the cheapest setup and cycle for P1 Laplacians. */
+/* Strength threshold |a_ij| >= theta sqrt(a_ii a_jj), halved per level. 0 makes every stored
+ * entry strong (even exact zeros: a Kuhn grid has a 7-point stencil in a 15-point pattern),
+ * so aggregates are pattern neighbourhoods: the largest aggregates, the cheapest setup and
+ * cycle for P1 Laplacians (measured: 1.11 operator complexity, 15-18 PCG iterations). */
 #define AMG_THETA 0.0
-
-
 #define AMG_COARSE_DIRECT 600 /* dense Cholesky at or below this size */
-#define AMG_MAX_GS_BLOCKS 8
-#define AMG_COARSE_SWEEPS 4
-#define AMG_POWER_STEPS 6    /* for the prolongator smoothing weight */   /* symmetric sweeps when the coarsest level is too big */
+#define AMG_MAX_GS_BLOCKS 8   /* fixed Gauss–Seidel blocks per level (not per thread) */
+#define AMG_COARSE_SWEEPS 4   /* symmetric sweeps when the coarsest level is too big */
+#define AMG_POWER_STEPS 6     /* power steps for the prolongator smoothing weight */
 
 typedef struct amg_level {
     svam_csr A;      /* level operator; level 0 borrows the caller's arrays */

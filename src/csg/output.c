@@ -427,6 +427,139 @@ static svam_status triangulate(svam_ctx *ctx, uint32_t *v, uint8_t *flat, uint32
 
 /* ---- rounding and the final check --------------------------------------------------- */
 
+/* Where the result touches itself (two solids meeting along an edge or at a vertex), an
+ * edge carries more than two triangles. Pair its half-edges (preferring triangles of the
+ * same input mesh), then give each fan of triangles around a vertex its own copy of the
+ * vertex: the mesh becomes 2-manifold with coincident vertices where it touches itself.
+ * *outv / *nov grow by the copies; posid (#nov) maps every vertex to the first copy. */
+static svam_status split_nonmanifold(svam_ctx *ctx, svam__vec *tris, const svam__vec *prov,
+                                     uint32_t **outv, size_t *nov, uint32_t **posid)
+{
+    uint32_t *T = (uint32_t *)tris->data;
+    size_t ne = tris->len, i, j, k, nv = *nov, extra = 0;
+    uint64_t *key = NULL;
+    uint32_t *val = NULL, *mate = NULL, *newid = NULL, *first = NULL, *pid = NULL;
+    svam__uf uf;
+    int nonman = 0;
+    svam_status st = SVAM_OK;
+    memset(&uf, 0, sizeof uf);
+    pid = (uint32_t *)svam__malloc_array(ctx, nv ? nv : 1, sizeof(uint32_t));
+    key = (uint64_t *)svam__malloc_array(ctx, ne ? ne : 1, sizeof(uint64_t));
+    val = (uint32_t *)svam__malloc_array(ctx, ne ? ne : 1, sizeof(uint32_t));
+    mate = (uint32_t *)svam__malloc_array(ctx, ne ? ne : 1, sizeof(uint32_t));
+    if (!pid || !key || !val || !mate) {
+        st = svam__nomem(ctx, "csg manifold split");
+        goto done;
+    }
+    for (i = 0; i < nv; i++)
+        pid[i] = (uint32_t)i;
+    for (i = 0; i < ne; i++) {
+        uint64_t u = T[i], v = T[3 * (i / 3) + (i % 3 + 1) % 3];
+        key[i] = u < v ? (u << 32 | v) << 1 : (v << 32 | u) << 1 | 1;
+        val[i] = (uint32_t)i;
+    }
+    st = svam__radix_sort_u64(ctx, key, val, ne, UINT64_MAX);
+    for (i = 0; i < ne && !st; i = j) {
+        size_t n0 = 0, n1 = 0;
+        for (j = i; j < ne && (key[j] >> 1) == (key[i] >> 1); j++) {
+            n0 += !(key[j] & 1);
+            n1 += key[j] & 1;
+        }
+        if (n0 != n1) {
+            st = svam__fail(ctx, SVAM_E_INTERNAL, "csg: the result is not closed at the edge of vertices %u-%u",
+                            (unsigned)(key[i] >> 33), (unsigned)((key[i] >> 1) & 0xffffffffu));
+            break;
+        }
+        if (j - i > 2)
+            nonman = 1;
+        for (k = i; k < j; k++) {
+            size_t l, pick = j;
+            if (key[k] & 1)
+                continue;
+            for (l = i; l < j; l++) /* same input mesh first */
+                if ((key[l] & 1) && val[l] != UINT32_MAX &&
+                    (SVAM__VEC_AT(prov, uint32_t, val[l] / 3) >> 31) ==
+                        (SVAM__VEC_AT(prov, uint32_t, val[k] / 3) >> 31)) {
+                    pick = l;
+                    break;
+                }
+            if (pick == j)
+                for (l = i; l < j; l++)
+                    if ((key[l] & 1) && val[l] != UINT32_MAX) {
+                        pick = l;
+                        break;
+                    }
+            mate[val[k]] = val[pick];
+            mate[val[pick]] = val[k];
+            val[pick] = UINT32_MAX;
+        }
+    }
+    if (st || !nonman)
+        goto done;
+    st = svam__uf_init(ctx, &uf, ne);
+    newid = (uint32_t *)svam__malloc_array(ctx, ne, sizeof(uint32_t));
+    first = (uint32_t *)svam__malloc_array(ctx, nv ? nv : 1, sizeof(uint32_t));
+    if (st || !newid || !first) {
+        st = svam__nomem(ctx, "csg manifold split");
+        goto done;
+    }
+    for (i = 0; i < ne; i++) {
+        uint32_t m = mate[i], c2 = 3 * (m / 3) + (m % 3 + 1) % 3;
+        svam__uf_union(&uf, (uint32_t)i, c2); /* corner at T[i] in the mate's triangle */
+        newid[i] = UINT32_MAX;
+    }
+    for (i = 0; i < nv; i++)
+        first[i] = UINT32_MAX;
+    for (i = 0; i < ne; i++) {
+        uint32_t r = svam__uf_find(&uf, (uint32_t)i), v = T[i];
+        if (newid[r] == UINT32_MAX) {
+            if (first[v] == UINT32_MAX) {
+                first[v] = r;
+                newid[r] = v;
+            } else {
+                newid[r] = (uint32_t)(nv + extra++);
+            }
+        }
+    }
+    if (extra) {
+        uint32_t *ov = (uint32_t *)svam__realloc_array(ctx, *outv, nv + extra, sizeof(uint32_t));
+        uint32_t *pp;
+        if (!ov) {
+            st = svam__nomem(ctx, "csg manifold split");
+            goto done;
+        }
+        *outv = ov;
+        pp = (uint32_t *)svam__realloc_array(ctx, pid, nv + extra, sizeof(uint32_t));
+        if (!pp) {
+            st = svam__nomem(ctx, "csg manifold split");
+            goto done;
+        }
+        pid = pp;
+        for (i = 0; i < ne; i++) {
+            uint32_t r = svam__uf_find(&uf, (uint32_t)i), id = newid[r];
+            if (id >= nv) {
+                ov[id] = ov[T[i]];
+                pid[id] = T[i];
+            }
+            T[i] = id;
+        }
+        *nov = nv + extra;
+    }
+done:
+    if (!st) {
+        *posid = pid;
+        pid = NULL;
+    }
+    svam__free(ctx, pid);
+    svam__free(ctx, key);
+    svam__free(ctx, val);
+    svam__free(ctx, mate);
+    svam__free(ctx, newid);
+    svam__free(ctx, first);
+    svam__uf_free(ctx, &uf);
+    return st;
+}
+
 /* Every directed edge once and its reverse once: closed, oriented, edge-manifold. */
 static svam_status check_edges(svam_ctx *ctx, const svam_mesh *m)
 {
@@ -465,6 +598,7 @@ done:
 
 typedef struct chk {
     const svam_mesh *m;
+    const uint32_t *posid; /* vertex -> first copy at its position */
     const uint8_t *isnew; /* per triangle */
     uint32_t self;
     svam_ctx *ctx;
@@ -596,8 +730,8 @@ static svam_status chk_hit(void *user, uint32_t j)
     c->hits++;
 #endif
     for (k = 0; k < 3; k++) {
-        ia[k] = m->T[3 * i + k];
-        ib[k] = m->T[3 * j + k];
+        ia[k] = c->posid[m->T[3 * i + k]];
+        ib[k] = c->posid[m->T[3 * j + k]];
         a[k] = m->V + 3 * ia[k];
         b[k] = m->V + 3 * ib[k];
     }
@@ -611,7 +745,8 @@ static svam_status chk_hit(void *user, uint32_t j)
 /* The result's exact check. Triangles whose corners are all snapped input vertices are
  * pieces of input triangles, unchanged by rounding; every triangle with a rounded (new)
  * vertex is tested exactly for degeneracy and against every triangle near it. */
-static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32_t *outv)
+static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32_t *outv,
+                                const uint32_t *posid)
 {
     svam_ctx *ctx = S->ctx;
     const svam_mesh *m = &out->mesh;
@@ -668,6 +803,7 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
         if (!isnew[t])
             continue;
         c.m = m;
+        c.posid = posid;
         c.isnew = isnew;
         c.self = (uint32_t)t;
         c.ctx = ctx;
@@ -687,7 +823,7 @@ done:
 
 static svam_status round_and_check(csg_state *S, const uint32_t *outv, size_t nov,
                                    svam__vec *tris, svam__vec *prov, svam_csg_result *out,
-                                   const double *pt)
+                                   const double *pt, const uint32_t *posid)
 {
     svam_ctx *ctx = S->ctx;
     double maxo = 0.0, scale;
@@ -724,7 +860,7 @@ static svam_status round_and_check(csg_state *S, const uint32_t *outv, size_t no
     }
     if (out->mesh.nt == 0)
         return SVAM_OK;
-    return check_result(S, out, outv);
+    return check_result(S, out, outv, posid);
 }
 
 svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
@@ -732,7 +868,7 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
     svam_ctx *ctx = S->ctx;
     outb O;
     size_t nverts = S->verts.len, i, nk = 0, nused = 0, nov = 0;
-    uint32_t *kept = NULL, *used = NULL, *outid = NULL, *outv = NULL;
+    uint32_t *kept = NULL, *used = NULL, *outid = NULL, *outv = NULL, *posid = NULL;
     svam__vec insv, tris, prov, pv, pf;
     svam_status st = SVAM_OK;
     memset(&O, 0, sizeof O);
@@ -850,7 +986,9 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
     }
     st = svam__progress(ctx, "csg", 0.9);
     if (!st)
-        st = round_and_check(S, outv, nov, &tris, &prov, out, O.pt);
+        st = split_nonmanifold(ctx, &tris, &prov, &outv, &nov, &posid);
+    if (!st)
+        st = round_and_check(S, outv, nov, &tris, &prov, out, O.pt, posid);
 done:
     svam__free(ctx, O.canon);
     svam__free(ctx, O.pt);
@@ -858,6 +996,7 @@ done:
     svam__free(ctx, used);
     svam__free(ctx, outid);
     svam__free(ctx, outv);
+    svam__free(ctx, posid);
     svam__vec_free(ctx, &insv);
     svam__vec_free(ctx, &tris);
     svam__vec_free(ctx, &prov);

@@ -204,29 +204,58 @@ TEST(csg_cubes_overlapping_with_coplanar_faces)
     CHECK_NO_LEAKS(&ta);
 }
 
-TEST(csg_cubes_sharing_an_edge_or_a_vertex)
+/* Combinatorially 2-manifold by vertex index (coincident copies allowed): every directed
+ * edge once, its reverse once, and one fan per vertex. */
+static int manifold_by_index(const svam_mesh *m)
+{
+    size_t i, j, ne = 3 * m->nt;
+    for (i = 0; i < ne; i++) {
+        uint32_t u = m->T[i], v = m->T[3 * (i / 3) + (i % 3 + 1) % 3];
+        int same = 0, rev = 0;
+        for (j = 0; j < ne; j++) {
+            uint32_t a = m->T[j], b = m->T[3 * (j / 3) + (j % 3 + 1) % 3];
+            same += a == u && b == v;
+            rev += a == v && b == u;
+        }
+        if (same != 1 || rev != 1)
+            return 0;
+    }
+    return 1;
+}
+
+/* Union of cubes sharing only an edge / a vertex: the result touches itself there; it
+ * must stay closed, oriented and 2-manifold by index (coincident vertex copies), with no
+ * improper intersection, and have the right volume. */
+static void touching_union(const double *l1, const double *h1)
 {
     svam_ctx ctx;
     test_alloc ta;
     svam_mesh a, b;
-    double l0[3] = {0, 0, 0}, h0[3] = {1, 1, 1}, l1[3] = {1, 1, 0}, h1[3] = {2, 2, 1};
-    double l2[3] = {1, 1, 1}, h2[3] = {2, 2, 2};
+    double l0[3] = {0, 0, 0}, h0[3] = {1, 1, 1};
+    svam_csg_result r;
+    svam_mesh_report rep;
     int ok = 1;
     test_ctx_init(&ctx, &ta);
     boxes(&ctx, &a, &b, l0, h0, l1, h1);
     CHECK_NEAR(vol_op(&ctx, &a, &b, SVAM_CSG_INTERSECTION, &ok), 0.0, 1e-12);
     CHECK_NEAR(vol_op(&ctx, &a, &b, SVAM_CSG_DIFFERENCE, &ok), 1.0, 1e-12);
-    CHECK_NEAR(vol_op(&ctx, &a, &b, SVAM_CSG_UNION, &ok), 2.0, 1e-12);
-    svam_mesh_free(&ctx, &a);
-    svam_mesh_free(&ctx, &b);
-    boxes(&ctx, &a, &b, l0, h0, l2, h2);
-    CHECK_NEAR(vol_op(&ctx, &a, &b, SVAM_CSG_INTERSECTION, &ok), 0.0, 1e-12);
-    CHECK_NEAR(vol_op(&ctx, &a, &b, SVAM_CSG_DIFFERENCE, &ok), 1.0, 1e-12);
-    CHECK_NEAR(vol_op(&ctx, &a, &b, SVAM_CSG_UNION, &ok), 2.0, 1e-12);
     CHECK_MSG(ok, "a Boolean failed or returned an invalid mesh");
+    CHECK_STATUS(svam_csg_boolean(&ctx, &a, &b, SVAM_CSG_UNION, NULL, &r), SVAM_OK);
+    CHECK_NEAR(svam_mesh_volume(&r.mesh), 2.0, 1e-12);
+    CHECK(manifold_by_index(&r.mesh));
+    CHECK_STATUS(svam_mesh_diagnose(&ctx, &r.mesh, NULL, &rep), SVAM_OK);
+    CHECK(rep.closed && rep.oriented && rep.self_intersections == 0 && rep.degenerate_triangles == 0);
+    svam_csg_result_free(&ctx, &r);
     svam_mesh_free(&ctx, &a);
     svam_mesh_free(&ctx, &b);
     CHECK_NO_LEAKS(&ta);
+}
+
+TEST(csg_cubes_sharing_an_edge_or_a_vertex)
+{
+    double l1[3] = {1, 1, 0}, h1[3] = {2, 2, 1}, l2[3] = {1, 1, 1}, h2[3] = {2, 2, 2};
+    touching_union(l1, h1);
+    touching_union(l2, h2);
 }
 
 TEST(csg_identical_meshes)

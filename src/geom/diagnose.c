@@ -5,6 +5,7 @@
  * point-in-closed-surface parity test; the exact improper triangle-pair test of
  * svam/predicates.h for self-intersections. */
 #include "internal.h"
+#include <math.h>
 #include <stdio.h>
 
 /* ---- exact helpers ------------------------------------------------------------------ */
@@ -31,6 +32,150 @@ int svam__collinear3(const double *a, const double *b, const double *c)
            orient2_proj(a, b, c, 2, 0) == 0;
 }
 
+/* ---- cheap exact certificates that a triangle pair is proper ------------------------
+ * Disjoint projections onto a coordinate plane prove disjoint triangles/segments, and the
+ * 2D orientations there are fast (their filters rarely fail: the projected configuration
+ * is well-conditioned even when the 3D one is nearly coplanar, the slow case of orient3d,
+ * e.g. a flat face triangulated as a fan). Anything not certified goes to the exact test. */
+
+typedef struct proj {
+    int u, v;
+} proj;
+
+static int o2(const double *a, const double *b, const double *c, proj p)
+{
+    return orient2_proj(a, b, c, p.u, p.v);
+}
+
+/* the coordinate plane across A's largest normal component (any plane is valid; this one
+ * keeps A's projection fat) */
+static proj pick_projection(const double *const A[3])
+{
+    double e1[3], e2[3], n[3];
+    int k;
+    proj p;
+    for (k = 0; k < 3; k++) {
+        e1[k] = A[1][k] - A[0][k];
+        e2[k] = A[2][k] - A[0][k];
+    }
+    n[0] = fabs(e1[1] * e2[2] - e1[2] * e2[1]);
+    n[1] = fabs(e1[2] * e2[0] - e1[0] * e2[2]);
+    n[2] = fabs(e1[0] * e2[1] - e1[1] * e2[0]);
+    if (n[0] >= n[1] && n[0] >= n[2])
+        p.u = 1, p.v = 2;
+    else if (n[1] >= n[2])
+        p.u = 2, p.v = 0;
+    else
+        p.u = 0, p.v = 1;
+    return p;
+}
+
+/* all of pts strictly on the other side of line (a, b) than c */
+static int beyond_edge(const double *a, const double *b, const double *c,
+                       const double *const *pts, int n, proj p)
+{
+    int s = o2(a, b, c, p), i;
+    if (s == 0)
+        return 0;
+    for (i = 0; i < n; i++)
+        if (o2(a, b, pts[i], p) * s >= 0)
+            return 0;
+    return 1;
+}
+
+/* projected closed segment qr and triangle T disjoint (separating axis: T's edges, the
+ * segment's line) */
+static int seg_tri_apart_2d(const double *q, const double *r, const double *const T[3], proj p)
+{
+    const double *seg[2];
+    int i, s0, s1, s2;
+    seg[0] = q, seg[1] = r;
+    for (i = 0; i < 3; i++)
+        if (beyond_edge(T[i], T[(i + 1) % 3], T[(i + 2) % 3], seg, 2, p))
+            return 1;
+    s0 = o2(q, r, T[0], p), s1 = o2(q, r, T[1], p), s2 = o2(q, r, T[2], p);
+    return (s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0);
+}
+
+static int tri_tri_apart_2d(const double *const A[3], const double *const B[3], proj p)
+{
+    int i;
+    for (i = 0; i < 3; i++)
+        if (beyond_edge(A[i], A[(i + 1) % 3], A[(i + 2) % 3], B, 3, p) ||
+            beyond_edge(B[i], B[(i + 1) % 3], B[(i + 2) % 3], A, 3, p))
+            return 1;
+    return 0;
+}
+
+static int seg_box_apart(const double *q, const double *r, const double *const T[3])
+{
+    int k;
+    for (k = 0; k < 3; k++) {
+        double lo = q[k] < r[k] ? q[k] : r[k], hi = q[k] < r[k] ? r[k] : q[k];
+        double tlo = T[0][k], thi = T[0][k];
+        int i;
+        for (i = 1; i < 3; i++) {
+            if (T[i][k] < tlo)
+                tlo = T[i][k];
+            if (T[i][k] > thi)
+                thi = T[i][k];
+        }
+        if (hi < tlo || lo > thi)
+            return 1;
+    }
+    return 0;
+}
+
+/* the opposite edge of one triangle misses the other, for both (vertex-sharing pairs) */
+static int opposite_edges_miss(const double *const A[3], int ia, const double *const B[3],
+                               int ib, proj p)
+{
+    const double *a1 = A[(ia + 1) % 3], *a2 = A[(ia + 2) % 3];
+    const double *b1 = B[(ib + 1) % 3], *b2 = B[(ib + 2) % 3];
+    return (seg_box_apart(a1, a2, B) || seg_tri_apart_2d(a1, a2, B, p)) &&
+           (seg_box_apart(b1, b2, A) || seg_tri_apart_2d(b1, b2, A, p));
+}
+
+/* 1 if the pair is certainly proper; 0 if the exact test must decide */
+static int certainly_proper(const double *const A[3], const uint64_t ia[3],
+                            const double *const B[3], const uint64_t ib[3])
+{
+    int i, j, shared = 0, sa = -1, sb = -1, na = -1, nb = -1;
+    proj p = pick_projection(A);
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            if (ia[i] == ib[j]) {
+                shared++;
+                sa = i;
+                sb = j;
+            }
+    if (shared == 0)
+        return tri_tri_apart_2d(A, B, p);
+    if (shared == 1)
+        return opposite_edges_miss(A, sa, B, sb, p);
+    if (shared == 2) {
+        /* an edge: the third vertices strictly on opposite sides of it in a projection
+         * where A is not flat cannot be coplanar on the same side */
+        for (i = 0; i < 3; i++) {
+            int in = 0;
+            for (j = 0; j < 3; j++)
+                in |= ia[i] == ib[j];
+            if (!in)
+                na = i;
+        }
+        for (j = 0; j < 3; j++) {
+            int in = 0;
+            for (i = 0; i < 3; i++)
+                in |= ib[j] == ia[i];
+            if (!in)
+                nb = j;
+        }
+        return o2(A[(na + 1) % 3], A[(na + 2) % 3], A[na], p) *
+                   o2(A[(na + 1) % 3], A[(na + 2) % 3], B[nb], p) < 0;
+    }
+    return 0;
+}
+
 /* Non-degenerate triangles a, b (input indices): do they meet anywhere except in the
  * vertices/edge they share (by welded id)? */
 static int improper_pair(const svam_mesh *m, const svam__topo *tp, uint32_t a, uint32_t b)
@@ -44,6 +189,8 @@ static int improper_pair(const svam_mesh *m, const svam__topo *tp, uint32_t a, u
         ia[k] = tp->tw[3 * (size_t)a + (size_t)k];
         ib[k] = tp->tw[3 * (size_t)b + (size_t)k];
     }
+    if (certainly_proper(A, ia, B, ib))
+        return 0;
     return svam_tri_tri_improper(A, ia, B, ib);
 }
 

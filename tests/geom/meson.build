@@ -62,6 +62,7 @@ module_tests += {'mesh': [test_mesh, [
   'mesh_repair_drops_degenerate_duplicate_and_unused',
   'mesh_repair_rejects_bad_tolerance',
   'mesh_sphere_is_solid_and_overlapping_spheres_match_brute_force',
+  'mesh_intersections_match_brute_force_on_random_grid_triangles',
   'mesh_bvh_finds_exactly_the_overlapping_box_pairs',
   'mesh_diagnose_survives_every_allocation_failure',
   'mesh_repair_survives_every_allocation_failure',

@@ -885,6 +885,13 @@ TEST(mesh_repair_rejects_bad_tolerance)
 
 /* ---- spheres, BVH ----------------------------------------------------------------- */
 
+static int degenerate_tri(const svam_mesh *m, size_t t)
+{
+    const uint32_t *f = m->T + 3 * t;
+    return svam__collinear3(m->V + 3 * (size_t)f[0], m->V + 3 * (size_t)f[1],
+                            m->V + 3 * (size_t)f[2]);
+}
+
 static size_t brute_force_intersections(const svam_mesh *m)
 {
     svam_ctx ctx;
@@ -896,6 +903,8 @@ static size_t brute_force_intersections(const svam_mesh *m)
     for (a = 0; a < m->nt; a++)
         for (b = a + 1; b < m->nt; b++) {
             const double *A[3], *B[3];
+            if (degenerate_tri(m, a) || degenerate_tri(m, b))
+                continue; /* not tested by the diagnosis */
             uint64_t ia[3], ib[3];
             int k;
             for (k = 0; k < 3; k++) {
@@ -930,6 +939,42 @@ TEST(mesh_sphere_is_solid_and_overlapping_spheres_match_brute_force)
     CHECK_MSG(r.self_intersections == brute, "bvh %zu vs brute force %zu", r.self_intersections,
               brute);
     gen_free(&g);
+}
+
+TEST(mesh_intersections_match_brute_force_on_random_grid_triangles)
+{
+    /* triangles on small integer grids: coplanar, collinear, touching and shared
+     * vertices everywhere, the cases where shortcuts go wrong */
+    unsigned long long state = 4242;
+    int trial;
+    for (trial = 0; trial < 30; trial++) {
+        gen_mesh g;
+        svam_mesh_report r;
+        size_t t, brute;
+        int k;
+        gen_init(&g);
+        for (t = 0; t < 60; t++) {
+            uint32_t id[3];
+            for (k = 0; k < 3; k++) {
+                double c[3];
+                int q;
+                for (q = 0; q < 3; q++) {
+                    state = state * 6364136223846793005ull + 1442695040888963407ull;
+                    c[q] = (double)((state >> 33) % (unsigned)(4 + 6 * (trial % 3)));
+                }
+                /* half the trials on a tilted plane z = x + 2y (exactly coplanar sets) */
+                if (trial % 2)
+                    c[2] = c[0] + 2 * c[1];
+                id[k] = gen_vertex(&g, c[0], c[1], c[2]);
+            }
+            gen_triangle(&g, id[0], id[1], id[2]);
+        }
+        r = diagnose_ok(&g.m);
+        brute = brute_force_intersections(&g.m);
+        CHECK_MSG(r.self_intersections == brute, "trial %d: %zu vs brute force %zu", trial,
+                  r.self_intersections, brute);
+        gen_free(&g);
+    }
 }
 
 typedef struct pair_list {
@@ -1286,6 +1331,7 @@ static const test_case cases[] = {
     T(mesh_repair_drops_degenerate_duplicate_and_unused),
     T(mesh_repair_rejects_bad_tolerance),
     T(mesh_sphere_is_solid_and_overlapping_spheres_match_brute_force),
+    T(mesh_intersections_match_brute_force_on_random_grid_triangles),
     T(mesh_bvh_finds_exactly_the_overlapping_box_pairs),
     T(mesh_diagnose_survives_every_allocation_failure),
     T(mesh_repair_survives_every_allocation_failure),

@@ -20,6 +20,17 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* CPU seconds of this process (who = RUSAGE_SELF) or of its waited-for children
+ * (RUSAGE_CHILDREN: TetGen runs in a forked child). The machine may be shared, so CPU
+ * time is the fairer figure; wall time is printed too. */
+static double cpu_seconds(int who)
+{
+    struct rusage ru;
+    getrusage(who, &ru);
+    return (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
+           (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec;
+}
+
 static double peak_rss_mb(void)
 {
     struct rusage ru;
@@ -125,30 +136,40 @@ static void bench_delaunay(const char *name, const double *P, size_t n)
     svam_delaunay d;
     svam_status st;
     double t0, t1;
+    double c0, c1;
     svam_ctx_init(&ctx);
     t0 = now();
+    c0 = cpu_seconds(RUSAGE_SELF);
     st = svam_delaunay3d(&ctx, P, n, NULL, &d);
+    c1 = cpu_seconds(RUSAGE_SELF);
     t1 = now();
     if (st) {
         fprintf(stderr, "delaunay failed: %s\n", ctx.message);
         return;
     }
     printf("{\"bench\":\"delaunay_%s\",\"size\":%zu,\"seconds\":%.4f,\"throughput\":%.0f,"
-           "\"tets\":%zu,\"peak_rss_mb\":%.1f}\n",
-           name, n, t1 - t0, (double)n / (t1 - t0), d.nt, peak_rss_mb());
+           "\"cpu_seconds\":%.4f,\"cpu_throughput\":%.0f,\"tets\":%zu,\"peak_rss_mb\":%.1f}\n",
+           name, n, t1 - t0, (double)n / (t1 - t0), c1 - c0, (double)n / (c1 - c0), d.nt,
+           peak_rss_mb());
     fflush(stdout);
     svam_delaunay_free(&ctx, &d);
     if (svam_tet_available()) {
         svam_tetmesh tm;
         memset(&tm, 0, sizeof tm);
+        struct rusage ru;
         t0 = now();
+        c0 = cpu_seconds(RUSAGE_CHILDREN);
         st = svam_tet_delaunay(&ctx, P, n, &tm);
+        c1 = cpu_seconds(RUSAGE_CHILDREN);
         t1 = now();
+        getrusage(RUSAGE_CHILDREN, &ru);
         if (!st)
             printf("{\"bench\":\"tetgen_delaunay_%s\",\"size\":%zu,\"seconds\":%.4f,"
-                   "\"throughput\":%.0f,\"tets\":%zu,\"peak_rss_mb\":%.1f,"
-                   "\"note\":\"TetGen runs in a forked child: its RSS is not ours\"}\n",
-                   name, n, t1 - t0, (double)n / (t1 - t0), tm.nt, peak_rss_mb());
+                   "\"throughput\":%.0f,\"cpu_seconds\":%.4f,\"cpu_throughput\":%.0f,"
+                   "\"tets\":%zu,\"peak_rss_mb\":%.1f,\"note\":\"TetGen runs in a forked "
+                   "child (cpu and peak_rss_mb are the child's; seconds include the pipe)\"}\n",
+                   name, n, t1 - t0, (double)n / (t1 - t0), c1 - c0, (double)n / (c1 - c0),
+                   tm.nt, (double)ru.ru_maxrss / 1024.0);
         else
             fprintf(stderr, "tetgen failed: %s\n", ctx.message);
         svam_tetmesh_free(&ctx, &tm);
@@ -205,18 +226,21 @@ static void bench_cells(void)
         uv_sphere((double)(i % 3) * 3.0, (double)(i / 3) * 3.0, 0.3 * (double)i, 1.0, 20000, &comp[i]);
         ntri += comp[i].nt;
     }
+    double c0, c1;
     svam_ctx_init(&ctx);
     t0 = now();
+    c0 = cpu_seconds(RUSAGE_SELF);
     st = svam_voronoi_cells(&ctx, comp, 6, NULL, &cells);
+    c1 = cpu_seconds(RUSAGE_SELF);
     t1 = now();
     if (st)
         fprintf(stderr, "cells failed: %s\n", ctx.message);
     else
         printf("{\"bench\":\"voronoi_cells_6x20k\",\"size\":%zu,\"seconds\":%.4f,"
-               "\"throughput\":%.0f,\"sites\":%zu,\"tets\":%zu,\"cell_triangles\":%zu,"
-               "\"spacing\":%.4g,\"peak_rss_mb\":%.1f}\n",
-               ntri, t1 - t0, (double)ntri / (t1 - t0), cells.nsites, cells.ntets, cells.nt,
-               cells.spacing, peak_rss_mb());
+               "\"throughput\":%.0f,\"cpu_seconds\":%.4f,\"sites\":%zu,\"tets\":%zu,"
+               "\"cell_triangles\":%zu,\"spacing\":%.4g,\"peak_rss_mb\":%.1f}\n",
+               ntri, t1 - t0, (double)ntri / (t1 - t0), c1 - c0, cells.nsites, cells.ntets,
+               cells.nt, cells.spacing, peak_rss_mb());
     svam_cells_free(&ctx, &cells);
     for (i = 0; i < 6; i++) {
         free(comp[i].V);

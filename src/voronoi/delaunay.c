@@ -46,6 +46,9 @@ static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
     int i, f = vor_insphere_filter(pt(d, v[0]), pt(d, v[1]), pt(d, v[2]), pt(d, v[3]), pt(d, p));
     if (f)
         return f;
+    f = vor_insphere_dd(pt(d, v[0]), pt(d, v[1]), pt(d, v[2]), pt(d, v[3]), pt(d, p));
+    if (f)
+        return f;
     for (i = 0; i < 4; i++) {
         q[i] = pt(d, v[i]);
         id[i] = d->orig[v[i]];

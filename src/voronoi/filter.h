@@ -65,4 +65,127 @@ static inline int vor_insphere_filter(const double *a, const double *b, const do
     return det > bound ? -1 : -det > bound ? 1 : 0;
 }
 
+/* ---- double-double stage: exact differences, every later operation with an absolute
+ * error below a few u² times the magnitude of its operands (u = 2^-53), so the total
+ * error of the insphere determinant stays below VOR_DD_BOUND × its permanent (the same
+ * expression over absolute values; about 80 u² by a forward analysis, bounded here by
+ * 2^-96 = 1024 u²). Decides almost every nearly-degenerate case that stage A cannot
+ * (surface samples); true zeros still go to the exact predicate. */
+
+typedef struct vor_dd {
+    double h, l;
+} vor_dd;
+
+#define VOR_DD_BOUND 1.2621774483536189e-29 /* 2^-96 */
+
+static inline vor_dd vor_two_sum(double a, double b)
+{
+    vor_dd r;
+    double bv;
+    r.h = a + b;
+    bv = r.h - a;
+    r.l = (a - (r.h - bv)) + (b - bv);
+    return r;
+}
+
+static inline vor_dd vor_two_diff(double a, double b)
+{
+    vor_dd r;
+    double bv;
+    r.h = a - b;
+    bv = a - r.h;
+    r.l = (a - (r.h + bv)) + (bv - b);
+    return r;
+}
+
+static inline vor_dd vor_two_prod(double a, double b)
+{
+    const double split = 134217729.0; /* 2^27 + 1 (Veltkamp) */
+    vor_dd r;
+    double t = split * a, ah = t - (t - a), al = a - ah;
+    double u = split * b, bh = u - (u - b), bl = b - bh;
+    r.h = a * b;
+    r.l = al * bl - (((r.h - ah * bh) - al * bh) - ah * bl);
+    return r;
+}
+
+static inline vor_dd vor_dd_add(vor_dd a, vor_dd b)
+{
+    vor_dd s = vor_two_sum(a.h, b.h);
+    return vor_two_sum(s.h, s.l + (a.l + b.l));
+}
+
+static inline vor_dd vor_dd_neg(vor_dd a)
+{
+    a.h = -a.h;
+    a.l = -a.l;
+    return a;
+}
+
+static inline vor_dd vor_dd_mul(vor_dd a, vor_dd b)
+{
+    vor_dd p = vor_two_prod(a.h, b.h);
+    return vor_two_sum(p.h, p.l + (a.h * b.l + a.l * b.h));
+}
+
+/* a*d - b*c */
+static inline vor_dd vor_dd_cross(vor_dd a, vor_dd b, vor_dd c, vor_dd d)
+{
+    return vor_dd_add(vor_dd_mul(a, d), vor_dd_neg(vor_dd_mul(b, c)));
+}
+
+/* Certain sign of svam_insphere(a, b, c, d, e), or 0 (same sign convention). */
+static inline int vor_insphere_dd(const double *a, const double *b, const double *c,
+                                  const double *d, const double *e)
+{
+    const double *p[4];
+    vor_dd x[4], y[4], z[4], l[4], ab, bc, cd, da, ac, bd, abc, bcd, cda, dab, det;
+    double X[4], Y[4], Z[4], L[4], pab, pbc, pcd, pda, pac, pbd, perm;
+    int i;
+    p[0] = a, p[1] = b, p[2] = c, p[3] = d;
+    for (i = 0; i < 4; i++) {
+        x[i] = vor_two_diff(p[i][0], e[0]);
+        y[i] = vor_two_diff(p[i][1], e[1]);
+        z[i] = vor_two_diff(p[i][2], e[2]);
+        l[i] = vor_dd_add(vor_dd_add(vor_dd_mul(x[i], x[i]), vor_dd_mul(y[i], y[i])),
+                          vor_dd_mul(z[i], z[i]));
+        X[i] = fabs(x[i].h) + fabs(x[i].l);
+        Y[i] = fabs(y[i].h) + fabs(y[i].l);
+        Z[i] = fabs(z[i].h) + fabs(z[i].l);
+        L[i] = X[i] * X[i] + Y[i] * Y[i] + Z[i] * Z[i];
+    }
+    ab = vor_dd_cross(x[0], x[1], y[0], y[1]);
+    bc = vor_dd_cross(x[1], x[2], y[1], y[2]);
+    cd = vor_dd_cross(x[2], x[3], y[2], y[3]);
+    da = vor_dd_cross(x[3], x[0], y[3], y[0]);
+    ac = vor_dd_cross(x[0], x[2], y[0], y[2]);
+    bd = vor_dd_cross(x[1], x[3], y[1], y[3]);
+    abc = vor_dd_add(vor_dd_add(vor_dd_mul(z[0], bc), vor_dd_neg(vor_dd_mul(z[1], ac))),
+                     vor_dd_mul(z[2], ab));
+    bcd = vor_dd_add(vor_dd_add(vor_dd_mul(z[1], cd), vor_dd_neg(vor_dd_mul(z[2], bd))),
+                     vor_dd_mul(z[3], bc));
+    cda = vor_dd_add(vor_dd_add(vor_dd_mul(z[2], da), vor_dd_mul(z[3], ac)),
+                     vor_dd_mul(z[0], cd));
+    dab = vor_dd_add(vor_dd_add(vor_dd_mul(z[3], ab), vor_dd_mul(z[0], bd)),
+                     vor_dd_mul(z[1], da));
+    det = vor_dd_add(vor_dd_add(vor_dd_mul(l[3], abc), vor_dd_neg(vor_dd_mul(l[2], dab))),
+                     vor_dd_add(vor_dd_mul(l[1], cda), vor_dd_neg(vor_dd_mul(l[0], bcd))));
+    pab = X[0] * Y[1] + X[1] * Y[0];
+    pbc = X[1] * Y[2] + X[2] * Y[1];
+    pcd = X[2] * Y[3] + X[3] * Y[2];
+    pda = X[3] * Y[0] + X[0] * Y[3];
+    pac = X[0] * Y[2] + X[2] * Y[0];
+    pbd = X[1] * Y[3] + X[3] * Y[1];
+    perm = (pcd * Z[1] + pbd * Z[2] + pbc * Z[3]) * L[0] +
+           (pda * Z[2] + pac * Z[3] + pcd * Z[0]) * L[1] +
+           (pab * Z[3] + pbd * Z[0] + pda * Z[1]) * L[2] +
+           (pbc * Z[0] + pac * Z[1] + pab * Z[2]) * L[3];
+    perm *= VOR_DD_BOUND * (1.0 + 1e-6); /* the permanent itself is rounded */
+    {
+        double v = det.h + det.l;
+        /* Shewchuk's sign: positive for e inside a negatively oriented tet; ours flips */
+        return v > perm ? -1 : -v > perm ? 1 : 0;
+    }
+}
+
 #endif

@@ -10,6 +10,7 @@ module_tests += {'voronoi': [test_voronoi, [
   'delaunay_duplicates_are_merged_and_reported',
   'delaunay_rejects_coplanar_and_too_few_points',
   'delaunay_allocation_failures_leak_nothing',
+  'delaunay_filters_agree_with_exact_predicates',
   'delaunay_equals_tetgen_on_points_in_general_position',
   'cells_two_boxes_partition_the_box',
   'cells_lattice_aligned_boxes_are_closed_without_degenerate_triangles',

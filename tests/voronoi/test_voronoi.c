@@ -5,6 +5,7 @@
 #include "svam/predicates.h"
 #include "svam/mesh.h"
 #include "svam/tet.h"
+#include "voronoi/filter.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -344,6 +345,59 @@ TEST(delaunay_allocation_failures_leak_nothing)
     free(P);
 }
 
+/* The inlined filters of the Delaunay loop never contradict the exact predicates, on
+ * random, nearly co-spherical (sphere samples, ulp-perturbed lattice points) and exactly
+ * co-spherical inputs. */
+TEST(delaunay_filters_agree_with_exact_predicates)
+{
+    long wrong_a = 0, wrong_dd = 0, wrong_o = 0, decided = 0, zeros_claimed = 0;
+    int trial;
+    rng_state = 4242;
+    for (trial = 0; trial < 300000; trial++) {
+        double p[5][3];
+        int k, kind = trial % 4, ex, f;
+        for (k = 0; k < 5; k++) {
+            if (kind == 0) {
+                p[k][0] = urand(); p[k][1] = urand(); p[k][2] = urand();
+            } else if (kind == 1) {
+                double th = 3.14159265358979 * urand(), ph = 6.28318530717959 * urand();
+                double r = 1e-3;
+                p[k][0] = 0.3 + r * sin(th) * cos(ph);
+                p[k][1] = -0.7 + r * sin(th) * sin(ph);
+                p[k][2] = 1.1 + r * cos(th);
+            } else {
+                static const int L[6][3] = {{3, 4, 0}, {0, 3, 4}, {4, 0, 3}, {-3, 4, 0}, {0, -5, 0}, {5, 0, 0}};
+                int j = (int)(urand() * 6), m;
+                for (m = 0; m < 3; m++)
+                    p[k][m] = 0.125 * L[(j + k) % 6][m] + 7.0;
+                if (kind == 3)
+                    for (m = 0; m < 3; m++)
+                        p[k][m] = nextafter(p[k][m], urand() < 0.5 ? 0.0 : 100.0);
+            }
+        }
+        ex = svam_insphere_sign(p[0], p[1], p[2], p[3], p[4]);
+        f = vor_insphere_filter(p[0], p[1], p[2], p[3], p[4]);
+        if (f && f != ex)
+            wrong_a++;
+        f = vor_insphere_dd(p[0], p[1], p[2], p[3], p[4]);
+        if (f && f != ex)
+            wrong_dd++;
+        if (f)
+            decided++;
+        if (ex == 0 && f)
+            zeros_claimed++;
+        ex = svam_orient3d_sign(p[0], p[1], p[2], p[3]);
+        f = vor_orient3d_filter(p[0], p[1], p[2], p[3]);
+        if (f && f != ex)
+            wrong_o++;
+    }
+    CHECK_MSG(wrong_a == 0, "stage A insphere filter wrong %ld times", wrong_a);
+    CHECK_MSG(wrong_dd == 0, "double-double insphere filter wrong %ld times", wrong_dd);
+    CHECK_MSG(zeros_claimed == 0, "%ld exact zeros given a sign", zeros_claimed);
+    CHECK_MSG(wrong_o == 0, "orient3d filter wrong %ld times", wrong_o);
+    CHECK(decided > 150000);
+}
+
 TEST(delaunay_equals_tetgen_on_points_in_general_position)
 {
     size_t n = 2000, i;
@@ -388,6 +442,7 @@ static const test_case cases[] = {
     T(delaunay_duplicates_are_merged_and_reported),
     T(delaunay_rejects_coplanar_and_too_few_points),
     T(delaunay_allocation_failures_leak_nothing),
+    T(delaunay_filters_agree_with_exact_predicates),
     T(delaunay_equals_tetgen_on_points_in_general_position),
     CELL_CASES,
 };

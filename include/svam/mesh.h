@@ -100,10 +100,11 @@ typedef struct svam_mesh_report {
 } svam_mesh_report;
 
 /* Diagnose m. opt may be NULL (defaults). On failure *out is zeroed.
- * Cost: O(T) sorting and union-find (under a second per million triangles) plus the
- * intersection test (BVH over the triangles' boxes, then the exact pair test on every
- * overlapping pair; about 2.5 s of one core for a million-triangle UV sphere, whose
- * poles are 1000-triangle fans: a vertex of valence d costs d²/2 pair tests).
+ * Cost: O(T) sorting and union-find plus the exact volume (under a second per million
+ * triangles), then the intersection test: a BVH over the triangles' boxes, cheap exact
+ * certificates (disjoint coordinate-plane projections) for most overlapping pairs and the
+ * full exact test for the rest; about 2 s of one core for a million-triangle sphere or a
+ * million-triangle flat tilted grid. A vertex of valence d still yields d²/2 box pairs.
  * Progress goes to ctx->progress (stages "diagnose", "self-intersections"); a nonzero
  * return cancels (SVAM_E_CANCELLED).
  * Errors: SVAM_E_INVALID_ARG (index out of range, non-finite coordinate, too many

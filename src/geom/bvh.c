@@ -122,12 +122,12 @@ svam_status svam__bvh_build(svam_ctx *ctx, const double *boxes, size_t n, svam__
     if (n >= (size_t)UINT32_MAX / 2)
         return svam__fail(ctx, SVAM_E_LIMIT, "too many boxes for the BVH (%zu)", n);
     out->n = n;
-    out->nbox = (double *)svam__malloc_array(ctx, 6 * maxnodes, sizeof(double));
+    out->nbox = (double *)svam__malloc_array(ctx, maxnodes, 6 * sizeof(double));
     out->left = (uint32_t *)svam__malloc_array(ctx, maxnodes, sizeof(uint32_t));
     out->first = (uint32_t *)svam__malloc_array(ctx, maxnodes, sizeof(uint32_t));
     out->count = (uint32_t *)svam__malloc_array(ctx, maxnodes, sizeof(uint32_t));
     out->perm = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
-    out->box = (double *)svam__malloc_array(ctx, 6 * n, sizeof(double));
+    out->box = (double *)svam__malloc_array(ctx, n, 6 * sizeof(double));
     if (!out->nbox || !out->left || !out->first || !out->count || !out->perm || !out->box) {
         svam__bvh_free(ctx, out);
         return svam__nomem(ctx, "BVH");

@@ -234,7 +234,7 @@ static svam_status shell_boxes(svam_ctx *ctx, const svam_mesh *m, const svam__to
                                double **out)
 {
     size_t t, s;
-    double *bb = (double *)svam__malloc_array(ctx, 6 * tp->nshells, sizeof *bb);
+    double *bb = (double *)svam__malloc_array(ctx, tp->nshells, 6 * sizeof *bb);
     unsigned char *seen = (unsigned char *)svam__calloc(ctx, tp->nshells, 1);
     *out = NULL;
     if (!bb || !seen) {
@@ -573,7 +573,7 @@ static svam_status count_intersections(svam_ctx *ctx, const svam_mesh *m, const 
     svam__bvh bvh;
     isect_state s;
     svam_status st;
-    boxes = (double *)svam__malloc_array(ctx, 6 * m->nt, sizeof *boxes);
+    boxes = (double *)svam__malloc_array(ctx, m->nt, 6 * sizeof *boxes);
     tri = (uint32_t *)svam__malloc_array(ctx, m->nt, sizeof *tri);
     if (!boxes || !tri) {
         svam__free(ctx, boxes);
@@ -633,7 +633,7 @@ svam_status svam__shell_volumes(svam_ctx *ctx, const svam_mesh *m, const svam__t
     size_t s, i;
     svam_status st;
     if (!svam__exact_range(m)) {
-        double *tmp = (double *)svam__malloc_array(ctx, 3 * tp->nshells, sizeof *tmp);
+        double *tmp = (double *)svam__malloc_array(ctx, tp->nshells, 3 * sizeof *tmp);
         if (!tmp)
             return svam__nomem(ctx, "shell volumes");
         shell_volumes_compensated(m, tp, tmp);

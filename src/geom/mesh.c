@@ -668,7 +668,7 @@ svam_status svam__topo_build(svam_ctx *ctx, const svam_mesh *m, svam__topo *tp)
     st = svam__weld_exact(ctx, m->V, m->nv, &tp->vid, &tp->rep, &tp->nu);
     if (st != SVAM_OK)
         return st;
-    tp->tw = (uint32_t *)svam__malloc_array(ctx, 3 * m->nt, sizeof *tp->tw);
+    tp->tw = (uint32_t *)svam__malloc_array(ctx, m->nt, 3 * sizeof *tp->tw);
     tp->cdeg = (unsigned char *)svam__malloc_array(ctx, m->nt, 1);
     if (!tp->tw || !tp->cdeg) {
         svam__topo_free(ctx, tp);

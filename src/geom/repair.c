@@ -34,7 +34,7 @@ static svam_mesh as_mesh(const work *w)
  * guarantees no triangle uses it). nkeep = number of kept vertices. */
 static svam_status renumber(svam_ctx *ctx, work *w, const uint32_t *target, size_t nkeep)
 {
-    double *V2 = (double *)svam__malloc_array(ctx, 3 * nkeep, sizeof *V2);
+    double *V2 = (double *)svam__malloc_array(ctx, nkeep, 3 * sizeof *V2);
     uint32_t *newid = (uint32_t *)svam__malloc_array(ctx, w->nv, sizeof *newid);
     size_t i, n = 0;
     if (!V2 || !newid) {
@@ -114,7 +114,7 @@ static svam_status build_cells(svam_ctx *ctx, const work *w, double tol, cell_in
     size_t i;
     int axis;
     svam_status st = SVAM_OK;
-    ci->cell = (int64_t *)svam__malloc_array(ctx, 3 * w->nv, sizeof *ci->cell);
+    ci->cell = (int64_t *)svam__malloc_array(ctx, w->nv, 3 * sizeof *ci->cell);
     ci->order = (uint32_t *)svam__malloc_array(ctx, w->nv, sizeof *ci->order);
     keys = (uint64_t *)svam__malloc_array(ctx, w->nv, sizeof *keys);
     if (!ci->cell || !ci->order || !keys) {
@@ -189,7 +189,7 @@ static svam_status weld_near(svam_ctx *ctx, work *w, double tol, size_t *removed
     st = svam__weld_exact(ctx, w->V, w->nv, &vid, &rep, &nu);
     if (st == SVAM_OK) {
         u.nv = nu;
-        u.V = (double *)svam__malloc_array(ctx, 3 * nu, sizeof *u.V);
+        u.V = (double *)svam__malloc_array(ctx, nu, 3 * sizeof *u.V);
         if (!u.V)
             st = svam__nomem(ctx, "near weld");
         for (i = 0; st == SVAM_OK && i < nu; i++)
@@ -316,7 +316,7 @@ static void flip_triangle(uint32_t *f)
 static svam_status edge_index(svam_ctx *ctx, const svam__topo *tp, uint32_t **out)
 {
     size_t e, i;
-    uint32_t *edge_of = (uint32_t *)svam__malloc_array(ctx, 3 * tp->nt, sizeof *edge_of);
+    uint32_t *edge_of = (uint32_t *)svam__malloc_array(ctx, tp->nt, 3 * sizeof *edge_of);
     *out = edge_of;
     if (!edge_of)
         return svam__nomem(ctx, "repair");
@@ -560,8 +560,8 @@ svam_status svam_mesh_repair(svam_ctx *ctx, const svam_mesh *in, const svam_repa
         return st;
     w.nv = in->nv;
     w.nt = in->nt;
-    w.V = (double *)svam__malloc_array(ctx, 3 * in->nv, sizeof *w.V);
-    w.T = (uint32_t *)svam__malloc_array(ctx, 3 * in->nt, sizeof *w.T);
+    w.V = (double *)svam__malloc_array(ctx, in->nv, 3 * sizeof *w.V);
+    w.T = (uint32_t *)svam__malloc_array(ctx, in->nt, 3 * sizeof *w.T);
     if (!w.V || !w.T) {
         svam__free(ctx, w.V);
         svam__free(ctx, w.T);

@@ -378,25 +378,20 @@ double svam_orient3d(const double a[3], const double b[3], const double c[3], co
  * where minor_i is the [coords, 1] determinant of the other rows (in order) and the sign
  * of row i is − when i % 2 == neg_parity. */
 
-typedef int (*minor_fn)(const double *const *rows, double *h);
-
-/* maxm bounds a minor's length; scratch holds (1 + 2 + 8·dims)·maxm doubles, acc0 and acc1
- * each n·4·dims·maxm. Returns the length of the result, which is left in acc0. */
-static int lifted_det_exp(const double *const *p, int n, int dims, int neg_parity, minor_fn minor,
-                          int maxm, double *scratch, double *acc0, double *acc1)
+/* minors: n minors of stride maxm, minor i (length mlen[i], compressed) belonging to row i.
+ * scratch holds (2 + 8·dims)·maxm doubles, acc0 and acc1 each n·4·dims·maxm. Returns the
+ * length of the result, which is left in acc0. */
+static int lifted_det_exp(const double *const *p, int n, int dims, int neg_parity,
+                          const double *minors, const int *mlen, int maxm, double *scratch,
+                          double *acc0, double *acc1)
 {
-    double *mbuf = scratch, *t = mbuf + maxm, *w = t + (2 + 4 * dims) * maxm;
+    double *t = scratch, *w = t + (2 + 4 * dims) * maxm;
     double *acc[2];
     int i, k, nacc = 0, cur = 0;
     acc[0] = acc0, acc[1] = acc1;
     for (i = 0; i < n; i++) {
-        const double *r[4];
-        int m = 0, nw;
-        for (k = 0; k < n; k++)
-            if (k != i)
-                r[m++] = p[k];
-        m = exp_compress(minor(r, mbuf), mbuf);
-        nw = exp_compress(exp_scale_lift(m, mbuf, p[i], dims, t, w), w);
+        int nw = exp_scale_lift(mlen[i], minors + i * maxm, p[i], dims, t, w);
+        nw = exp_compress(nw, w);
         if (i % 2 == neg_parity)
             exp_negate(nw, w);
         if (i == 0) {
@@ -416,17 +411,22 @@ static int lifted_det_exp(const double *const *p, int n, int dims, int neg_parit
 
 /* ---- incircle ------------------------------------------------------------------------- */
 
-static int orient2d_minor(const double *const *r, double *h)
-{
-    return orient2d_exact_exp(r[0], r[1], r[2], h);
-}
-
 /* det[[x y x²+y² 1]] of the four rows p[0..3] (up to 384 components, in h; acc: another
  * 384); equals incircle. The sign of row i along the lifted column is (−1)^i. */
 static int incircle_exact_exp(const double *const p[4], double *h, double *acc)
 {
-    double scratch[(1 + 2 + 16) * 12];
-    return lifted_det_exp(p, 4, 2, 1, orient2d_minor, 12, scratch, h, acc);
+    double minors[4 * 12], scratch[(2 + 16) * 12];
+    int mlen[4], i, k;
+    for (i = 0; i < 4; i++) {
+        const double *r[3];
+        int m = 0;
+        for (k = 0; k < 4; k++)
+            if (k != i)
+                r[m++] = p[k];
+        mlen[i] = exp_compress(orient2d_exact_exp(r[0], r[1], r[2], minors + 12 * i),
+                               minors + 12 * i);
+    }
+    return lifted_det_exp(p, 4, 2, 1, minors, mlen, 12, scratch, h, acc);
 }
 
 /* lift(a)·(b×c) + ... of the rounded differences, exactly (up to 96 components). */
@@ -483,14 +483,69 @@ double svam_incircle(const double a[2], const double b[2], const double c[2], co
 
 /* ---- insphere (Shewchuk's sign: det[a−e, |a−e|²; b−e, ...; d−e, ...]) ------------------- */
 
-static int det4_minor(const double *const *r, double *h) { return det4_exp(r, h); }
+/* The ten 3×3 [x y z] minors of five points, built once from the ten 2×2 [x y] minors:
+ * d3[t] for the t-th triple i < j < k in lexicographic order. */
+static void triple_minors(const double *const p[5], double d3[10][24], int n3[10])
+{
+    double xy[5][5][4], t1[8], t2[8], t3[8], t12[16];
+    int nxy[5][5], i, j, k, t = 0;
+    for (i = 0; i < 5; i++)
+        for (j = i + 1; j < 5; j++)
+            nxy[i][j] = cross_exp(p[i][0], p[i][1], p[j][0], p[j][1], xy[i][j]);
+    for (i = 0; i < 5; i++)
+        for (j = i + 1; j < 5; j++)
+            for (k = j + 1; k < 5; k++, t++) {
+                int n1 = exp_scale(nxy[j][k], xy[j][k], p[i][2], t1);
+                int n2 = exp_scale(nxy[i][k], xy[i][k], -p[j][2], t2);
+                int n3_ = exp_scale(nxy[i][j], xy[i][j], p[k][2], t3);
+                int n12 = exp_sum(n1, t1, n2, t2, t12);
+                n3[t] = exp_compress(exp_sum(n12, t12, n3_, t3, d3[t]), d3[t]);
+            }
+}
+
+static int triple_index(int i, int j, int k)
+{
+    static const int first[5] = {0, 6, 9, 10, 10}; /* triples starting with i */
+    int t = first[i];
+    int a, b;
+    for (a = i + 1; a < 5; a++)
+        for (b = a + 1; b < 5; b++) {
+            if (a == j && b == k)
+                return t;
+            t++;
+        }
+    return -1;
+}
 
 /* det[[x y z |p|² 1]] of the five rows p[0..4] (up to 5760 components, in h; acc: another
- * 5760); equals the Shewchuk-signed insphere. The sign of row i is (−1)^(i+3). */
+ * 5760); equals the Shewchuk-signed insphere. Along the lifted column the sign of row i is
+ * (−1)^(i+3); the minor of row i is det[[x y z 1]] of the other four rows r0..r3, which
+ * is Σ_m (−1)^(m+1)·det3(rows except r_m). */
 static int insphere_exact_exp(const double *const p[5], double *h, double *acc)
 {
-    double scratch[(1 + 2 + 24) * 96];
-    return lifted_det_exp(p, 5, 3, 0, det4_minor, 96, scratch, h, acc);
+    double d3[10][24], minors[5 * 96], s01[48], s23[48], scratch[(2 + 24) * 96];
+    int n3[10], mlen[5], i, k;
+    triple_minors(p, d3, n3);
+    for (i = 0; i < 5; i++) {
+        int r[4], m = 0, c[4], nt[4], n01, n23;
+        double t[4][24];
+        for (k = 0; k < 5; k++)
+            if (k != i)
+                r[m++] = k;
+        c[0] = triple_index(r[1], r[2], r[3]);
+        c[1] = triple_index(r[0], r[2], r[3]);
+        c[2] = triple_index(r[0], r[1], r[3]);
+        c[3] = triple_index(r[0], r[1], r[2]);
+        for (m = 0; m < 4; m++) {
+            for (k = 0; k < n3[c[m]]; k++)
+                t[m][k] = (m % 2 == 0) ? -d3[c[m]][k] : d3[c[m]][k];
+            nt[m] = n3[c[m]];
+        }
+        n01 = exp_sum(nt[0], t[0], nt[1], t[1], s01);
+        n23 = exp_sum(nt[2], t[2], nt[3], t[3], s23);
+        mlen[i] = exp_compress(exp_sum(n01, s01, n23, s23, minors + 96 * i), minors + 96 * i);
+    }
+    return lifted_det_exp(p, 5, 3, 0, minors, mlen, 96, scratch, h, acc);
 }
 
 /* Σ ± lift_i · minor_i of the rounded differences, exactly (up to 1152 components). */

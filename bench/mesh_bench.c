@@ -108,13 +108,13 @@ int main(int argc, char **argv)
         svam_repair_options ro;
         svam_repair_report rr;
         svam_mesh out;
-        size_t t;
+        size_t f;
         int k;
         gen_init(&soup);
-        for (t = 0; t < g.m.nt; t++) {
+        for (f = 0; f < g.m.nt; f++) {
             uint32_t id[3];
             for (k = 0; k < 3; k++) {
-                const double *p = g.m.V + 3 * (size_t)g.m.T[3 * t + (size_t)k];
+                const double *p = g.m.V + 3 * (size_t)g.m.T[3 * f + (size_t)k];
                 id[k] = gen_vertex(&soup, p[0], p[1], p[2]);
             }
             gen_triangle(&soup, id[0], id[1], id[2]);
@@ -122,14 +122,13 @@ int main(int argc, char **argv)
         svam_repair_options_init(&ro);
         ro.flags = SVAM_REPAIR_WELD_NEAR;
         ro.weld_tolerance = 1e-6;
-        {
-            double t0 = now(), c0 = cpu_now();
-            if (svam_mesh_repair(&ctx, &soup.m, &ro, &out, &rr) != SVAM_OK) {
-                fprintf(stderr, "mesh_bench: %s\n", ctx.message);
-                return 1;
-            }
-            figure("mesh_repair_weld_near_soup", soup.m.nt, now() - t0, cpu_now() - c0);
+        t = now();
+        tc = cpu_now();
+        if (svam_mesh_repair(&ctx, &soup.m, &ro, &out, &rr) != SVAM_OK) {
+            fprintf(stderr, "mesh_bench: %s\n", ctx.message);
+            return 1;
         }
+        figure("mesh_repair_weld_near_soup", soup.m.nt, now() - t, cpu_now() - tc);
         if (out.nv != g.m.nv) {
             fprintf(stderr, "mesh_bench: near weld left %zu vertices, expected %zu\n", out.nv,
                     g.m.nv);

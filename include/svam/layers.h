@@ -22,31 +22,32 @@
  *
  * Surfaces. material[k] is the closed boundary of material k+1's solid: (a) the level
  * surfaces between the materials (each one appears in both outputs with opposite
- * orientation), (b) the domain-boundary tet faces (faces of in-domain tets whose
- * neighbour is absent or out of domain) clipped to the material's part of the face.
- * Faces between two in-domain tets never appear. Every output is built watertight by
- * construction: a vertex on a tet edge is keyed by (sorted global vertex pair, level
- * index); a point that falls exactly on a mesh vertex (value equal to the level, or an
- * interpolated point that rounds onto an end of its edge) IS that mesh vertex. Zero-area and coincident opposite pairs of triangles that ties create are
- * removed exactly (combinatorially, by vertex ids). Where two parts of the same material
- * touch only along an edge or at a vertex, the output is made 2-manifold by pairing the
- * triangles around such an edge by angle (each pair bounds one wedge of material) and by
- * giving each fan of triangles around a vertex its own copy of the vertex: every edge is
- * then used exactly twice (in opposite directions) and every vertex has a single fan,
- * counted by index. (Copies share coordinates, so a checker that welds vertices by
- * coordinates still sees the touching.)
+ * orientation), (b) the domain-boundary tet faces (faces of in-domain tets whose neighbour
+ * is absent or out of domain) clipped to the material's part of the face. Faces between
+ * two in-domain tets never appear. Every output is built watertight by construction: a
+ * vertex on a tet edge is keyed by (sorted global vertex pair, level index); a point that
+ * falls on a mesh vertex (value equal to the level, or an interpolated point within 64
+ * ulps of an end of its edge, where rounding alone would decide whether nearby triangles
+ * have zero area) IS that mesh vertex. Zero-area and coincident opposite pairs of
+ * triangles that ties create are removed exactly (combinatorially, by vertex ids). Where
+ * two parts of the same material touch only along an edge or at a vertex, the output is
+ * made 2-manifold by pairing the triangles around such an edge by angle (each pair bounds
+ * one wedge of material) and by giving each fan of triangles around a vertex its own copy
+ * of the vertex: every edge is then used exactly twice (in opposite directions) and every
+ * vertex has a single fan, counted by index. (Copies share coordinates, so a checker that
+ * welds vertices by coordinates still sees the touching.)
  *
  * Volumes are computed independently of the surfaces, per tet, from the exact formula
  * for the volume of {x ∈ tet : u(x) < c} (DESIGN.md §5) in a cancellation-free form that
  * is valid for equal vertex values, summed with compensated summation.
  *
- * Cost: one pass over the tets, O(nt + output). Memory: 12 bytes per mesh vertex (band
- * and point map), 16 bytes per tet for the neighbour table unless the caller passes one
- * (TetGen can provide it; 64 more bytes per tet while it is computed), and about 150 bytes per output triangle at the peak (the
- * edge pairing), released before returning. Measured on a shared 2-core machine
- * (bench/layers_bench, 1M-tet jittered grid, distance field, N = 10, 650k output
- * triangles): about 5M tets per CPU second with a given neighbour table, 3M including
- * the neighbour computation.
+ * Cost: one pass over the tets, O(nt + output). Memory: 12 bytes per mesh vertex (band and
+ * point map), 16 bytes per tet for the neighbour table unless the caller passes one
+ * (TetGen can provide it; 64 more bytes per tet while it is computed), and about 150 bytes
+ * per output triangle at the peak (the edge pairing), released before returning.
+ * Measured on a shared 2-core machine (bench/layers_bench: 1M-tet jittered grid, distance
+ * field, N = 10, 650k output triangles): 4.4M–5.4M tets per CPU second with a given
+ * neighbour table, about 2.8M including the neighbour computation.
  *
  * Determinism and threads: the output depends only on the input (tets are visited in
  * order, points numbered in order of first use); reentrant, no global state.

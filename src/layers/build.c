@@ -121,7 +121,8 @@ static svam_status walk_tets(builder *b)
     size_t t, nt = b->x.m->nt;
     svam_status st = SVAM_OK;
     for (t = 0; t < nt && !st; t++) {
-        if ((t & 0xFFFFu) == 0 && (st = svam__progress(b->x.ctx, "layers", 0.9 * (double)t / (double)nt)))
+        if ((t & 0xFFFFu) == 0 &&
+            (st = svam__progress(b->x.ctx, "layers", 0.9 * (double)t / (double)nt)))
             break;
         if (!b->dom || b->dom[t])
             st = do_tet(b, (uint32_t)t);

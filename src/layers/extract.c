@@ -3,6 +3,8 @@
  * Based on: marching tetrahedra (Doi & Koide 1991) and interval volumes (Nielson & Sung
  * 1997); symbolic perturbation of ties (a value equal to a level counts as above). */
 #include "layers/internal.h"
+#include <float.h>
+#include <math.h>
 
 /* For each local vertex i, an even permutation (i, j, k, l) of 0..3: the face (j, k, l)
  * is then the outward face opposite i of a positively oriented tet. */
@@ -72,15 +74,38 @@ svam_status svam__lx_vertex(svam__lx *x, uint32_t v, uint32_t *id)
     return st;
 }
 
-static int same3(const double *a, const double *b)
+/* Largest coordinate difference. */
+static double dist_inf(const double *a, const double *b)
 {
-    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+    double d = fabs(a[0] - b[0]), e = fabs(a[1] - b[1]), f = fabs(a[2] - b[2]);
+    return d > e ? (d > f ? d : f) : (e > f ? e : f);
+}
+
+static double norm_inf(const double *a)
+{
+    double d = fabs(a[0]), e = fabs(a[1]), f = fabs(a[2]);
+    return d > e ? (d > f ? d : f) : (e > f ? e : f);
+}
+
+/* The end an interpolated point q is within a few ulps of (lo or hi), else UINT32_MAX.
+ * Closer than that, rounding alone would decide whether nearby triangles have zero area
+ * or share coordinates, so the point is taken to be that vertex. */
+static uint32_t snap_end(const double *q, const double *va, const double *vb, uint32_t lo,
+                         uint32_t hi)
+{
+    double na = norm_inf(va), nb = norm_inf(vb);
+    double tol = 64.0 * DBL_EPSILON * (na > nb ? na : nb);
+    if (dist_inf(q, va) <= tol)
+        return lo;
+    if (dist_inf(q, vb) <= tol)
+        return hi;
+    return UINT32_MAX;
 }
 
 svam_status svam__lx_edge(svam__lx *x, uint32_t lo, uint32_t hi, uint32_t k, uint32_t *id)
 {
     svam__lpoints *p = &x->pts;
-    uint32_t a = lo < hi ? lo : hi, b = lo < hi ? hi : lo, n;
+    uint32_t a = lo < hi ? lo : hi, b = lo < hi ? hi : lo, n, end;
     const svam__lnode *nodes = (const svam__lnode *)p->nodes.data;
     svam__lnode *nodes_w;
     svam_status st;
@@ -102,10 +127,9 @@ svam_status svam__lx_edge(svam__lx *x, uint32_t lo, uint32_t hi, uint32_t k, uin
     vb = x->m->V + 3 * (size_t)hi;
     for (i = 0; i < 3; i++)
         q[i] = va[i] + t * (vb[i] - va[i]);
-    if (same3(q, va) || same3(q, vb)) {
-        /* Rounded onto an end: use that vertex, or the triangles here would have zero
-         * area. The choice is made once for this (edge, level), so all tets agree. */
-        uint32_t end = same3(q, va) ? lo : hi, nid;
+    end = snap_end(q, va, vb, lo, hi);
+    if (end != UINT32_MAX) {
+        uint32_t nid;
         st = svam__vec_reserve(x->ctx, &p->nodes, p->nodes.len + 1);
         if (!st)
             st = svam__lx_vertex(x, end, &nid);

@@ -79,7 +79,8 @@ svam_status svam_layers_tet_neighbors(svam_ctx *ctx, const svam_tetmesh *m, uint
     if (!m || (m->nt && !m->T))
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: NULL tet mesh");
     if (m->nt > UINT32_MAX / 4)
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: %zu tets exceed 32-bit face ids", m->nt);
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: %zu tets exceed 32-bit face ids",
+                          m->nt);
     nf = 4 * m->nt;
     for (i = 0; i < nf; i++)
         if (m->T[i] >= m->nv)

@@ -43,7 +43,8 @@ static void grid_vertices(svam_tetmesh *m, int n, double jitter, grid_rng *rng)
 
 int grid_mesh(svam_tetmesh *m, int n, double jitter, grid_rng *rng)
 {
-    static const int perm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    static const int perm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
+                                   {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
     int i, j, k, s, q;
     size_t t = 0;
     memset(m, 0, sizeof *m);

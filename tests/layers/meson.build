@@ -20,6 +20,7 @@ module_tests += {'layers': [test_layers, [
   'layers_cube_minus_inner_cube_domain_is_closed_and_exact',
   'layers_levels_through_vertices_still_give_valid_solids',
   'layers_random_ties_over_many_seeds_stay_closed_and_manifold',
+  'layers_points_rounding_onto_a_vertex_become_that_vertex',
   'layers_domain_touching_along_edge_and_vertex_is_split_per_shell',
   'layers_odd_layer_count_ends_with_a_half_period',
   'layers_isosurface_of_linear_field_is_a_flat_open_square',

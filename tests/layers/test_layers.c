@@ -87,6 +87,7 @@ static void formula_bands(const svam_tetmesh *m, const double *u, const uint8_t 
     }
 }
 
+/* Σ det[a−o, b−o, c−o]/6 with o the first vertex (the mesh may sit far from 0). */
 static double mesh_volume(const svam_mesh *s)
 {
     long double vol = 0;
@@ -94,8 +95,7 @@ static double mesh_volume(const svam_mesh *s)
     for (t = 0; t < s->nt; t++) {
         const double *a = s->V + 3 * s->T[3 * t], *b = s->V + 3 * s->T[3 * t + 1];
         const double *c = s->V + 3 * s->T[3 * t + 2];
-        double o[3] = {0.5, 0.5, 0.5};
-        vol += orient(o, a, b, c) / 6.0;
+        vol += orient(s->V, a, b, c) / 6.0;
     }
     return (double)vol;
 }
@@ -166,7 +166,9 @@ static int check_manifold(const svam_mesh *s)
         int c;
         if (T[0] == T[1] || T[1] == T[2] || T[0] == T[2] || !(tri_area2(s, i) > 0)) {
             if (getenv("LAYERS_DEBUG"))
-                fprintf(stderr, "triangle %zu degenerate\n", i);
+                fprintf(stderr, "triangle %zu degenerate: %u %u %u, first at (%.17g %.17g %.17g)\n",
+                        i, T[0], T[1], T[2], s->V[3 * T[0]], s->V[3 * T[0] + 1],
+                        s->V[3 * T[0] + 2]);
             defects++;
         }
         for (c = 0; c < 3; c++) {
@@ -385,8 +387,10 @@ static void check_result(const svam_tetmesh *m, const double *u, const uint8_t *
         double mv = mesh_volume(&r->material[k]);
         int defects = check_manifold(&r->material[k]);
         CHECK_MSG(defects == 0, "material %d: %d manifold defects", k + 1, defects);
-        CHECK_REL(mv, r->volume[k], tol);
-        if (r->volume[k] > 0)
+        CHECK_MSG(fabs(mv - r->volume[k]) <= tol * fmax(fabs(mv), fabs(r->volume[k])) +
+                      1e-14 * dvol, "material %d: mesh volume %.17g vs %.17g", k + 1, mv,
+                  r->volume[k]);
+        if (r->volume[k] > 1e-12 * dvol) /* outward: positive volume */
             CHECK(mv > 0);
         CHECK(check_provenance(m, u, r, k) < 1e-9);
 #ifdef SVAM_TEST_HAVE_DIAGNOSE
@@ -620,6 +624,42 @@ TEST(layers_random_ties_over_many_seeds_stay_closed_and_manifold)
         for (t = 0; t < f.m.nt; t++) /* ... and a ragged domain */
             f.dom[t] = seed % 3 == 0 ? 1 : rnd() < 0.8;
         fx_build(&f, vals - 1, 0.5, 0, seed % 4 ? -1 : 0);
+        fx_done(&f);
+    }
+}
+
+/* x-index of grid vertex v of an n-grid. */
+static int grid_i(size_t v, int n)
+{
+    return (int)(v % (size_t)(n + 1));
+}
+
+TEST(layers_points_rounding_onto_a_vertex_become_that_vertex)
+{
+    fixture f;
+    size_t i;
+    int run, bad;
+    for (run = 0; run < 2; run++) {
+        fx_init(&f, 2, 0.0, 0);
+        for (i = 0; i < f.m.nv; i++) {
+            int gi = grid_i(i, 2);
+            f.m.V[3 * i] += 1000; /* ulp 1e-13: t = 1e-16 or 1 − 2e-16 rounds onto an end */
+            if (run == 0) /* just below the level at x = 1000, well above elsewhere */
+                f.u[i] = gi == 0 ? 1.0 - 0x1p-53 : 2.0;
+            else /* just above at x = 1000.5, 0 at x = 1001 */
+                f.u[i] = gi == 1 ? 1.0 + 0x1p-52 : gi == 0 ? 2.0 : 0.0;
+        }
+        f.o.u_max = 2.0; /* N = 2: the single level u = 1 */
+        fx_build(&f, 2, 0.5, 0, 0);
+        CHECK(f.r.nlevels == 1 && f.r.levels[0] == 1.0);
+        for (i = bad = 0; i < 2; i++) { /* no point strictly inside a grid edge */
+            size_t v;
+            for (v = 0; v < f.r.material[i].nv; v++) {
+                double x = f.r.material[i].V[3 * v] - 1000;
+                bad += x != 0 && x != 0.5 && x != 1;
+            }
+        }
+        CHECK(bad == 0);
         fx_done(&f);
     }
 }
@@ -912,6 +952,7 @@ static const test_case cases[] = {
     T(layers_cube_minus_inner_cube_domain_is_closed_and_exact),
     T(layers_levels_through_vertices_still_give_valid_solids),
     T(layers_random_ties_over_many_seeds_stay_closed_and_manifold),
+    T(layers_points_rounding_onto_a_vertex_become_that_vertex),
     T(layers_domain_touching_along_edge_and_vertex_is_split_per_shell),
     T(layers_odd_layer_count_ends_with_a_half_period),
     T(layers_isosurface_of_linear_field_is_a_flat_open_square),

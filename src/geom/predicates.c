@@ -239,6 +239,15 @@ static int exp_scale_lift(int elen, const double *e, const double *p, int dims, 
     return nacc;
 }
 
+/* r = the n − 1 points of p other than p[skip], in order. */
+static void all_but(const double *const *p, int n, int skip, const double **r)
+{
+    int k, m = 0;
+    for (k = 0; k < n; k++)
+        if (k != skip)
+            r[m++] = p[k];
+}
+
 /* ---- orient2d ------------------------------------------------------------------------- */
 
 /* det[[ax ay 1]; [bx by 1]; [cx cy 1]] of the raw coordinates (up to 12 components). */
@@ -308,10 +317,7 @@ static int det4_exp(const double *const p[4], double *h)
     int n[4], i, k;
     for (i = 0; i < 4; i++) {
         const double *r[3];
-        int m = 0;
-        for (k = 0; k < 4; k++)
-            if (k != i)
-                r[m++] = p[k];
+        all_but(p, 4, i, r);
         n[i] = exp_compress(det3_exp(r[0], r[1], r[2], d[i]), d[i]);
         if (i % 2 == 0) /* cofactor sign along the column of ones: (−1)^(i+4) with i 1-based */
             exp_negate(n[i], d[i]);
@@ -416,13 +422,10 @@ static int lifted_det_exp(const double *const *p, int n, int dims, int neg_parit
 static int incircle_exact_exp(const double *const p[4], double *h, double *acc)
 {
     double minors[4 * 12], scratch[(2 + 16) * 12];
-    int mlen[4], i, k;
+    int mlen[4], i;
     for (i = 0; i < 4; i++) {
         const double *r[3];
-        int m = 0;
-        for (k = 0; k < 4; k++)
-            if (k != i)
-                r[m++] = p[k];
+        all_but(p, 4, i, r);
         mlen[i] = exp_compress(orient2d_exact_exp(r[0], r[1], r[2], minors + 12 * i),
                                minors + 12 * i);
     }
@@ -681,10 +684,8 @@ int svam_insphere_sos(const double *const p[5], const uint64_t id[5])
      * insphere = −D5: the largest lift with a nonzero cofactor decides. */
     for (i = 0; i < 5; i++) {
         const double *r[4];
-        int k = order[i], m = 0, o;
-        for (j = 0; j < 5; j++)
-            if (j != k)
-                r[m++] = p[j];
+        int k = order[i], o;
+        all_but(p, 5, k, r);
         o = svam_orient3d_sign(r[0], r[1], r[2], r[3]);
         if (o != 0)
             return (k % 2 == 0) ? -o : o;

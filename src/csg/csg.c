@@ -226,35 +226,68 @@ static svam_status csr_from_pairs(csg_state *S, const uint32_t *pr, size_t np, i
     return SVAM_OK;
 }
 
+typedef struct query_acc {
+    pair_acc *pa;
+    uint32_t q;    /* querying triangle (of the larger mesh) */
+    int qside;     /* which mesh it belongs to */
+} query_acc;
+
+static svam_status on_hit(void *user, uint32_t i)
+{
+    query_acc *qa = (query_acc *)user;
+    return qa->qside == 0 ? on_pair(qa->pa, qa->q, i) : on_pair(qa->pa, i, qa->q);
+}
+
+/* Pairs of triangles (one of A, one of B) with overlapping closed integer boxes: a tree
+ * over the smaller mesh, queried with each triangle of the larger one that overlaps the
+ * smaller mesh's box. */
 static svam_status find_candidates(csg_state *S)
 {
-    double *ba = NULL, *bb = NULL;
-    svam__bvh ta, tb;
+    double *bx[2] = {NULL, NULL}, all[6];
+    svam__bvh tree;
     pair_acc pa;
     svam_status st;
-    memset(&ta, 0, sizeof ta);
-    memset(&tb, 0, sizeof tb);
+    int small = S->m[0].nt <= S->m[1].nt ? 0 : 1, big = 1 - small, k;
+    size_t t;
+    memset(&tree, 0, sizeof tree);
     pa.S = S;
     svam__vec_init(&pa.pairs, sizeof(uint32_t));
-    st = build_boxes(S, 0, &ba);
+    st = build_boxes(S, 0, &bx[0]);
     if (!st)
-        st = build_boxes(S, 1, &bb);
+        st = build_boxes(S, 1, &bx[1]);
     if (!st && S->m[0].nt && S->m[1].nt) {
-        st = svam__bvh_build(S->ctx, ba, S->m[0].nt, &ta);
-        if (!st)
-            st = svam__bvh_build(S->ctx, bb, S->m[1].nt, &tb);
-        if (!st)
-            st = svam__bvh_pairs(S->ctx, &ta, &tb, on_pair, &pa);
+        st = svam__bvh_build(S->ctx, bx[small], S->m[small].nt, &tree);
+        for (k = 0; k < 3; k++) {
+            all[k] = HUGE_VAL;
+            all[3 + k] = -HUGE_VAL;
+        }
+        for (t = 0; t < S->m[small].nt; t++)
+            for (k = 0; k < 3; k++) {
+                if (bx[small][6 * t + k] < all[k])
+                    all[k] = bx[small][6 * t + k];
+                if (bx[small][6 * t + 3 + k] > all[3 + k])
+                    all[3 + k] = bx[small][6 * t + 3 + k];
+            }
+        for (t = 0; t < S->m[big].nt && !st; t++) {
+            const double *q = bx[big] + 6 * t;
+            query_acc qa;
+            if (q[0] > all[3] || q[3] < all[0] || q[1] > all[4] || q[4] < all[1] || q[2] > all[5] ||
+                q[5] < all[2])
+                continue;
+            qa.pa = &pa;
+            qa.q = (uint32_t)t;
+            qa.qside = big;
+            st = svam__bvh_query(S->ctx, &tree, q, on_hit, &qa);
+        }
     }
     if (!st)
         st = csr_from_pairs(S, (const uint32_t *)pa.pairs.data, pa.pairs.len / 2, 0);
     if (!st)
         st = csr_from_pairs(S, (const uint32_t *)pa.pairs.data, pa.pairs.len / 2, 1);
-    svam__bvh_free(S->ctx, &ta);
-    svam__bvh_free(S->ctx, &tb);
+    svam__bvh_free(S->ctx, &tree);
     svam__vec_free(S->ctx, &pa.pairs);
-    svam__free(S->ctx, ba);
-    svam__free(S->ctx, bb);
+    svam__free(S->ctx, bx[0]);
+    svam__free(S->ctx, bx[1]);
     return st;
 }
 
@@ -854,23 +887,20 @@ static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo)
 
 /* Triangles no candidate touches are whole fragments; edge-connected groups of them
  * share one classification (one ray per group). */
-static svam_status classify_all(csg_state *S, const svam_mesh *in[2])
+static svam_status classify_all(csg_state *S)
 {
     int mi;
     svam_status st = SVAM_OK;
     for (mi = 0; mi < 2 && !st; mi++) {
         csg_mesh *M = &S->m[mi];
-        svam__topo tp;
+        const svam__topo *tpp = &S->topo[mi];
         svam__uf uf;
         int *memo = NULL;
         uint32_t *fof = NULL;
         uint8_t *untouched = NULL;
         uint32_t f, e;
-        memset(&tp, 0, sizeof tp);
         memset(&uf, 0, sizeof uf);
-        st = svam__topo_build(S->ctx, in[mi], &tp);
-        if (!st)
-            st = svam__uf_init(S->ctx, &uf, M->nt ? M->nt : 1);
+        st = svam__uf_init(S->ctx, &uf, M->nt ? M->nt : 1);
         if (!st) {
             memo = (int *)svam__malloc_array(S->ctx, M->nt ? M->nt : 1, sizeof(int));
             fof = (uint32_t *)svam__malloc_array(S->ctx, M->nt ? M->nt : 1, sizeof(uint32_t));
@@ -890,10 +920,10 @@ static svam_status classify_all(csg_state *S, const svam_mesh *in[2])
             }
             for (t = 0; t < M->nt; t++)
                 untouched[t] = fof[t] < UINT32_MAX - 1 && S->coff[mi][t + 1] == S->coff[mi][t];
-            for (e = 0; e < tp.ne; e++) {
-                uint32_t h0 = tp.he[tp.edge[e]], k;
-                for (k = tp.edge[e] + 1; k < tp.edge[e + 1]; k++) {
-                    uint32_t h1 = tp.he[k];
+            for (e = 0; e < tpp->ne; e++) {
+                uint32_t h0 = tpp->he[tpp->edge[e]], k;
+                for (k = tpp->edge[e] + 1; k < tpp->edge[e + 1]; k++) {
+                    uint32_t h1 = tpp->he[k];
                     if (untouched[h0 / 3] && untouched[h1 / 3])
                         svam__uf_union(&uf, h0 / 3, h1 / 3);
                 }
@@ -912,29 +942,41 @@ static svam_status classify_all(csg_state *S, const svam_mesh *in[2])
         svam__free(S->ctx, fof);
         svam__free(S->ctx, untouched);
         svam__uf_free(S->ctx, &uf);
-        svam__topo_free(S->ctx, &tp);
     }
     return st;
 }
 
 /* ---- driver ------------------------------------------------------------------------- */
 
-static svam_status check_input(svam_ctx *ctx, const svam_mesh *m, const char *what)
+/* Closed, oriented, edge-manifold (vertices welded by exact position): every edge used by
+ * exactly two triangles in opposite directions; and outward overall (positive volume). */
+static svam_status check_input(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
+                               const char *what)
 {
-    svam_diagnose_options o;
-    svam_mesh_report r;
-    svam_status st;
-    svam_diagnose_options_init(&o);
-    o.skip_self_intersections = 1;
-    st = svam_mesh_diagnose(ctx, m, &o, &r);
-    if (st)
-        return svam__prefix(ctx, st, "csg input %s", what);
-    if (!r.closed || !r.oriented || r.nonmanifold_edges || !r.outward) {
-        char buf[256];
-        svam_mesh_report_describe(&r, buf, sizeof buf);
-        return svam__fail(ctx, SVAM_E_BAD_MESH, "csg input %s is not a closed, oriented, outward 2-manifold: %s",
-                          what, buf);
+    size_t e;
+    for (e = 0; e < tp->ne; e++) {
+        uint32_t n = tp->edge[e + 1] - tp->edge[e];
+        uint32_t h0 = tp->he[tp->edge[e]];
+        uint32_t u = SVAM__HE_FROM(tp, h0), v = SVAM__HE_TO(tp, h0);
+        if (n == 1)
+            return svam__fail(ctx, SVAM_E_BAD_MESH,
+                              "csg input %s is open: the edge of vertices %u-%u (triangle %u) "
+                              "has one triangle", what, (unsigned)tp->rep[u], (unsigned)tp->rep[v],
+                              (unsigned)(h0 / 3));
+        if (n > 2)
+            return svam__fail(ctx, SVAM_E_BAD_MESH,
+                              "csg input %s is not manifold: the edge of vertices %u-%u has %u "
+                              "triangles", what, (unsigned)tp->rep[u], (unsigned)tp->rep[v], (unsigned)n);
+        if (SVAM__HE_FROM(tp, tp->he[tp->edge[e] + 1]) == u)
+            return svam__fail(ctx, SVAM_E_BAD_MESH,
+                              "csg input %s is not consistently oriented: triangles %u and %u run "
+                              "the same way along the edge of vertices %u-%u", what,
+                              (unsigned)(h0 / 3), (unsigned)(tp->he[tp->edge[e] + 1] / 3),
+                              (unsigned)tp->rep[u], (unsigned)tp->rep[v]);
     }
+    if (m->nt && !(svam_mesh_volume(m) > 0))
+        return svam__fail(ctx, SVAM_E_BAD_MESH,
+                          "csg input %s is inside out (its volume is not positive)", what);
     return SVAM_OK;
 }
 
@@ -953,6 +995,8 @@ static void state_free(csg_state *S)
         svam__free(S->ctx, S->grid[i].item);
     }
     svam__free(S->ctx, S->vmap);
+    svam__topo_free(S->ctx, &S->topo[0]);
+    svam__topo_free(S->ctx, &S->topo[1]);
     svam__vec_free(S->ctx, &S->planes);
     svam__vec_free(S->ctx, &S->verts);
     svam__vec_free(S->ctx, &S->frags);
@@ -1016,7 +1060,6 @@ svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh 
 {
     csg_state S;
     svam_status st;
-    const svam_mesh *in[2];
     int check = opt ? opt->check_inputs : 1;
     if (out)
         memset(out, 0, sizeof *out);
@@ -1035,28 +1078,24 @@ svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh 
     st = svam__mesh_validate(ctx, b);
     if (st)
         return svam__prefix(ctx, st, "csg input B");
-    if (check) {
-        st = svam__progress(ctx, "csg", 0.0);
-        if (!st)
-            st = check_input(ctx, a, "A");
-        if (!st)
-            st = check_input(ctx, b, "B");
-        if (st)
-            return st;
-    }
-    st = svam__progress(ctx, "csg", 0.05);
-    if (st)
-        return st;
     memset(&S, 0, sizeof S);
     S.ctx = ctx;
     S.op = op;
-    in[0] = a;
-    in[1] = b;
     svam__vec_init(&S.planes, sizeof(svam__plane));
     svam__vec_init(&S.verts, sizeof(svam__vtx));
     svam__vec_init(&S.frags, sizeof(csg_frag));
     svam__vec_init(&S.fes, sizeof(csg_fe));
-    st = choose_step(&S, a, b, opt);
+    st = svam__topo_build(ctx, a, &S.topo[0]);
+    if (!st)
+        st = svam__topo_build(ctx, b, &S.topo[1]);
+    if (!st && check)
+        st = check_input(ctx, a, &S.topo[0], "A");
+    if (!st && check)
+        st = check_input(ctx, b, &S.topo[1], "B");
+    if (!st)
+        st = svam__progress(ctx, "csg", 0.05);
+    if (!st)
+        st = choose_step(&S, a, b, opt);
     if (!st)
         st = snap_mesh(&S, a, 0);
     if (!st)
@@ -1076,7 +1115,7 @@ svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh 
     if (!st)
         st = build_ray_grid(&S, 1);
     if (!st)
-        st = classify_all(&S, in);
+        st = classify_all(&S);
     if (!st)
         st = svam__progress(ctx, "csg", 0.7);
     if (!st)

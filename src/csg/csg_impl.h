@@ -3,6 +3,7 @@
 #define SVAM_CSG_IMPL_H
 
 #include "csg/internal.h"
+#include "geom/internal.h"
 
 /* Steps across the combined bounding box (per axis). With 2^17 the grid coordinates are
  * within ±2^16, support-plane normals within 2^35 and offsets within 2^53 (exact in
@@ -60,6 +61,7 @@ typedef struct csg_state {
     uint32_t ffirst[3];  /* fragments of mesh k: [ffirst[k], ffirst[k+1]) */
     uint32_t *coff[2], *cand[2]; /* CSR: candidates of the other mesh per triangle */
     csg_grid grid[2];
+    svam__topo topo[2];  /* exact-weld topology of the inputs */
 } csg_state;
 
 /* Build out (mesh + provenance) from the kept fragments. */

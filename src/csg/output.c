@@ -52,37 +52,42 @@ static int vtx_equal(const csg_state *S, uint32_t i, uint32_t j)
     return svam__hom_equal(&ha, &hb);
 }
 
-static size_t lower_bound(const uint64_t *keys, size_t n, uint64_t k)
-{
-    size_t lo = 0, hi = n;
-    while (lo < hi) {
-        size_t mid = (lo + hi) / 2;
-        if (keys[mid] < k)
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
-    return lo;
-}
-
-/* Sorted (key, id) index of a point set for neighbourhood probes. */
+/* Sorted (key, id) index of a point set for neighbourhood probes, with an open-addressing
+ * table from a cell key to its run in the sorted arrays. */
 typedef struct pindex {
     uint64_t *key;
     uint32_t *id;
     size_t n;
     double cell;
+    uint64_t *hkey;   /* #hsize cell keys (UINT64_MAX = empty) */
+    uint32_t *hstart; /* #hsize run start */
+    size_t hsize;
 } pindex;
+
+static uint64_t hmix(uint64_t x)
+{
+    x ^= x >> 31;
+    x *= 0x9e3779b97f4a7c15ULL;
+    x ^= x >> 29;
+    return x;
+}
 
 static svam_status pindex_build(svam_ctx *ctx, pindex *ix, const double *pt, const uint32_t *ids,
                                 size_t n, double cell)
 {
     size_t i;
     uint64_t mx = 0;
+    svam_status st;
     ix->n = n;
     ix->cell = cell;
+    ix->hsize = 16;
+    while (ix->hsize < 2 * n)
+        ix->hsize *= 2;
     ix->key = (uint64_t *)svam__malloc_array(ctx, n ? n : 1, sizeof(uint64_t));
     ix->id = (uint32_t *)svam__malloc_array(ctx, n ? n : 1, sizeof(uint32_t));
-    if (!ix->key || !ix->id)
+    ix->hkey = (uint64_t *)svam__malloc_array(ctx, ix->hsize, sizeof(uint64_t));
+    ix->hstart = (uint32_t *)svam__malloc_array(ctx, ix->hsize, sizeof(uint32_t));
+    if (!ix->key || !ix->id || !ix->hkey || !ix->hstart)
         return svam__nomem(ctx, "csg point index");
     for (i = 0; i < n; i++) {
         ix->key[i] = cell_key(pt + 3 * (size_t)ids[i], cell);
@@ -90,15 +95,46 @@ static svam_status pindex_build(svam_ctx *ctx, pindex *ix, const double *pt, con
         if (ix->key[i] > mx)
             mx = ix->key[i];
     }
-    return svam__radix_sort_u64(ctx, ix->key, ix->id, n, mx);
+    st = svam__radix_sort_u64(ctx, ix->key, ix->id, n, mx);
+    if (st)
+        return st;
+    for (i = 0; i < ix->hsize; i++)
+        ix->hkey[i] = UINT64_MAX;
+    for (i = 0; i < n; i++) {
+        size_t h;
+        if (i > 0 && ix->key[i] == ix->key[i - 1])
+            continue;
+        h = hmix(ix->key[i]) & (ix->hsize - 1);
+        while (ix->hkey[h] != UINT64_MAX)
+            h = (h + 1) & (ix->hsize - 1);
+        ix->hkey[h] = ix->key[i];
+        ix->hstart[h] = (uint32_t)i;
+    }
+    return SVAM_OK;
+}
+
+/* First index of cell k in the sorted arrays, or n. */
+static size_t pindex_find(const pindex *ix, uint64_t k)
+{
+    size_t h = hmix(k) & (ix->hsize - 1);
+    while (ix->hkey[h] != UINT64_MAX) {
+        if (ix->hkey[h] == k)
+            return ix->hstart[h];
+        h = (h + 1) & (ix->hsize - 1);
+    }
+    return ix->n;
 }
 
 static void pindex_free(svam_ctx *ctx, pindex *ix)
 {
     svam__free(ctx, ix->key);
     svam__free(ctx, ix->id);
+    svam__free(ctx, ix->hkey);
+    svam__free(ctx, ix->hstart);
     ix->key = NULL;
     ix->id = NULL;
+    ix->hkey = NULL;
+    ix->hstart = NULL;
 }
 
 static svam_status weld(outb *O, const uint32_t *used, size_t nused)
@@ -116,6 +152,8 @@ static svam_status weld(outb *O, const uint32_t *used, size_t nused)
         const double *p = O->pt + 3 * (size_t)i;
         int dx, dy, dz, found = 0;
         double q[3];
+        if (i < S->norig)
+            continue; /* input grid points are distinct already; new ones look for them */
         for (dx = -1; dx <= 1 && !found; dx += 2)
             for (dy = -1; dy <= 1 && !found; dy += 2)
                 for (dz = -1; dz <= 1 && !found; dz += 2) {
@@ -125,7 +163,7 @@ static svam_status weld(outb *O, const uint32_t *used, size_t nused)
                     q[1] = p[1] + dy * 0.25 * WELD_CELL;
                     q[2] = p[2] + dz * 0.25 * WELD_CELL;
                     k = cell_key(q, WELD_CELL);
-                    for (r = lower_bound(ix.key, ix.n, k); r < ix.n && ix.key[r] == k && !found; r++) {
+                    for (r = pindex_find(&ix, k); r < ix.n && ix.key[r] == k && !found; r++) {
                         uint32_t j = ix.id[r];
                         const double *pj = O->pt + 3 * (size_t)j;
                         if (j >= i || O->canon[j] != j)
@@ -321,22 +359,28 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
         len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         nsteps = (uint32_t)(sqrt(len2) / cell) + 1;
         cands.len = 0;
-        for (s = 0; s <= nsteps && !st; s++) {
-            double q[3], c0[3];
-            int dx, dy, dz;
-            q[0] = a[0] + d[0] * s / nsteps;
-            q[1] = a[1] + d[1] * s / nsteps;
-            q[2] = a[2] + d[2] * s / nsteps;
-            for (dx = -1; dx <= 1; dx++)
-                for (dy = -1; dy <= 1; dy++)
-                    for (dz = -1; dz <= 1; dz++) {
+        for (s = 0; s < nsteps && !st; s++) {
+            double q0[3], q1[3];
+            int64_t c0[3], c1[3], x, y, z;
+            int kk;
+            for (kk = 0; kk < 3; kk++) {
+                double p0 = a[kk] + d[kk] * s / nsteps, p1 = a[kk] + d[kk] * (s + 1) / nsteps;
+                q0[kk] = (p0 < p1 ? p0 : p1) - 1e-6;
+                q1[kk] = (p0 < p1 ? p1 : p0) + 1e-6;
+                c0[kk] = (int64_t)floor(q0[kk] / cell);
+                c1[kk] = (int64_t)floor(q1[kk] / cell);
+            }
+            for (x = c0[0]; x <= c1[0]; x++)
+                for (y = c0[1]; y <= c1[1]; y++)
+                    for (z = c0[2]; z <= c1[2]; z++) {
                         uint64_t key;
                         size_t r;
-                        c0[0] = q[0] + dx * cell;
-                        c0[1] = q[1] + dy * cell;
-                        c0[2] = q[2] + dz * cell;
-                        key = cell_key(c0, cell);
-                        for (r = lower_bound(ix.key, ix.n, key); r < ix.n && ix.key[r] == key; r++) {
+                        double cc[3];
+                        cc[0] = ((double)x + 0.5) * cell;
+                        cc[1] = ((double)y + 0.5) * cell;
+                        cc[2] = ((double)z + 0.5) * cell;
+                        key = cell_key(cc, cell);
+                        for (r = pindex_find(&ix, key); r < ix.n && ix.key[r] == key; r++) {
                             uint32_t w = ix.id[r];
                             const double *p = O->pt + 3 * (size_t)w;
                             double t, e[3];

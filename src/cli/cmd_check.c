@@ -147,6 +147,39 @@ static void json_string(FILE *f, const char *s)
 
 static const char *tf(int b) { return b ? "true" : "false"; }
 
+static void json_pair(FILE *f, int *first, const char *key, const uint32_t *p)
+{
+    if (p[0] == SVAM_NONE)
+        return;
+    fprintf(f, "%s\"%s\":[%lu,%lu]", *first ? "" : ",", key, (unsigned long)p[0],
+            (unsigned long)p[1]);
+    *first = 0;
+}
+
+static void json_one(FILE *f, int *first, const char *key, uint32_t v)
+{
+    if (v == SVAM_NONE)
+        return;
+    fprintf(f, "%s\"%s\":%lu", *first ? "" : ",", key, (unsigned long)v);
+    *first = 0;
+}
+
+/* "first": the first offending element of each defect (input indices, 0-based) */
+static void json_offenders(FILE *f, const svam_mesh_report *r)
+{
+    int first = 1;
+    fprintf(f, ",\"first\":{");
+    json_pair(f, &first, "boundary_edge", r->first_boundary_edge);
+    json_pair(f, &first, "nonmanifold_edge", r->first_nonmanifold_edge);
+    json_pair(f, &first, "misoriented_edge", r->first_misoriented_edge);
+    json_one(f, &first, "nonmanifold_vertex", r->first_nonmanifold_vertex);
+    json_one(f, &first, "degenerate_triangle", r->first_degenerate_triangle);
+    json_pair(f, &first, "duplicate_triangles", r->first_duplicate_triangle);
+    json_pair(f, &first, "intersecting_triangles", r->first_intersecting_pair);
+    json_one(f, &first, "inverted_shell_triangle", r->first_inverted_shell_triangle);
+    fputc('}', f);
+}
+
 static void json_report(FILE *f, const svam_mesh_report *r)
 {
     char text[SVAM_MESSAGE_SIZE];
@@ -172,6 +205,7 @@ static void json_report(FILE *f, const svam_mesh_report *r)
         fprintf(f, "null");
     else
         json_string(f, text);
+    json_offenders(f, r);
 }
 
 static void first_edge(FILE *f, const char *what, size_t n, const uint32_t *e)

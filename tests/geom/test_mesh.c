@@ -1219,6 +1219,7 @@ TEST(check_command_exit_status_and_json_keys)
         char *argv[] = {"check", "--json", cube, missing, open_, NULL};
         CHECK(run_check(out, sizeof out, 5, argv) == 2);
         CHECK(strstr(out, "\"boundary_edges\":4") != NULL); /* the others are still checked */
+        CHECK_MSG(strstr(out, "\"first\":{\"boundary_edge\":[1,3]}") != NULL, "%s", out);
     }
     {
         char *argv[] = {"check", "--bogus", cube, NULL};

@@ -50,8 +50,7 @@ struct svam__amg {
     double *partial; /* reduction scratch for the kernels during setup */
 };
 
-static svam_status gs_ranges(svam_ctx *ctx, amg_level *L);
-static svam_status level_floats(svam_ctx *ctx, amg_level *L);
+static float to_float1(double a);
 static svam_status transfer_floats(svam_ctx *ctx, amg_level *L);
 
 /* ---- aggregation ------------------------------------------------------------------------ */
@@ -290,36 +289,139 @@ static svam_status galerkin(svam_ctx *ctx, svam__team *team, amg_level *f, size_
 
 /* ---- levels -------------------------------------------------------------------------- */
 
-static svam_status level_vectors(svam_ctx *ctx, amg_level *L, int first)
+/* Per-row setup of a level, parallel over its Gauss–Seidel blocks: diagonal, block runs
+ * (pass 0), then the scaled float copy (pass 1, once sigma is known). */
+typedef struct lv_job {
+    amg_level *L;
+    int pass, nthreads;
+    size_t bad[AMG_MAX_GS_BLOCKS]; /* first defective row of each block, or (size_t)-1 */
+    const char *why[AMG_MAX_GS_BLOCKS];
+    double big[AMG_MAX_GS_BLOCKS]; /* largest diagonal of each block */
+} lv_job;
+
+static const char *lv_row0(amg_level *L, size_t i, size_t r0, size_t r1)
 {
-    size_t n = L->A.n ? L->A.n : 1, i;
-    svam_status st = svam__inv_diag(ctx, &L->A, &L->dinv);
-    if (st)
-        return st;
-    L->r = (double *)svam__malloc_array(ctx, n, sizeof(double));
-    L->diag = (double *)svam__malloc_array(ctx, n, sizeof(double));
-    L->xo = (double *)svam__malloc_array(ctx, n, sizeof(double));
-    if (!first) {
-        L->x = (double *)svam__malloc_array(ctx, n, sizeof(double));
-        L->b = (double *)svam__malloc_array(ctx, n, sizeof(double));
+    const svam_csr *A = &L->A;
+    size_t k0 = A->rowptr[i], k1 = A->rowptr[i + 1], k;
+    uint32_t lo = 0, dg = SVAM__NONE, hi = 0;
+    double d;
+    for (k = k0; k < k1; k++) {
+        size_t c = A->col[k];
+        if (k > k0 && A->col[k - 1] >= c)
+            return "is not sorted";
+        lo = c < r0 ? (uint32_t)(k - k0 + 1) : lo;
+        hi = c < r1 ? (uint32_t)(k - k0 + 1) : hi;
+        dg = c == i ? (uint32_t)(k - k0) : dg;
     }
-    if (!L->r || !L->xo || !L->diag || (!first && (!L->x || !L->b)))
-        return svam__nomem(ctx, "AMG level vectors");
-    for (i = 0; i < L->A.n; i++)
-        L->diag[i] = 1.0 / L->dinv[i];
+    if (dg == SVAM__NONE)
+        return "has no diagonal entry";
+    d = A->val[k0 + dg];
+    if (!(d > 0.0) || !isfinite(d))
+        return "has a diagonal that is not positive and finite";
+    L->lo[i] = lo;
+    L->dg[i] = dg;
+    L->hi[i] = hi;
+    L->diag[i] = d;
+    L->dinv[i] = 1.0 / d;
+    return NULL;
+}
+
+static const char *lv_row1(amg_level *L, size_t i)
+{
+    const svam_csr *A = &L->A;
+    size_t k;
+    float d;
+    for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++)
+        L->fA[k] = to_float1(A->val[k] * L->sigma);
+    d = L->fA[A->rowptr[i] + L->dg[i]];
+    if (!(d > 0.0f))
+        return "has a diagonal too small next to the largest one";
+    L->sdinv[i] = 1.0 / (double)d;
+    return NULL;
+}
+
+static void lv_block(lv_job *j, size_t b)
+{
+    amg_level *L = j->L;
+    size_t n = L->A.n, r0 = n * b / L->nblk, r1 = n * (b + 1) / L->nblk, i;
+    j->bad[b] = (size_t)-1;
+    j->big[b] = 0.0;
+    for (i = r0; i < r1; i++) {
+        const char *why = j->pass == 0 ? lv_row0(L, i, r0, r1) : lv_row1(L, i);
+        if (why) {
+            j->bad[b] = i;
+            j->why[b] = why;
+            return;
+        }
+        if (j->pass == 0 && L->diag[i] > j->big[b])
+            j->big[b] = L->diag[i];
+    }
+}
+
+static void lv_worker(void *arg, int tid)
+{
+    lv_job *j = (lv_job *)arg;
+    size_t b0, b1, b;
+    svam__team_range(j->L->nblk, tid, j->nthreads, &b0, &b1);
+    for (b = b0; b < b1; b++)
+        lv_block(j, b);
+}
+
+/* Run one pass; the first defective row (blocks are in row order) becomes the error. */
+static svam_status lv_pass(svam_ctx *ctx, svam__team *team, lv_job *j, int pass)
+{
+    size_t b;
+    j->pass = pass;
+    j->nthreads = j->L->nblk > 1 ? svam__team_size(team) : 1;
+    if (j->nthreads > 1)
+        svam__team_run(team, lv_worker, j);
+    else
+        lv_worker(j, 0);
+    for (b = 0; b < j->L->nblk; b++)
+        if (j->bad[b] != (size_t)-1)
+            return svam__fail(ctx, SVAM_E_INVALID_ARG, "AMG: matrix row %lu %s",
+                              (unsigned long)j->bad[b], j->why[b]);
+    return SVAM_OK;
+}
+
+static svam_status level_vectors(svam_ctx *ctx, svam__team *team, amg_level *L, int first)
+{
+    size_t n = L->A.n ? L->A.n : 1, b;
+    double big = 0.0;
+    lv_job j;
+    int e;
+    svam_status st;
     L->nblk = L->A.n / SVAM__BLOCK;
     if (L->nblk > AMG_MAX_GS_BLOCKS)
         L->nblk = AMG_MAX_GS_BLOCKS;
     if (L->nblk < 1)
         L->nblk = 1;
-    st = gs_ranges(ctx, L);
-    return st ? st : level_floats(ctx, L);
+    L->dinv = (double *)svam__malloc_array(ctx, n, sizeof(double));
+    L->diag = (double *)svam__malloc_array(ctx, n, sizeof(double));
+    L->sdinv = (double *)svam__malloc_array(ctx, n, sizeof(double));
+    L->r = (double *)svam__malloc_array(ctx, n, sizeof(double));
+    L->xo = (double *)svam__malloc_array(ctx, n, sizeof(double));
+    L->lo = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
+    L->dg = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
+    L->hi = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
+    L->fA = (float *)svam__malloc_array(ctx, L->A.nnz ? L->A.nnz : 1, sizeof(float));
+    if (!first) {
+        L->x = (double *)svam__malloc_array(ctx, n, sizeof(double));
+        L->b = (double *)svam__malloc_array(ctx, n, sizeof(double));
+    }
+    if (!L->dinv || !L->diag || !L->sdinv || !L->r || !L->xo || !L->lo || !L->dg ||
+        !L->hi || !L->fA || (!first && (!L->x || !L->b)))
+        return svam__nomem(ctx, "AMG level");
+    j.L = L;
+    if ((st = lv_pass(ctx, team, &j, 0)) != SVAM_OK)
+        return st;
+    for (b = 0; b < L->nblk; b++)
+        big = j.big[b] > big ? j.big[b] : big;
+    frexp(big > 0.0 ? big : 1.0, &e);
+    L->sigma = ldexp(1.0, -e);
+    return lv_pass(ctx, team, &j, 1);
 }
 
-/* A pivot that vanishes to round-off is a null direction (a piece of the mesh without a
- * Dirichlet vertex: singular but consistent, its right-hand side is zero). Its factor
- * diagonal is set to +inf so that the solve returns 0 there: the coarse solve becomes the
- * pseudo-inverse-like operator, still symmetric positive semi-definite. */
 static svam_status dense_cholesky(svam_ctx *ctx, const svam_csr *A, double **out)
 {
     size_t n = A->n, i, j, k, nnull = 0;
@@ -399,7 +501,7 @@ static svam_status add_level(svam_ctx *ctx, svam__amg *amg, int lev, int *stop)
         st = transfer_floats(ctx, f);
     }
     if (!st)
-        st = level_vectors(ctx, c, 0);
+        st = level_vectors(ctx, amg->team, c, 0);
     return st;
 }
 
@@ -416,7 +518,7 @@ svam_status svam__amg_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A,
     amg->lev[0].A = *A;
     amg->nlev = 1;
     amg->partial = (double *)svam__malloc_array(ctx, 2 * svam__nblocks(A->n + 1), sizeof(double));
-    st = amg->partial ? level_vectors(ctx, &amg->lev[0], 1) : svam__nomem(ctx, "AMG setup");
+    st = amg->partial ? level_vectors(ctx, team, &amg->lev[0], 1) : svam__nomem(ctx, "AMG setup");
     for (lev = 0; !st && !stop && amg->lev[lev].A.n > AMG_COARSE_DIRECT; lev++)
         st = add_level(ctx, amg, lev, &stop);
     if (!st && amg->lev[amg->nlev - 1].A.n <= AMG_COARSE_DIRECT)
@@ -469,44 +571,6 @@ int svam__amg_levels(const svam__amg *amg)
 double svam__amg_complexity(const svam__amg *amg)
 {
     return amg->lev[0].A.nnz ? (double)amg->nnz_total / (double)amg->lev[0].A.nnz : 1.0;
-}
-
-/* Block runs and diagonal slots of every row (rows must be sorted, diagonal present). */
-static svam_status gs_ranges(svam_ctx *ctx, amg_level *L)
-{
-    const svam_csr *A = &L->A;
-    size_t n = A->n, m = n ? n : 1, b, i;
-    L->lo = (uint32_t *)svam__malloc_array(ctx, m, sizeof(uint32_t));
-    L->dg = (uint32_t *)svam__malloc_array(ctx, m, sizeof(uint32_t));
-    L->hi = (uint32_t *)svam__malloc_array(ctx, m, sizeof(uint32_t));
-    if (!L->lo || !L->dg || !L->hi)
-        return svam__nomem(ctx, "AMG smoother");
-    for (b = 0; b < L->nblk; b++) {
-        size_t r0 = n * b / L->nblk, r1 = n * (b + 1) / L->nblk;
-        for (i = r0; i < r1; i++) {
-            size_t k0 = A->rowptr[i], k1 = A->rowptr[i + 1], k;
-            uint32_t lo = 0, dg = SVAM__NONE, hi = 0;
-            for (k = k0; k < k1; k++) {
-                size_t c = A->col[k];
-                if (k > k0 && A->col[k - 1] >= c)
-                    return svam__fail(ctx, SVAM_E_INTERNAL, "AMG: row %lu is not sorted",
-                                      (unsigned long)i);
-                if (c < r0)
-                    lo = (uint32_t)(k - k0 + 1);
-                if (c < r1)
-                    hi = (uint32_t)(k - k0 + 1);
-                if (c == i)
-                    dg = (uint32_t)(k - k0);
-            }
-            if (dg == SVAM__NONE)
-                return svam__fail(ctx, SVAM_E_INTERNAL, "AMG: row %lu has no diagonal",
-                                  (unsigned long)i);
-            L->lo[i] = lo;
-            L->dg[i] = dg;
-            L->hi[i] = hi;
-        }
-    }
-    return SVAM_OK;
 }
 
 /* ---- cycle ------------------------------------------------------------------------------
@@ -774,42 +838,20 @@ void svam__amg_apply(svam__amg *amg, svam__kern *kn, const double *r, double *z)
 
 /* ---- single-precision copies ------------------------------------------------------------ */
 
+static float to_float1(double a)
+{
+    return fabs(a) < 1e-30 ? 0.0f : (float)a; /* no denormals: they are slow */
+}
+
 static float *to_float(svam_ctx *ctx, const double *v, size_t n, double scale)
 {
     float *f = (float *)svam__malloc_array(ctx, n ? n : 1, sizeof(float));
     size_t k;
     if (!f)
         return NULL;
-    for (k = 0; k < n; k++) {
-        double a = v[k] * scale;
-        f[k] = fabs(a) < 1e-30 ? 0.0f : (float)a; /* no denormals: they are slow */
-    }
+    for (k = 0; k < n; k++)
+        f[k] = to_float1(v[k] * scale);
     return f;
-}
-
-static svam_status level_floats(svam_ctx *ctx, amg_level *L)
-{
-    size_t i;
-    double big = 0.0;
-    int e;
-    for (i = 0; i < L->A.n; i++)
-        if (1.0 / L->dinv[i] > big)
-            big = 1.0 / L->dinv[i];
-    frexp(big > 0.0 ? big : 1.0, &e);
-    L->sigma = ldexp(1.0, -e);
-    L->fA = to_float(ctx, L->A.val, L->A.nnz, L->sigma);
-    L->sdinv = (double *)svam__malloc_array(ctx, L->A.n ? L->A.n : 1, sizeof(double));
-    if (!L->fA || !L->sdinv)
-        return svam__nomem(ctx, "AMG single-precision matrices");
-    for (i = 0; i < L->A.n; i++) {
-        float d = L->fA[L->A.rowptr[i] + L->dg[i]];
-        if (!(d > 0.0f))
-            return svam__fail(ctx, SVAM_E_INTERNAL,
-                              "AMG: diagonal of row %lu is tiny next to the largest one",
-                              (unsigned long)i);
-        L->sdinv[i] = 1.0 / (double)d;
-    }
-    return SVAM_OK;
 }
 
 static svam_status transfer_floats(svam_ctx *ctx, amg_level *L)

@@ -118,30 +118,74 @@ typedef struct adj {
     size_t maxdeg;
 } adj;
 
-static svam_status adj_build(svam_ctx *ctx, const svam_tetmesh *m, adj *a)
+/* Counting sort of the (vertex, tet) incidences, parallel over tet ranges: member t counts
+ * its tets per vertex, the merge turns the counts into per-member cursors, so each vertex
+ * lists member 0's tets, then member 1's...: increasing tet order whatever the team size. */
+typedef struct adj_job {
+    const svam_tetmesh *m;
+    adj *a;
+    size_t *cur; /* nthreads × nv */
+    int pass, nthreads;
+} adj_job;
+
+static void adj_worker(void *arg, int tid)
 {
-    size_t k, v, n4 = 4 * m->nt;
-    a->ptr = (size_t *)svam__calloc(ctx, m->nv + 1, sizeof(size_t));
+    const adj_job *j = (const adj_job *)arg;
+    const uint32_t *restrict T = j->m->T;
+    size_t *restrict cur = j->cur + (size_t)tid * j->m->nv;
+    uint32_t *restrict tet = j->a->tet;
+    size_t k0 = 4 * (j->m->nt * (size_t)tid / (size_t)j->nthreads);
+    size_t k1 = 4 * (j->m->nt * (size_t)(tid + 1) / (size_t)j->nthreads), k;
+    if (j->pass == 0)
+        for (k = k0; k < k1; k++)
+            cur[T[k]]++;
+    else
+        for (k = k0; k < k1; k++)
+            tet[cur[T[k]]++] = (uint32_t)(k / 4);
+}
+
+static void adj_merge(const adj_job *j)
+{
+    size_t v, nv = j->m->nv, off = 0;
+    int t;
+    adj *a = j->a;
+    a->ptr[0] = 0;
+    for (v = 0; v < nv; v++) {
+        size_t start = off;
+        for (t = 0; t < j->nthreads; t++) {
+            size_t *c = j->cur + (size_t)t * nv + v, n = *c;
+            *c = off;
+            off += n;
+        }
+        a->ptr[v + 1] = off;
+        if (off - start > a->maxdeg)
+            a->maxdeg = off - start;
+    }
+}
+
+static svam_status adj_build(svam_ctx *ctx, svam__team *team, const svam_tetmesh *m, adj *a)
+{
+    size_t n4 = 4 * m->nt;
+    adj_job j;
+    j.m = m;
+    j.a = a;
+    j.nthreads = svam__team_size(team);
+    a->ptr = (size_t *)svam__malloc_array(ctx, m->nv + 1, sizeof(size_t));
     a->tet = (uint32_t *)svam__malloc_array(ctx, n4 ? n4 : 1, sizeof(uint32_t));
+    j.cur = (size_t *)svam__calloc(ctx, (size_t)j.nthreads * (m->nv ? m->nv : 1), sizeof(size_t));
     a->maxdeg = 0;
-    if (!a->ptr || !a->tet) {
+    if (!a->ptr || !a->tet || !j.cur) {
         svam__free(ctx, a->ptr);
         svam__free(ctx, a->tet);
+        svam__free(ctx, j.cur);
         return svam__nomem(ctx, "vertex-tet adjacency");
     }
-    for (k = 0; k < n4; k++)
-        a->ptr[m->T[k] + 1]++;
-    for (v = 0; v < m->nv; v++) {
-        if (a->ptr[v + 1] > a->maxdeg)
-            a->maxdeg = a->ptr[v + 1];
-        a->ptr[v + 1] += a->ptr[v];
-    }
-    /* Fill using ptr[v] as the cursor, then shift back: increasing tet order per vertex. */
-    for (k = 0; k < n4; k++)
-        a->tet[a->ptr[m->T[k]]++] = (uint32_t)(k / 4);
-    for (v = m->nv; v > 0; v--)
-        a->ptr[v] = a->ptr[v - 1];
-    a->ptr[0] = 0;
+    j.pass = 0;
+    svam__team_run(team, adj_worker, &j);
+    adj_merge(&j);
+    j.pass = 1;
+    svam__team_run(team, adj_worker, &j);
+    svam__free(ctx, j.cur);
     return SVAM_OK;
 }
 
@@ -344,7 +388,7 @@ svam_status svam__assemble(svam_ctx *ctx, svam__team *team, const svam_tetmesh *
         st = check_orientation(ctx, team, m);
     if (st)
         return st;
-    st = adj_build(ctx, m, &a);
+    st = adj_build(ctx, team, m, &a);
     if (st)
         return st;
     j.m = m;

@@ -54,9 +54,6 @@ typedef struct svam__kern {
     double *partial; /* scratch: >= 2 * svam__nblocks(max n) doubles */
 } svam__kern;
 
-void svam__spmv(svam__kern *k, const svam_csr *A, const double *x, double *y);
-/* y += A x. */
-void svam__spmv_add(svam__kern *k, const svam_csr *A, const double *x, double *y);
 /* y = A x and return p·y (p may be x). */
 double svam__spmv_dot(svam__kern *k, const svam_csr *A, const double *x, double *y,
                       const double *p);

@@ -3,7 +3,7 @@
  * Based on: standard CSR sparse matrix-vector product; CG (Hestenes & Stiefel 1952). */
 #include "fem/internal.h"
 
-enum kop { K_SPMV, K_SPMV_ADD, K_SPMV_DOT, K_DOT, K_CG_UPDATE, K_CG_DIR, K_RESIDUAL, K_JACOBI_DOT };
+enum kop { K_SPMV_DOT, K_DOT, K_CG_UPDATE, K_CG_DIR, K_RESIDUAL, K_JACOBI_DOT };
 
 typedef struct kjob {
     enum kop op;
@@ -29,14 +29,6 @@ static double block_op(const kjob *j, size_t lo, size_t hi)
     double alpha = j->alpha, s = 0.0;
     size_t i;
     switch (j->op) {
-    case K_SPMV:
-        for (i = lo; i < hi; i++)
-            y[i] = row_dot(A, i, x);
-        break;
-    case K_SPMV_ADD:
-        for (i = lo; i < hi; i++)
-            y[i] += row_dot(A, i, x);
-        break;
     case K_SPMV_DOT:
         for (i = lo; i < hi; i++) {
             double v = row_dot(A, i, x);
@@ -121,24 +113,6 @@ static kjob kjob_make(enum kop op, size_t n)
     j.op = op;
     j.n = n;
     return j;
-}
-
-void svam__spmv(svam__kern *k, const svam_csr *A, const double *x, double *y)
-{
-    kjob j = kjob_make(K_SPMV, A->n);
-    j.A = A;
-    j.x = x;
-    j.y = y;
-    krun_job(k, &j);
-}
-
-void svam__spmv_add(svam__kern *k, const svam_csr *A, const double *x, double *y)
-{
-    kjob j = kjob_make(K_SPMV_ADD, A->n);
-    j.A = A;
-    j.x = x;
-    j.y = y;
-    krun_job(k, &j);
 }
 
 double svam__spmv_dot(svam__kern *k, const svam_csr *A, const double *x, double *y,

@@ -69,11 +69,22 @@ int svam_insphere_sign(const double a[3], const double b[3], const double c[3],
  * lifted points is a valid Delaunay triangulation of the real points, and (because only
  * heights are perturbed) it never contains a flat tetrahedron.
  *
- * What that gives, when the unperturbed answer is 0 (e on the sphere): raising a point's
- * lift moves it "outside", so with the unperturbed insphere zero the answer is decided
- * by the point with the smallest id whose removal leaves a non-flat tetrahedron, via the
- * orientation of the other four (expansion of the 5×5 lifted determinant along its
- * perturbed column).
+ * What that gives, when the unperturbed insphere is 0: the perturbed determinant is
+ * Σ_k δ(id_k)·cof_k with cof_k = (−1)^k·svam_orient3d(the four points other than p[k]),
+ * so the answer is decided by the k with the smallest id whose four others are not
+ * coplanar: svam_insphere_sos = −(−1)^k·sign(svam_orient3d(others of k)). Raising a lift
+ * moves a point "outside": e.g. if p[4] has the smallest id and sits exactly on the
+ * sphere of a positive tet p[0..3], it is outside (-1).
+ *
+ * How a Bowyer–Watson code uses it: a positively oriented tet (a,b,c,d) conflicts with p
+ * iff svam_insphere_sos({a,b,c,d,p}) > 0. With an infinite vertex, the infinite tet over
+ * hull facet (a,b,c) (oriented so that svam_orient3d(a,b,c,x) < 0 inside the hull)
+ * conflicts with p iff svam_orient3d(a,b,c,p) > 0, or it is 0 and
+ * svam_incircle3d_sos({a,b,c,p}) > 0 (equivalently: the finite tet under the facet
+ * conflicts with p). Orientation tests (walks, visibility) use the exact
+ * svam_orient3d_sign as is: there is deliberately no svam_orient3d_sos, because
+ * perturbing coordinates for orientation would not be the perturbation insphere uses,
+ * and with this perturbation no decision of the Delaunay needs one.
  */
 
 /* Perturbed svam_insphere(p[0], p[1], p[2], p[3], p[4]) with ids id[0..4]:

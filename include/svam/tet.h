@@ -86,7 +86,9 @@ typedef struct svam_plc {
 
 typedef struct svam_tet_options {
     size_t struct_size;       /* = sizeof(svam_tet_options); set by svam_tet_options_init */
-    double max_volume;        /* bound on every tet's volume (TetGen -a); <= 0: none */
+    double max_volume;        /* bound on every tet's volume (TetGen -a); <= 0: none.
+                                 TetGen's final mesh optimisation can leave a tet a little
+                                 above it (measured: up to 0.04%) */
     double radius_edge_ratio; /* quality bound on circumradius / shortest edge (-q),
                                  e.g. 1.5; TetGen needs > 1.0 to terminate (values in
                                  (0, 1.0] are refused); 0 = no quality refinement */
@@ -99,7 +101,10 @@ typedef struct svam_tet_options {
                                  default SVAM_TET_DEFAULT_MAX_TETS. It also caps TetGen's
                                  Steiner points so that memory stays bounded. */
     int preserve_boundary;    /* 1: no Steiner points on input facets (-Y): the boundary
-                                 triangles are exactly the input facets; default 0 */
+                                 triangles are exactly the input facets; default 0.
+                                 It also keeps the volume refinement away from the
+                                 boundary, and TetGen 1.5 fails assertions with it on
+                                 some inputs (contained: SVAM_E_TETGEN) */
     double max_seconds;       /* isolated runs only: kill TetGen after this wall time
                                  (SVAM_E_LIMIT); <= 0: no limit. Default 0 */
     int validate;             /* 1 (default): exact validation of the PLC before meshing
@@ -138,6 +143,8 @@ int svam_tet_available(void);
  * the PLC or when a ray from it along one of the six axis directions meets no facet
  * (exact test). A point in a concave pocket of the exterior can pass this test; TetGen
  * then ignores the hole.
+ * Vertices closer than TetGen's tolerance (1e-8 of the bounding-box diagonal) are
+ * merged by TetGen: one of them is left unreferenced in V and the faces use the other.
  * On failure *out is zeroed. */
 svam_status svam_tet_mesh_plc(svam_ctx *ctx, const svam_plc *plc, const svam_tet_options *opt,
                               svam_tetmesh *out);

@@ -281,10 +281,18 @@ static long diagnose(const svam_mesh *s, int strict)
     svam_ctx ctx;
     svam_mesh_report rep;
     svam_ctx_init(&ctx);
+    if (s->nt == 0) /* an empty material (N = 1) bounds nothing */
+        return 0;
     if (svam_mesh_diagnose(&ctx, s, NULL, &rep) != SVAM_OK)
         return -1;
-    if (strict && !svam_mesh_report_is_solid(&rep))
+    if (strict && !svam_mesh_report_is_solid(&rep)) {
+        if (getenv("LAYERS_DEBUG")) {
+            char buf[256];
+            svam_mesh_report_describe(&rep, buf, sizeof buf);
+            fprintf(stderr, "diagnose: %s\n", buf);
+        }
         return -2;
+    }
     return (long)rep.self_intersections;
 }
 #endif
@@ -568,7 +576,7 @@ TEST(layers_random_field_matches_formula_and_closes)
     for (i = 0; i < f.m.nv; i++)
         f.u[i] = rnd();
     for (n = 1; n <= 7; n += 3) {
-        fx_build(&f, n, n == 7 ? 0.35 : 0.5, 1, 0);
+        fx_build(&f, n, n == 7 ? 0.35 : 0.5, 1, 1);
         if (n == 1)
             CHECK(f.r.material[1].nt == 0 && f.r.nbands == 1);
     }
@@ -583,7 +591,7 @@ TEST(layers_cube_minus_inner_cube_domain_is_closed_and_exact)
     fx_distance(&f, 0.5, 0.5, 0.5, 1e-3);
     f.o.u_min = 0.2;
     f.o.u_max = 0.8;
-    fx_build(&f, 5, 0.5, 1, 0);
+    fx_build(&f, 5, 0.5, 1, 1);
     CHECK_NEAR(f.r.domain_volume, 1.0 - 0.125, 1e-12);
     fx_done(&f);
 }
@@ -858,7 +866,7 @@ TEST(layers_random_field_on_tetgen_delaunay_mesh)
     o.layers = 6;
     o.fill = 0.4;
     CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &r), SVAM_OK);
-    check_result(&m, u, NULL, &r, 1, 0);
+    check_result(&m, u, NULL, &r, 1, 1);
     svam_layers_result_free(&ctx, &r);
     for (i = 0; i < m.nt; i++) { /* the hull minus a ball: a cavity like a component */
         const uint32_t *q = m.T + 4 * i;

@@ -11,23 +11,24 @@
  *      triangle is cut by the planes of the other mesh's triangles that meet it (a small
  *      binary space partition per triangle), every sign decided exactly (floating-point
  *      filter, then multiword integer arithmetic). No epsilon decides any topology.
- *   3. Each fragment is classified by an exact, symbolically perturbed ray cast (winding
- *      number of the other mesh just in front of and just behind the fragment), which
- *      treats coplanar and coincident faces, touching shells and nested shells alike.
+ *   3. Each fragment is classified by exact, symbolically perturbed ray casts (the winding
+ *      numbers of A and of B just in front of and just behind the fragment), which treat
+ *      coplanar and coincident faces, touching shells and nested shells alike.
  *   4. Kept fragments are welded by exact vertex identity, T-junctions are resolved
  *      exactly, and the polygons triangulated. Coordinates are rounded to doubles only at
  *      the very end, and the rounded mesh is checked (closed, 2-manifold, oriented, no
  *      self-intersection, by svam_mesh_diagnose's exact tests); if the check fails the
  *      call fails with SVAM_E_INTERNAL rather than return a broken mesh.
  *
- * Inputs: each mesh must be a closed, oriented, 2-manifold solid with outward
+ * Inputs: each mesh must be a closed, consistently oriented solid with outward
  * (counter-clockwise seen from outside) triangles; nested shells (holes, layered shells)
- * are fine. A mesh's own faces must not coincide with each other (touching shells of ONE
- * input may touch at vertices/edges; coincident faces between A and B are fine).
- * With check_inputs set, inputs that are not closed, oriented and manifold are refused
- * (SVAM_E_BAD_MESH naming the defect and "A"/"B"). Self-intersection of the inputs is not
- * tested (costly); a self-intersecting input gives the Boolean of its winding-number
- * interior (winding > 0).
+ * are fine, and so are shells touching each other at vertices, along edges or over whole
+ * faces (coincident opposite faces inside one input merge away). Vertices are welded by
+ * exact position first (STL triangle soups are fine). With check_inputs set, an input with
+ * an edge that is open (used once), used an odd or unbalanced number of times, or that is
+ * inside out (negative volume) is refused (SVAM_E_BAD_MESH naming the edge and "A"/"B").
+ * Self-intersection of the inputs is not tested (costly); a self-intersecting input is
+ * taken as its winding-number interior (winding > 0).
  *
  * The result is a regularised Boolean: zero-thickness parts (two solids touching along a
  * face) disappear. Where the result touches itself along an edge or at a vertex (two cubes

@@ -742,28 +742,35 @@ static int sgn(double x)
     return (x > 0) - (x < 0);
 }
 
-static int lex_sign(const csg_state *S, const ray *R, const svam__plane *q)
+/* Signs of q at the symbolic ray origin just in front of (out[0]) and just behind
+ * (out[1]) the fragment; they differ only when q's plane contains the fragment near v. */
+static void lex_sign2(const csg_state *S, const ray *R, const svam__plane *q, int out[2])
 {
     const svam__plane *pl = (const svam__plane *)S->planes.data;
     int s = svam__side(R->v, pl, q);
-    if (s)
-        return s;
-    s = R->s1 * svam__det3n_sign(q, R->S, R->B0);
-    if (s)
-        return s;
-    s = R->s2 * svam__det3n_sign(q, R->S, R->B1);
-    if (s)
-        return s;
-    s = R->side * svam__dot_sign(q, R->S);
-    if (s)
-        return s;
+    if (!s)
+        s = R->s1 * svam__det3n_sign(q, R->S, R->B0);
+    if (!s)
+        s = R->s2 * svam__det3n_sign(q, R->S, R->B1);
+    if (s) {
+        out[0] = out[1] = s;
+        return;
+    }
+    s = svam__dot_sign(q, R->S);
+    if (s) {
+        out[0] = s;
+        out[1] = -s;
+        return;
+    }
     s = sgn(q->b);
-    if (s)
-        return s;
-    return sgn(q->c);
+    if (!s)
+        s = sgn(q->c);
+    out[0] = out[1] = s;
 }
 
-static svam_status ray_winding(csg_state *S, const ray *R, int oi, int *w)
+/* Winding numbers of mesh oi just in front of (w[0]) and behind (w[1]) the fragment,
+ * by a ray along +x from the symbolically perturbed origin. */
+static svam_status ray_winding(csg_state *S, const ray *R, int oi, int w[2])
 {
     const csg_mesh *O = &S->m[oi];
     const csg_grid *G = &S->grid[oi];
@@ -771,8 +778,7 @@ static svam_status ray_winding(csg_state *S, const ray *R, int oi, int *w)
     int a = (int)floor((R->pt[1] - G->lo[0]) / G->cell[0]);
     int b = (int)floor((R->pt[2] - G->lo[1]) / G->cell[1]);
     uint32_t i, i0, i1;
-    int acc = 0;
-    *w = 0;
+    w[0] = w[1] = 0;
     if (a < 0 || b < 0 || a >= G->g || b >= G->g)
         return SVAM_OK;
     i0 = G->off[(size_t)a * G->g + b];
@@ -781,32 +787,34 @@ static svam_status ray_winding(csg_state *S, const ray *R, int oi, int *w)
         uint32_t s = G->item[i];
         const int32_t *bx = O->box + 6 * s;
         const svam__plane *ps;
-        int sx, j, inside = 1;
+        int sx, j, side, h[2], in[2] = {1, 1};
         if (R->pt[1] < bx[1] - 1 || R->pt[1] > bx[4] + 1 || R->pt[2] < bx[2] - 1 ||
             R->pt[2] > bx[5] + 1 || bx[3] + 1 < R->pt[0])
             continue;
         ps = &pl[O->sup[s]];
         sx = sgn(ps->a);
-        j = lex_sign(S, R, ps);
-        if (j == 0)
+        lex_sign2(S, R, ps, h);
+        if (h[0] == 0 || h[1] == 0)
             return svam__fail(S->ctx, SVAM_E_INTERNAL, "csg: degenerate ray");
-        if (j != -sx)
-            continue;
-        for (j = 0; j < 3 && inside; j++) {
+        in[0] = h[0] == -sx;
+        in[1] = h[1] == -sx;
+        for (j = 0; j < 3 && (in[0] || in[1]); j++) {
             const int64_t *pa = O->P + 3 * O->T[3 * s + j];
             const int64_t *pb = O->P + 3 * O->T[3 * s + (j + 1) % 3];
             svam__plane q;
+            int o[2];
             q.a = 0.0;
             q.b = (double)(-(pb[2] - pa[2]));
             q.c = (double)(pb[1] - pa[1]);
             q.d = (double)(-((int64_t)q.b * pa[1] + (int64_t)q.c * pa[2]));
-            if (lex_sign(S, R, &q) != sx)
-                inside = 0;
+            lex_sign2(S, R, &q, o);
+            for (side = 0; side < 2; side++)
+                if (o[side] != sx)
+                    in[side] = 0;
         }
-        if (inside)
-            acc += sx;
+        w[0] += in[0] ? sx : 0;
+        w[1] += in[1] ? sx : 0;
     }
-    *w = acc;
     return SVAM_OK;
 }
 
@@ -841,47 +849,45 @@ static int op_in(svam_csg_op op, int a, int b)
     }
 }
 
+/* Winding numbers of A and B on both sides of the fragment decide it: it bounds the
+ * result where the result's indicator differs across it. Each mesh's own faces are ray
+ * cast too, so coincident faces inside one input (touching shells) and folds from
+ * snapping are handled by the same rule. Where several fragments coincide, one copy is
+ * kept: A's, the lowest mesh whose winding jumps there. memo (untouched groups) caches
+ * the four winding numbers. */
 static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo)
 {
-    int oi = 1 - f->mesh, wf, wb, inA[2], inB[2], r[2];
+    int wa[2], wb[2], r[2], jumpa;
     ray R;
     svam_status st;
-    if (memo && *memo != INT32_MIN) {
-        wf = wb = *memo;
+    if (memo && memo[0] != INT32_MIN) {
+        wa[0] = memo[0];
+        wa[1] = memo[1];
+        wb[0] = memo[2];
+        wb[1] = memo[3];
     } else {
         make_ray(S, f, 1, &R, NULL);
-        st = ray_winding(S, &R, oi, &wf);
+        st = ray_winding(S, &R, 0, wa);
+        if (!st)
+            st = ray_winding(S, &R, 1, wb);
         if (st)
             return st;
-        wb = wf;
-        if (S->m[f->mesh].cop[f->tri]) {
-            R.side = -1;
-            st = ray_winding(S, &R, oi, &wb);
-            if (st)
-                return st;
+        if (memo) {
+            memo[0] = wa[0];
+            memo[1] = wa[1];
+            memo[2] = wb[0];
+            memo[3] = wb[1];
         }
-        if (memo)
-            *memo = wf;
     }
-    /* index 0: just behind the fragment, 1: just in front */
-    if (f->mesh == 0) {
-        inA[0] = 1;
-        inA[1] = 0;
-        inB[0] = wb > 0;
-        inB[1] = wf > 0;
-    } else {
-        if (wb != wf) {
-            f->keep = 0; /* lies on a face of A: A's fragment represents it */
-            return SVAM_OK;
-        }
-        inB[0] = 1;
-        inB[1] = 0;
-        inA[0] = wb > 0;
-        inA[1] = wf > 0;
+    jumpa = wa[1] - wa[0];
+    if (f->mesh == 1 && jumpa != 0) {
+        f->keep = 0; /* lies on a face of A: A's fragment represents it */
+        return SVAM_OK;
     }
-    r[0] = op_in(S->op, inA[0], inB[0]);
-    r[1] = op_in(S->op, inA[1], inB[1]);
-    f->keep = (int8_t)(r[0] && !r[1] ? 1 : (!r[0] && r[1] ? -1 : 0));
+    /* index 1: just behind the fragment, 0: just in front */
+    r[0] = op_in(S->op, wa[0] > 0, wb[0] > 0);
+    r[1] = op_in(S->op, wa[1] > 0, wb[1] > 0);
+    f->keep = (int8_t)(r[1] && !r[0] ? 1 : (!r[1] && r[0] ? -1 : 0));
     return SVAM_OK;
 }
 
@@ -902,7 +908,7 @@ static svam_status classify_all(csg_state *S)
         memset(&uf, 0, sizeof uf);
         st = svam__uf_init(S->ctx, &uf, M->nt ? M->nt : 1);
         if (!st) {
-            memo = (int *)svam__malloc_array(S->ctx, M->nt ? M->nt : 1, sizeof(int));
+            memo = (int *)svam__malloc_array(S->ctx, 4 * (M->nt ? M->nt : 1), sizeof(int));
             fof = (uint32_t *)svam__malloc_array(S->ctx, M->nt ? M->nt : 1, sizeof(uint32_t));
             untouched = (uint8_t *)svam__calloc(S->ctx, M->nt ? M->nt : 1, 1);
             if (!memo || !fof || !untouched)
@@ -911,7 +917,7 @@ static svam_status classify_all(csg_state *S)
         if (!st) {
             uint32_t t;
             for (t = 0; t < M->nt; t++) {
-                memo[t] = INT32_MIN;
+                memo[4 * t] = INT32_MIN;
                 fof[t] = UINT32_MAX;
             }
             for (f = S->ffirst[mi]; f < S->ffirst[mi + 1]; f++) {
@@ -931,7 +937,7 @@ static svam_status classify_all(csg_state *S)
             for (f = S->ffirst[mi]; f < S->ffirst[mi + 1] && !st; f++) {
                 csg_frag *fr = &SVAM__VEC_AT(&S->frags, csg_frag, f);
                 if (untouched[fr->tri])
-                    st = classify_fragment(S, fr, &memo[svam__uf_find(&uf, fr->tri)]);
+                    st = classify_fragment(S, fr, &memo[4 * (size_t)svam__uf_find(&uf, fr->tri)]);
                 else
                     st = classify_fragment(S, fr, NULL);
                 if (!st && (f & 0xfff) == 0xfff)
@@ -963,16 +969,19 @@ static svam_status check_input(svam_ctx *ctx, const svam_mesh *m, const svam__to
                               "csg input %s is open: the edge of vertices %u-%u (triangle %u) "
                               "has one triangle", what, (unsigned)tp->rep[u], (unsigned)tp->rep[v],
                               (unsigned)(h0 / 3));
-        if (n > 2)
-            return svam__fail(ctx, SVAM_E_BAD_MESH,
-                              "csg input %s is not manifold: the edge of vertices %u-%u has %u "
-                              "triangles", what, (unsigned)tp->rep[u], (unsigned)tp->rep[v], (unsigned)n);
-        if (SVAM__HE_FROM(tp, tp->he[tp->edge[e] + 1]) == u)
-            return svam__fail(ctx, SVAM_E_BAD_MESH,
-                              "csg input %s is not consistently oriented: triangles %u and %u run "
-                              "the same way along the edge of vertices %u-%u", what,
-                              (unsigned)(h0 / 3), (unsigned)(tp->he[tp->edge[e] + 1] / 3),
-                              (unsigned)tp->rep[u], (unsigned)tp->rep[v]);
+        {
+            /* shells touching along an edge use it 4, 6, ... times: fine when balanced */
+            uint32_t k, fwd = 0;
+            for (k = tp->edge[e]; k < tp->edge[e + 1]; k++)
+                fwd += SVAM__HE_FROM(tp, tp->he[k]) == u;
+            if (2 * fwd != n)
+                return svam__fail(ctx, SVAM_E_BAD_MESH,
+                                  "csg input %s is %s at the edge of vertices %u-%u (%u triangles, "
+                                  "%u one way)", what,
+                                  n == 2 ? "not consistently oriented" : "not closed and manifold",
+                                  (unsigned)tp->rep[u], (unsigned)tp->rep[v], (unsigned)n,
+                                  (unsigned)fwd);
+        }
     }
     if (m->nt && !(svam_mesh_volume(m) > 0))
         return svam__fail(ctx, SVAM_E_BAD_MESH,

@@ -14,6 +14,7 @@ module_tests += {'csg': [test_csg, [
   'csg_contained_and_disjoint',
   'csg_nested_spheres',
   'csg_menger_sponge_level2_keeps_its_genus',
+  'csg_touching_shells_inside_one_input_merge',
   'csg_invariant_under_exact_rotations_and_grid_translations',
   'csg_every_allocation_failure_is_clean',
   'csg_refuses_open_and_misoriented_inputs',

@@ -504,6 +504,30 @@ TEST(csg_refuses_open_and_misoriented_inputs)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* One input made of two cubes touching face to face (coincident opposite faces, edges
+ * used four times): the touching faces vanish from every result, which stays valid. */
+TEST(csg_touching_shells_inside_one_input_merge)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, a2, b;
+    double l0[3] = {0, 0, 0}, h0[3] = {1, 1, 1}, l1[3] = {1, 0, 0}, h1[3] = {2, 1, 1};
+    double lb[3] = {0.5, -1, -1}, hb[3] = {1.5, 2, 0.5};
+    test_ctx_init(&ctx, &ta);
+    memset(&a, 0, sizeof a);
+    memset(&a2, 0, sizeof a2);
+    memset(&b, 0, sizeof b);
+    CHECK_STATUS(shape_box(&ctx, l0, h0, &a), SVAM_OK);
+    CHECK_STATUS(shape_box(&ctx, l1, h1, &a2), SVAM_OK);
+    CHECK_STATUS(shape_append(&ctx, &a, &a2, 0), SVAM_OK);
+    CHECK_STATUS(shape_box(&ctx, lb, hb, &b), SVAM_OK);
+    expect_volumes(&ctx, &a, &b, 2.0 + 3 * 1.5 - 0.5, 0.5, 1.5);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &a2);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
 static const test_case cases[] = {
     T(csg_two_offset_cubes_volume_identities),
     T(csg_random_cube_pairs_satisfy_volume_identities),
@@ -517,6 +541,7 @@ static const test_case cases[] = {
     T(csg_contained_and_disjoint),
     T(csg_nested_spheres),
     T(csg_menger_sponge_level2_keeps_its_genus),
+    T(csg_touching_shells_inside_one_input_merge),
     T(csg_invariant_under_exact_rotations_and_grid_translations),
     T(csg_every_allocation_failure_is_clean),
     T(csg_refuses_open_and_misoriented_inputs),

@@ -18,13 +18,21 @@
  *
  * 2. svam_voronoi_cells: given the component meshes, samples their surfaces, labels each
  *    sample by its component, computes the Delaunay tetrahedralization of the samples
- *    plus 8 far "sentinel" sites (so that every sample's Voronoi cell is bounded and no
- *    sentinel's cell reaches into the box), and returns for each component the union of
+ *    plus 8 far "sentinel" sites (the corners of a cube of side 6 L around the box of
+ *    side L: every sample's Voronoi cell is bounded and no sentinel's cell reaches into
+ *    the box), and returns for each component the union of
  *    its samples' Voronoi cells clipped to the bounding box: the cells partition the box.
  *    The combinatorics come from the exact predicates only; every output vertex is
  *    identified by what defines it (a class of co-spherical Delaunay tetrahedra = one
  *    Voronoi vertex; a Voronoi edge and a box plane; a Voronoi facet and a box edge; a
- *    box corner), so neighbouring cells share their facets exactly.
+ *    box corner), so neighbouring cells share their facets exactly. Co-spherical
+ *    Delaunay tets (exact svam_insphere == 0 across a face) are one Voronoi vertex.
+ *    Samples are moved by a deterministic pseudo-random offset of at most 1e-3 h per axis
+ *    before triangulating: symmetric inputs (boxes facing each other) otherwise make
+ *    exactly co-circular sites of different components, where the union of one
+ *    component's cells is genuinely non-manifold (two of its cells touching along an
+ *    edge). The exact checks are made against the true component surfaces.
+ *    Components nested inside one another are not detected (only touching/overlapping).
  *
  * All output arrays are allocated through ctx's allocator and owned by the caller, who
  * releases them with svam_delaunay_free / svam_cells_free (same ctx). On failure the
@@ -94,14 +102,16 @@ typedef struct svam_cells_options {
                              every side. */
     double spacing;       /* h > 0: sample every surface so that no two neighbouring
                              samples along an edge or inside a triangle are more than h
-                             apart (vertices are always samples; triangles are split
-                             into a regular barycentric grid of ceil(longest edge / h)
-                             steps). 0 = automatic: h = 1/3 of the smallest distance
-                             between two samples of different components found on the
-                             vertices (refined by halving while a cell facet still
-                             crosses a component, at most 3 times), capped below by
-                             max_sites (default 0: h = the largest bbox diagonal / 20
-                             for a single component) */
+                             apart (vertices are always samples; each edge is split into
+                             ceil(length / h) steps, each triangle into a barycentric grid
+                             of ceil(longest edge / h) steps). If a cell facet then meets
+                             a component: SVAM_E_GEOMETRY naming the two components.
+                             0 = automatic: start from h = (largest component bbox
+                             diagonal) / 20; while h > d/3, where d is the smallest
+                             distance between two samples of different components (a
+                             Delaunay edge), set h = d/3 and resample (at most 6 times);
+                             then, while a cell facet meets a component, halve h (at most
+                             8 times). max_sites bounds the result. */
     size_t max_sites;     /* 0 = 4,000,000: refuse (SVAM_E_LIMIT) finer samplings */
     int has_extra_bbox;   /* nonzero: extra_bbox is set (e.g. the shapefile's bbox) */
     double extra_bbox[6]; /* {xmin, ymin, zmin, xmax, ymax, zmax} the box must contain */

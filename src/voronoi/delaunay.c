@@ -29,7 +29,7 @@ typedef struct dt {
     uint32_t *tt;   /* #cap×8: 4 vertices, then 4 packed neighbours (tet << 2 | face) */
     uint32_t *mark;
     size_t nt, cap;
-    svam__vec freel, stack, bnd, newt;
+    svam__vec freel, stack, bnd;
     uint64_t *hkey;
     uint32_t *hval, *hstamp;
     size_t hcap;
@@ -67,6 +67,19 @@ static int orient_sub(const dt *d, const uint32_t *v, int f, uint32_t p)
         q[i] = i == f ? pt(d, p) : pt(d, v[i]);
     s = vor_orient3d_filter(q[0], q[1], q[2], q[3]);
     return s ? s : VOR_ORIENT(q[0], q[1], q[2], q[3]);
+}
+
+/* Append without a call in the common case (the insertion loop pushes ~50 items). */
+static inline svam_status push_fast(svam_ctx *ctx, svam__vec *v, const void *x)
+{
+    if (v->len == v->cap) {
+        svam_status st = svam__vec_reserve(ctx, v, 2 * v->len + 16);
+        if (st)
+            return st;
+    }
+    memcpy((char *)v->data + v->len * v->elem, x, v->elem);
+    v->len++;
+    return SVAM_OK;
 }
 
 static int inf_pos(const uint32_t *v)
@@ -248,7 +261,7 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
     s = d->stamp;
     d->stack.len = 0;
     d->bnd.len = 0;
-    if ((st = svam__vec_push(d->ctx, &d->stack, &t0, 1)) != SVAM_OK)
+    if ((st = push_fast(d->ctx, &d->stack, &t0)) != SVAM_OK)
         return st;
     d->mark[t0] = s;
     /* BFS over the conflict region; the stack keeps every cavity tet (read by index) */
@@ -266,7 +279,7 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
                 d->mark[u] = in ? s : s + 1;
             }
             if (in) {
-                if ((st = svam__vec_push(d->ctx, &d->stack, &u, 1)) != SVAM_OK)
+                if ((st = push_fast(d->ctx, &d->stack, &u)) != SVAM_OK)
                     return st;
             } else {
                 bface b;
@@ -274,7 +287,7 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
                 b.v[f] = p;
                 b.f = f;
                 b.outer = nb;
-                if ((st = svam__vec_push(d->ctx, &d->bnd, &b, 1)) != SVAM_OK)
+                if ((st = push_fast(d->ctx, &d->bnd, &b)) != SVAM_OK)
                     return st;
             }
         }
@@ -283,12 +296,11 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
     ncav = d->stack.len;
     if ((st = hash_reserve(d, d->bnd.len)) != SVAM_OK)
         return st;
-    if ((st = svam__vec_reserve(d->ctx, &d->freel, d->freel.len + ncav)) != SVAM_OK)
+    if (d->freel.len + ncav > d->freel.cap &&
+        (st = svam__vec_reserve(d->ctx, &d->freel, 2 * (d->freel.len + ncav))) != SVAM_OK)
         return st;
     if (d->bnd.len > ncav + d->freel.len &&
         d->nt + d->bnd.len > d->cap && (st = grow(d, d->nt + d->bnd.len)) != SVAM_OK)
-        return st;
-    if ((st = svam__vec_reserve(d->ctx, &d->newt, d->bnd.len)) != SVAM_OK)
         return st;
     cav = (uint32_t *)d->stack.data;
     for (i = 0; i < ncav; i++) {
@@ -452,7 +464,6 @@ static void dt_free(dt *d)
     svam__vec_free(d->ctx, &d->freel);
     svam__vec_free(d->ctx, &d->stack);
     svam__vec_free(d->ctx, &d->bnd);
-    svam__vec_free(d->ctx, &d->newt);
 }
 
 /* Number vertices by first occurrence, compact the finite tets, translate neighbours. */
@@ -544,7 +555,6 @@ svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
     svam__vec_init(&d.freel, sizeof(uint32_t));
     svam__vec_init(&d.stack, sizeof(uint32_t));
     svam__vec_init(&d.bnd, sizeof(bface));
-    svam__vec_init(&d.newt, sizeof(uint32_t));
     order = svam__malloc_array(ctx, n, sizeof *order);
     rep = svam__malloc_array(ctx, n, sizeof *rep);
     orig = svam__malloc_array(ctx, n, sizeof *orig);

@@ -29,6 +29,7 @@ typedef struct builder {
     double *thick_max;    /* #nbands: largest local thickness width/|∇u| */
     double *thick_sum;    /* #nbands: Σ volume·thickness over non-flat tets */
     double *thick_vol;    /* #nbands: Σ volume over non-flat tets */
+    svam__vec bfaces;     /* svam__ltri: the domain boundary, by mesh vertex ids */
 } builder;
 
 /* Volume and |∇u| of tet t: ∇u = Σ_i (u_i − u_0) (e_j × e_k) / det, (i, j, k) cyclic. */
@@ -111,8 +112,15 @@ static svam_status do_tet(builder *b, uint32_t t)
         add_band(b, hi, vol * (1.0 - prev), g);
     }
     for (i = 0; i < 4 && !st; i++)
-        if (face_on_boundary(b, t, i))
-            st = svam__lx_clip_face(x, t, i, c);
+        if (face_on_boundary(b, t, i)) {
+            svam__ltri f;
+            svam__lx_face_vertices(x, t, i, f.v);
+            f.tet = t;
+            f.level = SVAM_LAYERS_FACE_CODE(i);
+            st = svam__vec_push(x->ctx, &b->bfaces, &f, 1);
+            if (!st)
+                st = svam__lx_clip_face(x, t, i, c);
+        }
     return st;
 }
 
@@ -137,11 +145,17 @@ static svam_status finish(builder *b, svam_layers_result *r)
     int k;
     ksum mat[2] = {{0, 0}, {0, 0}};
     size_t j;
+    int simple = 0;
+    /* Without ties and with a manifold domain boundary the surfaces are manifold by
+     * construction: only then is the edge pairing skipped. */
+    if (!b->x.collapsed)
+        st = svam__layers_is_manifold(ctx, &b->bfaces, b->x.m->nv, &simple);
+    svam__vec_free(ctx, &b->bfaces);
     for (k = 0; k < 2 && !st; k++)
         if (b->x.collapsed)
             st = svam__layers_cancel_pairs(ctx, &b->x.pts, &b->x.tris[k]);
     for (k = 0; k < 2 && !st; k++)
-        st = svam__layers_assemble(ctx, &b->x.pts, &b->x.tris[k], 1, &r->material[k],
+        st = svam__layers_assemble(ctx, &b->x.pts, &b->x.tris[k], !simple, &r->material[k],
                                    &r->tri_tet[k], &r->tri_level[k]);
     if (st)
         return st;
@@ -171,6 +185,7 @@ static svam_status run(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
     svam_status st;
     memset(&b, 0, sizeof b);
     b.x.ctx = ctx;
+    svam__vec_init(&b.bfaces, sizeof(svam__ltri));
     st = svam__layers_levels(ctx, opt, &r->levels, &r->nlevels);
     if (st)
         return st;
@@ -212,6 +227,7 @@ static svam_status run(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
         st = finish(&b, r);
     }
     svam__lx_free(&b.x);
+    svam__vec_free(ctx, &b.bfaces);
     svam__free(ctx, b.band);
     svam__free(ctx, b.width);
     if (!st)

@@ -229,6 +229,15 @@ svam_status svam__lx_emit(svam__lx *x, int out, const uint32_t *p, int n, int re
     return SVAM_OK;
 }
 
+void svam__lx_face_vertices(const svam__lx *x, uint32_t t, int face, uint32_t v[3])
+{
+    const uint32_t *q = x->m->T + 4 * (size_t)t;
+    const uint8_t *e = even_from[face];
+    v[0] = q[e[1]];
+    v[1] = q[e[2]];
+    v[2] = q[e[3]];
+}
+
 svam_status svam__lx_clip_face(svam__lx *x, uint32_t t, int face, const uint32_t c[4])
 {
     const uint32_t *q = x->m->T + 4 * (size_t)t;

@@ -71,11 +71,19 @@ svam_status svam__lx_emit(svam__lx *x, int out, const uint32_t *p, int n, int re
 /* Emit the parts of local face `face` of tet t (outward) into the band of each part. */
 svam_status svam__lx_clip_face(svam__lx *x, uint32_t t, int face, const uint32_t c[4]);
 
+/* The mesh vertices of local face `face` of tet t, in outward order. */
+void svam__lx_face_vertices(const svam__lx *x, uint32_t t, int face, uint32_t v[3]);
+
 /* manifold.c */
 /* Remove coincident opposite pairs (by vertex ids) from tris. Only triangles whose three
  * points are mesh vertices can coincide (a level lying in a tet face), so only those are
  * compared. */
 svam_status svam__layers_cancel_pairs(svam_ctx *ctx, const svam__lpoints *pts, svam__vec *tris);
+/* *yes = 1 when the triangles (ids < npoints) form a 2-manifold by index: every edge used
+ * once each way, one fan per vertex. Used on the domain boundary: when it is manifold and
+ * no point fell on a mesh vertex, the material surfaces are manifold by construction. */
+svam_status svam__layers_is_manifold(svam_ctx *ctx, const svam__vec *tris, size_t npoints,
+                                     int *yes);
 /* Turn tris into a mesh: with manifold != 0, pair triangles around every edge and give
  * each vertex fan its own vertex copy; otherwise just renumber used points. Writes the
  * mesh and (if not NULL) provenance arrays. */

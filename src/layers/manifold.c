@@ -505,6 +505,76 @@ static svam_status write_mesh(svam_ctx *ctx, const double *P, const svam__ltri *
     return SVAM_OK;
 }
 
+/* With mates and fan labels set: every vertex has one fan. */
+static int single_fans(const pairing *p, uint32_t *first)
+{
+    uint32_t h;
+    size_t v;
+    for (v = 0; v < p->npoints; v++)
+        first[v] = UINT32_MAX;
+    for (h = 0; h < 3 * p->nt; h++) {
+        uint32_t a = he_from(p, h);
+        if (first[a] == UINT32_MAX)
+            first[a] = p->corner[h];
+        else if (first[a] != p->corner[h])
+            return 0;
+    }
+    return 1;
+}
+
+svam_status svam__layers_is_manifold(svam_ctx *ctx, const svam__vec *tris, size_t npoints,
+                                     int *yes)
+{
+    pairing p;
+    size_t nh = 3 * tris->len;
+    uint32_t h, g;
+    svam_status st = SVAM_OK;
+    *yes = 0;
+    memset(&p, 0, sizeof p);
+    p.ctx = ctx;
+    p.t = (const svam__ltri *)tris->data;
+    p.nt = tris->len;
+    p.npoints = npoints;
+    if (tris->len > UINT32_MAX / 6)
+        return svam__fail(ctx, SVAM_E_LIMIT, "layers: %zu triangles exceed 32-bit ids", tris->len);
+    p.mate = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
+    p.corner = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
+    p.out_list = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
+    p.out_to = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
+    p.out_start = (uint32_t *)svam__malloc_array(ctx, npoints + 1, sizeof(uint32_t));
+    if (!p.mate || !p.corner || !p.out_list || !p.out_to || !p.out_start) {
+        st = svam__nomem(ctx, "boundary check");
+        goto done;
+    }
+    build_out_lists(&p);
+    for (h = 0; h < nh; h++)
+        p.mate[h] = UINT32_MAX;
+    for (h = 0; h < nh; h++) {
+        if (p.mate[h] != UINT32_MAX)
+            continue;
+        if (!simple_twin(&p, h, &g))
+            goto done;
+        p.mate[h] = g;
+        p.mate[g] = h;
+    }
+    join_fans(&p);
+    /* out_list is free now: reuse it for the first fan label of each vertex */
+    svam__free(ctx, p.out_list);
+    p.out_list = (uint32_t *)svam__malloc_array(ctx, npoints ? npoints : 1, sizeof(uint32_t));
+    if (!p.out_list) {
+        st = svam__nomem(ctx, "boundary check");
+        goto done;
+    }
+    *yes = single_fans(&p, p.out_list);
+done:
+    svam__free(ctx, p.mate);
+    svam__free(ctx, p.corner);
+    svam__free(ctx, p.out_list);
+    svam__free(ctx, p.out_to);
+    svam__free(ctx, p.out_start);
+    return st;
+}
+
 svam_status svam__layers_assemble(svam_ctx *ctx, const svam__lpoints *pts, const svam__vec *tris,
                                   int manifold, svam_mesh *mesh, uint32_t **tri_tet,
                                   int32_t **tri_level)

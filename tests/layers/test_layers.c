@@ -580,6 +580,11 @@ TEST(layers_random_field_matches_formula_and_closes)
         if (n == 1)
             CHECK(f.r.material[1].nt == 0 && f.r.nbands == 1);
     }
+    /* a ragged domain: its boundary pinches at edges and vertices (no ties) */
+    f.dom = (uint8_t *)malloc(f.m.nt);
+    for (i = 0; i < f.m.nt; i++)
+        f.dom[i] = rnd() < 0.7;
+    fx_build(&f, 4, 0.5, 1, 0);
     fx_done(&f);
 }
 

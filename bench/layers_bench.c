@@ -2,7 +2,8 @@
  * with a distance field (spherical shells clipped by the cube) and N = 10 layers.
  * Usage: layers_bench [cells_per_axis (55 ≈ 1M tets)] [layers]
  * Prints JSON lines: neighbours, build with a given neighbour table (classification,
- * volumes and output), and build computing the neighbours itself. */
+ * volumes and output), build computing the neighbours itself, and a build where the
+ * field is quantised so that levels pass through vertices (the tie clean-up path). */
 #define _XOPEN_SOURCE 700
 #include "layers_grid.h"
 #include "svam/layers.h"
@@ -102,6 +103,18 @@ int main(int argc, char **argv)
         return 1;
     sec = now() - t0;
     report("layers_build_total", m.nt, sec, cpu_now() - c0);
+    svam_layers_result_free(&ctx, &r);
+    /* Ties: the field quantised to 1/(4N), so levels pass through vertices and the
+     * surfaces need the full cleanup (cancellation, edge pairing, vertex copies). */
+    for (i = 0; i < m.nv; i++)
+        u[i] = floor(u[i] * 4 * layers + 0.5) / (4.0 * layers);
+    o.neighbors = nb;
+    t0 = now();
+    c0 = cpu_now();
+    if (svam_layers_build(&ctx, &m, u, &o, &r) != SVAM_OK)
+        return 1;
+    sec = now() - t0;
+    report("layers_build_ties_given_neighbors", m.nt, sec, cpu_now() - c0);
     svam_layers_result_free(&ctx, &r);
     svam_layers_neighbors_free(&ctx, nb);
     free(u);

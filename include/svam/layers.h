@@ -45,9 +45,11 @@
  * point map), 16 bytes per tet for the neighbour table unless the caller passes one
  * (TetGen can provide it; 64 more bytes per tet while it is computed), and about 150 bytes
  * per output triangle at the peak (the edge pairing), released before returning.
- * Measured on a shared 2-core machine (bench/layers_bench: 1M-tet jittered grid, distance
- * field, N = 10, 650k output triangles): 4.4M–5.4M tets per CPU second with a given
- * neighbour table, about 2.8M including the neighbour computation.
+ * Without ties and with a manifold domain boundary (checked) the surfaces are manifold by
+ * construction and the edge pairing is skipped. Measured on a shared, loaded 2-core
+ * machine (bench/layers_bench: 1M-tet jittered grid, distance field, N = 10, 650k output
+ * triangles per material): 6.7M–8.3M tets per CPU second with a given neighbour table,
+ * 3.3M–3.8M including the neighbour computation, 6M with ties everywhere.
  *
  * Determinism and threads: the output depends only on the input (tets are visited in
  * order, points numbered in order of first use); reentrant, no global state.

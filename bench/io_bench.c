@@ -1,5 +1,6 @@
 /* bench/io_bench.c — read/write timings of binary STL, ASCII STL and OBJ for a mesh of
- * N triangles (default 1,000,000). JSON lines. Usage: io_bench [triangles] [dir]
+ * N triangles (default 1,000,000). JSON lines (wall "seconds" and "cpu_seconds").
+ * Usage: io_bench [triangles] [dir]
  * Based on: nothing beyond the io module itself. */
 #define _XOPEN_SOURCE 700
 #include "svam/io.h"
@@ -14,6 +15,14 @@ static double now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* CPU time of this process: the machine may be shared, wall time then misleads. */
+static double cpu(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -56,26 +65,30 @@ static void one(svam_ctx *ctx, const svam_mesh *m, const char *dir, const char *
 {
     char path[4096];
     svam_mesh r;
-    double t0, tw, tr;
+    double t0, tw, tr, c0, cw, cr;
     snprintf(path, sizeof path, "%s/%s", dir, name);
     t0 = now();
+    c0 = cpu();
     if (svam_io_write_mesh(ctx, path, m, fmt)) {
         fprintf(stderr, "%s\n", ctx->message);
         exit(1);
     }
     tw = now() - t0;
+    cw = cpu() - c0;
     t0 = now();
+    c0 = cpu();
     if (svam_io_read_mesh(ctx, path, NULL, &r)) {
         fprintf(stderr, "%s\n", ctx->message);
         exit(1);
     }
     tr = now() - t0;
+    cr = cpu() - c0;
     printf("{\"bench\": \"io_write_%s\", \"size\": %zu, \"seconds\": %.4f, \"throughput\": %.0f, "
-           "\"peak_rss_mb\": %.1f}\n",
-           name, m->nt, tw, (double)m->nt / tw, peak_rss_mb());
+           "\"cpu_seconds\": %.4f, \"peak_rss_mb\": %.1f}\n",
+           name, m->nt, tw, (double)m->nt / tw, cw, peak_rss_mb());
     printf("{\"bench\": \"io_read_%s\", \"size\": %zu, \"seconds\": %.4f, \"throughput\": %.0f, "
-           "\"peak_rss_mb\": %.1f}\n",
-           name, r.nt, tr, (double)r.nt / tr, peak_rss_mb());
+           "\"cpu_seconds\": %.4f, \"peak_rss_mb\": %.1f}\n",
+           name, r.nt, tr, (double)r.nt / tr, cr, peak_rss_mb());
     fflush(stdout);
     svam_mesh_free(ctx, &r);
     unlink(path);

@@ -112,25 +112,63 @@ static svam_status put_xyz(svam_io_writer *w, const char *prefix, const double *
     return svam_io_write(w, line, n);
 }
 
-static svam_status write_stl_ascii(svam_io_writer *w, const svam_mesh *m)
+/* Every vertex's "x y z\n" formatted once: a vertex is shared by ~6 triangles and
+ * exact "%.17g" formatting is the writer's cost. text holds them back to back;
+ * at[i] is where vertex i starts (at[nv] = end). */
+typedef struct vertex_text {
+    char *text;
+    size_t *at;
+} vertex_text;
+
+static svam_status format_vertices(svam_ctx *ctx, const svam_mesh *m, vertex_text *vt)
 {
+    size_t i, len = 0;
+    vt->at = (size_t *)svam__malloc_array(ctx, m->nv + 1, sizeof *vt->at);
+    vt->text = (char *)svam__malloc_array(ctx, m->nv, 3 * 25 + 1);
+    if (!vt->at || !vt->text) {
+        svam__free(ctx, vt->at);
+        svam__free(ctx, vt->text);
+        return svam__nomem(ctx, "formatted vertices");
+    }
+    for (i = 0; i < m->nv; i++) {
+        int k;
+        vt->at[i] = len;
+        for (k = 0; k < 3; k++) {
+            len += (size_t)svam__format_double(vt->text + len, m->V[3 * i + (size_t)k]);
+            vt->text[len++] = k < 2 ? ' ' : '\n';
+        }
+    }
+    vt->at[m->nv] = len;
+    return SVAM_OK;
+}
+
+static svam_status write_stl_ascii(svam_io_writer *w, svam_ctx *ctx, const svam_mesh *m)
+{
+    vertex_text vt;
     size_t t;
     svam_status s;
-    if ((s = svam_io_puts(w, "solid svam\n")))
+    if ((s = format_vertices(ctx, m, &vt)))
         return s;
-    for (t = 0; t < m->nt; t++) {
+    s = svam_io_puts(w, "solid svam\n");
+    for (t = 0; t < m->nt && !s; t++) {
         double n[3];
         int c;
         triangle_normal(m, t, n);
-        if ((s = put_xyz(w, "  facet normal ", n)) || (s = svam_io_puts(w, "    outer loop\n")))
-            return s;
-        for (c = 0; c < 3; c++)
-            if ((s = put_xyz(w, "      vertex ", m->V + 3 * (size_t)m->T[3 * t + c])))
-                return s;
-        if ((s = svam_io_puts(w, "    endloop\n  endfacet\n")))
-            return s;
+        s = put_xyz(w, "  facet normal ", n);
+        if (!s)
+            s = svam_io_puts(w, "    outer loop\n");
+        for (c = 0; c < 3 && !s; c++) {
+            size_t v = m->T[3 * t + (size_t)c];
+            s = svam_io_write(w, "      vertex ", 13);
+            if (!s)
+                s = svam_io_write(w, vt.text + vt.at[v], vt.at[v + 1] - vt.at[v]);
+        }
+        if (!s)
+            s = svam_io_puts(w, "    endloop\n  endfacet\n");
     }
-    return svam_io_puts(w, "endsolid svam\n");
+    svam__free(ctx, vt.at);
+    svam__free(ctx, vt.text);
+    return s ? s : svam_io_puts(w, "endsolid svam\n");
 }
 
 static svam_status write_obj(svam_io_writer *w, const svam_mesh *m)
@@ -179,7 +217,7 @@ svam_status svam_io_write_mesh_to(svam_io_writer *w, const svam_mesh *m, svam_me
         return s;
     switch (fmt) {
     case SVAM_FORMAT_STL_BINARY: return write_stl_binary(w, ctx, m);
-    case SVAM_FORMAT_STL_ASCII: return write_stl_ascii(w, m);
+    case SVAM_FORMAT_STL_ASCII: return write_stl_ascii(w, ctx, m);
     case SVAM_FORMAT_OBJ: return write_obj(w, m);
     case SVAM_FORMAT_3MF: {
         svam_3mf_part part;

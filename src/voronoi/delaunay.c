@@ -488,10 +488,9 @@ static svam_status finish(dt *d, const double *pts, const uint32_t *rep, svam_de
         tid[i] = (v[0] == DEAD || inf_pos(v) >= 0) ? INF : (uint32_t)nt++;
     }
     out->V = svam__malloc_array(ctx, nv, 3 * sizeof *out->V);
-    out->T = svam__malloc_array(ctx, nt, 4 * sizeof *out->T);
-    out->N = svam__malloc_array(ctx, nt, 4 * sizeof *out->N);
     out->vmap = svam__malloc_array(ctx, n, sizeof *out->vmap);
-    if (!out->V || !out->T || !out->N || !out->vmap) {
+    out->T = svam__malloc_array(ctx, nt, 4 * sizeof *out->T);
+    if (!out->V || !out->T || !out->vmap) {
         svam__free(ctx, id);
         svam__free(ctx, tid);
         svam_delaunay_free(ctx, out);
@@ -501,22 +500,36 @@ static svam_status finish(dt *d, const double *pts, const uint32_t *rep, svam_de
         out->vmap[i] = id[rep[i]];
         memcpy(out->V + 3 * (size_t)id[rep[i]], pts + 3 * (size_t)rep[i], 3 * sizeof(double));
     }
+    /* compact the finite tets to the front of the slot array in place (slot t <= i),
+     * then the neighbours to its first half, which becomes N: the output costs little
+     * more than the triangulation itself */
     for (i = 0; i < d->nt; i++) {
-        uint32_t t = tid[i], k;
+        uint32_t t = tid[i], k, rec[8];
         if (t == INF)
             continue;
         for (k = 0; k < 4; k++) {
             uint32_t nb = tid[TN(d, i)[k] >> 2];
-            out->T[4 * (size_t)t + k] = id[d->orig[TV(d, i)[k]]];
-            out->N[4 * (size_t)t + k] = nb == INF ? -1 : (int32_t)nb;
+            rec[k] = id[d->orig[TV(d, i)[k]]];
+            rec[4 + k] = nb; /* INF reads as -1 */
         }
+        memcpy(TV(d, t), rec, sizeof rec);
     }
+    svam__free(ctx, id);
+    svam__free(ctx, tid);
+    for (i = 0; i < nt; i++)
+        memcpy(out->T + 4 * i, TV(d, i), 4 * sizeof *out->T);
+    for (i = 0; i < nt; i++)
+        memmove(d->tt + 4 * i, TN(d, i), 4 * sizeof *d->tt);
+    out->N = svam__realloc_array(ctx, d->tt, nt ? nt : 1, 4 * sizeof *d->tt);
+    if (!out->N) {
+        svam_delaunay_free(ctx, out);
+        return svam__nomem(ctx, "delaunay output");
+    }
+    d->tt = NULL;
     out->n = n;
     out->nv = nv;
     out->nt = nt;
     out->ndup = n - nv;
-    svam__free(ctx, id);
-    svam__free(ctx, tid);
     return SVAM_OK;
 }
 
@@ -607,6 +620,12 @@ svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
     }
     for (i = 0; i < n; i++)
         rep[orig[i]] = orig[order[i]];
+    svam__free(ctx, ps);
+    ps = NULL;
+    svam__free(ctx, order);
+    order = NULL;
+    svam__free(ctx, d.mark);
+    d.mark = NULL;
     st = finish(&d, pts, rep, out);
 done:
     svam__free(ctx, order);

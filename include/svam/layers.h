@@ -48,7 +48,7 @@
  * Without ties and with a manifold domain boundary (checked) the surfaces are manifold by
  * construction and the edge pairing is skipped. Measured on a shared, loaded 2-core
  * machine (bench/layers_bench: 1M-tet jittered grid, distance field, N = 10, 650k output
- * triangles per material): 6.7M–8.3M tets per CPU second with a given neighbour table,
+ * triangles in all): 6.7M–8.3M tets per CPU second with a given neighbour table,
  * 3.3M–3.8M including the neighbour computation, 6M with ties everywhere.
  *
  * Determinism and threads: the output depends only on the input (tets are visited in

@@ -102,56 +102,62 @@ static uint32_t snap_end(const double *q, const double *va, const double *vb, ui
     return UINT32_MAX;
 }
 
+/* The point already made for edge (a < b) at level k, if any. */
+static int edge_point_find(const svam__lpoints *p, uint32_t a, uint32_t b, uint32_t k,
+                           uint32_t *id)
+{
+    const svam__lnode *nodes = (const svam__lnode *)p->nodes.data;
+    uint32_t n;
+    for (n = p->vmap[2 * (size_t)a + 1]; n != UINT32_MAX; n = nodes[n].next)
+        if (nodes[n].b == b && nodes[n].k == k) {
+            *id = nodes[n].id;
+            return 1;
+        }
+    return 0;
+}
+
+/* Make the point of level k on the edge lo (below) → hi (above): interpolated from the
+ * lower vertex, whichever tet asks first, or an end of the edge when it rounds there. */
+static svam_status edge_point_make(svam__lx *x, uint32_t lo, uint32_t hi, uint32_t k,
+                                   uint32_t *id)
+{
+    const double *va = x->m->V + 3 * (size_t)lo, *vb = x->m->V + 3 * (size_t)hi;
+    double t = (x->lev[k] - x->u[lo]) / (x->u[hi] - x->u[lo]), q[3];
+    uint32_t end;
+    int i;
+    for (i = 0; i < 3; i++)
+        q[i] = va[i] + t * (vb[i] - va[i]);
+    end = snap_end(q, va, vb, lo, hi);
+    if (end == UINT32_MAX)
+        return new_point(x, q, 0, id);
+    x->collapsed = 1;
+    return svam__lx_vertex(x, end, id);
+}
+
 svam_status svam__lx_edge(svam__lx *x, uint32_t lo, uint32_t hi, uint32_t k, uint32_t *id)
 {
     svam__lpoints *p = &x->pts;
-    uint32_t a = lo < hi ? lo : hi, b = lo < hi ? hi : lo, n, end;
-    const svam__lnode *nodes = (const svam__lnode *)p->nodes.data;
-    svam__lnode *nodes_w;
+    uint32_t a = lo < hi ? lo : hi, b = lo < hi ? hi : lo;
+    svam__lnode *node;
     svam_status st;
-    double t, q[3];
-    const double *va, *vb;
-    int i;
     if (x->u[hi] == x->lev[k]) { /* the level passes through the upper vertex itself */
         x->collapsed = 1;
         return svam__lx_vertex(x, hi, id);
     }
-    for (n = p->vmap[2 * (size_t)a + 1]; n != UINT32_MAX; n = nodes[n].next)
-        if (nodes[n].b == b && nodes[n].k == k) {
-            *id = nodes[n].id;
-            return SVAM_OK;
-        }
-    /* Interpolate from the lower vertex, whichever tet asks first. */
-    t = (x->lev[k] - x->u[lo]) / (x->u[hi] - x->u[lo]);
-    va = x->m->V + 3 * (size_t)lo;
-    vb = x->m->V + 3 * (size_t)hi;
-    for (i = 0; i < 3; i++)
-        q[i] = va[i] + t * (vb[i] - va[i]);
-    end = snap_end(q, va, vb, lo, hi);
-    if (end != UINT32_MAX) {
-        uint32_t nid;
-        st = svam__vec_reserve(x->ctx, &p->nodes, p->nodes.len + 1);
-        if (!st)
-            st = svam__lx_vertex(x, end, &nid);
-        if (st)
-            return st;
-        x->collapsed = 1;
-        *id = nid;
-        goto remember;
-    }
+    if (edge_point_find(p, a, b, k, id))
+        return SVAM_OK;
     if (p->nodes.len >= UINT32_MAX - 1)
         return svam__fail(x->ctx, SVAM_E_INVALID_ARG, "layers: more than 2^32-2 edge points");
     st = svam__vec_reserve(x->ctx, &p->nodes, p->nodes.len + 1);
     if (!st)
-        st = new_point(x, q, 0, id);
+        st = edge_point_make(x, lo, hi, k, id);
     if (st)
         return st;
-remember:
-    nodes_w = (svam__lnode *)p->nodes.data;
-    nodes_w[p->nodes.len].b = b;
-    nodes_w[p->nodes.len].k = k;
-    nodes_w[p->nodes.len].id = *id;
-    nodes_w[p->nodes.len].next = p->vmap[2 * (size_t)a + 1];
+    node = &SVAM__VEC_AT(&p->nodes, svam__lnode, p->nodes.len);
+    node->b = b;
+    node->k = k;
+    node->id = *id;
+    node->next = p->vmap[2 * (size_t)a + 1];
     p->vmap[2 * (size_t)a + 1] = (uint32_t)p->nodes.len++;
     return SVAM_OK;
 }

@@ -19,6 +19,7 @@ for t in $targets; do
     mkdir -p "$work/corpus" "$work/artifacts"
     if build-fuzz/fuzz/fuzz_"$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
         -max_len=65536 -print_final_stats=1 -artifact_prefix="$work/artifacts/" \
+        -dict="fuzz/$t.dict" \
         "$work/corpus" "fuzz/corpus/$t" >"$work/log" 2>&1; then
         runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/log" | grep -o '[0-9]*$')
         echo "fuzz_$t: ok (${runs:-?} runs in ${secs}s)"

@@ -140,6 +140,15 @@ static void check_cells(const svam_cells *cells, const svam_mesh *comp, size_t n
         double vol;
         CHECK_STATUS(svam_cells_extract(&ctx, cells, c, &m), SVAM_OK);
         vol = check_closed(&m);
+        {
+            /* independent oracle: the mesh module's exact diagnosis, self-intersections
+             * included */
+            svam_mesh_report r;
+            char why[256];
+            CHECK_STATUS(svam_mesh_diagnose(&ctx, &m, NULL, &r), SVAM_OK);
+            svam_mesh_report_describe(&r, why, sizeof why);
+            CHECK_MSG(svam_mesh_report_is_solid(&r), "cell %zu: %s", c, why);
+        }
         CHECK_NEAR(vol, cells->cell_volume[c], 1e-9 * boxv);
         CHECK(vol > 0);
         sum += vol;

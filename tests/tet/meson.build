@@ -1,6 +1,6 @@
 test_tet = executable('test_tet', files('test_tet.c'),
   include_directories: [inc, include_directories('..')], link_with: harness,
-  dependencies: [tet_dep, m_dep], link_language: tetgen_found ? 'cpp' : 'c')
+  dependencies: [tet_dep, m_dep, thread_dep], link_language: tetgen_found ? 'cpp' : 'c')
 module_tests += {'tet': [test_tet, [
   'tet_cube_volumes_sum_to_one_and_tets_are_positive',
   'tet_internal_facet_splits_regions_of_half_volume_with_marked_faces',
@@ -28,6 +28,7 @@ module_tests += {'tet': [test_tet, [
   'tet_limits_refuse_meshes_that_are_too_big_or_too_slow',
   'tet_progress_callback_cancels_the_run',
   'tet_allocation_failure_at_every_step_leaks_nothing',
+  'tet_concurrent_runs_from_threads_give_identical_meshes',
   'tet_delaunay_of_points_in_a_cube_fills_the_cube',
   'tet_delaunay_leaves_duplicate_points_unreferenced',
 ]]}

@@ -1,11 +1,13 @@
 /* tests/tet/test_tet.c — the TetGen shim: volumes, orientation, regions, interface and
  * boundary faces, size and quality bounds, every failure class (the test process must
  * survive each), the isolation of crashes, limits, allocation failures. */
+#define _XOPEN_SOURCE 700
 #include "harness.h"
 #include "svam/predicates.h"
 #include "svam/tet.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -883,6 +885,48 @@ TEST(tet_allocation_failure_at_every_step_leaks_nothing)
     CHECK(nomem >= 5);
 }
 
+typedef struct mesh_job {
+    cube_fixture f;
+    svam_tet_options o;
+    svam_ctx ctx;
+    svam_tetmesh m;
+    svam_status st;
+} mesh_job;
+
+static void *mesh_thread(void *arg)
+{
+    mesh_job *j = (mesh_job *)arg;
+    j->st = svam_tet_mesh_plc(&j->ctx, &j->f.plc, &j->o, &j->m);
+    return NULL;
+}
+
+TEST(tet_concurrent_runs_from_threads_give_identical_meshes)
+{
+    static mesh_job jobs[3];
+    pthread_t th[3];
+    int i;
+    for (i = 0; i < 3; i++) {
+        split_cube(&jobs[i].f);
+        svam_tet_options_init(&jobs[i].o);
+        jobs[i].o.max_volume = 2e-3, jobs[i].o.radius_edge_ratio = 1.4;
+        svam_ctx_init(&jobs[i].ctx);
+        CHECK(pthread_create(&th[i], NULL, mesh_thread, &jobs[i]) == 0);
+    }
+    for (i = 0; i < 3; i++)
+        pthread_join(th[i], NULL);
+    for (i = 0; i < 3; i++)
+        CHECK_STATUS(jobs[i].st, SVAM_OK);
+    for (i = 1; i < 3; i++) {
+        CHECK(jobs[i].m.nt == jobs[0].m.nt && jobs[i].m.nv == jobs[0].m.nv);
+        if (jobs[i].m.nt == jobs[0].m.nt && jobs[i].m.nv == jobs[0].m.nv) {
+            CHECK(memcmp(jobs[i].m.T, jobs[0].m.T, 4 * jobs[0].m.nt * sizeof(uint32_t)) == 0);
+            CHECK(memcmp(jobs[i].m.V, jobs[0].m.V, 3 * jobs[0].m.nv * sizeof(double)) == 0);
+        }
+    }
+    for (i = 0; i < 3; i++)
+        svam_tetmesh_free(&jobs[i].ctx, &jobs[i].m);
+}
+
 /* ---- Delaunay ----------------------------------------------------------------------- */
 
 static uint64_t rng_next(uint64_t *s)
@@ -971,6 +1015,7 @@ static const test_case cases[] = {
     T(tet_limits_refuse_meshes_that_are_too_big_or_too_slow),
     T(tet_progress_callback_cancels_the_run),
     T(tet_allocation_failure_at_every_step_leaks_nothing),
+    T(tet_concurrent_runs_from_threads_give_identical_meshes),
     T(tet_delaunay_of_points_in_a_cube_fills_the_cube),
     T(tet_delaunay_leaves_duplicate_points_unreferenced),
 };

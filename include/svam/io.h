@@ -14,13 +14,28 @@
  *   welds them); OBJ keeps its own indexing (polygons are fan-split: (0,k,k+1)).
  *   A file with no triangle at all is an error (SVAM_E_PARSE, "no triangles").
  *
+ *   ASCII STL: keywords in any case, any whitespace (CRLF too) between tokens; each
+ *   facet must be exactly  facet normal n n n / outer loop / vertex x y z ×3 / endloop /
+ *   endfacet.  Normals are checked to be numbers (nan/inf tolerated) and ignored.
+ *   OBJ: `v x y z [w | r g b]`, `f` with corners v, v/vt, v//vn, v/vt/vn; indices
+ *   1-based or negative (relative to the elements defined so far); a corner must refer
+ *   to a v/vt/vn already defined (forward references are errors); `vt vn vp g o s
+ *   usemtl mtllib l p` and the free-form statements are accepted and ignored; '#'
+ *   comments anywhere; '\' at the end of a line continues it; CRLF; any other
+ *   statement is an error (a text file that is not OBJ is refused, not ignored).
+ *   Binary STL: the normal and attribute bytes are ignored; NaN/Inf coordinates are
+ *   errors naming the triangle and vertex.
+ *   Progress: ctx->progress is called with stage "read" every 2^16 triangles / lines;
+ *   a nonzero return stops the read (SVAM_E_CANCELLED, nothing leaked).
+ *
  *   On failure the output mesh stays zeroed, nothing is leaked, and ctx->message names
  *   the file, the line (text formats) or the triangle (binary STL, 0-based), and the
  *   defect, e.g.
  *     "part.obj: line 12: vertex index 0 is invalid (OBJ indices start at 1)"
  *     "part.stl: truncated binary STL: header says 12 triangles (684 bytes), file has 600"
  *   Statuses: SVAM_E_IO (cannot open/read, a directory), SVAM_E_PARSE (not a valid mesh
- *   file), SVAM_E_LIMIT (larger than the limits in svam_read_options), SVAM_E_NOMEM.
+ *   file), SVAM_E_LIMIT (larger than the limits in svam_read_options), SVAM_E_UNSUPPORTED
+ *   (a zip/3MF), SVAM_E_CANCELLED, SVAM_E_NOMEM.
  *
  * Numbers
  *   Reading and writing never depend on the C locale: a decimal point is always '.'.
@@ -35,7 +50,9 @@
  *   directory, fsyncs it and renames it over <path> only when everything was written:
  *   a failed or interrupted write leaves an earlier file of that name untouched and no
  *   temporary behind. A target that exists and is not a regular file (/dev/stdout,
- *   /dev/full, a FIFO) is written directly, without that guarantee.
+ *   /dev/full, a FIFO) is written directly, without that guarantee. A symbolic link
+ *   as the target is replaced by the new file (the file it pointed to is untouched).
+ *   An existing target keeps its permission bits; a new one gets 0666 & ~umask.
  *   Written bytes are deterministic (no dates, no names of the machine).
  */
 #ifndef SVAM_IO_H
@@ -109,7 +126,8 @@ typedef struct svam_io_hooks {
  * Commit flushes and fsyncs every temporary, then renames them into place one by one;
  * if a rename fails, the files already renamed are put back as they were (earlier
  * files are kept as hard-linked backups until the end) and every temporary is removed.
- * Either all targets are replaced or none is (barring a crash during the renames).
+ * Either all targets are replaced or none is (barring a crash during the renames, or
+ * a file system without hard links, where earlier files cannot be put back).
  * Writers belong to the transaction: they become invalid after commit/abort.
  * Errors are sticky: after a failed write every later write and the commit return
  * the first failure's status (its message stays in ctx->message).
@@ -118,8 +136,9 @@ typedef struct svam_io_txn svam_io_txn;
 typedef struct svam_io_writer svam_io_writer;
 
 svam_status svam_io_txn_begin(svam_ctx *ctx, const svam_io_hooks *hooks, svam_io_txn **out);
-/* Create the temporary for path (SVAM_E_IO if its directory is not writable, path is a
- * directory, or path was already added to this transaction). */
+/* Create the temporary for path: SVAM_E_IO if its directory is missing or not
+ * writable or path is a directory; SVAM_E_INVALID_ARG if path was already added to
+ * this transaction. *out is NULL on failure. */
 svam_status svam_io_txn_add(svam_io_txn *t, const char *path, svam_io_writer **out);
 /* Commit (see above) and free t, whatever the outcome. */
 svam_status svam_io_txn_commit(svam_io_txn *t);

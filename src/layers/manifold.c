@@ -505,73 +505,88 @@ static svam_status write_mesh(svam_ctx *ctx, const double *P, const svam__ltri *
     return SVAM_OK;
 }
 
-/* With mates and fan labels set: every vertex has one fan. */
-static int single_fans(const pairing *p, uint32_t *first)
+/* Allocate the pairing arrays for tris (points < npoints) and group the half-edges by
+ * the point they leave. */
+static svam_status pairing_open(svam_ctx *ctx, pairing *p, const double *P, const svam__vec *tris,
+                                size_t npoints)
 {
+    size_t nh = 3 * tris->len, n = nh ? nh : 1;
+    memset(p, 0, sizeof *p);
+    p->ctx = ctx;
+    p->P = P;
+    p->t = (const svam__ltri *)tris->data;
+    p->nt = tris->len;
+    p->npoints = npoints;
+    if (tris->len > UINT32_MAX / 6)
+        return svam__fail(ctx, SVAM_E_LIMIT, "layers: %zu triangles exceed 32-bit ids", tris->len);
+    p->next = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
+    p->mate = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
+    p->corner = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
+    p->out_list = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
+    p->out_to = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
+    p->out_start = (uint32_t *)svam__malloc_array(ctx, npoints + 1, sizeof(uint32_t));
+    if (!p->next || !p->mate || !p->corner || !p->out_list || !p->out_to || !p->out_start)
+        return svam__nomem(ctx, "edge pairing");
+    build_out_lists(p);
+    return SVAM_OK;
+}
+
+static void pairing_close(pairing *p)
+{
+    svam__free(p->ctx, p->next);
+    svam__free(p->ctx, p->mate);
+    svam__free(p->ctx, p->corner);
+    svam__free(p->ctx, p->out_list);
+    svam__free(p->ctx, p->out_to);
+    svam__free(p->ctx, p->out_start);
+    memset(p, 0, sizeof *p);
+}
+
+/* With mates and fan labels set: *yes = every vertex has one fan. */
+static svam_status single_fans(pairing *p, int *yes)
+{
+    uint32_t *first = (uint32_t *)svam__malloc_array(p->ctx, p->npoints ? p->npoints : 1,
+                                                     sizeof *first);
     uint32_t h;
     size_t v;
+    if (!first)
+        return svam__nomem(p->ctx, "boundary check");
     for (v = 0; v < p->npoints; v++)
         first[v] = UINT32_MAX;
-    for (h = 0; h < 3 * p->nt; h++) {
+    *yes = 1;
+    for (h = 0; h < 3 * p->nt && *yes; h++) {
         uint32_t a = he_from(p, h);
         if (first[a] == UINT32_MAX)
             first[a] = p->corner[h];
         else if (first[a] != p->corner[h])
-            return 0;
+            *yes = 0;
     }
-    return 1;
+    svam__free(p->ctx, first);
+    return SVAM_OK;
 }
 
 svam_status svam__layers_is_manifold(svam_ctx *ctx, const svam__vec *tris, size_t npoints,
                                      int *yes)
 {
     pairing p;
-    size_t nh = 3 * tris->len;
     uint32_t h, g;
-    svam_status st = SVAM_OK;
+    svam_status st = pairing_open(ctx, &p, NULL, tris, npoints);
     *yes = 0;
-    memset(&p, 0, sizeof p);
-    p.ctx = ctx;
-    p.t = (const svam__ltri *)tris->data;
-    p.nt = tris->len;
-    p.npoints = npoints;
-    if (tris->len > UINT32_MAX / 6)
-        return svam__fail(ctx, SVAM_E_LIMIT, "layers: %zu triangles exceed 32-bit ids", tris->len);
-    p.mate = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
-    p.corner = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
-    p.out_list = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
-    p.out_to = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
-    p.out_start = (uint32_t *)svam__malloc_array(ctx, npoints + 1, sizeof(uint32_t));
-    if (!p.mate || !p.corner || !p.out_list || !p.out_to || !p.out_start) {
-        st = svam__nomem(ctx, "boundary check");
-        goto done;
-    }
-    build_out_lists(&p);
-    for (h = 0; h < nh; h++)
+    for (h = 0; h < 3 * p.nt && !st; h++)
         p.mate[h] = UINT32_MAX;
-    for (h = 0; h < nh; h++) {
+    for (h = 0; h < 3 * p.nt && !st; h++) {
         if (p.mate[h] != UINT32_MAX)
             continue;
         if (!simple_twin(&p, h, &g))
-            goto done;
+            break;
         p.mate[h] = g;
         p.mate[g] = h;
     }
-    join_fans(&p);
-    /* out_list is free now: reuse it for the first fan label of each vertex */
-    svam__free(ctx, p.out_list);
-    p.out_list = (uint32_t *)svam__malloc_array(ctx, npoints ? npoints : 1, sizeof(uint32_t));
-    if (!p.out_list) {
-        st = svam__nomem(ctx, "boundary check");
-        goto done;
+    if (!st && h == 3 * p.nt) {
+        join_fans(&p);
+        st = single_fans(&p, yes);
     }
-    *yes = single_fans(&p, p.out_list);
-done:
-    svam__free(ctx, p.mate);
-    svam__free(ctx, p.corner);
-    svam__free(ctx, p.out_list);
-    svam__free(ctx, p.out_to);
-    svam__free(ctx, p.out_start);
+    pairing_close(&p);
     return st;
 }
 
@@ -580,52 +595,27 @@ svam_status svam__layers_assemble(svam_ctx *ctx, const svam__lpoints *pts, const
                                   int32_t **tri_level)
 {
     pairing p;
-    size_t nh = 3 * tris->len;
     svam_status st;
     svam__vec multi;
-    svam__vec_init(&multi, sizeof(edge_slot));
     memset(mesh, 0, sizeof *mesh);
     if (tri_tet)
         *tri_tet = NULL;
     if (tri_level)
         *tri_level = NULL;
-    if (tris->len > UINT32_MAX / 6)
-        return svam__fail(ctx, SVAM_E_LIMIT, "layers: %zu triangles exceed 32-bit ids", tris->len);
     if (!manifold)
         return write_mesh(ctx, (const double *)pts->xyz.data, (const svam__ltri *)tris->data,
                           tris->len, NULL, pts->xyz.len, mesh, tri_tet, tri_level);
-    memset(&p, 0, sizeof p);
-    p.ctx = ctx;
-    p.P = (const double *)pts->xyz.data;
-    p.t = (const svam__ltri *)tris->data;
-    p.nt = tris->len;
-    p.npoints = pts->xyz.len;
-    p.next = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
-    p.mate = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
-    p.corner = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
-    p.out_list = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
-    p.out_to = (uint32_t *)svam__malloc_array(ctx, nh ? nh : 1, sizeof(uint32_t));
-    p.out_start = (uint32_t *)svam__malloc_array(ctx, p.npoints + 1, sizeof(uint32_t));
-    if (!p.next || !p.mate || !p.corner || !p.out_list || !p.out_to || !p.out_start) {
-        st = svam__nomem(ctx, "edge pairing");
-        goto done;
-    }
-    build_out_lists(&p);
-    st = pair_edges(&p, &multi);
+    svam__vec_init(&multi, sizeof(edge_slot));
+    st = pairing_open(ctx, &p, (const double *)pts->xyz.data, tris, pts->xyz.len);
+    if (!st)
+        st = pair_edges(&p, &multi);
     if (!st && multi.len)
         st = choose_pairings(&p, &multi);
-    if (st)
-        goto done;
-    if (!multi.len)
+    else if (!st)
         join_fans(&p);
-    st = write_mesh(ctx, p.P, p.t, p.nt, p.corner, nh, mesh, tri_tet, tri_level);
-done:
+    if (!st)
+        st = write_mesh(ctx, p.P, p.t, p.nt, p.corner, 3 * p.nt, mesh, tri_tet, tri_level);
     svam__vec_free(ctx, &multi);
-    svam__free(ctx, p.next);
-    svam__free(ctx, p.mate);
-    svam__free(ctx, p.corner);
-    svam__free(ctx, p.out_list);
-    svam__free(ctx, p.out_to);
-    svam__free(ctx, p.out_start);
+    pairing_close(&p);
     return st;
 }

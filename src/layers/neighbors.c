@@ -69,6 +69,32 @@ static svam_status match_bucket(svam_ctx *ctx, face_rec *r, size_t n, uint32_t a
     return SVAM_OK;
 }
 
+/* start[v + 1] = number of faces whose smallest vertex is v. Three faces of a tet contain
+ * its smallest vertex; the fourth starts at the second smallest. */
+static svam_status count_buckets(svam_ctx *ctx, const svam_tetmesh *m, size_t *start)
+{
+    size_t i;
+    for (i = 0; i < m->nt; i++) {
+        const uint32_t *q = m->T + 4 * i;
+        uint32_t m1 = UINT32_MAX, m2 = UINT32_MAX;
+        int j;
+        for (j = 0; j < 4; j++) {
+            if (q[j] < m1) {
+                m2 = m1;
+                m1 = q[j];
+            } else if (q[j] < m2) {
+                m2 = q[j];
+            }
+        }
+        if (q[0] == q[1] || q[0] == q[2] || q[0] == q[3] || q[1] == q[2] || q[1] == q[3] ||
+            q[2] == q[3])
+            return svam__fail(ctx, SVAM_E_BAD_MESH, "layers: tet %zu repeats a vertex", i);
+        start[m1 + 1] += 3;
+        start[m2 + 1] += 1;
+    }
+    return SVAM_OK;
+}
+
 svam_status svam_layers_tet_neighbors(svam_ctx *ctx, const svam_tetmesh *m, uint32_t **neighbors)
 {
     size_t nf, i, *start = NULL;
@@ -93,28 +119,9 @@ svam_status svam_layers_tet_neighbors(svam_ctx *ctx, const svam_tetmesh *m, uint
         st = svam__nomem(ctx, "tet neighbours");
         goto done;
     }
-    for (i = 0; i < m->nt; i++) {
-        /* Three faces contain the tet's smallest vertex; the fourth starts at the second
-         * smallest. */
-        const uint32_t *q = m->T + 4 * i;
-        uint32_t m1 = UINT32_MAX, m2 = UINT32_MAX;
-        int j;
-        for (j = 0; j < 4; j++) {
-            if (q[j] < m1) {
-                m2 = m1;
-                m1 = q[j];
-            } else if (q[j] < m2) {
-                m2 = q[j];
-            }
-        }
-        if (q[0] == q[1] || q[0] == q[2] || q[0] == q[3] || q[1] == q[2] || q[1] == q[3] ||
-            q[2] == q[3]) {
-            st = svam__fail(ctx, SVAM_E_BAD_MESH, "layers: tet %zu repeats a vertex", i);
-            goto done;
-        }
-        start[m1 + 1] += 3;
-        start[m2 + 1] += 1;
-    }
+    st = count_buckets(ctx, m, start);
+    if (st)
+        goto done;
     for (i = 0; i < m->nv; i++)
         start[i + 1] += start[i];
     for (i = 0; i < nf; i++) {

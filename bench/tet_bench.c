@@ -2,8 +2,8 @@
  * mesh of a box with cubic holes, isolated (fork + pipe) and in-process.
  * Usage: tet_bench [points (200000)] [holes per axis (3)] [max_volume (0.002)]
  * Prints JSON lines {"bench","size","seconds","throughput","peak_rss_mb",...}; the
- * throughput is tets per second; peak_rss_mb is the larger of this process and its
- * TetGen children. */
+ * throughput is tets per (wall) second; peak_rss_mb is the larger of this process and its
+ * TetGen children; cpu_seconds counts both. */
 #define _XOPEN_SOURCE 700
 #include "svam/tet.h"
 
@@ -18,6 +18,17 @@ static double now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* CPU seconds of this process and its waited-for TetGen children: the figure that
+ * stays meaningful on a loaded machine. */
+static double cpu_seconds(void)
+{
+    struct rusage self, kids;
+    getrusage(RUSAGE_SELF, &self);
+    getrusage(RUSAGE_CHILDREN, &kids);
+    return (double)(self.ru_utime.tv_sec + self.ru_stime.tv_sec + kids.ru_utime.tv_sec + kids.ru_stime.tv_sec) +
+           1e-6 * (double)(self.ru_utime.tv_usec + self.ru_stime.tv_usec + kids.ru_utime.tv_usec + kids.ru_stime.tv_usec);
 }
 
 static double peak_rss_mb(void)
@@ -47,7 +58,7 @@ static void bench_delaunay(size_t n)
 {
     svam_ctx ctx;
     svam_tetmesh m;
-    double *P = (double *)malloc(n * 3 * sizeof(double)), t0, t;
+    double *P = (double *)malloc(n * 3 * sizeof(double)), t0, t, c0;
     uint64_t s = 42;
     size_t i;
     svam_status st;
@@ -56,15 +67,15 @@ static void bench_delaunay(size_t n)
         s = s * 6364136223846793005ull + 1442695040888963407ull;
         P[i] = (double)(s >> 11) / 9007199254740992.0;
     }
-    t0 = now();
+    t0 = now(), c0 = cpu_seconds();
     st = svam_tet_delaunay(&ctx, P, n, &m);
-    t = now() - t0;
+    t = now() - t0, c0 = cpu_seconds() - c0;
     if (st != SVAM_OK)
         fprintf(stderr, "delaunay: %s\n", ctx.message);
     else
         printf("{\"bench\":\"tet_delaunay_random\",\"size\":%lu,\"seconds\":%.4f,\"throughput\":%.0f,"
-               "\"peak_rss_mb\":%.1f,\"tets\":%lu}\n",
-               (unsigned long)n, t, (double)m.nt / t, peak_rss_mb(), (unsigned long)m.nt);
+               "\"peak_rss_mb\":%.1f,\"tets\":%lu,\"cpu_seconds\":%.4f}\n",
+               (unsigned long)n, t, (double)m.nt / t, peak_rss_mb(), (unsigned long)m.nt, c0);
     svam_tetmesh_free(&ctx, &m);
     free(P);
 }
@@ -75,7 +86,7 @@ static void bench_plc(int per_axis, double max_volume, int isolate)
     double *V = (double *)malloc(nb * 8 * 3 * sizeof(double));
     uint32_t *T = (uint32_t *)malloc(nb * 12 * 3 * sizeof(uint32_t));
     double *H = (double *)malloc((nb - 1) * 3 * sizeof(double));
-    double lo[3] = {0, 0, 0}, hi[3] = {10, 10, 10}, t0, t;
+    double lo[3] = {0, 0, 0}, hi[3] = {10, 10, 10}, t0, t, c0;
     svam_ctx ctx;
     svam_plc plc;
     svam_tet_options o;
@@ -100,16 +111,16 @@ static void bench_plc(int per_axis, double max_volume, int isolate)
     o.max_volume = max_volume;
     o.radius_edge_ratio = 1.5;
     o.isolate = isolate;
-    t0 = now();
+    t0 = now(), c0 = cpu_seconds();
     st = svam_tet_mesh_plc(&ctx, &plc, &o, &m);
-    t = now() - t0;
+    t = now() - t0, c0 = cpu_seconds() - c0;
     if (st != SVAM_OK)
         fprintf(stderr, "plc: %s\n", ctx.message);
     else
         printf("{\"bench\":\"tet_plc_box_holes_%s\",\"size\":%lu,\"seconds\":%.4f,\"throughput\":%.0f,"
-               "\"peak_rss_mb\":%.1f,\"holes\":%lu,\"vertices\":%lu,\"max_volume\":%g}\n",
+               "\"peak_rss_mb\":%.1f,\"holes\":%lu,\"vertices\":%lu,\"max_volume\":%g,\"cpu_seconds\":%.4f}\n",
                isolate ? "isolated" : "in_process", (unsigned long)m.nt, t, (double)m.nt / t, peak_rss_mb(),
-               (unsigned long)(nb - 1), (unsigned long)m.nv, max_volume);
+               (unsigned long)(nb - 1), (unsigned long)m.nv, max_volume, c0);
     svam_tetmesh_free(&ctx, &m);
     free(V), free(T), free(H);
 }

@@ -89,7 +89,8 @@ static svam_status write_stl_binary(svam_io_writer *w, svam_ctx *ctx, const svam
             put_float(rec + 4 * k, n[k]);
         for (c = 0; c < 3; c++)
             for (k = 0; k < 3; k++)
-                put_float(rec + 12 + 12 * c + 4 * k, m->V[3 * (size_t)m->T[3 * t + c] + k]);
+                put_float(rec + 12 + 12 * c + 4 * k,
+                          m->V[3 * (size_t)m->T[3 * t + (size_t)c] + (size_t)k]);
         if ((s = svam_io_write(w, rec, sizeof rec)))
             return s;
     }

@@ -3,7 +3,8 @@
  * Usage: layers_bench [cells_per_axis (55 ≈ 1M tets)] [layers]
  * Prints JSON lines: neighbours, build with a given neighbour table (classification,
  * volumes and output), build computing the neighbours itself, and a build where the
- * field is quantised so that levels pass through vertices (the tie clean-up path). */
+ * field is quantised so that levels pass through vertices (the tie clean-up path).
+ * Based on: nothing beyond the layers module and the tests' Kuhn grid. */
 #define _XOPEN_SOURCE 700
 #include "layers_grid.h"
 #include "svam/layers.h"

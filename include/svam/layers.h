@@ -1,5 +1,18 @@
 /* svam/layers.h — interval volumes: from a P1 field on a tetrahedral mesh to the two
  * closed material solids of a layered metamaterial (pipeline step 5, DESIGN.md §2).
+ * Based on: marching tetrahedra over intervals ("interval volumes", Nielson & Sung 1997),
+ * symbolic perturbation of ties, the truncated-power formula for band volumes.
+ *
+ * Typical use (u from svam_fem, 0 on the components and 1 on the cell boundaries):
+ *     svam_layers_options o;
+ *     svam_layers_result r;
+ *     svam_layers_options_init(&o);
+ *     o.layers = 10;                      (N)
+ *     o.fill = 0.5;                       (f, the fraction of material 1)
+ *     if (svam_layers_build(ctx, &tets, u, &o, &r) == SVAM_OK) {
+ *         ... r.material[0], r.material[1], r.volume[], r.band_thickness_max[] ...
+ *         svam_layers_result_free(ctx, &r);
+ *     }
  *
  * The module works on a generic svam_tetmesh (V #nv×3 doubles, T #nt×4 uint32 positively
  * oriented: det[b−a, c−a, d−a] > 0) and a P1 field u (#nv doubles, linear in each tet).

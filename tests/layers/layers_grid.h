@@ -1,4 +1,5 @@
-/* tests/layers/layers_grid.h — synthetic tet meshes for the layers tests and bench. */
+/* tests/layers/layers_grid.h — synthetic tet meshes for the layers tests and bench.
+ * Based on: Kuhn's triangulation of the cube. */
 #ifndef SVAM_TEST_LAYERS_GRID_H
 #define SVAM_TEST_LAYERS_GRID_H
 

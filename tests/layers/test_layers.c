@@ -1,7 +1,9 @@
 /* tests/layers/test_layers.c — interval volumes: each material solid closed, outward,
  * 2-manifold (counted by index), free of degenerate/duplicate triangles; volumes against
  * the exact per-tet formula (independent long-double evaluation) and analytic slabs;
- * provenance; ties at vertex values; allocation-failure injection. */
+ * provenance; ties at vertex values; allocation-failure injection.
+ * Based on: the truncated-power volume formula (DESIGN.md §5) as the independent oracle,
+ * the divergence theorem for mesh volumes, edge/fan counting for manifoldness. */
 #include "harness.h"
 #include "layers_grid.h"
 #include "svam/layers.h"

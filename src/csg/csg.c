@@ -226,6 +226,208 @@ static svam_status csr_from_pairs(csg_state *S, const uint32_t *pr, size_t np, i
     return SVAM_OK;
 }
 
+static int64_t plane_at(const svam__plane *p, const int64_t *x);
+static void oriented(svam__plane *out, const svam__plane *pl, int32_t ref);
+
+/* Does triangle s (mesh ms) reach into the interior of triangle t (mesh mt)? 0 when
+ * exactly not: s's vertices not shared with t lie strictly on one side of t's plane, or
+ * t's unshared vertices strictly on one side of s's plane (shared = same snapped point). */
+static int reaches(const csg_state *S, int mt, uint32_t t, int ms, uint32_t s)
+{
+    const csg_mesh *M = &S->m[mt], *O = &S->m[ms];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    uint32_t it[3], is[3];
+    int j, k, pass;
+    if (M->sup[t] < 0 || O->sup[s] < 0)
+        return 0;
+    for (j = 0; j < 3; j++) {
+        it[j] = S->vmap[S->vbase[mt] + M->T[3 * t + j]];
+        is[j] = S->vmap[S->vbase[ms] + O->T[3 * s + j]];
+    }
+    for (pass = 0; pass < 2; pass++) {
+        const csg_mesh *X = pass ? O : M, *Y = pass ? M : O;
+        uint32_t x = pass ? s : t, y = pass ? t : s;
+        const uint32_t *ix = pass ? is : it, *iy = pass ? it : is;
+        int lt = 0, gt = 0, zns = 0, nns = 0;
+        for (j = 0; j < 3; j++) {
+            int shared = 0;
+            int64_t v;
+            for (k = 0; k < 3; k++)
+                shared |= iy[j] == ix[k];
+            if (shared)
+                continue;
+            nns++;
+            v = plane_at(&pl[X->sup[x]], Y->P + 3 * Y->T[3 * y + j]);
+            lt |= v < 0;
+            gt |= v > 0;
+            zns += v == 0;
+        }
+        if (nns > 0 && zns == 0 && (!lt || !gt))
+            return 0;
+        if (nns == 1 && zns == 1) {
+            /* coplanar neighbours across a shared edge: apart when y's third vertex is
+               outside x across that edge */
+            int e;
+            for (e = 0; e < 3; e++) {
+                /* bnd[e] of x is the edge (corner (e+2)%3 -> corner e) */
+                uint32_t a0 = ix[(e + 2) % 3], a1 = ix[e];
+                int sa = 0, sb = 0;
+                for (k = 0; k < 3; k++) {
+                    sa |= iy[k] == a0;
+                    sb |= iy[k] == a1;
+                }
+                if (sa && sb) {
+                    svam__plane E;
+                    oriented(&E, pl, X->bnd[3 * x + e]);
+                    for (k = 0; k < 3; k++)
+                        if (iy[k] != a0 && iy[k] != a1 &&
+                            plane_at(&E, Y->P + 3 * Y->T[3 * y + k]) > 0)
+                            return 0;
+                }
+            }
+        }
+    }
+    return 1;
+}
+
+typedef struct self_acc {
+    csg_state *S;
+    int mi;
+    uint32_t t;
+    svam__vec pairs;
+} self_acc;
+
+static svam_status on_self_pair(void *user, uint32_t i, uint32_t j)
+{
+    self_acc *sa = (self_acc *)user;
+    uint32_t p[4];
+    if (!reaches(sa->S, sa->mi, i, sa->mi, j) && !reaches(sa->S, sa->mi, j, sa->mi, i))
+        return SVAM_OK;
+    p[0] = i;
+    p[1] = j;
+    p[2] = j;
+    p[3] = i;
+    return svam__vec_push(sa->S->ctx, &sa->pairs, p, 4);
+}
+
+static svam_status on_self_hit(void *user, uint32_t j)
+{
+    self_acc *sa = (self_acc *)user;
+    uint32_t p[4];
+    if (j == sa->t || (!reaches(sa->S, sa->mi, sa->t, sa->mi, j) &&
+                       !reaches(sa->S, sa->mi, j, sa->mi, sa->t)))
+        return SVAM_OK;
+    p[0] = sa->t;
+    p[1] = j;
+    p[2] = j;
+    p[3] = sa->t;
+    return svam__vec_push(sa->S->ctx, &sa->pairs, p, 4);
+}
+
+/* Snapping moves vertices by up to about a step, so it can fold thin triangles and make
+ * touching or very close parts of one input cross. Triangles at risk: thin ones (height
+ * under 4 steps) and those reaching into an edge neighbour (coincident faces of touching
+ * shells, folds); each is paired with every triangle of its own mesh near it that reaches
+ * into it, so the BSPs resolve the self-intersections and the winding numbers decide.
+ * Result: CSR soff/scand. */
+static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
+{
+    const csg_mesh *M = &S->m[mi];
+    const svam__topo *tp = &S->topo[mi];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    svam__bvh tree;
+    self_acc sa;
+    svam_status st = SVAM_OK;
+    size_t nt = M->nt, i, np, e, nrisky = 0;
+    uint32_t *off = NULL, *lst = NULL;
+    uint8_t *risky = NULL;
+    const uint32_t *pr;
+    memset(&tree, 0, sizeof tree);
+    sa.S = S;
+    sa.mi = mi;
+    svam__vec_init(&sa.pairs, sizeof(uint32_t));
+    risky = (uint8_t *)svam__calloc(S->ctx, nt ? nt : 1, 1);
+    if (!risky)
+        st = svam__nomem(S->ctx, "csg self candidates");
+    for (i = 0; i < nt && !st; i++) {
+        const svam__plane *n;
+        double l2 = 0.0, a2;
+        int j, k;
+        if (M->sup[i] < 0)
+            continue;
+        n = &pl[M->sup[i]];
+        a2 = n->a * n->a + n->b * n->b + n->c * n->c; /* (2 area)^2 */
+        for (j = 0; j < 3; j++) {
+            const int64_t *p = M->P + 3 * M->T[3 * i + j], *q = M->P + 3 * M->T[3 * i + (j + 1) % 3];
+            double d2 = 0.0;
+            for (k = 0; k < 3; k++)
+                d2 += (double)(q[k] - p[k]) * (double)(q[k] - p[k]);
+            if (d2 > l2)
+                l2 = d2;
+        }
+        if (a2 < 16.0 * l2) /* height = 2 area / longest edge < 4 steps */
+            risky[i] = 1;
+    }
+    for (e = 0; e < tp->ne && !st; e++) {
+        uint32_t k0, k1;
+        for (k0 = tp->edge[e]; k0 < tp->edge[e + 1]; k0++)
+            for (k1 = k0 + 1; k1 < tp->edge[e + 1]; k1++) {
+                uint32_t t0 = tp->he[k0] / 3, t1 = tp->he[k1] / 3;
+                if (t0 != t1 && (reaches(S, mi, t0, mi, t1) || reaches(S, mi, t1, mi, t0)))
+                    risky[t0] = risky[t1] = 1;
+            }
+    }
+    for (i = 0; i < nt; i++)
+        nrisky += risky ? risky[i] : 0;
+    if (!st && nt)
+        st = svam__bvh_build(S->ctx, bx, nt, &tree);
+    if (!st && nt && S->thorough) {
+        st = svam__bvh_self_pairs(S->ctx, &tree, on_self_pair, &sa);
+        nrisky = 0;
+    }
+    for (i = 0; i < nt && !st && nrisky; i++) {
+        double q[6];
+        int k;
+        if (!risky[i])
+            continue;
+        for (k = 0; k < 3; k++) {
+            q[k] = bx[6 * i + k] - 2.0;
+            q[3 + k] = bx[6 * i + 3 + k] + 2.0;
+        }
+        sa.t = (uint32_t)i;
+        st = svam__bvh_query(S->ctx, &tree, q, on_self_hit, &sa);
+    }
+    np = sa.pairs.len / 2;
+    pr = (const uint32_t *)sa.pairs.data;
+    if (!st) {
+        off = (uint32_t *)svam__calloc(S->ctx, nt + 1, sizeof(uint32_t));
+        lst = (uint32_t *)svam__malloc_array(S->ctx, np ? np : 1, sizeof(uint32_t));
+        if (!off || !lst)
+            st = svam__nomem(S->ctx, "csg self candidates");
+    }
+    if (!st) {
+        for (i = 0; i < np; i++)
+            off[pr[2 * i] + 1]++;
+        for (i = 0; i < nt; i++)
+            off[i + 1] += off[i];
+        for (i = 0; i < np; i++)
+            lst[off[pr[2 * i]]++] = pr[2 * i + 1];
+        for (i = nt; i > 0; i--)
+            off[i] = off[i - 1];
+        off[0] = 0;
+        S->soff[mi] = off;
+        S->scand[mi] = lst;
+        off = NULL;
+        lst = NULL;
+    }
+    svam__free(S->ctx, off);
+    svam__free(S->ctx, lst);
+    svam__free(S->ctx, risky);
+    svam__bvh_free(S->ctx, &tree);
+    svam__vec_free(S->ctx, &sa.pairs);
+    return st;
+}
+
 typedef struct query_acc {
     pair_acc *pa;
     uint32_t q;    /* querying triangle (of the larger mesh) */
@@ -284,6 +486,10 @@ static svam_status find_candidates(csg_state *S)
         st = csr_from_pairs(S, (const uint32_t *)pa.pairs.data, pa.pairs.len / 2, 0);
     if (!st)
         st = csr_from_pairs(S, (const uint32_t *)pa.pairs.data, pa.pairs.len / 2, 1);
+    if (!st)
+        st = find_self_candidates(S, 0, bx[0]);
+    if (!st)
+        st = find_self_candidates(S, 1, bx[1]);
     svam__bvh_free(S->ctx, &tree);
     svam__vec_free(S->ctx, &pa.pairs);
     svam__free(S->ctx, bx[0]);
@@ -494,17 +700,16 @@ static int cmp_u64(const void *a, const void *b)
 /* Fragments of triangle t of mesh mi, appended to S->frags. */
 static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
 {
-    csg_mesh *M = &S->m[mi], *O = &S->m[1 - mi];
+    csg_mesh *M = &S->m[mi];
     const uint32_t *cl = S->cand[mi] + S->coff[mi][t];
+    const uint32_t *sl = S->scand[mi] + S->soff[mi][t];
     uint32_t nc = S->coff[mi][t + 1] - S->coff[mi][t], c, i;
+    uint32_t ns = S->soff[mi][t + 1] - S->soff[mi][t];
     int32_t sup = M->sup[t], root;
-    const int64_t *p[3];
     svam_status st;
     int j;
     if (sup < 0)
         return SVAM_OK;
-    for (j = 0; j < 3; j++)
-        p[j] = M->P + 3 * M->T[3 * t + j];
     B->nodes.len = B->polys.len = B->fe.len = B->order.len = 0;
     for (j = 0; j < 3; j++) {
         csg_fe f;
@@ -516,32 +721,21 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
     st = push_leaf(S, B, 0, 3, &root);
     if (st)
         return st;
-    /* prune candidates exactly, then insert in a fixed pseudo-random order */
-    for (c = 0; c < nc; c++) {
-        uint32_t s = cl[c];
-        const svam__plane *pl = (const svam__plane *)S->planes.data;
+    /* prune candidates exactly, then insert in a fixed pseudo-random order; candidates
+       of the other mesh first in the list, then those of t's own mesh */
+    for (c = 0; c < nc + ns; c++) {
+        int om = c < nc ? 1 - mi : mi;
+        uint32_t s = c < nc ? cl[c] : sl[c - nc];
+        const csg_mesh *X = &S->m[om];
         const int64_t *q[3];
-        int32_t ss = O->sup[s];
-        int lt = 0, gt = 0, zero = 0, tl = 0, tg = 0, tz = 0;
+        const svam__plane *pl = (const svam__plane *)S->planes.data;
         uint64_t key;
-        if (ss < 0)
+        if (om == mi && s == t)
             continue;
-        for (j = 0; j < 3; j++) {
-            int64_t v;
-            q[j] = O->P + 3 * O->T[3 * s + j];
-            v = plane_at(&pl[sup], q[j]);
-            lt |= v < 0;
-            gt |= v > 0;
-            zero += v == 0;
-            v = plane_at(&pl[ss], p[j]);
-            tl |= v < 0;
-            tg |= v > 0;
-            tz += v == 0;
-        }
-        if (zero == 0 && (!lt || !gt))
-            continue; /* s strictly on one side of t's plane */
-        if (tz == 0 && (!tl || !tg))
-            continue; /* t strictly on one side of s's plane */
+        if (!reaches(S, mi, t, om, s))
+            continue;
+        for (j = 0; j < 3; j++)
+            q[j] = X->P + 3 * X->T[3 * s + j];
         /* s entirely outside one of t's edge planes: it meets t at most on t's boundary */
         {
             int out = 0, e;
@@ -557,16 +751,17 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
             if (out)
                 continue;
         }
-        if (zero == 3)
-            M->cop[t] = 1;
-        key = (mix64(((uint64_t)s << 32) ^ t ^ ((uint64_t)mi << 63)) & ~0xffffffffULL) | s;
+        key = (mix64(((uint64_t)s << 32) ^ t ^ ((uint64_t)mi << 63) ^ ((uint64_t)om << 62)) &
+               ~0xffffffffULL) | s | ((uint64_t)om << 31);
         if (svam__vec_push(S->ctx, &B->order, &key, 1))
             return svam__nomem(S->ctx, "csg bsp");
     }
     if (B->order.len > 1)
         qsort(B->order.data, B->order.len, sizeof(uint64_t), cmp_u64);
     for (c = 0; c < B->order.len; c++) {
-        uint32_t s = (uint32_t)(SVAM__VEC_AT(&B->order, uint64_t, c) & 0xffffffffu);
+        uint64_t kc = SVAM__VEC_AT(&B->order, uint64_t, c);
+        uint32_t s = (uint32_t)(kc & 0x7fffffffu);
+        const csg_mesh *O = &S->m[(kc >> 31) & 1];
         const int64_t *q[3];
         const svam__plane *pl = (const svam__plane *)S->planes.data;
         int coplanar = 1;
@@ -925,7 +1120,8 @@ static svam_status classify_all(csg_state *S)
                 fof[fr->tri] = fof[fr->tri] == UINT32_MAX ? f : UINT32_MAX - 1;
             }
             for (t = 0; t < M->nt; t++)
-                untouched[t] = fof[t] < UINT32_MAX - 1 && S->coff[mi][t + 1] == S->coff[mi][t];
+                untouched[t] = fof[t] < UINT32_MAX - 1 && S->coff[mi][t + 1] == S->coff[mi][t] &&
+                               S->soff[mi][t + 1] == S->soff[mi][t];
             for (e = 0; e < tpp->ne; e++) {
                 uint32_t h0 = tpp->he[tpp->edge[e]], k;
                 for (k = tpp->edge[e] + 1; k < tpp->edge[e + 1]; k++) {
@@ -1000,6 +1196,8 @@ static void state_free(csg_state *S)
         svam__free(S->ctx, S->m[i].box);
         svam__free(S->ctx, S->coff[i]);
         svam__free(S->ctx, S->cand[i]);
+        svam__free(S->ctx, S->soff[i]);
+        svam__free(S->ctx, S->scand[i]);
         svam__free(S->ctx, S->grid[i].off);
         svam__free(S->ctx, S->grid[i].item);
     }
@@ -1063,33 +1261,17 @@ done:
     return st;
 }
 
-svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b,
-                             svam_csg_op op, const svam_csg_options *opt,
-                             svam_csg_result *out)
+static svam_status run_once(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b,
+                            svam_csg_op op, const svam_csg_options *opt, svam_csg_result *out,
+                            int thorough)
 {
     csg_state S;
     svam_status st;
     int check = opt ? opt->check_inputs : 1;
-    if (out)
-        memset(out, 0, sizeof *out);
-    if (!ctx || !a || !b || !out)
-        return ctx ? svam__fail(ctx, SVAM_E_INVALID_ARG, "csg: NULL argument") : SVAM_E_INVALID_ARG;
-    if (op != SVAM_CSG_UNION && op != SVAM_CSG_INTERSECTION && op != SVAM_CSG_DIFFERENCE)
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "csg: unknown operation %d", (int)op);
-    if (opt && opt->struct_size < sizeof *opt)
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "csg: options struct_size too small");
-    if ((a->nv + b->nv) >= (size_t)INT32_MAX / 2 || a->nt >= (size_t)INT32_MAX / 8 ||
-        b->nt >= (size_t)INT32_MAX / 8)
-        return svam__fail(ctx, SVAM_E_LIMIT, "csg: meshes too large");
-    st = svam__mesh_validate(ctx, a);
-    if (st)
-        return svam__prefix(ctx, st, "csg input A");
-    st = svam__mesh_validate(ctx, b);
-    if (st)
-        return svam__prefix(ctx, st, "csg input B");
     memset(&S, 0, sizeof S);
     S.ctx = ctx;
     S.op = op;
+    S.thorough = thorough;
     svam__vec_init(&S.planes, sizeof(svam__plane));
     svam__vec_init(&S.verts, sizeof(svam__vtx));
     svam__vec_init(&S.frags, sizeof(csg_frag));
@@ -1134,5 +1316,38 @@ svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh 
     state_free(&S);
     if (st)
         svam_csg_result_free(ctx, out);
+    return st;
+}
+
+svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b,
+                             svam_csg_op op, const svam_csg_options *opt,
+                             svam_csg_result *out)
+{
+    svam_status st;
+    if (out)
+        memset(out, 0, sizeof *out);
+    if (!ctx || !a || !b || !out)
+        return ctx ? svam__fail(ctx, SVAM_E_INVALID_ARG, "csg: NULL argument") : SVAM_E_INVALID_ARG;
+    if (op != SVAM_CSG_UNION && op != SVAM_CSG_INTERSECTION && op != SVAM_CSG_DIFFERENCE)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "csg: unknown operation %d", (int)op);
+    if (opt && opt->struct_size < sizeof *opt)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "csg: options struct_size too small");
+    if ((a->nv + b->nv) >= (size_t)INT32_MAX / 2 || a->nt >= (size_t)INT32_MAX / 8 ||
+        b->nt >= (size_t)INT32_MAX / 8)
+        return svam__fail(ctx, SVAM_E_LIMIT, "csg: meshes too large");
+    st = svam__mesh_validate(ctx, a);
+    if (st)
+        return svam__prefix(ctx, st, "csg input A");
+    st = svam__mesh_validate(ctx, b);
+    if (st)
+        return svam__prefix(ctx, st, "csg input B");
+    st = run_once(ctx, a, b, op, opt, out, 0);
+    if (st == SVAM_E_INTERNAL) {
+        /* the fast search for self-intersections that snapping creates missed one (the
+           result failed its check): redo with every pair of nearby triangles */
+        svam__log(ctx, 0, "csg: %s; retrying with the thorough self-intersection search",
+                  ctx->message);
+        st = run_once(ctx, a, b, op, opt, out, 1);
+    }
     return st;
 }

@@ -49,6 +49,7 @@ typedef struct csg_grid {
 typedef struct csg_state {
     svam_ctx *ctx;
     svam_csg_op op;
+    int thorough;     /* search self-intersections among all nearby triangle pairs */
     double step, origin[3];
     svam__vec planes; /* svam__plane */
     svam__vec verts;  /* svam__vtx; first the input vertices of A then B */
@@ -60,6 +61,7 @@ typedef struct csg_state {
     uint32_t norig;   /* records below this are snapped input vertices */
     uint32_t ffirst[3];  /* fragments of mesh k: [ffirst[k], ffirst[k+1]) */
     uint32_t *coff[2], *cand[2]; /* CSR: candidates of the other mesh per triangle */
+    uint32_t *soff[2], *scand[2];/* CSR: triangles of the same mesh reaching into it */
     csg_grid grid[2];
     svam__topo topo[2];  /* exact-weld topology of the inputs */
 } csg_state;

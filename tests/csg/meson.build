@@ -1,6 +1,7 @@
-test_csg = executable('test_csg', files('test_csg.c', 'shapes.c'),
-  include_directories: [inc, include_directories('..')], link_with: harness,
-  dependencies: [csg_dep, geom_dep, core_dep, m_dep])
+test_csg = executable('test_csg', files('test_csg.c', 'shapes.c', '../layers/layers_grid.c'),
+  include_directories: [inc, include_directories('..'), include_directories('../layers')],
+  link_with: harness,
+  dependencies: [csg_dep, layers_dep, geom_dep, core_dep, m_dep])
 module_tests += {'csg': [test_csg, [
   'csg_two_offset_cubes_volume_identities',
   'csg_random_cube_pairs_satisfy_volume_identities',
@@ -15,6 +16,7 @@ module_tests += {'csg': [test_csg, [
   'csg_nested_spheres',
   'csg_menger_sponge_level2_keeps_its_genus',
   'csg_touching_shells_inside_one_input_merge',
+  'csg_layered_materials_clipped_by_a_box_partition_its_volume',
   'csg_invariant_under_exact_rotations_and_grid_translations',
   'csg_every_allocation_failure_is_clean',
   'csg_refuses_open_and_misoriented_inputs',

@@ -5,7 +5,10 @@
 #include "shapes.h"
 #include "svam/csg.h"
 #include "svam/mesh.h"
+#include "svam/layers.h"
+#include "layers_grid.h"
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* Put every vertex on the lattice of step 2^-12: the Boolean's automatic grid (a finer
@@ -528,6 +531,54 @@ TEST(csg_touching_shells_inside_one_input_merge)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* The pipeline's case: the two material solids of a layered metamaterial (interval
+ * volumes of a distance field around two centres on a jittered tet grid: many nested,
+ * touching shells with tiny triangles) clipped by a box. Both results are valid solids
+ * and, since the materials partition the unit cube, their volumes add up to the volume
+ * of box ∩ cube (box and cube on the grid, so snapping changes neither). */
+TEST(csg_layered_materials_clipped_by_a_box_partition_its_volume)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_tetmesh m;
+    svam_layers_options o;
+    svam_layers_result lr;
+    grid_rng rng = {12345};
+    double *u, lo[3] = {0.125, -1, 0.25}, hi[3] = {0.875, 0.75, 2}, tot = 0;
+    svam_mesh box;
+    size_t i;
+    int k;
+    test_ctx_init(&ctx, &ta);
+    memset(&box, 0, sizeof box);
+    CHECK(grid_mesh(&m, 10, 0.2, &rng) == 0);
+    u = (double *)malloc(m.nv * sizeof *u);
+    for (i = 0; i < m.nv; i++) {
+        double dx = m.V[3 * i] - 0.31, dy = m.V[3 * i + 1] - 0.47, dz = m.V[3 * i + 2] - 0.52;
+        double ex = m.V[3 * i] - 0.75, ey = m.V[3 * i + 1] - 0.6, ez = m.V[3 * i + 2] - 0.4;
+        double a = sqrt(dx * dx + dy * dy + dz * dz), b = sqrt(ex * ex + ey * ey + ez * ez);
+        u[i] = (a < b ? a : b) / 0.9;
+    }
+    svam_layers_options_init(&o);
+    o.layers = 6;
+    CHECK_STATUS(svam_layers_build(&ctx, &m, u, &o, &lr), SVAM_OK);
+    CHECK_STATUS(shape_box(&ctx, lo, hi, &box), SVAM_OK);
+    for (k = 0; k < 2; k++) {
+        svam_csg_result r;
+        CHECK_STATUS(svam_csg_boolean(&ctx, &lr.material[k], &box, SVAM_CSG_INTERSECTION, NULL, &r), SVAM_OK);
+        CHECK(r.mesh.nt > 0);
+        CHECK(result_is_valid(&ctx, &r));
+        CHECK(provenance_ok(&r, &lr.material[k], &box));
+        tot += svam_mesh_volume(&r.mesh);
+        svam_csg_result_free(&ctx, &r);
+    }
+    CHECK_NEAR(tot, 0.75 * 0.75 * 0.75, 1e-12);
+    svam_layers_result_free(&ctx, &lr);
+    svam_mesh_free(&ctx, &box);
+    free(u);
+    grid_free(&m);
+    CHECK_NO_LEAKS(&ta);
+}
+
 static const test_case cases[] = {
     T(csg_two_offset_cubes_volume_identities),
     T(csg_random_cube_pairs_satisfy_volume_identities),
@@ -542,6 +593,7 @@ static const test_case cases[] = {
     T(csg_nested_spheres),
     T(csg_menger_sponge_level2_keeps_its_genus),
     T(csg_touching_shells_inside_one_input_merge),
+    T(csg_layered_materials_clipped_by_a_box_partition_its_volume),
     T(csg_invariant_under_exact_rotations_and_grid_translations),
     T(csg_every_allocation_failure_is_clean),
     T(csg_refuses_open_and_misoriented_inputs),

@@ -4,40 +4,45 @@
 #include "voronoi/internal.h"
 #include <math.h>
 
-/* Skilling's transform of axes to the "transposed" Hilbert index, then bit interleave. */
+/* Spread the 21 low bits of x to every third bit. */
+static uint64_t spread3(uint64_t x)
+{
+    x &= 0x1fffffu;
+    x = (x | x << 32) & 0x1f00000000ffffull;
+    x = (x | x << 16) & 0x1f0000ff0000ffull;
+    x = (x | x << 8) & 0x100f00f00f00f00full;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+}
+
+/* Skilling's transform of axes to the "transposed" Hilbert index, then bit interleave
+ * (branch-free: the branches of the textbook form are unpredictable on random input). */
 uint64_t svam__hilbert3(uint32_t x, uint32_t y, uint32_t z)
 {
-    uint32_t X[3];
-    uint32_t top = 1u << 20, q, p, t;
-    uint64_t key = 0;
+    uint32_t X[3], p, t, m;
     int i, b;
     X[0] = x;
     X[1] = y;
     X[2] = z;
-    for (q = top; q > 1; q >>= 1) {
-        p = q - 1;
+    for (b = 20; b > 0; b--) {
+        p = (1u << b) - 1;
         for (i = 0; i < 3; i++) {
-            if (X[i] & q) {
-                X[0] ^= p;
-            } else {
-                t = (X[0] ^ X[i]) & p;
-                X[0] ^= t;
-                X[i] ^= t;
-            }
+            m = 0u - ((X[i] >> b) & 1u);   /* all ones when bit b of X[i] is set */
+            X[0] ^= p & m;                 /* set: invert the low bits of X[0] */
+            t = (X[0] ^ X[i]) & p & ~m;    /* clear: exchange the low bits */
+            X[0] ^= t;
+            X[i] ^= t;
         }
     }
     X[1] ^= X[0];
     X[2] ^= X[1];
     t = 0;
-    for (q = top; q > 1; q >>= 1)
-        if (X[2] & q)
-            t ^= q - 1;
+    for (b = 20; b > 0; b--)
+        t ^= (0u - ((X[2] >> b) & 1u)) & ((1u << b) - 1);
     for (i = 0; i < 3; i++)
         X[i] ^= t;
-    for (b = 20; b >= 0; b--)
-        for (i = 0; i < 3; i++)
-            key = (key << 1) | ((X[i] >> b) & 1u);
-    return key;
+    return spread3(X[0]) << 2 | spread3(X[1]) << 1 | spread3(X[2]);
 }
 
 /* LSD radix sort of (key, val) pairs on 63-bit keys, 11 bits a pass. */

@@ -3,7 +3,8 @@
  * each ∩ a box cutting through all of them (the SVAM case). One JSON line per figure;
  * "size" is the input triangle count, "out_triangles" the result's. If node and the npm
  * package manifold-3d are available (MANIFOLD_DIR, default /tmp/m3d), the same inputs are
- * written as binary STL and bench/csg_manifold_peer.mjs times Manifold on them.
+ * written to /tmp and bench/csg_manifold_peer.mjs times Manifold on them (best of 3 after a
+ * warm-up; CSG_BENCH_NO_PEER=1 skips it). CSG_BENCH_STAGES=1 prints stage times to stderr.
  *   csg_bench [a|b|c|all] [--no-check-inputs] */
 #define _XOPEN_SOURCE 700
 #include "shapes.h"
@@ -37,6 +38,42 @@ static int stage_cb(void *user, const char *stage, double f)
     return 0;
 }
 
+/* The optional Manifold peer: write both inputs and run the node script when available. */
+static int write_bin(const char *path, const svam_mesh *m)
+{
+    FILE *f = fopen(path, "wb");
+    uint64_t h[2];
+    int ok;
+    if (!f)
+        return 0;
+    h[0] = m->nv;
+    h[1] = m->nt;
+    ok = fwrite(h, sizeof h, 1, f) == 1 && fwrite(m->V, sizeof(double), 3 * m->nv, f) == 3 * m->nv &&
+         fwrite(m->T, sizeof(uint32_t), 3 * m->nt, f) == 3 * m->nt;
+    return fclose(f) == 0 && ok;
+}
+
+static void run_peer(const char *name, const svam_mesh *a, const svam_mesh *b, const char *op)
+{
+    const char *dir = getenv("MANIFOLD_DIR") ? getenv("MANIFOLD_DIR") : "/tmp/m3d";
+    char cmd[2048], probe[1024];
+    FILE *f;
+    snprintf(probe, sizeof probe, "%s/node_modules/manifold-3d/manifold.js", dir);
+    f = fopen(probe, "r");
+    if (!f)
+        return;
+    fclose(f);
+    if (!write_bin("/tmp/csg_bench_a.bin", a) || !write_bin("/tmp/csg_bench_b.bin", b))
+        return;
+    snprintf(cmd, sizeof cmd, "MANIFOLD_DIR='%s' node '%s' /tmp/csg_bench_a.bin /tmp/csg_bench_b.bin %s %s",
+             dir, CSG_PEER_SCRIPT, op, name);
+    fflush(stdout);
+    if (system(cmd) != 0)
+        fprintf(stderr, "csg_bench: the manifold-3d peer failed\n");
+    remove("/tmp/csg_bench_a.bin");
+    remove("/tmp/csg_bench_b.bin");
+}
+
 static const char *op_name(svam_csg_op op)
 {
     return op == SVAM_CSG_UNION ? "union" : op == SVAM_CSG_INTERSECTION ? "intersection" : "difference";
@@ -47,26 +84,30 @@ static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_m
 {
     svam_csg_options opt;
     svam_csg_result r;
-    double t0, t;
+    double t0, t, c0, cpu;
     svam_status st;
     svam_csg_options_init(&opt);
     opt.check_inputs = check;
     t0 = now();
+    c0 = (double)clock() / CLOCKS_PER_SEC;
     stage_t0 = t0;
     if (getenv("CSG_BENCH_STAGES"))
         ctx->progress = stage_cb;
     st = svam_csg_boolean(ctx, a, b, op, &opt, &r);
     t = now() - t0;
+    cpu = (double)clock() / CLOCKS_PER_SEC - c0;
     if (st) {
         fprintf(stderr, "%s: %s\n", name, ctx->message);
         return 1;
     }
-    printf("{\"bench\": \"csg_%s_%s\", \"size\": %zu, \"seconds\": %.3f, \"throughput\": %.0f, "
-           "\"out_triangles\": %zu, \"grid_step\": %g, \"peak_rss_mb\": %.1f}\n",
-           name, op_name(op), a->nt + b->nt, t, (double)(a->nt + b->nt) / t, r.mesh.nt,
+    printf("{\"bench\": \"csg_%s_%s\", \"size\": %zu, \"seconds\": %.3f, \"cpu_seconds\": %.3f, "
+           "\"throughput\": %.0f, \"out_triangles\": %zu, \"grid_step\": %g, \"peak_rss_mb\": %.1f}\n",
+           name, op_name(op), a->nt + b->nt, t, cpu, (double)(a->nt + b->nt) / t, r.mesh.nt,
            r.grid_step_used, peak_rss_mb());
     fflush(stdout);
     svam_csg_result_free(ctx, &r);
+    if (!getenv("CSG_BENCH_NO_PEER"))
+        run_peer(name, a, b, op_name(op));
     return 0;
 }
 

@@ -37,6 +37,7 @@ bench_programs += {'layers_bench': bench_layers}
 # (csg_bench [a|b|c|all] [--no-check-inputs])
 bench_csg = executable('csg_bench', files('csg_bench.c', '../tests/csg/shapes.c'),
   include_directories: [inc, include_directories('../tests/csg')],
+  c_args: ['-DCSG_PEER_SCRIPT="' + meson.current_source_dir() / 'csg_manifold_peer.mjs' + '"'],
   dependencies: [csg_dep, geom_dep, core_dep, m_dep])
 bench_programs += {'csg_bench': bench_csg}
 

@@ -18,6 +18,7 @@
 #define AMG_THETA 0.0
 #define AMG_COARSE_DIRECT 600 /* dense Cholesky at or below this size */
 #define AMG_MAX_GS_BLOCKS 8   /* fixed Gauss–Seidel blocks per level (not per thread) */
+#define AMG_MIN_GS_BLOCK 1024 /* rows: smaller levels are swept serially */
 #define AMG_COARSE_SWEEPS 4   /* symmetric sweeps when the coarsest level is too big */
 #define AMG_POWER_STEPS 6     /* power steps for the prolongator smoothing weight */
 
@@ -391,7 +392,7 @@ static svam_status level_vectors(svam_ctx *ctx, svam__team *team, amg_level *L, 
     lv_job j;
     int e;
     svam_status st;
-    L->nblk = L->A.n / SVAM__BLOCK;
+    L->nblk = L->A.n / AMG_MIN_GS_BLOCK;
     if (L->nblk > AMG_MAX_GS_BLOCKS)
         L->nblk = AMG_MAX_GS_BLOCKS;
     if (L->nblk < 1)

@@ -93,8 +93,9 @@ typedef struct svam_layers_options {
     const uint32_t *neighbors;     /* optional #nt×4: neighbors[4t+i] is the tet across
                                       the face opposite vertex i of tet t, or
                                       SVAM_LAYERS_NO_TET. NULL: computed internally
-                                      (svam_layers_tet_neighbors). Borrowed. Must be
-                                      consistent with T; it is trusted, not checked. */
+                                      (svam_layers_tet_neighbors). Borrowed. Entries
+                                      are range-checked (SVAM_E_INVALID_ARG); that they
+                                      match T is trusted. */
 } svam_layers_options;
 
 /* Defaults as documented above. */

@@ -235,6 +235,17 @@ static svam_status run(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
     return st;
 }
 
+/* A caller's neighbour table must at least index existing tets. */
+static svam_status check_neighbors(svam_ctx *ctx, const svam_tetmesh *m, const uint32_t *nb)
+{
+    size_t i;
+    for (i = 0; i < 4 * m->nt; i++)
+        if (nb[i] != SVAM_LAYERS_NO_TET && nb[i] >= m->nt)
+            return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: neighbour %zu of tet %zu is %u, "
+                              "only %zu tets", i % 4, i / 4, nb[i], m->nt);
+    return SVAM_OK;
+}
+
 svam_status svam_layers_build(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
                               const svam_layers_options *opt, svam_layers_result *out)
 {
@@ -251,6 +262,8 @@ svam_status svam_layers_build(svam_ctx *ctx, const svam_tetmesh *m, const double
     st = svam__layers_check_input(ctx, m, u);
     if (!st && m->nt > UINT32_MAX / 4)
         st = svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: %zu tets exceed 32-bit ids", m->nt);
+    if (!st && opt->neighbors)
+        st = check_neighbors(ctx, m, opt->neighbors);
     if (!st)
         st = run(ctx, m, u, opt, out);
     if (st)

@@ -809,6 +809,15 @@ TEST(layers_rejects_bad_options_and_input)
     CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, NULL, r), SVAM_E_INVALID_ARG);
     CHECK(strstr(f.ctx.message, "vertex 3") != NULL);
     f.u[3] = 0;
+    {
+        uint32_t *nb = (uint32_t *)calloc(4 * f.m.nt, sizeof *nb);
+        nb[9] = (uint32_t)f.m.nt;
+        o.struct_size = sizeof o;
+        o.neighbors = nb;
+        CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &o, r), SVAM_E_INVALID_ARG);
+        CHECK(strstr(f.ctx.message, "neighbour 1 of tet 2") != NULL);
+        free(nb);
+    }
     f.m.T[7] = (uint32_t)f.m.nv;
     CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, NULL, r), SVAM_E_INVALID_ARG);
     CHECK(strstr(f.ctx.message, "tet 1") != NULL);

@@ -753,6 +753,17 @@ TEST(layers_isosurface_of_linear_field_is_a_flat_open_square)
     CHECK_NEAR(area_x(&s, 0.6, &flat, &positive), 1.0, 1e-12);
     CHECK(flat && positive);
     svam_mesh_free(&f.ctx, &s);
+    /* only the tets of cells with z-index < 2 (of 5): 2/5 of the square */
+    {
+        size_t t;
+        f.dom = (uint8_t *)malloc(f.m.nt);
+        for (t = 0; t < f.m.nt; t++)
+            f.dom[t] = t / 6 / 25 < 2;
+        CHECK_STATUS(svam_layers_isosurface(&f.ctx, &f.m, f.u, 0.37, f.dom, &s), SVAM_OK);
+        CHECK_NEAR(area_x(&s, 0.37, &flat, &positive), 0.4, 1e-2);
+        CHECK(flat && positive);
+        svam_mesh_free(&f.ctx, &s);
+    }
     fx_done(&f);
 }
 

@@ -134,8 +134,9 @@ typedef struct svam_layers_result {
  * negative tet gives inward triangles and negative volume); each face shared by at most
  * two tets (checked when the neighbour table is computed: SVAM_E_BAD_MESH).
  * Errors: SVAM_E_INVALID_ARG (N < 1, f ∉ (0,1), bad range, index out of range, NaN u,
- * more than 2^32−2 output vertices), SVAM_E_BAD_MESH, SVAM_E_NOMEM,
- * SVAM_E_INTERNAL (an output invariant failed: a bug). */
+ * more than 2^32−2 output vertices), SVAM_E_BAD_MESH, SVAM_E_NOMEM, SVAM_E_CANCELLED
+ * (ctx->progress, stage "layers", asked to stop), SVAM_E_INTERNAL (an output invariant
+ * failed: a bug). */
 svam_status svam_layers_build(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
                               const svam_layers_options *opt, svam_layers_result *out);
 

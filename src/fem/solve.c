@@ -98,11 +98,8 @@ static svam_status prec_fallback(svam_ctx *ctx, prec *p, svam_status st, const c
 static svam_status prec_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A,
                               svam_precond want, prec *p, svam_solver_report *rep)
 {
-    svam_status st;
+    svam_status st = SVAM_OK;
     memset(p, 0, sizeof *p);
-    st = svam__inv_diag(ctx, A, &p->dinv);
-    if (st)
-        return st;
     p->kind = want;
     if (want == SVAM_PRECOND_IC0) {
         st = svam__ic0_setup(ctx, A, &p->ic);
@@ -119,6 +116,9 @@ static svam_status prec_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A
             st = prec_fallback(ctx, p, st, "AMG");
         }
     }
+    /* Jacobi, asked for or fallen back to; also the check of an invalid diagonal. */
+    if (!st && p->kind == SVAM_PRECOND_JACOBI)
+        st = svam__inv_diag(ctx, A, &p->dinv);
     if (st)
         prec_free(ctx, p);
     rep->precond_used = p->kind;

@@ -18,4 +18,5 @@ module_tests += {'fem': [test_fem, [
   'fem_amg_v_cycle_is_a_symmetric_positive_operator',
   'fem_vertices_in_no_tet_are_not_unknowns_and_get_zero',
   'fem_a_mesh_piece_without_dirichlet_vertices_gets_zero',
+  'fem_pcg_refuses_a_non_positive_diagonal_with_every_preconditioner',
 ]]}

@@ -754,6 +754,32 @@ TEST(fem_a_mesh_piece_without_dirichlet_vertices_gets_zero)
     fem_mesh_free(&b);
 }
 
+TEST(fem_pcg_refuses_a_non_positive_diagonal_with_every_preconditioner)
+{
+    size_t rowptr[3] = {0, 2, 4};
+    uint32_t col[4] = {0, 1, 0, 1};
+    double val[4] = {2.0, -1.0, -1.0, -3.0}, b[2] = {1.0, 1.0}, x[2];
+    svam_csr A;
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_solver_options o;
+    int p;
+    test_ctx_init(&ctx, &ta);
+    A.n = 2;
+    A.nnz = 4;
+    A.rowptr = rowptr;
+    A.col = col;
+    A.val = val;
+    for (p = 0; p < 3; p++) {
+        svam_solver_options_init(&o);
+        o.precond = (svam_precond)p;
+        x[0] = x[1] = 0.0;
+        CHECK_STATUS(svam_fem_pcg(&ctx, &A, b, x, &o, NULL), SVAM_E_INVALID_ARG);
+        CHECK(strstr(ctx.message, "row 1") != NULL);
+    }
+    CHECK_NO_LEAKS(&ta);
+}
+
 static const test_case cases[] = {
     T(fem_stiffness_of_the_unit_tet_is_the_reference_element_matrix),
     T(fem_stiffness_is_bitwise_symmetric_with_sorted_edge_pattern_and_positive_diagonal),
@@ -771,6 +797,7 @@ static const test_case cases[] = {
     T(fem_amg_v_cycle_is_a_symmetric_positive_operator),
     T(fem_vertices_in_no_tet_are_not_unknowns_and_get_zero),
     T(fem_a_mesh_piece_without_dirichlet_vertices_gets_zero),
+    T(fem_pcg_refuses_a_non_positive_diagonal_with_every_preconditioner),
 };
 
 int main(int argc, char **argv)

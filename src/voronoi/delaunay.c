@@ -14,6 +14,13 @@
 #define TV(d, t) ((d)->tt + 8 * (size_t)(t))
 #define TN(d, t) ((d)->tt + 8 * (size_t)(t) + 4)
 #define TNP(d, packed) ((d)->tt[8 * (size_t)((packed) >> 2) + 4 + ((packed) & 3u)])
+/* Bit 31 of a neighbour word is free (tets < 2^29): the first one flags "in the current
+ * cavity", the second "tested, not in conflict". Both are cleared before the insertion
+ * ends (cavity tets die; tested ones are exactly the outer tets of the cavity faces). */
+#define FLAG 0x80000000u
+#define NB(d, t, k) (TN(d, t)[k] & ~FLAG)
+#define IN_CAV(d, t) (TN(d, t)[0] & FLAG)
+#define TESTED_OUT(d, t) (TN(d, t)[1] & FLAG)
 
 typedef struct bface {
     uint32_t v[4];  /* the new tetrahedron (p already substituted at position f) */
@@ -27,13 +34,12 @@ typedef struct dt {
     const uint32_t *orig; /* #n insertion rank -> input index (the perturbation id) */
     size_t n;
     uint32_t *tt;   /* #cap×8: 4 vertices, then 4 packed neighbours (tet << 2 | face) */
-    uint32_t *mark;
     size_t nt, cap;
     svam__vec freel, stack, bnd;
     uint64_t *hkey;
     uint32_t *hval, *hstamp;
     size_t hcap;
-    uint32_t stamp, hgen, last;
+    uint32_t hgen, last;
     uint64_t rng;
 } dt;
 
@@ -87,8 +93,8 @@ static int inf_pos(const uint32_t *v)
     return v[0] == INF ? 0 : v[1] == INF ? 1 : v[2] == INF ? 2 : v[3] == INF ? 3 : -1;
 }
 
-/* Is tet t in conflict with p? s is the current stamp (s: in cavity, s+1: not). */
-static int conflict(const dt *d, uint32_t t, uint32_t p, uint32_t s)
+/* Is tet t in conflict with p? */
+static int conflict(const dt *d, uint32_t t, uint32_t p)
 {
     const uint32_t *v = TV(d, t);
     int k = inf_pos(v), o;
@@ -99,10 +105,10 @@ static int conflict(const dt *d, uint32_t t, uint32_t p, uint32_t s)
     if (o != 0)
         return o > 0;
     /* p in the hull facet's plane: same answer as the finite tet under the facet */
-    u = TN(d, t)[k] >> 2;
-    if (d->mark[u] == s)
+    u = NB(d, t, k) >> 2;
+    if (IN_CAV(d, u))
         return 1;
-    if (d->mark[u] == s + 1)
+    if (TESTED_OUT(d, u))
         return 0;
     return insphere_sos(d, TV(d, u), p) > 0;
 }
@@ -122,11 +128,6 @@ static svam_status grow(dt *d, size_t need)
     if (!a)
         return svam__nomem(d->ctx, "tetrahedra");
     d->tt = a;
-    a = svam__realloc_array(d->ctx, d->mark, nc, sizeof *a);
-    if (!a)
-        return svam__nomem(d->ctx, "tetrahedra");
-    memset(a + d->cap, 0, (nc - d->cap) * sizeof *a);
-    d->mark = a;
     d->cap = nc;
     return SVAM_OK;
 }
@@ -197,7 +198,7 @@ static uint32_t locate(dt *d, uint32_t p, uint32_t *dup)
         if (k >= 0) {
             if (orient_sub(d, v, k, p) > 0)
                 return t;
-            from = TN(d, t)[k];
+            from = NB(d, t, k);
             t = from >> 2;
             from &= 3;
         }
@@ -211,7 +212,7 @@ static uint32_t locate(dt *d, uint32_t p, uint32_t *dup)
             if (f == from)
                 continue;
             if (orient_sub(d, v, (int)f, p) < 0) {
-                uint32_t nb = TN(d, t)[f];
+                uint32_t nb = NB(d, t, f);
                 t = nb >> 2;
                 from = nb & 3;
                 if (inf_pos(TV(d, t)) >= 0)
@@ -253,30 +254,28 @@ static svam_status new_tet(dt *d, uint32_t *id)
 static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
 {
     svam_status st;
-    uint32_t t0 = locate(d, p, dup), s, *cav;
+    uint32_t t0 = locate(d, p, dup), *cav;
     size_t i, ncav;
     if (*dup != INF)
         return SVAM_OK;
-    d->stamp += 2;
-    s = d->stamp;
     d->stack.len = 0;
     d->bnd.len = 0;
     if ((st = push_fast(d->ctx, &d->stack, &t0)) != SVAM_OK)
         return st;
-    d->mark[t0] = s;
+    TN(d, t0)[0] |= FLAG;
     /* BFS over the conflict region; the stack keeps every cavity tet (read by index) */
     for (i = 0; i < d->stack.len; i++) {
         uint32_t t = SVAM__VEC_AT(&d->stack, uint32_t, i), f;
         for (f = 0; f < 4; f++) {
-            uint32_t nb = TN(d, t)[f], u = nb >> 2;
+            uint32_t nb = NB(d, t, f), u = nb >> 2;
             int in;
-            if (d->mark[u] == s)
+            if (IN_CAV(d, u))
                 continue;
-            if (d->mark[u] == s + 1) {
+            if (TESTED_OUT(d, u)) {
                 in = 0;
             } else {
-                in = conflict(d, u, p, s);
-                d->mark[u] = in ? s : s + 1;
+                in = conflict(d, u, p);
+                TN(d, u)[in ? 0 : 1] |= FLAG;
             }
             if (in) {
                 if ((st = push_fast(d->ctx, &d->stack, &u)) != SVAM_OK)
@@ -302,6 +301,11 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
     if (d->bnd.len > ncav + d->freel.len &&
         d->nt + d->bnd.len > d->cap && (st = grow(d, d->nt + d->bnd.len)) != SVAM_OK)
         return st;
+    for (i = 0; i < d->bnd.len; i++) {
+        uint32_t u = SVAM__VEC_AT(&d->bnd, bface, i).outer >> 2;
+        TN(d, u)[0] &= ~FLAG;
+        TN(d, u)[1] &= ~FLAG;
+    }
     cav = (uint32_t *)d->stack.data;
     for (i = 0; i < ncav; i++) {
         TV(d, cav[i])[0] = DEAD;
@@ -317,7 +321,6 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
         uint32_t id = 0, j;
         new_tet(d, &id); /* cannot fail: room reserved above */
         memcpy(TV(d, id), b->v, sizeof b->v);
-        d->mark[id] = 0;
         TN(d, id)[b->f] = b->outer;
         TNP(d, b->outer) = id << 2 | b->f;
         for (j = 0; j < 4; j++) {
@@ -457,7 +460,6 @@ void svam_delaunay_free(svam_ctx *ctx, svam_delaunay *d)
 static void dt_free(dt *d)
 {
     svam__free(d->ctx, d->tt);
-    svam__free(d->ctx, d->mark);
     svam__free(d->ctx, d->hkey);
     svam__free(d->ctx, d->hval);
     svam__free(d->ctx, d->hstamp);
@@ -508,7 +510,7 @@ static svam_status finish(dt *d, const double *pts, const uint32_t *rep, svam_de
         if (t == INF)
             continue;
         for (k = 0; k < 4; k++) {
-            uint32_t nb = tid[TN(d, i)[k] >> 2];
+            uint32_t nb = tid[NB(d, i, k) >> 2];
             rec[k] = id[d->orig[TV(d, i)[k]]];
             rec[4 + k] = nb; /* INF reads as -1 */
         }
@@ -624,8 +626,6 @@ svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
     ps = NULL;
     svam__free(ctx, order);
     order = NULL;
-    svam__free(ctx, d.mark);
-    d.mark = NULL;
     st = finish(&d, pts, rep, out);
 done:
     svam__free(ctx, order);

@@ -515,6 +515,43 @@ static void oriented(svam__plane *out, const svam__plane *pl, int32_t ref)
     }
 }
 
+const svam__hom *svam__csg_hom(csg_state *S, uint32_t vid)
+{
+    int32_t *slot;
+    if (S->hslot.len < S->verts.len) {
+        size_t old = S->hslot.len, i;
+        if (svam__vec_push(S->ctx, &S->hslot, NULL, S->verts.len - old)) {
+            S->oom = 1;
+            svam__nomem(S->ctx, "csg exact cache");
+            return NULL;
+        }
+        for (i = old; i < S->hslot.len; i++)
+            SVAM__VEC_AT(&S->hslot, int32_t, i) = -1;
+    }
+    slot = &SVAM__VEC_AT(&S->hslot, int32_t, vid);
+    if (*slot < 0) {
+        svam__hom h;
+        svam__vtx_exact(&SVAM__VEC_AT(&S->verts, svam__vtx, vid), (const svam__plane *)S->planes.data, &h);
+        if (svam__vec_push(S->ctx, &S->hcache, &h, 1)) {
+            S->oom = 1;
+            svam__nomem(S->ctx, "csg exact cache");
+            return NULL;
+        }
+        *slot = (int32_t)(S->hcache.len - 1);
+    }
+    return &SVAM__VEC_AT(&S->hcache, svam__hom, *slot);
+}
+
+int svam__csg_side(csg_state *S, uint32_t vid, const svam__plane *q)
+{
+    int s = svam__side_filter(&SVAM__VEC_AT(&S->verts, svam__vtx, vid), q);
+    const svam__hom *h;
+    if (s)
+        return s;
+    h = svam__csg_hom(S, vid);
+    return h ? svam__side_hom(h, q) : -2;
+}
+
 static svam_status new_vertex(csg_state *S, int32_t p, int32_t q, int32_t r, int32_t *id)
 {
     svam__vtx v;
@@ -613,7 +650,9 @@ static svam_status split_leaf(csg_state *S, bsp *B, int32_t nd, int32_t sup, int
         return svam__nomem(S->ctx, "csg bsp");
     for (i = 0; i < P.n; i++) {
         int32_t vid = SVAM__VEC_AT(&B->fe, csg_fe, P.off + i).vid;
-        int s = svam__side(&SVAM__VEC_AT(&S->verts, svam__vtx, vid), pl, &pl[h]);
+        int s = svam__csg_side(S, (uint32_t)vid, &pl[h]);
+        if (s == -2)
+            return SVAM_E_NOMEM;
         SVAM__VEC_AT(&B->sig, int, i) = s;
         npos += s > 0;
         nneg += s < 0;
@@ -927,6 +966,7 @@ static svam_status build_ray_grid(csg_state *S, int mi)
  * perpendicular to the ray direction +x. */
 typedef struct ray {
     const svam__vtx *v;
+    uint32_t vid;
     const svam__plane *S, *B0, *B1;
     int s1, s2, side;
     double pt[3];
@@ -939,10 +979,13 @@ static int sgn(double x)
 
 /* Signs of q at the symbolic ray origin just in front of (out[0]) and just behind
  * (out[1]) the fragment; they differ only when q's plane contains the fragment near v. */
-static void lex_sign2(const csg_state *S, const ray *R, const svam__plane *q, int out[2])
+static void lex_sign2(csg_state *S, const ray *R, const svam__plane *q, int out[2])
 {
-    const svam__plane *pl = (const svam__plane *)S->planes.data;
-    int s = svam__side(R->v, pl, q);
+    int s = svam__csg_side(S, R->vid, q);
+    if (s == -2) {
+        out[0] = out[1] = 0;
+        return;
+    }
     if (!s)
         s = R->s1 * svam__det3n_sign(q, R->S, R->B0);
     if (!s)
@@ -990,7 +1033,7 @@ static svam_status ray_winding(csg_state *S, const ray *R, int oi, int w[2])
         sx = sgn(ps->a);
         lex_sign2(S, R, ps, h);
         if (h[0] == 0 || h[1] == 0)
-            return svam__fail(S->ctx, SVAM_E_INTERNAL, "csg: degenerate ray");
+            return S->oom ? SVAM_E_NOMEM : svam__fail(S->ctx, SVAM_E_INTERNAL, "csg: degenerate ray");
         in[0] = h[0] == -sx;
         in[1] = h[1] == -sx;
         for (j = 0; j < 3 && (in[0] || in[1]); j++) {
@@ -1003,6 +1046,8 @@ static svam_status ray_winding(csg_state *S, const ray *R, int oi, int w[2])
             q.c = (double)(pb[1] - pa[1]);
             q.d = (double)(-((int64_t)q.b * pa[1] + (int64_t)q.c * pa[2]));
             lex_sign2(S, R, &q, o);
+            if (o[0] == 0)
+                return S->oom ? SVAM_E_NOMEM : svam__fail(S->ctx, SVAM_E_INTERNAL, "csg: degenerate ray");
             for (side = 0; side < 2; side++)
                 if (o[side] != sx)
                     in[side] = 0;
@@ -1020,6 +1065,7 @@ static void make_ray(const csg_state *S, const csg_frag *f, int side, ray *R, sv
     const csg_mesh *M = &S->m[f->mesh];
     svam__plane b0o, b1o;
     R->v = &SVAM__VEC_AT(&S->verts, svam__vtx, fe[0].vid);
+    R->vid = (uint32_t)fe[0].vid;
     R->S = &pl[M->sup[f->tri]];
     R->B0 = &pl[fe[0].ref >> 1];
     R->B1 = &pl[fe[1].ref >> 1];
@@ -1205,6 +1251,8 @@ static void state_free(csg_state *S)
     svam__topo_free(S->ctx, &S->topo[0]);
     svam__topo_free(S->ctx, &S->topo[1]);
     svam__vec_free(S->ctx, &S->planes);
+    svam__vec_free(S->ctx, &S->hslot);
+    svam__vec_free(S->ctx, &S->hcache);
     svam__vec_free(S->ctx, &S->verts);
     svam__vec_free(S->ctx, &S->frags);
     svam__vec_free(S->ctx, &S->fes);
@@ -1276,6 +1324,8 @@ static svam_status run_once(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *
     svam__vec_init(&S.verts, sizeof(svam__vtx));
     svam__vec_init(&S.frags, sizeof(csg_frag));
     svam__vec_init(&S.fes, sizeof(csg_fe));
+    svam__vec_init(&S.hslot, sizeof(int32_t));
+    svam__vec_init(&S.hcache, sizeof(svam__hom));
     st = svam__topo_build(ctx, a, &S.topo[0]);
     if (!st)
         st = svam__topo_build(ctx, b, &S.topo[1]);

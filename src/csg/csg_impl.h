@@ -64,7 +64,16 @@ typedef struct csg_state {
     uint32_t *soff[2], *scand[2];/* CSR: triangles of the same mesh reaching into it */
     csg_grid grid[2];
     svam__topo topo[2];  /* exact-weld topology of the inputs */
+    svam__vec hslot;     /* int32 per vertex: slot in hcache or -1 */
+    svam__vec hcache;    /* svam__hom: exact coordinates computed so far */
+    int oom;             /* the cache ran out of memory */
 } csg_state;
+
+/* Exact sign of plane q at vertex vid; exact coordinates are computed once and cached.
+ * Returns -2 when out of memory (message written). */
+int svam__csg_side(csg_state *S, uint32_t vid, const svam__plane *q);
+/* Exact coordinates of vertex vid (cached); NULL when out of memory. */
+const svam__hom *svam__csg_hom(csg_state *S, uint32_t vid);
 
 /* Build out (mesh + provenance) from the kept fragments. */
 svam_status svam__csg_output(csg_state *S, svam_csg_result *out);

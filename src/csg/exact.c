@@ -279,6 +279,20 @@ int svam__side_hom(const svam__hom *h, const svam__plane *q)
     return svam__big_sign(&acc);
 }
 
+int svam__side_filter(const svam__vtx *v, const svam__plane *q)
+{
+    double val = q->a * v->h[0] + q->b * v->h[1] + q->c * v->h[2] + q->d * v->h[3];
+    double mag = fabs(q->a * v->h[0]) + fabs(q->b * v->h[1]) + fabs(q->c * v->h[2]) +
+                 fabs(q->d * v->h[3]);
+    double err = (fabs(q->a) * v->e[0] + fabs(q->b) * v->e[1] + fabs(q->c) * v->e[2] +
+                  fabs(q->d) * v->e[3]) * (1.0 + 1e-12) + FILTER_EPS * mag;
+    if (val > err)
+        return 1;
+    if (-val > err)
+        return -1;
+    return 0;
+}
+
 int svam__side(const svam__vtx *v, const svam__plane *pl, const svam__plane *q)
 {
     double val = q->a * v->h[0] + q->b * v->h[1] + q->c * v->h[2] + q->d * v->h[3];

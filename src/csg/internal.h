@@ -53,6 +53,9 @@ int svam__vtx_make(svam__vtx *v, const svam__plane *pl, int32_t i, int32_t j, in
 void svam__vtx_exact(const svam__vtx *v, const svam__plane *pl, svam__hom *out);
 /* Sign of plane q at vertex v (exact). */
 int svam__side(const svam__vtx *v, const svam__plane *pl, const svam__plane *q);
+/* Sign of plane q at vertex v when the filter is sure, else 0 (the caller then decides
+ * exactly, e.g. with svam__side_hom on cached exact coordinates). */
+int svam__side_filter(const svam__vtx *v, const svam__plane *q);
 /* Sign of q at a vertex given exactly. */
 int svam__side_hom(const svam__hom *h, const svam__plane *q);
 /* Exact sign of n_q · n_r (dot product of normals). */

@@ -43,13 +43,19 @@ static int vtx_equal(const csg_state *S, uint32_t i, uint32_t j)
 {
     const svam__vtx *a = &SVAM__VEC_AT(&S->verts, svam__vtx, i);
     const svam__vtx *b = &SVAM__VEC_AT(&S->verts, svam__vtx, j);
-    svam__hom ha, hb;
-    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    const svam__hom *ha, *hb;
     if (a->p[0] < 0 && b->p[0] < 0)
         return 0; /* distinct snapped input positions (merged up front) */
-    svam__vtx_exact(a, pl, &ha);
-    svam__vtx_exact(b, pl, &hb);
-    return svam__hom_equal(&ha, &hb);
+    ha = svam__csg_hom((csg_state *)S, i);
+    if (!ha)
+        return -1;
+    {
+        svam__hom copy = *ha;
+        hb = svam__csg_hom((csg_state *)S, j);
+        if (!hb)
+            return -1;
+        return svam__hom_equal(&copy, hb);
+    }
 }
 
 /* Sorted (key, id) index of a point set for neighbourhood probes, with an open-addressing
@@ -171,9 +177,16 @@ static svam_status weld(outb *O, const uint32_t *used, size_t nused)
                         if (fabs(pj[0] - p[0]) > 1e-6 || fabs(pj[1] - p[1]) > 1e-6 ||
                             fabs(pj[2] - p[2]) > 1e-6)
                             continue;
-                        if (vtx_equal(S, i, j)) {
-                            O->canon[i] = j;
-                            found = 1;
+                        {
+                            int eq = vtx_equal(S, i, j);
+                            if (eq < 0) {
+                                pindex_free(S->ctx, &ix);
+                                return SVAM_E_NOMEM;
+                            }
+                            if (eq) {
+                                O->canon[i] = j;
+                                found = 1;
+                            }
                         }
                     }
                 }
@@ -202,22 +215,26 @@ static int side_ref(const csg_state *S, uint32_t vid, int32_t ref)
         q.c = -q.c;
         q.d = -q.d;
     }
-    return svam__side(&SVAM__VEC_AT(&S->verts, svam__vtx, vid), pl, &q);
+    return svam__csg_side((csg_state *)S, vid, &q);
 }
 
-/* Is w strictly inside edge i of fragment f (exactly)? */
+/* Is w strictly inside edge i of fragment f (exactly)? 1 yes, 0 no, -1 out of memory. */
 static int on_open_edge(const csg_state *S, const csg_frag *f, uint32_t i, uint32_t w)
 {
     const csg_fe *fe = (const csg_fe *)S->fes.data + f->off;
     uint32_t n = f->n;
     int32_t sup = S->m[f->mesh].sup[f->tri];
-    if (side_ref(S, w, fe[(i + n - 1) % n].ref) >= 0)
-        return 0;
-    if (side_ref(S, w, fe[(i + 1) % n].ref) >= 0)
-        return 0;
-    if (side_ref(S, w, fe[i].ref) != 0)
-        return 0;
-    return side_ref(S, w, 2 * sup) == 0;
+    int s = side_ref(S, w, fe[(i + n - 1) % n].ref);
+    if (s != -1)
+        return s == -2 ? -1 : 0;
+    s = side_ref(S, w, fe[(i + 1) % n].ref);
+    if (s != -1)
+        return s == -2 ? -1 : 0;
+    s = side_ref(S, w, fe[i].ref);
+    if (s != 0)
+        return s == -2 ? -1 : 0;
+    s = side_ref(S, w, 2 * sup);
+    return s == -2 ? -1 : s == 0;
 }
 
 typedef struct ins {
@@ -409,8 +426,15 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
             ins in;
             if (s && w == SVAM__VEC_AT(&cands, uint32_t, s - 1))
                 continue;
-            if (!on_open_edge(S, f, H[i].edge, w))
-                continue;
+            {
+                int on = on_open_edge(S, f, H[i].edge, w);
+                if (on < 0) {
+                    st = SVAM_E_NOMEM;
+                    break;
+                }
+                if (!on)
+                    continue;
+            }
             in.poly = H[i].poly;
             in.edge = H[i].edge;
             in.v = w;

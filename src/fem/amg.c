@@ -180,14 +180,14 @@ typedef struct pj_job {
     uint32_t *col; /* nnz(A): row i's entries start at A->rowptr[i] */
     double *val;
     size_t *count;
-    size_t *mark;  /* nthreads × nagg */
+    uint32_t *mark; /* nthreads × nagg */
     double *acc;   /* nthreads × nagg */
     int nthreads;
 } pj_job;
 
 /* Row i of P = (I - ω D^{-1} A) P0: one entry per distinct aggregate among the row's
  * columns, accumulated branch-free in a dense per-thread row. */
-static void pj_row(const pj_job *j, size_t i, size_t *restrict mark, double *restrict acc)
+static void pj_row(const pj_job *j, size_t i, uint32_t *restrict mark, double *restrict acc)
 {
     const size_t *restrict rp = j->A->rowptr;
     const uint32_t *restrict acol = j->A->col, *restrict agg = j->agg;
@@ -199,8 +199,8 @@ static void pj_row(const pj_job *j, size_t i, size_t *restrict mark, double *res
         uint32_t c = agg[acol[k]];
         acc[c] += (acol[k] == i ? 1.0 : 0.0) - w * aval[k];
         col[base + len] = c;
-        len += mark[c] != i;
-        mark[c] = i;
+        len += mark[c] != (uint32_t)i;
+        mark[c] = (uint32_t)i;
     }
     for (q = 0; q < len; q++) {
         uint32_t c = col[base + q];
@@ -214,11 +214,11 @@ static void pj_worker(void *arg, int tid)
 {
     const pj_job *j = (const pj_job *)arg;
     size_t nb = svam__nblocks(j->A->n), b0, b1, i;
-    size_t *mark = j->mark + (size_t)tid * j->nagg;
+    uint32_t *mark = j->mark + (size_t)tid * j->nagg;
     double *acc = j->acc + (size_t)tid * j->nagg;
     svam__team_range(nb, tid, j->nthreads, &b0, &b1);
     for (i = 0; i < j->nagg; i++) {
-        mark[i] = (size_t)-1;
+        mark[i] = SVAM__NONE;
         acc[i] = 0.0;
     }
     for (i = b0 * SVAM__BLOCK; i < b1 * SVAM__BLOCK && i < j->A->n; i++)
@@ -241,7 +241,7 @@ static svam_status smoothed_prolongator(svam_ctx *ctx, svam__kern *kn, amg_level
     j.val = (double *)svam__malloc_array(ctx, m, sizeof(double));
     j.count = (size_t *)svam__malloc_array(ctx, A->n + 1, sizeof(size_t));
     j.nagg = nagg;
-    j.mark = (size_t *)svam__malloc_array(ctx, (size_t)j.nthreads * nagg + 1, sizeof(size_t));
+    j.mark = (uint32_t *)svam__malloc_array(ctx, (size_t)j.nthreads * nagg + 1, sizeof(uint32_t));
     j.acc = (double *)svam__malloc_array(ctx, (size_t)j.nthreads * nagg + 1, sizeof(double));
     st = !j.col || !j.val || !j.count || !j.mark || !j.acc ? svam__nomem(ctx, "AMG prolongator")
                                                             : SVAM_OK;

@@ -72,7 +72,7 @@ typedef struct mm_job {
     const svam_csr *A, *B;
     svam_csr *C;
     size_t m, ncols;
-    size_t *mark;  /* nthreads × ncols: last row that touched the column */
+    uint32_t *mark; /* nthreads × ncols: last row that touched the column */
     double *acc;   /* nthreads × ncols: dense row accumulator (pass 1) */
     uint32_t *list; /* nthreads × (ncols + 1): the row's columns (one spare slot) */
     size_t *count;
@@ -81,7 +81,7 @@ typedef struct mm_job {
 
 /* Both passes are branch-free in the inner loop: whether a column is new to the row is
  * unpredictable, and a mispredicted branch per product costs more than the product. */
-static void mm_count_row(const mm_job *j, size_t i, size_t *restrict mark)
+static void mm_count_row(const mm_job *j, size_t i, uint32_t *restrict mark)
 {
     const size_t *restrict arp = j->A->rowptr, *restrict brp = j->B->rowptr;
     const uint32_t *restrict acol = j->A->col, *restrict bcol = j->B->col;
@@ -90,15 +90,15 @@ static void mm_count_row(const mm_job *j, size_t i, size_t *restrict mark)
         size_t r = acol[ka];
         for (kb = brp[r]; kb < brp[r + 1]; kb++) {
             uint32_t col = bcol[kb];
-            c += mark[col] != i;
-            mark[col] = i;
+            c += mark[col] != (uint32_t)i;
+            mark[col] = (uint32_t)i;
         }
     }
     j->count[i] = c;
 }
 
 /* Columns appear in C in the order of their first product: deterministic. */
-static void mm_fill_row(const mm_job *j, size_t i, size_t *restrict mark,
+static void mm_fill_row(const mm_job *j, size_t i, uint32_t *restrict mark,
                         double *restrict acc, uint32_t *restrict out)
 {
     const size_t *restrict arp = j->A->rowptr, *restrict brp = j->B->rowptr;
@@ -114,8 +114,8 @@ static void mm_fill_row(const mm_job *j, size_t i, size_t *restrict mark,
             uint32_t col = bcol[kb];
             acc[col] += a * bval[kb];
             out[len] = col;
-            len += mark[col] != i;
-            mark[col] = i;
+            len += mark[col] != (uint32_t)i;
+            mark[col] = (uint32_t)i;
         }
     }
     for (q = 0; q < len; q++) {
@@ -128,13 +128,13 @@ static void mm_fill_row(const mm_job *j, size_t i, size_t *restrict mark,
 static void mm_worker(void *arg, int tid)
 {
     const mm_job *j = (const mm_job *)arg;
-    size_t *mark = j->mark + (size_t)tid * j->ncols;
+    uint32_t *mark = j->mark + (size_t)tid * j->ncols;
     double *acc = j->acc + (size_t)tid * j->ncols;
     uint32_t *list = j->list + (size_t)tid * (j->ncols + 1);
     size_t nb = svam__nblocks(j->m), b0, b1, i, k;
     svam__team_range(nb, tid, j->nthreads, &b0, &b1);
     for (k = 0; k < j->ncols; k++) {
-        mark[k] = (size_t)-1;
+        mark[k] = SVAM__NONE; /* never a row index: rows < 2^32 - 1 */
         acc[k] = 0.0;
     }
     for (i = b0 * SVAM__BLOCK; i < b1 * SVAM__BLOCK && i < j->m; i++) {
@@ -159,8 +159,8 @@ svam_status svam__csr_matmul(svam_ctx *ctx, svam__team *team, const svam_csr *A,
     j.m = m;
     j.ncols = ncols;
     j.nthreads = svam__team_size(team);
-    j.mark = (size_t *)svam__malloc_array(ctx, (size_t)j.nthreads * (ncols ? ncols : 1),
-                                          sizeof(size_t));
+    j.mark = (uint32_t *)svam__malloc_array(ctx, (size_t)j.nthreads * (ncols ? ncols : 1),
+                                            sizeof(uint32_t));
     j.acc = (double *)svam__malloc_array(ctx, (size_t)j.nthreads * (ncols ? ncols : 1),
                                          sizeof(double));
     j.list = (uint32_t *)svam__malloc_array(ctx, (size_t)j.nthreads * (ncols + 1),

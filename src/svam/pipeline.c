@@ -146,7 +146,7 @@ static svam_status validate_inputs(svam_ctx *ctx, const svam_input *comps, size_
 static int interior_point(const svam_mesh *m, double out[3])
 {
     size_t t, best = 0;
-    double best_area = -1, c[3], nrm[3], nlen, tmin = HUGE_VAL;
+    double best_area = -1, c[3], nrm[3] = {0, 0, 0}, nlen, tmin = HUGE_VAL;
     for (t = 0; t < m->nt; t++) {
         const double *a = m->V + 3 * m->T[3 * t], *b = m->V + 3 * m->T[3 * t + 1],
                      *d = m->V + 3 * m->T[3 * t + 2];
@@ -210,115 +210,6 @@ static int interior_point(const svam_mesh *m, double out[3])
     return 1;
 }
 
-/* Midpoint subdivision (each triangle into four) until no edge is longer than h, at
- * most 6 times. A midpoint is keyed by its edge, so neighbours split identically. */
-typedef struct edge_mid {
-    uint32_t a, b, mid;
-} edge_mid;
-
-static int cmp_edge_mid(const void *x, const void *y)
-{
-    const edge_mid *p = (const edge_mid *)x, *q = (const edge_mid *)y;
-    if (p->a != q->a)
-        return p->a < q->a ? -1 : 1;
-    if (p->b != q->b)
-        return p->b < q->b ? -1 : 1;
-    return 0;
-}
-
-static double longest_edge(const svam_mesh *m)
-{
-    double best = 0;
-    size_t t;
-    int e, k;
-    for (t = 0; t < m->nt; t++)
-        for (e = 0; e < 3; e++) {
-            const double *a = m->V + 3 * m->T[3 * t + e], *b = m->V + 3 * m->T[3 * t + (e + 1) % 3];
-            double d = 0;
-            for (k = 0; k < 3; k++)
-                d += (a[k] - b[k]) * (a[k] - b[k]);
-            if (d > best)
-                best = d;
-        }
-    return sqrt(best);
-}
-
-static svam_status subdivide_once(svam_ctx *ctx, const svam_mesh *in, svam_mesh *out)
-{
-    size_t ne = 3 * in->nt, t, i, nuniq = 0;
-    edge_mid *edges = (edge_mid *)svam__malloc_array(ctx, ne, sizeof *edges);
-    svam_mesh m = {0};
-    int e, k;
-    if (!edges)
-        return svam__nomem(ctx, "surface refinement");
-    for (t = 0; t < in->nt; t++)
-        for (e = 0; e < 3; e++) {
-            uint32_t a = in->T[3 * t + e], b = in->T[3 * t + (e + 1) % 3];
-            edges[3 * t + e].a = a < b ? a : b;
-            edges[3 * t + e].b = a < b ? b : a;
-        }
-    qsort(edges, ne, sizeof *edges, cmp_edge_mid);
-    for (i = 0; i < ne; i++)
-        if (nuniq == 0 || cmp_edge_mid(&edges[nuniq - 1], &edges[i]) != 0)
-            edges[nuniq++] = edges[i];
-    m.nv = in->nv + nuniq;
-    m.nt = 4 * in->nt;
-    m.V = (double *)svam__malloc_array(ctx, m.nv * 3, sizeof(double));
-    m.T = (uint32_t *)svam__malloc_array(ctx, m.nt * 3, sizeof(uint32_t));
-    if (!m.V || !m.T || m.nv > UINT32_MAX) {
-        svam__free(ctx, edges);
-        svam_mesh_free(ctx, &m);
-        return svam__nomem(ctx, "surface refinement");
-    }
-    memcpy(m.V, in->V, in->nv * 3 * sizeof(double));
-    for (i = 0; i < nuniq; i++) {
-        edges[i].mid = (uint32_t)(in->nv + i);
-        for (k = 0; k < 3; k++)
-            m.V[3 * (in->nv + i) + k] = 0.5 * (in->V[3 * edges[i].a + k] + in->V[3 * edges[i].b + k]);
-    }
-    for (t = 0; t < in->nt; t++) {
-        uint32_t v[3], mid[3];
-        uint32_t *T = m.T + 12 * t;
-        for (e = 0; e < 3; e++) {
-            edge_mid key, *hit;
-            uint32_t a = in->T[3 * t + e], b = in->T[3 * t + (e + 1) % 3];
-            v[e] = a;
-            key.a = a < b ? a : b;
-            key.b = a < b ? b : a;
-            hit = (edge_mid *)bsearch(&key, edges, nuniq, sizeof *edges, cmp_edge_mid);
-            mid[e] = hit->mid; /* every edge was inserted above */
-        }
-        T[0] = v[0], T[1] = mid[0], T[2] = mid[2];
-        T[3] = mid[0], T[4] = v[1], T[5] = mid[1];
-        T[6] = mid[2], T[7] = mid[1], T[8] = v[2];
-        T[9] = mid[0], T[10] = mid[1], T[11] = mid[2];
-    }
-    svam__free(ctx, edges);
-    *out = m;
-    return SVAM_OK;
-}
-
-static svam_status refine_surface(svam_ctx *ctx, const svam_mesh *in, double h,
-                                  size_t max_triangles, svam_mesh *out)
-{
-    svam_mesh cur;
-    svam_status st = svam_mesh_copy(ctx, in, &cur);
-    int round;
-    if (st)
-        return st;
-    for (round = 0; round < 6 && longest_edge(&cur) > h && 4 * cur.nt <= max_triangles;
-         round++) {
-        svam_mesh next;
-        st = subdivide_once(ctx, &cur, &next);
-        svam_mesh_free(ctx, &cur);
-        if (st)
-            return st;
-        cur = next;
-    }
-    *out = cur;
-    return SVAM_OK;
-}
-
 typedef struct plc_build {
     svam__vec V;       /* doubles */
     svam__vec T;       /* uint32 */
@@ -356,11 +247,43 @@ static svam_status plc_add_mesh(svam_ctx *ctx, plc_build *p, const svam_mesh *m,
     return st;
 }
 
+/* The cell walls and box pieces, with only the vertices they use (TetGen would take a
+ * free vertex as a mesh point, and crashes when one lies on a facet). */
+static svam_status plc_add_complex(svam_ctx *ctx, plc_build *p, const svam_cells *cells)
+{
+    uint32_t *map = (uint32_t *)svam__malloc_array(ctx, cells->nv, sizeof(uint32_t));
+    svam_status st = SVAM_OK;
+    size_t i, t;
+    if (!map)
+        return svam__nomem(ctx, "PLC");
+    for (i = 0; i < cells->nv; i++)
+        map[i] = UINT32_MAX;
+    for (t = 0; t < cells->nt && !st; t++) {
+        int32_t mk = cells->label[2 * t + 1] < 0 ? BOX_MARKER : INTERFACE_MARKER;
+        uint32_t tri[3];
+        int k;
+        for (k = 0; k < 3 && !st; k++) {
+            uint32_t v = cells->T[3 * t + k];
+            if (map[v] == UINT32_MAX) {
+                map[v] = (uint32_t)(p->V.len / 3);
+                st = svam__vec_push(ctx, &p->V, cells->V + 3 * (size_t)v, 3);
+            }
+            tri[k] = map[v];
+        }
+        if (!st)
+            st = svam__vec_push(ctx, &p->T, tri, 3);
+        if (!st)
+            st = svam__vec_push(ctx, &p->marker, &mk, 1);
+    }
+    svam__free(ctx, map);
+    return st;
+}
+
 static svam_status build_plc(svam_ctx *ctx, const svam_input *comps, size_t n,
-                             const svam_cells *cells, double h, plc_build *p)
+                             const svam_cells *cells, plc_build *p)
 {
     svam_status st;
-    size_t t, c;
+    size_t c;
     svam__vec_init(&p->V, sizeof(double));
     svam__vec_init(&p->T, sizeof(uint32_t));
     svam__vec_init(&p->marker, sizeof(int32_t));
@@ -368,31 +291,20 @@ static svam_status build_plc(svam_ctx *ctx, const svam_input *comps, size_t n,
     p->comp_vfirst = (size_t *)svam__calloc(ctx, n + 1, sizeof(size_t));
     if (!p->comp_vfirst)
         return svam__nomem(ctx, "PLC");
-    st = svam__vec_push(ctx, &p->V, cells->V, 3 * cells->nv);
-    for (t = 0; t < cells->nt && !st; t++) {
-        int32_t mk = cells->label[2 * t + 1] < 0 ? BOX_MARKER : INTERFACE_MARKER;
-        st = svam__vec_push(ctx, &p->T, cells->T + 3 * t, 3);
-        if (!st)
-            st = svam__vec_push(ctx, &p->marker, &mk, 1);
-    }
-    p->comp_vertex_first = cells->nv;
+    st = plc_add_complex(ctx, p, cells);
+    p->comp_vertex_first = p->V.len / 3;
     for (c = 0; c < n && !st; c++) {
-        svam_mesh fine;
         double inside[3];
         char what[160];
         p->comp_vfirst[c] = p->V.len / 3;
-        st = refine_surface(ctx, comps[c].mesh, h, 200000, &fine);
-        if (st)
-            break;
-        st = plc_add_mesh(ctx, p, &fine, (int32_t)(COMPONENT_MARKER_BASE + c));
-        if (!st && !interior_point(&fine, inside)) {
+        st = plc_add_mesh(ctx, p, comps[c].mesh, (int32_t)(COMPONENT_MARKER_BASE + c));
+        if (!st && !interior_point(comps[c].mesh, inside)) {
             component_label(comps, c, what, sizeof what);
             st = svam__fail(ctx, SVAM_E_BAD_MESH, "%s: no interior point found (flat mesh?)",
                             what);
         }
         if (!st)
             st = svam__vec_push(ctx, &p->holes, inside, 3);
-        svam_mesh_free(ctx, &fine);
     }
     p->comp_vfirst[n] = p->V.len / 3;
     if (!st && p->V.len / 3 > UINT32_MAX)
@@ -656,7 +568,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     svam_layers_options lo;
     svam_plc plc;
     svam_mesh *meshes = NULL;
-    double t0 = now_seconds(), t, h_mesh, side;
+    double t0 = now_seconds(), t, side;
     svam_status st;
     size_t c;
     int k;
@@ -697,8 +609,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
 
     /* 3. tetrahedral mesh of the box minus the components */
     t = now_seconds();
-    h_mesh = o->mesh_size > 0 ? o->mesh_size : p->cells.spacing;
-    st = build_plc(ctx, comps, n, &p->cells, h_mesh, &p->plc);
+    st = build_plc(ctx, comps, n, &p->cells, &p->plc);
     if (st)
         return st;
     memset(&plc, 0, sizeof plc);
@@ -716,6 +627,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     if (o->mesh_size > 0)
         to.max_volume = pow(o->mesh_size * 4.0, 3) / 8.48528137423857;
     to.max_tets = o->max_tets ? o->max_tets : 20000000u;
+    to.max_seconds = 900; /* a runaway refinement becomes an error, not a hang */
     st = svam_tet_mesh_plc(ctx, &plc, &to, &res->tets);
     if (st)
         return st;

@@ -1,0 +1,17 @@
+cli_cases = [
+  'cli_version_matches_library',
+  'cli_generate_demo_writes_meshes_report_and_inputs',
+  'cli_generate_outputs_pass_svam_check',
+  'cli_generate_outputs_pass_admesh',
+  'cli_prusa_slicer_accepts_material_meshes',
+  'cli_generate_is_byte_identical_when_rerun',
+  'cli_bad_option_is_one_line_and_exit_2',
+  'cli_missing_input_names_the_file_and_exit_2',
+  'cli_failed_run_leaves_earlier_outputs_untouched',
+  'cli_generate_from_files_with_obj_format_and_vtk',
+]
+bash_prog = find_program('bash')
+foreach c : cli_cases
+  test(c, bash_prog, args: [files('test_cli.sh'), svam_exe, c], env: test_env, suite: 'cli',
+    timeout: 600)
+endforeach

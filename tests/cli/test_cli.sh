@@ -1,0 +1,103 @@
+#!/usr/bin/env bash
+# tests/cli/test_cli.sh SVAM_BINARY CASE — the svam command as users and slicers see it.
+# Exit 0 pass, 1 fail, 77 skip (a checker such as prusa-slicer is missing).
+set -u
+svam="$1"; case_name="$2"
+tmp="${SVAM_TEST_TMP:-/tmp}/cli-$case_name"
+rm -rf "$tmp"; mkdir -p "$tmp"
+fail() { echo "FAIL $case_name: $*" >&2; exit 1; }
+
+demo() {  # a demo run shared by several cases (4 layers keeps it quick)
+  "$svam" generate --layers 4 -q -o "$tmp/demo" || fail "demo run failed"
+}
+
+case "$case_name" in
+cli_version_matches_library)
+  out=$("$svam" --version) || fail "--version failed"
+  [[ "$out" =~ ^svam\ [0-9]+\.[0-9]+\.[0-9]+$ ]] || fail "unexpected version line: $out"
+  ;;
+cli_generate_demo_writes_meshes_report_and_inputs)
+  demo
+  for f in material_1.stl material_2.stl report.json inputs/outline.stl inputs/component_1.stl; do
+    [ -s "$tmp/demo/$f" ] || fail "missing $f"
+  done
+  ls "$tmp/demo" | grep -q tmp- && fail "temporary files left behind"
+  grep -q '"stretch"' "$tmp/demo/report.json" || fail "report has no stretch factor"
+  grep -q '"f_c_hz"' "$tmp/demo/report.json" || fail "report has no f_c"
+  ;;
+cli_generate_outputs_pass_svam_check)
+  demo
+  "$svam" check "$tmp/demo/material_1.stl" "$tmp/demo/material_2.stl" >/dev/null || fail "svam check finds defects"
+  ;;
+cli_generate_outputs_pass_admesh)
+  command -v admesh >/dev/null || exit 77
+  demo
+  for k in 1 2; do
+    out=$(admesh "$tmp/demo/material_$k.stl" 2>&1)
+    echo "$out" | grep -E "Edges fixed|Backwards edges|Degenerate facets|Facets removed|Facets added" |
+      grep -vE ":\s+0\s*$" && fail "admesh repaired material_$k"
+  done
+  ;;
+cli_prusa_slicer_accepts_material_meshes)
+  command -v prusa-slicer >/dev/null || exit 77
+  demo
+  for k in 1 2; do
+    # slice each material on its own; a slicer refuses broken meshes
+    timeout 300 prusa-slicer --export-gcode --center 100,100 -o "$tmp/m$k.gcode" \
+      "$tmp/demo/material_$k.stl" >"$tmp/slicer$k.log" 2>&1 || { cat "$tmp/slicer$k.log" >&2; fail "prusa-slicer refused material_$k"; }
+    [ -s "$tmp/m$k.gcode" ] || fail "no G-code for material_$k"
+    grep -q "^G1" "$tmp/m$k.gcode" || fail "G-code for material_$k has no moves"
+  done
+  ;;
+cli_generate_is_byte_identical_when_rerun)
+  "$svam" generate --layers 4 -q -o "$tmp/a" || fail "run a"
+  "$svam" generate --layers 4 -q -o "$tmp/b" || fail "run b"
+  cmp "$tmp/a/material_1.stl" "$tmp/b/material_1.stl" || fail "material_1 differs"
+  cmp "$tmp/a/material_2.stl" "$tmp/b/material_2.stl" || fail "material_2 differs"
+  ;;
+cli_bad_option_is_one_line_and_exit_2)
+  "$svam" generate --layers zero -o "$tmp/x" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "exit $rc"
+  [ "$(wc -l < "$tmp/err")" = 1 ] || fail "not one line: $(cat "$tmp/err")"
+  grep -q -- "--layers" "$tmp/err" || fail "message does not name --layers"
+  "$svam" generate --fill 2 -o "$tmp/x" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "fill 2: exit $rc"
+  grep -q "fill" "$tmp/err" || fail "message does not name the fill factor"
+  [ -e "$tmp/x/material_1.stl" ] && fail "wrote output after a bad option"
+  true
+  ;;
+cli_missing_input_names_the_file_and_exit_2)
+  "$svam" generate --shape "$tmp/nope.stl" "$tmp/nothere.stl" -o "$tmp/x" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "exit $rc"
+  grep -q "nothere.stl" "$tmp/err" || fail "message does not name the file: $(cat "$tmp/err")"
+  ;;
+cli_failed_run_leaves_earlier_outputs_untouched)
+  demo
+  cp "$tmp/demo/material_1.stl" "$tmp/before.stl"
+  # an open component: drop the last triangle of a binary STL (count and size updated)
+  python3 - "$tmp/demo/inputs/component_1.stl" "$tmp/open.stl" <<'PY' || fail "python"
+import struct, sys
+d = open(sys.argv[1], "rb").read()
+n = struct.unpack("<I", d[80:84])[0]
+open(sys.argv[2], "wb").write(d[:80] + struct.pack("<I", n - 1) + d[84:84 + 50 * (n - 1)])
+PY
+  "$svam" generate --shape "$tmp/demo/inputs/outline.stl" "$tmp/open.stl" \
+    "$tmp/demo/inputs/component_2.stl" -o "$tmp/demo" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 1 ] || fail "exit $rc: $(cat "$tmp/err")"
+  grep -q "component 1 (open.stl)" "$tmp/err" || fail "message does not name the component: $(cat "$tmp/err")"
+  grep -q "boundary edges" "$tmp/err" || fail "message does not say the mesh is open"
+  cmp "$tmp/before.stl" "$tmp/demo/material_1.stl" || fail "earlier output changed"
+  ;;
+cli_generate_from_files_with_obj_format_and_vtk)
+  demo
+  "$svam" generate --layers 2 -q --format obj --vtk "$tmp/field.vtk" --shape "$tmp/demo/inputs/outline.stl" \
+    "$tmp/demo/inputs/component_1.stl" "$tmp/demo/inputs/component_3.stl" -o "$tmp/two" || fail "generate from files"
+  [ -s "$tmp/two/material_1.obj" ] || fail "no OBJ"
+  grep -q "^v " "$tmp/two/material_1.obj" || fail "OBJ has no vertices"
+  grep -q "SCALARS u" "$tmp/field.vtk" || fail "VTK has no u"
+  grep -q "cell" "$tmp/field.vtk" || fail "VTK has no cell id"
+  ;;
+*)
+  fail "unknown case" ;;
+esac
+echo "ok $case_name"

@@ -33,7 +33,7 @@ run_suite() {   # run_suite BUILDDIR [meson setup args...]
 
 run_suite build-test --buildtype=release
 if [ "${SVAM_SKIP_SANITIZERS:-0}" != 1 ]; then
-  ASAN_OPTIONS=detect_leaks=1 run_suite build-asan --buildtype=debug -Db_sanitize=address,undefined -Db_lundef=false
+  ASAN_OPTIONS=detect_leaks=1 run_suite build-asan --buildtype=debugoptimized -Db_sanitize=address,undefined -Db_lundef=false
 fi
 if [ "${SVAM_SKIP_FUZZ:-0}" != 1 ] && [ -f scripts/fuzz.sh ]; then
   if bash scripts/fuzz.sh "${SVAM_FUZZ_SECONDS:-15}"; then passed=$((passed + 1)); else failed=$((failed + 1)); fi

@@ -15,8 +15,10 @@
  * fixed blocks in a fixed order, so the same input gives byte-identical output whatever
  * the timing and whatever the number of threads.
  *
- * Progress and cancellation: long calls report through ctx->progress with stage "fem";
- * a nonzero return cancels (SVAM_E_CANCELLED, everything freed, outputs untouched).
+ * Progress and cancellation: svam_fem_solve_laplace and svam_fem_pcg report through
+ * ctx->progress with stage "fem" (solve_laplace: 0 at the start, 0.1 after assembly; both:
+ * 0.2 after the preconditioner setup, then 0.2 + 0.8·log(residual)/log(rel_tol) every 4
+ * iterations); a nonzero return cancels (SVAM_E_CANCELLED, everything freed, u untouched).
  */
 #ifndef SVAM_FEM_H
 #define SVAM_FEM_H

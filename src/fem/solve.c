@@ -143,6 +143,11 @@ typedef struct pcg_work {
     double *r, *z, *p, *q;
 } pcg_work;
 
+/* Progress of the "fem" stage: 0.1 after assembly, 0.2 after the preconditioner setup,
+ * then 0.2 + 0.8·log(residual)/log(tolerance) during the iterations. */
+#define FEM_PROGRESS_ASSEMBLED 0.1
+#define FEM_PROGRESS_SETUP 0.2
+
 static svam_status pcg_progress(svam_ctx *ctx, double res, double tol)
 {
     double f = res > 0.0 ? log(res) / log(tol) : 1.0;
@@ -150,7 +155,7 @@ static svam_status pcg_progress(svam_ctx *ctx, double res, double tol)
         f = 0.0;
     if (f > 1.0)
         f = 1.0;
-    return svam__progress(ctx, "fem", f);
+    return svam__progress(ctx, "fem", FEM_PROGRESS_SETUP + (1.0 - FEM_PROGRESS_SETUP) * f);
 }
 
 static svam_status pcg_loop(svam_ctx *ctx, svam__kern *k, const svam_csr *A, const double *b,
@@ -238,7 +243,9 @@ static svam_status pcg_solve(svam_ctx *ctx, svam__team *team, const svam_csr *A,
         return st;
     t1 = svam__now();
     rep->setup_seconds = t1 - t0;
-    st = pcg_alloc(ctx, A->n, &w, &k);
+    st = svam__progress(ctx, "fem", FEM_PROGRESS_SETUP);
+    if (!st)
+        st = pcg_alloc(ctx, A->n, &w, &k);
     if (!st)
         st = pcg_loop(ctx, &k, A, b, x, &pc, o, &w, rep);
     rep->solve_seconds = svam__now() - t1;
@@ -377,6 +384,8 @@ svam_status svam_fem_solve_laplace(svam_ctx *ctx, const svam_tetmesh *m,
     if (!st)
         st = svam__assemble(ctx, L.team, m, L.map, L.nfree, u, L.rhs, &L.K);
     r.assemble_seconds = svam__now() - t0;
+    if (!st)
+        st = svam__progress(ctx, "fem", FEM_PROGRESS_ASSEMBLED);
     if (!st)
         st = pcg_solve(ctx, L.team, &L.K, L.rhs, L.x, &o, &r);
     if (!st) {

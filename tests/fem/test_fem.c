@@ -487,14 +487,24 @@ TEST(fem_ic0_breakdown_shifts_the_diagonal_or_falls_back_to_jacobi)
     CHECK_NO_LEAKS(&ta);
 }
 
-static int cancel_second(void *user, const char *stage, double fraction)
+typedef struct cancel_at {
+    int calls, at;
+    double last;
+    int monotone;
+} cancel_at;
+
+static int cancel_kth(void *user, const char *stage, double fraction)
 {
-    int *calls = (int *)user;
-    (void)fraction;
+    cancel_at *c = (cancel_at *)user;
     CHECK(strcmp(stage, "fem") == 0);
-    return ++*calls >= 2;
+    if (fraction < c->last)
+        c->monotone = 0;
+    c->last = fraction;
+    return ++c->calls >= c->at;
 }
 
+/* Cancel at the 1st (start), 2nd (after assembly), 3rd (after setup) and 4th (during the
+ * iterations) progress report, with every preconditioner. */
 TEST(fem_progress_callback_cancels_the_solve_without_leaks)
 {
     svam_tetmesh m;
@@ -503,26 +513,30 @@ TEST(fem_progress_callback_cancels_the_solve_without_leaks)
     svam_solver_options o;
     uint8_t *fix;
     double *u, *u0;
-    int calls = 0, p;
+    cancel_at c;
+    int p, at;
     CHECK(fem_grid_mesh(12, 12, 12, 1.0 / 12, 0.1, 6u, &m) == 0);
     fix = (uint8_t *)malloc(m.nv);
     u = (double *)malloc(m.nv * sizeof(double));
     u0 = (double *)malloc(m.nv * sizeof(double));
     svam_like_bc(&m, 1.0, fix, u0);
-    for (p = 0; p < 3; p++) {
-        test_ctx_init(&ctx, &ta);
-        ctx.progress = cancel_second;
-        ctx.progress_user = &calls;
-        calls = 0;
-        svam_solver_options_init(&o);
-        o.precond = (svam_precond)p;
-        o.rel_tol = 1e-14;
-        memcpy(u, u0, m.nv * sizeof(double));
-        CHECK_STATUS(svam_fem_solve_laplace(&ctx, &m, fix, u, &o, NULL), SVAM_E_CANCELLED);
-        CHECK(calls == 2);
-        CHECK(memcmp(u, u0, m.nv * sizeof(double)) == 0);
-        CHECK_NO_LEAKS(&ta);
-    }
+    for (p = 0; p < 3; p++)
+        for (at = 1; at <= 4; at++) {
+            test_ctx_init(&ctx, &ta);
+            memset(&c, 0, sizeof c);
+            c.at = at;
+            c.monotone = 1;
+            ctx.progress = cancel_kth;
+            ctx.progress_user = &c;
+            svam_solver_options_init(&o);
+            o.precond = (svam_precond)p;
+            o.rel_tol = 1e-14;
+            memcpy(u, u0, m.nv * sizeof(double));
+            CHECK_STATUS(svam_fem_solve_laplace(&ctx, &m, fix, u, &o, NULL), SVAM_E_CANCELLED);
+            CHECK(c.calls == at && c.monotone);
+            CHECK(memcmp(u, u0, m.nv * sizeof(double)) == 0);
+            CHECK_NO_LEAKS(&ta);
+        }
     free(fix);
     free(u);
     free(u0);

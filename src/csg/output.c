@@ -255,16 +255,6 @@ static int cmp_ins(const void *a, const void *b)
     return x->v < y->v ? -1 : x->v > y->v;
 }
 
-static int cmp_hedge(const void *a, const void *b)
-{
-    const hedge *x = (const hedge *)a, *y = (const hedge *)b;
-    if (x->key != y->key)
-        return x->key < y->key ? -1 : 1;
-    if (x->poly != y->poly)
-        return x->poly < y->poly ? -1 : 1;
-    return x->edge < y->edge ? -1 : x->edge > y->edge;
-}
-
 static int cmp_u32(const void *a, const void *b)
 {
     uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
@@ -314,8 +304,30 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
         goto done;
     H = (hedge *)hv.data;
     nh = hv.len;
-    if (nh > 1)
-        qsort(H, nh, sizeof *H, cmp_hedge);
+    if (nh > 1) {
+        /* stable radix sort by key keeps (poly, edge) order within a key */
+        uint64_t *kk = (uint64_t *)svam__malloc_array(S->ctx, nh, sizeof(uint64_t));
+        uint32_t *vv = (uint32_t *)svam__malloc_array(S->ctx, nh, sizeof(uint32_t));
+        hedge *tmp = (hedge *)svam__malloc_array(S->ctx, nh, sizeof(hedge));
+        if (!kk || !vv || !tmp)
+            st = svam__nomem(S->ctx, "csg edges");
+        for (i = 0; i < nh && !st; i++) {
+            kk[i] = H[i].key;
+            vv[i] = (uint32_t)i;
+        }
+        if (!st)
+            st = svam__radix_sort_u64(S->ctx, kk, vv, nh, UINT64_MAX);
+        if (!st) {
+            for (i = 0; i < nh; i++)
+                tmp[i] = H[vv[i]];
+            memcpy(H, tmp, nh * sizeof *H);
+        }
+        svam__free(S->ctx, kk);
+        svam__free(S->ctx, vv);
+        svam__free(S->ctx, tmp);
+        if (st)
+            goto done;
+    }
     /* mark unbalanced groups: their half-edges are candidates for splitting */
     for (i = 0; i < nh; i = j) {
         int bal = 0;
@@ -976,8 +988,13 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
             }
         }
     }
-    if (nused > 1)
-        qsort(used, nused, sizeof *used, cmp_u32);
+    {
+        /* increasing vertex id: the weld keeps the lowest id of each point */
+        size_t w = 0;
+        for (i = 0; i < nverts; i++)
+            if (O.canon[i] != UINT32_MAX)
+                used[w++] = (uint32_t)i;
+    }
     st = weld(&O, used, nused);
     if (!st)
         st = svam__progress(ctx, "csg", 0.8);

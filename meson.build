@@ -23,6 +23,7 @@ subdir('src/fem')
 subdir('src/tet')
 subdir('src/layers')
 subdir('src/csg')
+subdir('src/render')
 subdir('src/svam')
 
 symbol_map = meson.current_source_dir() / 'src' / 'svam.map'

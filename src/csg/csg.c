@@ -636,7 +636,58 @@ static svam_status split_side(csg_state *S, bsp *B, uint32_t off, uint32_t n, in
 }
 
 /* Split leaf node nd by plane h if its polygon straddles h. */
-static svam_status split_leaf(csg_state *S, bsp *B, int32_t nd, int32_t sup, int32_t h)
+/* Does the chord of polygon P on plane h meet the triangle bounded (inside <= 0) by the
+ * oriented edge planes sedge[3] that lies on h? Exact; sig holds P's vertex signs. */
+static int chord_meets(const csg_state *S, const bsp *B, lpoly P, int32_t sup, int32_t h,
+                       const int32_t *sedge)
+{
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    const int *sg = (const int *)B->sig.data;
+    svam__vtx c[5];
+    svam__plane E[3];
+    int nc = 0, nend, j, k;
+    uint32_t i;
+    for (i = 0; i < P.n && nc < 2; i++) {
+        uint32_t prev = (i + P.n - 1) % P.n;
+        const csg_fe *fe = (const csg_fe *)B->fe.data + P.off;
+        if (sg[i] == 0)
+            c[nc++] = SVAM__VEC_AT(&S->verts, svam__vtx, fe[i].vid);
+        else if (sg[prev] * sg[i] < 0 && !svam__vtx_make(&c[nc++], pl, sup, fe[i].ref >> 1, h))
+            return 1;
+    }
+    if (nc < 2)
+        return 1;
+    for (j = 0; j < 3; j++) {
+        E[j] = pl[sedge[j] >> 1];
+        if (sedge[j] & 1) {
+            E[j].a = -E[j].a;
+            E[j].b = -E[j].b;
+            E[j].c = -E[j].c;
+            E[j].d = -E[j].d;
+        }
+    }
+    nend = nc;
+    for (j = 0; j < 3; j++) {
+        int s0 = svam__side(&c[0], pl, &E[j]), s1 = svam__side(&c[1], pl, &E[j]);
+        if (s0 > 0 && s1 > 0)
+            return 0; /* the whole chord is outside one edge */
+        if (s0 * s1 < 0 && !svam__vtx_make(&c[nc++], pl, sup, h, sedge[j] >> 1))
+            return 1;
+    }
+    for (k = 0; k < nc; k++) {
+        int in = 1;
+        for (j = 0; j < 3 && in; j++)
+            if (svam__side(&c[k], pl, &E[j]) > 0)
+                in = 0;
+        if (in)
+            return 1;
+    }
+    (void)nend;
+    return 0;
+}
+
+static svam_status split_leaf(csg_state *S, bsp *B, int32_t nd, int32_t sup, int32_t h,
+                              const int32_t *sedge)
 {
     const svam__plane *pl = (const svam__plane *)S->planes.data;
     lpoly P = SVAM__VEC_AT(&B->polys, lpoly, SVAM__VEC_AT(&B->nodes, bnode, nd).poly);
@@ -659,6 +710,8 @@ static svam_status split_leaf(csg_state *S, bsp *B, int32_t nd, int32_t sup, int
     }
     if (!npos || !nneg)
         return SVAM_OK;
+    if (sedge && !chord_meets(S, B, P, sup, h, sedge))
+        return SVAM_OK; /* h crosses P but its triangle does not reach into P */
     for (i = 0; i < P.n; i++) {
         uint32_t prev = (i + P.n - 1) % P.n;
         int a = SVAM__VEC_AT(&B->sig, int, prev), b = SVAM__VEC_AT(&B->sig, int, i);
@@ -688,7 +741,7 @@ static svam_status split_leaf(csg_state *S, bsp *B, int32_t nd, int32_t sup, int
 
 /* Insert plane h, belonging to other-mesh triangle with corners q[3], into the BSP. */
 static svam_status insert_plane(csg_state *S, bsp *B, int32_t sup, int32_t h,
-                                const int64_t *const q[3])
+                                const int64_t *const q[3], const int32_t *sedge)
 {
     const svam__plane *pl;
     svam_status st;
@@ -700,7 +753,7 @@ static svam_status insert_plane(csg_state *S, bsp *B, int32_t sup, int32_t h,
         int32_t nd = SVAM__VEC_AT(&B->stack, int32_t, --B->stack.len);
         bnode N = SVAM__VEC_AT(&B->nodes, bnode, nd);
         if (N.plane < 0) {
-            st = split_leaf(S, B, nd, sup, h);
+            st = split_leaf(S, B, nd, sup, h, sedge);
             if (st)
                 return st;
         } else {
@@ -811,12 +864,12 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
         }
         if (coplanar) {
             for (j = 0; j < 3; j++) {
-                st = insert_plane(S, B, sup, O->bnd[3 * s + j] >> 1, q);
+                st = insert_plane(S, B, sup, O->bnd[3 * s + j] >> 1, q, NULL);
                 if (st)
                     return st;
             }
         } else {
-            st = insert_plane(S, B, sup, O->sup[s], q);
+            st = insert_plane(S, B, sup, O->sup[s], q, O->bnd + 3 * s);
             if (st)
                 return st;
         }

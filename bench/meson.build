@@ -56,3 +56,11 @@ bench_predicates = executable('predicates_bench', files('predicates_bench.c'),
   include_directories: inc,
   dependencies: [geom_dep, m_dep])
 bench_programs += {'predicates_bench': bench_predicates}
+
+# voronoi clean: the demo circuit's interface complex before/after svam_cells_clean, and
+# TetGen's CPU time on the pipeline PLC (voronoi_clean_bench [--no-tetgen] [--no-before])
+bench_voronoi_clean = executable('voronoi_clean_bench', files('voronoi_clean_bench.c'),
+  include_directories: inc,
+  dependencies: [svam_dep],
+  link_language: tetgen_found ? 'cpp' : 'c')
+bench_programs += {'voronoi_clean_bench': bench_voronoi_clean}

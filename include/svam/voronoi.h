@@ -171,6 +171,57 @@ svam_status svam_cells_extract(svam_ctx *ctx, const svam_cells *cells, size_t c,
 
 void svam_cells_free(svam_ctx *ctx, svam_cells *c);
 
+/* ---- Cleaning the interface complex ------------------------------------------------
+ * (src/voronoi/clean.c) The raw Voronoi complex of dense surface samples has clusters of
+ * Voronoi vertices a few 1e-6 h apart (near-cospherical sites): tiny edges and slivers
+ * that make TetGen slow. svam_cells_clean removes them by half-edge collapses a -> b (a
+ * moves onto the existing vertex b; no new coordinates), shortest edge first (ties by
+ * vertex ids), each made only if:
+ *  - features are kept: b lies on every box plane a lies on; a vertex on a feature line
+ *    (an edge of >= 3 triangles, or on a box edge) moves only along it; a feature corner
+ *    (>= 3 or 1 feature edges, >= 4 cells around it, a box corner) never moves;
+ *  - every cell surface (the outside, label -1, counts as a cell) satisfies the link
+ *    condition of the edge ab, and contains ab if it contains both a and b;
+ *  - every moved triangle stays non-degenerate (exact), turns its normal by at most
+ *    max_normal_turn_deg and duplicates no triangle;
+ *  - no moved triangle meets a component triangle, no component vertex lies in the
+ *    tetrahedron swept by a moved triangle, and no moved triangle intersects another
+ *    complex triangle improperly (exact tests).
+ * Afterwards unreferenced vertices are dropped (V renumbered in increasing old order,
+ * triangles keep their order and labels) and cell_first / cell_tris / cell_flip /
+ * cell_volume are rebuilt. sites, site_label, box, spacing are unchanged.
+ * Deterministic. O(n log n) for bounded vertex degrees. */
+
+typedef struct svam_cells_clean_options {
+    size_t struct_size;         /* = sizeof(svam_cells_clean_options); set by _init */
+    double min_edge;            /* delta: collapse edges shorter than this;
+                                   0 = 0.2 * cells->spacing */
+    double max_normal_turn_deg; /* largest normal change of a moved triangle; 0 = 30 */
+} svam_cells_clean_options;
+
+void svam_cells_clean_options_init(svam_cells_clean_options *o);
+
+typedef struct svam_cells_clean_report {
+    size_t struct_size;         /* = sizeof(svam_cells_clean_report); set by the call */
+    size_t collapsed_edges;
+    size_t removed_triangles;   /* nt before - nt after */
+    size_t removed_vertices;    /* nv before - nv after (incl. unreferenced ones) */
+    double min_edge_before, min_edge_after; /* shortest edge of the complex */
+    size_t short_edges_left;    /* distinct edges shorter than delta whose collapse was
+                                   refused */
+} svam_cells_clean_report;
+
+/* In place: collapse the short edges of cells' interface complex (see above).
+ * components: #ncomp, the meshes the cells were built from (ncomp == cells->ncomp).
+ * opt, rep may be NULL. On failure *cells is unchanged.
+ * Errors: SVAM_E_INVALID_ARG (NULL, ncomp mismatch, bad options, index out of range),
+ * SVAM_E_LIMIT, SVAM_E_NOMEM, SVAM_E_CANCELLED (progress stage "clean"). */
+svam_status svam_cells_clean(svam_ctx *ctx, svam_cells *cells, const svam_mesh *components,
+                             size_t ncomp, const svam_cells_clean_options *opt,
+                             svam_cells_clean_report *rep);
+
+/* ---- end of cleaning ---------------------------------------------------------------- */
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,5 +1,6 @@
 # src/voronoi — owned by the voronoi module: Delaunay, BRIO sort, Voronoi cells.
 voronoi_sources = files('sort.c', 'delaunay.c')
+voronoi_sources += files('clean.c')
 foreach f : ['cells.c', 'sample.c']
   if import('fs').exists(f)
     voronoi_sources += files(f)

@@ -19,3 +19,16 @@ module_tests += {'voronoi': [test_voronoi, [
   'cells_reject_overlapping_and_too_close_components',
   'cells_allocation_failures_leak_nothing',
 ]]}
+
+# svam_cells_clean (src/voronoi/clean.c): a separate executable
+test_clean = executable('test_clean', files('test_clean.c'),
+  include_directories: [inc, include_directories('..')], link_with: harness,
+  dependencies: [svam_dep],
+  link_language: tetgen_found ? 'cpp' : 'c')
+module_tests += {'voronoi_clean': [test_clean, [
+  'clean_mixed_scene_keeps_cells_closed_embedded_and_partitioning',
+  'clean_demo_circuit_short_edges_drop_to_near_zero',
+  'clean_allocation_failures_leave_cells_unchanged_and_leak_nothing',
+  'clean_is_deterministic_and_idempotent_on_its_result',
+  'clean_rejects_bad_arguments_and_keeps_features',
+]]}

@@ -1,0 +1,196 @@
+/* bench/voronoi_clean_bench.c — the demo circuit's Voronoi interface complex before and
+ * after svam_cells_clean: edge statistics, cleaning time, and TetGen's CPU time on the
+ * pipeline's PLC (complex + components, quality 1.6, max volume (side/12)^3/8.485).
+ * Based on: src/svam/pipeline.c build_plc. (voronoi_clean_bench [--no-tetgen] [--no-before]) */
+#define _XOPEN_SOURCE 700
+#include "svam/svam.h"
+#include "svam/voronoi.h"
+#include "svam/tet.h"
+#include "svam/mesh.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+static double cpu_seconds(void)
+{
+    struct rusage self, kids;
+    getrusage(RUSAGE_SELF, &self);
+    getrusage(RUSAGE_CHILDREN, &kids);
+    return (double)(self.ru_utime.tv_sec + self.ru_stime.tv_sec + kids.ru_utime.tv_sec +
+                    kids.ru_stime.tv_sec) +
+           1e-6 * (double)(self.ru_utime.tv_usec + self.ru_stime.tv_usec + kids.ru_utime.tv_usec +
+                           kids.ru_stime.tv_usec);
+}
+
+static double peak_rss_mb(void)
+{
+    struct rusage self, kids;
+    getrusage(RUSAGE_SELF, &self);
+    getrusage(RUSAGE_CHILDREN, &kids);
+    return (double)(self.ru_maxrss > kids.ru_maxrss ? self.ru_maxrss : kids.ru_maxrss) / 1024.0;
+}
+
+/* A point just inside the largest triangle of a closed outward mesh (for TetGen's hole). */
+static void inner_point(const svam_mesh *m, double out[3])
+{
+    size_t t, best = 0;
+    double ba = -1, n[3] = {0, 0, 0}, l;
+    int k;
+    for (t = 0; t < m->nt; t++) {
+        const double *a = m->V + 3 * m->T[3 * t], *b = m->V + 3 * m->T[3 * t + 1],
+                     *c = m->V + 3 * m->T[3 * t + 2];
+        double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2], z = u[0] * v[1] - u[1] * v[0];
+        if (x * x + y * y + z * z > ba)
+            ba = x * x + y * y + z * z, best = t, n[0] = x, n[1] = y, n[2] = z;
+    }
+    l = sqrt(ba);
+    for (k = 0; k < 3; k++) {
+        const double *a = m->V + 3 * m->T[3 * best], *b = m->V + 3 * m->T[3 * best + 1],
+                     *c = m->V + 3 * m->T[3 * best + 2];
+        out[k] = (a[k] + b[k] + c[k]) / 3.0 - 1e-3 * sqrt(l) * n[k] / l;
+    }
+}
+
+static int mesh_plc(svam_ctx *ctx, const svam_cells *cells, const svam_mesh *comps, size_t n,
+                    double quality, const char *what)
+{
+    size_t nv = cells->nv, nt = cells->nt, c, t, vo, to;
+    double *V, *holes, t0, side;
+    uint32_t *T;
+    int32_t *mk;
+    svam_plc plc;
+    svam_tet_options o;
+    svam_tetmesh tm;
+    svam_status st;
+    for (c = 0; c < n; c++)
+        nv += comps[c].nv, nt += comps[c].nt;
+    V = (double *)malloc(3 * nv * sizeof *V);
+    T = (uint32_t *)malloc(3 * nt * sizeof *T);
+    mk = (int32_t *)malloc(nt * sizeof *mk);
+    holes = (double *)malloc(3 * n * sizeof *holes);
+    memcpy(V, cells->V, 3 * cells->nv * sizeof *V);
+    memcpy(T, cells->T, 3 * cells->nt * sizeof *T);
+    for (t = 0; t < cells->nt; t++)
+        mk[t] = cells->label[2 * t + 1] < 0 ? 2 : 1;
+    vo = cells->nv, to = cells->nt;
+    for (c = 0; c < n; c++) {
+        memcpy(V + 3 * vo, comps[c].V, 3 * comps[c].nv * sizeof *V);
+        for (t = 0; t < 3 * comps[c].nt; t++)
+            T[3 * to + t] = (uint32_t)(comps[c].T[t] + vo);
+        for (t = 0; t < comps[c].nt; t++)
+            mk[to + t] = (int32_t)(10 + c);
+        inner_point(comps + c, holes + 3 * c);
+        vo += comps[c].nv, to += comps[c].nt;
+    }
+    memset(&plc, 0, sizeof plc);
+    plc.V = V, plc.nv = nv, plc.T = T, plc.nt = nt, plc.marker = mk, plc.holes = holes,
+    plc.nholes = n;
+    svam_tet_options_init(&o);
+    side = cells->box[3] - cells->box[0];
+    o.radius_edge_ratio = quality;
+    if (quality > 0)
+        o.max_volume = pow(side / 12.0, 3) / 8.48528137423857;
+    o.max_seconds = 60;
+    memset(&tm, 0, sizeof tm);
+    t0 = cpu_seconds();
+    st = svam_tet_mesh_plc(ctx, &plc, &o, &tm);
+    printf("{\"bench\": \"clean_tetgen_%s_q%.1f\", \"size\": %lu, \"tets\": %lu, \"status\": %d, "
+           "\"seconds\": %.3f, \"throughput\": %.0f, \"peak_rss_mb\": %.1f}\n",
+           what, quality, (unsigned long)plc.nt, (unsigned long)tm.nt, (int)st,
+           cpu_seconds() - t0, (double)tm.nt / (cpu_seconds() - t0 + 1e-9), peak_rss_mb());
+    if (st)
+        fprintf(stderr, "%s\n", ctx->message);
+    fflush(stdout);
+    svam_tetmesh_free(ctx, &tm);
+    free(V), free(T), free(mk), free(holes);
+    return st == SVAM_OK;
+}
+
+int main(int argc, char **argv)
+{
+    svam_ctx ctx;
+    svam_mesh *comps = NULL, outline;
+    const char *const *names;
+    size_t n = 0, c;
+    svam_cells cells;
+    svam_cells_options co;
+    svam_cells_clean_report rep;
+    int do_tet = 1, do_before = 1, comps_only = 0, i;
+    double t0;
+    svam_status st;
+    for (i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--no-tetgen"))
+            do_tet = 0;
+        if (!strcmp(argv[i], "--components-only"))
+            comps_only = 1;
+        if (!strcmp(argv[i], "--no-before"))
+            do_before = 0;
+    }
+    svam_ctx_init(&ctx);
+    if (svam_demo_circuit(&ctx, &comps, &names, &n, &outline)) {
+        fprintf(stderr, "%s\n", ctx.message);
+        return 1;
+    }
+    svam_cells_options_init(&co);
+    co.has_extra_bbox = 1;
+    svam_mesh_bbox(&outline, co.extra_bbox);
+    memset(&cells, 0, sizeof cells);
+    if (svam_voronoi_cells(&ctx, comps, n, &co, &cells)) {
+        fprintf(stderr, "%s\n", ctx.message);
+        return 1;
+    }
+    if (do_tet && comps_only && svam_tet_available()) {
+        svam_cells boxonly = cells;
+        static const uint32_t bt[36] = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4,
+                                        1, 2, 6, 1, 6, 5, 2, 3, 7, 2, 7, 6, 3, 0, 4, 3, 4, 7};
+        static const int32_t bl[24] = {0, -1, 0, -1, 0, -1, 0, -1, 0, -1, 0, -1,
+                                       0, -1, 0, -1, 0, -1, 0, -1, 0, -1, 0, -1};
+        double bv[24];
+        int k;
+        for (k = 0; k < 8; k++) {
+            bv[3 * k] = cells.box[(k == 1 || k == 2 || k == 5 || k == 6) ? 3 : 0];
+            bv[3 * k + 1] = cells.box[(k == 2 || k == 3 || k == 6 || k == 7) ? 4 : 1];
+            bv[3 * k + 2] = cells.box[k >= 4 ? 5 : 2];
+        }
+        boxonly.V = bv, boxonly.nv = 8, boxonly.T = (uint32_t *)bt, boxonly.nt = 12;
+        boxonly.label = (int32_t *)bl;
+        mesh_plc(&ctx, &boxonly, comps, n, 0, "components_only");
+        mesh_plc(&ctx, &boxonly, comps, n, 1.6, "components_only");
+        return 0;
+    }
+    if (do_tet && do_before && svam_tet_available()) {
+        mesh_plc(&ctx, &cells, comps, n, 0, "before");
+        mesh_plc(&ctx, &cells, comps, n, 1.6, "before");
+    }
+    t0 = cpu_seconds();
+    st = svam_cells_clean(&ctx, &cells, comps, n, NULL, &rep);
+    if (st) {
+        fprintf(stderr, "%s\n", ctx.message);
+        return 1;
+    }
+    printf("{\"bench\": \"clean_demo\", \"size\": %lu, \"seconds\": %.3f, \"throughput\": %.0f, "
+           "\"peak_rss_mb\": %.1f, \"collapsed\": %lu, \"removed_triangles\": %lu, "
+           "\"removed_vertices\": %lu, \"min_edge_before\": %.3g, \"min_edge_after\": %.3g, "
+           "\"short_edges_left\": %lu, \"spacing\": %g, \"nv\": %lu}\n",
+           (unsigned long)(cells.nt + rep.removed_triangles), cpu_seconds() - t0,
+           (double)(cells.nt + rep.removed_triangles) / (cpu_seconds() - t0 + 1e-9), peak_rss_mb(),
+           (unsigned long)rep.collapsed_edges, (unsigned long)rep.removed_triangles,
+           (unsigned long)rep.removed_vertices, rep.min_edge_before, rep.min_edge_after,
+           (unsigned long)rep.short_edges_left, cells.spacing, (unsigned long)cells.nv);
+    fflush(stdout);
+    if (do_tet && svam_tet_available()) {
+        mesh_plc(&ctx, &cells, comps, n, 0, "after");
+        mesh_plc(&ctx, &cells, comps, n, 1.6, "after");
+    }
+    svam_cells_free(&ctx, &cells);
+    for (c = 0; c < n; c++)
+        svam_mesh_free(&ctx, comps + c);
+    svam_free(&ctx, comps);
+    svam_mesh_free(&ctx, &outline);
+    return 0;
+}

@@ -223,6 +223,7 @@ TEST(cells_six_spheres_and_boxes_partition_the_box)
 {
     svam_mesh comp[6];
     svam_cells cells;
+    svam_cells_options o;
     svam_ctx ctx;
     test_alloc ta;
     int i;
@@ -231,7 +232,9 @@ TEST(cells_six_spheres_and_boxes_partition_the_box)
         sphere_mesh(3.0 * i, 0, 0.2 * i, 1.0, 12, &comp[i]);
     for (i = 0; i < 3; i++)
         box_mesh(3.0 * i - 0.8, 2.5, 0.1 * i, 1.6, 1.0 + 0.3 * i, 1.2, &comp[3 + i]);
-    CHECK_MSG(svam_voronoi_cells(&ctx, comp, 6, NULL, &cells) == SVAM_OK, "%s", ctx.message);
+    svam_cells_options_init(&o);
+    o.spacing = 0.3;
+    CHECK_MSG(svam_voronoi_cells(&ctx, comp, 6, &o, &cells) == SVAM_OK, "%s", ctx.message);
     if (cells.nt)
         check_cells(&cells, comp, 6);
     svam_cells_free(&ctx, &cells);

@@ -1249,6 +1249,23 @@ static svam_status classify_all(csg_state *S)
 
 /* ---- driver ------------------------------------------------------------------------- */
 
+/* 6 × signed volume, relative to the first vertex (a sign test: plain summation). */
+static double signed_volume6(const svam_mesh *m)
+{
+    const double *o = m->V;
+    double v = 0.0;
+    size_t t;
+    for (t = 0; t < m->nt; t++) {
+        const double *a = m->V + 3 * m->T[3 * t], *b = m->V + 3 * m->T[3 * t + 1],
+                     *c = m->V + 3 * m->T[3 * t + 2];
+        double ax = a[0] - o[0], ay = a[1] - o[1], az = a[2] - o[2];
+        double bx = b[0] - o[0], by = b[1] - o[1], bz = b[2] - o[2];
+        double cx = c[0] - o[0], cy = c[1] - o[1], cz = c[2] - o[2];
+        v += ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx);
+    }
+    return v;
+}
+
 /* Closed, oriented, edge-manifold (vertices welded by exact position): every edge used by
  * exactly two triangles in opposite directions; and outward overall (positive volume). */
 static svam_status check_input(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
@@ -1278,7 +1295,7 @@ static svam_status check_input(svam_ctx *ctx, const svam_mesh *m, const svam__to
                                   (unsigned)fwd);
         }
     }
-    if (m->nt && !(svam_mesh_volume(m) > 0))
+    if (m->nt && !(signed_volume6(m) > 0))
         return svam__fail(ctx, SVAM_E_BAD_MESH,
                           "csg input %s is inside out (its volume is not positive)", what);
     return SVAM_OK;

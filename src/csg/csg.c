@@ -636,6 +636,20 @@ static svam_status split_side(csg_state *S, bsp *B, uint32_t off, uint32_t n, in
 }
 
 /* Split leaf node nd by plane h if its polygon straddles h. */
+/* Sign of q at a temporary vertex, computing its exact coordinates at most once. */
+static int side_tmp(const svam__vtx *v, const svam__plane *pl, svam__hom *h, int *have,
+                    const svam__plane *q)
+{
+    int s = svam__side_filter(v, q);
+    if (s)
+        return s;
+    if (!*have) {
+        svam__vtx_exact(v, pl, h);
+        *have = 1;
+    }
+    return svam__side_hom(h, q);
+}
+
 /* Does the chord of polygon P on plane h meet the triangle bounded (inside <= 0) by the
  * oriented edge planes sedge[3] that lies on h? Exact; sig holds P's vertex signs. */
 static int chord_meets(const csg_state *S, const bsp *B, lpoly P, int32_t sup, int32_t h,
@@ -644,6 +658,8 @@ static int chord_meets(const csg_state *S, const bsp *B, lpoly P, int32_t sup, i
     const svam__plane *pl = (const svam__plane *)S->planes.data;
     const int *sg = (const int *)B->sig.data;
     svam__vtx c[5];
+    svam__hom hc[5];
+    int have[5] = {0, 0, 0, 0, 0};
     svam__plane E[3];
     int nc = 0, nend, j, k;
     uint32_t i;
@@ -668,7 +684,8 @@ static int chord_meets(const csg_state *S, const bsp *B, lpoly P, int32_t sup, i
     }
     nend = nc;
     for (j = 0; j < 3; j++) {
-        int s0 = svam__side(&c[0], pl, &E[j]), s1 = svam__side(&c[1], pl, &E[j]);
+        int s0 = side_tmp(&c[0], pl, &hc[0], &have[0], &E[j]);
+        int s1 = side_tmp(&c[1], pl, &hc[1], &have[1], &E[j]);
         if (s0 > 0 && s1 > 0)
             return 0; /* the whole chord is outside one edge */
         if (s0 * s1 < 0 && !svam__vtx_make(&c[nc++], pl, sup, h, sedge[j] >> 1))
@@ -677,7 +694,7 @@ static int chord_meets(const csg_state *S, const bsp *B, lpoly P, int32_t sup, i
     for (k = 0; k < nc; k++) {
         int in = 1;
         for (j = 0; j < 3 && in; j++)
-            if (svam__side(&c[k], pl, &E[j]) > 0)
+            if (side_tmp(&c[k], pl, &hc[k], &have[k], &E[j]) > 0)
                 in = 0;
         if (in)
             return 1;

@@ -16,9 +16,26 @@
  *      coplanar and coincident faces, touching shells and nested shells alike.
  *   4. Kept fragments are welded by exact vertex identity, T-junctions are resolved
  *      exactly, and the polygons triangulated. Coordinates are rounded to doubles only at
- *      the very end, and the rounded mesh is checked (closed, 2-manifold, oriented, no
- *      self-intersection, by svam_mesh_diagnose's exact tests); if the check fails the
- *      call fails with SVAM_E_INTERNAL rather than return a broken mesh.
+ *      the very end (to a fixed-point lattice 2^-35 steps fine or so), and the rounded
+ *      mesh is checked: every directed edge once with its reverse once (closed, oriented,
+ *      2-manifold), and every triangle with a rounded (new) vertex tested exactly for
+ *      degeneracy and against every triangle near it (svam_tri_tri_improper). Triangles
+ *      whose corners are all snapped input vertices are pieces of input triangles and are
+ *      not re-tested. If the check fails, the Boolean is redone once with a thorough
+ *      search for self-intersections that snapping may have created inside an input;
+ *      if it still fails the call returns SVAM_E_INTERNAL rather than a broken mesh.
+ *   Snapping can fold tiny or thin triangles and make touching parts of one input cross:
+ *   such triangles (height under 4 steps, or reaching into a neighbour) are split by each
+ *   other's planes too, so the winding numbers resolve them.
+ *
+ * Determinism and threads: the same inputs give the same output bit for bit (no pointer
+ * or hash order leaks); no global state; one ctx per thread.
+ *
+ * Cost: O((n + k) log n) for n input triangles and k intersecting pairs, memory about
+ * 0.5 KB per input triangle at the peak. Measured on a shared, heavily loaded 2-core
+ * machine (bench/csg_bench, CPU seconds): a 100k-triangle sphere ∩ a box 0.3 s; ten
+ * nested 20k-triangle sphere shells ∩ a box cutting all of them 0.8 s (76k output
+ * triangles).
  *
  * Inputs: each mesh must be a closed, consistently oriented solid with outward
  * (counter-clockwise seen from outside) triangles; nested shells (holes, layered shells)

@@ -154,6 +154,8 @@ int svam_cli_cells(int argc, char **argv)
     st = svam_voronoi_cells(&ctx, comp, n, &o, &cells);
     if (st) {
         fprintf(stderr, "svam cells: %s\n", ctx.message);
+        for (i = 0; i < n; i++) /* the library numbers components; say which file is which */
+            fprintf(stderr, "  component %zu = %s\n", i, files[i]);
         rc = 1;
         goto done;
     }

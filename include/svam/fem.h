@@ -55,7 +55,8 @@ void svam_csr_mul(const svam_csr *A, const double *x, double *y);
  * Pattern: the diagonal plus both directions of every unique mesh edge, columns sorted.
  * Exactly symmetric (K_ij and K_ji are the same double, bit for bit); the diagonal of a
  * row is minus the sum of the element off-diagonals, so K·1 = 0 up to round-off.
- * A vertex used by no tet gets an empty row except a 0 diagonal.
+ * A vertex used by no tet gets an empty row except a 0 diagonal. Runs on 2 threads
+ * (rows are assembled independently: the result does not depend on it).
  * Errors: SVAM_E_INVALID_ARG (NULL arguments, more than 2^32-1 vertices),
  *         SVAM_E_BAD_MESH (vertex index out of range, a tet that is not positively oriented
  *         or has non-finite coordinates: the message names the first such tet),

@@ -170,6 +170,40 @@ static svam_status snap_mesh(csg_state *S, const svam_mesh *m, int mi)
     return SVAM_OK;
 }
 
+static int box_overlap6(const double *a, const double *q)
+{
+    return a[0] <= q[3] && q[0] <= a[3] && a[1] <= q[4] && q[1] <= a[4] && a[2] <= q[5] &&
+           q[2] <= a[5];
+}
+
+svam_status svam__csg_bvh_query(svam_ctx *ctx, const svam__bvh *b, const double q[6],
+                                svam__bvh_hit_fn fn, void *user)
+{
+    uint32_t stack[256];
+    size_t top = 0;
+    svam_status st = SVAM_OK;
+    if (b->nnodes == 0)
+        return SVAM_OK;
+    stack[top++] = 0;
+    while (top > 0 && st == SVAM_OK) {
+        uint32_t nd = stack[--top];
+        if (!box_overlap6(b->nbox + 6 * (size_t)nd, q))
+            continue;
+        if (b->left[nd] == SVAM_NONE) {
+            uint32_t i;
+            for (i = b->first[nd]; i < b->first[nd] + b->count[nd] && st == SVAM_OK; i++)
+                if (box_overlap6(b->box + 6 * (size_t)i, q))
+                    st = fn(user, b->perm[i]);
+        } else if (top + 2 > sizeof stack / sizeof stack[0]) {
+            return svam__bvh_query(ctx, b, q, fn, user); /* never for median-split trees */
+        } else {
+            stack[top++] = b->left[nd] + 1;
+            stack[top++] = b->left[nd];
+        }
+    }
+    return st;
+}
+
 /* ---- candidate pairs ---------------------------------------------------------------- */
 
 typedef struct pair_acc {
@@ -395,7 +429,7 @@ static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
             q[3 + k] = bx[6 * i + 3 + k] + 2.0;
         }
         sa.t = (uint32_t)i;
-        st = svam__bvh_query(S->ctx, &tree, q, on_self_hit, &sa);
+        st = svam__csg_bvh_query(S->ctx, &tree, q, on_self_hit, &sa);
     }
     np = sa.pairs.len / 2;
     pr = (const uint32_t *)sa.pairs.data;
@@ -479,7 +513,7 @@ static svam_status find_candidates(csg_state *S)
             qa.pa = &pa;
             qa.q = (uint32_t)t;
             qa.qside = big;
-            st = svam__bvh_query(S->ctx, &tree, q, on_hit, &qa);
+            st = svam__csg_bvh_query(S->ctx, &tree, q, on_hit, &qa);
         }
     }
     if (!st)

@@ -67,6 +67,7 @@ typedef struct csg_state {
     svam__vec hslot;     /* int32 per vertex: slot in hcache or -1 */
     svam__vec hcache;    /* svam__hom: exact coordinates computed so far */
     int oom;             /* the cache ran out of memory */
+    int split_touching;  /* the output needed vertex copies where it touches itself */
 } csg_state;
 
 /* Exact sign of plane q at vertex vid; exact coordinates are computed once and cached.
@@ -74,6 +75,11 @@ typedef struct csg_state {
 int svam__csg_side(csg_state *S, uint32_t vid, const svam__plane *q);
 /* Exact coordinates of vertex vid (cached); NULL when out of memory. */
 const svam__hom *svam__csg_hom(csg_state *S, uint32_t vid);
+
+/* svam__bvh_query with a fixed stack (no allocation per query; the trees are shallow:
+ * median splits, so depth ~ log2 n). Same semantics: closed boxes, every hit once. */
+svam_status svam__csg_bvh_query(svam_ctx *ctx, const svam__bvh *b, const double q[6],
+                                svam__bvh_hit_fn fn, void *user);
 
 /* Build out (mesh + provenance) from the kept fragments. */
 svam_status svam__csg_output(csg_state *S, svam_csg_result *out);

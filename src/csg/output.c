@@ -8,9 +8,6 @@
 #include "svam/predicates.h"
 #include <math.h>
 #include <stdlib.h>
-#ifdef CSG_DEBUG
-#include <stdio.h>
-#endif
 
 #define WELD_CELL 0.125 /* grid units; approximations err by < 1e-7 */
 
@@ -513,7 +510,7 @@ static svam_status triangulate(svam_ctx *ctx, uint32_t *v, uint8_t *flat, uint32
  * vertex: the mesh becomes 2-manifold with coincident vertices where it touches itself.
  * *outv / *nov grow by the copies; posid (#nov) maps every vertex to the first copy. */
 static svam_status split_nonmanifold(svam_ctx *ctx, svam__vec *tris, const svam__vec *prov,
-                                     uint32_t **outv, size_t *nov, uint32_t **posid)
+                                     uint32_t **outv, size_t *nov, uint32_t **posid, int *split)
 {
     uint32_t *T = (uint32_t *)tris->data;
     size_t ne = tris->len, i, j, k, nv = *nov, extra = 0;
@@ -574,6 +571,7 @@ static svam_status split_nonmanifold(svam_ctx *ctx, svam__vec *tris, const svam_
             val[pick] = UINT32_MAX;
         }
     }
+    *split = nonman;
     if (st || !nonman)
         goto done;
     st = svam__uf_init(ctx, &uf, ne);
@@ -680,9 +678,9 @@ typedef struct chk {
     const svam_mesh *m;
     const uint32_t *posid; /* vertex -> first copy at its position */
     const uint8_t *isnew; /* per triangle */
+    const uint32_t *nidx; /* tree leaf -> triangle */
     uint32_t self;
     svam_ctx *ctx;
-    size_t hits;
 } chk;
 
 /* Filtered orient3d: +1/-1 when certain, 0 when the filter cannot tell. */
@@ -804,11 +802,9 @@ static svam_status chk_hit(void *user, uint32_t j)
     uint64_t ia[3], ib[3];
     uint32_t i = c->self;
     int k;
-    if (j == i || (c->isnew[j] && j < i))
+    j = c->nidx[j];
+    if (j == i || (c->isnew[i] && j < i))
         return SVAM_OK;
-#ifdef CSG_DEBUG
-    c->hits++;
-#endif
     for (k = 0; k < 3; k++) {
         ia[k] = c->posid[m->T[3 * i + k]];
         ib[k] = c->posid[m->T[3 * j + k]];
@@ -832,16 +828,19 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
     const svam_mesh *m = &out->mesh;
     uint32_t norig = S->norig;
     uint8_t *isnew = NULL;
-    double *box = NULL;
+    double *box = NULL, *nbox = NULL;
+    uint32_t *nidx = NULL;
     svam__bvh bvh;
-    size_t t;
-    svam_status st = check_edges(ctx, m);
+    size_t t, nn = 0;
+    svam_status st = S->split_touching ? check_edges(ctx, m) : SVAM_OK;
     memset(&bvh, 0, sizeof bvh);
     if (st)
         return st;
     isnew = (uint8_t *)svam__malloc_array(ctx, m->nt, 1);
     box = (double *)svam__malloc_array(ctx, 6 * m->nt, sizeof(double));
-    if (!isnew || !box) {
+    nbox = (double *)svam__malloc_array(ctx, 6 * m->nt, sizeof(double));
+    nidx = (uint32_t *)svam__malloc_array(ctx, m->nt, sizeof(uint32_t));
+    if (!isnew || !box || !nbox || !nidx) {
         st = svam__nomem(ctx, "csg check");
         goto done;
     }
@@ -868,36 +867,30 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
             goto done;
         }
     }
-    st = svam__bvh_build(ctx, box, m->nt, &bvh);
-#ifdef CSG_DEBUG
-    {
-        size_t nn = 0;
-        for (t = 0; t < m->nt; t++)
-            nn += isnew[t];
-        fprintf(stderr, "csg: %zu fragments, %zu output triangles, %zu with new vertices\n",
-                S->frags.len, m->nt, nn);
-    }
-#endif
-    for (t = 0; t < m->nt && !st; t++) {
+    /* a tree over the triangles with rounded vertices, queried by every triangle */
+    for (t = 0; t < m->nt; t++)
+        if (isnew[t]) {
+            memmove(nbox + 6 * nn, box + 6 * t, 6 * sizeof(double));
+            nidx[nn++] = (uint32_t)t;
+        }
+    if (nn)
+        st = svam__bvh_build(ctx, nbox, nn, &bvh);
+    for (t = 0; t < m->nt && !st && nn; t++) {
         chk c;
-        if (!isnew[t])
-            continue;
         c.m = m;
         c.posid = posid;
         c.isnew = isnew;
+        c.nidx = nidx;
         c.self = (uint32_t)t;
         c.ctx = ctx;
-        c.hits = 0;
-        st = svam__bvh_query(ctx, &bvh, box + 6 * t, chk_hit, &c);
-#ifdef CSG_DEBUG
-        if (c.hits > 200)
-            fprintf(stderr, "tri %zu: %zu hits (src %d face %u)\n", t, c.hits, out->tri_source[t], out->tri_face[t]);
-#endif
+        st = svam__csg_bvh_query(ctx, &bvh, box + 6 * t, chk_hit, &c);
     }
 done:
     svam__bvh_free(ctx, &bvh);
     svam__free(ctx, isnew);
     svam__free(ctx, box);
+    svam__free(ctx, nbox);
+    svam__free(ctx, nidx);
     return st;
 }
 
@@ -1071,7 +1064,7 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
     }
     st = svam__progress(ctx, "csg", 0.9);
     if (!st)
-        st = split_nonmanifold(ctx, &tris, &prov, &outv, &nov, &posid);
+        st = split_nonmanifold(ctx, &tris, &prov, &outv, &nov, &posid, &S->split_touching);
     if (!st)
         st = round_and_check(S, outv, nov, &tris, &prov, out, O.pt, posid);
 done:

@@ -56,6 +56,31 @@ static void inner_point(const svam_mesh *m, double out[3])
     }
 }
 
+/* Smallest angle of every complex triangle: how many are below 1, 5, 10, 20 degrees. */
+static void angle_stats(const svam_cells *cl, const char *what)
+{
+    size_t t, cnt[4] = {0, 0, 0, 0};
+    static const double lim[4] = {1, 5, 10, 20};
+    for (t = 0; t < cl->nt; t++) {
+        double mn = 180;
+        int k, j;
+        for (k = 0; k < 3; k++) {
+            const double *p = cl->V + 3 * cl->T[3 * t + k], *q = cl->V + 3 * cl->T[3 * t + (k + 1) % 3],
+                         *r = cl->V + 3 * cl->T[3 * t + (k + 2) % 3];
+            double u[3], v[3], d = 0, lu = 0, lv = 0, a;
+            for (j = 0; j < 3; j++)
+                u[j] = q[j] - p[j], v[j] = r[j] - p[j], d += u[j] * v[j], lu += u[j] * u[j], lv += v[j] * v[j];
+            a = acos(d / sqrt(lu * lv)) * 180 / 3.14159265358979;
+            mn = a < mn ? a : mn;
+        }
+        for (k = 0; k < 4; k++)
+            cnt[k] += mn < lim[k];
+    }
+    printf("{\"bench\": \"clean_angles_%s\", \"size\": %lu, \"below_1deg\": %lu, \"below_5deg\": %lu, "
+           "\"below_10deg\": %lu, \"below_20deg\": %lu}\n", what, (unsigned long)cl->nt,
+           (unsigned long)cnt[0], (unsigned long)cnt[1], (unsigned long)cnt[2], (unsigned long)cnt[3]);
+}
+
 static int mesh_plc(svam_ctx *ctx, const svam_cells *cells, const svam_mesh *comps, size_t n,
                     double quality, const char *what)
 {
@@ -167,6 +192,7 @@ int main(int argc, char **argv)
         mesh_plc(&ctx, &cells, comps, n, 0, "before");
         mesh_plc(&ctx, &cells, comps, n, 1.6, "before");
     }
+    angle_stats(&cells, "before");
     t0 = cpu_seconds();
     st = svam_cells_clean(&ctx, &cells, comps, n, NULL, &rep);
     if (st) {
@@ -176,12 +202,13 @@ int main(int argc, char **argv)
     printf("{\"bench\": \"clean_demo\", \"size\": %lu, \"seconds\": %.3f, \"throughput\": %.0f, "
            "\"peak_rss_mb\": %.1f, \"collapsed\": %lu, \"removed_triangles\": %lu, "
            "\"removed_vertices\": %lu, \"min_edge_before\": %.3g, \"min_edge_after\": %.3g, "
-           "\"short_edges_left\": %lu, \"spacing\": %g, \"nv\": %lu}\n",
+           "\"short_edges_left\": %lu, \"flipped\": %lu, \"spacing\": %g, \"nv\": %lu}\n",
            (unsigned long)(cells.nt + rep.removed_triangles), cpu_seconds() - t0,
            (double)(cells.nt + rep.removed_triangles) / (cpu_seconds() - t0 + 1e-9), peak_rss_mb(),
            (unsigned long)rep.collapsed_edges, (unsigned long)rep.removed_triangles,
            (unsigned long)rep.removed_vertices, rep.min_edge_before, rep.min_edge_after,
-           (unsigned long)rep.short_edges_left, cells.spacing, (unsigned long)cells.nv);
+           (unsigned long)rep.short_edges_left, (unsigned long)rep.flipped_edges, cells.spacing, (unsigned long)cells.nv);
+    angle_stats(&cells, "after");
     fflush(stdout);
     if (do_tet && svam_tet_available()) {
         mesh_plc(&ctx, &cells, comps, n, 0, "after");

@@ -209,6 +209,7 @@ typedef struct svam_cells_clean_report {
     double min_edge_before, min_edge_after; /* shortest edge of the complex */
     size_t short_edges_left;    /* distinct edges shorter than delta whose collapse was
                                    refused */
+    size_t flipped_edges;       /* edge flips made (see above) */
 } svam_cells_clean_report;
 
 /* In place: collapse the short edges of cells' interface complex (see above).

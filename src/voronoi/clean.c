@@ -15,6 +15,7 @@
 #include <string.h>
 
 #define MAX_PASSES 4
+#define NEEDLE_DEG 15.0
 
 typedef struct heap_item {
     double len;
@@ -44,7 +45,9 @@ typedef struct cl_state {
     svam__vec heap;         /* heap_item */
     svam__vec sa, sb, chg;  /* uint32 scratch: star(a), star(b), changed triangles */
     svam__vec nbr;          /* uint32 scratch */
-    size_t collapsed, removed_tris;
+    double needle_len;      /* needle edges are collapsed up to this length */
+    double cos_flip;        /* flips only where the surface turns less than this */
+    size_t collapsed, removed_tris, flipped;
 } cl_state;
 
 static double dist(const double *p, const double *q)
@@ -318,10 +321,14 @@ static int in_tet(const double *p0, const double *p1, const double *p2, const do
     return s0 >= 0 && s1 >= 0 && s2 >= 0 && s3 >= 0;
 }
 
+/* One changed triangle nt, swept through the tetrahedron tet; test[0..ntest) are the
+ * faces of tet not known to be clear of the components (nt among them). */
 typedef struct safety_q {
     cl_state *s;
-    uint32_t a, b, t;     /* the changed triangle t (old ids), collapse a -> b */
-    uint32_t nt[3];       /* its new ids */
+    uint32_t nt[3];
+    uint32_t tet[4];
+    uint32_t test[3][3];
+    int ntest;
     int refused;
 } safety_q;
 
@@ -331,24 +338,22 @@ static svam_status comp_hit(void *user, uint32_t i)
     const cl_state *s = q->s;
     const svam_mesh *m = s->comp + s->cc[i];
     const uint32_t *ct = m->T + 3 * (size_t)s->ct[i];
-    const double *C[3], *N[3], *E1[3], *E2[3];
-    uint32_t x = 0, y = 0;
-    int k, n = 0;
-    for (k = 0; k < 3; k++) {
+    const double *C[3], *F[3];
+    int k, j;
+    for (k = 0; k < 3; k++)
         C[k] = m->V + 3 * (size_t)ct[k];
-        N[k] = VX(s, q->nt[k]);
-        if (q->nt[k] != q->b)
-            (n++ == 0 ? (x = q->nt[k]) : (y = q->nt[k]));
+    for (j = 0; j < q->ntest; j++) {
+        for (k = 0; k < 3; k++)
+            F[k] = VX(s, q->test[j][k]);
+        if (svam_tri_tri_intersect(C, F))
+            goto refuse;
     }
-    E1[0] = VX(s, q->a), E1[1] = VX(s, q->b), E1[2] = VX(s, x);
-    E2[0] = VX(s, q->a), E2[1] = VX(s, q->b), E2[2] = VX(s, y);
-    if (svam_tri_tri_intersect(C, N) || svam_tri_tri_intersect(C, E1) ||
-        svam_tri_tri_intersect(C, E2) ||
-        in_tet(VX(s, q->a), VX(s, q->b), VX(s, x), VX(s, y), C[0])) {
-        q->refused = 1;
-        return SVAM_E_GEOMETRY;
-    }
+    if (in_tet(VX(s, q->tet[0]), VX(s, q->tet[1]), VX(s, q->tet[2]), VX(s, q->tet[3]), C[0]))
+        goto refuse;
     return SVAM_OK;
+refuse:
+    q->refused = 1;
+    return SVAM_E_GEOMETRY;
 }
 
 static svam_status complex_hit(void *user, uint32_t h)
@@ -358,22 +363,20 @@ static svam_status complex_hit(void *user, uint32_t h)
     const uint32_t *hv = s->T + 3 * (size_t)h;
     const double *A[3], *B[3];
     uint64_t ia[3], ib[3];
-    uint32_t x = 0, y = 0;
-    int k, n = 0;
+    int k;
     if (!s->alive[h] || s->stamp[h] == s->cur_stamp)
-        return SVAM_OK; /* the star of a: deleted or checked pairwise */
+        return SVAM_OK; /* the changed triangles: deleted or checked pairwise */
     for (k = 0; k < 3; k++) {
         A[k] = VX(s, q->nt[k]), ia[k] = q->nt[k];
         B[k] = VX(s, hv[k]), ib[k] = hv[k];
-        if (q->nt[k] != q->b)
-            (n++ == 0 ? (x = q->nt[k]) : (y = q->nt[k]));
     }
     if (svam_tri_tri_improper(A, ia, B, ib))
         goto refuse;
     for (k = 0; k < 3; k++) {
         uint32_t p = hv[k];
-        if (p != q->a && p != q->b && p != x && p != y &&
-            in_tet(VX(s, q->a), VX(s, q->b), VX(s, x), VX(s, y), VX(s, p)))
+        if (p != q->tet[0] && p != q->tet[1] && p != q->tet[2] && p != q->tet[3] &&
+            in_tet(VX(s, q->tet[0]), VX(s, q->tet[1]), VX(s, q->tet[2]), VX(s, q->tet[3]),
+                   VX(s, p)))
             goto refuse;
     }
     return SVAM_OK;
@@ -429,40 +432,60 @@ static svam_status query(const svam__bvh *b, const double q[6], svam__bvh_hit_fn
     return st;
 }
 
+/* Run the component and complex queries of q; *ok = 0 when refused. */
+static svam_status run_query(cl_state *s, safety_q *q, int *ok)
+{
+    double box[6];
+    svam_status st;
+    box_of(s, q->tet, 4, box);
+    q->s = s, q->refused = 0;
+    st = query(&s->cbvh, box, comp_hit, q);
+    if (!q->refused && st == SVAM_OK)
+        st = query(&s->tbvh, box, complex_hit, q);
+    *ok = !q->refused;
+    if (st && !q->refused)
+        return svam__fail(s->ctx, st, "clean: BVH deeper than expected");
+    return SVAM_OK;
+}
+
+static int improper_ids(const cl_state *s, const uint32_t *x, const uint32_t *y)
+{
+    const double *A[3], *B[3];
+    uint64_t ia[3], ib[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        A[k] = VX(s, x[k]), ia[k] = x[k];
+        B[k] = VX(s, y[k]), ib[k] = y[k];
+    }
+    return svam_tri_tri_improper(A, ia, B, ib);
+}
+
 /* *ok = 1 safe, 0 refused. */
 static svam_status safety(cl_state *s, uint32_t a, uint32_t b, int *ok)
 {
     size_t i, j;
-    svam_status st = SVAM_OK;
+    svam_status st;
     *ok = 0;
     for (i = 0; i < s->chg.len; i++) {
         safety_q q;
-        uint32_t ids[4];
-        double box[6];
-        q.s = s, q.a = a, q.b = b, q.refused = 0;
-        q.t = SVAM__VEC_AT(&s->chg, uint32_t, i);
-        new_tri(s, q.t, a, b, q.nt);
-        memcpy(ids, q.nt, sizeof q.nt);
-        ids[3] = a;
-        box_of(s, ids, 4, box);
-        st = query(&s->cbvh, box, comp_hit, &q);
-        if (!q.refused && st == SVAM_OK)
-            st = query(&s->tbvh, box, complex_hit, &q);
-        if (q.refused)
-            return SVAM_OK;
-        if (st)
-            return svam__fail(s->ctx, st, "clean: BVH deeper than expected");
+        int k, n = 0;
+        uint32_t x = 0, y = 0;
+        new_tri(s, SVAM__VEC_AT(&s->chg, uint32_t, i), a, b, q.nt);
+        for (k = 0; k < 3; k++)
+            if (q.nt[k] != b)
+                (n++ == 0 ? (x = q.nt[k]) : (y = q.nt[k]));
+        q.tet[0] = a, q.tet[1] = b, q.tet[2] = x, q.tet[3] = y;
+        memcpy(q.test[0], q.nt, sizeof q.nt);
+        q.test[1][0] = a, q.test[1][1] = b, q.test[1][2] = x;
+        q.test[2][0] = a, q.test[2][1] = b, q.test[2][2] = y;
+        q.ntest = 3;
+        if ((st = run_query(s, &q, ok)) || !*ok)
+            return st;
+        *ok = 0;
         for (j = 0; j < i; j++) {
             uint32_t mt[3];
-            const double *A[3], *B[3];
-            uint64_t ia[3], ib[3];
-            int k;
             new_tri(s, SVAM__VEC_AT(&s->chg, uint32_t, j), a, b, mt);
-            for (k = 0; k < 3; k++) {
-                A[k] = VX(s, q.nt[k]), ia[k] = q.nt[k];
-                B[k] = VX(s, mt[k]), ib[k] = mt[k];
-            }
-            if (svam_tri_tri_improper(A, ia, B, ib))
+            if (improper_ids(s, q.nt, mt))
                 return SVAM_OK;
         }
     }
@@ -565,6 +588,156 @@ static svam_status try_collapse(cl_state *s, uint32_t a, uint32_t b, int *done)
         return st;
     *done = 1;
     return apply(s, a, b);
+}
+
+/* ---- edge flips ------------------------------------------------------------------------ */
+
+/* Largest angle cosine of triangle p q r = cosine of its smallest angle. */
+static double max_cos(const double *p, const double *q, const double *r)
+{
+    const double *P[3];
+    double m = -1;
+    int k, j;
+    P[0] = p, P[1] = q, P[2] = r;
+    for (k = 0; k < 3; k++) {
+        const double *o = P[k], *x = P[(k + 1) % 3], *y = P[(k + 2) % 3];
+        double d = 0, lx = 0, ly = 0, c;
+        for (j = 0; j < 3; j++) {
+            double u = x[j] - o[j], v = y[j] - o[j];
+            d += u * v, lx += u * u, ly += v * v;
+        }
+        c = d / sqrt(lx * ly);
+        m = c > m ? c : m;
+    }
+    return m;
+}
+
+static int turn_ok(const cl_state *s, const uint32_t *x, const uint32_t *y, double cos_lim)
+{
+    double n0[3], n1[3], d, l0, l1;
+    normal(VX(s, x[0]), VX(s, x[1]), VX(s, x[2]), n0);
+    normal(VX(s, y[0]), VX(s, y[1]), VX(s, y[2]), n1);
+    d = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+    l0 = sqrt(n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]);
+    l1 = sqrt(n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2]);
+    return d >= cos_lim * l0 * l1;
+}
+
+static uint32_t apex(const uint32_t *t, uint32_t u, uint32_t v)
+{
+    return t[0] != u && t[0] != v ? t[0] : t[1] != u && t[1] != v ? t[1] : t[2];
+}
+
+/* 1 if edge u -> v is directed so in triangle t */
+static int directed(const uint32_t *t, uint32_t u, uint32_t v)
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        if (t[k] == u && t[(k + 1) % 3] == v)
+            return 1;
+    return 0;
+}
+
+/* Flip the edge uv of the two triangles u v p, v u q (same cells) into u q p, q v p when
+ * that raises the smallest angle, keeps the surface nearly flat and is safe. */
+static svam_status try_flip(cl_state *s, uint32_t u, uint32_t v, int *done)
+{
+    uint32_t t1 = SVAM_NONE, t2 = SVAM_NONE, p, q, n1[3], n2[3], o1[3], o2[3];
+    size_t i;
+    int n = 0, ok;
+    svam_status st;
+    *done = 0;
+    if (popcount6(s->mask[u] & s->mask[v]) >= 2)
+        return SVAM_OK;
+    if ((st = star(s, u, &s->sa)))
+        return st;
+    for (i = 0; i < s->sa.len; i++) {
+        uint32_t t = SVAM__VEC_AT(&s->sa, uint32_t, i);
+        if (tri_has(s->T + 3 * (size_t)t, v)) {
+            if (++n > 2)
+                return SVAM_OK;
+            (n == 1 ? (t1 = t) : (t2 = t));
+        }
+    }
+    if (n != 2 || s->L[2 * t1] != s->L[2 * t2] || s->L[2 * t1 + 1] != s->L[2 * t2 + 1])
+        return SVAM_OK;
+    if (!directed(s->T + 3 * (size_t)t1, u, v)) {
+        uint32_t x = t1;
+        t1 = t2, t2 = x;
+    }
+    if (!directed(s->T + 3 * (size_t)t1, u, v) || !directed(s->T + 3 * (size_t)t2, v, u))
+        return SVAM_OK;
+    memcpy(o1, s->T + 3 * (size_t)t1, sizeof o1);
+    memcpy(o2, s->T + 3 * (size_t)t2, sizeof o2);
+    p = apex(o1, u, v), q = apex(o2, u, v);
+    if (p == q || !turn_ok(s, o1, o2, s->cos_flip))
+        return SVAM_OK;
+    n1[0] = u, n1[1] = q, n1[2] = p;
+    n2[0] = q, n2[1] = v, n2[2] = p;
+    if (svam__collinear3(VX(s, n1[0]), VX(s, n1[1]), VX(s, n1[2])) ||
+        svam__collinear3(VX(s, n2[0]), VX(s, n2[1]), VX(s, n2[2])))
+        return SVAM_OK;
+    {
+        double mo1 = max_cos(VX(s, o1[0]), VX(s, o1[1]), VX(s, o1[2]));
+        double mo2 = max_cos(VX(s, o2[0]), VX(s, o2[1]), VX(s, o2[2]));
+        double mn1 = max_cos(VX(s, n1[0]), VX(s, n1[1]), VX(s, n1[2]));
+        double mn2 = max_cos(VX(s, n2[0]), VX(s, n2[1]), VX(s, n2[2]));
+        double mo = mo1 > mo2 ? mo1 : mo2, mn = mn1 > mn2 ? mn1 : mn2;
+        if (!(mn < mo - 1e-6))
+            return SVAM_OK;
+    }
+    if (!turn_ok(s, n1, n2, s->cos_flip) || !turn_ok(s, n1, o1, s->cos_flip) ||
+        !turn_ok(s, n1, o2, s->cos_flip) || !turn_ok(s, n2, o1, s->cos_flip) ||
+        !turn_ok(s, n2, o2, s->cos_flip) || improper_ids(s, n1, n2))
+        return SVAM_OK;
+    if ((st = star(s, p, &s->sb)))
+        return st;
+    for (i = 0; i < s->sb.len; i++)
+        if (tri_has(s->T + 3 * (size_t)SVAM__VEC_AT(&s->sb, uint32_t, i), q))
+            return SVAM_OK; /* pq is an edge already */
+    if (++s->cur_stamp == 0) {
+        memset(s->stamp, 0, s->nt * sizeof(uint32_t));
+        s->cur_stamp = 1;
+    }
+    s->stamp[t1] = s->stamp[t2] = s->cur_stamp;
+    for (i = 0; i < 2; i++) {
+        safety_q sq;
+        memcpy(sq.nt, i ? n2 : n1, sizeof sq.nt);
+        sq.tet[0] = u, sq.tet[1] = v, sq.tet[2] = p, sq.tet[3] = q;
+        memcpy(sq.test[0], sq.nt, sizeof sq.nt);
+        sq.ntest = 1;
+        if ((st = run_query(s, &sq, &ok)) || !ok)
+            return st;
+    }
+    memcpy(s->T + 3 * (size_t)t1, n1, sizeof n1);
+    memcpy(s->T + 3 * (size_t)t2, n2, sizeof n2);
+    if ((st = vlist_push(s, q, t1)) || (st = vlist_push(s, p, t2)))
+        return st;
+    bvh_grow(s, t1), bvh_grow(s, t2);
+    s->flipped++;
+    *done = 1;
+    return SVAM_OK;
+}
+
+static svam_status flip_passes(cl_state *s)
+{
+    int pass;
+    svam_status st;
+    for (pass = 0; pass < 3 * MAX_PASSES; pass++) {
+        size_t before = s->flipped, t;
+        for (t = 0; t < s->nt; t++) {
+            int k;
+            for (k = 0; k < 3 && s->alive[t]; k++) {
+                uint32_t u = s->T[3 * t + k], v = s->T[3 * t + (k + 1) % 3];
+                int done;
+                if (u < v && (st = try_flip(s, u, v, &done)))
+                    return st;
+            }
+        }
+        if (s->flipped == before)
+            break;
+    }
+    return SVAM_OK;
 }
 
 /* ---- setup ---------------------------------------------------------------------------- */
@@ -691,14 +864,40 @@ static svam_status push_short_edges(cl_state *s)
     return SVAM_OK;
 }
 
-static svam_status run_passes(cl_state *s)
+static double max_cos(const double *p, const double *q, const double *r);
+
+/* Push the shortest edge of every needle: a triangle whose smallest angle is below
+ * NEEDLE_DEG, when that edge is shorter than the spacing. */
+static svam_status push_needle_edges(cl_state *s)
+{
+    size_t t;
+    svam_status st;
+    double lim = cos(NEEDLE_DEG * 3.14159265358979323846 / 180.0);
+    for (t = 0; t < s->nt; t++) {
+        const uint32_t *tv = s->T + 3 * t;
+        double best = HUGE_VAL;
+        int k, kb = 0;
+        if (!s->alive[t] || !(max_cos(VX(s, tv[0]), VX(s, tv[1]), VX(s, tv[2])) > lim))
+            continue;
+        for (k = 0; k < 3; k++) {
+            double l = dist(VX(s, tv[k]), VX(s, tv[(k + 1) % 3]));
+            if (l < best)
+                best = l, kb = k;
+        }
+        if (best < s->needle_len && (st = heap_push(s, tv[kb], tv[(kb + 1) % 3])))
+            return st;
+    }
+    return SVAM_OK;
+}
+
+static svam_status run_passes(cl_state *s, int needles)
 {
     int pass;
     svam_status st;
     for (pass = 0; pass < MAX_PASSES; pass++) {
         size_t before = s->collapsed;
         s->heap.len = 0;
-        if ((st = push_short_edges(s)))
+        if ((st = needles ? push_needle_edges(s) : push_short_edges(s)))
             return st;
         while (s->heap.len) {
             heap_item it = heap_pop(s);
@@ -933,6 +1132,8 @@ svam_status svam_cells_clean(svam_ctx *ctx, svam_cells *cells, const svam_mesh *
     s.comp = components;
     s.delta = o.min_edge > 0 ? o.min_edge : 0.2 * cells->spacing;
     s.cos_turn = cos((o.max_normal_turn_deg > 0 ? o.max_normal_turn_deg : 30.0) * 3.14159265358979323846 / 180.0);
+    s.cos_flip = s.cos_turn;
+    s.needle_len = cells->spacing > s.delta ? cells->spacing : s.delta;
     svam__vec_init(&s.pool, sizeof(uint32_t)), svam__vec_init(&s.heap, sizeof(heap_item));
     svam__vec_init(&s.sa, sizeof(uint32_t)), svam__vec_init(&s.sb, sizeof(uint32_t));
     svam__vec_init(&s.chg, sizeof(uint32_t)), svam__vec_init(&s.nbr, sizeof(uint32_t));
@@ -948,7 +1149,15 @@ svam_status svam_cells_clean(svam_ctx *ctx, svam_cells *cells, const svam_mesh *
     if (!st)
         st = build_complex(&s);
     if (!st)
-        st = run_passes(&s);
+        st = run_passes(&s, 0);
+    if (!st)
+        st = flip_passes(&s);
+    if (!st)
+        st = run_passes(&s, 1);
+    if (!st)
+        st = flip_passes(&s);
+    if (!st)
+        st = run_passes(&s, 0);
     if (!st)
         st = compact(&s, ncomp, &out);
     if (!st)
@@ -973,6 +1182,7 @@ svam_status svam_cells_clean(svam_ctx *ctx, svam_cells *cells, const svam_mesh *
         rep->min_edge_before = before_min;
         rep->min_edge_after = after_min;
         rep->short_edges_left = nshort;
+        rep->flipped_edges = s.flipped;
     }
     cells->nv = out.nv, cells->nt = out.nt;
     return SVAM_OK;

@@ -29,6 +29,6 @@ module_tests += {'voronoi_clean': [test_clean, [
   'clean_mixed_scene_keeps_cells_closed_embedded_and_partitioning',
   'clean_demo_circuit_short_edges_drop_to_near_zero',
   'clean_allocation_failures_leave_cells_unchanged_and_leak_nothing',
-  'clean_is_deterministic_and_idempotent_on_its_result',
+  'clean_is_deterministic_and_stable_on_its_result',
   'clean_rejects_bad_arguments_and_keeps_features',
 ]]}

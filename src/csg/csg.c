@@ -578,10 +578,17 @@ const svam__hom *svam__csg_hom(csg_state *S, uint32_t vid)
 
 int svam__csg_side(csg_state *S, uint32_t vid, const svam__plane *q)
 {
-    int s = svam__side_filter(&SVAM__VEC_AT(&S->verts, svam__vtx, vid), q);
+    const svam__vtx *v = &SVAM__VEC_AT(&S->verts, svam__vtx, vid);
+    int s = svam__side_filter(v, q);
     const svam__hom *h;
     if (s)
         return s;
+    if (v->p[0] < 0) {
+        /* an input grid point: |a x + b y + c z| < 3·2^51 and |d| < 2^53 fit in int64 */
+        int64_t val = (int64_t)q->a * (int64_t)v->h[0] + (int64_t)q->b * (int64_t)v->h[1] +
+                      (int64_t)q->c * (int64_t)v->h[2] + (int64_t)q->d;
+        return (val > 0) - (val < 0);
+    }
     h = svam__csg_hom(S, vid);
     return h ? svam__side_hom(h, q) : -2;
 }

@@ -406,14 +406,27 @@ static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
         uint32_t k0, k1;
         for (k0 = tp->edge[e]; k0 < tp->edge[e + 1]; k0++)
             for (k1 = k0 + 1; k1 < tp->edge[e + 1]; k1++) {
-                uint32_t t0 = tp->he[k0] / 3, t1 = tp->he[k1] / 3;
-                if (t0 != t1 && (reaches(S, mi, t0, mi, t1) || reaches(S, mi, t1, mi, t0)))
+                uint32_t t0 = tp->he[k0] / 3, t1 = tp->he[k1] / 3, q;
+                int third = -1;
+                if (t0 == t1 || M->sup[t0] < 0 || M->sup[t1] < 0)
+                    continue;
+                /* common case: t1's third corner strictly off t0's plane, they only share
+                   the edge */
+                for (q = 0; q < 3; q++) {
+                    uint32_t w = tp->tw[3 * t1 + q];
+                    if (w != tp->tw[3 * t0] && w != tp->tw[3 * t0 + 1] && w != tp->tw[3 * t0 + 2])
+                        third = (int)q;
+                }
+                if (third >= 0 &&
+                    plane_at(&pl[M->sup[t0]], M->P + 3 * M->T[3 * t1 + third]) != 0)
+                    continue;
+                if (reaches(S, mi, t0, mi, t1) || reaches(S, mi, t1, mi, t0))
                     risky[t0] = risky[t1] = 1;
             }
     }
     for (i = 0; i < nt; i++)
         nrisky += risky ? risky[i] : 0;
-    if (!st && nt)
+    if (!st && nt && (nrisky || S->thorough))
         st = svam__bvh_build(S->ctx, bx, nt, &tree);
     if (!st && nt && S->thorough) {
         st = svam__bvh_self_pairs(S->ctx, &tree, on_self_pair, &sa);
@@ -520,6 +533,8 @@ static svam_status find_candidates(csg_state *S)
         st = csr_from_pairs(S, (const uint32_t *)pa.pairs.data, pa.pairs.len / 2, 0);
     if (!st)
         st = csr_from_pairs(S, (const uint32_t *)pa.pairs.data, pa.pairs.len / 2, 1);
+    if (!st)
+        st = svam__progress(S->ctx, "csg", 0.07);
     if (!st)
         st = find_self_candidates(S, 0, bx[0]);
     if (!st)
@@ -1448,6 +1463,7 @@ static svam_status run_once(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *
     S.ctx = ctx;
     S.op = op;
     S.thorough = thorough;
+    S.float_output = opt ? opt->float_output : 0;
     svam__vec_init(&S.planes, sizeof(svam__plane));
     svam__vec_init(&S.verts, sizeof(svam__vtx));
     svam__vec_init(&S.frags, sizeof(csg_frag));
@@ -1471,6 +1487,8 @@ static svam_status run_once(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *
         st = snap_mesh(&S, b, 1);
     if (!st)
         st = original_vertices(&S);
+    if (!st)
+        st = svam__progress(ctx, "csg", 0.06);
     if (!st)
         st = find_candidates(&S);
     if (!st)

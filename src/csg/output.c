@@ -906,7 +906,9 @@ static svam_status round_and_check(csg_state *S, const uint32_t *outv, size_t no
         if (fabs(S->origin[k] / S->step) > maxo)
             maxo = fabs(S->origin[k] / S->step);
     frexp(maxo + 65540.0, &e);
-    F = 52 - e;
+    /* The lattice the result is rounded to: as fine as doubles allow, or, for binary STL,
+     * coarse enough that every coordinate is a float32 (24-bit significand). */
+    F = (S->float_output ? 24 : 52) - e;
     if (F < 0)
         return svam__fail(ctx, SVAM_E_LIMIT, "csg: inputs too far from the origin for their size");
     scale = ldexp(S->step, -F);

@@ -935,6 +935,8 @@ static svam_status round_and_check(csg_state *S, const uint32_t *outv, size_t no
     }
     if (out->mesh.nt == 0)
         return SVAM_OK;
+    if (svam__progress(ctx, "csg", 0.95) != SVAM_OK)
+        return SVAM_E_CANCELLED;
     return check_result(S, out, outv, posid);
 }
 
@@ -1067,6 +1069,8 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
     st = svam__progress(ctx, "csg", 0.9);
     if (!st)
         st = split_nonmanifold(ctx, &tris, &prov, &outv, &nov, &posid, &S->split_touching);
+    if (!st)
+        st = svam__progress(ctx, "csg", 0.92);
     if (!st)
         st = round_and_check(S, outv, nov, &tris, &prov, out, O.pt, posid);
 done:

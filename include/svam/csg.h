@@ -74,6 +74,9 @@ typedef struct svam_csg_options {
                            combined bounding box). A given step is rounded down to a power
                            of two; if it gives more than 2^17 steps: SVAM_E_LIMIT. */
     int check_inputs;   /* default 1: refuse open / non-manifold / misoriented inputs */
+    int float_output;   /* default 0. 1: round the result to a lattice whose every point is
+                           a float32 (24-bit significand), so that writing it as binary STL
+                           changes nothing; the final check then holds for the floats. */
 } svam_csg_options;
 
 /* Defaults: automatic step, inputs checked. */

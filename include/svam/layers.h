@@ -96,6 +96,11 @@ typedef struct svam_layers_options {
                                       (svam_layers_tet_neighbors). Borrowed. Entries
                                       are range-checked (SVAM_E_INVALID_ARG); that they
                                       match T is trusted. */
+    const double *levels;          /* optional #nlevels ascending interface levels in u
+                                      units, strictly inside (u_min, u_max): they replace
+                                      the ones N and f give (band j is still material 1
+                                      for even j). Borrowed. NULL = from N and f. */
+    size_t nlevels;
 } svam_layers_options;
 
 /* Defaults as documented above. */

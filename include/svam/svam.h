@@ -68,6 +68,13 @@ typedef struct svam_options {
     double design_frequency; /* Hz; 0 = none. Reported against f_c. */
     size_t max_tets;         /* stop with SVAM_E_LIMIT beyond this many tets; 0 = 20M */
     int check_outputs;       /* verify the material solids exactly (slower); 1 */
+    int fill_by_volume;      /* 1 (default): place the level between the two materials of
+                                each period so that material 1 holds the fraction `fill`
+                                of the period's volume inside the outline; 0: the field
+                                rule u = (2p + 2f)/N (thinner material 1 where the layers
+                                thicken away from a component) */
+    int float_output;        /* 1: material coordinates are float32-exact (binary STL keeps
+                                the checked mesh bit for bit); 0 (default): doubles */
 } svam_options;
 
 void svam_options_init(svam_options *opt);
@@ -158,7 +165,7 @@ size_t svam_sizeof_options(void);
 size_t svam_sizeof_result(void);
 /* Set one option by its field name ("layers", "fill", "eps1", "eps2", "box_scale",
  * "spacing", "mesh_size", "quality", "solver_tol", "min_wall", "design_frequency",
- * "max_tets", "check_outputs"). SVAM_E_INVALID_ARG for an unknown name. The value is
+ * "max_tets", "check_outputs", "fill_by_volume"). SVAM_E_INVALID_ARG for an unknown name. The value is
  * checked by svam_generate, not here. */
 svam_status svam_options_set(svam_options *opt, const char *name, double value);
 /* Material k (0 or 1) of a result; NULL for another k. */

@@ -875,6 +875,23 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
     int j;
     if (sup < 0)
         return SVAM_OK;
+    if (nc + ns == 0) {
+        /* nothing reaches it: the whole triangle is one fragment */
+        csg_fe f3[3];
+        csg_frag f;
+        for (j = 0; j < 3; j++) {
+            f3[j].ref = M->bnd[3 * t + j];
+            f3[j].vid = (int32_t)S->vmap[S->vbase[mi] + M->T[3 * t + j]];
+        }
+        f.off = (uint32_t)S->fes.len;
+        f.n = 3;
+        f.tri = t;
+        f.mesh = (uint8_t)mi;
+        f.keep = 0;
+        if (svam__vec_push(S->ctx, &S->fes, f3, 3) || svam__vec_push(S->ctx, &S->frags, &f, 1))
+            return svam__nomem(S->ctx, "csg fragments");
+        return SVAM_OK;
+    }
     B->nodes.len = B->polys.len = B->fe.len = B->order.len = 0;
     for (j = 0; j < 3; j++) {
         csg_fe f;

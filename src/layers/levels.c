@@ -5,6 +5,7 @@
  * per case so that every term is a non-negative ratio (no cancellation, ties allowed). */
 #include "layers/internal.h"
 #include <math.h>
+#include <string.h>
 
 #define SVAM__LAYERS_MAX_N (1 << 24)
 
@@ -16,6 +17,28 @@ void svam_layers_options_init(svam_layers_options *opt)
     opt->fill = 0.5;
     opt->u_min = 0.0;
     opt->u_max = 1.0;
+}
+
+/* Levels given by the caller: checked, then copied. */
+static svam_status copy_levels(svam_ctx *ctx, const svam_layers_options *opt, double **levels,
+                               size_t *nlevels)
+{
+    size_t i, n = opt->nlevels;
+    double *lev;
+    for (i = 0; i < n; i++)
+        if (!isfinite(opt->levels[i]) || !(opt->levels[i] > opt->u_min) ||
+            !(opt->levels[i] < opt->u_max) || (i > 0 && !(opt->levels[i] > opt->levels[i - 1])))
+            return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: level %zu (%g) is not finite, "
+                              "ascending and inside (%g, %g)", i, opt->levels[i], opt->u_min,
+                              opt->u_max);
+    lev = (double *)svam__malloc_array(ctx, n ? n : 1, sizeof *lev);
+    if (!lev)
+        return svam__nomem(ctx, "layer levels");
+    if (n)
+        memcpy(lev, opt->levels, n * sizeof *lev);
+    *levels = lev;
+    *nlevels = n;
+    return SVAM_OK;
 }
 
 svam_status svam__layers_levels(svam_ctx *ctx, const svam_layers_options *opt,
@@ -35,6 +58,8 @@ svam_status svam__layers_levels(svam_ctx *ctx, const svam_layers_options *opt,
     if (!isfinite(opt->u_min) || !isfinite(opt->u_max) || !(span > 0.0) || !isfinite(span))
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: field range [%g, %g] is not a finite "
                           "increasing interval", opt->u_min, opt->u_max);
+    if (opt->levels)
+        return copy_levels(ctx, opt, levels, nlevels);
     lev = (double *)svam__malloc_array(ctx, 2 * (size_t)n + 1, sizeof *lev);
     if (!lev)
         return svam__nomem(ctx, "layer levels");

@@ -26,6 +26,8 @@ void svam_options_init(svam_options *o)
     o->solver_tol = 1e-8;
     o->min_wall = 0.4;
     o->check_outputs = 1;
+    o->fill_by_volume = 1;
+    o->float_output = 0;
 }
 
 static double now_seconds(void)
@@ -409,17 +411,62 @@ static double winding_number(const svam_mesh *m, const double p[3])
     return sum / (4.0 * 3.14159265358979323846);
 }
 
+static double tet_volume(const svam_tetmesh *tm, size_t t)
+{
+    const double *a = tm->V + 3 * tm->T[4 * t], *b = tm->V + 3 * tm->T[4 * t + 1],
+                 *c = tm->V + 3 * tm->T[4 * t + 2], *d = tm->V + 3 * tm->T[4 * t + 3];
+    double e1[3], e2[3], e3[3];
+    int k;
+    for (k = 0; k < 3; k++)
+        e1[k] = b[k] - a[k], e2[k] = c[k] - a[k], e3[k] = d[k] - a[k];
+    return (e1[0] * (e2[1] * e3[2] - e2[2] * e3[1]) - e1[1] * (e2[0] * e3[2] - e2[2] * e3[0]) +
+            e1[2] * (e2[0] * e3[1] - e2[1] * e3[0])) / 6.0;
+}
+
+/* 1 for the tets whose centroid lies inside the outline (all of them without one). The
+ * generalised winding number decides; beyond about 4e8 triangle visits only the
+ * outline's bounding box does (documented in svam_report). */
+static svam_status tets_inside_outline(svam_ctx *ctx, const svam_tetmesh *tm,
+                                       const svam_mesh *outline, uint8_t **out)
+{
+    double ob[6];
+    size_t t;
+    int use_winding;
+    uint8_t *mask = (uint8_t *)svam__malloc(ctx, tm->nt);
+    if (!mask)
+        return svam__nomem(ctx, "tets inside the outline");
+    if (!outline) {
+        memset(mask, 1, tm->nt);
+        *out = mask;
+        return SVAM_OK;
+    }
+    svam_mesh_bbox(outline, ob);
+    use_winding = (double)tm->nt * (double)outline->nt <= 4e8;
+    for (t = 0; t < tm->nt; t++) {
+        double c[3] = {0, 0, 0};
+        int k;
+        for (k = 0; k < 4; k++) {
+            const double *v = tm->V + 3 * tm->T[4 * t + k];
+            c[0] += 0.25 * v[0], c[1] += 0.25 * v[1], c[2] += 0.25 * v[2];
+        }
+        mask[t] = c[0] >= ob[0] && c[1] >= ob[1] && c[2] >= ob[2] && c[0] <= ob[3] &&
+                  c[1] <= ob[4] && c[2] <= ob[5];
+        if (mask[t] && use_winding)
+            mask[t] = winding_number(outline, c) >= 0.5;
+    }
+    *out = mask;
+    return SVAM_OK;
+}
+
+/* Layer thickness from the field: the width (in u) of the band holding the tet's centroid
+ * value over |grad u|, over the tets inside the outline. */
 static svam_status layer_thickness(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
-                                   const svam_mesh *outline, const svam_options *o,
-                                   svam_report *rep)
+                                   const uint8_t *inside, const double *levels,
+                                   size_t nlevels, svam_report *rep)
 {
     double *grad = (double *)svam__malloc_array(ctx, tm->nt * 3, sizeof(double));
-    double obox[6] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL};
-    double wsum = 0, tsum = 0, band_m1 = 2.0 * o->fill / o->layers,
-           band_m2 = 2.0 * (1.0 - o->fill) / o->layers;
-    double thin = band_m1 < band_m2 ? band_m1 : band_m2;
-    double thick = band_m1 > band_m2 ? band_m1 : band_m2;
-    size_t t, stride = 1;
+    double wsum = 0, tsum = 0;
+    size_t t;
     svam_status st;
     if (!grad)
         return svam__nomem(ctx, "layer thickness");
@@ -428,50 +475,153 @@ static svam_status layer_thickness(svam_ctx *ctx, const svam_tetmesh *tm, const 
         svam__free(ctx, grad);
         return st;
     }
-    if (o->layers == 1)
-        thin = thick = 1.0;
-    if (outline) {
-        svam_mesh_bbox(outline, obox);
-        /* Bound the cost of the winding numbers to about 2e8 triangle visits. */
-        if (tm->nt * outline->nt > 200000000u)
-            stride = (tm->nt * outline->nt) / 200000000u + 1;
-    }
     rep->t_max = 0, rep->t_min = HUGE_VAL;
-    for (t = 0; t < tm->nt; t += stride) {
-        double c[3] = {0, 0, 0}, g, vol, e1[3], e2[3], e3[3];
-        int k;
-        for (k = 0; k < 4; k++) {
-            const double *v = tm->V + 3 * tm->T[4 * t + k];
-            c[0] += 0.25 * v[0], c[1] += 0.25 * v[1], c[2] += 0.25 * v[2];
-        }
-        if (c[0] < obox[0] || c[1] < obox[1] || c[2] < obox[2] || c[0] > obox[3] ||
-            c[1] > obox[4] || c[2] > obox[5])
-            continue;
-        if (outline && winding_number(outline, c) < 0.5)
+    for (t = 0; t < tm->nt; t++) {
+        double g, uc, lo = 0, hi = 1, width, thick, vol;
+        size_t j;
+        if (!inside[t])
             continue;
         g = sqrt(grad[3 * t] * grad[3 * t] + grad[3 * t + 1] * grad[3 * t + 1] +
                  grad[3 * t + 2] * grad[3 * t + 2]);
         if (!(g > 0))
             continue;
-        for (k = 0; k < 3; k++) {
-            const double *a = tm->V + 3 * tm->T[4 * t];
-            e1[k] = tm->V[3 * tm->T[4 * t + 1] + k] - a[k];
-            e2[k] = tm->V[3 * tm->T[4 * t + 2] + k] - a[k];
-            e3[k] = tm->V[3 * tm->T[4 * t + 3] + k] - a[k];
-        }
-        vol = (e1[0] * (e2[1] * e3[2] - e2[2] * e3[1]) - e1[1] * (e2[0] * e3[2] - e2[2] * e3[0]) +
-               e1[2] * (e2[0] * e3[1] - e2[1] * e3[0])) / 6.0;
-        if (thick / g > rep->t_max)
-            rep->t_max = thick / g;
-        if (thin / g < rep->t_min)
-            rep->t_min = thin / g;
+        uc = 0.25 * (u[tm->T[4 * t]] + u[tm->T[4 * t + 1]] + u[tm->T[4 * t + 2]] +
+                     u[tm->T[4 * t + 3]]);
+        for (j = 0; j < nlevels && levels[j] <= uc; j++)
+            lo = levels[j];
+        if (j < nlevels)
+            hi = levels[j];
+        width = hi - lo;
+        thick = width / g;
+        vol = tet_volume(tm, t);
+        if (thick > rep->t_max)
+            rep->t_max = thick;
+        if (thick < rep->t_min)
+            rep->t_min = thick;
         wsum += vol;
-        tsum += vol * 0.5 * (band_m1 + band_m2) / g;
+        tsum += vol * thick;
     }
     svam__free(ctx, grad);
     if (!(rep->t_min < HUGE_VAL))
         rep->t_min = 0;
     rep->t_mean = wsum > 0 ? tsum / wsum : 0;
+    return SVAM_OK;
+}
+
+/* Interface levels that give each period of two bands (2p/N <= u < (2p+2)/N) the fill
+ * factor f BY VOLUME inside the outline: the period boundaries stay at 2p/N, the level
+ * between the two materials of period p is moved to where the material-1 part holds
+ * the fraction f of the period's volume (bisection on the exact per-tet volume
+ * formula). The field rule (2p+2f)/N of DESIGN.md §2 gives the same levels where |grad u|
+ * is constant across a period; where it is not (the layers thicken away from a
+ * component) it leaves material 1 short of f. */
+static double volume_below(const svam_tetmesh *tm, const double *u, const uint8_t *inside,
+                           const double *vol, double c, double lo, double hi)
+{
+    double sum = 0;
+    size_t t;
+    for (t = 0; t < tm->nt; t++) {
+        double f[4], mn, mx;
+        int k;
+        if (!inside[t])
+            continue;
+        for (k = 0; k < 4; k++)
+            f[k] = u[tm->T[4 * t + k]];
+        mn = f[0], mx = f[0];
+        for (k = 1; k < 4; k++)
+            mn = f[k] < mn ? f[k] : mn, mx = f[k] > mx ? f[k] : mx;
+        if (mx <= lo || mn >= hi)
+            continue;
+        sum += vol[t] * (svam_layers_fraction_below(f, c) - svam_layers_fraction_below(f, lo));
+    }
+    return sum;
+}
+
+static svam_status balanced_levels(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
+                                   const uint8_t *inside, int n, double fill, double **out,
+                                   size_t *nout)
+{
+    double *vol = (double *)svam__malloc_array(ctx, tm->nt, sizeof(double));
+    double *lev = (double *)svam__malloc_array(ctx, 2 * (size_t)n + 1, sizeof(double));
+    size_t cnt = 0, t;
+    int p;
+    svam_status st = SVAM_OK;
+    if (!vol || !lev) {
+        svam__free(ctx, vol), svam__free(ctx, lev);
+        return svam__nomem(ctx, "fill levels");
+    }
+    for (t = 0; t < tm->nt; t++)
+        vol[t] = inside[t] ? tet_volume(tm, t) : 0;
+    for (p = 0; 2 * p < n && !st; p++) {
+        double s0 = 2.0 * p / n, s1 = (2.0 * p + 2.0) / n, field = (2.0 * p + 2.0 * fill) / n;
+        if (p > 0)
+            lev[cnt++] = s0;
+        if (field >= 1.0)
+            continue;
+        if (s1 > 1.0) { /* odd N: the last half period keeps the field rule */
+            lev[cnt++] = field;
+            continue;
+        }
+        {
+            double total = volume_below(tm, u, inside, vol, s1, s0, s1), a = s0, b = s1;
+            int it;
+            if (!(total > 0)) {
+                lev[cnt++] = field;
+                continue;
+            }
+            for (it = 0; it < 40; it++) {
+                double m = 0.5 * (a + b);
+                if (volume_below(tm, u, inside, vol, m, s0, s1) < fill * total)
+                    a = m;
+                else
+                    b = m;
+            }
+            lev[cnt++] = 0.5 * (a + b);
+        }
+        st = svam__progress(ctx, "layers", 0.5 * (p + 1) * 2.0 / n);
+    }
+    svam__free(ctx, vol);
+    if (st) {
+        svam__free(ctx, lev);
+        return st;
+    }
+    *out = lev;
+    *nout = cnt;
+    return SVAM_OK;
+}
+
+/* ---- stage 5: which tets the layers are built in ---------------------------------- */
+
+/* Only the tets whose bounding boxes meet the outline's (grown by 1% of its diagonal)
+ * can end up inside it: building the solids there alone keeps the Boolean with the
+ * outline small and its snapping grid fine. */
+static svam_status tets_near_outline(svam_ctx *ctx, const svam_tetmesh *tm,
+                                     const svam_mesh *outline, uint8_t **out)
+{
+    double b[6], grow;
+    size_t t;
+    int k;
+    uint8_t *mask = (uint8_t *)svam__malloc(ctx, tm->nt);
+    if (!mask)
+        return svam__nomem(ctx, "layer domain");
+    svam_mesh_bbox(outline, b);
+    grow = 0.01 * sqrt((b[3] - b[0]) * (b[3] - b[0]) + (b[4] - b[1]) * (b[4] - b[1]) +
+                       (b[5] - b[2]) * (b[5] - b[2]));
+    for (k = 0; k < 3; k++)
+        b[k] -= grow, b[k + 3] += grow;
+    for (t = 0; t < tm->nt; t++) {
+        double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+        int j;
+        for (j = 0; j < 4; j++)
+            for (k = 0; k < 3; k++) {
+                double x = tm->V[3 * tm->T[4 * t + j] + k];
+                lo[k] = x < lo[k] ? x : lo[k];
+                hi[k] = x > hi[k] ? x : hi[k];
+            }
+        mask[t] = lo[0] <= b[3] && hi[0] >= b[0] && lo[1] <= b[4] && hi[1] >= b[1] &&
+                  lo[2] <= b[5] && hi[2] >= b[2];
+    }
+    *out = mask;
     return SVAM_OK;
 }
 
@@ -482,6 +632,10 @@ typedef struct pipeline {
     plc_build plc;
     svam_layers_result layers;
     uint8_t *fixed;
+    uint8_t *in_domain;
+    uint8_t *inside;
+    double *levels;
+    svam_mesh box_outline;
 } pipeline;
 
 static void pipeline_free(svam_ctx *ctx, pipeline *p)
@@ -490,6 +644,10 @@ static void pipeline_free(svam_ctx *ctx, pipeline *p)
     plc_free(ctx, &p->plc);
     svam_layers_result_free(ctx, &p->layers);
     svam__free(ctx, p->fixed);
+    svam__free(ctx, p->in_domain);
+    svam__free(ctx, p->inside);
+    svam__free(ctx, p->levels);
+    svam_mesh_free(ctx, &p->box_outline);
 }
 
 static size_t count_shells(svam_ctx *ctx, const svam_mesh *m)
@@ -503,14 +661,50 @@ static size_t count_shells(svam_ctx *ctx, const svam_mesh *m)
     return r.shells;
 }
 
-static svam_status clip_to_outline(svam_ctx *ctx, const svam_mesh *solid,
-                                   const svam_mesh *outline, svam_mesh *out)
+/* The snapping step of the Boolean: one for both materials, so that their shared faces
+ * snap alike (the smallest power of two giving at most 2^17 steps over all of them). */
+static double common_grid_step(const svam_mesh *m1, const svam_mesh *m2, const svam_mesh *outline)
 {
+    const svam_mesh *ms[3];
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    double ext = 0, step;
+    int i, k;
+    ms[0] = m1, ms[1] = m2, ms[2] = outline;
+    for (i = 0; i < 3; i++) {
+        double b[6];
+        if (!ms[i] || ms[i]->nt == 0)
+            continue;
+        svam_mesh_bbox(ms[i], b);
+        for (k = 0; k < 3; k++) {
+            lo[k] = b[k] < lo[k] ? b[k] : lo[k];
+            hi[k] = b[k + 3] > hi[k] ? b[k + 3] : hi[k];
+        }
+    }
+    for (k = 0; k < 3; k++)
+        if (hi[k] - lo[k] > ext)
+            ext = hi[k] - lo[k];
+    if (!(ext > 0))
+        return 0; /* let the Boolean choose */
+    step = ldexp(1.0, (int)ceil(log2(ext / 131072.0)));
+    while (ext / step > 131072.0)
+        step *= 2;
+    return step;
+}
+
+/* solid ∩ outline, rounded to float32-exact coordinates (binary STL keeps them). */
+static svam_status clip_to_outline(svam_ctx *ctx, const svam_mesh *solid,
+                                   const svam_mesh *outline, double grid_step, int float_output,
+                                   svam_mesh *out)
+{
+    svam_csg_options co;
     svam_csg_result cr;
     svam_status st;
     if (solid->nt == 0)
         return svam_mesh_copy(ctx, solid, out);
-    st = svam_csg_boolean(ctx, solid, outline, SVAM_CSG_INTERSECTION, NULL, &cr);
+    svam_csg_options_init(&co);
+    co.grid_step = grid_step;
+    co.float_output = float_output;
+    st = svam_csg_boolean(ctx, solid, outline, SVAM_CSG_INTERSECTION, &co, &cr);
     if (st)
         return st;
     *out = cr.mesh;
@@ -527,8 +721,7 @@ static svam_status components_in_outline_volume(svam_ctx *ctx, const svam_input 
     *vol = 0;
     for (c = 0; c < n; c++) {
         svam_mesh clipped = {0};
-        svam_status st = outline ? clip_to_outline(ctx, comps[c].mesh, outline, &clipped)
-                                 : svam_mesh_copy(ctx, comps[c].mesh, &clipped);
+        svam_status st = clip_to_outline(ctx, comps[c].mesh, outline, 0, 0, &clipped);
         if (st)
             return st;
         *vol += svam_mesh_volume(&clipped);
@@ -568,7 +761,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     svam_layers_options lo;
     svam_plc plc;
     svam_mesh *meshes = NULL;
-    double t0 = now_seconds(), t, side;
+    double t0 = now_seconds(), t, side, grid;
     svam_status st;
     size_t c;
     int k;
@@ -595,6 +788,8 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
         svam_mesh_bbox(outline, co.extra_bbox);
     }
     st = svam_voronoi_cells(ctx, meshes, n, &co, &p->cells);
+    if (!st) /* tiny Voronoi edges would make TetGen crawl */
+        st = svam_cells_clean(ctx, &p->cells, meshes, n, NULL, NULL);
     svam__free(ctx, meshes);
     if (st)
         return st;
@@ -662,6 +857,19 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     svam_layers_options_init(&lo);
     lo.layers = o->layers;
     lo.fill = o->fill;
+    st = tets_inside_outline(ctx, &res->tets, outline, &p->inside);
+    if (!st && o->fill_by_volume)
+        st = balanced_levels(ctx, &res->tets, res->u, p->inside, o->layers, o->fill,
+                             &p->levels, &lo.nlevels);
+    if (st)
+        return st;
+    lo.levels = p->levels;
+    if (outline) {
+        st = tets_near_outline(ctx, &res->tets, outline, &p->in_domain);
+        if (st)
+            return st;
+        lo.tet_in_domain = p->in_domain;
+    }
     st = svam_layers_build(ctx, &res->tets, res->u, &lo, &p->layers);
     if (st)
         return st;
@@ -671,13 +879,23 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
 
     /* 6. clip to the outline */
     t = now_seconds();
-    for (k = 0; k < 2; k++) {
-        if (outline)
-            st = clip_to_outline(ctx, &p->layers.material[k], outline, &res->material[k]);
-        else {
-            res->material[k] = p->layers.material[k];
-            memset(&p->layers.material[k], 0, sizeof(svam_mesh));
+    if (!outline) { /* no outline: the bounding box is the outline */
+        double size[3];
+        svam_placement pl;
+        memset(&pl, 0, sizeof pl);
+        for (k = 0; k < 3; k++) {
+            size[k] = p->cells.box[k + 3] - p->cells.box[k];
+            pl.translate[k] = 0.5 * (p->cells.box[k + 3] + p->cells.box[k]);
         }
+        st = svam_shape_box(ctx, size, &pl, &p->box_outline);
+        if (st)
+            return st;
+        outline = &p->box_outline;
+    }
+    grid = common_grid_step(&p->layers.material[0], &p->layers.material[1], outline);
+    for (k = 0; k < 2; k++) {
+        st = clip_to_outline(ctx, &p->layers.material[k], outline, grid, o->float_output,
+                             &res->material[k]);
         if (st)
             return st;
         if ((st = svam__progress(ctx, "clip", 0.5 * (k + 1))))
@@ -700,18 +918,14 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     st = components_in_outline_volume(ctx, comps, n, outline, &rep->volume_components);
     if (st)
         return st;
-    if (outline)
-        rep->volume_outline = svam_mesh_volume(outline);
-    else {
-        const double *b = p->cells.box;
-        rep->volume_outline = (b[3] - b[0]) * (b[4] - b[1]) * (b[5] - b[2]);
-    }
+    rep->volume_outline = svam_mesh_volume(outline);
     rep->volume_error = fabs(rep->volume[0] + rep->volume[1] + rep->volume_components -
                              rep->volume_outline) / rep->volume_outline;
     rep->fill_measured = rep->volume[0] + rep->volume[1] > 0
                              ? rep->volume[0] / (rep->volume[0] + rep->volume[1])
                              : 0;
-    st = layer_thickness(ctx, &res->tets, res->u, outline, o, rep);
+    st = layer_thickness(ctx, &res->tets, res->u, p->inside, p->layers.levels,
+                         p->layers.nlevels, rep);
     if (st)
         return st;
     svam__report_physics(rep, o);

@@ -112,7 +112,8 @@ svam_status svam_report_json(svam_ctx *ctx, const svam_report *r, const svam_opt
     jb_number(&jb, "quality", o->quality, 0);
     jb_number(&jb, "solver_tol", o->solver_tol, 0);
     jb_number(&jb, "min_wall", o->min_wall, 0);
-    jb_number(&jb, "design_frequency", o->design_frequency, 1);
+    jb_number(&jb, "design_frequency", o->design_frequency, 0);
+    jb_printf(&jb, "    \"fill_by_volume\": %s\n", o->fill_by_volume ? "true" : "false");
     jb_printf(&jb, "  },\n  \"stages\": {\n");
     jb_printf(&jb, "    \"validate\": {\"seconds\": %.4f, \"components\": %lu},\n", r->t_validate,
               (unsigned long)r->components);
@@ -204,6 +205,8 @@ svam_status svam_options_set(svam_options *o, const char *name, double v)
         o->max_tets = isfinite(v) && v >= 0 && v < 1e15 ? (size_t)v : 0;
     else if (!strcmp(name, "check_outputs"))
         o->check_outputs = v != 0;
+    else if (!strcmp(name, "fill_by_volume"))
+        o->fill_by_volume = v != 0;
     else
         return SVAM_E_INVALID_ARG;
     return SVAM_OK;

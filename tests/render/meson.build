@@ -1,0 +1,17 @@
+test_render = executable('test_render', files('test_render.c'),
+  include_directories: [inc, include_directories('..')],
+  link_with: harness,
+  dependencies: [render_dep, io_dep, core_dep, m_dep])
+module_tests += {'render': [test_render, [
+  'section_of_cube_is_one_ccw_unit_square_on_every_axis',
+  'section_through_cube_faces_is_the_limit_from_below',
+  'section_through_an_edge_or_a_vertex_is_consistent',
+  'section_of_sphere_equator_is_the_exact_ring_polygon',
+  'section_of_torus_has_outer_ccw_and_hole_cw_loops',
+  'section_refuses_open_soups_and_bad_arguments',
+  'section_every_allocation_failure_is_clean',
+  'png_pixel_counts_match_section_areas',
+  'png_even_odd_and_nonzero_fill_agree_on_simple_sections',
+  'svg_has_one_path_per_nonempty_layer_and_is_deterministic',
+  'threemf_two_parts_pass_unzip_and_slice_with_both_extruders',
+]]}

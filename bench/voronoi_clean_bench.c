@@ -1,7 +1,8 @@
 /* bench/voronoi_clean_bench.c — the demo circuit's Voronoi interface complex before and
  * after svam_cells_clean: edge statistics, cleaning time, and TetGen's CPU time on the
  * pipeline's PLC (complex + components, quality 1.6, max volume (side/12)^3/8.485).
- * Based on: src/svam/pipeline.c build_plc. (voronoi_clean_bench [--no-tetgen] [--no-before]) */
+ * Based on: src/svam/pipeline.c build_plc. (voronoi_clean_bench [--no-tetgen] [--no-before] [--components-only]
+ * [--min-edge F: delta = F h]) */
 #define _XOPEN_SOURCE 700
 #include "svam/svam.h"
 #include "svam/voronoi.h"
@@ -81,6 +82,81 @@ static void angle_stats(const svam_cells *cl, const char *what)
            (unsigned long)cnt[0], (unsigned long)cnt[1], (unsigned long)cnt[2], (unsigned long)cnt[3]);
 }
 
+typedef struct ekey {
+    uint64_t key;
+    uint32_t apex;
+} ekey;
+
+static int cmp_ekey(const void *x, const void *y)
+{
+    const ekey *a = (const ekey *)x, *b = (const ekey *)y;
+    return a->key < b->key ? -1 : a->key > b->key ? 1 : (a->apex < b->apex ? -1 : a->apex > b->apex);
+}
+
+/* Smallest angle between two facets of the complex around each edge (the dihedral
+ * wedges TetGen must resolve): how many edges are below 5, 10, 20, 30 degrees. */
+static void wedge_stats(const svam_cells *cl, const char *what)
+{
+    size_t n = 3 * cl->nt, i, j, cnt[4] = {0, 0, 0, 0}, cntb[4] = {0, 0, 0, 0};
+    static const double lim[4] = {5, 10, 20, 30};
+    ekey *e = (ekey *)malloc(n * sizeof *e);
+    size_t t;
+    int k;
+    for (t = 0; t < cl->nt; t++)
+        for (k = 0; k < 3; k++) {
+            uint32_t u = cl->T[3 * t + k], v = cl->T[3 * t + (k + 1) % 3];
+            e[3 * t + k].key = u < v ? ((uint64_t)u << 32 | v) : ((uint64_t)v << 32 | u);
+            e[3 * t + k].apex = cl->T[3 * t + (k + 2) % 3];
+        }
+    qsort(e, n, sizeof *e, cmp_ekey);
+    for (i = 0; i < n; i = j) {
+        double mn = 180, w[16][3];
+        uint32_t u, v;
+        size_t m, a, b;
+        int onbox;
+        const double *pu, *pv;
+        double d[3], dl;
+        for (j = i; j < n && e[j].key == e[i].key; j++)
+            ;
+        u = (uint32_t)(e[i].key >> 32), v = (uint32_t)e[i].key;
+        pu = cl->V + 3 * (size_t)u, pv = cl->V + 3 * (size_t)v;
+        d[0] = pv[0] - pu[0], d[1] = pv[1] - pu[1], d[2] = pv[2] - pu[2];
+        dl = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        for (k = 0; k < 3; k++)
+            d[k] /= dl;
+        for (m = 0; m < j - i && m < 16; m++) {
+            const double *pa = cl->V + 3 * (size_t)e[i + m].apex;
+            double x[3], pr, l;
+            for (k = 0; k < 3; k++)
+                x[k] = pa[k] - pu[k];
+            pr = x[0] * d[0] + x[1] * d[1] + x[2] * d[2];
+            for (k = 0; k < 3; k++)
+                x[k] -= pr * d[k];
+            l = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+            for (k = 0; k < 3; k++)
+                w[m][k] = x[k] / l;
+        }
+        for (a = 0; a < m; a++)
+            for (b = a + 1; b < m; b++) {
+                double c = w[a][0] * w[b][0] + w[a][1] * w[b][1] + w[a][2] * w[b][2];
+                double ang = acos(c > 1 ? 1 : c < -1 ? -1 : c) * 180 / 3.14159265358979;
+                mn = ang < mn ? ang : mn;
+            }
+        onbox = 0;
+        for (k = 0; k < 6; k++)
+            onbox |= pu[k % 3] == cl->box[k] && pv[k % 3] == cl->box[k];
+        for (k = 0; k < 4; k++) {
+            cnt[k] += mn < lim[k];
+            cntb[k] += mn < lim[k] && onbox;
+        }
+    }
+    printf("{\"bench\": \"clean_wedges_%s\", \"below_5deg\": %lu, \"below_10deg\": %lu, "
+           "\"below_20deg\": %lu, \"below_30deg\": %lu, \"on_box_below_10\": %lu, \"on_box_below_30\": %lu}\n", what,
+           (unsigned long)cnt[0], (unsigned long)cnt[1], (unsigned long)cnt[2], (unsigned long)cnt[3],
+           (unsigned long)cntb[1], (unsigned long)cntb[3]);
+    free(e);
+}
+
 static int mesh_plc(svam_ctx *ctx, const svam_cells *cells, const svam_mesh *comps, size_t n,
                     double quality, const char *what)
 {
@@ -146,11 +222,15 @@ int main(int argc, char **argv)
     svam_cells_options co;
     svam_cells_clean_report rep;
     int do_tet = 1, do_before = 1, comps_only = 0, i;
+    double min_edge_h = 0;
+    svam_cells_clean_options clo;
     double t0;
     svam_status st;
     for (i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--no-tetgen"))
             do_tet = 0;
+        if (!strcmp(argv[i], "--min-edge") && i + 1 < argc)
+            min_edge_h = atof(argv[++i]);
         if (!strcmp(argv[i], "--components-only"))
             comps_only = 1;
         if (!strcmp(argv[i], "--no-before"))
@@ -193,8 +273,11 @@ int main(int argc, char **argv)
         mesh_plc(&ctx, &cells, comps, n, 1.6, "before");
     }
     angle_stats(&cells, "before");
+    wedge_stats(&cells, "before");
     t0 = cpu_seconds();
-    st = svam_cells_clean(&ctx, &cells, comps, n, NULL, &rep);
+    svam_cells_clean_options_init(&clo);
+    clo.min_edge = min_edge_h * cells.spacing;
+    st = svam_cells_clean(&ctx, &cells, comps, n, &clo, &rep);
     if (st) {
         fprintf(stderr, "%s\n", ctx.message);
         return 1;
@@ -209,6 +292,7 @@ int main(int argc, char **argv)
            (unsigned long)rep.removed_vertices, rep.min_edge_before, rep.min_edge_after,
            (unsigned long)rep.short_edges_left, (unsigned long)rep.flipped_edges, cells.spacing, (unsigned long)cells.nv);
     angle_stats(&cells, "after");
+    wedge_stats(&cells, "after");
     fflush(stdout);
     if (do_tet && svam_tet_available()) {
         mesh_plc(&ctx, &cells, comps, n, 0, "after");

@@ -197,6 +197,11 @@ typedef struct svam_cells_clean_options {
     double min_edge;            /* delta: collapse edges shorter than this;
                                    0 = 0.2 * cells->spacing */
     double max_normal_turn_deg; /* largest normal change of a moved triangle; 0 = 30 */
+    double decimate_turn_deg;   /* decimation: edges of ANY length are collapsed too when
+                                   every moved triangle turns by less than this (flat
+                                   parts of the walls, far from the components: their long
+                                   thin facets are what makes TetGen's quality refinement
+                                   slow); 0 = 10; < 0: no decimation */
 } svam_cells_clean_options;
 
 void svam_cells_clean_options_init(svam_cells_clean_options *o);

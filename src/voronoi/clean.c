@@ -16,6 +16,9 @@
 
 #define MAX_PASSES 4
 #define NEEDLE_DEG 15.0
+/* decimation keeps edges shorter than this fraction of their distance to the components */
+#define DECIMATE_RATIO 0.5
+#define CLEAR_RATIO 0.7
 
 typedef struct heap_item {
     double len;
@@ -35,6 +38,14 @@ typedef struct cl_state {
     uint32_t *stamp;        /* #nt scratch marks */
     uint32_t cur_stamp;
     double delta, cos_turn;
+    double cand_len;        /* edges shorter than this are candidates in this pass */
+    double cos_cur;         /* normal-turn bound of this pass */
+    double cos_flat;        /* the bound of the decimation pass */
+    int decimating;
+    double *sdist;          /* #nv distance to the nearest component sample, or -1 */
+    svam__bvh sbvh;         /* over the component samples (cells->sites, label >= 0) */
+    const double *sites;
+    uint32_t *site_idx;
     /* components */
     const svam_mesh *comp;
     uint32_t *cc, *ct;      /* component BVH box index -> component, triangle */
@@ -290,7 +301,7 @@ static int geometry_ok(const cl_state *s, uint32_t a, uint32_t b)
         d = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
         l0 = sqrt(n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]);
         l1 = sqrt(n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2]);
-        if (!(d >= s->cos_turn * l0 * l1))
+        if (!(d >= s->cos_cur * l0 * l1))
             return 0;
         for (j = 0; j < s->sb.len; j++) {
             uint32_t u = SVAM__VEC_AT(&s->sb, uint32_t, j);
@@ -531,11 +542,137 @@ static svam_status apply(cl_state *s, uint32_t a, uint32_t b)
         const uint32_t *tv = s->T + 3 * (size_t)SVAM__VEC_AT(&s->sb, uint32_t, i);
         int k;
         for (k = 0; k < 3; k++)
-            if (tv[k] != b && dist(VX(s, b), VX(s, tv[k])) < s->delta &&
+            if (tv[k] != b && dist(VX(s, b), VX(s, tv[k])) < s->cand_len &&
                 (st = heap_push(s, b, tv[k])))
                 return st;
     }
     return SVAM_OK;
+}
+
+typedef struct near_q {
+    const cl_state *s;
+    const double *p;
+    double best;
+} near_q;
+
+static svam_status near_hit(void *user, uint32_t i)
+{
+    near_q *q = (near_q *)user;
+    double d = dist(q->p, q->s->sites + 3 * (size_t)q->s->site_idx[i]);
+    q->best = d < q->best ? d : q->best;
+    return SVAM_OK;
+}
+
+/* Distance from vertex v to the nearest component sample (cached): boxes of growing
+ * half-width r until a sample within distance r is found. */
+static double sample_dist(cl_state *s, uint32_t v)
+{
+    double r = s->delta > 0 ? s->delta : 1;
+    near_q q;
+    int it;
+    if (s->sdist[v] >= 0)
+        return s->sdist[v];
+    q.s = s, q.p = VX(s, v), q.best = HUGE_VAL;
+    for (it = 0; it < 60; it++, r *= 2) {
+        double box[6];
+        int k;
+        for (k = 0; k < 3; k++)
+            box[k] = q.p[k] - r, box[k + 3] = q.p[k] + r;
+        if (query(&s->sbvh, box, near_hit, &q) != SVAM_OK)
+            break;
+        if (q.best <= r)
+            break;
+    }
+    s->sdist[v] = q.best;
+    return q.best;
+}
+
+/* Distance from p to triangle abc (floating point; Ericson's region test). */
+static double pt_tri_dist(const double *p, const double *a, const double *b, const double *c)
+{
+    double ab[3], ac[3], ap[3], bp[3], cp[3], d1, d2, d3, d4, d5, d6, va, vb, vc, den, v, w,
+        q[3];
+    int k;
+    for (k = 0; k < 3; k++)
+        ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], ap[k] = p[k] - a[k], bp[k] = p[k] - b[k],
+        cp[k] = p[k] - c[k];
+#define DOT(x, y) ((x)[0] * (y)[0] + (x)[1] * (y)[1] + (x)[2] * (y)[2])
+    d1 = DOT(ab, ap), d2 = DOT(ac, ap), d3 = DOT(ab, bp), d4 = DOT(ac, bp), d5 = DOT(ab, cp),
+    d6 = DOT(ac, cp);
+#undef DOT
+    if (d1 <= 0 && d2 <= 0)
+        return dist(p, a);
+    if (d3 >= 0 && d4 <= d3)
+        return dist(p, b);
+    if (d6 >= 0 && d5 <= d6)
+        return dist(p, c);
+    vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        v = d1 / (d1 - d3);
+        for (k = 0; k < 3; k++)
+            q[k] = a[k] + v * ab[k];
+        return dist(p, q);
+    }
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        w = d2 / (d2 - d6);
+        for (k = 0; k < 3; k++)
+            q[k] = a[k] + w * ac[k];
+        return dist(p, q);
+    }
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+        w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        for (k = 0; k < 3; k++)
+            q[k] = b[k] + w * (c[k] - b[k]);
+        return dist(p, q);
+    }
+    den = 1.0 / (va + vb + vc), v = vb * den, w = vc * den;
+    for (k = 0; k < 3; k++)
+        q[k] = a[k] + ab[k] * v + ac[k] * w;
+    return dist(p, q);
+}
+
+typedef struct clear_q {
+    const cl_state *s;
+    const double *t[3];
+    double need;
+    int close;
+} clear_q;
+
+static svam_status clear_hit(void *user, uint32_t i)
+{
+    clear_q *q = (clear_q *)user;
+    if (pt_tri_dist(q->s->sites + 3 * (size_t)q->s->site_idx[i], q->t[0], q->t[1], q->t[2]) <
+        q->need) {
+        q->close = 1;
+        return SVAM_E_GEOMETRY;
+    }
+    return SVAM_OK;
+}
+
+/* Decimation keeps the walls away from the components: every moved triangle stays at
+ * least CLEAR_RATIO times its vertices' sample distance from every sample. */
+static int clearance_ok(cl_state *s, uint32_t a, uint32_t b)
+{
+    size_t i;
+    for (i = 0; i < s->chg.len; i++) {
+        uint32_t nt[3];
+        clear_q q;
+        double box[6], m = HUGE_VAL;
+        int k;
+        new_tri(s, SVAM__VEC_AT(&s->chg, uint32_t, i), a, b, nt);
+        for (k = 0; k < 3; k++) {
+            double d = sample_dist(s, nt[k]);
+            m = d < m ? d : m;
+            q.t[k] = VX(s, nt[k]);
+        }
+        q.s = s, q.need = CLEAR_RATIO * m, q.close = 0;
+        box_of(s, nt, 3, box);
+        for (k = 0; k < 3; k++)
+            box[k] -= q.need, box[k + 3] += q.need;
+        if (query(&s->sbvh, box, clear_hit, &q) != SVAM_OK || q.close)
+            return 0;
+    }
+    return 1;
 }
 
 /* Try the collapse a -> b; *done = 1 if it was made. */
@@ -549,6 +686,11 @@ static svam_status try_collapse(cl_state *s, uint32_t a, uint32_t b, int *done)
     *done = 0;
     if ((s->mask[a] & ~s->mask[b]) != 0)
         return SVAM_OK;
+    if (s->decimating && s->sbvh.n) {
+        double l = dist(VX(s, a), VX(s, b)), da = sample_dist(s, a), db = sample_dist(s, b);
+        if (l >= s->delta && !(l <= DECIMATE_RATIO * (da < db ? da : db)))
+            return SVAM_OK;
+    }
     if ((st = star(s, a, &s->sa)) || (st = star(s, b, &s->sb)))
         return st;
     if ((st = classify(s, a, &s->sa, &corner, &nfe)))
@@ -583,6 +725,8 @@ static svam_status try_collapse(cl_state *s, uint32_t a, uint32_t b, int *done)
         if (!link_ok(s, a, b, cells[k]))
             return SVAM_OK;
     if (!geometry_ok(s, a, b))
+        return SVAM_OK;
+    if (s->decimating && s->sbvh.n && !clearance_ok(s, a, b))
         return SVAM_OK;
     if ((st = safety(s, a, b, &ok)) || !ok)
         return st;
@@ -768,6 +912,33 @@ static svam_status build_components(cl_state *s, const svam_mesh *comp, size_t n
     return st;
 }
 
+static svam_status build_sites(cl_state *s, const svam_cells *cells)
+{
+    size_t i, n = 0;
+    double *boxes;
+    svam_status st;
+    s->sites = cells->sites;
+    s->sdist = (double *)svam__malloc_array(s->ctx, s->nv ? s->nv : 1, sizeof(double));
+    s->site_idx = (uint32_t *)svam__malloc_array(s->ctx, cells->nsites + 1, sizeof(uint32_t));
+    boxes = (double *)svam__malloc_array(s->ctx, cells->nsites + 1, 6 * sizeof(double));
+    if (!s->sdist || !s->site_idx || !boxes) {
+        svam__free(s->ctx, boxes);
+        return svam__nomem(s->ctx, "clean sample boxes");
+    }
+    for (i = 0; i < s->nv; i++)
+        s->sdist[i] = -1;
+    for (i = 0; i < cells->nsites; i++)
+        if (cells->site_label && cells->site_label[i] >= 0) {
+            int k;
+            for (k = 0; k < 3; k++)
+                boxes[6 * n + k] = boxes[6 * n + k + 3] = cells->sites[3 * i + k];
+            s->site_idx[n++] = (uint32_t)i;
+        }
+    st = svam__bvh_build(s->ctx, boxes, n, &s->sbvh);
+    svam__free(s->ctx, boxes);
+    return st;
+}
+
 static svam_status build_complex(cl_state *s)
 {
     size_t t, nd;
@@ -855,9 +1026,9 @@ static svam_status push_short_edges(cl_state *s)
             continue;
         for (k = 0; k < 3; k++) {
             uint32_t u = s->T[3 * t + k], v = s->T[3 * t + (k + 1) % 3];
-            if (u < v && dist(VX(s, u), VX(s, v)) < s->delta && (st = heap_push(s, u, v)))
+            if (u < v && dist(VX(s, u), VX(s, v)) < s->cand_len && (st = heap_push(s, u, v)))
                 return st;
-            if (u > v && dist(VX(s, u), VX(s, v)) < s->delta && (st = heap_push(s, v, u)))
+            if (u > v && dist(VX(s, u), VX(s, v)) < s->cand_len && (st = heap_push(s, v, u)))
                 return st;
         }
     }
@@ -879,21 +1050,26 @@ static svam_status push_needle_edges(cl_state *s)
         int k, kb = 0;
         if (!s->alive[t] || !(max_cos(VX(s, tv[0]), VX(s, tv[1]), VX(s, tv[2])) > lim))
             continue;
-        for (k = 0; k < 3; k++) {
-            double l = dist(VX(s, tv[k]), VX(s, tv[(k + 1) % 3]));
-            if (l < best)
-                best = l, kb = k;
-        }
-        if (best < s->needle_len && (st = heap_push(s, tv[kb], tv[(kb + 1) % 3])))
-            return st;
+        (void)best, (void)kb;
+        for (k = 0; k < 3; k++)
+            if (dist(VX(s, tv[k]), VX(s, tv[(k + 1) % 3])) < s->needle_len &&
+                (st = heap_push(s, tv[k], tv[(k + 1) % 3])))
+                return st;
     }
     return SVAM_OK;
 }
 
-static svam_status run_passes(cl_state *s, int needles)
+/* mode 0: edges shorter than delta; 1: needle edges; 2: decimation of flat regions
+ * (every edge, tight normal bound) */
+static svam_status run_passes(cl_state *s, int mode)
 {
-    int pass;
+    int pass, needles = mode == 1;
     svam_status st;
+    s->cand_len = mode == 2 ? HUGE_VAL : s->delta;
+    s->cos_cur = mode == 2 ? s->cos_flat : s->cos_turn;
+    s->decimating = mode == 2;
+    if (mode == 2 && !(s->cos_flat <= 1))
+        return SVAM_OK;
     for (pass = 0; pass < MAX_PASSES; pass++) {
         size_t before = s->collapsed;
         s->heap.len = 0;
@@ -929,7 +1105,8 @@ static void state_free(cl_state *s)
     svam__free(ctx, s->vlen), svam__free(ctx, s->vcap), svam__free(ctx, s->stamp);
     svam__free(ctx, s->cc), svam__free(ctx, s->ct), svam__free(ctx, s->tpos);
     svam__free(ctx, s->tleaf), svam__free(ctx, s->parent);
-    svam__bvh_free(ctx, &s->cbvh), svam__bvh_free(ctx, &s->tbvh);
+    svam__bvh_free(ctx, &s->cbvh), svam__bvh_free(ctx, &s->tbvh), svam__bvh_free(ctx, &s->sbvh);
+    svam__free(ctx, s->sdist), svam__free(ctx, s->site_idx);
     svam__vec_free(ctx, &s->pool), svam__vec_free(ctx, &s->heap);
     svam__vec_free(ctx, &s->sa), svam__vec_free(ctx, &s->sb);
     svam__vec_free(ctx, &s->chg), svam__vec_free(ctx, &s->nbr);
@@ -1099,7 +1276,8 @@ static svam_status check_args(svam_ctx *ctx, const svam_cells *cells,
         return svam__fail(ctx, SVAM_E_INVALID_ARG,
                           "clean: %lu components given for %lu cells", (unsigned long)ncomp,
                           (unsigned long)cells->ncomp);
-    if (!(o->min_edge >= 0) || !(o->max_normal_turn_deg >= 0 && o->max_normal_turn_deg < 180))
+    if (!(o->min_edge >= 0) || !(o->max_normal_turn_deg >= 0 && o->max_normal_turn_deg < 180) ||
+        !(o->decimate_turn_deg < 180))
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "clean: bad min_edge or max_normal_turn_deg");
     if (cells->nv > UINT32_MAX || cells->nt > UINT32_MAX / 4)
         return svam__fail(ctx, SVAM_E_LIMIT, "clean: complex too large");
@@ -1133,6 +1311,8 @@ svam_status svam_cells_clean(svam_ctx *ctx, svam_cells *cells, const svam_mesh *
     s.delta = o.min_edge > 0 ? o.min_edge : 0.2 * cells->spacing;
     s.cos_turn = cos((o.max_normal_turn_deg > 0 ? o.max_normal_turn_deg : 30.0) * 3.14159265358979323846 / 180.0);
     s.cos_flip = s.cos_turn;
+    s.cos_flat = o.decimate_turn_deg < 0 ? 2.0 /* off */
+                 : cos((o.decimate_turn_deg > 0 ? o.decimate_turn_deg : 10.0) * 3.14159265358979323846 / 180.0);
     s.needle_len = cells->spacing > s.delta ? cells->spacing : s.delta;
     svam__vec_init(&s.pool, sizeof(uint32_t)), svam__vec_init(&s.heap, sizeof(heap_item));
     svam__vec_init(&s.sa, sizeof(uint32_t)), svam__vec_init(&s.sb, sizeof(uint32_t));
@@ -1148,12 +1328,18 @@ svam_status svam_cells_clean(svam_ctx *ctx, svam_cells *cells, const svam_mesh *
         set_masks(&s, cells->box), st = build_components(&s, components, ncomp);
     if (!st)
         st = build_complex(&s);
+    if (!st && cells->sites && cells->nsites)
+        st = build_sites(&s, cells);
     if (!st)
         st = run_passes(&s, 0);
     if (!st)
         st = flip_passes(&s);
     if (!st)
         st = run_passes(&s, 1);
+    if (!st)
+        st = flip_passes(&s);
+    if (!st)
+        st = run_passes(&s, 2);
     if (!st)
         st = flip_passes(&s);
     if (!st)

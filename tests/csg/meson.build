@@ -18,6 +18,7 @@ module_tests += {'csg': [test_csg, [
   'csg_touching_shells_inside_one_input_merge',
   'csg_layered_materials_clipped_by_a_box_partition_its_volume',
   'csg_invariant_under_exact_rotations_and_grid_translations',
+  'csg_float_output_coordinates_are_float32_exact',
   'csg_every_allocation_failure_is_clean',
   'csg_refuses_open_and_misoriented_inputs',
 ]]}

@@ -579,6 +579,43 @@ TEST(csg_layered_materials_clipped_by_a_box_partition_its_volume)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* With float_output every result coordinate survives a round trip through float32 (binary
+ * STL) and the result is still a valid solid with the right volume. */
+TEST(csg_float_output_coordinates_are_float32_exact)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    unsigned long long rng = 99;
+    int i;
+    test_ctx_init(&ctx, &ta);
+    for (i = 0; i < 6; i++) {
+        svam_mesh a, b;
+        svam_csg_options opt;
+        svam_csg_result r, r2;
+        size_t k;
+        int exact = 1;
+        memset(&a, 0, sizeof a);
+        memset(&b, 0, sizeof b);
+        CHECK_STATUS(random_solid(&ctx, &rng, 2, &a), SVAM_OK);
+        CHECK_STATUS(random_solid(&ctx, &rng, i % 3, &b), SVAM_OK);
+        svam_csg_options_init(&opt);
+        opt.float_output = 1;
+        CHECK_STATUS(svam_csg_boolean(&ctx, &a, &b, (svam_csg_op)(i % 3), &opt, &r), SVAM_OK);
+        for (k = 0; k < 3 * r.mesh.nv; k++)
+            if ((double)(float)r.mesh.V[k] != r.mesh.V[k])
+                exact = 0;
+        CHECK(exact);
+        CHECK(result_is_valid(&ctx, &r));
+        CHECK_STATUS(svam_csg_boolean(&ctx, &a, &b, (svam_csg_op)(i % 3), NULL, &r2), SVAM_OK);
+        CHECK_NEAR(svam_mesh_volume(&r.mesh), svam_mesh_volume(&r2.mesh), 1e-5);
+        svam_csg_result_free(&ctx, &r);
+        svam_csg_result_free(&ctx, &r2);
+        svam_mesh_free(&ctx, &a);
+        svam_mesh_free(&ctx, &b);
+    }
+    CHECK_NO_LEAKS(&ta);
+}
+
 static const test_case cases[] = {
     T(csg_two_offset_cubes_volume_identities),
     T(csg_random_cube_pairs_satisfy_volume_identities),
@@ -595,6 +632,7 @@ static const test_case cases[] = {
     T(csg_touching_shells_inside_one_input_merge),
     T(csg_layered_materials_clipped_by_a_box_partition_its_volume),
     T(csg_invariant_under_exact_rotations_and_grid_translations),
+    T(csg_float_output_coordinates_are_float32_exact),
     T(csg_every_allocation_failure_is_clean),
     T(csg_refuses_open_and_misoriented_inputs),
 };

@@ -41,7 +41,9 @@ int svam__cli_read_welded(svam_ctx *ctx, const char *path, svam_mesh *out)
 {
     svam_mesh soup;
     svam_repair_options ro;
-    svam_status st = svam_io_read_mesh(ctx, path, NULL, &soup);
+    svam_status st;
+    memset(out, 0, sizeof *out);
+    st = svam_io_read_mesh(ctx, path, NULL, &soup);
     if (st)
         return st;
     svam_repair_options_init(&ro);

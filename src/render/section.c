@@ -232,7 +232,8 @@ static svam_status assemble(svam_ctx *ctx, const svam_mesh *m, int axis, double 
     svam__vec_init(&w.starts, sizeof(size_t));
     if (!used)
         return svam__nomem(ctx, "section flags");
-    qsort(s, n, sizeof *s, seg_cmp);
+    if (n > 1)
+        qsort(s, n, sizeof *s, seg_cmp);
     for (i = 0; i < n && !st; i++)
         if (!used[i])
             st = walk_loop(ctx, m, axis, value, s, used, n, i, &w);

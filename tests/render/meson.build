@@ -15,3 +15,9 @@ module_tests += {'render': [test_render, [
   'svg_has_one_path_per_nonempty_layer_and_is_deterministic',
   'threemf_two_parts_pass_unzip_and_slice_with_both_extruders',
 ]]}
+# The commands built on this module (svam slice, svam export), on a hand-made OUTDIR.
+foreach c : ['slice_cli_writes_one_picture_per_plane', 'slice_cli_bad_usage_is_exit_2',
+             'export_cli_writes_one_object_on_two_extruders']
+  test(c, find_program('bash'), args: [files('test_cli_render.sh'), svam_exe, c],
+    env: test_env, suite: 'render', timeout: 600)
+endforeach

@@ -58,7 +58,7 @@ bench_predicates = executable('predicates_bench', files('predicates_bench.c'),
 bench_programs += {'predicates_bench': bench_predicates}
 
 # voronoi clean: the demo circuit's interface complex before/after svam_cells_clean, and
-# TetGen's CPU time on the pipeline PLC (voronoi_clean_bench [--no-tetgen] [--no-before])
+# TetGen's CPU time on the pipeline PLC (voronoi_clean_bench [--no-tetgen] [--no-before] [--no-decimate] [--min-edge F])
 bench_voronoi_clean = executable('voronoi_clean_bench', files('voronoi_clean_bench.c'),
   include_directories: inc,
   dependencies: [svam_dep],

@@ -2,7 +2,7 @@
  * after svam_cells_clean: edge statistics, cleaning time, and TetGen's CPU time on the
  * pipeline's PLC (complex + components, quality 1.6, max volume (side/12)^3/8.485).
  * Based on: src/svam/pipeline.c build_plc. (voronoi_clean_bench [--no-tetgen] [--no-before] [--components-only]
- * [--min-edge F: delta = F h]) */
+ * [--min-edge F: delta = F h] [--no-decimate]) */
 #define _XOPEN_SOURCE 700
 #include "svam/svam.h"
 #include "svam/voronoi.h"
@@ -221,7 +221,7 @@ int main(int argc, char **argv)
     svam_cells cells;
     svam_cells_options co;
     svam_cells_clean_report rep;
-    int do_tet = 1, do_before = 1, comps_only = 0, i;
+    int do_tet = 1, do_before = 1, comps_only = 0, no_decimate = 0, i;
     double min_edge_h = 0;
     svam_cells_clean_options clo;
     double t0;
@@ -231,6 +231,8 @@ int main(int argc, char **argv)
             do_tet = 0;
         if (!strcmp(argv[i], "--min-edge") && i + 1 < argc)
             min_edge_h = atof(argv[++i]);
+        if (!strcmp(argv[i], "--no-decimate"))
+            no_decimate = 1;
         if (!strcmp(argv[i], "--components-only"))
             comps_only = 1;
         if (!strcmp(argv[i], "--no-before"))
@@ -277,6 +279,8 @@ int main(int argc, char **argv)
     t0 = cpu_seconds();
     svam_cells_clean_options_init(&clo);
     clo.min_edge = min_edge_h * cells.spacing;
+    if (no_decimate)
+        clo.decimate_turn_deg = -1;
     st = svam_cells_clean(&ctx, &cells, comps, n, &clo, &rep);
     if (st) {
         fprintf(stderr, "%s\n", ctx.message);

@@ -173,20 +173,34 @@ void svam_cells_free(svam_ctx *ctx, svam_cells *c);
 
 /* ---- Cleaning the interface complex ------------------------------------------------
  * (src/voronoi/clean.c) The raw Voronoi complex of dense surface samples has clusters of
- * Voronoi vertices a few 1e-6 h apart (near-cospherical sites): tiny edges and slivers
- * that make TetGen slow. svam_cells_clean removes them by half-edge collapses a -> b (a
- * moves onto the existing vertex b; no new coordinates), shortest edge first (ties by
- * vertex ids), each made only if:
+ * Voronoi vertices a few 1e-6 h apart (near-cospherical sites), tiny edges, and long
+ * needle facets far from the components: TetGen's quality refinement on it takes
+ * minutes. svam_cells_clean simplifies it with two local operations that never create
+ * coordinates:
+ *  - half-edge collapse a -> b (a moves onto the existing vertex b), shortest edge
+ *    first (ties by vertex ids), in passes: (1) edges shorter than min_edge, normal
+ *    turn <= max_normal_turn_deg; (2) the edges (shorter than h) of needles (smallest
+ *    angle < 15 degrees), same bound; (3) decimation of flat regions: edges of any
+ *    length shorter than half their distance to the nearest component sample, normal
+ *    turn < decimate_turn_deg, moved triangles keeping at least 0.7 times their
+ *    vertices' sample distance from every sample; then (1) again;
+ *  - edge flips (between the passes) of an edge of exactly two triangles of the same
+ *    two cells, off box edges, when the smallest angle grows, the surface turns by at
+ *    most max_normal_turn_deg and the new edge does not exist yet.
+ * Every collapse is made only if:
  *  - features are kept: b lies on every box plane a lies on; a vertex on a feature line
  *    (an edge of >= 3 triangles, or on a box edge) moves only along it; a feature corner
  *    (>= 3 or 1 feature edges, >= 4 cells around it, a box corner) never moves;
  *  - every cell surface (the outside, label -1, counts as a cell) satisfies the link
  *    condition of the edge ab, and contains ab if it contains both a and b;
- *  - every moved triangle stays non-degenerate (exact), turns its normal by at most
- *    max_normal_turn_deg and duplicates no triangle;
- *  - no moved triangle meets a component triangle, no component vertex lies in the
- *    tetrahedron swept by a moved triangle, and no moved triangle intersects another
- *    complex triangle improperly (exact tests).
+ *  - every moved triangle stays non-degenerate (exact), turns its normal within the
+ *    pass's bound and duplicates no triangle;
+ *  - no moved triangle (nor a face of the tetrahedron it sweeps) meets a component
+ *    triangle, no component vertex and no other complex vertex lies in the swept
+ *    tetrahedron, and no moved triangle intersects another complex triangle
+ *    improperly (exact tests). Flips are checked the same way.
+ * So each cell stays a closed, outward, embedded 2-manifold containing its component,
+ * and the cells still partition the box (sum of cell_volume = box volume).
  * Afterwards unreferenced vertices are dropped (V renumbered in increasing old order,
  * triangles keep their order and labels) and cell_first / cell_tris / cell_flip /
  * cell_volume are rebuilt. sites, site_label, box, spacing are unchanged.

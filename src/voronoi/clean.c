@@ -649,27 +649,34 @@ static svam_status clear_hit(void *user, uint32_t i)
     return SVAM_OK;
 }
 
-/* Decimation keeps the walls away from the components: every moved triangle stays at
- * least CLEAR_RATIO times its vertices' sample distance from every sample. */
+/* The walls keep away from the components: triangle nt stays at least CLEAR_RATIO times
+ * its vertices' sample distance from every sample. */
+static int tri_clear(cl_state *s, const uint32_t *nt)
+{
+    clear_q q;
+    double box[6], m = HUGE_VAL;
+    int k;
+    if (!s->sbvh.n)
+        return 1;
+    for (k = 0; k < 3; k++) {
+        double d = sample_dist(s, nt[k]);
+        m = d < m ? d : m;
+        q.t[k] = VX(s, nt[k]);
+    }
+    q.s = s, q.need = CLEAR_RATIO * m, q.close = 0;
+    box_of(s, nt, 3, box);
+    for (k = 0; k < 3; k++)
+        box[k] -= q.need, box[k + 3] += q.need;
+    return query(&s->sbvh, box, clear_hit, &q) == SVAM_OK && !q.close;
+}
+
 static int clearance_ok(cl_state *s, uint32_t a, uint32_t b)
 {
     size_t i;
     for (i = 0; i < s->chg.len; i++) {
         uint32_t nt[3];
-        clear_q q;
-        double box[6], m = HUGE_VAL;
-        int k;
         new_tri(s, SVAM__VEC_AT(&s->chg, uint32_t, i), a, b, nt);
-        for (k = 0; k < 3; k++) {
-            double d = sample_dist(s, nt[k]);
-            m = d < m ? d : m;
-            q.t[k] = VX(s, nt[k]);
-        }
-        q.s = s, q.need = CLEAR_RATIO * m, q.close = 0;
-        box_of(s, nt, 3, box);
-        for (k = 0; k < 3; k++)
-            box[k] -= q.need, box[k + 3] += q.need;
-        if (query(&s->sbvh, box, clear_hit, &q) != SVAM_OK || q.close)
+        if (!tri_clear(s, nt))
             return 0;
     }
     return 1;
@@ -832,7 +839,8 @@ static svam_status try_flip(cl_state *s, uint32_t u, uint32_t v, int *done)
     }
     if (!turn_ok(s, n1, n2, s->cos_flip) || !turn_ok(s, n1, o1, s->cos_flip) ||
         !turn_ok(s, n1, o2, s->cos_flip) || !turn_ok(s, n2, o1, s->cos_flip) ||
-        !turn_ok(s, n2, o2, s->cos_flip) || improper_ids(s, n1, n2))
+        !turn_ok(s, n2, o2, s->cos_flip) || improper_ids(s, n1, n2) || !tri_clear(s, n1) ||
+        !tri_clear(s, n2))
         return SVAM_OK;
     if ((st = star(s, p, &s->sb)))
         return st;

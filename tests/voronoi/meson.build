@@ -31,4 +31,5 @@ module_tests += {'voronoi_clean': [test_clean, [
   'clean_allocation_failures_leave_cells_unchanged_and_leak_nothing',
   'clean_is_deterministic_and_stable_on_its_result',
   'clean_rejects_bad_arguments_and_keeps_features',
+  'clean_without_decimation_keeps_more_of_the_walls_and_every_invariant',
 ]]}

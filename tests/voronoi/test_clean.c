@@ -432,12 +432,35 @@ TEST(clean_rejects_bad_arguments_and_keeps_features)
     CHECK_NO_LEAKS(&ta);
 }
 
+TEST(clean_without_decimation_keeps_more_of_the_walls_and_every_invariant)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    scene a, b;
+    svam_cells_clean_options o;
+    svam_cells_clean_report ra, rb;
+    test_ctx_init(&ctx, &ta);
+    if (!CHECK(mixed_scene(&ctx, 0.15, &a)) || !CHECK(mixed_scene(&ctx, 0.15, &b)))
+        return;
+    svam_cells_clean_options_init(&o);
+    o.decimate_turn_deg = -1;
+    CHECK_STATUS(svam_cells_clean(&ctx, &a.cells, a.comp, a.n, &o, &ra), SVAM_OK);
+    CHECK_STATUS(svam_cells_clean(&ctx, &b.cells, b.comp, b.n, NULL, &rb), SVAM_OK);
+    CHECK(a.cells.nt > b.cells.nt);
+    CHECK(ra.collapsed_edges > 0 && ra.flipped_edges > 0);
+    check_cells(&ctx, &a);
+    scene_free(&ctx, &a);
+    scene_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
 static const test_case cases[] = {
     T(clean_mixed_scene_keeps_cells_closed_embedded_and_partitioning),
     T(clean_demo_circuit_short_edges_drop_to_near_zero),
     T(clean_allocation_failures_leave_cells_unchanged_and_leak_nothing),
     T(clean_is_deterministic_and_stable_on_its_result),
     T(clean_rejects_bad_arguments_and_keeps_features),
+    T(clean_without_decimation_keeps_more_of_the_walls_and_every_invariant),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

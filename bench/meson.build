@@ -64,3 +64,10 @@ bench_voronoi_clean = executable('voronoi_clean_bench', files('voronoi_clean_ben
   dependencies: [svam_dep],
   link_language: tetgen_found ? 'cpp' : 'c')
 bench_programs += {'voronoi_clean_bench': bench_voronoi_clean}
+
+# render: exact section of a ~1M-triangle torus, PNG raster of 3 layers (render_bench [n])
+bench_render = executable('render_bench',
+  files('render_bench.c', '../tests/render/render_shapes.c'),
+  include_directories: [inc, include_directories('../tests/render')],
+  dependencies: [render_dep, m_dep])
+bench_programs += {'render_bench': bench_render}

@@ -1,4 +1,4 @@
-test_render = executable('test_render', files('test_render.c'),
+test_render = executable('test_render', files('test_render.c', 'render_shapes.c'),
   include_directories: [inc, include_directories('..')],
   link_with: harness,
   dependencies: [render_dep, io_dep, core_dep, m_dep])

@@ -8,6 +8,7 @@ module_tests += {'render': [test_render, [
   'section_through_an_edge_or_a_vertex_is_consistent',
   'section_of_sphere_equator_is_the_exact_ring_polygon',
   'section_of_torus_has_outer_ccw_and_hole_cw_loops',
+  'section_of_cubes_sharing_an_edge_closes_through_the_shared_edge',
   'section_refuses_open_soups_and_bad_arguments',
   'section_every_allocation_failure_is_clean',
   'png_pixel_counts_match_section_areas',

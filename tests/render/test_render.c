@@ -162,6 +162,28 @@ TEST(section_of_torus_has_outer_ccw_and_hole_cw_loops)
     free_mesh(&t);
 }
 
+TEST(section_of_cubes_sharing_an_edge_closes_through_the_shared_edge)
+{
+    /* [0,1]³ and [1,2]×[1,2]×[0,1] share the vertical edge x = y = 1 (vertices 6, 7):
+       its crossing key has two incoming and two outgoing segments */
+    svam_mesh a = box(0, 0, 0, 1, 1, 1), b = box(1, 1, 0, 2, 2, 1), m = alloc_mesh(14, 24);
+    size_t i;
+    cut c;
+    memcpy(m.V, a.V, 24 * sizeof(double));
+    memcpy(m.V + 24, b.V + 6, 18 * sizeof(double)); /* b's vertices 2..7 */
+    memcpy(m.T, a.T, 36 * sizeof(uint32_t));
+    for (i = 0; i < 36; i++)
+        m.T[36 + i] = b.T[i] == 0 ? 6 : b.T[i] == 1 ? 7 : b.T[i] + 6;
+    c = section(&m, 2, 0.5);
+    CHECK(c.nloops == 1 || c.nloops == 2);
+    CHECK(c.neg == 0 && c.area == 2.0);
+    c = section(&m, 0, 1.0); /* through the shared edge: a's face x = 1 (limit from below) */
+    CHECK(c.nloops == 1 && c.area == 1.0);
+    free_mesh(&a);
+    free_mesh(&b);
+    free_mesh(&m);
+}
+
 TEST(section_refuses_open_soups_and_bad_arguments)
 {
     svam_mesh m = box(0, 0, 0, 1, 1, 1), soup = alloc_mesh(36, 12);
@@ -592,6 +614,7 @@ static const test_case cases[] = {
     T(section_through_an_edge_or_a_vertex_is_consistent),
     T(section_of_sphere_equator_is_the_exact_ring_polygon),
     T(section_of_torus_has_outer_ccw_and_hole_cw_loops),
+    T(section_of_cubes_sharing_an_edge_closes_through_the_shared_edge),
     T(section_refuses_open_soups_and_bad_arguments),
     T(section_every_allocation_failure_is_clean),
     T(png_pixel_counts_match_section_areas),

@@ -139,8 +139,8 @@ svam_status svam_render_section_png_to(svam_ctx *ctx, svam_io_writer *w,
                                        double value, const svam_render_style *style);
 
 /* The picture in memory: *rgb = #height×#width×3 bytes (top row first), allocated with
- * ctx's allocator, owned by the caller (svam__free / the allocator's free); *width and
- * *height receive the size. Outputs zeroed on failure. */
+ * ctx's allocator, owned by the caller (release with svam_render_rgb_free); *width and
+ * *height receive the size. Outputs zeroed (NULL, 0, 0) on failure. */
 svam_status svam_render_section_rgb(svam_ctx *ctx, const svam_render_layer *layers, size_t n,
                                     int axis, double value, const svam_render_style *style,
                                     uint8_t **rgb, uint32_t *width, uint32_t *height);

@@ -52,3 +52,7 @@ subdir('bench')
 if get_option('fuzz')
   subdir('fuzz')
 endif
+
+# svam as a subproject: dependency('svam', fallback: ['svam', 'svam_subproject_dep']) — the
+# same dependency object as the override above, so meson sees no inconsistency.
+svam_subproject_dep = dependency('svam')

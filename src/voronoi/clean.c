@@ -549,42 +549,48 @@ static svam_status apply(cl_state *s, uint32_t a, uint32_t b)
     return SVAM_OK;
 }
 
-typedef struct near_q {
-    const cl_state *s;
-    const double *p;
-    double best;
-} near_q;
-
-static svam_status near_hit(void *user, uint32_t i)
+static double box_dist2(const double *b, const double *p)
 {
-    near_q *q = (near_q *)user;
-    double d = dist(q->p, q->s->sites + 3 * (size_t)q->s->site_idx[i]);
-    q->best = d < q->best ? d : q->best;
-    return SVAM_OK;
+    double d2 = 0;
+    int k;
+    for (k = 0; k < 3; k++) {
+        double e = p[k] < b[k] ? b[k] - p[k] : p[k] > b[k + 3] ? p[k] - b[k + 3] : 0;
+        d2 += e * e;
+    }
+    return d2;
 }
 
-/* Distance from vertex v to the nearest component sample (cached): boxes of growing
- * half-width r until a sample within distance r is found. */
+/* Distance from vertex v to the nearest component sample (cached): branch and bound
+ * over the sample BVH, nearer child first. */
 static double sample_dist(cl_state *s, uint32_t v)
 {
-    double r = s->delta > 0 ? s->delta : 1;
-    near_q q;
-    int it;
+    const svam__bvh *b = &s->sbvh;
+    const double *p = VX(s, v);
+    uint32_t stk[128];
+    size_t n = 0;
+    double best2 = HUGE_VAL;
     if (s->sdist[v] >= 0)
         return s->sdist[v];
-    q.s = s, q.p = VX(s, v), q.best = HUGE_VAL;
-    for (it = 0; it < 60; it++, r *= 2) {
-        double box[6];
-        int k;
-        for (k = 0; k < 3; k++)
-            box[k] = q.p[k] - r, box[k + 3] = q.p[k] + r;
-        if (query(&s->sbvh, box, near_hit, &q) != SVAM_OK)
-            break;
-        if (q.best <= r)
-            break;
+    if (b->nnodes)
+        stk[n++] = 0;
+    while (n) {
+        uint32_t nd = stk[--n], i;
+        if (box_dist2(b->nbox + 6 * (size_t)nd, p) >= best2)
+            continue;
+        if (b->left[nd] == SVAM_NONE) {
+            for (i = b->first[nd]; i < b->first[nd] + b->count[nd]; i++) {
+                double d = dist(p, s->sites + 3 * (size_t)s->site_idx[b->perm[i]]);
+                best2 = d * d < best2 ? d * d : best2;
+            }
+        } else if (n + 2 <= sizeof stk / sizeof stk[0]) {
+            uint32_t l = b->left[nd], r = l + 1;
+            if (box_dist2(b->nbox + 6 * (size_t)l, p) < box_dist2(b->nbox + 6 * (size_t)r, p))
+                l = r, r = b->left[nd];
+            stk[n++] = l, stk[n++] = r; /* the nearer one is popped first */
+        }
     }
-    s->sdist[v] = q.best;
-    return q.best;
+    s->sdist[v] = sqrt(best2);
+    return s->sdist[v];
 }
 
 /* Distance from p to triangle abc (floating point; Ericson's region test). */

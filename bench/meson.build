@@ -71,3 +71,12 @@ bench_render = executable('render_bench',
   include_directories: [inc, include_directories('../tests/render')],
   dependencies: [render_dep, m_dep])
 bench_programs += {'render_bench': bench_render}
+
+# pipeline: svam_generate on the demo circuit and grids of 5, 20, 100 components, per-stage
+# seconds, sizes, peak RSS (pipeline_bench [--scenes demo,5,20,100] [--layers N]
+# [--spacing H] [--mesh-size H])
+bench_pipeline = executable('pipeline_bench', files('pipeline_bench.c'),
+  include_directories: inc,
+  dependencies: [svam_dep],
+  link_language: tetgen_found ? 'cpp' : 'c')
+bench_programs += {'pipeline_bench': bench_pipeline}

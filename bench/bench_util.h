@@ -23,6 +23,14 @@ static inline double bench_tv(struct timeval t)
     return (double)t.tv_sec + 1e-6 * (double)t.tv_usec;
 }
 
+/* CPU seconds (user + system) of this process alone. */
+static inline double bench_process_cpu_seconds(void)
+{
+    struct rusage self;
+    getrusage(RUSAGE_SELF, &self);
+    return bench_tv(self.ru_utime) + bench_tv(self.ru_stime);
+}
+
 /* CPU seconds of this process and its waited-for children (TetGen runs in a child):
  * the figure that stays meaningful on a loaded machine. */
 static inline double bench_cpu_seconds(void)

@@ -4,34 +4,13 @@
  * Based on: nothing beyond the io module itself. */
 #define _XOPEN_SOURCE 700
 #include "svam/io.h"
+#include "bench_util.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* CPU time of this process: the machine may be shared, wall time then misleads. */
-static double cpu(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double peak_rss_mb(void)
-{
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    return (double)ru.ru_maxrss / 1024.0;
-}
 
 /* A grid surface of about nt triangles with float-representable coordinates. */
 static svam_mesh grid(size_t nt)
@@ -67,28 +46,28 @@ static void one(svam_ctx *ctx, const svam_mesh *m, const char *dir, const char *
     svam_mesh r;
     double t0, tw, tr, c0, cw, cr;
     snprintf(path, sizeof path, "%s/%s", dir, name);
-    t0 = now();
-    c0 = cpu();
+    t0 = bench_now();
+    c0 = bench_process_cpu_seconds();
     if (svam_io_write_mesh(ctx, path, m, fmt)) {
         fprintf(stderr, "%s\n", ctx->message);
         exit(1);
     }
-    tw = now() - t0;
-    cw = cpu() - c0;
-    t0 = now();
-    c0 = cpu();
+    tw = bench_now() - t0;
+    cw = bench_process_cpu_seconds() - c0;
+    t0 = bench_now();
+    c0 = bench_process_cpu_seconds();
     if (svam_io_read_mesh(ctx, path, NULL, &r)) {
         fprintf(stderr, "%s\n", ctx->message);
         exit(1);
     }
-    tr = now() - t0;
-    cr = cpu() - c0;
+    tr = bench_now() - t0;
+    cr = bench_process_cpu_seconds() - c0;
     printf("{\"bench\": \"io_write_%s\", \"size\": %zu, \"seconds\": %.4f, \"throughput\": %.0f, "
            "\"cpu_seconds\": %.4f, \"peak_rss_mb\": %.1f}\n",
-           name, m->nt, tw, (double)m->nt / tw, cw, peak_rss_mb());
+           name, m->nt, tw, (double)m->nt / tw, cw, bench_peak_rss_mb());
     printf("{\"bench\": \"io_read_%s\", \"size\": %zu, \"seconds\": %.4f, \"throughput\": %.0f, "
            "\"cpu_seconds\": %.4f, \"peak_rss_mb\": %.1f}\n",
-           name, r.nt, tr, (double)r.nt / tr, cr, peak_rss_mb());
+           name, r.nt, tr, (double)r.nt / tr, cr, bench_peak_rss_mb());
     fflush(stdout);
     svam_mesh_free(ctx, &r);
     unlink(path);

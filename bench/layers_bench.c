@@ -8,6 +8,7 @@
 #define _XOPEN_SOURCE 700
 #include "layers_grid.h"
 #include "svam/layers.h"
+#include "bench_util.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,34 +16,13 @@
 #include <sys/resource.h>
 #include <time.h>
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double cpu_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double peak_rss_mb(void)
-{
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    return (double)ru.ru_maxrss / 1024.0;
-}
-
 /* throughput is tets per wall-clock second; cpu_seconds is this process's CPU time (the
  * machine may be shared: tets per CPU second is the per-core figure). */
 static void report(const char *what, size_t size, double sec, double cpu)
 {
     printf("{\"bench\":\"%s\",\"size\":%zu,\"seconds\":%.6f,\"throughput\":%.1f,"
            "\"cpu_seconds\":%.6f,\"tets_per_cpu_second\":%.1f,\"peak_rss_mb\":%.1f}\n",
-           what, size, sec, (double)size / sec, cpu, (double)size / cpu, peak_rss_mb());
+           what, size, sec, (double)size / sec, cpu, (double)size / cpu, bench_peak_rss_mb());
     fflush(stdout);
 }
 
@@ -68,26 +48,26 @@ int main(int argc, char **argv)
         u[i] = sqrt(dx * dx + dy * dy + dz * dz) / 0.9;
     }
     svam_ctx_init(&ctx);
-    t0 = now();
-    c0 = cpu_now();
+    t0 = bench_now();
+    c0 = bench_process_cpu_seconds();
     if (svam_layers_tet_neighbors(&ctx, &m, &nb) != SVAM_OK) {
         fprintf(stderr, "%s\n", ctx.message);
         return 1;
     }
-    sec = now() - t0;
-    report("layers_neighbors", m.nt, sec, cpu_now() - c0);
+    sec = bench_now() - t0;
+    report("layers_neighbors", m.nt, sec, bench_process_cpu_seconds() - c0);
     svam_layers_options_init(&o);
     o.layers = layers;
     o.neighbors = nb;
     for (rep = 0; rep < 3; rep++) {
-        t0 = now();
-        c0 = cpu_now();
+        t0 = bench_now();
+        c0 = bench_process_cpu_seconds();
         if (svam_layers_build(&ctx, &m, u, &o, &r) != SVAM_OK) {
             fprintf(stderr, "%s\n", ctx.message);
             return 1;
         }
-        sec = now() - t0;
-        cpu = cpu_now() - c0;
+        sec = bench_now() - t0;
+        cpu = bench_process_cpu_seconds() - c0;
         best = sec < best ? sec : best;
         best_cpu = cpu < best_cpu ? cpu : best_cpu;
         if (rep == 0)
@@ -98,24 +78,24 @@ int main(int argc, char **argv)
     }
     report("layers_build_given_neighbors", m.nt, best, best_cpu);
     o.neighbors = NULL;
-    t0 = now();
-    c0 = cpu_now();
+    t0 = bench_now();
+    c0 = bench_process_cpu_seconds();
     if (svam_layers_build(&ctx, &m, u, &o, &r) != SVAM_OK)
         return 1;
-    sec = now() - t0;
-    report("layers_build_total", m.nt, sec, cpu_now() - c0);
+    sec = bench_now() - t0;
+    report("layers_build_total", m.nt, sec, bench_process_cpu_seconds() - c0);
     svam_layers_result_free(&ctx, &r);
     /* Ties: the field quantised to 1/(4N), so levels pass through vertices and the
      * surfaces need the full cleanup (cancellation, edge pairing, vertex copies). */
     for (i = 0; i < m.nv; i++)
         u[i] = floor(u[i] * 4 * layers + 0.5) / (4.0 * layers);
     o.neighbors = nb;
-    t0 = now();
-    c0 = cpu_now();
+    t0 = bench_now();
+    c0 = bench_process_cpu_seconds();
     if (svam_layers_build(&ctx, &m, u, &o, &r) != SVAM_OK)
         return 1;
-    sec = now() - t0;
-    report("layers_build_ties_given_neighbors", m.nt, sec, cpu_now() - c0);
+    sec = bench_now() - t0;
+    report("layers_build_ties_given_neighbors", m.nt, sec, bench_process_cpu_seconds() - c0);
     svam_layers_result_free(&ctx, &r);
     svam_layers_neighbors_free(&ctx, nb);
     free(u);

@@ -6,40 +6,19 @@
 #define _XOPEN_SOURCE 700
 #include "mesh_gen.h"
 #include "svam/mesh.h"
+#include "bench_util.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <sys/resource.h>
 #include <time.h>
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double peak_rss_mb(void)
-{
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    return (double)ru.ru_maxrss / 1024.0;
-}
-
-static double cpu_now(void)
-{
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    return (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
-           (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec;
-}
-
 /* wall seconds, plus CPU seconds (the machine may be shared) */
 static void figure(const char *name, size_t n, double s, double cpu)
 {
     printf("{\"bench\": \"%s\", \"size\": %zu, \"seconds\": %.3f, \"cpu_seconds\": %.3f, "
            "\"throughput\": %.0f, \"peak_rss_mb\": %.1f}\n", name, n, s, cpu, (double)n / s,
-           peak_rss_mb());
+           bench_peak_rss_mb());
     fflush(stdout);
 }
 
@@ -64,22 +43,22 @@ int main(int argc, char **argv)
     svam_diagnose_options_init(&o);
 
     o.skip_self_intersections = 1;
-    t = now();
-    tc = cpu_now();
+    t = bench_now();
+    tc = bench_process_cpu_seconds();
     if (svam_mesh_diagnose(&ctx, &g.m, &o, &r) != SVAM_OK) {
         fprintf(stderr, "mesh_bench: %s\n", ctx.message);
         return 1;
     }
-    figure("mesh_diagnose_topology", g.m.nt, now() - t, cpu_now() - tc);
+    figure("mesh_diagnose_topology", g.m.nt, bench_now() - t, bench_process_cpu_seconds() - tc);
 
     o.skip_self_intersections = 0;
-    t = now();
-    tc = cpu_now();
+    t = bench_now();
+    tc = bench_process_cpu_seconds();
     if (svam_mesh_diagnose(&ctx, &g.m, &o, &r) != SVAM_OK) {
         fprintf(stderr, "mesh_bench: %s\n", ctx.message);
         return 1;
     }
-    figure("mesh_diagnose_full", g.m.nt, now() - t, cpu_now() - tc);
+    figure("mesh_diagnose_full", g.m.nt, bench_now() - t, bench_process_cpu_seconds() - tc);
     if (!svam_mesh_report_is_solid(&r)) {
         char text[512];
         svam_mesh_report_describe(&r, text, sizeof text);
@@ -92,13 +71,13 @@ int main(int argc, char **argv)
         svam_mesh out;
         svam_repair_options_init(&ro);
         ro.flags = SVAM_REPAIR_WELD | SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD;
-        t = now();
-        tc = cpu_now();
+        t = bench_now();
+        tc = bench_process_cpu_seconds();
         if (svam_mesh_repair(&ctx, &g.m, &ro, &out, &rr) != SVAM_OK) {
             fprintf(stderr, "mesh_bench: %s\n", ctx.message);
             return 1;
         }
-        figure("mesh_repair_weld_orient", g.m.nt, now() - t, cpu_now() - tc);
+        figure("mesh_repair_weld_orient", g.m.nt, bench_now() - t, bench_process_cpu_seconds() - tc);
         svam_mesh_free(&ctx, &out);
     }
     {
@@ -122,13 +101,13 @@ int main(int argc, char **argv)
         svam_repair_options_init(&ro);
         ro.flags = SVAM_REPAIR_WELD_NEAR;
         ro.weld_tolerance = 1e-6;
-        t = now();
-        tc = cpu_now();
+        t = bench_now();
+        tc = bench_process_cpu_seconds();
         if (svam_mesh_repair(&ctx, &soup.m, &ro, &out, &rr) != SVAM_OK) {
             fprintf(stderr, "mesh_bench: %s\n", ctx.message);
             return 1;
         }
-        figure("mesh_repair_weld_near_soup", soup.m.nt, now() - t, cpu_now() - tc);
+        figure("mesh_repair_weld_near_soup", soup.m.nt, bench_now() - t, bench_process_cpu_seconds() - tc);
         if (out.nv != g.m.nv) {
             fprintf(stderr, "mesh_bench: near weld left %zu vertices, expected %zu\n", out.nv,
                     g.m.nv);

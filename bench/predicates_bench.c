@@ -6,6 +6,7 @@
  *   predicates_bench [calls in millions, default 2] */
 #define _XOPEN_SOURCE 700
 #include "svam/predicates.h"
+#include "bench_util.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,32 +15,11 @@
 
 #define NSETS 4096
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double cpu_now(void)
-{
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    return (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec;
-}
-
-static double peak_rss_mb(void)
-{
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    return (double)ru.ru_maxrss / 1024.0;
-}
-
 static void figure(const char *name, long n, double s, double cpu, long zeros)
 {
     printf("{\"bench\": \"predicates_%s\", \"size\": %ld, \"seconds\": %.3f, \"cpu_seconds\": "
            "%.3f, \"throughput\": %.0f, \"zero_results\": %ld, \"peak_rss_mb\": %.1f}\n",
-           name, n, s, cpu, (double)n / (cpu > 0 ? cpu : s), zeros, peak_rss_mb());
+           name, n, s, cpu, (double)n / (cpu > 0 ? cpu : s), zeros, bench_peak_rss_mb());
     fflush(stdout);
 }
 
@@ -184,9 +164,9 @@ static long k_tri_tri(long calls)
 
 static void run(const char *name, kernel k, long calls)
 {
-    double t0 = now(), c0 = cpu_now();
+    double t0 = bench_now(), c0 = bench_process_cpu_seconds();
     long z = k(calls);
-    figure(name, calls, now() - t0, cpu_now() - c0, z);
+    figure(name, calls, bench_now() - t0, bench_process_cpu_seconds() - c0, z);
 }
 
 int main(int argc, char **argv)

@@ -6,6 +6,7 @@
  * TetGen children; cpu_seconds counts both. */
 #define _XOPEN_SOURCE 700
 #include "svam/tet.h"
+#include "bench_util.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,32 +14,8 @@
 #include <sys/resource.h>
 #include <time.h>
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* CPU seconds of this process and its waited-for TetGen children: the figure that
  * stays meaningful on a loaded machine. */
-static double cpu_seconds(void)
-{
-    struct rusage self, kids;
-    getrusage(RUSAGE_SELF, &self);
-    getrusage(RUSAGE_CHILDREN, &kids);
-    return (double)(self.ru_utime.tv_sec + self.ru_stime.tv_sec + kids.ru_utime.tv_sec + kids.ru_stime.tv_sec) +
-           1e-6 * (double)(self.ru_utime.tv_usec + self.ru_stime.tv_usec + kids.ru_utime.tv_usec + kids.ru_stime.tv_usec);
-}
-
-static double peak_rss_mb(void)
-{
-    struct rusage self, kids;
-    getrusage(RUSAGE_SELF, &self);
-    getrusage(RUSAGE_CHILDREN, &kids);
-    return (double)(self.ru_maxrss > kids.ru_maxrss ? self.ru_maxrss : kids.ru_maxrss) / 1024.0;
-}
-
 static void box(double *V, uint32_t *T, uint32_t base, const double lo[3], const double hi[3])
 {
     static const uint32_t tri[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
@@ -67,15 +44,15 @@ static void bench_delaunay(size_t n)
         s = s * 6364136223846793005ull + 1442695040888963407ull;
         P[i] = (double)(s >> 11) / 9007199254740992.0;
     }
-    t0 = now(), c0 = cpu_seconds();
+    t0 = bench_now(), c0 = bench_cpu_seconds();
     st = svam_tet_delaunay(&ctx, P, n, &m);
-    t = now() - t0, c0 = cpu_seconds() - c0;
+    t = bench_now() - t0, c0 = bench_cpu_seconds() - c0;
     if (st != SVAM_OK)
         fprintf(stderr, "delaunay: %s\n", ctx.message);
     else
         printf("{\"bench\":\"tet_delaunay_random\",\"size\":%lu,\"seconds\":%.4f,\"throughput\":%.0f,"
                "\"peak_rss_mb\":%.1f,\"tets\":%lu,\"cpu_seconds\":%.4f}\n",
-               (unsigned long)n, t, (double)m.nt / t, peak_rss_mb(), (unsigned long)m.nt, c0);
+               (unsigned long)n, t, (double)m.nt / t, bench_peak_rss_mb(), (unsigned long)m.nt, c0);
     svam_tetmesh_free(&ctx, &m);
     free(P);
 }
@@ -111,16 +88,16 @@ static void bench_plc(int per_axis, double max_volume, int isolate)
     o.max_volume = max_volume;
     o.radius_edge_ratio = 1.5;
     o.isolate = isolate;
-    t0 = now(), c0 = cpu_seconds();
+    t0 = bench_now(), c0 = bench_cpu_seconds();
     st = svam_tet_mesh_plc(&ctx, &plc, &o, &m);
-    t = now() - t0, c0 = cpu_seconds() - c0;
+    t = bench_now() - t0, c0 = bench_cpu_seconds() - c0;
     if (st != SVAM_OK)
         fprintf(stderr, "plc: %s\n", ctx.message);
     else
         printf("{\"bench\":\"tet_plc_box_holes_%s\",\"size\":%lu,\"seconds\":%.4f,\"throughput\":%.0f,"
                "\"peak_rss_mb\":%.1f,\"holes\":%lu,\"vertices\":%lu,\"max_volume\":%g,\"cpu_seconds\":%.4f}\n",
-               isolate ? "isolated" : "in_process", (unsigned long)m.nt, t, (double)m.nt / t, peak_rss_mb(),
-               (unsigned long)(nb - 1), (unsigned long)m.nv, max_volume, c0);
+               isolate ? "isolated" : "in_process", (unsigned long)m.nt, t, (double)m.nt / t,
+               bench_peak_rss_mb(), (unsigned long)(nb - 1), (unsigned long)m.nv, max_volume, c0);
     svam_tetmesh_free(&ctx, &m);
     free(V), free(T), free(H);
 }

@@ -106,7 +106,8 @@ embed_subproject_fallback_builds_and_runs)
   nice ninja -C "$proj/b" -j 2 consumer consumer_static >"$tmp/build.log" 2>&1 ||
     { grep -A5 -E "error|FAILED" "$tmp/build.log" | head -30 >&2; fail "consumer build failed"; }
   for exe in consumer consumer_static; do
-    out=$("$proj/b/$exe") || fail "$exe failed"
+    # the consumer's own libsvam (rpath), not the one meson test puts on LD_LIBRARY_PATH
+    out=$(env -u LD_LIBRARY_PATH "$proj/b/$exe") || fail "$exe failed"
     [ "$out" = "consumer ok $version" ] || fail "$exe printed: $out"
   done
   ldd "$proj/b/consumer_static" | grep -q libsvam && fail "svam_dep is not the static library"

@@ -158,6 +158,7 @@ typedef struct svam_cells {
  * orientation); the volumes sum to the box volume; no cell facet crosses or touches a
  * component surface (exact triangle–triangle tests), so cell c contains component c and
  * no part of any other.
+ * Messages number components from 1 (like the CLI), arrays from 0.
  * Errors: SVAM_E_INVALID_ARG (no components, bad options, invalid mesh),
  * SVAM_E_GEOMETRY (two components overlap/touch, or are too close for the spacing: the
  * message names both and their distance), SVAM_E_LIMIT (too many sites), SVAM_E_NOMEM,

@@ -451,6 +451,8 @@ int svam_cli_generate(int argc, char **argv)
             takes = 0;
             if (!strcmp(a, "--no-check"))
                 opt.check_outputs = 0;
+            else if (!strcmp(a, "--float"))
+                opt.float_output = 1;
             else if (!strcmp(a, "-q") || !strcmp(a, "--quiet"))
                 cs.quiet = 1;
             else if (!strcmp(a, "-v") || !strcmp(a, "--verbose"))

@@ -423,38 +423,121 @@ static double tet_volume(const svam_tetmesh *tm, size_t t)
             e1[2] * (e2[0] * e3[1] - e2[1] * e3[0])) / 6.0;
 }
 
-/* 1 for the tets whose centroid lies inside the outline (all of them without one). The
- * generalised winding number decides; beyond about 4e8 triangle visits only the
- * outline's bounding box does (documented in svam_report). */
-static svam_status tets_inside_outline(svam_ctx *ctx, const svam_tetmesh *tm,
-                                       const svam_mesh *outline, uint8_t **out)
-{
-    double ob[6];
-    size_t t;
+/* Which tets lie inside the outline, and the pieces of them that do. A tet whose four
+ * vertices are inside is inside whole; one with some vertices in and some out is split
+ * twice by midpoints (64 equal sub-tets, u interpolated) and each sub-tet whose centroid
+ * is inside counts. The generalised winding number decides inside; beyond about 4e8
+ * triangle visits only the outline's bounding box does. */
+typedef struct fill_piece {
+    double f[4]; /* u at the corners */
+    double vol;
+} fill_piece;
+
+typedef struct inside_test {
+    const svam_mesh *outline;
+    double box[6];
     int use_winding;
-    uint8_t *mask = (uint8_t *)svam__malloc(ctx, tm->nt);
-    if (!mask)
-        return svam__nomem(ctx, "tets inside the outline");
-    if (!outline) {
-        memset(mask, 1, tm->nt);
-        *out = mask;
-        return SVAM_OK;
+} inside_test;
+
+static int point_inside(const inside_test *it, const double c[3])
+{
+    if (!it->outline)
+        return 1;
+    if (c[0] < it->box[0] || c[1] < it->box[1] || c[2] < it->box[2] || c[0] > it->box[3] ||
+        c[1] > it->box[4] || c[2] > it->box[5])
+        return 0;
+    return !it->use_winding || winding_number(it->outline, c) >= 0.5;
+}
+
+/* Split (P, f) by midpoints depth times; push the sub-tets whose centroid is inside. */
+static svam_status push_inside_parts(svam_ctx *ctx, const inside_test *it, const double P[4][3],
+                                     const double f[4], double vol, int depth, svam__vec *out)
+{
+    static const int kids[8][4] = {{0, 4, 5, 6}, {4, 1, 7, 8}, {5, 7, 2, 9}, {6, 8, 9, 3},
+                                   {5, 8, 4, 7}, {5, 8, 7, 9}, {5, 8, 9, 6}, {5, 8, 6, 4}};
+    static const int mid[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+    double Q[10][3], g[10];
+    int i, k;
+    if (depth == 0) {
+        double c[3];
+        fill_piece pc;
+        for (k = 0; k < 3; k++)
+            c[k] = 0.25 * (P[0][k] + P[1][k] + P[2][k] + P[3][k]);
+        if (!point_inside(it, c))
+            return SVAM_OK;
+        memcpy(pc.f, f, sizeof pc.f);
+        pc.vol = vol;
+        return svam__vec_push(ctx, out, &pc, 1);
     }
-    svam_mesh_bbox(outline, ob);
-    use_winding = (double)tm->nt * (double)outline->nt <= 4e8;
-    for (t = 0; t < tm->nt; t++) {
-        double c[3] = {0, 0, 0};
-        int k;
+    for (i = 0; i < 4; i++) {
+        memcpy(Q[i], P[i], sizeof Q[i]);
+        g[i] = f[i];
+    }
+    for (i = 0; i < 6; i++) { /* m01 m02 m03 m12 m13 m23 = 4..9 */
+        for (k = 0; k < 3; k++)
+            Q[4 + i][k] = 0.5 * (P[mid[i][0]][k] + P[mid[i][1]][k]);
+        g[4 + i] = 0.5 * (f[mid[i][0]] + f[mid[i][1]]);
+    }
+    for (i = 0; i < 8; i++) {
+        double CP[4][3], cf[4];
+        svam_status st;
         for (k = 0; k < 4; k++) {
-            const double *v = tm->V + 3 * tm->T[4 * t + k];
-            c[0] += 0.25 * v[0], c[1] += 0.25 * v[1], c[2] += 0.25 * v[2];
+            memcpy(CP[k], Q[kids[i][k]], sizeof CP[k]);
+            cf[k] = g[kids[i][k]];
         }
-        mask[t] = c[0] >= ob[0] && c[1] >= ob[1] && c[2] >= ob[2] && c[0] <= ob[3] &&
-                  c[1] <= ob[4] && c[2] <= ob[5];
-        if (mask[t] && use_winding)
-            mask[t] = winding_number(outline, c) >= 0.5;
+        st = push_inside_parts(ctx, it, (const double(*)[3])CP, cf, vol / 8.0, depth - 1, out);
+        if (st)
+            return st;
     }
-    *out = mask;
+    return SVAM_OK;
+}
+
+static svam_status tets_inside_outline(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
+                                       const svam_mesh *outline, const uint8_t *domain,
+                                       uint8_t **mask_out, svam__vec *pieces)
+{
+    inside_test it;
+    uint8_t *vin = (uint8_t *)svam__calloc(ctx, tm->nv, 1);
+    uint8_t *mask = (uint8_t *)svam__calloc(ctx, tm->nt, 1);
+    svam_status st = SVAM_OK;
+    size_t t, v;
+    int k;
+    it.outline = outline;
+    it.use_winding = outline && (double)tm->nt * (double)outline->nt <= 4e8;
+    if (outline)
+        svam_mesh_bbox(outline, it.box);
+    if (!vin || !mask) {
+        svam__free(ctx, vin), svam__free(ctx, mask);
+        return svam__nomem(ctx, "tets inside the outline");
+    }
+    /* 2 = not classified yet, then 0/1 */
+    memset(vin, 2, tm->nv);
+    for (t = 0; t < tm->nt && !st; t++) {
+        double P[4][3], f[4], c[3] = {0, 0, 0};
+        int nin = 0;
+        if (domain && !domain[t])
+            continue;
+        for (k = 0; k < 4; k++) {
+            v = tm->T[4 * t + k];
+            if (vin[v] == 2)
+                vin[v] = (uint8_t)point_inside(&it, tm->V + 3 * v);
+            nin += vin[v];
+            memcpy(P[k], tm->V + 3 * v, sizeof P[k]);
+            f[k] = u[v];
+            c[0] += 0.25 * P[k][0], c[1] += 0.25 * P[k][1], c[2] += 0.25 * P[k][2];
+        }
+        if (nin == 0)
+            continue;
+        mask[t] = nin == 4 || point_inside(&it, c);
+        st = push_inside_parts(ctx, &it, (const double(*)[3])P, f, tet_volume(tm, t),
+                               nin == 4 ? 0 : 2, pieces);
+    }
+    svam__free(ctx, vin);
+    if (st) {
+        svam__free(ctx, mask);
+        return st;
+    }
+    *mask_out = mask;
     return SVAM_OK;
 }
 
@@ -515,72 +598,56 @@ static svam_status layer_thickness(svam_ctx *ctx, const svam_tetmesh *tm, const 
  * formula). The field rule (2p+2f)/N of DESIGN.md §2 gives the same levels where |grad u|
  * is constant across a period; where it is not (the layers thicken away from a
  * component) it leaves material 1 short of f. */
-static double volume_below(const svam_tetmesh *tm, const double *u, const uint8_t *inside,
-                           const double *vol, double c, double lo, double hi)
+static double volume_below(const svam__vec *pieces, double c, double lo, double hi)
 {
+    const fill_piece *pc = (const fill_piece *)pieces->data;
     double sum = 0;
-    size_t t;
-    for (t = 0; t < tm->nt; t++) {
-        double f[4], mn, mx;
+    size_t i;
+    for (i = 0; i < pieces->len; i++) {
+        const double *f = pc[i].f;
+        double mn = f[0], mx = f[0];
         int k;
-        if (!inside[t])
-            continue;
-        for (k = 0; k < 4; k++)
-            f[k] = u[tm->T[4 * t + k]];
-        mn = f[0], mx = f[0];
         for (k = 1; k < 4; k++)
             mn = f[k] < mn ? f[k] : mn, mx = f[k] > mx ? f[k] : mx;
         if (mx <= lo || mn >= hi)
             continue;
-        sum += vol[t] * (svam_layers_fraction_below(f, c) - svam_layers_fraction_below(f, lo));
+        sum += pc[i].vol * (svam_layers_fraction_below(f, c) - svam_layers_fraction_below(f, lo));
     }
     return sum;
 }
 
-static svam_status balanced_levels(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
-                                   const uint8_t *inside, int n, double fill, double **out,
-                                   size_t *nout)
+static svam_status balanced_levels(svam_ctx *ctx, const svam__vec *pieces, int n, double fill,
+                                   double **out, size_t *nout)
 {
-    double *vol = (double *)svam__malloc_array(ctx, tm->nt, sizeof(double));
     double *lev = (double *)svam__malloc_array(ctx, 2 * (size_t)n + 1, sizeof(double));
-    size_t cnt = 0, t;
+    size_t cnt = 0;
     int p;
     svam_status st = SVAM_OK;
-    if (!vol || !lev) {
-        svam__free(ctx, vol), svam__free(ctx, lev);
+    if (!lev)
         return svam__nomem(ctx, "fill levels");
-    }
-    for (t = 0; t < tm->nt; t++)
-        vol[t] = inside[t] ? tet_volume(tm, t) : 0;
     for (p = 0; 2 * p < n && !st; p++) {
         double s0 = 2.0 * p / n, s1 = (2.0 * p + 2.0) / n, field = (2.0 * p + 2.0 * fill) / n;
+        double total, a = s0, b = s1;
+        int it;
         if (p > 0)
             lev[cnt++] = s0;
         if (field >= 1.0)
             continue;
-        if (s1 > 1.0) { /* odd N: the last half period keeps the field rule */
+        total = s1 > 1.0 ? 0 : volume_below(pieces, s1, s0, s1);
+        if (!(total > 0)) { /* odd N's last half period, or no volume: the field rule */
             lev[cnt++] = field;
             continue;
         }
-        {
-            double total = volume_below(tm, u, inside, vol, s1, s0, s1), a = s0, b = s1;
-            int it;
-            if (!(total > 0)) {
-                lev[cnt++] = field;
-                continue;
-            }
-            for (it = 0; it < 40; it++) {
-                double m = 0.5 * (a + b);
-                if (volume_below(tm, u, inside, vol, m, s0, s1) < fill * total)
-                    a = m;
-                else
-                    b = m;
-            }
-            lev[cnt++] = 0.5 * (a + b);
+        for (it = 0; it < 40; it++) {
+            double m = 0.5 * (a + b);
+            if (volume_below(pieces, m, s0, s1) < fill * total)
+                a = m;
+            else
+                b = m;
         }
-        st = svam__progress(ctx, "layers", 0.5 * (p + 1) * 2.0 / n);
+        lev[cnt++] = 0.5 * (a + b);
+        st = svam__progress(ctx, "layers", (2.0 * p + 2.0) / n);
     }
-    svam__free(ctx, vol);
     if (st) {
         svam__free(ctx, lev);
         return st;
@@ -625,6 +692,133 @@ static svam_status tets_near_outline(svam_ctx *ctx, const svam_tetmesh *tm,
     return SVAM_OK;
 }
 
+/* ---- stage 6b: coordinates a binary STL keeps ------------------------------------------
+ * Binary STL stores float32. Rounding the exact result to floats can fold a sliver that
+ * is thinner than a float step (seen where layers meet the outline's faces at grazing
+ * angles, edges of ~1e-4 mm). So: merge vertices closer than tol (1e-5 of the bounding
+ * box diagonal, far below any printable feature) onto the lexicographically smallest
+ * point of their cluster — chosen by coordinates so both materials merge their shared
+ * faces alike — drop the triangles that collapse, round to float, and keep the result
+ * only if both solids are still valid (exact check). Otherwise the doubles stay and the
+ * report warns. */
+typedef struct pt_ref {
+    double x[3];
+    uint32_t id; /* index into the combined point list */
+} pt_ref;
+
+static int cmp_pt_x(const void *a, const void *b)
+{
+    const pt_ref *p = (const pt_ref *)a, *q = (const pt_ref *)b;
+    int k;
+    for (k = 0; k < 3; k++)
+        if (p->x[k] != q->x[k])
+            return p->x[k] < q->x[k] ? -1 : 1;
+    return p->id < q->id ? -1 : p->id > q->id;
+}
+
+static uint32_t uf_root(uint32_t *parent, uint32_t x)
+{
+    while (parent[x] != x)
+        x = parent[x] = parent[parent[x]];
+    return x;
+}
+
+static svam_status merge_close_points(svam_ctx *ctx, svam_mesh *m[2], double tol)
+{
+    size_t n = m[0]->nv + m[1]->nv, i, j;
+    pt_ref *pts = (pt_ref *)svam__malloc_array(ctx, n, sizeof *pts);
+    uint32_t *parent = (uint32_t *)svam__malloc_array(ctx, n, sizeof *parent);
+    uint32_t *rank_of = (uint32_t *)svam__malloc_array(ctx, n, sizeof *rank_of);
+    int k;
+    if (!pts || !parent || !rank_of) {
+        svam__free(ctx, pts), svam__free(ctx, parent), svam__free(ctx, rank_of);
+        return svam__nomem(ctx, "float rounding");
+    }
+    for (i = 0; i < n; i++) {
+        const double *v = i < m[0]->nv ? m[0]->V + 3 * i : m[1]->V + 3 * (i - m[0]->nv);
+        memcpy(pts[i].x, v, sizeof pts[i].x);
+        pts[i].id = (uint32_t)i;
+    }
+    qsort(pts, n, sizeof *pts, cmp_pt_x);
+    for (i = 0; i < n; i++)
+        parent[i] = (uint32_t)i, rank_of[pts[i].id] = (uint32_t)i;
+    /* sweep along x: pairs closer than tol join (roots are the smaller sorted rank) */
+    for (i = 0; i < n; i++)
+        for (j = i + 1; j < n && pts[j].x[0] - pts[i].x[0] < tol; j++) {
+            double d2 = 0;
+            for (k = 0; k < 3; k++)
+                d2 += (pts[j].x[k] - pts[i].x[k]) * (pts[j].x[k] - pts[i].x[k]);
+            if (d2 < tol * tol) {
+                uint32_t a = uf_root(parent, (uint32_t)i), b = uf_root(parent, (uint32_t)j);
+                if (a != b)
+                    parent[a > b ? a : b] = a < b ? a : b;
+            }
+        }
+    for (i = 0; i < n; i++) {
+        double *v = i < m[0]->nv ? m[0]->V + 3 * i : m[1]->V + 3 * (i - m[0]->nv);
+        memcpy(v, pts[uf_root(parent, rank_of[i])].x, 3 * sizeof(double));
+    }
+    svam__free(ctx, pts), svam__free(ctx, parent), svam__free(ctx, rank_of);
+    return SVAM_OK;
+}
+
+static svam_status float_safe(svam_ctx *ctx, svam_mesh mat[2], svam_report *rep)
+{
+    svam_mesh work[2] = {{0}}, *wp[2];
+    svam_repair_options ro;
+    double b0[6], b1[6], diag = 0;
+    size_t i;
+    int k, ok = 1;
+    svam_status st = SVAM_OK;
+    svam_mesh_bbox(&mat[0], b0);
+    svam_mesh_bbox(&mat[1], b1);
+    for (k = 0; k < 3; k++) {
+        double lo = b0[k] < b1[k] ? b0[k] : b1[k], hi = b0[k + 3] > b1[k + 3] ? b0[k + 3] : b1[k + 3];
+        diag += (hi - lo) * (hi - lo);
+    }
+    diag = sqrt(diag);
+    for (k = 0; k < 2 && !st; k++)
+        st = svam_mesh_copy(ctx, &mat[k], &work[k]);
+    wp[0] = &work[0], wp[1] = &work[1];
+    if (!st)
+        st = merge_close_points(ctx, wp, 1e-5 * diag);
+    svam_repair_options_init(&ro);
+    ro.flags = SVAM_REPAIR_WELD | SVAM_REPAIR_DEGENERATE | SVAM_REPAIR_DUPLICATES |
+               SVAM_REPAIR_UNREFERENCED;
+    for (k = 0; k < 2 && !st; k++) {
+        svam_mesh fixed;
+        st = svam_mesh_repair(ctx, &work[k], &ro, &fixed, NULL);
+        if (st)
+            break;
+        svam_mesh_free(ctx, &work[k]);
+        work[k] = fixed;
+        for (i = 0; i < 3 * work[k].nv; i++)
+            work[k].V[i] = (double)(float)work[k].V[i];
+    }
+    for (k = 0; k < 2 && !st && ok; k++) {
+        svam_mesh_report r;
+        st = work[k].nt ? svam_mesh_diagnose(ctx, &work[k], NULL, &r) : SVAM_OK;
+        ok = !st && (work[k].nt == 0 || svam_mesh_report_is_solid(&r));
+        if (!st && !ok) {
+            char why[160];
+            svam_mesh_report_describe(&r, why, sizeof why);
+            svam__log(ctx, 1, "material_%d after float rounding: %s", k + 1, why);
+        }
+    }
+    if (!st && ok)
+        for (k = 0; k < 2; k++) {
+            svam_mesh_free(ctx, &mat[k]);
+            mat[k] = work[k];
+            memset(&work[k], 0, sizeof work[k]);
+        }
+    else if (!st)
+        svam__report_warn(rep, "float32 rounding would break the solids: coordinates kept as "
+                               "doubles (binary STL will round them)");
+    svam_mesh_free(ctx, &work[0]);
+    svam_mesh_free(ctx, &work[1]);
+    return st;
+}
+
 /* ---- the whole pipeline ------------------------------------------------------------ */
 
 typedef struct pipeline {
@@ -650,15 +844,20 @@ static void pipeline_free(svam_ctx *ctx, pipeline *p)
     svam_mesh_free(ctx, &p->box_outline);
 }
 
-static size_t count_shells(svam_ctx *ctx, const svam_mesh *m)
+static svam_status count_shells(svam_ctx *ctx, const svam_mesh *m, size_t *shells)
 {
     svam_mesh_report r;
     svam_diagnose_options d;
+    svam_status st;
     svam_diagnose_options_init(&d);
     d.skip_self_intersections = 1;
-    if (svam_mesh_diagnose(ctx, m, &d, &r))
-        return 0;
-    return r.shells;
+    *shells = 0;
+    if (m->nt == 0)
+        return SVAM_OK;
+    st = svam_mesh_diagnose(ctx, m, &d, &r);
+    if (!st)
+        *shells = r.shells;
+    return st;
 }
 
 /* The snapping step of the Boolean: one for both materials, so that their shared faces
@@ -857,19 +1056,24 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     svam_layers_options_init(&lo);
     lo.layers = o->layers;
     lo.fill = o->fill;
-    st = tets_inside_outline(ctx, &res->tets, outline, &p->inside);
-    if (!st && o->fill_by_volume)
-        st = balanced_levels(ctx, &res->tets, res->u, p->inside, o->layers, o->fill,
-                             &p->levels, &lo.nlevels);
-    if (st)
-        return st;
-    lo.levels = p->levels;
     if (outline) {
         st = tets_near_outline(ctx, &res->tets, outline, &p->in_domain);
         if (st)
             return st;
         lo.tet_in_domain = p->in_domain;
     }
+    {
+        svam__vec pieces;
+        svam__vec_init(&pieces, sizeof(fill_piece));
+        st = tets_inside_outline(ctx, &res->tets, res->u, outline, p->in_domain, &p->inside,
+                                 &pieces);
+        if (!st && o->fill_by_volume)
+            st = balanced_levels(ctx, &pieces, o->layers, o->fill, &p->levels, &lo.nlevels);
+        svam__vec_free(ctx, &pieces);
+        if (st)
+            return st;
+    }
+    lo.levels = p->levels;
     st = svam_layers_build(ctx, &res->tets, res->u, &lo, &p->layers);
     if (st)
         return st;
@@ -894,14 +1098,19 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     }
     grid = common_grid_step(&p->layers.material[0], &p->layers.material[1], outline);
     for (k = 0; k < 2; k++) {
-        st = clip_to_outline(ctx, &p->layers.material[k], outline, grid, o->float_output,
-                             &res->material[k]);
+        st = clip_to_outline(ctx, &p->layers.material[k], outline, grid, 0, &res->material[k]);
         if (st)
             return st;
         if ((st = svam__progress(ctx, "clip", 0.5 * (k + 1))))
             return st;
     }
     rep->t_clip = now_seconds() - t;
+
+    if (o->float_output) {
+        st = float_safe(ctx, res->material, rep);
+        if (st)
+            return st;
+    }
 
     /* 7. check and report */
     t = now_seconds();
@@ -913,7 +1122,9 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
         }
         rep->volume[k] = svam_mesh_volume(&res->material[k]);
         rep->output_triangles[k] = res->material[k].nt;
-        rep->output_shells[k] = count_shells(ctx, &res->material[k]);
+        st = count_shells(ctx, &res->material[k], &rep->output_shells[k]);
+        if (st)
+            return st;
     }
     st = components_in_outline_volume(ctx, comps, n, outline, &rep->volume_components);
     if (st)

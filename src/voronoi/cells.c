@@ -1059,9 +1059,10 @@ static svam_status check_overlap(svam_ctx *ctx, const svam_mesh *comp, const sce
     if (st == SVAM_E_GEOMETRY) {
         uint32_t a = sc->tri_comp[k.hit], b = sc->tri_comp[k.hit2];
         return svam__fail(ctx, SVAM_E_GEOMETRY,
-                          "components %u and %u overlap or touch (triangle %u of %u meets "
-                          "triangle %u of %u)", a < b ? a : b, a < b ? b : a,
-                          sc->tri_local[k.hit], a, sc->tri_local[k.hit2], b);
+                          "components %u and %u overlap or touch (triangle %u of component "
+                          "%u meets triangle %u of component %u)",
+                          (a < b ? a : b) + 1, (a < b ? b : a) + 1, sc->tri_local[k.hit],
+                          a + 1, sc->tri_local[k.hit2], b + 1);
     }
     return st;
 }
@@ -1242,7 +1243,7 @@ static svam_status attempt(svam_ctx *ctx, const svam_mesh *comp, size_t ncomp,
         uint32_t v = d.vmap[i];
         if (vlab[v] != -2 && vlab[v] != l) {
             st = svam__fail(ctx, SVAM_E_GEOMETRY, "components %d and %d touch (a common point)",
-                            vlab[v] < l ? vlab[v] : l, vlab[v] < l ? l : vlab[v]);
+                            (vlab[v] < l ? vlab[v] : l) + 1, (vlab[v] < l ? l : vlab[v]) + 1);
             goto done;
         }
         vlab[v] = l;
@@ -1340,9 +1341,9 @@ svam_status svam_voronoi_cells(svam_ctx *ctx, const svam_mesh *components, size_
         double b[6], dd = 0;
         int a;
         if ((st = svam__mesh_validate(ctx, &components[i])) != SVAM_OK)
-            return svam__prefix(ctx, st, "component %zu", i);
+            return svam__prefix(ctx, st, "component %zu", i + 1);
         if (components[i].nt == 0)
-            return svam__fail(ctx, SVAM_E_INVALID_ARG, "component %zu has no triangles", i);
+            return svam__fail(ctx, SVAM_E_INVALID_ARG, "component %zu has no triangles", i + 1);
         svam_mesh_bbox(&components[i], b);
         for (a = 0; a < 3; a++)
             dd += (b[a + 3] - b[a]) * (b[a + 3] - b[a]);
@@ -1390,7 +1391,7 @@ svam_status svam_voronoi_cells(svam_ctx *ctx, const svam_mesh *components, size_
             st = svam__fail(ctx, SVAM_E_GEOMETRY,
                             "components %d and %d are too close for spacing %g: a cell facet "
                             "between them meets component %d (closest samples %g apart)",
-                            ca < cb ? ca : cb, ca < cb ? cb : ca, h, ca,
+                            (ca < cb ? ca : cb) + 1, (ca < cb ? cb : ca) + 1, h, ca + 1,
                             ca >= 0 && cb >= 0
                                 ? pairmin[(size_t)ca * ncomp + (size_t)cb] <
                                           pairmin[(size_t)cb * ncomp + (size_t)ca]

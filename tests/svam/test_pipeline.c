@@ -63,6 +63,32 @@ static void demo_scene(svam_ctx *ctx, scene *s)
     svam_free(ctx, parts);
 }
 
+/* Generalised winding number of a closed mesh at p. */
+static double winding(const svam_mesh *m, const double p[3])
+{
+    double sum = 0;
+    size_t t;
+    for (t = 0; t < m->nt; t++) {
+        double a[3], b[3], c[3], la, lb, lc, det, den;
+        int k;
+        for (k = 0; k < 3; k++) {
+            a[k] = m->V[3 * m->T[3 * t] + k] - p[k];
+            b[k] = m->V[3 * m->T[3 * t + 1] + k] - p[k];
+            c[k] = m->V[3 * m->T[3 * t + 2] + k] - p[k];
+        }
+        la = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+        lb = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+        lc = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+              a[2] * (b[0] * c[1] - b[1] * c[0]);
+        den = la * lb * lc + (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) * lc +
+              (b[0] * c[0] + b[1] * c[1] + b[2] * c[2]) * la +
+              (c[0] * a[0] + c[1] * a[1] + c[2] * a[2]) * lb;
+        sum += 2.0 * atan2(det, den);
+    }
+    return sum / (4.0 * 3.14159265358979323846);
+}
+
 /* Every property the issue asks of a result. */
 static void check_result(svam_ctx *ctx, const scene *s, const svam_result *r, double fill,
                          double fill_tol)
@@ -80,21 +106,30 @@ static void check_result(svam_ctx *ctx, const scene *s, const svam_result *r, do
                   (unsigned long)mr.self_intersections);
         CHECK(mr.volume > 0);
     }
-    /* The materials do not overlap each other or any component: the intersections
-     * have zero volume. */
+    /* The materials do not overlap each other or any component and fill the outline:
+     * at random points the winding numbers of material 1, material 2 and the components
+     * add up to 1 inside the outline and to 0 outside (an oracle independent of the
+     * Boolean that built them). */
     {
-        svam_csg_result x;
-        CHECK_STATUS(svam_csg_boolean(ctx, &r->material[0], &r->material[1],
-                                      SVAM_CSG_INTERSECTION, NULL, &x), SVAM_OK);
-        CHECK_NEAR(svam_mesh_volume(&x.mesh), 0.0, 1e-9 * r->report.volume_outline);
-        svam_csg_result_free(ctx, &x);
-        for (c = 0; c < s->n; c++)
-            for (k = 0; k < 2; k++) {
-                CHECK_STATUS(svam_csg_boolean(ctx, &r->material[k], s->in[c].mesh,
-                                              SVAM_CSG_INTERSECTION, NULL, &x), SVAM_OK);
-                CHECK_NEAR(svam_mesh_volume(&x.mesh), 0.0, 1e-9 * r->report.volume_outline);
-                svam_csg_result_free(ctx, &x);
+        double ob[6];
+        uint64_t seed = 12345;
+        int i, bad = 0;
+        svam_mesh_bbox(&s->outline, ob);
+        for (i = 0; i < 150; i++) {
+            double p[3], w = 0, wo;
+            int j;
+            for (j = 0; j < 3; j++) {
+                seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+                p[j] = ob[j] + (ob[j + 3] - ob[j]) * (-0.05 + 1.1 * (double)(seed >> 11) / 9007199254740992.0);
             }
+            wo = winding(&s->outline, p);
+            w = winding(&r->material[0], p) + winding(&r->material[1], p);
+            for (c = 0; c < s->n; c++)
+                w += wo > 0.5 ? winding(s->in[c].mesh, p) : 0;
+            if (fabs(w - (wo > 0.5 ? 1.0 : 0.0)) > 1e-6 && bad++ < 3)
+                CHECK_MSG(0, "winding sum %.9f at (%g %g %g), outline %.3f", w, p[0], p[1], p[2], wo);
+        }
+        CHECK_MSG(bad == 0, "%d of 150 points covered wrongly", bad);
     }
     /* V1 + V2 + V(components ∩ outline) = V(outline) */
     for (c = 0; c < s->n; c++) {

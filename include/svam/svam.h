@@ -15,6 +15,7 @@
  *   fem      P1 Laplace, CSR, preconditioned CG                           (svam/fem.h)
  *   layers   interval volumes of the field: two closed material solids     (svam/layers.h)
  *   csg      exact Booleans (clip the solids to the outline)               (svam/csg.h)
+ *   render   exact plane sections, SVG/PNG pictures of them                (svam/render.h)
  *   svam     this header: the pipeline that ties them together
  *
  * Units: svam does not care, but the report's physics (wavelengths, printable wall)
@@ -47,6 +48,7 @@
 #include "svam/fem.h"
 #include "svam/layers.h"
 #include "svam/csg.h"
+#include "svam/render.h"
 
 #ifdef __cplusplus
 extern "C" {

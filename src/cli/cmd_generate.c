@@ -34,7 +34,8 @@ static void usage(FILE *out)
         "Fills the space between the components with N alternating layers of two\n"
         "dielectrics that wrap every component and meet between them, clipped to the\n"
         "outline, and writes OUTDIR/material_1.stl, OUTDIR/material_2.stl and\n"
-        "OUTDIR/report.json (all or nothing; earlier files are replaced only on success).\n"
+        "OUTDIR/report.json and a section picture OUTDIR/section_z.png (all or nothing;\n"
+        "earlier files are replaced only on success).\n"
         "Inputs are STL (binary or ASCII) or OBJ meshes, closed and outward, in mm.\n"
         "\n"
         "options:\n"
@@ -57,6 +58,8 @@ static void usage(FILE *out)
         "  --format FMT      stl (default) or obj (material_*.obj as well as the STLs)\n"
         "  --vtk FILE        also write the tet mesh with u, |grad u| and the cell id (VTK)\n"
         "  --no-check        skip the exact final check of the material solids\n"
+        "  --float           round the solids to float32 (what binary STL stores) and\n"
+        "                    re-check them; kept as doubles with a warning if that fails\n"
         "  -q, --quiet       print nothing but errors\n"
         "  -v, --verbose     print the report summary and per-stage times\n"
         "  -h, --help        this text\n"
@@ -320,8 +323,44 @@ static svam_status write_vtk(svam_ctx *ctx, svam_io_txn *txn, const char *path,
     return st;
 }
 
+/* The picture a user looks at first: the section through the middle of the circuit
+ * (z at the centre of the outline), materials in blue and orange, components grey. */
+static svam_status write_section_picture(svam_ctx *ctx, svam_io_txn *txn, const char *outdir,
+                                         const svam_result *res, const inputs *in)
+{
+    svam_render_layer *layers;
+    svam_io_writer *w;
+    char path[4096];
+    double b[6];
+    size_t n = 0, i;
+    svam_status st;
+    layers = (svam_render_layer *)calloc(in->n + 3, sizeof *layers);
+    if (!layers) {
+        snprintf(ctx->message, sizeof ctx->message, "out of memory (section picture)");
+        return SVAM_E_NOMEM;
+    }
+    layers[n].mesh = &res->material[0], layers[n].rgb = SVAM_RENDER_RGB_MATERIAL_1;
+    layers[n++].name = "material_1";
+    layers[n].mesh = &res->material[1], layers[n].rgb = SVAM_RENDER_RGB_MATERIAL_2;
+    layers[n++].name = "material_2";
+    for (i = 0; i < in->n; i++)
+        layers[n].mesh = &in->meshes[i], layers[n++].rgb = SVAM_RENDER_RGB_COMPONENT;
+    if (in->has_outline) {
+        layers[n].mesh = &in->outline, layers[n].rgb = SVAM_RENDER_RGB_OUTLINE;
+        layers[n++].outline = 1;
+        svam_mesh_bbox(&in->outline, b);
+    } else
+        memcpy(b, res->report.box, sizeof b);
+    snprintf(path, sizeof path, "%s/section_z.png", outdir);
+    st = svam_io_txn_add(txn, path, &w);
+    if (!st)
+        st = svam_render_section_png_to(ctx, w, layers, n, 2, 0.5 * (b[2] + b[5]), NULL);
+    free(layers);
+    return st;
+}
+
 static svam_status write_outputs(svam_ctx *ctx, const char *outdir, const svam_result *res,
-                                 const char *json, int obj, const char *vtk)
+                                 const char *json, int obj, const char *vtk, const inputs *in)
 {
     svam_io_txn *txn;
     svam_io_writer *w;
@@ -350,6 +389,8 @@ static svam_status write_outputs(svam_ctx *ctx, const char *outdir, const svam_r
     }
     if (!st && vtk)
         st = write_vtk(ctx, txn, vtk, res);
+    if (!st)
+        st = write_section_picture(ctx, txn, outdir, res, in);
     if (st) {
         svam_io_txn_abort(txn);
         return st;
@@ -510,7 +551,7 @@ int svam_cli_generate(int argc, char **argv)
     }
     st = svam_report_json(&ctx, &res.report, &opt, in.list, in.n, &json);
     if (!st)
-        st = write_outputs(&ctx, outdir, &res, json, obj, vtk);
+        st = write_outputs(&ctx, outdir, &res, json, obj, vtk, &in);
     rc = EXIT_OK;
     if (!st && in.demo && !write_demo_inputs(&ctx, outdir, &in))
         rc = EXIT_WRITE_FAILED;

@@ -192,7 +192,7 @@ embed_static_binary_runs_demo_without_libtet)
   [ "${SVAM_TEST_STATIC:-0}" = 1 ] || [ -d "$sdir" ] || exit 77
   command -v unshare >/dev/null || exit 77
   # scripts/static.sh builds TetGen and the binary in build-static: one run at a time.
-  bin=$(cd "$src" && flock "$src/.embed-static.lock" bash scripts/static.sh 2>"$tmp/static.log" | tail -1) ||
+  bin=$(cd "$src" && flock "$src/scripts/static.sh" bash scripts/static.sh 2>"$tmp/static.log" | tail -1) ||
     { tail -20 "$tmp/static.log" >&2; fail "scripts/static.sh failed"; }
   bin="$src/$bin"
   [ -x "$bin" ] || fail "static.sh printed no binary ($bin)"

@@ -42,7 +42,8 @@ meson.override_dependency('svam', declare_dependency(link_with: libsvam,
 
 install_subdir('include/svam', install_dir: get_option('includedir'))
 pkg = import('pkgconfig')
-pkg.generate(libsvam, name: 'svam', description: 'spatially-variant anisotropic metamaterials for 3D volumetric circuits')
+pkg.generate(libsvam, name: 'svam', description: 'spatially-variant anisotropic metamaterials for 3D volumetric circuits',
+  libraries_private: tetgen_found ? ['-lstdc++'] : [])
 
 subdir('src/cli')
 if get_option('tests')

@@ -100,14 +100,25 @@ svam_status svam__nomem(svam_ctx *ctx, const char *what)
 
 svam_status svam__prefix(svam_ctx *ctx, svam_status status, const char *fmt, ...)
 {
-    char prefix[SVAM_MESSAGE_SIZE], old[SVAM_MESSAGE_SIZE];
+    char prefix[SVAM_MESSAGE_SIZE];
+    size_t plen, mlen;
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(prefix, sizeof prefix, fmt, ap);
     va_end(ap);
-    memcpy(old, ctx->message, sizeof old);
-    old[sizeof old - 1] = '\0';
-    snprintf(ctx->message, sizeof ctx->message, "%s: %s", prefix, old);
+    /* "<prefix>: <old message>", truncated to the buffer */
+    ctx->message[sizeof ctx->message - 1] = '\0';
+    plen = strlen(prefix);
+    if (plen > sizeof ctx->message - 3)
+        plen = sizeof ctx->message - 3;
+    mlen = strlen(ctx->message);
+    if (plen + 2 + mlen > sizeof ctx->message - 1)
+        mlen = sizeof ctx->message - 1 - plen - 2;
+    memmove(ctx->message + plen + 2, ctx->message, mlen);
+    memcpy(ctx->message, prefix, plen);
+    ctx->message[plen] = ':';
+    ctx->message[plen + 1] = ' ';
+    ctx->message[plen + 2 + mlen] = '\0';
     return status;
 }
 
@@ -161,6 +172,8 @@ svam_status svam__vec_reserve(svam_ctx *ctx, svam__vec *v, size_t n)
 svam_status svam__vec_push(svam_ctx *ctx, svam__vec *v, const void *src, size_t count)
 {
     svam_status st;
+    if (count == 0)
+        return SVAM_OK;
     if (count > (size_t)-1 - v->len)
         return svam__nomem(ctx, "array growth");
     st = svam__vec_reserve(ctx, v, v->len + count);

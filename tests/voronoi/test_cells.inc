@@ -275,7 +275,7 @@ TEST(cells_reject_overlapping_and_too_close_components)
     box_mesh(0, 0, 0, 1, 1, 1, &comp[0]);
     box_mesh(0.5, 0.5, 0.5, 1, 1, 1, &comp[1]);
     CHECK_STATUS(svam_voronoi_cells(&ctx, comp, 2, NULL, &cells), SVAM_E_GEOMETRY);
-    CHECK(strstr(ctx.message, "components 0 and 1") != NULL);
+    CHECK(strstr(ctx.message, "components 1 and 2") != NULL);
     CHECK(cells.T == NULL && cells.nt == 0);
     free_meshes(comp + 1, 1);
     /* 0.05 apart with a coarse fixed spacing: the bisector cannot separate them */
@@ -283,7 +283,7 @@ TEST(cells_reject_overlapping_and_too_close_components)
     svam_cells_options_init(&o);
     o.spacing = 0.5;
     CHECK_STATUS(svam_voronoi_cells(&ctx, comp, 2, &o, &cells), SVAM_E_GEOMETRY);
-    CHECK(strstr(ctx.message, "components 0 and 1") != NULL);
+    CHECK(strstr(ctx.message, "components 1 and 2") != NULL);
     CHECK(strstr(ctx.message, "too close") != NULL);
     /* automatic spacing adapts to the gap */
     free_meshes(comp + 1, 1);

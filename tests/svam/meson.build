@@ -14,4 +14,6 @@ module_tests += {'svam': [test_pipeline, [
   'generate_refuses_overlapping_components_naming_both',
   'generate_refuses_a_component_outside_the_outline',
   'report_json_states_the_physics',
+  'generate_allocation_failures_return_nomem_and_leak_nothing',
+  'generate_single_component_and_tiny_scale_scenes',
 ]]}

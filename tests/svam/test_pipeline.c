@@ -442,6 +442,76 @@ TEST(report_json_states_the_physics)
     svam_free(&ctx, json);
 }
 
+
+TEST(generate_allocation_failures_return_nomem_and_leak_nothing)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    scene s;
+    svam_options o;
+    svam_result r;
+    long total, k, step, failures = 0;
+    test_ctx_init(&ctx, &ta);
+    memset(&s, 0, sizeof s);
+    scene_add_box(&ctx, &s, 3, 2, 2, -4, 0, 0, 0, 0, 0);
+    scene_add_box(&ctx, &s, 2, 2, 2, 4, 0, 0, 0, 0, 0);
+    scene_outline(&ctx, &s, 18, 10, 8);
+    svam_options_init(&o);
+    o.layers = 2;
+    o.check_outputs = 0;
+    o.spacing = 1.0;
+    {
+        long before = ta.total_allocs;
+        CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_OK);
+        svam_result_free(&ctx, &r);
+        total = ta.total_allocs - before;
+    }
+    CHECK(total > 100);
+    /* every one of the first 120 allocations, then about 120 spread over the rest */
+    step = total > 240 ? (total - 120) / 120 : 1;
+    for (k = 1; k <= total; k += (k < 120 ? 1 : step)) {
+        long live_before = ta.live_blocks;
+        svam_status st;
+        ta.fail_at = ta.total_allocs + k;
+        st = svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r);
+        ta.fail_at = 0;
+        if (st == SVAM_OK) { /* the failed allocation had a fallback */
+            svam_result_free(&ctx, &r);
+            continue;
+        }
+        failures++;
+        if (!CHECK_MSG(st == SVAM_E_NOMEM, "allocation %ld: %s (%s)", k,
+                       svam_status_name(st), ctx.message))
+            break;
+        CHECK(r.material[0].nt == 0 && r.u == NULL);
+        if (!CHECK_MSG(ta.live_blocks == live_before, "allocation %ld: %ld blocks leaked", k,
+                       ta.live_blocks - live_before))
+            break;
+    }
+    CHECK(failures > 60);
+    scene_free(&ctx, &s);
+    CHECK_NO_LEAKS(&ta);
+}
+
+TEST(generate_single_component_and_tiny_scale_scenes)
+{
+    svam_ctx ctx;
+    scene s;
+    svam_ctx_init(&ctx);
+    memset(&s, 0, sizeof s);
+    scene_add_box(&ctx, &s, 3, 2, 2, 0, 0, 0, 10, 20, 30);
+    scene_outline(&ctx, &s, 10, 8, 6);
+    run_scene(&s, 4, 0.5, 0.02);
+    scene_free(&ctx, &s);
+    /* the same two-part circuit at the micrometre scale (mm units x 1e-3) */
+    memset(&s, 0, sizeof s);
+    scene_add_box(&ctx, &s, 3e-3, 2e-3, 2e-3, -4e-3, 0, 0, 0, 0, 0);
+    scene_add_box(&ctx, &s, 2e-3, 2e-3, 2e-3, 4e-3, 0, 0, 0, 0, 0);
+    scene_outline(&ctx, &s, 18e-3, 10e-3, 8e-3);
+    run_scene(&s, 4, 0.5, 0.02);
+    scene_free(&ctx, &s);
+}
+
 static const test_case cases[] = {
     T(generate_demo_materials_are_valid_disjoint_solids_that_conserve_volume),
     T(generate_fill_0_3_gives_material_1_fraction_0_3),
@@ -455,6 +525,8 @@ static const test_case cases[] = {
     T(generate_refuses_overlapping_components_naming_both),
     T(generate_refuses_a_component_outside_the_outline),
     T(report_json_states_the_physics),
+    T(generate_allocation_failures_return_nomem_and_leak_nothing),
+    T(generate_single_component_and_tiny_scale_scenes),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

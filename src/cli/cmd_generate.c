@@ -55,7 +55,9 @@ static void usage(FILE *out)
         "  --min-wall W      warn about layers thinner than W mm (default 0.4)\n"
         "  --frequency HZ    design frequency, checked against the f_c the layers hold to\n"
         "  --max-tets N      stop with an error beyond N tetrahedra (default 20000000)\n"
-        "  --format FMT      stl (default) or obj (material_*.obj as well as the STLs)\n"
+        "  --format FMT      stl (default), obj (material_*.obj as well: exact doubles) or\n"
+        "                    3mf (circuit.3mf as well: one object, material 1 on extruder\n"
+        "                    1 and material 2 on extruder 2, for a two-extruder printer)\n"
         "  --vtk FILE        also write the tet mesh with u, |grad u| and the cell id (VTK)\n"
         "  --no-check        skip the exact final check of the material solids\n"
         "  --float           round the solids to float32 (what binary STL stores) and\n"
@@ -374,12 +376,24 @@ static svam_status write_outputs(svam_ctx *ctx, const char *outdir, const svam_r
         st = svam_io_txn_add(txn, path, &w);
         if (!st)
             st = svam_io_write_mesh_to(w, &res->material[k], SVAM_FORMAT_STL_BINARY);
-        if (!st && obj) {
+        if (!st && obj == 1) {
             snprintf(path, sizeof path, "%s/material_%d.obj", outdir, k + 1);
             st = svam_io_txn_add(txn, path, &w);
             if (!st)
                 st = svam_io_write_mesh_to(w, &res->material[k], SVAM_FORMAT_OBJ);
         }
+    }
+    if (!st && obj == 2) { /* one object, a part per material, on extruders 1 and 2 */
+        svam_3mf_part parts[2];
+        memset(parts, 0, sizeof parts);
+        parts[0].mesh = &res->material[0], parts[0].name = "material_1", parts[0].extruder = 1;
+        parts[0].rgb = SVAM_RENDER_RGB_MATERIAL_1;
+        parts[1].mesh = &res->material[1], parts[1].name = "material_2", parts[1].extruder = 2;
+        parts[1].rgb = SVAM_RENDER_RGB_MATERIAL_2;
+        snprintf(path, sizeof path, "%s/circuit.3mf", outdir);
+        st = svam_io_txn_add(txn, path, &w);
+        if (!st)
+            st = svam_io_write_3mf_to(w, "svam", parts, 2);
     }
     if (!st) {
         snprintf(path, sizeof path, "%s/report.json", outdir);
@@ -484,10 +498,10 @@ int svam_cli_generate(int argc, char **argv)
             ok = parse_int(a, v, 1000, 2000000000L, &n);
             opt.max_tets = (size_t)n;
         } else if (!strcmp(a, "--format")) {
-            ok = v && (!strcmp(v, "stl") || !strcmp(v, "obj"));
-            obj = ok && !strcmp(v, "obj");
+            ok = v && (!strcmp(v, "stl") || !strcmp(v, "obj") || !strcmp(v, "3mf"));
+            obj = !ok ? 0 : !strcmp(v, "obj") ? 1 : !strcmp(v, "3mf") ? 2 : 0;
             if (!ok)
-                fprintf(stderr, "svam generate: --format wants stl or obj\n");
+                fprintf(stderr, "svam generate: --format wants stl, obj or 3mf\n");
         } else {
             takes = 0;
             if (!strcmp(a, "--no-check"))

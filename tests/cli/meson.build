@@ -9,6 +9,7 @@ cli_cases = [
   'cli_missing_input_names_the_file_and_exit_2',
   'cli_failed_run_leaves_earlier_outputs_untouched',
   'cli_generate_from_files_with_obj_format_and_vtk',
+  'cli_generate_3mf_slices_on_two_extruders',
 ]
 bash_prog = find_program('bash')
 foreach c : cli_cases

@@ -102,6 +102,15 @@ cli_generate_from_files_with_obj_format_and_vtk)
   grep -q "SCALARS u" "$tmp/field.vtk" || fail "VTK has no u"
   grep -q "cell" "$tmp/field.vtk" || fail "VTK has no cell id"
   ;;
+cli_generate_3mf_slices_on_two_extruders)
+  "$svam" generate --layers 4 -q --format 3mf -o "$tmp/demo" || fail "demo run failed"
+  if command -v unzip >/dev/null; then unzip -tq "$tmp/demo/circuit.3mf" >/dev/null || fail "unzip -t"; fi
+  command -v prusa-slicer >/dev/null || exit 77
+  timeout 300 prusa-slicer --export-gcode --nozzle-diameter 0.4,0.4 -o "$tmp/c.gcode" \
+    "$tmp/demo/circuit.3mf" >"$tmp/slicer.log" 2>&1 || { cat "$tmp/slicer.log" >&2; fail "prusa-slicer refused the 3MF"; }
+  grep -q "^T0" "$tmp/c.gcode" || fail "no T0 in the G-code"
+  grep -q "^T1" "$tmp/c.gcode" || fail "no T1 in the G-code"
+  ;;
 *)
   fail "unknown case" ;;
 esac

@@ -319,6 +319,7 @@ TEST(generate_cancelled_at_every_progress_call_frees_everything)
     svam_options_init(&o);
     o.layers = 2;
     o.check_outputs = 0;
+    o.spacing = 1.0;
     /* Count the progress calls of a full run, then cancel at each one in turn. */
     memset(&ca, 0, sizeof ca);
     ctx.progress = cancel_cb;

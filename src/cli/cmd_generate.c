@@ -158,15 +158,28 @@ static int exit_code_for(svam_status st)
     }
 }
 
+/* mkdir -p: the directory and its missing parents. */
 static int make_dir(const char *path)
 {
+    char buf[4096];
     struct stat sb;
-    if (mkdir(path, 0777) == 0)
-        return 1;
-    if (errno == EEXIST && stat(path, &sb) == 0 && S_ISDIR(sb.st_mode))
-        return 1;
-    fprintf(stderr, "svam generate: cannot create directory %s: %s\n", path, strerror(errno));
-    return 0;
+    size_t i, n = strlen(path);
+    if (n == 0 || n >= sizeof buf) {
+        fprintf(stderr, "svam generate: bad output directory name\n");
+        return 0;
+    }
+    memcpy(buf, path, n + 1);
+    for (i = 1; i <= n; i++) {
+        if (buf[i] != '/' && buf[i] != '\0')
+            continue;
+        buf[i] = '\0';
+        if (mkdir(buf, 0777) != 0 && !(errno == EEXIST && stat(buf, &sb) == 0 && S_ISDIR(sb.st_mode))) {
+            fprintf(stderr, "svam generate: cannot create directory %s: %s\n", buf, strerror(errno));
+            return 0;
+        }
+        buf[i] = i < n ? '/' : '\0';
+    }
+    return 1;
 }
 
 typedef struct inputs {

@@ -509,6 +509,8 @@ TEST(io_larger_than_limits_gives_limit_status)
 static char *repeated(size_t n, char c)
 {
     char *s = (char *)malloc(n + 1);
+    if (!s)
+        return NULL;
     memset(s, c, n);
     s[n] = '\0';
     return s;
@@ -523,6 +525,11 @@ TEST(io_megabyte_lines_are_read_or_refused_without_choking)
     char *line = repeated(n, 'x');
     size_t len = n + 256;
     char *text = (char *)malloc(len);
+    if (!text || !line) {
+        CHECK(text != NULL && line != NULL);
+        free(text), free(line);
+        return;
+    }
     test_ctx_init(&ctx, &ta);
     /* A 4 MB comment is skipped. */
     snprintf(text, len, "#%s\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", line);

@@ -1,7 +1,8 @@
 # The Blender add-on for real: headless Blender enables it, builds a scene, presses
 # "Create SVAM" and checks the result (scripts/deps.sh --test installs blender).
+# (Not in sanitizer builds: an ASan-instrumented libsvam cannot be loaded into Blender.)
 blender_prog = find_program('blender', required: false)
-if blender_prog.found()
+if blender_prog.found() and get_option('b_sanitize') == 'none'
   blender_env = environment()
   blender_env.set('SVAM_LIBRARY', libsvam.get_shared_lib().full_path())
   test('blender_addon_creates_two_closed_materials_that_fill_the_outline', blender_prog,

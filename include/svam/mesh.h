@@ -53,6 +53,12 @@ void svam_mesh_bbox(const svam_mesh *m, double bbox[6]);
  * the origin). About 0.4 s per million triangles. */
 double svam_mesh_volume(const svam_mesh *m);
 
+/* Generalised winding number of the closed mesh m at p: the sum of the solid angles of
+ * its triangles seen from p over 4π (Van Oosterom & Strackee). 1 inside an outward solid,
+ * 0 outside, fractional only for points on the surface or for open meshes. Floating point
+ * (not exact): for classification away from the surface. O(#T). */
+double svam_mesh_winding_number(const svam_mesh *m, const double p[3]);
+
 typedef struct svam_diagnose_options {
     size_t struct_size;           /* = sizeof(svam_diagnose_options); set by _init */
     int skip_self_intersections;  /* nonzero: do not run the (expensive) intersection test;

@@ -687,3 +687,28 @@ svam_status svam__topo_build(svam_ctx *ctx, const svam_mesh *m, svam__topo *tp)
         svam__topo_free(ctx, tp);
     return st;
 }
+
+double svam_mesh_winding_number(const svam_mesh *m, const double p[3])
+{
+    double sum = 0;
+    size_t t;
+    for (t = 0; t < m->nt; t++) {
+        double a[3], b[3], c[3], la, lb, lc, det, den;
+        int k;
+        for (k = 0; k < 3; k++) {
+            a[k] = m->V[3 * m->T[3 * t] + k] - p[k];
+            b[k] = m->V[3 * m->T[3 * t + 1] + k] - p[k];
+            c[k] = m->V[3 * m->T[3 * t + 2] + k] - p[k];
+        }
+        la = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+        lb = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+        lc = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+              a[2] * (b[0] * c[1] - b[1] * c[0]);
+        den = la * lb * lc + (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) * lc +
+              (b[0] * c[0] + b[1] * c[1] + b[2] * c[2]) * la +
+              (c[0] * a[0] + c[1] * a[1] + c[2] * a[2]) * lb;
+        sum += 2.0 * atan2(det, den);
+    }
+    return sum / (4.0 * 3.14159265358979323846);
+}

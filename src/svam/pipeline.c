@@ -143,9 +143,6 @@ static svam_status validate_inputs(svam_ctx *ctx, const svam_input *comps, size_
 
 /* ---- stage 3: the PLC ------------------------------------------------------------- */
 
-/* Generalised winding number of a closed mesh at p (1 inside, 0 outside). */
-static double winding_number(const svam_mesh *m, const double p[3]);
-
 /* Ray from c along d: the nearest crossing of another triangle than skip (Möller–Trumbore),
  * HUGE_VAL when none. */
 static double ray_hit(const svam_mesh *m, size_t skip, const double c[3], const double d[3])
@@ -225,7 +222,7 @@ static int interior_point(const svam_mesh *m, double out[3])
             continue;
         for (k = 0; k < 3; k++)
             out[k] = c[k] + 0.5 * hit * nrm[k];
-        if (winding_number(m, out) > 0.5)
+        if (svam_mesh_winding_number(m, out) > 0.5)
             return 1;
     }
     return 0;
@@ -404,31 +401,6 @@ static svam_status tet_cells(svam_ctx *ctx, const svam_tetmesh *tm, const plc_bu
 
 /* ---- stage 7: layer thickness inside the outline ----------------------------------- */
 
-/* Generalised winding number of a closed mesh at p (1 inside, 0 outside). */
-static double winding_number(const svam_mesh *m, const double p[3])
-{
-    double sum = 0;
-    size_t t;
-    for (t = 0; t < m->nt; t++) {
-        double a[3], b[3], c[3], la, lb, lc, det, den;
-        int k;
-        for (k = 0; k < 3; k++) {
-            a[k] = m->V[3 * m->T[3 * t] + k] - p[k];
-            b[k] = m->V[3 * m->T[3 * t + 1] + k] - p[k];
-            c[k] = m->V[3 * m->T[3 * t + 2] + k] - p[k];
-        }
-        la = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-        lb = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
-        lc = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-        det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-              a[2] * (b[0] * c[1] - b[1] * c[0]);
-        den = la * lb * lc + (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) * lc +
-              (b[0] * c[0] + b[1] * c[1] + b[2] * c[2]) * la +
-              (c[0] * a[0] + c[1] * a[1] + c[2] * a[2]) * lb;
-        sum += 2.0 * atan2(det, den);
-    }
-    return sum / (4.0 * 3.14159265358979323846);
-}
 
 static double tet_volume(const svam_tetmesh *tm, size_t t)
 {
@@ -465,7 +437,7 @@ static int point_inside(const inside_test *it, const double c[3])
     if (c[0] < it->box[0] || c[1] < it->box[1] || c[2] < it->box[2] || c[0] > it->box[3] ||
         c[1] > it->box[4] || c[2] > it->box[5])
         return 0;
-    return !it->use_winding || winding_number(it->outline, c) >= 0.5;
+    return !it->use_winding || svam_mesh_winding_number(it->outline, c) >= 0.5;
 }
 
 /* Split (P, f) by midpoints depth times; push the sub-tets whose centroid is inside. */

@@ -63,31 +63,6 @@ static void demo_scene(svam_ctx *ctx, scene *s)
     svam_free(ctx, parts);
 }
 
-/* Generalised winding number of a closed mesh at p. */
-static double winding(const svam_mesh *m, const double p[3])
-{
-    double sum = 0;
-    size_t t;
-    for (t = 0; t < m->nt; t++) {
-        double a[3], b[3], c[3], la, lb, lc, det, den;
-        int k;
-        for (k = 0; k < 3; k++) {
-            a[k] = m->V[3 * m->T[3 * t] + k] - p[k];
-            b[k] = m->V[3 * m->T[3 * t + 1] + k] - p[k];
-            c[k] = m->V[3 * m->T[3 * t + 2] + k] - p[k];
-        }
-        la = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-        lb = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
-        lc = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-        det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-              a[2] * (b[0] * c[1] - b[1] * c[0]);
-        den = la * lb * lc + (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) * lc +
-              (b[0] * c[0] + b[1] * c[1] + b[2] * c[2]) * la +
-              (c[0] * a[0] + c[1] * a[1] + c[2] * a[2]) * lb;
-        sum += 2.0 * atan2(det, den);
-    }
-    return sum / (4.0 * 3.14159265358979323846);
-}
 
 /* Every property the issue asks of a result. */
 static void check_result(svam_ctx *ctx, const scene *s, const svam_result *r, double fill,
@@ -122,10 +97,10 @@ static void check_result(svam_ctx *ctx, const scene *s, const svam_result *r, do
                 seed = seed * 6364136223846793005ull + 1442695040888963407ull;
                 p[j] = ob[j] + (ob[j + 3] - ob[j]) * (-0.05 + 1.1 * (double)(seed >> 11) / 9007199254740992.0);
             }
-            wo = winding(&s->outline, p);
-            w = winding(&r->material[0], p) + winding(&r->material[1], p);
+            wo = svam_mesh_winding_number(&s->outline, p);
+            w = svam_mesh_winding_number(&r->material[0], p) + svam_mesh_winding_number(&r->material[1], p);
             for (c = 0; c < s->n; c++)
-                w += wo > 0.5 ? winding(s->in[c].mesh, p) : 0;
+                w += wo > 0.5 ? svam_mesh_winding_number(s->in[c].mesh, p) : 0;
             if (fabs(w - (wo > 0.5 ? 1.0 : 0.0)) > 1e-6 && bad++ < 3)
                 CHECK_MSG(0, "winding sum %.9f at (%g %g %g), outline %.3f", w, p[0], p[1], p[2], wo);
         }

@@ -94,31 +94,6 @@ static int two_box_scene(svam_ctx *ctx, double h, scene *s)
     return svam_voronoi_cells(ctx, s->comp, s->n, &o, &s->cells) == SVAM_OK;
 }
 
-/* Winding number of closed mesh m around p (solid angles, Van Oosterom & Strackee). */
-static double winding(const svam_mesh *m, const double *p)
-{
-    size_t t;
-    double w = 0;
-    for (t = 0; t < m->nt; t++) {
-        double a[3], b[3], c[3], la, lb, lc, num, den;
-        int k;
-        for (k = 0; k < 3; k++) {
-            a[k] = m->V[3 * m->T[3 * t] + k] - p[k];
-            b[k] = m->V[3 * m->T[3 * t + 1] + k] - p[k];
-            c[k] = m->V[3 * m->T[3 * t + 2] + k] - p[k];
-        }
-        la = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-        lb = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
-        lc = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-        num = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-              a[2] * (b[0] * c[1] - b[1] * c[0]);
-        den = la * lb * lc + (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) * lc +
-              (a[0] * c[0] + a[1] * c[1] + a[2] * c[2]) * lb +
-              (b[0] * c[0] + b[1] * c[1] + b[2] * c[2]) * la;
-        w += 2 * atan2(num, den);
-    }
-    return w / (4 * 3.14159265358979323846);
-}
 
 static int cmp_pos(const void *x, const void *y)
 {
@@ -217,7 +192,7 @@ static void check_cells(svam_ctx *ctx, const scene *s)
         CHECK_NEAR(r.volume, cl->cell_volume[c], 1e-9);
         sum += cl->cell_volume[c];
         for (i = 0; i < s->comp[c].nv; i++) {
-            double w = winding(&m, s->comp[c].V + 3 * i);
+            double w = svam_mesh_winding_number(&m, s->comp[c].V + 3 * i);
             if (!CHECK_MSG(fabs(w - 1) < 1e-6, "component %lu vertex %lu winding %g",
                            (unsigned long)c, (unsigned long)i, w))
                 break;

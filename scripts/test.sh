@@ -2,7 +2,8 @@
 # scripts/test.sh — build svam and run the whole test suite:
 #   1. a release build (warnings are errors) and every test,
 #   2. the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer,
-#   3. each libFuzzer target for a bounded time (SVAM_FUZZ_SECONDS, default 15 s each).
+#   3. each libFuzzer target for a bounded time (SVAM_FUZZ_SECONDS, default 15 s each);
+#   before them, the fully static binary (scripts/static.sh) that the embed suite runs.
 # Ends with the line "N passed, N failed" counted over all of them.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -31,6 +32,14 @@ run_suite() {   # run_suite BUILDDIR [meson setup args...]
   count_log "$dir"
 }
 
+# The static binary first, so that the embed suite can run it with libtet hidden.
+if [ "${SVAM_SKIP_STATIC:-0}" != 1 ]; then
+  if bash scripts/static.sh build-static >build-static.log 2>&1; then
+    export SVAM_TEST_STATIC=1
+  else
+    tail -20 build-static.log; echo "static build failed"; failed=$((failed + 1))
+  fi
+fi
 run_suite build-test --buildtype=release
 if [ "${SVAM_SKIP_SANITIZERS:-0}" != 1 ]; then
   ASAN_OPTIONS=detect_leaks=1 run_suite build-asan --buildtype=debugoptimized -Db_sanitize=address,undefined -Db_lundef=false

@@ -48,6 +48,15 @@ static void scene_outline(svam_ctx *ctx, scene *s, double sx, double sy, double 
     CHECK_STATUS(svam_shape_box(ctx, size, NULL, &s->outline), SVAM_OK);
 }
 
+/* Two boxes side by side in an 18×10×8 outline: the small scene most tests use. */
+static void two_box_scene(svam_ctx *ctx, scene *s)
+{
+    memset(s, 0, sizeof *s);
+    scene_add_box(ctx, s, 3, 2, 2, -4, 0, 0, 0, 0, 0);
+    scene_add_box(ctx, s, 2, 2, 2, 4, 0, 0, 0, 0, 0);
+    scene_outline(ctx, s, 18, 10, 8);
+}
+
 static void demo_scene(svam_ctx *ctx, scene *s)
 {
     svam_mesh *parts;
@@ -287,10 +296,7 @@ TEST(generate_cancelled_at_every_progress_call_frees_everything)
     cancel_at ca;
     int total, k;
     test_ctx_init(&ctx, &ta);
-    memset(&s, 0, sizeof s);
-    scene_add_box(&ctx, &s, 3, 2, 2, -4, 0, 0, 0, 0, 0);
-    scene_add_box(&ctx, &s, 2, 2, 2, 4, 0, 0, 0, 0, 0);
-    scene_outline(&ctx, &s, 18, 10, 8);
+    two_box_scene(&ctx, &s);
     svam_options_init(&o);
     o.layers = 2;
     o.check_outputs = 0;
@@ -428,10 +434,7 @@ TEST(generate_allocation_failures_return_nomem_and_leak_nothing)
     svam_result r;
     long total, k, step, failures = 0;
     test_ctx_init(&ctx, &ta);
-    memset(&s, 0, sizeof s);
-    scene_add_box(&ctx, &s, 3, 2, 2, -4, 0, 0, 0, 0, 0);
-    scene_add_box(&ctx, &s, 2, 2, 2, 4, 0, 0, 0, 0, 0);
-    scene_outline(&ctx, &s, 18, 10, 8);
+    two_box_scene(&ctx, &s);
     svam_options_init(&o);
     o.layers = 2;
     o.check_outputs = 0;

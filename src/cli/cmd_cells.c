@@ -10,6 +10,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#include "cli_util.h"
 
 int svam_cli_cells(int argc, char **argv);
 
@@ -49,21 +50,6 @@ static double seconds_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static void json_string(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\')
-            fprintf(f, "\\%c", c);
-        else if (c < 0x20)
-            fprintf(f, "\\u%04x", c);
-        else
-            fputc(c, f);
-    }
-    fputc('"', f);
-}
-
 static int write_json(const char *path, const svam_cells *c, char **files, double secs)
 {
     FILE *f = fopen(path, "w");
@@ -81,7 +67,7 @@ static int write_json(const char *path, const svam_cells *c, char **files, doubl
         for (j = 0; j < c->nsites; j++)
             sites += c->site_label[j] == (int32_t)i;
         fprintf(f, "    {\"component\": ");
-        json_string(f, files[i]);
+        svam_cli_json_string(f, files[i]);
         fprintf(f, ", \"sites\": %zu, \"volume\": %.17g, \"triangles\": %u}%s\n", sites,
                 c->cell_volume[i], (unsigned)(c->cell_first[i + 1] - c->cell_first[i]),
                 i + 1 < c->ncomp ? "," : "");

@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "cli_util.h"
 
 int svam_cli_check(int argc, char **argv);
 
@@ -130,21 +131,6 @@ static int parse_check_args(int argc, char **argv, check_args *a)
     return 0;
 }
 
-static void json_string(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\')
-            fprintf(f, "\\%c", c);
-        else if (c < 0x20)
-            fprintf(f, "\\u%04x", c);
-        else
-            fputc(c, f);
-    }
-    fputc('"', f);
-}
-
 static const char *tf(int b) { return b ? "true" : "false"; }
 
 static void json_pair(FILE *f, int *first, const char *key, const uint32_t *p)
@@ -204,7 +190,7 @@ static void json_report(FILE *f, const svam_mesh_report *r)
     if (svam_mesh_report_is_solid(r))
         fprintf(f, "null");
     else
-        json_string(f, text);
+        svam_cli_json_string(f, text);
     json_offenders(f, r);
 }
 
@@ -346,12 +332,12 @@ static int check_one(const check_args *a, const char *file)
     svam_mesh_free(&ctx, &m);
     if (a->json) {
         printf("{\"file\":");
-        json_string(stdout, file);
+        svam_cli_json_string(stdout, file);
         putchar(',');
         json_report(stdout, &r);
         if (a->repair) {
             printf(",\"repair\":{\"output\":");
-            json_string(stdout, a->out);
+            svam_cli_json_string(stdout, a->out);
             putchar(',');
             json_repair(stdout, &rr);
             printf(",\"result\":{");

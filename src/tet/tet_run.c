@@ -226,8 +226,8 @@ static void child_main(const svam__tg_job *job, int data_fd, int log_fd)
     limit_child(job->max_memory_mb);
     if (job->debug_fault == 1)
         raise(SIGSEGV);
-    if (job->debug_fault == 2)
-        abort();
+    if (job->debug_fault == 2) /* the death an abort() inside TetGen would give */
+        raise(SIGABRT);
     if (job->debug_fault == 3)
         _exit(3);
     memset(&h, 0, sizeof h);

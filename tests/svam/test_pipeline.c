@@ -151,24 +151,24 @@ static void run_scene(scene *s, int layers, double fill, double fill_tol)
     svam_result_free(&ctx, &r);
 }
 
-TEST(generate_demo_materials_are_valid_disjoint_solids_that_conserve_volume)
+static void run_demo(int layers, double fill)
 {
     svam_ctx ctx;
     scene s;
     svam_ctx_init(&ctx);
     demo_scene(&ctx, &s);
-    run_scene(&s, 8, 0.5, 0.02);
+    run_scene(&s, layers, fill, 0.02);
     scene_free(&ctx, &s);
+}
+
+TEST(generate_demo_materials_are_valid_disjoint_solids_that_conserve_volume)
+{
+    run_demo(8, 0.5);
 }
 
 TEST(generate_fill_0_3_gives_material_1_fraction_0_3)
 {
-    svam_ctx ctx;
-    scene s;
-    svam_ctx_init(&ctx);
-    demo_scene(&ctx, &s);
-    run_scene(&s, 8, 0.3, 0.02);
-    scene_free(&ctx, &s);
+    run_demo(8, 0.3);
 }
 
 TEST(generate_components_rotated_at_arbitrary_angles)

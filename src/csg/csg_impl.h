@@ -85,4 +85,12 @@ svam_status svam__csg_bvh_query(svam_ctx *ctx, const svam__bvh *b, const double 
 /* Build out (mesh + provenance) from the kept fragments. */
 svam_status svam__csg_output(csg_state *S, svam_csg_result *out);
 
+/* classify.c: ray grids over each input, then keep/drop (and orientation) of every
+ * fragment for the operation. */
+svam_status svam__csg_build_ray_grid(csg_state *S, int mi);
+svam_status svam__csg_classify_all(csg_state *S);
+/* csg.c: *out = plane ref >> 1 of pl, negated when ref is odd (a plane reference
+ * carries its orientation in the low bit). */
+void svam__csg_oriented(svam__plane *out, const svam__plane *pl, int32_t ref);
+
 #endif

@@ -1,0 +1,329 @@
+/* csg/classify.c — which fragments of the split triangles the Boolean keeps: winding
+ * numbers of each input just in front of and behind a fragment, by exact ray casting.
+ * Based on: ray-parity point classification with Simulation of Simplicity for rays that
+ * meet edges or vertices (Edelsbrunner & Mücke 1990); rays bucketed in a uniform grid. */
+#include "csg/csg_impl.h"
+#include "geom/internal.h"
+#include <math.h>
+#include <stdlib.h>
+
+/* ---- classification: exact ray casting ---------------------------------------------- */
+
+svam_status svam__csg_build_ray_grid(csg_state *S, int mi)
+{
+    csg_mesh *M = &S->m[mi];
+    csg_grid *G = &S->grid[mi];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    size_t t, total = 0;
+    int32_t lo[2] = {INT32_MAX, INT32_MAX}, hi[2] = {INT32_MIN, INT32_MIN};
+    int pass, k;
+    uint32_t n = 0;
+    for (t = 0; t < M->nt; t++) {
+        if (M->sup[t] < 0 || pl[M->sup[t]].a == 0.0)
+            continue;
+        n++;
+        for (k = 0; k < 2; k++) {
+            if (M->box[6 * t + 1 + k] - 1 < lo[k])
+                lo[k] = M->box[6 * t + 1 + k] - 1;
+            if (M->box[6 * t + 4 + k] + 1 > hi[k])
+                hi[k] = M->box[6 * t + 4 + k] + 1;
+        }
+    }
+    if (!n) {
+        lo[0] = lo[1] = 0;
+        hi[0] = hi[1] = 1;
+    }
+    {
+        /* cells about the size of a typical (mean projected extent) triangle, so a ray
+           meets few triangles per surface layer and a triangle covers few cells */
+        double span = (double)(hi[0] - lo[0]) > (double)(hi[1] - lo[1]) ? (double)(hi[0] - lo[0])
+                                                                        : (double)(hi[1] - lo[1]);
+        double mean = 0.0, want;
+        for (t = 0; t < M->nt; t++)
+            if (M->sup[t] >= 0 && pl[M->sup[t]].a != 0.0)
+                mean += (double)(M->box[6 * t + 4] - M->box[6 * t + 1]) +
+                        (double)(M->box[6 * t + 5] - M->box[6 * t + 2]) + 2.0;
+        mean = n ? mean / (2.0 * n) : span;
+        want = span / (1.5 * mean);
+        G->g = 1;
+        while (G->g < want && G->g < 2048 && (size_t)G->g * G->g < 4 * (size_t)n + 16)
+            G->g *= 2;
+    }
+    for (k = 0; k < 2; k++) {
+        G->lo[k] = lo[k];
+        G->cell[k] = ((double)hi[k] - lo[k] + 1.0) / G->g;
+    }
+    G->off = (uint32_t *)svam__calloc(S->ctx, (size_t)G->g * G->g + 1, sizeof(uint32_t));
+    if (!G->off)
+        return svam__nomem(S->ctx, "csg ray grid");
+    for (pass = 0; pass < 2; pass++) {
+        for (t = 0; t < M->nt; t++) {
+            int c0[2], c1[2], a, b;
+            if (M->sup[t] < 0 || pl[M->sup[t]].a == 0.0)
+                continue;
+            for (k = 0; k < 2; k++) {
+                c0[k] = (int)floor((M->box[6 * t + 1 + k] - 1 - G->lo[k]) / G->cell[k]);
+                c1[k] = (int)floor((M->box[6 * t + 4 + k] + 1 - G->lo[k]) / G->cell[k]);
+                if (c0[k] < 0)
+                    c0[k] = 0;
+                if (c1[k] >= G->g)
+                    c1[k] = G->g - 1;
+            }
+            for (a = c0[0]; a <= c1[0]; a++)
+                for (b = c0[1]; b <= c1[1]; b++) {
+                    size_t cell = (size_t)a * G->g + b;
+                    if (pass == 0)
+                        G->off[cell + 1]++;
+                    else
+                        G->item[G->off[cell]++] = (uint32_t)t;
+                }
+        }
+        if (pass == 0) {
+            for (t = 0; t < (size_t)G->g * G->g; t++)
+                G->off[t + 1] += G->off[t];
+            total = G->off[(size_t)G->g * G->g];
+            G->item = (uint32_t *)svam__malloc_array(S->ctx, total ? total : 1, sizeof(uint32_t));
+            if (!G->item)
+                return svam__nomem(S->ctx, "csg ray grid");
+        } else {
+            for (t = (size_t)G->g * G->g; t > 0; t--)
+                G->off[t] = G->off[t - 1];
+            G->off[0] = 0;
+        }
+    }
+    return SVAM_OK;
+}
+
+/* The symbolic ray origin: vertex v0 of a fragment, moved into it along edge 0 then
+ * edge 1, then off its plane by side·n (side = +1 front, -1 back), then by ε(e_y + ε e_z)
+ * perpendicular to the ray direction +x. */
+typedef struct ray {
+    const svam__vtx *v;
+    uint32_t vid;
+    const svam__plane *S, *B0, *B1;
+    int s1, s2, side;
+    double pt[3];
+} ray;
+
+static int sgn(double x)
+{
+    return (x > 0) - (x < 0);
+}
+
+/* Signs of q at the symbolic ray origin just in front of (out[0]) and just behind
+ * (out[1]) the fragment; they differ only when q's plane contains the fragment near v. */
+static void lex_sign2(csg_state *S, const ray *R, const svam__plane *q, int out[2])
+{
+    int s = svam__csg_side(S, R->vid, q);
+    if (s == -2) {
+        out[0] = out[1] = 0;
+        return;
+    }
+    if (!s)
+        s = R->s1 * svam__det3n_sign(q, R->S, R->B0);
+    if (!s)
+        s = R->s2 * svam__det3n_sign(q, R->S, R->B1);
+    if (s) {
+        out[0] = out[1] = s;
+        return;
+    }
+    s = svam__dot_sign(q, R->S);
+    if (s) {
+        out[0] = s;
+        out[1] = -s;
+        return;
+    }
+    s = sgn(q->b);
+    if (!s)
+        s = sgn(q->c);
+    out[0] = out[1] = s;
+}
+
+/* Winding numbers of mesh oi just in front of (w[0]) and behind (w[1]) the fragment,
+ * by a ray along +x from the symbolically perturbed origin. */
+static svam_status ray_winding(csg_state *S, const ray *R, int oi, int w[2])
+{
+    const csg_mesh *O = &S->m[oi];
+    const csg_grid *G = &S->grid[oi];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    int a = (int)floor((R->pt[1] - G->lo[0]) / G->cell[0]);
+    int b = (int)floor((R->pt[2] - G->lo[1]) / G->cell[1]);
+    uint32_t i, i0, i1;
+    w[0] = w[1] = 0;
+    if (a < 0 || b < 0 || a >= G->g || b >= G->g)
+        return SVAM_OK;
+    i0 = G->off[(size_t)a * G->g + b];
+    i1 = G->off[(size_t)a * G->g + b + 1];
+    for (i = i0; i < i1; i++) {
+        uint32_t s = G->item[i];
+        const int32_t *bx = O->box + 6 * s;
+        const svam__plane *ps;
+        int sx, j, side, h[2], in[2] = {1, 1};
+        if (R->pt[1] < bx[1] - 1 || R->pt[1] > bx[4] + 1 || R->pt[2] < bx[2] - 1 ||
+            R->pt[2] > bx[5] + 1 || bx[3] + 1 < R->pt[0])
+            continue;
+        ps = &pl[O->sup[s]];
+        sx = sgn(ps->a);
+        lex_sign2(S, R, ps, h);
+        if (h[0] == 0 || h[1] == 0)
+            return S->oom ? SVAM_E_NOMEM : svam__fail(S->ctx, SVAM_E_INTERNAL, "csg: degenerate ray");
+        in[0] = h[0] == -sx;
+        in[1] = h[1] == -sx;
+        for (j = 0; j < 3 && (in[0] || in[1]); j++) {
+            const int64_t *pa = O->P + 3 * O->T[3 * s + j];
+            const int64_t *pb = O->P + 3 * O->T[3 * s + (j + 1) % 3];
+            svam__plane q;
+            int o[2];
+            q.a = 0.0;
+            q.b = (double)(-(pb[2] - pa[2]));
+            q.c = (double)(pb[1] - pa[1]);
+            q.d = (double)(-((int64_t)q.b * pa[1] + (int64_t)q.c * pa[2]));
+            lex_sign2(S, R, &q, o);
+            if (o[0] == 0)
+                return S->oom ? SVAM_E_NOMEM : svam__fail(S->ctx, SVAM_E_INTERNAL, "csg: degenerate ray");
+            for (side = 0; side < 2; side++)
+                if (o[side] != sx)
+                    in[side] = 0;
+        }
+        w[0] += in[0] ? sx : 0;
+        w[1] += in[1] ? sx : 0;
+    }
+    return SVAM_OK;
+}
+
+static void make_ray(const csg_state *S, const csg_frag *f, int side, ray *R, svam__plane *tmp)
+{
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    const csg_fe *fe = (const csg_fe *)S->fes.data + f->off;
+    const csg_mesh *M = &S->m[f->mesh];
+    svam__plane b0o, b1o;
+    R->v = &SVAM__VEC_AT(&S->verts, svam__vtx, fe[0].vid);
+    R->vid = (uint32_t)fe[0].vid;
+    R->S = &pl[M->sup[f->tri]];
+    R->B0 = &pl[fe[0].ref >> 1];
+    R->B1 = &pl[fe[1].ref >> 1];
+    svam__csg_oriented(&b0o, pl, fe[0].ref);
+    svam__csg_oriented(&b1o, pl, fe[1].ref);
+    R->s1 = -svam__det3n_sign(&b1o, R->S, R->B0);
+    R->s2 = -svam__det3n_sign(&b0o, R->S, R->B1);
+    R->side = side;
+    svam__vtx_point(R->v, pl, R->pt);
+    (void)tmp;
+}
+
+static int op_in(svam_csg_op op, int a, int b)
+{
+    switch (op) {
+    case SVAM_CSG_UNION:
+        return a || b;
+    case SVAM_CSG_INTERSECTION:
+        return a && b;
+    default:
+        return a && !b;
+    }
+}
+
+/* Winding numbers of A and B on both sides of the fragment decide it: it bounds the
+ * result where the result's indicator differs across it. Each mesh's own faces are ray
+ * cast too, so coincident faces inside one input (touching shells) and folds from
+ * snapping are handled by the same rule. Where several fragments coincide, one copy is
+ * kept: A's, the lowest mesh whose winding jumps there. memo (untouched groups) caches
+ * the four winding numbers. */
+static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo)
+{
+    int wa[2], wb[2], r[2], jumpa;
+    ray R;
+    svam_status st;
+    if (memo && memo[0] != INT32_MIN) {
+        wa[0] = memo[0];
+        wa[1] = memo[1];
+        wb[0] = memo[2];
+        wb[1] = memo[3];
+    } else {
+        make_ray(S, f, 1, &R, NULL);
+        st = ray_winding(S, &R, 0, wa);
+        if (!st)
+            st = ray_winding(S, &R, 1, wb);
+        if (st)
+            return st;
+        if (memo) {
+            memo[0] = wa[0];
+            memo[1] = wa[1];
+            memo[2] = wb[0];
+            memo[3] = wb[1];
+        }
+    }
+    jumpa = wa[1] - wa[0];
+    if (f->mesh == 1 && jumpa != 0) {
+        f->keep = 0; /* lies on a face of A: A's fragment represents it */
+        return SVAM_OK;
+    }
+    /* index 1: just behind the fragment, 0: just in front */
+    r[0] = op_in(S->op, wa[0] > 0, wb[0] > 0);
+    r[1] = op_in(S->op, wa[1] > 0, wb[1] > 0);
+    f->keep = (int8_t)(r[1] && !r[0] ? 1 : (!r[1] && r[0] ? -1 : 0));
+    return SVAM_OK;
+}
+
+/* Triangles no candidate touches are whole fragments; edge-connected groups of them
+ * share one classification (one ray per group). */
+svam_status svam__csg_classify_all(csg_state *S)
+{
+    int mi;
+    svam_status st = SVAM_OK;
+    for (mi = 0; mi < 2 && !st; mi++) {
+        csg_mesh *M = &S->m[mi];
+        const svam__topo *tpp = &S->topo[mi];
+        svam__uf uf;
+        int *memo = NULL;
+        uint32_t *fof = NULL;
+        uint8_t *untouched = NULL;
+        uint32_t f, e;
+        memset(&uf, 0, sizeof uf);
+        st = svam__uf_init(S->ctx, &uf, M->nt ? M->nt : 1);
+        if (!st) {
+            memo = (int *)svam__malloc_array(S->ctx, 4 * (M->nt ? M->nt : 1), sizeof(int));
+            fof = (uint32_t *)svam__malloc_array(S->ctx, M->nt ? M->nt : 1, sizeof(uint32_t));
+            untouched = (uint8_t *)svam__calloc(S->ctx, M->nt ? M->nt : 1, 1);
+            if (!memo || !fof || !untouched)
+                st = svam__nomem(S->ctx, "csg classification");
+        }
+        if (!st) {
+            uint32_t t;
+            for (t = 0; t < M->nt; t++) {
+                memo[4 * t] = INT32_MIN;
+                fof[t] = UINT32_MAX;
+            }
+            for (f = S->ffirst[mi]; f < S->ffirst[mi + 1]; f++) {
+                csg_frag *fr = &SVAM__VEC_AT(&S->frags, csg_frag, f);
+                fof[fr->tri] = fof[fr->tri] == UINT32_MAX ? f : UINT32_MAX - 1;
+            }
+            for (t = 0; t < M->nt; t++)
+                untouched[t] = fof[t] < UINT32_MAX - 1 && S->coff[mi][t + 1] == S->coff[mi][t] &&
+                               S->soff[mi][t + 1] == S->soff[mi][t];
+            for (e = 0; e < tpp->ne; e++) {
+                uint32_t h0 = tpp->he[tpp->edge[e]], k;
+                for (k = tpp->edge[e] + 1; k < tpp->edge[e + 1]; k++) {
+                    uint32_t h1 = tpp->he[k];
+                    if (untouched[h0 / 3] && untouched[h1 / 3])
+                        svam__uf_union(&uf, h0 / 3, h1 / 3);
+                }
+            }
+            for (f = S->ffirst[mi]; f < S->ffirst[mi + 1] && !st; f++) {
+                csg_frag *fr = &SVAM__VEC_AT(&S->frags, csg_frag, f);
+                if (untouched[fr->tri])
+                    st = classify_fragment(S, fr, &memo[4 * (size_t)svam__uf_find(&uf, fr->tri)]);
+                else
+                    st = classify_fragment(S, fr, NULL);
+                if (!st && (f & 0xfff) == 0xfff)
+                    st = svam__progress(S->ctx, "csg", 0.5 + 0.2 * (double)f / S->frags.len);
+            }
+        }
+        svam__free(S->ctx, memo);
+        svam__free(S->ctx, fof);
+        svam__free(S->ctx, untouched);
+        svam__uf_free(S->ctx, &uf);
+    }
+    return st;
+}
+

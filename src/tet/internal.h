@@ -73,6 +73,11 @@ void svam__tg_raw_free(svam_ctx *ctx, svam__tg_raw *r);
 /* Allocate r's arrays for the counts already in r (attr/fmarker when the flags say). */
 svam_status svam__tg_raw_alloc(svam_ctx *ctx, svam__tg_raw *r, int has_attr, int has_fmarker);
 
+/* Orient every listed face out of its tet with the smallest (region, index) (for a
+ * boundary face: out of the domain), first swapping in the flipped pair for two listed
+ * faces that a late 2-2 flip of TetGen replaced in its tets (tet.c). region: #nt. */
+svam_status svam__tet_orient_faces(svam_ctx *ctx, svam__tg_raw *r, const int32_t *region);
+
 /* How to run TetGen (tet_run.c). */
 typedef struct svam__tg_job {
     const svam__tg_input *in;

@@ -208,13 +208,94 @@ static svam_status orient_face(svam_ctx *ctx, uint32_t *f, const incidence *inc,
     return SVAM_OK;
 }
 
-static svam_status orient_faces(svam_ctx *ctx, svam__tg_raw *r, const int32_t *region)
+static int is_tet_face(const incidence *inc, const uint32_t *T, const uint32_t *f)
+{
+    uint32_t i;
+    for (i = inc->off[f[0]]; i < inc->off[f[0] + 1]; i++)
+        if (opposite(T + 4 * (size_t)inc->tets[i], f) < 4)
+            return 1;
+    return 0;
+}
+
+/* Number of vertices faces f and g share; *apex_f, *apex_g: a vertex of each not shared. */
+static int shared_vertices(const uint32_t *f, const uint32_t *g, uint32_t *apex_f, uint32_t *apex_g)
+{
+    int i, j, n = 0;
+    for (i = 0; i < 3; i++) {
+        int in_g = 0, in_f = 0;
+        for (j = 0; j < 3; j++)
+            in_g |= f[i] == g[j], in_f |= g[i] == f[j];
+        n += in_g;
+        if (!in_g)
+            *apex_f = f[i];
+        if (!in_f)
+            *apex_g = g[i];
+    }
+    return n;
+}
+
+/* Replace the pair of listed faces f, g (sharing an edge) by the pair on the other
+ * diagonal of their quad when both of those are tet faces. 1 when done. */
+static int take_flipped_pair(const incidence *inc, const uint32_t *T, uint32_t *f, uint32_t *g)
+{
+    uint32_t c = 0, d = 0, ab[2], nf[6];
+    int k, n = 0;
+    if (shared_vertices(f, g, &c, &d) != 2 || is_tet_face(inc, T, g))
+        return 0;
+    for (k = 0; k < 3; k++)
+        if (f[k] != c)
+            ab[n++] = f[k];
+    nf[0] = ab[0], nf[1] = c, nf[2] = d;
+    nf[3] = ab[1], nf[4] = d, nf[5] = c;
+    if (!is_tet_face(inc, T, nf) || !is_tet_face(inc, T, nf + 3))
+        return 0;
+    memcpy(f, nf, 3 * sizeof *f);
+    memcpy(g, nf + 3, 3 * sizeof *g);
+    return 1;
+}
+
+/* TetGen 1.5.0 can list two facet triangles (a,b,c), (b,a,d) that a late 2-2 flip on
+ * their facet replaced in the tets by (a,c,d), (b,d,c) (seen on a 100-component scene:
+ * 2 of 454k faces, reproduced with the tetgen program). Take the flipped pair when both
+ * of its triangles are tet faces and the two listed ones carry the same marker; any
+ * other missing face is an error. */
+#define MAX_FLIPPED_FACES 64
+static svam_status repair_flipped_faces(svam_ctx *ctx, svam__tg_raw *r, const incidence *inc)
+{
+    const uint32_t *T = (const uint32_t *)r->T;
+    uint32_t *F = (uint32_t *)r->F;
+    size_t i, j, nmiss = 0, fixed = 0, miss[MAX_FLIPPED_FACES];
+    for (i = 0; i < r->nf; i++)
+        if (!is_tet_face(inc, T, F + 3 * i) && nmiss++ < MAX_FLIPPED_FACES)
+            miss[nmiss - 1] = i;
+    for (i = 0; i < nmiss && nmiss <= MAX_FLIPPED_FACES; i++)
+        for (j = i + 1; j < nmiss && miss[i] != SIZE_MAX; j++) {
+            uint32_t *f = F + 3 * miss[i], *g;
+            if (miss[j] == SIZE_MAX || (r->fmarker && r->fmarker[miss[i]] != r->fmarker[miss[j]]))
+                continue;
+            g = F + 3 * miss[j];
+            if (take_flipped_pair(inc, T, f, g)) {
+                miss[i] = miss[j] = SIZE_MAX;
+                fixed += 2;
+            }
+        }
+    if (nmiss > fixed)
+        return svam__fail(ctx, SVAM_E_INTERNAL, "TetGen returned faces that belong to no tet "
+                          "(%lu of %lu)", (unsigned long)(nmiss - fixed), (unsigned long)r->nf);
+    if (fixed)
+        svam__log(ctx, 1, "TetGen listed %lu facet triangles that a final flip had replaced "
+                  "in its tets: the flipped ones are used", (unsigned long)fixed);
+    return SVAM_OK;
+}
+
+svam_status svam__tet_orient_faces(svam_ctx *ctx, svam__tg_raw *r, const int32_t *region)
 {
     incidence inc;
     size_t i;
     svam_status st = build_incidence(ctx, r, &inc);
     if (st != SVAM_OK)
         return st;
+    st = repair_flipped_faces(ctx, r, &inc);
     for (i = 0; st == SVAM_OK && i < r->nf; i++)
         st = orient_face(ctx, (uint32_t *)r->F + 3 * i, &inc, (const uint32_t *)r->T, region);
     svam__free(ctx, inc.off);
@@ -240,7 +321,7 @@ static svam_status finish(svam_ctx *ctx, svam__tg_raw *raw, size_t nv_in, const 
     for (i = 0; st == SVAM_OK && raw->attr && i < raw->nt; i++)
         region[i] = (int32_t)raw->attr[i];
     if (st == SVAM_OK)
-        st = orient_faces(ctx, raw, region);
+        st = svam__tet_orient_faces(ctx, raw, region);
     if (st != SVAM_OK) {
         svam__free(ctx, region);
         if (fmarker != raw->fmarker)

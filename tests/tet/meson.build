@@ -32,3 +32,12 @@ module_tests += {'tet': [test_tet, [
   'tet_delaunay_of_points_in_a_cube_fills_the_cube',
   'tet_delaunay_leaves_duplicate_points_unreferenced',
 ]]}
+
+# The conversion of TetGen's face list, on hand-made raw results (no TetGen run).
+test_tet_faces = executable('test_tet_faces', files('test_tet_faces.c'),
+  include_directories: [inc, include_directories('..')], link_with: harness,
+  dependencies: [tet_dep, m_dep, thread_dep], link_language: tetgen_found ? 'cpp' : 'c')
+module_tests += {'tet_faces': [test_tet_faces, [
+  'tet_faces_stale_flipped_pair_is_replaced_by_the_tets_faces',
+  'tet_faces_a_face_of_no_tet_is_an_internal_error',
+]]}

@@ -191,6 +191,32 @@ typedef struct svam_repair_report {
 svam_status svam_mesh_repair(svam_ctx *ctx, const svam_mesh *in, const svam_repair_options *opt,
                              svam_mesh *out, svam_repair_report *rep);
 
+/* ---- Rounding to float32 ------------------------------------------------------------ */
+
+typedef struct svam_round_report {
+    size_t struct_size;    /* = sizeof(svam_round_report) (set it; older sizes get a prefix) */
+    size_t edges_collapsed;/* edges collapsed to undo folds and degeneracies of the rounding */
+    size_t passes;         /* check-and-repair passes made (1 = the rounding broke nothing) */
+} svam_round_report;
+
+/* Round the n meshes' coordinates to the nearest float32 (what binary STL stores) so that
+ * each stays what it was: closed, oriented, 2-manifold and free of self-intersections.
+ * Where rounding folds a needle triangle over its neighbour or flattens one, the shortest
+ * edge of the triangle is collapsed (under the link condition, so the topology is kept),
+ * and the exact check runs again (at most 12 passes). The meshes are rounded together:
+ * vertices with the same coordinates in several meshes are one vertex, collapsed in all
+ * of them alike, so surfaces two solids share stay identical and they cannot overlap.
+ * Precondition: each mesh is a solid (svam_mesh_report_is_solid), coordinates finite and
+ * within float range. A vertex moves by at most half a float ulp, plus the length of the
+ * (tiny) edges collapsed into it.
+ * On success each meshes[k] is replaced by a new mesh (the old arrays are freed; vertices
+ * renumbered, unused ones dropped; triangle order kept minus the collapsed ones).
+ * On failure the meshes are untouched. rep may be NULL.
+ * Errors: SVAM_E_INVALID_ARG, SVAM_E_NOMEM, SVAM_E_CANCELLED, SVAM_E_GEOMETRY (defects
+ * remain after the passes; the message says which). */
+svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
+                                    svam_round_report *rep);
+
 #ifdef __cplusplus
 }
 #endif

@@ -538,6 +538,7 @@ typedef struct isect_state {
     const svam__topo *tp;
     const uint32_t *tri; /* BVH box index -> triangle */
     svam_mesh_report *r;
+    svam__vec *list;     /* optional: every intersecting pair (a < b) as 2 uint32 */
 } isect_state;
 
 static svam_status isect_pair(void *user, uint32_t i, uint32_t j)
@@ -560,12 +561,18 @@ static svam_status isect_pair(void *user, uint32_t i, uint32_t j)
             r->first_intersecting_pair[0] = a;
             r->first_intersecting_pair[1] = b;
         }
+        if (s->list) {
+            uint32_t ab[2];
+            ab[0] = a, ab[1] = b;
+            return svam__vec_push(s->ctx, s->list, ab, 1);
+        }
     }
     return SVAM_OK;
 }
 
 static svam_status count_intersections(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
-                                       const unsigned char *deg, svam_mesh_report *r)
+                                       const unsigned char *deg, svam_mesh_report *r,
+                                       svam__vec *list)
 {
     size_t t, n = 0;
     double *boxes;
@@ -595,6 +602,7 @@ static svam_status count_intersections(svam_ctx *ctx, const svam_mesh *m, const 
         s.tp = tp;
         s.tri = tri;
         s.r = r;
+        s.list = list;
         st = svam__bvh_self_pairs(ctx, &bvh, isect_pair, &s);
         svam__bvh_free(ctx, &bvh);
     }
@@ -699,7 +707,8 @@ svam_status svam__shell_signs(svam_ctx *ctx, const svam_mesh *m, const svam__top
 }
 
 static svam_status diagnose_topology(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
-                                     const svam_diagnose_options *opt, svam_mesh_report *r)
+                                     const svam_diagnose_options *opt, svam_mesh_report *r,
+                                     svam__vec *pairs)
 {
     unsigned char *deg, *open, *used;
     int *sign_ok = NULL;
@@ -750,7 +759,7 @@ static svam_status diagnose_topology(svam_ctx *ctx, const svam_mesh *m, const sv
     if (st == SVAM_OK && !(opt && opt->skip_self_intersections)) {
         st = svam__progress(ctx, "self-intersections", 0.3);
         if (st == SVAM_OK)
-            st = count_intersections(ctx, m, tp, deg, r);
+            st = count_intersections(ctx, m, tp, deg, r, pairs);
     }
     if (st == SVAM_OK)
         st = svam__progress(ctx, "diagnose", 1.0);
@@ -763,8 +772,8 @@ done:
     return st;
 }
 
-svam_status svam_mesh_diagnose(svam_ctx *ctx, const svam_mesh *m,
-                               const svam_diagnose_options *opt, svam_mesh_report *out)
+static svam_status diagnose(svam_ctx *ctx, const svam_mesh *m, const svam_diagnose_options *opt,
+                            svam_mesh_report *out, svam__vec *pairs)
 {
     svam__topo tp;
     svam_status st;
@@ -780,12 +789,24 @@ svam_status svam_mesh_diagnose(svam_ctx *ctx, const svam_mesh *m,
     if (st == SVAM_OK) {
         out->triangles = m->nt;
         svam_mesh_bbox(m, out->bbox);
-        st = diagnose_topology(ctx, m, &tp, opt, out);
+        st = diagnose_topology(ctx, m, &tp, opt, out, pairs);
         svam__topo_free(ctx, &tp);
     }
     if (st != SVAM_OK)
         memset(out, 0, sizeof *out);
     return st;
+}
+
+svam_status svam_mesh_diagnose(svam_ctx *ctx, const svam_mesh *m,
+                               const svam_diagnose_options *opt, svam_mesh_report *out)
+{
+    return diagnose(ctx, m, opt, out, NULL);
+}
+
+svam_status svam__mesh_diagnose_listing(svam_ctx *ctx, const svam_mesh *m, svam_mesh_report *out,
+                                        svam__vec *pairs)
+{
+    return diagnose(ctx, m, NULL, out, pairs);
 }
 
 int svam_mesh_report_is_solid(const svam_mesh_report *r)

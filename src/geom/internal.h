@@ -81,6 +81,11 @@ typedef struct svam__topo {
 svam_status svam__topo_build(svam_ctx *ctx, const svam_mesh *m, svam__topo *out);
 void svam__topo_free(svam_ctx *ctx, svam__topo *t);
 
+/* svam_mesh_diagnose that also appends every self-intersecting triangle pair (a < b, two
+ * uint32 per element of pairs, which must hold 2×uint32 elements) as it counts them. */
+svam_status svam__mesh_diagnose_listing(svam_ctx *ctx, const svam_mesh *m, svam_mesh_report *out,
+                                        svam__vec *pairs);
+
 /* Endpoints (welded) of half-edge h = 3t+k of topo. */
 #define SVAM__HE_FROM(tp, h) ((tp)->tw[(h)])
 #define SVAM__HE_TO(tp, h) ((tp)->tw[3 * ((h) / 3) + ((h) % 3 + 1) % 3])

@@ -69,3 +69,15 @@ module_tests += {'mesh': [test_mesh, [
   'check_command_exit_status_and_json_keys',
   'mesh_shells_and_volume_agree_with_admesh',
 ]]}
+
+# ---- rounding solids to float32 (round.c) ----
+test_round = executable('test_round', files('test_round.c'),
+  include_directories: [inc, include_directories('..')], link_with: harness,
+  dependencies: [geom_dep, m_dep])
+module_tests += {'mesh_round': [test_round, [
+  'round_float32_folded_needle_is_collapsed_and_the_solid_stays_valid',
+  'round_float32_shared_face_of_two_solids_stays_shared',
+  'round_float32_leaves_a_float_exact_solid_as_it_is',
+  'round_float32_survives_every_allocation_failure_leaving_the_mesh_untouched',
+  'round_float32_refuses_bad_arguments',
+]]}

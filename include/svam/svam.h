@@ -75,8 +75,11 @@ typedef struct svam_options {
                                 of the period's volume inside the outline; 0: the field
                                 rule u = (2p + 2f)/N (thinner material 1 where the layers
                                 thicken away from a component) */
-    int float_output;        /* 1: material coordinates are float32-exact (binary STL keeps
-                                the checked mesh bit for bit); 0 (default): doubles */
+    int float_output;        /* 1 (default): material coordinates are float32-exact, so a
+                                binary STL keeps the checked mesh bit for bit (rounding
+                                that would fold a sliver collapses its tiny edge instead:
+                                svam_mesh_round_float32; if even that fails, the doubles
+                                stay and the report warns); 0: exact doubles */
 } svam_options;
 
 void svam_options_init(svam_options *opt);

@@ -60,8 +60,9 @@ static void usage(FILE *out)
         "                    1 and material 2 on extruder 2, for a two-extruder printer)\n"
         "  --vtk FILE        also write the tet mesh with u, |grad u| and the cell id (VTK)\n"
         "  --no-check        skip the exact final check of the material solids\n"
-        "  --float           round the solids to float32 (what binary STL stores) and\n"
-        "                    re-check them; kept as doubles with a warning if that fails\n"
+        "  --doubles         keep the solids' exact double coordinates (for --format obj);\n"
+        "                    by default they are rounded to float32, what binary STL\n"
+        "                    stores, and checked again, so the STL files are valid too\n"
         "  -q, --quiet       print nothing but errors\n"
         "  -v, --verbose     print the report summary and per-stage times\n"
         "  -h, --help        this text\n"
@@ -519,8 +520,10 @@ int svam_cli_generate(int argc, char **argv)
             takes = 0;
             if (!strcmp(a, "--no-check"))
                 opt.check_outputs = 0;
-            else if (!strcmp(a, "--float"))
+            else if (!strcmp(a, "--float")) /* the default; kept for old scripts */
                 opt.float_output = 1;
+            else if (!strcmp(a, "--doubles"))
+                opt.float_output = 0;
             else if (!strcmp(a, "-q") || !strcmp(a, "--quiet"))
                 cs.quiet = 1;
             else if (!strcmp(a, "-v") || !strcmp(a, "--verbose"))

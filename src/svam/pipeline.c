@@ -27,7 +27,7 @@ void svam_options_init(svam_options *o)
     o->min_wall = 0.4;
     o->check_outputs = 1;
     o->fill_by_volume = 1;
-    o->float_output = 0;
+    o->float_output = 1;
 }
 
 static double now_seconds(void)
@@ -684,129 +684,30 @@ static svam_status tets_near_outline(svam_ctx *ctx, const svam_tetmesh *tm,
 }
 
 /* ---- stage 6b: coordinates a binary STL keeps ------------------------------------------
- * Binary STL stores float32. Rounding the exact result to floats can fold a sliver that
- * is thinner than a float step (seen where layers meet the outline's faces at grazing
- * angles, edges of ~1e-4 mm). So: merge vertices closer than tol (1e-5 of the bounding
- * box diagonal, far below any printable feature) onto the lexicographically smallest
- * point of their cluster — chosen by coordinates so both materials merge their shared
- * faces alike — drop the triangles that collapse, round to float, and keep the result
- * only if both solids are still valid (exact check). Otherwise the doubles stay and the
- * report warns. */
-typedef struct pt_ref {
-    double x[3];
-    uint32_t id; /* index into the combined point list */
-} pt_ref;
-
-static int cmp_pt_x(const void *a, const void *b)
+ * Rounding the exact result to floats can fold a sliver that is thinner than a float step
+ * (seen where layers meet the outline's faces at grazing angles, edges of ~1e-4 mm):
+ * svam_mesh_round_float32 rounds both solids together and
+ * collapses the edges of what folds, checking exactly. If that cannot make them valid,
+ * the doubles stay and the report warns. */
+static svam_status float_safe(svam_ctx *ctx, svam_mesh mat[2], svam_report *rep, int *checked)
 {
-    const pt_ref *p = (const pt_ref *)a, *q = (const pt_ref *)b;
-    int k;
-    for (k = 0; k < 3; k++)
-        if (p->x[k] != q->x[k])
-            return p->x[k] < q->x[k] ? -1 : 1;
-    return p->id < q->id ? -1 : p->id > q->id;
-}
-
-static uint32_t uf_root(uint32_t *parent, uint32_t x)
-{
-    while (parent[x] != x)
-        x = parent[x] = parent[parent[x]];
-    return x;
-}
-
-static svam_status merge_close_points(svam_ctx *ctx, svam_mesh *m[2], double tol)
-{
-    size_t n = m[0]->nv + m[1]->nv, i, j;
-    pt_ref *pts = (pt_ref *)svam__malloc_array(ctx, n, sizeof *pts);
-    uint32_t *parent = (uint32_t *)svam__malloc_array(ctx, n, sizeof *parent);
-    uint32_t *rank_of = (uint32_t *)svam__malloc_array(ctx, n, sizeof *rank_of);
-    int k;
-    if (!pts || !parent || !rank_of) {
-        svam__free(ctx, pts), svam__free(ctx, parent), svam__free(ctx, rank_of);
-        return svam__nomem(ctx, "float rounding");
-    }
-    for (i = 0; i < n; i++) {
-        const double *v = i < m[0]->nv ? m[0]->V + 3 * i : m[1]->V + 3 * (i - m[0]->nv);
-        memcpy(pts[i].x, v, sizeof pts[i].x);
-        pts[i].id = (uint32_t)i;
-    }
-    qsort(pts, n, sizeof *pts, cmp_pt_x);
-    for (i = 0; i < n; i++)
-        parent[i] = (uint32_t)i, rank_of[pts[i].id] = (uint32_t)i;
-    /* sweep along x: pairs closer than tol join (roots are the smaller sorted rank) */
-    for (i = 0; i < n; i++)
-        for (j = i + 1; j < n && pts[j].x[0] - pts[i].x[0] < tol; j++) {
-            double d2 = 0;
-            for (k = 0; k < 3; k++)
-                d2 += (pts[j].x[k] - pts[i].x[k]) * (pts[j].x[k] - pts[i].x[k]);
-            if (d2 < tol * tol) {
-                uint32_t a = uf_root(parent, (uint32_t)i), b = uf_root(parent, (uint32_t)j);
-                if (a != b)
-                    parent[a > b ? a : b] = a < b ? a : b;
-            }
-        }
-    for (i = 0; i < n; i++) {
-        double *v = i < m[0]->nv ? m[0]->V + 3 * i : m[1]->V + 3 * (i - m[0]->nv);
-        memcpy(v, pts[uf_root(parent, rank_of[i])].x, 3 * sizeof(double));
-    }
-    svam__free(ctx, pts), svam__free(ctx, parent), svam__free(ctx, rank_of);
-    return SVAM_OK;
-}
-
-static svam_status float_safe(svam_ctx *ctx, svam_mesh mat[2], svam_report *rep)
-{
-    svam_mesh work[2] = {{0}}, *wp[2];
-    svam_repair_options ro;
-    double b0[6], b1[6], diag = 0;
-    size_t i;
-    int k, ok = 1;
-    svam_status st = SVAM_OK;
-    svam_mesh_bbox(&mat[0], b0);
-    svam_mesh_bbox(&mat[1], b1);
-    for (k = 0; k < 3; k++) {
-        double lo = b0[k] < b1[k] ? b0[k] : b1[k], hi = b0[k + 3] > b1[k + 3] ? b0[k + 3] : b1[k + 3];
-        diag += (hi - lo) * (hi - lo);
-    }
-    diag = sqrt(diag);
-    for (k = 0; k < 2 && !st; k++)
-        st = svam_mesh_copy(ctx, &mat[k], &work[k]);
-    wp[0] = &work[0], wp[1] = &work[1];
-    if (!st)
-        st = merge_close_points(ctx, wp, 1e-5 * diag);
-    svam_repair_options_init(&ro);
-    ro.flags = SVAM_REPAIR_WELD | SVAM_REPAIR_DEGENERATE | SVAM_REPAIR_DUPLICATES |
-               SVAM_REPAIR_UNREFERENCED;
-    for (k = 0; k < 2 && !st; k++) {
-        svam_mesh fixed;
-        st = svam_mesh_repair(ctx, &work[k], &ro, &fixed, NULL);
-        if (st)
-            break;
-        svam_mesh_free(ctx, &work[k]);
-        work[k] = fixed;
-        for (i = 0; i < 3 * work[k].nv; i++)
-            work[k].V[i] = (double)(float)work[k].V[i];
-    }
-    for (k = 0; k < 2 && !st && ok; k++) {
-        svam_mesh_report r;
-        st = work[k].nt ? svam_mesh_diagnose(ctx, &work[k], NULL, &r) : SVAM_OK;
-        ok = !st && (work[k].nt == 0 || svam_mesh_report_is_solid(&r));
-        if (!st && !ok) {
-            char why[160];
-            svam_mesh_report_describe(&r, why, sizeof why);
-            svam__log(ctx, 1, "material_%d after float rounding: %s", k + 1, why);
-        }
-    }
-    if (!st && ok)
-        for (k = 0; k < 2; k++) {
-            svam_mesh_free(ctx, &mat[k]);
-            mat[k] = work[k];
-            memset(&work[k], 0, sizeof work[k]);
-        }
-    else if (!st)
+    svam_round_report rr;
+    svam_status st;
+    *checked = 0;
+    memset(&rr, 0, sizeof rr);
+    rr.struct_size = sizeof rr;
+    st = svam_mesh_round_float32(ctx, mat, 2, &rr);
+    if (st == SVAM_E_GEOMETRY) {
+        svam__log(ctx, 1, "%s", ctx->message);
+        ctx->message[0] = 0;
         svam__report_warn(rep, "float32 rounding would break the solids: coordinates kept as "
                                "doubles (binary STL will round them)");
-    svam_mesh_free(ctx, &work[0]);
-    svam_mesh_free(ctx, &work[1]);
+        return SVAM_OK;
+    }
+    if (st == SVAM_OK && rr.edges_collapsed)
+        svam__log(ctx, 0, "float32 rounding: %lu tiny edges collapsed in %lu passes",
+                  (unsigned long)rr.edges_collapsed, (unsigned long)rr.passes);
+    *checked = st == SVAM_OK; /* its last pass was the full exact check of both solids */
     return st;
 }
 
@@ -954,7 +855,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     double t0 = now_seconds(), t, side, grid;
     svam_status st;
     size_t c;
-    int k;
+    int k, checked = 0;
 
     /* 1. validate */
     st = validate_inputs(ctx, comps, n, outline);
@@ -1097,16 +998,15 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     }
     rep->t_clip = now_seconds() - t;
 
+    /* 7. round (counted with the check it includes), check and report */
+    t = now_seconds();
     if (o->float_output) {
-        st = float_safe(ctx, res->material, rep);
+        st = float_safe(ctx, res->material, rep, &checked);
         if (st)
             return st;
     }
-
-    /* 7. check and report */
-    t = now_seconds();
     for (k = 0; k < 2; k++) {
-        if (o->check_outputs) {
+        if (o->check_outputs && !checked) {
             st = check_output(ctx, &res->material[k], k ? "material_2" : "material_1");
             if (st)
                 return st;

@@ -294,6 +294,7 @@ TEST(generate_cancelled_at_every_progress_call_frees_everything)
     svam_options o;
     svam_result r;
     cancel_at ca;
+    svam_status st;
     int total, k;
     test_ctx_init(&ctx, &ta);
     two_box_scene(&ctx, &s);
@@ -313,7 +314,16 @@ TEST(generate_cancelled_at_every_progress_call_frees_everything)
         long live_before = ta.live_blocks;
         ca.calls = 0;
         ca.cancel_on = k;
-        CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_CANCELLED);
+        st = svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r);
+        if (st == SVAM_OK) {
+            /* TetGen's stage polls for cancellation by the clock, so a loaded machine
+             * makes more calls in the counting run: then call k may not come at all */
+            CHECK_MSG(ca.calls < k, "call %d of %d asked to cancel, but the run succeeded",
+                      k, ca.calls);
+            svam_result_free(&ctx, &r);
+            continue;
+        }
+        CHECK_STATUS(st, SVAM_E_CANCELLED);
         CHECK(r.material[0].nt == 0 && r.material[1].nt == 0 && r.u == NULL);
         CHECK_MSG(ta.live_blocks == live_before, "cancel at call %d leaked %ld blocks", k,
                   ta.live_blocks - live_before);

@@ -10,6 +10,7 @@
 #include "svam/svam.h"
 #include "bench_util.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -116,6 +117,10 @@ static void print_report(const char *name, const svam_report *r)
     bench_json_num("cg_iterations", (double)r->cg_iterations);
     bench_json_num("triangles_1", (double)r->output_triangles[0]);
     bench_json_num("triangles_2", (double)r->output_triangles[1]);
+    /* binary STL: 84-byte header and count, 50 bytes a triangle */
+    bench_json_num("stl_bytes", 168.0 + 50.0 * (double)(r->output_triangles[0] + r->output_triangles[1]));
+    /* flat across scenes when the cost grows like n log n in the number of tets */
+    bench_json_num("us_per_tet_log2tet", tets > 1 ? 1e6 * r->t_total / (tets * log2(tets)) : 0.0);
     bench_json_num("volume_error", r->volume_error);
     bench_json_num("rss_self_mb", bench_rss_mb(RUSAGE_SELF));
     bench_json_num("rss_tetgen_mb", bench_rss_mb(RUSAGE_CHILDREN));

@@ -2,8 +2,11 @@
  * with a distance field (spherical shells clipped by the cube) and N = 10 layers.
  * Usage: layers_bench [cells_per_axis (55 ≈ 1M tets)] [layers]
  * Prints JSON lines: neighbours, build with a given neighbour table (classification,
- * volumes and output), build computing the neighbours itself, and a build where the
- * field is quantised so that levels pass through vertices (the tie clean-up path).
+ * volumes and output), build computing the neighbours itself, a build where the field
+ * is quantised so that levels pass through vertices (the tie clean-up path), and the
+ * neighbours again, best of three on memory the allocator has handed out before (the
+ * first line runs on memory the process never touched: on a virtual machine the page
+ * faults of its 25 MB can cost twice the work itself).
  * Based on: nothing beyond the layers module and the tests' Kuhn grid. */
 #define _XOPEN_SOURCE 700
 #include "layers_grid.h"
@@ -97,6 +100,19 @@ int main(int argc, char **argv)
     sec = bench_now() - t0;
     report("layers_build_ties_given_neighbors", m.nt, sec, bench_process_cpu_seconds() - c0);
     svam_layers_result_free(&ctx, &r);
+    best = best_cpu = 1e30;
+    for (rep = 0; rep < 3; rep++) {
+        svam_layers_neighbors_free(&ctx, nb);
+        t0 = bench_now();
+        c0 = bench_process_cpu_seconds();
+        if (svam_layers_tet_neighbors(&ctx, &m, &nb) != SVAM_OK)
+            return 1;
+        sec = bench_now() - t0;
+        cpu = bench_process_cpu_seconds() - c0;
+        best = sec < best ? sec : best;
+        best_cpu = cpu < best_cpu ? cpu : best_cpu;
+    }
+    report("layers_neighbors_warm", m.nt, best, best_cpu);
     svam_layers_neighbors_free(&ctx, nb);
     free(u);
     grid_free(&m);

@@ -25,6 +25,8 @@ module_tests += {'layers': [test_layers, [
   'layers_odd_layer_count_ends_with_a_half_period',
   'layers_isosurface_of_linear_field_is_a_flat_open_square',
   'layers_neighbors_are_symmetric_and_boundary_count_is_right',
+  'layers_neighbors_equal_brute_force_on_shuffled_and_coned_grids',
+  'layers_neighbors_allocation_failure_leaks_nothing',
   'layers_rejects_bad_options_and_input',
   'layers_empty_mesh_and_cancellation',
   'layers_random_field_on_tetgen_delaunay_mesh',

@@ -795,6 +795,197 @@ TEST(layers_neighbors_are_symmetric_and_boundary_count_is_right)
     fx_done(&f);
 }
 
+/* ---- Face adjacency against brute force ------------------------------------------ */
+
+static void sorted_face(const uint32_t *q, int i, uint32_t s[3])
+{
+    int k, n = 0;
+    for (k = 0; k < 4; k++)
+        if (k != i)
+            s[n++] = q[k];
+    for (k = 0; k < 2; k++) {
+        int j;
+        for (j = 0; j < 2 - k; j++)
+            if (s[j] > s[j + 1]) {
+                uint32_t x = s[j];
+                s[j] = s[j + 1];
+                s[j + 1] = x;
+            }
+    }
+}
+
+/* nb[4t+i] = the one other tet with the same vertex triple as face i of t, found by
+ * comparing every pair of faces; *overshared counts faces found in three or more tets. */
+static uint32_t *brute_neighbors(const svam_tetmesh *m, size_t *overshared)
+{
+    size_t nf = 4 * m->nt, f, g;
+    uint32_t *key = (uint32_t *)malloc(3 * nf * sizeof *key + 1);
+    uint32_t *nb = (uint32_t *)malloc(nf * sizeof *nb + 1);
+    *overshared = 0;
+    for (f = 0; f < nf; f++)
+        sorted_face(m->T + 4 * (f / 4), (int)(f % 4), key + 3 * f);
+    for (f = 0; f < nf; f++) {
+        size_t same = 0;
+        nb[f] = SVAM_LAYERS_NO_TET;
+        for (g = 0; g < nf; g++)
+            if (g / 4 != f / 4 && memcmp(key + 3 * f, key + 3 * g, 3 * sizeof *key) == 0) {
+                nb[f] = (uint32_t)(g / 4);
+                same++;
+            }
+        *overshared += same > 1;
+    }
+    free(key);
+    return nb;
+}
+
+static void shuffle_u32(uint32_t *a, size_t n)
+{
+    size_t i;
+    for (i = n; i > 1; i--) {
+        size_t j = (size_t)(rnd() * (double)i);
+        uint32_t x = a[i - 1];
+        a[i - 1] = a[j];
+        a[j] = x;
+    }
+}
+
+/* Renumber the vertices and reorder the tets at random, and give each tet one of the
+ * even permutations of its corners (orientation kept); the adjacency is unchanged up
+ * to the renumbering. */
+static void shuffle_mesh(svam_tetmesh *m)
+{
+    uint32_t *vp = (uint32_t *)malloc(m->nv * sizeof *vp), *tp = (uint32_t *)malloc(m->nt * sizeof *tp);
+    uint32_t *T = (uint32_t *)malloc(4 * m->nt * sizeof *T);
+    double *V = (double *)malloc(3 * m->nv * sizeof *V);
+    static const int even[4][4] = {{0, 1, 2, 3}, {1, 0, 3, 2}, {2, 3, 0, 1}, {3, 2, 1, 0}};
+    size_t i;
+    int k;
+    for (i = 0; i < m->nv; i++)
+        vp[i] = (uint32_t)i;
+    for (i = 0; i < m->nt; i++)
+        tp[i] = (uint32_t)i;
+    shuffle_u32(vp, m->nv);
+    shuffle_u32(tp, m->nt);
+    for (i = 0; i < m->nv; i++)
+        memcpy(V + 3 * vp[i], m->V + 3 * i, 3 * sizeof *V);
+    for (i = 0; i < m->nt; i++) {
+        int r = (int)(rnd() * 4);
+        for (k = 0; k < 4; k++)
+            T[4 * tp[i] + (size_t)k] = vp[m->T[4 * i + (size_t)even[r][k]]];
+    }
+    memcpy(m->V, V, 3 * m->nv * sizeof *V);
+    memcpy(m->T, T, 4 * m->nt * sizeof *T);
+    free(vp);
+    free(tp);
+    free(T);
+    free(V);
+}
+
+/* Close the mesh combinatorially: one new vertex joined to every boundary face (nb
+ * gives the boundary). The apex lies in as many tets as there are boundary faces, a
+ * large bucket; afterwards no face is on the boundary. */
+static void cone_boundary(svam_tetmesh *m, const uint32_t *nb)
+{
+    size_t f, nt = m->nt, nbound = 0;
+    uint32_t apex = (uint32_t)m->nv;
+    for (f = 0; f < 4 * nt; f++)
+        nbound += nb[f] == SVAM_LAYERS_NO_TET;
+    m->T = (uint32_t *)realloc(m->T, 4 * (nt + nbound) * sizeof *m->T);
+    m->V = (double *)realloc(m->V, 3 * (m->nv + 1) * sizeof *m->V);
+    m->V[3 * apex] = m->V[3 * apex + 1] = m->V[3 * apex + 2] = 2.0;
+    m->nv++;
+    for (f = 0; f < 4 * nt; f++)
+        if (nb[f] == SVAM_LAYERS_NO_TET) {
+            uint32_t *q = m->T + 4 * m->nt++;
+            sorted_face(m->T + 4 * (f / 4), (int)(f % 4), q);
+            q[3] = apex;
+        }
+}
+
+/* svam_layers_tet_neighbors equals the brute force on m; returns its boundary count. */
+static size_t check_against_brute_force(const svam_tetmesh *m)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    uint32_t *nb, *bf;
+    size_t over, f, nbound = 0, diff = 0;
+    test_ctx_init(&ctx, &ta);
+    bf = brute_neighbors(m, &over);
+    CHECK(over == 0);
+    CHECK_STATUS(svam_layers_tet_neighbors(&ctx, m, &nb), SVAM_OK);
+    for (f = 0; nb && f < 4 * m->nt; f++) {
+        diff += nb[f] != bf[f];
+        nbound += nb[f] == SVAM_LAYERS_NO_TET;
+    }
+    CHECK_MSG(diff == 0, "%zu of %zu entries differ from the brute force", diff, 4 * m->nt);
+    svam_layers_neighbors_free(&ctx, nb);
+    CHECK_NO_LEAKS(&ta);
+    free(bf);
+    return nbound;
+}
+
+TEST(layers_neighbors_equal_brute_force_on_shuffled_and_coned_grids)
+{
+    int seed;
+    for (seed = 0; seed < 6; seed++) {
+        svam_tetmesh m;
+        svam_ctx ctx;
+        test_alloc ta;
+        uint32_t *nb = NULL;
+        int n = 2 + seed % 3;
+        size_t extra;
+        rng.state = 100 + (uint64_t)seed;
+        CHECK(grid_mesh(&m, n, 0.2, &rng) == 0);
+        if (seed > 0)
+            shuffle_mesh(&m);
+        CHECK(check_against_brute_force(&m) == 12 * (size_t)n * n);
+        test_ctx_init(&ctx, &ta);
+        CHECK_STATUS(svam_layers_tet_neighbors(&ctx, &m, &nb), SVAM_OK);
+        cone_boundary(&m, nb);
+        svam_layers_neighbors_free(&ctx, nb);
+        if (seed % 2) /* the apex anywhere in the numbering, or last */
+            shuffle_mesh(&m);
+        CHECK(check_against_brute_force(&m) == 0);
+        /* one more tet on an existing face: that face now has three tets */
+        extra = (size_t)(rnd() * (double)m.nt);
+        m.T = (uint32_t *)realloc(m.T, 4 * (m.nt + 1) * sizeof *m.T);
+        m.V = (double *)realloc(m.V, 3 * (m.nv + 1) * sizeof *m.V);
+        memcpy(m.T + 4 * m.nt, m.T + 4 * extra, 3 * sizeof *m.T);
+        m.T[4 * m.nt + 3] = (uint32_t)m.nv;
+        m.V[3 * m.nv] = m.V[3 * m.nv + 1] = m.V[3 * m.nv + 2] = -1.0;
+        m.nv++;
+        m.nt++;
+        CHECK_STATUS(svam_layers_tet_neighbors(&ctx, &m, &nb), SVAM_E_BAD_MESH);
+        CHECK(nb == NULL && strstr(ctx.message, "more than two tets") != NULL);
+        CHECK_NO_LEAKS(&ta);
+        grid_free(&m);
+    }
+}
+
+TEST(layers_neighbors_allocation_failure_leaks_nothing)
+{
+    svam_tetmesh m;
+    svam_ctx ctx;
+    test_alloc ta;
+    uint32_t *nb = NULL;
+    long k;
+    int done = 0;
+    rng.state = 7;
+    CHECK(grid_mesh(&m, 3, 0.2, &rng) == 0);
+    for (k = 1; k < 100 && !done; k++) {
+        svam_status st;
+        test_ctx_init(&ctx, &ta);
+        ta.fail_at = k;
+        st = svam_layers_tet_neighbors(&ctx, &m, &nb);
+        done = st == SVAM_OK;
+        CHECK(st == SVAM_OK || (st == SVAM_E_NOMEM && nb == NULL));
+        svam_layers_neighbors_free(&ctx, nb);
+        CHECK_NO_LEAKS(&ta);
+    }
+    CHECK(done && k > 2);
+    grid_free(&m);
+}
+
 TEST(layers_rejects_bad_options_and_input)
 {
     fixture f;
@@ -992,6 +1183,8 @@ static const test_case cases[] = {
     T(layers_odd_layer_count_ends_with_a_half_period),
     T(layers_isosurface_of_linear_field_is_a_flat_open_square),
     T(layers_neighbors_are_symmetric_and_boundary_count_is_right),
+    T(layers_neighbors_equal_brute_force_on_shuffled_and_coned_grids),
+    T(layers_neighbors_allocation_failure_leaks_nothing),
     T(layers_rejects_bad_options_and_input),
     T(layers_empty_mesh_and_cancellation),
     T(layers_random_field_on_tetgen_delaunay_mesh),

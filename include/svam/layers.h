@@ -56,13 +56,17 @@
  *
  * Cost: one pass over the tets, O(nt + output). Memory: 12 bytes per mesh vertex (band and
  * point map), 16 bytes per tet for the neighbour table unless the caller passes one
- * (TetGen can provide it; 64 more bytes per tet while it is computed), and about 150 bytes
- * per output triangle at the peak (the edge pairing), released before returning.
+ * (svam_tet_mesh_plc provides it as svam_tetmesh.N; 8 more bytes per vertex while it
+ * is computed, and a table of up to 128 bytes per tet at the busiest vertex), and about
+ * 150 bytes per output triangle at the peak (the edge pairing), released before
+ * returning.
  * Without ties and with a manifold domain boundary (checked) the surfaces are manifold by
  * construction and the edge pairing is skipped. Measured on a shared, loaded 2-core
  * machine (bench/layers_bench: 1M-tet jittered grid, distance field, N = 10, 650k output
- * triangles in all): 6.7M–8.3M tets per CPU second with a given neighbour table,
- * 3.3M–3.8M including the neighbour computation, 6M with ties everywhere.
+ * triangles in all): 8.7M–10.8M tets per CPU second with a given neighbour table,
+ * 4.2M–4.9M including the neighbour computation (on that virtual machine first-touch
+ * page faults cost ~3 ms per MB, most of the neighbour table's 72 ms; on recycled memory
+ * the table alone takes 23–30 ms), 8M–9M with ties everywhere.
  *
  * Determinism and threads: the output depends only on the input (tets are visited in
  * order, points numbered in order of first use); reentrant, no global state.
@@ -159,8 +163,11 @@ svam_status svam_layers_isosurface(svam_ctx *ctx, const svam_tetmesh *m, const d
 
 /* Face adjacency: *neighbors becomes a new #nt×4 array (owned by the caller, free with
  * the ctx allocator, e.g. svam_layers_neighbors_free): entry 4t+i is the tet across the
- * face of t opposite its local vertex i, or SVAM_LAYERS_NO_TET. Cost O(nt) with a
- * per-vertex bucket sort. Errors: SVAM_E_BAD_MESH (a face shared by more than two tets,
+ * face of t opposite its local vertex i, or SVAM_LAYERS_NO_TET. Cost O(nt): each tet is
+ * listed under its smallest and second smallest vertex (the lists are threaded through
+ * the output array), and each vertex's faces are matched in a small hash table; fast
+ * when nearby tets and vertices have nearby indices (TetGen's output, grids), a few
+ * times slower on a randomly numbered mesh. Errors: SVAM_E_BAD_MESH (a face shared by more than two tets,
  * or a repeated vertex in a tet), SVAM_E_INVALID_ARG (index out of range), SVAM_E_NOMEM. */
 svam_status svam_layers_tet_neighbors(svam_ctx *ctx, const svam_tetmesh *m,
                                       uint32_t **neighbors);

@@ -35,12 +35,22 @@ static void two_smallest(const uint32_t *q, int *p1, int *p2)
     }
 }
 
-/* Bucket sizes (start[v + 1] = entries of vertex v) and the input checks. */
-static svam_status count_buckets(svam_ctx *ctx, const svam_tetmesh *m, uint32_t *start)
+/* Thread the two entries of every tet into the lists of its smallest and second smallest
+ * vertex, checking the input on the way. An entry is 4·t + (local index of the list's
+ * vertex), stored plus one (0 ends a list). The links live in nb itself, in slots whose
+ * final value is only written after the entry has been passed: the entry of the
+ * smallest vertex (local p1) links through slot (p1 + 1) & 3, a face containing that
+ * vertex, matched in its own bucket; the other entry links through slot p1, the face
+ * opposite the smallest vertex, matched later in the second vertex's bucket.
+ * head[2v] = first entry of v's list, head[2v + 1] = its length. */
+static svam_status thread_lists(svam_ctx *ctx, const svam_tetmesh *m, uint32_t *head, uint32_t *nb,
+                                uint32_t *longest)
 {
     size_t t;
+    uint32_t big = 0;
     for (t = 0; t < m->nt; t++) {
         const uint32_t *q = m->T + 4 * t;
+        uint32_t *h, e = (uint32_t)(4 * t);
         int p1, p2, j;
         for (j = 0; j < 4; j++)
             if (q[j] >= m->nv)
@@ -50,29 +60,17 @@ static svam_status count_buckets(svam_ctx *ctx, const svam_tetmesh *m, uint32_t 
             q[2] == q[3])
             return svam__fail(ctx, SVAM_E_BAD_MESH, "layers: tet %zu repeats a vertex", t);
         two_smallest(q, &p1, &p2);
-        start[q[p1] + 1]++;
-        start[q[p2] + 1]++;
+        h = head + 2 * (size_t)q[p1];
+        nb[e + (((uint32_t)p1 + 1) & 3u)] = h[0];
+        h[0] = e + (uint32_t)p1 + 1;
+        big = ++h[1] > big ? h[1] : big;
+        h = head + 2 * (size_t)q[p2];
+        nb[e + (uint32_t)p1] = h[0];
+        h[0] = e + (uint32_t)p2 + 1;
+        big = ++h[1] > big ? h[1] : big;
     }
+    *longest = big;
     return SVAM_OK;
-}
-
-/* ent[start[v]..start[v+1]) = 4·t + (local index of v in t) for the tets whose faces
- * have v as smallest vertex; start[] is advanced to the ends and shifted back. */
-static void fill_buckets(const svam_tetmesh *m, uint32_t *start, uint32_t *ent)
-{
-    size_t t, v;
-    for (v = 0; v < m->nv; v++)
-        start[v + 1] += start[v];
-    for (t = 0; t < m->nt; t++) {
-        const uint32_t *q = m->T + 4 * t;
-        int p1, p2;
-        two_smallest(q, &p1, &p2);
-        ent[start[q[p1]]++] = (uint32_t)(4 * t) + (uint32_t)p1;
-        ent[start[q[p2]]++] = (uint32_t)(4 * t) + (uint32_t)p2;
-    }
-    for (v = m->nv; v > 0; v--)
-        start[v] = start[v - 1];
-    start[0] = 0;
 }
 
 /* Enter face f (vertices a < b < c, a the bucket's vertex) and pair it with its twin. */
@@ -99,26 +97,38 @@ static svam_status add_face(matcher *x, uint32_t a, uint32_t b, uint32_t c, uint
 
 /* The faces of tet t (entry e = 4t + p) whose smallest vertex is a = T[e]: the three
  * containing a when a is the tet's smallest vertex, else the one not containing the
- * smaller vertex. */
-static svam_status add_entry(matcher *x, uint32_t e)
+ * smaller vertex. Their slots start as "no neighbour"; *next gets the list's next
+ * entry first, since one of those slots holds it. */
+static svam_status add_entry(matcher *x, uint32_t e, uint32_t *next)
 {
-    const uint32_t *q = x->T + (e & ~3u);
-    uint32_t p = e & 3u, a = q[p], o[3];
-    int i, k = 0, below = -1;
+    uint32_t t4 = e & ~3u, p = e & 3u, a, o[3];
+    const uint32_t *q = x->T + t4;
+    int i, below = -1;
     svam_status st = SVAM_OK;
-    for (i = 1; i < 4; i++) {
-        uint32_t j = (p + (uint32_t)i) & 3u;
-        o[k++] = j;
-        if (q[j] < a)
-            below = (int)j;
+    a = q[p];
+    for (i = 0; i < 3; i++) {
+        o[i] = (p + 1 + (uint32_t)i) & 3u;
+        if (q[o[i]] < a)
+            below = (int)o[i];
     }
+    if (below >= 0) {
+        uint32_t u = q[o[0]], w = q[o[1]];
+        *next = x->nb[t4 + (uint32_t)below];
+        x->nb[t4 + (uint32_t)below] = SVAM_LAYERS_NO_TET;
+        for (i = 0; i < 3; i++) /* the two vertices other than a and the smaller one */
+            if (o[i] == (uint32_t)below) {
+                u = q[o[(i + 1) % 3]];
+                w = q[o[(i + 2) % 3]];
+            }
+        return u < w ? add_face(x, a, u, w, t4 + (uint32_t)below)
+                     : add_face(x, a, w, u, t4 + (uint32_t)below);
+    }
+    *next = x->nb[t4 + o[0]];
+    for (i = 0; i < 3; i++)
+        x->nb[t4 + o[i]] = SVAM_LAYERS_NO_TET;
     for (i = 0; i < 3 && !st; i++) {
-        uint32_t face = o[i], u, w;
-        if (below >= 0 && face != (uint32_t)below)
-            continue;
-        u = q[o[(i + 1) % 3]];
-        w = q[o[(i + 2) % 3]];
-        st = u < w ? add_face(x, a, u, w, (e & ~3u) + face) : add_face(x, a, w, u, (e & ~3u) + face);
+        uint32_t u = q[o[(i + 1) % 3]], w = q[o[(i + 2) % 3]];
+        st = u < w ? add_face(x, a, u, w, t4 + o[i]) : add_face(x, a, w, u, t4 + o[i]);
     }
     return st;
 }
@@ -133,38 +143,27 @@ static uint32_t table_bits(uint32_t n)
     return bits;
 }
 
-static svam_status match_buckets(matcher *x, const uint32_t *start, const uint32_t *ent, size_t nv)
+static svam_status match_buckets(matcher *x, const uint32_t *head, size_t nv)
 {
     size_t v;
-    uint32_t i;
     svam_status st = SVAM_OK;
     for (v = 0; v < nv && !st; v++) {
-        uint32_t bits;
-        if (start[v + 1] == start[v])
+        uint32_t bits, e = head[2 * v];
+        if (!e)
             continue;
-        bits = table_bits(start[v + 1] - start[v]);
+        bits = table_bits(head[2 * v + 1]);
         x->mask = (uint32_t)(((uint64_t)1 << bits) - 1);
         x->shift = 32 - bits;
         x->stamp++;
-        for (i = start[v]; i < start[v + 1] && !st; i++)
-            st = add_entry(x, ent[i]);
+        while (e && !st)
+            st = add_entry(x, e - 1, &e);
     }
     return st;
 }
 
-static uint32_t largest_bucket(const uint32_t *start, size_t nv)
-{
-    uint32_t big = 0;
-    size_t v;
-    for (v = 0; v < nv; v++)
-        big = start[v + 1] - start[v] > big ? start[v + 1] - start[v] : big;
-    return big;
-}
-
 svam_status svam_layers_tet_neighbors(svam_ctx *ctx, const svam_tetmesh *m, uint32_t **neighbors)
 {
-    size_t nf, i;
-    uint32_t *start = NULL, *ent = NULL;
+    uint32_t *head = NULL, longest = 0;
     matcher x;
     svam_status st;
     *neighbors = NULL;
@@ -173,33 +172,26 @@ svam_status svam_layers_tet_neighbors(svam_ctx *ctx, const svam_tetmesh *m, uint
     if (m->nt > UINT32_MAX / 4)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: %zu tets exceed 32-bit face ids",
                           m->nt);
-    nf = 4 * m->nt;
     memset(&x, 0, sizeof x);
     x.ctx = ctx;
     x.T = m->T;
-    start = (uint32_t *)svam__calloc(ctx, m->nv + 1, sizeof *start);
-    ent = (uint32_t *)svam__malloc_array(ctx, 2 * m->nt, sizeof *ent);
-    x.nb = (uint32_t *)svam__malloc_array(ctx, nf, sizeof *x.nb);
-    if (!start || !ent || !x.nb) {
+    head = (uint32_t *)svam__calloc(ctx, m->nv, 2 * sizeof *head);
+    x.nb = (uint32_t *)svam__malloc_array(ctx, m->nt, 4 * sizeof *x.nb);
+    if (!head || !x.nb) {
         st = svam__nomem(ctx, "tet neighbours");
         goto done;
     }
-    st = count_buckets(ctx, m, start);
+    st = thread_lists(ctx, m, head, x.nb, &longest);
     if (st)
         goto done;
-    fill_buckets(m, start, ent);
-    x.slot = (face_slot *)svam__calloc(ctx, (size_t)1 << table_bits(largest_bucket(start, m->nv)),
-                                       sizeof *x.slot);
+    x.slot = (face_slot *)svam__calloc(ctx, (size_t)1 << table_bits(longest), sizeof *x.slot);
     if (!x.slot) {
         st = svam__nomem(ctx, "tet neighbours");
         goto done;
     }
-    for (i = 0; i < nf; i++)
-        x.nb[i] = SVAM_LAYERS_NO_TET;
-    st = match_buckets(&x, start, ent, m->nv);
+    st = match_buckets(&x, head, m->nv);
 done:
-    svam__free(ctx, start);
-    svam__free(ctx, ent);
+    svam__free(ctx, head);
     svam__free(ctx, x.slot);
     if (st) {
         svam__free(ctx, x.nb);

@@ -106,7 +106,10 @@ svam_status svam_mesh_copy(svam_ctx *ctx, const svam_mesh *src, svam_mesh *dst);
  *   V: #nv×3 doubles; T: #nt×4 uint32, positively oriented: det[b−a, c−a, d−a] > 0 for tet
  *   (a,b,c,d) (the sign convention of svam_orient3d in predicates.h);
  *   region: #nt int32 region attribute (may be NULL);
- *   F: #nf×3 uint32 boundary / marked faces, fmarker: #nf int32 (both may be NULL).
+ *   F: #nf×3 uint32 boundary / marked faces, fmarker: #nf int32 (both may be NULL);
+ *   N: #nt×4 uint32 face adjacency (may be NULL): N[4t+i] is the tet across the face of
+ *   tet t opposite its vertex i, or UINT32_MAX (= SVAM_LAYERS_NO_TET) where no tet is.
+ *   The mesher fills it; whoever changes T or the tet order must update or drop it.
  * Owned like svam_mesh; release with svam_tetmesh_free. */
 typedef struct svam_tetmesh {
     double *V;
@@ -117,6 +120,7 @@ typedef struct svam_tetmesh {
     size_t nv;
     size_t nt;
     size_t nf;
+    uint32_t *N;
 } svam_tetmesh;
 
 void svam_tetmesh_free(svam_ctx *ctx, svam_tetmesh *m);

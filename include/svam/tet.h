@@ -37,6 +37,11 @@
  *           the smaller tet index).
  *   fmarker #nf int32: the marker of the input facet the face lies on (0 when the
  *           input gave no markers).
+ *   N       #nt×4 uint32: TetGen's neighbour table (-n), checked: N[4t+i] is the tet
+ *           across the face of t opposite its vertex i (internal facets do not stop
+ *           it), UINT32_MAX on the domain boundary; each relation is symmetric with the
+ *           same three vertices on both sides. It serves as svam_layers_options'
+ *           neighbors.
  * For svam_tet_delaunay, F is the convex hull (outward) with fmarker 0 and region is 0.
  *
  * Thread safety: reentrant; fork() duplicates only the calling thread, and the child

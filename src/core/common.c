@@ -240,5 +240,6 @@ void svam_tetmesh_free(svam_ctx *ctx, svam_tetmesh *m)
     svam__free(ctx, m->region);
     svam__free(ctx, m->F);
     svam__free(ctx, m->fmarker);
+    svam__free(ctx, m->N);
     memset(m, 0, sizeof *m);
 }

@@ -31,6 +31,8 @@ typedef struct svam__tg_view {
     const double *V;       /* #nv×3 */
     const int *T;          /* #nt×4 */
     const double *attr;    /* #nt region attributes or NULL */
+    const int *N;          /* #nt×4 neighbours (-n: N[4t+i] across the face opposite
+                              corner i, -1 = none) or NULL */
     const int *F;          /* #nf×3 */
     const int *fmarker;    /* #nf or NULL */
     long nv, nt, nf;
@@ -64,14 +66,16 @@ typedef struct svam__tg_raw {
     double *V;
     int32_t *T;
     double *attr;   /* may be NULL */
+    int32_t *N;     /* #nt×4 as TetGen gives it (-1 = no neighbour); may be NULL */
     int32_t *F;
     int32_t *fmarker; /* may be NULL */
     size_t nv, nt, nf;
 } svam__tg_raw;
 
 void svam__tg_raw_free(svam_ctx *ctx, svam__tg_raw *r);
-/* Allocate r's arrays for the counts already in r (attr/fmarker when the flags say). */
-svam_status svam__tg_raw_alloc(svam_ctx *ctx, svam__tg_raw *r, int has_attr, int has_fmarker);
+/* Allocate r's arrays for the counts already in r (attr/N/fmarker when the flags say). */
+svam_status svam__tg_raw_alloc(svam_ctx *ctx, svam__tg_raw *r, int has_attr, int has_neighbors,
+                               int has_fmarker);
 
 /* How to run TetGen (tet_run.c). */
 typedef struct svam__tg_job {
@@ -91,6 +95,12 @@ svam_status svam__tg_execute(svam_ctx *ctx, const svam__tg_job *job, svam__tg_ra
 /* Validation (tet_check.c). Each writes a message naming the defect. */
 svam_status svam__tet_check_points(svam_ctx *ctx, const double *V, size_t nv, const char *what);
 svam_status svam__tet_check_plc(svam_ctx *ctx, const svam_plc *plc, int self_intersections);
+/* TetGen's neighbour table N (#nt×4, T's indices in range): every entry names a tet or
+ * is UINT32_MAX, and every named neighbour names t back across a face with the same
+ * three vertices. SVAM_E_TETGEN otherwise. */
+svam_status svam__tet_check_neighbors(svam_ctx *ctx, const uint32_t *T, const uint32_t *N, size_t nt);
+/* Index (0..3) in tet q of the vertex not in face f (3 ids), or 4 if f is not a face of q. */
+int svam__tet_opposite(const uint32_t *q, const uint32_t *f);
 #endif
 
 #endif

@@ -78,9 +78,9 @@ static size_t steiner_cap(const svam_tet_options *o, size_t nv)
     return cap < 1 ? 1 : cap;
 }
 
-/* p: PLC; z: zero-based; A: region attributes; q/a: quality and size; Y: keep boundary;
- * S: Steiner cap. (Q, quiet, is added for in-process runs only: in the child TetGen's
- * progress lines are captured, and the last one says where it failed.)
+/* p: PLC; z: zero-based; A: region attributes; n: neighbours; q/a: quality and size;
+ * Y: keep boundary; S: Steiner cap. (Q, quiet, is added for in-process runs only: in the
+ * child TetGen's progress lines are captured, and the last one says where it failed.)
  * The output faces of -p (without -f) are exactly the subfaces: the faces on input
  * facets, internal ones included, each once, with their facet markers. */
 static void plc_switches(const svam_plc *plc, const svam_tet_options *o, char *sw, size_t n)
@@ -89,7 +89,7 @@ static void plc_switches(const svam_plc *plc, const svam_tet_options *o, char *s
     int region_volumes = 0;
     for (i = 0; i < plc->nregions; i++)
         region_volumes |= plc->regions[5 * i + 4] > 0;
-    len = (size_t)snprintf(sw, n, "pzA");
+    len = (size_t)snprintf(sw, n, "pzAn");
     if (o->radius_edge_ratio > 0 && len < n) {
         if (o->min_dihedral > 0)
             len += (size_t)snprintf(sw + len, n - len, "q%.17g/%.17g", o->radius_edge_ratio, o->min_dihedral);
@@ -120,6 +120,10 @@ static svam_status check_raw(svam_ctx *ctx, const svam__tg_raw *r, size_t nv_in,
         if (r->T[i] < 0 || (size_t)r->T[i] >= r->nv)
             return svam__fail(ctx, SVAM_E_INTERNAL, "TetGen returned tet %lu with vertex %ld out of range",
                               (unsigned long)(i / 4), (long)r->T[i]);
+    for (i = 0; r->N && i < 4 * r->nt; i++)
+        if (r->N[i] < -1 || (r->N[i] >= 0 && (size_t)r->N[i] >= r->nt))
+            return svam__fail(ctx, SVAM_E_INTERNAL, "TetGen returned tet %lu with neighbour %ld out of range",
+                              (unsigned long)(i / 4), (long)r->N[i]);
     for (i = 0; i < 3 * r->nf; i++)
         if (r->F[i] < 0 || (size_t)r->F[i] >= r->nv)
             return svam__fail(ctx, SVAM_E_INTERNAL, "TetGen returned face %lu with vertex %ld out of range",
@@ -173,21 +177,6 @@ static svam_status build_incidence(svam_ctx *ctx, const svam__tg_raw *r, inciden
     return SVAM_OK;
 }
 
-/* Index (0..3) in tet q of the vertex not in face f, or 4 if f is not a face of q. */
-static int opposite(const uint32_t *q, const uint32_t *f)
-{
-    int k, j, missing = 4, hits = 0;
-    for (k = 0; k < 4; k++) {
-        int in = 0;
-        for (j = 0; j < 3; j++)
-            in |= q[k] == f[j];
-        hits += in;
-        if (!in)
-            missing = k;
-    }
-    return hits == 3 ? missing : 4;
-}
-
 /* Orient face f out of the tet containing it with the smaller (region, index): for a
  * boundary face that is its only tet, so the normal points out of the domain. (TetGen
  * 1.5.0's own adjacent-tet list for subfaces is unreliable, so this looks the tets up.) */
@@ -198,7 +187,7 @@ static svam_status orient_face(svam_ctx *ctx, uint32_t *f, const incidence *inc,
     int bestk = 4;
     for (i = inc->off[f[0]]; i < inc->off[f[0] + 1]; i++) {
         uint32_t t = inc->tets[i];
-        int k = opposite(T + 4 * (size_t)t, f);
+        int k = svam__tet_opposite(T + 4 * (size_t)t, f);
         if (k < 4 && (best == UINT32_MAX || region[t] < region[best]))
             best = t, bestk = k; /* tets are visited in increasing index */
     }
@@ -241,6 +230,8 @@ static svam_status finish(svam_ctx *ctx, svam__tg_raw *raw, size_t nv_in, const 
         region[i] = (int32_t)raw->attr[i];
     if (st == SVAM_OK)
         st = orient_faces(ctx, raw, region);
+    if (st == SVAM_OK && raw->N) /* TetGen's -1 is SVAM_LAYERS_NO_TET as uint32 */
+        st = svam__tet_check_neighbors(ctx, (const uint32_t *)raw->T, (const uint32_t *)raw->N, raw->nt);
     if (st != SVAM_OK) {
         svam__free(ctx, region);
         if (fmarker != raw->fmarker)
@@ -253,7 +244,8 @@ static svam_status finish(svam_ctx *ctx, svam__tg_raw *raw, size_t nv_in, const 
     out->F = (uint32_t *)raw->F, out->nf = raw->nf;
     out->region = region;
     out->fmarker = fmarker;
-    raw->V = NULL, raw->T = NULL, raw->F = NULL, raw->fmarker = NULL;
+    out->N = (uint32_t *)raw->N;
+    raw->V = NULL, raw->T = NULL, raw->F = NULL, raw->fmarker = NULL, raw->N = NULL;
     svam__tg_raw_free(ctx, raw);
     return SVAM_OK;
 }
@@ -426,7 +418,7 @@ svam_status svam_tet_delaunay(svam_ctx *ctx, const double *pts, size_t n, svam_t
     memset(&in, 0, sizeof in);
     in.V = pts, in.nv = (int)n;
     snprintf(what, sizeof what, "the Delaunay of %lu points", (unsigned long)n);
-    job.in = &in, job.switches = "z", job.isolate = 1, job.max_seconds = 0;
+    job.in = &in, job.switches = "zn", job.isolate = 1, job.max_seconds = 0;
     job.max_tets = (size_t)INT_MAX, job.debug_fault = 0, job.what = what;
     job.max_memory_mb = 0;
     return run_and_finish(ctx, &job, n, 0, out);

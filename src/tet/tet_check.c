@@ -1,5 +1,6 @@
 /* tet/tet_check.c — exact validation of point sets and piecewise linear complexes before
- * TetGen sees them (TetGen crashes or aborts instead of reporting most defects).
+ * TetGen sees them (TetGen crashes or aborts instead of reporting most defects), and of
+ * the neighbour table it returns.
  * Based on: Shewchuk's exact orientation predicates (svam/predicates.h) and the exact
  * mesh diagnosis of svam/mesh.h (weld, edge uses, self-intersections); the PLC
  * conditions are those of Si, "TetGen" (ACM TOMS 2015), section 2. */
@@ -365,4 +366,56 @@ svam_status svam__tet_check_plc(svam_ctx *ctx, const svam_plc *plc, int self_int
     if (st == SVAM_OK)
         st = check_marked_points(ctx, plc);
     return st;
+}
+
+/* ---- TetGen's output --------------------------------------------------------------- */
+
+int svam__tet_opposite(const uint32_t *q, const uint32_t *f)
+{
+    int k, j, missing = 4, hits = 0;
+    for (k = 0; k < 4; k++) {
+        int in = 0;
+        for (j = 0; j < 3; j++)
+            in |= q[k] == f[j];
+        hits += in;
+        if (!in)
+            missing = k;
+    }
+    return hits == 3 ? missing : 4;
+}
+
+/* Face i of tet t must be face j of its neighbour o, and o must name t there. */
+static svam_status check_twin(svam_ctx *ctx, const uint32_t *T, const uint32_t *N, size_t nt, size_t t,
+                              int i)
+{
+    uint32_t o = N[4 * t + (size_t)i], f[3];
+    int k, j;
+    if (o >= nt || o == t)
+        return svam__fail(ctx, SVAM_E_TETGEN, "TetGen's neighbour %d of tet %lu is %lu (%lu tets)", i,
+                          (unsigned long)t, (unsigned long)o, (unsigned long)nt);
+    for (k = 0; k < 3; k++)
+        f[k] = T[4 * t + (size_t)((i + 1 + k) & 3)];
+    j = svam__tet_opposite(T + 4 * (size_t)o, f);
+    if (j == 4)
+        return svam__fail(ctx, SVAM_E_TETGEN, "TetGen's neighbour %d of tet %lu, tet %lu, does not "
+                          "have that face", i, (unsigned long)t, (unsigned long)o);
+    if (N[4 * (size_t)o + (size_t)j] != t)
+        return svam__fail(ctx, SVAM_E_TETGEN, "TetGen's neighbour %d of tet %lu is tet %lu, whose "
+                          "neighbour across that face is %lu", i, (unsigned long)t, (unsigned long)o,
+                          (unsigned long)N[4 * (size_t)o + (size_t)j]);
+    return SVAM_OK;
+}
+
+svam_status svam__tet_check_neighbors(svam_ctx *ctx, const uint32_t *T, const uint32_t *N, size_t nt)
+{
+    size_t t;
+    int i;
+    for (t = 0; t < nt; t++)
+        for (i = 0; i < 4; i++)
+            if (N[4 * t + (size_t)i] != UINT32_MAX) {
+                svam_status st = check_twin(ctx, T, N, nt, t, i);
+                if (st != SVAM_OK)
+                    return st;
+            }
+    return SVAM_OK;
 }

@@ -21,7 +21,7 @@
 
 #define SVAM__TG_MAGIC 0x73746731u /* "stg1" */
 #define SVAM__TG_TAIL 2048         /* bytes of TetGen's output kept for messages */
-#define SVAM__TG_SEGMENTS 5
+#define SVAM__TG_SEGMENTS 6
 
 /* ---- raw results ------------------------------------------------------------------ */
 
@@ -30,21 +30,26 @@ void svam__tg_raw_free(svam_ctx *ctx, svam__tg_raw *r)
     svam__free(ctx, r->V);
     svam__free(ctx, r->T);
     svam__free(ctx, r->attr);
+    svam__free(ctx, r->N);
     svam__free(ctx, r->F);
     svam__free(ctx, r->fmarker);
     memset(r, 0, sizeof *r);
 }
 
-svam_status svam__tg_raw_alloc(svam_ctx *ctx, svam__tg_raw *r, int has_attr, int has_fmarker)
+svam_status svam__tg_raw_alloc(svam_ctx *ctx, svam__tg_raw *r, int has_attr, int has_neighbors,
+                               int has_fmarker)
 {
     r->V = (double *)svam__malloc_array(ctx, r->nv, 3 * sizeof(double));
     r->T = (int32_t *)svam__malloc_array(ctx, r->nt, 4 * sizeof(int32_t));
     r->F = (int32_t *)svam__malloc_array(ctx, r->nf, 3 * sizeof(int32_t));
     if (has_attr)
         r->attr = (double *)svam__malloc_array(ctx, r->nt, sizeof(double));
+    if (has_neighbors)
+        r->N = (int32_t *)svam__malloc_array(ctx, r->nt, 4 * sizeof(int32_t));
     if (has_fmarker)
         r->fmarker = (int32_t *)svam__malloc_array(ctx, r->nf, sizeof(int32_t));
-    if (!r->V || !r->T || !r->F || (has_attr && !r->attr) || (has_fmarker && !r->fmarker)) {
+    if (!r->V || !r->T || !r->F || (has_attr && !r->attr) || (has_neighbors && !r->N) ||
+        (has_fmarker && !r->fmarker)) {
         svam__tg_raw_free(ctx, r);
         return svam__nomem(ctx, "TetGen result");
     }
@@ -64,6 +69,8 @@ static size_t raw_segments(const svam__tg_raw *r, segment seg[SVAM__TG_SEGMENTS]
     seg[n].ptr = r->T, seg[n++].bytes = r->nt * 4 * sizeof(int32_t);
     if (r->attr)
         seg[n].ptr = r->attr, seg[n++].bytes = r->nt * sizeof(double);
+    if (r->N)
+        seg[n].ptr = r->N, seg[n++].bytes = r->nt * 4 * sizeof(int32_t);
     seg[n].ptr = r->F, seg[n++].bytes = r->nf * 3 * sizeof(int32_t);
     if (r->fmarker)
         seg[n].ptr = r->fmarker, seg[n++].bytes = r->nf * sizeof(int32_t);
@@ -98,13 +105,15 @@ static int copy_view(void *user, const svam__tg_view *v)
         return 1;
     }
     r->nv = (size_t)v->nv, r->nt = (size_t)v->nt, r->nf = (size_t)v->nf;
-    s->status = svam__tg_raw_alloc(s->ctx, r, v->attr != NULL, v->fmarker != NULL);
+    s->status = svam__tg_raw_alloc(s->ctx, r, v->attr != NULL, v->N != NULL, v->fmarker != NULL);
     if (s->status != SVAM_OK)
         return 1;
     memcpy(r->V, v->V, r->nv * 3 * sizeof(double));
     copy_ints(r->T, v->T, r->nt * 4);
     if (v->attr)
         memcpy(r->attr, v->attr, r->nt * sizeof(double));
+    if (v->N)
+        copy_ints(r->N, v->N, r->nt * 4);
     copy_ints(r->F, v->F, r->nf * 3);
     if (v->fmarker)
         copy_ints(r->fmarker, v->fmarker, r->nf);
@@ -137,7 +146,7 @@ typedef struct tg_header {
     uint32_t magic;
     int32_t status;            /* SVAM__TG_* */
     int64_t nv, nt, nf;
-    int32_t has_attr, has_fmarker;
+    int32_t has_attr, has_neighbors, has_fmarker;
     char msg[256];
 } tg_header;
 
@@ -181,10 +190,11 @@ static int pipe_view(void *user, const svam__tg_view *v)
     h.magic = SVAM__TG_MAGIC;
     h.status = SVAM__TG_OK;
     h.nv = v->nv, h.nt = v->nt, h.nf = v->nf;
-    h.has_attr = v->attr != NULL, h.has_fmarker = v->fmarker != NULL;
+    h.has_attr = v->attr != NULL, h.has_neighbors = v->N != NULL, h.has_fmarker = v->fmarker != NULL;
     if (write_all(fd, &h, sizeof h) || write_all(fd, v->V, nv * 3 * sizeof(double)) ||
         write_ints(fd, v->T, nt * 4) ||
-        (v->attr && write_all(fd, v->attr, nt * sizeof(double))) || write_ints(fd, v->F, nf * 3) ||
+        (v->attr && write_all(fd, v->attr, nt * sizeof(double))) ||
+        (v->N && write_ints(fd, v->N, nt * 4)) || write_ints(fd, v->F, nf * 3) ||
         (v->fmarker && write_ints(fd, v->fmarker, nf)))
         return 1;
     return 0;
@@ -336,7 +346,8 @@ static svam_status on_header(svam_ctx *ctx, const svam__tg_job *job, tg_reader *
         return svam__fail(ctx, SVAM_E_LIMIT, "TetGen made %lld tets for %s, more than the limit of %lu",
                           (long long)h->nt, job->what, (unsigned long)job->max_tets);
     raw->nv = (size_t)h->nv, raw->nt = (size_t)h->nt, raw->nf = (size_t)h->nf;
-    if (svam__tg_raw_alloc(ctx, raw, h->has_attr != 0, h->has_fmarker != 0) != SVAM_OK)
+    if (svam__tg_raw_alloc(ctx, raw, h->has_attr != 0, h->has_neighbors != 0, h->has_fmarker != 0) !=
+        SVAM_OK)
         return SVAM_E_NOMEM;
     rd->nseg = raw_segments(raw, rd->seg);
     rd->cur = 0;

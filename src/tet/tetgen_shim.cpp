@@ -103,6 +103,7 @@ int run(const svam__tg_input *in, const char *switches, svam__tg_sink sink, void
     v.V = tout.pointlist;
     v.T = tout.tetrahedronlist;
     v.attr = tout.numberoftetrahedronattributes > 0 ? tout.tetrahedronattributelist : NULL;
+    v.N = tout.neighborlist;
     v.F = tout.trifacelist;
     v.fmarker = tout.trifacemarkerlist;
     v.nv = tout.numberofpoints;

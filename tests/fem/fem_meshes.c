@@ -186,6 +186,7 @@ void fem_mesh_free(svam_tetmesh *m)
     free(m->region);
     free(m->F);
     free(m->fmarker);
+    free(m->N);
     memset(m, 0, sizeof *m);
 }
 

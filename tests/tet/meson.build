@@ -1,6 +1,6 @@
 test_tet = executable('test_tet', files('test_tet.c'),
   include_directories: [inc, include_directories('..')], link_with: harness,
-  dependencies: [tet_dep, m_dep, thread_dep], link_language: tetgen_found ? 'cpp' : 'c')
+  dependencies: [tet_dep, layers_dep, m_dep, thread_dep], link_language: tetgen_found ? 'cpp' : 'c')
 module_tests += {'tet': [test_tet, [
   'tet_cube_volumes_sum_to_one_and_tets_are_positive',
   'tet_internal_facet_splits_regions_of_half_volume_with_marked_faces',
@@ -31,4 +31,6 @@ module_tests += {'tet': [test_tet, [
   'tet_concurrent_runs_from_threads_give_identical_meshes',
   'tet_delaunay_of_points_in_a_cube_fills_the_cube',
   'tet_delaunay_leaves_duplicate_points_unreferenced',
+  'tet_neighbor_table_equals_the_face_adjacency_of_t',
+  'tet_neighbor_check_refuses_asymmetric_and_mismatched_tables',
 ]]}

@@ -3,8 +3,10 @@
  * survive each), the isolation of crashes, limits, allocation failures. */
 #define _XOPEN_SOURCE 700
 #include "harness.h"
+#include "svam/layers.h"
 #include "svam/predicates.h"
 #include "svam/tet.h"
+#include "tet/internal.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -459,6 +461,7 @@ TEST(tet_in_process_run_gives_the_isolated_result)
         CHECK(memcmp(a.region, b.region, a.nt * sizeof(int32_t)) == 0);
         CHECK(memcmp(a.F, b.F, a.nf * 3 * sizeof(uint32_t)) == 0);
         CHECK(memcmp(a.fmarker, b.fmarker, a.nf * sizeof(int32_t)) == 0);
+        CHECK(a.N && b.N && memcmp(a.N, b.N, a.nt * 4 * sizeof(uint32_t)) == 0);
     }
     svam_tetmesh_free(&ctx, &a);
     svam_tetmesh_free(&ctx, &b);
@@ -988,6 +991,83 @@ TEST(tet_delaunay_leaves_duplicate_points_unreferenced)
     svam_tetmesh_free(&ctx, &m);
 }
 
+/* ---- neighbours ------------------------------------------------------------------- */
+
+/* m->N is there and equals the adjacency svam_layers_tet_neighbors finds from T alone. */
+static void check_neighbors_of(const svam_tetmesh *m)
+{
+    svam_ctx ctx;
+    uint32_t *nb = NULL;
+    size_t i, diff = 0, nbound = 0;
+    svam_ctx_init(&ctx);
+    CHECK(m->N != NULL);
+    CHECK_STATUS(svam_layers_tet_neighbors(&ctx, m, &nb), SVAM_OK);
+    for (i = 0; m->N && nb && i < 4 * m->nt; i++) {
+        diff += m->N[i] != nb[i];
+        nbound += m->N[i] == SVAM_LAYERS_NO_TET;
+    }
+    CHECK_MSG(diff == 0, "%zu of %zu neighbours differ", diff, 4 * m->nt);
+    CHECK(nbound > 0);
+    svam_layers_neighbors_free(&ctx, nb);
+}
+
+TEST(tet_neighbor_table_equals_the_face_adjacency_of_t)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    cube_fixture f;
+    svam_tet_options o;
+    svam_tetmesh m;
+    double P[300 * 3];
+    uint64_t s = 99;
+    size_t i;
+    test_ctx_init(&ctx, &ta);
+    split_cube(&f); /* an internal facet: tets across it are still neighbours */
+    svam_tet_options_init(&o);
+    o.max_volume = 2e-3, o.radius_edge_ratio = 1.4;
+    CHECK_STATUS(svam_tet_mesh_plc(&ctx, &f.plc, &o, &m), SVAM_OK);
+    check_neighbors_of(&m);
+    svam_tetmesh_free(&ctx, &m);
+    holed_box(&f); /* the hole's tets are removed: faces around it have none */
+    o.isolate = 0;
+    CHECK_STATUS(svam_tet_mesh_plc(&ctx, &f.plc, &o, &m), SVAM_OK);
+    check_neighbors_of(&m);
+    svam_tetmesh_free(&ctx, &m);
+    for (i = 0; i < 3 * 300; i++)
+        P[i] = (double)rng_next(&s) / 9007199254740992.0;
+    CHECK_STATUS(svam_tet_delaunay(&ctx, P, 300, &m), SVAM_OK);
+    check_neighbors_of(&m);
+    svam_tetmesh_free(&ctx, &m);
+    CHECK(m.N == NULL);
+    CHECK_NO_LEAKS(&ta);
+}
+
+TEST(tet_neighbor_check_refuses_asymmetric_and_mismatched_tables)
+{
+    /* two tets sharing face (1, 2, 3), and a third elsewhere sharing nothing */
+    static const uint32_t T[12] = {0, 1, 2, 3, 4, 3, 2, 1, 5, 6, 7, 8};
+    const uint32_t X = UINT32_MAX;
+    uint32_t N[12] = {1, X, X, X, 0, X, X, X, X, X, X, X};
+    svam_ctx ctx;
+    svam_ctx_init(&ctx);
+    CHECK_STATUS(svam__tet_check_neighbors(&ctx, T, N, 3), SVAM_OK);
+    N[4] = X; /* tet 0 names tet 1, tet 1 names nobody */
+    CHECK_STATUS(svam__tet_check_neighbors(&ctx, T, N, 3), SVAM_E_TETGEN);
+    CHECK(strstr(ctx.message, "neighbour 0 of tet 0") != NULL);
+    N[4] = 2; /* tet 1 names tet 2, which has no face (1, 2, 3) */
+    CHECK_STATUS(svam__tet_check_neighbors(&ctx, T, N, 3), SVAM_E_TETGEN);
+    N[4] = 0, N[0] = 2;
+    CHECK_STATUS(svam__tet_check_neighbors(&ctx, T, N, 3), SVAM_E_TETGEN);
+    CHECK(strstr(ctx.message, "does not have that face") != NULL);
+    N[0] = 1, N[5] = 0; /* tet 0 across the wrong face of tet 1 */
+    CHECK_STATUS(svam__tet_check_neighbors(&ctx, T, N, 3), SVAM_E_TETGEN);
+    N[5] = X, N[9] = 2; /* a tet as its own neighbour */
+    CHECK_STATUS(svam__tet_check_neighbors(&ctx, T, N, 3), SVAM_E_TETGEN);
+    N[9] = 3; /* out of range */
+    CHECK_STATUS(svam__tet_check_neighbors(&ctx, T, N, 3), SVAM_E_TETGEN);
+    CHECK(strstr(ctx.message, "(3 tets)") != NULL);
+}
+
 static const test_case cases[] = {
     T(tet_cube_volumes_sum_to_one_and_tets_are_positive),
     T(tet_internal_facet_splits_regions_of_half_volume_with_marked_faces),
@@ -1018,6 +1098,8 @@ static const test_case cases[] = {
     T(tet_concurrent_runs_from_threads_give_identical_meshes),
     T(tet_delaunay_of_points_in_a_cube_fills_the_cube),
     T(tet_delaunay_leaves_duplicate_points_unreferenced),
+    T(tet_neighbor_table_equals_the_face_adjacency_of_t),
+    T(tet_neighbor_check_refuses_asymmetric_and_mismatched_tables),
 };
 
 /* A build without TetGen: every case checks that the API says so. */

@@ -1065,6 +1065,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
             return st;
     }
     lo.levels = p->levels;
+    lo.neighbors = res->tets.N;
     st = svam_layers_build(ctx, &res->tets, res->u, &lo, &p->layers);
     if (st)
         return st;

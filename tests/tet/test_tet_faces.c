@@ -13,7 +13,7 @@ static void pyramid(svam_ctx *ctx, svam__tg_raw *r, const int32_t base_faces[6])
     static const int32_t T[8] = {0, 1, 2, 4, 0, 2, 3, 4};
     memset(r, 0, sizeof *r);
     r->nv = 5, r->nt = 2, r->nf = 2;
-    if (svam__tg_raw_alloc(ctx, r, 0, 1) != SVAM_OK)
+    if (svam__tg_raw_alloc(ctx, r, 0, 0, 1) != SVAM_OK)
         return;
     memcpy(r->V, V, sizeof V);
     memcpy(r->T, T, sizeof T);

@@ -127,6 +127,13 @@ static void print_report(const char *name, const svam_report *r)
     bench_json_end();
 }
 
+/* The library's notes and warnings (repairs, float rounding) go to stderr, which bench/run
+ * keeps in bench-logs/. */
+static void log_to_stderr(void *user, int level, const char *text)
+{
+    fprintf(stderr, "%s: %s%s\n", (const char *)user, level ? "warning: " : "", text);
+}
+
 /* Build one scene ("demo" or a component count), generate, print its line. 0 = ok. */
 static int run_scene(const char *which, const bench_opts *bo)
 {
@@ -162,6 +169,8 @@ static int run_scene(const char *which, const bench_opts *bo)
     }
     for (i = 0; i < s.n; i++)
         in[i].mesh = &s.parts[i], in[i].name = NULL;
+    ctx.log = log_to_stderr;
+    ctx.log_user = name;
     svam_options_init(&opt);
     opt.layers = bo->layers;
     opt.spacing = bo->spacing;

@@ -22,7 +22,10 @@
  */
 #include "geom/internal.h"
 
+#include "svam/predicates.h"
+
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #define ROUND_MAX_PASSES 12
@@ -271,9 +274,89 @@ static svam_mesh view(const rstate *S, const rmesh *m)
     return v;
 }
 
-/* One pass: find the defects of every mesh, collapse an edge at each. *clean = 1 when no
- * mesh has a defect; *progress = 0 when no collapse was possible. */
-static svam_status pass_once(rstate *S, uint32_t pass, int *clean, int *progress,
+/* ---- local re-check after a pass of collapses -----------------------------------------
+ * A collapse keeps the topology (link condition), so only the triangles around moved
+ * vertices can have become degenerate or started to cross another one: those are tested
+ * against the triangles near them. The full exact check runs once more at the end. */
+
+typedef struct local_hit {
+    const rstate *S;
+    const rmesh *m;
+    uint32_t t;
+    svam__vec *pairs;
+    svam_ctx *ctx;
+} local_hit;
+
+static svam_status local_pair(void *user, uint32_t s)
+{
+    local_hit *h = (local_hit *)user;
+    const uint32_t *a = h->m->T + 3 * (size_t)h->t, *b = h->m->T + 3 * (size_t)s;
+    const double *A[3], *B[3];
+    uint64_t ia[3], ib[3];
+    int k;
+    if (s == h->t)
+        return SVAM_OK;
+    for (k = 0; k < 3; k++) {
+        A[k] = h->S->P + 3 * (size_t)a[k], ia[k] = a[k];
+        B[k] = h->S->P + 3 * (size_t)b[k], ib[k] = b[k];
+    }
+    if (svam_tri_tri_improper(A, ia, B, ib)) {
+        uint32_t ab[2];
+        ab[0] = h->t < s ? h->t : s, ab[1] = h->t < s ? s : h->t;
+        return svam__vec_push(h->ctx, h->pairs, ab, 1);
+    }
+    return SVAM_OK;
+}
+
+static void triangle_box(const rstate *S, const uint32_t *f, double box[6])
+{
+    int j, k;
+    for (j = 0; j < 3; j++) {
+        box[j] = box[j + 3] = S->P[3 * (size_t)f[0] + (size_t)j];
+        for (k = 1; k < 3; k++) {
+            double x = S->P[3 * (size_t)f[k] + (size_t)j];
+            box[j] = x < box[j] ? x : box[j];
+            box[j + 3] = x > box[j + 3] ? x : box[j + 3];
+        }
+    }
+}
+
+/* Pairs (into pairs) and degenerate triangles (*ndeg) among the triangles of m touching a
+ * vertex stamped in pass `stamp`. */
+static svam_status local_defects(rstate *S, const rmesh *m, uint32_t stamp, svam__vec *pairs,
+                                 size_t *ndeg)
+{
+    double *boxes = (double *)svam__malloc_array(S->ctx, 6 * (m->nt ? m->nt : 1), sizeof(double));
+    svam__bvh bvh;
+    svam_status st;
+    size_t t;
+    *ndeg = 0;
+    memset(&bvh, 0, sizeof bvh);
+    if (!boxes)
+        return svam__nomem(S->ctx, "float rounding");
+    for (t = 0; t < m->nt; t++)
+        triangle_box(S, m->T + 3 * t, boxes + 6 * t);
+    st = svam__bvh_build(S->ctx, boxes, m->nt, &bvh);
+    for (t = 0; st == SVAM_OK && t < m->nt; t++) {
+        const uint32_t *f = m->T + 3 * t;
+        local_hit h;
+        if (S->mark[f[0]] != stamp && S->mark[f[1]] != stamp && S->mark[f[2]] != stamp)
+            continue;
+        if (svam__collinear3(S->P + 3 * (size_t)f[0], S->P + 3 * (size_t)f[1], S->P + 3 * (size_t)f[2]))
+            ++*ndeg;
+        h.S = S, h.m = m, h.t = (uint32_t)t, h.pairs = pairs, h.ctx = S->ctx;
+        st = svam__bvh_query(S->ctx, &bvh, boxes + 6 * t, local_pair, &h);
+    }
+    svam__bvh_free(S->ctx, &bvh);
+    svam__free(S->ctx, boxes);
+    return st;
+}
+
+/* One pass: find the defects of every mesh — all of them (full: the exact check of
+ * svam_mesh_diagnose) or only around the vertices the previous pass moved — and collapse
+ * an edge at each. *clean = 1 when no defect was found; *progress = 0 when no collapse
+ * was possible. */
+static svam_status pass_once(rstate *S, uint32_t pass, int full, int *clean, int *progress,
                              size_t *collapses, char *why, size_t whysize)
 {
     size_t k, i;
@@ -283,17 +366,30 @@ static svam_status pass_once(rstate *S, uint32_t pass, int *clean, int *progress
         st = build_incidence(S, &S->m[k]);
     for (k = 0; k < S->n && st == SVAM_OK; k++) {
         rmesh *m = &S->m[k];
-        svam_mesh v = view(S, m);
-        svam_mesh_report r;
         svam__vec pairs;
+        size_t ndeg = 0;
+        int bad;
         if (m->nt == 0)
             continue;
         svam__vec_init(&pairs, 2 * sizeof(uint32_t));
-        st = svam__mesh_diagnose_listing(S->ctx, &v, &r, &pairs);
-        if (st == SVAM_OK && !svam_mesh_report_is_solid(&r)) {
+        if (full) {
+            svam_mesh v = view(S, m);
+            svam_mesh_report r;
+            st = svam__mesh_diagnose_listing(S->ctx, &v, &r, &pairs);
+            bad = st == SVAM_OK && !svam_mesh_report_is_solid(&r);
+            if (bad)
+                svam_mesh_report_describe(&r, why, whysize);
+            ndeg = bad ? r.degenerate_triangles : 0;
+        } else {
+            st = local_defects(S, m, pass - 1, &pairs, &ndeg);
+            bad = st == SVAM_OK && (pairs.len > 0 || ndeg > 0);
+            if (bad)
+                snprintf(why, whysize, "%lu self-intersecting triangle pairs, %lu degenerate "
+                         "triangles", (unsigned long)pairs.len, (unsigned long)ndeg);
+        }
+        if (bad) {
             *clean = 0;
-            svam_mesh_report_describe(&r, why, whysize);
-            for (i = 0; i < m->nt; i++) { /* triangles the rounding made degenerate */
+            for (i = 0; ndeg && i < m->nt; i++) { /* triangles the rounding made degenerate */
                 const uint32_t *f = m->T + 3 * i;
                 if (svam__collinear3(S->P + 3 * (size_t)f[0], S->P + 3 * (size_t)f[1],
                                      S->P + 3 * (size_t)f[2]) &&
@@ -437,7 +533,7 @@ svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
     uint32_t *local = NULL;
     uint32_t pass;
     size_t k;
-    int clean = 0, progress = 1;
+    int clean = 0, progress = 1, full = 1;
     char why[200] = "";
     if (!ctx || (!meshes && n))
         return SVAM_E_INVALID_ARG;
@@ -451,13 +547,19 @@ svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
     memset(&S, 0, sizeof S);
     S.ctx = ctx, S.n = n;
     st = state_init(&S, meshes);
+    /* Pass 1 checks everything; later passes look only around what the last one moved,
+     * until that is clean; then one more full check must pass. */
     for (pass = 1; st == SVAM_OK && pass <= ROUND_MAX_PASSES && progress; pass++) {
-        st = pass_once(&S, pass, &clean, &progress, &r.edges_collapsed, why, sizeof why);
+        st = pass_once(&S, pass, full, &clean, &progress, &r.edges_collapsed, why, sizeof why);
         r.passes = pass;
         if (st == SVAM_OK && !clean)
             st = svam__progress(ctx, "float rounding", (double)pass / ROUND_MAX_PASSES);
-        if (clean)
+        if (clean && full)
             break;
+        if (clean) /* locally clean: the final full check */
+            full = 1, progress = 1;
+        else
+            full = !progress; /* stuck locally: a full pass may still find a way */
     }
     if (st == SVAM_OK && !clean)
         st = svam__fail(ctx, SVAM_E_GEOMETRY, "float32 rounding: mesh defects remain after %lu "

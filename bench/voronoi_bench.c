@@ -2,6 +2,7 @@
  * from a file) side by side with TetGen when the shim has it, and Voronoi-cell
  * extraction time. Prints one JSON line per figure.
  *   voronoi_bench [--n N] [--points FILE] [--only uniform|box|sphere|cylinder|cells]
+ *                 [--no-tetgen]   (skip the TetGen runs: for quick iteration only)
  * Based on: nothing (measurement only). */
 #define _XOPEN_SOURCE 700
 #include "svam/voronoi.h"
@@ -130,7 +131,20 @@ static double *read_points(const char *path, size_t *n)
     return P;
 }
 
-static void bench_delaunay(const char *name, const double *P, size_t n)
+/* FNV-1a of the tets' vertex array: equal hashes across builds show that a change left the
+ * triangulation (and its numbering) exactly as it was. */
+static uint64_t tets_hash(const svam_delaunay *d)
+{
+    uint64_t h = 1469598103934665603ull;
+    size_t i;
+    for (i = 0; i < 4 * d->nt; i++) {
+        h ^= d->T[i];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+static void bench_delaunay(const char *name, const double *P, size_t n, int tetgen)
 {
     svam_ctx ctx;
     svam_delaunay d;
@@ -148,12 +162,13 @@ static void bench_delaunay(const char *name, const double *P, size_t n)
         return;
     }
     printf("{\"bench\":\"delaunay_%s\",\"size\":%zu,\"seconds\":%.4f,\"throughput\":%.0f,"
-           "\"cpu_seconds\":%.4f,\"cpu_throughput\":%.0f,\"tets\":%zu,\"peak_rss_mb\":%.1f}\n",
+           "\"cpu_seconds\":%.4f,\"cpu_throughput\":%.0f,\"tets\":%zu,\"tets_hash\":\"%016llx\","
+           "\"peak_rss_mb\":%.1f}\n",
            name, n, t1 - t0, (double)n / (t1 - t0), c1 - c0, (double)n / (c1 - c0), d.nt,
-           peak_rss_mb());
+           (unsigned long long)tets_hash(&d), peak_rss_mb());
     fflush(stdout);
     svam_delaunay_free(&ctx, &d);
-    if (svam_tet_available()) {
+    if (tetgen && svam_tet_available()) {
         svam_tetmesh tm;
         memset(&tm, 0, sizeof tm);
         struct rusage ru;
@@ -253,7 +268,7 @@ int main(int argc, char **argv)
     size_t n = 1000000, m;
     const char *file = NULL, *only = NULL;
     const char *kinds[] = {"uniform", "box", "sphere", "cylinder"};
-    int i;
+    int i, tetgen = 1;
     for (i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--n") && i + 1 < argc)
             n = (size_t)strtoull(argv[++i], NULL, 10);
@@ -261,8 +276,10 @@ int main(int argc, char **argv)
             file = argv[++i];
         else if (!strcmp(argv[i], "--only") && i + 1 < argc)
             only = argv[++i];
+        else if (!strcmp(argv[i], "--no-tetgen"))
+            tetgen = 0;
         else {
-            fprintf(stderr, "usage: voronoi_bench [--n N] [--points FILE] [--only KIND]\n");
+            fprintf(stderr, "usage: voronoi_bench [--n N] [--points FILE] [--only KIND] [--no-tetgen]\n");
             return 2;
         }
     }
@@ -272,7 +289,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "cannot read %s\n", file);
             return 1;
         }
-        bench_delaunay("file", P, m);
+        bench_delaunay("file", P, m, tetgen);
         free(P);
         return 0;
     }
@@ -281,7 +298,7 @@ int main(int argc, char **argv)
         if (only && strcmp(only, kinds[i]))
             continue;
         P = make_points(kinds[i], n, &m);
-        bench_delaunay(kinds[i], P, m);
+        bench_delaunay(kinds[i], P, m, tetgen);
         free(P);
     }
     if (!only || !strcmp(only, "cells"))

@@ -296,6 +296,176 @@ double svam_orient2d(const double a[2], const double b[2], const double c[2])
     return orient2d_adapt(a, b, c, detsum);
 }
 
+/* ---- Exact reductions for points that share coordinates --------------------------------
+ * Samples of faces parallel to a coordinate plane, and of surfaces swept along an axis
+ * (box faces, cylinder caps and sides), make determinants vanish exactly. The filters
+ * cannot decide those and the expansions then pay full price for a zero. When points
+ * share coordinates exactly, a cofactor expansion along the column (or row) that is zero
+ * but for one entry factors the determinant exactly into a difference of two coordinates
+ * and a 2D determinant:
+ *   a, b, c with coordinate k equal, d not:  orient3d(a,b,c,d) = (d_k − a_k)·orient2d(a',b',c')
+ *   a, b differing only in coordinate k:      orient3d(a,b,c,d) = (b_k − a_k)·orient2d(a',c',d')
+ *   a, b, c, d with coordinate k equal, e not:
+ *                                 insphere(a,b,c,d,e) = −(e_k − a_k)·incircle(a',b',c',d')
+ * (public signs), where p' = (p_{k+1}, p_{k+2}) with indices mod 3: in that cyclic order
+ * every cofactor sign is +. Other orders are brought to these by swaps (each flips the
+ * sign). The difference of two doubles is 0 exactly when they are equal, so its sign is
+ * exact; the 2D determinants are exact. */
+
+/* x·y with the exact sign of the product of x and y (no underflow to 0). */
+static double signed_product(double x, double y)
+{
+    double r = x * y;
+    if (r == 0.0 && x != 0.0 && y != 0.0)
+        r = (x > 0.0) == (y > 0.0) ? DBL_MIN : -DBL_MIN;
+    return r;
+}
+
+static void project(const double *p, int k, double q[2])
+{
+    q[0] = p[(k + 1) % 3];
+    q[1] = p[(k + 2) % 3];
+}
+
+/* Swap q[i] and q[j]; the factor (−1 or 1) that keeps an alternating function's value. */
+static double swap_pts(const double **q, int i, int j)
+{
+    const double *t = q[i];
+    if (i == j)
+        return 1.0;
+    q[i] = q[j];
+    q[j] = t;
+    return -1.0;
+}
+
+/* Of the n points q, the index of the only one whose coordinate k differs from the
+ * others' (which are all equal), n if all n are equal, -1 otherwise. */
+static int odd_one(const double *const *q, int n, int k)
+{
+    int i, same = 0, odd = -1;
+    for (i = 1; i < n; i++) {
+        if (q[i][k] == q[0][k])
+            same++;
+        else
+            odd = i;
+    }
+    if (same == n - 1)
+        return n;
+    if (same == n - 2)
+        return odd;
+    if (same != 0)
+        return -1;
+    for (i = 2; i < n; i++)
+        if (q[i][k] != q[1][k])
+            return -1;
+    return 0;
+}
+
+/* Do p and q (dims coordinates) differ in coordinate k at most? */
+static int only_k_differs(const double *p, const double *q, int dims, int k)
+{
+    int c;
+    for (c = 0; c < dims; c++)
+        if (c != k && p[c] != q[c])
+            return 0;
+    return 1;
+}
+
+/* Are a, b, c, d the corners of a rectangle with a pair of sides parallel to axis k, in
+ * the form (u, s), (u, t), (v, s), (v, t) (u, v: the other coordinates, s, t: coordinate
+ * k; any order, degenerate rectangles included)? Such points are coplanar and
+ * cocircular, so every lifted determinant containing the four vanishes: a rectangle
+ * needs no arithmetic at all. Grids on faces and surfaces swept along an axis are full
+ * of them, also in planes that are not parallel to a coordinate plane. */
+static int axis_rectangle(const double *a, const double *b, const double *c, const double *d,
+                          int dims)
+{
+    const double *q[4];
+    static const int pairing[3][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2}};
+    int m, k;
+    q[0] = a, q[1] = b, q[2] = c, q[3] = d;
+    for (m = 0; m < 3; m++) {
+        const double *p0 = q[pairing[m][0]], *p1 = q[pairing[m][1]];
+        const double *r0 = q[pairing[m][2]], *r1 = q[pairing[m][3]];
+        for (k = 0; k < dims; k++) {
+            if (!only_k_differs(p0, p1, dims, k) || !only_k_differs(r0, r1, dims, k))
+                continue;
+            if ((p0[k] == r0[k] && p1[k] == r1[k]) || (p0[k] == r1[k] && p1[k] == r0[k]))
+                return 1;
+        }
+    }
+    return 0;
+}
+
+/* The public orient3d(a, b, c, d) in *r if a reduction applies (returns 1), else 0. */
+static int orient3d_reduce(const double *a, const double *b, const double *c, const double *d,
+                           double *r)
+{
+    const double *q[4];
+    double u[2], v[2], w[2], s;
+    int k, i, j, o;
+    q[0] = a, q[1] = b, q[2] = c, q[3] = d;
+    for (k = 0; k < 3; k++) {
+        o = odd_one(q, 4, k);
+        if (o == 4) {
+            *r = 0.0;
+            return 1;
+        }
+        if (o >= 0) {
+            s = swap_pts(q, o, 3);
+            project(q[0], k, u), project(q[1], k, v), project(q[2], k, w);
+            *r = s * signed_product(q[3][k] - q[0][k], svam_orient2d(u, v, w));
+            return 1;
+        }
+    }
+    for (i = 0; i < 4; i++)
+        for (j = i + 1; j < 4; j++)
+            for (k = 0; k < 3; k++) {
+                int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+                if (q[i][k1] != q[j][k1] || q[i][k2] != q[j][k2])
+                    continue;
+                s = swap_pts(q, 0, i);
+                s *= swap_pts(q, 1, j);
+                project(q[0], k, u), project(q[2], k, v), project(q[3], k, w);
+                *r = s * signed_product(q[1][k] - q[0][k], svam_orient2d(u, v, w));
+                return 1;
+            }
+    return 0;
+}
+
+/* The public insphere of p[0..4] in *r if a reduction applies (returns 1), else 0. */
+static int insphere_reduce(const double *const p[5], double *r)
+{
+    const double *q[5];
+    double u[4][2], s;
+    int k, i, o;
+    for (i = 0; i < 5; i++)
+        q[i] = p[i];
+    for (k = 0; k < 3; k++) {
+        o = odd_one(q, 5, k);
+        if (o == 5) { /* all five coplanar */
+            *r = 0.0;
+            return 1;
+        }
+        if (o >= 0) {
+            s = swap_pts(q, o, 4);
+            for (i = 0; i < 4; i++)
+                project(q[i], k, u[i]);
+            *r = -s * signed_product(q[4][k] - q[0][k], svam_incircle(u[0], u[1], u[2], u[3]));
+            return 1;
+        }
+    }
+    for (o = 0; o < 5; o++) {
+        const double *t[4];
+        all_but(p, 5, o, t);
+        if (axis_rectangle(t[0], t[1], t[2], t[3], 3)) {
+            *r = 0.0;
+            return 1;
+        }
+    }
+    return 0;
+}
+
 /* ---- orient3d (Shewchuk's sign: det[a−d; b−d; c−d]) ----------------------------------- */
 
 /* det[[px py pz]; [qx qy qz]; [rx ry rz]] of raw coordinates (up to 24 components). */
@@ -368,8 +538,11 @@ static double orient3d_shewchuk(const double *a, const double *b, const double *
     double permanent = (fabs(bdxcdy) + fabs(cdxbdy)) * fabs(adz) +
                        (fabs(cdxady) + fabs(adxcdy)) * fabs(bdz) +
                        (fabs(adxbdy) + fabs(bdxady)) * fabs(cdz);
+    double pub;
     if (det > O3D_A * permanent || -det > O3D_A * permanent)
         return det;
+    if (orient3d_reduce(a, b, c, d, &pub))
+        return -pub;
     return orient3d_adapt(a, b, c, d, permanent);
 }
 
@@ -481,6 +654,8 @@ double svam_incircle(const double a[2], const double b[2], const double c[2], co
                        (fabs(adxbdy) + fabs(bdxady)) * clift;
     if (det > ICC_A * permanent || -det > ICC_A * permanent)
         return det;
+    if (axis_rectangle(a, b, c, d, 2))
+        return 0.0;
     return incircle_adapt(a, b, c, d, permanent);
 }
 
@@ -630,9 +805,12 @@ static double insphere_shewchuk(const double *a, const double *b, const double *
                        (pab * dz + pbd * az + pda * bz) * clift +
                        (pbc * az + pac * bz + pab * cz) * dlift;
     const double *p[5];
+    double pub;
     if (det > ISP_A * permanent || -det > ISP_A * permanent)
         return det;
     p[0] = a, p[1] = b, p[2] = c, p[3] = d, p[4] = e;
+    if (insphere_reduce(p, &pub))
+        return -pub;
     return insphere_adapt(p, permanent);
 }
 

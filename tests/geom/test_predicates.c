@@ -829,6 +829,129 @@ TEST(predicates_signs_exact_when_products_need_all_106_bits)
     CHECK_TALLY(t);
 }
 
+/* ---- shared coordinates: the exact factorisations of predicates.c --------------------
+ * Coordinates drawn from two values per axis (or fresh), of mixed magnitudes so that the
+ * differences are inexact: points in planes parallel to a coordinate plane, pairs that
+ * differ in one coordinate only, and rectangles in all positions of the argument lists. */
+
+static double mixed(rng *r) { return ldexp(rng_unit(r), rng_int(r, -20, 20)); }
+
+static void shared_coordinate_points(rng *r, double p[5][3])
+{
+    double pool[3][2];
+    int j, k;
+    for (k = 0; k < 3; k++)
+        pool[k][0] = mixed(r), pool[k][1] = mixed(r);
+    for (j = 0; j < 5; j++)
+        for (k = 0; k < 3; k++)
+            p[j][k] = rng_int(r, 0, 3) ? pool[k][rng_int(r, 0, 1)] : mixed(r);
+}
+
+TEST(predicates_signs_match_bigint_when_points_share_coordinates_exactly)
+{
+    rng r = {21};
+    tally t;
+    long zeros = 0;
+    int i;
+    tally_init(&t);
+    for (i = 0; i < 60000; i++) {
+        double p[5][3];
+        shared_coordinate_points(&r, p);
+        check_o3(&t, p[0], p[1], p[2], p[3]);
+        check_o3(&t, p[4], p[2], p[0], p[1]);
+        check_ic(&t, p[0], p[1], p[2], p[3]); /* the (x, y) projections */
+        check_is(&t, p[0], p[1], p[2], p[3], p[4]);
+        check_is(&t, p[3], p[4], p[1], p[0], p[2]);
+        zeros += svam_orient3d(p[0], p[1], p[2], p[3]) == 0.0;
+        zeros += svam_insphere(p[0], p[1], p[2], p[3], p[4]) == 0.0;
+    }
+    CHECK_TALLY(t);
+    CHECK(zeros > 20000); /* the factorisations really were exercised on exact zeros */
+}
+
+TEST(predicates_axis_rectangles_are_exactly_cocircular_and_near_rectangles_are_not)
+{
+    rng r = {22};
+    tally t;
+    long zeros = 0, nudged = 0;
+    int i;
+    tally_init(&t);
+    for (i = 0; i < 40000; i++) {
+        /* corners (u, s), (u, t), (v, s), (v, t) with s, t along axis k, in a random order */
+        double q[5][3], u[3], v[3], s = mixed(&r), w = mixed(&r), *c[5];
+        int k = rng_int(&r, 0, 2), j, m, perm[4] = {0, 1, 2, 3};
+        for (m = 0; m < 3; m++)
+            u[m] = mixed(&r), v[m] = (i % 4 == 0 && m != k) ? u[m] : mixed(&r);
+        for (j = 0; j < 4; j++) {
+            for (m = 0; m < 3; m++)
+                q[j][m] = (j < 2) ? u[m] : v[m];
+            q[j][k] = (j % 2) ? w : s;
+        }
+        rand_point(&r, q[4], 3, ldexp(1.0, rng_int(&r, -20, 20)));
+        for (j = 3; j > 0; j--) {
+            int o = rng_int(&r, 0, j), x = perm[j];
+            perm[j] = perm[o], perm[o] = x;
+        }
+        if (i % 2) { /* one coordinate one ulp off: no longer a rectangle */
+            j = rng_int(&r, 0, 3), m = rng_int(&r, 0, 2);
+            q[j][m] = ulps(q[j][m], rng_int(&r, 0, 1) ? 1 : -1);
+            nudged++;
+        }
+        for (j = 0; j < 4; j++)
+            c[j] = q[perm[j]];
+        c[4] = q[4];
+        check_is(&t, c[0], c[1], c[2], c[3], c[4]);
+        check_is(&t, c[4], c[0], c[1], c[2], c[3]);
+        check_o3(&t, c[0], c[1], c[2], c[3]);
+        /* in 2D: the rectangle's projection along the third axis, if k is not it */
+        if (k != 2)
+            check_ic(&t, c[0], c[1], c[2], c[3]);
+        zeros += svam_insphere(c[0], c[1], c[2], c[3], c[4]) == 0.0;
+    }
+    CHECK_TALLY(t);
+    CHECK(zeros >= 20000 - 100 && nudged == 20000);
+}
+
+/* Five distinct ids below 6000 (small, so that ties in the random draw are frequent). */
+static void random_distinct_ids(rng *r, uint64_t id[5])
+{
+    int j, k;
+    for (j = 0; j < 5; j++)
+        id[j] = rng_next(r) % 1000;
+    for (j = 1; j < 5; j++)
+        for (k = 0; k < j; k++)
+            if (id[k] == id[j])
+                id[j] += 1000 * (uint64_t)(j + 1);
+}
+
+TEST(predicates_insphere_sos_matches_bigint_on_shared_coordinates_and_rectangles)
+{
+    rng r = {23};
+    tally t;
+    int i;
+    tally_init(&t);
+    for (i = 0; i < 30000; i++) {
+        double p[5][3];
+        const double *q[5];
+        uint64_t id[5];
+        int j, k, s;
+        shared_coordinate_points(&r, p);
+        if (i % 3 == 0) { /* p0..p3 an exact rectangle along a random axis */
+            int ax = rng_int(&r, 0, 2);
+            for (k = 0; k < 3; k++)
+                if (k != ax)
+                    p[1][k] = p[0][k], p[3][k] = p[2][k];
+            p[2][ax] = p[0][ax], p[3][ax] = p[1][ax];
+        }
+        for (j = 0; j < 5; j++)
+            q[j] = p[j];
+        random_distinct_ids(&r, id);
+        s = svam_insphere_sos(q, id);
+        tally_add(&t, s, oracle_insphere_sos(q, id), "insphere_sos");
+    }
+    CHECK_TALLY(t);
+}
+
 /* ---- symbolic perturbation ---------------------------------------------------------------- */
 
 static int sos5(const double (*pts)[3], const int idx[5], const uint64_t *ids)
@@ -858,12 +981,8 @@ TEST(predicates_insphere_sos_matches_the_perturbed_bigint_determinant)
             for (k = 0; k < 3; k++)
                 pts[j][k] = (i % 5 == 0) ? rng_unit(&r) : (double)rng_int(&r, -1, 1);
             p[j] = pts[j];
-            id[j] = rng_next(&r) % 1000;
         }
-        for (j = 1; j < 5; j++) /* distinct ids */
-            for (k = 0; k < j; k++)
-                if (id[k] == id[j])
-                    id[j] += 1000 * (uint64_t)(j + 1);
+        random_distinct_ids(&r, id);
         s = svam_insphere_sos(p, id);
         tally_add(&t, s, oracle_insphere_sos(p, id), "insphere_sos");
         if (svam_insphere_sign(p[0], p[1], p[2], p[3], p[4]) != 0)
@@ -1479,6 +1598,9 @@ static const test_case cases[] = {
     T(predicates_antisymmetric_under_swaps_and_invariant_under_exact_translation),
     T(predicates_split_and_product_are_exact_and_fail_if_fma_contracted),
     T(predicates_signs_exact_when_products_need_all_106_bits),
+    T(predicates_signs_match_bigint_when_points_share_coordinates_exactly),
+    T(predicates_axis_rectangles_are_exactly_cocircular_and_near_rectangles_are_not),
+    T(predicates_insphere_sos_matches_bigint_on_shared_coordinates_and_rectangles),
     T(predicates_insphere_sos_matches_the_perturbed_bigint_determinant),
     T(predicates_insphere_sos_is_definite_and_antisymmetric_on_cospherical_points),
     T(predicates_insphere_sos_triangulates_cube_corners_grids_and_lattice_spheres),

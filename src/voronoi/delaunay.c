@@ -38,7 +38,7 @@ typedef struct dt {
     svam__vec freel, stack, bnd;
     uint64_t *hkey;
     uint32_t *hval, *hstamp;
-    size_t hcap;
+    size_t hcap, hmask; /* hmask + 1: the part of the table the current cavity uses */
     uint32_t hgen, last;
     uint64_t rng;
 } dt;
@@ -154,8 +154,12 @@ static svam_status hash_reserve(dt *d, size_t nfaces)
     size_t need = 64;
     while (need < 4 * nfaces)
         need *= 2;
-    if (need <= d->hcap)
+    /* a small cavity after a huge one keeps to the start of the table (in cache); the
+     * stamps of every slot stay valid, as each insertion has its own generation */
+    if (need <= d->hcap) {
+        d->hmask = need - 1;
         return SVAM_OK;
+    }
     svam__free(d->ctx, d->hkey);
     svam__free(d->ctx, d->hval);
     svam__free(d->ctx, d->hstamp);
@@ -166,6 +170,7 @@ static svam_status hash_reserve(dt *d, size_t nfaces)
     d->hgen = 0;
     if (!d->hkey || !d->hval || !d->hstamp)
         return svam__nomem(d->ctx, "cavity hash");
+    d->hmask = need - 1;
     return SVAM_OK;
 }
 
@@ -173,7 +178,7 @@ static svam_status hash_reserve(dt *d, size_t nfaces)
 static void link_edge(dt *d, uint32_t a, uint32_t b, uint32_t packed)
 {
     uint64_t key = a < b ? ((uint64_t)a << 32 | b) : ((uint64_t)b << 32 | a);
-    size_t mask = d->hcap - 1;
+    size_t mask = d->hmask;
     size_t h = (size_t)((key * 0x9E3779B97F4A7C15ull) >> 32) & mask;
     for (;;) {
         if (d->hstamp[h] != d->hgen) {

@@ -81,6 +81,18 @@ static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
     return svam_insphere_sos(q, id);
 }
 
+/* Do four points share one coordinate exactly? Then they are coplanar: on faces parallel
+ * to a coordinate plane most undecided orientations are such exact zeros, answered here
+ * without a call. */
+static int axis_coplanar(const double *const q[4])
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        if (q[1][k] == q[0][k] && q[2][k] == q[0][k] && q[3][k] == q[0][k])
+            return 1;
+    return 0;
+}
+
 /* Orientation of tet t with its vertex f replaced by point p. */
 static int orient_sub(const dt *d, const uint32_t *v, int f, uint32_t p)
 {
@@ -89,7 +101,9 @@ static int orient_sub(const dt *d, const uint32_t *v, int f, uint32_t p)
     for (i = 0; i < 4; i++)
         q[i] = i == f ? pt(d, p) : pt(d, v[i]);
     s = vor_orient3d_filter(q[0], q[1], q[2], q[3]);
-    return s ? s : VOR_ORIENT(q[0], q[1], q[2], q[3]);
+    if (s || axis_coplanar(q))
+        return s;
+    return VOR_ORIENT(q[0], q[1], q[2], q[3]);
 }
 
 /* Append without a call in the common case (the insertion loop pushes ~50 items). */

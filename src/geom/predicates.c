@@ -216,27 +216,30 @@ static int cross_exp(double u0, double u1, double v0, double v1, double *h)
     return exp_sum(np, p, nq, q, h);
 }
 
-/* h = e·x² exactly (up to 4·elen components). t: scratch of 2·elen. */
-static int exp_scale_sq(int elen, const double *e, double x, double *t, double *h)
-{
-    int n = exp_scale(elen, e, x, t);
-    return exp_scale(n, t, x, h);
-}
-
 /* h = e·(x² + y² [+ z²]) exactly, dims = 2 or 3 (up to 4·dims·elen components).
- * t: scratch of (2 + 4·dims)·elen doubles. */
+ * t: scratch of (2 + 4·dims)·elen doubles. The lift is formed first (exactly, then
+ * compressed to a few components), so e is scaled once per component of the lift rather
+ * than twice per coordinate. */
 static int exp_scale_lift(int elen, const double *e, const double *p, int dims, double *t,
                           double *h)
 {
-    double *sq = t + 2 * elen, *acc = sq + 4 * elen;
-    int nacc = exp_scale_sq(elen, e, p[0], t, h), c;
+    double sq[2], lift[6], prev[6], *acc = t + 2 * elen;
+    int nl = prod_exp(p[0], p[0], lift), c, j, nh;
     for (c = 1; c < dims; c++) {
-        int nsq = exp_scale_sq(elen, e, p[c], t, sq), i;
-        for (i = 0; i < nacc; i++)
-            acc[i] = h[i];
-        nacc = exp_sum(nacc, acc, nsq, sq, h);
+        int ns = prod_exp(p[c], p[c], sq);
+        for (j = 0; j < nl; j++)
+            prev[j] = lift[j];
+        nl = exp_sum(nl, prev, ns, sq, lift);
     }
-    return nacc;
+    nl = exp_compress(nl, lift);
+    nh = exp_scale(elen, e, lift[0], h);
+    for (j = 1; j < nl; j++) {
+        int nt = exp_scale(elen, e, lift[j], t), i;
+        for (i = 0; i < nh; i++)
+            acc[i] = h[i];
+        nh = exp_sum(nh, acc, nt, t, h);
+    }
+    return nh;
 }
 
 /* r = the n − 1 points of p other than p[skip], in order. */
@@ -361,39 +364,35 @@ static int odd_one(const double *const *q, int n, int k)
     return 0;
 }
 
-/* Do p and q (dims coordinates) differ in coordinate k at most? */
-static int only_k_differs(const double *p, const double *q, int dims, int k)
+/* Are four of the n points q (dims coordinates) the corners of a rectangle with sides
+ * along an axis k: (u, s), (u, t), (v, s), (v, t) with u, v the other coordinates and s, t
+ * coordinate k? Such points are coplanar and cocircular, so every lifted determinant
+ * containing the four vanishes: a rectangle needs no arithmetic at all. Grids on faces and
+ * surfaces swept along an axis are full of them, also in planes that are not parallel to
+ * a coordinate plane. Found as two disjoint pairs of points that differ in coordinate k
+ * only, with the same two values of it. */
+static int axis_rectangle(const double *const *q, int n, int dims)
 {
-    int c;
-    for (c = 0; c < dims; c++)
-        if (c != k && p[c] != q[c])
-            return 0;
-    return 1;
-}
-
-/* Are a, b, c, d the corners of a rectangle with a pair of sides parallel to axis k, in
- * the form (u, s), (u, t), (v, s), (v, t) (u, v: the other coordinates, s, t: coordinate
- * k; any order, degenerate rectangles included)? Such points are coplanar and
- * cocircular, so every lifted determinant containing the four vanishes: a rectangle
- * needs no arithmetic at all. Grids on faces and surfaces swept along an axis are full
- * of them, also in planes that are not parallel to a coordinate plane. */
-static int axis_rectangle(const double *a, const double *b, const double *c, const double *d,
-                          int dims)
-{
-    const double *q[4];
-    static const int pairing[3][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2}};
-    int m, k;
-    q[0] = a, q[1] = b, q[2] = c, q[3] = d;
-    for (m = 0; m < 3; m++) {
-        const double *p0 = q[pairing[m][0]], *p1 = q[pairing[m][1]];
-        const double *r0 = q[pairing[m][2]], *r1 = q[pairing[m][3]];
-        for (k = 0; k < dims; k++) {
-            if (!only_k_differs(p0, p1, dims, k) || !only_k_differs(r0, r1, dims, k))
+    int pa[10], pb[10], pk[10], np = 0, i, j, full = (1 << dims) - 1;
+    for (i = 0; i < n; i++)
+        for (j = i + 1; j < n; j++) {
+            int ne = 0, k; /* bit k: coordinate k differs */
+            for (k = 0; k < dims; k++)
+                ne |= (q[i][k] != q[j][k]) << k;
+            if (ne == 0 || (ne & (ne - 1)) != 0 || ne > full)
+                continue; /* equal, or differing in more than one coordinate */
+            pa[np] = i, pb[np] = j, pk[np++] = ne == 1 ? 0 : ne == 2 ? 1 : 2;
+        }
+    for (i = 0; i < np; i++)
+        for (j = i + 1; j < np; j++) {
+            const double *a = q[pa[i]], *b = q[pb[i]], *c = q[pa[j]], *d = q[pb[j]];
+            int k = pk[i];
+            if (pk[j] != k || pa[j] == pa[i] || pa[j] == pb[i] || pb[j] == pa[i] ||
+                pb[j] == pb[i])
                 continue;
-            if ((p0[k] == r0[k] && p1[k] == r1[k]) || (p0[k] == r1[k] && p1[k] == r0[k]))
+            if ((a[k] == c[k] && b[k] == d[k]) || (a[k] == d[k] && b[k] == c[k]))
                 return 1;
         }
-    }
     return 0;
 }
 
@@ -433,37 +432,38 @@ static int orient3d_reduce(const double *a, const double *b, const double *c, co
     return 0;
 }
 
+/* How the insphere of p[0..4] factors: 0 not at all; 1 all five share coordinate *k
+ * (coplanar: 0); 2 all but p[*odd] share coordinate *k; 3 four of them are the corners
+ * of an axis rectangle (0). */
+static int insphere_factor(const double *const p[5], int *k, int *odd)
+{
+    for (*k = 0; *k < 3; (*k)++) {
+        *odd = odd_one(p, 5, *k);
+        if (*odd == 5)
+            return 1;
+        if (*odd >= 0)
+            return 2;
+    }
+    return axis_rectangle(p, 5, 3) ? 3 : 0;
+}
+
 /* The public insphere of p[0..4] in *r if a reduction applies (returns 1), else 0. */
 static int insphere_reduce(const double *const p[5], double *r)
 {
     const double *q[5];
     double u[4][2], s;
-    int k, i, o;
+    int k, i, odd, how = insphere_factor(p, &k, &odd);
+    if (how != 2) {
+        *r = 0.0;
+        return how != 0;
+    }
     for (i = 0; i < 5; i++)
         q[i] = p[i];
-    for (k = 0; k < 3; k++) {
-        o = odd_one(q, 5, k);
-        if (o == 5) { /* all five coplanar */
-            *r = 0.0;
-            return 1;
-        }
-        if (o >= 0) {
-            s = swap_pts(q, o, 4);
-            for (i = 0; i < 4; i++)
-                project(q[i], k, u[i]);
-            *r = -s * signed_product(q[4][k] - q[0][k], svam_incircle(u[0], u[1], u[2], u[3]));
-            return 1;
-        }
-    }
-    for (o = 0; o < 5; o++) {
-        const double *t[4];
-        all_but(p, 5, o, t);
-        if (axis_rectangle(t[0], t[1], t[2], t[3], 3)) {
-            *r = 0.0;
-            return 1;
-        }
-    }
-    return 0;
+    s = swap_pts(q, odd, 4);
+    for (i = 0; i < 4; i++)
+        project(q[i], k, u[i]);
+    *r = -s * signed_product(q[4][k] - q[0][k], svam_incircle(u[0], u[1], u[2], u[3]));
+    return 1;
 }
 
 /* ---- orient3d (Shewchuk's sign: det[a−d; b−d; c−d]) ----------------------------------- */
@@ -652,9 +652,11 @@ double svam_incircle(const double a[2], const double b[2], const double c[2], co
     double permanent = (fabs(bdxcdy) + fabs(cdxbdy)) * alift +
                        (fabs(cdxady) + fabs(adxcdy)) * blift +
                        (fabs(adxbdy) + fabs(bdxady)) * clift;
+    const double *q[4];
     if (det > ICC_A * permanent || -det > ICC_A * permanent)
         return det;
-    if (axis_rectangle(a, b, c, d, 2))
+    q[0] = a, q[1] = b, q[2] = c, q[3] = d;
+    if (axis_rectangle(q, 4, 2))
         return 0.0;
     return incircle_adapt(a, b, c, d, permanent);
 }
@@ -847,9 +849,10 @@ int svam_insphere_sign(const double a[3], const double b[3], const double c[3],
 
 /* ---- Symbolic perturbation ------------------------------------------------------------ */
 
-int svam_insphere_sos(const double *const p[5], const uint64_t id[5])
+/* svam_insphere_sos given s, the exact sign of the unperturbed insphere. */
+static int insphere_sos_given(const double *const p[5], const uint64_t id[5], int s)
 {
-    int order[5], i, j, s = svam_insphere_sign(p[0], p[1], p[2], p[3], p[4]);
+    int order[5], i, j;
     if (s != 0)
         return s;
     for (i = 0; i < 5; i++) { /* indices by increasing id: decreasing lift */
@@ -869,6 +872,20 @@ int svam_insphere_sos(const double *const p[5], const uint64_t id[5])
             return (k % 2 == 0) ? -o : o;
     }
     return 0;
+}
+
+int svam_insphere_sos(const double *const p[5], const uint64_t id[5])
+{
+    return insphere_sos_given(p, id, svam_insphere_sign(p[0], p[1], p[2], p[3], p[4]));
+}
+
+int svam__insphere_sos_factored(const double *const p[5], const uint64_t id[5], int *s)
+{
+    double r;
+    if (!insphere_reduce(p, &r))
+        return 0;
+    *s = insphere_sos_given(p, id, sgn(r));
+    return 1;
 }
 
 /* An axis along which the normal of the triangle abc has a nonzero component, or -1. */

@@ -5,6 +5,7 @@
  * treatment of the infinite vertex when a point lies in a hull facet's plane). */
 #include "voronoi/internal.h"
 #include "voronoi/filter.h"
+#include "geom/predicates_internal.h"
 #include <math.h>
 
 #define INF 0xFFFFFFFFu        /* the infinite vertex */
@@ -45,23 +46,6 @@ typedef struct dt {
 
 static const double *pt(const dt *d, uint32_t v) { return d->P + 3 * (size_t)v; }
 
-/* Do four of the five points share one coordinate exactly (lie in a plane parallel to a
- * coordinate plane)? The exact predicates then factor the determinant into cheap exact
- * parts, and the double-double stage, which cannot see exact zeros, is a waste. */
-static int axis_coplanar4(const double *const q[5])
-{
-    int k, i;
-    for (k = 0; k < 3; k++) {
-        int same = 0;
-        for (i = 1; i < 5; i++)
-            same += q[i][k] == q[0][k];
-        if (same >= 3 || (same == 0 && q[2][k] == q[1][k] && q[3][k] == q[1][k] &&
-                          q[4][k] == q[1][k]))
-            return 1;
-    }
-    return 0;
-}
-
 static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
 {
     const double *q[5];
@@ -73,12 +57,14 @@ static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
     f = vor_insphere_filter(q[0], q[1], q[2], q[3], q[4]);
     if (f)
         return f;
-    if (!axis_coplanar4(q) && (f = vor_insphere_dd(q[0], q[1], q[2], q[3], q[4])) != 0)
-        return f;
     for (i = 0; i < 4; i++)
         id[i] = d->orig[v[i]];
     id[4] = d->orig[p];
-    return svam_insphere_sos(q, id);
+    /* when the exact predicate factors, the double-double stage is (mostly) wasted */
+    if (svam__insphere_sos_factored(q, id, &f))
+        return f;
+    f = vor_insphere_dd(q[0], q[1], q[2], q[3], q[4]);
+    return f ? f : svam_insphere_sos(q, id);
 }
 
 /* Do four points share one coordinate exactly? Then they are coplanar: on faces parallel

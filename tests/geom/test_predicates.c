@@ -928,7 +928,8 @@ TEST(predicates_insphere_sos_matches_bigint_on_shared_coordinates_and_rectangles
 {
     rng r = {23};
     tally t;
-    int i;
+    int i, want;
+    long factored = 0;
     tally_init(&t);
     for (i = 0; i < 30000; i++) {
         double p[5][3];
@@ -947,9 +948,15 @@ TEST(predicates_insphere_sos_matches_bigint_on_shared_coordinates_and_rectangles
             q[j] = p[j];
         random_distinct_ids(&r, id);
         s = svam_insphere_sos(q, id);
-        tally_add(&t, s, oracle_insphere_sos(q, id), "insphere_sos");
+        want = oracle_insphere_sos(q, id);
+        tally_add(&t, s, want, "insphere_sos");
+        if (svam__insphere_sos_factored(q, id, &s)) { /* the Delaunay code's shortcut */
+            tally_add(&t, s, want, "factored insphere_sos");
+            factored++;
+        }
     }
     CHECK_TALLY(t);
+    CHECK(factored > 10000);
 }
 
 /* ---- symbolic perturbation ---------------------------------------------------------------- */

@@ -17,7 +17,11 @@
  * case: grid points, points of a float mesh) and is otherwise accepted under Shewchuk's
  * stage-B bound; everything else goes to the exact lifted determinant of the raw
  * coordinates. Shewchuk's stage C is left out: it only speeds up inputs that are nearly,
- * but not exactly, degenerate with inexact differences.
+ * but not exactly, degenerate with inexact differences, and cannot decide exact zeros.
+ * Between stages A and B, points that share coordinates exactly (faces parallel to a
+ * coordinate plane, surfaces swept along an axis: the exact zeros of sampled CAD
+ * surfaces) are decided by exact factorisations into a coordinate difference and a 2D
+ * predicate, or recognised as the corners of an axis rectangle (see "Exact reductions").
  *
  * Internally orient3d and insphere are computed with Shewchuk's signs (det[a−d; b−d; c−d]
  * and det[a−e, |a−e|²; ...]); the public functions negate them (see predicates.h). */

@@ -17,7 +17,11 @@
  * case: grid points, points of a float mesh) and is otherwise accepted under Shewchuk's
  * stage-B bound; everything else goes to the exact lifted determinant of the raw
  * coordinates. Shewchuk's stage C is left out: it only speeds up inputs that are nearly,
- * but not exactly, degenerate with inexact differences.
+ * but not exactly, degenerate with inexact differences, and cannot decide exact zeros.
+ * Between stages A and B, points that share coordinates exactly (faces parallel to a
+ * coordinate plane, surfaces swept along an axis: the exact zeros of sampled CAD
+ * surfaces) are decided by exact factorisations into a coordinate difference and a 2D
+ * predicate, or recognised as the corners of an axis rectangle (see "Exact reductions").
  *
  * Internally orient3d and insphere are computed with Shewchuk's signs (det[a−d; b−d; c−d]
  * and det[a−e, |a−e|²; ...]); the public functions negate them (see predicates.h). */
@@ -216,27 +220,30 @@ static int cross_exp(double u0, double u1, double v0, double v1, double *h)
     return exp_sum(np, p, nq, q, h);
 }
 
-/* h = e·x² exactly (up to 4·elen components). t: scratch of 2·elen. */
-static int exp_scale_sq(int elen, const double *e, double x, double *t, double *h)
-{
-    int n = exp_scale(elen, e, x, t);
-    return exp_scale(n, t, x, h);
-}
-
 /* h = e·(x² + y² [+ z²]) exactly, dims = 2 or 3 (up to 4·dims·elen components).
- * t: scratch of (2 + 4·dims)·elen doubles. */
+ * t: scratch of (2 + 4·dims)·elen doubles. The lift is formed first (exactly, then
+ * compressed to a few components), so e is scaled once per component of the lift rather
+ * than twice per coordinate. */
 static int exp_scale_lift(int elen, const double *e, const double *p, int dims, double *t,
                           double *h)
 {
-    double *sq = t + 2 * elen, *acc = sq + 4 * elen;
-    int nacc = exp_scale_sq(elen, e, p[0], t, h), c;
+    double sq[2], lift[6], prev[6], *acc = t + 2 * elen;
+    int nl = prod_exp(p[0], p[0], lift), c, j, nh;
     for (c = 1; c < dims; c++) {
-        int nsq = exp_scale_sq(elen, e, p[c], t, sq), i;
-        for (i = 0; i < nacc; i++)
-            acc[i] = h[i];
-        nacc = exp_sum(nacc, acc, nsq, sq, h);
+        int ns = prod_exp(p[c], p[c], sq);
+        for (j = 0; j < nl; j++)
+            prev[j] = lift[j];
+        nl = exp_sum(nl, prev, ns, sq, lift);
     }
-    return nacc;
+    nl = exp_compress(nl, lift);
+    nh = exp_scale(elen, e, lift[0], h);
+    for (j = 1; j < nl; j++) {
+        int nt = exp_scale(elen, e, lift[j], t), i;
+        for (i = 0; i < nh; i++)
+            acc[i] = h[i];
+        nh = exp_sum(nh, acc, nt, t, h);
+    }
+    return nh;
 }
 
 /* r = the n − 1 points of p other than p[skip], in order. */
@@ -294,6 +301,173 @@ double svam_orient2d(const double a[2], const double b[2], const double c[2])
     if (det >= CCW_A * detsum || -det >= CCW_A * detsum)
         return det;
     return orient2d_adapt(a, b, c, detsum);
+}
+
+/* ---- Exact reductions for points that share coordinates --------------------------------
+ * Samples of faces parallel to a coordinate plane, and of surfaces swept along an axis
+ * (box faces, cylinder caps and sides), make determinants vanish exactly. The filters
+ * cannot decide those and the expansions then pay full price for a zero. When points
+ * share coordinates exactly, a cofactor expansion along the column (or row) that is zero
+ * but for one entry factors the determinant exactly into a difference of two coordinates
+ * and a 2D determinant:
+ *   a, b, c with coordinate k equal, d not:  orient3d(a,b,c,d) = (d_k − a_k)·orient2d(a',b',c')
+ *   a, b differing only in coordinate k:      orient3d(a,b,c,d) = (b_k − a_k)·orient2d(a',c',d')
+ *   a, b, c, d with coordinate k equal, e not:
+ *                                 insphere(a,b,c,d,e) = −(e_k − a_k)·incircle(a',b',c',d')
+ * (public signs), where p' = (p_{k+1}, p_{k+2}) with indices mod 3: in that cyclic order
+ * every cofactor sign is +. Other orders are brought to these by swaps (each flips the
+ * sign). The difference of two doubles is 0 exactly when they are equal, so its sign is
+ * exact; the 2D determinants are exact. */
+
+/* x·y with the exact sign of the product of x and y (no underflow to 0). */
+static double signed_product(double x, double y)
+{
+    double r = x * y;
+    if (r == 0.0 && x != 0.0 && y != 0.0)
+        r = (x > 0.0) == (y > 0.0) ? DBL_MIN : -DBL_MIN;
+    return r;
+}
+
+static void project(const double *p, int k, double q[2])
+{
+    q[0] = p[(k + 1) % 3];
+    q[1] = p[(k + 2) % 3];
+}
+
+/* Swap q[i] and q[j]; the factor (−1 or 1) that keeps an alternating function's value. */
+static double swap_pts(const double **q, int i, int j)
+{
+    const double *t = q[i];
+    if (i == j)
+        return 1.0;
+    q[i] = q[j];
+    q[j] = t;
+    return -1.0;
+}
+
+/* Of the n points q, the index of the only one whose coordinate k differs from the
+ * others' (which are all equal), n if all n are equal, -1 otherwise. */
+static int odd_one(const double *const *q, int n, int k)
+{
+    int i, same = 0, odd = -1;
+    for (i = 1; i < n; i++) {
+        if (q[i][k] == q[0][k])
+            same++;
+        else
+            odd = i;
+    }
+    if (same == n - 1)
+        return n;
+    if (same == n - 2)
+        return odd;
+    if (same != 0)
+        return -1;
+    for (i = 2; i < n; i++)
+        if (q[i][k] != q[1][k])
+            return -1;
+    return 0;
+}
+
+/* Are four of the n points q (dims coordinates) the corners of a rectangle with sides
+ * along an axis k: (u, s), (u, t), (v, s), (v, t) with u, v the other coordinates and s, t
+ * coordinate k? Such points are coplanar and cocircular, so every lifted determinant
+ * containing the four vanishes: a rectangle needs no arithmetic at all. Grids on faces and
+ * surfaces swept along an axis are full of them, also in planes that are not parallel to
+ * a coordinate plane. Found as two disjoint pairs of points that differ in coordinate k
+ * only, with the same two values of it. */
+static int axis_rectangle(const double *const *q, int n, int dims)
+{
+    int pa[10], pb[10], pk[10], np = 0, i, j, full = (1 << dims) - 1;
+    for (i = 0; i < n; i++)
+        for (j = i + 1; j < n; j++) {
+            int ne = 0, k; /* bit k: coordinate k differs */
+            for (k = 0; k < dims; k++)
+                ne |= (q[i][k] != q[j][k]) << k;
+            if (ne == 0 || (ne & (ne - 1)) != 0 || ne > full)
+                continue; /* equal, or differing in more than one coordinate */
+            pa[np] = i, pb[np] = j, pk[np++] = ne == 1 ? 0 : ne == 2 ? 1 : 2;
+        }
+    for (i = 0; i < np; i++)
+        for (j = i + 1; j < np; j++) {
+            const double *a = q[pa[i]], *b = q[pb[i]], *c = q[pa[j]], *d = q[pb[j]];
+            int k = pk[i];
+            if (pk[j] != k || pa[j] == pa[i] || pa[j] == pb[i] || pb[j] == pa[i] ||
+                pb[j] == pb[i])
+                continue;
+            if ((a[k] == c[k] && b[k] == d[k]) || (a[k] == d[k] && b[k] == c[k]))
+                return 1;
+        }
+    return 0;
+}
+
+/* The public orient3d(a, b, c, d) in *r if a reduction applies (returns 1), else 0. */
+static int orient3d_reduce(const double *a, const double *b, const double *c, const double *d,
+                           double *r)
+{
+    const double *q[4];
+    double u[2], v[2], w[2], s;
+    int k, i, j, o;
+    q[0] = a, q[1] = b, q[2] = c, q[3] = d;
+    for (k = 0; k < 3; k++) {
+        o = odd_one(q, 4, k);
+        if (o == 4) {
+            *r = 0.0;
+            return 1;
+        }
+        if (o >= 0) {
+            s = swap_pts(q, o, 3);
+            project(q[0], k, u), project(q[1], k, v), project(q[2], k, w);
+            *r = s * signed_product(q[3][k] - q[0][k], svam_orient2d(u, v, w));
+            return 1;
+        }
+    }
+    for (i = 0; i < 4; i++)
+        for (j = i + 1; j < 4; j++)
+            for (k = 0; k < 3; k++) {
+                int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+                if (q[i][k1] != q[j][k1] || q[i][k2] != q[j][k2])
+                    continue;
+                s = swap_pts(q, 0, i);
+                s *= swap_pts(q, 1, j);
+                project(q[0], k, u), project(q[2], k, v), project(q[3], k, w);
+                *r = s * signed_product(q[1][k] - q[0][k], svam_orient2d(u, v, w));
+                return 1;
+            }
+    return 0;
+}
+
+/* How the insphere of p[0..4] factors: 0 not at all; 1 all five share coordinate *k
+ * (coplanar: 0); 2 all but p[*odd] share coordinate *k; 3 four of them are the corners
+ * of an axis rectangle (0). */
+static int insphere_factor(const double *const p[5], int *k, int *odd)
+{
+    for (*k = 0; *k < 3; (*k)++) {
+        *odd = odd_one(p, 5, *k);
+        if (*odd == 5)
+            return 1;
+        if (*odd >= 0)
+            return 2;
+    }
+    return axis_rectangle(p, 5, 3) ? 3 : 0;
+}
+
+/* The public insphere of p[0..4] in *r if a reduction applies (returns 1), else 0. */
+static int insphere_reduce(const double *const p[5], double *r)
+{
+    const double *q[5];
+    double u[4][2], s;
+    int k, i, odd, how = insphere_factor(p, &k, &odd);
+    if (how != 2) {
+        *r = 0.0;
+        return how != 0;
+    }
+    for (i = 0; i < 5; i++)
+        q[i] = p[i];
+    s = swap_pts(q, odd, 4);
+    for (i = 0; i < 4; i++)
+        project(q[i], k, u[i]);
+    *r = -s * signed_product(q[4][k] - q[0][k], svam_incircle(u[0], u[1], u[2], u[3]));
+    return 1;
 }
 
 /* ---- orient3d (Shewchuk's sign: det[a−d; b−d; c−d]) ----------------------------------- */
@@ -368,8 +542,11 @@ static double orient3d_shewchuk(const double *a, const double *b, const double *
     double permanent = (fabs(bdxcdy) + fabs(cdxbdy)) * fabs(adz) +
                        (fabs(cdxady) + fabs(adxcdy)) * fabs(bdz) +
                        (fabs(adxbdy) + fabs(bdxady)) * fabs(cdz);
+    double pub;
     if (det > O3D_A * permanent || -det > O3D_A * permanent)
         return det;
+    if (orient3d_reduce(a, b, c, d, &pub))
+        return -pub;
     return orient3d_adapt(a, b, c, d, permanent);
 }
 
@@ -479,8 +656,12 @@ double svam_incircle(const double a[2], const double b[2], const double c[2], co
     double permanent = (fabs(bdxcdy) + fabs(cdxbdy)) * alift +
                        (fabs(cdxady) + fabs(adxcdy)) * blift +
                        (fabs(adxbdy) + fabs(bdxady)) * clift;
+    const double *q[4];
     if (det > ICC_A * permanent || -det > ICC_A * permanent)
         return det;
+    q[0] = a, q[1] = b, q[2] = c, q[3] = d;
+    if (axis_rectangle(q, 4, 2))
+        return 0.0;
     return incircle_adapt(a, b, c, d, permanent);
 }
 
@@ -630,9 +811,12 @@ static double insphere_shewchuk(const double *a, const double *b, const double *
                        (pab * dz + pbd * az + pda * bz) * clift +
                        (pbc * az + pac * bz + pab * cz) * dlift;
     const double *p[5];
+    double pub;
     if (det > ISP_A * permanent || -det > ISP_A * permanent)
         return det;
     p[0] = a, p[1] = b, p[2] = c, p[3] = d, p[4] = e;
+    if (insphere_reduce(p, &pub))
+        return -pub;
     return insphere_adapt(p, permanent);
 }
 
@@ -669,9 +853,10 @@ int svam_insphere_sign(const double a[3], const double b[3], const double c[3],
 
 /* ---- Symbolic perturbation ------------------------------------------------------------ */
 
-int svam_insphere_sos(const double *const p[5], const uint64_t id[5])
+/* svam_insphere_sos given s, the exact sign of the unperturbed insphere. */
+static int insphere_sos_given(const double *const p[5], const uint64_t id[5], int s)
 {
-    int order[5], i, j, s = svam_insphere_sign(p[0], p[1], p[2], p[3], p[4]);
+    int order[5], i, j;
     if (s != 0)
         return s;
     for (i = 0; i < 5; i++) { /* indices by increasing id: decreasing lift */
@@ -691,6 +876,20 @@ int svam_insphere_sos(const double *const p[5], const uint64_t id[5])
             return (k % 2 == 0) ? -o : o;
     }
     return 0;
+}
+
+int svam_insphere_sos(const double *const p[5], const uint64_t id[5])
+{
+    return insphere_sos_given(p, id, svam_insphere_sign(p[0], p[1], p[2], p[3], p[4]));
+}
+
+int svam__insphere_sos_factored(const double *const p[5], const uint64_t id[5], int *s)
+{
+    double r;
+    if (!insphere_reduce(p, &r))
+        return 0;
+    *s = insphere_sos_given(p, id, sgn(r));
+    return 1;
 }
 
 /* An axis along which the normal of the triangle abc has a nonzero component, or -1. */

@@ -5,6 +5,7 @@
  * treatment of the infinite vertex when a point lies in a hull facet's plane). */
 #include "voronoi/internal.h"
 #include "voronoi/filter.h"
+#include "geom/predicates_internal.h"
 #include <math.h>
 
 #define INF 0xFFFFFFFFu        /* the infinite vertex */
@@ -38,7 +39,7 @@ typedef struct dt {
     svam__vec freel, stack, bnd;
     uint64_t *hkey;
     uint32_t *hval, *hstamp;
-    size_t hcap;
+    size_t hcap, hmask; /* hmask + 1: the part of the table the current cavity uses */
     uint32_t hgen, last;
     uint64_t rng;
 } dt;
@@ -49,19 +50,33 @@ static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
 {
     const double *q[5];
     uint64_t id[5];
-    int i, f = vor_insphere_filter(pt(d, v[0]), pt(d, v[1]), pt(d, v[2]), pt(d, v[3]), pt(d, p));
-    if (f)
-        return f;
-    f = vor_insphere_dd(pt(d, v[0]), pt(d, v[1]), pt(d, v[2]), pt(d, v[3]), pt(d, p));
-    if (f)
-        return f;
-    for (i = 0; i < 4; i++) {
+    int i, f;
+    for (i = 0; i < 4; i++)
         q[i] = pt(d, v[i]);
-        id[i] = d->orig[v[i]];
-    }
     q[4] = pt(d, p);
+    f = vor_insphere_filter(q[0], q[1], q[2], q[3], q[4]);
+    if (f)
+        return f;
+    for (i = 0; i < 4; i++)
+        id[i] = d->orig[v[i]];
     id[4] = d->orig[p];
-    return svam_insphere_sos(q, id);
+    /* when the exact predicate factors, the double-double stage is (mostly) wasted */
+    if (svam__insphere_sos_factored(q, id, &f))
+        return f;
+    f = vor_insphere_dd(q[0], q[1], q[2], q[3], q[4]);
+    return f ? f : svam_insphere_sos(q, id);
+}
+
+/* Do four points share one coordinate exactly? Then they are coplanar: on faces parallel
+ * to a coordinate plane most undecided orientations are such exact zeros, answered here
+ * without a call. */
+static int axis_coplanar(const double *const q[4])
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        if (q[1][k] == q[0][k] && q[2][k] == q[0][k] && q[3][k] == q[0][k])
+            return 1;
+    return 0;
 }
 
 /* Orientation of tet t with its vertex f replaced by point p. */
@@ -72,7 +87,9 @@ static int orient_sub(const dt *d, const uint32_t *v, int f, uint32_t p)
     for (i = 0; i < 4; i++)
         q[i] = i == f ? pt(d, p) : pt(d, v[i]);
     s = vor_orient3d_filter(q[0], q[1], q[2], q[3]);
-    return s ? s : VOR_ORIENT(q[0], q[1], q[2], q[3]);
+    if (s || axis_coplanar(q))
+        return s;
+    return VOR_ORIENT(q[0], q[1], q[2], q[3]);
 }
 
 /* Append without a call in the common case (the insertion loop pushes ~50 items). */
@@ -137,8 +154,12 @@ static svam_status hash_reserve(dt *d, size_t nfaces)
     size_t need = 64;
     while (need < 4 * nfaces)
         need *= 2;
-    if (need <= d->hcap)
+    /* a small cavity after a huge one keeps to the start of the table (in cache); the
+     * stamps of every slot stay valid, as each insertion has its own generation */
+    if (need <= d->hcap) {
+        d->hmask = need - 1;
         return SVAM_OK;
+    }
     svam__free(d->ctx, d->hkey);
     svam__free(d->ctx, d->hval);
     svam__free(d->ctx, d->hstamp);
@@ -149,6 +170,7 @@ static svam_status hash_reserve(dt *d, size_t nfaces)
     d->hgen = 0;
     if (!d->hkey || !d->hval || !d->hstamp)
         return svam__nomem(d->ctx, "cavity hash");
+    d->hmask = need - 1;
     return SVAM_OK;
 }
 
@@ -156,7 +178,7 @@ static svam_status hash_reserve(dt *d, size_t nfaces)
 static void link_edge(dt *d, uint32_t a, uint32_t b, uint32_t packed)
 {
     uint64_t key = a < b ? ((uint64_t)a << 32 | b) : ((uint64_t)b << 32 | a);
-    size_t mask = d->hcap - 1;
+    size_t mask = d->hmask;
     size_t h = (size_t)((key * 0x9E3779B97F4A7C15ull) >> 32) & mask;
     for (;;) {
         if (d->hstamp[h] != d->hgen) {

@@ -80,6 +80,19 @@ typedef struct svam_options {
                                 that would fold a sliver collapses its tiny edge instead:
                                 svam_mesh_round_float32; if even that fails, the doubles
                                 stay and the report warns); 0: exact doubles */
+    double max_seconds;      /* wall-clock budget of the whole call, s; 0 (default) = none.
+                                Checked at every progress point (and given to TetGen's
+                                child as its time cap): past it, SVAM_E_LIMIT "time limit
+                                (max_seconds) of S s reached during STAGE, after T s" */
+    size_t max_memory_mb;    /* peak-memory budget, MiB; 0 (default) = none. Before each
+                                heavy stage svam estimates its memory from the sizes known
+                                then (sites before the cells, box volume / largest tet
+                                volume before TetGen, the tets after it, the material
+                                triangles before clipping) and refuses with SVAM_E_LIMIT
+                                "memory limit (max_memory_mb) of M MiB: ... would need about
+                                X MiB for ..." when the estimate exceeds it; TetGen's child
+                                may grow its address space by at most this much. The
+                                estimate counts svam's heap, not the host's. */
 } svam_options;
 
 void svam_options_init(svam_options *opt);
@@ -170,7 +183,8 @@ size_t svam_sizeof_options(void);
 size_t svam_sizeof_result(void);
 /* Set one option by its field name ("layers", "fill", "eps1", "eps2", "box_scale",
  * "spacing", "mesh_size", "quality", "solver_tol", "min_wall", "design_frequency",
- * "max_tets", "check_outputs", "fill_by_volume"). SVAM_E_INVALID_ARG for an unknown name. The value is
+ * "max_tets", "check_outputs", "fill_by_volume", "max_seconds", "max_memory_mb").
+ * SVAM_E_INVALID_ARG for an unknown name. The value is
  * checked by svam_generate, not here. */
 svam_status svam_options_set(svam_options *opt, const char *name, double value);
 /* Material k (0 or 1) of a result; NULL for another k. */

@@ -4,6 +4,7 @@
  * Laplace field per cell, layers at its isosurfaces, clipped to the outline). */
 #define _XOPEN_SOURCE 700
 #include "svam/internal.h"
+#include "svam/limits.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -78,7 +79,7 @@ static svam_status check_options(svam_ctx *ctx, const svam_options *o)
     if (!(isfinite(o->design_frequency) && o->design_frequency >= 0))
         return svam__fail(ctx, SVAM_E_INVALID_ARG,
                           "design frequency must be >= 0 Hz (got %g)", o->design_frequency);
-    return SVAM_OK;
+    return svam__limits_check_options(ctx, o);
 }
 
 static void component_label(const svam_input *in, size_t i, char *buf, size_t size)
@@ -722,6 +723,7 @@ typedef struct pipeline {
     uint8_t *inside;
     double *levels;
     svam_mesh box_outline;
+    svam__limits limits;
 } pipeline;
 
 static void pipeline_free(svam_ctx *ctx, pipeline *p)
@@ -874,6 +876,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     svam_cells_options_init(&co);
     co.box_scale = o->box_scale;
     co.spacing = o->spacing;
+    co.max_sites = svam__limits_max_sites(&p->limits, co.max_sites ? co.max_sites : 4000000);
     if (outline) {
         co.has_extra_bbox = 1;
         svam_mesh_bbox(outline, co.extra_bbox);
@@ -882,6 +885,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     if (!st) /* tiny Voronoi edges would make TetGen crawl */
         st = svam_cells_clean(ctx, &p->cells, meshes, n, NULL, NULL);
     svam__free(ctx, meshes);
+    st = svam__limits_after_cells(&p->limits, st);
     if (st)
         return st;
     rep->sites = p->cells.nsites;
@@ -914,7 +918,11 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
         to.max_volume = pow(o->mesh_size * 4.0, 3) / 8.48528137423857;
     to.max_tets = o->max_tets ? o->max_tets : 20000000u;
     to.max_seconds = 900; /* a runaway refinement becomes an error, not a hang */
-    st = svam_tet_mesh_plc(ctx, &plc, &to, &res->tets);
+    st = svam__limits_before_tetgen(&p->limits, p->cells.box, comps, n, &to);
+    if (st)
+        return st;
+    st = svam__limits_after_tetgen(&p->limits, svam_tet_mesh_plc(ctx, &plc, &to, &res->tets),
+                                   res->tets.nt);
     if (st)
         return st;
     rep->tet_vertices = res->tets.nv;
@@ -988,6 +996,10 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
             return st;
         outline = &p->box_outline;
     }
+    st = svam__limits_before_clip(&p->limits, res->tets.nt,
+                                  p->layers.material[0].nt + p->layers.material[1].nt);
+    if (st)
+        return st;
     grid = common_grid_step(&p->layers.material[0], &p->layers.material[1], outline);
     for (k = 0; k < 2; k++) {
         st = clip_to_outline(ctx, &p->layers.material[k], outline, grid, 0, &res->material[k]);
@@ -1061,8 +1073,10 @@ svam_status svam_generate(svam_ctx *ctx, const svam_input *components, size_t n,
         opt = &defaults;
     }
     st = check_options(ctx, opt);
-    if (!st)
-        st = run(ctx, components, n, outline, opt, &p, out);
+    if (!st) {
+        svam__limits_begin(&p.limits, ctx, opt);
+        st = svam__limits_end(&p.limits, run(ctx, components, n, outline, opt, &p, out));
+    }
     pipeline_free(ctx, &p);
     if (st)
         svam_result_free(ctx, out);

@@ -207,6 +207,10 @@ svam_status svam_options_set(svam_options *o, const char *name, double v)
         o->check_outputs = v != 0;
     else if (!strcmp(name, "fill_by_volume"))
         o->fill_by_volume = v != 0;
+    else if (!strcmp(name, "max_seconds"))
+        o->max_seconds = v;
+    else if (!strcmp(name, "max_memory_mb")) /* out of range: refused by svam_generate */
+        o->max_memory_mb = isfinite(v) && v >= 0 && v < 1e15 ? (size_t)v : (size_t)-1;
     else
         return SVAM_E_INVALID_ARG;
     return SVAM_OK;

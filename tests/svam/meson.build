@@ -16,4 +16,10 @@ module_tests += {'svam': [test_pipeline, [
   'report_json_states_the_physics',
   'generate_allocation_failures_return_nomem_and_leak_nothing',
   'generate_single_component_and_tiny_scale_scenes',
+  'generate_tiny_memory_limit_stops_before_the_cells_naming_the_sites',
+  'generate_memory_limit_refuses_a_tet_mesh_too_fine_before_tetgen',
+  'generate_memory_limit_holds_tetgen_to_the_tets_it_allows',
+  'generate_tiny_time_limit_stops_at_the_first_progress_point',
+  'generate_limits_not_reached_change_nothing',
+  'generate_refuses_bad_limits_with_a_message',
 ]]}

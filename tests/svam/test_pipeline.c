@@ -501,6 +501,131 @@ TEST(generate_single_component_and_tiny_scale_scenes)
     scene_free(&ctx, &s);
 }
 
+/* ---- user limits (max_seconds, max_memory_mb) --------------------------------------- */
+
+typedef struct stage_log {
+    int saw_tetgen, calls;
+} stage_log;
+
+static int log_stages(void *user, const char *stage, double fraction)
+{
+    stage_log *l = (stage_log *)user;
+    (void)fraction;
+    l->calls++;
+    l->saw_tetgen |= strcmp(stage, "tetgen") == 0;
+    return 0;
+}
+
+/* Two boxes (layers 2) under the options o: SVAM_E_LIMIT with a message starting with
+ * prefix and holding both words, an empty result, nothing leaked, the caller's callback
+ * back in place; *sl logs what the callback saw. */
+static void check_limit(const svam_options *o, const char *prefix, const char *word1,
+                        const char *word2, stage_log *sl)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    scene s;
+    svam_result r;
+    test_ctx_init(&ctx, &ta);
+    two_box_scene(&ctx, &s);
+    memset(sl, 0, sizeof *sl);
+    ctx.progress = log_stages, ctx.progress_user = sl;
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, o, &r), SVAM_E_LIMIT);
+    CHECK_MSG(strncmp(ctx.message, prefix, strlen(prefix)) == 0, "message: %s", ctx.message);
+    CHECK_MSG(strstr(ctx.message, word1) && strstr(ctx.message, word2), "message: %s",
+              ctx.message);
+    CHECK(r.material[0].nt == 0 && r.material[1].nt == 0 && r.tets.nt == 0 && r.u == NULL);
+    CHECK(ctx.progress == log_stages && ctx.progress_user == sl);
+    scene_free(&ctx, &s);
+    CHECK_NO_LEAKS(&ta);
+}
+
+/* check_limit with a memory budget of mb MiB; returns whether TetGen ran. */
+static int check_memory_limit(double spacing, double mesh_size, size_t mb, const char *word1,
+                              const char *word2)
+{
+    svam_options o;
+    stage_log sl;
+    char prefix[80];
+    svam_options_init(&o);
+    o.layers = 2, o.spacing = spacing, o.mesh_size = mesh_size, o.max_memory_mb = mb;
+    snprintf(prefix, sizeof prefix, "memory limit (max_memory_mb) of %lu MiB", (unsigned long)mb);
+    check_limit(&o, prefix, word1, word2, &sl);
+    return sl.saw_tetgen;
+}
+
+TEST(generate_tiny_memory_limit_stops_before_the_cells_naming_the_sites)
+{
+    /* spacing 0.1 samples the two boxes' 56 mm^2 with thousands of sites: 1 MiB holds 682 */
+    CHECK(!check_memory_limit(0.1, 0, 1, "sites", "limit 682"));
+}
+
+TEST(generate_memory_limit_refuses_a_tet_mesh_too_fine_before_tetgen)
+{
+    /* mesh size 0.3: tets of at most 0.2036 mm^3 in a 40 mm box, at least 314k of them */
+    CHECK(!check_memory_limit(1.0, 0.3, 50, "at least 314", "tets"));
+}
+
+TEST(generate_memory_limit_holds_tetgen_to_the_tets_it_allows)
+{
+    /* 6 MiB allow 19660 tets; the default mesh of this scene has about 32k */
+    CHECK(check_memory_limit(1.0, 0, 6, "at most 19660 tets fit", "TetGen"));
+}
+
+TEST(generate_tiny_time_limit_stops_at_the_first_progress_point)
+{
+    svam_options o;
+    stage_log sl;
+    svam_options_init(&o);
+    o.layers = 2, o.spacing = 1.0, o.max_seconds = 1e-9;
+    check_limit(&o, "time limit (max_seconds) of 1e-09 s reached during ", ", after ", " s", &sl);
+    CHECK(sl.calls == 0); /* the deadline is checked before the caller is told */
+}
+
+TEST(generate_limits_not_reached_change_nothing)
+{
+    svam_ctx ctx;
+    scene s;
+    svam_options o;
+    svam_result a, b;
+    int k;
+    svam_ctx_init(&ctx);
+    two_box_scene(&ctx, &s);
+    svam_options_init(&o);
+    o.layers = 2, o.spacing = 1.0, o.check_outputs = 0;
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &a), SVAM_OK);
+    CHECK_STATUS(svam_options_set(&o, "max_seconds", 3600), SVAM_OK);
+    CHECK_STATUS(svam_options_set(&o, "max_memory_mb", 4096), SVAM_OK);
+    CHECK(o.max_seconds == 3600 && o.max_memory_mb == 4096);
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &b), SVAM_OK);
+    for (k = 0; k < 2; k++)
+        meshes_equal(&a.material[k], &b.material[k]);
+    svam_result_free(&ctx, &a);
+    svam_result_free(&ctx, &b);
+    scene_free(&ctx, &s);
+}
+
+TEST(generate_refuses_bad_limits_with_a_message)
+{
+    svam_ctx ctx;
+    scene s;
+    svam_options o;
+    svam_result r;
+    svam_ctx_init(&ctx);
+    two_box_scene(&ctx, &s);
+    svam_options_init(&o);
+    o.max_seconds = NAN;
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
+    CHECK(strstr(ctx.message, "max_seconds") != NULL);
+    o.max_seconds = -1;
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
+    svam_options_init(&o);
+    CHECK_STATUS(svam_options_set(&o, "max_memory_mb", -5), SVAM_OK);
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
+    CHECK(strstr(ctx.message, "max_memory_mb") != NULL);
+    scene_free(&ctx, &s);
+}
+
 static const test_case cases[] = {
     T(generate_demo_materials_are_valid_disjoint_solids_that_conserve_volume),
     T(generate_fill_0_3_gives_material_1_fraction_0_3),
@@ -516,6 +641,12 @@ static const test_case cases[] = {
     T(report_json_states_the_physics),
     T(generate_allocation_failures_return_nomem_and_leak_nothing),
     T(generate_single_component_and_tiny_scale_scenes),
+    T(generate_tiny_memory_limit_stops_before_the_cells_naming_the_sites),
+    T(generate_memory_limit_refuses_a_tet_mesh_too_fine_before_tetgen),
+    T(generate_memory_limit_holds_tetgen_to_the_tets_it_allows),
+    T(generate_tiny_time_limit_stops_at_the_first_progress_point),
+    T(generate_limits_not_reached_change_nothing),
+    T(generate_refuses_bad_limits_with_a_message),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

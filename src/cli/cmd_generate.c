@@ -55,6 +55,10 @@ static void usage(FILE *out)
         "  --min-wall W      warn about layers thinner than W mm (default 0.4)\n"
         "  --frequency HZ    design frequency, checked against the f_c the layers hold to\n"
         "  --max-tets N      stop with an error beyond N tetrahedra (default 20000000)\n"
+        "  --max-seconds S   stop with an error (exit 1) when the generation has taken\n"
+        "                    longer than S seconds of wall time (default 0: no limit)\n"
+        "  --max-memory MB   refuse (exit 1) before a stage whose estimated memory would\n"
+        "                    exceed MB MiB; TetGen is held to it too (default 0: none)\n"
         "  --format FMT      stl (default), obj (material_*.obj as well: exact doubles) or\n"
         "                    3mf (circuit.3mf as well: one object, material 1 on extruder\n"
         "                    1 and material 2 on extruder 2, for a two-extruder printer)\n"
@@ -68,7 +72,7 @@ static void usage(FILE *out)
         "  -h, --help        this text\n"
         "\n"
         "exit status: 0 success; 1 the inputs could not be turned into an SVAM (the message\n"
-        "says which component and why); 2 bad option or unreadable input; 3 an output\n"
+        "says which component and why) or a --max-* limit was reached; 2 bad option or unreadable input; 3 an output\n"
         "could not be written (nothing was); 4 internal error (please report);\n"
         "130 interrupted.\n");
 }
@@ -114,10 +118,8 @@ static int parse_double(const char *opt, const char *s, double *out)
 {
     char *end;
     double v;
-    if (!s) {
-        fprintf(stderr, "svam generate: %s needs a value\n", opt);
-        return 0;
-    }
+    if (!s)
+        return 0; /* the caller says "needs a value" */
     errno = 0;
     v = strtod(s, &end);
     if (end == s || *end || errno || !isfinite(v)) {
@@ -132,10 +134,8 @@ static int parse_int(const char *opt, const char *s, long lo, long hi, long *out
 {
     char *end;
     long v;
-    if (!s) {
-        fprintf(stderr, "svam generate: %s needs a value\n", opt);
-        return 0;
-    }
+    if (!s)
+        return 0; /* the caller says "needs a value" */
     errno = 0;
     v = strtol(s, &end, 10);
     if (end == s || *end || errno || v < lo || v > hi) {
@@ -175,7 +175,11 @@ static int make_dir(const char *path)
             continue;
         buf[i] = '\0';
         if (mkdir(buf, 0777) != 0 && !(errno == EEXIST && stat(buf, &sb) == 0 && S_ISDIR(sb.st_mode))) {
-            fprintf(stderr, "svam generate: cannot create directory %s: %s\n", buf, strerror(errno));
+            if (errno == EEXIST)
+                fprintf(stderr, "svam generate: cannot create directory %s: %s exists and is not a "
+                        "directory\n", path, buf);
+            else
+                fprintf(stderr, "svam generate: cannot create directory %s: %s\n", buf, strerror(errno));
             return 0;
         }
         buf[i] = i < n ? '/' : '\0';
@@ -473,7 +477,7 @@ int svam_cli_generate(int argc, char **argv)
         return EXIT_USAGE;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        long n;
+        long n = 0;
         int ok = 1, takes = 1;
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             usage(stdout);
@@ -511,6 +515,15 @@ int svam_cli_generate(int argc, char **argv)
         else if (!strcmp(a, "--max-tets")) {
             ok = parse_int(a, v, 1000, 2000000000L, &n);
             opt.max_tets = (size_t)n;
+        } else if (!strcmp(a, "--max-seconds")) {
+            ok = parse_double(a, v, &opt.max_seconds);
+            if (ok && opt.max_seconds < 0) {
+                fprintf(stderr, "svam generate: --max-seconds wants seconds >= 0, not '%s'\n", v);
+                ok = 0;
+            }
+        } else if (!strcmp(a, "--max-memory")) {
+            ok = parse_int(a, v, 0, 1L << 30, &n);
+            opt.max_memory_mb = (size_t)n;
         } else if (!strcmp(a, "--format")) {
             ok = v && (!strcmp(v, "stl") || !strcmp(v, "obj") || !strcmp(v, "3mf"));
             obj = !ok ? 0 : !strcmp(v, "obj") ? 1 : !strcmp(v, "3mf") ? 2 : 0;

@@ -10,6 +10,21 @@ fail() { echo "FAIL $case_name: $*" >&2; exit 1; }
 demo() {  # a demo run shared by several cases (4 layers keeps it quick)
   "$svam" generate --layers 4 -q -o "$tmp/demo" || fail "demo run failed"
 }
+one_line() {  # $tmp/err holds exactly one line, naming $2 (a grep pattern); $1 says what ran
+  [ "$(wc -l < "$tmp/err")" = 1 ] || fail "$1: not one line: $(cat "$tmp/err")"
+  grep -q -- "$2" "$tmp/err" || fail "$1: message: $(cat "$tmp/err")"
+}
+save_outputs() { cp "$tmp/demo/material_1.stl" "$tmp/before_1.stl"; cp "$tmp/demo/report.json" "$tmp/before.json"; }
+# after a run into $tmp/demo that could not write (exit status $1): exit 3, one line
+# saying $2, the outputs save_outputs kept unchanged, no temporaries left
+check_write_failure() {
+  [ "$1" = 3 ] || fail "exit $1: $(cat "$tmp/err")"
+  one_line "write failure" "$2"
+  cmp "$tmp/before_1.stl" "$tmp/demo/material_1.stl" || fail "material_1 changed"
+  cmp "$tmp/before.json" "$tmp/demo/report.json" || fail "report changed"
+  ls "$tmp/demo" | grep -q -e tmp- -e bak- && fail "temporary files left behind: $(ls "$tmp/demo")"
+  true
+}
 
 case "$case_name" in
 cli_version_matches_library)
@@ -110,6 +125,47 @@ cli_generate_3mf_slices_on_two_extruders)
     "$tmp/demo/circuit.3mf" >"$tmp/slicer.log" 2>&1 || { cat "$tmp/slicer.log" >&2; fail "prusa-slicer refused the 3MF"; }
   grep -q "^T0" "$tmp/c.gcode" || fail "no T0 in the G-code"
   grep -q "^T1" "$tmp/c.gcode" || fail "no T1 in the G-code"
+  ;;
+cli_limits_stop_with_exit_1_naming_the_limit_and_write_nothing)
+  "$svam" generate --max-memory 1 -o "$tmp/x" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 1 ] || fail "max-memory: exit $rc: $(cat "$tmp/err")"
+  one_line max-memory "memory limit (max_memory_mb) of 1 MiB.*would need about [0-9]* sites"
+  "$svam" generate --max-seconds 0.000001 -o "$tmp/x" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 1 ] || fail "max-seconds: exit $rc: $(cat "$tmp/err")"
+  one_line max-seconds "time limit (max_seconds) of 1e-06 s reached during .*, after [0-9.e-]* s"
+  [ -z "$(ls -A "$tmp/x" 2>/dev/null)" ] || fail "files written: $(ls -A "$tmp/x")"
+  for bad in "--max-seconds -1" "--max-seconds nan" "--max-seconds" "--max-memory 1.5" "--max-memory -3"; do
+    "$svam" generate $bad 2>"$tmp/err"; rc=$?
+    [ "$rc" = 2 ] || fail "$bad: exit $rc"
+    one_line "$bad" "${bad%% *}"
+  done
+  "$svam" generate --help | grep -q -- "--max-memory MB" || fail "--help has no --max-memory"
+  "$svam" generate --help | grep -q -- "--max-seconds S" || fail "--help has no --max-seconds"
+  ;;
+cli_output_under_a_regular_file_is_exit_3_naming_it)
+  touch "$tmp/file"
+  "$svam" generate --layers 2 -q -o "$tmp/file/out" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 3 ] || fail "exit $rc: $(cat "$tmp/err")"
+  one_line "-o file/out" "$tmp/file exists and is not a directory"
+  ;;
+cli_read_only_output_directory_is_exit_3_and_keeps_earlier_outputs)
+  # root writes through chmod: make the directory read-only with a private bind mount
+  unshare -m true 2>/dev/null || exit 77
+  demo
+  save_outputs
+  unshare -m bash -c 'mount --bind "$1" "$1" && mount -o remount,ro,bind "$1" || exit 77
+    exec "$2" generate --layers 4 -q -o "$1"' _ "$tmp/demo" "$svam" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 77 ] && exit 77
+  check_write_failure "$rc" "$tmp/demo/material_1.stl: cannot create a temporary file: Read-only file system"
+  ;;
+cli_full_device_is_exit_3_and_keeps_earlier_outputs)
+  # material_2.stl is a link to /dev/full: svam writes a device in place, and it fills up
+  [ -c /dev/full ] || exit 77
+  demo
+  save_outputs
+  rm "$tmp/demo/material_2.stl"; ln -s /dev/full "$tmp/demo/material_2.stl"
+  "$svam" generate --layers 4 -q -o "$tmp/demo" 2>"$tmp/err"; rc=$?
+  check_write_failure "$rc" "$tmp/demo/material_2.stl: write failed: No space left on device"
   ;;
 *)
   fail "unknown case" ;;

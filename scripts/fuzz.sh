@@ -12,14 +12,22 @@ if [ ! -f build-fuzz/build.ninja ]; then
         -Dbuildtype=debugoptimized >/dev/null || exit 2
 fi
 targets="stl_binary stl_ascii obj"
+# fuzz_generate exists when the build has TetGen
+ninja -C build-fuzz -t targets all 2>/dev/null | grep -q '^fuzz/fuzz_generate:' && targets="$targets generate"
 ninja -C build-fuzz -j2 $(for t in $targets; do printf 'fuzz/fuzz_%s ' "$t"; done) >/dev/null || exit 2
 status=0
 for t in $targets; do
     work="build-fuzz/fuzz-work/$t"
     mkdir -p "$work/corpus" "$work/artifacts"
-    if build-fuzz/fuzz/fuzz_"$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
-        -max_len=65536 -print_final_stats=1 -artifact_prefix="$work/artifacts/" \
-        -dict="fuzz/$t.dict" \
+    # readers: long inputs and a dictionary; generate: a few hundred bytes make a scene,
+    # each run bounded by its max_seconds (2 s), so 20 s is a hang
+    case "$t" in
+    generate) extra="-max_len=512 -timeout=20" ;;
+    *) extra="-max_len=65536 -timeout=10 -dict=fuzz/$t.dict" ;;
+    esac
+    # shellcheck disable=SC2086
+    if build-fuzz/fuzz/fuzz_"$t" -max_total_time="$secs" -rss_limit_mb=2048 $extra \
+        -print_final_stats=1 -artifact_prefix="$work/artifacts/" \
         "$work/corpus" "fuzz/corpus/$t" >"$work/log" 2>&1; then
         runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/log" | grep -o '[0-9]*$')
         echo "fuzz_$t: ok (${runs:-?} runs in ${secs}s)"

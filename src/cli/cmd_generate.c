@@ -72,9 +72,9 @@ static void usage(FILE *out)
         "  -h, --help        this text\n"
         "\n"
         "exit status: 0 success; 1 the inputs could not be turned into an SVAM (the message\n"
-        "says which component and why) or a --max-* limit was reached; 2 bad option or unreadable input; 3 an output\n"
-        "could not be written (nothing was); 4 internal error (please report);\n"
-        "130 interrupted.\n");
+        "says which component and why) or a --max-seconds / --max-memory limit was\n"
+        "reached; 2 bad option or unreadable input; 3 an output could not be written\n"
+        "(nothing was); 4 internal error (please report); 130 interrupted.\n");
 }
 
 typedef struct cli_state {

@@ -22,7 +22,10 @@ for t in $targets; do
     # readers: long inputs and a dictionary; generate: a few hundred bytes make a scene,
     # each run bounded by its max_seconds (2 s), so 20 s is a hang
     case "$t" in
-    generate) extra="-max_len=512 -timeout=20" ;;
+    generate) # libFuzzer runs its whole corpus before the time limit counts: at about a
+        # second a run, a corpus kept from earlier runs would outgrow the budget
+        rm -rf "$work/corpus"; mkdir -p "$work/corpus"
+        extra="-max_len=512 -timeout=20" ;;
     *) extra="-max_len=65536 -timeout=10 -dict=fuzz/$t.dict" ;;
     esac
     # shellcheck disable=SC2086

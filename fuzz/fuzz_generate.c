@@ -175,7 +175,8 @@ static void check_failure(const svam_ctx *ctx, svam_status st, const svam_result
     fuzz_require(ctx->message[0] != '\0');
     fuzz_require(res->material[0].nt == 0 && res->material[1].nt == 0 && res->tets.nt == 0);
     fuzz_require(res->u == NULL && res->tet_cell == NULL);
-    /* SVAM_FUZZ_TRAP_INTERNAL=1: treat "an invariant check failed" as a finding too */
+    /* SVAM_FUZZ_TRAP_INTERNAL=1: treat "an invariant check failed" as a finding too
+     * (the seed internal_csg_not_closed_thin_plate_and_rod still is one) */
     if (st == SVAM_E_INTERNAL && getenv("SVAM_FUZZ_TRAP_INTERNAL"))
         __builtin_trap();
 }

@@ -177,37 +177,54 @@ typedef struct pj_job {
     const uint32_t *agg;
     double omega;
     size_t nagg;
-    uint32_t *col; /* nnz(A): row i's entries start at A->rowptr[i] */
-    double *val;
-    size_t *count;
+    svam_csr *P;   /* pass 1: rowptr set, col/val filled */
+    size_t *count; /* pass 0: entries of each row */
     uint32_t *mark; /* nthreads × nagg */
     double *acc;   /* nthreads × nagg */
-    int nthreads;
+    uint32_t *list; /* nthreads × (nagg + 1) */
+    int pass, nthreads;
 } pj_job;
 
 /* Row i of P = (I - ω D^{-1} A) P0: one entry per distinct aggregate among the row's
- * columns, accumulated branch-free in a dense per-thread row. */
-static void pj_row(const pj_job *j, size_t i, uint32_t *restrict mark, double *restrict acc)
+ * columns, accumulated branch-free in a dense per-thread row; entries that come out exactly
+ * zero are dropped (on grids half the couplings are exact zeros: keeping them would carry
+ * useless entries through P, AP and every coarse operator). Pass 0 counts, pass 1 stores:
+ * no scratch as large as A. */
+static void pj_row(const pj_job *j, size_t i, uint32_t *restrict mark, double *restrict acc,
+                   uint32_t *restrict list)
 {
     const size_t *restrict rp = j->A->rowptr;
     const uint32_t *restrict acol = j->A->col, *restrict agg = j->agg;
     const double *restrict aval = j->A->val;
-    uint32_t *restrict col = j->col;
-    size_t k, q, base = rp[i], len = 0;
+    size_t k, q, len = 0, out = 0;
     double w = j->omega * j->dinv[i];
     for (k = rp[i]; k < rp[i + 1]; k++) {
         uint32_t c = agg[acol[k]];
         acc[c] += (acol[k] == i ? 1.0 : 0.0) - w * aval[k];
-        col[base + len] = c;
+        list[len] = c;
         len += mark[c] != (uint32_t)i;
         mark[c] = (uint32_t)i;
     }
-    for (q = 0; q < len; q++) {
-        uint32_t c = col[base + q];
-        j->val[base + q] = acc[c];
-        acc[c] = 0.0;
+    if (j->pass == 0) {
+        for (q = 0; q < len; q++) {
+            out += acc[list[q]] != 0.0;
+            acc[list[q]] = 0.0;
+        }
+        j->count[i] = out;
+        return;
     }
-    j->count[i] = len;
+    {
+        uint32_t *restrict pc = j->P->col + j->P->rowptr[i];
+        double *restrict pv = j->P->val + j->P->rowptr[i];
+        for (q = 0; q < len; q++) {
+            uint32_t c = list[q];
+            if (acc[c] != 0.0) { /* a store past the row would land in the next row */
+                pc[out] = c;
+                pv[out++] = acc[c];
+            }
+            acc[c] = 0.0;
+        }
+    }
 }
 
 static void pj_worker(void *arg, int tid)
@@ -216,13 +233,14 @@ static void pj_worker(void *arg, int tid)
     size_t nb = svam__nblocks(j->A->n), b0, b1, i;
     uint32_t *mark = j->mark + (size_t)tid * j->nagg;
     double *acc = j->acc + (size_t)tid * j->nagg;
+    uint32_t *list = j->list + (size_t)tid * (j->nagg + 1);
     svam__team_range(nb, tid, j->nthreads, &b0, &b1);
     for (i = 0; i < j->nagg; i++) {
         mark[i] = SVAM__NONE;
         acc[i] = 0.0;
     }
     for (i = b0 * SVAM__BLOCK; i < b1 * SVAM__BLOCK && i < j->A->n; i++)
-        pj_row(j, i, mark, acc);
+        pj_row(j, i, mark, acc, list);
 }
 
 static svam_status smoothed_prolongator(svam_ctx *ctx, svam__kern *kn, amg_level *L,
@@ -230,21 +248,23 @@ static svam_status smoothed_prolongator(svam_ctx *ctx, svam__kern *kn, amg_level
 {
     const svam_csr *A = &L->A;
     pj_job j;
-    size_t i, nnz = 0, m = A->nnz ? A->nnz : 1;
+    size_t i, nnz = 0, w = (size_t)svam__team_size(kn->team) * nagg;
     svam_status st;
+    memset(&j, 0, sizeof j);
+    memset(P, 0, sizeof *P);
     j.A = A;
     j.dinv = L->dinv;
     j.agg = agg;
     j.omega = 4.0 / (3.0 * rho_estimate(kn, L));
     j.nthreads = svam__team_size(kn->team);
-    j.col = (uint32_t *)svam__malloc_array(ctx, m, sizeof(uint32_t));
-    j.val = (double *)svam__malloc_array(ctx, m, sizeof(double));
+    j.P = P;
     j.count = (size_t *)svam__malloc_array(ctx, A->n + 1, sizeof(size_t));
     j.nagg = nagg;
-    j.mark = (uint32_t *)svam__malloc_array(ctx, (size_t)j.nthreads * nagg + 1, sizeof(uint32_t));
-    j.acc = (double *)svam__malloc_array(ctx, (size_t)j.nthreads * nagg + 1, sizeof(double));
-    st = !j.col || !j.val || !j.count || !j.mark || !j.acc ? svam__nomem(ctx, "AMG prolongator")
-                                                            : SVAM_OK;
+    j.mark = (uint32_t *)svam__malloc_array(ctx, w + 1, sizeof(uint32_t));
+    j.acc = (double *)svam__malloc_array(ctx, w + 1, sizeof(double));
+    j.list = (uint32_t *)svam__malloc_array(ctx, w + (size_t)j.nthreads, sizeof(uint32_t));
+    st = !j.count || !j.mark || !j.acc || !j.list ? svam__nomem(ctx, "AMG prolongator")
+                                                  : SVAM_OK;
     if (!st) {
         svam__team_run(kn->team, pj_worker, &j);
         for (i = 0; i < A->n; i++)
@@ -252,18 +272,15 @@ static svam_status smoothed_prolongator(svam_ctx *ctx, svam__kern *kn, amg_level
         st = svam__csr_alloc(ctx, A->n, nnz, P);
     }
     if (!st) {
-        for (i = 0; i < A->n; i++) {
-            size_t d = P->rowptr[i];
-            P->rowptr[i + 1] = d + j.count[i];
-            memcpy(P->col + d, j.col + A->rowptr[i], j.count[i] * sizeof(uint32_t));
-            memcpy(P->val + d, j.val + A->rowptr[i], j.count[i] * sizeof(double));
-        }
+        for (i = 0; i < A->n; i++)
+            P->rowptr[i + 1] = P->rowptr[i] + j.count[i];
+        j.pass = 1;
+        svam__team_run(kn->team, pj_worker, &j);
     }
-    svam__free(ctx, j.col);
-    svam__free(ctx, j.val);
     svam__free(ctx, j.count);
     svam__free(ctx, j.mark);
     svam__free(ctx, j.acc);
+    svam__free(ctx, j.list);
     return st;
 }
 

@@ -85,9 +85,12 @@ static void mm_count_row(const mm_job *j, size_t i, uint32_t *restrict mark)
 {
     const size_t *restrict arp = j->A->rowptr, *restrict brp = j->B->rowptr;
     const uint32_t *restrict acol = j->A->col, *restrict bcol = j->B->col;
+    const double *restrict aval = j->A->val;
     size_t ka, kb, c = 0;
     for (ka = arp[i]; ka < arp[i + 1]; ka++) {
         size_t r = acol[ka];
+        if (aval[ka] == 0.0)
+            continue;
         for (kb = brp[r]; kb < brp[r + 1]; kb++) {
             uint32_t col = bcol[kb];
             c += mark[col] != (uint32_t)i;
@@ -97,7 +100,8 @@ static void mm_count_row(const mm_job *j, size_t i, uint32_t *restrict mark)
     j->count[i] = c;
 }
 
-/* Columns appear in C in the order of their first product: deterministic. */
+/* Columns appear in C in the order of their first product: deterministic. Exact zeros of
+ * A are skipped: they add nothing to any sum, and on grids they are half of the entries. */
 static void mm_fill_row(const mm_job *j, size_t i, uint32_t *restrict mark,
                         double *restrict acc, uint32_t *restrict out)
 {
@@ -110,6 +114,8 @@ static void mm_fill_row(const mm_job *j, size_t i, uint32_t *restrict mark,
     for (ka = arp[i]; ka < arp[i + 1]; ka++) {
         size_t r = acol[ka];
         double a = aval[ka];
+        if (a == 0.0)
+            continue;
         for (kb = brp[r]; kb < brp[r + 1]; kb++) {
             uint32_t col = bcol[kb];
             acc[col] += a * bval[kb];

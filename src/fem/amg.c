@@ -27,11 +27,16 @@ typedef struct amg_level {
     svam_csr P;      /* n × nc prolongator (not on the last level) */
     svam_csr R;      /* nc × n, R = P^T */
     double *dinv;    /* n */
-    double *diag;    /* n */
     double *x, *b, *r, *xo; /* n each (x, b unused on level 0: caller's vectors) */
     size_t nblk;     /* Gauss–Seidel blocks */
+    /* The cycle's pattern: A's, or (own_pattern) A's without its exact zeros off the
+     * diagonal when they are many (a Kuhn grid stores a 7-point stencil in a 15-point
+     * pattern): the sweeps then touch half the entries. */
+    size_t *crp;     /* n + 1 */
+    uint32_t *ccol;
+    int own_pattern;
     /* Rows are sorted, so within row i the columns of i's own block form one run:
-     * entries [rowptr+lo[i], rowptr+hi[i]) are in-block, rowptr+dg[i] is the diagonal. */
+     * entries [crp+lo[i], crp+hi[i]) are in-block, crp+dg[i] is the diagonal. */
     uint32_t *lo, *dg, *hi;
     /* Single-precision copies used inside the cycle (half the memory traffic of doubles):
      * fA = sigma·A rounded to float (sigma a power of two, so that the scaling is exact and
@@ -157,7 +162,7 @@ static double rho_estimate(svam__kern *kn, amg_level *L)
     for (it = 0; it < AMG_POWER_STEPS; it++) {
         double vav = svam__spmv_dot(kn, A, v, w, v), vdv = 0.0, big = 0.0;
         for (i = 0; i < n; i++) {
-            vdv += v[i] * v[i] * L->diag[i];
+            vdv += v[i] * v[i] / L->dinv[i];
             v[i] = w[i] * L->dinv[i];
             if (fabs(v[i]) > big)
                 big = fabs(v[i]);
@@ -315,43 +320,59 @@ typedef struct lv_job {
     size_t bad[AMG_MAX_GS_BLOCKS]; /* first defective row of each block, or (size_t)-1 */
     const char *why[AMG_MAX_GS_BLOCKS];
     double big[AMG_MAX_GS_BLOCKS]; /* largest diagonal of each block */
+    size_t kept[AMG_MAX_GS_BLOCKS]; /* entries that are nonzero or diagonal */
 } lv_job;
 
-static const char *lv_row0(amg_level *L, size_t i, size_t r0, size_t r1)
+/* Pass 0: checks, the diagonal, and (in lo[i], until pass 1) the count of entries kept in
+ * a compacted pattern. */
+static const char *lv_row0(amg_level *L, size_t i, double *big, size_t *kept)
 {
     const svam_csr *A = &L->A;
     size_t k0 = A->rowptr[i], k1 = A->rowptr[i + 1], k;
-    uint32_t lo = 0, dg = SVAM__NONE, hi = 0;
+    uint32_t dg = SVAM__NONE, m = 0;
     double d;
     for (k = k0; k < k1; k++) {
         size_t c = A->col[k];
         if (k > k0 && A->col[k - 1] >= c)
             return "is not sorted";
-        lo = c < r0 ? (uint32_t)(k - k0 + 1) : lo;
-        hi = c < r1 ? (uint32_t)(k - k0 + 1) : hi;
         dg = c == i ? (uint32_t)(k - k0) : dg;
+        m += A->val[k] != 0.0 || c == i;
     }
     if (dg == SVAM__NONE)
         return "has no diagonal entry";
     d = A->val[k0 + dg];
     if (!(d > 0.0) || !isfinite(d))
         return "has a diagonal that is not positive and finite";
-    L->lo[i] = lo;
-    L->dg[i] = dg;
-    L->hi[i] = hi;
-    L->diag[i] = d;
     L->dinv[i] = 1.0 / d;
+    L->lo[i] = m;
+    *kept += m;
+    *big = d > *big ? d : *big;
     return NULL;
 }
 
-static const char *lv_row1(amg_level *L, size_t i)
+/* Pass 1: the scaled float row in the cycle's pattern and its block runs. */
+static const char *lv_row1(amg_level *L, size_t i, size_t r0, size_t r1)
 {
     const svam_csr *A = &L->A;
-    size_t k;
+    size_t k, base = L->crp[i];
+    uint32_t lo = 0, dg = 0, hi = 0, m = 0;
     float d;
-    for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++)
-        L->fA[k] = to_float1(A->val[k] * L->sigma);
-    d = L->fA[A->rowptr[i] + L->dg[i]];
+    for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++) {
+        uint32_t c = A->col[k];
+        if (L->own_pattern && A->val[k] == 0.0 && c != i)
+            continue;
+        if (L->own_pattern) /* else ccol is A's (the caller's on level 0): only read */
+            L->ccol[base + m] = c;
+        L->fA[base + m] = to_float1(A->val[k] * L->sigma);
+        lo = c < r0 ? m + 1 : lo;
+        hi = c < r1 ? m + 1 : hi;
+        dg = c == i ? m : dg;
+        m++;
+    }
+    L->lo[i] = lo;
+    L->dg[i] = dg;
+    L->hi[i] = hi;
+    d = L->fA[base + dg];
     if (!(d > 0.0f))
         return "has a diagonal too small next to the largest one";
     L->sdinv[i] = 1.0 / (double)d;
@@ -364,15 +385,15 @@ static void lv_block(lv_job *j, size_t b)
     size_t n = L->A.n, r0 = n * b / L->nblk, r1 = n * (b + 1) / L->nblk, i;
     j->bad[b] = (size_t)-1;
     j->big[b] = 0.0;
+    j->kept[b] = 0;
     for (i = r0; i < r1; i++) {
-        const char *why = j->pass == 0 ? lv_row0(L, i, r0, r1) : lv_row1(L, i);
+        const char *why = j->pass == 0 ? lv_row0(L, i, &j->big[b], &j->kept[b])
+                                       : lv_row1(L, i, r0, r1);
         if (why) {
             j->bad[b] = i;
             j->why[b] = why;
             return;
         }
-        if (j->pass == 0 && L->diag[i] > j->big[b])
-            j->big[b] = L->diag[i];
     }
 }
 
@@ -402,9 +423,32 @@ static svam_status lv_pass(svam_ctx *ctx, svam__team *team, lv_job *j, int pass)
     return SVAM_OK;
 }
 
+/* The cycle's own pattern when at least a quarter of the entries are exact zeros off the
+ * diagonal (counts from pass 0 are in lo); otherwise it borrows A's. */
+static svam_status cycle_pattern(svam_ctx *ctx, amg_level *L, size_t kept)
+{
+    size_t i, n = L->A.n;
+    L->own_pattern = 4 * kept <= 3 * L->A.nnz;
+    if (!L->own_pattern) {
+        L->crp = L->A.rowptr;
+        L->ccol = L->A.col;
+        kept = L->A.nnz;
+    } else {
+        L->crp = (size_t *)svam__malloc_array(ctx, n + 1, sizeof(size_t));
+        L->ccol = (uint32_t *)svam__malloc_array(ctx, kept ? kept : 1, sizeof(uint32_t));
+        if (!L->crp || !L->ccol)
+            return svam__nomem(ctx, "AMG level");
+        L->crp[0] = 0;
+        for (i = 0; i < n; i++)
+            L->crp[i + 1] = L->crp[i] + L->lo[i];
+    }
+    L->fA = (float *)svam__malloc_array(ctx, kept ? kept : 1, sizeof(float));
+    return L->fA ? SVAM_OK : svam__nomem(ctx, "AMG level");
+}
+
 static svam_status level_vectors(svam_ctx *ctx, svam__team *team, amg_level *L, int first)
 {
-    size_t n = L->A.n ? L->A.n : 1, b;
+    size_t n = L->A.n ? L->A.n : 1, b, kept = 0;
     double big = 0.0;
     lv_job j;
     int e;
@@ -415,26 +459,28 @@ static svam_status level_vectors(svam_ctx *ctx, svam__team *team, amg_level *L, 
     if (L->nblk < 1)
         L->nblk = 1;
     L->dinv = (double *)svam__malloc_array(ctx, n, sizeof(double));
-    L->diag = (double *)svam__malloc_array(ctx, n, sizeof(double));
     L->sdinv = (double *)svam__malloc_array(ctx, n, sizeof(double));
     L->r = (double *)svam__malloc_array(ctx, n, sizeof(double));
     L->xo = (double *)svam__malloc_array(ctx, n, sizeof(double));
     L->lo = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
     L->dg = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
     L->hi = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
-    L->fA = (float *)svam__malloc_array(ctx, L->A.nnz ? L->A.nnz : 1, sizeof(float));
     if (!first) {
         L->x = (double *)svam__malloc_array(ctx, n, sizeof(double));
         L->b = (double *)svam__malloc_array(ctx, n, sizeof(double));
     }
-    if (!L->dinv || !L->diag || !L->sdinv || !L->r || !L->xo || !L->lo || !L->dg ||
-        !L->hi || !L->fA || (!first && (!L->x || !L->b)))
+    if (!L->dinv || !L->sdinv || !L->r || !L->xo || !L->lo || !L->dg || !L->hi ||
+        (!first && (!L->x || !L->b)))
         return svam__nomem(ctx, "AMG level");
     j.L = L;
     if ((st = lv_pass(ctx, team, &j, 0)) != SVAM_OK)
         return st;
-    for (b = 0; b < L->nblk; b++)
+    for (b = 0; b < L->nblk; b++) {
         big = j.big[b] > big ? j.big[b] : big;
+        kept += j.kept[b];
+    }
+    if ((st = cycle_pattern(ctx, L, kept)) != SVAM_OK)
+        return st;
     frexp(big > 0.0 ? big : 1.0, &e);
     L->sigma = ldexp(1.0, -e);
     return lv_pass(ctx, team, &j, 1);
@@ -563,7 +609,10 @@ void svam__amg_free(svam_ctx *ctx, svam__amg *amg)
         svam_csr_free(ctx, &L->P);
         svam_csr_free(ctx, &L->R);
         svam__free(ctx, L->dinv);
-        svam__free(ctx, L->diag);
+        if (L->own_pattern) {
+            svam__free(ctx, L->crp);
+            svam__free(ctx, L->ccol);
+        }
         svam__free(ctx, L->x);
         svam__free(ctx, L->b);
         svam__free(ctx, L->r);
@@ -628,8 +677,8 @@ static inline double fdot(const float *restrict val, const uint32_t *restrict co
 static void op_fwd(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
-    const size_t *restrict rp = L->A.rowptr;
-    const uint32_t *restrict col = L->A.col, *restrict lo = L->lo, *restrict dg = L->dg;
+    const size_t *restrict rp = L->crp;
+    const uint32_t *restrict col = L->ccol, *restrict lo = L->lo, *restrict dg = L->dg;
     const float *restrict fa = L->fA;
     const double *restrict b = j->b, *restrict sdinv = L->sdinv;
     double *restrict x = j->x;
@@ -646,8 +695,8 @@ static void op_fwd(const cyc_job *j, size_t r0, size_t r1)
 static void op_res_after_fwd(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
-    const size_t *restrict rp = L->A.rowptr;
-    const uint32_t *restrict col = L->A.col, *restrict lo = L->lo, *restrict dg = L->dg;
+    const size_t *restrict rp = L->crp;
+    const uint32_t *restrict col = L->ccol, *restrict lo = L->lo, *restrict dg = L->dg;
     const float *restrict fa = L->fA;
     const double *restrict x = j->x;
     double *restrict r = j->r;
@@ -663,20 +712,20 @@ static void op_res_after_fwd(const cyc_job *j, size_t r0, size_t r1)
 static void op_res(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
-    const size_t *restrict rp = L->A.rowptr;
+    const size_t *restrict rp = L->crp;
     const double *restrict x = j->x, *restrict b = j->b;
     double *restrict r = j->r;
     double is = 1.0 / L->sigma;
     size_t i;
     for (i = r0; i < r1; i++)
-        r[i] = b[i] - fdot(L->fA, L->A.col, x, rp[i], rp[i + 1]) * is;
+        r[i] = b[i] - fdot(L->fA, L->ccol, x, rp[i], rp[i + 1]) * is;
 }
 
 static void op_bwd(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
-    const size_t *restrict rp = L->A.rowptr;
-    const uint32_t *restrict col = L->A.col, *restrict lo = L->lo, *restrict hi = L->hi;
+    const size_t *restrict rp = L->crp;
+    const uint32_t *restrict col = L->ccol, *restrict lo = L->lo, *restrict hi = L->hi;
     const float *restrict fa = L->fA;
     const double *restrict b = j->b, *restrict sdinv = L->sdinv, *restrict xo = L->xo;
     double *restrict x = j->x;

@@ -429,6 +429,35 @@ TEST(fem_solves_are_byte_identical_whatever_the_thread_count)
     fem_mesh_free(&m);
 }
 
+/* On a plain Kuhn grid half the stored couplings are exact zeros: AMG drops them from its
+ * prolongator, products and cycle pattern. The answer must still be Jacobi-PCG's, and the
+ * same bits on any number of threads. */
+TEST(fem_amg_on_a_grid_with_exact_zero_couplings_matches_jacobi_on_any_thread_count)
+{
+    svam_tetmesh m;
+    svam_solver_report r, rj;
+    double *a, *b, *c, *j, worst = 0.0;
+    size_t v;
+    CHECK(fem_grid_mesh(23, 21, 20, 0.045, 0.0, 1u, &m) == 0);
+    a = svam_like_solve(&m, SVAM_PRECOND_AMG, 2, 1e-11, &r);
+    CHECK(r.precond_used == SVAM_PRECOND_AMG && r.amg_levels >= 2);
+    j = svam_like_solve(&m, SVAM_PRECOND_JACOBI, 2, 1e-11, &rj);
+    CHECK(r.iterations * 4 < rj.iterations);
+    b = svam_like_solve(&m, SVAM_PRECOND_AMG, 1, 1e-11, &r);
+    c = svam_like_solve(&m, SVAM_PRECOND_AMG, 3, 1e-11, &r);
+    CHECK(memcmp(a, b, m.nv * sizeof(double)) == 0);
+    CHECK(memcmp(a, c, m.nv * sizeof(double)) == 0);
+    for (v = 0; v < m.nv; v++)
+        if (fabs(a[v] - j[v]) > worst)
+            worst = fabs(a[v] - j[v]);
+    CHECK_MSG(worst < 1e-8, "AMG and Jacobi differ by %g", worst);
+    free(a);
+    free(b);
+    free(c);
+    free(j);
+    fem_mesh_free(&m);
+}
+
 /* Kershaw-type 4×4 SPD matrices on which IC(0) meets a negative pivot. */
 static void kershaw(double d, svam_csr *A, size_t *rowptr, uint32_t *col, double *val)
 {
@@ -572,52 +601,64 @@ TEST(fem_iteration_cap_reports_not_converged_with_the_residual)
     CHECK_NO_LEAKS(&ta);
 }
 
-TEST(fem_allocation_failure_at_every_step_returns_nomem_and_leaks_nothing)
+/* Fail each allocation of one solve in turn; returns how many misbehaved. */
+static int nomem_sweep(const svam_tetmesh *m, const uint8_t *fix, const double *u0,
+                       svam_precond p)
 {
-    svam_tetmesh m;
     svam_ctx ctx;
     test_alloc ta;
     svam_solver_options o;
-    uint8_t *fix;
-    double *u, *u0;
+    double *u = (double *)malloc(m->nv * sizeof(double));
     long k, total;
-    int p, bad = 0;
-    CHECK(fem_grid_mesh(11, 10, 10, 0.1, 0.1, 6u, &m) == 0);
-    fix = (uint8_t *)malloc(m.nv);
-    u = (double *)malloc(m.nv * sizeof(double));
-    u0 = (double *)malloc(m.nv * sizeof(double));
-    svam_like_bc(&m, 1.0, fix, u0);
-    for (p = 0; p < 3; p++) {
-        svam_solver_options_init(&o);
-        o.precond = (svam_precond)p;
+    int bad = 0;
+    svam_solver_options_init(&o);
+    o.precond = p;
+    test_ctx_init(&ctx, &ta);
+    memcpy(u, u0, m->nv * sizeof(double));
+    CHECK_STATUS(svam_fem_solve_laplace(&ctx, m, fix, u, &o, NULL), SVAM_OK);
+    total = ta.total_allocs;
+    CHECK(total > 5);
+    for (k = 1; k <= total; k++) {
+        svam_status st;
         test_ctx_init(&ctx, &ta);
-        memcpy(u, u0, m.nv * sizeof(double));
-        CHECK_STATUS(svam_fem_solve_laplace(&ctx, &m, fix, u, &o, NULL), SVAM_OK);
-        total = ta.total_allocs;
-        CHECK(total > 5);
-        for (k = 1; k <= total; k++) {
-            svam_status st;
-            test_ctx_init(&ctx, &ta);
-            ta.fail_at = k;
-            memcpy(u, u0, m.nv * sizeof(double));
-            st = svam_fem_solve_laplace(&ctx, &m, fix, u, &o, NULL);
-            if (st != SVAM_E_NOMEM || ta.live_blocks != 0 ||
-                memcmp(u, u0, m.nv * sizeof(double)) != 0) {
-                if (bad < 5)
-                    printf("  precond %d, failing allocation %ld: %s, %ld blocks live (%s)\n",
-                           p, k, svam_status_name(st), ta.live_blocks, ctx.message);
-                bad++;
-            }
+        ta.fail_at = k;
+        memcpy(u, u0, m->nv * sizeof(double));
+        st = svam_fem_solve_laplace(&ctx, m, fix, u, &o, NULL);
+        if (st != SVAM_E_NOMEM || ta.live_blocks != 0 ||
+            memcmp(u, u0, m->nv * sizeof(double)) != 0) {
+            if (bad < 5)
+                printf("  precond %d, failing allocation %ld: %s, %ld blocks live (%s)\n",
+                       (int)p, k, svam_status_name(st), ta.live_blocks, ctx.message);
+            bad++;
         }
     }
-    CHECK_MSG(bad == 0, "%d injected failures misbehaved", bad);
-    free(fix);
     free(u);
-    free(u0);
-    fem_mesh_free(&m);
+    return bad;
 }
 
-TEST(fem_amg_v_cycle_is_a_symmetric_positive_operator)
+/* The jittered grid for every preconditioner; the plain grid (exact zero couplings, so
+ * AMG compacts its cycle pattern) for AMG. */
+TEST(fem_allocation_failure_at_every_step_returns_nomem_and_leaks_nothing)
+{
+    svam_tetmesh m;
+    uint8_t *fix;
+    double *u0;
+    int p, g, bad = 0;
+    for (g = 0; g < 2; g++) {
+        CHECK(fem_grid_mesh(11, 10, 10, 0.1, g == 0 ? 0.1 : 0.0, 6u, &m) == 0);
+        fix = (uint8_t *)malloc(m.nv);
+        u0 = (double *)malloc(m.nv * sizeof(double));
+        svam_like_bc(&m, 1.0, fix, u0);
+        for (p = g == 0 ? 0 : 2; p < 3; p++)
+            bad += nomem_sweep(&m, fix, u0, (svam_precond)p);
+        free(fix);
+        free(u0);
+        fem_mesh_free(&m);
+    }
+    CHECK_MSG(bad == 0, "%d injected failures misbehaved", bad);
+}
+
+static void check_v_cycle_symmetric_positive(double jitter)
 {
     svam_tetmesh m;
     svam_ctx ctx;
@@ -630,7 +671,7 @@ TEST(fem_amg_v_cycle_is_a_symmetric_positive_operator)
     size_t i, n;
     unsigned s = 1u;
     test_ctx_init(&ctx, &ta);
-    CHECK(fem_grid_mesh(20, 18, 16, 0.05, 0.15, 4u, &m) == 0);
+    CHECK(fem_grid_mesh(20, 18, 16, 0.05, jitter, 4u, &m) == 0);
     {
         uint32_t *map = (uint32_t *)malloc(m.nv * sizeof(uint32_t));
         uint8_t *fix = (uint8_t *)malloc(m.nv);
@@ -681,6 +722,17 @@ TEST(fem_amg_v_cycle_is_a_symmetric_positive_operator)
     svam__team_destroy(&ctx, team);
     fem_mesh_free(&m);
     CHECK_NO_LEAKS(&ta);
+}
+
+TEST(fem_amg_v_cycle_is_a_symmetric_positive_operator)
+{
+    check_v_cycle_symmetric_positive(0.15);
+}
+
+/* Exact zero couplings: the cycle runs on its own compacted pattern. */
+TEST(fem_amg_v_cycle_is_symmetric_positive_on_a_grid_with_exact_zero_couplings)
+{
+    check_v_cycle_symmetric_positive(0.0);
 }
 
 TEST(fem_vertices_in_no_tet_are_not_unknowns_and_get_zero)
@@ -804,11 +856,13 @@ static const test_case cases[] = {
     T(fem_spherical_capacitor_l2_error_falls_fourfold_per_halving),
     T(fem_every_preconditioner_gives_the_same_solution),
     T(fem_solves_are_byte_identical_whatever_the_thread_count),
+    T(fem_amg_on_a_grid_with_exact_zero_couplings_matches_jacobi_on_any_thread_count),
     T(fem_ic0_breakdown_shifts_the_diagonal_or_falls_back_to_jacobi),
     T(fem_progress_callback_cancels_the_solve_without_leaks),
     T(fem_iteration_cap_reports_not_converged_with_the_residual),
     T(fem_allocation_failure_at_every_step_returns_nomem_and_leaks_nothing),
     T(fem_amg_v_cycle_is_a_symmetric_positive_operator),
+    T(fem_amg_v_cycle_is_symmetric_positive_on_a_grid_with_exact_zero_couplings),
     T(fem_vertices_in_no_tet_are_not_unknowns_and_get_zero),
     T(fem_a_mesh_piece_without_dirichlet_vertices_gets_zero),
     T(fem_pcg_refuses_a_non_positive_diagonal_with_every_preconditioner),

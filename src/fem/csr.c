@@ -196,6 +196,71 @@ svam_status svam__csr_matmul(svam_ctx *ctx, svam__team *team, const svam_csr *A,
     return st;
 }
 
+typedef struct dz_job {
+    svam_csr *A;
+    size_t *kept;  /* per block */
+    size_t *start; /* per block: original first entry (rowptr[r0] is rewritten by the block
+                      before) */
+    int nthreads;
+} dz_job;
+
+/* Each block compacts within its own stretch of the arrays (destinations never pass the
+ * sources, and never leave the block); rowptr[i+1] gets the in-block end of row i. */
+static void dz_worker(void *arg, int tid)
+{
+    const dz_job *j = (const dz_job *)arg;
+    svam_csr *A = j->A;
+    size_t nb = svam__nblocks(A->n), b0, b1, b;
+    svam__team_range(nb, tid, j->nthreads, &b0, &b1);
+    for (b = b0; b < b1; b++) {
+        size_t r0 = b * SVAM__BLOCK, r1 = r0 + SVAM__BLOCK < A->n ? r0 + SVAM__BLOCK : A->n;
+        size_t i, k, k0 = j->start[b], d = k0;
+        for (i = r0; i < r1; i++) {
+            size_t k1 = A->rowptr[i + 1];
+            for (k = k0; k < k1; k++) {
+                uint32_t c = A->col[k];
+                double v = A->val[k];
+                if (v != 0.0 || c == i) {
+                    A->col[d] = c;
+                    A->val[d++] = v;
+                }
+            }
+            k0 = k1;
+            A->rowptr[i + 1] = d;
+        }
+        j->kept[b] = d - j->start[b];
+    }
+}
+
+svam_status svam__csr_drop_zeros(svam_ctx *ctx, svam__team *team, svam_csr *A)
+{
+    size_t nb = svam__nblocks(A->n), b, to = 0;
+    dz_job j;
+    j.A = A;
+    j.nthreads = svam__team_size(team);
+    j.kept = (size_t *)svam__malloc_array(ctx, 2 * nb + 1, sizeof(size_t));
+    if (!j.kept)
+        return svam__nomem(ctx, "matrix compaction");
+    j.start = j.kept + nb;
+    for (b = 0; b < nb; b++)
+        j.start[b] = A->rowptr[b * SVAM__BLOCK];
+    svam__team_run(team, dz_worker, &j);
+    /* Close the gaps block by block, in order: each move goes left, onto data already
+     * moved or dropped. */
+    for (b = 0; b < nb; b++) {
+        size_t r0 = b * SVAM__BLOCK, r1 = r0 + SVAM__BLOCK < A->n ? r0 + SVAM__BLOCK : A->n;
+        size_t from = j.start[b], i;
+        memmove(A->col + to, A->col + from, j.kept[b] * sizeof(uint32_t));
+        memmove(A->val + to, A->val + from, j.kept[b] * sizeof(double));
+        for (i = r0; i < r1; i++)
+            A->rowptr[i + 1] = A->rowptr[i + 1] - from + to;
+        to += j.kept[b];
+    }
+    A->nnz = to;
+    svam__free(ctx, j.kept);
+    return SVAM_OK;
+}
+
 svam_status svam__inv_diag(svam_ctx *ctx, const svam_csr *A, double **dinv)
 {
     size_t i, k;

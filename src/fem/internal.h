@@ -79,6 +79,9 @@ svam_status svam__csr_transpose(svam_ctx *ctx, const svam_csr *A, size_t m, size
 /* C = A B, A has m rows, B has ncols columns (C->n = m). Row-parallel, two passes. */
 svam_status svam__csr_matmul(svam_ctx *ctx, svam__team *team, const svam_csr *A, size_t m,
                              const svam_csr *B, size_t ncols, svam_csr *C);
+/* Drop the exact zeros off the diagonal, in place (rowptr, col, val and nnz updated; the
+ * arrays keep their allocated size). Parallel over fixed row blocks. */
+svam_status svam__csr_drop_zeros(svam_ctx *ctx, svam__team *team, svam_csr *A);
 /* Inverse diagonal (#n doubles, allocated). Fails (INVALID_ARG) on a missing,
  * non-positive or non-finite diagonal entry, naming the row. */
 svam_status svam__inv_diag(svam_ctx *ctx, const svam_csr *A, double **dinv);
@@ -107,6 +110,9 @@ void svam__amg_free(svam_ctx *ctx, svam__amg *amg);
 /* z = B r for the V-cycle operator B (symmetric positive definite). */
 void svam__amg_apply(svam__amg *amg, svam__kern *k, const double *r, double *z);
 int svam__amg_levels(const svam__amg *amg);
+/* Nonzero if the V-cycle reads the fine matrix's arrays (which must then stay as they
+ * are); zero if it works on copies of its own. */
+int svam__amg_reads_matrix(const svam__amg *amg);
 double svam__amg_complexity(const svam__amg *amg);
 
 /* IC(0) factor L (lower triangle incl. diagonal, rows sorted), applied as (L L^T)^{-1}. */

@@ -223,10 +223,21 @@ static void pcg_free(svam_ctx *ctx, pcg_work *w, svam__kern *k)
     svam__free(ctx, k->partial);
 }
 
-/* Setup + iterations with an existing team; fills the timing fields of rep. */
+/* After an AMG setup that keeps its own copy of a zero-heavy level 0 (AMG decides: it
+ * counts the zeros anyway), the iterations' products need not read the zeros either. */
+static svam_status compact_after_setup(svam_ctx *ctx, svam__team *team, const prec *pc,
+                                       svam_csr *own)
+{
+    if (!own || pc->kind != SVAM_PRECOND_AMG || svam__amg_reads_matrix(pc->amg))
+        return SVAM_OK;
+    return svam__csr_drop_zeros(ctx, team, own);
+}
+
+/* Setup + iterations with an existing team; fills the timing fields of rep. own: NULL, or
+ * A itself when A belongs to the solve (it may then be compacted after the setup). */
 static svam_status pcg_solve(svam_ctx *ctx, svam__team *team, const svam_csr *A,
-                             const double *b, double *x, const svam_solver_options *o,
-                             svam_solver_report *rep)
+                             svam_csr *own, const double *b, double *x,
+                             const svam_solver_options *o, svam_solver_report *rep)
 {
     prec pc;
     pcg_work w;
@@ -241,9 +252,11 @@ static svam_status pcg_solve(svam_ctx *ctx, svam__team *team, const svam_csr *A,
     st = prec_setup(ctx, team, A, o->precond, &pc, rep);
     if (st)
         return st;
+    st = compact_after_setup(ctx, team, &pc, own);
     t1 = svam__now();
     rep->setup_seconds = t1 - t0;
-    st = svam__progress(ctx, "fem", FEM_PROGRESS_SETUP);
+    if (!st)
+        st = svam__progress(ctx, "fem", FEM_PROGRESS_SETUP);
     if (!st)
         st = pcg_alloc(ctx, A->n, &w, &k);
     if (!st)
@@ -284,7 +297,7 @@ svam_status svam_fem_pcg(svam_ctx *ctx, const svam_csr *A, const double *b, doub
                           "fem: right-hand side or initial guess is not finite");
     st = svam__team_create(ctx, o.threads, &team);
     if (!st)
-        st = pcg_solve(ctx, team, A, b, x, &o, &r);
+        st = pcg_solve(ctx, team, A, NULL, b, x, &o, &r);
     svam__team_destroy(ctx, team);
     write_report(&r, rep);
     return st;
@@ -387,7 +400,7 @@ svam_status svam_fem_solve_laplace(svam_ctx *ctx, const svam_tetmesh *m,
     if (!st)
         st = svam__progress(ctx, "fem", FEM_PROGRESS_ASSEMBLED);
     if (!st)
-        st = pcg_solve(ctx, L.team, &L.K, L.rhs, L.x, &o, &r);
+        st = pcg_solve(ctx, L.team, &L.K, &L.K, L.rhs, L.x, &o, &r);
     if (!st) {
         for (v = 0; v < m->nv; v++) {
             if (L.map[v] != SVAM__NONE)

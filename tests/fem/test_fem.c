@@ -458,6 +458,42 @@ TEST(fem_amg_on_a_grid_with_exact_zero_couplings_matches_jacobi_on_any_thread_co
     fem_mesh_free(&m);
 }
 
+/* The in-place compaction keeps exactly the nonzeros and the diagonal, in order, whatever
+ * the number of threads (a plain grid: blocks with and without zeros). */
+TEST(fem_dropping_exact_zeros_keeps_every_nonzero_and_the_diagonal_in_row_order)
+{
+    svam_tetmesh m;
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_csr K, C;
+    svam__team *team = NULL;
+    size_t i, k, d;
+    int threads;
+    test_ctx_init(&ctx, &ta);
+    CHECK(fem_grid_mesh(22, 20, 19, 0.05, 0.0, 1u, &m) == 0);
+    CHECK_STATUS(svam_fem_assemble_laplace(&ctx, &m, &K), SVAM_OK);
+    for (threads = 1; threads <= 3; threads += 2) {
+        CHECK_STATUS(svam_fem_assemble_laplace(&ctx, &m, &C), SVAM_OK);
+        CHECK_STATUS(svam__team_create(&ctx, threads, &team), SVAM_OK);
+        CHECK_STATUS(svam__csr_drop_zeros(&ctx, team, &C), SVAM_OK);
+        svam__team_destroy(&ctx, team);
+        CHECK(C.rowptr[0] == 0 && C.rowptr[C.n] == C.nnz && C.nnz < K.nnz);
+        for (i = 0, d = 0; i < K.n; i++)
+            for (k = K.rowptr[i]; k < K.rowptr[i + 1]; k++) {
+                if (K.val[k] == 0.0 && K.col[k] != i)
+                    continue;
+                CHECK(d < C.rowptr[i + 1] && d >= C.rowptr[i]);
+                CHECK(C.col[d] == K.col[k] && C.val[d] == K.val[k]);
+                d++;
+            }
+        CHECK(d == C.nnz);
+        svam_csr_free(&ctx, &C);
+    }
+    svam_csr_free(&ctx, &K);
+    fem_mesh_free(&m);
+    CHECK_NO_LEAKS(&ta);
+}
+
 /* Kershaw-type 4×4 SPD matrices on which IC(0) meets a negative pivot. */
 static void kershaw(double d, svam_csr *A, size_t *rowptr, uint32_t *col, double *val)
 {
@@ -857,6 +893,7 @@ static const test_case cases[] = {
     T(fem_every_preconditioner_gives_the_same_solution),
     T(fem_solves_are_byte_identical_whatever_the_thread_count),
     T(fem_amg_on_a_grid_with_exact_zero_couplings_matches_jacobi_on_any_thread_count),
+    T(fem_dropping_exact_zeros_keeps_every_nonzero_and_the_diagonal_in_row_order),
     T(fem_ic0_breakdown_shifts_the_diagonal_or_falls_back_to_jacobi),
     T(fem_progress_callback_cancels_the_solve_without_leaks),
     T(fem_iteration_cap_reports_not_converged_with_the_residual),

@@ -151,34 +151,75 @@ static svam_status aggregate(svam_ctx *ctx, const svam_csr *A, const double *din
 
 /* ---- prolongator and coarse operator --------------------------------------------------- */
 
+static inline double fdot(const float *restrict val, const uint32_t *restrict col,
+                          const double *restrict x, size_t k0, size_t k1);
+
+/* One power step on the level's float matrix Af (= sigma A rounded, diagonal Df), per
+ * fixed row block: w = Df^{-1} Af v and the block's partial v·Af v and v·Df v. */
+typedef struct rho_job {
+    const amg_level *L;
+    const double *v;
+    double *w, *partial;
+    int nthreads;
+} rho_job;
+
+static void rho_worker(void *arg, int tid)
+{
+    const rho_job *j = (const rho_job *)arg;
+    const amg_level *L = j->L;
+    size_t n = L->A.n, nb = svam__nblocks(n), b0, b1, b, i;
+    svam__team_range(nb, tid, j->nthreads, &b0, &b1);
+    for (b = b0; b < b1; b++) {
+        size_t hi = (b + 1) * SVAM__BLOCK < n ? (b + 1) * SVAM__BLOCK : n;
+        double vav = 0.0, vdv = 0.0;
+        for (i = b * SVAM__BLOCK; i < hi; i++) {
+            double av = fdot(L->fA, L->ccol, j->v, L->crp[i], L->crp[i + 1]);
+            vav += j->v[i] * av;
+            vdv += j->v[i] * j->v[i] / L->sdinv[i];
+            j->w[i] = av * L->sdinv[i];
+        }
+        j->partial[2 * b] = vav;
+        j->partial[2 * b + 1] = vdv;
+    }
+}
+
 /* Largest eigenvalue of D^{-1} A by a few power steps from a fixed pseudo-random start:
- * the Rayleigh quotient v·Av / v·Dv of the (A, D) pencil, a lower bound that converges. */
+ * the Rayleigh quotient v·Av / v·Dv of the (A, D) pencil, a lower bound that converges.
+ * Float values are plenty for a smoothing weight, and the quotient does not see sigma.
+ * No normalisation: each step grows v by at most the spectral radius, a few steps cannot
+ * overflow. */
 static double rho_estimate(svam__kern *kn, amg_level *L)
 {
-    const svam_csr *A = &L->A;
     double *v = L->xo, *w = L->r, lam = 1.0;
-    size_t i, n = A->n;
+    size_t i, b, n = L->A.n, nb = svam__nblocks(n);
     uint32_t s = 0x9E3779B9u;
+    rho_job j;
     int it;
     for (i = 0; i < n; i++) {
         s = s * 1664525u + 1013904223u;
         v[i] = (double)(s >> 8) / 16777216.0 + 0.5;
     }
+    j.L = L;
+    j.partial = kn->partial;
+    j.nthreads = nb > 1 ? svam__team_size(kn->team) : 1;
     for (it = 0; it < AMG_POWER_STEPS; it++) {
-        double vav = svam__spmv_dot(kn, A, v, w, v), vdv = 0.0, big = 0.0;
-        for (i = 0; i < n; i++) {
-            vdv += v[i] * v[i] / L->dinv[i];
-            v[i] = w[i] * L->dinv[i];
-            if (fabs(v[i]) > big)
-                big = fabs(v[i]);
+        double vav = 0.0, vdv = 0.0, *t;
+        j.v = v;
+        j.w = w;
+        if (j.nthreads > 1)
+            svam__team_run(kn->team, rho_worker, &j);
+        else
+            rho_worker(&j, 0);
+        for (b = 0; b < nb; b++) {
+            vav += j.partial[2 * b];
+            vdv += j.partial[2 * b + 1];
         }
         lam = vdv > 0.0 ? vav / vdv : 1.0;
-        if (!(big > 0.0))
-            break;
-        for (i = 0; i < n; i++)
-            v[i] /= big;
+        t = v;
+        v = w;
+        w = t;
     }
-    return lam > 0.0 ? lam : 1.0;
+    return lam > 0.0 && isfinite(lam) ? lam : 1.0;
 }
 
 typedef struct pj_job {
@@ -313,7 +354,7 @@ static svam_status galerkin(svam_ctx *ctx, svam__team *team, amg_level *f, size_
                             svam_csr *Ac)
 {
     svam_csr AP, RAP;
-    svam_status st = svam__csr_transpose(ctx, &f->P, f->A.n, nc, &f->R);
+    svam_status st = svam__csr_transpose(ctx, team, &f->P, f->A.n, nc, &f->R);
     if (st)
         return st;
     st = svam__csr_matmul(ctx, team, &f->A, f->A.n, &f->P, nc, &AP);
@@ -325,7 +366,7 @@ static svam_status galerkin(svam_ctx *ctx, svam__team *team, amg_level *f, size_
         return st;
     /* The transpose of RAP (equal to it up to rounding) has sorted rows, which the
      * smoother's block runs need. */
-    st = svam__csr_transpose(ctx, &RAP, nc, nc, Ac);
+    st = svam__csr_transpose(ctx, team, &RAP, nc, nc, Ac);
     svam_csr_free(ctx, &RAP);
     return st;
 }

@@ -40,31 +40,80 @@ void svam_csr_mul(const svam_csr *A, const double *x, double *y)
     }
 }
 
-svam_status svam__csr_transpose(svam_ctx *ctx, const svam_csr *A, size_t m, size_t ncols,
-                                svam_csr *At)
+/* Transpose in two parallel passes over fixed row ranges: each member counts its own
+ * entries per column, then scatters them at offsets that put the members' rows in order,
+ * so the result is the sequential one whatever the number of threads. */
+typedef struct tr_job {
+    const svam_csr *A;
+    svam_csr *At;
+    size_t m, ncols;
+    size_t *next; /* nthreads × ncols: pass 0 counts, pass 1 next slot */
+    int pass, nthreads;
+} tr_job;
+
+static void tr_worker(void *arg, int tid)
 {
-    size_t i, k, nnz = A->rowptr[m];
-    size_t *next;
+    const tr_job *j = (const tr_job *)arg;
+    const size_t *restrict rp = j->A->rowptr;
+    const uint32_t *restrict col = j->A->col;
+    size_t *restrict next = j->next + (size_t)tid * j->ncols;
+    size_t i, k, nb = svam__nblocks(j->m), b0, b1, r0, r1;
+    svam__team_range(nb, tid, j->nthreads, &b0, &b1);
+    r0 = b0 * SVAM__BLOCK;
+    r1 = b1 * SVAM__BLOCK < j->m ? b1 * SVAM__BLOCK : j->m;
+    if (j->pass == 0) {
+        memset(next, 0, j->ncols * sizeof(size_t));
+        for (k = rp[r0]; k < rp[r1]; k++)
+            next[col[k]]++;
+        return;
+    }
+    for (i = r0; i < r1; i++)
+        for (k = rp[i]; k < rp[i + 1]; k++) {
+            size_t d = next[col[k]]++;
+            j->At->col[d] = (uint32_t)i;
+            j->At->val[d] = j->A->val[k];
+        }
+}
+
+svam_status svam__csr_transpose(svam_ctx *ctx, svam__team *team, const svam_csr *A, size_t m,
+                                size_t ncols, svam_csr *At)
+{
+    size_t c, nnz = A->rowptr[m], pos = 0;
+    int t;
+    tr_job j;
     svam_status st = svam__csr_alloc(ctx, ncols, nnz, At);
     if (st)
         return st;
-    for (k = 0; k < nnz; k++)
-        At->rowptr[A->col[k] + 1]++;
-    for (i = 0; i < ncols; i++)
-        At->rowptr[i + 1] += At->rowptr[i];
-    next = (size_t *)svam__malloc_array(ctx, ncols + 1, sizeof(size_t));
-    if (!next) {
+    j.A = A;
+    j.At = At;
+    j.m = m;
+    j.ncols = ncols;
+    j.nthreads = m > SVAM__BLOCK ? svam__team_size(team) : 1;
+    j.next = (size_t *)svam__malloc_array(ctx, (size_t)j.nthreads * ncols + 1, sizeof(size_t));
+    if (!j.next) {
         svam_csr_free(ctx, At);
         return svam__nomem(ctx, "matrix transpose");
     }
-    memcpy(next, At->rowptr, (ncols + 1) * sizeof(size_t));
-    for (i = 0; i < m; i++)
-        for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++) {
-            size_t d = next[A->col[k]]++;
-            At->col[d] = (uint32_t)i;
-            At->val[d] = A->val[k];
+    j.pass = 0;
+    if (j.nthreads > 1)
+        svam__team_run(team, tr_worker, &j);
+    else
+        tr_worker(&j, 0);
+    for (c = 0; c < ncols; c++) {
+        At->rowptr[c] = pos;
+        for (t = 0; t < j.nthreads; t++) {
+            size_t *cnt = j.next + (size_t)t * ncols + c, here = *cnt;
+            *cnt = pos;
+            pos += here;
         }
-    svam__free(ctx, next);
+    }
+    At->rowptr[ncols] = pos;
+    j.pass = 1;
+    if (j.nthreads > 1)
+        svam__team_run(team, tr_worker, &j);
+    else
+        tr_worker(&j, 0);
+    svam__free(ctx, j.next);
     return SVAM_OK;
 }
 

@@ -72,10 +72,11 @@ double svam__jacobi_dot(svam__kern *k, size_t n, const double *dinv, const doubl
 
 /* ---- CSR helpers (csr.c) ----------------------------------------------------------- */
 svam_status svam__csr_alloc(svam_ctx *ctx, size_t n, size_t nnz, svam_csr *A);
-/* Sequential transpose of an m-row matrix with ncols columns: At is ncols×m (stored with
- * At->n = ncols; rows of At list source rows in increasing order). */
-svam_status svam__csr_transpose(svam_ctx *ctx, const svam_csr *A, size_t m, size_t ncols,
-                                svam_csr *At);
+/* Transpose of an m-row matrix with ncols columns: At is ncols×m (stored with
+ * At->n = ncols; rows of At list source rows in increasing order). Row-parallel; the result
+ * does not depend on the team. */
+svam_status svam__csr_transpose(svam_ctx *ctx, svam__team *team, const svam_csr *A, size_t m,
+                                size_t ncols, svam_csr *At);
 /* C = A B, A has m rows, B has ncols columns (C->n = m). Row-parallel, two passes. */
 svam_status svam__csr_matmul(svam_ctx *ctx, svam__team *team, const svam_csr *A, size_t m,
                              const svam_csr *B, size_t ncols, svam_csr *C);

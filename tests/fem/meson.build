@@ -13,6 +13,7 @@ module_tests += {'fem': [test_fem, [
   'fem_solves_are_byte_identical_whatever_the_thread_count',
   'fem_amg_on_a_grid_with_exact_zero_couplings_matches_jacobi_on_any_thread_count',
   'fem_dropping_exact_zeros_keeps_every_nonzero_and_the_diagonal_in_row_order',
+  'fem_transpose_of_the_stiffness_matrix_is_itself_on_any_thread_count',
   'fem_ic0_breakdown_shifts_the_diagonal_or_falls_back_to_jacobi',
   'fem_progress_callback_cancels_the_solve_without_leaks',
   'fem_iteration_cap_reports_not_converged_with_the_residual',

@@ -494,6 +494,35 @@ TEST(fem_dropping_exact_zeros_keeps_every_nonzero_and_the_diagonal_in_row_order)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* K is bitwise symmetric with sorted rows, so its transpose is K itself, array for array,
+ * on any number of threads (several row blocks, so the members' pieces must line up). */
+TEST(fem_transpose_of_the_stiffness_matrix_is_itself_on_any_thread_count)
+{
+    svam_tetmesh m;
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_csr K, Kt;
+    svam__team *team = NULL;
+    int threads;
+    test_ctx_init(&ctx, &ta);
+    CHECK(fem_grid_mesh(22, 20, 19, 0.05, 0.15, 3u, &m) == 0);
+    CHECK_STATUS(svam_fem_assemble_laplace(&ctx, &m, &K), SVAM_OK);
+    CHECK(K.n > 2 * SVAM__BLOCK);
+    for (threads = 1; threads <= 3; threads++) {
+        CHECK_STATUS(svam__team_create(&ctx, threads, &team), SVAM_OK);
+        CHECK_STATUS(svam__csr_transpose(&ctx, team, &K, K.n, K.n, &Kt), SVAM_OK);
+        svam__team_destroy(&ctx, team);
+        CHECK(Kt.n == K.n && Kt.nnz == K.nnz);
+        CHECK(memcmp(Kt.rowptr, K.rowptr, (K.n + 1) * sizeof(size_t)) == 0);
+        CHECK(memcmp(Kt.col, K.col, K.nnz * sizeof(uint32_t)) == 0);
+        CHECK(memcmp(Kt.val, K.val, K.nnz * sizeof(double)) == 0);
+        svam_csr_free(&ctx, &Kt);
+    }
+    svam_csr_free(&ctx, &K);
+    fem_mesh_free(&m);
+    CHECK_NO_LEAKS(&ta);
+}
+
 /* Kershaw-type 4×4 SPD matrices on which IC(0) meets a negative pivot. */
 static void kershaw(double d, svam_csr *A, size_t *rowptr, uint32_t *col, double *val)
 {
@@ -894,6 +923,7 @@ static const test_case cases[] = {
     T(fem_solves_are_byte_identical_whatever_the_thread_count),
     T(fem_amg_on_a_grid_with_exact_zero_couplings_matches_jacobi_on_any_thread_count),
     T(fem_dropping_exact_zeros_keeps_every_nonzero_and_the_diagonal_in_row_order),
+    T(fem_transpose_of_the_stiffness_matrix_is_itself_on_any_thread_count),
     T(fem_ic0_breakdown_shifts_the_diagonal_or_falls_back_to_jacobi),
     T(fem_progress_callback_cancels_the_solve_without_leaks),
     T(fem_iteration_cap_reports_not_converged_with_the_residual),

@@ -642,7 +642,10 @@ svam_status svam__amg_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A,
     amg->team = team;
     amg->lev[0].A = *A;
     amg->nlev = 1;
-    amg->partial = (double *)svam__fem_array(ctx, 2 * svam__nblocks(A->n + 1), sizeof(double));
+    /* partial: the kernels' reductions in setup (2 per row block), and the last sweep's
+     * per-block r·z in the cycle. */
+    amg->partial = (double *)svam__fem_array(ctx, 2 * svam__nblocks(A->n + 1) + AMG_MAX_GS_BLOCKS,
+                                             sizeof(double));
     st = amg->partial ? level_vectors(ctx, team, &amg->lev[0], 1) : svam__nomem(ctx, "AMG setup");
     for (lev = 0; !st && !stop && amg->lev[lev].A.n > AMG_COARSE_DIRECT; lev++)
         st = add_level(ctx, amg, lev, &stop);
@@ -720,6 +723,7 @@ typedef struct cyc_job {
     const amg_level *L;
     const double *b, *xc;
     double *x, *r, *bc;
+    double *part; /* OP_BWD: per block, b·x after the sweep (NULL: not wanted) */
     int nthreads;
 } cyc_job;
 
@@ -787,7 +791,7 @@ static void op_res(const cyc_job *j, size_t r0, size_t r1)
         r[i] = b[i] - fdot(L->fA, L->ccol, x, rp[i], rp[i + 1]) * is;
 }
 
-static void op_bwd(const cyc_job *j, size_t r0, size_t r1)
+static double op_bwd(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
     const size_t *restrict rp = L->crp;
@@ -797,6 +801,7 @@ static void op_bwd(const cyc_job *j, size_t r0, size_t r1)
     double *restrict x = j->x;
     double sigma = L->sigma;
     int cross = L->nblk > 1;
+    double bx = 0.0;
     size_t i;
     for (i = r1; i-- > r0;) {
         size_t k0 = rp[i], k1 = rp[i + 1];
@@ -804,7 +809,9 @@ static void op_bwd(const cyc_job *j, size_t r0, size_t r1)
         if (cross)
             s -= fdot(fa, col, xo, k0, k0 + lo[i]) + fdot(fa, col, xo, k0 + hi[i], k1);
         x[i] += s * sdinv[i];
+        bx += b[i] * x[i]; /* x[i] is final: the sweep moves on to earlier rows */
     }
+    return bx;
 }
 
 static void op_restrict(const cyc_job *j, size_t r0, size_t r1)
@@ -853,15 +860,32 @@ static void cyc_worker(void *arg, int tid)
         case OP_FWD: op_fwd(j, r0, r1); break;
         case OP_RES_AFTER_FWD: op_res_after_fwd(j, r0, r1); break;
         case OP_RES: op_res(j, r0, r1); break;
-        case OP_BWD: op_bwd(j, r0, r1); break;
+        case OP_BWD: {
+            double bx = op_bwd(j, r0, r1);
+            if (j->part)
+                j->part[b] = bx;
+            break;
+        }
         case OP_RESTRICT: op_restrict(j, r0, r1); break;
         case OP_PROLONG: op_prolong(j, r0, r1); break;
         }
     }
 }
 
-static void cyc_run(svam__team *team, enum amg_op op, const amg_level *L, const double *b,
-                    double *x, double *r)
+static void cyc_exec(svam__team *team, cyc_job *j)
+{
+    j->nthreads = svam__team_size(team);
+    if (j->nthreads > 1 && op_blocks(j) > 1)
+        svam__team_run(team, cyc_worker, j);
+    else {
+        j->nthreads = 1;
+        cyc_worker(j, 0);
+    }
+}
+
+/* part: see cyc_job (OP_BWD only; NULL otherwise). */
+static void cyc_run_part(svam__team *team, enum amg_op op, const amg_level *L,
+                         const double *b, double *x, double *r, double *part)
 {
     cyc_job j;
     memset(&j, 0, sizeof j);
@@ -870,13 +894,14 @@ static void cyc_run(svam__team *team, enum amg_op op, const amg_level *L, const 
     j.b = b;
     j.x = x;
     j.r = r;
-    j.nthreads = svam__team_size(team);
-    if (j.nthreads > 1 && op_blocks(&j) > 1)
-        svam__team_run(team, cyc_worker, &j);
-    else {
-        j.nthreads = 1;
-        cyc_worker(&j, 0);
-    }
+    j.part = part;
+    cyc_exec(team, &j);
+}
+
+static void cyc_run(svam__team *team, enum amg_op op, const amg_level *L, const double *b,
+                    double *x, double *r)
+{
+    cyc_run_part(team, op, L, b, x, r, NULL);
 }
 
 static void cyc_transfer(svam__team *team, enum amg_op op, const amg_level *L, double *x,
@@ -890,13 +915,7 @@ static void cyc_transfer(svam__team *team, enum amg_op op, const amg_level *L, d
     j.xc = xc;
     j.r = (double *)r;
     j.bc = bc;
-    j.nthreads = svam__team_size(team);
-    if (j.nthreads > 1 && op_blocks(&j) > 1)
-        svam__team_run(team, cyc_worker, &j);
-    else {
-        j.nthreads = 1;
-        cyc_worker(&j, 0);
-    }
+    cyc_exec(team, &j);
 }
 
 static void dense_solve(const double *c, size_t n, const double *b, double *x)
@@ -947,7 +966,8 @@ static void coarsest(svam__amg *amg, int l, const double *b, double *x)
     }
 }
 
-static void vcycle(svam__amg *amg, int l, const double *b, double *x)
+/* part: NULL, or where the final backward sweep leaves its per-block b·x. */
+static void vcycle(svam__amg *amg, int l, const double *b, double *x, double *part)
 {
     amg_level *L = &amg->lev[l], *C;
     if (l == amg->nlev - 1) {
@@ -958,15 +978,26 @@ static void vcycle(svam__amg *amg, int l, const double *b, double *x)
     cyc_run(amg->team, OP_FWD, L, b, x, NULL);
     cyc_run(amg->team, OP_RES_AFTER_FWD, L, b, x, L->r);
     cyc_transfer(amg->team, OP_RESTRICT, L, NULL, NULL, L->r, C->b);
-    vcycle(amg, l + 1, C->b, C->x);
+    vcycle(amg, l + 1, C->b, C->x, NULL);
     cyc_transfer(amg->team, OP_PROLONG, L, x, C->x, NULL, NULL);
-    cyc_run(amg->team, OP_BWD, L, b, x, NULL);
+    cyc_run_part(amg->team, OP_BWD, L, b, x, NULL, part);
 }
 
-void svam__amg_apply(svam__amg *amg, svam__kern *kn, const double *r, double *z)
+/* r·z comes from the last sweep's blocks (fixed, so the sum does not depend on the
+ * threads): one pass over r and z saved per iteration. */
+double svam__amg_apply(svam__amg *amg, svam__kern *kn, const double *r, double *z)
 {
-    (void)kn;
-    vcycle(amg, 0, r, z);
+    const amg_level *L = &amg->lev[0];
+    double rz = 0.0;
+    size_t b;
+    if (amg->nlev == 1) {
+        vcycle(amg, 0, r, z, NULL);
+        return svam__dot(kn, L->A.n, r, z);
+    }
+    vcycle(amg, 0, r, z, amg->partial);
+    for (b = 0; b < L->nblk; b++)
+        rz += amg->partial[b];
+    return rz;
 }
 
 /* ---- single-precision copies ------------------------------------------------------------ */

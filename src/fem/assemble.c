@@ -172,7 +172,8 @@ static svam_status adj_build(svam_ctx *ctx, svam__team *team, const svam_tetmesh
     j.nthreads = svam__team_size(team);
     a->ptr = (size_t *)svam__fem_array(ctx, m->nv + 1, sizeof(size_t));
     a->tet = (uint32_t *)svam__fem_array(ctx, n4 ? n4 : 1, sizeof(uint32_t));
-    j.cur = (size_t *)svam__fem_zeroed(ctx, (size_t)j.nthreads * (m->nv ? m->nv : 1), sizeof(size_t));
+    j.cur = (size_t *)svam__fem_zeroed(ctx, (size_t)j.nthreads * (m->nv ? m->nv : 1),
+                                       sizeof(size_t));
     a->maxdeg = 0;
     if (!a->ptr || !a->tet || !j.cur) {
         svam__free(ctx, a->ptr);

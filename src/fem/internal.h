@@ -114,8 +114,8 @@ typedef struct svam__amg svam__amg;
 svam_status svam__amg_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A,
                             svam__amg **out);
 void svam__amg_free(svam_ctx *ctx, svam__amg *amg);
-/* z = B r for the V-cycle operator B (symmetric positive definite). */
-void svam__amg_apply(svam__amg *amg, svam__kern *k, const double *r, double *z);
+/* z = B r for the V-cycle operator B (symmetric positive definite); returns r·z. */
+double svam__amg_apply(svam__amg *amg, svam__kern *k, const double *r, double *z);
 int svam__amg_levels(const svam__amg *amg);
 /* Nonzero if the V-cycle reads the fine matrix's arrays (which must then stay as they
  * are); zero if it works on copies of its own. */

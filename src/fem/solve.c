@@ -128,12 +128,11 @@ static svam_status prec_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A
 /* z = M r; returns r·z. */
 static double prec_apply(prec *p, svam__kern *k, size_t n, const double *r, double *z)
 {
-    if (p->kind == SVAM_PRECOND_IC0)
-        svam__ic0_apply(&p->ic, r, z);
-    else if (p->kind == SVAM_PRECOND_AMG)
-        svam__amg_apply(p->amg, k, r, z);
-    else
+    if (p->kind == SVAM_PRECOND_AMG)
+        return svam__amg_apply(p->amg, k, r, z);
+    if (p->kind == SVAM_PRECOND_JACOBI)
         return svam__jacobi_dot(k, n, p->dinv, r, z);
+    svam__ic0_apply(&p->ic, r, z);
     return svam__dot(k, n, r, z);
 }
 

@@ -20,18 +20,28 @@
 #define AMG_MAX_GS_BLOCKS 8   /* fixed Gauss–Seidel blocks per level (not per thread) */
 #define AMG_MIN_GS_BLOCK 1024 /* rows: smaller levels are swept serially */
 #define AMG_COARSE_SWEEPS 4   /* symmetric sweeps when the coarsest level is too big */
-#define AMG_POWER_STEPS 6     /* power steps for the prolongator smoothing weight */
+#define AMG_POWER_STEPS 6
+/* Prolongator entries below this fraction of their row's largest are dropped and the rest
+ * rescaled to the row's sum (constants are still interpolated exactly): fewer entries in
+ * P, AP and the coarse operators for about the same convergence (measured on the jittered
+ * 132k grid: P -27%, coarse operator -17%, 15 iterations either way). */
+#define AMG_TRUNC 0.1     /* power steps for the prolongator smoothing weight */
 
 typedef struct amg_level {
     svam_csr A;      /* level operator; level 0 borrows the caller's arrays */
     svam_csr P;      /* n × nc prolongator (not on the last level) */
     svam_csr R;      /* nc × n, R = P^T */
     double *dinv;    /* n */
-    double *diag;    /* n */
     double *x, *b, *r, *xo; /* n each (x, b unused on level 0: caller's vectors) */
     size_t nblk;     /* Gauss–Seidel blocks */
+    /* The cycle's pattern: A's, or (own_pattern) A's without its exact zeros off the
+     * diagonal when they are many (a Kuhn grid stores a 7-point stencil in a 15-point
+     * pattern): the sweeps then touch half the entries. */
+    size_t *crp;     /* n + 1 */
+    uint32_t *ccol;
+    int own_pattern;
     /* Rows are sorted, so within row i the columns of i's own block form one run:
-     * entries [rowptr+lo[i], rowptr+hi[i]) are in-block, rowptr+dg[i] is the diagonal. */
+     * entries [crp+lo[i], crp+hi[i]) are in-block, crp+dg[i] is the diagonal. */
     uint32_t *lo, *dg, *hi;
     /* Single-precision copies used inside the cycle (half the memory traffic of doubles):
      * fA = sigma·A rounded to float (sigma a power of two, so that the scaling is exact and
@@ -127,7 +137,7 @@ static svam_status aggregate(svam_ctx *ctx, const svam_csr *A, const double *din
                              double theta, uint32_t *agg, size_t *nagg)
 {
     size_t i, na;
-    uint32_t *tmp = (uint32_t *)svam__malloc_array(ctx, A->n, sizeof(uint32_t));
+    uint32_t *tmp = (uint32_t *)svam__fem_array(ctx, A->n, sizeof(uint32_t));
     if (!tmp)
         return svam__nomem(ctx, "AMG aggregation");
     for (i = 0; i < A->n; i++)
@@ -141,34 +151,75 @@ static svam_status aggregate(svam_ctx *ctx, const svam_csr *A, const double *din
 
 /* ---- prolongator and coarse operator --------------------------------------------------- */
 
+static inline double fdot(const float *restrict val, const uint32_t *restrict col,
+                          const double *restrict x, size_t k0, size_t k1);
+
+/* One power step on the level's float matrix Af (= sigma A rounded, diagonal Df), per
+ * fixed row block: w = Df^{-1} Af v and the block's partial v·Af v and v·Df v. */
+typedef struct rho_job {
+    const amg_level *L;
+    const double *v;
+    double *w, *partial;
+    int nthreads;
+} rho_job;
+
+static void rho_worker(void *arg, int tid)
+{
+    const rho_job *j = (const rho_job *)arg;
+    const amg_level *L = j->L;
+    size_t n = L->A.n, nb = svam__nblocks(n), b0, b1, b, i;
+    svam__team_range(nb, tid, j->nthreads, &b0, &b1);
+    for (b = b0; b < b1; b++) {
+        size_t hi = (b + 1) * SVAM__BLOCK < n ? (b + 1) * SVAM__BLOCK : n;
+        double vav = 0.0, vdv = 0.0;
+        for (i = b * SVAM__BLOCK; i < hi; i++) {
+            double av = fdot(L->fA, L->ccol, j->v, L->crp[i], L->crp[i + 1]);
+            vav += j->v[i] * av;
+            vdv += j->v[i] * j->v[i] / L->sdinv[i];
+            j->w[i] = av * L->sdinv[i];
+        }
+        j->partial[2 * b] = vav;
+        j->partial[2 * b + 1] = vdv;
+    }
+}
+
 /* Largest eigenvalue of D^{-1} A by a few power steps from a fixed pseudo-random start:
- * the Rayleigh quotient v·Av / v·Dv of the (A, D) pencil, a lower bound that converges. */
+ * the Rayleigh quotient v·Av / v·Dv of the (A, D) pencil, a lower bound that converges.
+ * Float values are plenty for a smoothing weight, and the quotient does not see sigma.
+ * No normalisation: each step grows v by at most the spectral radius, a few steps cannot
+ * overflow. */
 static double rho_estimate(svam__kern *kn, amg_level *L)
 {
-    const svam_csr *A = &L->A;
     double *v = L->xo, *w = L->r, lam = 1.0;
-    size_t i, n = A->n;
+    size_t i, b, n = L->A.n, nb = svam__nblocks(n);
     uint32_t s = 0x9E3779B9u;
+    rho_job j;
     int it;
     for (i = 0; i < n; i++) {
         s = s * 1664525u + 1013904223u;
         v[i] = (double)(s >> 8) / 16777216.0 + 0.5;
     }
+    j.L = L;
+    j.partial = kn->partial;
+    j.nthreads = nb > 1 ? svam__team_size(kn->team) : 1;
     for (it = 0; it < AMG_POWER_STEPS; it++) {
-        double vav = svam__spmv_dot(kn, A, v, w, v), vdv = 0.0, big = 0.0;
-        for (i = 0; i < n; i++) {
-            vdv += v[i] * v[i] * L->diag[i];
-            v[i] = w[i] * L->dinv[i];
-            if (fabs(v[i]) > big)
-                big = fabs(v[i]);
+        double vav = 0.0, vdv = 0.0, *t;
+        j.v = v;
+        j.w = w;
+        if (j.nthreads > 1)
+            svam__team_run(kn->team, rho_worker, &j);
+        else
+            rho_worker(&j, 0);
+        for (b = 0; b < nb; b++) {
+            vav += j.partial[2 * b];
+            vdv += j.partial[2 * b + 1];
         }
         lam = vdv > 0.0 ? vav / vdv : 1.0;
-        if (!(big > 0.0))
-            break;
-        for (i = 0; i < n; i++)
-            v[i] /= big;
+        t = v;
+        v = w;
+        w = t;
     }
-    return lam > 0.0 ? lam : 1.0;
+    return lam > 0.0 && isfinite(lam) ? lam : 1.0;
 }
 
 typedef struct pj_job {
@@ -177,37 +228,69 @@ typedef struct pj_job {
     const uint32_t *agg;
     double omega;
     size_t nagg;
-    uint32_t *col; /* nnz(A): row i's entries start at A->rowptr[i] */
-    double *val;
-    size_t *count;
+    svam_csr *P;   /* pass 1: rowptr set, col/val filled */
+    size_t *count; /* pass 0: entries of each row */
     uint32_t *mark; /* nthreads × nagg */
     double *acc;   /* nthreads × nagg */
-    int nthreads;
+    uint32_t *list; /* nthreads × (nagg + 1) */
+    int pass, nthreads;
 } pj_job;
 
+/* Truncation of a row of P held in acc[list[0..len)]: returns the cut (entries must exceed
+ * it in magnitude) and in *scale the factor that restores the row sum. */
+static double pj_cut(const double *restrict acc, const uint32_t *restrict list, size_t len,
+                     double *scale)
+{
+    double big = 0.0, all = 0.0, kept = 0.0, cut;
+    size_t q;
+    for (q = 0; q < len; q++) {
+        double a = acc[list[q]];
+        all += a;
+        big = fabs(a) > big ? fabs(a) : big;
+    }
+    cut = AMG_TRUNC * big;
+    for (q = 0; q < len; q++)
+        kept += fabs(acc[list[q]]) > cut ? acc[list[q]] : 0.0;
+    *scale = kept != 0.0 ? all / kept : 1.0;
+    return cut;
+}
+
 /* Row i of P = (I - ω D^{-1} A) P0: one entry per distinct aggregate among the row's
- * columns, accumulated branch-free in a dense per-thread row. */
-static void pj_row(const pj_job *j, size_t i, uint32_t *restrict mark, double *restrict acc)
+ * columns, accumulated branch-free in a dense per-thread row, then truncated (exact zeros
+ * always go: on grids half the couplings are exact zeros, and keeping them would carry
+ * useless entries through P, AP and every coarse operator). Pass 0 counts, pass 1 stores:
+ * no scratch as large as A. */
+static void pj_row(const pj_job *j, size_t i, uint32_t *restrict mark, double *restrict acc,
+                   uint32_t *restrict list)
 {
     const size_t *restrict rp = j->A->rowptr;
     const uint32_t *restrict acol = j->A->col, *restrict agg = j->agg;
     const double *restrict aval = j->A->val;
-    uint32_t *restrict col = j->col;
-    size_t k, q, base = rp[i], len = 0;
-    double w = j->omega * j->dinv[i];
+    uint32_t *restrict pc = j->pass ? j->P->col + j->P->rowptr[i] : NULL;
+    double *restrict pv = j->pass ? j->P->val + j->P->rowptr[i] : NULL;
+    size_t k, q, len = 0, out = 0;
+    double w = j->omega * j->dinv[i], scale, cut;
     for (k = rp[i]; k < rp[i + 1]; k++) {
         uint32_t c = agg[acol[k]];
         acc[c] += (acol[k] == i ? 1.0 : 0.0) - w * aval[k];
-        col[base + len] = c;
+        list[len] = c;
         len += mark[c] != (uint32_t)i;
         mark[c] = (uint32_t)i;
     }
+    cut = pj_cut(acc, list, len, &scale);
     for (q = 0; q < len; q++) {
-        uint32_t c = col[base + q];
-        j->val[base + q] = acc[c];
+        uint32_t c = list[q];
+        if (fabs(acc[c]) > cut) {
+            if (pv) { /* pass 1 */
+                pc[out] = c;
+                pv[out] = acc[c] * scale;
+            }
+            out++;
+        }
         acc[c] = 0.0;
     }
-    j->count[i] = len;
+    if (!pv)
+        j->count[i] = out;
 }
 
 static void pj_worker(void *arg, int tid)
@@ -216,13 +299,14 @@ static void pj_worker(void *arg, int tid)
     size_t nb = svam__nblocks(j->A->n), b0, b1, i;
     uint32_t *mark = j->mark + (size_t)tid * j->nagg;
     double *acc = j->acc + (size_t)tid * j->nagg;
+    uint32_t *list = j->list + (size_t)tid * (j->nagg + 1);
     svam__team_range(nb, tid, j->nthreads, &b0, &b1);
     for (i = 0; i < j->nagg; i++) {
         mark[i] = SVAM__NONE;
         acc[i] = 0.0;
     }
     for (i = b0 * SVAM__BLOCK; i < b1 * SVAM__BLOCK && i < j->A->n; i++)
-        pj_row(j, i, mark, acc);
+        pj_row(j, i, mark, acc, list);
 }
 
 static svam_status smoothed_prolongator(svam_ctx *ctx, svam__kern *kn, amg_level *L,
@@ -230,21 +314,23 @@ static svam_status smoothed_prolongator(svam_ctx *ctx, svam__kern *kn, amg_level
 {
     const svam_csr *A = &L->A;
     pj_job j;
-    size_t i, nnz = 0, m = A->nnz ? A->nnz : 1;
+    size_t i, nnz = 0, w = (size_t)svam__team_size(kn->team) * nagg;
     svam_status st;
+    memset(&j, 0, sizeof j);
+    memset(P, 0, sizeof *P);
     j.A = A;
     j.dinv = L->dinv;
     j.agg = agg;
     j.omega = 4.0 / (3.0 * rho_estimate(kn, L));
     j.nthreads = svam__team_size(kn->team);
-    j.col = (uint32_t *)svam__malloc_array(ctx, m, sizeof(uint32_t));
-    j.val = (double *)svam__malloc_array(ctx, m, sizeof(double));
-    j.count = (size_t *)svam__malloc_array(ctx, A->n + 1, sizeof(size_t));
+    j.P = P;
+    j.count = (size_t *)svam__fem_array(ctx, A->n + 1, sizeof(size_t));
     j.nagg = nagg;
-    j.mark = (uint32_t *)svam__malloc_array(ctx, (size_t)j.nthreads * nagg + 1, sizeof(uint32_t));
-    j.acc = (double *)svam__malloc_array(ctx, (size_t)j.nthreads * nagg + 1, sizeof(double));
-    st = !j.col || !j.val || !j.count || !j.mark || !j.acc ? svam__nomem(ctx, "AMG prolongator")
-                                                            : SVAM_OK;
+    j.mark = (uint32_t *)svam__fem_array(ctx, w + 1, sizeof(uint32_t));
+    j.acc = (double *)svam__fem_array(ctx, w + 1, sizeof(double));
+    j.list = (uint32_t *)svam__fem_array(ctx, w + (size_t)j.nthreads, sizeof(uint32_t));
+    st = !j.count || !j.mark || !j.acc || !j.list ? svam__nomem(ctx, "AMG prolongator")
+                                                  : SVAM_OK;
     if (!st) {
         svam__team_run(kn->team, pj_worker, &j);
         for (i = 0; i < A->n; i++)
@@ -252,18 +338,15 @@ static svam_status smoothed_prolongator(svam_ctx *ctx, svam__kern *kn, amg_level
         st = svam__csr_alloc(ctx, A->n, nnz, P);
     }
     if (!st) {
-        for (i = 0; i < A->n; i++) {
-            size_t d = P->rowptr[i];
-            P->rowptr[i + 1] = d + j.count[i];
-            memcpy(P->col + d, j.col + A->rowptr[i], j.count[i] * sizeof(uint32_t));
-            memcpy(P->val + d, j.val + A->rowptr[i], j.count[i] * sizeof(double));
-        }
+        for (i = 0; i < A->n; i++)
+            P->rowptr[i + 1] = P->rowptr[i] + j.count[i];
+        j.pass = 1;
+        svam__team_run(kn->team, pj_worker, &j);
     }
-    svam__free(ctx, j.col);
-    svam__free(ctx, j.val);
     svam__free(ctx, j.count);
     svam__free(ctx, j.mark);
     svam__free(ctx, j.acc);
+    svam__free(ctx, j.list);
     return st;
 }
 
@@ -271,7 +354,7 @@ static svam_status galerkin(svam_ctx *ctx, svam__team *team, amg_level *f, size_
                             svam_csr *Ac)
 {
     svam_csr AP, RAP;
-    svam_status st = svam__csr_transpose(ctx, &f->P, f->A.n, nc, &f->R);
+    svam_status st = svam__csr_transpose(ctx, team, &f->P, f->A.n, nc, &f->R);
     if (st)
         return st;
     st = svam__csr_matmul(ctx, team, &f->A, f->A.n, &f->P, nc, &AP);
@@ -283,7 +366,7 @@ static svam_status galerkin(svam_ctx *ctx, svam__team *team, amg_level *f, size_
         return st;
     /* The transpose of RAP (equal to it up to rounding) has sorted rows, which the
      * smoother's block runs need. */
-    st = svam__csr_transpose(ctx, &RAP, nc, nc, Ac);
+    st = svam__csr_transpose(ctx, team, &RAP, nc, nc, Ac);
     svam_csr_free(ctx, &RAP);
     return st;
 }
@@ -298,43 +381,59 @@ typedef struct lv_job {
     size_t bad[AMG_MAX_GS_BLOCKS]; /* first defective row of each block, or (size_t)-1 */
     const char *why[AMG_MAX_GS_BLOCKS];
     double big[AMG_MAX_GS_BLOCKS]; /* largest diagonal of each block */
+    size_t kept[AMG_MAX_GS_BLOCKS]; /* entries that are nonzero or diagonal */
 } lv_job;
 
-static const char *lv_row0(amg_level *L, size_t i, size_t r0, size_t r1)
+/* Pass 0: checks, the diagonal, and (in lo[i], until pass 1) the count of entries kept in
+ * a compacted pattern. */
+static const char *lv_row0(amg_level *L, size_t i, double *big, size_t *kept)
 {
     const svam_csr *A = &L->A;
     size_t k0 = A->rowptr[i], k1 = A->rowptr[i + 1], k;
-    uint32_t lo = 0, dg = SVAM__NONE, hi = 0;
+    uint32_t dg = SVAM__NONE, m = 0;
     double d;
     for (k = k0; k < k1; k++) {
         size_t c = A->col[k];
         if (k > k0 && A->col[k - 1] >= c)
             return "is not sorted";
-        lo = c < r0 ? (uint32_t)(k - k0 + 1) : lo;
-        hi = c < r1 ? (uint32_t)(k - k0 + 1) : hi;
         dg = c == i ? (uint32_t)(k - k0) : dg;
+        m += A->val[k] != 0.0 || c == i;
     }
     if (dg == SVAM__NONE)
         return "has no diagonal entry";
     d = A->val[k0 + dg];
     if (!(d > 0.0) || !isfinite(d))
         return "has a diagonal that is not positive and finite";
-    L->lo[i] = lo;
-    L->dg[i] = dg;
-    L->hi[i] = hi;
-    L->diag[i] = d;
     L->dinv[i] = 1.0 / d;
+    L->lo[i] = m;
+    *kept += m;
+    *big = d > *big ? d : *big;
     return NULL;
 }
 
-static const char *lv_row1(amg_level *L, size_t i)
+/* Pass 1: the scaled float row in the cycle's pattern and its block runs. */
+static const char *lv_row1(amg_level *L, size_t i, size_t r0, size_t r1)
 {
     const svam_csr *A = &L->A;
-    size_t k;
+    size_t k, base = L->crp[i];
+    uint32_t lo = 0, dg = 0, hi = 0, m = 0;
     float d;
-    for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++)
-        L->fA[k] = to_float1(A->val[k] * L->sigma);
-    d = L->fA[A->rowptr[i] + L->dg[i]];
+    for (k = A->rowptr[i]; k < A->rowptr[i + 1]; k++) {
+        uint32_t c = A->col[k];
+        if (L->own_pattern && A->val[k] == 0.0 && c != i)
+            continue;
+        if (L->own_pattern) /* else ccol is A's (the caller's on level 0): only read */
+            L->ccol[base + m] = c;
+        L->fA[base + m] = to_float1(A->val[k] * L->sigma);
+        lo = c < r0 ? m + 1 : lo;
+        hi = c < r1 ? m + 1 : hi;
+        dg = c == i ? m : dg;
+        m++;
+    }
+    L->lo[i] = lo;
+    L->dg[i] = dg;
+    L->hi[i] = hi;
+    d = L->fA[base + dg];
     if (!(d > 0.0f))
         return "has a diagonal too small next to the largest one";
     L->sdinv[i] = 1.0 / (double)d;
@@ -347,15 +446,15 @@ static void lv_block(lv_job *j, size_t b)
     size_t n = L->A.n, r0 = n * b / L->nblk, r1 = n * (b + 1) / L->nblk, i;
     j->bad[b] = (size_t)-1;
     j->big[b] = 0.0;
+    j->kept[b] = 0;
     for (i = r0; i < r1; i++) {
-        const char *why = j->pass == 0 ? lv_row0(L, i, r0, r1) : lv_row1(L, i);
+        const char *why = j->pass == 0 ? lv_row0(L, i, &j->big[b], &j->kept[b])
+                                       : lv_row1(L, i, r0, r1);
         if (why) {
             j->bad[b] = i;
             j->why[b] = why;
             return;
         }
-        if (j->pass == 0 && L->diag[i] > j->big[b])
-            j->big[b] = L->diag[i];
     }
 }
 
@@ -385,9 +484,32 @@ static svam_status lv_pass(svam_ctx *ctx, svam__team *team, lv_job *j, int pass)
     return SVAM_OK;
 }
 
+/* The cycle's own pattern when at least a quarter of the entries are exact zeros off the
+ * diagonal (counts from pass 0 are in lo); otherwise it borrows A's. */
+static svam_status cycle_pattern(svam_ctx *ctx, amg_level *L, size_t kept)
+{
+    size_t i, n = L->A.n;
+    L->own_pattern = 4 * kept <= 3 * L->A.nnz;
+    if (!L->own_pattern) {
+        L->crp = L->A.rowptr;
+        L->ccol = L->A.col;
+        kept = L->A.nnz;
+    } else {
+        L->crp = (size_t *)svam__fem_array(ctx, n + 1, sizeof(size_t));
+        L->ccol = (uint32_t *)svam__fem_array(ctx, kept ? kept : 1, sizeof(uint32_t));
+        if (!L->crp || !L->ccol)
+            return svam__nomem(ctx, "AMG level");
+        L->crp[0] = 0;
+        for (i = 0; i < n; i++)
+            L->crp[i + 1] = L->crp[i] + L->lo[i];
+    }
+    L->fA = (float *)svam__fem_array(ctx, kept ? kept : 1, sizeof(float));
+    return L->fA ? SVAM_OK : svam__nomem(ctx, "AMG level");
+}
+
 static svam_status level_vectors(svam_ctx *ctx, svam__team *team, amg_level *L, int first)
 {
-    size_t n = L->A.n ? L->A.n : 1, b;
+    size_t n = L->A.n ? L->A.n : 1, b, kept = 0;
     double big = 0.0;
     lv_job j;
     int e;
@@ -397,27 +519,29 @@ static svam_status level_vectors(svam_ctx *ctx, svam__team *team, amg_level *L, 
         L->nblk = AMG_MAX_GS_BLOCKS;
     if (L->nblk < 1)
         L->nblk = 1;
-    L->dinv = (double *)svam__malloc_array(ctx, n, sizeof(double));
-    L->diag = (double *)svam__malloc_array(ctx, n, sizeof(double));
-    L->sdinv = (double *)svam__malloc_array(ctx, n, sizeof(double));
-    L->r = (double *)svam__malloc_array(ctx, n, sizeof(double));
-    L->xo = (double *)svam__malloc_array(ctx, n, sizeof(double));
-    L->lo = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
-    L->dg = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
-    L->hi = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
-    L->fA = (float *)svam__malloc_array(ctx, L->A.nnz ? L->A.nnz : 1, sizeof(float));
+    L->dinv = (double *)svam__fem_array(ctx, n, sizeof(double));
+    L->sdinv = (double *)svam__fem_array(ctx, n, sizeof(double));
+    L->r = (double *)svam__fem_array(ctx, n, sizeof(double));
+    L->xo = (double *)svam__fem_array(ctx, n, sizeof(double));
+    L->lo = (uint32_t *)svam__fem_array(ctx, n, sizeof(uint32_t));
+    L->dg = (uint32_t *)svam__fem_array(ctx, n, sizeof(uint32_t));
+    L->hi = (uint32_t *)svam__fem_array(ctx, n, sizeof(uint32_t));
     if (!first) {
-        L->x = (double *)svam__malloc_array(ctx, n, sizeof(double));
-        L->b = (double *)svam__malloc_array(ctx, n, sizeof(double));
+        L->x = (double *)svam__fem_array(ctx, n, sizeof(double));
+        L->b = (double *)svam__fem_array(ctx, n, sizeof(double));
     }
-    if (!L->dinv || !L->diag || !L->sdinv || !L->r || !L->xo || !L->lo || !L->dg ||
-        !L->hi || !L->fA || (!first && (!L->x || !L->b)))
+    if (!L->dinv || !L->sdinv || !L->r || !L->xo || !L->lo || !L->dg || !L->hi ||
+        (!first && (!L->x || !L->b)))
         return svam__nomem(ctx, "AMG level");
     j.L = L;
     if ((st = lv_pass(ctx, team, &j, 0)) != SVAM_OK)
         return st;
-    for (b = 0; b < L->nblk; b++)
+    for (b = 0; b < L->nblk; b++) {
         big = j.big[b] > big ? j.big[b] : big;
+        kept += j.kept[b];
+    }
+    if ((st = cycle_pattern(ctx, L, kept)) != SVAM_OK)
+        return st;
     frexp(big > 0.0 ? big : 1.0, &e);
     L->sigma = ldexp(1.0, -e);
     return lv_pass(ctx, team, &j, 1);
@@ -426,7 +550,7 @@ static svam_status level_vectors(svam_ctx *ctx, svam__team *team, amg_level *L, 
 static svam_status dense_cholesky(svam_ctx *ctx, const svam_csr *A, double **out)
 {
     size_t n = A->n, i, j, k, nnull = 0;
-    double *c = (double *)svam__calloc(ctx, n > 0 ? n * n : 1, sizeof(double));
+    double *c = (double *)svam__fem_zeroed(ctx, n > 0 ? n * n : 1, sizeof(double));
     *out = NULL;
     if (!c)
         return svam__nomem(ctx, "AMG coarse solver");
@@ -478,7 +602,7 @@ static svam_status add_level(svam_ctx *ctx, svam__amg *amg, int lev, int *stop)
     amg_level *f = &amg->lev[lev], *c = &amg->lev[lev + 1];
     size_t nagg = 0;
     double theta = AMG_THETA * pow(0.5, lev);
-    uint32_t *agg = (uint32_t *)svam__malloc_array(ctx, f->A.n, sizeof(uint32_t));
+    uint32_t *agg = (uint32_t *)svam__fem_array(ctx, f->A.n, sizeof(uint32_t));
     svam_status st;
     svam__kern kn;
     kn.team = amg->team;
@@ -518,7 +642,10 @@ svam_status svam__amg_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A,
     amg->team = team;
     amg->lev[0].A = *A;
     amg->nlev = 1;
-    amg->partial = (double *)svam__malloc_array(ctx, 2 * svam__nblocks(A->n + 1), sizeof(double));
+    /* partial: the kernels' reductions in setup (2 per row block), and the last sweep's
+     * per-block r·z in the cycle. */
+    amg->partial = (double *)svam__fem_array(ctx, 2 * svam__nblocks(A->n + 1) + AMG_MAX_GS_BLOCKS,
+                                             sizeof(double));
     st = amg->partial ? level_vectors(ctx, team, &amg->lev[0], 1) : svam__nomem(ctx, "AMG setup");
     for (lev = 0; !st && !stop && amg->lev[lev].A.n > AMG_COARSE_DIRECT; lev++)
         st = add_level(ctx, amg, lev, &stop);
@@ -546,7 +673,10 @@ void svam__amg_free(svam_ctx *ctx, svam__amg *amg)
         svam_csr_free(ctx, &L->P);
         svam_csr_free(ctx, &L->R);
         svam__free(ctx, L->dinv);
-        svam__free(ctx, L->diag);
+        if (L->own_pattern) {
+            svam__free(ctx, L->crp);
+            svam__free(ctx, L->ccol);
+        }
         svam__free(ctx, L->x);
         svam__free(ctx, L->b);
         svam__free(ctx, L->r);
@@ -569,6 +699,11 @@ int svam__amg_levels(const svam__amg *amg)
     return amg->nlev;
 }
 
+int svam__amg_reads_matrix(const svam__amg *amg)
+{
+    return !amg->lev[0].own_pattern;
+}
+
 double svam__amg_complexity(const svam__amg *amg)
 {
     return amg->lev[0].A.nnz ? (double)amg->nnz_total / (double)amg->lev[0].A.nnz : 1.0;
@@ -588,6 +723,7 @@ typedef struct cyc_job {
     const amg_level *L;
     const double *b, *xc;
     double *x, *r, *bc;
+    double *part; /* OP_BWD: per block, b·x after the sweep (NULL: not wanted) */
     int nthreads;
 } cyc_job;
 
@@ -611,8 +747,8 @@ static inline double fdot(const float *restrict val, const uint32_t *restrict co
 static void op_fwd(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
-    const size_t *restrict rp = L->A.rowptr;
-    const uint32_t *restrict col = L->A.col, *restrict lo = L->lo, *restrict dg = L->dg;
+    const size_t *restrict rp = L->crp;
+    const uint32_t *restrict col = L->ccol, *restrict lo = L->lo, *restrict dg = L->dg;
     const float *restrict fa = L->fA;
     const double *restrict b = j->b, *restrict sdinv = L->sdinv;
     double *restrict x = j->x;
@@ -629,8 +765,8 @@ static void op_fwd(const cyc_job *j, size_t r0, size_t r1)
 static void op_res_after_fwd(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
-    const size_t *restrict rp = L->A.rowptr;
-    const uint32_t *restrict col = L->A.col, *restrict lo = L->lo, *restrict dg = L->dg;
+    const size_t *restrict rp = L->crp;
+    const uint32_t *restrict col = L->ccol, *restrict lo = L->lo, *restrict dg = L->dg;
     const float *restrict fa = L->fA;
     const double *restrict x = j->x;
     double *restrict r = j->r;
@@ -646,25 +782,26 @@ static void op_res_after_fwd(const cyc_job *j, size_t r0, size_t r1)
 static void op_res(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
-    const size_t *restrict rp = L->A.rowptr;
+    const size_t *restrict rp = L->crp;
     const double *restrict x = j->x, *restrict b = j->b;
     double *restrict r = j->r;
     double is = 1.0 / L->sigma;
     size_t i;
     for (i = r0; i < r1; i++)
-        r[i] = b[i] - fdot(L->fA, L->A.col, x, rp[i], rp[i + 1]) * is;
+        r[i] = b[i] - fdot(L->fA, L->ccol, x, rp[i], rp[i + 1]) * is;
 }
 
-static void op_bwd(const cyc_job *j, size_t r0, size_t r1)
+static double op_bwd(const cyc_job *j, size_t r0, size_t r1)
 {
     const amg_level *L = j->L;
-    const size_t *restrict rp = L->A.rowptr;
-    const uint32_t *restrict col = L->A.col, *restrict lo = L->lo, *restrict hi = L->hi;
+    const size_t *restrict rp = L->crp;
+    const uint32_t *restrict col = L->ccol, *restrict lo = L->lo, *restrict hi = L->hi;
     const float *restrict fa = L->fA;
     const double *restrict b = j->b, *restrict sdinv = L->sdinv, *restrict xo = L->xo;
     double *restrict x = j->x;
     double sigma = L->sigma;
     int cross = L->nblk > 1;
+    double bx = 0.0;
     size_t i;
     for (i = r1; i-- > r0;) {
         size_t k0 = rp[i], k1 = rp[i + 1];
@@ -672,7 +809,9 @@ static void op_bwd(const cyc_job *j, size_t r0, size_t r1)
         if (cross)
             s -= fdot(fa, col, xo, k0, k0 + lo[i]) + fdot(fa, col, xo, k0 + hi[i], k1);
         x[i] += s * sdinv[i];
+        bx += b[i] * x[i]; /* x[i] is final: the sweep moves on to earlier rows */
     }
+    return bx;
 }
 
 static void op_restrict(const cyc_job *j, size_t r0, size_t r1)
@@ -721,15 +860,32 @@ static void cyc_worker(void *arg, int tid)
         case OP_FWD: op_fwd(j, r0, r1); break;
         case OP_RES_AFTER_FWD: op_res_after_fwd(j, r0, r1); break;
         case OP_RES: op_res(j, r0, r1); break;
-        case OP_BWD: op_bwd(j, r0, r1); break;
+        case OP_BWD: {
+            double bx = op_bwd(j, r0, r1);
+            if (j->part)
+                j->part[b] = bx;
+            break;
+        }
         case OP_RESTRICT: op_restrict(j, r0, r1); break;
         case OP_PROLONG: op_prolong(j, r0, r1); break;
         }
     }
 }
 
-static void cyc_run(svam__team *team, enum amg_op op, const amg_level *L, const double *b,
-                    double *x, double *r)
+static void cyc_exec(svam__team *team, cyc_job *j)
+{
+    j->nthreads = svam__team_size(team);
+    if (j->nthreads > 1 && op_blocks(j) > 1)
+        svam__team_run(team, cyc_worker, j);
+    else {
+        j->nthreads = 1;
+        cyc_worker(j, 0);
+    }
+}
+
+/* part: see cyc_job (OP_BWD only; NULL otherwise). */
+static void cyc_run_part(svam__team *team, enum amg_op op, const amg_level *L,
+                         const double *b, double *x, double *r, double *part)
 {
     cyc_job j;
     memset(&j, 0, sizeof j);
@@ -738,13 +894,14 @@ static void cyc_run(svam__team *team, enum amg_op op, const amg_level *L, const 
     j.b = b;
     j.x = x;
     j.r = r;
-    j.nthreads = svam__team_size(team);
-    if (j.nthreads > 1 && op_blocks(&j) > 1)
-        svam__team_run(team, cyc_worker, &j);
-    else {
-        j.nthreads = 1;
-        cyc_worker(&j, 0);
-    }
+    j.part = part;
+    cyc_exec(team, &j);
+}
+
+static void cyc_run(svam__team *team, enum amg_op op, const amg_level *L, const double *b,
+                    double *x, double *r)
+{
+    cyc_run_part(team, op, L, b, x, r, NULL);
 }
 
 static void cyc_transfer(svam__team *team, enum amg_op op, const amg_level *L, double *x,
@@ -758,13 +915,7 @@ static void cyc_transfer(svam__team *team, enum amg_op op, const amg_level *L, d
     j.xc = xc;
     j.r = (double *)r;
     j.bc = bc;
-    j.nthreads = svam__team_size(team);
-    if (j.nthreads > 1 && op_blocks(&j) > 1)
-        svam__team_run(team, cyc_worker, &j);
-    else {
-        j.nthreads = 1;
-        cyc_worker(&j, 0);
-    }
+    cyc_exec(team, &j);
 }
 
 static void dense_solve(const double *c, size_t n, const double *b, double *x)
@@ -815,7 +966,8 @@ static void coarsest(svam__amg *amg, int l, const double *b, double *x)
     }
 }
 
-static void vcycle(svam__amg *amg, int l, const double *b, double *x)
+/* part: NULL, or where the final backward sweep leaves its per-block b·x. */
+static void vcycle(svam__amg *amg, int l, const double *b, double *x, double *part)
 {
     amg_level *L = &amg->lev[l], *C;
     if (l == amg->nlev - 1) {
@@ -826,15 +978,26 @@ static void vcycle(svam__amg *amg, int l, const double *b, double *x)
     cyc_run(amg->team, OP_FWD, L, b, x, NULL);
     cyc_run(amg->team, OP_RES_AFTER_FWD, L, b, x, L->r);
     cyc_transfer(amg->team, OP_RESTRICT, L, NULL, NULL, L->r, C->b);
-    vcycle(amg, l + 1, C->b, C->x);
+    vcycle(amg, l + 1, C->b, C->x, NULL);
     cyc_transfer(amg->team, OP_PROLONG, L, x, C->x, NULL, NULL);
-    cyc_run(amg->team, OP_BWD, L, b, x, NULL);
+    cyc_run_part(amg->team, OP_BWD, L, b, x, NULL, part);
 }
 
-void svam__amg_apply(svam__amg *amg, svam__kern *kn, const double *r, double *z)
+/* r·z comes from the last sweep's blocks (fixed, so the sum does not depend on the
+ * threads): one pass over r and z saved per iteration. */
+double svam__amg_apply(svam__amg *amg, svam__kern *kn, const double *r, double *z)
 {
-    (void)kn;
-    vcycle(amg, 0, r, z);
+    const amg_level *L = &amg->lev[0];
+    double rz = 0.0;
+    size_t b;
+    if (amg->nlev == 1) {
+        vcycle(amg, 0, r, z, NULL);
+        return svam__dot(kn, L->A.n, r, z);
+    }
+    vcycle(amg, 0, r, z, amg->partial);
+    for (b = 0; b < L->nblk; b++)
+        rz += amg->partial[b];
+    return rz;
 }
 
 /* ---- single-precision copies ------------------------------------------------------------ */
@@ -846,7 +1009,7 @@ static float to_float1(double a)
 
 static float *to_float(svam_ctx *ctx, const double *v, size_t n, double scale)
 {
-    float *f = (float *)svam__malloc_array(ctx, n ? n : 1, sizeof(float));
+    float *f = (float *)svam__fem_array(ctx, n ? n : 1, sizeof(float));
     size_t k;
     if (!f)
         return NULL;

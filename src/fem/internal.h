@@ -70,15 +70,25 @@ void svam__residual(svam__kern *k, const svam_csr *A, const double *b, const dou
 double svam__jacobi_dot(svam__kern *k, size_t n, const double *dinv, const double *r,
                         double *z);
 
+/* ---- memory (memory.c) -------------------------------------------------------------
+ * svam__malloc_array / svam__calloc through ctx's allocator, plus a huge-page hint for
+ * large arrays (see memory.c); release with svam__free. */
+void *svam__fem_array(svam_ctx *ctx, size_t n, size_t size);
+void *svam__fem_zeroed(svam_ctx *ctx, size_t n, size_t size);
+
 /* ---- CSR helpers (csr.c) ----------------------------------------------------------- */
 svam_status svam__csr_alloc(svam_ctx *ctx, size_t n, size_t nnz, svam_csr *A);
-/* Sequential transpose of an m-row matrix with ncols columns: At is ncols×m (stored with
- * At->n = ncols; rows of At list source rows in increasing order). */
-svam_status svam__csr_transpose(svam_ctx *ctx, const svam_csr *A, size_t m, size_t ncols,
-                                svam_csr *At);
+/* Transpose of an m-row matrix with ncols columns: At is ncols×m (stored with
+ * At->n = ncols; rows of At list source rows in increasing order). Row-parallel; the result
+ * does not depend on the team. */
+svam_status svam__csr_transpose(svam_ctx *ctx, svam__team *team, const svam_csr *A, size_t m,
+                                size_t ncols, svam_csr *At);
 /* C = A B, A has m rows, B has ncols columns (C->n = m). Row-parallel, two passes. */
 svam_status svam__csr_matmul(svam_ctx *ctx, svam__team *team, const svam_csr *A, size_t m,
                              const svam_csr *B, size_t ncols, svam_csr *C);
+/* Drop the exact zeros off the diagonal, in place (rowptr, col, val and nnz updated; the
+ * arrays keep their allocated size). Parallel over fixed row blocks. */
+svam_status svam__csr_drop_zeros(svam_ctx *ctx, svam__team *team, svam_csr *A);
 /* Inverse diagonal (#n doubles, allocated). Fails (INVALID_ARG) on a missing,
  * non-positive or non-finite diagonal entry, naming the row. */
 svam_status svam__inv_diag(svam_ctx *ctx, const svam_csr *A, double **dinv);
@@ -104,9 +114,12 @@ typedef struct svam__amg svam__amg;
 svam_status svam__amg_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A,
                             svam__amg **out);
 void svam__amg_free(svam_ctx *ctx, svam__amg *amg);
-/* z = B r for the V-cycle operator B (symmetric positive definite). */
-void svam__amg_apply(svam__amg *amg, svam__kern *k, const double *r, double *z);
+/* z = B r for the V-cycle operator B (symmetric positive definite); returns r·z. */
+double svam__amg_apply(svam__amg *amg, svam__kern *k, const double *r, double *z);
 int svam__amg_levels(const svam__amg *amg);
+/* Nonzero if the V-cycle reads the fine matrix's arrays (which must then stay as they
+ * are); zero if it works on copies of its own. */
+int svam__amg_reads_matrix(const svam__amg *amg);
 double svam__amg_complexity(const svam__amg *amg);
 
 /* IC(0) factor L (lower triangle incl. diagonal, rows sorted), applied as (L L^T)^{-1}. */

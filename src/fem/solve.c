@@ -128,12 +128,11 @@ static svam_status prec_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A
 /* z = M r; returns r·z. */
 static double prec_apply(prec *p, svam__kern *k, size_t n, const double *r, double *z)
 {
-    if (p->kind == SVAM_PRECOND_IC0)
-        svam__ic0_apply(&p->ic, r, z);
-    else if (p->kind == SVAM_PRECOND_AMG)
-        svam__amg_apply(p->amg, k, r, z);
-    else
+    if (p->kind == SVAM_PRECOND_AMG)
+        return svam__amg_apply(p->amg, k, r, z);
+    if (p->kind == SVAM_PRECOND_JACOBI)
         return svam__jacobi_dot(k, n, p->dinv, r, z);
+    svam__ic0_apply(&p->ic, r, z);
     return svam__dot(k, n, r, z);
 }
 
@@ -204,11 +203,11 @@ static svam_status pcg_loop(svam_ctx *ctx, svam__kern *k, const svam_csr *A, con
 static svam_status pcg_alloc(svam_ctx *ctx, size_t n, pcg_work *w, svam__kern *k)
 {
     size_t m = n ? n : 1;
-    w->r = (double *)svam__malloc_array(ctx, m, sizeof(double));
-    w->z = (double *)svam__malloc_array(ctx, m, sizeof(double));
-    w->p = (double *)svam__malloc_array(ctx, m, sizeof(double));
-    w->q = (double *)svam__malloc_array(ctx, m, sizeof(double));
-    k->partial = (double *)svam__malloc_array(ctx, 2 * svam__nblocks(m), sizeof(double));
+    w->r = (double *)svam__fem_array(ctx, m, sizeof(double));
+    w->z = (double *)svam__fem_array(ctx, m, sizeof(double));
+    w->p = (double *)svam__fem_array(ctx, m, sizeof(double));
+    w->q = (double *)svam__fem_array(ctx, m, sizeof(double));
+    k->partial = (double *)svam__fem_array(ctx, 2 * svam__nblocks(m), sizeof(double));
     if (!w->r || !w->z || !w->p || !w->q || !k->partial)
         return svam__nomem(ctx, "PCG vectors");
     return SVAM_OK;
@@ -223,10 +222,21 @@ static void pcg_free(svam_ctx *ctx, pcg_work *w, svam__kern *k)
     svam__free(ctx, k->partial);
 }
 
-/* Setup + iterations with an existing team; fills the timing fields of rep. */
+/* After an AMG setup that keeps its own copy of a zero-heavy level 0 (AMG decides: it
+ * counts the zeros anyway), the iterations' products need not read the zeros either. */
+static svam_status compact_after_setup(svam_ctx *ctx, svam__team *team, const prec *pc,
+                                       svam_csr *own)
+{
+    if (!own || pc->kind != SVAM_PRECOND_AMG || svam__amg_reads_matrix(pc->amg))
+        return SVAM_OK;
+    return svam__csr_drop_zeros(ctx, team, own);
+}
+
+/* Setup + iterations with an existing team; fills the timing fields of rep. own: NULL, or
+ * A itself when A belongs to the solve (it may then be compacted after the setup). */
 static svam_status pcg_solve(svam_ctx *ctx, svam__team *team, const svam_csr *A,
-                             const double *b, double *x, const svam_solver_options *o,
-                             svam_solver_report *rep)
+                             svam_csr *own, const double *b, double *x,
+                             const svam_solver_options *o, svam_solver_report *rep)
 {
     prec pc;
     pcg_work w;
@@ -241,9 +251,11 @@ static svam_status pcg_solve(svam_ctx *ctx, svam__team *team, const svam_csr *A,
     st = prec_setup(ctx, team, A, o->precond, &pc, rep);
     if (st)
         return st;
+    st = compact_after_setup(ctx, team, &pc, own);
     t1 = svam__now();
     rep->setup_seconds = t1 - t0;
-    st = svam__progress(ctx, "fem", FEM_PROGRESS_SETUP);
+    if (!st)
+        st = svam__progress(ctx, "fem", FEM_PROGRESS_SETUP);
     if (!st)
         st = pcg_alloc(ctx, A->n, &w, &k);
     if (!st)
@@ -284,7 +296,7 @@ svam_status svam_fem_pcg(svam_ctx *ctx, const svam_csr *A, const double *b, doub
                           "fem: right-hand side or initial guess is not finite");
     st = svam__team_create(ctx, o.threads, &team);
     if (!st)
-        st = pcg_solve(ctx, team, A, b, x, &o, &r);
+        st = pcg_solve(ctx, team, A, NULL, b, x, &o, &r);
     svam__team_destroy(ctx, team);
     write_report(&r, rep);
     return st;
@@ -299,7 +311,7 @@ static svam_status free_map(svam_ctx *ctx, const svam_tetmesh *m, const uint8_t 
 {
     size_t v, k;
     svam_status st;
-    uint32_t *map = (uint32_t *)svam__malloc_array(ctx, m->nv ? m->nv : 1, sizeof(uint32_t));
+    uint32_t *map = (uint32_t *)svam__fem_array(ctx, m->nv ? m->nv : 1, sizeof(uint32_t));
     *map_out = NULL;
     if (!map)
         return svam__nomem(ctx, "fem unknown numbering");
@@ -345,8 +357,8 @@ static svam_status lap_prepare(svam_ctx *ctx, const svam_tetmesh *m, const uint8
     if (st)
         return st;
     n = L->nfree ? L->nfree : 1;
-    L->rhs = (double *)svam__calloc(ctx, n, sizeof(double));
-    L->x = (double *)svam__calloc(ctx, n, sizeof(double));
+    L->rhs = (double *)svam__fem_zeroed(ctx, n, sizeof(double));
+    L->x = (double *)svam__fem_zeroed(ctx, n, sizeof(double));
     if (!L->rhs || !L->x)
         return svam__nomem(ctx, "fem right-hand side");
     for (v = 0; v < m->nv; v++) {
@@ -387,7 +399,7 @@ svam_status svam_fem_solve_laplace(svam_ctx *ctx, const svam_tetmesh *m,
     if (!st)
         st = svam__progress(ctx, "fem", FEM_PROGRESS_ASSEMBLED);
     if (!st)
-        st = pcg_solve(ctx, L.team, &L.K, L.rhs, L.x, &o, &r);
+        st = pcg_solve(ctx, L.team, &L.K, &L.K, L.rhs, L.x, &o, &r);
     if (!st) {
         for (v = 0; v < m->nv; v++) {
             if (L.map[v] != SVAM__NONE)

@@ -202,8 +202,11 @@ typedef struct svam_round_report {
 /* Round the n meshes' coordinates to the nearest float32 (what binary STL stores) so that
  * each stays what it was: closed, oriented, 2-manifold and free of self-intersections.
  * Where rounding folds a needle triangle over its neighbour or flattens one, the shortest
- * edge of the triangle is collapsed (under the link condition, so the topology is kept),
- * and the exact check runs again (at most 12 passes). The meshes are rounded together:
+ * edge of the triangle is collapsed (under the link condition, so the topology is kept;
+ * and only where the surface moves by at most 1e-5 of the bounding box diagonal), then
+ * the triangles around each collapse are tested again exactly against all triangles near
+ * them, until none is left (at most 12 passes); a last exact diagnosis of the topology
+ * (closed, manifold, oriented, outward, no degenerate or duplicate triangle) confirms. The meshes are rounded together:
  * vertices with the same coordinates in several meshes are one vertex, collapsed in all
  * of them alike, so surfaces two solids share stay identical and they cannot overlap.
  * Precondition: each mesh is a solid (svam_mesh_report_is_solid), coordinates finite and

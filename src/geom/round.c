@@ -523,6 +523,30 @@ static svam_status state_init(rstate *S, const svam_mesh *meshes)
     return st;
 }
 
+/* The exact diagnosis of every mesh without the self-intersection test (which the local
+ * passes made around every change): *ok = 0 and why filled when one is not a solid. */
+static svam_status topology_holds(rstate *S, int *ok, char *why, size_t whysize)
+{
+    svam_diagnose_options d;
+    svam_status st = SVAM_OK;
+    size_t k;
+    svam_diagnose_options_init(&d);
+    d.skip_self_intersections = 1;
+    *ok = 1;
+    for (k = 0; k < S->n && st == SVAM_OK && *ok; k++) {
+        svam_mesh v = view(S, &S->m[k]);
+        svam_mesh_report r;
+        if (v.nt == 0)
+            continue;
+        st = svam_mesh_diagnose(S->ctx, &v, &d, &r);
+        if (st == SVAM_OK && !svam_mesh_report_is_solid(&r)) {
+            *ok = 0;
+            svam_mesh_report_describe(&r, why, whysize);
+        }
+    }
+    return st;
+}
+
 svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
                                     svam_round_report *rep)
 {
@@ -533,7 +557,7 @@ svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
     uint32_t *local = NULL;
     uint32_t pass;
     size_t k;
-    int clean = 0, progress = 1, full = 1;
+    int clean = 0, progress = 0, full = 1;
     char why[200] = "";
     if (!ctx || (!meshes && n))
         return SVAM_E_INVALID_ARG;
@@ -547,19 +571,26 @@ svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
     memset(&S, 0, sizeof S);
     S.ctx = ctx, S.n = n;
     st = state_init(&S, meshes);
-    /* Pass 1 checks everything; later passes look only around what the last one moved,
-     * until that is clean; then one more full check must pass. */
-    for (pass = 1; st == SVAM_OK && pass <= ROUND_MAX_PASSES && progress; pass++) {
+    /* Pass 1 checks everything exactly; later passes test only the triangles around what
+     * the last one moved (against every triangle near them), until that is clean. The
+     * collapses keep the topology by construction; a last topology-only diagnosis
+     * (closed, manifold, oriented, outward, no degenerate or duplicate triangle) makes
+     * sure, and if it fails, full passes go on. */
+    for (pass = 1; st == SVAM_OK && pass <= ROUND_MAX_PASSES; pass++) {
+        int was_full = full;
         st = pass_once(&S, pass, full, &clean, &progress, &r.edges_collapsed, why, sizeof why);
         r.passes = pass;
-        if (st == SVAM_OK && !clean)
-            st = svam__progress(ctx, "float rounding", (double)pass / ROUND_MAX_PASSES);
-        if (clean && full)
+        if (st == SVAM_OK && clean && !was_full) {
+            st = topology_holds(&S, &clean, why, sizeof why);
+            if (st == SVAM_OK && !clean) {
+                full = 1;
+                continue;
+            }
+        }
+        if (st != SVAM_OK || clean || (!progress && was_full))
             break;
-        if (clean) /* locally clean: the final full check */
-            full = 1, progress = 1;
-        else
-            full = !progress; /* stuck locally: a full pass may still find a way */
+        full = !progress; /* stuck around the moved vertices: a full pass may find a way */
+        st = svam__progress(ctx, "float rounding", (double)pass / ROUND_MAX_PASSES);
     }
     if (st == SVAM_OK && !clean)
         st = svam__fail(ctx, SVAM_E_GEOMETRY, "float32 rounding: mesh defects remain after %lu "

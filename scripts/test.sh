@@ -2,7 +2,9 @@
 # scripts/test.sh — build svam and run the whole test suite:
 #   1. a release build (warnings are errors) and every test,
 #   2. the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer,
-#   3. each libFuzzer target for a bounded time (SVAM_FUZZ_SECONDS, default 15 s each);
+#   3. line and branch coverage of src/ (scripts/coverage.sh), printed and counted as one
+#      check that passes when the report was produced,
+#   4. each libFuzzer target for a bounded time (SVAM_FUZZ_SECONDS, default 15 s each);
 #   before them, the fully static binary (scripts/static.sh) that the embed suite runs.
 # Ends with the line "N passed, N failed" counted over all of them.
 set -uo pipefail
@@ -43,6 +45,9 @@ fi
 run_suite build-test --buildtype=release
 if [ "${SVAM_SKIP_SANITIZERS:-0}" != 1 ]; then
   ASAN_OPTIONS=detect_leaks=1 run_suite build-asan --buildtype=debugoptimized -Db_sanitize=address,undefined -Db_lundef=false
+fi
+if [ "${SVAM_SKIP_COVERAGE:-0}" != 1 ]; then
+  if bash scripts/coverage.sh build-cov; then passed=$((passed + 1)); else failed=$((failed + 1)); fi
 fi
 if [ "${SVAM_SKIP_FUZZ:-0}" != 1 ] && [ -f scripts/fuzz.sh ]; then
   if bash scripts/fuzz.sh "${SVAM_FUZZ_SECONDS:-15}"; then passed=$((passed + 1)); else failed=$((failed + 1)); fi

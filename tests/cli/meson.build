@@ -10,6 +10,11 @@ cli_cases = [
   'cli_failed_run_leaves_earlier_outputs_untouched',
   'cli_generate_from_files_with_obj_format_and_vtk',
   'cli_generate_3mf_slices_on_two_extruders',
+  'cli_usage_lists_commands_and_unknown_command_is_exit_2',
+  'cli_boolean_of_two_cubes_has_exact_volumes_and_valid_results',
+  'cli_boolean_bad_operation_or_open_input_is_a_clear_error',
+  'cli_cells_of_two_cubes_partition_the_box_into_valid_solids',
+  'cli_cells_bad_option_or_missing_input_is_exit_2',
 ]
 bash_prog = find_program('bash')
 foreach c : cli_cases

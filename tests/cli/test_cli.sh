@@ -11,6 +11,33 @@ demo() {  # a demo run shared by several cases (4 layers keeps it quick)
   "$svam" generate --layers 4 -q -o "$tmp/demo" || fail "demo run failed"
 }
 
+cube_obj() {  # cube_obj FILE X0 Y0 Z0 SIDE: a closed cube with outward triangles
+  local x0=$2 y0=$3 z0=$4 s=$5
+  local x1=$((x0 + s)) y1=$((y0 + s)) z1=$((z0 + s))
+  cat >"$1" <<OBJ
+v $x0 $y0 $z0
+v $x1 $y0 $z0
+v $x1 $y1 $z0
+v $x0 $y1 $z0
+v $x0 $y0 $z1
+v $x1 $y0 $z1
+v $x1 $y1 $z1
+v $x0 $y1 $z1
+f 1 3 2
+f 1 4 3
+f 5 6 7
+f 5 7 8
+f 1 2 6
+f 1 6 5
+f 4 8 7
+f 4 7 3
+f 1 5 8
+f 1 8 4
+f 2 3 7
+f 2 7 6
+OBJ
+}
+
 case "$case_name" in
 cli_version_matches_library)
   out=$("$svam" --version) || fail "--version failed"
@@ -110,6 +137,87 @@ cli_generate_3mf_slices_on_two_extruders)
     "$tmp/demo/circuit.3mf" >"$tmp/slicer.log" 2>&1 || { cat "$tmp/slicer.log" >&2; fail "prusa-slicer refused the 3MF"; }
   grep -q "^T0" "$tmp/c.gcode" || fail "no T0 in the G-code"
   grep -q "^T1" "$tmp/c.gcode" || fail "no T1 in the G-code"
+  ;;
+cli_usage_lists_commands_and_unknown_command_is_exit_2)
+  "$svam" --help >"$tmp/out" || fail "--help failed"
+  for c in generate check cells boolean export slice; do
+    grep -qE "^  $c " "$tmp/out" || fail "--help does not list $c"
+  done
+  "$svam" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "no command: exit $rc"
+  grep -q "^usage: svam COMMAND" "$tmp/err" || fail "no command: no usage on stderr"
+  "$svam" frobnicate 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "unknown command: exit $rc"
+  [ "$(cat "$tmp/err")" = "svam: unknown command 'frobnicate' (try svam --help)" ] \
+    || fail "unknown command message: $(cat "$tmp/err")"
+  ;;
+cli_boolean_of_two_cubes_has_exact_volumes_and_valid_results)
+  # [0,2]^3 and [1,3]^3: intersection 1, union 8 + 8 - 1 = 15, difference 8 - 1 = 7,
+  # exact because the corners lie on the snapping grid.
+  cube_obj "$tmp/a.obj" 0 0 0 2; cube_obj "$tmp/b.obj" 1 1 1 2
+  for spec in intersect:1 union:15 difference:7; do
+    op=${spec%%:*}; vol=${spec#*:}
+    "$svam" boolean "$tmp/a.obj" "$op" "$tmp/b.obj" -o "$tmp/$op.obj" >"$tmp/out" 2>"$tmp/err" \
+      || fail "$op: $(cat "$tmp/err")"
+    grep -q "^$tmp/$op.obj: [0-9]* triangles" "$tmp/out" || fail "$op: no summary: $(cat "$tmp/out")"
+    "$svam" check "$tmp/$op.obj" >"$tmp/check" 2>&1 || fail "$op: svam check: $(cat "$tmp/check")"
+    grep -q "valid solid" "$tmp/check" || fail "$op: result is not a valid solid"
+    grep -qE "shells 1, volume $vol\$" "$tmp/check" || fail "$op: expected one shell of volume $vol: $(cat "$tmp/check")"
+  done
+  ;;
+cli_boolean_bad_operation_or_open_input_is_a_clear_error)
+  cube_obj "$tmp/a.obj" 0 0 0 2; cube_obj "$tmp/b.obj" 1 1 1 2
+  "$svam" boolean "$tmp/a.obj" xor "$tmp/b.obj" -o "$tmp/x.obj" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "xor: exit $rc"
+  grep -q "unknown operation 'xor'" "$tmp/err" || fail "xor: message: $(cat "$tmp/err")"
+  "$svam" boolean "$tmp/a.obj" union "$tmp/b.obj" --grid-step -1 -o "$tmp/x.obj" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "grid step: exit $rc"
+  grep -q -- "--grid-step '-1' is not a positive number" "$tmp/err" || fail "grid step: message: $(cat "$tmp/err")"
+  "$svam" boolean "$tmp/a.obj" union "$tmp/nothere.obj" -o "$tmp/x.obj" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "missing input: exit $rc"
+  grep -q "nothere.obj" "$tmp/err" || fail "missing input: message does not name the file"
+  grep -v "^f 2 7 6" "$tmp/b.obj" >"$tmp/open.obj"   # one triangle short: three boundary edges
+  "$svam" boolean "$tmp/a.obj" union "$tmp/open.obj" -o "$tmp/x.obj" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 1 ] || fail "open input: exit $rc: $(cat "$tmp/err")"
+  [ "$(wc -l <"$tmp/err")" = 1 ] || fail "open input: not one line: $(cat "$tmp/err")"
+  grep -q "input B is open" "$tmp/err" || fail "open input: message does not say it is open: $(cat "$tmp/err")"
+  [ -e "$tmp/x.obj" ] && fail "an output was written after an error"
+  true
+  ;;
+cli_cells_of_two_cubes_partition_the_box_into_valid_solids)
+  cube_obj "$tmp/a.obj" 0 0 0 1; cube_obj "$tmp/b.obj" 3 0 0 1
+  "$svam" cells "$tmp/a.obj" "$tmp/b.obj" -o "$tmp/cells" >"$tmp/out" 2>"$tmp/err" || fail "cells: $(cat "$tmp/err")"
+  grep -q "^svam cells: 2 cells" "$tmp/out" || fail "summary: $(cat "$tmp/out")"
+  for k in 0 1; do
+    "$svam" check "$tmp/cells/cell_$k.stl" >"$tmp/check" 2>&1 || fail "cell_$k: svam check: $(cat "$tmp/check")"
+    grep -q "valid solid" "$tmp/check" || fail "cell_$k is not a valid solid"
+  done
+  # the cells partition the box: their volumes add up to the box's (rounding aside),
+  # and each cell holds its component (unit cube) whole.
+  python3 - "$tmp/cells/cells.json" <<'PY' || fail "cells.json: volumes do not partition the box"
+import json, sys
+c = json.load(open(sys.argv[1]))
+b = c["box"]
+box = (b[3] - b[0]) * (b[4] - b[1]) * (b[5] - b[2])
+vols = [cell["volume"] for cell in c["cells"]]
+assert len(vols) == 2 and all(v > 1 for v in vols), vols
+assert abs(sum(vols) - box) <= 1e-9 * box, (sum(vols), box)
+per = [cell["sites"] for cell in c["cells"]]
+assert all(k > 0 for k in per) and sum(per) <= c["sites"], (per, c["sites"])
+PY
+  ;;
+cli_cells_bad_option_or_missing_input_is_exit_2)
+  cube_obj "$tmp/a.obj" 0 0 0 1; cube_obj "$tmp/b.obj" 3 0 0 1
+  "$svam" cells --spacing -0.5 "$tmp/a.obj" "$tmp/b.obj" -o "$tmp/cells" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "negative spacing: exit $rc"
+  grep -q "^usage: svam cells" "$tmp/err" || fail "negative spacing: no usage"
+  "$svam" cells "$tmp/a.obj" "$tmp/b.obj" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "no -o: exit $rc"
+  "$svam" cells "$tmp/a.obj" "$tmp/nothere.obj" -o "$tmp/cells" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "missing input: exit $rc"
+  grep -q "nothere.obj" "$tmp/err" || fail "missing input: message does not name the file"
+  [ -e "$tmp/cells" ] && fail "an output directory was made after an error"
+  true
   ;;
 *)
   fail "unknown case" ;;

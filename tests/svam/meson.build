@@ -17,3 +17,25 @@ module_tests += {'svam': [test_pipeline, [
   'generate_allocation_failures_return_nomem_and_leak_nothing',
   'generate_single_component_and_tiny_scale_scenes',
 ]]}
+
+# More executables in the same suite (module_tests holds one executable per suite, so
+# their cases are registered here): the binding entry points, option validation.
+more_svam_tests = {
+  'test_bindings': [
+    'bindings_sizeof_functions_match_the_public_structs',
+    'bindings_options_set_writes_only_the_named_field',
+    'bindings_options_set_maps_unrepresentable_integers_to_zero',
+    'bindings_options_set_refuses_unknown_names_and_changes_nothing',
+    'bindings_result_material_is_null_outside_0_and_1'],
+  'test_options': [
+    'generate_refuses_each_out_of_range_option_naming_it',
+    'generate_float_output_is_float32_exact_or_warned_and_solids_stay_valid'],
+}
+foreach name, cases : more_svam_tests
+  exe = executable(name, files(name + '.c'),
+    include_directories: [inc, include_directories('..')], link_with: harness,
+    dependencies: [svam_dep], link_language: tetgen_found ? 'cpp' : 'c')
+  foreach c : cases
+    test(c, exe, args: [c], env: test_env, suite: 'svam', timeout: 600)
+  endforeach
+endforeach

@@ -16,11 +16,8 @@ if ! command -v gcovr >/dev/null; then
 fi
 command -v gcovr >/dev/null || { echo "coverage: gcovr is missing"; exit 1; }
 
-# Worker threads (src/fem) update the same counters: non-atomic updates race,
-# and gcov then derives negative branch counts that gcovr refuses to parse.
 if [ ! -d "$dir" ]; then
-  meson setup "$dir" --buildtype=debugoptimized -Db_coverage=true \
-    -Dc_args=-fprofile-update=atomic -Dcpp_args=-fprofile-update=atomic >"$dir.setup.log" 2>&1 \
+  meson setup "$dir" --buildtype=debugoptimized -Db_coverage=true >"$dir.setup.log" 2>&1 \
     || { cat "$dir.setup.log"; echo "coverage: setup failed"; exit 1; }
 fi
 ninja -C "$dir" -j 2 >"$dir.build.log" 2>&1 \
@@ -41,8 +38,12 @@ if ! timeout 900 gcovr -r . --object-directory "$dir" --filter 'src/' \
     --json-summary "$summary" >"$dir.gcovr.log" 2>&1; then
   tail -20 "$dir.gcovr.log"; echo "coverage: gcovr failed"; exit 1
 fi
-bad=$(grep -c "UnknownLineType" "$dir.gcovr.log" || true)
-[ "$bad" = 0 ] || echo "coverage: $bad gcov lines could not be parsed and were left out (see $dir.gcovr.log)"
+# Threads (src/fem's workers, the tests that run svam_generate in several threads at once)
+# race on the plain counters, and gcov can then derive a negative count for a branch or
+# two, which gcovr refuses: those lines are left out (atomic counters would avoid it but
+# make every instrumented program ~4x slower).
+bad=$(grep -c "Exception during parsing" "$dir.gcovr.log" || true)
+[ "$bad" = 0 ] || echo "coverage: $bad gcov line(s) could not be parsed and were left out (see $dir.gcovr.log)"
 # One row per file, least covered lines first, then the total line.
 python3 - "$summary" <<'PY'
 import json, sys

@@ -219,6 +219,32 @@ cli_cells_bad_option_or_missing_input_is_exit_2)
   [ -e "$tmp/cells" ] && fail "an output directory was made after an error"
   true
   ;;
+cli_check_repair_orients_a_flipped_cube_and_bad_repairs_are_exit_2)
+  cube_obj "$tmp/c.obj" 0 0 0 2
+  sed 's/^f 1 3 2$/f 1 2 3/' "$tmp/c.obj" >"$tmp/flip.obj"   # one bottom triangle inside out
+  "$svam" check "$tmp/flip.obj" >"$tmp/out" 2>&1; rc=$?
+  [ "$rc" = 1 ] || fail "flipped cube: exit $rc"
+  grep -q "NOT a valid solid: 3 misoriented edges" "$tmp/out" || fail "flipped cube: $(head -1 "$tmp/out")"
+  "$svam" check --repair orient -o "$tmp/fixed.obj" "$tmp/flip.obj" >"$tmp/out" 2>&1 || fail "repair: $(cat "$tmp/out")"
+  "$svam" check "$tmp/fixed.obj" >"$tmp/out" 2>&1 || fail "repaired cube: $(cat "$tmp/out")"
+  grep -q "valid solid" "$tmp/out" || fail "repaired cube is not a valid solid"
+  grep -qE "shells 1, volume 8\$" "$tmp/out" || fail "repaired cube: $(cat "$tmp/out")"
+  while IFS='|' read -r args says; do
+    # shellcheck disable=SC2086
+    "$svam" check $args 2>"$tmp/err" >/dev/null; rc=$?
+    [ "$rc" = 2 ] || fail "check $args: exit $rc"
+    [ "$(cat "$tmp/err")" = "svam check: $says" ] || fail "check $args: $(cat "$tmp/err")"
+  done <<EOF2
+--repair frob -o $tmp/x.obj $tmp/c.obj|unknown repair 'frob' (try svam check --help)
+--repair weld=-1 -o $tmp/x.obj $tmp/c.obj|weld tolerance '-1' is not a positive number
+--repair all $tmp/c.obj|--repair and -o OUT go together, with one FILE
+--repair all -o $tmp/x.obj $tmp/c.obj $tmp/flip.obj|--repair and -o OUT go together, with one FILE
+--json|no FILE given (try svam check --help)
+--bogus $tmp/c.obj|unknown or incomplete option '--bogus' (try --help)
+EOF2
+  [ -e "$tmp/x.obj" ] && fail "a repair was written after a usage error"
+  true
+  ;;
 *)
   fail "unknown case" ;;
 esac

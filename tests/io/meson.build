@@ -35,3 +35,12 @@ module_tests += {'io': [test_io, [
   'io_readers_report_progress_and_stop_when_cancelled',
   'io_numbers_ignore_a_comma_decimal_locale',
 ]]}
+
+# The readers' less travelled paths (forced formats, streams), a second executable in the
+# suite: its cases are registered here (module_tests holds one executable per suite).
+test_read_paths = executable('test_read_paths', files('test_read_paths.c'),
+  include_directories: [inc, include_directories('..')], link_with: harness, dependencies: [io_dep])
+foreach c : ['io_forced_format_is_parsed_as_that_format_only',
+             'io_stream_is_read_like_a_file_and_stopped_at_the_limit']
+  test(c, test_read_paths, args: [c], env: test_env, suite: 'io', timeout: 600)
+endforeach

@@ -14,6 +14,12 @@ cli_cases = [
   'cli_output_under_a_regular_file_is_exit_3_naming_it',
   'cli_read_only_output_directory_is_exit_3_and_keeps_earlier_outputs',
   'cli_full_device_is_exit_3_and_keeps_earlier_outputs',
+  'cli_usage_lists_commands_and_unknown_command_is_exit_2',
+  'cli_boolean_of_two_cubes_has_exact_volumes_and_valid_results',
+  'cli_boolean_bad_operation_or_open_input_is_a_clear_error',
+  'cli_cells_of_two_cubes_partition_the_box_into_valid_solids',
+  'cli_cells_bad_option_or_missing_input_is_exit_2',
+  'cli_check_repair_orients_a_flipped_cube_and_bad_repairs_are_exit_2',
 ]
 bash_prog = find_program('bash')
 foreach c : cli_cases

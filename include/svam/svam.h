@@ -183,7 +183,8 @@ size_t svam_sizeof_options(void);
 size_t svam_sizeof_result(void);
 /* Set one option by its field name ("layers", "fill", "eps1", "eps2", "box_scale",
  * "spacing", "mesh_size", "quality", "solver_tol", "min_wall", "design_frequency",
- * "max_tets", "check_outputs", "fill_by_volume", "max_seconds", "max_memory_mb").
+ * "max_tets", "check_outputs", "fill_by_volume", "float_output", "max_seconds",
+ * "max_memory_mb").
  * SVAM_E_INVALID_ARG for an unknown name. The value is
  * checked by svam_generate, not here. */
 svam_status svam_options_set(svam_options *opt, const char *name, double value);

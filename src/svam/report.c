@@ -207,6 +207,8 @@ svam_status svam_options_set(svam_options *o, const char *name, double v)
         o->check_outputs = v != 0;
     else if (!strcmp(name, "fill_by_volume"))
         o->fill_by_volume = v != 0;
+    else if (!strcmp(name, "float_output"))
+        o->float_output = v != 0;
     else if (!strcmp(name, "max_seconds"))
         o->max_seconds = v;
     else if (!strcmp(name, "max_memory_mb")) /* out of range: refused by svam_generate */

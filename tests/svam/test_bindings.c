@@ -47,10 +47,12 @@ TEST(bindings_options_set_writes_only_the_named_field)
     svam_options_init(&o);
     memcpy(&want, &o, sizeof o);
     want.layers = 12, want.max_tets = 5000, want.check_outputs = 0, want.fill_by_volume = 0;
+    want.float_output = 0;
     CHECK_STATUS(svam_options_set(&o, "layers", 12), SVAM_OK);
     CHECK_STATUS(svam_options_set(&o, "max_tets", 5000), SVAM_OK);
     CHECK_STATUS(svam_options_set(&o, "check_outputs", 0), SVAM_OK);
     CHECK_STATUS(svam_options_set(&o, "fill_by_volume", 0), SVAM_OK);
+    CHECK_STATUS(svam_options_set(&o, "float_output", 0), SVAM_OK);
     CHECK(memcmp(&o, &want, sizeof o) == 0);
     CHECK_STATUS(svam_options_set(&o, "check_outputs", -3), SVAM_OK); /* non-zero = on */
     CHECK(o.check_outputs == 1);

@@ -88,8 +88,7 @@ TEST(generate_refuses_each_out_of_range_option_naming_it)
 /* float_output's contract: either every material coordinate is a float32 value (a binary
  * STL keeps the checked mesh bit for bit), or the report warns that rounding would break
  * the solids and the doubles are kept; in both cases the materials are valid solids.
- * (The two-box scene and the demo take the second branch today: rounding the clipped
- * materials makes a few triangles intersect.) */
+ * On the two-box scene the rounding (with its edge collapses) succeeds: no warning. */
 TEST(generate_float_output_is_float32_exact_or_warned_and_solids_stay_valid)
 {
     svam_ctx ctx;
@@ -118,7 +117,7 @@ TEST(generate_float_output_is_float32_exact_or_warned_and_solids_stay_valid)
             CHECK_STATUS(svam_mesh_diagnose(&ctx, m, NULL, &rep), SVAM_OK);
             CHECK_MSG(svam_mesh_report_is_solid(&rep), "material_%d is not a valid solid", k + 1);
         }
-        CHECK(warned <= 1);
+        CHECK(warned == 0);
         if (!warned)
             CHECK_MSG(inexact[0] + inexact[1] == 0, "no warning, yet %lu + %lu coordinates are "
                       "not float32", (unsigned long)inexact[0], (unsigned long)inexact[1]);

@@ -712,6 +712,23 @@ static svam_status float_safe(svam_ctx *ctx, svam_mesh mat[2], svam_report *rep,
     return st;
 }
 
+/* Both materials came out empty: the components cover the outline. Name the one that
+ * holds a point of the outline (a vertex, by winding number), if one does. */
+static svam_status nothing_to_fill(svam_ctx *ctx, const svam_input *comps, size_t n,
+                                   const svam_mesh *outline)
+{
+    char what[160];
+    size_t c;
+    for (c = 0; c < n && outline->nv; c++)
+        if (svam_mesh_winding_number(comps[c].mesh, outline->V) > 0.5) {
+            component_label(comps, c, what, sizeof what);
+            return svam__fail(ctx, SVAM_E_GEOMETRY, "%s covers the outline: nothing is left to "
+                              "fill (the outline must be larger than the components)", what);
+        }
+    return svam__fail(ctx, SVAM_E_GEOMETRY, "the components cover the outline: nothing is left "
+                      "to fill");
+}
+
 /* ---- the whole pipeline ------------------------------------------------------------ */
 
 typedef struct pipeline {
@@ -1010,6 +1027,8 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
             return st;
     }
     rep->t_clip = now_seconds() - t;
+    if (res->material[0].nt == 0 && res->material[1].nt == 0)
+        return nothing_to_fill(ctx, comps, n, outline);
 
     /* 7. round (counted with the check it includes), check and report */
     t = now_seconds();

@@ -25,7 +25,8 @@ module_tests += {'svam': [test_pipeline, [
 ]]}
 
 # More executables in the same suite (module_tests holds one executable per suite, so
-# their cases are registered here): the binding entry points, option validation.
+# their cases are registered here): the binding entry points, option validation,
+# hostile geometry.
 more_svam_tests = {
   'test_bindings': [
     'bindings_sizeof_functions_match_the_public_structs',
@@ -36,6 +37,17 @@ more_svam_tests = {
   'test_options': [
     'generate_refuses_each_out_of_range_option_naming_it',
     'generate_float_output_is_float32_exact_or_warned_and_solids_stay_valid'],
+  'test_hostile': [
+    'hostile_self_intersecting_component_is_named',
+    'hostile_components_touching_along_a_face_are_named',
+    'hostile_identical_components_are_refused_as_overlapping',
+    'hostile_zero_volume_component_is_named',
+    'hostile_open_outline_is_named',
+    'hostile_inverted_outline_is_named',
+    'hostile_outline_smaller_than_a_component_is_named',
+    'hostile_component_sticking_out_of_the_outline_is_fine',
+    'hostile_nanometre_scale_scene_gives_valid_solids',
+    'hostile_kilometre_scale_scene_gives_valid_solids'],
 }
 foreach name, cases : more_svam_tests
   exe = executable(name, files(name + '.c'),

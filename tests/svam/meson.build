@@ -46,8 +46,8 @@ more_svam_tests = {
     'hostile_inverted_outline_is_named',
     'hostile_outline_smaller_than_a_component_is_named',
     'hostile_component_sticking_out_of_the_outline_is_fine',
-    'hostile_nanometre_scale_scene_gives_valid_solids',
-    'hostile_kilometre_scale_scene_gives_valid_solids'],
+    'hostile_scene_of_1e_minus_9_mm_gives_valid_solids',
+    'hostile_scene_of_1e9_mm_gives_valid_solids'],
 }
 foreach name, cases : more_svam_tests
   exe = executable(name, files(name + '.c'),

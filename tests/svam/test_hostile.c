@@ -210,12 +210,12 @@ static void scaled_scene_is_valid(double k)
     CHECK_NO_LEAKS(&ta);
 }
 
-TEST(hostile_nanometre_scale_scene_gives_valid_solids)
+TEST(hostile_scene_of_1e_minus_9_mm_gives_valid_solids)
 {
-    scaled_scene_is_valid(1e-6); /* mm units: the circuit is ~18 nm wide, 1e-9 m parts */
+    scaled_scene_is_valid(1e-9); /* the boxes are 2e-9 mm across */
 }
 
-TEST(hostile_kilometre_scale_scene_gives_valid_solids)
+TEST(hostile_scene_of_1e9_mm_gives_valid_solids)
 {
     scaled_scene_is_valid(1e9 / 18.0); /* the outline is 1e9 mm across */
 }
@@ -229,8 +229,8 @@ static const test_case cases[] = {
     T(hostile_inverted_outline_is_named),
     T(hostile_outline_smaller_than_a_component_is_named),
     T(hostile_component_sticking_out_of_the_outline_is_fine),
-    T(hostile_nanometre_scale_scene_gives_valid_solids),
-    T(hostile_kilometre_scale_scene_gives_valid_solids),
+    T(hostile_scene_of_1e_minus_9_mm_gives_valid_solids),
+    T(hostile_scene_of_1e9_mm_gives_valid_solids),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

@@ -223,11 +223,69 @@ static int op_in(svam_csg_op op, int a, int b)
     }
 }
 
+/* Is fragment f inside triangle s of mesh ms, a triangle on f's support plane? The BSP of
+ * f's triangle was split by the edge planes of every coplanar candidate that overlaps it,
+ * so f lies wholly on one side of each: inside when no vertex is outside any. 1 yes,
+ * 0 no, -1 out of memory. */
+static int frag_inside(csg_state *S, const csg_frag *f, int ms, uint32_t s)
+{
+    const csg_mesh *O = &S->m[ms];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    const svam__plane *sup = &pl[S->m[f->mesh].sup[f->tri]];
+    uint32_t i;
+    int j;
+    if (O->sup[s] < 0)
+        return 0;
+    for (j = 0; j < 3; j++)
+        if (svam__csg_plane_at(sup, O->P + 3 * O->T[3 * s + j]) != 0)
+            return 0;
+    for (j = 0; j < 3; j++) {
+        svam__plane E;
+        svam__csg_oriented(&E, pl, O->bnd[3 * s + j]);
+        for (i = 0; i < f->n; i++) {
+            int side = svam__csg_side(S, (uint32_t)SVAM__VEC_AT(&S->fes, csg_fe, f->off + i).vid, &E);
+            if (side == -2)
+                return -1;
+            if (side > 0)
+                return 0;
+        }
+    }
+    return 1;
+}
+
+/* Does a triangle ordered before f's own (by mesh, then index) cover f? Snapping can put
+ * several faces of one input (sheets closer than a step) or of both on one plane; the
+ * fragments there all see the same winding numbers, and only the first triangle's copy
+ * may bound the result. Coincident triangles are candidates of each other (coplanar
+ * overlap reaches), so the lists of f's triangle name them all. 1 yes, 0 no, -1 out of
+ * memory. */
+static int covered_before(csg_state *S, const csg_frag *f)
+{
+    int mi = f->mesh, pass;
+    for (pass = 0; pass < 2; pass++) {
+        int ms = pass ? mi : 0; /* pass 0: A's candidates of a fragment of B */
+        const uint32_t *off = pass ? S->soff[mi] : S->coff[mi];
+        const uint32_t *lst = pass ? S->scand[mi] : S->cand[mi];
+        uint32_t c;
+        if (!pass && mi == 0)
+            continue;
+        for (c = off[f->tri]; c < off[f->tri + 1]; c++) {
+            int in;
+            if (pass && lst[c] >= f->tri)
+                continue;
+            in = frag_inside(S, f, ms, lst[c]);
+            if (in)
+                return in;
+        }
+    }
+    return 0;
+}
+
 /* Winding numbers of A and B on both sides of the fragment decide it: it bounds the
  * result where the result's indicator differs across it. Each mesh's own faces are ray
  * cast too, so coincident faces inside one input (touching shells) and folds from
  * snapping are handled by the same rule. Where several fragments coincide, one copy is
- * kept: A's, the lowest mesh whose winding jumps there. memo (untouched groups) caches
+ * kept: that of the first triangle covering the spot (A's before B's). memo (untouched groups) caches
  * the four winding numbers. */
 static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo)
 {
@@ -262,6 +320,13 @@ static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo)
     r[0] = op_in(S->op, wa[0] > 0, wb[0] > 0);
     r[1] = op_in(S->op, wa[1] > 0, wb[1] > 0);
     f->keep = (int8_t)(r[1] && !r[0] ? 1 : (!r[1] && r[0] ? -1 : 0));
+    if (f->keep) {
+        int cov = covered_before(S, f);
+        if (cov < 0)
+            return SVAM_E_NOMEM;
+        if (cov)
+            f->keep = 0;
+    }
     return SVAM_OK;
 }
 

@@ -261,8 +261,6 @@ static svam_status csr_from_pairs(csg_state *S, const uint32_t *pr, size_t np, i
     return SVAM_OK;
 }
 
-static int64_t plane_at(const svam__plane *p, const int64_t *x);
-
 /* Does triangle s (mesh ms) reach into the interior of triangle t (mesh mt)? 0 when
  * exactly not: s's vertices not shared with t lie strictly on one side of t's plane, or
  * t's unshared vertices strictly on one side of s's plane (shared = same snapped point). */
@@ -291,7 +289,7 @@ static int reaches(const csg_state *S, int mt, uint32_t t, int ms, uint32_t s)
             if (shared)
                 continue;
             nns++;
-            v = plane_at(&pl[X->sup[x]], Y->P + 3 * Y->T[3 * y + j]);
+            v = svam__csg_plane_at(&pl[X->sup[x]], Y->P + 3 * Y->T[3 * y + j]);
             lt |= v < 0;
             gt |= v > 0;
             zns += v == 0;
@@ -315,7 +313,7 @@ static int reaches(const csg_state *S, int mt, uint32_t t, int ms, uint32_t s)
                     svam__csg_oriented(&E, pl, X->bnd[3 * x + e]);
                     for (k = 0; k < 3; k++)
                         if (iy[k] != a0 && iy[k] != a1 &&
-                            plane_at(&E, Y->P + 3 * Y->T[3 * y + k]) > 0)
+                            svam__csg_plane_at(&E, Y->P + 3 * Y->T[3 * y + k]) > 0)
                             return 0;
                 }
             }
@@ -418,7 +416,7 @@ static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
                         third = (int)q;
                 }
                 if (third >= 0 &&
-                    plane_at(&pl[M->sup[t0]], M->P + 3 * M->T[3 * t1 + third]) != 0)
+                    svam__csg_plane_at(&pl[M->sup[t0]], M->P + 3 * M->T[3 * t1 + third]) != 0)
                     continue;
                 if (reaches(S, mi, t0, mi, t1) || reaches(S, mi, t1, mi, t0))
                     risky[t0] = risky[t1] = 1;
@@ -548,7 +546,7 @@ static svam_status find_candidates(csg_state *S)
 
 /* ---- per-triangle BSP --------------------------------------------------------------- */
 
-static int64_t plane_at(const svam__plane *p, const int64_t *x)
+int64_t svam__csg_plane_at(const svam__plane *p, const int64_t *x)
 {
     return (int64_t)p->a * x[0] + (int64_t)p->b * x[1] + (int64_t)p->c * x[2] + (int64_t)p->d;
 }
@@ -833,7 +831,7 @@ static svam_status insert_plane(csg_state *S, bsp *B, int32_t sup, int32_t h,
             int gneg = 0, gpos = 0, j;
             pl = (const svam__plane *)S->planes.data;
             for (j = 0; j < 3; j++) {
-                int64_t v = plane_at(&pl[N.plane], q[j]);
+                int64_t v = svam__csg_plane_at(&pl[N.plane], q[j]);
                 gneg |= v < 0;
                 gpos |= v > 0;
             }
@@ -926,7 +924,7 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
                 int allge = 1;
                 svam__csg_oriented(&E, pl, M->bnd[3 * t + e]);
                 for (j = 0; j < 3; j++)
-                    if (plane_at(&E, q[j]) < 0)
+                    if (svam__csg_plane_at(&E, q[j]) < 0)
                         allge = 0;
                 out = allge;
             }
@@ -949,7 +947,7 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
         int coplanar = 1;
         for (j = 0; j < 3; j++) {
             q[j] = O->P + 3 * O->T[3 * s + j];
-            if (plane_at(&pl[sup], q[j]) != 0)
+            if (svam__csg_plane_at(&pl[sup], q[j]) != 0)
                 coplanar = 0;
         }
         if (coplanar) {

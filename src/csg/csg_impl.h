@@ -89,6 +89,9 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out);
  * fragment for the operation. */
 svam_status svam__csg_build_ray_grid(csg_state *S, int mi);
 svam_status svam__csg_classify_all(csg_state *S);
+/* csg.c: a x + b y + c z + d of plane p at grid point x, exact (the bounds of
+ * CSG_GRID_SPAN keep every term within int64). */
+int64_t svam__csg_plane_at(const svam__plane *p, const int64_t *x);
 /* csg.c: *out = plane ref >> 1 of pl, negated when ref is odd (a plane reference
  * carries its orientation in the low bit). */
 void svam__csg_oriented(svam__plane *out, const svam__plane *pl, int32_t ref);

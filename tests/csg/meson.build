@@ -1,7 +1,8 @@
 test_csg = executable('test_csg', files('test_csg.c', 'shapes.c', '../layers/layers_grid.c'),
   include_directories: [inc, include_directories('..'), include_directories('../layers')],
   link_with: harness,
-  dependencies: [csg_dep, layers_dep, geom_dep, core_dep, m_dep])
+  c_args: ['-DCSG_DATA_DIR="' + meson.current_source_dir() / 'data' + '"'],
+  dependencies: [csg_dep, io_dep, layers_dep, geom_dep, core_dep, m_dep])
 module_tests += {'csg': [test_csg, [
   'csg_two_offset_cubes_volume_identities',
   'csg_random_cube_pairs_satisfy_volume_identities',
@@ -21,4 +22,7 @@ module_tests += {'csg': [test_csg, [
   'csg_float_output_coordinates_are_float32_exact',
   'csg_every_allocation_failure_is_clean',
   'csg_refuses_open_and_misoriented_inputs',
+  'csg_sheets_snapped_onto_one_plane_bound_the_result_once',
+  'csg_face_of_b_on_touching_shells_of_a_bounds_the_result_once',
+  'csg_layered_plate_with_sheets_closer_than_a_step_clips_cleanly',
 ]]}

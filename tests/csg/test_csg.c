@@ -4,6 +4,7 @@
 #include "harness.h"
 #include "shapes.h"
 #include "svam/csg.h"
+#include "svam/io.h"
 #include "svam/mesh.h"
 #include "svam/layers.h"
 #include "layers_grid.h"
@@ -44,23 +45,56 @@ static int provenance_ok(const svam_csg_result *r, const svam_mesh *a, const sva
     return 1;
 }
 
-static double vol_op(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b, svam_csg_op op, int *ok)
+/* Combinatorially 2-manifold by vertex index (coincident copies allowed): every directed
+ * edge once, its reverse once, and one fan per vertex. */
+static int manifold_by_index(const svam_mesh *m)
 {
+    size_t i, j, ne = 3 * m->nt;
+    for (i = 0; i < ne; i++) {
+        uint32_t u = m->T[i], v = m->T[3 * (i / 3) + (i % 3 + 1) % 3];
+        int same = 0, rev = 0;
+        for (j = 0; j < ne; j++) {
+            uint32_t a = m->T[j], b = m->T[3 * (j / 3) + (j % 3 + 1) % 3];
+            same += a == u && b == v;
+            rev += a == v && b == u;
+        }
+        if (same != 1 || rev != 1)
+            return 0;
+    }
+    return 1;
+}
+
+/* Volume of a op b with the given grid step (0: automatic); clears *ok when the Boolean
+ * fails or its result is not a valid solid (and, with by_index, not 2-manifold by vertex
+ * index: the edge check of the Boolean itself). */
+static double vol_op_step(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b, svam_csg_op op,
+                          double step, int by_index, int *ok)
+{
+    svam_csg_options opt;
     svam_csg_result r;
-    svam_status st = svam_csg_boolean(ctx, a, b, op, NULL, &r);
+    svam_status st;
     double v;
+    svam_csg_options_init(&opt);
+    opt.grid_step = step;
+    st = svam_csg_boolean(ctx, a, b, op, &opt, &r);
     if (st != SVAM_OK) {
         fprintf(stderr, "boolean op %d failed: %s\n", (int)op, ctx->message);
         *ok = 0;
         return 0.0;
     }
-    if (!result_is_valid(ctx, &r) || !provenance_ok(&r, a, b)) {
+    if (!result_is_valid(ctx, &r) || !provenance_ok(&r, a, b) ||
+        (by_index && !manifold_by_index(&r.mesh))) {
         fprintf(stderr, "boolean op %d: invalid result\n", (int)op);
         *ok = 0;
     }
     v = svam_mesh_volume(&r.mesh);
     svam_csg_result_free(ctx, &r);
     return v;
+}
+
+static double vol_op(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b, svam_csg_op op, int *ok)
+{
+    return vol_op_step(ctx, a, b, op, 0.0, 0, ok);
 }
 
 /* Checks both identities for one pair; returns 1 on success. */
@@ -205,25 +239,6 @@ TEST(csg_cubes_overlapping_with_coplanar_faces)
     svam_mesh_free(&ctx, &a);
     svam_mesh_free(&ctx, &b);
     CHECK_NO_LEAKS(&ta);
-}
-
-/* Combinatorially 2-manifold by vertex index (coincident copies allowed): every directed
- * edge once, its reverse once, and one fan per vertex. */
-static int manifold_by_index(const svam_mesh *m)
-{
-    size_t i, j, ne = 3 * m->nt;
-    for (i = 0; i < ne; i++) {
-        uint32_t u = m->T[i], v = m->T[3 * (i / 3) + (i % 3 + 1) % 3];
-        int same = 0, rev = 0;
-        for (j = 0; j < ne; j++) {
-            uint32_t a = m->T[j], b = m->T[3 * (j / 3) + (j % 3 + 1) % 3];
-            same += a == u && b == v;
-            rev += a == v && b == u;
-        }
-        if (same != 1 || rev != 1)
-            return 0;
-    }
-    return 1;
 }
 
 /* Union of cubes sharing only an edge / a vertex: the result touches itself there; it
@@ -616,6 +631,125 @@ TEST(csg_float_output_coordinates_are_float32_exact)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* Box [lo, hi] appended to *m (created when empty), reversed when flip (a cavity). */
+static void add_box(svam_ctx *ctx, svam_mesh *m, const double *lo, const double *hi, int flip)
+{
+    svam_mesh b;
+    memset(&b, 0, sizeof b);
+    CHECK_STATUS(shape_box(ctx, lo, hi, &b), SVAM_OK);
+    if (m->nt == 0 && !flip) {
+        *m = b;
+        return;
+    }
+    CHECK_STATUS(shape_append(ctx, m, &b, flip), SVAM_OK);
+    svam_mesh_free(ctx, &b);
+}
+
+/* vol(a∩b) + vol(a−b) = vol(a ∩ all), all containing a (the snapped a's volume), to 1e-9
+ * relative; every result valid and 2-manifold by index. Returns vol(a∩b). */
+static double split_identity(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b,
+                             const svam_mesh *all, double step)
+{
+    int ok = 1;
+    double vi = vol_op_step(ctx, a, b, SVAM_CSG_INTERSECTION, step, 1, &ok);
+    double vd = vol_op_step(ctx, a, b, SVAM_CSG_DIFFERENCE, step, 1, &ok);
+    double va = vol_op_step(ctx, a, all, SVAM_CSG_INTERSECTION, step, 1, &ok);
+    CHECK_MSG(ok, "a Boolean failed or returned an invalid mesh");
+    CHECK(va > 0);
+    CHECK_MSG(fabs(vi + vd - va) <= 1e-9 * va, "inter %.17g + diff %.17g != %.17g", vi, vd, va);
+    return vi;
+}
+
+/* Three nested shells of one input (a box, a cavity, an island in it) whose bottoms lie
+ * within one grid step: snapping puts three faces on the plane z = 0, two facing down and
+ * one (the cavity's) up, all seeing the same winding numbers. Exactly one copy of each
+ * spot may bound a result, whichever input holds the sheets. Snapped volumes: the box 512,
+ * cavity 6·6·7, island 4·4·6. */
+TEST(csg_sheets_snapped_onto_one_plane_bound_the_result_once)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, b, all;
+    double l0[3] = {0, 0, 0}, h0[3] = {8, 8, 8}, l1[3] = {1, 1, 0.25}, h1[3] = {7, 7, 7};
+    double l2[3] = {2, 2, 0.375}, h2[3] = {6, 6, 6};
+    double lb[3] = {-1, -1, -1}, hb[3] = {9, 4, 9}, hall[3] = {9, 9, 9};
+    int ok = 1;
+    test_ctx_init(&ctx, &ta);
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    memset(&all, 0, sizeof all);
+    add_box(&ctx, &a, l0, h0, 0);
+    add_box(&ctx, &a, l1, h1, 1);
+    add_box(&ctx, &a, l2, h2, 0);
+    add_box(&ctx, &b, lb, hb, 0);
+    add_box(&ctx, &all, lb, hall, 0);
+    CHECK_NEAR(split_identity(&ctx, &a, &b, &all, 1.0), 178.0, 1e-12);
+    CHECK_NEAR(vol_op_step(&ctx, &a, &all, SVAM_CSG_INTERSECTION, 1.0, 1, &ok), 356.0, 1e-12);
+    CHECK_NEAR(vol_op_step(&ctx, &a, &b, SVAM_CSG_UNION, 1.0, 1, &ok), 500.0 + 178.0, 1e-12);
+    /* the sheets in the second input */
+    CHECK_NEAR(vol_op_step(&ctx, &b, &a, SVAM_CSG_INTERSECTION, 1.0, 1, &ok), 178.0, 1e-12);
+    CHECK_NEAR(vol_op_step(&ctx, &b, &a, SVAM_CSG_DIFFERENCE, 1.0, 1, &ok), 500.0 - 178.0, 1e-12);
+    CHECK_MSG(ok, "a Boolean failed or returned an invalid mesh");
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    svam_mesh_free(&ctx, &all);
+    CHECK_NO_LEAKS(&ta);
+}
+
+/* A face of B on the plane where two shells of A touch (coincident opposite faces whose
+ * winding jumps cancel): A's two fragments and B's all see the result change there, and
+ * exactly one of the three may bound it. */
+TEST(csg_face_of_b_on_touching_shells_of_a_bounds_the_result_once)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, b;
+    double l0[3] = {0, 0, 0}, h0[3] = {4, 4, 4}, l1[3] = {4, 0, 0}, h1[3] = {8, 4, 4};
+    double lb[3] = {4, -1, -1}, hb[3] = {10, 5, 5};
+    test_ctx_init(&ctx, &ta);
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    add_box(&ctx, &a, l0, h0, 0);
+    add_box(&ctx, &a, l1, h1, 0);
+    add_box(&ctx, &b, lb, hb, 0);
+    expect_volumes(&ctx, &a, &b, 128.0 + 216.0 - 64.0, 64.0, 64.0);
+    expect_volumes(&ctx, &b, &a, 128.0 + 216.0 - 64.0, 64.0, 216.0 - 64.0);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
+/* The fuzzer's thin plate (svam generate, seed internal_csg_not_closed_thin_plate_and_rod):
+ * one group of nested shells of a layered material, where three sheets closer than a step
+ * snap onto one plane. Clipped by boxes through and around it, every result is a valid
+ * solid and the volumes add up. */
+TEST(csg_layered_plate_with_sheets_closer_than_a_step_clips_cleanly)
+{
+    static const double box[3][6] = {{-5000, -17000, 6000, 0, -8000, 11000},
+                                     {-5000, -12000, 6000, 5000, -8000, 8000},
+                                     {-1000, -14000, 7000, 2000, -10000, 9000}};
+    double lall[3] = {-5000, -17000, 6000}, hall[3] = {5000, -8000, 11000};
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, all;
+    int k;
+    test_ctx_init(&ctx, &ta);
+    memset(&a, 0, sizeof a);
+    memset(&all, 0, sizeof all);
+    CHECK_STATUS(svam_io_read_mesh(&ctx, CSG_DATA_DIR "/thin_plate_layers.obj", NULL, &a), SVAM_OK);
+    add_box(&ctx, &all, lall, hall, 0);
+    for (k = 0; k < 3; k++) {
+        svam_mesh b;
+        memset(&b, 0, sizeof b);
+        add_box(&ctx, &b, box[k], box[k] + 3, 0);
+        CHECK(split_identity(&ctx, &a, &b, &all, 1.0) > 0);
+        svam_mesh_free(&ctx, &b);
+    }
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &all);
+    CHECK_NO_LEAKS(&ta);
+}
+
 static const test_case cases[] = {
     T(csg_two_offset_cubes_volume_identities),
     T(csg_random_cube_pairs_satisfy_volume_identities),
@@ -635,6 +769,9 @@ static const test_case cases[] = {
     T(csg_float_output_coordinates_are_float32_exact),
     T(csg_every_allocation_failure_is_clean),
     T(csg_refuses_open_and_misoriented_inputs),
+    T(csg_sheets_snapped_onto_one_plane_bound_the_result_once),
+    T(csg_face_of_b_on_touching_shells_of_a_bounds_the_result_once),
+    T(csg_layered_plate_with_sheets_closer_than_a_step_clips_cleanly),
 };
 
 int main(int argc, char **argv)

@@ -13,7 +13,9 @@
  *      filter, then multiword integer arithmetic). No epsilon decides any topology.
  *   3. Each fragment is classified by exact, symbolically perturbed ray casts (the winding
  *      numbers of A and of B just in front of and just behind the fragment), which treat
- *      coplanar and coincident faces, touching shells and nested shells alike.
+ *      coplanar and coincident faces, touching shells and nested shells alike. Where
+ *      faces coincide (also faces of one input that snapping put on one plane: sheets of
+ *      nested shells closer than a step), one copy bounds the result.
  *   4. Kept fragments are welded by exact vertex identity, T-junctions are resolved
  *      exactly, and the polygons triangulated. Coordinates are rounded to doubles only at
  *      the very end (to a fixed-point lattice 2^-35 steps fine or so), and the rounded

@@ -313,7 +313,7 @@ static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo)
     }
     jumpa = wa[1] - wa[0];
     if (f->mesh == 1 && jumpa != 0) {
-        f->keep = 0; /* lies on a face of A: A's fragment represents it */
+        f->keep = 0; /* on a face of A (the quick case of covered_before) */
         return SVAM_OK;
     }
     /* index 1: just behind the fragment, 0: just in front */

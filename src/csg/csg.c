@@ -1236,8 +1236,8 @@ svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh 
     if (st == SVAM_E_INTERNAL) {
         /* the fast search for self-intersections that snapping creates missed one (the
            result failed its check): redo with every pair of nearby triangles */
-        svam__log(ctx, 0, "csg: %s; retrying with the thorough self-intersection search",
-                  ctx->message);
+        svam__log(ctx, 0, "%s; retrying with the thorough self-intersection search",
+                  ctx->message); /* the message starts with "csg: " */
         st = run_once(ctx, a, b, op, opt, out, 1);
     }
     return st;

@@ -119,7 +119,9 @@ typedef struct svam_tet_options {
                                  calls abort(), 3 it exits with status 3, before running
                                  TetGen; ignored when isolate = 0. Default 0. */
     size_t max_memory_mb;     /* isolated runs only: address-space limit of the child in
-                                 MiB (setrlimit RLIMIT_AS); running out is SVAM_E_LIMIT.
+                                 MiB (setrlimit RLIMIT_AS; not in AddressSanitizer builds,
+                                 where it would kill the sanitizer); running out is
+                                 SVAM_E_LIMIT.
                                  0 (default): none. Either way the child volunteers to be
                                  the first victim of the Linux OOM killer. */
 } svam_tet_options;

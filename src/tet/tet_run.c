@@ -200,6 +200,20 @@ static int pipe_view(void *user, const svam__tg_view *v)
     return 0;
 }
 
+/* AddressSanitizer maps terabytes of shadow memory and dies, deadlocked in its own
+ * symbolizer (seen with gcc 12), when an address-space limit makes one of its mmaps fail:
+ * in such builds the limit is left to the tet count. */
+#if defined(__SANITIZE_ADDRESS__)
+#define SVAM_ADDRESS_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SVAM_ADDRESS_SANITIZER 1
+#endif
+#endif
+#ifndef SVAM_ADDRESS_SANITIZER
+#define SVAM_ADDRESS_SANITIZER 0
+#endif
+
 /* If memory runs out it should be TetGen that dies, not the host: volunteer to the
  * Linux OOM killer (elsewhere the file does not exist and nothing happens), and apply
  * the caller's address-space limit. */
@@ -213,7 +227,7 @@ static void limit_child(size_t max_memory_mb)
         }
         close(fd);
     }
-    if (max_memory_mb > 0) {
+    if (max_memory_mb > 0 && !SVAM_ADDRESS_SANITIZER) {
         struct rlimit rl;
         rl.rlim_cur = rl.rlim_max = (rlim_t)max_memory_mb * 1024 * 1024;
         setrlimit(RLIMIT_AS, &rl);

@@ -390,34 +390,33 @@ TEST(report_json_states_the_physics)
 }
 
 
-TEST(generate_allocation_failures_return_nomem_and_leak_nothing)
+/* Fail allocation k of a run of generate on the two-box scene, for k = 1, 1 + step, ...
+ * (every k for step 1): each run returns SVAM_E_NOMEM (or succeeds, where the failed
+ * allocation had a fallback) with an empty result and nothing leaked. Returns the
+ * number of failed runs. */
+static long sweep_allocation_failures(const svam_options *o, long dense, long spread)
 {
     svam_ctx ctx;
     test_alloc ta;
     scene s;
-    svam_options o;
     svam_result r;
     long total, k, step, failures = 0;
     test_ctx_init(&ctx, &ta);
     two_box_scene(&ctx, &s);
-    svam_options_init(&o);
-    o.layers = 2;
-    o.check_outputs = 0;
-    o.spacing = 1.0;
     {
         long before = ta.total_allocs;
-        CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_OK);
+        CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, o, &r), SVAM_OK);
         svam_result_free(&ctx, &r);
         total = ta.total_allocs - before;
     }
     CHECK(total > 100);
-    /* every one of the first 120 allocations, then about 120 spread over the rest */
-    step = total > 240 ? (total - 120) / 120 : 1;
-    for (k = 1; k <= total; k += (k < 120 ? 1 : step)) {
+    /* every one of the first `dense` allocations, then about `spread` over the rest */
+    step = spread > 0 && total > dense + spread ? (total - dense) / spread : 1;
+    for (k = 1; k <= total; k += (k < dense ? 1 : step)) {
         long live_before = ta.live_blocks;
         svam_status st;
         ta.fail_at = ta.total_allocs + k;
-        st = svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r);
+        st = svam_generate(&ctx, s.in, s.n, &s.outline, o, &r);
         ta.fail_at = 0;
         if (st == SVAM_OK) { /* the failed allocation had a fallback */
             svam_result_free(&ctx, &r);
@@ -432,9 +431,36 @@ TEST(generate_allocation_failures_return_nomem_and_leak_nothing)
                        ta.live_blocks - live_before))
             break;
     }
-    CHECK(failures > 60);
     scene_free(&ctx, &s);
     CHECK_NO_LEAKS(&ta);
+    return failures;
+}
+
+TEST(generate_allocation_failures_return_nomem_and_leak_nothing)
+{
+    svam_options o;
+    svam_options_init(&o);
+    o.layers = 2;
+    o.check_outputs = 0;
+    o.spacing = 1.0;
+    CHECK(sweep_allocation_failures(&o, 120, 120) > 60);
+}
+
+/* Every allocation of a whole run (a coarse mesh of the two-box scene: ~1700 of them,
+ * with the float rounding and the final check), one at a time. Sanitizer builds, ~5x
+ * slower, take every 7th. */
+TEST(generate_every_allocation_failure_returns_nomem_and_leaks_nothing)
+{
+    svam_options o;
+    svam_options_init(&o);
+    o.layers = 2;
+    o.spacing = 2.0;
+    o.mesh_size = 6.0;
+#if defined(__SANITIZE_ADDRESS__)
+    CHECK(sweep_allocation_failures(&o, 0, 240) > 100);
+#else
+    CHECK(sweep_allocation_failures(&o, 1L << 30, 0) > 1000);
+#endif
 }
 
 TEST(generate_single_component_and_tiny_scale_scenes)
@@ -595,6 +621,7 @@ static const test_case cases[] = {
     T(generate_refuses_a_component_outside_the_outline),
     T(report_json_states_the_physics),
     T(generate_allocation_failures_return_nomem_and_leak_nothing),
+    T(generate_every_allocation_failure_returns_nomem_and_leaks_nothing),
     T(generate_single_component_and_tiny_scale_scenes),
     T(generate_tiny_memory_limit_stops_before_the_cells_naming_the_sites),
     T(generate_memory_limit_refuses_a_tet_mesh_too_fine_before_tetgen),

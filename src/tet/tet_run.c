@@ -250,7 +250,7 @@ static void child_main(const svam__tg_job *job, int data_fd, int log_fd)
     limit_child(job->max_memory_mb);
     if (job->debug_fault == 1)
         raise(SIGSEGV);
-    if (job->debug_fault == 2) /* the death an abort() inside TetGen would give */
+    if (job->debug_fault == 2) /* the death TetGen aborting would give */
         raise(SIGABRT);
     if (job->debug_fault == 3)
         _exit(3);

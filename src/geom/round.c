@@ -6,10 +6,11 @@
  * a tiny angle, as a Boolean leaves where a cut passes close to a vertex) over its
  * neighbour: the rounded mesh then intersects itself. The repair here is local and
  * topological: every triangle in a self-intersecting pair, or made degenerate by the
- * rounding, gets its shortest edge collapsed (both ends already sit on float points, so
- * the collapse keeps the mesh on the float lattice), under the link condition, so the
- * mesh stays a closed 2-manifold; then the exact check runs again, until it passes or
- * the round budget is spent.
+ * rounding, gets an edge collapsed (both ends already sit on float points, so the
+ * collapse keeps the mesh on the float lattice), under the link condition, so the mesh
+ * stays a closed 2-manifold. The triangles around each collapse are then tested again
+ * exactly against all triangles near them, until no defect is left or the pass budget is
+ * spent, and a last exact diagnosis of the topology confirms.
  *
  * Several meshes are rounded together, with one vertex table: a vertex that several of
  * them share (the interface between two material solids) is collapsed in all of them at
@@ -164,8 +165,8 @@ static void tri_normal(const double *a, const double *b, const double *c, double
 /* Moving u onto v: every triangle of u that survives (does not contain v) must keep its
  * facing (a positive dot product of old and new normals, well away from 90 degrees) and
  * stay non-degenerate; *dvol gets the change of the enclosed volume (times 6) and *area
- * the area of the moved triangles: their ratio is how far the surface moves on average. A guard only: the exact check
- * after the pass decides. */
+ * the area of the moved triangles: their ratio is how far the surface moves on average.
+ * A guard only: the exact check after the pass decides. */
 static int move_ok(const rstate *S, const rmesh *m, uint32_t u, uint32_t v, double *dvol,
                    double *area)
 {
@@ -211,8 +212,9 @@ static double dist2(const double *a, const double *b)
  * triangle's facing, the one that changes the enclosed volumes least, then the shortest.
  * A choice that moves the surface around u by more than S->max_disp on average is
  * refused: the repair may only undo what the rounding did, never reshape the solid
- * (moving a vertex inside a flat region is free, folding a corner in is not). Vertices already touched in
- * this pass are left for the next one (their incidence lists are stale). 1 = collapsed. */
+ * (moving a vertex inside a flat region is free, folding a corner in is not). Vertices
+ * already touched in this pass are left for the next one (their incidence lists are
+ * stale). 1 = collapsed. */
 static int collapse_in_triangle(rstate *S, const uint32_t *f, uint32_t pass)
 {
     uint32_t best_u = 0, best_v = 0;
@@ -277,7 +279,7 @@ static svam_mesh view(const rstate *S, const rmesh *m)
 /* ---- local re-check after a pass of collapses -----------------------------------------
  * A collapse keeps the topology (link condition), so only the triangles around moved
  * vertices can have become degenerate or started to cross another one: those are tested
- * against the triangles near them. The full exact check runs once more at the end. */
+ * against the triangles near them; the topology itself is diagnosed once at the end. */
 
 typedef struct local_hit {
     const rstate *S;
@@ -308,25 +310,13 @@ static svam_status local_pair(void *user, uint32_t s)
     return SVAM_OK;
 }
 
-static void triangle_box(const rstate *S, const uint32_t *f, double box[6])
-{
-    int j, k;
-    for (j = 0; j < 3; j++) {
-        box[j] = box[j + 3] = S->P[3 * (size_t)f[0] + (size_t)j];
-        for (k = 1; k < 3; k++) {
-            double x = S->P[3 * (size_t)f[k] + (size_t)j];
-            box[j] = x < box[j] ? x : box[j];
-            box[j + 3] = x > box[j + 3] ? x : box[j + 3];
-        }
-    }
-}
-
 /* Pairs (into pairs) and degenerate triangles (*ndeg) among the triangles of m touching a
  * vertex stamped in pass `stamp`. */
 static svam_status local_defects(rstate *S, const rmesh *m, uint32_t stamp, svam__vec *pairs,
                                  size_t *ndeg)
 {
     double *boxes = (double *)svam__malloc_array(S->ctx, 6 * (m->nt ? m->nt : 1), sizeof(double));
+    svam_mesh v = view(S, m);
     svam__bvh bvh;
     svam_status st;
     size_t t;
@@ -335,14 +325,15 @@ static svam_status local_defects(rstate *S, const rmesh *m, uint32_t stamp, svam
     if (!boxes)
         return svam__nomem(S->ctx, "float rounding");
     for (t = 0; t < m->nt; t++)
-        triangle_box(S, m->T + 3 * t, boxes + 6 * t);
+        svam__tri_box(&v, t, boxes + 6 * t);
     st = svam__bvh_build(S->ctx, boxes, m->nt, &bvh);
     for (t = 0; st == SVAM_OK && t < m->nt; t++) {
         const uint32_t *f = m->T + 3 * t;
         local_hit h;
         if (S->mark[f[0]] != stamp && S->mark[f[1]] != stamp && S->mark[f[2]] != stamp)
             continue;
-        if (svam__collinear3(S->P + 3 * (size_t)f[0], S->P + 3 * (size_t)f[1], S->P + 3 * (size_t)f[2]))
+        if (svam__collinear3(S->P + 3 * (size_t)f[0], S->P + 3 * (size_t)f[1],
+                             S->P + 3 * (size_t)f[2]))
             ++*ndeg;
         h.S = S, h.m = m, h.t = (uint32_t)t, h.pairs = pairs, h.ctx = S->ctx;
         st = svam__bvh_query(S->ctx, &bvh, boxes + 6 * t, local_pair, &h);
@@ -492,16 +483,16 @@ static svam_status state_init(rstate *S, const svam_mesh *meshes)
         S->alias[i] = (uint32_t)i;
     }
     if (st == SVAM_OK) {
-        double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-        double d2 = 0;
-        int c;
-        for (i = 0; i < nu; i++)
-            for (c = 0; c < 3; c++) {
-                lo[c] = S->P[3 * i + c] < lo[c] ? S->P[3 * i + c] : lo[c];
-                hi[c] = S->P[3 * i + c] > hi[c] ? S->P[3 * i + c] : hi[c];
+        double box[6] = {0, 0, 0, 0, 0, 0}, b[6], d2 = 0;
+        int c, any = 0;
+        for (k = 0; k < S->n; k++)
+            if (meshes[k].nt) {
+                svam_mesh_bbox(&meshes[k], any ? b : box);
+                if (any++)
+                    svam__box_grow(box, b);
             }
-        for (c = 0; c < 3 && nu; c++)
-            d2 += (hi[c] - lo[c]) * (hi[c] - lo[c]);
+        for (c = 0; c < 3; c++)
+            d2 += (box[c + 3] - box[c]) * (box[c + 3] - box[c]);
         S->max_disp = 1e-5 * sqrt(d2);
     }
     for (k = 0, base = 0; st == SVAM_OK && k < S->n; k++) {

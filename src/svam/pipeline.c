@@ -708,7 +708,9 @@ static svam_status float_safe(svam_ctx *ctx, svam_mesh mat[2], svam_report *rep,
     if (st == SVAM_OK && rr.edges_collapsed)
         svam__log(ctx, 0, "float32 rounding: %lu tiny edges collapsed in %lu passes",
                   (unsigned long)rr.edges_collapsed, (unsigned long)rr.passes);
-    *checked = st == SVAM_OK; /* its last pass was the full exact check of both solids */
+    /* it checked both solids exactly: every triangle in its first pass, every changed one
+     * against all near it afterwards, and the topology at the end */
+    *checked = st == SVAM_OK;
     return st;
 }
 
@@ -801,10 +803,9 @@ static double common_grid_step(const svam_mesh *m1, const svam_mesh *m2, const s
     return step;
 }
 
-/* solid ∩ outline, rounded to float32-exact coordinates (binary STL keeps them). */
+/* solid ∩ outline, in exact doubles (stage 6b rounds the materials for STL). */
 static svam_status clip_to_outline(svam_ctx *ctx, const svam_mesh *solid,
-                                   const svam_mesh *outline, double grid_step, int float_output,
-                                   svam_mesh *out)
+                                   const svam_mesh *outline, double grid_step, svam_mesh *out)
 {
     svam_csg_options co;
     svam_csg_result cr;
@@ -813,7 +814,6 @@ static svam_status clip_to_outline(svam_ctx *ctx, const svam_mesh *solid,
         return svam_mesh_copy(ctx, solid, out);
     svam_csg_options_init(&co);
     co.grid_step = grid_step;
-    co.float_output = float_output;
     st = svam_csg_boolean(ctx, solid, outline, SVAM_CSG_INTERSECTION, &co, &cr);
     if (st)
         return st;
@@ -831,7 +831,7 @@ static svam_status components_in_outline_volume(svam_ctx *ctx, const svam_input 
     *vol = 0;
     for (c = 0; c < n; c++) {
         svam_mesh clipped = {0};
-        svam_status st = clip_to_outline(ctx, comps[c].mesh, outline, 0, 0, &clipped);
+        svam_status st = clip_to_outline(ctx, comps[c].mesh, outline, 0, &clipped);
         if (st)
             return st;
         *vol += svam_mesh_volume(&clipped);
@@ -1020,7 +1020,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
         return st;
     grid = common_grid_step(&p->layers.material[0], &p->layers.material[1], outline);
     for (k = 0; k < 2; k++) {
-        st = clip_to_outline(ctx, &p->layers.material[k], outline, grid, 0, &res->material[k]);
+        st = clip_to_outline(ctx, &p->layers.material[k], outline, grid, &res->material[k]);
         if (st)
             return st;
         if ((st = svam__progress(ctx, "clip", 0.5 * (k + 1))))

@@ -312,7 +312,8 @@ static svam_status finish(svam_ctx *ctx, svam__tg_raw *raw, size_t nv_in, const 
     if (st == SVAM_OK)
         st = svam__tet_orient_faces(ctx, raw, region);
     if (st == SVAM_OK && raw->N) /* TetGen's -1 is SVAM_LAYERS_NO_TET as uint32 */
-        st = svam__tet_check_neighbors(ctx, (const uint32_t *)raw->T, (const uint32_t *)raw->N, raw->nt);
+        st = svam__tet_check_neighbors(ctx, (const uint32_t *)raw->T, (const uint32_t *)raw->N,
+                                       raw->nt);
     if (st != SVAM_OK) {
         svam__free(ctx, region);
         if (fmarker != raw->fmarker)

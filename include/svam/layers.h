@@ -105,6 +105,17 @@ typedef struct svam_layers_options {
                                       the ones N and f give (band j is still material 1
                                       for even j). Borrowed. NULL = from N and f. */
     size_t nlevels;
+    double level_clearance;        /* length >= 0; default 0 (off). When > 0, vertex
+                                      values are moved inside their own band (classes
+                                      never change) until every level crossing on a tet
+                                      edge lies at least level_clearance from both ends
+                                      of the edge (a quarter of the edge on edges shorter
+                                      than 4·level_clearance). Where a level passes close
+                                      to a vertex, two sheets of it can pass on either
+                                      side of a saddle vertex a hair apart; snapping the
+                                      solids to a grid (the Boolean's) would make them
+                                      touch. The caller's u is not modified; tri_level
+                                      and the volumes refer to the moved values. */
 } svam_layers_options;
 
 /* Defaults as documented above. */
@@ -135,6 +146,7 @@ typedef struct svam_layers_result {
     double *band_thickness_mean; /* #nbands doubles: volume-weighted mean of the local
                                     thickness over band j (0 if no tet counts); owned */
     double domain_volume;    /* Σ volume of the in-domain tets */
+    size_t values_cleared;   /* vertex values moved by level_clearance */
 } svam_layers_result;
 
 /* Build both material solids. opt may be NULL (defaults: N = 1, i.e. one band, the whole

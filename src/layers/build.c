@@ -182,6 +182,7 @@ static svam_status run(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
 {
     builder b;
     uint32_t *cls = NULL, *own_nb = NULL;
+    double *cleared = NULL;
     svam_status st;
     memset(&b, 0, sizeof b);
     b.x.ctx = ctx;
@@ -191,6 +192,11 @@ static svam_status run(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
         return st;
     r->nbands = r->nlevels + 1;
     st = svam__layers_classify(ctx, m, u, r->levels, r->nlevels, &cls);
+    if (!st && opt->level_clearance > 0)
+        st = svam__layers_clear_levels(ctx, m, u, r->levels, r->nlevels, cls,
+                                       opt->level_clearance, &cleared, &r->values_cleared);
+    if (!st && cleared)
+        u = cleared;
     if (!st && !opt->neighbors)
         st = svam_layers_tet_neighbors(ctx, m, &own_nb);
     if (!st) {
@@ -230,6 +236,7 @@ static svam_status run(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
     svam__vec_free(ctx, &b.bfaces);
     svam__free(ctx, b.band);
     svam__free(ctx, b.width);
+    svam__free(ctx, cleared);
     if (!st)
         st = svam__progress(ctx, "layers", 1.0);
     return st;
@@ -260,6 +267,9 @@ svam_status svam_layers_build(svam_ctx *ctx, const svam_tetmesh *m, const double
                           "(call svam_layers_options_init)", opt->struct_size, sizeof *opt);
     }
     st = svam__layers_check_input(ctx, m, u);
+    if (!st && !(opt->level_clearance >= 0 && isfinite(opt->level_clearance)))
+        st = svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: level_clearance %g must be a finite "
+                        "length >= 0", opt->level_clearance);
     if (!st && m->nt > UINT32_MAX / 4)
         st = svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: %zu tets exceed 32-bit ids", m->nt);
     if (!st && opt->neighbors)

@@ -51,6 +51,14 @@ typedef struct svam__lx {
 svam_status svam__layers_levels(svam_ctx *ctx, const svam_layers_options *opt,
                                 double **levels, size_t *nlevels);
 svam_status svam__layers_check_input(svam_ctx *ctx, const svam_tetmesh *m, const double *u);
+/* A copy of u (*u_out, #nv doubles, owned by the caller) in which vertex values are
+ * moved inside their band (band: #nv classes from svam__layers_classify) until every
+ * level crossing on a tet edge lies at least clearance (a quarter of the edge on edges
+ * shorter than 4·clearance) from both ends; *moved counts the changed values. Classes
+ * never change. */
+svam_status svam__layers_clear_levels(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
+                                      const double *lev, size_t nlev, const uint32_t *band,
+                                      double clearance, double **u_out, size_t *moved);
 svam_status svam__layers_classify(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
                                   const double *lev, size_t nlev, uint32_t **cls);
 

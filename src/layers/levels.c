@@ -132,6 +132,103 @@ svam_status svam__layers_classify(svam_ctx *ctx, const svam_tetmesh *m, const do
     return SVAM_OK;
 }
 
+/* The bounds of band j, [lower, upper), as levels (±HUGE_VAL past the first and last). */
+static double band_lower(const double *lev, uint32_t j) { return j > 0 ? lev[j - 1] : -HUGE_VAL; }
+static double band_upper(const double *lev, size_t nlev, uint32_t j)
+{
+    return j < nlev ? lev[j] : HUGE_VAL;
+}
+
+/* Move *w towards target, staying in the band [lo, hi) and not past its middle (when
+ * both bounds are levels), so that moving one end of the band never crowds the other.
+ * 1 if *w changed. */
+static int move_in_band(double *w, double target, double lo, double hi)
+{
+    double mid = 0.5 * (lo + hi), cap;
+    if (isfinite(mid)) {
+        cap = target > *w ? (mid > *w ? mid : *w) : (mid < *w ? mid : *w);
+        target = target > *w ? (target < cap ? target : cap) : (target > cap ? target : cap);
+    }
+    if (!(target >= lo && target < hi) || target == *w)
+        return 0;
+    *w = target;
+    return 1;
+}
+
+/* One sweep over the edges of every tet whose ends lie in different bands. Along such an
+ * edge of length len and value difference Δ, the crossing of the upper end's lower level
+ * lies (w_hi − level)·len/Δ from that end; asking w_hi − level >= gap·Δ/len (and the
+ * same at the lower end) keeps both crossings at least gap from the ends, where gap is
+ * the clearance, or a quarter of the edge on an edge shorter than four clearances.
+ * Raising one end grows Δ for its other edges, hence the sweeps. moved[v] is set for
+ * every value changed; returns how many changes the sweep made. */
+static size_t clearance_sweep(const svam_tetmesh *m, const double *lev, size_t nlev,
+                              const uint32_t *band, double clearance, double *w,
+                              uint8_t *moved)
+{
+    static const uint8_t ends[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+    size_t t, changes = 0;
+    int e;
+    for (t = 0; t < m->nt; t++) {
+        const uint32_t *q = m->T + 4 * t;
+        for (e = 0; e < 6; e++) {
+            uint32_t a = q[ends[e][0]], b = q[ends[e][1]], hi, lo;
+            const double *pa = m->V + 3 * (size_t)a, *pb = m->V + 3 * (size_t)b;
+            double dx, dy, dz, len, gap, need, below_hi, above_lo;
+            if (band[a] == band[b])
+                continue;
+            hi = band[a] > band[b] ? a : b;
+            lo = hi == a ? b : a;
+            dx = pa[0] - pb[0], dy = pa[1] - pb[1], dz = pa[2] - pb[2];
+            len = sqrt(dx * dx + dy * dy + dz * dz);
+            if (!(len > 0))
+                continue;
+            /* on an edge shorter than 4·clearance, a quarter of its length */
+            gap = len > 4.0 * clearance ? clearance : 0.25 * len;
+            need = gap * (w[hi] - w[lo]) / len;
+            below_hi = band_lower(lev, band[hi]);
+            above_lo = band_upper(lev, nlev, band[lo]);
+            if (w[hi] - below_hi < need &&
+                move_in_band(&w[hi], below_hi + need, below_hi, band_upper(lev, nlev, band[hi])))
+                changes += moved[hi] = 1;
+            need = gap * (w[hi] - w[lo]) / len; /* Δ may have grown just above */
+            if (above_lo - w[lo] < need &&
+                move_in_band(&w[lo], above_lo - need, band_lower(lev, band[lo]), above_lo))
+                changes += moved[lo] = 1;
+        }
+    }
+    return changes;
+}
+
+svam_status svam__layers_clear_levels(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
+                                      const double *lev, size_t nlev, const uint32_t *band,
+                                      double clearance, double **u_out, size_t *moved)
+{
+    double *w = (double *)svam__malloc_array(ctx, m->nv ? m->nv : 1, sizeof *w);
+    uint8_t *mv = (uint8_t *)svam__calloc(ctx, m->nv ? m->nv : 1, 1);
+    size_t i;
+    int sweep;
+    *u_out = NULL;
+    *moved = 0;
+    if (!w || !mv) {
+        svam__free(ctx, w);
+        svam__free(ctx, mv);
+        return svam__nomem(ctx, "cleared field");
+    }
+    if (m->nv)
+        memcpy(w, u, m->nv * sizeof *w);
+    /* Each sweep's changes are a factor ~clearance/len smaller than the last one's, so a
+       few sweeps reach the fixed point; the cap only bounds pathological meshes. */
+    for (sweep = 0; sweep < 16; sweep++)
+        if (!clearance_sweep(m, lev, nlev, band, clearance, w, mv))
+            break;
+    for (i = 0; i < m->nv; i++)
+        *moved += mv[i];
+    svam__free(ctx, mv);
+    *u_out = w;
+    return SVAM_OK;
+}
+
 static void sort4(double f[4])
 {
     int i, j;

@@ -773,34 +773,70 @@ static svam_status count_shells(svam_ctx *ctx, const svam_mesh *m, size_t *shell
     return st;
 }
 
+/* The smallest power of two giving at most 2^17 steps over the box lo..hi (0 for an
+ * empty or flat box: the Boolean then chooses). */
+static double grid_step_for_box(const double lo[3], const double hi[3])
+{
+    double ext = 0, step;
+    int k;
+    for (k = 0; k < 3; k++)
+        if (hi[k] - lo[k] > ext)
+            ext = hi[k] - lo[k];
+    if (!(ext > 0))
+        return 0;
+    step = ldexp(1.0, (int)ceil(log2(ext / 131072.0)));
+    while (ext / step > 131072.0)
+        step *= 2;
+    return step;
+}
+
+static void box_include(double lo[3], double hi[3], const double b[6])
+{
+    int k;
+    for (k = 0; k < 3; k++) {
+        lo[k] = b[k] < lo[k] ? b[k] : lo[k];
+        hi[k] = b[k + 3] > hi[k] ? b[k + 3] : hi[k];
+    }
+}
+
 /* The snapping step of the Boolean: one for both materials, so that their shared faces
- * snap alike (the smallest power of two giving at most 2^17 steps over all of them). */
+ * snap alike. */
 static double common_grid_step(const svam_mesh *m1, const svam_mesh *m2, const svam_mesh *outline)
 {
     const svam_mesh *ms[3];
     double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    double ext = 0, step;
-    int i, k;
+    int i;
     ms[0] = m1, ms[1] = m2, ms[2] = outline;
     for (i = 0; i < 3; i++) {
         double b[6];
         if (!ms[i] || ms[i]->nt == 0)
             continue;
         svam_mesh_bbox(ms[i], b);
-        for (k = 0; k < 3; k++) {
-            lo[k] = b[k] < lo[k] ? b[k] : lo[k];
-            hi[k] = b[k + 3] > hi[k] ? b[k + 3] : hi[k];
-        }
+        box_include(lo, hi, b);
     }
-    for (k = 0; k < 3; k++)
-        if (hi[k] - lo[k] > ext)
-            ext = hi[k] - lo[k];
-    if (!(ext > 0))
-        return 0; /* let the Boolean choose */
-    step = ldexp(1.0, (int)ceil(log2(ext / 131072.0)));
-    while (ext / step > 131072.0)
-        step *= 2;
-    return step;
+    return grid_step_for_box(lo, hi);
+}
+
+/* How far level crossings are kept from tet vertices (svam_layers_options.level_clearance):
+ * eight steps of the coarsest grid the clip can use (the tets hold both materials, so
+ * their box bounds the materials' box), so two sheets that pass a saddle vertex of u on
+ * either side stay several steps apart when the clip snaps them. */
+static double layer_clearance(const svam_tetmesh *tm, const svam_mesh *outline)
+{
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    size_t i;
+    for (i = 0; i < tm->nv; i++) {
+        double b[6];
+        memcpy(b, tm->V + 3 * i, 3 * sizeof(double));
+        memcpy(b + 3, tm->V + 3 * i, 3 * sizeof(double));
+        box_include(lo, hi, b);
+    }
+    if (outline && outline->nt) {
+        double b[6];
+        svam_mesh_bbox(outline, b);
+        box_include(lo, hi, b);
+    }
+    return 8.0 * grid_step_for_box(lo, hi);
 }
 
 /* solid ∩ outline, in exact doubles (stage 6b rounds the materials for STL). */
@@ -992,9 +1028,14 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     }
     lo.levels = p->levels;
     lo.neighbors = res->tets.N;
+    lo.level_clearance = layer_clearance(&res->tets, outline);
     st = svam_layers_build(ctx, &res->tets, res->u, &lo, &p->layers);
     if (st)
         return st;
+    if (p->layers.values_cleared)
+        svam__log(ctx, 0, "layers: %zu field values moved within their band so that "
+                  "no level crosses a tet edge closer than %g to a vertex",
+                  p->layers.values_cleared, lo.level_clearance);
     rep->t_layers = now_seconds() - t;
     if ((st = svam__progress(ctx, "layers", 1.0)))
         return st;

@@ -32,4 +32,6 @@ module_tests += {'layers': [test_layers, [
   'layers_random_field_on_tetgen_delaunay_mesh',
   'layers_output_is_deterministic',
   'layers_allocation_failure_at_every_step_leaks_nothing',
+  'layers_clearance_keeps_every_level_crossing_away_from_mesh_vertices',
+  'layers_clearance_leaves_values_far_from_levels_alone',
 ]]}

@@ -1106,24 +1106,127 @@ TEST(layers_random_field_on_tetgen_delaunay_mesh)
     free(dom);
 }
 
+/* Both results hold byte-identical material meshes. */
+static int same_materials(const svam_layers_result *a, const svam_layers_result *b)
+{
+    int k, same = 1;
+    for (k = 0; k < 2; k++) {
+        const svam_mesh *x = &a->material[k], *y = &b->material[k];
+        same &= x->nv == y->nv && x->nt == y->nt &&
+                memcmp(x->V, y->V, 3 * x->nv * sizeof(double)) == 0 &&
+                memcmp(x->T, y->T, 3 * x->nt * sizeof(uint32_t)) == 0;
+    }
+    return same;
+}
+
 TEST(layers_output_is_deterministic)
 {
     fixture f;
     svam_layers_result a;
     size_t i;
-    int k;
     fx_init(&f, 5, 0.2, 14);
     for (i = 0; i < f.m.nv; i++)
         f.u[i] = (double)(int)(rnd() * 5) / 4.0;
     fx_build(&f, 4, 0.5, 0, -1);
     CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &f.o, &a), SVAM_OK);
-    for (k = 0; k < 2; k++) {
-        const svam_mesh *x = &a.material[k], *y = &f.r.material[k];
-        CHECK(x->nv == y->nv && x->nt == y->nt);
-        CHECK(memcmp(x->V, y->V, 3 * x->nv * sizeof(double)) == 0);
-        CHECK(memcmp(x->T, y->T, 3 * x->nt * sizeof(uint32_t)) == 0);
-    }
+    CHECK(same_materials(&a, &f.r));
     svam_layers_result_free(&f.ctx, &a);
+    fx_done(&f);
+}
+
+/* A field whose values sit on the levels 1/3 and 2/3 (N = 3, f = 0.5) at a third of the
+ * vertices, off by at most 1e-12: every such vertex has level crossings within ~1e-11
+ * of it, and where its neighbours lie on both sides, two sheets of one level pass it. */
+static void fx_near_levels(fixture *f)
+{
+    size_t i;
+    for (i = 0; i < f->m.nv; i++) {
+        double x = rnd();
+        f->u[i] = x < 0.33 ? 1.0 / 3.0 : x < 0.66 ? rnd() : 2.0 / 3.0;
+        if (x < 0.33 || x >= 0.66)
+            f->u[i] += 1e-12 * (rnd() - 0.5);
+    }
+}
+
+/* Smallest distance from a level-surface output point that is not a mesh vertex to a
+ * corner of the tet it came from. */
+static double closest_crossing_to_vertex(const svam_tetmesh *m, const svam_layers_result *r)
+{
+    double best = HUGE_VAL;
+    size_t i;
+    int k, c, j;
+    for (k = 0; k < 2; k++)
+        for (i = 0; i < r->material[k].nt; i++) {
+            const uint32_t *q = m->T + 4 * (size_t)r->tri_tet[k][i];
+            if (r->tri_level[k][i] < 0)
+                continue;
+            for (c = 0; c < 3; c++) {
+                const double *p = r->material[k].V + 3 * r->material[k].T[3 * i + (size_t)c];
+                double d[4];
+                int is_corner = 0;
+                for (j = 0; j < 4; j++) {
+                    const double *v = m->V + 3 * q[j];
+                    d[j] = sqrt((p[0] - v[0]) * (p[0] - v[0]) + (p[1] - v[1]) * (p[1] - v[1]) +
+                                (p[2] - v[2]) * (p[2] - v[2]));
+                    is_corner |= d[j] == 0;
+                }
+                for (j = 0; j < 4 && !is_corner; j++)
+                    best = d[j] < best ? d[j] : best;
+                if (is_corner)
+                    best = 0;
+            }
+        }
+    return best;
+}
+
+TEST(layers_clearance_keeps_every_level_crossing_away_from_mesh_vertices)
+{
+    fixture f;
+    const double clearance = 0.01; /* grid spacing 0.2 */
+    double without, with;
+    int k;
+    fx_init(&f, 5, 0.2, 21);
+    fx_near_levels(&f);
+    f.o.layers = 3;
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &f.o, &f.r), SVAM_OK);
+    without = closest_crossing_to_vertex(&f.m, &f.r);
+    CHECK(f.r.values_cleared == 0);
+    CHECK_MSG(without < 1e-9, "without clearance the closest crossing is %g", without);
+    f.o.level_clearance = clearance;
+    svam_layers_result_free(&f.ctx, &f.r);
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &f.o, &f.r), SVAM_OK);
+    with = closest_crossing_to_vertex(&f.m, &f.r);
+    CHECK_MSG(with >= 0.5 * clearance, "with clearance %g the closest crossing is %g",
+              clearance, with);
+    CHECK(f.r.values_cleared > f.m.nv / 2);
+    for (k = 0; k < 2; k++) {
+        CHECK(check_manifold(&f.r.material[k]) == 0);
+        CHECK(fabs(mesh_volume(&f.r.material[k]) - f.r.volume[k]) <= 1e-12);
+#ifdef SVAM_TEST_HAVE_DIAGNOSE
+        CHECK(diagnose(&f.r.material[k], 1) == 0);
+#endif
+    }
+    CHECK_NEAR(f.r.volume[0] + f.r.volume[1], 1.0, 1e-12);
+    fx_done(&f);
+}
+
+TEST(layers_clearance_leaves_values_far_from_levels_alone)
+{
+    fixture f;
+    svam_layers_result a;
+    fx_init(&f, 4, 0.2, 22);
+    fx_distance(&f, 0.43, 0.52, 0.47, 0.01);
+    fx_build(&f, 4, 0.5, 1, 1);
+    f.o.level_clearance = 1e-9; /* far below every |u − level| / slope here */
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &f.o, &a), SVAM_OK);
+    CHECK(a.values_cleared == 0);
+    CHECK(same_materials(&a, &f.r));
+    svam_layers_result_free(&f.ctx, &a);
+    f.o.level_clearance = -1;
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &f.o, &a), SVAM_E_INVALID_ARG);
+    CHECK(strstr(f.ctx.message, "level_clearance") != NULL);
+    f.o.level_clearance = NAN;
+    CHECK_STATUS(svam_layers_build(&f.ctx, &f.m, f.u, &f.o, &a), SVAM_E_INVALID_ARG);
     fx_done(&f);
 }
 
@@ -1137,6 +1240,7 @@ TEST(layers_allocation_failure_at_every_step_leaks_nothing)
     for (i = 0; i < f.m.nv; i++)
         f.u[i] = (double)(int)(rnd() * 5) / 4.0;
     f.o.layers = 4;
+    f.o.level_clearance = 0.01; /* the cleared copy of the field is one more allocation */
     for (k = 1; k < 100000 && !ok_at; k++) {
         svam_status st;
         test_ctx_init(&f.ctx, &f.ta);
@@ -1171,6 +1275,8 @@ TEST(layers_allocation_failure_at_every_step_leaks_nothing)
 
 static const test_case cases[] = {
     T(layers_fraction_formula_matches_truncated_powers),
+    T(layers_clearance_keeps_every_level_crossing_away_from_mesh_vertices),
+    T(layers_clearance_leaves_values_far_from_levels_alone),
     T(layers_linear_field_gives_slabs_with_analytic_volumes),
     T(layers_fill_03_gives_material1_fraction_03),
     T(layers_distance_field_gives_closed_spherical_shells),

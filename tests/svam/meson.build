@@ -49,9 +49,11 @@ more_svam_tests = {
     'hostile_component_sticking_out_of_the_outline_is_fine',
     'hostile_scene_of_1e_minus_9_mm_gives_valid_solids',
     'hostile_scene_of_1e9_mm_gives_valid_solids'],
+  'test_clearance': [
+    'clip_of_layers_with_clearance_stays_solid_near_saddle_vertices'],
 }
 foreach name, cases : more_svam_tests
-  exe = executable(name, files(name + '.c'),
+  exe = executable(name, files(name + '.c', '../layers/layers_grid.c'),
     include_directories: [inc, include_directories('..')], link_with: harness,
     dependencies: [svam_dep], link_language: tetgen_found ? 'cpp' : 'c')
   foreach c : cases

@@ -197,6 +197,8 @@ typedef struct svam_round_report {
     size_t struct_size;    /* = sizeof(svam_round_report) (set it; older sizes get a prefix) */
     size_t edges_collapsed;/* edges collapsed to undo folds and degeneracies of the rounding */
     size_t passes;         /* check-and-repair passes made (1 = the rounding broke nothing) */
+    size_t sheets_separated;/* sheets that touched another at a single point and were
+                               given a vertex of their own, 4 float ulps off it */
 } svam_round_report;
 
 /* Round the n meshes' coordinates to the nearest float32 (what binary STL stores) so that
@@ -206,12 +208,17 @@ typedef struct svam_round_report {
  * and only where the surface moves by at most 1e-5 of the bounding box diagonal), then
  * the triangles around each collapse are tested again exactly against all triangles near
  * them, until none is left (at most 12 passes); a last exact diagnosis of the topology
- * (closed, manifold, oriented, outward, no degenerate or duplicate triangle) confirms. The meshes are rounded together:
+ * (closed, manifold, oriented, outward, no degenerate or duplicate triangle) confirms.
+ * Before that, where sheets touch at a single point (coincident vertices of separate fans,
+ * as a Boolean leaves where snapping put the tip of one surface onto another), every
+ * sheet there but the flattest gets a vertex of its own 4 float ulps along its normal, to
+ * the side (tested exactly) where it crosses nothing. The meshes are rounded together:
  * vertices with the same coordinates in several meshes are one vertex, collapsed in all
  * of them alike, so surfaces two solids share stay identical and they cannot overlap.
- * Precondition: each mesh is a solid (svam_mesh_report_is_solid), coordinates finite and
- * within float range. A vertex moves by at most half a float ulp, plus the length of the
- * (tiny) edges collapsed into it.
+ * Precondition: each mesh is a solid (svam_mesh_report_is_solid) but for sheets touching
+ * at points, coordinates finite and within float range. A vertex moves by at most half a
+ * float ulp (4.5 at a point where sheets touched), plus the length of the (tiny) edges
+ * collapsed into it.
  * On success each meshes[k] is replaced by a new mesh (the old arrays are freed; vertices
  * renumbered, unused ones dropped; triangle order kept minus the collapsed ones).
  * On failure the meshes are untouched. rep may be NULL.

@@ -708,6 +708,10 @@ static svam_status float_safe(svam_ctx *ctx, svam_mesh mat[2], svam_report *rep,
     if (st == SVAM_OK && rr.edges_collapsed)
         svam__log(ctx, 0, "float32 rounding: %lu tiny edges collapsed in %lu passes",
                   (unsigned long)rr.edges_collapsed, (unsigned long)rr.passes);
+    if (st == SVAM_OK && rr.sheets_separated)
+        svam__log(ctx, 0, "float32 rounding: %lu sheets that touched another at one point "
+                  "(a surface snapped onto another) moved 4 float steps off it",
+                  (unsigned long)rr.sheets_separated);
     /* it checked both solids exactly: every triangle in its first pass, every changed one
      * against all near it afterwards, and the topology at the end */
     *checked = st == SVAM_OK;

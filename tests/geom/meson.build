@@ -83,4 +83,6 @@ module_tests += {'mesh_round': [test_round, [
   'round_float32_leaves_a_float_exact_solid_as_it_is',
   'round_float32_survives_every_allocation_failure_leaving_the_mesh_untouched',
   'round_float32_refuses_bad_arguments',
+  'round_float32_tip_touching_a_face_gets_a_vertex_of_its_own_off_the_face',
+  'round_float32_two_tips_touching_are_pulled_apart',
 ]]}

@@ -205,6 +205,94 @@ TEST(round_float32_leaves_a_float_exact_solid_as_it_is)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* Append to m (malloc'd arrays) a square pyramid with its apex at a (a vertex of its
+ * own) and its base, of half-width h, at height dz above the apex (below when dz < 0);
+ * outward. */
+static void add_pyramid(svam_mesh *m, const double a[3], double h, double dz)
+{
+    static const double corner[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    uint32_t v0 = (uint32_t)m->nv, t = (uint32_t)m->nt, i, up = dz > 0;
+    m->V = (double *)realloc(m->V, 3 * (m->nv + 5) * sizeof(double));
+    m->T = (uint32_t *)realloc(m->T, 3 * (m->nt + 6) * sizeof(uint32_t));
+    memcpy(m->V + 3 * v0, a, 3 * sizeof(double));
+    for (i = 0; i < 4; i++) {
+        m->V[3 * (v0 + 1 + i)] = a[0] + h * corner[i][0];
+        m->V[3 * (v0 + 1 + i) + 1] = a[1] + h * corner[i][1];
+        m->V[3 * (v0 + 1 + i) + 2] = a[2] + dz;
+    }
+    for (i = 0; i < 4; i++, t++) { /* sides: apex, then the base edge against its normal */
+        uint32_t b0 = v0 + 1 + i, b1 = v0 + 1 + (i + 1) % 4;
+        m->T[3 * t] = v0;
+        m->T[3 * t + 1] = up ? b1 : b0;
+        m->T[3 * t + 2] = up ? b0 : b1;
+    }
+    m->T[3 * t] = v0 + 1, m->T[3 * t + 1] = up ? v0 + 2 : v0 + 3, m->T[3 * t + 2] = up ? v0 + 3 : v0 + 2;
+    t++;
+    m->T[3 * t] = v0 + 1, m->T[3 * t + 1] = up ? v0 + 3 : v0 + 4, m->T[3 * t + 2] = up ? v0 + 4 : v0 + 3;
+    m->nv += 5;
+    m->nt += 6;
+}
+
+TEST(round_float32_tip_touching_a_face_gets_a_vertex_of_its_own_off_the_face)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh m;
+    svam_mesh_report r;
+    svam_round_report rr;
+    const double apex[3] = {15, 15, 10};
+    size_t i, on_face = 0, above = 0;
+    test_ctx_init(&ctx, &ta);
+    prism(&m, 0, 0, 15, 0, 10, 1); /* its top face is a fan around (15, 15, 10) */
+    add_pyramid(&m, apex, 2, 2);   /* standing on its tip, right there */
+    CHECK(!is_solid(&ctx, &m, &r));
+    CHECK(r.nonmanifold_vertices == 1);
+    to_ctx(&ctx, &m);
+    memset(&rr, 0, sizeof rr);
+    rr.struct_size = sizeof rr;
+    CHECK_STATUS(svam_mesh_round_float32(&ctx, &m, 1, &rr), SVAM_OK);
+    CHECK(rr.sheets_separated == 1 && rr.edges_collapsed == 0);
+    CHECK(float_exact(&m));
+    CHECK_MSG(is_solid(&ctx, &m, &r), "after rounding: nmv %lu si %lu",
+              (unsigned long)r.nonmanifold_vertices, (unsigned long)r.self_intersections);
+    CHECK_NEAR(r.volume, 9000 + 32.0 / 3.0, 1e-4); /* the tip rises 4 ulps of 15 */
+    for (i = 0; i < m.nv; i++)
+        if (m.V[3 * i] == 15 && m.V[3 * i + 1] == 15) {
+            on_face += m.V[3 * i + 2] == 10;   /* the face's fan centre stays */
+            above += m.V[3 * i + 2] > 10 && m.V[3 * i + 2] < 10 + 1e-4; /* the tip lifts */
+        }
+    CHECK(on_face == 1 && above == 1);
+    svam_mesh_free(&ctx, &m);
+    CHECK_NO_LEAKS(&ta);
+}
+
+TEST(round_float32_two_tips_touching_are_pulled_apart)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh m;
+    svam_mesh_report r;
+    svam_round_report rr;
+    const double apex[3] = {0.1, -0.3, 0.7}; /* not float-exact: rounded as well */
+    test_ctx_init(&ctx, &ta);
+    memset(&m, 0, sizeof m);
+    add_pyramid(&m, apex, 1, 2);
+    add_pyramid(&m, apex, 1, -2);
+    CHECK(!is_solid(&ctx, &m, &r));
+    to_ctx(&ctx, &m);
+    memset(&rr, 0, sizeof rr);
+    rr.struct_size = sizeof rr;
+    CHECK_STATUS(svam_mesh_round_float32(&ctx, &m, 1, &rr), SVAM_OK);
+    CHECK(rr.sheets_separated == 1);
+    CHECK(float_exact(&m) && m.nv == 10);
+    CHECK_MSG(is_solid(&ctx, &m, &r), "after rounding: nmv %lu si %lu",
+              (unsigned long)r.nonmanifold_vertices, (unsigned long)r.self_intersections);
+    CHECK(r.shells == 2);
+    CHECK_NEAR(r.volume, 2 * 8.0 / 3.0, 1e-5);
+    svam_mesh_free(&ctx, &m);
+    CHECK_NO_LEAKS(&ta);
+}
+
 TEST(round_float32_survives_every_allocation_failure_leaving_the_mesh_untouched)
 {
     double y0, y1, yp;
@@ -260,6 +348,8 @@ static const test_case cases[] = {
     T(round_float32_leaves_a_float_exact_solid_as_it_is),
     T(round_float32_survives_every_allocation_failure_leaving_the_mesh_untouched),
     T(round_float32_refuses_bad_arguments),
+    T(round_float32_tip_touching_a_face_gets_a_vertex_of_its_own_off_the_face),
+    T(round_float32_two_tips_touching_are_pulled_apart),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

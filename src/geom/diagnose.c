@@ -230,32 +230,6 @@ static int ray_crosses(const double *a, const double *b, const double *c, const 
     return d == -nx;
 }
 
-static svam_status shell_boxes(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
-                               double **out)
-{
-    size_t t, s;
-    double *bb = (double *)svam__malloc_array(ctx, tp->nshells, 6 * sizeof *bb);
-    unsigned char *seen = (unsigned char *)svam__calloc(ctx, tp->nshells, 1);
-    *out = NULL;
-    if (!bb || !seen) {
-        svam__free(ctx, bb);
-        svam__free(ctx, seen);
-        return svam__nomem(ctx, "shell boxes");
-    }
-    for (t = 0; t < tp->nt; t++) {
-        double tb[6];
-        if ((s = tp->shell[t]) == SVAM_NONE)
-            continue;
-        svam__tri_box(m, t, seen[s] ? tb : bb + 6 * s);
-        if (seen[s])
-            svam__box_grow(bb + 6 * s, tb);
-        seen[s] = 1;
-    }
-    svam__free(ctx, seen);
-    *out = bb;
-    return SVAM_OK;
-}
-
 svam_status svam__group_by_shell(svam_ctx *ctx, const svam__topo *tp, uint32_t **start_out,
                                  uint32_t **tri_out)
 {
@@ -288,71 +262,88 @@ svam_status svam__group_by_shell(svam_ctx *ctx, const svam__topo *tp, uint32_t *
 typedef struct parity_query {
     const svam_mesh *m;
     const svam__topo *tp;
-    const unsigned char *closed;
-    const uint32_t *start, *tri; /* triangles of shell b: tri[start[b]..start[b+1]) */
-    const double *p;             /* probe */
-    size_t self;                 /* the probe's own shell */
+    const uint32_t *tri;  /* BVH box i is triangle tri[i] */
+    const double *p;      /* probe */
+    size_t self;          /* the probe's own shell */
     unsigned char parity;
 } parity_query;
 
-static svam_status parity_hit(void *user, uint32_t b)
+static svam_status parity_hit(void *user, uint32_t i)
 {
     parity_query *q = (parity_query *)user;
-    uint32_t i;
-    unsigned char odd = 0;
-    if (b == q->self || !q->closed[b])
+    const uint32_t *f;
+    if (q->tp->shell[q->tri[i]] == q->self)
         return SVAM_OK;
-    for (i = q->start[b]; i < q->start[b + 1]; i++) {
-        const uint32_t *f = q->m->T + 3 * (size_t)q->tri[i];
-        odd ^= (unsigned char)ray_crosses(q->m->V + 3 * (size_t)f[0], q->m->V + 3 * (size_t)f[1],
-                                          q->m->V + 3 * (size_t)f[2], q->p);
-    }
-    q->parity ^= odd;
+    f = q->m->T + 3 * (size_t)q->tri[i];
+    q->parity ^= (unsigned char)ray_crosses(q->m->V + 3 * (size_t)f[0],
+                                            q->m->V + 3 * (size_t)f[1],
+                                            q->m->V + 3 * (size_t)f[2], q->p);
     return SVAM_OK;
 }
 
+/* The crossings of the ray from a shell's probe with each other closed shell add up
+ * (mod 2) to that shell's parity, so the sum over all of them is the nesting parity:
+ * one query of a tree over the triangles of closed shells with the ray's box (x from
+ * the probe on, y and z the probe's) visits only triangles the ray can cross. A tree over
+ * shell boxes instead tested every triangle of every shell whose box holds the probe:
+ * quadratic for nested layer shells (the outermost wraps all the others). */
 svam_status svam__shell_parity(svam_ctx *ctx, const svam_mesh *m, const svam__topo *tp,
                                const unsigned char *closed, unsigned char *par)
 {
-    double *bb = NULL;
-    uint32_t *start, *tri;
-    size_t s, ns = tp->nshells;
+    double *bb = NULL, xmax = -HUGE_VAL;
+    uint32_t *tri = NULL, *probe = NULL;
+    size_t s, t, n = 0, ns = tp->nshells;
     svam__bvh bvh;
     parity_query q;
-    svam_status st;
+    svam_status st = SVAM_OK;
     memset(par, 0, ns);
     if (ns < 2)
         return SVAM_OK;
-    st = svam__group_by_shell(ctx, tp, &start, &tri);
-    if (st != SVAM_OK)
-        return st;
-    st = shell_boxes(ctx, m, tp, &bb);
-    if (st == SVAM_OK)
-        st = svam__bvh_build(ctx, bb, ns, &bvh);
-    if (st == SVAM_OK) {
+    memset(&bvh, 0, sizeof bvh);
+    tri = (uint32_t *)svam__malloc_array(ctx, tp->nt ? tp->nt : 1, sizeof *tri);
+    bb = (double *)svam__malloc_array(ctx, tp->nt ? tp->nt : 1, 6 * sizeof *bb);
+    probe = (uint32_t *)svam__malloc_array(ctx, ns, sizeof *probe);
+    if (!tri || !bb || !probe)
+        st = svam__nomem(ctx, "shell parity");
+    for (s = 0; st == SVAM_OK && s < ns; s++)
+        probe[s] = UINT32_MAX;
+    for (t = 0; st == SVAM_OK && t < tp->nt; t++) {
+        uint32_t sh = tp->shell[t];
+        if (sh == SVAM_NONE)
+            continue;
+        if (probe[sh] == UINT32_MAX) /* the first vertex of the shell's lowest triangle */
+            probe[sh] = m->T[3 * t];
+        if (!closed[sh])
+            continue;
+        svam__tri_box(m, t, bb + 6 * n);
+        xmax = bb[6 * n + 3] > xmax ? bb[6 * n + 3] : xmax;
+        tri[n++] = (uint32_t)t;
+    }
+    if (st == SVAM_OK && n)
+        st = svam__bvh_build(ctx, bb, n, &bvh);
+    if (st == SVAM_OK && n) {
         q.m = m;
         q.tp = tp;
-        q.closed = closed;
-        q.start = start;
         q.tri = tri;
-        /* probe: the first vertex of the shell's lowest triangle; a shell whose box does
-         * not contain the probe cannot contain the probe */
         for (s = 0; s < ns && st == SVAM_OK; s++) {
             double box[6];
             int k;
-            q.p = m->V + 3 * (size_t)m->T[3 * (size_t)tri[start[s]]];
+            if (probe[s] == UINT32_MAX)
+                continue;
+            q.p = m->V + 3 * (size_t)probe[s];
             q.self = s;
             q.parity = 0;
             for (k = 0; k < 3; k++)
                 box[k] = box[k + 3] = q.p[k];
+            box[3] = xmax > box[0] ? xmax : box[0];
             st = svam__bvh_query(ctx, &bvh, box, parity_hit, &q);
             par[s] = q.parity;
         }
-        svam__bvh_free(ctx, &bvh);
     }
+    svam__bvh_free(ctx, &bvh);
     svam__free(ctx, bb);
-    svam__free(ctx, start);
     svam__free(ctx, tri);
+    svam__free(ctx, probe);
     if (st != SVAM_OK)
         memset(par, 0, ns);
     return st;

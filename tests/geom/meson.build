@@ -50,6 +50,7 @@ module_tests += {'mesh': [test_mesh, [
   'mesh_prism_through_a_cube_gives_exactly_sixteen_pairs',
   'mesh_overlapping_cubes_intersect_and_touching_ones_do_not',
   'mesh_hollow_cube_with_reversed_inner_surface_is_outward',
+  'mesh_twenty_nested_shells_get_their_nesting_parity',
   'mesh_inverted_cube_is_not_outward',
   'mesh_degenerate_and_duplicate_triangles_are_counted',
   'mesh_invalid_index_is_rejected_with_the_triangle_named',

@@ -364,6 +364,42 @@ TEST(mesh_hollow_cube_with_reversed_inner_surface_is_outward)
     gen_free(&g);
 }
 
+TEST(mesh_twenty_nested_shells_get_their_nesting_parity)
+{
+    gen_mesh g;
+    svam_mesh_report r;
+    double vol = 0;
+    int i, flip;
+    for (flip = -1; flip < 20; flip += 7) { /* -1: all right; else shell flip inverted */
+        vol = 0;
+        gen_init(&g);
+        for (i = 0; i < 20; i++) { /* cube i in [i, 40 - i]^3: depth i, inward when odd */
+            double side = 40.0 - 2.0 * i;
+            int inward = (i % 2) ^ (i == flip);
+            gen_cube(&g, i, i, i, side, inward);
+            vol += (inward ? -1.0 : 1.0) * side * side * side;
+        }
+        /* two islands in the innermost cavity (depth 19 is a cavity: i = 19 inward), one
+           behind the other along x: the first one's probe ray runs along an edge of the
+           second (the perturbation decides) */
+        gen_cube(&g, 19.25, 19.25, 19.5, 0.5, 0);
+        gen_cube(&g, 20.0, 19.25, 19.5, 0.5, 0);
+        vol += 2 * 0.125;
+        r = diagnose_ok(&g.m);
+        CHECK(r.shells == 22 && r.closed && r.oriented);
+        CHECK(r.volume == vol);
+        if (flip < 0) {
+            CHECK(r.outward && svam_mesh_report_is_solid(&r));
+        } else {
+            CHECK(!r.outward);
+            CHECK_MSG(r.first_inverted_shell_triangle == 12u * (unsigned)flip,
+                      "flipped shell %d: first inverted triangle %u", flip,
+                      r.first_inverted_shell_triangle);
+        }
+        gen_free(&g);
+    }
+}
+
 TEST(mesh_inverted_cube_is_not_outward)
 {
     gen_mesh g;
@@ -1317,6 +1353,7 @@ static const test_case cases[] = {
     T(mesh_prism_through_a_cube_gives_exactly_sixteen_pairs),
     T(mesh_overlapping_cubes_intersect_and_touching_ones_do_not),
     T(mesh_hollow_cube_with_reversed_inner_surface_is_outward),
+    T(mesh_twenty_nested_shells_get_their_nesting_parity),
     T(mesh_inverted_cube_is_not_outward),
     T(mesh_degenerate_and_duplicate_triangles_are_counted),
     T(mesh_invalid_index_is_rejected_with_the_triangle_named),

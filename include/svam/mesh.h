@@ -227,6 +227,15 @@ typedef struct svam_round_report {
 svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
                                     svam_round_report *rep);
 
+/* The same without the rounding, for meshes kept in doubles: sheets touching at single
+ * points get their own vertices (4 double ulps along the sheet's normal, the side tested
+ * exactly), then the exact check and, if it finds a defect, the same collapses. A mesh
+ * with no touching sheets comes back with the same triangles and coordinates (unused
+ * vertices dropped, exact duplicates merged). Same contract and errors as
+ * svam_mesh_round_float32 (the message starts "separating touching sheets"). */
+svam_status svam_mesh_separate_touching_sheets(svam_ctx *ctx, svam_mesh *meshes, size_t n,
+                                               svam_round_report *rep);
+
 #ifdef __cplusplus
 }
 #endif

@@ -47,6 +47,7 @@ typedef struct rstate {
     uint32_t *mark;   /* #ng pass stamp: a vertex touched by a collapse in this pass */
     double max_disp;  /* largest mean surface displacement a collapse may make: 1e-5 of
                          the bounding box diagonal (0.5 µm on a 50 mm circuit) */
+    int to_float;     /* 1: positions are rounded to float32; 0: kept as doubles */
 } rstate;
 
 static uint32_t root(uint32_t *alias, uint32_t v)
@@ -592,10 +593,14 @@ static svam_status move_sheet(rstate *S, sheet_scratch *w, uint32_t g, uint32_t 
         return st;
     pg = S->P + 3 * (size_t)g; /* after the growth, which may move S->P */
     mag = fmax(fabs(pg[0]), fmax(fabs(pg[1]), fabs(pg[2])));
-    step = 4.0 * ldexp(1.0, (mag > 0 ? ilogb(mag) : -126) - 23); /* float ulps at g */
+    if (S->to_float) /* 4 ulps at g of the coordinates kept */
+        step = 4.0 * ldexp(1.0, (mag > 0 ? ilogb(mag) : -126) - 23);
+    else
+        step = 4.0 * ldexp(1.0, (mag > 0 ? ilogb(mag) : -1022) - 52);
     for (side = -1; side <= 1 && !*done; side += 2) { /* into the first mesh's solid first */
         for (c = 0; c < 3; c++)
-            p[c] = (double)(float)(pg[c] + side * step * n[c] / len);
+            p[c] = S->to_float ? (double)(float)(pg[c] + side * step * n[c] / len)
+                               : pg[c] + side * step * n[c] / len;
         if ((p[0] == pg[0] && p[1] == pg[1] && p[2] == pg[2]) ||
             sheet_crosses(S, w, sheet, g, p, (uint32_t)S->ng))
             continue;
@@ -701,7 +706,8 @@ static void state_free(rstate *S)
 }
 
 /* The global vertex table: all meshes' vertices welded by exact coordinates, rounded to
- * float; vertices that round to the same float point are one vertex from the start. */
+ * float (when S->to_float); vertices that round to the same float point are one vertex
+ * from the start. */
 static svam_status state_init(rstate *S, const svam_mesh *meshes)
 {
     size_t k, i, total = 0, base = 0, nu = 0;
@@ -718,7 +724,7 @@ static svam_status state_init(rstate *S, const svam_mesh *meshes)
     }
     for (k = 0; k < S->n; k++) {
         for (i = 0; i < 3 * meshes[k].nv; i++)
-            all[3 * base + i] = (double)(float)meshes[k].V[i];
+            all[3 * base + i] = S->to_float ? (double)(float)meshes[k].V[i] : meshes[k].V[i];
         base += meshes[k].nv;
     }
     st = svam__weld_exact(S->ctx, all, total, &vid, &rep, &nu);
@@ -790,8 +796,8 @@ static svam_status topology_holds(rstate *S, int *ok, char *why, size_t whysize)
     return st;
 }
 
-svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
-                                    svam_round_report *rep)
+static svam_status round_meshes(svam_ctx *ctx, svam_mesh *meshes, size_t n,
+                                svam_round_report *rep, int to_float)
 {
     rstate S;
     svam_round_report r;
@@ -812,7 +818,7 @@ svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
             return st;
     }
     memset(&S, 0, sizeof S);
-    S.ctx = ctx, S.n = n;
+    S.ctx = ctx, S.n = n, S.to_float = to_float;
     st = state_init(&S, meshes);
     if (st == SVAM_OK)
         st = separate_touching_sheets(&S, &r.sheets_separated);
@@ -838,8 +844,9 @@ svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
         st = svam__progress(ctx, "float rounding", (double)pass / ROUND_MAX_PASSES);
     }
     if (st == SVAM_OK && !clean)
-        st = svam__fail(ctx, SVAM_E_GEOMETRY, "float32 rounding: mesh defects remain after %lu "
-                        "edge collapses in %lu passes: %s", (unsigned long)r.edges_collapsed,
+        st = svam__fail(ctx, SVAM_E_GEOMETRY, "%s: mesh defects remain after %lu "
+                        "edge collapses in %lu passes: %s",
+                        to_float ? "float32 rounding" : "separating touching sheets", (unsigned long)r.edges_collapsed,
                         (unsigned long)r.passes, why);
     if (st == SVAM_OK) {
         out = (svam_mesh *)svam__calloc(ctx, n ? n : 1, sizeof *out);
@@ -865,4 +872,16 @@ svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
         memcpy(rep, &r, sz);
     }
     return st;
+}
+
+svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
+                                    svam_round_report *rep)
+{
+    return round_meshes(ctx, meshes, n, rep, 1);
+}
+
+svam_status svam_mesh_separate_touching_sheets(svam_ctx *ctx, svam_mesh *meshes, size_t n,
+                                               svam_round_report *rep)
+{
+    return round_meshes(ctx, meshes, n, rep, 0);
 }

@@ -718,6 +718,27 @@ static svam_status float_safe(svam_ctx *ctx, svam_mesh mat[2], svam_report *rep,
     return st;
 }
 
+/* The exact doubles kept (float_output = 0): sheets the clip left touching at a point get
+ * vertices of their own, and both solids are checked exactly on the way. */
+static svam_status doubles_safe(svam_ctx *ctx, svam_mesh mat[2], int *checked)
+{
+    svam_round_report rr;
+    svam_status st;
+    *checked = 0;
+    memset(&rr, 0, sizeof rr);
+    rr.struct_size = sizeof rr;
+    st = svam_mesh_separate_touching_sheets(ctx, mat, 2, &rr);
+    if (st == SVAM_E_GEOMETRY)
+        return svam__fail(ctx, SVAM_E_INTERNAL, "the materials failed their final check: %s "
+                          "(please report this input)", ctx->message);
+    if (st == SVAM_OK && rr.sheets_separated)
+        svam__log(ctx, 0, "%lu sheets that touched another at one point (a surface snapped "
+                  "onto another) moved 4 double steps off it",
+                  (unsigned long)rr.sheets_separated);
+    *checked = st == SVAM_OK;
+    return st;
+}
+
 /* Both materials came out empty: the components cover the outline. Name the one that
  * holds a point of the outline (a vertex, by winding number), if one does. */
 static svam_status nothing_to_fill(svam_ctx *ctx, const svam_input *comps, size_t n,
@@ -1077,11 +1098,12 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
 
     /* 7. round (counted with the check it includes), check and report */
     t = now_seconds();
-    if (o->float_output) {
+    if (o->float_output)
         st = float_safe(ctx, res->material, rep, &checked);
-        if (st)
-            return st;
-    }
+    else if (o->check_outputs)
+        st = doubles_safe(ctx, res->material, &checked);
+    if (st)
+        return st;
     for (k = 0; k < 2; k++) {
         if (o->check_outputs && !checked) {
             st = check_output(ctx, &res->material[k], k ? "material_2" : "material_1");

@@ -86,4 +86,5 @@ module_tests += {'mesh_round': [test_round, [
   'round_float32_refuses_bad_arguments',
   'round_float32_tip_touching_a_face_gets_a_vertex_of_its_own_off_the_face',
   'round_float32_two_tips_touching_are_pulled_apart',
+  'separate_touching_sheets_in_doubles_moves_only_the_tip_by_4_ulps',
 ]]}

@@ -293,6 +293,45 @@ TEST(round_float32_two_tips_touching_are_pulled_apart)
     CHECK_NO_LEAKS(&ta);
 }
 
+TEST(separate_touching_sheets_in_doubles_moves_only_the_tip_by_4_ulps)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh m, ref;
+    svam_mesh_report r;
+    svam_round_report rr;
+    const double apex[3] = {15, 15, 10};
+    size_t i, moved = 0;
+    test_ctx_init(&ctx, &ta);
+    prism(&m, 0, 0, 15, 0, 10, 1);
+    add_pyramid(&m, apex, 2, 2);
+    prism(&ref, 0, 0, 15, 0, 10, 1);
+    add_pyramid(&ref, apex, 2, 2);
+    to_ctx(&ctx, &m);
+    memset(&rr, 0, sizeof rr);
+    rr.struct_size = sizeof rr;
+    CHECK_STATUS(svam_mesh_separate_touching_sheets(&ctx, &m, 1, &rr), SVAM_OK);
+    CHECK(rr.sheets_separated == 1 && rr.edges_collapsed == 0);
+    CHECK(is_solid(&ctx, &m, &r));
+    CHECK(m.nt == ref.nt && m.nv == ref.nv);
+    CHECK_NEAR(r.volume, 9000 + 32.0 / 3.0, 1e-9);
+    for (i = 0; i < m.nv; i++) { /* every vertex is an input vertex but the lifted tip */
+        const double *p = m.V + 3 * i;
+        size_t j;
+        int found = 0;
+        for (j = 0; j < ref.nv && !found; j++)
+            found = !memcmp(p, ref.V + 3 * j, 3 * sizeof(double));
+        if (!found) {
+            moved++;
+            CHECK(p[0] == 15 && p[1] == 15 && p[2] == 10 + 4 * ldexp(1.0, 3 - 52));
+        }
+    }
+    CHECK(moved == 1);
+    free_plain(&ref);
+    svam_mesh_free(&ctx, &m);
+    CHECK_NO_LEAKS(&ta);
+}
+
 TEST(round_float32_survives_every_allocation_failure_leaving_the_mesh_untouched)
 {
     double y0, y1, yp;
@@ -350,6 +389,7 @@ static const test_case cases[] = {
     T(round_float32_refuses_bad_arguments),
     T(round_float32_tip_touching_a_face_gets_a_vertex_of_its_own_off_the_face),
     T(round_float32_two_tips_touching_are_pulled_apart),
+    T(separate_touching_sheets_in_doubles_moves_only_the_tip_by_4_ulps),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

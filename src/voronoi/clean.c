@@ -332,70 +332,6 @@ static int in_tet(const double *p0, const double *p1, const double *p2, const do
     return s0 >= 0 && s1 >= 0 && s2 >= 0 && s3 >= 0;
 }
 
-/* One changed triangle nt, swept through the tetrahedron tet; test[0..ntest) are the
- * faces of tet not known to be clear of the components (nt among them). */
-typedef struct safety_q {
-    cl_state *s;
-    uint32_t nt[3];
-    uint32_t tet[4];
-    uint32_t test[3][3];
-    int ntest;
-    int refused;
-} safety_q;
-
-static svam_status comp_hit(void *user, uint32_t i)
-{
-    safety_q *q = (safety_q *)user;
-    const cl_state *s = q->s;
-    const svam_mesh *m = s->comp + s->cc[i];
-    const uint32_t *ct = m->T + 3 * (size_t)s->ct[i];
-    const double *C[3], *F[3];
-    int k, j;
-    for (k = 0; k < 3; k++)
-        C[k] = m->V + 3 * (size_t)ct[k];
-    for (j = 0; j < q->ntest; j++) {
-        for (k = 0; k < 3; k++)
-            F[k] = VX(s, q->test[j][k]);
-        if (svam_tri_tri_intersect(C, F))
-            goto refuse;
-    }
-    if (in_tet(VX(s, q->tet[0]), VX(s, q->tet[1]), VX(s, q->tet[2]), VX(s, q->tet[3]), C[0]))
-        goto refuse;
-    return SVAM_OK;
-refuse:
-    q->refused = 1;
-    return SVAM_E_GEOMETRY;
-}
-
-static svam_status complex_hit(void *user, uint32_t h)
-{
-    safety_q *q = (safety_q *)user;
-    const cl_state *s = q->s;
-    const uint32_t *hv = s->T + 3 * (size_t)h;
-    const double *A[3], *B[3];
-    uint64_t ia[3], ib[3];
-    int k;
-    if (!s->alive[h] || s->stamp[h] == s->cur_stamp)
-        return SVAM_OK; /* the changed triangles: deleted or checked pairwise */
-    for (k = 0; k < 3; k++) {
-        A[k] = VX(s, q->nt[k]), ia[k] = q->nt[k];
-        B[k] = VX(s, hv[k]), ib[k] = hv[k];
-    }
-    if (svam_tri_tri_improper(A, ia, B, ib))
-        goto refuse;
-    for (k = 0; k < 3; k++) {
-        uint32_t p = hv[k];
-        if (p != q->tet[0] && p != q->tet[1] && p != q->tet[2] && p != q->tet[3] &&
-            in_tet(VX(s, q->tet[0]), VX(s, q->tet[1]), VX(s, q->tet[2]), VX(s, q->tet[3]),
-                   VX(s, p)))
-            goto refuse;
-    }
-    return SVAM_OK;
-refuse:
-    q->refused = 1;
-    return SVAM_E_GEOMETRY;
-}
-
 static void box_of(const cl_state *s, const uint32_t *ids, int n, double box[6])
 {
     int k, d;
@@ -413,6 +349,98 @@ static int overlap(const double *a, const double *b)
 {
     return a[0] <= b[3] && b[0] <= a[3] && a[1] <= b[4] && b[1] <= a[4] && a[2] <= b[5] &&
            b[2] <= a[5];
+}
+
+static int point_in_box(const double *p, const double *b)
+{
+    return p[0] >= b[0] && p[0] <= b[3] && p[1] >= b[1] && p[1] <= b[4] && p[2] >= b[2] &&
+           p[2] <= b[5];
+}
+
+static void box_of_points(const double *const P[3], double box[6])
+{
+    int k, d;
+    for (d = 0; d < 3; d++)
+        box[d] = box[d + 3] = P[0][d];
+    for (k = 1; k < 3; k++)
+        for (d = 0; d < 3; d++) {
+            box[d] = P[k][d] < box[d] ? P[k][d] : box[d];
+            box[d + 3] = P[k][d] > box[d + 3] ? P[k][d] : box[d + 3];
+        }
+}
+
+/* One changed triangle nt, swept through the tetrahedron tet; test[0..ntest) are the
+ * faces of tet not known to be clear of the components (nt among them). */
+typedef struct safety_q {
+    cl_state *s;
+    uint32_t nt[3];
+    uint32_t tet[4];
+    uint32_t test[3][3];
+    int ntest;
+    int refused;
+    double tet_box[6];      /* box of tet: a point outside it is outside tet */
+    double test_box[3][6];  /* boxes of the test faces (test_box[0]: nt's) */
+} safety_q;
+
+static svam_status comp_hit(void *user, uint32_t i)
+{
+    safety_q *q = (safety_q *)user;
+    const cl_state *s = q->s;
+    const svam_mesh *m = s->comp + s->cc[i];
+    const uint32_t *ct = m->T + 3 * (size_t)s->ct[i];
+    const double *C[3], *F[3];
+    int k, j;
+    double cb[6];
+    for (k = 0; k < 3; k++)
+        C[k] = m->V + 3 * (size_t)ct[k];
+    box_of_points(C, cb);
+    for (j = 0; j < q->ntest; j++) {
+        if (!overlap(cb, q->test_box[j])) /* disjoint boxes: no exact test needed */
+            continue;
+        for (k = 0; k < 3; k++)
+            F[k] = VX(s, q->test[j][k]);
+        if (svam_tri_tri_intersect(C, F))
+            goto refuse;
+    }
+    if (point_in_box(C[0], q->tet_box) &&
+        in_tet(VX(s, q->tet[0]), VX(s, q->tet[1]), VX(s, q->tet[2]), VX(s, q->tet[3]), C[0]))
+        goto refuse;
+    return SVAM_OK;
+refuse:
+    q->refused = 1;
+    return SVAM_E_GEOMETRY;
+}
+
+static svam_status complex_hit(void *user, uint32_t h)
+{
+    safety_q *q = (safety_q *)user;
+    const cl_state *s = q->s;
+    const uint32_t *hv = s->T + 3 * (size_t)h;
+    const double *A[3], *B[3];
+    uint64_t ia[3], ib[3];
+    int k;
+    if (!s->alive[h] || s->stamp[h] == s->cur_stamp)
+        return SVAM_OK; /* the changed triangles: deleted or checked pairwise */
+    double hb[6];
+    for (k = 0; k < 3; k++) {
+        A[k] = VX(s, q->nt[k]), ia[k] = q->nt[k];
+        B[k] = VX(s, hv[k]), ib[k] = hv[k];
+    }
+    box_of_points(B, hb);
+    if (overlap(hb, q->test_box[0]) && svam_tri_tri_improper(A, ia, B, ib))
+        goto refuse;
+    for (k = 0; k < 3; k++) {
+        uint32_t p = hv[k];
+        if (p != q->tet[0] && p != q->tet[1] && p != q->tet[2] && p != q->tet[3] &&
+            point_in_box(B[k], q->tet_box) &&
+            in_tet(VX(s, q->tet[0]), VX(s, q->tet[1]), VX(s, q->tet[2]), VX(s, q->tet[3]),
+                   VX(s, p)))
+            goto refuse;
+    }
+    return SVAM_OK;
+refuse:
+    q->refused = 1;
+    return SVAM_E_GEOMETRY;
 }
 
 /* svam__bvh_query without allocation: the tree is balanced (ranges halved), so its depth
@@ -446,13 +474,15 @@ static svam_status query(const svam__bvh *b, const double q[6], svam__bvh_hit_fn
 /* Run the component and complex queries of q; *ok = 0 when refused. */
 static svam_status run_query(cl_state *s, safety_q *q, int *ok)
 {
-    double box[6];
     svam_status st;
-    box_of(s, q->tet, 4, box);
+    int j;
+    box_of(s, q->tet, 4, q->tet_box);
+    for (j = 0; j < q->ntest; j++)
+        box_of(s, q->test[j], 3, q->test_box[j]);
     q->s = s, q->refused = 0;
-    st = query(&s->cbvh, box, comp_hit, q);
+    st = query(&s->cbvh, q->tet_box, comp_hit, q);
     if (!q->refused && st == SVAM_OK)
-        st = query(&s->tbvh, box, complex_hit, q);
+        st = query(&s->tbvh, q->tet_box, complex_hit, q);
     *ok = !q->refused;
     if (st && !q->refused)
         return svam__fail(s->ctx, st, "clean: BVH deeper than expected");

@@ -4,7 +4,10 @@
  * "size" is the input triangle count, "out_triangles" the result's. If node and the npm
  * package manifold-3d are available (MANIFOLD_DIR, default /tmp/m3d), the same inputs are
  * written to /tmp and bench/csg_manifold_peer.mjs times Manifold on them (best of 3 after a
- * warm-up; CSG_BENCH_NO_PEER=1 skips it). CSG_BENCH_STAGES=1 prints stage times to stderr.
+ * warm-up; CSG_BENCH_NO_PEER=1 skips it). svam is timed the same way ("seconds"), and its
+ * first, cold run is reported too ("cold_seconds": fresh pages from the system, which cost
+ * much in a VM). CSG_BENCH_STAGES=1 prints stage times of the cold run and log lines (a
+ * retry notice among them) to stderr; "retries" counts the Boolean's thorough reruns.
  *   csg_bench [a|b|c|all] [--no-check-inputs] */
 #define _XOPEN_SOURCE 700
 #include "shapes.h"
@@ -34,8 +37,20 @@ static double stage_t0;
 static int stage_cb(void *user, const char *stage, double f)
 {
     (void)user;
-    fprintf(stderr, "  %s %.2f at %.3f s (cpu %.3f)\n", stage, f, now() - stage_t0, (double)clock() / CLOCKS_PER_SEC);
+    fprintf(stderr, "  %s %.3f at %.3f s (cpu %.3f)\n", stage, f, now() - stage_t0, (double)clock() / CLOCKS_PER_SEC);
     return 0;
+}
+
+/* Retries of the Boolean (its thorough rerun) are counted into "retries"; with
+ * CSG_BENCH_STAGES every log line goes to stderr too. */
+static int retries;
+static void log_cb(void *user, int level, const char *text)
+{
+    (void)user;
+    if (strstr(text, "retrying"))
+        retries++;
+    if (getenv("CSG_BENCH_STAGES"))
+        fprintf(stderr, "  log %d: %s\n", level, text);
 }
 
 /* The optional Manifold peer: write both inputs and run the node script when available. */
@@ -79,31 +94,53 @@ static const char *op_name(svam_csg_op op)
     return op == SVAM_CSG_UNION ? "union" : op == SVAM_CSG_INTERSECTION ? "intersection" : "difference";
 }
 
-static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_mesh *b,
-               svam_csg_op op, int check)
+/* One Boolean into *r; *sec / *cpu its wall and CPU seconds. */
+static svam_status run_one(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b, svam_csg_op op,
+                           int check, double *sec, double *cpu, svam_csg_result *r)
 {
     svam_csg_options opt;
-    svam_csg_result r;
-    double t0, t, c0, cpu;
+    double t0, c0;
     svam_status st;
     svam_csg_options_init(&opt);
     opt.check_inputs = check;
     t0 = now();
     c0 = (double)clock() / CLOCKS_PER_SEC;
     stage_t0 = t0;
+    st = svam_csg_boolean(ctx, a, b, op, &opt, r);
+    *sec = now() - t0;
+    *cpu = (double)clock() / CLOCKS_PER_SEC - c0;
+    return st;
+}
+
+/* The first run is timed cold ("cold_seconds": fresh pages from the system, as a one-shot
+ * caller sees it); then, like the peer, the best of 3 after it ("seconds"). */
+static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_mesh *b,
+               svam_csg_op op, int check)
+{
+    svam_csg_result r;
+    double t, cpu, cold, coldcpu, best = 1e30, bestcpu = 1e30;
+    svam_status st;
+    int i;
+    retries = 0;
     if (getenv("CSG_BENCH_STAGES"))
         ctx->progress = stage_cb;
-    st = svam_csg_boolean(ctx, a, b, op, &opt, &r);
-    t = now() - t0;
-    cpu = (double)clock() / CLOCKS_PER_SEC - c0;
+    st = run_one(ctx, a, b, op, check, &cold, &coldcpu, &r);
+    ctx->progress = NULL;
+    for (i = 0; i < 3 && !st; i++) {
+        svam_csg_result_free(ctx, &r);
+        st = run_one(ctx, a, b, op, check, &t, &cpu, &r);
+        best = t < best ? t : best;
+        bestcpu = cpu < bestcpu ? cpu : bestcpu;
+    }
     if (st) {
         fprintf(stderr, "%s: %s\n", name, ctx->message);
         return 1;
     }
     printf("{\"bench\": \"csg_%s_%s\", \"size\": %zu, \"seconds\": %.3f, \"cpu_seconds\": %.3f, "
-           "\"throughput\": %.0f, \"out_triangles\": %zu, \"grid_step\": %g, \"peak_rss_mb\": %.1f}\n",
-           name, op_name(op), a->nt + b->nt, t, cpu, (double)(a->nt + b->nt) / t, r.mesh.nt,
-           r.grid_step_used, peak_rss_mb());
+           "\"cold_seconds\": %.3f, \"cold_cpu_seconds\": %.3f, \"throughput\": %.0f, "
+           "\"out_triangles\": %zu, \"grid_step\": %g, \"retries\": %d, \"peak_rss_mb\": %.1f}\n",
+           name, op_name(op), a->nt + b->nt, best, bestcpu, cold, coldcpu,
+           (double)(a->nt + b->nt) / best, r.mesh.nt, r.grid_step_used, retries, peak_rss_mb());
     fflush(stdout);
     svam_csg_result_free(ctx, &r);
     if (!getenv("CSG_BENCH_NO_PEER"))
@@ -134,6 +171,7 @@ int main(int argc, char **argv)
     svam_mesh a, b, box;
     int fails = 0;
     svam_ctx_init(&ctx);
+    ctx.log = log_cb;
     memset(&a, 0, sizeof a);
     memset(&b, 0, sizeof b);
     memset(&box, 0, sizeof box);

@@ -93,10 +93,43 @@ static svam_status choose_step(csg_state *S, const svam_mesh *a, const svam_mesh
     return SVAM_OK;
 }
 
+/* The plane through edge (corner (j+2)%3 -> corner j) of triangle t that contains the
+ * direction of axis ax: n = e × axis. Returns its index, -1 when out of memory. */
+static int32_t edge_plane(csg_state *S, const csg_mesh *M, uint32_t t, int j, int ax)
+{
+    const int64_t *p0 = M->P + 3 * M->T[3 * t + (j + 2) % 3], *p1 = M->P + 3 * M->T[3 * t + j];
+    int64_t e[3], mm[3];
+    int k;
+    for (k = 0; k < 3; k++)
+        e[k] = p1[k] - p0[k];
+    if (ax == 0) {
+        mm[0] = 0; mm[1] = e[2]; mm[2] = -e[1];
+    } else if (ax == 1) {
+        mm[0] = -e[2]; mm[1] = 0; mm[2] = e[0];
+    } else {
+        mm[0] = e[1]; mm[1] = -e[0]; mm[2] = 0;
+    }
+    return add_plane(S, mm[0], mm[1], mm[2], -(mm[0] * p0[0] + mm[1] * p0[1] + mm[2] * p0[2]));
+}
+
+/* Reference to plane id oriented so that triangle t lies on its <= 0 side (its corner
+ * opposite edge j strictly on the other side than the plane's normal points). */
+static int32_t edge_ref(const csg_state *S, const csg_mesh *M, uint32_t t, int j, int32_t id)
+{
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    return 2 * id + (svam__csg_plane_at(&pl[id], M->P + 3 * M->T[3 * t + (j + 1) % 3]) > 0 ? 1 : 0);
+}
+
+/* Grid coordinates, boxes, support planes (outward normals) and edge planes of mesh mi.
+ * The two triangles on an edge of the input (exactly welded: same snapped endpoints) share
+ * its edge plane when their normals have the same dominant axis, which nearly halves the
+ * planes of a smooth mesh. ax (#nt) is scratch. */
 static svam_status snap_mesh(csg_state *S, const svam_mesh *m, int mi)
 {
     csg_mesh *M = &S->m[mi];
-    size_t i, t;
+    const svam__topo *tp = &S->topo[mi];
+    uint8_t *ax = NULL;
+    size_t i, t, e;
     int k;
     M->nv = m->nv;
     M->nt = m->nt;
@@ -106,15 +139,18 @@ static svam_status snap_mesh(csg_state *S, const svam_mesh *m, int mi)
     M->bnd = (int32_t *)svam__malloc_array(S->ctx, 3 * (m->nt ? m->nt : 1), sizeof(int32_t));
     M->cop = (uint8_t *)svam__calloc(S->ctx, m->nt ? m->nt : 1, 1);
     M->box = (int32_t *)svam__malloc_array(S->ctx, 6 * (m->nt ? m->nt : 1), sizeof(int32_t));
-    if (!M->P || !M->sup || !M->bnd || !M->cop || !M->box)
+    ax = (uint8_t *)svam__malloc_array(S->ctx, m->nt ? m->nt : 1, 1);
+    if (!M->P || !M->sup || !M->bnd || !M->cop || !M->box || !ax) {
+        svam__free(S->ctx, ax);
         return svam__nomem(S->ctx, "csg snapped mesh");
+    }
     for (i = 0; i < m->nv; i++)
         for (k = 0; k < 3; k++)
             M->P[3 * i + k] = (int64_t)floor((m->V[3 * i + k] - S->origin[k]) / S->step + 0.5);
     for (t = 0; t < m->nt; t++) {
         const int64_t *p[3];
-        int64_t u[3], v[3], n[3], d;
-        int j, ax;
+        int64_t u[3], v[3], n[3];
+        int j;
         for (j = 0; j < 3; j++)
             p[j] = M->P + 3 * m->T[3 * t + j];
         for (k = 0; k < 3; k++) {
@@ -137,37 +173,57 @@ static svam_status snap_mesh(csg_state *S, const svam_mesh *m, int mi)
         M->bnd[3 * t] = M->bnd[3 * t + 1] = M->bnd[3 * t + 2] = -1;
         if (!n[0] && !n[1] && !n[2])
             continue; /* collapsed by snapping or degenerate: no area, no part in the result */
-        d = -(n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2]);
-        M->sup[t] = add_plane(S, n[0], n[1], n[2], d);
-        if (M->sup[t] < 0)
+        M->sup[t] = add_plane(S, n[0], n[1], n[2], -(n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2]));
+        if (M->sup[t] < 0) {
+            svam__free(S->ctx, ax);
             return svam__nomem(S->ctx, "csg planes");
-        ax = 0;
+        }
+        ax[t] = 0;
         for (k = 1; k < 3; k++)
-            if ((n[k] < 0 ? -n[k] : n[k]) > (n[ax] < 0 ? -n[ax] : n[ax]))
-                ax = k;
-        /* bnd order: E20, E01, E12 so that vertex i of the root polygon is corner i */
+            if ((n[k] < 0 ? -n[k] : n[k]) > (n[ax[t]] < 0 ? -n[ax[t]] : n[ax[t]]))
+                ax[t] = (uint8_t)k;
+    }
+    /* half-edge 3t+k runs from corner k to k+1: bnd slot (k+1)%3 (bnd order E20, E01, E12,
+       so that vertex i of the root polygon is corner i) */
+    for (e = 0; e < tp->ne; e++) {
+        uint32_t h0, h1, t0, t1;
+        int j0, j1;
+        int32_t id;
+        if (tp->edge[e + 1] - tp->edge[e] != 2)
+            continue;
+        h0 = tp->he[tp->edge[e]];
+        h1 = tp->he[tp->edge[e] + 1];
+        t0 = h0 / 3;
+        t1 = h1 / 3;
+        if (t0 == t1 || M->sup[t0] < 0 || M->sup[t1] < 0 || ax[t0] != ax[t1])
+            continue;
+        j0 = (int)(h0 % 3 + 1) % 3;
+        j1 = (int)(h1 % 3 + 1) % 3;
+        id = edge_plane(S, M, t0, j0, ax[t0]);
+        if (id < 0) {
+            svam__free(S->ctx, ax);
+            return svam__nomem(S->ctx, "csg planes");
+        }
+        M->bnd[3 * t0 + j0] = edge_ref(S, M, t0, j0, id);
+        M->bnd[3 * t1 + j1] = edge_ref(S, M, t1, j1, id);
+    }
+    for (t = 0; t < m->nt; t++) {
+        int j;
+        if (M->sup[t] < 0)
+            continue;
         for (j = 0; j < 3; j++) {
-            int i0 = (j + 2) % 3, i1 = j, i2 = (j + 1) % 3;
-            int64_t e[3], mm[3], dd, val;
             int32_t id;
-            for (k = 0; k < 3; k++)
-                e[k] = p[i1][k] - p[i0][k];
-            /* m = e × axis: a plane through the edge containing the dominant axis */
-            if (ax == 0) {
-                mm[0] = 0; mm[1] = e[2]; mm[2] = -e[1];
-            } else if (ax == 1) {
-                mm[0] = -e[2]; mm[1] = 0; mm[2] = e[0];
-            } else {
-                mm[0] = e[1]; mm[1] = -e[0]; mm[2] = 0;
-            }
-            dd = -(mm[0] * p[i0][0] + mm[1] * p[i0][1] + mm[2] * p[i0][2]);
-            val = mm[0] * p[i2][0] + mm[1] * p[i2][1] + mm[2] * p[i2][2] + dd;
-            id = add_plane(S, mm[0], mm[1], mm[2], dd);
-            if (id < 0)
+            if (M->bnd[3 * t + j] >= 0)
+                continue;
+            id = edge_plane(S, M, (uint32_t)t, j, ax[t]);
+            if (id < 0) {
+                svam__free(S->ctx, ax);
                 return svam__nomem(S->ctx, "csg planes");
-            M->bnd[3 * t + j] = 2 * id + (val > 0 ? 1 : 0);
+            }
+            M->bnd[3 * t + j] = edge_ref(S, M, (uint32_t)t, j, id);
         }
     }
+    svam__free(S->ctx, ax);
     return SVAM_OK;
 }
 
@@ -362,7 +418,7 @@ static svam_status on_self_hit(void *user, uint32_t j)
  * shells, folds); each is paired with every triangle of its own mesh near it that reaches
  * into it, so the BSPs resolve the self-intersections and the winding numbers decide.
  * Result: CSR soff/scand. */
-static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
+static svam_status find_self_candidates(csg_state *S, int mi)
 {
     const csg_mesh *M = &S->m[mi];
     const svam__topo *tp = &S->topo[mi];
@@ -373,6 +429,7 @@ static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
     size_t nt = M->nt, i, np, e, nrisky = 0;
     uint32_t *off = NULL, *lst = NULL;
     uint8_t *risky = NULL;
+    double *bx = NULL;
     const uint32_t *pr;
     memset(&tree, 0, sizeof tree);
     sa.S = S;
@@ -425,6 +482,8 @@ static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
     for (i = 0; i < nt; i++)
         nrisky += risky ? risky[i] : 0;
     if (!st && nt && (nrisky || S->thorough))
+        st = build_boxes(S, mi, &bx);
+    if (!st && bx)
         st = svam__bvh_build(S->ctx, bx, nt, &tree);
     if (!st && nt && S->thorough) {
         st = svam__bvh_self_pairs(S->ctx, &tree, on_self_pair, &sa);
@@ -468,6 +527,7 @@ static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
     svam__free(S->ctx, off);
     svam__free(S->ctx, lst);
     svam__free(S->ctx, risky);
+    svam__free(S->ctx, bx);
     svam__bvh_free(S->ctx, &tree);
     svam__vec_free(S->ctx, &sa.pairs);
     return st;
@@ -487,10 +547,11 @@ static svam_status on_hit(void *user, uint32_t i)
 
 /* Pairs of triangles (one of A, one of B) with overlapping closed integer boxes: a tree
  * over the smaller mesh, queried with each triangle of the larger one that overlaps the
- * smaller mesh's box. */
+ * smaller mesh's box (the larger mesh's boxes are converted one query at a time: most of
+ * its triangles are usually far from the other mesh). */
 static svam_status find_candidates(csg_state *S)
 {
-    double *bx[2] = {NULL, NULL}, all[6];
+    double *bx = NULL, all[6];
     svam__bvh tree;
     pair_acc pa;
     svam_status st;
@@ -499,48 +560,48 @@ static svam_status find_candidates(csg_state *S)
     memset(&tree, 0, sizeof tree);
     pa.S = S;
     svam__vec_init(&pa.pairs, sizeof(uint32_t));
-    st = build_boxes(S, 0, &bx[0]);
-    if (!st)
-        st = build_boxes(S, 1, &bx[1]);
+    st = build_boxes(S, small, &bx);
     if (!st && S->m[0].nt && S->m[1].nt) {
-        st = svam__bvh_build(S->ctx, bx[small], S->m[small].nt, &tree);
+        st = svam__bvh_build(S->ctx, bx, S->m[small].nt, &tree);
         for (k = 0; k < 3; k++) {
             all[k] = HUGE_VAL;
             all[3 + k] = -HUGE_VAL;
         }
         for (t = 0; t < S->m[small].nt; t++)
             for (k = 0; k < 3; k++) {
-                if (bx[small][6 * t + k] < all[k])
-                    all[k] = bx[small][6 * t + k];
-                if (bx[small][6 * t + 3 + k] > all[3 + k])
-                    all[3 + k] = bx[small][6 * t + 3 + k];
+                if (bx[6 * t + k] < all[k])
+                    all[k] = bx[6 * t + k];
+                if (bx[6 * t + 3 + k] > all[3 + k])
+                    all[3 + k] = bx[6 * t + 3 + k];
             }
         for (t = 0; t < S->m[big].nt && !st; t++) {
-            const double *q = bx[big] + 6 * t;
+            const int32_t *ib = S->m[big].box + 6 * t;
+            double q[6];
             query_acc qa;
-            if (q[0] > all[3] || q[3] < all[0] || q[1] > all[4] || q[4] < all[1] || q[2] > all[5] ||
-                q[5] < all[2])
+            if (ib[0] > all[3] || ib[3] < all[0] || ib[1] > all[4] || ib[4] < all[1] ||
+                ib[2] > all[5] || ib[5] < all[2])
                 continue;
+            for (k = 0; k < 6; k++)
+                q[k] = (double)ib[k];
             qa.pa = &pa;
             qa.q = (uint32_t)t;
             qa.qside = big;
             st = svam__csg_bvh_query(S->ctx, &tree, q, on_hit, &qa);
         }
     }
+    svam__bvh_free(S->ctx, &tree);
+    svam__free(S->ctx, bx);
     if (!st)
         st = csr_from_pairs(S, (const uint32_t *)pa.pairs.data, pa.pairs.len / 2, 0);
     if (!st)
         st = csr_from_pairs(S, (const uint32_t *)pa.pairs.data, pa.pairs.len / 2, 1);
+    svam__vec_free(S->ctx, &pa.pairs);
     if (!st)
         st = svam__progress(S->ctx, "csg", 0.07);
     if (!st)
-        st = find_self_candidates(S, 0, bx[0]);
+        st = find_self_candidates(S, 0);
     if (!st)
-        st = find_self_candidates(S, 1, bx[1]);
-    svam__bvh_free(S->ctx, &tree);
-    svam__vec_free(S->ctx, &pa.pairs);
-    svam__free(S->ctx, bx[0]);
-    svam__free(S->ctx, bx[1]);
+        st = find_self_candidates(S, 1);
     return st;
 }
 
@@ -1176,6 +1237,8 @@ static svam_status run_once(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *
         st = svam__progress(ctx, "csg", 0.05);
     if (!st)
         st = choose_step(&S, a, b, opt);
+    if (!st && svam__vec_reserve(ctx, &S.planes, 4 * (a->nt + b->nt)))
+        st = svam__nomem(ctx, "csg planes"); /* support + 3 edge planes per triangle */
     if (!st)
         st = snap_mesh(&S, a, 0);
     if (!st)

@@ -7,7 +7,8 @@
  * warm-up; CSG_BENCH_NO_PEER=1 skips it). svam is timed the same way ("seconds"), and its
  * first, cold run is reported too ("cold_seconds": fresh pages from the system, which cost
  * much in a VM). CSG_BENCH_STAGES=1 prints stage times of the cold run and log lines (a
- * retry notice among them) to stderr; "retries" counts the Boolean's thorough reruns.
+ * retry notice among them) to stderr; CSG_BENCH_REPS=n sets the warm runs (3; 0: only the
+ * cold one). "retries" counts the Boolean's thorough reruns.
  *   csg_bench [a|b|c|all] [--no-check-inputs] */
 #define _XOPEN_SOURCE 700
 #include "shapes.h"
@@ -118,19 +119,21 @@ static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_m
                svam_csg_op op, int check)
 {
     svam_csg_result r;
-    double t, cpu, cold, coldcpu, best = 1e30, bestcpu = 1e30;
+    double t, cpu, cold, coldcpu, best, bestcpu;
     svam_status st;
-    int i;
+    int i, reps = getenv("CSG_BENCH_REPS") ? atoi(getenv("CSG_BENCH_REPS")) : 3;
     retries = 0;
     if (getenv("CSG_BENCH_STAGES"))
         ctx->progress = stage_cb;
     st = run_one(ctx, a, b, op, check, &cold, &coldcpu, &r);
     ctx->progress = NULL;
-    for (i = 0; i < 3 && !st; i++) {
+    best = cold;
+    bestcpu = coldcpu;
+    for (i = 0; i < reps && !st; i++) {
         svam_csg_result_free(ctx, &r);
         st = run_one(ctx, a, b, op, check, &t, &cpu, &r);
-        best = t < best ? t : best;
-        bestcpu = cpu < bestcpu ? cpu : bestcpu;
+        best = i == 0 || t < best ? t : best;
+        bestcpu = i == 0 || cpu < bestcpu ? cpu : bestcpu;
     }
     if (st) {
         fprintf(stderr, "%s: %s\n", name, ctx->message);

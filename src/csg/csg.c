@@ -1057,6 +1057,15 @@ static svam_status split_all(csg_state *S)
     svam__vec_init(&B.sig, sizeof(int));
     svam__vec_init(&B.cross, sizeof(int32_t));
     svam__vec_init(&B.order, sizeof(uint64_t));
+    {
+        /* one fragment per untouched triangle, a few per candidate of a touched one: an
+           estimate reserved at once saves the copies of repeated growth */
+        size_t nt = S->m[0].nt + S->m[1].nt;
+        size_t nc = S->coff[0][S->m[0].nt] + S->soff[0][S->m[0].nt] + S->soff[1][S->m[1].nt];
+        if (svam__vec_reserve(S->ctx, &S->frags, nt + 2 * nc) ||
+            svam__vec_reserve(S->ctx, &S->fes, 3 * nt + 8 * nc))
+            st = svam__nomem(S->ctx, "csg fragments");
+    }
     for (mi = 0; mi < 2 && !st; mi++) {
         S->ffirst[mi] = (uint32_t)S->frags.len;
         for (t = 0; t < S->m[mi].nt && !st; t++) {
@@ -1180,6 +1189,8 @@ static svam_status original_vertices(csg_state *S)
         val[i] = (uint32_t)i;
     }
     st = svam__radix_sort_u64(S->ctx, key, val, n, UINT64_MAX >> 13);
+    if (!st && svam__vec_reserve(S->ctx, &S->verts, n + n / 4 + 64))
+        st = svam__nomem(S->ctx, "csg vertices"); /* + room for the first new vertices */
     for (i = 0; i < n && !st; i++) {
         uint32_t src = val[i];
         if (i > 0 && key[i] == key[i - 1]) {

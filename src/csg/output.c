@@ -677,9 +677,8 @@ done:
 typedef struct chk {
     const svam_mesh *m;
     const uint32_t *posid; /* vertex -> first copy at its position */
-    const uint8_t *isnew; /* per triangle */
     const uint32_t *nidx; /* tree leaf -> triangle */
-    uint32_t self;
+    uint32_t self;        /* the querying unchanged triangle */
     svam_ctx *ctx;
 } chk;
 
@@ -748,13 +747,28 @@ static int separated_2d(const double *const a[3], const double *const b[3], int 
     return 0;
 }
 
+/* The axis of the largest component of triangle x's normal (computed in doubles: any
+ * axis the plane is not parallel to serves; this one keeps the projection fat). */
+static int dominant_axis(const double *const x[3])
+{
+    double u[3], v[3], n[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = x[1][k] - x[0][k];
+        v[k] = x[2][k] - x[0][k];
+    }
+    n[0] = fabs(u[1] * v[2] - u[2] * v[1]);
+    n[1] = fabs(u[2] * v[0] - u[0] * v[2]);
+    n[2] = fabs(u[0] * v[1] - u[1] * v[0]);
+    return n[0] >= n[1] && n[0] >= n[2] ? 0 : (n[1] >= n[2] ? 1 : 2);
+}
+
 /* 1 when the pair certainly intersects properly (only in shared vertices / the shared
  * edge), 0 when the exact test must decide. */
 static int proper_fast(const double *const a[3], const uint64_t ia[3], const double *const b[3],
                        const uint64_t ib[3])
 {
-    int ash[3] = {0, 0, 0}, bsh[3] = {0, 0, 0}, ns = 0, j, k, s[3], ax, side;
-    double n[3], u[3], v[3];
+    int ash[3] = {0, 0, 0}, bsh[3] = {0, 0, 0}, ns = 0, j, k, s[3], side;
     for (j = 0; j < 3; j++)
         for (k = 0; k < 3; k++)
             if (ia[j] == ib[k]) {
@@ -783,39 +797,105 @@ static int proper_fast(const double *const a[3], const uint64_t ia[3], const dou
             return 1;
     }
     /* nearly coplanar: project along a's dominant normal axis */
-    for (k = 0; k < 3; k++) {
-        u[k] = a[1][k] - a[0][k];
-        v[k] = a[2][k] - a[0][k];
-    }
-    n[0] = fabs(u[1] * v[2] - u[2] * v[1]);
-    n[1] = fabs(u[2] * v[0] - u[0] * v[2]);
-    n[2] = fabs(u[0] * v[1] - u[1] * v[0]);
-    ax = n[0] >= n[1] && n[0] >= n[2] ? 0 : (n[1] >= n[2] ? 1 : 2);
-    return separated_2d(a, b, ax, bsh, ash);
+    return separated_2d(a, b, dominant_axis(a), bsh, ash);
 }
 
-static svam_status chk_hit(void *user, uint32_t j)
+/* For triangles with no common vertex: 1 when y touches x's plane only in vertices (one,
+ * or an edge) that lie off x, exactly. y's vertices are then on x's plane or strictly on
+ * one side of it (exact signs), so x ∩ y = x ∩ conv(those on the plane): a point or a
+ * segment in x's plane, separated from x by a line along an edge of either (tested in
+ * the projection along an axis the plane is not parallel to). The common case: a piece
+ * of one input ending on a face of the other, next to that face's triangles. */
+static int contact_apart(const double *const x[3], const double *const y[3])
 {
-    chk *c = (chk *)user;
+    const double *z[3];
+    double px[3][2], pz[2][2];
+    int k, nz = 0, side = 0, ax, sx, e, i, j;
+    for (k = 0; k < 3; k++) {
+        int s = svam_orient3d_sign(x[0], x[1], x[2], y[k]);
+        if (!s)
+            z[nz++] = y[k];
+        else if (side && s != side)
+            return 0;
+        else
+            side = s;
+    }
+    if (nz == 0 || nz == 3)
+        return 0;
+    ax = dominant_axis(x);
+    for (k = 0; k < 3; k++) {
+        px[k][0] = x[k][(ax + 1) % 3];
+        px[k][1] = x[k][(ax + 2) % 3];
+    }
+    for (k = 0; k < nz; k++) {
+        pz[k][0] = z[k][(ax + 1) % 3];
+        pz[k][1] = z[k][(ax + 2) % 3];
+    }
+    sx = svam_orient2d_sign(px[0], px[1], px[2]);
+    if (!sx)
+        return 0; /* x's plane contains the axis: the projection is not faithful */
+    for (e = 0; e < 3; e++) {
+        for (i = 0; i < nz; i++)
+            if (svam_orient2d_sign(px[e], px[(e + 1) % 3], pz[i]) != -sx)
+                break;
+        if (i == nz)
+            return 1;
+    }
+    if (nz == 2) {
+        int s0 = svam_orient2d_sign(pz[0], pz[1], px[0]);
+        for (j = 1; j < 3 && s0; j++)
+            if (svam_orient2d_sign(pz[0], pz[1], px[j]) != s0)
+                s0 = 0;
+        if (s0)
+            return 1;
+    }
+    return 0;
+}
+
+static int no_common(const uint64_t ia[3], const uint64_t ib[3])
+{
+    int j, k;
+    for (j = 0; j < 3; j++)
+        for (k = 0; k < 3; k++)
+            if (ia[j] == ib[k])
+                return 0;
+    return 1;
+}
+
+/* Does the pair of result triangles i, j intersect other than in the vertices or the edge
+ * they share? Exact; an error when it does. */
+static svam_status chk_pair(const chk *c, uint32_t i, uint32_t j)
+{
     const svam_mesh *m = c->m;
     const double *a[3], *b[3];
     uint64_t ia[3], ib[3];
-    uint32_t i = c->self;
     int k;
-    j = c->nidx[j];
-    if (j == i || (c->isnew[i] && j < i))
-        return SVAM_OK;
     for (k = 0; k < 3; k++) {
         ia[k] = c->posid[m->T[3 * i + k]];
         ib[k] = c->posid[m->T[3 * j + k]];
         a[k] = m->V + 3 * ia[k];
         b[k] = m->V + 3 * ib[k];
     }
-    if (!proper_fast(a, ia, b, ib) && svam_tri_tri_improper(a, ia, b, ib))
+    if (!proper_fast(a, ia, b, ib) && !(no_common(ia, ib) && (contact_apart(a, b) || contact_apart(b, a))) &&
+        svam_tri_tri_improper(a, ia, b, ib))
         return svam__fail(c->ctx, SVAM_E_INTERNAL,
                           "csg: rounding to doubles made result triangles %u and %u intersect",
                           (unsigned)i, (unsigned)j);
     return SVAM_OK;
+}
+
+/* An unchanged triangle (c->self) against a triangle with rounded vertices (tree leaf j). */
+static svam_status chk_hit(void *user, uint32_t j)
+{
+    const chk *c = (const chk *)user;
+    return chk_pair(c, c->self, c->nidx[j]);
+}
+
+/* Two triangles with rounded vertices (tree leaves i < j), each pair once. */
+static svam_status chk_new_pair(void *user, uint32_t i, uint32_t j)
+{
+    const chk *c = (const chk *)user;
+    return chk_pair(c, c->nidx[i], c->nidx[j]);
 }
 
 /* The result's exact check. Triangles whose corners are all snapped input vertices are
@@ -875,15 +955,21 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
         }
     if (nn)
         st = svam__bvh_build(ctx, nbox, nn, &bvh);
-    for (t = 0; t < m->nt && !st && nn; t++) {
+    {
         chk c;
         c.m = m;
         c.posid = posid;
-        c.isnew = isnew;
         c.nidx = nidx;
-        c.self = (uint32_t)t;
         c.ctx = ctx;
-        st = svam__csg_bvh_query(ctx, &bvh, box + 6 * t, chk_hit, &c);
+        c.self = 0;
+        if (!st && nn)
+            st = svam__bvh_self_pairs(ctx, &bvh, chk_new_pair, &c);
+        for (t = 0; t < m->nt && !st && nn; t++) {
+            if (isnew[t])
+                continue;
+            c.self = (uint32_t)t;
+            st = svam__csg_bvh_query(ctx, &bvh, box + 6 * t, chk_hit, &c);
+        }
     }
 done:
     svam__bvh_free(ctx, &bvh);

@@ -130,28 +130,128 @@ static void big_i(svam__big *r, double v)
     svam__big_set(r, (int64_t)v);
 }
 
-/* Exact det of the 3×3 matrix of integer-valued doubles m (row-major). */
+/* ---- 192-bit integers for the determinants ----------------------------------------
+ * Every determinant the Boolean evaluates has integer entries with at most one column
+ * of plane offsets (|d| <= 2^53) and the others normal components (<= 2^36), so each
+ * term is below 2^125 and the sum below 2^128: three 64-bit words in two's complement
+ * hold it with room to spare, at a fraction of the cost of the general svam__big. */
+typedef struct s192 {
+    uint64_t w[3];
+} s192;
+
+static void s192_set(s192 *r, int64_t v)
+{
+    r->w[0] = (uint64_t)v;
+    r->w[1] = r->w[2] = v < 0 ? ~(uint64_t)0 : 0;
+}
+
+static void s192_add(s192 *r, const s192 *a, const s192 *b)
+{
+    uint64_t s0 = a->w[0] + b->w[0], c0 = s0 < a->w[0];
+    uint64_t s1 = a->w[1] + b->w[1], c1 = s1 < a->w[1];
+    s1 += c0;
+    c1 |= s1 < c0;
+    r->w[0] = s0;
+    r->w[1] = s1;
+    r->w[2] = a->w[2] + b->w[2] + c1;
+}
+
+static void s192_neg(s192 *r, const s192 *a)
+{
+    s192 one;
+    s192_set(&one, 1);
+    r->w[0] = ~a->w[0];
+    r->w[1] = ~a->w[1];
+    r->w[2] = ~a->w[2];
+    s192_add(r, r, &one);
+}
+
+static void s192_sub(s192 *r, const s192 *a, const s192 *b)
+{
+    s192 nb;
+    s192_neg(&nb, b);
+    s192_add(r, a, &nb);
+}
+
+static int s192_sign(const s192 *a)
+{
+    if (a->w[2] >> 63)
+        return -1;
+    return (a->w[0] | a->w[1] | a->w[2]) != 0;
+}
+
+/* x·y = hi·2^64 + lo, from 32-bit halves. */
+static void mul64(uint64_t x, uint64_t y, uint64_t *hi, uint64_t *lo)
+{
+    uint64_t x0 = x & 0xffffffffu, x1 = x >> 32, y0 = y & 0xffffffffu, y1 = y >> 32;
+    uint64_t p00 = x0 * y0, p01 = x0 * y1, p10 = x1 * y0, p11 = x1 * y1;
+    uint64_t mid = (p00 >> 32) + (p01 & 0xffffffffu) + (p10 & 0xffffffffu);
+    *lo = (mid << 32) | (p00 & 0xffffffffu);
+    *hi = p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
+}
+
+/* r = a·b (|a·b| < 2^191; b an integer-valued double with |b| <= 2^53). */
+static void s192_mul(s192 *r, const s192 *a, double b)
+{
+    int neg = s192_sign(a) < 0;
+    s192 m;
+    uint64_t ub, h0, l0, h1, l1, r1;
+    if (neg)
+        s192_neg(&m, a);
+    else
+        m = *a;
+    if (b < 0) {
+        neg = !neg;
+        b = -b;
+    }
+    ub = (uint64_t)b;
+    mul64(m.w[0], ub, &h0, &l0);
+    mul64(m.w[1], ub, &h1, &l1);
+    r1 = h0 + l1;
+    r->w[0] = l0;
+    r->w[1] = r1;
+    r->w[2] = h1 + m.w[2] * ub + (r1 < h0);
+    if (neg)
+        s192_neg(r, r);
+}
+
+/* a·b - c·d for integer-valued doubles. */
+static void s192_minor(s192 *r, double a, double b, double c, double d)
+{
+    s192 x, y;
+    s192_set(&x, (int64_t)a);
+    s192_mul(&x, &x, b);
+    s192_set(&y, (int64_t)c);
+    s192_mul(&y, &y, d);
+    s192_sub(r, &x, &y);
+}
+
+/* Exact det of the 3×3 matrix of integer-valued doubles m (row-major), bounded as above. */
+static void det3_s192(const double m[9], s192 *out)
+{
+    s192 c, t, acc;
+    /* a0 (a4 a8 - a5 a7) - a1 (a3 a8 - a5 a6) + a2 (a3 a7 - a4 a6) */
+    s192_minor(&c, m[4], m[8], m[5], m[7]);
+    s192_mul(&acc, &c, m[0]);
+    s192_minor(&c, m[3], m[8], m[5], m[6]);
+    s192_mul(&t, &c, m[1]);
+    s192_sub(&acc, &acc, &t);
+    s192_minor(&c, m[3], m[7], m[4], m[6]);
+    s192_mul(&t, &c, m[2]);
+    s192_add(out, &acc, &t);
+}
+
 static void det3_exact(const double m[9], svam__big *out)
 {
-    svam__big a[9], t1, t2, c, acc;
+    s192 d;
     int i;
-    for (i = 0; i < 9; i++)
-        big_i(&a[i], m[i]);
-    /* a0 (a4 a8 - a5 a7) - a1 (a3 a8 - a5 a6) + a2 (a3 a7 - a4 a6) */
-    svam__big_mul(&t1, &a[4], &a[8]);
-    svam__big_mul(&t2, &a[5], &a[7]);
-    svam__big_sub(&c, &t1, &t2);
-    svam__big_mul(&acc, &a[0], &c);
-    svam__big_mul(&t1, &a[3], &a[8]);
-    svam__big_mul(&t2, &a[5], &a[6]);
-    svam__big_sub(&c, &t1, &t2);
-    svam__big_mul(&t1, &a[1], &c);
-    svam__big_sub(&acc, &acc, &t1);
-    svam__big_mul(&t1, &a[3], &a[7]);
-    svam__big_mul(&t2, &a[4], &a[6]);
-    svam__big_sub(&c, &t1, &t2);
-    svam__big_mul(&t1, &a[2], &c);
-    svam__big_add(out, &acc, &t1);
+    det3_s192(m, &d);
+    for (i = 0; i < 3; i++) {
+        out->w[2 * i] = (uint32_t)d.w[i];
+        out->w[2 * i + 1] = (uint32_t)(d.w[i] >> 32);
+    }
+    for (i = 6; i < NL; i++)
+        out->w[i] = s192_sign(&d) < 0 ? 0xffffffffu : 0u;
 }
 
 /* det of m in doubles and its permanent-like bound (same expression with |.|). */
@@ -170,13 +270,13 @@ static double det3_d(const double m[9], double *perm)
 static int det3_sign(const double m[9])
 {
     double perm, d = det3_d(m, &perm);
-    svam__big e;
+    s192 e;
     if (d > FILTER_EPS * perm)
         return 1;
     if (-d > FILTER_EPS * perm)
         return -1;
-    det3_exact(m, &e);
-    return svam__big_sign(&e);
+    det3_s192(m, &e);
+    return s192_sign(&e);
 }
 
 static void normals(double m[9], const svam__plane *p, const svam__plane *q, const svam__plane *r)
@@ -313,23 +413,20 @@ int svam__dot_sign(const svam__plane *q, const svam__plane *r)
 {
     double val = q->a * r->a + q->b * r->b + q->c * r->c;
     double mag = fabs(q->a * r->a) + fabs(q->b * r->b) + fabs(q->c * r->c);
-    svam__big acc, t, x, y;
+    s192 acc, t;
     if (val > FILTER_EPS * mag)
         return 1;
     if (-val > FILTER_EPS * mag)
         return -1;
-    big_i(&x, q->a);
-    big_i(&y, r->a);
-    svam__big_mul(&acc, &x, &y);
-    big_i(&x, q->b);
-    big_i(&y, r->b);
-    svam__big_mul(&t, &x, &y);
-    svam__big_add(&acc, &acc, &t);
-    big_i(&x, q->c);
-    big_i(&y, r->c);
-    svam__big_mul(&t, &x, &y);
-    svam__big_add(&acc, &acc, &t);
-    return svam__big_sign(&acc);
+    s192_set(&acc, (int64_t)q->a);
+    s192_mul(&acc, &acc, r->a);
+    s192_set(&t, (int64_t)q->b);
+    s192_mul(&t, &t, r->b);
+    s192_add(&acc, &acc, &t);
+    s192_set(&t, (int64_t)q->c);
+    s192_mul(&t, &t, r->c);
+    s192_add(&acc, &acc, &t);
+    return s192_sign(&acc);
 }
 
 int svam__hom_equal(const svam__hom *a, const svam__hom *b)

@@ -262,6 +262,8 @@ static int frag_inside(csg_state *S, const csg_frag *f, int ms, uint32_t s)
 static int covered_before(csg_state *S, const csg_frag *f)
 {
     int mi = f->mesh, pass;
+    if (!S->m[mi].cop[f->tri])
+        return 0; /* no coplanar triangle reached into f's triangle */
     for (pass = 0; pass < 2; pass++) {
         int ms = pass ? mi : 0; /* pass 0: A's candidates of a fragment of B */
         const uint32_t *off = pass ? S->soff[mi] : S->coff[mi];

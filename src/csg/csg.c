@@ -1012,6 +1012,7 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
                 coplanar = 0;
         }
         if (coplanar) {
+            M->cop[t] = 1;
             for (j = 0; j < 3; j++) {
                 st = insert_plane(S, B, sup, O->bnd[3 * s + j] >> 1, q, NULL);
                 if (st)

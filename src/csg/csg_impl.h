@@ -18,7 +18,8 @@ typedef struct csg_mesh {
     int32_t *sup;        /* #nt support plane index (outward normal), -1 when degenerate */
     int32_t *bnd;        /* #nt×3 edge planes E20, E01, E12 as refs (2·plane + flip);
                             the triangle is where every oriented edge plane is <= 0 */
-    uint8_t *cop;        /* #nt: a coplanar triangle of the other mesh may overlap it */
+    uint8_t *cop;        /* #nt: a coplanar triangle (of either mesh) reaching into it was
+                            inserted into its BSP: only such can cover its fragments */
     int32_t *box;        /* #nt×6 integer bbox */
 } csg_mesh;
 

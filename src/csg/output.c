@@ -464,9 +464,9 @@ done:
 
 /* Triangulate a convex polygon whose vertices flagged flat lie on the segment between
  * their neighbours: always cut off a corner next to a flat vertex (so no triangle is
- * degenerate), and fan once none is left. */
-static svam_status triangulate(svam_ctx *ctx, uint32_t *v, uint8_t *flat, uint32_t n,
-                               svam__vec *tris)
+ * degenerate), and fan once none is left. The fallback of strip_triangulate. */
+static svam_status ear_triangulate(svam_ctx *ctx, uint32_t *v, uint8_t *flat, uint32_t n,
+                                   svam__vec *tris)
 {
     while (n > 3) {
         uint32_t i, c = n;
@@ -499,6 +499,94 @@ static svam_status triangulate(svam_ctx *ctx, uint32_t *v, uint8_t *flat, uint32
     }
     if (n == 3 && svam__vec_push(ctx, tris, v, 3))
         return svam__nomem(ctx, "csg triangles");
+    return SVAM_OK;
+}
+
+/* Scratch of strip_triangulate, #n each. */
+typedef struct strip_tmp {
+    svam__vec side; /* int32: side of the polygon edge i -> i+1 (runs of flat vertices) */
+    svam__vec cc;   /* int32: corners (unflagged vertices) among 0..i-1, #n+1 */
+    svam__vec w;    /* uint32: the polygon rotated to start at a corner */
+} strip_tmp;
+
+/* Is rotated vertex k on side sd? (A corner is on two sides, a flat vertex on one.) */
+static int on_side(const int32_t *side, uint32_t n, uint32_t k, int32_t sd)
+{
+    return side[k] == sd || side[(k + n - 1) % n] == sd;
+}
+
+/* Triangulate a convex polygon (vertex ids v, #n; flat as for ear_triangulate) as a strip
+ * that zigzags between its two chains, taking the shorter new diagonal (pt: #ids×3
+ * approximate points): the triangles of a long fragment stay local, where a fan would
+ * make slivers across all of it (which the final check then pairs with everything near).
+ * Three vertices of a convex polygon are collinear only on one side (a run of flat
+ * vertices between two corners), so a triangle is kept off any single side, and so is
+ * the polygon left over. */
+static svam_status strip_triangulate(svam_ctx *ctx, uint32_t *v, uint8_t *flat, uint32_t n,
+                                     const double *pt, strip_tmp *tmp, svam__vec *tris)
+{
+    int32_t *side, *cc;
+    uint32_t *w, s = 0, i, L, R;
+    if (n <= 3)
+        return ear_triangulate(ctx, v, flat, n, tris);
+    while (s < n && flat[s])
+        s++;
+    tmp->side.len = tmp->cc.len = tmp->w.len = 0;
+    if (s == n || svam__vec_push(ctx, &tmp->side, NULL, n) || svam__vec_push(ctx, &tmp->cc, NULL, n + 1) ||
+        svam__vec_push(ctx, &tmp->w, NULL, n))
+        return s == n ? ear_triangulate(ctx, v, flat, n, tris) : svam__nomem(ctx, "csg triangles");
+    side = (int32_t *)tmp->side.data;
+    cc = (int32_t *)tmp->cc.data;
+    w = (uint32_t *)tmp->w.data;
+    cc[0] = 0;
+    for (i = 0; i < n; i++) {
+        int corner = !flat[(s + i) % n];
+        w[i] = v[(s + i) % n];
+        side[i] = i == 0 ? 0 : side[i - 1] + corner;
+        cc[i + 1] = cc[i] + corner;
+    }
+    /* the polygon left is the chain L..R and the edge R -> L */
+    L = 0;
+    R = n - 1;
+    while (R - L >= 2) {
+        /* option a: triangle (L, L+1, R); option b: (L, R-1, R) */
+        int oka = !on_side(side, n, R, side[L]) && (R - L - 1 < 2 || cc[R] - cc[L + 2] > 0);
+        int okb = !on_side(side, n, L, side[R - 1]) && (R - L - 1 < 2 || cc[R - 1] - cc[L + 1] > 0);
+        uint32_t t[3];
+        if (oka && okb) {
+            const double *a1 = pt + 3 * (size_t)w[L + 1], *r0 = pt + 3 * (size_t)w[R];
+            const double *l0 = pt + 3 * (size_t)w[L], *b1 = pt + 3 * (size_t)w[R - 1];
+            double da = 0.0, db = 0.0;
+            int k;
+            for (k = 0; k < 3; k++) {
+                da += (a1[k] - r0[k]) * (a1[k] - r0[k]);
+                db += (l0[k] - b1[k]) * (l0[k] - b1[k]);
+            }
+            oka = da <= db;
+        } else if (!oka && !okb) {
+            /* not expected for a convex polygon; the ear method is always safe */
+            uint32_t m = R - L + 1;
+            for (i = 0; i < m; i++)
+                side[i] = i > 0 && i + 1 < m && flat[(s + L + i) % n];
+            for (i = 0; i < m; i++) {
+                v[i] = w[L + i];
+                flat[i] = (uint8_t)side[i];
+            }
+            return ear_triangulate(ctx, v, flat, m, tris);
+        }
+        t[0] = w[L];
+        if (oka) {
+            t[1] = w[L + 1];
+            t[2] = w[R];
+            L++;
+        } else {
+            t[1] = w[R - 1];
+            t[2] = w[R];
+            R--;
+        }
+        if (svam__vec_push(ctx, tris, t, 3))
+            return svam__nomem(ctx, "csg triangles");
+    }
     return SVAM_OK;
 }
 
@@ -1033,6 +1121,7 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
     size_t nverts = S->verts.len, i, nk = 0, nused = 0, nov = 0;
     uint32_t *kept = NULL, *used = NULL, *outid = NULL, *outv = NULL, *posid = NULL;
     svam__vec insv, tris, prov, pv, pf;
+    strip_tmp stmp;
     svam_status st = SVAM_OK;
     memset(&O, 0, sizeof O);
     O.S = S;
@@ -1041,6 +1130,9 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
     svam__vec_init(&prov, sizeof(uint32_t));
     svam__vec_init(&pv, sizeof(uint32_t));
     svam__vec_init(&pf, sizeof(uint8_t));
+    svam__vec_init(&stmp.side, sizeof(int32_t));
+    svam__vec_init(&stmp.cc, sizeof(int32_t));
+    svam__vec_init(&stmp.w, sizeof(uint32_t));
     O.canon = (uint32_t *)svam__malloc_array(ctx, nverts ? nverts : 1, sizeof(uint32_t));
     O.pt = (double *)svam__malloc_array(ctx, 3 * (nverts ? nverts : 1), sizeof(double));
     kept = (uint32_t *)svam__malloc_array(ctx, S->frags.len ? S->frags.len : 1, sizeof(uint32_t));
@@ -1133,7 +1225,8 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
                     b--;
                 }
             }
-            st = triangulate(ctx, (uint32_t *)pv.data, (uint8_t *)pf.data, (uint32_t)pv.len, &tris);
+            st = strip_triangulate(ctx, (uint32_t *)pv.data, (uint8_t *)pf.data, (uint32_t)pv.len, O.pt,
+                                   &stmp, &tris);
             for (t = before / 3; t < tris.len / 3 && !st; t++) {
                 uint32_t p = f->tri | ((uint32_t)f->mesh << 31);
                 if (svam__vec_push(ctx, &prov, &p, 1))
@@ -1172,5 +1265,8 @@ done:
     svam__vec_free(ctx, &prov);
     svam__vec_free(ctx, &pv);
     svam__vec_free(ctx, &pf);
+    svam__vec_free(ctx, &stmp.side);
+    svam__vec_free(ctx, &stmp.cc);
+    svam__vec_free(ctx, &stmp.w);
     return st;
 }

@@ -25,4 +25,6 @@ module_tests += {'csg': [test_csg, [
   'csg_sheets_snapped_onto_one_plane_bound_the_result_once',
   'csg_face_of_b_on_touching_shells_of_a_bounds_the_result_once',
   'csg_layered_plate_with_sheets_closer_than_a_step_clips_cleanly',
+  'csg_nested_shells_cut_by_a_box_need_no_retry_and_stay_valid',
+  'csg_exact_determinants_match_multiword_arithmetic',
 ]]}

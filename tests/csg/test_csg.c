@@ -3,6 +3,7 @@
  * sponge topology, invariance under exact symmetries, allocation failures. */
 #include "harness.h"
 #include "shapes.h"
+#include "csg/internal.h"
 #include "svam/csg.h"
 #include "svam/io.h"
 #include "svam/mesh.h"
@@ -750,6 +751,151 @@ TEST(csg_layered_plate_with_sheets_closer_than_a_step_clips_cleanly)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* Counts the Boolean's notices that it reruns with the thorough search (user: int). */
+static void count_retries(void *user, int level, const char *text)
+{
+    (void)level;
+    if (strstr(text, "retrying"))
+        ++*(int *)user;
+}
+
+/* The bench (c) configuration at a tenth of the size: ten nested sphere shells of
+ * alternating orientation, off any lattice (snapping moves every vertex), cut by a box
+ * whose faces pass through all of them. The fast search for the self-intersections that
+ * snapping creates must suffice (no thorough rerun), every result passes the exact
+ * diagnosis, and the two halves add up to A (snapped once, the same for both). */
+TEST(csg_nested_shells_cut_by_a_box_need_no_retry_and_stay_valid)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, box;
+    double c[3] = {0, 0, 0}, lo[3] = {-2, -2, -2}, hi[3] = {0.1, 2, 0.05}, va, vi, vd;
+    int k, ok = 1, retries = 0;
+    test_ctx_init(&ctx, &ta);
+    ctx.log = count_retries;
+    ctx.log_user = &retries;
+    memset(&a, 0, sizeof a);
+    memset(&box, 0, sizeof box);
+    for (k = 0; k < 10; k++) {
+        svam_mesh s;
+        memset(&s, 0, sizeof s);
+        CHECK_STATUS(shape_sphere(&ctx, c, 1.0 - 0.045 * k, 48, 22, &s), SVAM_OK);
+        CHECK_STATUS(shape_append(&ctx, &a, &s, k % 2), SVAM_OK);
+        svam_mesh_free(&ctx, &s);
+    }
+    CHECK_STATUS(shape_box(&ctx, lo, hi, &box), SVAM_OK);
+    va = svam_mesh_volume(&a);
+    vi = vol_op(&ctx, &a, &box, SVAM_CSG_INTERSECTION, &ok);
+    vd = vol_op(&ctx, &a, &box, SVAM_CSG_DIFFERENCE, &ok);
+    CHECK(ok);
+    CHECK_MSG(retries == 0, "retries = %d", retries);
+    CHECK_NEAR(vi + vd, va, 1e-3 * va); /* snapping moves A by at most a grid step */
+    CHECK(vi > 0.0 && vd > vi);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &box);
+    CHECK_NO_LEAKS(&ta);
+}
+
+/* Exact sign of det of three normals / coordinates of plane-based vertices against the
+ * general multiword arithmetic, on random integer planes within the grid's bounds
+ * (normals <= 2^35, offsets <= 2^53), a quarter of them with two parallel normals (an
+ * exact zero the filter cannot decide). */
+static void big_of(svam__big *r, double v)
+{
+    svam__big_set(r, (int64_t)v);
+}
+
+static int det3_sign_big(const svam__plane *p, const svam__plane *q, const svam__plane *r)
+{
+    svam__big m[9], t1, t2, c, acc;
+    const svam__plane *row[3];
+    int i;
+    row[0] = p;
+    row[1] = q;
+    row[2] = r;
+    for (i = 0; i < 3; i++) {
+        big_of(&m[3 * i], row[i]->a);
+        big_of(&m[3 * i + 1], row[i]->b);
+        big_of(&m[3 * i + 2], row[i]->c);
+    }
+    svam__big_mul(&t1, &m[4], &m[8]);
+    svam__big_mul(&t2, &m[5], &m[7]);
+    svam__big_sub(&c, &t1, &t2);
+    svam__big_mul(&acc, &m[0], &c);
+    svam__big_mul(&t1, &m[3], &m[8]);
+    svam__big_mul(&t2, &m[5], &m[6]);
+    svam__big_sub(&c, &t1, &t2);
+    svam__big_mul(&t1, &m[1], &c);
+    svam__big_sub(&acc, &acc, &t1);
+    svam__big_mul(&t1, &m[3], &m[7]);
+    svam__big_mul(&t2, &m[4], &m[6]);
+    svam__big_sub(&c, &t1, &t2);
+    svam__big_mul(&t1, &m[2], &c);
+    svam__big_add(&acc, &acc, &t1);
+    return svam__big_sign(&acc);
+}
+
+static double rand_int(unsigned long long *state, int bits)
+{
+    double v = floor(ldexp(shape_rand(state), bits));
+    return shape_rand(state) < 0.5 ? -v : v;
+}
+
+TEST(csg_exact_determinants_match_multiword_arithmetic)
+{
+    unsigned long long state = 12345;
+    svam__plane pl[3];
+    int it, bad_det = 0, bad_dot = 0, bad_vtx = 0, zeros = 0;
+    for (it = 0; it < 20000; it++) {
+        int bits = 1 + it % 35, i;
+        svam__vtx v;
+        for (i = 0; i < 3; i++) {
+            pl[i].a = rand_int(&state, bits);
+            pl[i].b = rand_int(&state, bits);
+            pl[i].c = rand_int(&state, bits);
+            pl[i].d = rand_int(&state, it % 2 ? 53 : bits);
+        }
+        if (it % 4 == 0) {
+            double f = it % 8 == 0 ? -1.0 : 1.0;
+            pl[1].a = f * pl[0].a;
+            pl[1].b = f * pl[0].b;
+            pl[1].c = f * pl[0].c;
+        }
+        {
+            int s = det3_sign_big(&pl[0], &pl[1], &pl[2]);
+            zeros += s == 0;
+            bad_det += svam__det3n_sign(&pl[0], &pl[1], &pl[2]) != s;
+        }
+        {
+            svam__big x, y, acc, t;
+            big_of(&x, pl[0].a);
+            big_of(&y, pl[1].a);
+            svam__big_mul(&acc, &x, &y);
+            big_of(&x, pl[0].b);
+            big_of(&y, pl[1].b);
+            svam__big_mul(&t, &x, &y);
+            svam__big_add(&acc, &acc, &t);
+            big_of(&x, pl[0].c);
+            big_of(&y, pl[1].c);
+            svam__big_mul(&t, &x, &y);
+            svam__big_add(&acc, &acc, &t);
+            bad_dot += svam__dot_sign(&pl[0], &pl[1]) != svam__big_sign(&acc);
+        }
+        if (svam__vtx_make(&v, pl, 0, 1, 2)) {
+            /* the exact vertex lies on its three planes, and W > 0 */
+            svam__hom h;
+            svam__vtx_exact(&v, pl, &h);
+            for (i = 0; i < 3; i++)
+                bad_vtx += svam__side_hom(&h, &pl[i]) != 0;
+            bad_vtx += svam__big_sign(&h.c[3]) <= 0;
+        }
+    }
+    CHECK_MSG(bad_det == 0, "bad_det = %d", bad_det);
+    CHECK_MSG(bad_dot == 0, "bad_dot = %d", bad_dot);
+    CHECK_MSG(bad_vtx == 0, "bad_vtx = %d", bad_vtx);
+    CHECK(zeros >= 20000 / 4);
+}
+
 static const test_case cases[] = {
     T(csg_two_offset_cubes_volume_identities),
     T(csg_random_cube_pairs_satisfy_volume_identities),
@@ -772,6 +918,8 @@ static const test_case cases[] = {
     T(csg_sheets_snapped_onto_one_plane_bound_the_result_once),
     T(csg_face_of_b_on_touching_shells_of_a_bounds_the_result_once),
     T(csg_layered_plate_with_sheets_closer_than_a_step_clips_cleanly),
+    T(csg_nested_shells_cut_by_a_box_need_no_retry_and_stay_valid),
+    T(csg_exact_determinants_match_multiword_arithmetic),
 };
 
 int main(int argc, char **argv)

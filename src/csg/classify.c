@@ -94,9 +94,10 @@ svam_status svam__csg_build_ray_grid(csg_state *S, int mi)
     return SVAM_OK;
 }
 
-/* The symbolic ray origin: vertex v0 of a fragment, moved into it along edge 0 then
- * edge 1, then off its plane by side·n (side = +1 front, -1 back), then by ε(e_y + ε e_z)
- * perpendicular to the ray direction +x. */
+/* The symbolic ray origin: a vertex v0 of a fragment (edge 0 ends there, edge 1 starts;
+ * an input vertex when there is one), moved into it along edge 0 then edge 1, then off
+ * its plane by side·n (side = +1 front, -1 back), then by ε(e_y + ε e_z) perpendicular to
+ * the ray direction +x. */
 typedef struct ray {
     const svam__vtx *v;
     uint32_t vid;
@@ -197,13 +198,19 @@ static void make_ray(const csg_state *S, const csg_frag *f, int side, ray *R, sv
     const csg_fe *fe = (const csg_fe *)S->fes.data + f->off;
     const csg_mesh *M = &S->m[f->mesh];
     svam__plane b0o, b1o;
-    R->v = &SVAM__VEC_AT(&S->verts, svam__vtx, fe[0].vid);
-    R->vid = (uint32_t)fe[0].vid;
+    uint32_t i = 0, k;
+    /* start at an input vertex when the fragment has one: its signs are plain integer
+       arithmetic, while a constructed vertex on a plane needs its exact coordinates */
+    for (k = 0; k < f->n && i == 0; k++)
+        if ((uint32_t)fe[k].vid < S->norig)
+            i = k;
+    R->v = &SVAM__VEC_AT(&S->verts, svam__vtx, fe[i].vid);
+    R->vid = (uint32_t)fe[i].vid;
     R->S = &pl[M->sup[f->tri]];
-    R->B0 = &pl[fe[0].ref >> 1];
-    R->B1 = &pl[fe[1].ref >> 1];
-    svam__csg_oriented(&b0o, pl, fe[0].ref);
-    svam__csg_oriented(&b1o, pl, fe[1].ref);
+    R->B0 = &pl[fe[i].ref >> 1];
+    R->B1 = &pl[fe[(i + 1) % f->n].ref >> 1];
+    svam__csg_oriented(&b0o, pl, fe[i].ref);
+    svam__csg_oriented(&b1o, pl, fe[(i + 1) % f->n].ref);
     R->s1 = -svam__det3n_sign(&b1o, R->S, R->B0);
     R->s2 = -svam__det3n_sign(&b0o, R->S, R->B1);
     R->side = side;

@@ -125,19 +125,13 @@ double svam__big_to_double(const svam__big *a)
     return s < 0 ? -x : x;
 }
 
-static void big_i(svam__big *r, double v)
-{
-    svam__big_set(r, (int64_t)v);
-}
-
 /* ---- 192-bit integers for the determinants ----------------------------------------
  * Every determinant the Boolean evaluates has integer entries with at most one column
  * of plane offsets (|d| <= 2^53) and the others normal components (<= 2^36), so each
  * term is below 2^125 and the sum below 2^128: three 64-bit words in two's complement
- * hold it with room to spare, at a fraction of the cost of the general svam__big. */
-typedef struct s192 {
-    uint64_t w[3];
-} s192;
+ * hold it with room to spare, at a fraction of the cost of the general svam__big (which
+ * remains for the rare products of two coordinates, up to 2^238). */
+typedef svam__s192 s192;
 
 static void s192_set(s192 *r, int64_t v)
 {
@@ -241,17 +235,35 @@ static void det3_s192(const double m[9], s192 *out)
     s192_add(out, &acc, &t);
 }
 
-static void det3_exact(const double m[9], svam__big *out)
+static void s192_to_big(const s192 *d, svam__big *out)
 {
-    s192 d;
     int i;
-    det3_s192(m, &d);
     for (i = 0; i < 3; i++) {
-        out->w[2 * i] = (uint32_t)d.w[i];
-        out->w[2 * i + 1] = (uint32_t)(d.w[i] >> 32);
+        out->w[2 * i] = (uint32_t)d->w[i];
+        out->w[2 * i + 1] = (uint32_t)(d->w[i] >> 32);
     }
     for (i = 6; i < NL; i++)
-        out->w[i] = s192_sign(&d) < 0 ? 0xffffffffu : 0u;
+        out->w[i] = s192_sign(d) < 0 ? 0xffffffffu : 0u;
+}
+
+/* Nearest-ish double of d (a few ulps; for approximate points only). */
+static double s192_to_double(const s192 *d)
+{
+    const double two64 = 18446744073709551616.0;
+    s192 m;
+    double x;
+    int neg = s192_sign(d) < 0;
+    if (neg)
+        s192_neg(&m, d);
+    else
+        m = *d;
+    x = ((double)m.w[2] * two64 + (double)m.w[1]) * two64 + (double)m.w[0];
+    return neg ? -x : x;
+}
+
+void svam__hom_coord(const svam__hom *h, int k, svam__big *out)
+{
+    s192_to_big(&h->c[k], out);
 }
 
 /* det of m in doubles and its permanent-like bound (same expression with |.|). */
@@ -338,7 +350,7 @@ void svam__vtx_exact(const svam__vtx *v, const svam__plane *pl, svam__hom *out)
     int c;
     if (v->p[0] < 0) { /* an input grid point: h is exact */
         for (c = 0; c < 4; c++)
-            big_i(&out->c[c], v->h[c]);
+            s192_set(&out->c[c], (int64_t)v->h[c]);
         return;
     }
     p = &pl[v->p[0]];
@@ -348,35 +360,29 @@ void svam__vtx_exact(const svam__vtx *v, const svam__plane *pl, svam__hom *out)
     d[0] = p->d;
     d[1] = q->d;
     d[2] = r->d;
-    det3_exact(n, &out->c[3]);
+    det3_s192(n, &out->c[3]);
     for (c = 0; c < 3; c++) {
         cramer(m, n, d, c);
-        det3_exact(m, &out->c[c]);
-        big_neg(&out->c[c], &out->c[c]);
+        det3_s192(m, &out->c[c]);
+        s192_neg(&out->c[c], &out->c[c]);
     }
-    if (svam__big_sign(&out->c[3]) < 0)
+    if (s192_sign(&out->c[3]) < 0)
         for (c = 0; c < 4; c++)
-            big_neg(&out->c[c], &out->c[c]);
+            s192_neg(&out->c[c], &out->c[c]);
 }
 
 int svam__side_hom(const svam__hom *h, const svam__plane *q)
 {
-    svam__big acc, t, co;
-    double qc[4];
-    int k;
-    qc[0] = q->a;
-    qc[1] = q->b;
-    qc[2] = q->c;
-    qc[3] = q->d;
-    svam__big_set(&acc, 0);
-    for (k = 0; k < 4; k++) {
-        if (qc[k] == 0.0)
-            continue;
-        big_i(&co, qc[k]);
-        svam__big_mul(&t, &co, &h->c[k]);
-        svam__big_add(&acc, &acc, &t);
-    }
-    return svam__big_sign(&acc);
+    /* |q·h| < 4·2^53·2^128: within the 192 bits */
+    s192 acc, t;
+    s192_mul(&acc, &h->c[0], q->a);
+    s192_mul(&t, &h->c[1], q->b);
+    s192_add(&acc, &acc, &t);
+    s192_mul(&t, &h->c[2], q->c);
+    s192_add(&acc, &acc, &t);
+    s192_mul(&t, &h->c[3], q->d);
+    s192_add(&acc, &acc, &t);
+    return s192_sign(&acc);
 }
 
 int svam__side_filter(const svam__vtx *v, const svam__plane *q)
@@ -431,15 +437,74 @@ int svam__dot_sign(const svam__plane *q, const svam__plane *r)
 
 int svam__hom_equal(const svam__hom *a, const svam__hom *b)
 {
-    svam__big l, r;
+    svam__big l, r, x, y;
+    svam__big aw, bw;
     int k;
+    s192_to_big(&a->c[3], &aw);
+    s192_to_big(&b->c[3], &bw);
     for (k = 0; k < 3; k++) {
-        svam__big_mul(&l, &a->c[k], &b->c[3]);
-        svam__big_mul(&r, &b->c[k], &a->c[3]);
+        s192_to_big(&a->c[k], &x);
+        s192_to_big(&b->c[k], &y);
+        svam__big_mul(&l, &x, &bw);
+        svam__big_mul(&r, &y, &aw);
         if (svam__big_cmp(&l, &r) != 0)
             return 0;
     }
     return 1;
+}
+
+/* det of the 4×4 coefficient matrix of planes p[0..3], expanded along the offsets: each
+ * minor (normals only) is below 2^110, each term below 2^163. */
+static void det4_s192(const svam__plane *const p[4], s192 *out)
+{
+    s192 minor, t;
+    double n[9];
+    int i;
+    s192_set(out, 0);
+    for (i = 0; i < 4; i++) {
+        normals(n, p[i == 0 ? 1 : 0], p[i <= 1 ? 2 : 1], p[i <= 2 ? 3 : 2]);
+        det3_s192(n, &minor);
+        s192_mul(&t, &minor, p[i]->d);
+        if (i % 2)
+            s192_add(out, out, &t);
+        else
+            s192_sub(out, out, &t);
+    }
+}
+
+int svam__vtx_equal_planes(const svam__vtx *a, const svam__vtx *b, const svam__plane *pl)
+{
+    const svam__plane *q[4];
+    int i, j, ns = 0, ua = -1, ub = -1;
+    s192 d;
+    if (a->p[0] < 0 || b->p[0] < 0)
+        return -1;
+    for (i = 0; i < 3; i++) {
+        int in = 0;
+        for (j = 0; j < 3; j++)
+            in |= a->p[i] == b->p[j];
+        if (in)
+            q[ns++] = &pl[a->p[i]];
+        else
+            ua = i;
+    }
+    if (ns == 3)
+        return 1;
+    if (ns != 2)
+        return -1;
+    for (j = 0; j < 3; j++) {
+        int in = 0;
+        for (i = 0; i < 3; i++)
+            in |= b->p[j] == a->p[i];
+        if (!in)
+            ub = j;
+    }
+    /* both are the point where the line q0 ∩ q1 meets their third plane: the same point
+       exactly when the four planes meet in one point */
+    q[2] = &pl[a->p[ua]];
+    q[3] = &pl[b->p[ub]];
+    det4_s192(q, &d);
+    return s192_sign(&d) == 0;
 }
 
 void svam__vtx_point(const svam__vtx *v, const svam__plane *pl, double out[3])
@@ -459,8 +524,8 @@ void svam__vtx_point(const svam__vtx *v, const svam__plane *pl, double out[3])
         svam__hom h;
         double w;
         svam__vtx_exact(v, pl, &h);
-        w = svam__big_to_double(&h.c[3]);
+        w = s192_to_double(&h.c[3]);
         for (k = 0; k < 3; k++)
-            out[k] = svam__big_to_double(&h.c[k]) / w;
+            out[k] = s192_to_double(&h.c[k]) / w;
     }
 }

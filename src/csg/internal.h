@@ -39,10 +39,21 @@ typedef struct svam__vtx {
     double e[4];
 } svam__vtx;
 
-/* Exact homogeneous coordinates of a vertex (W > 0). */
+/* 192-bit two's complement integer (three 64-bit words, least significant first): holds
+ * every determinant of plane coefficients the Boolean forms (below 2^128 for three
+ * planes, 2^166 for four, by the bounds below) and every plane value at an exact vertex
+ * (below 2^166). */
+typedef struct svam__s192 {
+    uint64_t w[3];
+} svam__s192;
+
+/* Exact homogeneous coordinates of a vertex (W > 0); each below 2^128. */
 typedef struct svam__hom {
-    svam__big c[4];
+    svam__s192 c[4];
 } svam__hom;
+
+/* Coordinate k (X, Y, Z, W) of h as a multiword integer. */
+void svam__hom_coord(const svam__hom *h, int k, svam__big *out);
 
 /* Sign of det of the three normals (exact). */
 int svam__det3n_sign(const svam__plane *p, const svam__plane *q, const svam__plane *r);
@@ -62,6 +73,10 @@ int svam__side_hom(const svam__hom *h, const svam__plane *q);
 int svam__dot_sign(const svam__plane *q, const svam__plane *r);
 /* Exact equality of two vertices given exactly. */
 int svam__hom_equal(const svam__hom *a, const svam__hom *b);
+/* Equality of two constructed vertices decided from their planes alone, when they share
+ * two of them (the common case of one point built from both sides of an edge): 1 equal,
+ * 0 not, -1 undecided this way (then compare exact coordinates). */
+int svam__vtx_equal_planes(const svam__vtx *a, const svam__vtx *b, const svam__plane *pl);
 /* Approximate Cartesian coordinates of v with |error| < 1e-6 grid units (exact
  * fallback when the filter is not tight enough). */
 void svam__vtx_point(const svam__vtx *v, const svam__plane *pl, double out[3]);

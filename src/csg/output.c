@@ -41,8 +41,12 @@ static int vtx_equal(const csg_state *S, uint32_t i, uint32_t j)
     const svam__vtx *a = &SVAM__VEC_AT(&S->verts, svam__vtx, i);
     const svam__vtx *b = &SVAM__VEC_AT(&S->verts, svam__vtx, j);
     const svam__hom *ha, *hb;
+    int eq;
     if (a->p[0] < 0 && b->p[0] < 0)
         return 0; /* distinct snapped input positions (merged up front) */
+    eq = svam__vtx_equal_planes(a, b, (const svam__plane *)S->planes.data);
+    if (eq >= 0)
+        return eq;
     ha = svam__csg_hom((csg_state *)S, i);
     if (!ha)
         return -1;

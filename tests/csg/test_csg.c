@@ -796,8 +796,8 @@ TEST(csg_nested_shells_cut_by_a_box_need_no_retry_and_stay_valid)
     CHECK_NO_LEAKS(&ta);
 }
 
-/* Exact sign of det of three normals / coordinates of plane-based vertices against the
- * general multiword arithmetic, on random integer planes within the grid's bounds
+/* Exact sign of det of three normals / coordinates of plane-based vertices / equality of
+ * vertices sharing two planes against the general multiword arithmetic, on random integer planes within the grid's bounds
  * (normals <= 2^35, offsets <= 2^53), a quarter of them with two parallel normals (an
  * exact zero the filter cannot decide). */
 static void big_of(svam__big *r, double v)
@@ -845,7 +845,7 @@ TEST(csg_exact_determinants_match_multiword_arithmetic)
 {
     unsigned long long state = 12345;
     svam__plane pl[3];
-    int it, bad_det = 0, bad_dot = 0, bad_vtx = 0, zeros = 0;
+    int it, bad_det = 0, bad_dot = 0, bad_vtx = 0, bad_eq = 0, n_same = 0, zeros = 0;
     for (it = 0; it < 20000; it++) {
         int bits = 1 + it % 35, i;
         svam__vtx v;
@@ -887,9 +887,50 @@ TEST(csg_exact_determinants_match_multiword_arithmetic)
             svam__vtx_exact(&v, pl, &h);
             for (i = 0; i < 3; i++)
                 bad_vtx += svam__side_hom(&h, &pl[i]) != 0;
-            bad_vtx += svam__big_sign(&h.c[3]) <= 0;
+            {
+                svam__big w;
+                svam__hom_coord(&h, 3, &w);
+                bad_vtx += svam__big_sign(&w) <= 0;
+            }
         }
     }
+    /* vertices sharing two planes: equal by their planes exactly when equal by exact
+       coordinates; the third plane through the point half of the time (an integer
+       combination of the first vertex's planes) */
+    for (it = 0; it < 4000; it++) {
+        int bits = 1 + it % 28, i, same;
+        svam__plane q[4];
+        svam__vtx v0, v1;
+        for (i = 0; i < 3; i++) {
+            q[i].a = rand_int(&state, bits);
+            q[i].b = rand_int(&state, bits);
+            q[i].c = rand_int(&state, bits);
+            q[i].d = rand_int(&state, bits + 20);
+        }
+        if (it % 2) {
+            double al = rand_int(&state, 3), be = rand_int(&state, 3), ga = 1.0 + floor(4.0 * shape_rand(&state));
+            q[3].a = al * q[0].a + be * q[1].a + ga * q[2].a;
+            q[3].b = al * q[0].b + be * q[1].b + ga * q[2].b;
+            q[3].c = al * q[0].c + be * q[1].c + ga * q[2].c;
+            q[3].d = al * q[0].d + be * q[1].d + ga * q[2].d;
+        } else {
+            q[3] = q[2];
+            q[3].d += 1.0 + rand_int(&state, 4);
+            q[3].a += rand_int(&state, 2);
+        }
+        if (!svam__vtx_make(&v0, q, 0, 1, 2) || !svam__vtx_make(&v1, q, 1, 3, 0))
+            continue;
+        {
+            svam__hom h0, h1;
+            svam__vtx_exact(&v0, q, &h0);
+            svam__vtx_exact(&v1, q, &h1);
+            same = svam__hom_equal(&h0, &h1);
+            bad_eq += svam__vtx_equal_planes(&v0, &v1, q) != same;
+            n_same += same;
+        }
+    }
+    CHECK_MSG(bad_eq == 0, "bad_eq = %d", bad_eq);
+    CHECK(n_same > 1000);
     CHECK_MSG(bad_det == 0, "bad_det = %d", bad_det);
     CHECK_MSG(bad_dot == 0, "bad_dot = %d", bad_dot);
     CHECK_MSG(bad_vtx == 0, "bad_vtx = %d", bad_vtx);

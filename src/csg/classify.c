@@ -140,6 +140,36 @@ static void lex_sign2(csg_state *S, const ray *R, const svam__plane *q, int out[
     out[0] = out[1] = s;
 }
 
+/* The plane through the edge from pa to pb of a triangle, parallel to the ray direction
+ * +x (its projection onto (y, z)). */
+static void edge_plane_x(const int64_t *pa, const int64_t *pb, svam__plane *q)
+{
+    q->a = 0.0;
+    q->b = (double)(-(pb[2] - pa[2]));
+    q->c = (double)(pb[1] - pa[1]);
+    q->d = (double)(-((int64_t)q->b * pa[1] + (int64_t)q->c * pa[2]));
+}
+
+/* Is the ray origin certainly outside the (y, z) projection of triangle s (projected
+ * orientation sx)? Decided on its approximate point pt (error below 1e-6 grid units, see
+ * svam__vtx_point), with that error and the rounding of the evaluation as margin: then
+ * the symbolically perturbed origin is outside too, and the triangle cannot be hit. */
+static int clearly_outside(const csg_mesh *O, uint32_t s, const double pt[3], int sx)
+{
+    int j;
+    for (j = 0; j < 3; j++) {
+        svam__plane q;
+        double val, err;
+        edge_plane_x(O->P + 3 * O->T[3 * s + j], O->P + 3 * O->T[3 * s + (j + 1) % 3], &q);
+        val = q.b * pt[1] + q.c * pt[2] + q.d;
+        err = (fabs(q.b) + fabs(q.c)) * 1e-6 +
+              1e-15 * (fabs(q.b * pt[1]) + fabs(q.c * pt[2]) + fabs(q.d));
+        if (sx * val < -err)
+            return 1;
+    }
+    return 0;
+}
+
 /* Winding numbers of mesh oi just in front of (w[0]) and behind (w[1]) the fragment,
  * by a ray along +x from the symbolically perturbed origin. */
 static svam_status ray_winding(csg_state *S, const ray *R, int oi, int w[2])
@@ -165,6 +195,8 @@ static svam_status ray_winding(csg_state *S, const ray *R, int oi, int w[2])
             continue;
         ps = &pl[O->sup[s]];
         sx = sgn(ps->a);
+        if (clearly_outside(O, s, R->pt, sx))
+            continue;
         lex_sign2(S, R, ps, h);
         if (h[0] == 0 || h[1] == 0)
             return S->oom ? SVAM_E_NOMEM : svam__fail(S->ctx, SVAM_E_INTERNAL, "csg: degenerate ray");
@@ -175,10 +207,7 @@ static svam_status ray_winding(csg_state *S, const ray *R, int oi, int w[2])
             const int64_t *pb = O->P + 3 * O->T[3 * s + (j + 1) % 3];
             svam__plane q;
             int o[2];
-            q.a = 0.0;
-            q.b = (double)(-(pb[2] - pa[2]));
-            q.c = (double)(pb[1] - pa[1]);
-            q.d = (double)(-((int64_t)q.b * pa[1] + (int64_t)q.c * pa[2]));
+            edge_plane_x(pa, pb, &q);
             lex_sign2(S, R, &q, o);
             if (o[0] == 0)
                 return S->oom ? SVAM_E_NOMEM : svam__fail(S->ctx, SVAM_E_INTERNAL, "csg: degenerate ray");

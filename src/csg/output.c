@@ -769,8 +769,8 @@ done:
 typedef struct chk {
     const svam_mesh *m;
     const uint32_t *posid; /* vertex -> first copy at its position */
-    const uint32_t *nidx; /* tree leaf -> triangle */
-    uint32_t self;        /* the querying unchanged triangle */
+    const uint32_t *nidx; /* leaf of the tree of rounded triangles -> triangle */
+    const uint32_t *oidx; /* leaf of the tree of unchanged triangles -> triangle */
     svam_ctx *ctx;
 } chk;
 
@@ -976,11 +976,11 @@ static svam_status chk_pair(const chk *c, uint32_t i, uint32_t j)
     return SVAM_OK;
 }
 
-/* An unchanged triangle (c->self) against a triangle with rounded vertices (tree leaf j). */
-static svam_status chk_hit(void *user, uint32_t j)
+/* An unchanged triangle (leaf i of the old tree) against one with rounded vertices (leaf j). */
+static svam_status chk_old_new_pair(void *user, uint32_t i, uint32_t j)
 {
     const chk *c = (const chk *)user;
-    return chk_pair(c, c->self, c->nidx[j]);
+    return chk_pair(c, c->oidx[i], c->nidx[j]);
 }
 
 /* Two triangles with rounded vertices (tree leaves i < j), each pair once. */
@@ -1002,10 +1002,11 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
     uint8_t *isnew = NULL;
     double *box = NULL, *nbox = NULL;
     uint32_t *nidx = NULL;
-    svam__bvh bvh;
-    size_t t, nn = 0;
+    svam__bvh bvh, obvh;
+    size_t t, nn = 0, no;
     svam_status st = S->split_touching ? check_edges(ctx, m) : SVAM_OK;
     memset(&bvh, 0, sizeof bvh);
+    memset(&obvh, 0, sizeof obvh);
     if (st)
         return st;
     isnew = (uint8_t *)svam__malloc_array(ctx, m->nt, 1);
@@ -1039,32 +1040,37 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
             goto done;
         }
     }
-    /* a tree over the triangles with rounded vertices, queried by every triangle */
+    /* trees over the triangles with rounded vertices and over the others: pairs of
+       rounded ones, and of an unchanged and a rounded one, by simultaneous descent */
     for (t = 0; t < m->nt; t++)
         if (isnew[t]) {
             memmove(nbox + 6 * nn, box + 6 * t, 6 * sizeof(double));
             nidx[nn++] = (uint32_t)t;
         }
+    for (t = 0, no = nn; t < m->nt; t++)
+        if (!isnew[t]) {
+            memmove(nbox + 6 * no, box + 6 * t, 6 * sizeof(double));
+            nidx[no++] = (uint32_t)t;
+        }
     if (nn)
         st = svam__bvh_build(ctx, nbox, nn, &bvh);
+    if (!st && nn && m->nt > nn)
+        st = svam__bvh_build(ctx, nbox + 6 * nn, m->nt - nn, &obvh);
     {
         chk c;
         c.m = m;
         c.posid = posid;
         c.nidx = nidx;
+        c.oidx = nidx + nn;
         c.ctx = ctx;
-        c.self = 0;
         if (!st && nn)
             st = svam__bvh_self_pairs(ctx, &bvh, chk_new_pair, &c);
-        for (t = 0; t < m->nt && !st && nn; t++) {
-            if (isnew[t])
-                continue;
-            c.self = (uint32_t)t;
-            st = svam__csg_bvh_query(ctx, &bvh, box + 6 * t, chk_hit, &c);
-        }
+        if (!st && nn && m->nt > nn)
+            st = svam__bvh_pairs(ctx, &obvh, &bvh, chk_old_new_pair, &c);
     }
 done:
     svam__bvh_free(ctx, &bvh);
+    svam__bvh_free(ctx, &obvh);
     svam__free(ctx, isnew);
     svam__free(ctx, box);
     svam__free(ctx, nbox);

@@ -412,10 +412,87 @@ static svam_status on_self_hit(void *user, uint32_t j)
     return svam__vec_push(sa->S->ctx, &sa->pairs, p, 4);
 }
 
+/* Quantised key of a support plane up to orientation (unit normal to 2^-24, offset to
+ * 1/256 step; the lowest bit: the normal was turned to make its largest component
+ * positive). Equal planes get equal keys except at a quantum's edge (rare: the pair is
+ * then left to the thorough rerun). */
+static uint64_t plane_key(const svam__plane *p)
+{
+    double inv = 1.0 / sqrt(p->a * p->a + p->b * p->b + p->c * p->c), c[4];
+    uint64_t h = 0;
+    int k, big = 0, flip;
+    c[0] = p->a;
+    c[1] = p->b;
+    c[2] = p->c;
+    c[3] = p->d;
+    for (k = 1; k < 3; k++)
+        if (fabs(c[k]) > fabs(c[big]))
+            big = k;
+    flip = c[big] < 0;
+    for (k = 0; k < 4; k++) {
+        double q = (flip ? -c[k] : c[k]) * inv * (k < 3 ? 16777216.0 : 256.0);
+        h = (h ^ (uint64_t)(int64_t)q) * 0x9e3779b97f4a7c15ULL;
+        h ^= h >> 29;
+    }
+    return (h & ~(uint64_t)1) | (uint64_t)flip;
+}
+
+/* Faces of one input that snapping puts on one plane facing opposite ways (the bottoms of
+ * a box, of a cavity in it and of an island in that, closer than a step): the sheets the
+ * fast search would not pair (neither thin nor edge neighbours). One representative per
+ * plane and orientation in a hash table; a triangle finding one of the other orientation
+ * on its plane (exactly: its corners on that plane) is at risk, and so is that one. The
+ * sheet's triangles seen before the other orientation appeared stay unmarked, but the
+ * marked ones around them pair with them. */
+static svam_status mark_coincident_sheets(csg_state *S, int mi, uint8_t *risky)
+{
+    const csg_mesh *M = &S->m[mi];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    size_t nt = M->nt, size = 16, t, h;
+    uint64_t *key = (uint64_t *)svam__malloc_array(S->ctx, nt ? nt : 1, sizeof(uint64_t));
+    uint32_t *slot;
+    while (size < 2 * nt)
+        size *= 2;
+    slot = (uint32_t *)svam__malloc_array(S->ctx, size, sizeof(uint32_t));
+    if (!key || !slot) {
+        svam__free(S->ctx, key);
+        svam__free(S->ctx, slot);
+        return svam__nomem(S->ctx, "csg coincident sheets");
+    }
+    for (h = 0; h < size; h++)
+        slot[h] = UINT32_MAX;
+    for (t = 0; t < nt; t++) {
+        size_t own = SIZE_MAX, other = SIZE_MAX;
+        int j;
+        if (M->sup[t] < 0)
+            continue;
+        key[t] = plane_key(&pl[M->sup[t]]);
+        /* both orientations hash to the same run (the bit is not part of the index) */
+        for (h = (size_t)(key[t] >> 1) & (size - 1); slot[h] != UINT32_MAX; h = (h + 1) & (size - 1)) {
+            if (key[slot[h]] == key[t])
+                own = h;
+            else if (key[slot[h]] == (key[t] ^ 1))
+                other = h;
+        }
+        if (own == SIZE_MAX)
+            slot[h] = (uint32_t)t;
+        if (other == SIZE_MAX)
+            continue;
+        for (j = 0; j < 3; j++)
+            if (svam__csg_plane_at(&pl[M->sup[slot[other]]], M->P + 3 * M->T[3 * t + j]) != 0)
+                break;
+        if (j == 3)
+            risky[t] = risky[slot[other]] = 1;
+    }
+    svam__free(S->ctx, key);
+    svam__free(S->ctx, slot);
+    return SVAM_OK;
+}
+
 /* Snapping moves vertices by up to about a step, so it can fold thin triangles and make
  * touching or very close parts of one input cross. Triangles at risk: thin ones (height
- * under 4 steps) and those reaching into an edge neighbour (coincident faces of touching
- * shells, folds); each is paired with every triangle of its own mesh near it that reaches
+ * under 4 steps), those reaching into an edge neighbour (coincident faces of touching
+ * shells, folds) and coincident opposite sheets (mark_coincident_sheets); each is paired with every triangle of its own mesh near it that reaches
  * into it, so the BSPs resolve the self-intersections and the winding numbers decide.
  * Result: CSR soff/scand. */
 static svam_status find_self_candidates(csg_state *S, int mi)
@@ -457,6 +534,8 @@ static svam_status find_self_candidates(csg_state *S, int mi)
         if (a2 < 16.0 * l2) /* height = 2 area / longest edge < 4 steps */
             risky[i] = 1;
     }
+    if (!st)
+        st = mark_coincident_sheets(S, mi, risky);
     for (e = 0; e < tp->ne && !st; e++) {
         uint32_t k0, k1;
         for (k0 = tp->edge[e]; k0 < tp->edge[e + 1]; k0++)

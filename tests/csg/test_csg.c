@@ -34,6 +34,14 @@ static int result_is_valid(svam_ctx *ctx, const svam_csg_result *r)
            !rep.self_intersections && !rep.degenerate_triangles && !rep.duplicate_triangles;
 }
 
+/* Counts the Boolean's notices that it reruns with the thorough search (user: int). */
+static void count_retries(void *user, int level, const char *text)
+{
+    (void)level;
+    if (strstr(text, "retrying"))
+        ++*(int *)user;
+}
+
 static int provenance_ok(const svam_csg_result *r, const svam_mesh *a, const svam_mesh *b)
 {
     size_t i;
@@ -664,7 +672,9 @@ static double split_identity(svam_ctx *ctx, const svam_mesh *a, const svam_mesh 
 /* Three nested shells of one input (a box, a cavity, an island in it) whose bottoms lie
  * within one grid step: snapping puts three faces on the plane z = 0, two facing down and
  * one (the cavity's) up, all seeing the same winding numbers. Exactly one copy of each
- * spot may bound a result, whichever input holds the sheets. Snapped volumes: the box 512,
+ * spot may bound a result, whichever input holds the sheets, and the fast search for
+ * what snapping made intersect must find them (this configuration used to fail the
+ * result's check and rerun thoroughly). Snapped volumes: the box 512,
  * cavity 6·6·7, island 4·4·6. */
 TEST(csg_sheets_snapped_onto_one_plane_bound_the_result_once)
 {
@@ -674,8 +684,10 @@ TEST(csg_sheets_snapped_onto_one_plane_bound_the_result_once)
     double l0[3] = {0, 0, 0}, h0[3] = {8, 8, 8}, l1[3] = {1, 1, 0.25}, h1[3] = {7, 7, 7};
     double l2[3] = {2, 2, 0.375}, h2[3] = {6, 6, 6};
     double lb[3] = {-1, -1, -1}, hb[3] = {9, 4, 9}, hall[3] = {9, 9, 9};
-    int ok = 1;
+    int ok = 1, retries = 0;
     test_ctx_init(&ctx, &ta);
+    ctx.log = count_retries;
+    ctx.log_user = &retries;
     memset(&a, 0, sizeof a);
     memset(&b, 0, sizeof b);
     memset(&all, 0, sizeof all);
@@ -691,6 +703,8 @@ TEST(csg_sheets_snapped_onto_one_plane_bound_the_result_once)
     CHECK_NEAR(vol_op_step(&ctx, &b, &a, SVAM_CSG_INTERSECTION, 1.0, 1, &ok), 178.0, 1e-12);
     CHECK_NEAR(vol_op_step(&ctx, &b, &a, SVAM_CSG_DIFFERENCE, 1.0, 1, &ok), 500.0 - 178.0, 1e-12);
     CHECK_MSG(ok, "a Boolean failed or returned an invalid mesh");
+    /* the fast search pairs the sheets (opposite faces on one plane): no thorough rerun */
+    CHECK_MSG(retries == 0, "%d thorough reruns", retries);
     svam_mesh_free(&ctx, &a);
     svam_mesh_free(&ctx, &b);
     svam_mesh_free(&ctx, &all);
@@ -749,14 +763,6 @@ TEST(csg_layered_plate_with_sheets_closer_than_a_step_clips_cleanly)
     svam_mesh_free(&ctx, &a);
     svam_mesh_free(&ctx, &all);
     CHECK_NO_LEAKS(&ta);
-}
-
-/* Counts the Boolean's notices that it reruns with the thorough search (user: int). */
-static void count_retries(void *user, int level, const char *text)
-{
-    (void)level;
-    if (strstr(text, "retrying"))
-        ++*(int *)user;
 }
 
 /* The bench (c) configuration at a tenth of the size: ten nested sphere shells of

@@ -319,13 +319,23 @@ static int covered_before(csg_state *S, const csg_frag *f)
     return 0;
 }
 
+/* Winding numbers of a fragment's own input near its triangle, kept for the next
+ * fragments of the same triangle (they come in a row). */
+typedef struct own_cache {
+    uint32_t tri;
+    int valid;
+    int w[2];
+} own_cache;
+
 /* Winding numbers of A and B on both sides of the fragment decide it: it bounds the
  * result where the result's indicator differs across it. Each mesh's own faces are ray
  * cast too, so coincident faces inside one input (touching shells) and folds from
  * snapping are handled by the same rule. Where several fragments coincide, one copy is
- * kept: that of the first triangle covering the spot (A's before B's). memo (untouched groups) caches
- * the four winding numbers. */
-static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo)
+ * kept: that of the first triangle covering the spot (A's before B's). memo (untouched
+ * groups) caches the four winding numbers; own (a triangle no other of its input reaches
+ * into, so its input's winding is the same at all its fragments) the own input's two. */
+
+static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo, own_cache *own)
 {
     int wa[2], wb[2], r[2], jumpa;
     ray R;
@@ -336,10 +346,21 @@ static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo)
         wb[0] = memo[2];
         wb[1] = memo[3];
     } else {
+        int *wown = f->mesh ? wb : wa, *woth = f->mesh ? wa : wb;
         make_ray(S, f, 1, &R, NULL);
-        st = ray_winding(S, &R, 0, wa);
-        if (!st)
-            st = ray_winding(S, &R, 1, wb);
+        st = ray_winding(S, &R, 1 - f->mesh, woth);
+        if (!st && own && own->valid && own->tri == f->tri) {
+            wown[0] = own->w[0];
+            wown[1] = own->w[1];
+        } else if (!st) {
+            st = ray_winding(S, &R, f->mesh, wown);
+            if (!st && own) {
+                own->tri = f->tri;
+                own->valid = 1;
+                own->w[0] = wown[0];
+                own->w[1] = wown[1];
+            }
+        }
         if (st)
             return st;
         if (memo) {
@@ -412,12 +433,16 @@ svam_status svam__csg_classify_all(csg_state *S)
                         svam__uf_union(&uf, h0 / 3, h1 / 3);
                 }
             }
+            own_cache own;
+            own.valid = 0;
+            own.tri = 0;
             for (f = S->ffirst[mi]; f < S->ffirst[mi + 1] && !st; f++) {
                 csg_frag *fr = &SVAM__VEC_AT(&S->frags, csg_frag, f);
                 if (untouched[fr->tri])
-                    st = classify_fragment(S, fr, &memo[4 * (size_t)svam__uf_find(&uf, fr->tri)]);
-                else
-                    st = classify_fragment(S, fr, NULL);
+                    st = classify_fragment(S, fr, &memo[4 * (size_t)svam__uf_find(&uf, fr->tri)], NULL);
+                else /* no triangle of its own input reaches in: its winding is one */
+                    st = classify_fragment(S, fr, NULL,
+                                           S->soff[mi][fr->tri + 1] == S->soff[mi][fr->tri] ? &own : NULL);
                 if (!st && (f & 0xfff) == 0xfff)
                     st = svam__progress(S->ctx, "csg", 0.5 + 0.2 * (double)f / S->frags.len);
             }

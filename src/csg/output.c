@@ -796,10 +796,18 @@ static int o3d_filter(const double *a, const double *b, const double *c, const d
     return 0;
 }
 
+/* orient2d of a, b, c projected along axis ax: a floating-point filter (the bound of
+ * Shewchuk's first stage, with margin), the exact predicate when it cannot tell. */
 static int o2d(const double *a, const double *b, const double *c, int ax)
 {
     double p[2], q[2], r[2];
     int u = (ax + 1) % 3, v = (ax + 2) % 3;
+    double dl = (a[u] - c[u]) * (b[v] - c[v]), dr = (a[v] - c[v]) * (b[u] - c[u]), det = dl - dr;
+    double bound = 4e-16 * (fabs(dl) + fabs(dr));
+    if (det > bound)
+        return 1;
+    if (-det > bound)
+        return -1;
     p[0] = a[u];
     p[1] = a[v];
     q[0] = b[u];

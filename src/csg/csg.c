@@ -38,7 +38,9 @@ static int32_t add_plane(csg_state *S, int64_t a, int64_t b, int64_t c, int64_t 
     p.b = (double)b;
     p.c = (double)c;
     p.d = (double)d;
-    if (svam__vec_push(S->ctx, &S->planes, &p, 1) != SVAM_OK)
+    if (S->planes.len < S->planes.cap) /* reserved up front: the common case */
+        SVAM__VEC_AT(&S->planes, svam__plane, S->planes.len++) = p;
+    else if (svam__vec_push(S->ctx, &S->planes, &p, 1) != SVAM_OK)
         return -1;
     return (int32_t)(S->planes.len - 1);
 }
@@ -1026,8 +1028,13 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
         f.tri = t;
         f.mesh = (uint8_t)mi;
         f.keep = 0;
-        if (svam__vec_push(S->ctx, &S->fes, f3, 3) || svam__vec_push(S->ctx, &S->frags, &f, 1))
+        if (S->fes.len + 3 <= S->fes.cap && S->frags.len < S->frags.cap) { /* reserved */
+            memcpy((csg_fe *)S->fes.data + S->fes.len, f3, sizeof f3);
+            S->fes.len += 3;
+            SVAM__VEC_AT(&S->frags, csg_frag, S->frags.len++) = f;
+        } else if (svam__vec_push(S->ctx, &S->fes, f3, 3) || svam__vec_push(S->ctx, &S->frags, &f, 1)) {
             return svam__nomem(S->ctx, "csg fragments");
+        }
         return SVAM_OK;
     }
     B->nodes.len = B->polys.len = B->fe.len = B->order.len = 0;

@@ -199,10 +199,11 @@ static svam_status weld(outb *O, const uint32_t *used, size_t nused)
 /* ---- T-junctions -------------------------------------------------------------------- */
 
 typedef struct hedge {
-    uint64_t key;  /* min<<32 | max */
-    uint32_t poly; /* kept polygon */
-    uint32_t edge; /* edge index i in the fragment's own order */
-    int dir;       /* +1 from min to max */
+    uint64_t key;           /* min<<32 | max */
+    uint32_t poly;          /* kept polygon */
+    unsigned edge : 30;     /* edge index i in the fragment's own order */
+    unsigned fwd : 1;       /* runs from min to max */
+    unsigned unmatched : 1; /* in a group whose directions do not cancel */
 } hedge;
 
 static int side_ref(const csg_state *S, uint32_t vid, int32_t ref)
@@ -273,20 +274,31 @@ static void edge_ends(const outb *O, const csg_frag *f, uint32_t i, uint32_t *u,
 static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, svam__vec *insv)
 {
     csg_state *S = O->S;
-    svam__vec hv, cv, cands;
+    svam__vec cv, cands;
     size_t k, i, j, nh;
-    hedge *H;
+    hedge *H = NULL;
+    uint64_t *kk = NULL;
+    uint32_t *vv = NULL;
     pindex ix;
     double cell = 0.0;
     svam_status st = SVAM_OK;
     memset(&ix, 0, sizeof ix);
-    svam__vec_init(&hv, sizeof(hedge));
     svam__vec_init(&cv, sizeof(uint32_t));
     svam__vec_init(&cands, sizeof(uint32_t));
-    for (k = 0; k < nk && !st; k++) {
+    for (k = 0, nh = 0; k < nk; k++)
+        nh += SVAM__VEC_AT(&S->frags, csg_frag, kept[k]).n;
+    /* the half-edges, and their keys sorted (stably: (poly, edge) order within a key)
+       with their indices */
+    H = (hedge *)svam__malloc_array(S->ctx, nh ? nh : 1, sizeof(hedge));
+    kk = (uint64_t *)svam__malloc_array(S->ctx, nh ? nh : 1, sizeof(uint64_t));
+    vv = (uint32_t *)svam__malloc_array(S->ctx, nh ? nh : 1, sizeof(uint32_t));
+    if (!H || !kk || !vv) {
+        st = svam__nomem(S->ctx, "csg edges");
+        goto done;
+    }
+    for (k = 0, j = 0; k < nk; k++) {
         const csg_frag *f = &SVAM__VEC_AT(&S->frags, csg_frag, kept[k]);
-        for (i = 0; i < f->n && !st; i++) {
-            hedge h;
+        for (i = 0; i < f->n; i++, j++) {
             uint32_t u, v;
             edge_ends(O, f, (uint32_t)i, &u, &v);
             if (f->keep < 0) {
@@ -294,52 +306,28 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
                 u = v;
                 v = t;
             }
-            h.key = u < v ? ((uint64_t)u << 32) | v : ((uint64_t)v << 32) | u;
-            h.dir = u < v ? 1 : -1;
-            h.poly = (uint32_t)k;
-            h.edge = (uint32_t)i;
-            st = svam__vec_push(S->ctx, &hv, &h, 1) ? svam__nomem(S->ctx, "csg edges") : SVAM_OK;
+            H[j].key = kk[j] = u < v ? ((uint64_t)u << 32) | v : ((uint64_t)v << 32) | u;
+            H[j].fwd = u < v;
+            H[j].unmatched = 0;
+            H[j].poly = (uint32_t)k;
+            H[j].edge = (unsigned)i;
+            vv[j] = (uint32_t)j;
         }
     }
+    st = svam__radix_sort_u64(S->ctx, kk, vv, nh, UINT64_MAX);
     if (st)
         goto done;
-    H = (hedge *)hv.data;
-    nh = hv.len;
-    if (nh > 1) {
-        /* stable radix sort by key keeps (poly, edge) order within a key */
-        uint64_t *kk = (uint64_t *)svam__malloc_array(S->ctx, nh, sizeof(uint64_t));
-        uint32_t *vv = (uint32_t *)svam__malloc_array(S->ctx, nh, sizeof(uint32_t));
-        hedge *tmp = (hedge *)svam__malloc_array(S->ctx, nh, sizeof(hedge));
-        if (!kk || !vv || !tmp)
-            st = svam__nomem(S->ctx, "csg edges");
-        for (i = 0; i < nh && !st; i++) {
-            kk[i] = H[i].key;
-            vv[i] = (uint32_t)i;
-        }
-        if (!st)
-            st = svam__radix_sort_u64(S->ctx, kk, vv, nh, UINT64_MAX);
-        if (!st) {
-            for (i = 0; i < nh; i++)
-                tmp[i] = H[vv[i]];
-            memcpy(H, tmp, nh * sizeof *H);
-        }
-        svam__free(S->ctx, kk);
-        svam__free(S->ctx, vv);
-        svam__free(S->ctx, tmp);
-        if (st)
-            goto done;
-    }
     /* mark unbalanced groups: their half-edges are candidates for splitting */
     for (i = 0; i < nh; i = j) {
         int bal = 0;
-        for (j = i; j < nh && H[j].key == H[i].key; j++)
-            bal += H[j].dir;
+        for (j = i; j < nh && kk[j] == kk[i]; j++)
+            bal += H[vv[j]].fwd ? 1 : -1;
         if (bal != 0) {
             for (k = i; k < j; k++) {
                 uint32_t e[2];
-                e[0] = (uint32_t)(H[k].key >> 32);
-                e[1] = (uint32_t)H[k].key;
-                H[k].dir *= 2; /* tag as unmatched */
+                e[0] = (uint32_t)(kk[k] >> 32);
+                e[1] = (uint32_t)kk[k];
+                H[vv[k]].unmatched = 1;
                 if (svam__vec_push(S->ctx, &cv, e, 2)) {
                     st = svam__nomem(S->ctx, "csg edges");
                     goto done;
@@ -359,7 +347,7 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
         double tot = 0.0;
         size_t cnt = 0;
         for (i = 0; i < nh; i++)
-            if (H[i].dir == 2 || H[i].dir == -2) {
+            if (H[i].unmatched) {
                 const double *a = O->pt + 3 * (H[i].key >> 32), *b = O->pt + 3 * (uint32_t)H[i].key;
                 tot += sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
                             (a[2] - b[2]) * (a[2] - b[2]));
@@ -377,7 +365,7 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
         uint32_t u, v, s, nsteps;
         const double *a, *b;
         double d[3], len2;
-        if (!(H[i].dir == 2 || H[i].dir == -2))
+        if (!H[i].unmatched)
             continue;
         f = &SVAM__VEC_AT(&S->frags, csg_frag, kept[H[i].poly]);
         edge_ends(O, f, H[i].edge, &u, &v);
@@ -458,7 +446,9 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
     }
 done:
     pindex_free(S->ctx, &ix);
-    svam__vec_free(S->ctx, &hv);
+    svam__free(S->ctx, H);
+    svam__free(S->ctx, kk);
+    svam__free(S->ctx, vv);
     svam__vec_free(S->ctx, &cv);
     svam__vec_free(S->ctx, &cands);
     return st;

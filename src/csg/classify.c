@@ -399,25 +399,26 @@ svam_status svam__csg_classify_all(csg_state *S)
         csg_mesh *M = &S->m[mi];
         const svam__topo *tpp = &S->topo[mi];
         svam__uf uf;
-        int *memo = NULL;
+        svam__vec memo; /* int ×4 per group of untouched triangles */
         uint32_t *fof = NULL;
         uint8_t *untouched = NULL;
         uint32_t f, e;
+        own_cache own;
+        own.valid = 0;
+        own.tri = 0;
+        svam__vec_init(&memo, 4 * sizeof(int));
         memset(&uf, 0, sizeof uf);
         st = svam__uf_init(S->ctx, &uf, M->nt ? M->nt : 1);
         if (!st) {
-            memo = (int *)svam__malloc_array(S->ctx, 4 * (M->nt ? M->nt : 1), sizeof(int));
             fof = (uint32_t *)svam__malloc_array(S->ctx, M->nt ? M->nt : 1, sizeof(uint32_t));
             untouched = (uint8_t *)svam__calloc(S->ctx, M->nt ? M->nt : 1, 1);
-            if (!memo || !fof || !untouched)
+            if (!fof || !untouched)
                 st = svam__nomem(S->ctx, "csg classification");
         }
         if (!st) {
             uint32_t t;
-            for (t = 0; t < M->nt; t++) {
-                memo[4 * t] = INT32_MIN;
+            for (t = 0; t < M->nt; t++)
                 fof[t] = UINT32_MAX;
-            }
             for (f = S->ffirst[mi]; f < S->ffirst[mi + 1]; f++) {
                 csg_frag *fr = &SVAM__VEC_AT(&S->frags, csg_frag, f);
                 fof[fr->tri] = fof[fr->tri] == UINT32_MAX ? f : UINT32_MAX - 1;
@@ -433,21 +434,31 @@ svam_status svam__csg_classify_all(csg_state *S)
                         svam__uf_union(&uf, h0 / 3, h1 / 3);
                 }
             }
-            own_cache own;
-            own.valid = 0;
-            own.tri = 0;
+            /* fof from here: a group root's slot in memo */
+            for (t = 0; t < M->nt; t++)
+                fof[t] = UINT32_MAX;
             for (f = S->ffirst[mi]; f < S->ffirst[mi + 1] && !st; f++) {
                 csg_frag *fr = &SVAM__VEC_AT(&S->frags, csg_frag, f);
-                if (untouched[fr->tri])
-                    st = classify_fragment(S, fr, &memo[4 * (size_t)svam__uf_find(&uf, fr->tri)], NULL);
-                else /* no triangle of its own input reaches in: its winding is one */
+                if (untouched[fr->tri]) {
+                    uint32_t r = svam__uf_find(&uf, fr->tri);
+                    if (fof[r] == UINT32_MAX) {
+                        int fresh[4] = {INT32_MIN, 0, 0, 0};
+                        fof[r] = (uint32_t)memo.len;
+                        if (svam__vec_push(S->ctx, &memo, fresh, 1)) {
+                            st = svam__nomem(S->ctx, "csg classification");
+                            break;
+                        }
+                    }
+                    st = classify_fragment(S, fr, (int *)memo.data + 4 * (size_t)fof[r], NULL);
+                } else { /* no triangle of its own input reaches in: its winding is one */
                     st = classify_fragment(S, fr, NULL,
                                            S->soff[mi][fr->tri + 1] == S->soff[mi][fr->tri] ? &own : NULL);
+                }
                 if (!st && (f & 0xfff) == 0xfff)
                     st = svam__progress(S->ctx, "csg", 0.5 + 0.2 * (double)f / S->frags.len);
             }
         }
-        svam__free(S->ctx, memo);
+        svam__vec_free(S->ctx, &memo);
         svam__free(S->ctx, fof);
         svam__free(S->ctx, untouched);
         svam__uf_free(S->ctx, &uf);

@@ -998,39 +998,29 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
     const svam_mesh *m = &out->mesh;
     uint32_t norig = S->norig;
     uint8_t *isnew = NULL;
-    double *box = NULL, *nbox = NULL;
+    double *nbox = NULL;
     uint32_t *nidx = NULL;
     svam__bvh bvh, obvh;
-    size_t t, nn = 0, no;
+    size_t t, nn = 0, ni, no;
     svam_status st = S->split_touching ? check_edges(ctx, m) : SVAM_OK;
     memset(&bvh, 0, sizeof bvh);
     memset(&obvh, 0, sizeof obvh);
     if (st)
         return st;
     isnew = (uint8_t *)svam__malloc_array(ctx, m->nt, 1);
-    box = (double *)svam__malloc_array(ctx, 6 * m->nt, sizeof(double));
     nbox = (double *)svam__malloc_array(ctx, 6 * m->nt, sizeof(double));
     nidx = (uint32_t *)svam__malloc_array(ctx, m->nt, sizeof(uint32_t));
-    if (!isnew || !box || !nbox || !nidx) {
+    if (!isnew || !nbox || !nidx) {
         st = svam__nomem(ctx, "csg check");
         goto done;
     }
     for (t = 0; t < m->nt; t++) {
-        int k, j;
+        int k;
         isnew[t] = 0;
         for (k = 0; k < 3; k++)
             if (outv[m->T[3 * t + k]] >= norig)
                 isnew[t] = 1;
-        for (j = 0; j < 3; j++) {
-            box[6 * t + j] = box[6 * t + 3 + j] = m->V[3 * m->T[3 * t] + j];
-            for (k = 1; k < 3; k++) {
-                double x = m->V[3 * m->T[3 * t + k] + j];
-                if (x < box[6 * t + j])
-                    box[6 * t + j] = x;
-                if (x > box[6 * t + 3 + j])
-                    box[6 * t + 3 + j] = x;
-            }
-        }
+        nn += isnew[t];
         if (isnew[t] && svam__collinear3(m->V + 3 * m->T[3 * t], m->V + 3 * m->T[3 * t + 1],
                                          m->V + 3 * m->T[3 * t + 2])) {
             st = svam__fail(ctx, SVAM_E_INTERNAL,
@@ -1038,21 +1028,18 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
             goto done;
         }
     }
-    /* trees over the triangles with rounded vertices and over the others: pairs of
-       rounded ones, and of an unchanged and a rounded one, by simultaneous descent */
-    for (t = 0; t < m->nt; t++)
-        if (isnew[t]) {
-            memmove(nbox + 6 * nn, box + 6 * t, 6 * sizeof(double));
-            nidx[nn++] = (uint32_t)t;
-        }
-    for (t = 0, no = nn; t < m->nt; t++)
-        if (!isnew[t]) {
-            memmove(nbox + 6 * no, box + 6 * t, 6 * sizeof(double));
-            nidx[no++] = (uint32_t)t;
-        }
-    if (nn)
-        st = svam__bvh_build(ctx, nbox, nn, &bvh);
-    if (!st && nn && m->nt > nn)
+    if (!nn)
+        goto done; /* nothing rounded: the pieces of input triangles stay as they were */
+    /* trees over the triangles with rounded vertices (leaves [0, nn)) and over the others
+       ([nn, nt)): pairs of rounded ones, and of an unchanged and a rounded one, by
+       simultaneous descent */
+    for (t = 0, ni = 0, no = nn; t < m->nt; t++) {
+        size_t at = isnew[t] ? ni++ : no++;
+        svam__tri_box(m, t, nbox + 6 * at);
+        nidx[at] = (uint32_t)t;
+    }
+    st = svam__bvh_build(ctx, nbox, nn, &bvh);
+    if (!st && m->nt > nn)
         st = svam__bvh_build(ctx, nbox + 6 * nn, m->nt - nn, &obvh);
     {
         chk c;
@@ -1061,16 +1048,15 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
         c.nidx = nidx;
         c.oidx = nidx + nn;
         c.ctx = ctx;
-        if (!st && nn)
+        if (!st)
             st = svam__bvh_self_pairs(ctx, &bvh, chk_new_pair, &c);
-        if (!st && nn && m->nt > nn)
+        if (!st && m->nt > nn)
             st = svam__bvh_pairs(ctx, &obvh, &bvh, chk_old_new_pair, &c);
     }
 done:
     svam__bvh_free(ctx, &bvh);
     svam__bvh_free(ctx, &obvh);
     svam__free(ctx, isnew);
-    svam__free(ctx, box);
     svam__free(ctx, nbox);
     svam__free(ctx, nidx);
     return st;

@@ -101,7 +101,8 @@ svam_status svam__csg_build_ray_grid(csg_state *S, int mi)
 typedef struct ray {
     const svam__vtx *v;
     uint32_t vid;
-    const svam__plane *S, *B0, *B1;
+    const svam__plane *S;
+    svam__plane B0, B1; /* edges 0 and 1, oriented (the orientation cancels in s1, s2) */
     int s1, s2, side;
     double pt[3];
 } ray;
@@ -121,9 +122,9 @@ static void lex_sign2(csg_state *S, const ray *R, const svam__plane *q, int out[
         return;
     }
     if (!s)
-        s = R->s1 * svam__det3n_sign(q, R->S, R->B0);
+        s = R->s1 * svam__det3n_sign(q, R->S, &R->B0);
     if (!s)
-        s = R->s2 * svam__det3n_sign(q, R->S, R->B1);
+        s = R->s2 * svam__det3n_sign(q, R->S, &R->B1);
     if (s) {
         out[0] = out[1] = s;
         return;
@@ -226,7 +227,6 @@ static void make_ray(const csg_state *S, const csg_frag *f, int side, ray *R, sv
     const svam__plane *pl = (const svam__plane *)S->planes.data;
     const csg_fe *fe = (const csg_fe *)S->fes.data + f->off;
     const csg_mesh *M = &S->m[f->mesh];
-    svam__plane b0o, b1o;
     uint32_t i = 0, k;
     /* start at an input vertex when the fragment has one: its signs are plain integer
        arithmetic, while a constructed vertex on a plane needs its exact coordinates */
@@ -236,12 +236,10 @@ static void make_ray(const csg_state *S, const csg_frag *f, int side, ray *R, sv
     R->v = &SVAM__VEC_AT(&S->verts, svam__vtx, fe[i].vid);
     R->vid = (uint32_t)fe[i].vid;
     R->S = &pl[M->sup[f->tri]];
-    R->B0 = &pl[fe[i].ref >> 1];
-    R->B1 = &pl[fe[(i + 1) % f->n].ref >> 1];
-    svam__csg_oriented(&b0o, pl, fe[i].ref);
-    svam__csg_oriented(&b1o, pl, fe[(i + 1) % f->n].ref);
-    R->s1 = -svam__det3n_sign(&b1o, R->S, R->B0);
-    R->s2 = -svam__det3n_sign(&b0o, R->S, R->B1);
+    svam__csg_fe_plane(S, f, i, &R->B0);
+    svam__csg_fe_plane(S, f, (i + 1) % f->n, &R->B1);
+    R->s1 = -svam__det3n_sign(&R->B1, R->S, &R->B0);
+    R->s2 = -svam__det3n_sign(&R->B0, R->S, &R->B1);
     R->side = side;
     svam__vtx_point(R->v, pl, R->pt);
     (void)tmp;

@@ -95,12 +95,21 @@ static svam_status choose_step(csg_state *S, const svam_mesh *a, const svam_mesh
     return SVAM_OK;
 }
 
-/* The plane through edge (corner (j+2)%3 -> corner j) of triangle t that contains the
- * direction of axis ax: n = e × axis. Returns its index, -1 when out of memory. */
-static int32_t edge_plane(csg_state *S, const csg_mesh *M, uint32_t t, int j, int ax)
+/* The axis of the largest component of a support plane's normal. */
+static int sup_axis(const svam__plane *n)
+{
+    int ax = fabs(n->b) > fabs(n->a) ? 1 : 0;
+    return fabs(n->c) > fabs(ax ? n->b : n->a) ? 2 : ax;
+}
+
+/* Coefficients of the plane through edge (corner (j+2)%3 -> corner j) of triangle t that
+ * contains the direction of axis ax (n = e × axis), and the sign of the triangle's third
+ * corner on it. */
+static int edge_coeffs(const csg_mesh *M, uint32_t t, int j, int ax, int64_t mm[4])
 {
     const int64_t *p0 = M->P + 3 * M->T[3 * t + (j + 2) % 3], *p1 = M->P + 3 * M->T[3 * t + j];
-    int64_t e[3], mm[3];
+    const int64_t *p2 = M->P + 3 * M->T[3 * t + (j + 1) % 3];
+    int64_t e[3], val;
     int k;
     for (k = 0; k < 3; k++)
         e[k] = p1[k] - p0[k];
@@ -111,27 +120,108 @@ static int32_t edge_plane(csg_state *S, const csg_mesh *M, uint32_t t, int j, in
     } else {
         mm[0] = e[1]; mm[1] = -e[0]; mm[2] = 0;
     }
-    return add_plane(S, mm[0], mm[1], mm[2], -(mm[0] * p0[0] + mm[1] * p0[1] + mm[2] * p0[2]));
+    mm[3] = -(mm[0] * p0[0] + mm[1] * p0[1] + mm[2] * p0[2]);
+    val = mm[0] * p2[0] + mm[1] * p2[1] + mm[2] * p2[2] + mm[3];
+    return (val > 0) - (val < 0);
 }
 
-/* Reference to plane id oriented so that triangle t lies on its <= 0 side (its corner
- * opposite edge j strictly on the other side than the plane's normal points). */
-static int32_t edge_ref(const csg_state *S, const csg_mesh *M, uint32_t t, int j, int32_t id)
+/* Reference (2·plane + flip) to a new edge plane of triangle t, oriented so that the
+ * triangle is on its <= 0 side; -1 when out of memory. */
+static int32_t new_edge_ref(csg_state *S, const csg_mesh *M, uint32_t t, int j)
 {
     const svam__plane *pl = (const svam__plane *)S->planes.data;
-    return 2 * id + (svam__csg_plane_at(&pl[id], M->P + 3 * M->T[3 * t + (j + 1) % 3]) > 0 ? 1 : 0);
+    int64_t mm[4];
+    int side = edge_coeffs(M, t, j, sup_axis(&pl[M->sup[t]]), mm);
+    int32_t id = add_plane(S, mm[0], mm[1], mm[2], mm[3]);
+    return id < 0 ? -1 : 2 * id + (side > 0 ? 1 : 0);
 }
 
-/* Grid coordinates, boxes, support planes (outward normals) and edge planes of mesh mi.
- * The two triangles on an edge of the input (exactly welded: same snapped endpoints) share
- * its edge plane when their normals have the same dominant axis, which nearly halves the
- * planes of a smooth mesh. ax (#nt) is scratch. */
-static svam_status snap_mesh(csg_state *S, const svam_mesh *m, int mi)
+void svam__csg_edge_plane(const csg_state *S, int mi, uint32_t t, int j, svam__plane *out)
+{
+    const csg_mesh *M = &S->m[mi];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    int64_t mm[4];
+    int side;
+    if (M->bnd[3 * t + j] >= 0) {
+        svam__csg_oriented(out, pl, M->bnd[3 * t + j]);
+        return;
+    }
+    side = edge_coeffs(M, t, j, sup_axis(&pl[M->sup[t]]), mm);
+    out->a = (double)(side > 0 ? -mm[0] : mm[0]);
+    out->b = (double)(side > 0 ? -mm[1] : mm[1]);
+    out->c = (double)(side > 0 ? -mm[2] : mm[2]);
+    out->d = (double)(side > 0 ? -mm[3] : mm[3]);
+}
+
+void svam__csg_fe_plane(const csg_state *S, const csg_frag *f, uint32_t i, svam__plane *out)
+{
+    int32_t ref = SVAM__VEC_AT(&S->fes, csg_fe, f->off + i).ref;
+    if (ref >= 0)
+        svam__csg_oriented(out, (const svam__plane *)S->planes.data, ref);
+    else
+        svam__csg_edge_plane(S, f->mesh, f->tri, -1 - ref, out);
+}
+
+/* Edge planes of the triangles that have candidates (the BSPs, and the triangles that
+ * cut them, need them as planes); the others' are made where they are used
+ * (svam__csg_edge_plane). The two triangles on an edge of the input (exactly welded:
+ * same snapped endpoints) share its plane when their normals have the same dominant
+ * axis: a point built on that edge from both sides then has two planes in common. */
+static svam_status edge_planes(csg_state *S, int mi)
 {
     csg_mesh *M = &S->m[mi];
     const svam__topo *tp = &S->topo[mi];
-    uint8_t *ax = NULL;
-    size_t i, t, e;
+    const svam__plane *pl;
+    size_t t, e;
+#define CSG_NEEDS_PLANES(t) (S->coff[mi][(t) + 1] > S->coff[mi][t] || S->soff[mi][(t) + 1] > S->soff[mi][t])
+    /* half-edge 3t+k runs from corner k to k+1: bnd slot (k+1)%3 (bnd order E20, E01, E12,
+       so that vertex i of the root polygon is corner i) */
+    for (e = 0; e < tp->ne; e++) {
+        uint32_t h0, h1, t0, t1;
+        int j0, j1;
+        int32_t ref;
+        if (tp->edge[e + 1] - tp->edge[e] != 2)
+            continue;
+        h0 = tp->he[tp->edge[e]];
+        h1 = tp->he[tp->edge[e] + 1];
+        t0 = h0 / 3;
+        t1 = h1 / 3;
+        if (t0 == t1 || M->sup[t0] < 0 || M->sup[t1] < 0 || !(CSG_NEEDS_PLANES(t0) || CSG_NEEDS_PLANES(t1)))
+            continue;
+        pl = (const svam__plane *)S->planes.data;
+        if (sup_axis(&pl[M->sup[t0]]) != sup_axis(&pl[M->sup[t1]]))
+            continue;
+        j0 = (int)(h0 % 3 + 1) % 3;
+        j1 = (int)(h1 % 3 + 1) % 3;
+        ref = new_edge_ref(S, M, t0, j0);
+        if (ref < 0)
+            return svam__nomem(S->ctx, "csg planes");
+        M->bnd[3 * t0 + j0] = ref;
+        pl = (const svam__plane *)S->planes.data;
+        M->bnd[3 * t1 + j1] =
+            (ref & ~1) + (svam__csg_plane_at(&pl[ref >> 1], M->P + 3 * M->T[3 * t1 + (j1 + 1) % 3]) > 0 ? 1 : 0);
+    }
+    for (t = 0; t < M->nt; t++) {
+        int j;
+        if (M->sup[t] < 0 || !CSG_NEEDS_PLANES(t))
+            continue;
+        for (j = 0; j < 3; j++)
+            if (M->bnd[3 * t + j] < 0) {
+                M->bnd[3 * t + j] = new_edge_ref(S, M, (uint32_t)t, j);
+                if (M->bnd[3 * t + j] < 0)
+                    return svam__nomem(S->ctx, "csg planes");
+            }
+    }
+#undef CSG_NEEDS_PLANES
+    return SVAM_OK;
+}
+
+/* Grid coordinates, boxes and support planes (outward normals) of mesh mi; the edge
+ * planes come later (edge_planes), for the triangles that need them. */
+static svam_status snap_mesh(csg_state *S, const svam_mesh *m, int mi)
+{
+    csg_mesh *M = &S->m[mi];
+    size_t i, t;
     int k;
     M->nv = m->nv;
     M->nt = m->nt;
@@ -141,11 +231,8 @@ static svam_status snap_mesh(csg_state *S, const svam_mesh *m, int mi)
     M->bnd = (int32_t *)svam__malloc_array(S->ctx, 3 * (m->nt ? m->nt : 1), sizeof(int32_t));
     M->cop = (uint8_t *)svam__calloc(S->ctx, m->nt ? m->nt : 1, 1);
     M->box = (int32_t *)svam__malloc_array(S->ctx, 6 * (m->nt ? m->nt : 1), sizeof(int32_t));
-    ax = (uint8_t *)svam__malloc_array(S->ctx, m->nt ? m->nt : 1, 1);
-    if (!M->P || !M->sup || !M->bnd || !M->cop || !M->box || !ax) {
-        svam__free(S->ctx, ax);
+    if (!M->P || !M->sup || !M->bnd || !M->cop || !M->box)
         return svam__nomem(S->ctx, "csg snapped mesh");
-    }
     for (i = 0; i < m->nv; i++)
         for (k = 0; k < 3; k++)
             M->P[3 * i + k] = (int64_t)floor((m->V[3 * i + k] - S->origin[k]) / S->step + 0.5);
@@ -176,56 +263,9 @@ static svam_status snap_mesh(csg_state *S, const svam_mesh *m, int mi)
         if (!n[0] && !n[1] && !n[2])
             continue; /* collapsed by snapping or degenerate: no area, no part in the result */
         M->sup[t] = add_plane(S, n[0], n[1], n[2], -(n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2]));
-        if (M->sup[t] < 0) {
-            svam__free(S->ctx, ax);
-            return svam__nomem(S->ctx, "csg planes");
-        }
-        ax[t] = 0;
-        for (k = 1; k < 3; k++)
-            if ((n[k] < 0 ? -n[k] : n[k]) > (n[ax[t]] < 0 ? -n[ax[t]] : n[ax[t]]))
-                ax[t] = (uint8_t)k;
-    }
-    /* half-edge 3t+k runs from corner k to k+1: bnd slot (k+1)%3 (bnd order E20, E01, E12,
-       so that vertex i of the root polygon is corner i) */
-    for (e = 0; e < tp->ne; e++) {
-        uint32_t h0, h1, t0, t1;
-        int j0, j1;
-        int32_t id;
-        if (tp->edge[e + 1] - tp->edge[e] != 2)
-            continue;
-        h0 = tp->he[tp->edge[e]];
-        h1 = tp->he[tp->edge[e] + 1];
-        t0 = h0 / 3;
-        t1 = h1 / 3;
-        if (t0 == t1 || M->sup[t0] < 0 || M->sup[t1] < 0 || ax[t0] != ax[t1])
-            continue;
-        j0 = (int)(h0 % 3 + 1) % 3;
-        j1 = (int)(h1 % 3 + 1) % 3;
-        id = edge_plane(S, M, t0, j0, ax[t0]);
-        if (id < 0) {
-            svam__free(S->ctx, ax);
-            return svam__nomem(S->ctx, "csg planes");
-        }
-        M->bnd[3 * t0 + j0] = edge_ref(S, M, t0, j0, id);
-        M->bnd[3 * t1 + j1] = edge_ref(S, M, t1, j1, id);
-    }
-    for (t = 0; t < m->nt; t++) {
-        int j;
         if (M->sup[t] < 0)
-            continue;
-        for (j = 0; j < 3; j++) {
-            int32_t id;
-            if (M->bnd[3 * t + j] >= 0)
-                continue;
-            id = edge_plane(S, M, (uint32_t)t, j, ax[t]);
-            if (id < 0) {
-                svam__free(S->ctx, ax);
-                return svam__nomem(S->ctx, "csg planes");
-            }
-            M->bnd[3 * t + j] = edge_ref(S, M, (uint32_t)t, j, id);
-        }
+            return svam__nomem(S->ctx, "csg planes");
     }
-    svam__free(S->ctx, ax);
     return SVAM_OK;
 }
 
@@ -368,7 +408,7 @@ static int reaches(const csg_state *S, int mt, uint32_t t, int ms, uint32_t s)
                 }
                 if (sa && sb) {
                     svam__plane E;
-                    svam__csg_oriented(&E, pl, X->bnd[3 * x + e]);
+                    svam__csg_edge_plane(S, pass ? ms : mt, x, e, &E);
                     for (k = 0; k < 3; k++)
                         if (iy[k] != a0 && iy[k] != a1 &&
                             svam__csg_plane_at(&E, Y->P + 3 * Y->T[3 * y + k]) > 0)
@@ -1020,7 +1060,7 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
         csg_fe f3[3];
         csg_frag f;
         for (j = 0; j < 3; j++) {
-            f3[j].ref = M->bnd[3 * t + j];
+            f3[j].ref = M->bnd[3 * t + j] >= 0 ? M->bnd[3 * t + j] : -1 - j; /* made when used */
             f3[j].vid = (int32_t)S->vmap[S->vbase[mi] + M->T[3 * t + j]];
         }
         f.off = (uint32_t)S->fes.len;
@@ -1335,8 +1375,8 @@ static svam_status run_once(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *
         st = svam__progress(ctx, "csg", 0.05);
     if (!st)
         st = choose_step(&S, a, b, opt);
-    if (!st && svam__vec_reserve(ctx, &S.planes, 4 * (a->nt + b->nt)))
-        st = svam__nomem(ctx, "csg planes"); /* support + 3 edge planes per triangle */
+    if (!st && svam__vec_reserve(ctx, &S.planes, 2 * (a->nt + b->nt)))
+        st = svam__nomem(ctx, "csg planes"); /* a support plane per triangle, room for edges */
     if (!st)
         st = snap_mesh(&S, a, 0);
     if (!st)
@@ -1347,6 +1387,10 @@ static svam_status run_once(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *
         st = svam__progress(ctx, "csg", 0.06);
     if (!st)
         st = find_candidates(&S);
+    if (!st)
+        st = edge_planes(&S, 0);
+    if (!st)
+        st = edge_planes(&S, 1);
     if (!st)
         st = svam__progress(ctx, "csg", 0.1);
     if (!st)

@@ -17,7 +17,8 @@ typedef struct csg_mesh {
     const uint32_t *T;   /* #nt×3, the caller's */
     int32_t *sup;        /* #nt support plane index (outward normal), -1 when degenerate */
     int32_t *bnd;        /* #nt×3 edge planes E20, E01, E12 as refs (2·plane + flip);
-                            the triangle is where every oriented edge plane is <= 0 */
+                            the triangle is where every oriented edge plane is <= 0;
+                            -1 for a triangle without candidates (svam__csg_edge_plane) */
     uint8_t *cop;        /* #nt: a coplanar triangle (of either mesh) reaching into it was
                             inserted into its BSP: only such can cover its fragments */
     int32_t *box;        /* #nt×6 integer bbox */
@@ -96,5 +97,11 @@ int64_t svam__csg_plane_at(const svam__plane *p, const int64_t *x);
 /* csg.c: *out = plane ref >> 1 of pl, negated when ref is odd (a plane reference
  * carries its orientation in the low bit). */
 void svam__csg_oriented(svam__plane *out, const svam__plane *pl, int32_t ref);
+/* csg.c: edge plane j (bnd order) of triangle t of mesh mi, oriented with the triangle on
+ * its <= 0 side: the stored one, or made on the spot for a triangle without candidates. */
+void svam__csg_edge_plane(const csg_state *S, int mi, uint32_t t, int j, svam__plane *out);
+/* csg.c: the oriented plane of edge i of fragment f (a reference below 0 is -1 - j: edge
+ * plane j of its triangle, not stored). */
+void svam__csg_fe_plane(const csg_state *S, const csg_frag *f, uint32_t i, svam__plane *out);
 
 #endif

@@ -206,36 +206,29 @@ typedef struct hedge {
     unsigned unmatched : 1; /* in a group whose directions do not cancel */
 } hedge;
 
-static int side_ref(const csg_state *S, uint32_t vid, int32_t ref)
+/* Sign of the oriented plane of edge i of fragment f at vertex vid (-2: out of memory). */
+static int side_fe(const csg_state *S, const csg_frag *f, uint32_t i, uint32_t vid)
 {
     svam__plane q;
-    const svam__plane *pl = (const svam__plane *)S->planes.data;
-    q = pl[ref >> 1];
-    if (ref & 1) {
-        q.a = -q.a;
-        q.b = -q.b;
-        q.c = -q.c;
-        q.d = -q.d;
-    }
+    svam__csg_fe_plane(S, f, i, &q);
     return svam__csg_side((csg_state *)S, vid, &q);
 }
 
 /* Is w strictly inside edge i of fragment f (exactly)? 1 yes, 0 no, -1 out of memory. */
 static int on_open_edge(const csg_state *S, const csg_frag *f, uint32_t i, uint32_t w)
 {
-    const csg_fe *fe = (const csg_fe *)S->fes.data + f->off;
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
     uint32_t n = f->n;
-    int32_t sup = S->m[f->mesh].sup[f->tri];
-    int s = side_ref(S, w, fe[(i + n - 1) % n].ref);
+    int s = side_fe(S, f, (i + n - 1) % n, w);
     if (s != -1)
         return s == -2 ? -1 : 0;
-    s = side_ref(S, w, fe[(i + 1) % n].ref);
+    s = side_fe(S, f, (i + 1) % n, w);
     if (s != -1)
         return s == -2 ? -1 : 0;
-    s = side_ref(S, w, fe[i].ref);
+    s = side_fe(S, f, i, w);
     if (s != 0)
         return s == -2 ? -1 : 0;
-    s = side_ref(S, w, 2 * sup);
+    s = svam__csg_side((csg_state *)S, w, &pl[S->m[f->mesh].sup[f->tri]]);
     return s == -2 ? -1 : s == 0;
 }
 

@@ -61,9 +61,9 @@ svam_status svam__csg_build_ray_grid(csg_state *S, int mi)
             int c0[2], c1[2], a, b;
             if (M->sup[t] < 0 || pl[M->sup[t]].a == 0.0)
                 continue;
-            for (k = 0; k < 2; k++) {
-                c0[k] = (int)floor((M->box[6 * t + 1 + k] - 1 - G->lo[k]) / G->cell[k]);
-                c1[k] = (int)floor((M->box[6 * t + 4 + k] + 1 - G->lo[k]) / G->cell[k]);
+            for (k = 0; k < 2; k++) { /* both >= 0 (lo is below every box): truncation floors */
+                c0[k] = (int)((M->box[6 * t + 1 + k] - 1 - G->lo[k]) / G->cell[k]);
+                c1[k] = (int)((M->box[6 * t + 4 + k] + 1 - G->lo[k]) / G->cell[k]);
                 if (c0[k] < 0)
                     c0[k] = 0;
                 if (c1[k] >= G->g)

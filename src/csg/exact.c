@@ -315,6 +315,19 @@ static void cramer(double m[9], const double n[9], const double d[3], int k)
         m[3 * i + k] = d[i];
 }
 
+/* x >= 0 rounded up to a float (infinity beyond the float range: the filter then always
+ * defers to exact arithmetic). */
+static float bound_float(double x)
+{
+    float f;
+    if (!(x < 3.0e38))
+        return HUGE_VALF;
+    f = (float)x;
+    if ((double)f < x)
+        f = nextafterf(f, HUGE_VALF);
+    return f;
+}
+
 int svam__vtx_make(svam__vtx *v, const svam__plane *pl, int32_t i, int32_t j, int32_t k)
 {
     double n[9], m[9], d[3], perm, w, s;
@@ -333,12 +346,12 @@ int svam__vtx_make(svam__vtx *v, const svam__plane *pl, int32_t i, int32_t j, in
     s = (double)sw;
     w = det3_d(n, &perm);
     v->h[3] = s * w;
-    v->e[3] = FILTER_EPS * perm;
+    v->e[3] = bound_float(FILTER_EPS * perm);
     for (c = 0; c < 3; c++) {
         cramer(m, n, d, c);
         w = det3_d(m, &perm);
         v->h[c] = -s * w;
-        v->e[c] = FILTER_EPS * perm;
+        v->e[c] = bound_float(FILTER_EPS * perm);
     }
     return 1;
 }

@@ -36,7 +36,7 @@ typedef struct svam__plane {
 typedef struct svam__vtx {
     int32_t p[3];   /* plane indices */
     double h[4];
-    double e[4];
+    float e[4];     /* rounded up: a bound needs no more precision, and the record fits 64 bytes */
 } svam__vtx;
 
 /* 192-bit two's complement integer (three 64-bit words, least significant first): holds

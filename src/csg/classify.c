@@ -225,16 +225,18 @@ static svam_status ray_winding(csg_state *S, const ray *R, int oi, int w[2])
 static void make_ray(const csg_state *S, const csg_frag *f, int side, ray *R, svam__plane *tmp)
 {
     const svam__plane *pl = (const svam__plane *)S->planes.data;
-    const csg_fe *fe = (const csg_fe *)S->fes.data + f->off;
     const csg_mesh *M = &S->m[f->mesh];
-    uint32_t i = 0, k;
+    uint32_t i = 0, k, vid;
     /* start at an input vertex when the fragment has one: its signs are plain integer
        arithmetic, while a constructed vertex on a plane needs its exact coordinates */
-    for (k = 0; k < f->n && i == 0; k++)
-        if ((uint32_t)fe[k].vid < S->norig)
+    vid = (uint32_t)svam__csg_fe(S, f, 0).vid;
+    for (k = 0; k < f->n && vid >= S->norig; k++)
+        if ((uint32_t)svam__csg_fe(S, f, k).vid < S->norig) {
             i = k;
-    R->v = &SVAM__VEC_AT(&S->verts, svam__vtx, fe[i].vid);
-    R->vid = (uint32_t)fe[i].vid;
+            vid = (uint32_t)svam__csg_fe(S, f, k).vid;
+        }
+    R->v = &SVAM__VEC_AT(&S->verts, svam__vtx, vid);
+    R->vid = vid;
     R->S = &pl[M->sup[f->tri]];
     svam__csg_fe_plane(S, f, i, &R->B0);
     svam__csg_fe_plane(S, f, (i + 1) % f->n, &R->B1);
@@ -277,7 +279,7 @@ static int frag_inside(csg_state *S, const csg_frag *f, int ms, uint32_t s)
         svam__plane E;
         svam__csg_oriented(&E, pl, O->bnd[3 * s + j]);
         for (i = 0; i < f->n; i++) {
-            int side = svam__csg_side(S, (uint32_t)SVAM__VEC_AT(&S->fes, csg_fe, f->off + i).vid, &E);
+            int side = svam__csg_side(S, (uint32_t)svam__csg_fe(S, f, i).vid, &E);
             if (side == -2)
                 return -1;
             if (side > 0)

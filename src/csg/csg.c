@@ -153,9 +153,20 @@ void svam__csg_edge_plane(const csg_state *S, int mi, uint32_t t, int j, svam__p
     out->d = (double)(side > 0 ? -mm[3] : mm[3]);
 }
 
+csg_fe svam__csg_fe(const csg_state *S, const csg_frag *f, uint32_t i)
+{
+    const csg_mesh *M = &S->m[f->mesh];
+    csg_fe e;
+    if (f->off != CSG_WHOLE)
+        return SVAM__VEC_AT(&S->fes, csg_fe, f->off + i);
+    e.ref = M->bnd[3 * f->tri + i] >= 0 ? M->bnd[3 * f->tri + i] : -1 - (int32_t)i;
+    e.vid = (int32_t)S->vmap[S->vbase[f->mesh] + M->T[3 * f->tri + i]];
+    return e;
+}
+
 void svam__csg_fe_plane(const csg_state *S, const csg_frag *f, uint32_t i, svam__plane *out)
 {
-    int32_t ref = SVAM__VEC_AT(&S->fes, csg_fe, f->off + i).ref;
+    int32_t ref = svam__csg_fe(S, f, i).ref;
     if (ref >= 0)
         svam__csg_oriented(out, (const svam__plane *)S->planes.data, ref);
     else
@@ -1056,25 +1067,17 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
     if (sup < 0)
         return SVAM_OK;
     if (nc + ns == 0) {
-        /* nothing reaches it: the whole triangle is one fragment */
-        csg_fe f3[3];
+        /* nothing reaches it: the whole triangle is one fragment, its edges implicit */
         csg_frag f;
-        for (j = 0; j < 3; j++) {
-            f3[j].ref = M->bnd[3 * t + j] >= 0 ? M->bnd[3 * t + j] : -1 - j; /* made when used */
-            f3[j].vid = (int32_t)S->vmap[S->vbase[mi] + M->T[3 * t + j]];
-        }
-        f.off = (uint32_t)S->fes.len;
+        f.off = CSG_WHOLE;
         f.n = 3;
         f.tri = t;
         f.mesh = (uint8_t)mi;
         f.keep = 0;
-        if (S->fes.len + 3 <= S->fes.cap && S->frags.len < S->frags.cap) { /* reserved */
-            memcpy((csg_fe *)S->fes.data + S->fes.len, f3, sizeof f3);
-            S->fes.len += 3;
+        if (S->frags.len < S->frags.cap) /* reserved */
             SVAM__VEC_AT(&S->frags, csg_frag, S->frags.len++) = f;
-        } else if (svam__vec_push(S->ctx, &S->fes, f3, 3) || svam__vec_push(S->ctx, &S->frags, &f, 1)) {
+        else if (svam__vec_push(S->ctx, &S->frags, &f, 1))
             return svam__nomem(S->ctx, "csg fragments");
-        }
         return SVAM_OK;
     }
     B->nodes.len = B->polys.len = B->fe.len = B->order.len = 0;
@@ -1185,12 +1188,12 @@ static svam_status split_all(csg_state *S)
     svam__vec_init(&B.cross, sizeof(int32_t));
     svam__vec_init(&B.order, sizeof(uint64_t));
     {
-        /* one fragment per untouched triangle, a few per candidate of a touched one: an
-           estimate reserved at once saves the copies of repeated growth */
+        /* one fragment per untouched triangle (its edges implicit), a few per candidate
+           of a touched one: an estimate reserved at once saves the copies of growth */
         size_t nt = S->m[0].nt + S->m[1].nt;
         size_t nc = S->coff[0][S->m[0].nt] + S->soff[0][S->m[0].nt] + S->soff[1][S->m[1].nt];
         if (svam__vec_reserve(S->ctx, &S->frags, nt + 2 * nc) ||
-            svam__vec_reserve(S->ctx, &S->fes, 3 * nt + 8 * nc))
+            svam__vec_reserve(S->ctx, &S->fes, 8 * nc))
             st = svam__nomem(S->ctx, "csg fragments");
     }
     for (mi = 0; mi < 2 && !st; mi++) {

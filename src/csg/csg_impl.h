@@ -32,7 +32,9 @@ typedef struct csg_fe {
 } csg_fe;
 
 /* A convex fragment of an input triangle: edges fes[off..off+n), counter-clockwise seen
- * from the triangle's outside. */
+ * from the triangle's outside; off = CSG_WHOLE for a whole triangle, whose edges are its
+ * own (svam__csg_fe). */
+#define CSG_WHOLE UINT32_MAX
 typedef struct csg_frag {
     uint32_t off, n;
     uint32_t tri;
@@ -100,6 +102,9 @@ void svam__csg_oriented(svam__plane *out, const svam__plane *pl, int32_t ref);
 /* csg.c: edge plane j (bnd order) of triangle t of mesh mi, oriented with the triangle on
  * its <= 0 side: the stored one, or made on the spot for a triangle without candidates. */
 void svam__csg_edge_plane(const csg_state *S, int mi, uint32_t t, int j, svam__plane *out);
+/* csg.c: edge i of fragment f (for a whole triangle: plane ref -1 - i when its edge
+ * planes are not stored, ending at the vertex record of corner i). */
+csg_fe svam__csg_fe(const csg_state *S, const csg_frag *f, uint32_t i);
 /* csg.c: the oriented plane of edge i of fragment f (a reference below 0 is -1 - j: edge
  * plane j of its triangle, not stored). */
 void svam__csg_fe_plane(const csg_state *S, const csg_frag *f, uint32_t i, svam__plane *out);

@@ -259,9 +259,8 @@ static int cmp_u32(const void *a, const void *b)
 /* Canonical endpoints (fragment order) of edge i of kept polygon k. */
 static void edge_ends(const outb *O, const csg_frag *f, uint32_t i, uint32_t *u, uint32_t *v)
 {
-    const csg_fe *fe = (const csg_fe *)O->S->fes.data + f->off;
-    *u = O->canon[fe[(i + f->n - 1) % f->n].vid];
-    *v = O->canon[fe[i].vid];
+    *u = O->canon[svam__csg_fe(O->S, f, (i + f->n - 1) % f->n).vid];
+    *v = O->canon[svam__csg_fe(O->S, f, i).vid];
 }
 
 static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, svam__vec *insv)
@@ -1141,7 +1140,7 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
             continue;
         kept[nk++] = (uint32_t)i;
         for (j = 0; j < f->n; j++) {
-            uint32_t vid = (uint32_t)SVAM__VEC_AT(&S->fes, csg_fe, f->off + j).vid;
+            uint32_t vid = (uint32_t)svam__csg_fe(S, f, j).vid;
             if (O.canon[vid] == UINT32_MAX) {
                 O.canon[vid] = vid;
                 used[nused++] = vid;
@@ -1181,7 +1180,7 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
             /* edge e goes from v_{e-1} to v_e: emit v_{e-1}, the inserted points, then v_e
                comes as the start of edge e+1 */
             for (e = 0; e < n0 && !st; e++) {
-                uint32_t u = O.canon[SVAM__VEC_AT(&S->fes, csg_fe, f->off + (e + n0 - 1) % n0).vid];
+                uint32_t u = O.canon[svam__csg_fe(S, f, (e + n0 - 1) % n0).vid];
                 uint8_t zero = 0, one = 1;
                 if (svam__vec_push(ctx, &pv, &u, 1) || svam__vec_push(ctx, &pf, &zero, 1)) {
                     st = svam__nomem(ctx, "csg polygons");

@@ -61,9 +61,9 @@ svam_status svam__csg_build_ray_grid(csg_state *S, int mi)
             int c0[2], c1[2], a, b;
             if (M->sup[t] < 0 || pl[M->sup[t]].a == 0.0)
                 continue;
-            for (k = 0; k < 2; k++) {
-                c0[k] = (int)floor((M->box[6 * t + 1 + k] - 1 - G->lo[k]) / G->cell[k]);
-                c1[k] = (int)floor((M->box[6 * t + 4 + k] + 1 - G->lo[k]) / G->cell[k]);
+            for (k = 0; k < 2; k++) { /* both >= 0 (lo is below every box): truncation floors */
+                c0[k] = (int)((M->box[6 * t + 1 + k] - 1 - G->lo[k]) / G->cell[k]);
+                c1[k] = (int)((M->box[6 * t + 4 + k] + 1 - G->lo[k]) / G->cell[k]);
                 if (c0[k] < 0)
                     c0[k] = 0;
                 if (c1[k] >= G->g)
@@ -94,13 +94,15 @@ svam_status svam__csg_build_ray_grid(csg_state *S, int mi)
     return SVAM_OK;
 }
 
-/* The symbolic ray origin: vertex v0 of a fragment, moved into it along edge 0 then
- * edge 1, then off its plane by side·n (side = +1 front, -1 back), then by ε(e_y + ε e_z)
- * perpendicular to the ray direction +x. */
+/* The symbolic ray origin: a vertex v0 of a fragment (edge 0 ends there, edge 1 starts;
+ * an input vertex when there is one), moved into it along edge 0 then edge 1, then off
+ * its plane by side·n (side = +1 front, -1 back), then by ε(e_y + ε e_z) perpendicular to
+ * the ray direction +x. */
 typedef struct ray {
     const svam__vtx *v;
     uint32_t vid;
-    const svam__plane *S, *B0, *B1;
+    const svam__plane *S;
+    svam__plane B0, B1; /* edges 0 and 1, oriented (the orientation cancels in s1, s2) */
     int s1, s2, side;
     double pt[3];
 } ray;
@@ -120,9 +122,9 @@ static void lex_sign2(csg_state *S, const ray *R, const svam__plane *q, int out[
         return;
     }
     if (!s)
-        s = R->s1 * svam__det3n_sign(q, R->S, R->B0);
+        s = R->s1 * svam__det3n_sign(q, R->S, &R->B0);
     if (!s)
-        s = R->s2 * svam__det3n_sign(q, R->S, R->B1);
+        s = R->s2 * svam__det3n_sign(q, R->S, &R->B1);
     if (s) {
         out[0] = out[1] = s;
         return;
@@ -137,6 +139,36 @@ static void lex_sign2(csg_state *S, const ray *R, const svam__plane *q, int out[
     if (!s)
         s = sgn(q->c);
     out[0] = out[1] = s;
+}
+
+/* The plane through the edge from pa to pb of a triangle, parallel to the ray direction
+ * +x (its projection onto (y, z)). */
+static void edge_plane_x(const int64_t *pa, const int64_t *pb, svam__plane *q)
+{
+    q->a = 0.0;
+    q->b = (double)(-(pb[2] - pa[2]));
+    q->c = (double)(pb[1] - pa[1]);
+    q->d = (double)(-((int64_t)q->b * pa[1] + (int64_t)q->c * pa[2]));
+}
+
+/* Is the ray origin certainly outside the (y, z) projection of triangle s (projected
+ * orientation sx)? Decided on its approximate point pt (error below 1e-6 grid units, see
+ * svam__vtx_point), with that error and the rounding of the evaluation as margin: then
+ * the symbolically perturbed origin is outside too, and the triangle cannot be hit. */
+static int clearly_outside(const csg_mesh *O, uint32_t s, const double pt[3], int sx)
+{
+    int j;
+    for (j = 0; j < 3; j++) {
+        svam__plane q;
+        double val, err;
+        edge_plane_x(O->P + 3 * O->T[3 * s + j], O->P + 3 * O->T[3 * s + (j + 1) % 3], &q);
+        val = q.b * pt[1] + q.c * pt[2] + q.d;
+        err = (fabs(q.b) + fabs(q.c)) * 1e-6 +
+              1e-15 * (fabs(q.b * pt[1]) + fabs(q.c * pt[2]) + fabs(q.d));
+        if (sx * val < -err)
+            return 1;
+    }
+    return 0;
 }
 
 /* Winding numbers of mesh oi just in front of (w[0]) and behind (w[1]) the fragment,
@@ -164,6 +196,8 @@ static svam_status ray_winding(csg_state *S, const ray *R, int oi, int w[2])
             continue;
         ps = &pl[O->sup[s]];
         sx = sgn(ps->a);
+        if (clearly_outside(O, s, R->pt, sx))
+            continue;
         lex_sign2(S, R, ps, h);
         if (h[0] == 0 || h[1] == 0)
             return S->oom ? SVAM_E_NOMEM : svam__fail(S->ctx, SVAM_E_INTERNAL, "csg: degenerate ray");
@@ -174,10 +208,7 @@ static svam_status ray_winding(csg_state *S, const ray *R, int oi, int w[2])
             const int64_t *pb = O->P + 3 * O->T[3 * s + (j + 1) % 3];
             svam__plane q;
             int o[2];
-            q.a = 0.0;
-            q.b = (double)(-(pb[2] - pa[2]));
-            q.c = (double)(pb[1] - pa[1]);
-            q.d = (double)(-((int64_t)q.b * pa[1] + (int64_t)q.c * pa[2]));
+            edge_plane_x(pa, pb, &q);
             lex_sign2(S, R, &q, o);
             if (o[0] == 0)
                 return S->oom ? SVAM_E_NOMEM : svam__fail(S->ctx, SVAM_E_INTERNAL, "csg: degenerate ray");
@@ -194,18 +225,23 @@ static svam_status ray_winding(csg_state *S, const ray *R, int oi, int w[2])
 static void make_ray(const csg_state *S, const csg_frag *f, int side, ray *R, svam__plane *tmp)
 {
     const svam__plane *pl = (const svam__plane *)S->planes.data;
-    const csg_fe *fe = (const csg_fe *)S->fes.data + f->off;
     const csg_mesh *M = &S->m[f->mesh];
-    svam__plane b0o, b1o;
-    R->v = &SVAM__VEC_AT(&S->verts, svam__vtx, fe[0].vid);
-    R->vid = (uint32_t)fe[0].vid;
+    uint32_t i = 0, k, vid;
+    /* start at an input vertex when the fragment has one: its signs are plain integer
+       arithmetic, while a constructed vertex on a plane needs its exact coordinates */
+    vid = (uint32_t)svam__csg_fe(S, f, 0).vid;
+    for (k = 0; k < f->n && vid >= S->norig; k++)
+        if ((uint32_t)svam__csg_fe(S, f, k).vid < S->norig) {
+            i = k;
+            vid = (uint32_t)svam__csg_fe(S, f, k).vid;
+        }
+    R->v = &SVAM__VEC_AT(&S->verts, svam__vtx, vid);
+    R->vid = vid;
     R->S = &pl[M->sup[f->tri]];
-    R->B0 = &pl[fe[0].ref >> 1];
-    R->B1 = &pl[fe[1].ref >> 1];
-    svam__csg_oriented(&b0o, pl, fe[0].ref);
-    svam__csg_oriented(&b1o, pl, fe[1].ref);
-    R->s1 = -svam__det3n_sign(&b1o, R->S, R->B0);
-    R->s2 = -svam__det3n_sign(&b0o, R->S, R->B1);
+    svam__csg_fe_plane(S, f, i, &R->B0);
+    svam__csg_fe_plane(S, f, (i + 1) % f->n, &R->B1);
+    R->s1 = -svam__det3n_sign(&R->B1, R->S, &R->B0);
+    R->s2 = -svam__det3n_sign(&R->B0, R->S, &R->B1);
     R->side = side;
     svam__vtx_point(R->v, pl, R->pt);
     (void)tmp;
@@ -243,7 +279,7 @@ static int frag_inside(csg_state *S, const csg_frag *f, int ms, uint32_t s)
         svam__plane E;
         svam__csg_oriented(&E, pl, O->bnd[3 * s + j]);
         for (i = 0; i < f->n; i++) {
-            int side = svam__csg_side(S, (uint32_t)SVAM__VEC_AT(&S->fes, csg_fe, f->off + i).vid, &E);
+            int side = svam__csg_side(S, (uint32_t)svam__csg_fe(S, f, i).vid, &E);
             if (side == -2)
                 return -1;
             if (side > 0)
@@ -262,6 +298,8 @@ static int frag_inside(csg_state *S, const csg_frag *f, int ms, uint32_t s)
 static int covered_before(csg_state *S, const csg_frag *f)
 {
     int mi = f->mesh, pass;
+    if (!S->m[mi].cop[f->tri])
+        return 0; /* no coplanar triangle reached into f's triangle */
     for (pass = 0; pass < 2; pass++) {
         int ms = pass ? mi : 0; /* pass 0: A's candidates of a fragment of B */
         const uint32_t *off = pass ? S->soff[mi] : S->coff[mi];
@@ -281,13 +319,23 @@ static int covered_before(csg_state *S, const csg_frag *f)
     return 0;
 }
 
+/* Winding numbers of a fragment's own input near its triangle, kept for the next
+ * fragments of the same triangle (they come in a row). */
+typedef struct own_cache {
+    uint32_t tri;
+    int valid;
+    int w[2];
+} own_cache;
+
 /* Winding numbers of A and B on both sides of the fragment decide it: it bounds the
  * result where the result's indicator differs across it. Each mesh's own faces are ray
  * cast too, so coincident faces inside one input (touching shells) and folds from
  * snapping are handled by the same rule. Where several fragments coincide, one copy is
- * kept: that of the first triangle covering the spot (A's before B's). memo (untouched groups) caches
- * the four winding numbers. */
-static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo)
+ * kept: that of the first triangle covering the spot (A's before B's). memo (untouched
+ * groups) caches the four winding numbers; own (a triangle no other of its input reaches
+ * into, so its input's winding is the same at all its fragments) the own input's two. */
+
+static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo, own_cache *own)
 {
     int wa[2], wb[2], r[2], jumpa;
     ray R;
@@ -298,10 +346,21 @@ static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo)
         wb[0] = memo[2];
         wb[1] = memo[3];
     } else {
+        int *wown = f->mesh ? wb : wa, *woth = f->mesh ? wa : wb;
         make_ray(S, f, 1, &R, NULL);
-        st = ray_winding(S, &R, 0, wa);
-        if (!st)
-            st = ray_winding(S, &R, 1, wb);
+        st = ray_winding(S, &R, 1 - f->mesh, woth);
+        if (!st && own && own->valid && own->tri == f->tri) {
+            wown[0] = own->w[0];
+            wown[1] = own->w[1];
+        } else if (!st) {
+            st = ray_winding(S, &R, f->mesh, wown);
+            if (!st && own) {
+                own->tri = f->tri;
+                own->valid = 1;
+                own->w[0] = wown[0];
+                own->w[1] = wown[1];
+            }
+        }
         if (st)
             return st;
         if (memo) {
@@ -340,25 +399,26 @@ svam_status svam__csg_classify_all(csg_state *S)
         csg_mesh *M = &S->m[mi];
         const svam__topo *tpp = &S->topo[mi];
         svam__uf uf;
-        int *memo = NULL;
+        svam__vec memo; /* int ×4 per group of untouched triangles */
         uint32_t *fof = NULL;
         uint8_t *untouched = NULL;
         uint32_t f, e;
+        own_cache own;
+        own.valid = 0;
+        own.tri = 0;
+        svam__vec_init(&memo, 4 * sizeof(int));
         memset(&uf, 0, sizeof uf);
         st = svam__uf_init(S->ctx, &uf, M->nt ? M->nt : 1);
         if (!st) {
-            memo = (int *)svam__malloc_array(S->ctx, 4 * (M->nt ? M->nt : 1), sizeof(int));
             fof = (uint32_t *)svam__malloc_array(S->ctx, M->nt ? M->nt : 1, sizeof(uint32_t));
             untouched = (uint8_t *)svam__calloc(S->ctx, M->nt ? M->nt : 1, 1);
-            if (!memo || !fof || !untouched)
+            if (!fof || !untouched)
                 st = svam__nomem(S->ctx, "csg classification");
         }
         if (!st) {
             uint32_t t;
-            for (t = 0; t < M->nt; t++) {
-                memo[4 * t] = INT32_MIN;
+            for (t = 0; t < M->nt; t++)
                 fof[t] = UINT32_MAX;
-            }
             for (f = S->ffirst[mi]; f < S->ffirst[mi + 1]; f++) {
                 csg_frag *fr = &SVAM__VEC_AT(&S->frags, csg_frag, f);
                 fof[fr->tri] = fof[fr->tri] == UINT32_MAX ? f : UINT32_MAX - 1;
@@ -374,17 +434,31 @@ svam_status svam__csg_classify_all(csg_state *S)
                         svam__uf_union(&uf, h0 / 3, h1 / 3);
                 }
             }
+            /* fof from here: a group root's slot in memo */
+            for (t = 0; t < M->nt; t++)
+                fof[t] = UINT32_MAX;
             for (f = S->ffirst[mi]; f < S->ffirst[mi + 1] && !st; f++) {
                 csg_frag *fr = &SVAM__VEC_AT(&S->frags, csg_frag, f);
-                if (untouched[fr->tri])
-                    st = classify_fragment(S, fr, &memo[4 * (size_t)svam__uf_find(&uf, fr->tri)]);
-                else
-                    st = classify_fragment(S, fr, NULL);
+                if (untouched[fr->tri]) {
+                    uint32_t r = svam__uf_find(&uf, fr->tri);
+                    if (fof[r] == UINT32_MAX) {
+                        int fresh[4] = {INT32_MIN, 0, 0, 0};
+                        fof[r] = (uint32_t)memo.len;
+                        if (svam__vec_push(S->ctx, &memo, fresh, 1)) {
+                            st = svam__nomem(S->ctx, "csg classification");
+                            break;
+                        }
+                    }
+                    st = classify_fragment(S, fr, (int *)memo.data + 4 * (size_t)fof[r], NULL);
+                } else { /* no triangle of its own input reaches in: its winding is one */
+                    st = classify_fragment(S, fr, NULL,
+                                           S->soff[mi][fr->tri + 1] == S->soff[mi][fr->tri] ? &own : NULL);
+                }
                 if (!st && (f & 0xfff) == 0xfff)
                     st = svam__progress(S->ctx, "csg", 0.5 + 0.2 * (double)f / S->frags.len);
             }
         }
-        svam__free(S->ctx, memo);
+        svam__vec_free(S->ctx, &memo);
         svam__free(S->ctx, fof);
         svam__free(S->ctx, untouched);
         svam__uf_free(S->ctx, &uf);

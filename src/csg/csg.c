@@ -38,7 +38,9 @@ static int32_t add_plane(csg_state *S, int64_t a, int64_t b, int64_t c, int64_t 
     p.b = (double)b;
     p.c = (double)c;
     p.d = (double)d;
-    if (svam__vec_push(S->ctx, &S->planes, &p, 1) != SVAM_OK)
+    if (S->planes.len < S->planes.cap) /* reserved up front: the common case */
+        SVAM__VEC_AT(&S->planes, svam__plane, S->planes.len++) = p;
+    else if (svam__vec_push(S->ctx, &S->planes, &p, 1) != SVAM_OK)
         return -1;
     return (int32_t)(S->planes.len - 1);
 }
@@ -93,6 +95,140 @@ static svam_status choose_step(csg_state *S, const svam_mesh *a, const svam_mesh
     return SVAM_OK;
 }
 
+/* The axis of the largest component of a support plane's normal. */
+static int sup_axis(const svam__plane *n)
+{
+    int ax = fabs(n->b) > fabs(n->a) ? 1 : 0;
+    return fabs(n->c) > fabs(ax ? n->b : n->a) ? 2 : ax;
+}
+
+/* Coefficients of the plane through edge (corner (j+2)%3 -> corner j) of triangle t that
+ * contains the direction of axis ax (n = e × axis), and the sign of the triangle's third
+ * corner on it. */
+static int edge_coeffs(const csg_mesh *M, uint32_t t, int j, int ax, int64_t mm[4])
+{
+    const int64_t *p0 = M->P + 3 * M->T[3 * t + (j + 2) % 3], *p1 = M->P + 3 * M->T[3 * t + j];
+    const int64_t *p2 = M->P + 3 * M->T[3 * t + (j + 1) % 3];
+    int64_t e[3], val;
+    int k;
+    for (k = 0; k < 3; k++)
+        e[k] = p1[k] - p0[k];
+    if (ax == 0) {
+        mm[0] = 0; mm[1] = e[2]; mm[2] = -e[1];
+    } else if (ax == 1) {
+        mm[0] = -e[2]; mm[1] = 0; mm[2] = e[0];
+    } else {
+        mm[0] = e[1]; mm[1] = -e[0]; mm[2] = 0;
+    }
+    mm[3] = -(mm[0] * p0[0] + mm[1] * p0[1] + mm[2] * p0[2]);
+    val = mm[0] * p2[0] + mm[1] * p2[1] + mm[2] * p2[2] + mm[3];
+    return (val > 0) - (val < 0);
+}
+
+/* Reference (2·plane + flip) to a new edge plane of triangle t, oriented so that the
+ * triangle is on its <= 0 side; -1 when out of memory. */
+static int32_t new_edge_ref(csg_state *S, const csg_mesh *M, uint32_t t, int j)
+{
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    int64_t mm[4];
+    int side = edge_coeffs(M, t, j, sup_axis(&pl[M->sup[t]]), mm);
+    int32_t id = add_plane(S, mm[0], mm[1], mm[2], mm[3]);
+    return id < 0 ? -1 : 2 * id + (side > 0 ? 1 : 0);
+}
+
+void svam__csg_edge_plane(const csg_state *S, int mi, uint32_t t, int j, svam__plane *out)
+{
+    const csg_mesh *M = &S->m[mi];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    int64_t mm[4];
+    int side;
+    if (M->bnd[3 * t + j] >= 0) {
+        svam__csg_oriented(out, pl, M->bnd[3 * t + j]);
+        return;
+    }
+    side = edge_coeffs(M, t, j, sup_axis(&pl[M->sup[t]]), mm);
+    out->a = (double)(side > 0 ? -mm[0] : mm[0]);
+    out->b = (double)(side > 0 ? -mm[1] : mm[1]);
+    out->c = (double)(side > 0 ? -mm[2] : mm[2]);
+    out->d = (double)(side > 0 ? -mm[3] : mm[3]);
+}
+
+csg_fe svam__csg_fe(const csg_state *S, const csg_frag *f, uint32_t i)
+{
+    const csg_mesh *M = &S->m[f->mesh];
+    csg_fe e;
+    if (f->off != CSG_WHOLE)
+        return SVAM__VEC_AT(&S->fes, csg_fe, f->off + i);
+    e.ref = M->bnd[3 * f->tri + i] >= 0 ? M->bnd[3 * f->tri + i] : -1 - (int32_t)i;
+    e.vid = (int32_t)S->vmap[S->vbase[f->mesh] + M->T[3 * f->tri + i]];
+    return e;
+}
+
+void svam__csg_fe_plane(const csg_state *S, const csg_frag *f, uint32_t i, svam__plane *out)
+{
+    int32_t ref = svam__csg_fe(S, f, i).ref;
+    if (ref >= 0)
+        svam__csg_oriented(out, (const svam__plane *)S->planes.data, ref);
+    else
+        svam__csg_edge_plane(S, f->mesh, f->tri, -1 - ref, out);
+}
+
+/* Edge planes of the triangles that have candidates (the BSPs, and the triangles that
+ * cut them, need them as planes); the others' are made where they are used
+ * (svam__csg_edge_plane). The two triangles on an edge of the input (exactly welded:
+ * same snapped endpoints) share its plane when their normals have the same dominant
+ * axis: a point built on that edge from both sides then has two planes in common. */
+static svam_status edge_planes(csg_state *S, int mi)
+{
+    csg_mesh *M = &S->m[mi];
+    const svam__topo *tp = &S->topo[mi];
+    const svam__plane *pl;
+    size_t t, e;
+#define CSG_NEEDS_PLANES(t) (S->coff[mi][(t) + 1] > S->coff[mi][t] || S->soff[mi][(t) + 1] > S->soff[mi][t])
+    /* half-edge 3t+k runs from corner k to k+1: bnd slot (k+1)%3 (bnd order E20, E01, E12,
+       so that vertex i of the root polygon is corner i) */
+    for (e = 0; e < tp->ne; e++) {
+        uint32_t h0, h1, t0, t1;
+        int j0, j1;
+        int32_t ref;
+        if (tp->edge[e + 1] - tp->edge[e] != 2)
+            continue;
+        h0 = tp->he[tp->edge[e]];
+        h1 = tp->he[tp->edge[e] + 1];
+        t0 = h0 / 3;
+        t1 = h1 / 3;
+        if (t0 == t1 || M->sup[t0] < 0 || M->sup[t1] < 0 || !(CSG_NEEDS_PLANES(t0) || CSG_NEEDS_PLANES(t1)))
+            continue;
+        pl = (const svam__plane *)S->planes.data;
+        if (sup_axis(&pl[M->sup[t0]]) != sup_axis(&pl[M->sup[t1]]))
+            continue;
+        j0 = (int)(h0 % 3 + 1) % 3;
+        j1 = (int)(h1 % 3 + 1) % 3;
+        ref = new_edge_ref(S, M, t0, j0);
+        if (ref < 0)
+            return svam__nomem(S->ctx, "csg planes");
+        M->bnd[3 * t0 + j0] = ref;
+        pl = (const svam__plane *)S->planes.data;
+        M->bnd[3 * t1 + j1] =
+            (ref & ~1) + (svam__csg_plane_at(&pl[ref >> 1], M->P + 3 * M->T[3 * t1 + (j1 + 1) % 3]) > 0 ? 1 : 0);
+    }
+    for (t = 0; t < M->nt; t++) {
+        int j;
+        if (M->sup[t] < 0 || !CSG_NEEDS_PLANES(t))
+            continue;
+        for (j = 0; j < 3; j++)
+            if (M->bnd[3 * t + j] < 0) {
+                M->bnd[3 * t + j] = new_edge_ref(S, M, (uint32_t)t, j);
+                if (M->bnd[3 * t + j] < 0)
+                    return svam__nomem(S->ctx, "csg planes");
+            }
+    }
+#undef CSG_NEEDS_PLANES
+    return SVAM_OK;
+}
+
+/* Grid coordinates, boxes and support planes (outward normals) of mesh mi; the edge
+ * planes come later (edge_planes), for the triangles that need them. */
 static svam_status snap_mesh(csg_state *S, const svam_mesh *m, int mi)
 {
     csg_mesh *M = &S->m[mi];
@@ -113,8 +249,8 @@ static svam_status snap_mesh(csg_state *S, const svam_mesh *m, int mi)
             M->P[3 * i + k] = (int64_t)floor((m->V[3 * i + k] - S->origin[k]) / S->step + 0.5);
     for (t = 0; t < m->nt; t++) {
         const int64_t *p[3];
-        int64_t u[3], v[3], n[3], d;
-        int j, ax;
+        int64_t u[3], v[3], n[3];
+        int j;
         for (j = 0; j < 3; j++)
             p[j] = M->P + 3 * m->T[3 * t + j];
         for (k = 0; k < 3; k++) {
@@ -137,36 +273,9 @@ static svam_status snap_mesh(csg_state *S, const svam_mesh *m, int mi)
         M->bnd[3 * t] = M->bnd[3 * t + 1] = M->bnd[3 * t + 2] = -1;
         if (!n[0] && !n[1] && !n[2])
             continue; /* collapsed by snapping or degenerate: no area, no part in the result */
-        d = -(n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2]);
-        M->sup[t] = add_plane(S, n[0], n[1], n[2], d);
+        M->sup[t] = add_plane(S, n[0], n[1], n[2], -(n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2]));
         if (M->sup[t] < 0)
             return svam__nomem(S->ctx, "csg planes");
-        ax = 0;
-        for (k = 1; k < 3; k++)
-            if ((n[k] < 0 ? -n[k] : n[k]) > (n[ax] < 0 ? -n[ax] : n[ax]))
-                ax = k;
-        /* bnd order: E20, E01, E12 so that vertex i of the root polygon is corner i */
-        for (j = 0; j < 3; j++) {
-            int i0 = (j + 2) % 3, i1 = j, i2 = (j + 1) % 3;
-            int64_t e[3], mm[3], dd, val;
-            int32_t id;
-            for (k = 0; k < 3; k++)
-                e[k] = p[i1][k] - p[i0][k];
-            /* m = e × axis: a plane through the edge containing the dominant axis */
-            if (ax == 0) {
-                mm[0] = 0; mm[1] = e[2]; mm[2] = -e[1];
-            } else if (ax == 1) {
-                mm[0] = -e[2]; mm[1] = 0; mm[2] = e[0];
-            } else {
-                mm[0] = e[1]; mm[1] = -e[0]; mm[2] = 0;
-            }
-            dd = -(mm[0] * p[i0][0] + mm[1] * p[i0][1] + mm[2] * p[i0][2]);
-            val = mm[0] * p[i2][0] + mm[1] * p[i2][1] + mm[2] * p[i2][2] + dd;
-            id = add_plane(S, mm[0], mm[1], mm[2], dd);
-            if (id < 0)
-                return svam__nomem(S->ctx, "csg planes");
-            M->bnd[3 * t + j] = 2 * id + (val > 0 ? 1 : 0);
-        }
     }
     return SVAM_OK;
 }
@@ -310,7 +419,7 @@ static int reaches(const csg_state *S, int mt, uint32_t t, int ms, uint32_t s)
                 }
                 if (sa && sb) {
                     svam__plane E;
-                    svam__csg_oriented(&E, pl, X->bnd[3 * x + e]);
+                    svam__csg_edge_plane(S, pass ? ms : mt, x, e, &E);
                     for (k = 0; k < 3; k++)
                         if (iy[k] != a0 && iy[k] != a1 &&
                             svam__csg_plane_at(&E, Y->P + 3 * Y->T[3 * y + k]) > 0)
@@ -356,13 +465,90 @@ static svam_status on_self_hit(void *user, uint32_t j)
     return svam__vec_push(sa->S->ctx, &sa->pairs, p, 4);
 }
 
+/* Quantised key of a support plane up to orientation (unit normal to 2^-24, offset to
+ * 1/256 step; the lowest bit: the normal was turned to make its largest component
+ * positive). Equal planes get equal keys except at a quantum's edge (rare: the pair is
+ * then left to the thorough rerun). */
+static uint64_t plane_key(const svam__plane *p)
+{
+    double inv = 1.0 / sqrt(p->a * p->a + p->b * p->b + p->c * p->c), c[4];
+    uint64_t h = 0;
+    int k, big = 0, flip;
+    c[0] = p->a;
+    c[1] = p->b;
+    c[2] = p->c;
+    c[3] = p->d;
+    for (k = 1; k < 3; k++)
+        if (fabs(c[k]) > fabs(c[big]))
+            big = k;
+    flip = c[big] < 0;
+    for (k = 0; k < 4; k++) {
+        double q = (flip ? -c[k] : c[k]) * inv * (k < 3 ? 16777216.0 : 256.0);
+        h = (h ^ (uint64_t)(int64_t)q) * 0x9e3779b97f4a7c15ULL;
+        h ^= h >> 29;
+    }
+    return (h & ~(uint64_t)1) | (uint64_t)flip;
+}
+
+/* Faces of one input that snapping puts on one plane facing opposite ways (the bottoms of
+ * a box, of a cavity in it and of an island in that, closer than a step): the sheets the
+ * fast search would not pair (neither thin nor edge neighbours). One representative per
+ * plane and orientation in a hash table; a triangle finding one of the other orientation
+ * on its plane (exactly: its corners on that plane) is at risk, and so is that one. The
+ * sheet's triangles seen before the other orientation appeared stay unmarked, but the
+ * marked ones around them pair with them. */
+static svam_status mark_coincident_sheets(csg_state *S, int mi, uint8_t *risky)
+{
+    const csg_mesh *M = &S->m[mi];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    size_t nt = M->nt, size = 16, t, h;
+    uint64_t *key = (uint64_t *)svam__malloc_array(S->ctx, nt ? nt : 1, sizeof(uint64_t));
+    uint32_t *slot;
+    while (size < 2 * nt)
+        size *= 2;
+    slot = (uint32_t *)svam__malloc_array(S->ctx, size, sizeof(uint32_t));
+    if (!key || !slot) {
+        svam__free(S->ctx, key);
+        svam__free(S->ctx, slot);
+        return svam__nomem(S->ctx, "csg coincident sheets");
+    }
+    for (h = 0; h < size; h++)
+        slot[h] = UINT32_MAX;
+    for (t = 0; t < nt; t++) {
+        size_t own = SIZE_MAX, other = SIZE_MAX;
+        int j;
+        if (M->sup[t] < 0)
+            continue;
+        key[t] = plane_key(&pl[M->sup[t]]);
+        /* both orientations hash to the same run (the bit is not part of the index) */
+        for (h = (size_t)(key[t] >> 1) & (size - 1); slot[h] != UINT32_MAX; h = (h + 1) & (size - 1)) {
+            if (key[slot[h]] == key[t])
+                own = h;
+            else if (key[slot[h]] == (key[t] ^ 1))
+                other = h;
+        }
+        if (own == SIZE_MAX)
+            slot[h] = (uint32_t)t;
+        if (other == SIZE_MAX)
+            continue;
+        for (j = 0; j < 3; j++)
+            if (svam__csg_plane_at(&pl[M->sup[slot[other]]], M->P + 3 * M->T[3 * t + j]) != 0)
+                break;
+        if (j == 3)
+            risky[t] = risky[slot[other]] = 1;
+    }
+    svam__free(S->ctx, key);
+    svam__free(S->ctx, slot);
+    return SVAM_OK;
+}
+
 /* Snapping moves vertices by up to about a step, so it can fold thin triangles and make
  * touching or very close parts of one input cross. Triangles at risk: thin ones (height
- * under 4 steps) and those reaching into an edge neighbour (coincident faces of touching
- * shells, folds); each is paired with every triangle of its own mesh near it that reaches
+ * under 4 steps), those reaching into an edge neighbour (coincident faces of touching
+ * shells, folds) and coincident opposite sheets (mark_coincident_sheets); each is paired with every triangle of its own mesh near it that reaches
  * into it, so the BSPs resolve the self-intersections and the winding numbers decide.
  * Result: CSR soff/scand. */
-static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
+static svam_status find_self_candidates(csg_state *S, int mi)
 {
     const csg_mesh *M = &S->m[mi];
     const svam__topo *tp = &S->topo[mi];
@@ -373,6 +559,7 @@ static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
     size_t nt = M->nt, i, np, e, nrisky = 0;
     uint32_t *off = NULL, *lst = NULL;
     uint8_t *risky = NULL;
+    double *bx = NULL;
     const uint32_t *pr;
     memset(&tree, 0, sizeof tree);
     sa.S = S;
@@ -400,6 +587,8 @@ static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
         if (a2 < 16.0 * l2) /* height = 2 area / longest edge < 4 steps */
             risky[i] = 1;
     }
+    if (!st)
+        st = mark_coincident_sheets(S, mi, risky);
     for (e = 0; e < tp->ne && !st; e++) {
         uint32_t k0, k1;
         for (k0 = tp->edge[e]; k0 < tp->edge[e + 1]; k0++)
@@ -425,6 +614,8 @@ static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
     for (i = 0; i < nt; i++)
         nrisky += risky ? risky[i] : 0;
     if (!st && nt && (nrisky || S->thorough))
+        st = build_boxes(S, mi, &bx);
+    if (!st && bx)
         st = svam__bvh_build(S->ctx, bx, nt, &tree);
     if (!st && nt && S->thorough) {
         st = svam__bvh_self_pairs(S->ctx, &tree, on_self_pair, &sa);
@@ -468,6 +659,7 @@ static svam_status find_self_candidates(csg_state *S, int mi, const double *bx)
     svam__free(S->ctx, off);
     svam__free(S->ctx, lst);
     svam__free(S->ctx, risky);
+    svam__free(S->ctx, bx);
     svam__bvh_free(S->ctx, &tree);
     svam__vec_free(S->ctx, &sa.pairs);
     return st;
@@ -487,10 +679,11 @@ static svam_status on_hit(void *user, uint32_t i)
 
 /* Pairs of triangles (one of A, one of B) with overlapping closed integer boxes: a tree
  * over the smaller mesh, queried with each triangle of the larger one that overlaps the
- * smaller mesh's box. */
+ * smaller mesh's box (the larger mesh's boxes are converted one query at a time: most of
+ * its triangles are usually far from the other mesh). */
 static svam_status find_candidates(csg_state *S)
 {
-    double *bx[2] = {NULL, NULL}, all[6];
+    double *bx = NULL, all[6];
     svam__bvh tree;
     pair_acc pa;
     svam_status st;
@@ -499,48 +692,48 @@ static svam_status find_candidates(csg_state *S)
     memset(&tree, 0, sizeof tree);
     pa.S = S;
     svam__vec_init(&pa.pairs, sizeof(uint32_t));
-    st = build_boxes(S, 0, &bx[0]);
-    if (!st)
-        st = build_boxes(S, 1, &bx[1]);
+    st = build_boxes(S, small, &bx);
     if (!st && S->m[0].nt && S->m[1].nt) {
-        st = svam__bvh_build(S->ctx, bx[small], S->m[small].nt, &tree);
+        st = svam__bvh_build(S->ctx, bx, S->m[small].nt, &tree);
         for (k = 0; k < 3; k++) {
             all[k] = HUGE_VAL;
             all[3 + k] = -HUGE_VAL;
         }
         for (t = 0; t < S->m[small].nt; t++)
             for (k = 0; k < 3; k++) {
-                if (bx[small][6 * t + k] < all[k])
-                    all[k] = bx[small][6 * t + k];
-                if (bx[small][6 * t + 3 + k] > all[3 + k])
-                    all[3 + k] = bx[small][6 * t + 3 + k];
+                if (bx[6 * t + k] < all[k])
+                    all[k] = bx[6 * t + k];
+                if (bx[6 * t + 3 + k] > all[3 + k])
+                    all[3 + k] = bx[6 * t + 3 + k];
             }
         for (t = 0; t < S->m[big].nt && !st; t++) {
-            const double *q = bx[big] + 6 * t;
+            const int32_t *ib = S->m[big].box + 6 * t;
+            double q[6];
             query_acc qa;
-            if (q[0] > all[3] || q[3] < all[0] || q[1] > all[4] || q[4] < all[1] || q[2] > all[5] ||
-                q[5] < all[2])
+            if (ib[0] > all[3] || ib[3] < all[0] || ib[1] > all[4] || ib[4] < all[1] ||
+                ib[2] > all[5] || ib[5] < all[2])
                 continue;
+            for (k = 0; k < 6; k++)
+                q[k] = (double)ib[k];
             qa.pa = &pa;
             qa.q = (uint32_t)t;
             qa.qside = big;
             st = svam__csg_bvh_query(S->ctx, &tree, q, on_hit, &qa);
         }
     }
+    svam__bvh_free(S->ctx, &tree);
+    svam__free(S->ctx, bx);
     if (!st)
         st = csr_from_pairs(S, (const uint32_t *)pa.pairs.data, pa.pairs.len / 2, 0);
     if (!st)
         st = csr_from_pairs(S, (const uint32_t *)pa.pairs.data, pa.pairs.len / 2, 1);
+    svam__vec_free(S->ctx, &pa.pairs);
     if (!st)
         st = svam__progress(S->ctx, "csg", 0.07);
     if (!st)
-        st = find_self_candidates(S, 0, bx[0]);
+        st = find_self_candidates(S, 0);
     if (!st)
-        st = find_self_candidates(S, 1, bx[1]);
-    svam__bvh_free(S->ctx, &tree);
-    svam__vec_free(S->ctx, &pa.pairs);
-    svam__free(S->ctx, bx[0]);
-    svam__free(S->ctx, bx[1]);
+        st = find_self_candidates(S, 1);
     return st;
 }
 
@@ -874,19 +1067,16 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
     if (sup < 0)
         return SVAM_OK;
     if (nc + ns == 0) {
-        /* nothing reaches it: the whole triangle is one fragment */
-        csg_fe f3[3];
+        /* nothing reaches it: the whole triangle is one fragment, its edges implicit */
         csg_frag f;
-        for (j = 0; j < 3; j++) {
-            f3[j].ref = M->bnd[3 * t + j];
-            f3[j].vid = (int32_t)S->vmap[S->vbase[mi] + M->T[3 * t + j]];
-        }
-        f.off = (uint32_t)S->fes.len;
+        f.off = CSG_WHOLE;
         f.n = 3;
         f.tri = t;
         f.mesh = (uint8_t)mi;
         f.keep = 0;
-        if (svam__vec_push(S->ctx, &S->fes, f3, 3) || svam__vec_push(S->ctx, &S->frags, &f, 1))
+        if (S->frags.len < S->frags.cap) /* reserved */
+            SVAM__VEC_AT(&S->frags, csg_frag, S->frags.len++) = f;
+        else if (svam__vec_push(S->ctx, &S->frags, &f, 1))
             return svam__nomem(S->ctx, "csg fragments");
         return SVAM_OK;
     }
@@ -951,6 +1141,7 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
                 coplanar = 0;
         }
         if (coplanar) {
+            M->cop[t] = 1;
             for (j = 0; j < 3; j++) {
                 st = insert_plane(S, B, sup, O->bnd[3 * s + j] >> 1, q, NULL);
                 if (st)
@@ -996,6 +1187,15 @@ static svam_status split_all(csg_state *S)
     svam__vec_init(&B.sig, sizeof(int));
     svam__vec_init(&B.cross, sizeof(int32_t));
     svam__vec_init(&B.order, sizeof(uint64_t));
+    {
+        /* one fragment per untouched triangle (its edges implicit), a few per candidate
+           of a touched one: an estimate reserved at once saves the copies of growth */
+        size_t nt = S->m[0].nt + S->m[1].nt;
+        size_t nc = S->coff[0][S->m[0].nt] + S->soff[0][S->m[0].nt] + S->soff[1][S->m[1].nt];
+        if (svam__vec_reserve(S->ctx, &S->frags, nt + 2 * nc) ||
+            svam__vec_reserve(S->ctx, &S->fes, 8 * nc))
+            st = svam__nomem(S->ctx, "csg fragments");
+    }
     for (mi = 0; mi < 2 && !st; mi++) {
         S->ffirst[mi] = (uint32_t)S->frags.len;
         for (t = 0; t < S->m[mi].nt && !st; t++) {
@@ -1119,6 +1319,8 @@ static svam_status original_vertices(csg_state *S)
         val[i] = (uint32_t)i;
     }
     st = svam__radix_sort_u64(S->ctx, key, val, n, UINT64_MAX >> 13);
+    if (!st && svam__vec_reserve(S->ctx, &S->verts, n + n / 4 + 64))
+        st = svam__nomem(S->ctx, "csg vertices"); /* + room for the first new vertices */
     for (i = 0; i < n && !st; i++) {
         uint32_t src = val[i];
         if (i > 0 && key[i] == key[i - 1]) {
@@ -1176,6 +1378,8 @@ static svam_status run_once(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *
         st = svam__progress(ctx, "csg", 0.05);
     if (!st)
         st = choose_step(&S, a, b, opt);
+    if (!st && svam__vec_reserve(ctx, &S.planes, 2 * (a->nt + b->nt)))
+        st = svam__nomem(ctx, "csg planes"); /* a support plane per triangle, room for edges */
     if (!st)
         st = snap_mesh(&S, a, 0);
     if (!st)
@@ -1186,6 +1390,10 @@ static svam_status run_once(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *
         st = svam__progress(ctx, "csg", 0.06);
     if (!st)
         st = find_candidates(&S);
+    if (!st)
+        st = edge_planes(&S, 0);
+    if (!st)
+        st = edge_planes(&S, 1);
     if (!st)
         st = svam__progress(ctx, "csg", 0.1);
     if (!st)

@@ -17,8 +17,10 @@ typedef struct csg_mesh {
     const uint32_t *T;   /* #nt×3, the caller's */
     int32_t *sup;        /* #nt support plane index (outward normal), -1 when degenerate */
     int32_t *bnd;        /* #nt×3 edge planes E20, E01, E12 as refs (2·plane + flip);
-                            the triangle is where every oriented edge plane is <= 0 */
-    uint8_t *cop;        /* #nt: a coplanar triangle of the other mesh may overlap it */
+                            the triangle is where every oriented edge plane is <= 0;
+                            -1 for a triangle without candidates (svam__csg_edge_plane) */
+    uint8_t *cop;        /* #nt: a coplanar triangle (of either mesh) reaching into it was
+                            inserted into its BSP: only such can cover its fragments */
     int32_t *box;        /* #nt×6 integer bbox */
 } csg_mesh;
 
@@ -30,7 +32,9 @@ typedef struct csg_fe {
 } csg_fe;
 
 /* A convex fragment of an input triangle: edges fes[off..off+n), counter-clockwise seen
- * from the triangle's outside. */
+ * from the triangle's outside; off = CSG_WHOLE for a whole triangle, whose edges are its
+ * own (svam__csg_fe). */
+#define CSG_WHOLE UINT32_MAX
 typedef struct csg_frag {
     uint32_t off, n;
     uint32_t tri;
@@ -95,5 +99,14 @@ int64_t svam__csg_plane_at(const svam__plane *p, const int64_t *x);
 /* csg.c: *out = plane ref >> 1 of pl, negated when ref is odd (a plane reference
  * carries its orientation in the low bit). */
 void svam__csg_oriented(svam__plane *out, const svam__plane *pl, int32_t ref);
+/* csg.c: edge plane j (bnd order) of triangle t of mesh mi, oriented with the triangle on
+ * its <= 0 side: the stored one, or made on the spot for a triangle without candidates. */
+void svam__csg_edge_plane(const csg_state *S, int mi, uint32_t t, int j, svam__plane *out);
+/* csg.c: edge i of fragment f (for a whole triangle: plane ref -1 - i when its edge
+ * planes are not stored, ending at the vertex record of corner i). */
+csg_fe svam__csg_fe(const csg_state *S, const csg_frag *f, uint32_t i);
+/* csg.c: the oriented plane of edge i of fragment f (a reference below 0 is -1 - j: edge
+ * plane j of its triangle, not stored). */
+void svam__csg_fe_plane(const csg_state *S, const csg_frag *f, uint32_t i, svam__plane *out);
 
 #endif

@@ -125,33 +125,145 @@ double svam__big_to_double(const svam__big *a)
     return s < 0 ? -x : x;
 }
 
-static void big_i(svam__big *r, double v)
+/* ---- 192-bit integers for the determinants ----------------------------------------
+ * Every determinant the Boolean evaluates has integer entries with at most one column
+ * of plane offsets (|d| <= 2^53) and the others normal components (<= 2^36), so each
+ * term is below 2^125 and the sum below 2^128: three 64-bit words in two's complement
+ * hold it with room to spare, at a fraction of the cost of the general svam__big (which
+ * remains for the rare products of two coordinates, up to 2^238). */
+typedef svam__s192 s192;
+
+static void s192_set(s192 *r, int64_t v)
 {
-    svam__big_set(r, (int64_t)v);
+    r->w[0] = (uint64_t)v;
+    r->w[1] = r->w[2] = v < 0 ? ~(uint64_t)0 : 0;
 }
 
-/* Exact det of the 3×3 matrix of integer-valued doubles m (row-major). */
-static void det3_exact(const double m[9], svam__big *out)
+static void s192_add(s192 *r, const s192 *a, const s192 *b)
 {
-    svam__big a[9], t1, t2, c, acc;
-    int i;
-    for (i = 0; i < 9; i++)
-        big_i(&a[i], m[i]);
+    uint64_t s0 = a->w[0] + b->w[0], c0 = s0 < a->w[0];
+    uint64_t s1 = a->w[1] + b->w[1], c1 = s1 < a->w[1];
+    s1 += c0;
+    c1 |= s1 < c0;
+    r->w[0] = s0;
+    r->w[1] = s1;
+    r->w[2] = a->w[2] + b->w[2] + c1;
+}
+
+static void s192_neg(s192 *r, const s192 *a)
+{
+    s192 one;
+    s192_set(&one, 1);
+    r->w[0] = ~a->w[0];
+    r->w[1] = ~a->w[1];
+    r->w[2] = ~a->w[2];
+    s192_add(r, r, &one);
+}
+
+static void s192_sub(s192 *r, const s192 *a, const s192 *b)
+{
+    s192 nb;
+    s192_neg(&nb, b);
+    s192_add(r, a, &nb);
+}
+
+static int s192_sign(const s192 *a)
+{
+    if (a->w[2] >> 63)
+        return -1;
+    return (a->w[0] | a->w[1] | a->w[2]) != 0;
+}
+
+/* x·y = hi·2^64 + lo, from 32-bit halves. */
+static void mul64(uint64_t x, uint64_t y, uint64_t *hi, uint64_t *lo)
+{
+    uint64_t x0 = x & 0xffffffffu, x1 = x >> 32, y0 = y & 0xffffffffu, y1 = y >> 32;
+    uint64_t p00 = x0 * y0, p01 = x0 * y1, p10 = x1 * y0, p11 = x1 * y1;
+    uint64_t mid = (p00 >> 32) + (p01 & 0xffffffffu) + (p10 & 0xffffffffu);
+    *lo = (mid << 32) | (p00 & 0xffffffffu);
+    *hi = p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
+}
+
+/* r = a·b (|a·b| < 2^191; b an integer-valued double with |b| <= 2^53). */
+static void s192_mul(s192 *r, const s192 *a, double b)
+{
+    int neg = s192_sign(a) < 0;
+    s192 m;
+    uint64_t ub, h0, l0, h1, l1, r1;
+    if (neg)
+        s192_neg(&m, a);
+    else
+        m = *a;
+    if (b < 0) {
+        neg = !neg;
+        b = -b;
+    }
+    ub = (uint64_t)b;
+    mul64(m.w[0], ub, &h0, &l0);
+    mul64(m.w[1], ub, &h1, &l1);
+    r1 = h0 + l1;
+    r->w[0] = l0;
+    r->w[1] = r1;
+    r->w[2] = h1 + m.w[2] * ub + (r1 < h0);
+    if (neg)
+        s192_neg(r, r);
+}
+
+/* a·b - c·d for integer-valued doubles. */
+static void s192_minor(s192 *r, double a, double b, double c, double d)
+{
+    s192 x, y;
+    s192_set(&x, (int64_t)a);
+    s192_mul(&x, &x, b);
+    s192_set(&y, (int64_t)c);
+    s192_mul(&y, &y, d);
+    s192_sub(r, &x, &y);
+}
+
+/* Exact det of the 3×3 matrix of integer-valued doubles m (row-major), bounded as above. */
+static void det3_s192(const double m[9], s192 *out)
+{
+    s192 c, t, acc;
     /* a0 (a4 a8 - a5 a7) - a1 (a3 a8 - a5 a6) + a2 (a3 a7 - a4 a6) */
-    svam__big_mul(&t1, &a[4], &a[8]);
-    svam__big_mul(&t2, &a[5], &a[7]);
-    svam__big_sub(&c, &t1, &t2);
-    svam__big_mul(&acc, &a[0], &c);
-    svam__big_mul(&t1, &a[3], &a[8]);
-    svam__big_mul(&t2, &a[5], &a[6]);
-    svam__big_sub(&c, &t1, &t2);
-    svam__big_mul(&t1, &a[1], &c);
-    svam__big_sub(&acc, &acc, &t1);
-    svam__big_mul(&t1, &a[3], &a[7]);
-    svam__big_mul(&t2, &a[4], &a[6]);
-    svam__big_sub(&c, &t1, &t2);
-    svam__big_mul(&t1, &a[2], &c);
-    svam__big_add(out, &acc, &t1);
+    s192_minor(&c, m[4], m[8], m[5], m[7]);
+    s192_mul(&acc, &c, m[0]);
+    s192_minor(&c, m[3], m[8], m[5], m[6]);
+    s192_mul(&t, &c, m[1]);
+    s192_sub(&acc, &acc, &t);
+    s192_minor(&c, m[3], m[7], m[4], m[6]);
+    s192_mul(&t, &c, m[2]);
+    s192_add(out, &acc, &t);
+}
+
+static void s192_to_big(const s192 *d, svam__big *out)
+{
+    int i;
+    for (i = 0; i < 3; i++) {
+        out->w[2 * i] = (uint32_t)d->w[i];
+        out->w[2 * i + 1] = (uint32_t)(d->w[i] >> 32);
+    }
+    for (i = 6; i < NL; i++)
+        out->w[i] = s192_sign(d) < 0 ? 0xffffffffu : 0u;
+}
+
+/* Nearest-ish double of d (a few ulps; for approximate points only). */
+static double s192_to_double(const s192 *d)
+{
+    const double two64 = 18446744073709551616.0;
+    s192 m;
+    double x;
+    int neg = s192_sign(d) < 0;
+    if (neg)
+        s192_neg(&m, d);
+    else
+        m = *d;
+    x = ((double)m.w[2] * two64 + (double)m.w[1]) * two64 + (double)m.w[0];
+    return neg ? -x : x;
+}
+
+void svam__hom_coord(const svam__hom *h, int k, svam__big *out)
+{
+    s192_to_big(&h->c[k], out);
 }
 
 /* det of m in doubles and its permanent-like bound (same expression with |.|). */
@@ -170,13 +282,13 @@ static double det3_d(const double m[9], double *perm)
 static int det3_sign(const double m[9])
 {
     double perm, d = det3_d(m, &perm);
-    svam__big e;
+    s192 e;
     if (d > FILTER_EPS * perm)
         return 1;
     if (-d > FILTER_EPS * perm)
         return -1;
-    det3_exact(m, &e);
-    return svam__big_sign(&e);
+    det3_s192(m, &e);
+    return s192_sign(&e);
 }
 
 static void normals(double m[9], const svam__plane *p, const svam__plane *q, const svam__plane *r)
@@ -203,6 +315,19 @@ static void cramer(double m[9], const double n[9], const double d[3], int k)
         m[3 * i + k] = d[i];
 }
 
+/* x >= 0 rounded up to a float (infinity beyond the float range: the filter then always
+ * defers to exact arithmetic). */
+static float bound_float(double x)
+{
+    float f;
+    if (!(x < 3.0e38))
+        return HUGE_VALF;
+    f = (float)x;
+    if ((double)f < x)
+        f = nextafterf(f, HUGE_VALF);
+    return f;
+}
+
 int svam__vtx_make(svam__vtx *v, const svam__plane *pl, int32_t i, int32_t j, int32_t k)
 {
     double n[9], m[9], d[3], perm, w, s;
@@ -221,12 +346,12 @@ int svam__vtx_make(svam__vtx *v, const svam__plane *pl, int32_t i, int32_t j, in
     s = (double)sw;
     w = det3_d(n, &perm);
     v->h[3] = s * w;
-    v->e[3] = FILTER_EPS * perm;
+    v->e[3] = bound_float(FILTER_EPS * perm);
     for (c = 0; c < 3; c++) {
         cramer(m, n, d, c);
         w = det3_d(m, &perm);
         v->h[c] = -s * w;
-        v->e[c] = FILTER_EPS * perm;
+        v->e[c] = bound_float(FILTER_EPS * perm);
     }
     return 1;
 }
@@ -238,7 +363,7 @@ void svam__vtx_exact(const svam__vtx *v, const svam__plane *pl, svam__hom *out)
     int c;
     if (v->p[0] < 0) { /* an input grid point: h is exact */
         for (c = 0; c < 4; c++)
-            big_i(&out->c[c], v->h[c]);
+            s192_set(&out->c[c], (int64_t)v->h[c]);
         return;
     }
     p = &pl[v->p[0]];
@@ -248,35 +373,29 @@ void svam__vtx_exact(const svam__vtx *v, const svam__plane *pl, svam__hom *out)
     d[0] = p->d;
     d[1] = q->d;
     d[2] = r->d;
-    det3_exact(n, &out->c[3]);
+    det3_s192(n, &out->c[3]);
     for (c = 0; c < 3; c++) {
         cramer(m, n, d, c);
-        det3_exact(m, &out->c[c]);
-        big_neg(&out->c[c], &out->c[c]);
+        det3_s192(m, &out->c[c]);
+        s192_neg(&out->c[c], &out->c[c]);
     }
-    if (svam__big_sign(&out->c[3]) < 0)
+    if (s192_sign(&out->c[3]) < 0)
         for (c = 0; c < 4; c++)
-            big_neg(&out->c[c], &out->c[c]);
+            s192_neg(&out->c[c], &out->c[c]);
 }
 
 int svam__side_hom(const svam__hom *h, const svam__plane *q)
 {
-    svam__big acc, t, co;
-    double qc[4];
-    int k;
-    qc[0] = q->a;
-    qc[1] = q->b;
-    qc[2] = q->c;
-    qc[3] = q->d;
-    svam__big_set(&acc, 0);
-    for (k = 0; k < 4; k++) {
-        if (qc[k] == 0.0)
-            continue;
-        big_i(&co, qc[k]);
-        svam__big_mul(&t, &co, &h->c[k]);
-        svam__big_add(&acc, &acc, &t);
-    }
-    return svam__big_sign(&acc);
+    /* |q·h| < 4·2^53·2^128: within the 192 bits */
+    s192 acc, t;
+    s192_mul(&acc, &h->c[0], q->a);
+    s192_mul(&t, &h->c[1], q->b);
+    s192_add(&acc, &acc, &t);
+    s192_mul(&t, &h->c[2], q->c);
+    s192_add(&acc, &acc, &t);
+    s192_mul(&t, &h->c[3], q->d);
+    s192_add(&acc, &acc, &t);
+    return s192_sign(&acc);
 }
 
 int svam__side_filter(const svam__vtx *v, const svam__plane *q)
@@ -313,36 +432,92 @@ int svam__dot_sign(const svam__plane *q, const svam__plane *r)
 {
     double val = q->a * r->a + q->b * r->b + q->c * r->c;
     double mag = fabs(q->a * r->a) + fabs(q->b * r->b) + fabs(q->c * r->c);
-    svam__big acc, t, x, y;
+    s192 acc, t;
     if (val > FILTER_EPS * mag)
         return 1;
     if (-val > FILTER_EPS * mag)
         return -1;
-    big_i(&x, q->a);
-    big_i(&y, r->a);
-    svam__big_mul(&acc, &x, &y);
-    big_i(&x, q->b);
-    big_i(&y, r->b);
-    svam__big_mul(&t, &x, &y);
-    svam__big_add(&acc, &acc, &t);
-    big_i(&x, q->c);
-    big_i(&y, r->c);
-    svam__big_mul(&t, &x, &y);
-    svam__big_add(&acc, &acc, &t);
-    return svam__big_sign(&acc);
+    s192_set(&acc, (int64_t)q->a);
+    s192_mul(&acc, &acc, r->a);
+    s192_set(&t, (int64_t)q->b);
+    s192_mul(&t, &t, r->b);
+    s192_add(&acc, &acc, &t);
+    s192_set(&t, (int64_t)q->c);
+    s192_mul(&t, &t, r->c);
+    s192_add(&acc, &acc, &t);
+    return s192_sign(&acc);
 }
 
 int svam__hom_equal(const svam__hom *a, const svam__hom *b)
 {
-    svam__big l, r;
+    svam__big l, r, x, y;
+    svam__big aw, bw;
     int k;
+    s192_to_big(&a->c[3], &aw);
+    s192_to_big(&b->c[3], &bw);
     for (k = 0; k < 3; k++) {
-        svam__big_mul(&l, &a->c[k], &b->c[3]);
-        svam__big_mul(&r, &b->c[k], &a->c[3]);
+        s192_to_big(&a->c[k], &x);
+        s192_to_big(&b->c[k], &y);
+        svam__big_mul(&l, &x, &bw);
+        svam__big_mul(&r, &y, &aw);
         if (svam__big_cmp(&l, &r) != 0)
             return 0;
     }
     return 1;
+}
+
+/* det of the 4×4 coefficient matrix of planes p[0..3], expanded along the offsets: each
+ * minor (normals only) is below 2^110, each term below 2^163. */
+static void det4_s192(const svam__plane *const p[4], s192 *out)
+{
+    s192 minor, t;
+    double n[9];
+    int i;
+    s192_set(out, 0);
+    for (i = 0; i < 4; i++) {
+        normals(n, p[i == 0 ? 1 : 0], p[i <= 1 ? 2 : 1], p[i <= 2 ? 3 : 2]);
+        det3_s192(n, &minor);
+        s192_mul(&t, &minor, p[i]->d);
+        if (i % 2)
+            s192_add(out, out, &t);
+        else
+            s192_sub(out, out, &t);
+    }
+}
+
+int svam__vtx_equal_planes(const svam__vtx *a, const svam__vtx *b, const svam__plane *pl)
+{
+    const svam__plane *q[4];
+    int i, j, ns = 0, ua = -1, ub = -1;
+    s192 d;
+    if (a->p[0] < 0 || b->p[0] < 0)
+        return -1;
+    for (i = 0; i < 3; i++) {
+        int in = 0;
+        for (j = 0; j < 3; j++)
+            in |= a->p[i] == b->p[j];
+        if (in)
+            q[ns++] = &pl[a->p[i]];
+        else
+            ua = i;
+    }
+    if (ns == 3)
+        return 1;
+    if (ns != 2)
+        return -1;
+    for (j = 0; j < 3; j++) {
+        int in = 0;
+        for (i = 0; i < 3; i++)
+            in |= b->p[j] == a->p[i];
+        if (!in)
+            ub = j;
+    }
+    /* both are the point where the line q0 ∩ q1 meets their third plane: the same point
+       exactly when the four planes meet in one point */
+    q[2] = &pl[a->p[ua]];
+    q[3] = &pl[b->p[ub]];
+    det4_s192(q, &d);
+    return s192_sign(&d) == 0;
 }
 
 void svam__vtx_point(const svam__vtx *v, const svam__plane *pl, double out[3])
@@ -362,8 +537,8 @@ void svam__vtx_point(const svam__vtx *v, const svam__plane *pl, double out[3])
         svam__hom h;
         double w;
         svam__vtx_exact(v, pl, &h);
-        w = svam__big_to_double(&h.c[3]);
+        w = s192_to_double(&h.c[3]);
         for (k = 0; k < 3; k++)
-            out[k] = svam__big_to_double(&h.c[k]) / w;
+            out[k] = s192_to_double(&h.c[k]) / w;
     }
 }

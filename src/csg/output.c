@@ -41,8 +41,12 @@ static int vtx_equal(const csg_state *S, uint32_t i, uint32_t j)
     const svam__vtx *a = &SVAM__VEC_AT(&S->verts, svam__vtx, i);
     const svam__vtx *b = &SVAM__VEC_AT(&S->verts, svam__vtx, j);
     const svam__hom *ha, *hb;
+    int eq;
     if (a->p[0] < 0 && b->p[0] < 0)
         return 0; /* distinct snapped input positions (merged up front) */
+    eq = svam__vtx_equal_planes(a, b, (const svam__plane *)S->planes.data);
+    if (eq >= 0)
+        return eq;
     ha = svam__csg_hom((csg_state *)S, i);
     if (!ha)
         return -1;
@@ -195,42 +199,36 @@ static svam_status weld(outb *O, const uint32_t *used, size_t nused)
 /* ---- T-junctions -------------------------------------------------------------------- */
 
 typedef struct hedge {
-    uint64_t key;  /* min<<32 | max */
-    uint32_t poly; /* kept polygon */
-    uint32_t edge; /* edge index i in the fragment's own order */
-    int dir;       /* +1 from min to max */
+    uint64_t key;           /* min<<32 | max */
+    uint32_t poly;          /* kept polygon */
+    unsigned edge : 30;     /* edge index i in the fragment's own order */
+    unsigned fwd : 1;       /* runs from min to max */
+    unsigned unmatched : 1; /* in a group whose directions do not cancel */
 } hedge;
 
-static int side_ref(const csg_state *S, uint32_t vid, int32_t ref)
+/* Sign of the oriented plane of edge i of fragment f at vertex vid (-2: out of memory). */
+static int side_fe(const csg_state *S, const csg_frag *f, uint32_t i, uint32_t vid)
 {
     svam__plane q;
-    const svam__plane *pl = (const svam__plane *)S->planes.data;
-    q = pl[ref >> 1];
-    if (ref & 1) {
-        q.a = -q.a;
-        q.b = -q.b;
-        q.c = -q.c;
-        q.d = -q.d;
-    }
+    svam__csg_fe_plane(S, f, i, &q);
     return svam__csg_side((csg_state *)S, vid, &q);
 }
 
 /* Is w strictly inside edge i of fragment f (exactly)? 1 yes, 0 no, -1 out of memory. */
 static int on_open_edge(const csg_state *S, const csg_frag *f, uint32_t i, uint32_t w)
 {
-    const csg_fe *fe = (const csg_fe *)S->fes.data + f->off;
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
     uint32_t n = f->n;
-    int32_t sup = S->m[f->mesh].sup[f->tri];
-    int s = side_ref(S, w, fe[(i + n - 1) % n].ref);
+    int s = side_fe(S, f, (i + n - 1) % n, w);
     if (s != -1)
         return s == -2 ? -1 : 0;
-    s = side_ref(S, w, fe[(i + 1) % n].ref);
+    s = side_fe(S, f, (i + 1) % n, w);
     if (s != -1)
         return s == -2 ? -1 : 0;
-    s = side_ref(S, w, fe[i].ref);
+    s = side_fe(S, f, i, w);
     if (s != 0)
         return s == -2 ? -1 : 0;
-    s = side_ref(S, w, 2 * sup);
+    s = svam__csg_side((csg_state *)S, w, &pl[S->m[f->mesh].sup[f->tri]]);
     return s == -2 ? -1 : s == 0;
 }
 
@@ -261,28 +259,38 @@ static int cmp_u32(const void *a, const void *b)
 /* Canonical endpoints (fragment order) of edge i of kept polygon k. */
 static void edge_ends(const outb *O, const csg_frag *f, uint32_t i, uint32_t *u, uint32_t *v)
 {
-    const csg_fe *fe = (const csg_fe *)O->S->fes.data + f->off;
-    *u = O->canon[fe[(i + f->n - 1) % f->n].vid];
-    *v = O->canon[fe[i].vid];
+    *u = O->canon[svam__csg_fe(O->S, f, (i + f->n - 1) % f->n).vid];
+    *v = O->canon[svam__csg_fe(O->S, f, i).vid];
 }
 
 static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, svam__vec *insv)
 {
     csg_state *S = O->S;
-    svam__vec hv, cv, cands;
+    svam__vec cv, cands;
     size_t k, i, j, nh;
-    hedge *H;
+    hedge *H = NULL;
+    uint64_t *kk = NULL;
+    uint32_t *vv = NULL;
     pindex ix;
     double cell = 0.0;
     svam_status st = SVAM_OK;
     memset(&ix, 0, sizeof ix);
-    svam__vec_init(&hv, sizeof(hedge));
     svam__vec_init(&cv, sizeof(uint32_t));
     svam__vec_init(&cands, sizeof(uint32_t));
-    for (k = 0; k < nk && !st; k++) {
+    for (k = 0, nh = 0; k < nk; k++)
+        nh += SVAM__VEC_AT(&S->frags, csg_frag, kept[k]).n;
+    /* the half-edges, and their keys sorted (stably: (poly, edge) order within a key)
+       with their indices */
+    H = (hedge *)svam__malloc_array(S->ctx, nh ? nh : 1, sizeof(hedge));
+    kk = (uint64_t *)svam__malloc_array(S->ctx, nh ? nh : 1, sizeof(uint64_t));
+    vv = (uint32_t *)svam__malloc_array(S->ctx, nh ? nh : 1, sizeof(uint32_t));
+    if (!H || !kk || !vv) {
+        st = svam__nomem(S->ctx, "csg edges");
+        goto done;
+    }
+    for (k = 0, j = 0; k < nk; k++) {
         const csg_frag *f = &SVAM__VEC_AT(&S->frags, csg_frag, kept[k]);
-        for (i = 0; i < f->n && !st; i++) {
-            hedge h;
+        for (i = 0; i < f->n; i++, j++) {
             uint32_t u, v;
             edge_ends(O, f, (uint32_t)i, &u, &v);
             if (f->keep < 0) {
@@ -290,52 +298,28 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
                 u = v;
                 v = t;
             }
-            h.key = u < v ? ((uint64_t)u << 32) | v : ((uint64_t)v << 32) | u;
-            h.dir = u < v ? 1 : -1;
-            h.poly = (uint32_t)k;
-            h.edge = (uint32_t)i;
-            st = svam__vec_push(S->ctx, &hv, &h, 1) ? svam__nomem(S->ctx, "csg edges") : SVAM_OK;
+            H[j].key = kk[j] = u < v ? ((uint64_t)u << 32) | v : ((uint64_t)v << 32) | u;
+            H[j].fwd = u < v;
+            H[j].unmatched = 0;
+            H[j].poly = (uint32_t)k;
+            H[j].edge = (unsigned)i;
+            vv[j] = (uint32_t)j;
         }
     }
+    st = svam__radix_sort_u64(S->ctx, kk, vv, nh, UINT64_MAX);
     if (st)
         goto done;
-    H = (hedge *)hv.data;
-    nh = hv.len;
-    if (nh > 1) {
-        /* stable radix sort by key keeps (poly, edge) order within a key */
-        uint64_t *kk = (uint64_t *)svam__malloc_array(S->ctx, nh, sizeof(uint64_t));
-        uint32_t *vv = (uint32_t *)svam__malloc_array(S->ctx, nh, sizeof(uint32_t));
-        hedge *tmp = (hedge *)svam__malloc_array(S->ctx, nh, sizeof(hedge));
-        if (!kk || !vv || !tmp)
-            st = svam__nomem(S->ctx, "csg edges");
-        for (i = 0; i < nh && !st; i++) {
-            kk[i] = H[i].key;
-            vv[i] = (uint32_t)i;
-        }
-        if (!st)
-            st = svam__radix_sort_u64(S->ctx, kk, vv, nh, UINT64_MAX);
-        if (!st) {
-            for (i = 0; i < nh; i++)
-                tmp[i] = H[vv[i]];
-            memcpy(H, tmp, nh * sizeof *H);
-        }
-        svam__free(S->ctx, kk);
-        svam__free(S->ctx, vv);
-        svam__free(S->ctx, tmp);
-        if (st)
-            goto done;
-    }
     /* mark unbalanced groups: their half-edges are candidates for splitting */
     for (i = 0; i < nh; i = j) {
         int bal = 0;
-        for (j = i; j < nh && H[j].key == H[i].key; j++)
-            bal += H[j].dir;
+        for (j = i; j < nh && kk[j] == kk[i]; j++)
+            bal += H[vv[j]].fwd ? 1 : -1;
         if (bal != 0) {
             for (k = i; k < j; k++) {
                 uint32_t e[2];
-                e[0] = (uint32_t)(H[k].key >> 32);
-                e[1] = (uint32_t)H[k].key;
-                H[k].dir *= 2; /* tag as unmatched */
+                e[0] = (uint32_t)(kk[k] >> 32);
+                e[1] = (uint32_t)kk[k];
+                H[vv[k]].unmatched = 1;
                 if (svam__vec_push(S->ctx, &cv, e, 2)) {
                     st = svam__nomem(S->ctx, "csg edges");
                     goto done;
@@ -355,7 +339,7 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
         double tot = 0.0;
         size_t cnt = 0;
         for (i = 0; i < nh; i++)
-            if (H[i].dir == 2 || H[i].dir == -2) {
+            if (H[i].unmatched) {
                 const double *a = O->pt + 3 * (H[i].key >> 32), *b = O->pt + 3 * (uint32_t)H[i].key;
                 tot += sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
                             (a[2] - b[2]) * (a[2] - b[2]));
@@ -373,7 +357,7 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
         uint32_t u, v, s, nsteps;
         const double *a, *b;
         double d[3], len2;
-        if (!(H[i].dir == 2 || H[i].dir == -2))
+        if (!H[i].unmatched)
             continue;
         f = &SVAM__VEC_AT(&S->frags, csg_frag, kept[H[i].poly]);
         edge_ends(O, f, H[i].edge, &u, &v);
@@ -454,7 +438,9 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
     }
 done:
     pindex_free(S->ctx, &ix);
-    svam__vec_free(S->ctx, &hv);
+    svam__free(S->ctx, H);
+    svam__free(S->ctx, kk);
+    svam__free(S->ctx, vv);
     svam__vec_free(S->ctx, &cv);
     svam__vec_free(S->ctx, &cands);
     return st;
@@ -464,9 +450,9 @@ done:
 
 /* Triangulate a convex polygon whose vertices flagged flat lie on the segment between
  * their neighbours: always cut off a corner next to a flat vertex (so no triangle is
- * degenerate), and fan once none is left. */
-static svam_status triangulate(svam_ctx *ctx, uint32_t *v, uint8_t *flat, uint32_t n,
-                               svam__vec *tris)
+ * degenerate), and fan once none is left. The fallback of strip_triangulate. */
+static svam_status ear_triangulate(svam_ctx *ctx, uint32_t *v, uint8_t *flat, uint32_t n,
+                                   svam__vec *tris)
 {
     while (n > 3) {
         uint32_t i, c = n;
@@ -499,6 +485,94 @@ static svam_status triangulate(svam_ctx *ctx, uint32_t *v, uint8_t *flat, uint32
     }
     if (n == 3 && svam__vec_push(ctx, tris, v, 3))
         return svam__nomem(ctx, "csg triangles");
+    return SVAM_OK;
+}
+
+/* Scratch of strip_triangulate, #n each. */
+typedef struct strip_tmp {
+    svam__vec side; /* int32: side of the polygon edge i -> i+1 (runs of flat vertices) */
+    svam__vec cc;   /* int32: corners (unflagged vertices) among 0..i-1, #n+1 */
+    svam__vec w;    /* uint32: the polygon rotated to start at a corner */
+} strip_tmp;
+
+/* Is rotated vertex k on side sd? (A corner is on two sides, a flat vertex on one.) */
+static int on_side(const int32_t *side, uint32_t n, uint32_t k, int32_t sd)
+{
+    return side[k] == sd || side[(k + n - 1) % n] == sd;
+}
+
+/* Triangulate a convex polygon (vertex ids v, #n; flat as for ear_triangulate) as a strip
+ * that zigzags between its two chains, taking the shorter new diagonal (pt: #ids×3
+ * approximate points): the triangles of a long fragment stay local, where a fan would
+ * make slivers across all of it (which the final check then pairs with everything near).
+ * Three vertices of a convex polygon are collinear only on one side (a run of flat
+ * vertices between two corners), so a triangle is kept off any single side, and so is
+ * the polygon left over. */
+static svam_status strip_triangulate(svam_ctx *ctx, uint32_t *v, uint8_t *flat, uint32_t n,
+                                     const double *pt, strip_tmp *tmp, svam__vec *tris)
+{
+    int32_t *side, *cc;
+    uint32_t *w, s = 0, i, L, R;
+    if (n <= 3)
+        return ear_triangulate(ctx, v, flat, n, tris);
+    while (s < n && flat[s])
+        s++;
+    tmp->side.len = tmp->cc.len = tmp->w.len = 0;
+    if (s == n || svam__vec_push(ctx, &tmp->side, NULL, n) || svam__vec_push(ctx, &tmp->cc, NULL, n + 1) ||
+        svam__vec_push(ctx, &tmp->w, NULL, n))
+        return s == n ? ear_triangulate(ctx, v, flat, n, tris) : svam__nomem(ctx, "csg triangles");
+    side = (int32_t *)tmp->side.data;
+    cc = (int32_t *)tmp->cc.data;
+    w = (uint32_t *)tmp->w.data;
+    cc[0] = 0;
+    for (i = 0; i < n; i++) {
+        int corner = !flat[(s + i) % n];
+        w[i] = v[(s + i) % n];
+        side[i] = i == 0 ? 0 : side[i - 1] + corner;
+        cc[i + 1] = cc[i] + corner;
+    }
+    /* the polygon left is the chain L..R and the edge R -> L */
+    L = 0;
+    R = n - 1;
+    while (R - L >= 2) {
+        /* option a: triangle (L, L+1, R); option b: (L, R-1, R) */
+        int oka = !on_side(side, n, R, side[L]) && (R - L - 1 < 2 || cc[R] - cc[L + 2] > 0);
+        int okb = !on_side(side, n, L, side[R - 1]) && (R - L - 1 < 2 || cc[R - 1] - cc[L + 1] > 0);
+        uint32_t t[3];
+        if (oka && okb) {
+            const double *a1 = pt + 3 * (size_t)w[L + 1], *r0 = pt + 3 * (size_t)w[R];
+            const double *l0 = pt + 3 * (size_t)w[L], *b1 = pt + 3 * (size_t)w[R - 1];
+            double da = 0.0, db = 0.0;
+            int k;
+            for (k = 0; k < 3; k++) {
+                da += (a1[k] - r0[k]) * (a1[k] - r0[k]);
+                db += (l0[k] - b1[k]) * (l0[k] - b1[k]);
+            }
+            oka = da <= db;
+        } else if (!oka && !okb) {
+            /* not expected for a convex polygon; the ear method is always safe */
+            uint32_t m = R - L + 1;
+            for (i = 0; i < m; i++)
+                side[i] = i > 0 && i + 1 < m && flat[(s + L + i) % n];
+            for (i = 0; i < m; i++) {
+                v[i] = w[L + i];
+                flat[i] = (uint8_t)side[i];
+            }
+            return ear_triangulate(ctx, v, flat, m, tris);
+        }
+        t[0] = w[L];
+        if (oka) {
+            t[1] = w[L + 1];
+            t[2] = w[R];
+            L++;
+        } else {
+            t[1] = w[R - 1];
+            t[2] = w[R];
+            R--;
+        }
+        if (svam__vec_push(ctx, tris, t, 3))
+            return svam__nomem(ctx, "csg triangles");
+    }
     return SVAM_OK;
 }
 
@@ -677,9 +751,8 @@ done:
 typedef struct chk {
     const svam_mesh *m;
     const uint32_t *posid; /* vertex -> first copy at its position */
-    const uint8_t *isnew; /* per triangle */
-    const uint32_t *nidx; /* tree leaf -> triangle */
-    uint32_t self;
+    const uint32_t *nidx; /* leaf of the tree of rounded triangles -> triangle */
+    const uint32_t *oidx; /* leaf of the tree of unchanged triangles -> triangle */
     svam_ctx *ctx;
 } chk;
 
@@ -705,10 +778,18 @@ static int o3d_filter(const double *a, const double *b, const double *c, const d
     return 0;
 }
 
+/* orient2d of a, b, c projected along axis ax: a floating-point filter (the bound of
+ * Shewchuk's first stage, with margin), the exact predicate when it cannot tell. */
 static int o2d(const double *a, const double *b, const double *c, int ax)
 {
     double p[2], q[2], r[2];
     int u = (ax + 1) % 3, v = (ax + 2) % 3;
+    double dl = (a[u] - c[u]) * (b[v] - c[v]), dr = (a[v] - c[v]) * (b[u] - c[u]), det = dl - dr;
+    double bound = 4e-16 * (fabs(dl) + fabs(dr));
+    if (det > bound)
+        return 1;
+    if (-det > bound)
+        return -1;
     p[0] = a[u];
     p[1] = a[v];
     q[0] = b[u];
@@ -748,13 +829,28 @@ static int separated_2d(const double *const a[3], const double *const b[3], int 
     return 0;
 }
 
+/* The axis of the largest component of triangle x's normal (computed in doubles: any
+ * axis the plane is not parallel to serves; this one keeps the projection fat). */
+static int dominant_axis(const double *const x[3])
+{
+    double u[3], v[3], n[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = x[1][k] - x[0][k];
+        v[k] = x[2][k] - x[0][k];
+    }
+    n[0] = fabs(u[1] * v[2] - u[2] * v[1]);
+    n[1] = fabs(u[2] * v[0] - u[0] * v[2]);
+    n[2] = fabs(u[0] * v[1] - u[1] * v[0]);
+    return n[0] >= n[1] && n[0] >= n[2] ? 0 : (n[1] >= n[2] ? 1 : 2);
+}
+
 /* 1 when the pair certainly intersects properly (only in shared vertices / the shared
  * edge), 0 when the exact test must decide. */
 static int proper_fast(const double *const a[3], const uint64_t ia[3], const double *const b[3],
                        const uint64_t ib[3])
 {
-    int ash[3] = {0, 0, 0}, bsh[3] = {0, 0, 0}, ns = 0, j, k, s[3], ax, side;
-    double n[3], u[3], v[3];
+    int ash[3] = {0, 0, 0}, bsh[3] = {0, 0, 0}, ns = 0, j, k, s[3], side;
     for (j = 0; j < 3; j++)
         for (k = 0; k < 3; k++)
             if (ia[j] == ib[k]) {
@@ -783,39 +879,105 @@ static int proper_fast(const double *const a[3], const uint64_t ia[3], const dou
             return 1;
     }
     /* nearly coplanar: project along a's dominant normal axis */
-    for (k = 0; k < 3; k++) {
-        u[k] = a[1][k] - a[0][k];
-        v[k] = a[2][k] - a[0][k];
-    }
-    n[0] = fabs(u[1] * v[2] - u[2] * v[1]);
-    n[1] = fabs(u[2] * v[0] - u[0] * v[2]);
-    n[2] = fabs(u[0] * v[1] - u[1] * v[0]);
-    ax = n[0] >= n[1] && n[0] >= n[2] ? 0 : (n[1] >= n[2] ? 1 : 2);
-    return separated_2d(a, b, ax, bsh, ash);
+    return separated_2d(a, b, dominant_axis(a), bsh, ash);
 }
 
-static svam_status chk_hit(void *user, uint32_t j)
+/* For triangles with no common vertex: 1 when y touches x's plane only in vertices (one,
+ * or an edge) that lie off x, exactly. y's vertices are then on x's plane or strictly on
+ * one side of it (exact signs), so x ∩ y = x ∩ conv(those on the plane): a point or a
+ * segment in x's plane, separated from x by a line along an edge of either (tested in
+ * the projection along an axis the plane is not parallel to). The common case: a piece
+ * of one input ending on a face of the other, next to that face's triangles. */
+static int contact_apart(const double *const x[3], const double *const y[3])
 {
-    chk *c = (chk *)user;
+    const double *z[3];
+    double px[3][2], pz[2][2];
+    int k, nz = 0, side = 0, ax, sx, e, i, j;
+    for (k = 0; k < 3; k++) {
+        int s = svam_orient3d_sign(x[0], x[1], x[2], y[k]);
+        if (!s)
+            z[nz++] = y[k];
+        else if (side && s != side)
+            return 0;
+        else
+            side = s;
+    }
+    if (nz == 0 || nz == 3)
+        return 0;
+    ax = dominant_axis(x);
+    for (k = 0; k < 3; k++) {
+        px[k][0] = x[k][(ax + 1) % 3];
+        px[k][1] = x[k][(ax + 2) % 3];
+    }
+    for (k = 0; k < nz; k++) {
+        pz[k][0] = z[k][(ax + 1) % 3];
+        pz[k][1] = z[k][(ax + 2) % 3];
+    }
+    sx = svam_orient2d_sign(px[0], px[1], px[2]);
+    if (!sx)
+        return 0; /* x's plane contains the axis: the projection is not faithful */
+    for (e = 0; e < 3; e++) {
+        for (i = 0; i < nz; i++)
+            if (svam_orient2d_sign(px[e], px[(e + 1) % 3], pz[i]) != -sx)
+                break;
+        if (i == nz)
+            return 1;
+    }
+    if (nz == 2) {
+        int s0 = svam_orient2d_sign(pz[0], pz[1], px[0]);
+        for (j = 1; j < 3 && s0; j++)
+            if (svam_orient2d_sign(pz[0], pz[1], px[j]) != s0)
+                s0 = 0;
+        if (s0)
+            return 1;
+    }
+    return 0;
+}
+
+static int no_common(const uint64_t ia[3], const uint64_t ib[3])
+{
+    int j, k;
+    for (j = 0; j < 3; j++)
+        for (k = 0; k < 3; k++)
+            if (ia[j] == ib[k])
+                return 0;
+    return 1;
+}
+
+/* Does the pair of result triangles i, j intersect other than in the vertices or the edge
+ * they share? Exact; an error when it does. */
+static svam_status chk_pair(const chk *c, uint32_t i, uint32_t j)
+{
     const svam_mesh *m = c->m;
     const double *a[3], *b[3];
     uint64_t ia[3], ib[3];
-    uint32_t i = c->self;
     int k;
-    j = c->nidx[j];
-    if (j == i || (c->isnew[i] && j < i))
-        return SVAM_OK;
     for (k = 0; k < 3; k++) {
         ia[k] = c->posid[m->T[3 * i + k]];
         ib[k] = c->posid[m->T[3 * j + k]];
         a[k] = m->V + 3 * ia[k];
         b[k] = m->V + 3 * ib[k];
     }
-    if (!proper_fast(a, ia, b, ib) && svam_tri_tri_improper(a, ia, b, ib))
+    if (!proper_fast(a, ia, b, ib) && !(no_common(ia, ib) && (contact_apart(a, b) || contact_apart(b, a))) &&
+        svam_tri_tri_improper(a, ia, b, ib))
         return svam__fail(c->ctx, SVAM_E_INTERNAL,
                           "csg: rounding to doubles made result triangles %u and %u intersect",
                           (unsigned)i, (unsigned)j);
     return SVAM_OK;
+}
+
+/* An unchanged triangle (leaf i of the old tree) against one with rounded vertices (leaf j). */
+static svam_status chk_old_new_pair(void *user, uint32_t i, uint32_t j)
+{
+    const chk *c = (const chk *)user;
+    return chk_pair(c, c->oidx[i], c->nidx[j]);
+}
+
+/* Two triangles with rounded vertices (tree leaves i < j), each pair once. */
+static svam_status chk_new_pair(void *user, uint32_t i, uint32_t j)
+{
+    const chk *c = (const chk *)user;
+    return chk_pair(c, c->nidx[i], c->nidx[j]);
 }
 
 /* The result's exact check. Triangles whose corners are all snapped input vertices are
@@ -828,38 +990,29 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
     const svam_mesh *m = &out->mesh;
     uint32_t norig = S->norig;
     uint8_t *isnew = NULL;
-    double *box = NULL, *nbox = NULL;
+    double *nbox = NULL;
     uint32_t *nidx = NULL;
-    svam__bvh bvh;
-    size_t t, nn = 0;
+    svam__bvh bvh, obvh;
+    size_t t, nn = 0, ni, no;
     svam_status st = S->split_touching ? check_edges(ctx, m) : SVAM_OK;
     memset(&bvh, 0, sizeof bvh);
+    memset(&obvh, 0, sizeof obvh);
     if (st)
         return st;
     isnew = (uint8_t *)svam__malloc_array(ctx, m->nt, 1);
-    box = (double *)svam__malloc_array(ctx, 6 * m->nt, sizeof(double));
     nbox = (double *)svam__malloc_array(ctx, 6 * m->nt, sizeof(double));
     nidx = (uint32_t *)svam__malloc_array(ctx, m->nt, sizeof(uint32_t));
-    if (!isnew || !box || !nbox || !nidx) {
+    if (!isnew || !nbox || !nidx) {
         st = svam__nomem(ctx, "csg check");
         goto done;
     }
     for (t = 0; t < m->nt; t++) {
-        int k, j;
+        int k;
         isnew[t] = 0;
         for (k = 0; k < 3; k++)
             if (outv[m->T[3 * t + k]] >= norig)
                 isnew[t] = 1;
-        for (j = 0; j < 3; j++) {
-            box[6 * t + j] = box[6 * t + 3 + j] = m->V[3 * m->T[3 * t] + j];
-            for (k = 1; k < 3; k++) {
-                double x = m->V[3 * m->T[3 * t + k] + j];
-                if (x < box[6 * t + j])
-                    box[6 * t + j] = x;
-                if (x > box[6 * t + 3 + j])
-                    box[6 * t + 3 + j] = x;
-            }
-        }
+        nn += isnew[t];
         if (isnew[t] && svam__collinear3(m->V + 3 * m->T[3 * t], m->V + 3 * m->T[3 * t + 1],
                                          m->V + 3 * m->T[3 * t + 2])) {
             st = svam__fail(ctx, SVAM_E_INTERNAL,
@@ -867,28 +1020,35 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
             goto done;
         }
     }
-    /* a tree over the triangles with rounded vertices, queried by every triangle */
-    for (t = 0; t < m->nt; t++)
-        if (isnew[t]) {
-            memmove(nbox + 6 * nn, box + 6 * t, 6 * sizeof(double));
-            nidx[nn++] = (uint32_t)t;
-        }
-    if (nn)
-        st = svam__bvh_build(ctx, nbox, nn, &bvh);
-    for (t = 0; t < m->nt && !st && nn; t++) {
+    if (!nn)
+        goto done; /* nothing rounded: the pieces of input triangles stay as they were */
+    /* trees over the triangles with rounded vertices (leaves [0, nn)) and over the others
+       ([nn, nt)): pairs of rounded ones, and of an unchanged and a rounded one, by
+       simultaneous descent */
+    for (t = 0, ni = 0, no = nn; t < m->nt; t++) {
+        size_t at = isnew[t] ? ni++ : no++;
+        svam__tri_box(m, t, nbox + 6 * at);
+        nidx[at] = (uint32_t)t;
+    }
+    st = svam__bvh_build(ctx, nbox, nn, &bvh);
+    if (!st && m->nt > nn)
+        st = svam__bvh_build(ctx, nbox + 6 * nn, m->nt - nn, &obvh);
+    {
         chk c;
         c.m = m;
         c.posid = posid;
-        c.isnew = isnew;
         c.nidx = nidx;
-        c.self = (uint32_t)t;
+        c.oidx = nidx + nn;
         c.ctx = ctx;
-        st = svam__csg_bvh_query(ctx, &bvh, box + 6 * t, chk_hit, &c);
+        if (!st)
+            st = svam__bvh_self_pairs(ctx, &bvh, chk_new_pair, &c);
+        if (!st && m->nt > nn)
+            st = svam__bvh_pairs(ctx, &obvh, &bvh, chk_old_new_pair, &c);
     }
 done:
     svam__bvh_free(ctx, &bvh);
+    svam__bvh_free(ctx, &obvh);
     svam__free(ctx, isnew);
-    svam__free(ctx, box);
     svam__free(ctx, nbox);
     svam__free(ctx, nidx);
     return st;
@@ -947,6 +1107,7 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
     size_t nverts = S->verts.len, i, nk = 0, nused = 0, nov = 0;
     uint32_t *kept = NULL, *used = NULL, *outid = NULL, *outv = NULL, *posid = NULL;
     svam__vec insv, tris, prov, pv, pf;
+    strip_tmp stmp;
     svam_status st = SVAM_OK;
     memset(&O, 0, sizeof O);
     O.S = S;
@@ -955,6 +1116,9 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
     svam__vec_init(&prov, sizeof(uint32_t));
     svam__vec_init(&pv, sizeof(uint32_t));
     svam__vec_init(&pf, sizeof(uint8_t));
+    svam__vec_init(&stmp.side, sizeof(int32_t));
+    svam__vec_init(&stmp.cc, sizeof(int32_t));
+    svam__vec_init(&stmp.w, sizeof(uint32_t));
     O.canon = (uint32_t *)svam__malloc_array(ctx, nverts ? nverts : 1, sizeof(uint32_t));
     O.pt = (double *)svam__malloc_array(ctx, 3 * (nverts ? nverts : 1), sizeof(double));
     kept = (uint32_t *)svam__malloc_array(ctx, S->frags.len ? S->frags.len : 1, sizeof(uint32_t));
@@ -976,7 +1140,7 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
             continue;
         kept[nk++] = (uint32_t)i;
         for (j = 0; j < f->n; j++) {
-            uint32_t vid = (uint32_t)SVAM__VEC_AT(&S->fes, csg_fe, f->off + j).vid;
+            uint32_t vid = (uint32_t)svam__csg_fe(S, f, j).vid;
             if (O.canon[vid] == UINT32_MAX) {
                 O.canon[vid] = vid;
                 used[nused++] = vid;
@@ -1016,7 +1180,7 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
             /* edge e goes from v_{e-1} to v_e: emit v_{e-1}, the inserted points, then v_e
                comes as the start of edge e+1 */
             for (e = 0; e < n0 && !st; e++) {
-                uint32_t u = O.canon[SVAM__VEC_AT(&S->fes, csg_fe, f->off + (e + n0 - 1) % n0).vid];
+                uint32_t u = O.canon[svam__csg_fe(S, f, (e + n0 - 1) % n0).vid];
                 uint8_t zero = 0, one = 1;
                 if (svam__vec_push(ctx, &pv, &u, 1) || svam__vec_push(ctx, &pf, &zero, 1)) {
                     st = svam__nomem(ctx, "csg polygons");
@@ -1047,7 +1211,8 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
                     b--;
                 }
             }
-            st = triangulate(ctx, (uint32_t *)pv.data, (uint8_t *)pf.data, (uint32_t)pv.len, &tris);
+            st = strip_triangulate(ctx, (uint32_t *)pv.data, (uint8_t *)pf.data, (uint32_t)pv.len, O.pt,
+                                   &stmp, &tris);
             for (t = before / 3; t < tris.len / 3 && !st; t++) {
                 uint32_t p = f->tri | ((uint32_t)f->mesh << 31);
                 if (svam__vec_push(ctx, &prov, &p, 1))
@@ -1086,5 +1251,8 @@ done:
     svam__vec_free(ctx, &prov);
     svam__vec_free(ctx, &pv);
     svam__vec_free(ctx, &pf);
+    svam__vec_free(ctx, &stmp.side);
+    svam__vec_free(ctx, &stmp.cc);
+    svam__vec_free(ctx, &stmp.w);
     return st;
 }

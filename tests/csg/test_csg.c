@@ -3,6 +3,7 @@
  * sponge topology, invariance under exact symmetries, allocation failures. */
 #include "harness.h"
 #include "shapes.h"
+#include "csg/internal.h"
 #include "svam/csg.h"
 #include "svam/io.h"
 #include "svam/mesh.h"
@@ -31,6 +32,14 @@ static int result_is_valid(svam_ctx *ctx, const svam_csg_result *r)
         return 0;
     return rep.closed && rep.oriented && rep.outward && !rep.nonmanifold_edges &&
            !rep.self_intersections && !rep.degenerate_triangles && !rep.duplicate_triangles;
+}
+
+/* Counts the Boolean's notices that it reruns with the thorough search (user: int). */
+static void count_retries(void *user, int level, const char *text)
+{
+    (void)level;
+    if (strstr(text, "retrying"))
+        ++*(int *)user;
 }
 
 static int provenance_ok(const svam_csg_result *r, const svam_mesh *a, const svam_mesh *b)
@@ -663,7 +672,9 @@ static double split_identity(svam_ctx *ctx, const svam_mesh *a, const svam_mesh 
 /* Three nested shells of one input (a box, a cavity, an island in it) whose bottoms lie
  * within one grid step: snapping puts three faces on the plane z = 0, two facing down and
  * one (the cavity's) up, all seeing the same winding numbers. Exactly one copy of each
- * spot may bound a result, whichever input holds the sheets. Snapped volumes: the box 512,
+ * spot may bound a result, whichever input holds the sheets, and the fast search for
+ * what snapping made intersect must find them (this configuration used to fail the
+ * result's check and rerun thoroughly). Snapped volumes: the box 512,
  * cavity 6·6·7, island 4·4·6. */
 TEST(csg_sheets_snapped_onto_one_plane_bound_the_result_once)
 {
@@ -673,8 +684,10 @@ TEST(csg_sheets_snapped_onto_one_plane_bound_the_result_once)
     double l0[3] = {0, 0, 0}, h0[3] = {8, 8, 8}, l1[3] = {1, 1, 0.25}, h1[3] = {7, 7, 7};
     double l2[3] = {2, 2, 0.375}, h2[3] = {6, 6, 6};
     double lb[3] = {-1, -1, -1}, hb[3] = {9, 4, 9}, hall[3] = {9, 9, 9};
-    int ok = 1;
+    int ok = 1, retries = 0;
     test_ctx_init(&ctx, &ta);
+    ctx.log = count_retries;
+    ctx.log_user = &retries;
     memset(&a, 0, sizeof a);
     memset(&b, 0, sizeof b);
     memset(&all, 0, sizeof all);
@@ -690,6 +703,8 @@ TEST(csg_sheets_snapped_onto_one_plane_bound_the_result_once)
     CHECK_NEAR(vol_op_step(&ctx, &b, &a, SVAM_CSG_INTERSECTION, 1.0, 1, &ok), 178.0, 1e-12);
     CHECK_NEAR(vol_op_step(&ctx, &b, &a, SVAM_CSG_DIFFERENCE, 1.0, 1, &ok), 500.0 - 178.0, 1e-12);
     CHECK_MSG(ok, "a Boolean failed or returned an invalid mesh");
+    /* the fast search pairs the sheets (opposite faces on one plane): no thorough rerun */
+    CHECK_MSG(retries == 0, "%d thorough reruns", retries);
     svam_mesh_free(&ctx, &a);
     svam_mesh_free(&ctx, &b);
     svam_mesh_free(&ctx, &all);
@@ -750,6 +765,184 @@ TEST(csg_layered_plate_with_sheets_closer_than_a_step_clips_cleanly)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* The bench (c) configuration at a tenth of the size: ten nested sphere shells of
+ * alternating orientation, off any lattice (snapping moves every vertex), cut by a box
+ * whose faces pass through all of them. The fast search for the self-intersections that
+ * snapping creates must suffice (no thorough rerun), every result passes the exact
+ * diagnosis, and the two halves add up to A (snapped once, the same for both). */
+TEST(csg_nested_shells_cut_by_a_box_need_no_retry_and_stay_valid)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, box;
+    double c[3] = {0, 0, 0}, lo[3] = {-2, -2, -2}, hi[3] = {0.1, 2, 0.05}, va, vi, vd;
+    int k, ok = 1, retries = 0;
+    test_ctx_init(&ctx, &ta);
+    ctx.log = count_retries;
+    ctx.log_user = &retries;
+    memset(&a, 0, sizeof a);
+    memset(&box, 0, sizeof box);
+    for (k = 0; k < 10; k++) {
+        svam_mesh s;
+        memset(&s, 0, sizeof s);
+        CHECK_STATUS(shape_sphere(&ctx, c, 1.0 - 0.045 * k, 48, 22, &s), SVAM_OK);
+        CHECK_STATUS(shape_append(&ctx, &a, &s, k % 2), SVAM_OK);
+        svam_mesh_free(&ctx, &s);
+    }
+    CHECK_STATUS(shape_box(&ctx, lo, hi, &box), SVAM_OK);
+    va = svam_mesh_volume(&a);
+    vi = vol_op(&ctx, &a, &box, SVAM_CSG_INTERSECTION, &ok);
+    vd = vol_op(&ctx, &a, &box, SVAM_CSG_DIFFERENCE, &ok);
+    CHECK(ok);
+    CHECK_MSG(retries == 0, "retries = %d", retries);
+    CHECK_NEAR(vi + vd, va, 1e-3 * va); /* snapping moves A by at most a grid step */
+    CHECK(vi > 0.0 && vd > vi);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &box);
+    CHECK_NO_LEAKS(&ta);
+}
+
+/* Exact sign of det of three normals / coordinates of plane-based vertices / equality of
+ * vertices sharing two planes against the general multiword arithmetic, on random integer planes within the grid's bounds
+ * (normals <= 2^35, offsets <= 2^53), a quarter of them with two parallel normals (an
+ * exact zero the filter cannot decide). */
+static void big_of(svam__big *r, double v)
+{
+    svam__big_set(r, (int64_t)v);
+}
+
+static int det3_sign_big(const svam__plane *p, const svam__plane *q, const svam__plane *r)
+{
+    svam__big m[9], t1, t2, c, acc;
+    const svam__plane *row[3];
+    int i;
+    row[0] = p;
+    row[1] = q;
+    row[2] = r;
+    for (i = 0; i < 3; i++) {
+        big_of(&m[3 * i], row[i]->a);
+        big_of(&m[3 * i + 1], row[i]->b);
+        big_of(&m[3 * i + 2], row[i]->c);
+    }
+    svam__big_mul(&t1, &m[4], &m[8]);
+    svam__big_mul(&t2, &m[5], &m[7]);
+    svam__big_sub(&c, &t1, &t2);
+    svam__big_mul(&acc, &m[0], &c);
+    svam__big_mul(&t1, &m[3], &m[8]);
+    svam__big_mul(&t2, &m[5], &m[6]);
+    svam__big_sub(&c, &t1, &t2);
+    svam__big_mul(&t1, &m[1], &c);
+    svam__big_sub(&acc, &acc, &t1);
+    svam__big_mul(&t1, &m[3], &m[7]);
+    svam__big_mul(&t2, &m[4], &m[6]);
+    svam__big_sub(&c, &t1, &t2);
+    svam__big_mul(&t1, &m[2], &c);
+    svam__big_add(&acc, &acc, &t1);
+    return svam__big_sign(&acc);
+}
+
+static double rand_int(unsigned long long *state, int bits)
+{
+    double v = floor(ldexp(shape_rand(state), bits));
+    return shape_rand(state) < 0.5 ? -v : v;
+}
+
+TEST(csg_exact_determinants_match_multiword_arithmetic)
+{
+    unsigned long long state = 12345;
+    svam__plane pl[3];
+    int it, bad_det = 0, bad_dot = 0, bad_vtx = 0, bad_eq = 0, n_same = 0, zeros = 0;
+    for (it = 0; it < 20000; it++) {
+        int bits = 1 + it % 35, i;
+        svam__vtx v;
+        for (i = 0; i < 3; i++) {
+            pl[i].a = rand_int(&state, bits);
+            pl[i].b = rand_int(&state, bits);
+            pl[i].c = rand_int(&state, bits);
+            pl[i].d = rand_int(&state, it % 2 ? 53 : bits);
+        }
+        if (it % 4 == 0) {
+            double f = it % 8 == 0 ? -1.0 : 1.0;
+            pl[1].a = f * pl[0].a;
+            pl[1].b = f * pl[0].b;
+            pl[1].c = f * pl[0].c;
+        }
+        {
+            int s = det3_sign_big(&pl[0], &pl[1], &pl[2]);
+            zeros += s == 0;
+            bad_det += svam__det3n_sign(&pl[0], &pl[1], &pl[2]) != s;
+        }
+        {
+            svam__big x, y, acc, t;
+            big_of(&x, pl[0].a);
+            big_of(&y, pl[1].a);
+            svam__big_mul(&acc, &x, &y);
+            big_of(&x, pl[0].b);
+            big_of(&y, pl[1].b);
+            svam__big_mul(&t, &x, &y);
+            svam__big_add(&acc, &acc, &t);
+            big_of(&x, pl[0].c);
+            big_of(&y, pl[1].c);
+            svam__big_mul(&t, &x, &y);
+            svam__big_add(&acc, &acc, &t);
+            bad_dot += svam__dot_sign(&pl[0], &pl[1]) != svam__big_sign(&acc);
+        }
+        if (svam__vtx_make(&v, pl, 0, 1, 2)) {
+            /* the exact vertex lies on its three planes, and W > 0 */
+            svam__hom h;
+            svam__vtx_exact(&v, pl, &h);
+            for (i = 0; i < 3; i++)
+                bad_vtx += svam__side_hom(&h, &pl[i]) != 0;
+            {
+                svam__big w;
+                svam__hom_coord(&h, 3, &w);
+                bad_vtx += svam__big_sign(&w) <= 0;
+            }
+        }
+    }
+    /* vertices sharing two planes: equal by their planes exactly when equal by exact
+       coordinates; the third plane through the point half of the time (an integer
+       combination of the first vertex's planes) */
+    for (it = 0; it < 4000; it++) {
+        int bits = 1 + it % 28, i, same;
+        svam__plane q[4];
+        svam__vtx v0, v1;
+        for (i = 0; i < 3; i++) {
+            q[i].a = rand_int(&state, bits);
+            q[i].b = rand_int(&state, bits);
+            q[i].c = rand_int(&state, bits);
+            q[i].d = rand_int(&state, bits + 20);
+        }
+        if (it % 2) {
+            double al = rand_int(&state, 3), be = rand_int(&state, 3), ga = 1.0 + floor(4.0 * shape_rand(&state));
+            q[3].a = al * q[0].a + be * q[1].a + ga * q[2].a;
+            q[3].b = al * q[0].b + be * q[1].b + ga * q[2].b;
+            q[3].c = al * q[0].c + be * q[1].c + ga * q[2].c;
+            q[3].d = al * q[0].d + be * q[1].d + ga * q[2].d;
+        } else {
+            q[3] = q[2];
+            q[3].d += 1.0 + rand_int(&state, 4);
+            q[3].a += rand_int(&state, 2);
+        }
+        if (!svam__vtx_make(&v0, q, 0, 1, 2) || !svam__vtx_make(&v1, q, 1, 3, 0))
+            continue;
+        {
+            svam__hom h0, h1;
+            svam__vtx_exact(&v0, q, &h0);
+            svam__vtx_exact(&v1, q, &h1);
+            same = svam__hom_equal(&h0, &h1);
+            bad_eq += svam__vtx_equal_planes(&v0, &v1, q) != same;
+            n_same += same;
+        }
+    }
+    CHECK_MSG(bad_eq == 0, "bad_eq = %d", bad_eq);
+    CHECK(n_same > 1000);
+    CHECK_MSG(bad_det == 0, "bad_det = %d", bad_det);
+    CHECK_MSG(bad_dot == 0, "bad_dot = %d", bad_dot);
+    CHECK_MSG(bad_vtx == 0, "bad_vtx = %d", bad_vtx);
+    CHECK(zeros >= 20000 / 4);
+}
+
 static const test_case cases[] = {
     T(csg_two_offset_cubes_volume_identities),
     T(csg_random_cube_pairs_satisfy_volume_identities),
@@ -772,6 +965,8 @@ static const test_case cases[] = {
     T(csg_sheets_snapped_onto_one_plane_bound_the_result_once),
     T(csg_face_of_b_on_touching_shells_of_a_bounds_the_result_once),
     T(csg_layered_plate_with_sheets_closer_than_a_step_clips_cleanly),
+    T(csg_nested_shells_cut_by_a_box_need_no_retry_and_stay_valid),
+    T(csg_exact_determinants_match_multiword_arithmetic),
 };
 
 int main(int argc, char **argv)

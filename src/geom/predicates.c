@@ -22,6 +22,9 @@
  * coordinate plane, surfaces swept along an axis: the exact zeros of sampled CAD
  * surfaces) are decided by exact factorisations into a coordinate difference and a 2D
  * predicate, or recognised as the corners of an axis rectangle (see "Exact reductions").
+ * For callers that can convert a whole point set to integers at one power-of-two scale
+ * (the Delaunay code), orient3d and the perturbed insphere are also evaluated exactly in
+ * fixed-width integer arithmetic (see "Fixed-point evaluation").
  *
  * Internally orient3d and insphere are computed with Shewchuk's signs (det[a−d; b−d; c−d]
  * and det[a−e, |a−e|²; ...]); the public functions negate them (see predicates.h). */
@@ -853,18 +856,24 @@ int svam_insphere_sign(const double a[3], const double b[3], const double c[3],
 
 /* ---- Symbolic perturbation ------------------------------------------------------------ */
 
+/* order[] = 0..4 by increasing id: by decreasing perturbation of the lift. */
+static void id_order(const uint64_t id[5], int order[5])
+{
+    int i, j;
+    for (i = 0; i < 5; i++) {
+        for (j = i; j > 0 && id[order[j - 1]] > id[i]; j--)
+            order[j] = order[j - 1];
+        order[j] = i;
+    }
+}
+
 /* svam_insphere_sos given s, the exact sign of the unperturbed insphere. */
 static int insphere_sos_given(const double *const p[5], const uint64_t id[5], int s)
 {
-    int order[5], i, j;
+    int order[5], i;
     if (s != 0)
         return s;
-    for (i = 0; i < 5; i++) { /* indices by increasing id: decreasing lift */
-        int v = i;
-        for (j = i; j > 0 && id[order[j - 1]] > id[v]; j--)
-            order[j] = order[j - 1];
-        order[j] = v;
-    }
+    id_order(id, order);
     /* Perturbed D5 = D5 + Σ δ_k·cof_k with cof_k = (−1)^k·orient3d(others) and the public
      * insphere = −D5: the largest lift with a nonzero cofactor decides. */
     for (i = 0; i < 5; i++) {
@@ -924,4 +933,279 @@ int svam_incircle3d_sos(const double *const p[4], const uint64_t id[4])
     r[0] = p[0], r[1] = p[1], r[2] = p[2], r[3] = q, r[4] = p[3];
     rid[0] = id[0], rid[1] = id[1], rid[2] = id[2], rid[3] = UINT64_MAX, rid[4] = id[3];
     return side * svam_insphere_sos(r, rid);
+}
+
+/* ---- Fixed-point evaluation ------------------------------------------------------------
+ * Samples of grids and surfaces mostly have coordinates that are integers at one common
+ * power-of-two scale with at most 62 significant bits (see svam__fixed_scale). Their
+ * differences are then exact in int64 and every determinant is an exact integer of at most
+ * 317 bits, evaluated here in fixed-width two's complement with 64-bit limbs: a few dozen
+ * limb products, where the expansions cost thousands of operations on an exact zero (and
+ * the cofactors the perturbation needs come as a by-product). Two's complement sums are
+ * exact modulo 2^(64·n), so only the final value of each quantity has to fit its width.
+ * Bounds, with D = 2^62 ≥ |difference|: 2×2 minors < 2^125 (2 limbs), 3×3 minors
+ * < 6·D³ < 2^189 (3 limbs), sums of four 3×3 minors (orient3d of the four first rows)
+ * < 2^191 (3 limbs), lifts < 3·D² < 2^126 (2 limbs), insphere < 4·3D²·6D³ < 2^317 (5). */
+
+typedef uint64_t limb;
+
+/* hi·2^64 + lo = a·b, with 32-bit halves (portable C99). */
+static void mul_limb_halves(limb a, limb b, limb *hi, limb *lo)
+{
+    limb a0 = a & 0xFFFFFFFFu, a1 = a >> 32, b0 = b & 0xFFFFFFFFu, b1 = b >> 32;
+    limb p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
+    limb mid = (p00 >> 32) + (p01 & 0xFFFFFFFFu) + (p10 & 0xFFFFFFFFu);
+    *lo = (mid << 32) | (p00 & 0xFFFFFFFFu);
+    *hi = p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
+}
+
+void svam__mul_limb_halves(uint64_t a, uint64_t b, uint64_t *hi, uint64_t *lo)
+{
+    mul_limb_halves(a, b, hi, lo);
+}
+
+#if defined(__SIZEOF_INT128__)
+/* The compiler's 128-bit type where it has one (one instruction on 64-bit targets); the
+ * same value as mul_limb_halves (tests/geom compares them). */
+__extension__ typedef unsigned __int128 svam__u128;
+static void mul_limb(limb a, limb b, limb *hi, limb *lo)
+{
+    svam__u128 p = (svam__u128)a * b;
+    *hi = (limb)(p >> 64);
+    *lo = (limb)p;
+}
+#else
+#define mul_limb mul_limb_halves
+#endif
+
+void svam__mul_limb(uint64_t a, uint64_t b, uint64_t *hi, uint64_t *lo) { mul_limb(a, b, hi, lo); }
+
+/* Sums and differences with carry (c: 0 or 1 in, the carry or borrow out). */
+static limb adc(limb a, limb b, limb *c)
+{
+    limb s = a + b, t = s + *c;
+    *c = (s < a) | (t < s);
+    return t;
+}
+
+static limb sbb(limb a, limb b, limb *c)
+{
+    limb d = a - b, t = d - *c;
+    *c = (a < b) | (d < *c);
+    return t;
+}
+
+/* r += a (n limbs), or r −= a. */
+static void fx_add(limb *r, const limb *a, int n)
+{
+    limb c = 0;
+    int i;
+    for (i = 0; i < n; i++)
+        r[i] = adc(r[i], a[i], &c);
+}
+
+static void fx_sub(limb *r, const limb *a, int n)
+{
+    limb c = 0;
+    int i;
+    for (i = 0; i < n; i++)
+        r[i] = sbb(r[i], a[i], &c);
+}
+
+/* The all-ones limb if x < 0, else 0. */
+static limb neg_mask(limb top) { return (limb)0 - (top >> 63); }
+
+/* r = a·b − c·d (2 limbs) for signed a..d: as unsigned 128-bit products, corrected for
+ * the signs (a two's complement x reads as x + 2^64 when negative). */
+static void fx_cross(int64_t a, int64_t b, int64_t c, int64_t d, limb r[2])
+{
+    limb h1, l1, h2, l2, k = 0;
+    mul_limb((limb)a, (limb)b, &h1, &l1);
+    mul_limb((limb)c, (limb)d, &h2, &l2);
+    h1 -= (neg_mask((limb)a) & (limb)b) + (neg_mask((limb)b) & (limb)a);
+    h2 -= (neg_mask((limb)c) & (limb)d) + (neg_mask((limb)d) & (limb)c);
+    r[0] = sbb(l1, l2, &k);
+    r[1] = sbb(h1, h2, &k);
+}
+
+/* r = z·m mod 2^192 for signed z and signed m (2 limbs). */
+static void fx_mul_1x2(int64_t z, const limb m[2], limb r[3])
+{
+    limb h0, l0, h1, l1, c = 0, zm = neg_mask((limb)z), mm = neg_mask(m[1]);
+    mul_limb((limb)z, m[0], &h0, &l0);
+    mul_limb((limb)z, m[1], &h1, &l1);
+    r[0] = l0;
+    r[1] = adc(h0, l1, &c);
+    r[2] = h1 + c;
+    c = 0; /* − [z < 0]·m·2^64 − [m < 0]·z·2^128 */
+    r[1] = sbb(r[1], zm & m[0], &c);
+    r[2] = sbb(r[2], zm & m[1], &c);
+    r[2] -= mm & (limb)z;
+}
+
+/* r = L·M mod 2^320 for L >= 0 (2 limbs) and signed M (3 limbs). */
+static void fx_mul_2x3(const limb L[2], const limb M[3], limb r[5])
+{
+    limb c, mm = neg_mask(M[2]);
+    int i, j;
+    for (i = 0; i < 5; i++)
+        r[i] = 0;
+    for (i = 0; i < 2; i++) {
+        limb carry = 0;
+        for (j = 0; j < 3; j++) {
+            limb hi, lo;
+            mul_limb(L[i], M[j], &hi, &lo);
+            lo += carry;
+            hi += lo < carry;
+            r[i + j] += lo;
+            hi += r[i + j] < lo;
+            carry = hi; /* a·b + 2(2^64 − 1) < 2^128: no carry out of hi */
+        }
+        r[i + 3] = carry;
+    }
+    c = 0; /* − [M < 0]·L·2^192 */
+    r[3] = sbb(r[3], mm & L[0], &c);
+    r[4] = sbb(r[4], mm & L[1], &c);
+}
+
+static int fx_sign(const limb *x, int n)
+{
+    int i;
+    if (x[n - 1] >> 63)
+        return -1;
+    for (i = 0; i < n; i++)
+        if (x[i])
+            return 1;
+    return 0;
+}
+
+/* The 2×2 minors x_i·y_j − x_j·y_i (i < j < n) at m[4·i + j]. */
+static void fx_minors2(const int64_t *x, const int64_t *y, int n, limb m[16][2])
+{
+    int i, j;
+    for (i = 0; i < n; i++)
+        for (j = i + 1; j < n; j++)
+            fx_cross(x[i], y[j], x[j], y[i], m[4 * i + j]);
+}
+
+/* det[[x y z]] of rows a < b < c (3 limbs), by expansion along z:
+ * z_a·m(b,c) − z_b·m(a,c) + z_c·m(a,b). */
+static void fx_det3(const int64_t *z, limb m2[16][2], int a, int b, int c, limb r[3])
+{
+    limb t[3];
+    fx_mul_1x2(z[a], m2[4 * b + c], r);
+    fx_mul_1x2(z[b], m2[4 * a + c], t);
+    fx_sub(r, t, 3);
+    fx_mul_1x2(z[c], m2[4 * a + b], t);
+    fx_add(r, t, 3);
+}
+
+double svam__fixed_scale(double maxabs)
+{
+    int e;
+    double f;
+    if (!(maxabs > 0.0) || maxabs > 1e300)
+        return 0.0;
+    f = frexp(maxabs, &e); /* maxabs = f·2^e, 0.5 <= f < 1 */
+    if (f == 0.5)
+        e--; /* maxabs = 2^e itself may map to 2^61 */
+    if (61 - e > 1000 || 61 - e < -1000)
+        return 0.0;
+    return ldexp(1.0, 61 - e);
+}
+
+int svam__to_fixed(double x, double scale, int64_t *X)
+{
+    double y = x * scale;
+    int64_t i;
+    if (!(fabs(y) <= 2305843009213693952.0)) /* 2^61; also rejects NaN */
+        return 0;
+    i = (int64_t)y;
+    /* a power-of-two scaling is exact unless it underflows, which leaves no integer but 0 */
+    if ((double)i != y || (i == 0 && x != 0.0))
+        return 0;
+    *X = i;
+    return 1;
+}
+
+int svam__orient3d_fixed(const int64_t a[3], const int64_t b[3], const int64_t c[3],
+                         const int64_t d[3])
+{
+    const int64_t *p[3];
+    int64_t x[3], y[3], z[3];
+    limb m2[16][2], r[3];
+    int i;
+    p[0] = a, p[1] = b, p[2] = c;
+    for (i = 0; i < 3; i++) { /* |X| <= 2^61: differences are exact */
+        x[i] = p[i][0] - d[0];
+        y[i] = p[i][1] - d[1];
+        z[i] = p[i][2] - d[2];
+    }
+    fx_minors2(x, y, 3, m2);
+    fx_det3(z, m2, 0, 1, 2, r);
+    return -fx_sign(r, 3); /* public orient3d = −det[a−d; b−d; c−d] */
+}
+
+/* The public insphere sign of X[0..4]; cof[k] receives the sign of the public
+ * orient3d of the four points other than X[k] (in order). */
+static int insphere_fixed(const int64_t *const X[5], int cof[5])
+{
+    int64_t x[4], y[4], z[4];
+    limb m2[16][2], M[4][3], L[2], det[5], S[3], t[5];
+    int i;
+    for (i = 0; i < 4; i++) {
+        x[i] = X[i][0] - X[4][0];
+        y[i] = X[i][1] - X[4][1];
+        z[i] = X[i][2] - X[4][2];
+    }
+    fx_minors2(x, y, 4, m2);
+    fx_det3(z, m2, 1, 2, 3, M[0]);
+    fx_det3(z, m2, 0, 2, 3, M[1]);
+    fx_det3(z, m2, 0, 1, 3, M[2]);
+    fx_det3(z, m2, 0, 1, 2, M[3]);
+    /* Shewchuk's det[Δ_i, L_i] = −L0·M0 + L1·M1 − L2·M2 + L3·M3 along the lifted column;
+     * the public insphere is its negative. det[Δ_i, 1] = −M0 + M1 − M2 + M3 likewise. */
+    for (i = 0; i < 5; i++)
+        det[i] = 0;
+    S[0] = S[1] = S[2] = 0;
+    for (i = 0; i < 4; i++) {
+        limb ax = (limb)(x[i] < 0 ? -x[i] : x[i]), ay = (limb)(y[i] < 0 ? -y[i] : y[i]);
+        limb az = (limb)(z[i] < 0 ? -z[i] : z[i]), sq[2];
+        mul_limb(ax, ax, &L[1], &L[0]);
+        mul_limb(ay, ay, &sq[1], &sq[0]);
+        fx_add(L, sq, 2);
+        mul_limb(az, az, &sq[1], &sq[0]);
+        fx_add(L, sq, 2);
+        fx_mul_2x3(L, M[i], t);
+        if (i % 2 == 0) {
+            fx_sub(det, t, 5);
+            fx_sub(S, M[i], 3);
+        } else {
+            fx_add(det, t, 5);
+            fx_add(S, M[i], 3);
+        }
+        cof[i] = -fx_sign(M[i], 3); /* orient3d(others of i, then X[4]) = −det[.. − X4] */
+    }
+    cof[4] = -fx_sign(S, 3);
+    return -fx_sign(det, 5);
+}
+
+int svam__insphere_fixed_sign(const int64_t *const X[5])
+{
+    int cof[5];
+    return insphere_fixed(X, cof);
+}
+
+int svam__insphere_sos_fixed(const int64_t *const X[5], const uint64_t id[5])
+{
+    int cof[5], order[5], i, s = insphere_fixed(X, cof);
+    if (s != 0)
+        return s;
+    id_order(id, order);
+    for (i = 0; i < 5; i++) { /* as insphere_sos_given */
+        int k = order[i];
+        if (cof[k] != 0)
+            return (k % 2 == 0) ? -cof[k] : cof[k];
+    }
+    return 0;
 }

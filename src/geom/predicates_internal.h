@@ -14,6 +14,35 @@
  * cannot decide: it asks this first, when its floating-point filter fails. */
 int svam__insphere_sos_factored(const double *const p[5], const uint64_t id[5], int *s);
 
+/* ---- Fixed-point points (exact integer evaluation) ----
+ * A point set whose coordinates are all integers X = x·scale, |X| <= 2^61, at one power
+ * of two `scale` (most grid and surface samples: see svam__fixed_scale) has its
+ * orientation and insphere signs computed exactly in integer arithmetic, a few times
+ * faster than the expansion stages and without their cost on exact zeros. The scaling
+ * keeps every sign. */
+
+/* The power of two s with |x·s| <= 2^61 for every |x| <= maxabs, as large as possible;
+ * 0 when maxabs is 0, not finite, or too far from 1 (outside about 2^-900..2^1000). */
+double svam__fixed_scale(double maxabs);
+
+/* *X = x·scale and 1 if that is an integer of magnitude <= 2^61, else 0 (X untouched). */
+int svam__to_fixed(double x, double scale, int64_t *X);
+
+/* Exact sign of svam_orient3d of four fixed-point points (#3 int64 each). */
+int svam__orient3d_fixed(const int64_t a[3], const int64_t b[3], const int64_t c[3],
+                         const int64_t d[3]);
+
+/* Exact sign of svam_insphere(X[0..4]) for fixed-point points. */
+int svam__insphere_fixed_sign(const int64_t *const X[5]);
+
+/* svam_insphere_sos(p, id) for the fixed-point images X of the points p. */
+int svam__insphere_sos_fixed(const int64_t *const X[5], const uint64_t id[5]);
+
+/* hi·2^64 + lo = a·b: as the fixed-point code computes it, and with 32-bit halves only
+ * (the portable form, which the former equals when the compiler has no 128-bit type). */
+void svam__mul_limb(uint64_t a, uint64_t b, uint64_t *hi, uint64_t *lo);
+void svam__mul_limb_halves(uint64_t a, uint64_t b, uint64_t *hi, uint64_t *lo);
+
 /* Veltkamp split: a = hi + lo exactly, each of at most 26 significant bits. Under FMA
  * contraction of `c − a` the split degenerates to hi = a, lo = 0. */
 void svam__veltkamp_split(double a, double *hi, double *lo);

@@ -33,6 +33,7 @@ typedef struct dt {
     svam_ctx *ctx;
     const double *P;      /* #n×3 points in insertion order (spatially coherent) */
     const uint32_t *orig; /* #n insertion rank -> input index (the perturbation id) */
+    int64_t *X; /* #n×3 the points in fixed point (or X[3v] = NOFIX), NULL if none is */
     size_t n;
     uint32_t *tt;   /* #cap×8: 4 vertices, then 4 packed neighbours (tet << 2 | face) */
     size_t nt, cap;
@@ -44,12 +45,30 @@ typedef struct dt {
     uint64_t rng;
 } dt;
 
+#define NOFIX INT64_MIN /* X[3v] of a point that has no fixed-point image */
+
 static const double *pt(const dt *d, uint32_t v) { return d->P + 3 * (size_t)v; }
+
+/* The fixed-point images of the n points v[] in x[], if every one has one. */
+static int fixed_pts(const dt *d, const uint32_t *v, int n, const int64_t **x)
+{
+    int i;
+    if (!d->X)
+        return 0;
+    for (i = 0; i < n; i++) {
+        x[i] = d->X + 3 * (size_t)v[i];
+        if (x[i][0] == NOFIX)
+            return 0;
+    }
+    return 1;
+}
 
 static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
 {
     const double *q[5];
+    const int64_t *x[5];
     uint64_t id[5];
+    uint32_t w[5];
     int i, f;
     for (i = 0; i < 4; i++)
         q[i] = pt(d, v[i]);
@@ -60,6 +79,11 @@ static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
     for (i = 0; i < 4; i++)
         id[i] = d->orig[v[i]];
     id[4] = d->orig[p];
+    /* exact in integers, zeros and perturbation included, for most surface samples */
+    memcpy(w, v, 4 * sizeof *w);
+    w[4] = p;
+    if (fixed_pts(d, w, 5, x))
+        return svam__insphere_sos_fixed(x, id);
     /* when the exact predicate factors, the double-double stage is (mostly) wasted */
     if (svam__insphere_sos_factored(q, id, &f))
         return f;
@@ -83,12 +107,18 @@ static int axis_coplanar(const double *const q[4])
 static int orient_sub(const dt *d, const uint32_t *v, int f, uint32_t p)
 {
     const double *q[4];
+    const int64_t *x[4];
+    uint32_t w[4];
     int i, s;
-    for (i = 0; i < 4; i++)
-        q[i] = i == f ? pt(d, p) : pt(d, v[i]);
+    for (i = 0; i < 4; i++) {
+        w[i] = i == f ? p : v[i];
+        q[i] = pt(d, w[i]);
+    }
     s = vor_orient3d_filter(q[0], q[1], q[2], q[3]);
     if (s || axis_coplanar(q))
         return s;
+    if (fixed_pts(d, w, 4, x))
+        return svam__orient3d_fixed(x[0], x[1], x[2], x[3]);
     return VOR_ORIENT(q[0], q[1], q[2], q[3]);
 }
 
@@ -482,6 +512,7 @@ void svam_delaunay_free(svam_ctx *ctx, svam_delaunay *d)
 static void dt_free(dt *d)
 {
     svam__free(d->ctx, d->tt);
+    svam__free(d->ctx, d->X);
     svam__free(d->ctx, d->hkey);
     svam__free(d->ctx, d->hval);
     svam__free(d->ctx, d->hstamp);
@@ -557,6 +588,40 @@ static svam_status finish(dt *d, const double *pts, const uint32_t *rep, svam_de
     return SVAM_OK;
 }
 
+/* The fixed-point images of the points (in d->X) at the scale of the largest coordinate:
+ * when the points are on a grid, or samples of a surface mostly, all but a few of them
+ * have one. No table (d->X = NULL) if none has. */
+static svam_status fixed_images(dt *d)
+{
+    double m = 0, s;
+    size_t i, nfix = 0;
+    int k;
+    for (i = 0; i < 3 * d->n; i++)
+        if (fabs(d->P[i]) > m)
+            m = fabs(d->P[i]);
+    s = svam__fixed_scale(m);
+    if (s == 0)
+        return SVAM_OK;
+    d->X = svam__malloc_array(d->ctx, d->n, 3 * sizeof *d->X);
+    if (!d->X)
+        return svam__nomem(d->ctx, "fixed-point points");
+    for (i = 0; i < d->n; i++) {
+        int64_t *x = d->X + 3 * i;
+        for (k = 0; k < 3; k++)
+            if (!svam__to_fixed(d->P[3 * i + k], s, &x[k]))
+                break;
+        if (k < 3)
+            x[0] = NOFIX;
+        else
+            nfix++;
+    }
+    if (nfix == 0) {
+        svam__free(d->ctx, d->X);
+        d->X = NULL;
+    }
+    return SVAM_OK;
+}
+
 /* Vertices are numbered by insertion rank inside (memory locality); rep[i] is the input
  * point that input point i became (itself unless it duplicates an earlier-inserted one);
  * the perturbation ids are input indices. */
@@ -627,6 +692,8 @@ svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
         for (i = 0; i < 4; i++)
             q[i] = (uint32_t)i;
     }
+    if ((st = fixed_images(&d)) != SVAM_OK)
+        goto done;
     if ((st = start(&d, q)) != SVAM_OK)
         goto done;
     if ((st = grow(&d, 7 * n + 64)) != SVAM_OK)

@@ -959,6 +959,186 @@ TEST(predicates_insphere_sos_matches_bigint_on_shared_coordinates_and_rectangles
     CHECK(factored > 10000);
 }
 
+/* ---- the fixed-point stage (integer coordinates at a power-of-two scale) ----------------- */
+
+/* Five points in fixed point at the scale of their largest coordinate, as the Delaunay
+ * code converts them; 0 if some coordinate is not representable. */
+static int to_fixed5(double p[5][3], int64_t X[5][3])
+{
+    double m = 0;
+    int j, k;
+    for (j = 0; j < 5; j++)
+        for (k = 0; k < 3; k++)
+            m = fabs(p[j][k]) > m ? fabs(p[j][k]) : m;
+    for (j = 0; j < 5; j++)
+        for (k = 0; k < 3; k++)
+            if (!svam__to_fixed(p[j][k], svam__fixed_scale(m), &X[j][k]))
+                return 0;
+    return 1;
+}
+
+/* Grid values a/(m − 1) of a unit interval, rounded (not dyadic unless m − 1 is). */
+static double grid(int a, int m) { return (double)a / (double)(m - 1); }
+
+/* Five points of one kind: 0 a box face grid near an edge, with points mirrored between
+ * the two faces (cospherical by symmetry); 1 a sphere sampled by angles; 2 a small integer
+ * grid scaled and translated; 3 random mixed-magnitude coordinates within 2^8; 4 kind 0
+ * moved by an ulp here and there (nearly degenerate). */
+static void fixed_case(rng *r, int kind, double p[5][3])
+{
+    int j, k, m = rng_int(r, 5, 1200);
+    if (kind == 0 || kind == 4) {
+        int a0 = rng_int(r, 0, m - 4), b0 = rng_int(r, 0, m - 4), side = rng_int(r, 0, 1);
+        for (j = 0; j < 5; j++) {
+            double u = grid(a0 + rng_int(r, 0, 3), m), v = grid(b0 + rng_int(r, 0, 3), m);
+            int f = (j > 0 && rng_int(r, 0, 2) == 0) ? -1 : rng_int(r, 0, 1);
+            if (f < 0) { /* the mirror image of an earlier point across x = y */
+                int o = rng_int(r, 0, j - 1);
+                p[j][0] = p[o][1], p[j][1] = p[o][0], p[j][2] = p[o][2];
+                continue;
+            }
+            p[j][f] = side;
+            p[j][1 - f] = u;
+            p[j][2] = v;
+        }
+        if (kind == 4)
+            for (j = 0; j < 5; j++)
+                for (k = 0; k < 3; k++)
+                    if (rng_int(r, 0, 5) == 0)
+                        p[j][k] = ulps(p[j][k], rng_int(r, -1, 1));
+    } else if (kind == 1) {
+        int a0 = rng_int(r, 1, m - 3), b0 = rng_int(r, 0, 2 * m);
+        for (j = 0; j < 5; j++) {
+            double th = 3.14159265358979 * (a0 + rng_int(r, 0, 2) + 0.5) / m;
+            double ph = 3.14159265358979 * (b0 + rng_int(r, 0, 2)) / m;
+            p[j][0] = sin(th) * cos(ph), p[j][1] = sin(th) * sin(ph), p[j][2] = cos(th);
+        }
+    } else if (kind == 2) {
+        double sc = ldexp(1.0, rng_int(r, -30, 30)), off = rng_int(r, -1000, 1000) * sc;
+        for (j = 0; j < 5; j++)
+            for (k = 0; k < 3; k++)
+                p[j][k] = rng_int(r, -2, 2) * sc + off;
+    } else {
+        for (j = 0; j < 5; j++)
+            for (k = 0; k < 3; k++)
+                p[j][k] = ldexp(rng_unit(r), rng_int(r, 0, 8));
+    }
+}
+
+/* The fixed-point predicates of p (images X) against the oracle, with random ids;
+ * returns 1 if the insphere is exactly 0. */
+static int check_fixed5(tally *t, rng *r, double p[5][3], int64_t X[5][3])
+{
+    const int64_t *x[5];
+    const double *q[5];
+    uint64_t id[5];
+    int j, want = oracle_insphere(p[0], p[1], p[2], p[3], p[4]);
+    for (j = 0; j < 5; j++)
+        x[j] = X[j], q[j] = p[j];
+    random_distinct_ids(r, id);
+    tally_add(t, svam__insphere_fixed_sign(x), want, "fixed insphere");
+    tally_add(t, svam__orient3d_fixed(X[0], X[1], X[2], X[3]),
+              oracle_orient3d(p[0], p[1], p[2], p[3]), "fixed orient3d");
+    tally_add(t, svam__orient3d_fixed(X[4], X[2], X[0], X[1]),
+              oracle_orient3d(p[4], p[2], p[0], p[1]), "fixed orient3d");
+    tally_add(t, svam__insphere_sos_fixed(x, id), oracle_insphere_sos(q, id),
+              "fixed insphere_sos");
+    return want == 0;
+}
+
+TEST(predicates_fixed_point_signs_match_bigint_on_grids_box_faces_and_spheres)
+{
+    rng r = {31};
+    tally t;
+    long converted = 0, zeros = 0, i;
+    tally_init(&t);
+    for (i = 0; i < 100000; i++) {
+        double p[5][3];
+        int64_t X[5][3];
+        fixed_case(&r, (int)(i % 5), p);
+        if (!to_fixed5(p, X))
+            continue;
+        converted++;
+        zeros += check_fixed5(&t, &r, p, X);
+    }
+    CHECK_TALLY(t);
+    CHECK(converted > 90000);
+    CHECK(zeros > 10000); /* exact zeros (mirrored box faces, grids) were exercised */
+}
+
+TEST(predicates_fixed_point_signs_match_bigint_at_the_full_62_bit_range)
+{
+    /* coordinates ±2^61 and their neighbours at the scale 1: differences up to 2^62 and
+     * determinants near the bounds the limb widths were chosen for */
+    static const double top = 2305843009213693952.0; /* 2^61 */
+    rng r = {32};
+    tally t;
+    int i;
+    tally_init(&t);
+    for (i = 0; i < 20000; i++) {
+        double p[5][3];
+        int64_t X[5][3];
+        int j, k;
+        for (j = 0; j < 5; j++)
+            for (k = 0; k < 3; k++) {
+                int c = rng_int(&r, 0, 3);
+                double v = c == 0 ? top : c == 1 ? top - 256.0 * rng_int(&r, 0, 3)
+                                        : c == 2 ? (double)rng_int(&r, -4, 4)
+                                                 : ldexp(rng_unit(&r), 61);
+                p[j][k] = rng_int(&r, 0, 1) ? -v : v;
+            }
+        for (j = 0; j < 5; j++)
+            for (k = 0; k < 3; k++)
+                CHECK(svam__to_fixed(p[j][k], 1.0, &X[j][k]));
+        check_fixed5(&t, &r, p, X);
+    }
+    CHECK_TALLY(t);
+}
+
+TEST(predicates_fixed_point_conversion_is_exact_or_refused)
+{
+    int64_t X = 7;
+    double s = svam__fixed_scale(1.0);
+    CHECK(s == ldexp(1.0, 61)); /* 1 itself maps to 2^61 */
+    CHECK(svam__fixed_scale(0.75) == ldexp(1.0, 61));
+    CHECK(svam__fixed_scale(3.0) == ldexp(1.0, 59));
+    CHECK(svam__fixed_scale(0.0) == 0.0 && svam__fixed_scale(HUGE_VAL) == 0.0);
+    CHECK(svam__to_fixed(1.0, s, &X) && X == (int64_t)1 << 61);
+    CHECK(svam__to_fixed(-1.0 / 3.0, s, &X) && (double)X == -ldexp(1.0 / 3.0, 61));
+    CHECK(svam__to_fixed(1.0 / 407.0, s, &X)); /* its last bit is 2^-61 */
+    X = 7;
+    CHECK(!svam__to_fixed(1.0 / 1024.0 / 3.0, s, &X) && X == 7); /* bits below 2^-61 */
+    CHECK(!svam__to_fixed(2.0, s, &X));                            /* beyond 2^61 */
+    CHECK(!svam__to_fixed(ldexp(1.0, -1074), 0.5, &X));            /* underflows to 0 */
+    CHECK(svam__to_fixed(0.0, s, &X) && X == 0);
+    CHECK(svam__to_fixed(-0.0, s, &X) && X == 0);
+}
+
+TEST(predicates_limb_product_equals_the_portable_form_and_bigint)
+{
+    rng r = {33};
+    int i;
+    for (i = 0; i < 200000; i++) {
+        static const uint64_t edge[6] = {0, 1, 0xFFFFFFFFu, 0x100000000ull, ~0ull, ~0ull - 1};
+        uint64_t a = i < 36 ? edge[i % 6] : rng_next(&r), b = i < 36 ? edge[i / 6] : rng_next(&r);
+        uint64_t hi, lo, hi2, lo2;
+        bn x, y, z;
+        if (i >= 36 && i % 3 == 0)
+            a >>= rng_int(&r, 0, 63);
+        svam__mul_limb(a, b, &hi, &lo);
+        svam__mul_limb_halves(a, b, &hi2, &lo2);
+        bn_set_u64(&x, a);
+        bn_set_u64(&y, b);
+        bn_mul(&z, &x, &y);
+        while (z.n < 4)
+            z.d[z.n++] = 0;
+        CHECK(hi == hi2 && lo == lo2);
+        CHECK(lo == ((uint64_t)z.d[1] << 32 | z.d[0]) && hi == ((uint64_t)z.d[3] << 32 | z.d[2]));
+        if (hi != hi2 || lo != lo2)
+            break;
+    }
+}
+
 /* ---- symbolic perturbation ---------------------------------------------------------------- */
 
 static int sos5(const double (*pts)[3], const int idx[5], const uint64_t *ids)
@@ -1609,6 +1789,10 @@ static const test_case cases[] = {
     T(predicates_axis_rectangles_are_exactly_cocircular_and_near_rectangles_are_not),
     T(predicates_insphere_sos_matches_bigint_on_shared_coordinates_and_rectangles),
     T(predicates_insphere_sos_matches_the_perturbed_bigint_determinant),
+    T(predicates_fixed_point_signs_match_bigint_on_grids_box_faces_and_spheres),
+    T(predicates_fixed_point_signs_match_bigint_at_the_full_62_bit_range),
+    T(predicates_fixed_point_conversion_is_exact_or_refused),
+    T(predicates_limb_product_equals_the_portable_form_and_bigint),
     T(predicates_insphere_sos_is_definite_and_antisymmetric_on_cospherical_points),
     T(predicates_insphere_sos_triangulates_cube_corners_grids_and_lattice_spheres),
     T(predicates_incircle3d_sos_triangulates_a_tilted_square_lattice),

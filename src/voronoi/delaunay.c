@@ -27,7 +27,13 @@ typedef struct bface {
     uint32_t v[4];  /* the new tetrahedron (p already substituted at position f) */
     uint32_t f;     /* position of p */
     uint32_t outer; /* packed neighbour across face f (outside the cavity) */
+    uint32_t id;    /* the new tetrahedron's slot */
+    unsigned char loc[4]; /* local numbers of v[] (see number_boundary) */
 } bface;
+
+/* Cavities with fewer boundary vertices than this are linked through a KLOC×KLOC table
+ * of directed edges (almost all); larger ones through the edge hash. */
+#define KLOC 64
 
 typedef struct dt {
     svam_ctx *ctx;
@@ -42,6 +48,9 @@ typedef struct dt {
     uint32_t *hval, *hstamp;
     size_t hcap, hmask; /* hmask + 1: the part of the table the current cavity uses */
     uint32_t hgen, last;
+    uint32_t *vmark; /* #n per vertex: vgen << 8 | its local number in the current cavity */
+    uint32_t vgen;
+    uint32_t *etab; /* #KLOC×KLOC: the new face holding each directed boundary edge */
     uint64_t rng;
 } dt;
 
@@ -228,6 +237,87 @@ static void link_edge(dt *d, uint32_t a, uint32_t b, uint32_t packed)
     }
 }
 
+/* Give the vertices of the cavity boundary local numbers 1, 2, ... (0: the infinite
+ * vertex) in bface.loc; 0 if there are KLOC or more. */
+static int number_boundary(dt *d)
+{
+    uint32_t next = 1;
+    size_t i;
+    int k;
+    if (++d->vgen == 1u << 24) {
+        memset(d->vmark, 0, d->n * sizeof *d->vmark);
+        d->vgen = 1;
+    }
+    for (i = 0; i < d->bnd.len; i++) {
+        bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
+        for (k = 0; k < 4; k++) {
+            uint32_t v = b->v[k], m;
+            if (v == INF || k == (int)b->f) {
+                b->loc[k] = 0;
+                continue;
+            }
+            m = d->vmark[v];
+            if (m >> 8 != d->vgen) {
+                if (next == KLOC)
+                    return 0;
+                m = d->vgen << 8 | next++;
+                d->vmark[v] = m;
+            }
+            b->loc[k] = (unsigned char)(m & 255u);
+        }
+    }
+    return 1;
+}
+
+/* For the new tet with p at position f, face j (!= f) holds p and two vertices at the
+ * positions out[f][j] = (a, b), ordered so that (p, a, b) runs counter-clockwise seen
+ * from outside the tet. The tet on the other side of that face sees it as (p, b, a):
+ * every directed edge a→b of the cavity boundary belongs to exactly one new face. */
+static const unsigned char edge_out[4][4][2] = {
+    {{0, 0}, {3, 2}, {1, 3}, {2, 1}}, {{2, 3}, {0, 0}, {3, 0}, {0, 2}},
+    {{3, 1}, {0, 3}, {0, 0}, {1, 0}}, {{1, 2}, {2, 0}, {0, 1}, {0, 0}}};
+
+/* Link the faces of the new tets that hold p: each face writes its directed edge into
+ * the table, then reads the reverse edge (no probing, no branches on the data). */
+static void link_by_table(dt *d)
+{
+    const bface *b0 = (const bface *)d->bnd.data, *b;
+    const bface *end = b0 + d->bnd.len;
+    uint32_t j;
+    for (b = b0; b < end; b++)
+        for (j = 0; j < 4; j++)
+            if (j != b->f) {
+                const unsigned char *e = edge_out[b->f][j];
+                d->etab[b->loc[e[0]] * KLOC + b->loc[e[1]]] = b->id << 2 | j;
+            }
+    for (b = b0; b < end; b++)
+        for (j = 0; j < 4; j++)
+            if (j != b->f) {
+                const unsigned char *e = edge_out[b->f][j];
+                TN(d, b->id)[j] = d->etab[b->loc[e[1]] * KLOC + b->loc[e[0]]];
+            }
+}
+
+/* The same through the edge hash, for cavities of any size. */
+static void link_by_hash(dt *d)
+{
+    size_t i;
+    uint32_t j;
+    d->hgen++;
+    if (d->hgen == 0) {
+        memset(d->hstamp, 0, d->hcap * sizeof *d->hstamp);
+        d->hgen = 1;
+    }
+    for (i = 0; i < d->bnd.len; i++) {
+        const bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
+        for (j = 0; j < 4; j++)
+            if (j != b->f) {
+                const unsigned char *e = edge_out[b->f][j];
+                link_edge(d, b->v[e[0]], b->v[e[1]], b->id << 2 | j);
+            }
+    }
+}
+
 static uint32_t rnd(dt *d)
 {
     uint64_t x = d->rng;
@@ -363,29 +453,18 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
         TV(d, cav[i])[0] = DEAD;
         SVAM__VEC_AT(&d->freel, uint32_t, d->freel.len++) = cav[i];
     }
-    d->hgen++;
-    if (d->hgen == 0) {
-        memset(d->hstamp, 0, d->hcap * sizeof *d->hstamp);
-        d->hgen = 1;
-    }
     for (i = 0; i < d->bnd.len; i++) {
-        const bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
-        uint32_t id = 0, j;
-        new_tet(d, &id); /* cannot fail: room reserved above */
-        memcpy(TV(d, id), b->v, sizeof b->v);
-        TN(d, id)[b->f] = b->outer;
-        TNP(d, b->outer) = id << 2 | b->f;
-        for (j = 0; j < 4; j++) {
-            /* face j of the new tet holds p and the edge of the two other vertices */
-            static const unsigned char other[4][4][2] = {
-                {{0, 0}, {2, 3}, {1, 3}, {1, 2}}, {{2, 3}, {0, 0}, {0, 3}, {0, 2}},
-                {{1, 3}, {0, 3}, {0, 0}, {0, 1}}, {{1, 2}, {0, 2}, {0, 1}, {0, 0}}};
-            if (j == b->f)
-                continue;
-            link_edge(d, b->v[other[b->f][j][0]], b->v[other[b->f][j][1]], id << 2 | j);
-        }
-        d->last = id;
+        bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
+        new_tet(d, &b->id); /* cannot fail: room reserved above */
+        memcpy(TV(d, b->id), b->v, sizeof b->v);
+        TN(d, b->id)[b->f] = b->outer;
+        TNP(d, b->outer) = b->id << 2 | b->f;
     }
+    if (number_boundary(d))
+        link_by_table(d);
+    else
+        link_by_hash(d);
+    d->last = SVAM__VEC_AT(&d->bnd, bface, d->bnd.len - 1).id;
     return SVAM_OK;
 }
 
@@ -513,6 +592,8 @@ static void dt_free(dt *d)
 {
     svam__free(d->ctx, d->tt);
     svam__free(d->ctx, d->X);
+    svam__free(d->ctx, d->vmark);
+    svam__free(d->ctx, d->etab);
     svam__free(d->ctx, d->hkey);
     svam__free(d->ctx, d->hval);
     svam__free(d->ctx, d->hstamp);
@@ -698,6 +779,12 @@ svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
         goto done;
     if ((st = grow(&d, 7 * n + 64)) != SVAM_OK)
         goto done;
+    d.vmark = svam__calloc(ctx, n, sizeof *d.vmark);
+    d.etab = svam__malloc_array(ctx, KLOC * KLOC, sizeof *d.etab);
+    if (!d.vmark || !d.etab) {
+        st = svam__nomem(ctx, "cavity boundary numbering");
+        goto done;
+    }
     /* order[] now holds, per rank, the rank of the vertex it became */
     for (i = 0; i < 4; i++)
         order[i] = (uint32_t)i;

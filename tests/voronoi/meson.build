@@ -7,6 +7,8 @@ module_tests += {'voronoi': [test_voronoi, [
   'delaunay_empty_sphere_on_grid_points',
   'delaunay_box_face_samples_have_no_flat_tets',
   'delaunay_cospherical_cube_corners_and_sphere_lattice',
+  'delaunay_cylinder_samples_with_and_without_fixed_point_images',
+  'delaunay_cavities_of_hundreds_of_vertices_link_like_small_ones',
   'delaunay_duplicates_are_merged_and_reported',
   'delaunay_rejects_coplanar_and_too_few_points',
   'delaunay_allocation_failures_leak_nothing',

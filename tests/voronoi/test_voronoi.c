@@ -270,6 +270,53 @@ TEST(delaunay_cospherical_cube_corners_and_sphere_lattice)
     free(P);
 }
 
+TEST(delaunay_cylinder_samples_with_and_without_fixed_point_images)
+{
+    /* a capped cylinder on a polar grid: cospherical rings; cos(pi/2) ~ 6e-17 has no
+     * integer image at the set's scale, so the exact integer and the expansion stages
+     * both decide parts of the same triangulation */
+    size_t n = 0, i;
+    double *P = malloc(3 * 2000 * sizeof *P);
+    int a, b, m = 12;
+    for (a = 0; a < 8; a++)
+        for (b = 0; b < 2 * m; b++) {
+            double ph = 3.14159265358979 * b / m;
+            P[3 * n] = cos(ph), P[3 * n + 1] = sin(ph), P[3 * n + 2] = 2.0 * a / 7.0;
+            n++;
+        }
+    for (a = 1; a < 4; a++)
+        for (b = 0; b < 2 * m; b++) {
+            double ph = 3.14159265358979 * b / m, r = a / 4.0;
+            for (i = 0; i < 2; i++) {
+                P[3 * n] = r * cos(ph), P[3 * n + 1] = r * sin(ph), P[3 * n + 2] = 2.0 * (double)i;
+                n++;
+            }
+        }
+    run_and_check(P, n, 0, n);
+    free(P);
+}
+
+TEST(delaunay_cavities_of_hundreds_of_vertices_link_like_small_ones)
+{
+    /* the centre of a sampled sphere, inserted last (no_sort in run_and_check), conflicts
+     * with every tet: its cavity has every point on its boundary */
+    size_t n = 0;
+    double *P = malloc(3 * 400 * sizeof *P);
+    rng_state = 99;
+    while (n < 300) {
+        double x = 2 * urand() - 1, y = 2 * urand() - 1, z = 2 * urand() - 1;
+        double r = sqrt(x * x + y * y + z * z);
+        if (r < 0.1 || r > 1)
+            continue;
+        P[3 * n] = x / r, P[3 * n + 1] = y / r, P[3 * n + 2] = z / r;
+        n++;
+    }
+    P[3 * n] = P[3 * n + 1] = P[3 * n + 2] = 0.0;
+    n++;
+    run_and_check(P, n, 0, n);
+    free(P);
+}
+
 TEST(delaunay_duplicates_are_merged_and_reported)
 {
     size_t n = 1500, i, base = 1000;
@@ -439,6 +486,8 @@ static const test_case cases[] = {
     T(delaunay_empty_sphere_on_grid_points),
     T(delaunay_box_face_samples_have_no_flat_tets),
     T(delaunay_cospherical_cube_corners_and_sphere_lattice),
+    T(delaunay_cylinder_samples_with_and_without_fixed_point_images),
+    T(delaunay_cavities_of_hundreds_of_vertices_link_like_small_ones),
     T(delaunay_duplicates_are_merged_and_reported),
     T(delaunay_rejects_coplanar_and_too_few_points),
     T(delaunay_allocation_failures_leak_nothing),

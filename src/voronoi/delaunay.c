@@ -290,12 +290,15 @@ static void link_by_table(dt *d)
                 const unsigned char *e = edge_out[b->f][j];
                 d->etab[b->loc[e[0]] * KLOC + b->loc[e[1]]] = b->id << 2 | j;
             }
-    for (b = b0; b < end; b++)
-        for (j = 0; j < 4; j++)
-            if (j != b->f) {
-                const unsigned char *e = edge_out[b->f][j];
-                TN(d, b->id)[j] = d->etab[b->loc[e[1]] * KLOC + b->loc[e[0]]];
-            }
+    for (b = b0; b < end; b++) {
+        uint32_t rec[8];
+        memcpy(rec, b->v, sizeof b->v);
+        for (j = 0; j < 4; j++) {
+            const unsigned char *e = edge_out[b->f][j];
+            rec[4 + j] = j == b->f ? b->outer : d->etab[b->loc[e[1]] * KLOC + b->loc[e[0]]];
+        }
+        memcpy(TV(d, b->id), rec, sizeof rec);
+    }
 }
 
 /* The same through the edge hash, for cavities of any size. */
@@ -456,14 +459,18 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
     for (i = 0; i < d->bnd.len; i++) {
         bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
         new_tet(d, &b->id); /* cannot fail: room reserved above */
-        memcpy(TV(d, b->id), b->v, sizeof b->v);
-        TN(d, b->id)[b->f] = b->outer;
         TNP(d, b->outer) = b->id << 2 | b->f;
     }
-    if (number_boundary(d))
+    if (number_boundary(d)) {
         link_by_table(d);
-    else
+    } else {
+        for (i = 0; i < d->bnd.len; i++) {
+            const bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
+            memcpy(TV(d, b->id), b->v, sizeof b->v);
+            TN(d, b->id)[b->f] = b->outer;
+        }
         link_by_hash(d);
+    }
     d->last = SVAM__VEC_AT(&d->bnd, bface, d->bnd.len - 1).id;
     return SVAM_OK;
 }

@@ -1043,16 +1043,16 @@ static void fx_mul_1x2(int64_t z, const limb m[2], limb r[3])
     r[2] -= mm & (limb)z;
 }
 
-/* r = L·M mod 2^320 for L >= 0 (2 limbs) and signed M (3 limbs). */
-static void fx_mul_2x3(const limb L[2], const limb M[3], limb r[5])
+/* r = L·M mod 2^(64·(n + 2)) for L >= 0 (2 limbs) and signed M (n <= 3 limbs). */
+static void fx_mul_2xn(const limb L[2], const limb *M, int n, limb *r)
 {
-    limb c, mm = neg_mask(M[2]);
+    limb c, mm = neg_mask(M[n - 1]);
     int i, j;
-    for (i = 0; i < 5; i++)
+    for (i = 0; i < n + 2; i++)
         r[i] = 0;
     for (i = 0; i < 2; i++) {
         limb carry = 0;
-        for (j = 0; j < 3; j++) {
+        for (j = 0; j < n; j++) {
             limb hi, lo;
             mul_limb(L[i], M[j], &hi, &lo);
             lo += carry;
@@ -1061,11 +1061,24 @@ static void fx_mul_2x3(const limb L[2], const limb M[3], limb r[5])
             hi += r[i + j] < lo;
             carry = hi; /* a·b + 2(2^64 − 1) < 2^128: no carry out of hi */
         }
-        r[i + 3] = carry;
+        r[i + n] = carry;
     }
-    c = 0; /* − [M < 0]·L·2^192 */
-    r[3] = sbb(r[3], mm & L[0], &c);
-    r[4] = sbb(r[4], mm & L[1], &c);
+    c = 0; /* − [M < 0]·L·2^(64·n) */
+    r[n] = sbb(r[n], mm & L[0], &c);
+    r[n + 1] = sbb(r[n + 1], mm & L[1], &c);
+}
+
+/* L = Σ c[k]² over dims <= 3 coordinates (|c[k]| <= 2^62: L < 2^126, 2 limbs). */
+static void fx_lift(const int64_t *c, int dims, limb L[2])
+{
+    limb sq[2];
+    int k;
+    L[0] = L[1] = 0;
+    for (k = 0; k < dims; k++) {
+        limb a = (limb)(c[k] < 0 ? -c[k] : c[k]);
+        mul_limb(a, a, &sq[1], &sq[0]);
+        fx_add(L, sq, 2);
+    }
 }
 
 static int fx_sign(const limb *x, int n)
@@ -1150,13 +1163,13 @@ int svam__orient3d_fixed(const int64_t a[3], const int64_t b[3], const int64_t c
  * orient3d of the four points other than X[k] (in order). */
 static int insphere_fixed(const int64_t *const X[5], int cof[5])
 {
-    int64_t x[4], y[4], z[4];
+    int64_t d[4][3], x[4], y[4], z[4];
     limb m2[16][2], M[4][3], L[2], det[5], S[3], t[5];
-    int i;
+    int i, k;
     for (i = 0; i < 4; i++) {
-        x[i] = X[i][0] - X[4][0];
-        y[i] = X[i][1] - X[4][1];
-        z[i] = X[i][2] - X[4][2];
+        for (k = 0; k < 3; k++)
+            d[i][k] = X[i][k] - X[4][k];
+        x[i] = d[i][0], y[i] = d[i][1], z[i] = d[i][2];
     }
     fx_minors2(x, y, 4, m2);
     fx_det3(z, m2, 1, 2, 3, M[0]);
@@ -1169,14 +1182,8 @@ static int insphere_fixed(const int64_t *const X[5], int cof[5])
         det[i] = 0;
     S[0] = S[1] = S[2] = 0;
     for (i = 0; i < 4; i++) {
-        limb ax = (limb)(x[i] < 0 ? -x[i] : x[i]), ay = (limb)(y[i] < 0 ? -y[i] : y[i]);
-        limb az = (limb)(z[i] < 0 ? -z[i] : z[i]), sq[2];
-        mul_limb(ax, ax, &L[1], &L[0]);
-        mul_limb(ay, ay, &sq[1], &sq[0]);
-        fx_add(L, sq, 2);
-        mul_limb(az, az, &sq[1], &sq[0]);
-        fx_add(L, sq, 2);
-        fx_mul_2x3(L, M[i], t);
+        fx_lift(d[i], 3, L);
+        fx_mul_2xn(L, M[i], 3, t);
         if (i % 2 == 0) {
             fx_sub(det, t, 5);
             fx_sub(S, M[i], 3);
@@ -1190,6 +1197,75 @@ static int insphere_fixed(const int64_t *const X[5], int cof[5])
     return -fx_sign(det, 5);
 }
 
+/* The public incircle sign of the 2D fixed-point points u[0..3]:
+ * det[u_i − u3, |u_i − u3|²] = L0·m(1,2) − L1·m(0,2) + L2·m(0,1) < 3·2^250 (4 limbs). */
+static int incircle_fixed(int64_t u[4][2])
+{
+    int64_t d[3][2], x[3], y[3];
+    limb m2[16][2], L[2], det[4] = {0, 0, 0, 0}, t[4];
+    static const int pair[3] = {4 * 1 + 2, 4 * 0 + 2, 4 * 0 + 1};
+    int i;
+    for (i = 0; i < 3; i++) {
+        x[i] = d[i][0] = u[i][0] - u[3][0];
+        y[i] = d[i][1] = u[i][1] - u[3][1];
+    }
+    fx_minors2(x, y, 3, m2);
+    for (i = 0; i < 3; i++) {
+        fx_lift(d[i], 2, L);
+        fx_mul_2xn(L, m2[pair[i]], 2, t);
+        if (i == 1)
+            fx_sub(det, t, 4);
+        else
+            fx_add(det, t, 4);
+    }
+    return fx_sign(det, 4);
+}
+
+/* If exactly four of X[0..4] share coordinate *k, the index of the fifth; else -1. */
+static int fixed_odd_one(const int64_t *const X[5], int *k)
+{
+    for (*k = 0; *k < 3; (*k)++) {
+        int64_t a = X[0][*k], b = X[1][*k];
+        int i, odd = -1, miss = 0;
+        if (a != b) { /* X0 or X1 is the odd one, or neither */
+            for (i = 2; i < 5 && X[i][*k] == b; i++)
+                ;
+            if (i == 5)
+                return 0;
+            for (i = 2; i < 5 && X[i][*k] == a; i++)
+                ;
+            if (i == 5)
+                return 1;
+            continue;
+        }
+        for (i = 2; i < 5; i++)
+            if (X[i][*k] != a)
+                miss++, odd = i;
+        if (miss == 1)
+            return odd;
+    }
+    return -1;
+}
+
+/* The public insphere sign when four points, all but X[odd], share coordinate k:
+ * −s·(X4' − X0')_k·incircle of the four projected (as insphere_reduce, in integers). */
+static int insphere_fixed_factored(const int64_t *const X[5], int odd, int k)
+{
+    const int64_t *q[5];
+    int64_t u[4][2], h;
+    int i, s;
+    for (i = 0; i < 5; i++)
+        q[i] = X[i];
+    q[odd] = X[4], q[4] = X[odd];
+    s = odd == 4 ? 1 : -1;
+    for (i = 0; i < 4; i++) {
+        u[i][0] = q[i][(k + 1) % 3];
+        u[i][1] = q[i][(k + 2) % 3];
+    }
+    h = q[4][k] - q[0][k];
+    return -s * ((h > 0) - (h < 0)) * incircle_fixed(u);
+}
+
 int svam__insphere_fixed_sign(const int64_t *const X[5])
 {
     int cof[5];
@@ -1198,12 +1274,32 @@ int svam__insphere_fixed_sign(const int64_t *const X[5])
 
 int svam__insphere_sos_fixed(const int64_t *const X[5], const uint64_t id[5])
 {
-    int cof[5], order[5], i, s = insphere_fixed(X, cof);
+    int cof[5], order[5], i, k, odd = fixed_odd_one(X, &k), s;
+    if (odd >= 0) { /* four on a plane x_k = c: a 2D determinant (box faces, caps) */
+        s = insphere_fixed_factored(X, odd, k);
+        if (s != 0)
+            return s;
+        id_order(id, order);
+        for (i = 0; i < 5; i++) { /* as insphere_sos_given; the four are coplanar */
+            const int64_t *r[4];
+            int j = order[i], m, n = 0;
+            if (j == odd)
+                continue;
+            for (m = 0; m < 5; m++)
+                if (m != j)
+                    r[n++] = X[m];
+            s = svam__orient3d_fixed(r[0], r[1], r[2], r[3]);
+            if (s != 0)
+                return (j % 2 == 0) ? -s : s;
+        }
+        return 0;
+    }
+    s = insphere_fixed(X, cof);
     if (s != 0)
         return s;
     id_order(id, order);
     for (i = 0; i < 5; i++) { /* as insphere_sos_given */
-        int k = order[i];
+        k = order[i];
         if (cof[k] != 0)
             return (k % 2 == 0) ? -cof[k] : cof[k];
     }

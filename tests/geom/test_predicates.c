@@ -983,7 +983,8 @@ static double grid(int a, int m) { return (double)a / (double)(m - 1); }
 /* Five points of one kind: 0 a box face grid near an edge, with points mirrored between
  * the two faces (cospherical by symmetry); 1 a sphere sampled by angles; 2 a small integer
  * grid scaled and translated; 3 random mixed-magnitude coordinates within 2^8; 4 kind 0
- * moved by an ulp here and there (nearly degenerate). */
+ * moved by an ulp here and there (nearly degenerate); 5 four points of the circle
+ * x² + y² = 25 in a plane z = c (rounded grid values) and one off it, in any order. */
 static void fixed_case(rng *r, int kind, double p[5][3])
 {
     int j, k, m = rng_int(r, 5, 1200);
@@ -1012,6 +1013,16 @@ static void fixed_case(rng *r, int kind, double p[5][3])
             double th = 3.14159265358979 * (a0 + rng_int(r, 0, 2) + 0.5) / m;
             double ph = 3.14159265358979 * (b0 + rng_int(r, 0, 2)) / m;
             p[j][0] = sin(th) * cos(ph), p[j][1] = sin(th) * sin(ph), p[j][2] = cos(th);
+        }
+    } else if (kind == 5) {
+        static const int C[12][2] = {{3, 4}, {4, 3}, {5, 0}, {0, 5}, {-3, 4}, {-4, 3},
+                                     {-5, 0}, {0, -5}, {3, -4}, {-4, -3}, {4, -3}, {-3, -4}};
+        double sc = grid(1, m), c = grid(rng_int(r, 0, m - 1), m);
+        int odd = rng_int(r, 0, 4), ax = rng_int(r, 0, 2);
+        for (j = 0; j < 5; j++) {
+            const int *w = C[rng_int(r, 0, 11)];
+            p[j][(ax + 1) % 3] = 0.5 + w[0] * sc, p[j][(ax + 2) % 3] = 0.5 + w[1] * sc;
+            p[j][ax] = j == odd ? grid(rng_int(r, 0, m - 1), m) : c;
         }
     } else if (kind == 2) {
         double sc = ldexp(1.0, rng_int(r, -30, 30)), off = rng_int(r, -1000, 1000) * sc;
@@ -1055,7 +1066,7 @@ TEST(predicates_fixed_point_signs_match_bigint_on_grids_box_faces_and_spheres)
     for (i = 0; i < 100000; i++) {
         double p[5][3];
         int64_t X[5][3];
-        fixed_case(&r, (int)(i % 5), p);
+        fixed_case(&r, (int)(i % 6), p);
         if (!to_fixed5(p, X))
             continue;
         converted++;

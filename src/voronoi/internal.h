@@ -14,8 +14,8 @@ static inline int svam__sgn(double x) { return (x > 0) - (x < 0); }
 /* BRIO order of pts (#n×3): order (#n) receives a permutation of 0..n-1. */
 svam_status svam__brio_order(svam_ctx *ctx, const double *pts, size_t n, uint32_t *order);
 
-/* 63-bit Hilbert index of integer coordinates < 2^21. */
-uint64_t svam__hilbert3(uint32_t x, uint32_t y, uint32_t z);
+/* (3·bits)-bit Hilbert index of integer coordinates < 2^bits, bits <= 21. */
+uint64_t svam__hilbert3(uint32_t x, uint32_t y, uint32_t z, int bits);
 
 /* Upper bound of the number of samples svam__sample_mesh adds for m at spacing h. */
 double svam__sample_count(const svam_mesh *m, double h);

@@ -18,14 +18,14 @@ static uint64_t spread3(uint64_t x)
 
 /* Skilling's transform of axes to the "transposed" Hilbert index, then bit interleave
  * (branch-free: the branches of the textbook form are unpredictable on random input). */
-uint64_t svam__hilbert3(uint32_t x, uint32_t y, uint32_t z)
+uint64_t svam__hilbert3(uint32_t x, uint32_t y, uint32_t z, int bits)
 {
     uint32_t X[3], p, t, m;
     int i, b;
     X[0] = x;
     X[1] = y;
     X[2] = z;
-    for (b = 20; b > 0; b--) {
+    for (b = bits - 1; b > 0; b--) {
         p = (1u << b) - 1;
         for (i = 0; i < 3; i++) {
             m = 0u - ((X[i] >> b) & 1u);   /* all ones when bit b of X[i] is set */
@@ -38,19 +38,21 @@ uint64_t svam__hilbert3(uint32_t x, uint32_t y, uint32_t z)
     X[1] ^= X[0];
     X[2] ^= X[1];
     t = 0;
-    for (b = 20; b > 0; b--)
+    for (b = bits - 1; b > 0; b--)
         t ^= (0u - ((X[2] >> b) & 1u)) & ((1u << b) - 1);
     for (i = 0; i < 3; i++)
         X[i] ^= t;
     return spread3(X[0]) << 2 | spread3(X[1]) << 1 | spread3(X[2]);
 }
 
-/* LSD radix sort of (key, val) pairs on 63-bit keys, 11 bits a pass. */
-static void radix_sort(uint64_t *k, uint32_t *v, uint64_t *k2, uint32_t *v2, size_t n)
+/* LSD radix sort of (key, val) pairs on keys of 11·passes bits, 11 bits a pass; the
+ * result is in k, v after an even number of passes, in k2, v2 after an odd one. */
+static void radix_sort(uint64_t *k, uint32_t *v, uint64_t *k2, uint32_t *v2, size_t n,
+                       int passes)
 {
     size_t cnt[2048];
     int pass;
-    for (pass = 0; pass < 6; pass++) {
+    for (pass = 0; pass < passes; pass++) {
         int sh = 11 * pass;
         size_t i, sum = 0;
         uint64_t *tk;
@@ -71,7 +73,6 @@ static void radix_sort(uint64_t *k, uint32_t *v, uint64_t *k2, uint32_t *v2, siz
         tk = k; k = k2; k2 = tk;
         tv = v; v = v2; v2 = tv;
     }
-    /* 6 passes: the data is back in the caller's arrays */
 }
 
 static uint64_t rng_next(uint64_t *s)
@@ -90,7 +91,7 @@ svam_status svam__brio_order(svam_ctx *ctx, const double *pts, size_t n, uint32_
     uint64_t *key = NULL, *k2 = NULL, rng = 0x9E3779B97F4A7C15ull;
     uint32_t *v2 = NULL, *kv = NULL;
     size_t i, end;
-    int a;
+    int a, bits, passes;
     if (n == 0)
         return SVAM_OK;
     key = svam__malloc_array(ctx, n, sizeof *key);
@@ -115,7 +116,11 @@ svam_status svam__brio_order(svam_ctx *ctx, const double *pts, size_t n, uint32_
     for (a = 0; a < 3; a++)
         if (hi[a] - lo[a] > ext)
             ext = hi[a] - lo[a];
-    sc = ext > 0 ? 2097151.0 / ext : 0;
+    /* the round of n points needs about 2^(2·bits) cells on a surface, 2^(3·bits) in a
+     * volume: bits = log2(n)/2 + 2 leaves few points per cell (their order is random) */
+    for (bits = 4; bits < 21 && (uint64_t)1 << (2 * bits - 4) < (uint64_t)n; bits++)
+        ;
+    sc = ext > 0 ? (double)((1u << bits) - 1) / ext : 0;
     /* deterministic shuffle (Fisher–Yates with a fixed xorshift seed) */
     for (i = 0; i < n; i++)
         order[i] = (uint32_t)i;
@@ -135,14 +140,15 @@ svam_status svam__brio_order(svam_ctx *ctx, const double *pts, size_t n, uint32_
             const double *p = pts + 3 * (size_t)order[i];
             uint32_t q[3];
             for (a = 0; a < 3; a++) {
-                double t = floor((p[a] - lo[a]) * sc);
-                q[a] = t < 0 ? 0u : t > 2097151.0 ? 2097151u : (uint32_t)t;
+                double t = floor((p[a] - lo[a]) * sc), top = (double)((1u << bits) - 1);
+                q[a] = t < 0 ? 0u : t > top ? (1u << bits) - 1 : (uint32_t)t;
             }
-            key[i - m] = svam__hilbert3(q[0], q[1], q[2]);
+            key[i - m] = svam__hilbert3(q[0], q[1], q[2], bits);
             kv[i - m] = order[i];
         }
-        radix_sort(key, kv, k2, v2, end - m);
-        memcpy(order + m, kv, (end - m) * sizeof *order);
+        passes = (3 * bits + 10) / 11;
+        radix_sort(key, kv, k2, v2, end - m, passes);
+        memcpy(order + m, passes % 2 ? v2 : kv, (end - m) * sizeof *order);
         end = m;
     }
     svam__free(ctx, key);

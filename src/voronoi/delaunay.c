@@ -101,8 +101,8 @@ static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
 }
 
 /* Do four points share one coordinate exactly? Then they are coplanar: on faces parallel
- * to a coordinate plane most undecided orientations are such exact zeros, answered here
- * without a call. */
+ * to a coordinate plane a good part of all orientations are such exact zeros, which the
+ * filter cannot decide; asked before it (a few comparisons). */
 static int axis_coplanar(const double *const q[4])
 {
     int k;
@@ -123,8 +123,10 @@ static int orient_sub(const dt *d, const uint32_t *v, int f, uint32_t p)
         w[i] = i == f ? p : v[i];
         q[i] = pt(d, w[i]);
     }
+    if (axis_coplanar(q))
+        return 0;
     s = vor_orient3d_filter(q[0], q[1], q[2], q[3]);
-    if (s || axis_coplanar(q))
+    if (s)
         return s;
     if (fixed_pts(d, w, 4, x))
         return svam__orient3d_fixed(x[0], x[1], x[2], x[3]);

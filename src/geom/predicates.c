@@ -1015,32 +1015,80 @@ static void fx_sub(limb *r, const limb *a, int n)
 /* The all-ones limb if x < 0, else 0. */
 static limb neg_mask(limb top) { return (limb)0 - (top >> 63); }
 
-/* r = a·b − c·d (2 limbs) for signed a..d: as unsigned 128-bit products, corrected for
- * the signs (a two's complement x reads as x + 2^64 when negative). */
-static void fx_cross(int64_t a, int64_t b, int64_t c, int64_t d, limb r[2])
+/* Signed 128-bit values (two's complement hi·2^64 + lo): products of two int64 and
+ * their sums, the bulk of the 2×2 and 3×3 minors. */
+typedef struct fx128 {
+    limb lo, hi;
+} fx128;
+
+/* a·b as unsigned 128-bit products, corrected for the signs (a two's complement x reads
+ * as x + 2^64 when negative). */
+static fx128 fx_mul64_portable(int64_t a, int64_t b)
 {
-    limb h1, l1, h2, l2, k = 0;
-    mul_limb((limb)a, (limb)b, &h1, &l1);
-    mul_limb((limb)c, (limb)d, &h2, &l2);
-    h1 -= (neg_mask((limb)a) & (limb)b) + (neg_mask((limb)b) & (limb)a);
-    h2 -= (neg_mask((limb)c) & (limb)d) + (neg_mask((limb)d) & (limb)c);
-    r[0] = sbb(l1, l2, &k);
-    r[1] = sbb(h1, h2, &k);
+    fx128 r;
+    mul_limb((limb)a, (limb)b, &r.hi, &r.lo);
+    r.hi -= (neg_mask((limb)a) & (limb)b) + (neg_mask((limb)b) & (limb)a);
+    return r;
 }
 
-/* r = z·m mod 2^192 for signed z and signed m (2 limbs). */
-static void fx_mul_1x2(int64_t z, const limb m[2], limb r[3])
+void svam__mul_s64_portable(int64_t a, int64_t b, uint64_t *hi, uint64_t *lo)
 {
-    limb h0, l0, h1, l1, c = 0, zm = neg_mask((limb)z), mm = neg_mask(m[1]);
-    mul_limb((limb)z, m[0], &h0, &l0);
-    mul_limb((limb)z, m[1], &h1, &l1);
-    r[0] = l0;
-    r[1] = adc(h0, l1, &c);
-    r[2] = h1 + c;
-    c = 0; /* − [z < 0]·m·2^64 − [m < 0]·z·2^128 */
-    r[1] = sbb(r[1], zm & m[0], &c);
-    r[2] = sbb(r[2], zm & m[1], &c);
-    r[2] -= mm & (limb)z;
+    fx128 r = fx_mul64_portable(a, b);
+    *hi = r.hi, *lo = r.lo;
+}
+
+#if defined(__SIZEOF_INT128__)
+__extension__ typedef __int128 svam__s128;
+
+static svam__u128 fx_join(fx128 a) { return (svam__u128)a.hi << 64 | a.lo; }
+
+static fx128 fx_split(svam__u128 x)
+{
+    fx128 r;
+    r.lo = (limb)x, r.hi = (limb)(x >> 64);
+    return r;
+}
+
+static fx128 fx_mul64(int64_t a, int64_t b) { return fx_split((svam__u128)((svam__s128)a * b)); }
+static fx128 fx_add128(fx128 a, fx128 b) { return fx_split(fx_join(a) + fx_join(b)); }
+static fx128 fx_sub128(fx128 a, fx128 b) { return fx_split(fx_join(a) - fx_join(b)); }
+#else
+#define fx_mul64 fx_mul64_portable
+
+static fx128 fx_add128(fx128 a, fx128 b)
+{
+    limb c = 0;
+    a.lo = adc(a.lo, b.lo, &c);
+    a.hi = adc(a.hi, b.hi, &c);
+    return a;
+}
+
+static fx128 fx_sub128(fx128 a, fx128 b)
+{
+    limb c = 0;
+    a.lo = sbb(a.lo, b.lo, &c);
+    a.hi = sbb(a.hi, b.hi, &c);
+    return a;
+}
+#endif
+
+void svam__mul_s64(int64_t a, int64_t b, uint64_t *hi, uint64_t *lo)
+{
+    fx128 r = fx_mul64(a, b);
+    *hi = r.hi, *lo = r.lo;
+}
+
+/* r = a·b − c·d (2 limbs) for signed a..d. */
+static void fx_cross(int64_t a, int64_t b, int64_t c, int64_t d, limb r[2])
+{
+    fx128 m = fx_sub128(fx_mul64(a, b), fx_mul64(c, d));
+    r[0] = m.lo, r[1] = m.hi;
+}
+
+/* The int64 whose two's complement is x (portable: no out-of-range conversion). */
+static int64_t fx_s64(limb x)
+{
+    return x >> 63 ? -(int64_t)(~x) - 1 : (int64_t)x;
 }
 
 /* r = L·M mod 2^(64·(n + 2)) for L >= 0 (2 limbs) and signed M (n <= 3 limbs). */
@@ -1102,15 +1150,31 @@ static void fx_minors2(const int64_t *x, const int64_t *y, int n, limb m[16][2])
 }
 
 /* det[[x y z]] of rows a < b < c (3 limbs), by expansion along z:
- * z_a·m(b,c) − z_b·m(a,c) + z_c·m(a,b). */
+ * z_a·m(b,c) − z_b·m(a,c) + z_c·m(a,b). Each minor m (|m| < 2^125) is split as
+ * mh·2^63 + ml with 0 <= ml < 2^63, |mh| < 2^62: the three products z·mh (< 2^124 each)
+ * and z·ml (< 2^125) sum in 128 bits to A and B, and det = A·2^63 + B. */
 static void fx_det3(const int64_t *z, limb m2[16][2], int a, int b, int c, limb r[3])
 {
-    limb t[3];
-    fx_mul_1x2(z[a], m2[4 * b + c], r);
-    fx_mul_1x2(z[b], m2[4 * a + c], t);
-    fx_sub(r, t, 3);
-    fx_mul_1x2(z[c], m2[4 * a + b], t);
-    fx_add(r, t, 3);
+    const limb *m[3];
+    int64_t zz[3];
+    fx128 A, B;
+    limb k = 0;
+    int t;
+    zz[0] = z[a], zz[1] = -z[b], zz[2] = z[c];
+    m[0] = m2[4 * b + c], m[1] = m2[4 * a + c], m[2] = m2[4 * a + b];
+    A.lo = A.hi = B.lo = B.hi = 0;
+    for (t = 0; t < 3; t++) {
+        int64_t mh = fx_s64(m[t][1] << 1 | m[t][0] >> 63);
+        int64_t ml = (int64_t)(m[t][0] & 0x7FFFFFFFFFFFFFFFu);
+        A = fx_add128(A, fx_mul64(zz[t], mh));
+        B = fx_add128(B, fx_mul64(zz[t], ml));
+    }
+    r[0] = A.lo << 63;
+    r[1] = A.lo >> 1 | A.hi << 63;
+    r[2] = A.hi >> 1 | (A.hi & 0x8000000000000000u); /* arithmetic shift */
+    r[0] = adc(r[0], B.lo, &k);
+    r[1] = adc(r[1], B.hi, &k);
+    r[2] = adc(r[2], neg_mask(B.hi), &k);
 }
 
 double svam__fixed_scale(double maxabs)

@@ -43,6 +43,11 @@ int svam__insphere_sos_fixed(const int64_t *const X[5], const uint64_t id[5]);
 void svam__mul_limb(uint64_t a, uint64_t b, uint64_t *hi, uint64_t *lo);
 void svam__mul_limb_halves(uint64_t a, uint64_t b, uint64_t *hi, uint64_t *lo);
 
+/* hi·2^64 + lo = a·b in two's complement for signed a, b: as the fixed-point code
+ * computes it, and in the portable form (which it equals without a 128-bit type). */
+void svam__mul_s64(int64_t a, int64_t b, uint64_t *hi, uint64_t *lo);
+void svam__mul_s64_portable(int64_t a, int64_t b, uint64_t *hi, uint64_t *lo);
+
 /* Veltkamp split: a = hi + lo exactly, each of at most 26 significant bits. Under FMA
  * contraction of `c − a` the split degenerates to hi = a, lo = 0. */
 void svam__veltkamp_split(double a, double *hi, double *lo);

@@ -24,7 +24,7 @@ module_tests += {'predicates': [test_predicates, [
   'predicates_fixed_point_signs_match_bigint_on_grids_box_faces_and_spheres',
   'predicates_fixed_point_signs_match_bigint_at_the_full_62_bit_range',
   'predicates_fixed_point_conversion_is_exact_or_refused',
-  'predicates_limb_product_equals_the_portable_form_and_bigint',
+  'predicates_limb_products_equal_the_portable_forms_and_bigint',
   'predicates_insphere_sos_is_definite_and_antisymmetric_on_cospherical_points',
   'predicates_insphere_sos_triangulates_cube_corners_grids_and_lattice_spheres',
   'predicates_incircle3d_sos_triangulates_a_tilted_square_lattice',

@@ -1125,7 +1125,7 @@ TEST(predicates_fixed_point_conversion_is_exact_or_refused)
     CHECK(svam__to_fixed(-0.0, s, &X) && X == 0);
 }
 
-TEST(predicates_limb_product_equals_the_portable_form_and_bigint)
+TEST(predicates_limb_products_equal_the_portable_forms_and_bigint)
 {
     rng r = {33};
     int i;
@@ -1147,6 +1147,19 @@ TEST(predicates_limb_product_equals_the_portable_form_and_bigint)
         CHECK(lo == ((uint64_t)z.d[1] << 32 | z.d[0]) && hi == ((uint64_t)z.d[3] << 32 | z.d[2]));
         if (hi != hi2 || lo != lo2)
             break;
+        { /* signed: |a'|·|b'| negated when the signs differ, for a', b' below 2^63 */
+            int64_t sa = (int64_t)(a >> 1) * (i % 2 ? -1 : 1);
+            int64_t sb = (int64_t)(b >> 1) * (i % 4 < 2 ? 1 : -1);
+            uint64_t eh, el;
+            svam__mul_limb(a >> 1, b >> 1, &eh, &el);
+            if ((sa < 0) != (sb < 0) && (eh | el)) { /* two's complement negation */
+                el = ~el + 1;
+                eh = ~eh + (el == 0);
+            }
+            svam__mul_s64(sa, sb, &hi, &lo);
+            svam__mul_s64_portable(sa, sb, &hi2, &lo2);
+            CHECK(hi == eh && lo == el && hi2 == eh && lo2 == el);
+        }
     }
 }
 
@@ -1803,7 +1816,7 @@ static const test_case cases[] = {
     T(predicates_fixed_point_signs_match_bigint_on_grids_box_faces_and_spheres),
     T(predicates_fixed_point_signs_match_bigint_at_the_full_62_bit_range),
     T(predicates_fixed_point_conversion_is_exact_or_refused),
-    T(predicates_limb_product_equals_the_portable_form_and_bigint),
+    T(predicates_limb_products_equal_the_portable_forms_and_bigint),
     T(predicates_insphere_sos_is_definite_and_antisymmetric_on_cospherical_points),
     T(predicates_insphere_sos_triangulates_cube_corners_grids_and_lattice_spheres),
     T(predicates_incircle3d_sos_triangulates_a_tilted_square_lattice),

@@ -641,30 +641,30 @@ static svam_status finish(dt *d, const double *pts, const uint32_t *rep, svam_de
         svam_delaunay_free(ctx, out);
         return svam__nomem(ctx, "delaunay output");
     }
-    for (i = 0; i < n; i++) {
-        out->vmap[i] = id[rep[i]];
+    for (i = 0; i < n; i++)
         memcpy(out->V + 3 * (size_t)id[rep[i]], pts + 3 * (size_t)rep[i], 3 * sizeof(double));
-    }
-    /* compact the finite tets to the front of the slot array in place (slot t <= i),
-     * then the neighbours to its first half, which becomes N: the output costs little
-     * more than the triangulation itself */
+    /* output numbers by insertion rank (one lookup a tet vertex), kept in vmap's room
+     * until vmap is written */
+    for (i = 0; i < n; i++)
+        out->vmap[i] = id[d->orig[i]];
+    /* one pass over the slots: the vertices to T, the neighbours compacted to the front of
+     * the slot array in place, which becomes N (record t is written at 16·t bytes, below
+     * the records i > t not yet read) */
     for (i = 0; i < d->nt; i++) {
-        uint32_t t = tid[i], k, rec[8];
+        uint32_t t = tid[i], k, v[4], nb[4];
         if (t == INF)
             continue;
         for (k = 0; k < 4; k++) {
-            uint32_t nb = tid[NB(d, i, k) >> 2];
-            rec[k] = id[d->orig[TV(d, i)[k]]];
-            rec[4 + k] = nb; /* INF reads as -1 */
+            v[k] = out->vmap[TV(d, i)[k]];
+            nb[k] = tid[NB(d, i, k) >> 2]; /* INF reads as -1 */
         }
-        memcpy(TV(d, t), rec, sizeof rec);
+        memcpy(out->T + 4 * (size_t)t, v, sizeof v);
+        memcpy(d->tt + 4 * (size_t)t, nb, sizeof nb);
     }
+    for (i = 0; i < n; i++)
+        out->vmap[i] = id[rep[i]];
     svam__free(ctx, id);
     svam__free(ctx, tid);
-    for (i = 0; i < nt; i++)
-        memcpy(out->T + 4 * i, TV(d, i), 4 * sizeof *out->T);
-    for (i = 0; i < nt; i++)
-        memmove(d->tt + 4 * i, TN(d, i), 4 * sizeof *d->tt);
     out->N = svam__realloc_array(ctx, d->tt, nt ? nt : 1, 4 * sizeof *d->tt);
     if (!out->N) {
         svam_delaunay_free(ctx, out);

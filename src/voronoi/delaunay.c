@@ -16,12 +16,16 @@
 #define TN(d, t) ((d)->tt + 8 * (size_t)(t) + 4)
 #define TNP(d, packed) ((d)->tt[8 * (size_t)((packed) >> 2) + 4 + ((packed) & 3u)])
 /* Bit 31 of a neighbour word is free (tets < 2^29): the first one flags "in the current
- * cavity", the second "tested, not in conflict". Both are cleared before the insertion
- * ends (cavity tets die; tested ones are exactly the outer tets of the cavity faces). */
+ * cavity", the second "tested, not in conflict", the third "tested, in conflict" (a
+ * finite tet under a hull facet in p's plane, asked on behalf of the infinite tet over
+ * it, which the search then reaches). All are cleared before the insertion ends (cavity
+ * tets die; tested ones are the outer tets of the cavity faces or listed in xout). */
 #define FLAG 0x80000000u
 #define NB(d, t, k) (TN(d, t)[k] & ~FLAG)
 #define IN_CAV(d, t) (TN(d, t)[0] & FLAG)
 #define TESTED_OUT(d, t) (TN(d, t)[1] & FLAG)
+#define TESTED_IN(d, t) (TN(d, t)[2] & FLAG)
+#define XOUT 64 /* room for tets flagged "not in conflict" that may lie off the cavity */
 
 typedef struct bface {
     uint32_t v[4];  /* the new tetrahedron (p already substituted at position f) */
@@ -51,6 +55,7 @@ typedef struct dt {
     uint32_t *vmark; /* #n per vertex: vgen << 8 | its local number in the current cavity */
     uint32_t vgen;
     uint32_t *etab; /* #KLOC×KLOC: the new face holding each directed boundary edge */
+    uint32_t xout[XOUT], nxout; /* finite tets under hull facets flagged TESTED_OUT */
     uint64_t rng;
 } dt;
 
@@ -152,7 +157,7 @@ static int inf_pos(const uint32_t *v)
 }
 
 /* Is tet t in conflict with p? */
-static int conflict(const dt *d, uint32_t t, uint32_t p)
+static int conflict(dt *d, uint32_t t, uint32_t p)
 {
     const uint32_t *v = TV(d, t);
     int k = inf_pos(v), o;
@@ -162,13 +167,22 @@ static int conflict(const dt *d, uint32_t t, uint32_t p)
     o = orient_sub(d, v, k, p);
     if (o != 0)
         return o > 0;
-    /* p in the hull facet's plane: same answer as the finite tet under the facet */
+    /* p in the hull facet's plane: same answer as the finite tet under the facet, which
+     * keeps it for when the search reaches it (on surface samples, often) */
     u = NB(d, t, k) >> 2;
-    if (IN_CAV(d, u))
+    if (IN_CAV(d, u) || TESTED_IN(d, u))
         return 1;
     if (TESTED_OUT(d, u))
         return 0;
-    return insphere_sos(d, TV(d, u), p) > 0;
+    if (insphere_sos(d, TV(d, u), p) > 0) {
+        TN(d, u)[2] |= FLAG;
+        return 1;
+    }
+    if (d->nxout < XOUT) {
+        TN(d, u)[1] |= FLAG;
+        d->xout[d->nxout++] = u;
+    }
+    return 0;
 }
 
 static svam_status grow(dt *d, size_t need)
@@ -420,6 +434,10 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
                 continue;
             if (TESTED_OUT(d, u)) {
                 in = 0;
+            } else if (TESTED_IN(d, u)) {
+                in = 1;
+                TN(d, u)[2] &= ~FLAG;
+                TN(d, u)[0] |= FLAG;
             } else {
                 in = conflict(d, u, p);
                 TN(d, u)[in ? 0 : 1] |= FLAG;
@@ -453,6 +471,9 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
         TN(d, u)[0] &= ~FLAG;
         TN(d, u)[1] &= ~FLAG;
     }
+    for (i = 0; i < d->nxout; i++)
+        TN(d, d->xout[i])[1] &= ~FLAG;
+    d->nxout = 0;
     cav = (uint32_t *)d->stack.data;
     for (i = 0; i < ncav; i++) {
         TV(d, cav[i])[0] = DEAD;

@@ -138,17 +138,14 @@ static int orient_sub(const dt *d, const uint32_t *v, int f, uint32_t p)
     return VOR_ORIENT(q[0], q[1], q[2], q[3]);
 }
 
-/* Append without a call in the common case (the insertion loop pushes ~50 items). */
-static inline svam_status push_fast(svam_ctx *ctx, svam__vec *v, const void *x)
+/* Room for one more element at the end of v (NULL and *st set if there is none), without
+ * a call in the common case: the insertion loop appends ~50 items, which the caller
+ * stores by type (a memcpy of v->elem bytes would be a library call). */
+static inline void *push_slot(svam_ctx *ctx, svam__vec *v, svam_status *st)
 {
-    if (v->len == v->cap) {
-        svam_status st = svam__vec_reserve(ctx, v, 2 * v->len + 16);
-        if (st)
-            return st;
-    }
-    memcpy((char *)v->data + v->len * v->elem, x, v->elem);
-    v->len++;
-    return SVAM_OK;
+    if (v->len == v->cap && (*st = svam__vec_reserve(ctx, v, 2 * v->len + 16)) != SVAM_OK)
+        return NULL;
+    return (char *)v->data + v->elem * v->len++;
 }
 
 static int inf_pos(const uint32_t *v)
@@ -414,15 +411,17 @@ static svam_status new_tet(dt *d, uint32_t *id)
 
 static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
 {
-    svam_status st;
+    svam_status st = SVAM_OK;
     uint32_t t0 = locate(d, p, dup), *cav;
     size_t i, ncav;
+    void *slot;
     if (*dup != INF)
         return SVAM_OK;
     d->stack.len = 0;
     d->bnd.len = 0;
-    if ((st = push_fast(d->ctx, &d->stack, &t0)) != SVAM_OK)
+    if ((slot = push_slot(d->ctx, &d->stack, &st)) == NULL)
         return st;
+    *(uint32_t *)slot = t0;
     TN(d, t0)[0] |= FLAG;
     /* BFS over the conflict region; the stack keeps every cavity tet (read by index) */
     for (i = 0; i < d->stack.len; i++) {
@@ -443,16 +442,17 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
                 TN(d, u)[in ? 0 : 1] |= FLAG;
             }
             if (in) {
-                if ((st = push_fast(d->ctx, &d->stack, &u)) != SVAM_OK)
+                if ((slot = push_slot(d->ctx, &d->stack, &st)) == NULL)
                     return st;
+                *(uint32_t *)slot = u;
             } else {
-                bface b;
-                memcpy(b.v, TV(d, t), sizeof b.v);
-                b.v[f] = p;
-                b.f = f;
-                b.outer = nb;
-                if ((st = push_fast(d->ctx, &d->bnd, &b)) != SVAM_OK)
+                bface *b = push_slot(d->ctx, &d->bnd, &st);
+                if (!b)
                     return st;
+                memcpy(b->v, TV(d, t), sizeof b->v);
+                b->v[f] = p;
+                b->f = f;
+                b->outer = nb;
             }
         }
     }

@@ -1336,28 +1336,65 @@ int svam__insphere_fixed_sign(const int64_t *const X[5])
     return insphere_fixed(X, cof);
 }
 
+/* If four of X[0..4] are the corners of a rectangle with sides along an axis (as
+ * axis_rectangle: two disjoint pairs differing in coordinate k only, with the same two
+ * values of it), the index of the fifth point; else -1. Their lifted determinant is 0. */
+static int fixed_axis_rectangle(const int64_t *const X[5])
+{
+    int pa[10], pb[10], pk[10], np = 0, i, j;
+    for (i = 0; i < 5; i++)
+        for (j = i + 1; j < 5; j++) {
+            int e0, e1, e2;
+            if (X[i][0] != X[j][0] && X[i][1] != X[j][1])
+                continue; /* most pairs, decided by two comparisons */
+            e0 = X[i][0] != X[j][0], e1 = X[i][1] != X[j][1], e2 = X[i][2] != X[j][2];
+            if (e0 + e1 + e2 == 1)
+                pa[np] = i, pb[np] = j, pk[np++] = e0 ? 0 : e1 ? 1 : 2;
+        }
+    for (i = 0; i < np; i++)
+        for (j = i + 1; j < np; j++) {
+            const int64_t *a = X[pa[i]], *b = X[pb[i]], *c = X[pa[j]], *d = X[pb[j]];
+            int k = pk[i];
+            if (pk[j] != k || pa[j] == pa[i] || pa[j] == pb[i] || pb[j] == pa[i] ||
+                pb[j] == pb[i])
+                continue;
+            if ((a[k] == c[k] && b[k] == d[k]) || (a[k] == d[k] && b[k] == c[k]))
+                return 10 - pa[i] - pb[i] - pa[j] - pb[j]; /* 0 + 1 + 2 + 3 + 4 = 10 */
+        }
+    return -1;
+}
+
+/* svam_insphere_sos when the unperturbed insphere is 0 and all points but X[odd] are
+ * coplanar: the orientations of the other subsets, in the order of the ids. */
+static int sos_four_coplanar(const int64_t *const X[5], const uint64_t id[5], int odd)
+{
+    int order[5], i;
+    id_order(id, order);
+    for (i = 0; i < 5; i++) { /* as insphere_sos_given */
+        const int64_t *r[4];
+        int j = order[i], m, n = 0, s;
+        if (j == odd)
+            continue;
+        for (m = 0; m < 5; m++)
+            if (m != j)
+                r[n++] = X[m];
+        s = svam__orient3d_fixed(r[0], r[1], r[2], r[3]);
+        if (s != 0)
+            return (j % 2 == 0) ? -s : s;
+    }
+    return 0;
+}
+
 int svam__insphere_sos_fixed(const int64_t *const X[5], const uint64_t id[5])
 {
     int cof[5], order[5], i, k, odd = fixed_odd_one(X, &k), s;
     if (odd >= 0) { /* four on a plane x_k = c: a 2D determinant (box faces, caps) */
         s = insphere_fixed_factored(X, odd, k);
-        if (s != 0)
-            return s;
-        id_order(id, order);
-        for (i = 0; i < 5; i++) { /* as insphere_sos_given; the four are coplanar */
-            const int64_t *r[4];
-            int j = order[i], m, n = 0;
-            if (j == odd)
-                continue;
-            for (m = 0; m < 5; m++)
-                if (m != j)
-                    r[n++] = X[m];
-            s = svam__orient3d_fixed(r[0], r[1], r[2], r[3]);
-            if (s != 0)
-                return (j % 2 == 0) ? -s : s;
-        }
-        return 0;
+        return s != 0 ? s : sos_four_coplanar(X, id, odd);
     }
+    odd = fixed_axis_rectangle(X); /* on two faces of a box, many of the exact zeros */
+    if (odd >= 0)
+        return sos_four_coplanar(X, id, odd);
     s = insphere_fixed(X, cof);
     if (s != 0)
         return s;

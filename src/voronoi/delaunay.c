@@ -832,6 +832,11 @@ svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
     ps = NULL;
     svam__free(ctx, order);
     order = NULL;
+    /* what only the insertions need goes before the output is allocated (peak memory) */
+    svam__free(ctx, d.X);
+    svam__free(ctx, d.vmark);
+    d.X = NULL;
+    d.vmark = NULL;
     st = finish(&d, pts, rep, out);
 done:
     svam__free(ctx, order);

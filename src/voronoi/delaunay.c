@@ -16,23 +16,34 @@
 #define TN(d, t) ((d)->tt + 8 * (size_t)(t) + 4)
 #define TNP(d, packed) ((d)->tt[8 * (size_t)((packed) >> 2) + 4 + ((packed) & 3u)])
 /* Bit 31 of a neighbour word is free (tets < 2^29): the first one flags "in the current
- * cavity", the second "tested, not in conflict". Both are cleared before the insertion
- * ends (cavity tets die; tested ones are exactly the outer tets of the cavity faces). */
+ * cavity", the second "tested, not in conflict", the third "tested, in conflict" (a
+ * finite tet under a hull facet in p's plane, asked on behalf of the infinite tet over
+ * it, which the search then reaches). All are cleared before the insertion ends (cavity
+ * tets die; tested ones are the outer tets of the cavity faces or listed in xout). */
 #define FLAG 0x80000000u
 #define NB(d, t, k) (TN(d, t)[k] & ~FLAG)
 #define IN_CAV(d, t) (TN(d, t)[0] & FLAG)
 #define TESTED_OUT(d, t) (TN(d, t)[1] & FLAG)
+#define TESTED_IN(d, t) (TN(d, t)[2] & FLAG)
+#define XOUT 64 /* room for tets flagged "not in conflict" that may lie off the cavity */
 
 typedef struct bface {
     uint32_t v[4];  /* the new tetrahedron (p already substituted at position f) */
     uint32_t f;     /* position of p */
     uint32_t outer; /* packed neighbour across face f (outside the cavity) */
+    uint32_t id;    /* the new tetrahedron's slot */
+    unsigned char loc[4]; /* local numbers of v[] (see number_boundary) */
 } bface;
+
+/* Cavities with fewer boundary vertices than this are linked through a KLOC×KLOC table
+ * of directed edges (almost all); larger ones through the edge hash. */
+#define KLOC 64
 
 typedef struct dt {
     svam_ctx *ctx;
     const double *P;      /* #n×3 points in insertion order (spatially coherent) */
     const uint32_t *orig; /* #n insertion rank -> input index (the perturbation id) */
+    int64_t *X; /* #n×3 the points in fixed point (or X[3v] = NOFIX), NULL if none is */
     size_t n;
     uint32_t *tt;   /* #cap×8: 4 vertices, then 4 packed neighbours (tet << 2 | face) */
     size_t nt, cap;
@@ -41,15 +52,37 @@ typedef struct dt {
     uint32_t *hval, *hstamp;
     size_t hcap, hmask; /* hmask + 1: the part of the table the current cavity uses */
     uint32_t hgen, last;
+    uint32_t *vmark; /* #n per vertex: vgen << 8 | its local number in the current cavity */
+    uint32_t vgen;
+    uint32_t *etab; /* #KLOC×KLOC: the new face holding each directed boundary edge */
+    uint32_t xout[XOUT], nxout; /* finite tets under hull facets flagged TESTED_OUT */
     uint64_t rng;
 } dt;
 
+#define NOFIX INT64_MIN /* X[3v] of a point that has no fixed-point image */
+
 static const double *pt(const dt *d, uint32_t v) { return d->P + 3 * (size_t)v; }
+
+/* The fixed-point images of the n points v[] in x[], if every one has one. */
+static int fixed_pts(const dt *d, const uint32_t *v, int n, const int64_t **x)
+{
+    int i;
+    if (!d->X)
+        return 0;
+    for (i = 0; i < n; i++) {
+        x[i] = d->X + 3 * (size_t)v[i];
+        if (x[i][0] == NOFIX)
+            return 0;
+    }
+    return 1;
+}
 
 static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
 {
     const double *q[5];
+    const int64_t *x[5];
     uint64_t id[5];
+    uint32_t w[5];
     int i, f;
     for (i = 0; i < 4; i++)
         q[i] = pt(d, v[i]);
@@ -60,6 +93,11 @@ static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
     for (i = 0; i < 4; i++)
         id[i] = d->orig[v[i]];
     id[4] = d->orig[p];
+    /* exact in integers, zeros and perturbation included, for most surface samples */
+    memcpy(w, v, 4 * sizeof *w);
+    w[4] = p;
+    if (fixed_pts(d, w, 5, x))
+        return svam__insphere_sos_fixed(x, id);
     /* when the exact predicate factors, the double-double stage is (mostly) wasted */
     if (svam__insphere_sos_factored(q, id, &f))
         return f;
@@ -68,8 +106,8 @@ static int insphere_sos(const dt *d, const uint32_t *v, uint32_t p)
 }
 
 /* Do four points share one coordinate exactly? Then they are coplanar: on faces parallel
- * to a coordinate plane most undecided orientations are such exact zeros, answered here
- * without a call. */
+ * to a coordinate plane a good part of all orientations are such exact zeros, which the
+ * filter cannot decide; asked before it (a few comparisons). */
 static int axis_coplanar(const double *const q[4])
 {
     int k;
@@ -83,26 +121,31 @@ static int axis_coplanar(const double *const q[4])
 static int orient_sub(const dt *d, const uint32_t *v, int f, uint32_t p)
 {
     const double *q[4];
+    const int64_t *x[4];
+    uint32_t w[4];
     int i, s;
-    for (i = 0; i < 4; i++)
-        q[i] = i == f ? pt(d, p) : pt(d, v[i]);
+    for (i = 0; i < 4; i++) {
+        w[i] = i == f ? p : v[i];
+        q[i] = pt(d, w[i]);
+    }
+    if (axis_coplanar(q))
+        return 0;
     s = vor_orient3d_filter(q[0], q[1], q[2], q[3]);
-    if (s || axis_coplanar(q))
+    if (s)
         return s;
+    if (fixed_pts(d, w, 4, x))
+        return svam__orient3d_fixed(x[0], x[1], x[2], x[3]);
     return VOR_ORIENT(q[0], q[1], q[2], q[3]);
 }
 
-/* Append without a call in the common case (the insertion loop pushes ~50 items). */
-static inline svam_status push_fast(svam_ctx *ctx, svam__vec *v, const void *x)
+/* Room for one more element at the end of v (NULL and *st set if there is none), without
+ * a call in the common case: the insertion loop appends ~50 items, which the caller
+ * stores by type (a memcpy of v->elem bytes would be a library call). */
+static inline void *push_slot(svam_ctx *ctx, svam__vec *v, svam_status *st)
 {
-    if (v->len == v->cap) {
-        svam_status st = svam__vec_reserve(ctx, v, 2 * v->len + 16);
-        if (st)
-            return st;
-    }
-    memcpy((char *)v->data + v->len * v->elem, x, v->elem);
-    v->len++;
-    return SVAM_OK;
+    if (v->len == v->cap && (*st = svam__vec_reserve(ctx, v, 2 * v->len + 16)) != SVAM_OK)
+        return NULL;
+    return (char *)v->data + v->elem * v->len++;
 }
 
 static int inf_pos(const uint32_t *v)
@@ -111,7 +154,7 @@ static int inf_pos(const uint32_t *v)
 }
 
 /* Is tet t in conflict with p? */
-static int conflict(const dt *d, uint32_t t, uint32_t p)
+static int conflict(dt *d, uint32_t t, uint32_t p)
 {
     const uint32_t *v = TV(d, t);
     int k = inf_pos(v), o;
@@ -121,13 +164,22 @@ static int conflict(const dt *d, uint32_t t, uint32_t p)
     o = orient_sub(d, v, k, p);
     if (o != 0)
         return o > 0;
-    /* p in the hull facet's plane: same answer as the finite tet under the facet */
+    /* p in the hull facet's plane: same answer as the finite tet under the facet, which
+     * keeps it for when the search reaches it (on surface samples, often) */
     u = NB(d, t, k) >> 2;
-    if (IN_CAV(d, u))
+    if (IN_CAV(d, u) || TESTED_IN(d, u))
         return 1;
     if (TESTED_OUT(d, u))
         return 0;
-    return insphere_sos(d, TV(d, u), p) > 0;
+    if (insphere_sos(d, TV(d, u), p) > 0) {
+        TN(d, u)[2] |= FLAG;
+        return 1;
+    }
+    if (d->nxout < XOUT) {
+        TN(d, u)[1] |= FLAG;
+        d->xout[d->nxout++] = u;
+    }
+    return 0;
 }
 
 static svam_status grow(dt *d, size_t need)
@@ -195,6 +247,90 @@ static void link_edge(dt *d, uint32_t a, uint32_t b, uint32_t packed)
             return;
         }
         h = (h + 1) & mask;
+    }
+}
+
+/* Give the vertices of the cavity boundary local numbers 1, 2, ... (0: the infinite
+ * vertex) in bface.loc; 0 if there are KLOC or more. */
+static int number_boundary(dt *d)
+{
+    uint32_t next = 1;
+    size_t i;
+    int k;
+    if (++d->vgen == 1u << 24) {
+        memset(d->vmark, 0, d->n * sizeof *d->vmark);
+        d->vgen = 1;
+    }
+    for (i = 0; i < d->bnd.len; i++) {
+        bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
+        for (k = 0; k < 4; k++) {
+            uint32_t v = b->v[k], m;
+            if (v == INF || k == (int)b->f) {
+                b->loc[k] = 0;
+                continue;
+            }
+            m = d->vmark[v];
+            if (m >> 8 != d->vgen) {
+                if (next == KLOC)
+                    return 0;
+                m = d->vgen << 8 | next++;
+                d->vmark[v] = m;
+            }
+            b->loc[k] = (unsigned char)(m & 255u);
+        }
+    }
+    return 1;
+}
+
+/* For the new tet with p at position f, face j (!= f) holds p and two vertices at the
+ * positions out[f][j] = (a, b), ordered so that (p, a, b) runs counter-clockwise seen
+ * from outside the tet. The tet on the other side of that face sees it as (p, b, a):
+ * every directed edge a→b of the cavity boundary belongs to exactly one new face. */
+static const unsigned char edge_out[4][4][2] = {
+    {{0, 0}, {3, 2}, {1, 3}, {2, 1}}, {{2, 3}, {0, 0}, {3, 0}, {0, 2}},
+    {{3, 1}, {0, 3}, {0, 0}, {1, 0}}, {{1, 2}, {2, 0}, {0, 1}, {0, 0}}};
+
+/* Link the faces of the new tets that hold p: each face writes its directed edge into
+ * the table, then reads the reverse edge (no probing, no branches on the data). */
+static void link_by_table(dt *d)
+{
+    const bface *b0 = (const bface *)d->bnd.data, *b;
+    const bface *end = b0 + d->bnd.len;
+    uint32_t j;
+    for (b = b0; b < end; b++)
+        for (j = 0; j < 4; j++)
+            if (j != b->f) {
+                const unsigned char *e = edge_out[b->f][j];
+                d->etab[b->loc[e[0]] * KLOC + b->loc[e[1]]] = b->id << 2 | j;
+            }
+    for (b = b0; b < end; b++) {
+        uint32_t rec[8];
+        memcpy(rec, b->v, sizeof b->v);
+        for (j = 0; j < 4; j++) {
+            const unsigned char *e = edge_out[b->f][j];
+            rec[4 + j] = j == b->f ? b->outer : d->etab[b->loc[e[1]] * KLOC + b->loc[e[0]]];
+        }
+        memcpy(TV(d, b->id), rec, sizeof rec);
+    }
+}
+
+/* The same through the edge hash, for cavities of any size. */
+static void link_by_hash(dt *d)
+{
+    size_t i;
+    uint32_t j;
+    d->hgen++;
+    if (d->hgen == 0) {
+        memset(d->hstamp, 0, d->hcap * sizeof *d->hstamp);
+        d->hgen = 1;
+    }
+    for (i = 0; i < d->bnd.len; i++) {
+        const bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
+        for (j = 0; j < 4; j++)
+            if (j != b->f) {
+                const unsigned char *e = edge_out[b->f][j];
+                link_edge(d, b->v[e[0]], b->v[e[1]], b->id << 2 | j);
+            }
     }
 }
 
@@ -275,15 +411,17 @@ static svam_status new_tet(dt *d, uint32_t *id)
 
 static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
 {
-    svam_status st;
+    svam_status st = SVAM_OK;
     uint32_t t0 = locate(d, p, dup), *cav;
     size_t i, ncav;
+    void *slot;
     if (*dup != INF)
         return SVAM_OK;
     d->stack.len = 0;
     d->bnd.len = 0;
-    if ((st = push_fast(d->ctx, &d->stack, &t0)) != SVAM_OK)
+    if ((slot = push_slot(d->ctx, &d->stack, &st)) == NULL)
         return st;
+    *(uint32_t *)slot = t0;
     TN(d, t0)[0] |= FLAG;
     /* BFS over the conflict region; the stack keeps every cavity tet (read by index) */
     for (i = 0; i < d->stack.len; i++) {
@@ -295,21 +433,26 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
                 continue;
             if (TESTED_OUT(d, u)) {
                 in = 0;
+            } else if (TESTED_IN(d, u)) {
+                in = 1;
+                TN(d, u)[2] &= ~FLAG;
+                TN(d, u)[0] |= FLAG;
             } else {
                 in = conflict(d, u, p);
                 TN(d, u)[in ? 0 : 1] |= FLAG;
             }
             if (in) {
-                if ((st = push_fast(d->ctx, &d->stack, &u)) != SVAM_OK)
+                if ((slot = push_slot(d->ctx, &d->stack, &st)) == NULL)
                     return st;
+                *(uint32_t *)slot = u;
             } else {
-                bface b;
-                memcpy(b.v, TV(d, t), sizeof b.v);
-                b.v[f] = p;
-                b.f = f;
-                b.outer = nb;
-                if ((st = push_fast(d->ctx, &d->bnd, &b)) != SVAM_OK)
+                bface *b = push_slot(d->ctx, &d->bnd, &st);
+                if (!b)
                     return st;
+                memcpy(b->v, TV(d, t), sizeof b->v);
+                b->v[f] = p;
+                b->f = f;
+                b->outer = nb;
             }
         }
     }
@@ -328,34 +471,30 @@ static svam_status insert(dt *d, uint32_t p, uint32_t *dup)
         TN(d, u)[0] &= ~FLAG;
         TN(d, u)[1] &= ~FLAG;
     }
+    for (i = 0; i < d->nxout; i++)
+        TN(d, d->xout[i])[1] &= ~FLAG;
+    d->nxout = 0;
     cav = (uint32_t *)d->stack.data;
     for (i = 0; i < ncav; i++) {
         TV(d, cav[i])[0] = DEAD;
         SVAM__VEC_AT(&d->freel, uint32_t, d->freel.len++) = cav[i];
     }
-    d->hgen++;
-    if (d->hgen == 0) {
-        memset(d->hstamp, 0, d->hcap * sizeof *d->hstamp);
-        d->hgen = 1;
-    }
     for (i = 0; i < d->bnd.len; i++) {
-        const bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
-        uint32_t id = 0, j;
-        new_tet(d, &id); /* cannot fail: room reserved above */
-        memcpy(TV(d, id), b->v, sizeof b->v);
-        TN(d, id)[b->f] = b->outer;
-        TNP(d, b->outer) = id << 2 | b->f;
-        for (j = 0; j < 4; j++) {
-            /* face j of the new tet holds p and the edge of the two other vertices */
-            static const unsigned char other[4][4][2] = {
-                {{0, 0}, {2, 3}, {1, 3}, {1, 2}}, {{2, 3}, {0, 0}, {0, 3}, {0, 2}},
-                {{1, 3}, {0, 3}, {0, 0}, {0, 1}}, {{1, 2}, {0, 2}, {0, 1}, {0, 0}}};
-            if (j == b->f)
-                continue;
-            link_edge(d, b->v[other[b->f][j][0]], b->v[other[b->f][j][1]], id << 2 | j);
-        }
-        d->last = id;
+        bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
+        new_tet(d, &b->id); /* cannot fail: room reserved above */
+        TNP(d, b->outer) = b->id << 2 | b->f;
     }
+    if (number_boundary(d)) {
+        link_by_table(d);
+    } else {
+        for (i = 0; i < d->bnd.len; i++) {
+            const bface *b = &SVAM__VEC_AT(&d->bnd, bface, i);
+            memcpy(TV(d, b->id), b->v, sizeof b->v);
+            TN(d, b->id)[b->f] = b->outer;
+        }
+        link_by_hash(d);
+    }
+    d->last = SVAM__VEC_AT(&d->bnd, bface, d->bnd.len - 1).id;
     return SVAM_OK;
 }
 
@@ -482,6 +621,9 @@ void svam_delaunay_free(svam_ctx *ctx, svam_delaunay *d)
 static void dt_free(dt *d)
 {
     svam__free(d->ctx, d->tt);
+    svam__free(d->ctx, d->X);
+    svam__free(d->ctx, d->vmark);
+    svam__free(d->ctx, d->etab);
     svam__free(d->ctx, d->hkey);
     svam__free(d->ctx, d->hval);
     svam__free(d->ctx, d->hstamp);
@@ -520,30 +662,30 @@ static svam_status finish(dt *d, const double *pts, const uint32_t *rep, svam_de
         svam_delaunay_free(ctx, out);
         return svam__nomem(ctx, "delaunay output");
     }
-    for (i = 0; i < n; i++) {
-        out->vmap[i] = id[rep[i]];
+    for (i = 0; i < n; i++)
         memcpy(out->V + 3 * (size_t)id[rep[i]], pts + 3 * (size_t)rep[i], 3 * sizeof(double));
-    }
-    /* compact the finite tets to the front of the slot array in place (slot t <= i),
-     * then the neighbours to its first half, which becomes N: the output costs little
-     * more than the triangulation itself */
+    /* output numbers by insertion rank (one lookup a tet vertex), kept in vmap's room
+     * until vmap is written */
+    for (i = 0; i < n; i++)
+        out->vmap[i] = id[d->orig[i]];
+    /* one pass over the slots: the vertices to T, the neighbours compacted to the front of
+     * the slot array in place, which becomes N (record t is written at 16·t bytes, below
+     * the records i > t not yet read) */
     for (i = 0; i < d->nt; i++) {
-        uint32_t t = tid[i], k, rec[8];
+        uint32_t t = tid[i], k, v[4], nb[4];
         if (t == INF)
             continue;
         for (k = 0; k < 4; k++) {
-            uint32_t nb = tid[NB(d, i, k) >> 2];
-            rec[k] = id[d->orig[TV(d, i)[k]]];
-            rec[4 + k] = nb; /* INF reads as -1 */
+            v[k] = out->vmap[TV(d, i)[k]];
+            nb[k] = tid[NB(d, i, k) >> 2]; /* INF reads as -1 */
         }
-        memcpy(TV(d, t), rec, sizeof rec);
+        memcpy(out->T + 4 * (size_t)t, v, sizeof v);
+        memcpy(d->tt + 4 * (size_t)t, nb, sizeof nb);
     }
+    for (i = 0; i < n; i++)
+        out->vmap[i] = id[rep[i]];
     svam__free(ctx, id);
     svam__free(ctx, tid);
-    for (i = 0; i < nt; i++)
-        memcpy(out->T + 4 * i, TV(d, i), 4 * sizeof *out->T);
-    for (i = 0; i < nt; i++)
-        memmove(d->tt + 4 * i, TN(d, i), 4 * sizeof *d->tt);
     out->N = svam__realloc_array(ctx, d->tt, nt ? nt : 1, 4 * sizeof *d->tt);
     if (!out->N) {
         svam_delaunay_free(ctx, out);
@@ -554,6 +696,40 @@ static svam_status finish(dt *d, const double *pts, const uint32_t *rep, svam_de
     out->nv = nv;
     out->nt = nt;
     out->ndup = n - nv;
+    return SVAM_OK;
+}
+
+/* The fixed-point images of the points (in d->X) at the scale of the largest coordinate:
+ * when the points are on a grid, or samples of a surface mostly, all but a few of them
+ * have one. No table (d->X = NULL) if none has. */
+static svam_status fixed_images(dt *d)
+{
+    double m = 0, s;
+    size_t i, nfix = 0;
+    int k;
+    for (i = 0; i < 3 * d->n; i++)
+        if (fabs(d->P[i]) > m)
+            m = fabs(d->P[i]);
+    s = svam__fixed_scale(m);
+    if (s == 0)
+        return SVAM_OK;
+    d->X = svam__malloc_array(d->ctx, d->n, 3 * sizeof *d->X);
+    if (!d->X)
+        return svam__nomem(d->ctx, "fixed-point points");
+    for (i = 0; i < d->n; i++) {
+        int64_t *x = d->X + 3 * i;
+        for (k = 0; k < 3; k++)
+            if (!svam__to_fixed(d->P[3 * i + k], s, &x[k]))
+                break;
+        if (k < 3)
+            x[0] = NOFIX;
+        else
+            nfix++;
+    }
+    if (nfix == 0) {
+        svam__free(d->ctx, d->X);
+        d->X = NULL;
+    }
     return SVAM_OK;
 }
 
@@ -627,10 +803,18 @@ svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
         for (i = 0; i < 4; i++)
             q[i] = (uint32_t)i;
     }
+    if ((st = fixed_images(&d)) != SVAM_OK)
+        goto done;
     if ((st = start(&d, q)) != SVAM_OK)
         goto done;
     if ((st = grow(&d, 7 * n + 64)) != SVAM_OK)
         goto done;
+    d.vmark = svam__calloc(ctx, n, sizeof *d.vmark);
+    d.etab = svam__malloc_array(ctx, KLOC * KLOC, sizeof *d.etab);
+    if (!d.vmark || !d.etab) {
+        st = svam__nomem(ctx, "cavity boundary numbering");
+        goto done;
+    }
     /* order[] now holds, per rank, the rank of the vertex it became */
     for (i = 0; i < 4; i++)
         order[i] = (uint32_t)i;
@@ -648,6 +832,11 @@ svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
     ps = NULL;
     svam__free(ctx, order);
     order = NULL;
+    /* what only the insertions need goes before the output is allocated (peak memory) */
+    svam__free(ctx, d.X);
+    svam__free(ctx, d.vmark);
+    d.X = NULL;
+    d.vmark = NULL;
     st = finish(&d, pts, rep, out);
 done:
     svam__free(ctx, order);

@@ -44,7 +44,8 @@ if [ "${SVAM_SKIP_STATIC:-0}" != 1 ]; then
 fi
 run_suite build-test --buildtype=release
 if [ "${SVAM_SKIP_SANITIZERS:-0}" != 1 ]; then
-  ASAN_OPTIONS=detect_leaks=1 run_suite build-asan --buildtype=debugoptimized -Db_sanitize=address,undefined -Db_lundef=false
+  # the sanitizer build also takes the portable 64x64-bit products of the predicates
+  ASAN_OPTIONS=detect_leaks=1 run_suite build-asan --buildtype=debugoptimized -Db_sanitize=address,undefined -Db_lundef=false -Dc_args=-DSVAM_PORTABLE_INT128
 fi
 if [ "${SVAM_SKIP_COVERAGE:-0}" != 1 ]; then
   if bash scripts/coverage.sh build-cov; then passed=$((passed + 1)); else failed=$((failed + 1)); fi

@@ -964,7 +964,13 @@ void svam__mul_limb_halves(uint64_t a, uint64_t b, uint64_t *hi, uint64_t *lo)
     mul_limb_halves(a, b, hi, lo);
 }
 
-#if defined(__SIZEOF_INT128__)
+/* SVAM_PORTABLE_INT128 forces the portable products even where the compiler has a
+ * 128-bit type (the sanitizer build of scripts/test.sh does, so both forms are tested). */
+#if defined(__SIZEOF_INT128__) && !defined(SVAM_PORTABLE_INT128)
+#define SVAM__HAVE_U128 1
+#endif
+
+#if defined(SVAM__HAVE_U128)
 /* The compiler's 128-bit type where it has one (one instruction on 64-bit targets); the
  * same value as mul_limb_halves (tests/geom compares them). */
 __extension__ typedef unsigned __int128 svam__u128;
@@ -1037,7 +1043,7 @@ void svam__mul_s64_portable(int64_t a, int64_t b, uint64_t *hi, uint64_t *lo)
     *hi = r.hi, *lo = r.lo;
 }
 
-#if defined(__SIZEOF_INT128__)
+#if defined(SVAM__HAVE_U128)
 __extension__ typedef __int128 svam__s128;
 
 static svam__u128 fx_join(fx128 a) { return (svam__u128)a.hi << 64 | a.lo; }

@@ -542,21 +542,177 @@ static svam_status mark_coincident_sheets(csg_state *S, int mi, uint8_t *risky)
     return SVAM_OK;
 }
 
+/* Where the corners of t1 not shared with t0 (rec: snapped vertex records per corner) lie
+ * on t0's plane, exactly: 0 strictly on one side (t1 meets the plane only in what they
+ * share, so they are apart), 1 on both sides, 2 on one side or on it. */
+static int plane_class(const csg_state *S, int mi, uint32_t t0, uint32_t t1, const uint32_t *rec)
+{
+    const csg_mesh *M = &S->m[mi];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    int lt = 0, gt = 0, zero = 0, q;
+    for (q = 0; q < 3; q++) {
+        uint32_t w = rec[3 * t1 + q];
+        int64_t v;
+        if (w == rec[3 * t0] || w == rec[3 * t0 + 1] || w == rec[3 * t0 + 2])
+            continue;
+        v = svam__csg_plane_at(&pl[M->sup[t0]], M->P + 3 * M->T[3 * t1 + q]);
+        lt |= v < 0;
+        gt |= v > 0;
+        zero |= v == 0;
+    }
+    return lt && gt ? 1 : zero || !(lt || gt) ? 2 : 0;
+}
+
+/* t0 and t1 share exactly the vertex record of t0's corner c, and t1's other corners are
+ * on t0's plane or on one side of it: t1 meets the plane in the hull of that vertex and
+ * its corners Z on the plane. Apart when Z is beyond the line of an edge of t0 through
+ * the vertex (its edge plane, positive) or on that line but on the far side of the
+ * vertex from the edge. Exact. */
+static int line_apart(const csg_state *S, int mi, uint32_t t0, int c, uint32_t t1,
+                      const uint32_t *rec)
+{
+    const csg_mesh *M = &S->m[mi];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    const int64_t *v = M->P + 3 * M->T[3 * t0 + c], *z[2];
+    int nz = 0, q, pass, i;
+    for (q = 0; q < 3; q++) {
+        const int64_t *w = M->P + 3 * M->T[3 * t1 + q];
+        if (rec[3 * t1 + q] != rec[3 * t0 + c] && svam__csg_plane_at(&pl[M->sup[t0]], w) == 0)
+            z[nz++] = w;
+    }
+    for (pass = 0; pass < 2; pass++) {
+        /* bnd slot j is the edge from corner (j+2)%3 to corner j */
+        int j = pass ? (c + 1) % 3 : c, far = pass ? (c + 1) % 3 : (c + 2) % 3;
+        const int64_t *u = M->P + 3 * M->T[3 * t0 + far];
+        svam__plane E;
+        svam__csg_edge_plane(S, mi, t0, j, &E);
+        for (i = 0; i < nz; i++) {
+            int64_t e = svam__csg_plane_at(&E, z[i]), dot = 0;
+            int k;
+            if (e > 0)
+                continue;
+            for (k = 0; k < 3 && e == 0; k++)
+                dot += (z[i][k] - v[k]) * (u[k] - v[k]);
+            if (e < 0 || dot >= 0)
+                break;
+        }
+        if (i == nz)
+            return 1;
+    }
+    return 0;
+}
+
+/* Do t0 and t1, sharing one vertex record or more, meet beyond what they share? 0 when
+ * exactly not (for an edge or more: reaches). */
+static int fan_pair_meets(const csg_state *S, int mi, uint32_t t0, uint32_t t1, const uint32_t *rec)
+{
+    int c01 = plane_class(S, mi, t0, t1, rec), c10, c0 = -1, c1 = -1, j, k, n = 0;
+    if (c01 == 0 || (c10 = plane_class(S, mi, t1, t0, rec)) == 0)
+        return 0;
+    for (j = 0; j < 3; j++)
+        for (k = 0; k < 3; k++)
+            if (rec[3 * t0 + j] == rec[3 * t1 + k]) {
+                c0 = j;
+                c1 = k;
+                n++;
+            }
+    if (n == 1 && ((c01 == 2 && line_apart(S, mi, t0, c0, t1, rec)) ||
+                   (c10 == 2 && line_apart(S, mi, t1, c1, t0, rec))))
+        return 0;
+    return reaches(S, mi, t0, mi, t1) || reaches(S, mi, t1, mi, t0);
+}
+
+static int shared_records(const uint32_t *rec, uint32_t t0, uint32_t t1)
+{
+    int j, k, n = 0;
+    for (j = 0; j < 3; j++)
+        for (k = 0; k < 3; k++)
+            n += rec[3 * t0 + j] == rec[3 * t1 + k];
+    return n;
+}
+
+/* Snapping can make triangles that share a vertex or an edge (after snapping: the same
+ * vertex record) cross each other: a fold, or a fan folded over itself at a vertex where
+ * the surface is nearly flat. Every such pair is tested exactly (fan_pair_meets), each
+ * once, from the fan of the lowest record they share; both of a meeting pair are at
+ * risk. This covers every pair with a common snapped vertex, however thin or fat. */
+static svam_status mark_fan_pairs(csg_state *S, int mi, uint8_t *risky, svam__vec *pairs)
+{
+    const csg_mesh *M = &S->m[mi];
+    size_t nt = M->nt, nr = S->norig, t, r;
+    uint32_t *rec = (uint32_t *)svam__malloc_array(S->ctx, 3 * (nt ? nt : 1), sizeof(uint32_t));
+    uint32_t *off = (uint32_t *)svam__calloc(S->ctx, nr + 2, sizeof(uint32_t));
+    uint32_t *fan = (uint32_t *)svam__malloc_array(S->ctx, 3 * (nt ? nt : 1), sizeof(uint32_t));
+    svam_status st = SVAM_OK;
+    int j;
+    if (!rec || !off || !fan) {
+        svam__free(S->ctx, rec);
+        svam__free(S->ctx, off);
+        svam__free(S->ctx, fan);
+        return svam__nomem(S->ctx, "csg fans");
+    }
+    for (t = 0; t < nt; t++)
+        for (j = 0; j < 3; j++) {
+            rec[3 * t + j] = S->vmap[S->vbase[mi] + M->T[3 * t + j]];
+            if (M->sup[t] >= 0)
+                off[rec[3 * t + j] + 2]++;
+        }
+    for (r = 0; r < nr; r++)
+        off[r + 2] += off[r + 1];
+    for (t = 0; t < nt; t++)
+        for (j = 0; j < 3 && M->sup[t] >= 0; j++)
+            fan[off[rec[3 * t + j] + 1]++] = (uint32_t)t;
+    /* now fan of record r is fan[off[r] .. off[r+1]) */
+    for (r = 0; r < nr && !st; r++) {
+        uint32_t a, b;
+        for (a = off[r]; a < off[r + 1] && !st; a++)
+            for (b = a + 1; b < off[r + 1] && !st; b++) {
+                uint32_t t0 = fan[a], t1 = fan[b], low = (uint32_t)r;
+                int k;
+                if (t0 == t1 || (risky[t0] && risky[t1]))
+                    continue;
+                /* visit the pair from its lowest shared record only */
+                for (j = 0; j < 3; j++)
+                    for (k = 0; k < 3; k++)
+                        if (rec[3 * t0 + j] == rec[3 * t1 + k] && rec[3 * t0 + j] < low)
+                            low = rec[3 * t0 + j];
+                if (low != r)
+                    continue;
+                if (!fan_pair_meets(S, mi, t0, t1, rec))
+                    continue;
+                if (shared_records(rec, t0, t1) >= 2) {
+                    risky[t0] = risky[t1] = 1; /* a fold: look around it too */
+                } else if (!risky[t0] && !risky[t1]) { /* else the tree query pairs them */
+                    uint32_t p[4];
+                    p[0] = t0;
+                    p[1] = t1;
+                    p[2] = t1;
+                    p[3] = t0;
+                    st = svam__vec_push(S->ctx, pairs, p, 4);
+                }
+            }
+    }
+    svam__free(S->ctx, rec);
+    svam__free(S->ctx, off);
+    svam__free(S->ctx, fan);
+    return st;
+}
+
 /* Snapping moves vertices by up to about a step, so it can fold thin triangles and make
  * touching or very close parts of one input cross. Triangles at risk: thin ones (height
- * under 4 steps), those reaching into an edge neighbour (coincident faces of touching
- * shells, folds) and coincident opposite sheets (mark_coincident_sheets); each is paired with every triangle of its own mesh near it that reaches
- * into it, so the BSPs resolve the self-intersections and the winding numbers decide.
+ * under 4 steps), those meeting a triangle they share a vertex or an edge with
+ * (mark_fan_pairs: coincident faces of touching shells, folds) and coincident opposite
+ * sheets (mark_coincident_sheets); each is paired with every triangle of its own mesh
+ * near it that reaches into it, so the BSPs resolve the self-intersections and the winding numbers decide.
  * Result: CSR soff/scand. */
 static svam_status find_self_candidates(csg_state *S, int mi)
 {
     const csg_mesh *M = &S->m[mi];
-    const svam__topo *tp = &S->topo[mi];
     const svam__plane *pl = (const svam__plane *)S->planes.data;
     svam__bvh tree;
     self_acc sa;
     svam_status st = SVAM_OK;
-    size_t nt = M->nt, i, np, e, nrisky = 0;
+    size_t nt = M->nt, i, np, nrisky = 0;
     uint32_t *off = NULL, *lst = NULL;
     uint8_t *risky = NULL;
     double *bx = NULL;
@@ -589,28 +745,8 @@ static svam_status find_self_candidates(csg_state *S, int mi)
     }
     if (!st)
         st = mark_coincident_sheets(S, mi, risky);
-    for (e = 0; e < tp->ne && !st; e++) {
-        uint32_t k0, k1;
-        for (k0 = tp->edge[e]; k0 < tp->edge[e + 1]; k0++)
-            for (k1 = k0 + 1; k1 < tp->edge[e + 1]; k1++) {
-                uint32_t t0 = tp->he[k0] / 3, t1 = tp->he[k1] / 3, q;
-                int third = -1;
-                if (t0 == t1 || M->sup[t0] < 0 || M->sup[t1] < 0)
-                    continue;
-                /* common case: t1's third corner strictly off t0's plane, they only share
-                   the edge */
-                for (q = 0; q < 3; q++) {
-                    uint32_t w = tp->tw[3 * t1 + q];
-                    if (w != tp->tw[3 * t0] && w != tp->tw[3 * t0 + 1] && w != tp->tw[3 * t0 + 2])
-                        third = (int)q;
-                }
-                if (third >= 0 &&
-                    svam__csg_plane_at(&pl[M->sup[t0]], M->P + 3 * M->T[3 * t1 + third]) != 0)
-                    continue;
-                if (reaches(S, mi, t0, mi, t1) || reaches(S, mi, t1, mi, t0))
-                    risky[t0] = risky[t1] = 1;
-            }
-    }
+    if (!st && !S->thorough)
+        st = mark_fan_pairs(S, mi, risky, &sa.pairs);
     for (i = 0; i < nt; i++)
         nrisky += risky ? risky[i] : 0;
     if (!st && nt && (nrisky || S->thorough))

@@ -622,51 +622,116 @@ static int fan_pair_meets(const csg_state *S, int mi, uint32_t t0, uint32_t t1, 
     return reaches(S, mi, t0, mi, t1) || reaches(S, mi, t1, mi, t0);
 }
 
-static int shared_records(const uint32_t *rec, uint32_t t0, uint32_t t1)
+/* Per vertex record, whether its fan is a proper star seen along a coordinate axis d:
+ * every triangle around it has a normal component of one strict sign along d, and the
+ * wedges around the vertex turn around it once (a ray from it, along the axis after d,
+ * is in exactly one wedge, counted half-open). The projection is then one-to-one on each
+ * triangle and the wedges' images meet only on common edges, so no two triangles of the
+ * fan meet beyond what they share. The wedges close into cycles around every vertex of a
+ * closed, balanced input (checked in check_input), and a vertex record where snapping
+ * merged vertices holds several cycles, so turns twice or more. Accumulated triangle by
+ * triangle: sg[r] has bit 2d for a positive component along d, bit 2d+1 for a negative
+ * one, both for a zero one (the axis is then unusable), bit 6 for a degenerate triangle;
+ * cr[3r+d] counts the wedges holding the ray (saturating at 2). Exact. */
+static void star_accumulate(const csg_state *S, int mi, const uint32_t *rec, uint8_t *sg,
+                            uint8_t *cr)
 {
-    int j, k, n = 0;
-    for (j = 0; j < 3; j++)
-        for (k = 0; k < 3; k++)
-            n += rec[3 * t0 + j] == rec[3 * t1 + k];
-    return n;
+    const csg_mesh *M = &S->m[mi];
+    const svam__plane *pl = (const svam__plane *)S->planes.data;
+    size_t t;
+    int c, d;
+    for (t = 0; t < M->nt; t++) {
+        const svam__plane *n;
+        if (M->sup[t] < 0) {
+            for (c = 0; c < 3; c++)
+                sg[rec[3 * t + c]] |= 64;
+            continue;
+        }
+        n = &pl[M->sup[t]];
+        for (c = 0; c < 3; c++) {
+            uint32_t r = rec[3 * t + c];
+            const int64_t *v = M->P + 3 * M->T[3 * t + c], *pa = M->P + 3 * M->T[3 * t + (c + 1) % 3],
+                          *pb = M->P + 3 * M->T[3 * t + (c + 2) % 3];
+            for (d = 0; d < 3; d++) {
+                double nd = (&n->a)[d];
+                int w = (d + 2) % 3, in;
+                int64_t aw = pa[w] - v[w], bw = pb[w] - v[w];
+                if (!(nd > 0)) {
+                    sg[r] |= (uint8_t)(nd < 0 ? 2 << (2 * d) : 3 << (2 * d));
+                    /* turning clockwise in the projection: the wedge runs from b to a */
+                    in = bw <= 0 && aw > 0;
+                } else {
+                    sg[r] |= (uint8_t)(1 << (2 * d));
+                    in = aw <= 0 && bw > 0;
+                }
+                if (in && cr[3 * (size_t)r + d] < 2)
+                    cr[3 * (size_t)r + d]++;
+            }
+        }
+    }
+}
+
+/* Is record r's fan a proper star (star_accumulate)? */
+static int star_ok(const uint8_t *sg, const uint8_t *cr, size_t r)
+{
+    int d;
+    if (sg[r] & 64)
+        return 0;
+    for (d = 0; d < 3; d++) {
+        int b = (sg[r] >> (2 * d)) & 3;
+        if ((b == 1 || b == 2) && cr[3 * r + d] == 1)
+            return 1;
+    }
+    return 0;
 }
 
 /* Snapping can make triangles that share a vertex or an edge (after snapping: the same
  * vertex record) cross each other: a fold, or a fan folded over itself at a vertex where
- * the surface is nearly flat. Every such pair is tested exactly (fan_pair_meets), each
- * once, from the fan of the lowest record they share; both of a meeting pair are at
- * risk. This covers every pair with a common snapped vertex, however thin or fat. */
-static svam_status mark_fan_pairs(csg_state *S, int mi, uint8_t *risky, svam__vec *pairs)
+ * the surface is nearly flat. Fans that are proper stars (star_accumulate: nearly every
+ * vertex) are apart as a whole; in the others every pair is tested exactly
+ * (fan_pair_meets), once, from the fan of the lowest record it shares, and both of a
+ * meeting pair are at risk. This covers every pair with a common snapped vertex, however
+ * thin or fat. Without checked inputs the fans may not close, and every pair is tested. */
+static svam_status mark_fan_pairs(csg_state *S, int mi, uint8_t *risky)
 {
     const csg_mesh *M = &S->m[mi];
     size_t nt = M->nt, nr = S->norig, t, r;
     uint32_t *rec = (uint32_t *)svam__malloc_array(S->ctx, 3 * (nt ? nt : 1), sizeof(uint32_t));
     uint32_t *off = (uint32_t *)svam__calloc(S->ctx, nr + 2, sizeof(uint32_t));
-    uint32_t *fan = (uint32_t *)svam__malloc_array(S->ctx, 3 * (nt ? nt : 1), sizeof(uint32_t));
+    uint32_t *fan = NULL;
+    uint8_t *sg = (uint8_t *)svam__calloc(S->ctx, nr ? nr : 1, 1);
+    uint8_t *cr = (uint8_t *)svam__calloc(S->ctx, 3 * (nr ? nr : 1), 1);
     svam_status st = SVAM_OK;
     int j;
-    if (!rec || !off || !fan) {
-        svam__free(S->ctx, rec);
-        svam__free(S->ctx, off);
-        svam__free(S->ctx, fan);
-        return svam__nomem(S->ctx, "csg fans");
+    if (!rec || !off || !sg || !cr) {
+        st = svam__nomem(S->ctx, "csg fans");
+        goto done;
     }
-    for (t = 0; t < nt; t++)
-        for (j = 0; j < 3; j++) {
-            rec[3 * t + j] = S->vmap[S->vbase[mi] + M->T[3 * t + j]];
-            if (M->sup[t] >= 0)
-                off[rec[3 * t + j] + 2]++;
-        }
+    for (t = 0; t < 3 * nt; t++)
+        rec[t] = S->vmap[S->vbase[mi] + M->T[t]];
+    star_accumulate(S, mi, rec, sg, cr);
+    /* the fans of the other records, as lists: fan of r is fan[off[r] .. off[r+1]) */
     for (r = 0; r < nr; r++)
-        off[r + 2] += off[r + 1];
+        sg[r] = (uint8_t)(S->inputs_checked && star_ok(sg, cr, r));
     for (t = 0; t < nt; t++)
         for (j = 0; j < 3 && M->sup[t] >= 0; j++)
-            fan[off[rec[3 * t + j] + 1]++] = (uint32_t)t;
-    /* now fan of record r is fan[off[r] .. off[r+1]) */
-    for (r = 0; r < nr && !st; r++) {
+            if (!sg[rec[3 * t + j]])
+                off[rec[3 * t + j] + 2]++;
+    for (r = 0; r < nr; r++)
+        off[r + 2] += off[r + 1];
+    fan = (uint32_t *)svam__malloc_array(S->ctx, off[nr + 1] ? off[nr + 1] : 1, sizeof(uint32_t));
+    if (!fan) {
+        st = svam__nomem(S->ctx, "csg fans");
+        goto done;
+    }
+    for (t = 0; t < nt; t++)
+        for (j = 0; j < 3 && M->sup[t] >= 0; j++)
+            if (!sg[rec[3 * t + j]])
+                fan[off[rec[3 * t + j] + 1]++] = (uint32_t)t;
+    for (r = 0; r < nr; r++) {
         uint32_t a, b;
-        for (a = off[r]; a < off[r + 1] && !st; a++)
-            for (b = a + 1; b < off[r + 1] && !st; b++) {
+        for (a = off[r]; a < off[r + 1]; a++)
+            for (b = a + 1; b < off[r + 1]; b++) {
                 uint32_t t0 = fan[a], t1 = fan[b], low = (uint32_t)r;
                 int k;
                 if (t0 == t1 || (risky[t0] && risky[t1]))
@@ -680,21 +745,16 @@ static svam_status mark_fan_pairs(csg_state *S, int mi, uint8_t *risky, svam__ve
                     continue;
                 if (!fan_pair_meets(S, mi, t0, t1, rec))
                     continue;
-                if (shared_records(rec, t0, t1) >= 2) {
-                    risky[t0] = risky[t1] = 1; /* a fold: look around it too */
-                } else if (!risky[t0] && !risky[t1]) { /* else the tree query pairs them */
-                    uint32_t p[4];
-                    p[0] = t0;
-                    p[1] = t1;
-                    p[2] = t1;
-                    p[3] = t0;
-                    st = svam__vec_push(S->ctx, pairs, p, 4);
-                }
+                /* a fold: whatever crosses one of them near it may cross its neighbours too */
+                risky[t0] = risky[t1] = 1;
             }
     }
+done:
     svam__free(S->ctx, rec);
     svam__free(S->ctx, off);
     svam__free(S->ctx, fan);
+    svam__free(S->ctx, sg);
+    svam__free(S->ctx, cr);
     return st;
 }
 
@@ -746,7 +806,7 @@ static svam_status find_self_candidates(csg_state *S, int mi)
     if (!st)
         st = mark_coincident_sheets(S, mi, risky);
     if (!st && !S->thorough)
-        st = mark_fan_pairs(S, mi, risky, &sa.pairs);
+        st = mark_fan_pairs(S, mi, risky);
     for (i = 0; i < nt; i++)
         nrisky += risky ? risky[i] : 0;
     if (!st && nt && (nrisky || S->thorough))
@@ -1496,6 +1556,7 @@ static svam_status run_once(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *
     S.ctx = ctx;
     S.op = op;
     S.thorough = thorough;
+    S.inputs_checked = check;
     S.float_output = opt ? opt->float_output : 0;
     svam__vec_init(&S.planes, sizeof(svam__plane));
     svam__vec_init(&S.verts, sizeof(svam__vtx));

@@ -54,6 +54,7 @@ typedef struct csg_state {
     svam_ctx *ctx;
     svam_csg_op op;
     int thorough;     /* search self-intersections among all nearby triangle pairs */
+    int inputs_checked; /* both inputs passed check_input (closed, balanced edges) */
     int float_output; /* round the result to coordinates float32 holds exactly */
     double step, origin[3];
     svam__vec planes; /* svam__plane */

@@ -26,5 +26,6 @@ module_tests += {'csg': [test_csg, [
   'csg_face_of_b_on_touching_shells_of_a_bounds_the_result_once',
   'csg_layered_plate_with_sheets_closer_than_a_step_clips_cleanly',
   'csg_nested_shells_cut_by_a_box_need_no_retry_and_stay_valid',
+  'csg_snapping_that_folds_a_fan_over_a_vertex_still_gives_a_valid_solid',
   'csg_exact_determinants_match_multiword_arithmetic',
 ]]}

@@ -802,6 +802,40 @@ TEST(csg_nested_shells_cut_by_a_box_need_no_retry_and_stay_valid)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* A layered solid (from the layers module, 1800 triangles, all inside the box) on a grid
+ * of 2^-10: snapping folds the fan of one vertex so that a fat triangle (about 4.5 steps
+ * high) crosses one sharing only that vertex with it. The fast search must pair them (no
+ * thorough rerun), and the result is a valid solid without self-intersections. */
+TEST(csg_snapping_that_folds_a_fan_over_a_vertex_still_gives_a_valid_solid)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, b;
+    svam_csg_options opt;
+    svam_csg_result r;
+    svam_mesh_report rep;
+    int retries = 0;
+    test_ctx_init(&ctx, &ta);
+    ctx.log = count_retries;
+    ctx.log_user = &retries;
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    CHECK_STATUS(svam_io_read_mesh(&ctx, CSG_DATA_DIR "/snapped_fan_layer.obj", NULL, &a), SVAM_OK);
+    CHECK_STATUS(svam_io_read_mesh(&ctx, CSG_DATA_DIR "/snapped_fan_box.obj", NULL, &b), SVAM_OK);
+    svam_csg_options_init(&opt);
+    opt.grid_step = 0.0009765625;
+    CHECK_STATUS(svam_csg_boolean(&ctx, &a, &b, SVAM_CSG_INTERSECTION, &opt, &r), SVAM_OK);
+    CHECK_STATUS(svam_mesh_diagnose(&ctx, &r.mesh, NULL, &rep), SVAM_OK);
+    CHECK(svam_mesh_report_is_solid(&rep));
+    CHECK_MSG(rep.self_intersections == 0, "%zu self-intersecting pairs", (size_t)rep.self_intersections);
+    CHECK_MSG(retries == 0, "retries = %d", retries);
+    CHECK_NEAR(svam_mesh_volume(&r.mesh), svam_mesh_volume(&a), 1e-3 * svam_mesh_volume(&a));
+    svam_csg_result_free(&ctx, &r);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
 /* Exact sign of det of three normals / coordinates of plane-based vertices / equality of
  * vertices sharing two planes against the general multiword arithmetic, on random integer planes within the grid's bounds
  * (normals <= 2^35, offsets <= 2^53), a quarter of them with two parallel normals (an
@@ -966,6 +1000,7 @@ static const test_case cases[] = {
     T(csg_face_of_b_on_touching_shells_of_a_bounds_the_result_once),
     T(csg_layered_plate_with_sheets_closer_than_a_step_clips_cleanly),
     T(csg_nested_shells_cut_by_a_box_need_no_retry_and_stay_valid),
+    T(csg_snapping_that_folds_a_fan_over_a_vertex_still_gives_a_valid_solid),
     T(csg_exact_determinants_match_multiword_arithmetic),
 };
 

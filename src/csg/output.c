@@ -753,6 +753,7 @@ typedef struct chk {
     const uint32_t *posid; /* vertex -> first copy at its position */
     const uint32_t *nidx; /* leaf of the tree of rounded triangles -> triangle */
     const uint32_t *oidx; /* leaf of the tree of unchanged triangles -> triangle */
+    const csg_state *S;
     svam_ctx *ctx;
 } chk;
 
@@ -980,6 +981,251 @@ static svam_status chk_new_pair(void *user, uint32_t i, uint32_t j)
     return chk_pair(c, c->nidx[i], c->nidx[j]);
 }
 
+/* Are the snapped corners of input triangle fb strictly on one side of input triangle
+ * fa's support plane (mesh src)? Exact. */
+static int plane_separates(const csg_state *S, int src, uint32_t fa, uint32_t fb)
+{
+    const csg_mesh *M = &S->m[src];
+    const svam__plane *p = (const svam__plane *)S->planes.data + M->sup[fa];
+    int lt = 0, gt = 0, k;
+    for (k = 0; k < 3; k++) {
+        int64_t v = svam__csg_plane_at(p, M->P + 3 * M->T[3 * fb + k]);
+        lt |= v <= 0;
+        gt |= v >= 0;
+    }
+    return lt != gt;
+}
+
+/* Two unchanged triangles, pieces of input triangles: they can cross only where snapping
+ * made their inputs cross and the search for that did not pair them. Pieces of different
+ * inputs were split by each other's planes, pieces of one triangle are apart, and
+ * triangles of one input sharing a snapped vertex were tested exactly (mark_fan_pairs in
+ * csg.c); the others are tested here. x, y: their unchanged_pairs records. */
+static svam_status chk_unchanged(const chk *c, const uint32_t *x, const uint32_t *y)
+{
+    int k, l, src = (int)(x[0] >> 31);
+    if ((x[0] ^ y[0]) >> 31 || x[0] == y[0])
+        return SVAM_OK;
+    for (k = 1; k < 4; k++)
+        for (l = 1; l < 4; l++)
+            if (x[k] == y[l])
+                return SVAM_OK;
+    if (plane_separates(c->S, src, x[0] & 0x7fffffffu, y[0] & 0x7fffffffu) ||
+        plane_separates(c->S, src, y[0] & 0x7fffffffu, x[0] & 0x7fffffffu))
+        return SVAM_OK;
+    return chk_pair(c, x[4] < y[4] ? x[4] : y[4], x[4] < y[4] ? y[4] : x[4]);
+}
+
+typedef struct big_acc {
+    const chk *c;
+    const uint32_t *rec;  /* #no×5 per leaf of the old tree */
+    const uint32_t *leaf; /* unchanged index -> leaf */
+    const uint8_t *big;   /* per leaf */
+    uint32_t l;           /* the querying leaf */
+} big_acc;
+
+static svam_status on_big_hit(void *user, uint32_t j)
+{
+    big_acc *b = (big_acc *)user;
+    uint32_t l = b->leaf[j];
+    if (l == b->l || (b->big[l] && l < b->l))
+        return SVAM_OK; /* itself, or a pair of big ones seen from the other */
+    return chk_unchanged(b->c, b->rec + 5 * (size_t)b->l, b->rec + 5 * (size_t)l);
+}
+
+static int box_overlap6(const double *a, const double *q)
+{
+    return a[0] <= q[3] && q[0] <= a[3] && a[1] <= q[4] && q[1] <= a[4] && a[2] <= q[5] &&
+           q[2] <= a[5];
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* The median of the boxes' largest extents, from a sample of at most 1024 (a few huge
+ * triangles among many small ones must not make the cells huge). */
+static double median_extent(const double *ob, size_t no)
+{
+    double e[1024];
+    size_t i, n = 0, stride = no / 1024 + 1;
+    int k;
+    for (i = 0; i < no && n < 1024; i += stride, n++) {
+        e[n] = 0.0;
+        for (k = 0; k < 3; k++)
+            if (ob[6 * i + 3 + k] - ob[6 * i + k] > e[n])
+                e[n] = ob[6 * i + 3 + k] - ob[6 * i + k];
+    }
+    qsort(e, n, sizeof e[0], cmp_double);
+    return n ? e[n / 2] : 0.0;
+}
+
+/* A uniform grid over the boxes ob (#no×6) of cells of side 1/inv from lo (bits[k] bits
+ * of cell index on axis k). */
+typedef struct cgrid {
+    double lo[3], inv;
+    int bits[3];
+} cgrid;
+
+static void cgrid_init(cgrid *g, const double *ob, size_t no)
+{
+    double hi[3], cell = median_extent(ob, no);
+    size_t i;
+    int k;
+    for (k = 0; k < 3; k++) {
+        g->lo[k] = HUGE_VAL;
+        hi[k] = -HUGE_VAL;
+    }
+    for (i = 0; i < no; i++)
+        for (k = 0; k < 3; k++) {
+            if (ob[6 * i + k] < g->lo[k])
+                g->lo[k] = ob[6 * i + k];
+            if (ob[6 * i + 3 + k] > hi[k])
+                hi[k] = ob[6 * i + 3 + k];
+        }
+    if (!(cell > 0.0))
+        cell = 1.0;
+    for (k = 0; k < 3; k++)
+        while ((hi[k] - g->lo[k]) / cell >= 1048576.0)
+            cell *= 2.0; /* at most 20 bits of cell index per axis */
+    g->inv = 1.0 / cell;
+    for (k = 0; k < 3; k++)
+        for (g->bits[k] = 1; (uint64_t)((hi[k] - g->lo[k]) * g->inv) >> g->bits[k]; g->bits[k]++)
+            ;
+}
+
+static uint64_t cgrid_index(const cgrid *g, double x, int k)
+{
+    return (uint64_t)((x - g->lo[k]) * g->inv);
+}
+
+/* The number of cells box b meets, 0 when more than 8 (a big box). */
+static size_t cgrid_count(const cgrid *g, const double *b)
+{
+    uint64_t n = 1;
+    int k;
+    for (k = 0; k < 3; k++)
+        n *= cgrid_index(g, b[3 + k], k) - cgrid_index(g, b[k], k) + 1;
+    return n > 8 ? 0 : (size_t)n;
+}
+
+/* Cell keys of box b (not big; mesh bit on top) into key/val; their number. */
+static size_t cgrid_keys(const cgrid *g, const double *b, uint64_t mesh, uint32_t id, uint64_t *key,
+                         uint32_t *val)
+{
+    uint64_t c0[3], c1[3], x, y, z;
+    size_t n = 0;
+    int k;
+    for (k = 0; k < 3; k++) {
+        c0[k] = cgrid_index(g, b[k], k);
+        c1[k] = cgrid_index(g, b[3 + k], k);
+    }
+    mesh <<= g->bits[0] + g->bits[1] + g->bits[2];
+    for (x = c0[0]; x <= c1[0]; x++)
+        for (y = c0[1]; y <= c1[1]; y++)
+            for (z = c0[2]; z <= c1[2]; z++) {
+                key[n] = mesh | (x << g->bits[1] | y) << g->bits[2] | z;
+                val[n++] = id;
+            }
+    return n;
+}
+
+/* Pairs within one cell's run [a, b) of the sorted keys, each reported in the cell that
+ * holds the low corner of the two boxes' overlap. */
+static svam_status cgrid_run(const chk *c, const cgrid *g, const double *ob, const uint32_t *rec,
+                             const uint64_t *key, const uint32_t *val, size_t a, size_t b)
+{
+    uint64_t cellkey = key[a] & (((uint64_t)1 << (g->bits[0] + g->bits[1] + g->bits[2])) - 1);
+    svam_status st = SVAM_OK;
+    size_t p, q;
+    int k;
+    for (p = a; p < b && !st; p++)
+        for (q = p + 1; q < b && !st; q++) {
+            const double *bp = ob + 6 * (size_t)val[p], *bq = ob + 6 * (size_t)val[q];
+            uint64_t here = 0;
+            if (!box_overlap6(bp, bq))
+                continue;
+            for (k = 0; k < 3; k++)
+                here = here << g->bits[k] | cgrid_index(g, bp[k] > bq[k] ? bp[k] : bq[k], k);
+            if (here == cellkey)
+                st = chk_unchanged(c, rec + 5 * (size_t)val[p], rec + 5 * (size_t)val[q]);
+        }
+    return st;
+}
+
+/* Every pair of unchanged result triangles with overlapping boxes, to chk_unchanged: the
+ * leaves of the old tree obvh (in its leaf order, which keeps neighbours near in memory)
+ * through a uniform grid of cells of about the median box size, cheaper than the tree for
+ * the many neighbours of a surface mesh; boxes spanning more than 8 cells are queried in
+ * the tree. */
+static svam_status unchanged_pairs(const chk *c, const svam_csg_result *out, const svam__bvh *obvh)
+{
+    svam_ctx *ctx = c->ctx;
+    const double *ob = obvh->box;
+    size_t no = obvh->n, i, nk = 0, a, b;
+    uint32_t *rec = (uint32_t *)svam__malloc_array(ctx, 5 * (no ? no : 1), sizeof(uint32_t));
+    uint32_t *leaf = (uint32_t *)svam__malloc_array(ctx, no ? no : 1, sizeof(uint32_t));
+    uint8_t *big = (uint8_t *)svam__calloc(ctx, no ? no : 1, 1);
+    uint64_t *key = NULL;
+    uint32_t *val = NULL;
+    svam_status st = SVAM_OK;
+    cgrid g;
+    if (!rec || !leaf || !big) {
+        st = svam__nomem(ctx, "csg check");
+        goto done;
+    }
+    cgrid_init(&g, ob, no);
+    for (i = 0; i < no; i++) {
+        size_t n = cgrid_count(&g, ob + 6 * i);
+        big[i] = n == 0;
+        nk += n;
+    }
+    key = (uint64_t *)svam__malloc_array(ctx, nk ? nk : 1, sizeof(uint64_t));
+    val = (uint32_t *)svam__malloc_array(ctx, nk ? nk : 1, sizeof(uint32_t));
+    if (!key || !val) {
+        st = svam__nomem(ctx, "csg check");
+        goto done;
+    }
+    for (i = 0, nk = 0; i < no; i++) {
+        uint32_t t = c->oidx[obvh->perm[i]], src = out->tri_source[t], f = out->tri_face[t];
+        const uint32_t *vm = c->S->vmap + c->S->vbase[src], *T = c->S->m[src].T + 3 * (size_t)f;
+        rec[5 * i] = src << 31 | f;
+        rec[5 * i + 1] = vm[T[0]];
+        rec[5 * i + 2] = vm[T[1]];
+        rec[5 * i + 3] = vm[T[2]];
+        rec[5 * i + 4] = t;
+        leaf[obvh->perm[i]] = (uint32_t)i;
+        if (!big[i])
+            nk += cgrid_keys(&g, ob + 6 * i, src, (uint32_t)i, key + nk, val + nk);
+    }
+    st = svam__radix_sort_u64(ctx, key, val, nk, ((uint64_t)2 << (g.bits[0] + g.bits[1] + g.bits[2])) - 1);
+    for (a = 0; a < nk && !st; a = b) {
+        for (b = a + 1; b < nk && key[b] == key[a]; b++)
+            ;
+        st = cgrid_run(c, &g, ob, rec, key, val, a, b);
+    }
+    for (i = 0; i < no && !st; i++) {
+        big_acc ba;
+        if (!big[i])
+            continue;
+        ba.c = c;
+        ba.rec = rec;
+        ba.leaf = leaf;
+        ba.big = big;
+        ba.l = (uint32_t)i;
+        st = svam__csg_bvh_query(ctx, obvh, ob + 6 * i, on_big_hit, &ba);
+    }
+done:
+    svam__free(ctx, rec);
+    svam__free(ctx, leaf);
+    svam__free(ctx, big);
+    svam__free(ctx, key);
+    svam__free(ctx, val);
+    return st;
+}
+
 /* The result's exact check. Triangles whose corners are all snapped input vertices are
  * pieces of input triangles, unchanged by rounding; every triangle with a rounded (new)
  * vertex is tested exactly for degeneracy and against every triangle near it. */
@@ -1020,17 +1266,16 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
             goto done;
         }
     }
-    if (!nn)
-        goto done; /* nothing rounded: the pieces of input triangles stay as they were */
     /* trees over the triangles with rounded vertices (leaves [0, nn)) and over the others
        ([nn, nt)): pairs of rounded ones, and of an unchanged and a rounded one, by
-       simultaneous descent */
+       simultaneous descent; pairs of unchanged ones (unchanged_pairs) */
     for (t = 0, ni = 0, no = nn; t < m->nt; t++) {
         size_t at = isnew[t] ? ni++ : no++;
         svam__tri_box(m, t, nbox + 6 * at);
         nidx[at] = (uint32_t)t;
     }
-    st = svam__bvh_build(ctx, nbox, nn, &bvh);
+    if (nn)
+        st = svam__bvh_build(ctx, nbox, nn, &bvh);
     if (!st && m->nt > nn)
         st = svam__bvh_build(ctx, nbox + 6 * nn, m->nt - nn, &obvh);
     {
@@ -1039,11 +1284,14 @@ static svam_status check_result(csg_state *S, svam_csg_result *out, const uint32
         c.posid = posid;
         c.nidx = nidx;
         c.oidx = nidx + nn;
+        c.S = S;
         c.ctx = ctx;
-        if (!st)
+        if (!st && nn)
             st = svam__bvh_self_pairs(ctx, &bvh, chk_new_pair, &c);
-        if (!st && m->nt > nn)
+        if (!st && nn && m->nt > nn)
             st = svam__bvh_pairs(ctx, &obvh, &bvh, chk_old_new_pair, &c);
+        if (!st && m->nt > nn)
+            st = unchanged_pairs(&c, out, &obvh);
     }
 done:
     svam__bvh_free(ctx, &bvh);

@@ -57,7 +57,7 @@ TEST(clip_of_layers_with_clearance_stays_solid_near_saddle_vertices)
 {
     const double step = 1.0 / 1024; /* the clip's grid */
     int seed, failed_without = 0;
-    for (seed = 0; seed < 5; seed++) {
+    for (seed = 0; seed < 6; seed++) { /* seed 5 once made the clip return a crossing */
         svam_ctx ctx;
         test_alloc ta;
         svam_tetmesh m;

@@ -1,4 +1,5 @@
-/* csg/csg_impl.h — state shared by the files of the Boolean (csg.c, output.c). */
+/* csg/csg_impl.h — state shared by the files of the Boolean (csg.c, candidates.c, bsp.c,
+ * classify.c, output.c, check.c). */
 #ifndef SVAM_CSG_IMPL_H
 #define SVAM_CSG_IMPL_H
 
@@ -76,6 +77,28 @@ typedef struct csg_state {
     int split_touching;  /* the output needed vertex copies where it touches itself */
 } csg_state;
 
+/* Closed boxes {xmin, ymin, zmin, xmax, ymax, zmax} a and q overlap (touching counts). */
+static inline int svam__csg_box_overlap(const double *a, const double *q)
+{
+    return a[0] <= q[3] && q[0] <= a[3] && a[1] <= q[4] && q[1] <= a[4] && a[2] <= q[5] &&
+           q[2] <= a[5];
+}
+
+/* check.c: the exact check of the result (see there): SVAM_E_INTERNAL when triangles
+ * cross, are degenerate or an edge is unbalanced (svam_csg_boolean then reruns with the
+ * thorough search), SVAM_E_GEOMETRY when the result touches itself along an edge. */
+svam_status svam__csg_check_result(csg_state *S, svam_csg_result *out, const uint32_t *outv,
+                                   const uint32_t *posid);
+
+/* candidates.c: does triangle s (mesh ms) reach into the interior of triangle t (mesh
+ * mt)? 0 when exactly not (see there). */
+int svam__csg_reaches(const csg_state *S, int mt, uint32_t t, int ms, uint32_t s);
+/* candidates.c: the CSR candidate lists coff/cand (other mesh) and soff/scand (same
+ * mesh) of both inputs. */
+svam_status svam__csg_find_candidates(csg_state *S);
+/* bsp.c: every triangle with candidates split into fragments (S->frags, S->fes). */
+svam_status svam__csg_split_all(csg_state *S);
+
 /* Exact sign of plane q at vertex vid; exact coordinates are computed once and cached.
  * Returns -2 when out of memory (message written). */
 int svam__csg_side(csg_state *S, uint32_t vid, const svam__plane *q);
@@ -94,10 +117,10 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out);
  * fragment for the operation. */
 svam_status svam__csg_build_ray_grid(csg_state *S, int mi);
 svam_status svam__csg_classify_all(csg_state *S);
-/* csg.c: a x + b y + c z + d of plane p at grid point x, exact (the bounds of
+/* bsp.c: a x + b y + c z + d of plane p at grid point x, exact (the bounds of
  * CSG_GRID_SPAN keep every term within int64). */
 int64_t svam__csg_plane_at(const svam__plane *p, const int64_t *x);
-/* csg.c: *out = plane ref >> 1 of pl, negated when ref is odd (a plane reference
+/* bsp.c: *out = plane ref >> 1 of pl, negated when ref is odd (a plane reference
  * carries its orientation in the low bit). */
 void svam__csg_oriented(svam__plane *out, const svam__plane *pl, int32_t ref);
 /* csg.c: edge plane j (bnd order) of triangle t of mesh mi, oriented with the triangle on

@@ -1,0 +1,597 @@
+/* csg/check.c — the result's exact check before it is returned: every edge used once in
+ * each direction, no rounded triangle degenerate, and no two triangles crossing: rounded
+ * ones against everything near them (two-tree traversals), unchanged pieces of one input
+ * against each other (a uniform grid of cells about the median triangle size), each
+ * pair through cheap exact certificates before the full exact test.
+ * Based on: the exact improper triangle-pair test of svam/predicates.h; filtered
+ * orientation tests (Shewchuk 1997) as certificates. */
+#include "csg/csg_impl.h"
+#include "geom/internal.h"
+#include "svam/mesh.h"
+#include "svam/predicates.h"
+#include <math.h>
+#include <stdlib.h>
+
+/* Every directed edge once and its reverse once: closed, oriented, edge-manifold. */
+static svam_status check_edges(svam_ctx *ctx, const svam_mesh *m)
+{
+    size_t ne = 3 * m->nt, i;
+    uint64_t *key = (uint64_t *)svam__malloc_array(ctx, ne, sizeof(uint64_t));
+    uint32_t *val = (uint32_t *)svam__malloc_array(ctx, ne, sizeof(uint32_t));
+    svam_status st = SVAM_OK;
+    if (!key || !val) {
+        st = svam__nomem(ctx, "csg check");
+        goto done;
+    }
+    for (i = 0; i < ne; i++) {
+        uint64_t u = m->T[i], v = m->T[3 * (i / 3) + (i % 3 + 1) % 3];
+        key[i] = u < v ? (u << 32 | v) << 1 : (v << 32 | u) << 1 | 1;
+        val[i] = (uint32_t)i;
+    }
+    st = svam__radix_sort_u64(ctx, key, val, ne, UINT64_MAX);
+    if (st)
+        goto done;
+    for (i = 0; i < ne && !st; i += 2) {
+        if (i + 1 >= ne || (key[i] >> 1) != (key[i + 1] >> 1) || (key[i] & 1) == (key[i + 1] & 1) ||
+            (i + 2 < ne && (key[i + 2] >> 1) == (key[i] >> 1)))
+            st = svam__fail(ctx, (i + 2 < ne && (key[i + 2] >> 1) == (key[i] >> 1)) ? SVAM_E_GEOMETRY : SVAM_E_INTERNAL,
+                            "csg: the result %s at the edge of vertices %u-%u (triangle %u)",
+                            (i + 2 < ne && (key[i + 2] >> 1) == (key[i] >> 1))
+                                ? "touches itself (non-manifold edge: the solids meet along an edge)"
+                                : "is not closed and oriented",
+                            (unsigned)(key[i] >> 33), (unsigned)((key[i] >> 1) & 0xffffffffu),
+                            (unsigned)(val[i] / 3));
+    }
+done:
+    svam__free(ctx, key);
+    svam__free(ctx, val);
+    return st;
+}
+
+typedef struct chk {
+    const svam_mesh *m;
+    const uint32_t *posid; /* vertex -> first copy at its position */
+    const uint32_t *nidx; /* leaf of the tree of rounded triangles -> triangle */
+    const uint32_t *oidx; /* leaf of the tree of unchanged triangles -> triangle */
+    const csg_state *S;
+    svam_ctx *ctx;
+} chk;
+
+/* Filtered orient3d: +1/-1 when certain, 0 when the filter cannot tell. */
+static int o3d_filter(const double *a, const double *b, const double *c, const double *d)
+{
+    double u[3], v[3], w[3], det, perm;
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        v[k] = c[k] - a[k];
+        w[k] = d[k] - a[k];
+    }
+    det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+          u[2] * (v[0] * w[1] - v[1] * w[0]);
+    perm = (fabs(u[0]) * (fabs(v[1] * w[2]) + fabs(v[2] * w[1])) +
+            fabs(u[1]) * (fabs(v[0] * w[2]) + fabs(v[2] * w[0])) +
+            fabs(u[2]) * (fabs(v[0] * w[1]) + fabs(v[1] * w[0])));
+    if (det > 1e-15 * perm)
+        return 1;
+    if (-det > 1e-15 * perm)
+        return -1;
+    return 0;
+}
+
+/* orient2d of a, b, c projected along axis ax: a floating-point filter (the bound of
+ * Shewchuk's first stage, with margin), the exact predicate when it cannot tell. */
+static int o2d(const double *a, const double *b, const double *c, int ax)
+{
+    double p[2], q[2], r[2];
+    int u = (ax + 1) % 3, v = (ax + 2) % 3;
+    double dl = (a[u] - c[u]) * (b[v] - c[v]), dr = (a[v] - c[v]) * (b[u] - c[u]), det = dl - dr;
+    double bound = 4e-16 * (fabs(dl) + fabs(dr));
+    if (det > bound)
+        return 1;
+    if (-det > bound)
+        return -1;
+    p[0] = a[u];
+    p[1] = a[v];
+    q[0] = b[u];
+    q[1] = b[v];
+    r[0] = c[u];
+    r[1] = c[v];
+    return svam_orient2d_sign(p, q, r);
+}
+
+/* Are the (closed, projected along ax) triangles a, b separated by a line through an
+ * edge of one of them, with everything of the other strictly on the far side except the
+ * vertices on that line that both share (shared[k]: b's vertex k is one of a's)? */
+static int separated_2d(const double *const a[3], const double *const b[3], int ax,
+                        const int *bshared, const int *ashared)
+{
+    int pass, e, k;
+    for (pass = 0; pass < 2; pass++) {
+        const double *const *x = pass ? b : a, *const *y = pass ? a : b;
+        const int *ysh = pass ? ashared : bshared;
+        int sx = o2d(x[0], x[1], x[2], ax);
+        if (!sx)
+            return 0;
+        for (e = 0; e < 3; e++) {
+            const double *p = x[e], *q = x[(e + 1) % 3];
+            int ok = 1;
+            for (k = 0; k < 3 && ok; k++) {
+                int s2 = o2d(p, q, y[k], ax);
+                if (s2 == 0 && ysh[k] && (y[k] == p || y[k] == q))
+                    continue;
+                if (s2 != -sx)
+                    ok = 0;
+            }
+            if (ok)
+                return 1;
+        }
+    }
+    return 0;
+}
+
+/* The axis of the largest component of triangle x's normal (computed in doubles: any
+ * axis the plane is not parallel to serves; this one keeps the projection fat). */
+static int dominant_axis(const double *const x[3])
+{
+    double u[3], v[3], n[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = x[1][k] - x[0][k];
+        v[k] = x[2][k] - x[0][k];
+    }
+    n[0] = fabs(u[1] * v[2] - u[2] * v[1]);
+    n[1] = fabs(u[2] * v[0] - u[0] * v[2]);
+    n[2] = fabs(u[0] * v[1] - u[1] * v[0]);
+    return n[0] >= n[1] && n[0] >= n[2] ? 0 : (n[1] >= n[2] ? 1 : 2);
+}
+
+/* 1 when the pair certainly intersects properly (only in shared vertices / the shared
+ * edge), 0 when the exact test must decide. */
+static int proper_fast(const double *const a[3], const uint64_t ia[3], const double *const b[3],
+                       const uint64_t ib[3])
+{
+    int ash[3] = {0, 0, 0}, bsh[3] = {0, 0, 0}, ns = 0, j, k, s[3], side;
+    for (j = 0; j < 3; j++)
+        for (k = 0; k < 3; k++)
+            if (ia[j] == ib[k]) {
+                ash[j] = 1;
+                bsh[k] = 1;
+                ns++;
+            }
+    if (ns >= 3)
+        return 0;
+    /* a's plane separates b's unshared vertices (strictly, all on one side)? and vice versa */
+    for (j = 0; j < 2; j++) {
+        const double *const *x = j ? b : a, *const *y = j ? a : b;
+        const int *ysh = j ? ash : bsh;
+        side = 0;
+        for (k = 0; k < 3; k++) {
+            if (ysh[k]) {
+                s[k] = 2;
+                continue;
+            }
+            s[k] = o3d_filter(x[0], x[1], x[2], y[k]);
+            if (!s[k] || (side && s[k] != side))
+                break;
+            side = s[k];
+        }
+        if (k == 3)
+            return 1;
+    }
+    /* nearly coplanar: project along a's dominant normal axis */
+    return separated_2d(a, b, dominant_axis(a), bsh, ash);
+}
+
+/* For triangles with no common vertex: 1 when y touches x's plane only in vertices (one,
+ * or an edge) that lie off x, exactly. y's vertices are then on x's plane or strictly on
+ * one side of it (exact signs), so x ∩ y = x ∩ conv(those on the plane): a point or a
+ * segment in x's plane, separated from x by a line along an edge of either (tested in
+ * the projection along an axis the plane is not parallel to). The common case: a piece
+ * of one input ending on a face of the other, next to that face's triangles. */
+static int contact_apart(const double *const x[3], const double *const y[3])
+{
+    const double *z[3];
+    double px[3][2], pz[2][2];
+    int k, nz = 0, side = 0, ax, sx, e, i, j;
+    for (k = 0; k < 3; k++) {
+        int s = svam_orient3d_sign(x[0], x[1], x[2], y[k]);
+        if (!s)
+            z[nz++] = y[k];
+        else if (side && s != side)
+            return 0;
+        else
+            side = s;
+    }
+    if (nz == 0 || nz == 3)
+        return 0;
+    ax = dominant_axis(x);
+    for (k = 0; k < 3; k++) {
+        px[k][0] = x[k][(ax + 1) % 3];
+        px[k][1] = x[k][(ax + 2) % 3];
+    }
+    for (k = 0; k < nz; k++) {
+        pz[k][0] = z[k][(ax + 1) % 3];
+        pz[k][1] = z[k][(ax + 2) % 3];
+    }
+    sx = svam_orient2d_sign(px[0], px[1], px[2]);
+    if (!sx)
+        return 0; /* x's plane contains the axis: the projection is not faithful */
+    for (e = 0; e < 3; e++) {
+        for (i = 0; i < nz; i++)
+            if (svam_orient2d_sign(px[e], px[(e + 1) % 3], pz[i]) != -sx)
+                break;
+        if (i == nz)
+            return 1;
+    }
+    if (nz == 2) {
+        int s0 = svam_orient2d_sign(pz[0], pz[1], px[0]);
+        for (j = 1; j < 3 && s0; j++)
+            if (svam_orient2d_sign(pz[0], pz[1], px[j]) != s0)
+                s0 = 0;
+        if (s0)
+            return 1;
+    }
+    return 0;
+}
+
+static int no_common(const uint64_t ia[3], const uint64_t ib[3])
+{
+    int j, k;
+    for (j = 0; j < 3; j++)
+        for (k = 0; k < 3; k++)
+            if (ia[j] == ib[k])
+                return 0;
+    return 1;
+}
+
+/* Does the pair of result triangles i, j intersect other than in the vertices or the edge
+ * they share? Exact; an error when it does. */
+static svam_status chk_pair(const chk *c, uint32_t i, uint32_t j)
+{
+    const svam_mesh *m = c->m;
+    const double *a[3], *b[3];
+    uint64_t ia[3], ib[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        ia[k] = c->posid[m->T[3 * i + k]];
+        ib[k] = c->posid[m->T[3 * j + k]];
+        a[k] = m->V + 3 * ia[k];
+        b[k] = m->V + 3 * ib[k];
+    }
+    if (!proper_fast(a, ia, b, ib) && !(no_common(ia, ib) && (contact_apart(a, b) || contact_apart(b, a))) &&
+        svam_tri_tri_improper(a, ia, b, ib))
+        return svam__fail(c->ctx, SVAM_E_INTERNAL,
+                          "csg: rounding to doubles made result triangles %u and %u intersect",
+                          (unsigned)i, (unsigned)j);
+    return SVAM_OK;
+}
+
+/* An unchanged triangle (leaf i of the old tree) against one with rounded vertices (leaf j). */
+static svam_status chk_old_new_pair(void *user, uint32_t i, uint32_t j)
+{
+    const chk *c = (const chk *)user;
+    return chk_pair(c, c->oidx[i], c->nidx[j]);
+}
+
+/* Two triangles with rounded vertices (tree leaves i < j), each pair once. */
+static svam_status chk_new_pair(void *user, uint32_t i, uint32_t j)
+{
+    const chk *c = (const chk *)user;
+    return chk_pair(c, c->nidx[i], c->nidx[j]);
+}
+
+/* Are the snapped corners of input triangle fb strictly on one side of input triangle
+ * fa's support plane (mesh src)? Exact. */
+static int plane_separates(const csg_state *S, int src, uint32_t fa, uint32_t fb)
+{
+    const csg_mesh *M = &S->m[src];
+    const svam__plane *p = (const svam__plane *)S->planes.data + M->sup[fa];
+    int lt = 0, gt = 0, k;
+    for (k = 0; k < 3; k++) {
+        int64_t v = svam__csg_plane_at(p, M->P + 3 * M->T[3 * fb + k]);
+        lt |= v <= 0;
+        gt |= v >= 0;
+    }
+    return lt != gt;
+}
+
+/* Two unchanged triangles, pieces of input triangles: they can cross only where snapping
+ * made their inputs cross and the search for that did not pair them. Pieces of different
+ * inputs were split by each other's planes, pieces of one triangle are apart, and
+ * triangles of one input sharing a snapped vertex were tested exactly (mark_fan_pairs in
+ * candidates.c); the others are tested here. x, y: their unchanged_pairs records. */
+static svam_status chk_unchanged(const chk *c, const uint32_t *x, const uint32_t *y)
+{
+    int k, l, src = (int)(x[0] >> 31);
+    if ((x[0] ^ y[0]) >> 31 || x[0] == y[0])
+        return SVAM_OK;
+    for (k = 1; k < 4; k++)
+        for (l = 1; l < 4; l++)
+            if (x[k] == y[l])
+                return SVAM_OK;
+    if (plane_separates(c->S, src, x[0] & 0x7fffffffu, y[0] & 0x7fffffffu) ||
+        plane_separates(c->S, src, y[0] & 0x7fffffffu, x[0] & 0x7fffffffu))
+        return SVAM_OK;
+    return chk_pair(c, x[4] < y[4] ? x[4] : y[4], x[4] < y[4] ? y[4] : x[4]);
+}
+
+typedef struct big_acc {
+    const chk *c;
+    const uint32_t *rec;  /* #no×5 per leaf of the old tree */
+    const uint32_t *leaf; /* unchanged index -> leaf */
+    const uint8_t *big;   /* per leaf */
+    uint32_t l;           /* the querying leaf */
+} big_acc;
+
+static svam_status on_big_hit(void *user, uint32_t j)
+{
+    big_acc *b = (big_acc *)user;
+    uint32_t l = b->leaf[j];
+    if (l == b->l || (b->big[l] && l < b->l))
+        return SVAM_OK; /* itself, or a pair of big ones seen from the other */
+    return chk_unchanged(b->c, b->rec + 5 * (size_t)b->l, b->rec + 5 * (size_t)l);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* The median of the boxes' largest extents, from a sample of at most 1024 (a few huge
+ * triangles among many small ones must not make the cells huge). */
+static double median_extent(const double *ob, size_t no)
+{
+    double e[1024];
+    size_t i, n = 0, stride = no / 1024 + 1;
+    int k;
+    for (i = 0; i < no && n < 1024; i += stride, n++) {
+        e[n] = 0.0;
+        for (k = 0; k < 3; k++)
+            if (ob[6 * i + 3 + k] - ob[6 * i + k] > e[n])
+                e[n] = ob[6 * i + 3 + k] - ob[6 * i + k];
+    }
+    qsort(e, n, sizeof e[0], cmp_double);
+    return n ? e[n / 2] : 0.0;
+}
+
+/* A uniform grid over the boxes ob (#no×6) of cells of side 1/inv from lo (bits[k] bits
+ * of cell index on axis k). */
+typedef struct cgrid {
+    double lo[3], inv;
+    int bits[3];
+} cgrid;
+
+static void cgrid_init(cgrid *g, const double *ob, size_t no)
+{
+    double hi[3], cell = median_extent(ob, no);
+    size_t i;
+    int k;
+    for (k = 0; k < 3; k++) {
+        g->lo[k] = HUGE_VAL;
+        hi[k] = -HUGE_VAL;
+    }
+    for (i = 0; i < no; i++)
+        for (k = 0; k < 3; k++) {
+            if (ob[6 * i + k] < g->lo[k])
+                g->lo[k] = ob[6 * i + k];
+            if (ob[6 * i + 3 + k] > hi[k])
+                hi[k] = ob[6 * i + 3 + k];
+        }
+    if (!(cell > 0.0))
+        cell = 1.0;
+    for (k = 0; k < 3; k++)
+        while ((hi[k] - g->lo[k]) / cell >= 1048576.0)
+            cell *= 2.0; /* at most 20 bits of cell index per axis */
+    g->inv = 1.0 / cell;
+    for (k = 0; k < 3; k++)
+        for (g->bits[k] = 1; (uint64_t)((hi[k] - g->lo[k]) * g->inv) >> g->bits[k]; g->bits[k]++)
+            ;
+}
+
+static uint64_t cgrid_index(const cgrid *g, double x, int k)
+{
+    return (uint64_t)((x - g->lo[k]) * g->inv);
+}
+
+/* The number of cells box b meets, 0 when more than 8 (a big box). */
+static size_t cgrid_count(const cgrid *g, const double *b)
+{
+    uint64_t n = 1;
+    int k;
+    for (k = 0; k < 3; k++)
+        n *= cgrid_index(g, b[3 + k], k) - cgrid_index(g, b[k], k) + 1;
+    return n > 8 ? 0 : (size_t)n;
+}
+
+/* Cell keys of box b (not big; mesh bit on top) into key/val; their number. */
+static size_t cgrid_keys(const cgrid *g, const double *b, uint64_t mesh, uint32_t id, uint64_t *key,
+                         uint32_t *val)
+{
+    uint64_t c0[3], c1[3], x, y, z;
+    size_t n = 0;
+    int k;
+    for (k = 0; k < 3; k++) {
+        c0[k] = cgrid_index(g, b[k], k);
+        c1[k] = cgrid_index(g, b[3 + k], k);
+    }
+    mesh <<= g->bits[0] + g->bits[1] + g->bits[2];
+    for (x = c0[0]; x <= c1[0]; x++)
+        for (y = c0[1]; y <= c1[1]; y++)
+            for (z = c0[2]; z <= c1[2]; z++) {
+                key[n] = mesh | (x << g->bits[1] | y) << g->bits[2] | z;
+                val[n++] = id;
+            }
+    return n;
+}
+
+/* Pairs within one cell's run [a, b) of the sorted keys, each reported in the cell that
+ * holds the low corner of the two boxes' overlap. */
+static svam_status cgrid_run(const chk *c, const cgrid *g, const double *ob, const uint32_t *rec,
+                             const uint64_t *key, const uint32_t *val, size_t a, size_t b)
+{
+    uint64_t cellkey = key[a] & (((uint64_t)1 << (g->bits[0] + g->bits[1] + g->bits[2])) - 1);
+    svam_status st = SVAM_OK;
+    size_t p, q;
+    int k;
+    for (p = a; p < b && !st; p++)
+        for (q = p + 1; q < b && !st; q++) {
+            const double *bp = ob + 6 * (size_t)val[p], *bq = ob + 6 * (size_t)val[q];
+            uint64_t here = 0;
+            if (!svam__csg_box_overlap(bp, bq))
+                continue;
+            for (k = 0; k < 3; k++)
+                here = here << g->bits[k] | cgrid_index(g, bp[k] > bq[k] ? bp[k] : bq[k], k);
+            if (here == cellkey)
+                st = chk_unchanged(c, rec + 5 * (size_t)val[p], rec + 5 * (size_t)val[q]);
+        }
+    return st;
+}
+
+/* Every pair of unchanged result triangles with overlapping boxes, to chk_unchanged: the
+ * leaves of the old tree obvh (in its leaf order, which keeps neighbours near in memory)
+ * through a uniform grid of cells of about the median box size, cheaper than the tree for
+ * the many neighbours of a surface mesh; boxes spanning more than 8 cells are queried in
+ * the tree. */
+static svam_status unchanged_pairs(const chk *c, const svam_csg_result *out, const svam__bvh *obvh)
+{
+    svam_ctx *ctx = c->ctx;
+    const double *ob = obvh->box;
+    size_t no = obvh->n, i, nk = 0, a, b;
+    uint32_t *rec = (uint32_t *)svam__malloc_array(ctx, 5 * (no ? no : 1), sizeof(uint32_t));
+    uint32_t *leaf = (uint32_t *)svam__malloc_array(ctx, no ? no : 1, sizeof(uint32_t));
+    uint8_t *big = (uint8_t *)svam__calloc(ctx, no ? no : 1, 1);
+    uint64_t *key = NULL;
+    uint32_t *val = NULL;
+    svam_status st = SVAM_OK;
+    cgrid g;
+    if (!rec || !leaf || !big) {
+        st = svam__nomem(ctx, "csg check");
+        goto done;
+    }
+    cgrid_init(&g, ob, no);
+    for (i = 0; i < no; i++) {
+        size_t n = cgrid_count(&g, ob + 6 * i);
+        big[i] = n == 0;
+        nk += n;
+    }
+    key = (uint64_t *)svam__malloc_array(ctx, nk ? nk : 1, sizeof(uint64_t));
+    val = (uint32_t *)svam__malloc_array(ctx, nk ? nk : 1, sizeof(uint32_t));
+    if (!key || !val) {
+        st = svam__nomem(ctx, "csg check");
+        goto done;
+    }
+    for (i = 0, nk = 0; i < no; i++) {
+        uint32_t t = c->oidx[obvh->perm[i]], src = out->tri_source[t], f = out->tri_face[t];
+        const uint32_t *vm = c->S->vmap + c->S->vbase[src], *T = c->S->m[src].T + 3 * (size_t)f;
+        rec[5 * i] = src << 31 | f;
+        rec[5 * i + 1] = vm[T[0]];
+        rec[5 * i + 2] = vm[T[1]];
+        rec[5 * i + 3] = vm[T[2]];
+        rec[5 * i + 4] = t;
+        leaf[obvh->perm[i]] = (uint32_t)i;
+        if (!big[i])
+            nk += cgrid_keys(&g, ob + 6 * i, src, (uint32_t)i, key + nk, val + nk);
+    }
+    st = svam__radix_sort_u64(ctx, key, val, nk, ((uint64_t)2 << (g.bits[0] + g.bits[1] + g.bits[2])) - 1);
+    for (a = 0; a < nk && !st; a = b) {
+        for (b = a + 1; b < nk && key[b] == key[a]; b++)
+            ;
+        st = cgrid_run(c, &g, ob, rec, key, val, a, b);
+    }
+    for (i = 0; i < no && !st; i++) {
+        big_acc ba;
+        if (!big[i])
+            continue;
+        ba.c = c;
+        ba.rec = rec;
+        ba.leaf = leaf;
+        ba.big = big;
+        ba.l = (uint32_t)i;
+        st = svam__csg_bvh_query(ctx, obvh, ob + 6 * i, on_big_hit, &ba);
+    }
+done:
+    svam__free(ctx, rec);
+    svam__free(ctx, leaf);
+    svam__free(ctx, big);
+    svam__free(ctx, key);
+    svam__free(ctx, val);
+    return st;
+}
+
+/* The result's exact check. Triangles whose corners are all snapped input vertices are
+ * pieces of input triangles, unchanged by rounding; every triangle with a rounded (new)
+ * vertex is tested exactly for degeneracy and against every triangle near it. */
+svam_status svam__csg_check_result(csg_state *S, svam_csg_result *out, const uint32_t *outv,
+                                const uint32_t *posid)
+{
+    svam_ctx *ctx = S->ctx;
+    const svam_mesh *m = &out->mesh;
+    uint32_t norig = S->norig;
+    uint8_t *isnew = NULL;
+    double *nbox = NULL;
+    uint32_t *nidx = NULL;
+    svam__bvh bvh, obvh;
+    size_t t, nn = 0, ni, no;
+    svam_status st = S->split_touching ? check_edges(ctx, m) : SVAM_OK;
+    memset(&bvh, 0, sizeof bvh);
+    memset(&obvh, 0, sizeof obvh);
+    if (st)
+        return st;
+    isnew = (uint8_t *)svam__malloc_array(ctx, m->nt, 1);
+    nbox = (double *)svam__malloc_array(ctx, 6 * m->nt, sizeof(double));
+    nidx = (uint32_t *)svam__malloc_array(ctx, m->nt, sizeof(uint32_t));
+    if (!isnew || !nbox || !nidx) {
+        st = svam__nomem(ctx, "csg check");
+        goto done;
+    }
+    for (t = 0; t < m->nt; t++) {
+        int k;
+        isnew[t] = 0;
+        for (k = 0; k < 3; k++)
+            if (outv[m->T[3 * t + k]] >= norig)
+                isnew[t] = 1;
+        nn += isnew[t];
+        if (isnew[t] && svam__collinear3(m->V + 3 * m->T[3 * t], m->V + 3 * m->T[3 * t + 1],
+                                         m->V + 3 * m->T[3 * t + 2])) {
+            st = svam__fail(ctx, SVAM_E_INTERNAL,
+                            "csg: rounding to doubles made result triangle %u degenerate", (unsigned)t);
+            goto done;
+        }
+    }
+    /* trees over the triangles with rounded vertices (leaves [0, nn)) and over the others
+       ([nn, nt)): pairs of rounded ones, and of an unchanged and a rounded one, by
+       simultaneous descent; pairs of unchanged ones (unchanged_pairs) */
+    for (t = 0, ni = 0, no = nn; t < m->nt; t++) {
+        size_t at = isnew[t] ? ni++ : no++;
+        svam__tri_box(m, t, nbox + 6 * at);
+        nidx[at] = (uint32_t)t;
+    }
+    if (nn)
+        st = svam__bvh_build(ctx, nbox, nn, &bvh);
+    if (!st && m->nt > nn)
+        st = svam__bvh_build(ctx, nbox + 6 * nn, m->nt - nn, &obvh);
+    {
+        chk c;
+        c.m = m;
+        c.posid = posid;
+        c.nidx = nidx;
+        c.oidx = nidx + nn;
+        c.S = S;
+        c.ctx = ctx;
+        if (!st && nn)
+            st = svam__bvh_self_pairs(ctx, &bvh, chk_new_pair, &c);
+        if (!st && nn && m->nt > nn)
+            st = svam__bvh_pairs(ctx, &obvh, &bvh, chk_old_new_pair, &c);
+        if (!st && m->nt > nn)
+            st = unchanged_pairs(&c, out, &obvh);
+    }
+done:
+    svam__bvh_free(ctx, &bvh);
+    svam__bvh_free(ctx, &obvh);
+    svam__free(ctx, isnew);
+    svam__free(ctx, nbox);
+    svam__free(ctx, nidx);
+    return st;
+}

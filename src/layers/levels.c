@@ -144,10 +144,12 @@ static double band_upper(const double *lev, size_t nlev, uint32_t j)
  * 1 if *w changed. */
 static int move_in_band(double *w, double target, double lo, double hi)
 {
-    double mid = 0.5 * (lo + hi), cap;
-    if (isfinite(mid)) {
-        cap = target > *w ? (mid > *w ? mid : *w) : (mid < *w ? mid : *w);
-        target = target > *w ? (target < cap ? target : cap) : (target > cap ? target : cap);
+    double mid = 0.5 * (lo + hi);
+    if (isfinite(mid)) { /* not past the middle, and never back past *w */
+        int up = target > *w;
+        double cap = up ? (mid > *w ? mid : *w) : (mid < *w ? mid : *w);
+        if (up ? target > cap : target < cap)
+            target = cap;
     }
     if (!(target >= lo && target < hi) || target == *w)
         return 0;

@@ -686,55 +686,41 @@ static svam_status tets_near_outline(svam_ctx *ctx, const svam_tetmesh *tm,
 
 /* ---- stage 6b: coordinates a binary STL keeps ------------------------------------------
  * Rounding the exact result to floats can fold a sliver that is thinner than a float step
- * (seen where layers meet the outline's faces at grazing angles, edges of ~1e-4 mm):
- * svam_mesh_round_float32 rounds both solids together and
- * collapses the edges of what folds, checking exactly. If that cannot make them valid,
- * the doubles stay and the report warns. */
-static svam_status float_safe(svam_ctx *ctx, svam_mesh mat[2], svam_report *rep, int *checked)
+ * (seen where layers meet the outline's faces at grazing angles, edges of ~1e-4 mm), and
+ * the clip can leave two sheets touching at a point (a layer tip snapped onto an outline
+ * face). svam_mesh_round_float32 rounds both solids together, gives touching sheets
+ * vertices of their own and collapses the edges of what folds, checking exactly; if that
+ * cannot make them valid, the doubles stay and the report warns. With float_output = 0,
+ * svam_mesh_separate_touching_sheets does the same in doubles, and a failure is an error.
+ * *checked = 1 when the solids passed that exact check. */
+static svam_status make_solids_safe(svam_ctx *ctx, svam_mesh mat[2], svam_report *rep,
+                                    int to_float, int *checked)
 {
+    const char *what = to_float ? "float32 rounding" : "exact doubles";
     svam_round_report rr;
     svam_status st;
     *checked = 0;
     memset(&rr, 0, sizeof rr);
     rr.struct_size = sizeof rr;
-    st = svam_mesh_round_float32(ctx, mat, 2, &rr);
-    if (st == SVAM_E_GEOMETRY) {
+    st = to_float ? svam_mesh_round_float32(ctx, mat, 2, &rr)
+                  : svam_mesh_separate_touching_sheets(ctx, mat, 2, &rr);
+    if (st == SVAM_E_GEOMETRY && to_float) {
         svam__log(ctx, 1, "%s", ctx->message);
         ctx->message[0] = 0;
         svam__report_warn(rep, "float32 rounding would break the solids: coordinates kept as "
                                "doubles (binary STL will round them)");
         return SVAM_OK;
     }
-    if (st == SVAM_OK && rr.edges_collapsed)
-        svam__log(ctx, 0, "float32 rounding: %lu tiny edges collapsed in %lu passes",
-                  (unsigned long)rr.edges_collapsed, (unsigned long)rr.passes);
-    if (st == SVAM_OK && rr.sheets_separated)
-        svam__log(ctx, 0, "float32 rounding: %lu sheets that touched another at one point "
-                  "(a surface snapped onto another) moved 4 float steps off it",
-                  (unsigned long)rr.sheets_separated);
-    /* it checked both solids exactly: every triangle in its first pass, every changed one
-     * against all near it afterwards, and the topology at the end */
-    *checked = st == SVAM_OK;
-    return st;
-}
-
-/* The exact doubles kept (float_output = 0): sheets the clip left touching at a point get
- * vertices of their own, and both solids are checked exactly on the way. */
-static svam_status doubles_safe(svam_ctx *ctx, svam_mesh mat[2], int *checked)
-{
-    svam_round_report rr;
-    svam_status st;
-    *checked = 0;
-    memset(&rr, 0, sizeof rr);
-    rr.struct_size = sizeof rr;
-    st = svam_mesh_separate_touching_sheets(ctx, mat, 2, &rr);
     if (st == SVAM_E_GEOMETRY)
         return svam__fail(ctx, SVAM_E_INTERNAL, "the materials failed their final check: %s "
                           "(please report this input)", ctx->message);
+    if (st == SVAM_OK && rr.edges_collapsed)
+        svam__log(ctx, 0, "%s: %lu tiny edges collapsed in %lu passes", what,
+                  (unsigned long)rr.edges_collapsed, (unsigned long)rr.passes);
     if (st == SVAM_OK && rr.sheets_separated)
-        svam__log(ctx, 0, "%lu sheets that touched another at one point (a surface snapped "
-                  "onto another) moved 4 double steps off it",
-                  (unsigned long)rr.sheets_separated);
+        svam__log(ctx, 0, "%s: %lu sheets that touched another at one point (a surface "
+                  "snapped onto another) moved 4 %s steps off it", what,
+                  (unsigned long)rr.sheets_separated, to_float ? "float" : "double");
     *checked = st == SVAM_OK;
     return st;
 }
@@ -850,12 +836,13 @@ static double layer_clearance(const svam_tetmesh *tm, const svam_mesh *outline)
 {
     double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
     size_t i;
-    for (i = 0; i < tm->nv; i++) {
-        double b[6];
-        memcpy(b, tm->V + 3 * i, 3 * sizeof(double));
-        memcpy(b + 3, tm->V + 3 * i, 3 * sizeof(double));
-        box_include(lo, hi, b);
-    }
+    int k;
+    for (i = 0; i < tm->nv; i++)
+        for (k = 0; k < 3; k++) {
+            double x = tm->V[3 * i + k];
+            lo[k] = x < lo[k] ? x : lo[k];
+            hi[k] = x > hi[k] ? x : hi[k];
+        }
     if (outline && outline->nt) {
         double b[6];
         svam_mesh_bbox(outline, b);
@@ -1098,10 +1085,8 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
 
     /* 7. round (counted with the check it includes), check and report */
     t = now_seconds();
-    if (o->float_output)
-        st = float_safe(ctx, res->material, rep, &checked);
-    else if (o->check_outputs)
-        st = doubles_safe(ctx, res->material, &checked);
+    if (o->float_output || o->check_outputs)
+        st = make_solids_safe(ctx, res->material, rep, o->float_output, &checked);
     if (st)
         return st;
     for (k = 0; k < 2; k++) {

@@ -53,7 +53,12 @@ const char *svam_status_name(svam_status s);
 /* Caller-supplied allocator. Any member left NULL falls back to the C library
  * (all three must then be NULL: mixing is refused by svam_ctx_init's users as
  * SVAM_E_INVALID_ARG). realloc(p, n) must behave like C realloc, including p == NULL.
- * free(NULL) must be harmless. */
+ * free(NULL) must be harmless.
+ * On Linux, every block of 4 MiB or more that svam allocates or grows (with either
+ * allocator) is advised as a candidate for transparent huge pages (madvise MADV_HUGEPAGE)
+ * before svam first writes it: one page fault per 2 MiB instead of per 4 KiB, which on
+ * virtual machines is a large part of a Boolean's or a solve's time. Advice only: memory
+ * that is not anonymous ignores it, and no result depends on it. */
 typedef struct svam_allocator {
     void *(*malloc_fn)(void *user, size_t size);
     void *(*realloc_fn)(void *user, void *ptr, size_t size);

@@ -15,9 +15,8 @@
  * fixed blocks in a fixed order, so the same input gives byte-identical output whatever
  * the timing and whatever the number of threads.
  *
- * Memory: every array comes from ctx's allocator. On Linux, arrays of 4 MiB or more are
- * advised as candidates for transparent huge pages (madvise MADV_HUGEPAGE) before they are
- * first written: far fewer page faults; advice only, results do not depend on it.
+ * Memory: every array comes from ctx's allocator (large ones get the huge-page advice
+ * described at svam_allocator in common.h).
  *
  * Progress and cancellation: svam_fem_solve_laplace and svam_fem_pcg report through
  * ctx->progress with stage "fem" (solve_laplace: 0 at the start, 0.1 after assembly; both:

@@ -1,4 +1,9 @@
 /* core/common.c — status names, contexts, allocation, messages, growable arrays. */
+#if defined(__linux__)
+#define _DEFAULT_SOURCE
+#include <sys/mman.h>
+#include <unistd.h>
+#endif
 #include "internal.h"
 #include <stdarg.h>
 #include <stdio.h>
@@ -37,13 +42,43 @@ static int uses_custom_allocator(const svam_ctx *ctx)
     return ctx->allocator.malloc_fn != NULL;
 }
 
+/* Large arrays are advised as candidates for transparent huge pages before they are
+ * first written. Why: filling fresh memory costs one page fault per 4 KiB page, and on
+ * virtual machines a fault is expensive (measured here: 8-9.5 µs per page, so 80 MB of
+ * Boolean scratch cost 0.1 s of faults, a third of the operation). With transparent huge
+ * pages in "madvise" mode (a common default) the advice makes one fault per 2 MiB. It is
+ * only advice: on memory that is not anonymous, or on other systems, nothing happens, and
+ * contents and results are the same either way. Below 4 MiB it cannot pay: a huge page is
+ * 2 MiB and must lie inside the array. */
+#define SVAM__HUGE_MIN ((size_t)4 << 20)
+
+static void *advise_huge(void *p, size_t bytes)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    long pg;
+    uintptr_t a, e;
+    if (!p || bytes < SVAM__HUGE_MIN)
+        return p;
+    pg = sysconf(_SC_PAGESIZE);
+    if (pg <= 0)
+        return p;
+    a = ((uintptr_t)p + (uintptr_t)pg - 1) & ~((uintptr_t)pg - 1);
+    e = ((uintptr_t)p + bytes) & ~((uintptr_t)pg - 1);
+    if (e > a)
+        (void)madvise((void *)a, e - a, MADV_HUGEPAGE);
+#else
+    (void)bytes;
+#endif
+    return p;
+}
+
 void *svam__malloc(svam_ctx *ctx, size_t size)
 {
     if (size == 0)
         size = 1;
     if (uses_custom_allocator(ctx))
-        return ctx->allocator.malloc_fn(ctx->allocator.user, size);
-    return malloc(size);
+        return advise_huge(ctx->allocator.malloc_fn(ctx->allocator.user, size), size);
+    return advise_huge(malloc(size), size);
 }
 
 void *svam__malloc_array(svam_ctx *ctx, size_t n, size_t size)
@@ -70,8 +105,8 @@ void *svam__realloc_array(svam_ctx *ctx, void *ptr, size_t n, size_t size)
     if (bytes == 0)
         bytes = 1;
     if (uses_custom_allocator(ctx))
-        return ctx->allocator.realloc_fn(ctx->allocator.user, ptr, bytes);
-    return realloc(ptr, bytes);
+        return advise_huge(ctx->allocator.realloc_fn(ctx->allocator.user, ptr, bytes), bytes);
+    return advise_huge(realloc(ptr, bytes), bytes);
 }
 
 void svam__free(svam_ctx *ctx, void *ptr)

@@ -137,7 +137,7 @@ static svam_status aggregate(svam_ctx *ctx, const svam_csr *A, const double *din
                              double theta, uint32_t *agg, size_t *nagg)
 {
     size_t i, na;
-    uint32_t *tmp = (uint32_t *)svam__fem_array(ctx, A->n, sizeof(uint32_t));
+    uint32_t *tmp = (uint32_t *)svam__malloc_array(ctx, A->n, sizeof(uint32_t));
     if (!tmp)
         return svam__nomem(ctx, "AMG aggregation");
     for (i = 0; i < A->n; i++)
@@ -324,11 +324,11 @@ static svam_status smoothed_prolongator(svam_ctx *ctx, svam__kern *kn, amg_level
     j.omega = 4.0 / (3.0 * rho_estimate(kn, L));
     j.nthreads = svam__team_size(kn->team);
     j.P = P;
-    j.count = (size_t *)svam__fem_array(ctx, A->n + 1, sizeof(size_t));
+    j.count = (size_t *)svam__malloc_array(ctx, A->n + 1, sizeof(size_t));
     j.nagg = nagg;
-    j.mark = (uint32_t *)svam__fem_array(ctx, w + 1, sizeof(uint32_t));
-    j.acc = (double *)svam__fem_array(ctx, w + 1, sizeof(double));
-    j.list = (uint32_t *)svam__fem_array(ctx, w + (size_t)j.nthreads, sizeof(uint32_t));
+    j.mark = (uint32_t *)svam__malloc_array(ctx, w + 1, sizeof(uint32_t));
+    j.acc = (double *)svam__malloc_array(ctx, w + 1, sizeof(double));
+    j.list = (uint32_t *)svam__malloc_array(ctx, w + (size_t)j.nthreads, sizeof(uint32_t));
     st = !j.count || !j.mark || !j.acc || !j.list ? svam__nomem(ctx, "AMG prolongator")
                                                   : SVAM_OK;
     if (!st) {
@@ -495,15 +495,15 @@ static svam_status cycle_pattern(svam_ctx *ctx, amg_level *L, size_t kept)
         L->ccol = L->A.col;
         kept = L->A.nnz;
     } else {
-        L->crp = (size_t *)svam__fem_array(ctx, n + 1, sizeof(size_t));
-        L->ccol = (uint32_t *)svam__fem_array(ctx, kept ? kept : 1, sizeof(uint32_t));
+        L->crp = (size_t *)svam__malloc_array(ctx, n + 1, sizeof(size_t));
+        L->ccol = (uint32_t *)svam__malloc_array(ctx, kept ? kept : 1, sizeof(uint32_t));
         if (!L->crp || !L->ccol)
             return svam__nomem(ctx, "AMG level");
         L->crp[0] = 0;
         for (i = 0; i < n; i++)
             L->crp[i + 1] = L->crp[i] + L->lo[i];
     }
-    L->fA = (float *)svam__fem_array(ctx, kept ? kept : 1, sizeof(float));
+    L->fA = (float *)svam__malloc_array(ctx, kept ? kept : 1, sizeof(float));
     return L->fA ? SVAM_OK : svam__nomem(ctx, "AMG level");
 }
 
@@ -519,16 +519,16 @@ static svam_status level_vectors(svam_ctx *ctx, svam__team *team, amg_level *L, 
         L->nblk = AMG_MAX_GS_BLOCKS;
     if (L->nblk < 1)
         L->nblk = 1;
-    L->dinv = (double *)svam__fem_array(ctx, n, sizeof(double));
-    L->sdinv = (double *)svam__fem_array(ctx, n, sizeof(double));
-    L->r = (double *)svam__fem_array(ctx, n, sizeof(double));
-    L->xo = (double *)svam__fem_array(ctx, n, sizeof(double));
-    L->lo = (uint32_t *)svam__fem_array(ctx, n, sizeof(uint32_t));
-    L->dg = (uint32_t *)svam__fem_array(ctx, n, sizeof(uint32_t));
-    L->hi = (uint32_t *)svam__fem_array(ctx, n, sizeof(uint32_t));
+    L->dinv = (double *)svam__malloc_array(ctx, n, sizeof(double));
+    L->sdinv = (double *)svam__malloc_array(ctx, n, sizeof(double));
+    L->r = (double *)svam__malloc_array(ctx, n, sizeof(double));
+    L->xo = (double *)svam__malloc_array(ctx, n, sizeof(double));
+    L->lo = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
+    L->dg = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
+    L->hi = (uint32_t *)svam__malloc_array(ctx, n, sizeof(uint32_t));
     if (!first) {
-        L->x = (double *)svam__fem_array(ctx, n, sizeof(double));
-        L->b = (double *)svam__fem_array(ctx, n, sizeof(double));
+        L->x = (double *)svam__malloc_array(ctx, n, sizeof(double));
+        L->b = (double *)svam__malloc_array(ctx, n, sizeof(double));
     }
     if (!L->dinv || !L->sdinv || !L->r || !L->xo || !L->lo || !L->dg || !L->hi ||
         (!first && (!L->x || !L->b)))
@@ -550,7 +550,7 @@ static svam_status level_vectors(svam_ctx *ctx, svam__team *team, amg_level *L, 
 static svam_status dense_cholesky(svam_ctx *ctx, const svam_csr *A, double **out)
 {
     size_t n = A->n, i, j, k, nnull = 0;
-    double *c = (double *)svam__fem_zeroed(ctx, n > 0 ? n * n : 1, sizeof(double));
+    double *c = (double *)svam__calloc(ctx, n > 0 ? n * n : 1, sizeof(double));
     *out = NULL;
     if (!c)
         return svam__nomem(ctx, "AMG coarse solver");
@@ -602,7 +602,7 @@ static svam_status add_level(svam_ctx *ctx, svam__amg *amg, int lev, int *stop)
     amg_level *f = &amg->lev[lev], *c = &amg->lev[lev + 1];
     size_t nagg = 0;
     double theta = AMG_THETA * pow(0.5, lev);
-    uint32_t *agg = (uint32_t *)svam__fem_array(ctx, f->A.n, sizeof(uint32_t));
+    uint32_t *agg = (uint32_t *)svam__malloc_array(ctx, f->A.n, sizeof(uint32_t));
     svam_status st;
     svam__kern kn;
     kn.team = amg->team;
@@ -644,7 +644,7 @@ svam_status svam__amg_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A,
     amg->nlev = 1;
     /* partial: the kernels' reductions in setup (2 per row block), and the last sweep's
      * per-block r·z in the cycle. */
-    amg->partial = (double *)svam__fem_array(ctx, 2 * svam__nblocks(A->n + 1) + AMG_MAX_GS_BLOCKS,
+    amg->partial = (double *)svam__malloc_array(ctx, 2 * svam__nblocks(A->n + 1) + AMG_MAX_GS_BLOCKS,
                                              sizeof(double));
     st = amg->partial ? level_vectors(ctx, team, &amg->lev[0], 1) : svam__nomem(ctx, "AMG setup");
     for (lev = 0; !st && !stop && amg->lev[lev].A.n > AMG_COARSE_DIRECT; lev++)
@@ -1009,7 +1009,7 @@ static float to_float1(double a)
 
 static float *to_float(svam_ctx *ctx, const double *v, size_t n, double scale)
 {
-    float *f = (float *)svam__fem_array(ctx, n ? n : 1, sizeof(float));
+    float *f = (float *)svam__malloc_array(ctx, n ? n : 1, sizeof(float));
     size_t k;
     if (!f)
         return NULL;

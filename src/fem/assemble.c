@@ -170,9 +170,9 @@ static svam_status adj_build(svam_ctx *ctx, svam__team *team, const svam_tetmesh
     j.m = m;
     j.a = a;
     j.nthreads = svam__team_size(team);
-    a->ptr = (size_t *)svam__fem_array(ctx, m->nv + 1, sizeof(size_t));
-    a->tet = (uint32_t *)svam__fem_array(ctx, n4 ? n4 : 1, sizeof(uint32_t));
-    j.cur = (size_t *)svam__fem_zeroed(ctx, (size_t)j.nthreads * (m->nv ? m->nv : 1),
+    a->ptr = (size_t *)svam__malloc_array(ctx, m->nv + 1, sizeof(size_t));
+    a->tet = (uint32_t *)svam__malloc_array(ctx, n4 ? n4 : 1, sizeof(uint32_t));
+    j.cur = (size_t *)svam__calloc(ctx, (size_t)j.nthreads * (m->nv ? m->nv : 1),
                                        sizeof(size_t));
     a->maxdeg = 0;
     if (!a->ptr || !a->tet || !j.cur) {
@@ -337,11 +337,11 @@ static void asm_worker(void *arg, int tid)
 static svam_status asm_scratch(svam_ctx *ctx, asm_job *j, size_t nrows)
 {
     size_t nt = (size_t)j->nthreads, w = 3 * j->a->maxdeg + 1;
-    j->count = (size_t *)svam__fem_array(ctx, nrows + 1, sizeof(size_t));
-    j->mark = (uint32_t *)svam__fem_array(ctx, nt * (j->m->nv ? j->m->nv : 1),
+    j->count = (size_t *)svam__malloc_array(ctx, nrows + 1, sizeof(size_t));
+    j->mark = (uint32_t *)svam__malloc_array(ctx, nt * (j->m->nv ? j->m->nv : 1),
                                              sizeof(uint32_t));
-    j->list = (uint32_t *)svam__fem_array(ctx, nt * w, sizeof(uint32_t));
-    j->acc = (double *)svam__fem_array(ctx, nt * w, sizeof(double));
+    j->list = (uint32_t *)svam__malloc_array(ctx, nt * w, sizeof(uint32_t));
+    j->acc = (double *)svam__malloc_array(ctx, nt * w, sizeof(double));
     if (!j->count || !j->mark || !j->list || !j->acc)
         return svam__nomem(ctx, "stiffness assembly");
     return SVAM_OK;

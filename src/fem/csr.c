@@ -7,9 +7,9 @@
 svam_status svam__csr_alloc(svam_ctx *ctx, size_t n, size_t nnz, svam_csr *A)
 {
     memset(A, 0, sizeof *A);
-    A->rowptr = (size_t *)svam__fem_zeroed(ctx, n + 1, sizeof(size_t));
-    A->col = (uint32_t *)svam__fem_array(ctx, nnz, sizeof(uint32_t));
-    A->val = (double *)svam__fem_array(ctx, nnz, sizeof(double));
+    A->rowptr = (size_t *)svam__calloc(ctx, n + 1, sizeof(size_t));
+    A->col = (uint32_t *)svam__malloc_array(ctx, nnz, sizeof(uint32_t));
+    A->val = (double *)svam__malloc_array(ctx, nnz, sizeof(double));
     if (!A->rowptr || !A->col || !A->val) {
         svam_csr_free(ctx, A);
         return svam__nomem(ctx, "sparse matrix");
@@ -89,7 +89,7 @@ svam_status svam__csr_transpose(svam_ctx *ctx, svam__team *team, const svam_csr 
     j.m = m;
     j.ncols = ncols;
     j.nthreads = m > SVAM__BLOCK ? svam__team_size(team) : 1;
-    j.next = (size_t *)svam__fem_array(ctx, (size_t)j.nthreads * ncols + 1, sizeof(size_t));
+    j.next = (size_t *)svam__malloc_array(ctx, (size_t)j.nthreads * ncols + 1, sizeof(size_t));
     if (!j.next) {
         svam_csr_free(ctx, At);
         return svam__nomem(ctx, "matrix transpose");
@@ -214,13 +214,13 @@ svam_status svam__csr_matmul(svam_ctx *ctx, svam__team *team, const svam_csr *A,
     j.m = m;
     j.ncols = ncols;
     j.nthreads = svam__team_size(team);
-    j.mark = (uint32_t *)svam__fem_array(ctx, (size_t)j.nthreads * (ncols ? ncols : 1),
+    j.mark = (uint32_t *)svam__malloc_array(ctx, (size_t)j.nthreads * (ncols ? ncols : 1),
                                             sizeof(uint32_t));
-    j.acc = (double *)svam__fem_array(ctx, (size_t)j.nthreads * (ncols ? ncols : 1),
+    j.acc = (double *)svam__malloc_array(ctx, (size_t)j.nthreads * (ncols ? ncols : 1),
                                          sizeof(double));
-    j.list = (uint32_t *)svam__fem_array(ctx, (size_t)j.nthreads * (ncols + 1),
+    j.list = (uint32_t *)svam__malloc_array(ctx, (size_t)j.nthreads * (ncols + 1),
                                             sizeof(uint32_t));
-    j.count = (size_t *)svam__fem_array(ctx, m + 1, sizeof(size_t));
+    j.count = (size_t *)svam__malloc_array(ctx, m + 1, sizeof(size_t));
     if (!j.mark || !j.count || !j.acc || !j.list) {
         svam__free(ctx, j.list);
         svam__free(ctx, j.mark);
@@ -287,7 +287,7 @@ svam_status svam__csr_drop_zeros(svam_ctx *ctx, svam__team *team, svam_csr *A)
     dz_job j;
     j.A = A;
     j.nthreads = svam__team_size(team);
-    j.kept = (size_t *)svam__fem_array(ctx, 2 * nb + 1, sizeof(size_t));
+    j.kept = (size_t *)svam__malloc_array(ctx, 2 * nb + 1, sizeof(size_t));
     if (!j.kept)
         return svam__nomem(ctx, "matrix compaction");
     j.start = j.kept + nb;
@@ -313,7 +313,7 @@ svam_status svam__csr_drop_zeros(svam_ctx *ctx, svam__team *team, svam_csr *A)
 svam_status svam__inv_diag(svam_ctx *ctx, const svam_csr *A, double **dinv)
 {
     size_t i, k;
-    double *d = (double *)svam__fem_array(ctx, A->n ? A->n : 1, sizeof(double));
+    double *d = (double *)svam__malloc_array(ctx, A->n ? A->n : 1, sizeof(double));
     *dinv = NULL;
     if (!d)
         return svam__nomem(ctx, "matrix diagonal");

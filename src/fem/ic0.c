@@ -100,7 +100,7 @@ svam_status svam__ic0_setup(svam_ctx *ctx, const svam_csr *A, svam__ic0 *ic)
     st = lower_pattern(ctx, A, &ic->L);
     if (st)
         return st;
-    where = (size_t *)svam__fem_array(ctx, A->n ? A->n : 1, sizeof(size_t));
+    where = (size_t *)svam__malloc_array(ctx, A->n ? A->n : 1, sizeof(size_t));
     if (!where) {
         svam_csr_free(ctx, &ic->L);
         return svam__nomem(ctx, "IC(0) factorisation");

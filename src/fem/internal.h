@@ -70,12 +70,6 @@ void svam__residual(svam__kern *k, const svam_csr *A, const double *b, const dou
 double svam__jacobi_dot(svam__kern *k, size_t n, const double *dinv, const double *r,
                         double *z);
 
-/* ---- memory (memory.c) -------------------------------------------------------------
- * svam__malloc_array / svam__calloc through ctx's allocator, plus a huge-page hint for
- * large arrays (see memory.c); release with svam__free. */
-void *svam__fem_array(svam_ctx *ctx, size_t n, size_t size);
-void *svam__fem_zeroed(svam_ctx *ctx, size_t n, size_t size);
-
 /* ---- CSR helpers (csr.c) ----------------------------------------------------------- */
 svam_status svam__csr_alloc(svam_ctx *ctx, size_t n, size_t nnz, svam_csr *A);
 /* Transpose of an m-row matrix with ncols columns: At is ncols×m (stored with

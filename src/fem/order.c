@@ -85,10 +85,10 @@ svam_status svam__morton_number(svam_ctx *ctx, const svam_tetmesh *m, uint32_t *
                                 size_t *nfree)
 {
     size_t v, n = 0, i, cap = m->nv ? m->nv : 1;
-    uint64_t *key = (uint64_t *)svam__fem_array(ctx, cap, sizeof(uint64_t));
-    uint64_t *k2 = (uint64_t *)svam__fem_array(ctx, cap, sizeof(uint64_t));
-    uint32_t *idx = (uint32_t *)svam__fem_array(ctx, cap, sizeof(uint32_t));
-    uint32_t *i2 = (uint32_t *)svam__fem_array(ctx, cap, sizeof(uint32_t));
+    uint64_t *key = (uint64_t *)svam__malloc_array(ctx, cap, sizeof(uint64_t));
+    uint64_t *k2 = (uint64_t *)svam__malloc_array(ctx, cap, sizeof(uint64_t));
+    uint32_t *idx = (uint32_t *)svam__malloc_array(ctx, cap, sizeof(uint32_t));
+    uint32_t *i2 = (uint32_t *)svam__malloc_array(ctx, cap, sizeof(uint32_t));
     double lo[3], scale[3];
     svam_status st = SVAM_OK;
     if (!key || !k2 || !idx || !i2) {

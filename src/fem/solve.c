@@ -203,11 +203,11 @@ static svam_status pcg_loop(svam_ctx *ctx, svam__kern *k, const svam_csr *A, con
 static svam_status pcg_alloc(svam_ctx *ctx, size_t n, pcg_work *w, svam__kern *k)
 {
     size_t m = n ? n : 1;
-    w->r = (double *)svam__fem_array(ctx, m, sizeof(double));
-    w->z = (double *)svam__fem_array(ctx, m, sizeof(double));
-    w->p = (double *)svam__fem_array(ctx, m, sizeof(double));
-    w->q = (double *)svam__fem_array(ctx, m, sizeof(double));
-    k->partial = (double *)svam__fem_array(ctx, 2 * svam__nblocks(m), sizeof(double));
+    w->r = (double *)svam__malloc_array(ctx, m, sizeof(double));
+    w->z = (double *)svam__malloc_array(ctx, m, sizeof(double));
+    w->p = (double *)svam__malloc_array(ctx, m, sizeof(double));
+    w->q = (double *)svam__malloc_array(ctx, m, sizeof(double));
+    k->partial = (double *)svam__malloc_array(ctx, 2 * svam__nblocks(m), sizeof(double));
     if (!w->r || !w->z || !w->p || !w->q || !k->partial)
         return svam__nomem(ctx, "PCG vectors");
     return SVAM_OK;
@@ -311,7 +311,7 @@ static svam_status free_map(svam_ctx *ctx, const svam_tetmesh *m, const uint8_t 
 {
     size_t v, k;
     svam_status st;
-    uint32_t *map = (uint32_t *)svam__fem_array(ctx, m->nv ? m->nv : 1, sizeof(uint32_t));
+    uint32_t *map = (uint32_t *)svam__malloc_array(ctx, m->nv ? m->nv : 1, sizeof(uint32_t));
     *map_out = NULL;
     if (!map)
         return svam__nomem(ctx, "fem unknown numbering");
@@ -357,8 +357,8 @@ static svam_status lap_prepare(svam_ctx *ctx, const svam_tetmesh *m, const uint8
     if (st)
         return st;
     n = L->nfree ? L->nfree : 1;
-    L->rhs = (double *)svam__fem_zeroed(ctx, n, sizeof(double));
-    L->x = (double *)svam__fem_zeroed(ctx, n, sizeof(double));
+    L->rhs = (double *)svam__calloc(ctx, n, sizeof(double));
+    L->x = (double *)svam__calloc(ctx, n, sizeof(double));
     if (!L->rhs || !L->x)
         return svam__nomem(ctx, "fem right-hand side");
     for (v = 0; v < m->nv; v++) {

@@ -8,7 +8,11 @@
  * first, cold run is reported too ("cold_seconds": fresh pages from the system, which cost
  * much in a VM). CSG_BENCH_STAGES=1 prints stage times of the cold run and log lines (a
  * retry notice among them) to stderr; CSG_BENCH_REPS=n sets the warm runs (3; 0: only the
- * cold one). "retries" counts the Boolean's thorough reruns.
+ * cold one). "retries" counts the Boolean's thorough reruns, "minor_faults" the page
+ * faults of one warm run. A second line per case, "csg_..._pool": the best of the warm
+ * runs through an svam_pool (the allocator for repeated calls: the scratch pages stay
+ * with the process between calls, as the peer's WebAssembly heap keeps them), after one
+ * run that fills the pool.
  *   csg_bench [a|b|c|all] [--no-check-inputs] */
 #define _XOPEN_SOURCE 700
 #include "shapes.h"
@@ -25,6 +29,13 @@ static double now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static long minor_faults(void)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return ru.ru_minflt;
 }
 
 static double peak_rss_mb(void)
@@ -113,13 +124,41 @@ static svam_status run_one(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b
     return st;
 }
 
+/* The best of reps warm runs through an svam_pool (into *best), after one that fills it. */
+static svam_status run_pooled(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *b,
+                              svam_csg_op op, int check, int reps, double *best)
+{
+    svam_pool *pool;
+    svam_ctx pctx = *ctx;
+    svam_csg_result r;
+    double t, cpu;
+    svam_status st = svam_pool_create(NULL, 0, &pool);
+    int i;
+    *best = 0.0;
+    if (st)
+        return st;
+    pctx.allocator = svam_pool_allocator(pool);
+    for (i = 0; i <= reps && !st; i++) {
+        st = run_one(&pctx, a, b, op, check, &t, &cpu, &r);
+        if (!st)
+            svam_csg_result_free(&pctx, &r);
+        if (i == 1 || (i > 1 && t < *best))
+            *best = t;
+    }
+    if (st)
+        memcpy(ctx->message, pctx.message, sizeof ctx->message);
+    svam_pool_destroy(pool);
+    return st;
+}
+
 /* The first run is timed cold ("cold_seconds": fresh pages from the system, as a one-shot
  * caller sees it); then, like the peer, the best of 3 after it ("seconds"). */
 static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_mesh *b,
                svam_csg_op op, int check)
 {
     svam_csg_result r;
-    double t, cpu, cold, coldcpu, best, bestcpu;
+    double t, cpu, cold, coldcpu, best, bestcpu, pooled = 0.0;
+    long faults = 0;
     svam_status st;
     int i, reps = getenv("CSG_BENCH_REPS") ? atoi(getenv("CSG_BENCH_REPS")) : 3;
     retries = 0;
@@ -130,20 +169,29 @@ static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_m
     best = cold;
     bestcpu = coldcpu;
     for (i = 0; i < reps && !st; i++) {
+        long f0 = minor_faults();
         svam_csg_result_free(ctx, &r);
         st = run_one(ctx, a, b, op, check, &t, &cpu, &r);
+        faults = minor_faults() - f0;
         best = i == 0 || t < best ? t : best;
         bestcpu = i == 0 || cpu < bestcpu ? cpu : bestcpu;
     }
+    if (!st)
+        st = run_pooled(ctx, a, b, op, check, reps, &pooled);
     if (st) {
         fprintf(stderr, "%s: %s\n", name, ctx->message);
         return 1;
     }
     printf("{\"bench\": \"csg_%s_%s\", \"size\": %zu, \"seconds\": %.3f, \"cpu_seconds\": %.3f, "
            "\"cold_seconds\": %.3f, \"cold_cpu_seconds\": %.3f, \"throughput\": %.0f, "
-           "\"out_triangles\": %zu, \"grid_step\": %g, \"retries\": %d, \"peak_rss_mb\": %.1f}\n",
+           "\"out_triangles\": %zu, \"grid_step\": %g, \"retries\": %d, \"minor_faults\": %ld, "
+           "\"peak_rss_mb\": %.1f}\n",
            name, op_name(op), a->nt + b->nt, best, bestcpu, cold, coldcpu,
-           (double)(a->nt + b->nt) / best, r.mesh.nt, r.grid_step_used, retries, peak_rss_mb());
+           (double)(a->nt + b->nt) / best, r.mesh.nt, r.grid_step_used, retries, faults, peak_rss_mb());
+    printf("{\"bench\": \"csg_%s_%s_pool\", \"size\": %zu, \"seconds\": %.3f, \"throughput\": %.0f, "
+           "\"out_triangles\": %zu, \"peak_rss_mb\": %.1f}\n",
+           name, op_name(op), a->nt + b->nt, pooled, (double)(a->nt + b->nt) / pooled, r.mesh.nt,
+           peak_rss_mb());
     fflush(stdout);
     svam_csg_result_free(ctx, &r);
     if (!getenv("CSG_BENCH_NO_PEER"))

@@ -89,6 +89,43 @@ typedef struct svam_ctx {
 /* Zero a context and set struct_size: malloc allocator, no callbacks. */
 void svam_ctx_init(svam_ctx *ctx);
 
+/* ---- svam_pool: an allocator for a run of calls --------------------------------------
+ * One Boolean or pipeline run allocates and frees tens of MB of scratch. The C library
+ * gives much of it back to the system at free, so the next call pays again for fresh
+ * pages (a fault and a zeroing per 4 KiB page; on virtual machines about a third of a
+ * Boolean's time). A pool keeps the freed blocks of 64 KiB or more, by size class, and
+ * hands them out again. For callers that run many operations in one process:
+ *
+ *   svam_pool *pool;
+ *   if (svam_pool_create(NULL, 0, &pool) == SVAM_OK) {
+ *       ctx.allocator = svam_pool_allocator(pool);
+ *       ... svam calls; free their results through ctx ...
+ *       svam_pool_destroy(pool);
+ *   }
+ *
+ * backing: the allocator the pool takes memory from (NULL: the C library; otherwise its
+ * malloc_fn and free_fn are needed, realloc_fn is not used). max_kept_bytes: the most
+ * bytes of free blocks the pool keeps (0: no limit); beyond it freed blocks go back to the
+ * backing allocator. Large requests are rounded up to one of 4 classes per power of two
+ * (at most 25% more, of which the unwritten part costs no memory); smaller ones pass
+ * through. Every block carries a 16-byte header, so a block must be freed through the pool
+ * it came from (through the ctx, as for any svam result), and before svam_pool_destroy.
+ * Not thread-safe: one pool per thread, as one ctx per thread (svam's own worker threads
+ * never allocate).
+ * svam_pool_create: SVAM_OK; SVAM_E_INVALID_ARG (out NULL, or a backing allocator without
+ * malloc_fn or free_fn); SVAM_E_NOMEM. */
+typedef struct svam_pool svam_pool;
+svam_status svam_pool_create(const svam_allocator *backing, size_t max_kept_bytes,
+                             svam_pool **out);
+/* The allocator to put in ctx->allocator (it refers to pool, which must outlive its use). */
+svam_allocator svam_pool_allocator(svam_pool *pool);
+/* Give every kept block back to the backing allocator (blocks in use stay). NULL-safe. */
+void svam_pool_trim(svam_pool *pool);
+/* Capacities of the blocks handed out and not freed, and of the kept free blocks. */
+void svam_pool_stats(const svam_pool *pool, size_t *live_bytes, size_t *kept_bytes);
+/* Trim and free the pool itself. NULL-safe. */
+void svam_pool_destroy(svam_pool *pool);
+
 /* Indexed triangle mesh. Triangles are counter-clockwise seen from outside
  * (right-hand normal points out of the solid).
  *   V: #nv×3 doubles, T: #nt×3 uint32 (0-based vertex indices).

@@ -21,6 +21,7 @@ module_tests += {'csg': [test_csg, [
   'csg_invariant_under_exact_rotations_and_grid_translations',
   'csg_float_output_coordinates_are_float32_exact',
   'csg_every_allocation_failure_is_clean',
+  'csg_through_a_pool_gives_the_same_result_and_fails_cleanly',
   'csg_refuses_open_and_misoriented_inputs',
   'csg_sheets_snapped_onto_one_plane_bound_the_result_once',
   'csg_face_of_b_on_touching_shells_of_a_bounds_the_result_once',

@@ -501,6 +501,71 @@ TEST(csg_every_allocation_failure_is_clean)
     CHECK_NO_LEAKS(&ta);
 }
 
+static int same_result(const svam_csg_result *x, const svam_csg_result *y)
+{
+    return x->mesh.nv == y->mesh.nv && x->mesh.nt == y->mesh.nt &&
+           !memcmp(x->mesh.V, y->mesh.V, 3 * x->mesh.nv * sizeof(double)) &&
+           !memcmp(x->mesh.T, y->mesh.T, 3 * x->mesh.nt * sizeof(uint32_t)) &&
+           !memcmp(x->tri_face, y->tri_face, x->mesh.nt * sizeof(uint32_t)) &&
+           !memcmp(x->tri_source, y->tri_source, x->mesh.nt * sizeof(x->tri_source[0]));
+}
+
+/* Through an svam_pool (kept blocks reused from the first call on) the Boolean gives the
+ * byte-identical result of the plain allocator, every time; a failure of the pool's
+ * backing allocator is a clean SVAM_E_NOMEM; nothing stays allocated. */
+TEST(csg_through_a_pool_gives_the_same_result_and_fails_cleanly)
+{
+    svam_ctx ctx, pctx;
+    test_alloc ta;
+    svam_mesh a, b;
+    double c[3] = {0.1, 0, 0}, lo[3] = {0, -1, -1}, hi[3] = {1, 1, 1};
+    svam_csg_result ref, r;
+    svam_pool *pool = NULL;
+    size_t live, kept;
+    int i, nomem = 0;
+    test_ctx_init(&ctx, &ta);
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    CHECK_STATUS(shape_sphere(&ctx, c, 0.7, 96, 48, &a), SVAM_OK);
+    CHECK_STATUS(shape_box(&ctx, lo, hi, &b), SVAM_OK);
+    CHECK_STATUS(svam_csg_boolean(&ctx, &a, &b, SVAM_CSG_INTERSECTION, NULL, &ref), SVAM_OK);
+    CHECK_STATUS(svam_pool_create(&ctx.allocator, 0, &pool), SVAM_OK);
+    if (!pool)
+        return;
+    svam_ctx_init(&pctx);
+    pctx.allocator = svam_pool_allocator(pool);
+    for (i = 0; i < 3; i++) {
+        CHECK_STATUS(svam_csg_boolean(&pctx, &a, &b, SVAM_CSG_INTERSECTION, NULL, &r), SVAM_OK);
+        CHECK(same_result(&ref, &r));
+        svam_csg_result_free(&pctx, &r);
+        svam_pool_stats(pool, &live, &kept);
+        CHECK(live == 0 && kept > 0);
+    }
+    for (i = 1; i < 200; i += 7) { /* fail the i-th fresh block the pool asks for */
+        svam_status st;
+        ta.fail_at = ta.total_allocs + i;
+        st = svam_csg_boolean(&pctx, &a, &b, SVAM_CSG_INTERSECTION, NULL, &r);
+        ta.fail_at = 0;
+        CHECK(st == SVAM_OK || st == SVAM_E_NOMEM);
+        if (st == SVAM_OK) {
+            CHECK(same_result(&ref, &r));
+            svam_csg_result_free(&pctx, &r);
+        } else {
+            CHECK(r.mesh.nt == 0 && r.mesh.V == NULL);
+            nomem++;
+        }
+        svam_pool_stats(pool, &live, NULL);
+        CHECK_MSG(live == 0, "failure at block %d left %zu bytes in use", i, live);
+        svam_pool_trim(pool); /* so that later calls ask the backing allocator again */
+    }
+    CHECK(nomem > 20);
+    svam_pool_destroy(pool);
+    svam_csg_result_free(&ctx, &ref);
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
 /* Open and misoriented inputs are refused with a message naming the input. */
 TEST(csg_refuses_open_and_misoriented_inputs)
 {
@@ -995,6 +1060,7 @@ static const test_case cases[] = {
     T(csg_invariant_under_exact_rotations_and_grid_translations),
     T(csg_float_output_coordinates_are_float32_exact),
     T(csg_every_allocation_failure_is_clean),
+    T(csg_through_a_pool_gives_the_same_result_and_fails_cleanly),
     T(csg_refuses_open_and_misoriented_inputs),
     T(csg_sheets_snapped_onto_one_plane_bound_the_result_once),
     T(csg_face_of_b_on_touching_shells_of_a_bounds_the_result_once),

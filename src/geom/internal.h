@@ -10,7 +10,8 @@
 /* ---- Sorting ------------------------------------------------------------------------ */
 
 /* Sort the pairs (keys[i], vals[i]) by key, stably (equal keys keep their order).
- * maxkey bounds every key (passes over zero high digits are skipped). O(n) extra memory. */
+ * maxkey bounds every key (kept for the callers; the passes follow the digits the keys
+ * actually use, found in one read). O(n) extra memory. */
 svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, size_t n,
                                  uint64_t maxkey);
 

@@ -273,9 +273,13 @@ svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, 
     unsigned npass = 0, p;
     size_t i;
     int swapped = 0;
+    uint64_t bits = 0;
     if (n < 2)
         return SVAM_OK;
-    while (npass * RADIX_BITS < 64 && (maxkey >> (npass * RADIX_BITS)) != 0)
+    for (i = 0; i < n; i++) /* the digits in use: callers' bounds are often loose */
+        bits |= keys[i];
+    (void)maxkey; /* a bound of every key, so of their OR's highest bit too */
+    while (npass * RADIX_BITS < 64 && (bits >> (npass * RADIX_BITS)) != 0)
         npass++;
     k2 = (uint64_t *)svam__malloc_array(ctx, n, sizeof *k2);
     v2 = (uint32_t *)svam__malloc_array(ctx, n, sizeof *v2);

@@ -363,31 +363,45 @@ static svam_status check_input(svam_ctx *ctx, const svam_mesh *m, const svam__to
     return SVAM_OK;
 }
 
-static void state_free(csg_state *S)
+/* Free the block of pointer lvalue p and clear p (so that state_free can run after). */
+#define FREE_CLEAR(ctx, p) \
+    do {                   \
+        svam__free(ctx, p); \
+        (p) = NULL;        \
+    } while (0)
+
+void svam__csg_release_scratch(csg_state *S)
 {
     int i;
     for (i = 0; i < 2; i++) {
-        svam__free(S->ctx, S->m[i].P);
-        svam__free(S->ctx, S->m[i].sup);
-        svam__free(S->ctx, S->m[i].bnd);
-        svam__free(S->ctx, S->m[i].cop);
-        svam__free(S->ctx, S->m[i].box);
-        svam__free(S->ctx, S->coff[i]);
-        svam__free(S->ctx, S->cand[i]);
-        svam__free(S->ctx, S->soff[i]);
-        svam__free(S->ctx, S->scand[i]);
-        svam__free(S->ctx, S->grid[i].off);
-        svam__free(S->ctx, S->grid[i].item);
+        FREE_CLEAR(S->ctx, S->m[i].bnd);
+        FREE_CLEAR(S->ctx, S->m[i].cop);
+        FREE_CLEAR(S->ctx, S->m[i].box);
+        FREE_CLEAR(S->ctx, S->coff[i]);
+        FREE_CLEAR(S->ctx, S->cand[i]);
+        FREE_CLEAR(S->ctx, S->soff[i]);
+        FREE_CLEAR(S->ctx, S->scand[i]);
+        FREE_CLEAR(S->ctx, S->grid[i].off);
+        FREE_CLEAR(S->ctx, S->grid[i].item);
+        svam__topo_free(S->ctx, &S->topo[i]);
     }
-    svam__free(S->ctx, S->vmap);
-    svam__topo_free(S->ctx, &S->topo[0]);
-    svam__topo_free(S->ctx, &S->topo[1]);
-    svam__vec_free(S->ctx, &S->planes);
     svam__vec_free(S->ctx, &S->hslot);
     svam__vec_free(S->ctx, &S->hcache);
     svam__vec_free(S->ctx, &S->verts);
     svam__vec_free(S->ctx, &S->frags);
     svam__vec_free(S->ctx, &S->fes);
+}
+
+static void state_free(csg_state *S)
+{
+    int i;
+    svam__csg_release_scratch(S);
+    for (i = 0; i < 2; i++) {
+        svam__free(S->ctx, S->m[i].P);
+        svam__free(S->ctx, S->m[i].sup);
+    }
+    svam__free(S->ctx, S->vmap);
+    svam__vec_free(S->ctx, &S->planes);
 }
 
 /* The input vertices become exact vertex records; copies of one snapped position (an STL

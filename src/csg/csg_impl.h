@@ -84,6 +84,12 @@ static inline int svam__csg_box_overlap(const double *a, const double *q)
            q[2] <= a[5];
 }
 
+/* csg.c: free what the result's check does not use (the vertex records, fragments,
+ * candidate lists, ray grids, topologies, boxes and edge planes), so that the check's own
+ * arrays reuse that memory; what stays: the inputs' snapped vertices, triangles, support
+ * planes (m[].P, m[].sup, planes) and vmap. Idempotent; state_free frees the rest. */
+void svam__csg_release_scratch(csg_state *S);
+
 /* check.c: the exact check of the result (see there): SVAM_E_INTERNAL when triangles
  * cross, are degenerate or an edge is unbalanced (svam_csg_boolean then reruns with the
  * thorough search), SVAM_E_GEOMETRY when the result touches itself along an edge. */

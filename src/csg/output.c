@@ -713,9 +713,9 @@ done:
     return st;
 }
 
-static svam_status round_and_check(csg_state *S, const uint32_t *outv, size_t nov,
-                                   svam__vec *tris, svam__vec *prov, svam_csg_result *out,
-                                   const double *pt, const uint32_t *posid)
+static svam_status round_result(csg_state *S, const uint32_t *outv, size_t nov,
+                                svam__vec *tris, svam__vec *prov, svam_csg_result *out,
+                                const double *pt)
 {
     svam_ctx *ctx = S->ctx;
     double maxo = 0.0, scale;
@@ -752,11 +752,7 @@ static svam_status round_and_check(csg_state *S, const uint32_t *outv, size_t no
         out->tri_source[i] = (uint8_t)(pv >> 31);
         out->tri_face[i] = pv & 0x7fffffffu;
     }
-    if (out->mesh.nt == 0)
-        return SVAM_OK;
-    if (svam__progress(ctx, "csg", 0.95) != SVAM_OK)
-        return SVAM_E_CANCELLED;
-    return svam__csg_check_result(S, out, outv, posid);
+    return SVAM_OK;
 }
 
 svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
@@ -896,15 +892,15 @@ svam_status svam__csg_output(csg_state *S, svam_csg_result *out)
     if (!st)
         st = svam__progress(ctx, "csg", 0.92);
     if (!st)
-        st = round_and_check(S, outv, nov, &tris, &prov, out, O.pt, posid);
+        st = round_result(S, outv, nov, &tris, &prov, out, O.pt);
+    if (!st && out->mesh.nt)
+        st = svam__progress(ctx, "csg", 0.95);
 done:
     svam__free(ctx, O.canon);
     svam__free(ctx, O.pt);
     svam__free(ctx, kept);
     svam__free(ctx, used);
     svam__free(ctx, outid);
-    svam__free(ctx, outv);
-    svam__free(ctx, posid);
     svam__vec_free(ctx, &insv);
     svam__vec_free(ctx, &tris);
     svam__vec_free(ctx, &prov);
@@ -913,5 +909,12 @@ done:
     svam__vec_free(ctx, &stmp.side);
     svam__vec_free(ctx, &stmp.cc);
     svam__vec_free(ctx, &stmp.w);
+    /* the check's arrays reuse what the construction no longer needs */
+    if (!st && out->mesh.nt) {
+        svam__csg_release_scratch(S);
+        st = svam__csg_check_result(S, out, outv, posid);
+    }
+    svam__free(ctx, outv);
+    svam__free(ctx, posid);
     return st;
 }

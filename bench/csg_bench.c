@@ -157,7 +157,7 @@ static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_m
                svam_csg_op op, int check)
 {
     svam_csg_result r;
-    double t, cpu, cold, coldcpu, best, bestcpu, pooled = 0.0;
+    double t, cpu, cold, coldcpu, best, bestcpu, pooled = 0.0, plain_peak;
     long faults = 0;
     svam_status st;
     int i, reps = getenv("CSG_BENCH_REPS") ? atoi(getenv("CSG_BENCH_REPS")) : 3;
@@ -176,6 +176,7 @@ static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_m
         best = i == 0 || t < best ? t : best;
         bestcpu = i == 0 || cpu < bestcpu ? cpu : bestcpu;
     }
+    plain_peak = peak_rss_mb(); /* before the pooled runs, whose kept blocks add to it */
     if (!st)
         st = run_pooled(ctx, a, b, op, check, reps, &pooled);
     if (st) {
@@ -187,7 +188,7 @@ static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_m
            "\"out_triangles\": %zu, \"grid_step\": %g, \"retries\": %d, \"minor_faults\": %ld, "
            "\"peak_rss_mb\": %.1f}\n",
            name, op_name(op), a->nt + b->nt, best, bestcpu, cold, coldcpu,
-           (double)(a->nt + b->nt) / best, r.mesh.nt, r.grid_step_used, retries, faults, peak_rss_mb());
+           (double)(a->nt + b->nt) / best, r.mesh.nt, r.grid_step_used, retries, faults, plain_peak);
     printf("{\"bench\": \"csg_%s_%s_pool\", \"size\": %zu, \"seconds\": %.3f, \"throughput\": %.0f, "
            "\"out_triangles\": %zu, \"peak_rss_mb\": %.1f}\n",
            name, op_name(op), a->nt + b->nt, pooled, (double)(a->nt + b->nt) / pooled, r.mesh.nt,

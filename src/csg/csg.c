@@ -370,11 +370,11 @@ static svam_status check_input(svam_ctx *ctx, const svam_mesh *m, const svam__to
         (p) = NULL;        \
     } while (0)
 
-void svam__csg_release_scratch(csg_state *S)
+/* What only the classification still needed: the output's arrays then reuse it. */
+static void release_classification(csg_state *S)
 {
     int i;
     for (i = 0; i < 2; i++) {
-        FREE_CLEAR(S->ctx, S->m[i].bnd);
         FREE_CLEAR(S->ctx, S->m[i].cop);
         FREE_CLEAR(S->ctx, S->m[i].box);
         FREE_CLEAR(S->ctx, S->coff[i]);
@@ -385,6 +385,14 @@ void svam__csg_release_scratch(csg_state *S)
         FREE_CLEAR(S->ctx, S->grid[i].item);
         svam__topo_free(S->ctx, &S->topo[i]);
     }
+}
+
+void svam__csg_release_scratch(csg_state *S)
+{
+    int i;
+    release_classification(S);
+    for (i = 0; i < 2; i++)
+        FREE_CLEAR(S->ctx, S->m[i].bnd);
     svam__vec_free(S->ctx, &S->hslot);
     svam__vec_free(S->ctx, &S->hcache);
     svam__vec_free(S->ctx, &S->verts);
@@ -517,6 +525,8 @@ static svam_status run_once(svam_ctx *ctx, const svam_mesh *a, const svam_mesh *
         st = svam__csg_classify_all(&S);
     if (!st)
         st = svam__progress(ctx, "csg", 0.7);
+    if (!st)
+        release_classification(&S);
     if (!st)
         st = svam__csg_output(&S, out);
     if (!st)

@@ -9,7 +9,7 @@
  * much in a VM). CSG_BENCH_STAGES=1 prints stage times of the cold run and log lines (a
  * retry notice among them) to stderr; CSG_BENCH_REPS=n sets the warm runs (3; 0: only the
  * cold one). "retries" counts the Boolean's thorough reruns, "minor_faults" the page
- * faults of one warm run. A second line per case, "csg_..._pool": the best of the warm
+ * faults of one warm run. After all cases, a line per case "csg_..._pool": the best of the warm
  * runs through an svam_pool (the allocator for repeated calls: the scratch pages stay
  * with the process between calls, as the peer's WebAssembly heap keeps them), after one
  * run that fills the pool.
@@ -153,14 +153,30 @@ static svam_status run_pooled(svam_ctx *ctx, const svam_mesh *a, const svam_mesh
 
 /* The first run is timed cold ("cold_seconds": fresh pages from the system, as a one-shot
  * caller sees it); then, like the peer, the best of 3 after it ("seconds"). */
+/* 0: the plain runs (and the peer) of every case; 1: then the pooled runs of every case, so
+ * that the pool's kept blocks do not add to the plain runs' peak RSS. */
+static int pool_pass;
+
 static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_mesh *b,
                svam_csg_op op, int check)
 {
     svam_csg_result r;
-    double t, cpu, cold, coldcpu, best, bestcpu, pooled = 0.0, plain_peak;
+    double t, cpu, cold, coldcpu, best, bestcpu;
     long faults = 0;
     svam_status st;
     int i, reps = getenv("CSG_BENCH_REPS") ? atoi(getenv("CSG_BENCH_REPS")) : 3;
+    if (pool_pass) {
+        st = run_pooled(ctx, a, b, op, check, reps, &best);
+        if (st) {
+            fprintf(stderr, "%s (pool): %s\n", name, ctx->message);
+            return 1;
+        }
+        printf("{\"bench\": \"csg_%s_%s_pool\", \"size\": %zu, \"seconds\": %.3f, \"throughput\": %.0f, "
+               "\"peak_rss_mb\": %.1f}\n",
+               name, op_name(op), a->nt + b->nt, best, (double)(a->nt + b->nt) / best, peak_rss_mb());
+        fflush(stdout);
+        return 0;
+    }
     retries = 0;
     if (getenv("CSG_BENCH_STAGES"))
         ctx->progress = stage_cb;
@@ -176,9 +192,6 @@ static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_m
         best = i == 0 || t < best ? t : best;
         bestcpu = i == 0 || cpu < bestcpu ? cpu : bestcpu;
     }
-    plain_peak = peak_rss_mb(); /* before the pooled runs, whose kept blocks add to it */
-    if (!st)
-        st = run_pooled(ctx, a, b, op, check, reps, &pooled);
     if (st) {
         fprintf(stderr, "%s: %s\n", name, ctx->message);
         return 1;
@@ -188,11 +201,7 @@ static int run(svam_ctx *ctx, const char *name, const svam_mesh *a, const svam_m
            "\"out_triangles\": %zu, \"grid_step\": %g, \"retries\": %d, \"minor_faults\": %ld, "
            "\"peak_rss_mb\": %.1f}\n",
            name, op_name(op), a->nt + b->nt, best, bestcpu, cold, coldcpu,
-           (double)(a->nt + b->nt) / best, r.mesh.nt, r.grid_step_used, retries, faults, plain_peak);
-    printf("{\"bench\": \"csg_%s_%s_pool\", \"size\": %zu, \"seconds\": %.3f, \"throughput\": %.0f, "
-           "\"out_triangles\": %zu, \"peak_rss_mb\": %.1f}\n",
-           name, op_name(op), a->nt + b->nt, pooled, (double)(a->nt + b->nt) / pooled, r.mesh.nt,
-           peak_rss_mb());
+           (double)(a->nt + b->nt) / best, r.mesh.nt, r.grid_step_used, retries, faults, peak_rss_mb());
     fflush(stdout);
     svam_csg_result_free(ctx, &r);
     if (!getenv("CSG_BENCH_NO_PEER"))
@@ -215,35 +224,32 @@ static svam_status sphere(svam_ctx *ctx, const double c[3], double r, size_t nt,
     return st;
 }
 
-int main(int argc, char **argv)
+/* The cases named by which (a, b, c or all); the number that failed, or -1 when an input
+ * could not be made. */
+static int run_cases(svam_ctx *ctx, const char *which, int check)
 {
-    const char *which = argc > 1 ? argv[1] : "all";
-    int check = !(argc > 2 && !strcmp(argv[2], "--no-check-inputs"));
-    svam_ctx ctx;
     svam_mesh a, b, box;
     int fails = 0;
-    svam_ctx_init(&ctx);
-    ctx.log = log_cb;
     memset(&a, 0, sizeof a);
     memset(&b, 0, sizeof b);
     memset(&box, 0, sizeof box);
     if (!strcmp(which, "a") || !strcmp(which, "all")) {
         double c[3] = {0, 0, 0}, lo[3] = {-0.5, -0.6, -0.7}, hi[3] = {2, 2, 2};
-        if (sphere(&ctx, c, 1.0, 100000, 0, &a) || shape_box(&ctx, lo, hi, &box))
-            return 2;
-        fails += run(&ctx, "a_sphere100k_box", &a, &box, SVAM_CSG_INTERSECTION, check);
-        svam_mesh_free(&ctx, &a);
-        svam_mesh_free(&ctx, &box);
+        if (sphere(ctx, c, 1.0, 100000, 0, &a) || shape_box(ctx, lo, hi, &box))
+            return -1;
+        fails += run(ctx, "a_sphere100k_box", &a, &box, SVAM_CSG_INTERSECTION, check);
+        svam_mesh_free(ctx, &a);
+        svam_mesh_free(ctx, &box);
     }
     if (!strcmp(which, "b") || !strcmp(which, "all")) {
         double c0[3] = {0, 0, 0}, c1[3] = {0.6, 0.3, 0.2};
         int op;
-        if (sphere(&ctx, c0, 1.0, 200000, 0, &a) || sphere(&ctx, c1, 1.0, 200000, 0, &b))
-            return 2;
+        if (sphere(ctx, c0, 1.0, 200000, 0, &a) || sphere(ctx, c1, 1.0, 200000, 0, &b))
+            return -1;
         for (op = 0; op < 3; op++)
-            fails += run(&ctx, "b_spheres200k", &a, &b, (svam_csg_op)op, check);
-        svam_mesh_free(&ctx, &a);
-        svam_mesh_free(&ctx, &b);
+            fails += run(ctx, "b_spheres200k", &a, &b, (svam_csg_op)op, check);
+        svam_mesh_free(ctx, &a);
+        svam_mesh_free(ctx, &b);
     }
     if (!strcmp(which, "c") || !strcmp(which, "all")) {
         double c[3] = {0, 0, 0}, lo[3] = {-2, -2, -2}, hi[3] = {0.1, 2, 0.05};
@@ -251,15 +257,32 @@ int main(int argc, char **argv)
         for (k = 0; k < 10; k++) {
             svam_mesh s;
             memset(&s, 0, sizeof s);
-            if (sphere(&ctx, c, 1.0 - 0.045 * k, 20000, k % 2, &s) || shape_append(&ctx, &a, &s, 0))
-                return 2;
-            svam_mesh_free(&ctx, &s);
+            if (sphere(ctx, c, 1.0 - 0.045 * k, 20000, k % 2, &s) || shape_append(ctx, &a, &s, 0))
+                return -1;
+            svam_mesh_free(ctx, &s);
         }
-        if (shape_box(&ctx, lo, hi, &box))
+        if (shape_box(ctx, lo, hi, &box))
+            return -1;
+        fails += run(ctx, "c_nested10x20k_box", &a, &box, SVAM_CSG_INTERSECTION, check);
+        svam_mesh_free(ctx, &a);
+        svam_mesh_free(ctx, &box);
+    }
+    return fails;
+}
+
+int main(int argc, char **argv)
+{
+    const char *which = argc > 1 ? argv[1] : "all";
+    int check = !(argc > 2 && !strcmp(argv[2], "--no-check-inputs"));
+    int fails = 0;
+    svam_ctx ctx;
+    svam_ctx_init(&ctx);
+    ctx.log = log_cb;
+    for (pool_pass = 0; pool_pass < 2; pool_pass++) {
+        int f = run_cases(&ctx, which, check);
+        if (f < 0)
             return 2;
-        fails += run(&ctx, "c_nested10x20k_box", &a, &box, SVAM_CSG_INTERSECTION, check);
-        svam_mesh_free(&ctx, &a);
-        svam_mesh_free(&ctx, &box);
+        fails += f;
     }
     return fails ? 1 : 0;
 }

@@ -108,7 +108,9 @@ void svam_ctx_init(svam_ctx *ctx);
  * bytes of free blocks the pool keeps (0: no limit); beyond it freed blocks go back to the
  * backing allocator. Large requests are rounded up to one of 4 classes per power of two
  * (at most 25% more, of which the unwritten part costs no memory); smaller ones pass
- * through. Every block carries a 16-byte header, so a block must be freed through the pool
+ * through. A kept block serves only requests of its own class, so a pool can hold more
+ * than malloc would (Boolean bench (b): 248 MB peak against 145 MB): max_kept_bytes caps
+ * that. Every block carries a 16-byte header, so a block must be freed through the pool
  * it came from (through the ctx, as for any svam result), and before svam_pool_destroy.
  * Not thread-safe: one pool per thread, as one ctx per thread (svam's own worker threads
  * never allocate).

@@ -57,21 +57,37 @@ typedef struct chk {
     svam_ctx *ctx;
 } chk;
 
-/* Filtered orient3d: +1/-1 when certain, 0 when the filter cannot tell. */
-static int o3d_filter(const double *a, const double *b, const double *c, const double *d)
+/* The plane of a triangle (o, p, q) for filtered orientation tests: the normal
+ * n = (p - o) × (q - o) in doubles and, per component, the sum of the absolute values of
+ * the two products forming it (the error bound's permanent). */
+typedef struct fplane {
+    const double *o;
+    double n[3], na[3];
+} fplane;
+
+static void fplane_init(fplane *f, const double *o, const double *p, const double *q)
 {
-    double u[3], v[3], w[3], det, perm;
+    double u[3], v[3];
     int k;
     for (k = 0; k < 3; k++) {
-        u[k] = b[k] - a[k];
-        v[k] = c[k] - a[k];
-        w[k] = d[k] - a[k];
+        u[k] = p[k] - o[k];
+        v[k] = q[k] - o[k];
     }
-    det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
-          u[2] * (v[0] * w[1] - v[1] * w[0]);
-    perm = (fabs(u[0]) * (fabs(v[1] * w[2]) + fabs(v[2] * w[1])) +
-            fabs(u[1]) * (fabs(v[0] * w[2]) + fabs(v[2] * w[0])) +
-            fabs(u[2]) * (fabs(v[0] * w[1]) + fabs(v[1] * w[0])));
+    f->o = o;
+    for (k = 0; k < 3; k++) {
+        double x = u[(k + 1) % 3] * v[(k + 2) % 3], y = u[(k + 2) % 3] * v[(k + 1) % 3];
+        f->n[k] = x - y;
+        f->na[k] = fabs(x) + fabs(y);
+    }
+}
+
+/* Filtered orient3d(o, p, q, d) = (d - o) · n: +1/-1 when certain, 0 when the filter
+ * cannot tell (the bound of Shewchuk's first stage, with margin, on the permanent). */
+static int fplane_side(const fplane *f, const double *d)
+{
+    double w0 = d[0] - f->o[0], w1 = d[1] - f->o[1], w2 = d[2] - f->o[2];
+    double det = w0 * f->n[0] + w1 * f->n[1] + w2 * f->n[2];
+    double perm = fabs(w0) * f->na[0] + fabs(w1) * f->na[1] + fabs(w2) * f->na[2];
     if (det > 1e-15 * perm)
         return 1;
     if (-det > 1e-15 * perm)
@@ -79,12 +95,19 @@ static int o3d_filter(const double *a, const double *b, const double *c, const d
     return 0;
 }
 
-/* orient2d of a, b, c projected along axis ax: a floating-point filter (the bound of
- * Shewchuk's first stage, with margin), the exact predicate when it cannot tell. */
-static int o2d(const double *a, const double *b, const double *c, int ax)
+/* The axis of the normal's largest component (in doubles: any axis the plane is not
+ * parallel to serves for projecting; this one keeps the projection fat). */
+static int fplane_axis(const fplane *f)
+{
+    double x = fabs(f->n[0]), y = fabs(f->n[1]), z = fabs(f->n[2]);
+    return x >= y && x >= z ? 0 : (y >= z ? 1 : 2);
+}
+
+/* orient2d of a, b, c projected on coordinates u, v: a floating-point filter (the bound
+ * of Shewchuk's first stage, with margin), the exact predicate when it cannot tell. */
+static int o2d(const double *a, const double *b, const double *c, int u, int v)
 {
     double p[2], q[2], r[2];
-    int u = (ax + 1) % 3, v = (ax + 2) % 3;
     double dl = (a[u] - c[u]) * (b[v] - c[v]), dr = (a[v] - c[v]) * (b[u] - c[u]), det = dl - dr;
     double bound = 4e-16 * (fabs(dl) + fabs(dr));
     if (det > bound)
@@ -100,87 +123,110 @@ static int o2d(const double *a, const double *b, const double *c, int ax)
     return svam_orient2d_sign(p, q, r);
 }
 
-/* Are the (closed, projected along ax) triangles a, b separated by a line through an
- * edge of one of them, with everything of the other strictly on the far side except the
- * vertices on that line that both share (shared[k]: b's vertex k is one of a's)? */
-static int separated_2d(const double *const a[3], const double *const b[3], int ax,
-                        const int *bshared, const int *ashared)
+/* Are the (closed, projected along ax) triangles a, b, with no common vertex, separated
+ * by a line through an edge of one of them, the other strictly on the far side? */
+static int separated_2d(const double *const a[3], const double *const b[3], int ax)
 {
-    int pass, e, k;
+    int pass, e, k, u = (ax + 1) % 3, v = (ax + 2) % 3;
     for (pass = 0; pass < 2; pass++) {
         const double *const *x = pass ? b : a, *const *y = pass ? a : b;
-        const int *ysh = pass ? ashared : bshared;
-        int sx = o2d(x[0], x[1], x[2], ax);
+        int sx = o2d(x[0], x[1], x[2], u, v);
         if (!sx)
             return 0;
         for (e = 0; e < 3; e++) {
             const double *p = x[e], *q = x[(e + 1) % 3];
-            int ok = 1;
-            for (k = 0; k < 3 && ok; k++) {
-                int s2 = o2d(p, q, y[k], ax);
-                if (s2 == 0 && ysh[k] && (y[k] == p || y[k] == q))
-                    continue;
-                if (s2 != -sx)
-                    ok = 0;
-            }
-            if (ok)
+            for (k = 0; k < 3 && o2d(p, q, y[k], u, v) == -sx; k++)
+                ;
+            if (k == 3)
                 return 1;
         }
     }
     return 0;
 }
 
-/* The axis of the largest component of triangle x's normal (computed in doubles: any
- * axis the plane is not parallel to serves; this one keeps the projection fat). */
-static int dominant_axis(const double *const x[3])
+/* Triangles a = (p, q, r) and b sharing the edge pq, s = b's third vertex: 1 when they
+ * certainly meet only in pq. Either s is strictly off a's plane (then b meets that plane
+ * only in pq), or, projected, r and s lie strictly on opposite sides of the line pq (the
+ * plane through pq along the projection axis then holds a ∩ b, and meets each triangle
+ * only in pq). Otherwise (a coplanar fold, or too close to call) the exact test decides. */
+static int fold_apart(const double *p, const double *q, const double *r, const double *s)
 {
-    double u[3], v[3], n[3];
-    int k;
-    for (k = 0; k < 3; k++) {
-        u[k] = x[1][k] - x[0][k];
-        v[k] = x[2][k] - x[0][k];
-    }
-    n[0] = fabs(u[1] * v[2] - u[2] * v[1]);
-    n[1] = fabs(u[2] * v[0] - u[0] * v[2]);
-    n[2] = fabs(u[0] * v[1] - u[1] * v[0]);
-    return n[0] >= n[1] && n[0] >= n[2] ? 0 : (n[1] >= n[2] ? 1 : 2);
+    fplane f;
+    int ax, u, v, sr;
+    fplane_init(&f, p, q, r);
+    ax = fplane_axis(&f);
+    u = (ax + 1) % 3;
+    v = (ax + 2) % 3;
+    sr = o2d(p, q, r, u, v);
+    if (sr && o2d(p, q, s, u, v) == -sr)
+        return 1;
+    return fplane_side(&f, s) != 0;
 }
 
-/* 1 when the pair certainly intersects properly (only in shared vertices / the shared
- * edge), 0 when the exact test must decide. */
-static int proper_fast(const double *const a[3], const uint64_t ia[3], const double *const b[3],
-                       const uint64_t ib[3])
+/* Triangles (o, a1, a2) and (o, b1, b2) sharing only the vertex o: 1 when they certainly
+ * meet only in o. Either one's two other vertices are strictly on one side of the other's
+ * plane (it then meets that plane only in o), or, projected along an axis, a line through
+ * o and one of the four other vertices has that vertex's triangle on one side (its third
+ * vertex strictly) and the other triangle's two strictly on the other. In the projection
+ * with sa = orient(o, a1, a2), sb = orient(o, b1, b2), m_ij = orient(o, a_i, b_j) (exact
+ * signs, antisymmetric), the four lines o-a1, o-a2, o-b1, o-b2 separate when
+ * m11 = m12 = -sa, m21 = m22 = sa, m11 = m21 = sb, m12 = m22 = -sb respectively.
+ * Two coplanar triangles meeting only in o always have such a line unless two of their
+ * edges continue each other (then the exact test decides). */
+static int corner_apart(const double *o, const double *a1, const double *a2, const double *b1,
+                        const double *b2)
 {
-    int ash[3] = {0, 0, 0}, bsh[3] = {0, 0, 0}, ns = 0, j, k, s[3], side;
-    for (j = 0; j < 3; j++)
-        for (k = 0; k < 3; k++)
-            if (ia[j] == ib[k]) {
-                ash[j] = 1;
-                bsh[k] = 1;
-                ns++;
-            }
-    if (ns >= 3)
+    fplane fa, fb;
+    int ax, u, v, sa, sb, m11, m12, m21, m22, s;
+    fplane_init(&fa, o, a1, a2);
+    s = fplane_side(&fa, b1);
+    if (s && fplane_side(&fa, b2) == s)
+        return 1;
+    fplane_init(&fb, o, b1, b2);
+    s = fplane_side(&fb, a1);
+    if (s && fplane_side(&fb, a2) == s)
+        return 1;
+    ax = fplane_axis(&fa);
+    u = (ax + 1) % 3;
+    v = (ax + 2) % 3;
+    sa = o2d(o, a1, a2, u, v);
+    if (!sa)
         return 0;
-    /* a's plane separates b's unshared vertices (strictly, all on one side)? and vice versa */
+    m11 = o2d(o, a1, b1, u, v);
+    m12 = o2d(o, a1, b2, u, v);
+    if (m11 == -sa && m12 == -sa)
+        return 1;
+    m21 = o2d(o, a2, b1, u, v);
+    m22 = o2d(o, a2, b2, u, v);
+    if (m21 == sa && m22 == sa)
+        return 1;
+    if (!(m11 == m21 && m11) && !(m12 == m22 && m12))
+        return 0;
+    sb = o2d(o, b1, b2, u, v);
+    return sb && ((m11 == sb && m21 == sb) || (m12 == -sb && m22 == -sb));
+}
+
+/* For triangles with no common vertex: 1 when they certainly do not meet, one's plane
+ * strictly separating the other's vertices, or separated by a line in the projection. */
+static int apart_fast(const double *const a[3], const double *const b[3])
+{
+    fplane f[2];
+    int j, k, s, side;
     for (j = 0; j < 2; j++) {
         const double *const *x = j ? b : a, *const *y = j ? a : b;
-        const int *ysh = j ? ash : bsh;
+        fplane_init(&f[j], x[0], x[1], x[2]);
         side = 0;
         for (k = 0; k < 3; k++) {
-            if (ysh[k]) {
-                s[k] = 2;
-                continue;
-            }
-            s[k] = o3d_filter(x[0], x[1], x[2], y[k]);
-            if (!s[k] || (side && s[k] != side))
+            s = fplane_side(&f[j], y[k]);
+            if (!s || (side && s != side))
                 break;
-            side = s[k];
+            side = s;
         }
         if (k == 3)
             return 1;
     }
     /* nearly coplanar: project along a's dominant normal axis */
-    return separated_2d(a, b, dominant_axis(a), bsh, ash);
+    return separated_2d(a, b, fplane_axis(&f[0]));
 }
 
 /* For triangles with no common vertex: 1 when y touches x's plane only in vertices (one,
@@ -205,7 +251,11 @@ static int contact_apart(const double *const x[3], const double *const y[3])
     }
     if (nz == 0 || nz == 3)
         return 0;
-    ax = dominant_axis(x);
+    {
+        fplane f;
+        fplane_init(&f, x[0], x[1], x[2]);
+        ax = fplane_axis(&f);
+    }
     for (k = 0; k < 3; k++) {
         px[k][0] = x[k][(ax + 1) % 3];
         px[k][1] = x[k][(ax + 2) % 3];
@@ -235,14 +285,35 @@ static int contact_apart(const double *const x[3], const double *const y[3])
     return 0;
 }
 
-static int no_common(const uint64_t ia[3], const uint64_t ib[3])
+/* The index of the one bit set in a 3-bit mask, -1 when not exactly one (a triangle with
+ * a repeated vertex; the exact test handles it). */
+static const int bit_index[8] = {-1, 0, 1, -1, 2, -1, -1, -1};
+
+int svam__csg_pair_improper(const double *const a[3], const uint64_t ia[3], const double *const b[3],
+                            const uint64_t ib[3])
 {
-    int j, k;
+    int ns = 0, sa = 0, sb = 0, j, k; /* sa, sb: bit k when vertex k is shared */
     for (j = 0; j < 3; j++)
         for (k = 0; k < 3; k++)
-            if (ia[j] == ib[k])
-                return 0;
-    return 1;
+            if (ia[j] == ib[k]) {
+                sa |= 1 << j;
+                sb |= 1 << k;
+                ns++;
+            }
+    if (ns == 0) {
+        if (apart_fast(a, b) || contact_apart(a, b) || contact_apart(b, a))
+            return 0;
+    } else if (ns == 1) {
+        /* the shared vertex first, keeping the cyclic order */
+        int va = bit_index[sa], vb = bit_index[sb];
+        if (corner_apart(a[va], a[(va + 1) % 3], a[(va + 2) % 3], b[(vb + 1) % 3], b[(vb + 2) % 3]))
+            return 0;
+    } else if (ns == 2 && bit_index[sa ^ 7] >= 0 && bit_index[sb ^ 7] >= 0) {
+        int ra = bit_index[sa ^ 7], rb = bit_index[sb ^ 7]; /* the unshared vertex of each */
+        if (fold_apart(a[(ra + 1) % 3], a[(ra + 2) % 3], a[ra], b[rb]))
+            return 0;
+    }
+    return svam_tri_tri_improper(a, ia, b, ib);
 }
 
 /* Does the pair of result triangles i, j intersect other than in the vertices or the edge
@@ -259,8 +330,7 @@ static svam_status chk_pair(const chk *c, uint32_t i, uint32_t j)
         a[k] = m->V + 3 * ia[k];
         b[k] = m->V + 3 * ib[k];
     }
-    if (!proper_fast(a, ia, b, ib) && !(no_common(ia, ib) && (contact_apart(a, b) || contact_apart(b, a))) &&
-        svam_tri_tri_improper(a, ia, b, ib))
+    if (svam__csg_pair_improper(a, ia, b, ib))
         return svam__fail(c->ctx, SVAM_E_INTERNAL,
                           "csg: rounding to doubles made result triangles %u and %u intersect",
                           (unsigned)i, (unsigned)j);

@@ -90,6 +90,11 @@ static inline int svam__csg_box_overlap(const double *a, const double *q)
 svam_status svam__csg_check_result(csg_state *S, svam_csg_result *out, const uint32_t *outv,
                                    const uint32_t *posid);
 
+/* check.c: svam_tri_tri_improper (same arguments and answer), cheap exact certificates
+ * first: the result check's test of one pair. */
+int svam__csg_pair_improper(const double *const a[3], const uint64_t ia[3], const double *const b[3],
+                            const uint64_t ib[3]);
+
 /* candidates.c: does triangle s (mesh ms) reach into the interior of triangle t (mesh
  * mt)? 0 when exactly not (see there). */
 int svam__csg_reaches(const csg_state *S, int mt, uint32_t t, int ms, uint32_t s);

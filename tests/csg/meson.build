@@ -28,4 +28,6 @@ module_tests += {'csg': [test_csg, [
   'csg_nested_shells_cut_by_a_box_need_no_retry_and_stay_valid',
   'csg_snapping_that_folds_a_fan_over_a_vertex_still_gives_a_valid_solid',
   'csg_exact_determinants_match_multiword_arithmetic',
+  'csg_check_reports_a_fold_of_edge_sharing_triangles_made_coplanar',
+  'csg_check_pair_test_agrees_with_the_exact_improper_test',
 ]]}

@@ -4,6 +4,8 @@
 #include "harness.h"
 #include "shapes.h"
 #include "csg/internal.h"
+#include "csg/csg_impl.h"
+#include "svam/predicates.h"
 #include "svam/csg.h"
 #include "svam/io.h"
 #include "svam/mesh.h"
@@ -836,6 +838,93 @@ TEST(csg_snapping_that_folds_a_fan_over_a_vertex_still_gives_a_valid_solid)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* The result check's pair test against the exact improper test it stands for. Vertex ids
+ * are positions (as the check's are), so sharing is by position. */
+static int pair_agrees(double A[3][3], double B[3][3], int *improper)
+{
+    const double *a[3], *b[3];
+    uint64_t ia[3], ib[3];
+    int k, want;
+    for (k = 0; k < 3; k++) {
+        a[k] = A[k];
+        b[k] = B[k];
+        ia[k] = (uint64_t)(A[k][0] * 1024 + 4096) << 40 | (uint64_t)(A[k][1] * 1024 + 4096) << 20 |
+                (uint64_t)(A[k][2] * 1024 + 4096);
+        ib[k] = (uint64_t)(B[k][0] * 1024 + 4096) << 40 | (uint64_t)(B[k][1] * 1024 + 4096) << 20 |
+                (uint64_t)(B[k][2] * 1024 + 4096);
+    }
+    want = svam_tri_tri_improper(a, ia, b, ib);
+    *improper = want;
+    return svam__csg_pair_improper(a, ia, b, ib) == want && svam__csg_pair_improper(b, ib, a, ia) == want;
+}
+
+/* Two triangles sharing the edge pq, the second folded onto the first's plane: folded
+ * onto the same side they overlap (reported), onto the other side, or lifted off the
+ * plane by 2^-60 (too little for a floating-point filter), they meet only in pq. */
+TEST(csg_check_reports_a_fold_of_edge_sharing_triangles_made_coplanar)
+{
+    double a[3][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    double b[3][3] = {{1, 0, 0}, {0, 0, 0}, {0.5, 0.5, 0}};
+    int imp = -1;
+    CHECK(pair_agrees(a, b, &imp));
+    CHECK(imp == 1);
+    b[2][1] = -0.5;
+    CHECK(pair_agrees(a, b, &imp));
+    CHECK(imp == 0);
+    b[2][1] = 0.5;
+    b[2][2] = ldexp(1.0, -60);
+    CHECK(pair_agrees(a, b, &imp));
+    CHECK(imp == 0);
+    b[2][2] = 0.0;
+    b[2][0] = 2.0; /* the fold reaches past the shared edge's end, still on a's side */
+    b[2][1] = 0.25;
+    CHECK(pair_agrees(a, b, &imp));
+    CHECK(imp == 1);
+}
+
+/* Random pairs sharing an edge, a vertex or nothing, their free vertices on a small
+ * lattice in a tilted plane through the shared ones half of the time (exactly coplanar:
+ * folds, overlaps, fans meeting in a vertex, continued edges) and anywhere on a small
+ * 3D lattice otherwise: the check's pair test answers as the exact improper test. */
+TEST(csg_check_pair_test_agrees_with_the_exact_improper_test)
+{
+    static const double e1[3] = {1, 1, 0}, e2[3] = {0, 1, 2};
+    unsigned long long state = 777;
+    int it, bad = 0, nimp = 0, nprop = 0;
+    for (it = 0; it < 60000; it++) {
+        double A[3][3], B[3][3];
+        int mode = it % 3, flat = (it / 3) % 2, k, l, imp;
+        for (k = 0; k < 3; k++) {
+            double i = floor(5 * shape_rand(&state)) - 2, j = floor(5 * shape_rand(&state)) - 2;
+            for (l = 0; l < 3; l++)
+                A[k][l] = i * e1[l] + j * e2[l];
+        }
+        for (k = 0; k < 3; k++) {
+            double i = floor(5 * shape_rand(&state)) - 2, j = floor(5 * shape_rand(&state)) - 2;
+            for (l = 0; l < 3; l++)
+                B[k][l] = flat ? i * e1[l] + j * e2[l] : floor(7 * shape_rand(&state)) - 3;
+        }
+        if (!flat)
+            for (k = 0; k < 3; k++)
+                for (l = 0; l < 3; l++)
+                    A[k][l] = floor(7 * shape_rand(&state)) - 3;
+        /* B shares A's edge 0-1 reversed (mode 0) or vertex 0 (mode 1) */
+        if (mode == 0) {
+            memcpy(B[0], A[1], sizeof B[0]);
+            memcpy(B[1], A[0], sizeof B[1]);
+        } else if (mode == 1)
+            memcpy(B[0], A[0], sizeof B[0]);
+        if (svam__collinear3(A[0], A[1], A[2]) || svam__collinear3(B[0], B[1], B[2]))
+            continue;
+        if (!pair_agrees(A, B, &imp))
+            bad++;
+        nimp += imp;
+        nprop += !imp;
+    }
+    CHECK_MSG(bad == 0, "%d pairs disagree", bad);
+    CHECK(nimp > 1000 && nprop > 1000);
+}
+
 /* Exact sign of det of three normals / coordinates of plane-based vertices / equality of
  * vertices sharing two planes against the general multiword arithmetic, on random integer planes within the grid's bounds
  * (normals <= 2^35, offsets <= 2^53), a quarter of them with two parallel normals (an
@@ -1002,6 +1091,8 @@ static const test_case cases[] = {
     T(csg_nested_shells_cut_by_a_box_need_no_retry_and_stay_valid),
     T(csg_snapping_that_folds_a_fan_over_a_vertex_still_gives_a_valid_solid),
     T(csg_exact_determinants_match_multiword_arithmetic),
+    T(csg_check_reports_a_fold_of_edge_sharing_triangles_made_coplanar),
+    T(csg_check_pair_test_agrees_with_the_exact_improper_test),
 };
 
 int main(int argc, char **argv)

@@ -1,8 +1,9 @@
 /* csg/check.c — the result's exact check before it is returned: every edge used once in
  * each direction, no rounded triangle degenerate, and no two triangles crossing: rounded
- * ones against everything near them (two-tree traversals), unchanged pieces of one input
- * against each other (a uniform grid of cells about the median triangle size), each
- * pair through cheap exact certificates before the full exact test.
+ * ones against everything near them, unchanged pieces of one input against each other,
+ * all pairs found in one uniform grid of cells about the median triangle size (a tree
+ * over the few boxes too big for it), each pair through cheap exact certificates (by
+ * what the two share: an edge, a vertex, nothing) before the full exact test.
  * Based on: the exact improper triangle-pair test of svam/predicates.h; filtered
  * orientation tests (Shewchuk 1997) as certificates. */
 #include "csg/csg_impl.h"
@@ -48,13 +49,15 @@ done:
     return st;
 }
 
+/* The check's state: the result, and per result triangle its class and records. */
 typedef struct chk {
     const svam_mesh *m;
     const uint32_t *posid; /* vertex -> first copy at its position */
-    const uint32_t *nidx; /* leaf of the tree of rounded triangles -> triangle */
-    const uint32_t *oidx; /* leaf of the tree of unchanged triangles -> triangle */
     const csg_state *S;
     svam_ctx *ctx;
+    uint8_t *cls;   /* #nt: 0, 1 an unchanged piece of input 0, 1; 2 with a rounded vertex */
+    uint32_t *rec;  /* #nt×4 for unchanged ones: source << 31 | input face, its snapped
+                       corners' vertex records */
 } chk;
 
 /* The plane of a triangle (o, p, q) for filtered orientation tests: the normal
@@ -337,20 +340,6 @@ static svam_status chk_pair(const chk *c, uint32_t i, uint32_t j)
     return SVAM_OK;
 }
 
-/* An unchanged triangle (leaf i of the old tree) against one with rounded vertices (leaf j). */
-static svam_status chk_old_new_pair(void *user, uint32_t i, uint32_t j)
-{
-    const chk *c = (const chk *)user;
-    return chk_pair(c, c->oidx[i], c->nidx[j]);
-}
-
-/* Two triangles with rounded vertices (tree leaves i < j), each pair once. */
-static svam_status chk_new_pair(void *user, uint32_t i, uint32_t j)
-{
-    const chk *c = (const chk *)user;
-    return chk_pair(c, c->nidx[i], c->nidx[j]);
-}
-
 /* Are the snapped corners of input triangle fb strictly on one side of input triangle
  * fa's support plane (mesh src)? Exact. */
 static int plane_separates(const csg_state *S, int src, uint32_t fa, uint32_t fb)
@@ -366,13 +355,14 @@ static int plane_separates(const csg_state *S, int src, uint32_t fa, uint32_t fb
     return lt != gt;
 }
 
-/* Two unchanged triangles, pieces of input triangles: they can cross only where snapping
- * made their inputs cross and the search for that did not pair them. Pieces of different
- * inputs were split by each other's planes, pieces of one triangle are apart, and
- * triangles of one input sharing a snapped vertex were tested exactly (mark_fan_pairs in
- * candidates.c); the others are tested here. x, y: their unchanged_pairs records. */
-static svam_status chk_unchanged(const chk *c, const uint32_t *x, const uint32_t *y)
+/* Two unchanged triangles t, u, pieces of input triangles: they can cross only where
+ * snapping made their inputs cross and the search for that did not pair them. Pieces of
+ * different inputs were split by each other's planes, pieces of one triangle are apart,
+ * and triangles of one input sharing a snapped vertex were tested exactly (mark_fan_pairs
+ * in candidates.c); the others are tested here. */
+static svam_status chk_unchanged(const chk *c, uint32_t t, uint32_t u)
 {
+    const uint32_t *x = c->rec + 4 * (size_t)t, *y = c->rec + 4 * (size_t)u;
     int k, l, src = (int)(x[0] >> 31);
     if ((x[0] ^ y[0]) >> 31 || x[0] == y[0])
         return SVAM_OK;
@@ -383,211 +373,19 @@ static svam_status chk_unchanged(const chk *c, const uint32_t *x, const uint32_t
     if (plane_separates(c->S, src, x[0] & 0x7fffffffu, y[0] & 0x7fffffffu) ||
         plane_separates(c->S, src, y[0] & 0x7fffffffu, x[0] & 0x7fffffffu))
         return SVAM_OK;
-    return chk_pair(c, x[4] < y[4] ? x[4] : y[4], x[4] < y[4] ? y[4] : x[4]);
+    return chk_pair(c, t < u ? t : u, t < u ? u : t);
 }
 
-typedef struct big_acc {
-    const chk *c;
-    const uint32_t *rec;  /* #no×5 per leaf of the old tree */
-    const uint32_t *leaf; /* unchanged index -> leaf */
-    const uint8_t *big;   /* per leaf */
-    uint32_t l;           /* the querying leaf */
-} big_acc;
-
-static svam_status on_big_hit(void *user, uint32_t j)
+/* Result triangles t, u with overlapping boxes: unchanged pieces of one input by
+ * chk_unchanged, any pair with a rounded triangle by the exact pair test (box pairs of
+ * unchanged pieces of different inputs are not reported: their inputs were split by each
+ * other's planes). */
+static svam_status chk_box_pair(void *user, uint32_t t, uint32_t u)
 {
-    big_acc *b = (big_acc *)user;
-    uint32_t l = b->leaf[j];
-    if (l == b->l || (b->big[l] && l < b->l))
-        return SVAM_OK; /* itself, or a pair of big ones seen from the other */
-    return chk_unchanged(b->c, b->rec + 5 * (size_t)b->l, b->rec + 5 * (size_t)l);
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-/* The median of the boxes' largest extents, from a sample of at most 1024 (a few huge
- * triangles among many small ones must not make the cells huge). */
-static double median_extent(const double *ob, size_t no)
-{
-    double e[1024];
-    size_t i, n = 0, stride = no / 1024 + 1;
-    int k;
-    for (i = 0; i < no && n < 1024; i += stride, n++) {
-        e[n] = 0.0;
-        for (k = 0; k < 3; k++)
-            if (ob[6 * i + 3 + k] - ob[6 * i + k] > e[n])
-                e[n] = ob[6 * i + 3 + k] - ob[6 * i + k];
-    }
-    qsort(e, n, sizeof e[0], cmp_double);
-    return n ? e[n / 2] : 0.0;
-}
-
-/* A uniform grid over the boxes ob (#no×6) of cells of side 1/inv from lo (bits[k] bits
- * of cell index on axis k). */
-typedef struct cgrid {
-    double lo[3], inv;
-    int bits[3];
-} cgrid;
-
-static void cgrid_init(cgrid *g, const double *ob, size_t no)
-{
-    double hi[3], cell = median_extent(ob, no);
-    size_t i;
-    int k;
-    for (k = 0; k < 3; k++) {
-        g->lo[k] = HUGE_VAL;
-        hi[k] = -HUGE_VAL;
-    }
-    for (i = 0; i < no; i++)
-        for (k = 0; k < 3; k++) {
-            if (ob[6 * i + k] < g->lo[k])
-                g->lo[k] = ob[6 * i + k];
-            if (ob[6 * i + 3 + k] > hi[k])
-                hi[k] = ob[6 * i + 3 + k];
-        }
-    if (!(cell > 0.0))
-        cell = 1.0;
-    for (k = 0; k < 3; k++)
-        while ((hi[k] - g->lo[k]) / cell >= 1048576.0)
-            cell *= 2.0; /* at most 20 bits of cell index per axis */
-    g->inv = 1.0 / cell;
-    for (k = 0; k < 3; k++)
-        for (g->bits[k] = 1; (uint64_t)((hi[k] - g->lo[k]) * g->inv) >> g->bits[k]; g->bits[k]++)
-            ;
-}
-
-static uint64_t cgrid_index(const cgrid *g, double x, int k)
-{
-    return (uint64_t)((x - g->lo[k]) * g->inv);
-}
-
-/* The number of cells box b meets, 0 when more than 8 (a big box). */
-static size_t cgrid_count(const cgrid *g, const double *b)
-{
-    uint64_t n = 1;
-    int k;
-    for (k = 0; k < 3; k++)
-        n *= cgrid_index(g, b[3 + k], k) - cgrid_index(g, b[k], k) + 1;
-    return n > 8 ? 0 : (size_t)n;
-}
-
-/* Cell keys of box b (not big; mesh bit on top) into key/val; their number. */
-static size_t cgrid_keys(const cgrid *g, const double *b, uint64_t mesh, uint32_t id, uint64_t *key,
-                         uint32_t *val)
-{
-    uint64_t c0[3], c1[3], x, y, z;
-    size_t n = 0;
-    int k;
-    for (k = 0; k < 3; k++) {
-        c0[k] = cgrid_index(g, b[k], k);
-        c1[k] = cgrid_index(g, b[3 + k], k);
-    }
-    mesh <<= g->bits[0] + g->bits[1] + g->bits[2];
-    for (x = c0[0]; x <= c1[0]; x++)
-        for (y = c0[1]; y <= c1[1]; y++)
-            for (z = c0[2]; z <= c1[2]; z++) {
-                key[n] = mesh | (x << g->bits[1] | y) << g->bits[2] | z;
-                val[n++] = id;
-            }
-    return n;
-}
-
-/* Pairs within one cell's run [a, b) of the sorted keys, each reported in the cell that
- * holds the low corner of the two boxes' overlap. */
-static svam_status cgrid_run(const chk *c, const cgrid *g, const double *ob, const uint32_t *rec,
-                             const uint64_t *key, const uint32_t *val, size_t a, size_t b)
-{
-    uint64_t cellkey = key[a] & (((uint64_t)1 << (g->bits[0] + g->bits[1] + g->bits[2])) - 1);
-    svam_status st = SVAM_OK;
-    size_t p, q;
-    int k;
-    for (p = a; p < b && !st; p++)
-        for (q = p + 1; q < b && !st; q++) {
-            const double *bp = ob + 6 * (size_t)val[p], *bq = ob + 6 * (size_t)val[q];
-            uint64_t here = 0;
-            if (!svam__csg_box_overlap(bp, bq))
-                continue;
-            for (k = 0; k < 3; k++)
-                here = here << g->bits[k] | cgrid_index(g, bp[k] > bq[k] ? bp[k] : bq[k], k);
-            if (here == cellkey)
-                st = chk_unchanged(c, rec + 5 * (size_t)val[p], rec + 5 * (size_t)val[q]);
-        }
-    return st;
-}
-
-/* Every pair of unchanged result triangles with overlapping boxes, to chk_unchanged: the
- * leaves of the old tree obvh (in its leaf order, which keeps neighbours near in memory)
- * through a uniform grid of cells of about the median box size, cheaper than the tree for
- * the many neighbours of a surface mesh; boxes spanning more than 8 cells are queried in
- * the tree. */
-static svam_status unchanged_pairs(const chk *c, const svam_csg_result *out, const svam__bvh *obvh)
-{
-    svam_ctx *ctx = c->ctx;
-    const double *ob = obvh->box;
-    size_t no = obvh->n, i, nk = 0, a, b;
-    uint32_t *rec = (uint32_t *)svam__malloc_array(ctx, 5 * (no ? no : 1), sizeof(uint32_t));
-    uint32_t *leaf = (uint32_t *)svam__malloc_array(ctx, no ? no : 1, sizeof(uint32_t));
-    uint8_t *big = (uint8_t *)svam__calloc(ctx, no ? no : 1, 1);
-    uint64_t *key = NULL;
-    uint32_t *val = NULL;
-    svam_status st = SVAM_OK;
-    cgrid g;
-    if (!rec || !leaf || !big) {
-        st = svam__nomem(ctx, "csg check");
-        goto done;
-    }
-    cgrid_init(&g, ob, no);
-    for (i = 0; i < no; i++) {
-        size_t n = cgrid_count(&g, ob + 6 * i);
-        big[i] = n == 0;
-        nk += n;
-    }
-    key = (uint64_t *)svam__malloc_array(ctx, nk ? nk : 1, sizeof(uint64_t));
-    val = (uint32_t *)svam__malloc_array(ctx, nk ? nk : 1, sizeof(uint32_t));
-    if (!key || !val) {
-        st = svam__nomem(ctx, "csg check");
-        goto done;
-    }
-    for (i = 0, nk = 0; i < no; i++) {
-        uint32_t t = c->oidx[obvh->perm[i]], src = out->tri_source[t], f = out->tri_face[t];
-        const uint32_t *vm = c->S->vmap + c->S->vbase[src], *T = c->S->m[src].T + 3 * (size_t)f;
-        rec[5 * i] = src << 31 | f;
-        rec[5 * i + 1] = vm[T[0]];
-        rec[5 * i + 2] = vm[T[1]];
-        rec[5 * i + 3] = vm[T[2]];
-        rec[5 * i + 4] = t;
-        leaf[obvh->perm[i]] = (uint32_t)i;
-        if (!big[i])
-            nk += cgrid_keys(&g, ob + 6 * i, src, (uint32_t)i, key + nk, val + nk);
-    }
-    st = svam__radix_sort_u64(ctx, key, val, nk, ((uint64_t)2 << (g.bits[0] + g.bits[1] + g.bits[2])) - 1);
-    for (a = 0; a < nk && !st; a = b) {
-        for (b = a + 1; b < nk && key[b] == key[a]; b++)
-            ;
-        st = cgrid_run(c, &g, ob, rec, key, val, a, b);
-    }
-    for (i = 0; i < no && !st; i++) {
-        big_acc ba;
-        if (!big[i])
-            continue;
-        ba.c = c;
-        ba.rec = rec;
-        ba.leaf = leaf;
-        ba.big = big;
-        ba.l = (uint32_t)i;
-        st = svam__csg_bvh_query(ctx, obvh, ob + 6 * i, on_big_hit, &ba);
-    }
-done:
-    svam__free(ctx, rec);
-    svam__free(ctx, leaf);
-    svam__free(ctx, big);
-    svam__free(ctx, key);
-    svam__free(ctx, val);
-    return st;
+    const chk *c = (const chk *)user;
+    if (c->cls[t] != 2 && c->cls[u] != 2)
+        return chk_unchanged(c, t, u);
+    return chk_pair(c, t, u);
 }
 
 /* The result's exact check. Triangles whose corners are all snapped input vertices are
@@ -599,69 +397,46 @@ svam_status svam__csg_check_result(csg_state *S, svam_csg_result *out, const uin
     svam_ctx *ctx = S->ctx;
     const svam_mesh *m = &out->mesh;
     uint32_t norig = S->norig;
-    uint8_t *isnew = NULL;
-    double *nbox = NULL;
-    uint32_t *nidx = NULL;
-    svam__bvh bvh, obvh;
-    size_t t, nn = 0, ni, no;
+    size_t t, nt = m->nt;
+    double *box;
+    chk c;
     svam_status st = S->split_touching ? check_edges(ctx, m) : SVAM_OK;
-    memset(&bvh, 0, sizeof bvh);
-    memset(&obvh, 0, sizeof obvh);
     if (st)
         return st;
-    isnew = (uint8_t *)svam__malloc_array(ctx, m->nt, 1);
-    nbox = (double *)svam__malloc_array(ctx, 6 * m->nt, sizeof(double));
-    nidx = (uint32_t *)svam__malloc_array(ctx, m->nt, sizeof(uint32_t));
-    if (!isnew || !nbox || !nidx) {
+    c.m = m;
+    c.posid = posid;
+    c.S = S;
+    c.ctx = ctx;
+    box = (double *)svam__malloc_array(ctx, nt ? nt : 1, 6 * sizeof(double));
+    c.cls = (uint8_t *)svam__malloc_array(ctx, nt ? nt : 1, 1);
+    c.rec = (uint32_t *)svam__malloc_array(ctx, nt ? nt : 1, 4 * sizeof(uint32_t));
+    if (!box || !c.cls || !c.rec) {
         st = svam__nomem(ctx, "csg check");
         goto done;
     }
-    for (t = 0; t < m->nt; t++) {
-        int k;
-        isnew[t] = 0;
-        for (k = 0; k < 3; k++)
-            if (outv[m->T[3 * t + k]] >= norig)
-                isnew[t] = 1;
-        nn += isnew[t];
-        if (isnew[t] && svam__collinear3(m->V + 3 * m->T[3 * t], m->V + 3 * m->T[3 * t + 1],
-                                         m->V + 3 * m->T[3 * t + 2])) {
-            st = svam__fail(ctx, SVAM_E_INTERNAL,
-                            "csg: rounding to doubles made result triangle %u degenerate", (unsigned)t);
-            goto done;
+    for (t = 0; t < nt && !st; t++) {
+        const uint32_t *T = m->T + 3 * t;
+        svam__tri_box(m, t, box + 6 * t);
+        if (outv[T[0]] >= norig || outv[T[1]] >= norig || outv[T[2]] >= norig) {
+            c.cls[t] = 2;
+            if (svam__collinear3(m->V + 3 * T[0], m->V + 3 * T[1], m->V + 3 * T[2]))
+                st = svam__fail(ctx, SVAM_E_INTERNAL,
+                                "csg: rounding to doubles made result triangle %u degenerate", (unsigned)t);
+        } else {
+            uint32_t src = out->tri_source[t], f = out->tri_face[t];
+            const uint32_t *vm = S->vmap + S->vbase[src], *F = S->m[src].T + 3 * (size_t)f;
+            c.cls[t] = (uint8_t)src;
+            c.rec[4 * t] = src << 31 | f;
+            c.rec[4 * t + 1] = vm[F[0]];
+            c.rec[4 * t + 2] = vm[F[1]];
+            c.rec[4 * t + 3] = vm[F[2]];
         }
     }
-    /* trees over the triangles with rounded vertices (leaves [0, nn)) and over the others
-       ([nn, nt)): pairs of rounded ones, and of an unchanged and a rounded one, by
-       simultaneous descent; pairs of unchanged ones (unchanged_pairs) */
-    for (t = 0, ni = 0, no = nn; t < m->nt; t++) {
-        size_t at = isnew[t] ? ni++ : no++;
-        svam__tri_box(m, t, nbox + 6 * at);
-        nidx[at] = (uint32_t)t;
-    }
-    if (nn)
-        st = svam__bvh_build(ctx, nbox, nn, &bvh);
-    if (!st && m->nt > nn)
-        st = svam__bvh_build(ctx, nbox + 6 * nn, m->nt - nn, &obvh);
-    {
-        chk c;
-        c.m = m;
-        c.posid = posid;
-        c.nidx = nidx;
-        c.oidx = nidx + nn;
-        c.S = S;
-        c.ctx = ctx;
-        if (!st && nn)
-            st = svam__bvh_self_pairs(ctx, &bvh, chk_new_pair, &c);
-        if (!st && nn && m->nt > nn)
-            st = svam__bvh_pairs(ctx, &obvh, &bvh, chk_old_new_pair, &c);
-        if (!st && m->nt > nn)
-            st = unchanged_pairs(&c, out, &obvh);
-    }
+    if (!st)
+        st = svam__csg_box_pairs(ctx, box, c.cls, nt, chk_box_pair, &c);
 done:
-    svam__bvh_free(ctx, &bvh);
-    svam__bvh_free(ctx, &obvh);
-    svam__free(ctx, isnew);
-    svam__free(ctx, nbox);
-    svam__free(ctx, nidx);
+    svam__free(ctx, box);
+    svam__free(ctx, c.cls);
+    svam__free(ctx, c.rec);
     return st;
 }

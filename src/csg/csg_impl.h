@@ -95,6 +95,12 @@ svam_status svam__csg_check_result(csg_state *S, svam_csg_result *out, const uin
 int svam__csg_pair_improper(const double *const a[3], const uint64_t ia[3], const double *const b[3],
                             const uint64_t ib[3]);
 
+/* box_pairs.c: every pair t, u (either order) of the closed boxes box (#n×6) that overlap,
+ * to fn once each, except pairs of a box of class 0 and one of class 1 (cls: #n values
+ * 0, 1, 2). Stops at fn's first error. */
+svam_status svam__csg_box_pairs(svam_ctx *ctx, const double *box, const uint8_t *cls, size_t n,
+                                svam__bvh_pair_fn fn, void *user);
+
 /* candidates.c: does triangle s (mesh ms) reach into the interior of triangle t (mesh
  * mt)? 0 when exactly not (see there). */
 int svam__csg_reaches(const csg_state *S, int mt, uint32_t t, int ms, uint32_t s);

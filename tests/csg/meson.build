@@ -30,4 +30,5 @@ module_tests += {'csg': [test_csg, [
   'csg_exact_determinants_match_multiword_arithmetic',
   'csg_check_reports_a_fold_of_edge_sharing_triangles_made_coplanar',
   'csg_check_pair_test_agrees_with_the_exact_improper_test',
+  'csg_check_box_pairs_are_the_overlapping_pairs_once',
 ]]}

@@ -925,6 +925,77 @@ TEST(csg_check_pair_test_agrees_with_the_exact_improper_test)
     CHECK(nimp > 1000 && nprop > 1000);
 }
 
+/* Boxes of widely spread sizes (a few across everything: more cells than the grid has
+ * runs) and random classes: the check's box pairs are exactly the overlapping pairs but
+ * those of classes 0 and 1, each once; every allocation failure is clean. */
+typedef struct pair_count {
+    unsigned char *seen; /* n×n */
+    size_t n;
+} pair_count;
+
+static svam_status count_pair(void *user, uint32_t t, uint32_t u)
+{
+    pair_count *pc = (pair_count *)user;
+    uint32_t lo = t < u ? t : u, hi = t < u ? u : t;
+    if (pc->seen[lo * pc->n + hi] < 255)
+        pc->seen[lo * pc->n + hi]++;
+    return SVAM_OK;
+}
+
+TEST(csg_check_box_pairs_are_the_overlapping_pairs_once)
+{
+    enum { N = 2000 };
+    svam_ctx ctx;
+    test_alloc ta;
+    double *box = (double *)malloc(6 * N * sizeof(double));
+    unsigned char *cls = (unsigned char *)malloc(N), *seen = (unsigned char *)calloc((size_t)N * N, 1);
+    unsigned long long state = 99;
+    pair_count pc;
+    size_t i, j, bad = 0, npairs = 0;
+    long k, total;
+    int d;
+    test_ctx_init(&ctx, &ta);
+    for (i = 0; i < N; i++) {
+        double u = shape_rand(&state), ext = i % 100 == 7 ? 2.0 : 0.04 * pow(8.0, u * u * u);
+        for (d = 0; d < 3; d++) {
+            double e = ext * (0.2 + shape_rand(&state)), c = shape_rand(&state);
+            box[6 * i + d] = c - 0.5 * e;
+            box[6 * i + 3 + d] = c + 0.5 * e;
+        }
+        if (i % 50 == 3) /* a box touching another: closed boxes overlap */
+            for (d = 0; d < 3; d++) {
+                box[6 * i + d] = box[6 * (i - 1) + 3 + d];
+                box[6 * i + 3 + d] = box[6 * i + d] + 0.01;
+            }
+        cls[i] = (unsigned char)(shape_rand(&state) * 3.0);
+    }
+    pc.seen = seen;
+    pc.n = N;
+    CHECK_STATUS(svam__csg_box_pairs(&ctx, box, cls, N, count_pair, &pc), SVAM_OK);
+    for (i = 0; i < N; i++)
+        for (j = i + 1; j < N; j++) {
+            int want = svam__csg_box_overlap(box + 6 * i, box + 6 * j) && cls[i] + cls[j] != 1;
+            bad += seen[i * N + j] != want;
+            npairs += want;
+        }
+    CHECK_MSG(bad == 0, "%zu pairs of %zu wrong", bad, npairs);
+    CHECK(npairs > 20000);
+    k = ta.total_allocs;
+    memset(seen, 0, (size_t)N * N);
+    CHECK_STATUS(svam__csg_box_pairs(&ctx, box, cls, N, count_pair, &pc), SVAM_OK);
+    total = ta.total_allocs - k;
+    CHECK(total > 5);
+    for (k = 1; k <= total; k++) {
+        ta.fail_at = ta.total_allocs + k;
+        CHECK_STATUS(svam__csg_box_pairs(&ctx, box, cls, N, count_pair, &pc), SVAM_E_NOMEM);
+        ta.fail_at = 0;
+        CHECK_NO_LEAKS(&ta);
+    }
+    free(box);
+    free(cls);
+    free(seen);
+}
+
 /* Exact sign of det of three normals / coordinates of plane-based vertices / equality of
  * vertices sharing two planes against the general multiword arithmetic, on random integer planes within the grid's bounds
  * (normals <= 2^35, offsets <= 2^53), a quarter of them with two parallel normals (an
@@ -1093,6 +1164,7 @@ static const test_case cases[] = {
     T(csg_exact_determinants_match_multiword_arithmetic),
     T(csg_check_reports_a_fold_of_edge_sharing_triangles_made_coplanar),
     T(csg_check_pair_test_agrees_with_the_exact_improper_test),
+    T(csg_check_box_pairs_are_the_overlapping_pairs_once),
 };
 
 int main(int argc, char **argv)

@@ -115,7 +115,7 @@ static svam_status run_pairs(const bgrid *c, size_t x0, size_t x1, size_t y0, si
             svam_status st;
             if ((mt | c->mask[q]) != 7 || !svam__csg_box_overlap(bt, c->box + 6 * (size_t)c->val[q]))
                 continue;
-            st = report(c, t, c->val[q]);
+            st = c->fn(c->user, t, c->val[q]); /* never of classes 0 and 1: see cell_pairs */
             if (st)
                 return st;
         }
@@ -167,28 +167,27 @@ static size_t run_slot(const run_table *r, uint64_t cell)
     return h;
 }
 
-static svam_status run_table_build(const bgrid *c, run_table *r)
+static svam_status run_table_init(svam_ctx *ctx, run_table *r, size_t nruns)
 {
-    size_t n = 0, a, b, size = 16;
-    for (a = 0; a < c->nk; a = run_end(c, a))
-        n++;
-    while (size < 2 * n)
+    size_t size = 16;
+    while (size < 2 * nruns)
         size *= 2;
-    r->cell = (uint64_t *)svam__malloc_array(c->ctx, size, sizeof(uint64_t));
-    r->start = (uint32_t *)svam__malloc_array(c->ctx, size, sizeof(uint32_t));
-    r->end = (uint32_t *)svam__malloc_array(c->ctx, size, sizeof(uint32_t));
+    r->cell = (uint64_t *)svam__malloc_array(ctx, size, sizeof(uint64_t));
+    r->start = (uint32_t *)svam__malloc_array(ctx, size, sizeof(uint32_t));
+    r->end = (uint32_t *)svam__malloc_array(ctx, size, sizeof(uint32_t));
     r->mask = size - 1;
     if (!r->cell || !r->start || !r->end)
-        return svam__nomem(c->ctx, "csg check");
+        return svam__nomem(ctx, "csg check");
     memset(r->cell, 0xff, size * sizeof(uint64_t));
-    for (a = 0; a < c->nk; a = b) {
-        size_t h = run_slot(r, c->key[a] >> 2);
-        b = run_end(c, a);
-        r->cell[h] = c->key[a] >> 2;
-        r->start[h] = (uint32_t)a;
-        r->end[h] = (uint32_t)b;
-    }
     return SVAM_OK;
+}
+
+static void run_table_add(run_table *r, uint64_t cell, size_t a, size_t b)
+{
+    size_t h = run_slot(r, cell);
+    r->cell[h] = cell;
+    r->start[h] = (uint32_t)a;
+    r->end[h] = (uint32_t)b;
 }
 
 /* A big triangle t (its box meets more than 8 cells) against the triangles in the cells,
@@ -253,22 +252,17 @@ static svam_status on_big_pair(void *user, uint32_t i, uint32_t j)
     return report(b->c, b->idx[i], b->idx[j]);
 }
 
-static svam_status big_pairs(bgrid *c)
+/* The nb big boxes among themselves and against the cells (runs: r). */
+static svam_status big_pairs(bgrid *c, const run_table *r, size_t nb)
 {
-    size_t t, nb = 0;
+    size_t t;
     double *bb;
     uint32_t *idx;
     svam__bvh tree, all;
-    run_table r;
     big_pairs_acc acc;
     svam_status st = SVAM_OK;
-    for (t = 0; t < c->n; t++)
-        nb += c->big[t];
-    if (nb == 0)
-        return SVAM_OK;
     memset(&tree, 0, sizeof tree);
     memset(&all, 0, sizeof all);
-    memset(&r, 0, sizeof r);
     bb = (double *)svam__malloc_array(c->ctx, nb, 6 * sizeof(double));
     idx = (uint32_t *)svam__malloc_array(c->ctx, nb, sizeof(uint32_t));
     if (!bb || !idx)
@@ -284,17 +278,12 @@ static svam_status big_pairs(bgrid *c)
     acc.idx = idx;
     if (!st)
         st = svam__bvh_self_pairs(c->ctx, &tree, on_big_pair, &acc);
-    if (!st)
-        st = run_table_build(c, &r);
     for (t = 0; t < nb && !st; t++)
-        st = big_against_cells(c, &r, idx[t], &all);
+        st = big_against_cells(c, r, idx[t], &all);
     svam__bvh_free(c->ctx, &tree);
     svam__bvh_free(c->ctx, &all);
     svam__free(c->ctx, bb);
     svam__free(c->ctx, idx);
-    svam__free(c->ctx, r.cell);
-    svam__free(c->ctx, r.start);
-    svam__free(c->ctx, r.end);
     return st;
 }
 
@@ -302,7 +291,8 @@ static svam_status big_pairs(bgrid *c)
 static svam_status grid_pairs(bgrid *c)
 {
     svam_ctx *ctx = c->ctx;
-    size_t nt = c->n, t, nk = 0, a, b;
+    size_t nt = c->n, t, nk = 0, nb = 0, nruns = 0, a, b;
+    run_table r;
     uint64_t zmask = ((uint64_t)1 << c->g.bits[2]) - 1, ymask = ((uint64_t)1 << c->g.bits[1]) - 1;
     svam_status st = SVAM_OK;
     for (t = 0; t < nt; t++) {
@@ -315,6 +305,7 @@ static svam_status grid_pairs(bgrid *c)
         }
         c->big[t] = n > 8;
         nk += n > 8 ? 0 : n;
+        nb += n > 8;
     }
     c->key = (uint64_t *)svam__malloc_array(ctx, nk ? nk : 1, sizeof(uint64_t));
     c->val = (uint32_t *)svam__malloc_array(ctx, nk ? nk : 1, sizeof(uint32_t));
@@ -345,12 +336,23 @@ static svam_status grid_pairs(bgrid *c)
         c->mask[a] = (uint8_t)((c0[0] == cell >> (c->g.bits[1] + c->g.bits[2])) |
                                (c0[1] == ((cell >> c->g.bits[2]) & ymask)) << 1 |
                                (c0[2] == (cell & zmask)) << 2);
+        nruns += a == 0 || cell != c->key[a - 1] >> 2;
     }
+    memset(&r, 0, sizeof r);
+    if (!st && nb)
+        st = run_table_init(ctx, &r, nruns);
     for (a = 0; a < nk && !st; a = b) {
         b = run_end(c, a);
+        if (nb)
+            run_table_add(&r, c->key[a] >> 2, a, b);
         st = cell_pairs(c, a, b);
     }
-    return st ? st : big_pairs(c);
+    if (!st && nb)
+        st = big_pairs(c, &r, nb);
+    svam__free(ctx, r.cell);
+    svam__free(ctx, r.start);
+    svam__free(ctx, r.end);
+    return st;
 }
 
 svam_status svam__csg_box_pairs(svam_ctx *ctx, const double *box, const uint8_t *cls, size_t n,

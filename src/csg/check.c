@@ -355,37 +355,38 @@ static int plane_separates(const csg_state *S, int src, uint32_t fa, uint32_t fb
     return lt != gt;
 }
 
-/* Two unchanged triangles t, u, pieces of input triangles: they can cross only where
- * snapping made their inputs cross and the search for that did not pair them. Pieces of
- * different inputs were split by each other's planes, pieces of one triangle are apart,
- * and triangles of one input sharing a snapped vertex were tested exactly (mark_fan_pairs
- * in candidates.c); the others are tested here. */
-static svam_status chk_unchanged(const chk *c, uint32_t t, uint32_t u)
+/* Two unchanged triangles t, u of one input that share no snapped vertex and are pieces
+ * of different input triangles: apart when either input's plane separates the other. */
+static svam_status chk_unchanged_apart(const chk *c, uint32_t t, uint32_t u)
 {
     const uint32_t *x = c->rec + 4 * (size_t)t, *y = c->rec + 4 * (size_t)u;
-    int k, l, src = (int)(x[0] >> 31);
-    if ((x[0] ^ y[0]) >> 31 || x[0] == y[0])
-        return SVAM_OK;
-    for (k = 1; k < 4; k++)
-        for (l = 1; l < 4; l++)
-            if (x[k] == y[l])
-                return SVAM_OK;
+    int src = (int)(x[0] >> 31);
     if (plane_separates(c->S, src, x[0] & 0x7fffffffu, y[0] & 0x7fffffffu) ||
         plane_separates(c->S, src, y[0] & 0x7fffffffu, x[0] & 0x7fffffffu))
         return SVAM_OK;
     return chk_pair(c, t < u ? t : u, t < u ? u : t);
 }
 
-/* Result triangles t, u with overlapping boxes: unchanged pieces of one input by
- * chk_unchanged, any pair with a rounded triangle by the exact pair test (box pairs of
- * unchanged pieces of different inputs are not reported: their inputs were split by each
- * other's planes). */
+/* Result triangles t, u with overlapping boxes: any pair with a rounded triangle by the
+ * exact pair test. Two unchanged ones, pieces of input triangles, can cross only where
+ * snapping made their inputs cross and the search for that did not pair them. Pieces of
+ * different inputs were split by each other's planes (box pairs of those are not
+ * reported), pieces of one triangle are apart, and triangles of one input sharing a
+ * snapped vertex were tested exactly (mark_fan_pairs in candidates.c); the others are
+ * tested here. */
 static svam_status chk_box_pair(void *user, uint32_t t, uint32_t u)
 {
     const chk *c = (const chk *)user;
-    if (c->cls[t] != 2 && c->cls[u] != 2)
-        return chk_unchanged(c, t, u);
-    return chk_pair(c, t, u);
+    const uint32_t *x = c->rec + 4 * (size_t)t, *y = c->rec + 4 * (size_t)u;
+    int k;
+    if (c->cls[t] == 2 || c->cls[u] == 2)
+        return chk_pair(c, t, u);
+    if ((x[0] ^ y[0]) >> 31 || x[0] == y[0])
+        return SVAM_OK;
+    for (k = 1; k < 4; k++)
+        if (x[k] == y[1] || x[k] == y[2] || x[k] == y[3])
+            return SVAM_OK;
+    return chk_unchanged_apart(c, t, u);
 }
 
 /* The result's exact check. Triangles whose corners are all snapped input vertices are

@@ -49,16 +49,6 @@ done:
     return st;
 }
 
-/* The check's state: the result, and per result triangle its class and records. */
-typedef struct chk {
-    const svam_mesh *m;
-    const uint32_t *posid; /* vertex -> first copy at its position */
-    const csg_state *S;
-    svam_ctx *ctx;
-    uint8_t *cls;   /* #nt: 0, 1 an unchanged piece of input 0, 1; 2 with a rounded vertex */
-    uint32_t *rec;  /* #nt×4 for unchanged ones: source << 31 | input face, its snapped
-                       corners' vertex records */
-} chk;
 
 /* The plane of a triangle (o, p, q) for filtered orientation tests: the normal
  * n = (p - o) × (q - o) in doubles and, per component, the sum of the absolute values of
@@ -106,6 +96,18 @@ static int fplane_axis(const fplane *f)
     return x >= y && x >= z ? 0 : (y >= z ? 1 : 2);
 }
 
+/* The check's state: the result, and per result triangle its class and records. */
+typedef struct chk {
+    const svam_mesh *m;
+    const uint32_t *posid; /* vertex -> first copy at its position */
+    const csg_state *S;
+    svam_ctx *ctx;
+    uint8_t *cls;   /* #nt: 0, 1 an unchanged piece of input 0, 1; 2 with a rounded vertex */
+    uint32_t *rec;  /* #nt×4 for unchanged ones: source << 31 | input face, its snapped
+                       corners' vertex records; for rounded ones: its slot in plane */
+    fplane *plane;  /* the rounded triangles' planes */
+} chk;
+
 /* orient2d of a, b, c projected on coordinates u, v: a floating-point filter (the bound
  * of Shewchuk's first stage, with margin), the exact predicate when it cannot tell. */
 static int o2d(const double *a, const double *b, const double *c, int u, int v)
@@ -126,19 +128,38 @@ static int o2d(const double *a, const double *b, const double *c, int u, int v)
     return svam_orient2d_sign(p, q, r);
 }
 
+/* orient2d(p, q, r) of points in the plane: a floating-point filter (the bound of
+ * Shewchuk's first stage, with margin), the exact predicate when it cannot tell. */
+static int o2(const double *p, const double *q, const double *r)
+{
+    double dl = (q[0] - p[0]) * (r[1] - p[1]), dr = (q[1] - p[1]) * (r[0] - p[0]), det = dl - dr;
+    double bound = 4e-16 * (fabs(dl) + fabs(dr));
+    if (det > bound)
+        return 1;
+    if (-det > bound)
+        return -1;
+    return svam_orient2d_sign(p, q, r);
+}
+
 /* Are the (closed, projected along ax) triangles a, b, with no common vertex, separated
  * by a line through an edge of one of them, the other strictly on the far side? */
 static int separated_2d(const double *const a[3], const double *const b[3], int ax)
 {
+    double P[2][3][2];
     int pass, e, k, u = (ax + 1) % 3, v = (ax + 2) % 3;
+    for (k = 0; k < 3; k++) {
+        P[0][k][0] = a[k][u];
+        P[0][k][1] = a[k][v];
+        P[1][k][0] = b[k][u];
+        P[1][k][1] = b[k][v];
+    }
     for (pass = 0; pass < 2; pass++) {
-        const double *const *x = pass ? b : a, *const *y = pass ? a : b;
-        int sx = o2d(x[0], x[1], x[2], u, v);
+        double(*x)[2] = P[pass], (*y)[2] = P[1 - pass];
+        int sx = o2(x[0], x[1], x[2]);
         if (!sx)
             return 0;
         for (e = 0; e < 3; e++) {
-            const double *p = x[e], *q = x[(e + 1) % 3];
-            for (k = 0; k < 3 && o2d(p, q, y[k], u, v) == -sx; k++)
+            for (k = 0; k < 3 && o2(x[e], x[(e + 1) % 3], y[k]) == -sx; k++)
                 ;
             if (k == 3)
                 return 1;
@@ -151,19 +172,15 @@ static int separated_2d(const double *const a[3], const double *const b[3], int 
  * certainly meet only in pq. Either s is strictly off a's plane (then b meets that plane
  * only in pq), or, projected, r and s lie strictly on opposite sides of the line pq (the
  * plane through pq along the projection axis then holds a ∩ b, and meets each triangle
- * only in pq). Otherwise (a coplanar fold, or too close to call) the exact test decides. */
-static int fold_apart(const double *p, const double *q, const double *r, const double *s)
+ * only in pq). Otherwise (a coplanar fold, or too close to call) the exact test decides.
+ * fa: a's plane. */
+static int fold_apart(const fplane *fa, const double *p, const double *q, const double *r, const double *s)
 {
-    fplane f;
-    int ax, u, v, sr;
-    fplane_init(&f, p, q, r);
-    ax = fplane_axis(&f);
-    u = (ax + 1) % 3;
-    v = (ax + 2) % 3;
+    int ax = fplane_axis(fa), u = (ax + 1) % 3, v = (ax + 2) % 3, sr;
     sr = o2d(p, q, r, u, v);
     if (sr && o2d(p, q, s, u, v) == -sr)
         return 1;
-    return fplane_side(&f, s) != 0;
+    return fplane_side(fa, s) != 0;
 }
 
 /* Triangles (o, a1, a2) and (o, b1, b2) sharing only the vertex o: 1 when they certainly
@@ -175,21 +192,18 @@ static int fold_apart(const double *p, const double *q, const double *r, const d
  * signs, antisymmetric), the four lines o-a1, o-a2, o-b1, o-b2 separate when
  * m11 = m12 = -sa, m21 = m22 = sa, m11 = m21 = sb, m12 = m22 = -sb respectively.
  * Two coplanar triangles meeting only in o always have such a line unless two of their
- * edges continue each other (then the exact test decides). */
-static int corner_apart(const double *o, const double *a1, const double *a2, const double *b1,
-                        const double *b2)
+ * edges continue each other (then the exact test decides). fa, fb: the planes. */
+static int corner_apart(const fplane *fa, const fplane *fb, const double *o, const double *a1,
+                        const double *a2, const double *b1, const double *b2)
 {
-    fplane fa, fb;
     int ax, u, v, sa, sb, m11, m12, m21, m22, s;
-    fplane_init(&fa, o, a1, a2);
-    s = fplane_side(&fa, b1);
-    if (s && fplane_side(&fa, b2) == s)
+    s = fplane_side(fa, b1);
+    if (s && fplane_side(fa, b2) == s)
         return 1;
-    fplane_init(&fb, o, b1, b2);
-    s = fplane_side(&fb, a1);
-    if (s && fplane_side(&fb, a2) == s)
+    s = fplane_side(fb, a1);
+    if (s && fplane_side(fb, a2) == s)
         return 1;
-    ax = fplane_axis(&fa);
+    ax = fplane_axis(fa);
     u = (ax + 1) % 3;
     v = (ax + 2) % 3;
     sa = o2d(o, a1, a2, u, v);
@@ -209,18 +223,19 @@ static int corner_apart(const double *o, const double *a1, const double *a2, con
     return sb && ((m11 == sb && m21 == sb) || (m12 == -sb && m22 == -sb));
 }
 
-/* For triangles with no common vertex: 1 when they certainly do not meet, one's plane
- * strictly separating the other's vertices, or separated by a line in the projection. */
-static int apart_fast(const double *const a[3], const double *const b[3])
+/* For triangles with no common vertex (planes fa, fb): 1 when they certainly do not
+ * meet, one's plane strictly separating the other's vertices, or separated by a line in
+ * the projection. */
+static int apart_fast(const double *const a[3], const fplane *fa, const double *const b[3],
+                      const fplane *fb)
 {
-    fplane f[2];
     int j, k, s, side;
     for (j = 0; j < 2; j++) {
-        const double *const *x = j ? b : a, *const *y = j ? a : b;
-        fplane_init(&f[j], x[0], x[1], x[2]);
+        const double *const *y = j ? a : b;
+        const fplane *f = j ? fb : fa;
         side = 0;
         for (k = 0; k < 3; k++) {
-            s = fplane_side(&f[j], y[k]);
+            s = fplane_side(f, y[k]);
             if (!s || (side && s != side))
                 break;
             side = s;
@@ -229,7 +244,7 @@ static int apart_fast(const double *const a[3], const double *const b[3])
             return 1;
     }
     /* nearly coplanar: project along a's dominant normal axis */
-    return separated_2d(a, b, fplane_axis(&f[0]));
+    return separated_2d(a, b, fplane_axis(fa));
 }
 
 /* For triangles with no common vertex: 1 when y touches x's plane only in vertices (one,
@@ -237,14 +252,17 @@ static int apart_fast(const double *const a[3], const double *const b[3])
  * one side of it (exact signs), so x ∩ y = x ∩ conv(those on the plane): a point or a
  * segment in x's plane, separated from x by a line along an edge of either (tested in
  * the projection along an axis the plane is not parallel to). The common case: a piece
- * of one input ending on a face of the other, next to that face's triangles. */
-static int contact_apart(const double *const x[3], const double *const y[3])
+ * of one input ending on a face of the other, next to that face's triangles. fx: x's
+ * plane (its filter first, the exact sign where it cannot tell). */
+static int contact_apart(const double *const x[3], const fplane *fx, const double *const y[3])
 {
     const double *z[3];
     double px[3][2], pz[2][2];
     int k, nz = 0, side = 0, ax, sx, e, i, j;
     for (k = 0; k < 3; k++) {
-        int s = svam_orient3d_sign(x[0], x[1], x[2], y[k]);
+        int s = fplane_side(fx, y[k]);
+        if (!s)
+            s = svam_orient3d_sign(x[0], x[1], x[2], y[k]);
         if (!s)
             z[nz++] = y[k];
         else if (side && s != side)
@@ -254,11 +272,7 @@ static int contact_apart(const double *const x[3], const double *const y[3])
     }
     if (nz == 0 || nz == 3)
         return 0;
-    {
-        fplane f;
-        fplane_init(&f, x[0], x[1], x[2]);
-        ax = fplane_axis(&f);
-    }
+    ax = fplane_axis(fx);
     for (k = 0; k < 3; k++) {
         px[k][0] = x[k][(ax + 1) % 3];
         px[k][1] = x[k][(ax + 2) % 3];
@@ -292,8 +306,9 @@ static int contact_apart(const double *const x[3], const double *const y[3])
  * a repeated vertex; the exact test handles it). */
 static const int bit_index[8] = {-1, 0, 1, -1, 2, -1, -1, -1};
 
-int svam__csg_pair_improper(const double *const a[3], const uint64_t ia[3], const double *const b[3],
-                            const uint64_t ib[3])
+/* svam__csg_pair_improper with the planes fa, fb of a, b (fplane_init(a[0], a[1], a[2])). */
+static int pair_improper(const double *const a[3], const uint64_t ia[3], const fplane *fa,
+                         const double *const b[3], const uint64_t ib[3], const fplane *fb)
 {
     int ns = 0, sa = 0, sb = 0, j, k; /* sa, sb: bit k when vertex k is shared */
     for (j = 0; j < 3; j++)
@@ -304,36 +319,60 @@ int svam__csg_pair_improper(const double *const a[3], const uint64_t ia[3], cons
                 ns++;
             }
     if (ns == 0) {
-        if (apart_fast(a, b) || contact_apart(a, b) || contact_apart(b, a))
+        if (apart_fast(a, fa, b, fb) || contact_apart(a, fa, b) || contact_apart(b, fb, a))
             return 0;
     } else if (ns == 1) {
         /* the shared vertex first, keeping the cyclic order */
         int va = bit_index[sa], vb = bit_index[sb];
-        if (corner_apart(a[va], a[(va + 1) % 3], a[(va + 2) % 3], b[(vb + 1) % 3], b[(vb + 2) % 3]))
+        if (corner_apart(fa, fb, a[va], a[(va + 1) % 3], a[(va + 2) % 3], b[(vb + 1) % 3], b[(vb + 2) % 3]))
             return 0;
     } else if (ns == 2 && bit_index[sa ^ 7] >= 0 && bit_index[sb ^ 7] >= 0) {
         int ra = bit_index[sa ^ 7], rb = bit_index[sb ^ 7]; /* the unshared vertex of each */
-        if (fold_apart(a[(ra + 1) % 3], a[(ra + 2) % 3], a[ra], b[rb]))
+        if (fold_apart(fa, a[(ra + 1) % 3], a[(ra + 2) % 3], a[ra], b[rb]))
             return 0;
     }
     return svam_tri_tri_improper(a, ia, b, ib);
 }
 
+int svam__csg_pair_improper(const double *const a[3], const uint64_t ia[3], const double *const b[3],
+                            const uint64_t ib[3])
+{
+    fplane fa, fb;
+    fplane_init(&fa, a[0], a[1], a[2]);
+    fplane_init(&fb, b[0], b[1], b[2]);
+    return pair_improper(a, ia, &fa, b, ib, &fb);
+}
+
+/* Corner k of result triangle t: the first copy at its position. */
+static const double *corner(const chk *c, uint32_t t, int k, uint64_t *id)
+{
+    *id = c->posid[c->m->T[3 * (size_t)t + k]];
+    return c->m->V + 3 * *id;
+}
+
 /* Does the pair of result triangles i, j intersect other than in the vertices or the edge
- * they share? Exact; an error when it does. */
+ * they share? Exact; an error when it does. The planes of rounded triangles are kept
+ * (they meet many others), the others' computed here. */
 static svam_status chk_pair(const chk *c, uint32_t i, uint32_t j)
 {
-    const svam_mesh *m = c->m;
     const double *a[3], *b[3];
     uint64_t ia[3], ib[3];
+    fplane pa, pb;
+    const fplane *fa = &pa, *fb = &pb;
     int k;
     for (k = 0; k < 3; k++) {
-        ia[k] = c->posid[m->T[3 * i + k]];
-        ib[k] = c->posid[m->T[3 * j + k]];
-        a[k] = m->V + 3 * ia[k];
-        b[k] = m->V + 3 * ib[k];
+        a[k] = corner(c, i, k, &ia[k]);
+        b[k] = corner(c, j, k, &ib[k]);
     }
-    if (svam__csg_pair_improper(a, ia, b, ib))
+    if (c->cls[i] == 2)
+        fa = c->plane + c->rec[4 * (size_t)i];
+    else
+        fplane_init(&pa, a[0], a[1], a[2]);
+    if (c->cls[j] == 2)
+        fb = c->plane + c->rec[4 * (size_t)j];
+    else
+        fplane_init(&pb, b[0], b[1], b[2]);
+    if (pair_improper(a, ia, fa, b, ib, fb))
         return svam__fail(c->ctx, SVAM_E_INTERNAL,
                           "csg: rounding to doubles made result triangles %u and %u intersect",
                           (unsigned)i, (unsigned)j);
@@ -398,7 +437,7 @@ svam_status svam__csg_check_result(csg_state *S, svam_csg_result *out, const uin
     svam_ctx *ctx = S->ctx;
     const svam_mesh *m = &out->mesh;
     uint32_t norig = S->norig;
-    size_t t, nt = m->nt;
+    size_t t, nt = m->nt, nn = 0;
     double *box;
     chk c;
     svam_status st = S->split_touching ? check_edges(ctx, m) : SVAM_OK;
@@ -408,6 +447,7 @@ svam_status svam__csg_check_result(csg_state *S, svam_csg_result *out, const uin
     c.posid = posid;
     c.S = S;
     c.ctx = ctx;
+    c.plane = NULL;
     box = (double *)svam__malloc_array(ctx, nt ? nt : 1, 6 * sizeof(double));
     c.cls = (uint8_t *)svam__malloc_array(ctx, nt ? nt : 1, 1);
     c.rec = (uint32_t *)svam__malloc_array(ctx, nt ? nt : 1, 4 * sizeof(uint32_t));
@@ -415,11 +455,24 @@ svam_status svam__csg_check_result(csg_state *S, svam_csg_result *out, const uin
         st = svam__nomem(ctx, "csg check");
         goto done;
     }
-    for (t = 0; t < nt && !st; t++) {
+    for (t = 0; t < nt; t++) {
+        const uint32_t *T = m->T + 3 * t;
+        nn += outv[T[0]] >= norig || outv[T[1]] >= norig || outv[T[2]] >= norig;
+    }
+    c.plane = (fplane *)svam__malloc_array(ctx, nn ? nn : 1, sizeof(fplane));
+    if (!c.plane) {
+        st = svam__nomem(ctx, "csg check");
+        goto done;
+    }
+    for (t = 0, nn = 0; t < nt && !st; t++) {
         const uint32_t *T = m->T + 3 * t;
         svam__tri_box(m, t, box + 6 * t);
         if (outv[T[0]] >= norig || outv[T[1]] >= norig || outv[T[2]] >= norig) {
+            uint64_t id;
             c.cls[t] = 2;
+            c.rec[4 * t] = (uint32_t)nn;
+            fplane_init(&c.plane[nn++], corner(&c, (uint32_t)t, 0, &id), corner(&c, (uint32_t)t, 1, &id),
+                        corner(&c, (uint32_t)t, 2, &id));
             if (svam__collinear3(m->V + 3 * T[0], m->V + 3 * T[1], m->V + 3 * T[2]))
                 st = svam__fail(ctx, SVAM_E_INTERNAL,
                                 "csg: rounding to doubles made result triangle %u degenerate", (unsigned)t);
@@ -439,5 +492,6 @@ done:
     svam__free(ctx, box);
     svam__free(ctx, c.cls);
     svam__free(ctx, c.rec);
+    svam__free(ctx, c.plane);
     return st;
 }

@@ -10,9 +10,11 @@
 #if defined(__GNUC__)
 #define SVAM__PRINTF(a, b) __attribute__((format(printf, a, b)))
 #define SVAM__UNUSED __attribute__((unused))
+#define SVAM__NOINLINE __attribute__((noinline))
 #else
 #define SVAM__PRINTF(a, b)
 #define SVAM__UNUSED
+#define SVAM__NOINLINE
 #endif
 
 /* Allocation through ctx's allocator. They return NULL on failure and on overflow

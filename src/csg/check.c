@@ -396,7 +396,7 @@ static int plane_separates(const csg_state *S, int src, uint32_t fa, uint32_t fb
 
 /* Two unchanged triangles t, u of one input that share no snapped vertex and are pieces
  * of different input triangles: apart when either input's plane separates the other. */
-static svam_status chk_unchanged_apart(const chk *c, uint32_t t, uint32_t u)
+static SVAM__NOINLINE svam_status chk_unchanged_apart(const chk *c, uint32_t t, uint32_t u)
 {
     const uint32_t *x = c->rec + 4 * (size_t)t, *y = c->rec + 4 * (size_t)u;
     int src = (int)(x[0] >> 31);

@@ -1,8 +1,9 @@
 /* csg/box_pairs.c — every pair of overlapping boxes of the result's triangles, for the
  * exact check (check.c): one uniform grid of cells about the median box size, each box
- * in the cells it meets, each pair reported once (in the cell of its overlap's low
- * corner); boxes meeting more than 8 cells through a tree of their own (among themselves)
- * and the grid's cells (against the others).
+ * in the cells it meets (grouped by cell through a hash table of the cells met: no sort,
+ * little memory), each pair reported once (in the cell of its overlap's low corner);
+ * boxes meeting more than 8 cells through a tree of their own (among themselves) and the
+ * grid's cells (against the others).
  * Based on: uniform grids for broad-phase collision detection (Ericson, "Real-Time
  * Collision Detection", 2005, ch. 7). */
 #include "csg/csg_impl.h"
@@ -23,11 +24,16 @@ typedef struct bgrid {
     const double *box;  /* #n×6 */
     const uint8_t *cls; /* #n classes (see svam__csg_box_pairs) */
     uint8_t *big;       /* #n: the box meets more than 8 cells (kept out of the cells) */
-    uint32_t *c0;       /* #n×3 cell of the box's low corner, per axis */
-    uint64_t *key;      /* #nk cell << 2 | class, sorted */
-    uint32_t *val;      /* #nk box */
-    uint8_t *mask;      /* #nk bit k: the cell is the one of the box's low corner on axis k */
+    uint32_t *val;      /* #nk box of each entry (a box in a cell it meets) */
+    uint8_t *tag;       /* #nk corner bits | class << 3; corner bit k: the cell is, on axis
+                           k, the one of the box's low corner */
     size_t nk;
+    /* open-addressing table of the cells met: cell (UINT64_MAX: empty slot), its
+       entries [start, end) */
+    uint64_t *cell;
+    uint32_t *start, *end;
+    size_t slots_mask, used;
+    int shift;
     svam__bvh_pair_fn fn;
     void *user;
 } bgrid;
@@ -101,6 +107,137 @@ static uint64_t cgrid_key(const cgrid *g, uint64_t x, uint64_t y, uint64_t z)
     return (x << g->bits[1] | y) << g->bits[2] | z;
 }
 
+/* The cells' range of box b on each axis, [c0, c1]; the number of cells. */
+static uint64_t cell_range(const cgrid *g, const double *b, uint32_t c0[3], uint32_t c1[3])
+{
+    uint64_t n = 1;
+    int k;
+    for (k = 0; k < 3; k++) {
+        c0[k] = cgrid_index(g, b[k], k);
+        c1[k] = cgrid_index(g, b[3 + k], k);
+        n *= (uint64_t)(c1[k] - c0[k] + 1);
+    }
+    return n;
+}
+
+/* Bit k set when cell (x, y, z) is, on axis k, the cell of the low corner c0. */
+static unsigned corner_bits(const uint32_t c0[3], uint32_t x, uint32_t y, uint32_t z)
+{
+    return (unsigned)(x == c0[0]) | (unsigned)(y == c0[1]) << 1 | (unsigned)(z == c0[2]) << 2;
+}
+
+/* The slot of cell in the table: where it is, or the empty one where it would go. */
+static size_t cell_slot(const bgrid *c, uint64_t cell)
+{
+    size_t h = (size_t)((cell * 0x9E3779B97F4A7C15ull) >> c->shift);
+    while (c->cell[h] != cell && c->cell[h] != UINT64_MAX)
+        h = (h + 1) & c->slots_mask;
+    return h;
+}
+
+/* A table of size slots (a power of two, at least 16), empty. */
+static svam_status table_alloc(bgrid *c, size_t size)
+{
+    int bits = 0;
+    while (((size_t)1 << bits) < size)
+        bits++;
+    c->cell = (uint64_t *)svam__malloc_array(c->ctx, size, sizeof(uint64_t));
+    c->start = (uint32_t *)svam__malloc_array(c->ctx, size, sizeof(uint32_t));
+    c->end = (uint32_t *)svam__malloc_array(c->ctx, size, sizeof(uint32_t));
+    c->slots_mask = size - 1;
+    c->shift = 64 - bits;
+    c->used = 0;
+    if (!c->cell || !c->start || !c->end)
+        return svam__nomem(c->ctx, "csg check");
+    memset(c->cell, 0xff, size * sizeof(uint64_t));
+    return SVAM_OK;
+}
+
+static void table_free(bgrid *c)
+{
+    svam__free(c->ctx, c->cell);
+    svam__free(c->ctx, c->start);
+    svam__free(c->ctx, c->end);
+    c->cell = NULL;
+    c->start = c->end = NULL;
+}
+
+/* Count one entry of cell (in end[]), growing the table at 70% load. */
+static svam_status count_cell(bgrid *c, uint64_t cell)
+{
+    size_t h = cell_slot(c, cell);
+    if (c->cell[h] == UINT64_MAX) {
+        if (10 * (c->used + 1) > 7 * (c->slots_mask + 1)) {
+            bgrid old = *c;
+            size_t i;
+            svam_status st = table_alloc(c, 2 * (old.slots_mask + 1));
+            if (st) {
+                table_free(c);
+                *c = old;
+                return st;
+            }
+            for (i = 0; i <= old.slots_mask; i++)
+                if (old.cell[i] != UINT64_MAX) {
+                    size_t g = cell_slot(c, old.cell[i]);
+                    c->cell[g] = old.cell[i];
+                    c->end[g] = old.end[i];
+                }
+            c->used = old.used;
+            table_free(&old);
+            h = cell_slot(c, cell);
+        }
+        c->cell[h] = cell;
+        c->end[h] = 0;
+        c->used++;
+    }
+    c->end[h]++;
+    return SVAM_OK;
+}
+
+/* The entries: each small box once in every cell it meets, grouped by cell (in slot
+ * order), by class within a cell; the cells' runs [start, end) in the table. */
+static svam_status fill_cells(bgrid *c)
+{
+    size_t t, i, pos = 0;
+    uint32_t c0[3], c1[3], x, y, z;
+    unsigned k;
+    svam_status st = SVAM_OK;
+    for (t = 0; t < c->n && !st; t++)
+        if (!c->big[t]) {
+            cell_range(&c->g, c->box + 6 * t, c0, c1);
+            for (x = c0[0]; x <= c1[0] && !st; x++)
+                for (y = c0[1]; y <= c1[1] && !st; y++)
+                    for (z = c0[2]; z <= c1[2] && !st; z++)
+                        st = count_cell(c, cgrid_key(&c->g, x, y, z));
+        }
+    if (st)
+        return st;
+    for (i = 0; i <= c->slots_mask; i++)
+        if (c->cell[i] != UINT64_MAX) {
+            uint32_t n = c->end[i];
+            c->start[i] = c->end[i] = (uint32_t)pos;
+            pos += n;
+        }
+    c->val = (uint32_t *)svam__malloc_array(c->ctx, c->nk ? c->nk : 1, sizeof(uint32_t));
+    c->tag = (uint8_t *)svam__malloc_array(c->ctx, c->nk ? c->nk : 1, 1);
+    if (!c->val || !c->tag)
+        return svam__nomem(c->ctx, "csg check");
+    for (k = 0; k < 3; k++) /* class by class: each cell's entries come sorted by class */
+        for (t = 0; t < c->n; t++)
+            if (!c->big[t] && c->cls[t] == k) {
+                cell_range(&c->g, c->box + 6 * t, c0, c1);
+                for (x = c0[0]; x <= c1[0]; x++)
+                    for (y = c0[1]; y <= c1[1]; y++)
+                        for (z = c0[2]; z <= c1[2]; z++) {
+                            size_t h = cell_slot(c, cgrid_key(&c->g, x, y, z));
+                            uint32_t e = c->end[h]++;
+                            c->val[e] = (uint32_t)t;
+                            c->tag[e] = (uint8_t)(corner_bits(c0, x, y, z) | k << 3);
+                        }
+            }
+    return SVAM_OK;
+}
+
 /* Pairs of the entries p in [x0, x1) and q in [y0, y1) of one cell (q > p when the ranges
  * are the same), each reported in the cell that holds the low corner of the two boxes'
  * overlap: the one that is, on every axis, the low corner's cell of one of the two. */
@@ -110,10 +247,10 @@ static svam_status run_pairs(const bgrid *c, size_t x0, size_t x1, size_t y0, si
     for (p = x0; p < x1; p++) {
         uint32_t t = c->val[p];
         const double *bt = c->box + 6 * (size_t)t;
-        unsigned mt = c->mask[p];
+        unsigned mt = c->tag[p];
         for (q = y0 == x0 ? p + 1 : y0; q < y1; q++) {
             svam_status st;
-            if ((mt | c->mask[q]) != 7 || !svam__csg_box_overlap(bt, c->box + 6 * (size_t)c->val[q]))
+            if (((mt | c->tag[q]) & 7) != 7 || !svam__csg_box_overlap(bt, c->box + 6 * (size_t)c->val[q]))
                 continue;
             st = c->fn(c->user, t, c->val[q]); /* never of classes 0 and 1: see cell_pairs */
             if (st)
@@ -129,9 +266,9 @@ static svam_status cell_pairs(const bgrid *c, size_t a, size_t b)
 {
     size_t e1 = a, e2;
     svam_status st;
-    while (e1 < b && (c->key[e1] & 3) == 0)
+    while (e1 < b && c->tag[e1] >> 3 == 0)
         e1++;
-    for (e2 = e1; e2 < b && (c->key[e2] & 3) == 1; e2++)
+    for (e2 = e1; e2 < b && c->tag[e2] >> 3 == 1; e2++)
         ;
     st = run_pairs(c, a, e1, a, e1);
     if (!st)
@@ -143,56 +280,9 @@ static svam_status cell_pairs(const bgrid *c, size_t a, size_t b)
     return st;
 }
 
-/* The end of the run of sorted keys of one cell that starts at a. */
-static size_t run_end(const bgrid *c, size_t a)
-{
-    size_t b;
-    for (b = a + 1; b < c->nk && c->key[b] >> 2 == c->key[a] >> 2; b++)
-        ;
-    return b;
-}
-
-/* Open-addressing table: cell -> its run [start, end) of the sorted keys. */
-typedef struct run_table {
-    uint64_t *cell; /* UINT64_MAX: empty */
-    uint32_t *start, *end;
-    size_t mask;
-} run_table;
-
-static size_t run_slot(const run_table *r, uint64_t cell)
-{
-    size_t h = (size_t)((cell * 0x9E3779B97F4A7C15ull) >> 20) & r->mask;
-    while (r->cell[h] != cell && r->cell[h] != UINT64_MAX)
-        h = (h + 1) & r->mask;
-    return h;
-}
-
-static svam_status run_table_init(svam_ctx *ctx, run_table *r, size_t nruns)
-{
-    size_t size = 16;
-    while (size < 2 * nruns)
-        size *= 2;
-    r->cell = (uint64_t *)svam__malloc_array(ctx, size, sizeof(uint64_t));
-    r->start = (uint32_t *)svam__malloc_array(ctx, size, sizeof(uint32_t));
-    r->end = (uint32_t *)svam__malloc_array(ctx, size, sizeof(uint32_t));
-    r->mask = size - 1;
-    if (!r->cell || !r->start || !r->end)
-        return svam__nomem(ctx, "csg check");
-    memset(r->cell, 0xff, size * sizeof(uint64_t));
-    return SVAM_OK;
-}
-
-static void run_table_add(run_table *r, uint64_t cell, size_t a, size_t b)
-{
-    size_t h = run_slot(r, cell);
-    r->cell[h] = cell;
-    r->start[h] = (uint32_t)a;
-    r->end[h] = (uint32_t)b;
-}
-
-/* A big triangle t (its box meets more than 8 cells) against the triangles in the cells,
- * through the cells its box meets (each pair in the cell of its overlap's low corner);
- * through a tree over all boxes (built once, *all) when they are more than the runs. */
+/* A big box t (it meets more than 8 cells) against the boxes in the cells, through the
+ * cells it meets (each pair in the cell of its overlap's low corner); through a tree over
+ * all boxes (built once, *all) when those are more than the table's slots. */
 typedef struct big_acc {
     const bgrid *c;
     uint32_t t;
@@ -204,19 +294,12 @@ static svam_status on_big_hit(void *user, uint32_t u)
     return b->c->big[u] ? SVAM_OK : report(b->c, b->t, u);
 }
 
-static svam_status big_against_cells(const bgrid *c, const run_table *r, uint32_t t, svam__bvh *all)
+static svam_status big_against_cells(const bgrid *c, uint32_t t, svam__bvh *all)
 {
     const double *bt = c->box + 6 * (size_t)t;
-    uint32_t c1[3], x, y, z;
-    uint64_t ncell = 1;
-    const uint32_t *c0 = c->c0 + 3 * (size_t)t;
+    uint32_t c0[3], c1[3], x, y, z;
     svam_status st = SVAM_OK;
-    int k;
-    for (k = 0; k < 3; k++) {
-        c1[k] = cgrid_index(&c->g, bt[3 + k], k);
-        ncell *= (uint64_t)(c1[k] - c0[k] + 1);
-    }
-    if (ncell > r->mask) {
+    if (cell_range(&c->g, bt, c0, c1) > c->slots_mask) {
         big_acc ba;
         if (all->nnodes == 0)
             st = svam__bvh_build(c->ctx, c->box, c->n, all);
@@ -227,12 +310,12 @@ static svam_status big_against_cells(const bgrid *c, const run_table *r, uint32_
     for (x = c0[0]; x <= c1[0]; x++)
         for (y = c0[1]; y <= c1[1]; y++)
             for (z = c0[2]; z <= c1[2]; z++) {
-                size_t h = run_slot(r, cgrid_key(&c->g, x, y, z)), e;
-                unsigned mt = (x == c0[0]) | (y == c0[1]) << 1 | (z == c0[2]) << 2;
-                if (r->cell[h] == UINT64_MAX)
+                size_t h = cell_slot(c, cgrid_key(&c->g, x, y, z)), e;
+                unsigned mt = corner_bits(c0, x, y, z);
+                if (c->cell[h] == UINT64_MAX)
                     continue;
-                for (e = r->start[h]; e < r->end[h] && !st; e++)
-                    if ((mt | c->mask[e]) == 7 && svam__csg_box_overlap(bt, c->box + 6 * (size_t)c->val[e]))
+                for (e = c->start[h]; e < c->end[h] && !st; e++)
+                    if (((mt | c->tag[e]) & 7) == 7 && svam__csg_box_overlap(bt, c->box + 6 * (size_t)c->val[e]))
                         st = report(c, t, c->val[e]);
                 if (st)
                     return st;
@@ -240,7 +323,7 @@ static svam_status big_against_cells(const bgrid *c, const run_table *r, uint32_
     return SVAM_OK;
 }
 
-/* Big triangles (leaves i < j of their tree) among themselves. */
+/* Big boxes (leaves i < j of their tree) among themselves. */
 typedef struct big_pairs_acc {
     const bgrid *c;
     const uint32_t *idx;
@@ -252,8 +335,8 @@ static svam_status on_big_pair(void *user, uint32_t i, uint32_t j)
     return report(b->c, b->idx[i], b->idx[j]);
 }
 
-/* The nb big boxes among themselves and against the cells (runs: r). */
-static svam_status big_pairs(bgrid *c, const run_table *r, size_t nb)
+/* The nb big boxes among themselves and against the cells. */
+static svam_status big_pairs(bgrid *c, size_t nb)
 {
     size_t t;
     double *bb;
@@ -279,7 +362,7 @@ static svam_status big_pairs(bgrid *c, const run_table *r, size_t nb)
     if (!st)
         st = svam__bvh_self_pairs(c->ctx, &tree, on_big_pair, &acc);
     for (t = 0; t < nb && !st; t++)
-        st = big_against_cells(c, r, idx[t], &all);
+        st = big_against_cells(c, idx[t], &all);
     svam__bvh_free(c->ctx, &tree);
     svam__bvh_free(c->ctx, &all);
     svam__free(c->ctx, bb);
@@ -290,68 +373,25 @@ static svam_status big_pairs(bgrid *c, const run_table *r, size_t nb)
 /* The cells' runs, then the big boxes. */
 static svam_status grid_pairs(bgrid *c)
 {
-    svam_ctx *ctx = c->ctx;
-    size_t nt = c->n, t, nk = 0, nb = 0, nruns = 0, a, b;
-    run_table r;
-    uint64_t zmask = ((uint64_t)1 << c->g.bits[2]) - 1, ymask = ((uint64_t)1 << c->g.bits[1]) - 1;
-    svam_status st = SVAM_OK;
-    for (t = 0; t < nt; t++) {
-        const double *bt = c->box + 6 * t;
-        uint64_t n = 1;
-        int k;
-        for (k = 0; k < 3; k++) {
-            c->c0[3 * t + k] = cgrid_index(&c->g, bt[k], k);
-            n *= (uint64_t)(cgrid_index(&c->g, bt[3 + k], k) - c->c0[3 * t + k] + 1);
-        }
+    size_t t, nb = 0, size = 16, i;
+    uint32_t c0[3], c1[3];
+    svam_status st;
+    for (t = 0; t < c->n; t++) {
+        uint64_t n = cell_range(&c->g, c->box + 6 * t, c0, c1);
         c->big[t] = n > 8;
-        nk += n > 8 ? 0 : n;
+        c->nk += n > 8 ? 0 : n;
         nb += n > 8;
     }
-    c->key = (uint64_t *)svam__malloc_array(ctx, nk ? nk : 1, sizeof(uint64_t));
-    c->val = (uint32_t *)svam__malloc_array(ctx, nk ? nk : 1, sizeof(uint32_t));
-    c->mask = (uint8_t *)svam__malloc_array(ctx, nk ? nk : 1, 1);
-    if (!c->key || !c->val || !c->mask)
-        return svam__nomem(ctx, "csg check");
-    for (t = 0, nk = 0; t < nt; t++) {
-        const uint32_t *c0 = c->c0 + 3 * t;
-        uint32_t c1[3], x, y, z;
-        int k;
-        if (c->big[t])
-            continue;
-        for (k = 0; k < 3; k++)
-            c1[k] = cgrid_index(&c->g, c->box[6 * t + 3 + k], k);
-        for (x = c0[0]; x <= c1[0]; x++)
-            for (y = c0[1]; y <= c1[1]; y++)
-                for (z = c0[2]; z <= c1[2]; z++) {
-                    c->key[nk] = cgrid_key(&c->g, x, y, z) << 2 | c->cls[t];
-                    c->val[nk++] = (uint32_t)t;
-                }
-    }
-    c->nk = nk;
-    st = svam__radix_sort_u64(ctx, c->key, c->val, nk,
-                              ((uint64_t)4 << (c->g.bits[0] + c->g.bits[1] + c->g.bits[2])) - 1);
-    for (a = 0; a < nk && !st; a++) {
-        uint64_t cell = c->key[a] >> 2;
-        const uint32_t *c0 = c->c0 + 3 * (size_t)c->val[a];
-        c->mask[a] = (uint8_t)((c0[0] == cell >> (c->g.bits[1] + c->g.bits[2])) |
-                               (c0[1] == ((cell >> c->g.bits[2]) & ymask)) << 1 |
-                               (c0[2] == (cell & zmask)) << 2);
-        nruns += a == 0 || cell != c->key[a - 1] >> 2;
-    }
-    memset(&r, 0, sizeof r);
+    while (size < c->n / 4)
+        size *= 2;
+    st = table_alloc(c, size);
+    if (!st)
+        st = fill_cells(c);
+    for (i = 0; i <= c->slots_mask && !st; i++)
+        if (c->cell[i] != UINT64_MAX)
+            st = cell_pairs(c, c->start[i], c->end[i]);
     if (!st && nb)
-        st = run_table_init(ctx, &r, nruns);
-    for (a = 0; a < nk && !st; a = b) {
-        b = run_end(c, a);
-        if (nb)
-            run_table_add(&r, c->key[a] >> 2, a, b);
-        st = cell_pairs(c, a, b);
-    }
-    if (!st && nb)
-        st = big_pairs(c, &r, nb);
-    svam__free(ctx, r.cell);
-    svam__free(ctx, r.start);
-    svam__free(ctx, r.end);
+        st = big_pairs(c, nb);
     return st;
 }
 
@@ -370,17 +410,15 @@ svam_status svam__csg_box_pairs(svam_ctx *ctx, const double *box, const uint8_t 
     c.fn = fn;
     c.user = user;
     c.big = (uint8_t *)svam__malloc_array(ctx, n, 1);
-    c.c0 = (uint32_t *)svam__malloc_array(ctx, n, 3 * sizeof(uint32_t));
-    if (!c.big || !c.c0)
+    if (!c.big)
         st = svam__nomem(ctx, "csg check");
     else {
         cgrid_init(&c.g, box, n);
         st = grid_pairs(&c);
     }
     svam__free(ctx, c.big);
-    svam__free(ctx, c.c0);
-    svam__free(ctx, c.key);
+    table_free(&c);
     svam__free(ctx, c.val);
-    svam__free(ctx, c.mask);
+    svam__free(ctx, c.tag);
     return st;
 }

@@ -32,6 +32,7 @@ typedef struct bgrid {
        entries [start, end) */
     uint64_t *cell;
     uint32_t *start, *end;
+    uint32_t *order; /* #used slots of the cells in the order boxes first meet them */
     size_t slots_mask, used;
     int shift;
     svam__bvh_pair_fn fn;
@@ -162,7 +163,8 @@ static void table_free(bgrid *c)
     c->start = c->end = NULL;
 }
 
-/* Count one entry of cell (in end[]), growing the table at 70% load. */
+/* Count one entry of cell (in end[]; a new cell's rank in start[]), growing the table at
+ * 70% load. */
 static svam_status count_cell(bgrid *c, uint64_t cell)
 {
     size_t h = cell_slot(c, cell);
@@ -180,6 +182,7 @@ static svam_status count_cell(bgrid *c, uint64_t cell)
                 if (old.cell[i] != UINT64_MAX) {
                     size_t g = cell_slot(c, old.cell[i]);
                     c->cell[g] = old.cell[i];
+                    c->start[g] = old.start[i];
                     c->end[g] = old.end[i];
                 }
             c->used = old.used;
@@ -187,15 +190,16 @@ static svam_status count_cell(bgrid *c, uint64_t cell)
             h = cell_slot(c, cell);
         }
         c->cell[h] = cell;
+        c->start[h] = (uint32_t)c->used++; /* its rank among the cells, until fill_cells */
         c->end[h] = 0;
-        c->used++;
     }
     c->end[h]++;
     return SVAM_OK;
 }
 
-/* The entries: each small box once in every cell it meets, grouped by cell (in slot
- * order), by class within a cell; the cells' runs [start, end) in the table. */
+/* The entries: each small box once in every cell it meets, grouped by cell, by class
+ * within a cell; the cells' runs [start, end) in the table, in the order the boxes first
+ * meet them (order): neighbouring boxes' cells come together, so do their entries. */
 static svam_status fill_cells(bgrid *c)
 {
     size_t t, i, pos = 0;
@@ -212,12 +216,17 @@ static svam_status fill_cells(bgrid *c)
         }
     if (st)
         return st;
+    c->order = (uint32_t *)svam__malloc_array(c->ctx, c->used ? c->used : 1, sizeof(uint32_t));
+    if (!c->order)
+        return svam__nomem(c->ctx, "csg check");
     for (i = 0; i <= c->slots_mask; i++)
-        if (c->cell[i] != UINT64_MAX) {
-            uint32_t n = c->end[i];
-            c->start[i] = c->end[i] = (uint32_t)pos;
-            pos += n;
-        }
+        if (c->cell[i] != UINT64_MAX)
+            c->order[c->start[i]] = (uint32_t)i;
+    for (i = 0; i < c->used; i++) {
+        uint32_t h = c->order[i], n = c->end[h];
+        c->start[h] = c->end[h] = (uint32_t)pos;
+        pos += n;
+    }
     c->val = (uint32_t *)svam__malloc_array(c->ctx, c->nk ? c->nk : 1, sizeof(uint32_t));
     c->tag = (uint8_t *)svam__malloc_array(c->ctx, c->nk ? c->nk : 1, 1);
     if (!c->val || !c->tag)
@@ -387,9 +396,8 @@ static svam_status grid_pairs(bgrid *c)
     st = table_alloc(c, size);
     if (!st)
         st = fill_cells(c);
-    for (i = 0; i <= c->slots_mask && !st; i++)
-        if (c->cell[i] != UINT64_MAX)
-            st = cell_pairs(c, c->start[i], c->end[i]);
+    for (i = 0; i < c->used && !st; i++)
+        st = cell_pairs(c, c->start[c->order[i]], c->end[c->order[i]]);
     if (!st && nb)
         st = big_pairs(c, nb);
     return st;
@@ -420,5 +428,6 @@ svam_status svam__csg_box_pairs(svam_ctx *ctx, const double *box, const uint8_t 
     table_free(&c);
     svam__free(ctx, c.val);
     svam__free(ctx, c.tag);
+    svam__free(ctx, c.order);
     return st;
 }

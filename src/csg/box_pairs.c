@@ -28,11 +28,10 @@ typedef struct bgrid {
     uint8_t *tag;       /* #nk corner bits | class << 3; corner bit k: the cell is, on axis
                            k, the one of the box's low corner */
     size_t nk;
-    /* open-addressing table of the cells met: cell (UINT64_MAX: empty slot), its
-       entries [start, end) */
+    /* open-addressing table of the cells met: cell (UINT64_MAX: empty slot), its rank */
     uint64_t *cell;
-    uint32_t *start, *end;
-    uint32_t *order; /* #used slots of the cells in the order boxes first meet them */
+    uint32_t *rank;
+    uint32_t *run; /* #used+1: cell of rank r has the entries [run[r], run[r + 1]) */
     size_t slots_mask, used;
     int shift;
     svam__bvh_pair_fn fn;
@@ -136,19 +135,18 @@ static size_t cell_slot(const bgrid *c, uint64_t cell)
     return h;
 }
 
-/* A table of size slots (a power of two, at least 16), empty. */
+/* A table of size slots (a power of two, at least 16), empty, with room in run[] for
+ * as many cells. */
 static svam_status table_alloc(bgrid *c, size_t size)
 {
     int bits = 0;
     while (((size_t)1 << bits) < size)
         bits++;
     c->cell = (uint64_t *)svam__malloc_array(c->ctx, size, sizeof(uint64_t));
-    c->start = (uint32_t *)svam__malloc_array(c->ctx, size, sizeof(uint32_t));
-    c->end = (uint32_t *)svam__malloc_array(c->ctx, size, sizeof(uint32_t));
+    c->rank = (uint32_t *)svam__malloc_array(c->ctx, size, sizeof(uint32_t));
     c->slots_mask = size - 1;
     c->shift = 64 - bits;
-    c->used = 0;
-    if (!c->cell || !c->start || !c->end)
+    if (!c->cell || !c->rank)
         return svam__nomem(c->ctx, "csg check");
     memset(c->cell, 0xff, size * sizeof(uint64_t));
     return SVAM_OK;
@@ -157,52 +155,62 @@ static svam_status table_alloc(bgrid *c, size_t size)
 static void table_free(bgrid *c)
 {
     svam__free(c->ctx, c->cell);
-    svam__free(c->ctx, c->start);
-    svam__free(c->ctx, c->end);
+    svam__free(c->ctx, c->rank);
     c->cell = NULL;
-    c->start = c->end = NULL;
+    c->rank = NULL;
 }
 
-/* Count one entry of cell (in end[]; a new cell's rank in start[]), growing the table at
- * 70% load. */
+/* Twice the slots, at 70% load. */
+static svam_status table_grow(bgrid *c)
+{
+    bgrid old = *c;
+    size_t i, size = 2 * (old.slots_mask + 1);
+    uint32_t *run = (uint32_t *)svam__realloc_array(c->ctx, c->run, size + 1, sizeof(uint32_t));
+    svam_status st;
+    if (!run)
+        return svam__nomem(c->ctx, "csg check");
+    c->run = old.run = run;
+    st = table_alloc(c, size);
+    if (st) {
+        table_free(c);
+        *c = old;
+        return st;
+    }
+    for (i = 0; i <= old.slots_mask; i++)
+        if (old.cell[i] != UINT64_MAX) {
+            size_t h = cell_slot(c, old.cell[i]);
+            c->cell[h] = old.cell[i];
+            c->rank[h] = old.rank[i];
+        }
+    table_free(&old);
+    return SVAM_OK;
+}
+
+/* Count one entry of cell (in run[] at its rank: the order boxes first meet the cells). */
 static svam_status count_cell(bgrid *c, uint64_t cell)
 {
     size_t h = cell_slot(c, cell);
     if (c->cell[h] == UINT64_MAX) {
         if (10 * (c->used + 1) > 7 * (c->slots_mask + 1)) {
-            bgrid old = *c;
-            size_t i;
-            svam_status st = table_alloc(c, 2 * (old.slots_mask + 1));
-            if (st) {
-                table_free(c);
-                *c = old;
+            svam_status st = table_grow(c);
+            if (st)
                 return st;
-            }
-            for (i = 0; i <= old.slots_mask; i++)
-                if (old.cell[i] != UINT64_MAX) {
-                    size_t g = cell_slot(c, old.cell[i]);
-                    c->cell[g] = old.cell[i];
-                    c->start[g] = old.start[i];
-                    c->end[g] = old.end[i];
-                }
-            c->used = old.used;
-            table_free(&old);
             h = cell_slot(c, cell);
         }
         c->cell[h] = cell;
-        c->start[h] = (uint32_t)c->used++; /* its rank among the cells, until fill_cells */
-        c->end[h] = 0;
+        c->rank[h] = (uint32_t)c->used;
+        c->run[c->used++] = 0;
     }
-    c->end[h]++;
+    c->run[c->rank[h]]++;
     return SVAM_OK;
 }
 
 /* The entries: each small box once in every cell it meets, grouped by cell, by class
- * within a cell; the cells' runs [start, end) in the table, in the order the boxes first
- * meet them (order): neighbouring boxes' cells come together, so do their entries. */
+ * within a cell; cell r's entries [run[r], run[r + 1]), r its rank: neighbouring boxes'
+ * cells come together, so do their entries. */
 static svam_status fill_cells(bgrid *c)
 {
-    size_t t, i, pos = 0;
+    size_t t, r, pos = 0;
     uint32_t c0[3], c1[3], x, y, z;
     unsigned k;
     svam_status st = SVAM_OK;
@@ -216,15 +224,9 @@ static svam_status fill_cells(bgrid *c)
         }
     if (st)
         return st;
-    c->order = (uint32_t *)svam__malloc_array(c->ctx, c->used ? c->used : 1, sizeof(uint32_t));
-    if (!c->order)
-        return svam__nomem(c->ctx, "csg check");
-    for (i = 0; i <= c->slots_mask; i++)
-        if (c->cell[i] != UINT64_MAX)
-            c->order[c->start[i]] = (uint32_t)i;
-    for (i = 0; i < c->used; i++) {
-        uint32_t h = c->order[i], n = c->end[h];
-        c->start[h] = c->end[h] = (uint32_t)pos;
+    for (r = 0; r < c->used; r++) {
+        uint32_t n = c->run[r];
+        c->run[r] = (uint32_t)pos;
         pos += n;
     }
     c->val = (uint32_t *)svam__malloc_array(c->ctx, c->nk ? c->nk : 1, sizeof(uint32_t));
@@ -238,12 +240,14 @@ static svam_status fill_cells(bgrid *c)
                 for (x = c0[0]; x <= c1[0]; x++)
                     for (y = c0[1]; y <= c1[1]; y++)
                         for (z = c0[2]; z <= c1[2]; z++) {
-                            size_t h = cell_slot(c, cgrid_key(&c->g, x, y, z));
-                            uint32_t e = c->end[h]++;
+                            uint32_t e = c->run[c->rank[cell_slot(c, cgrid_key(&c->g, x, y, z))]]++;
                             c->val[e] = (uint32_t)t;
                             c->tag[e] = (uint8_t)(corner_bits(c0, x, y, z) | k << 3);
                         }
             }
+    for (r = c->used; r > 0; r--) /* run[r] was advanced to where run r + 1 starts */
+        c->run[r] = c->run[r - 1];
+    c->run[0] = 0;
     return SVAM_OK;
 }
 
@@ -323,7 +327,7 @@ static svam_status big_against_cells(const bgrid *c, uint32_t t, svam__bvh *all)
                 unsigned mt = corner_bits(c0, x, y, z);
                 if (c->cell[h] == UINT64_MAX)
                     continue;
-                for (e = c->start[h]; e < c->end[h] && !st; e++)
+                for (e = c->run[c->rank[h]]; e < c->run[c->rank[h] + 1] && !st; e++)
                     if (((mt | c->tag[e]) & 7) == 7 && svam__csg_box_overlap(bt, c->box + 6 * (size_t)c->val[e]))
                         st = report(c, t, c->val[e]);
                 if (st)
@@ -393,11 +397,12 @@ static svam_status grid_pairs(bgrid *c)
     }
     while (size < c->n / 4)
         size *= 2;
-    st = table_alloc(c, size);
+    c->run = (uint32_t *)svam__malloc_array(c->ctx, size + 1, sizeof(uint32_t));
+    st = c->run ? table_alloc(c, size) : svam__nomem(c->ctx, "csg check");
     if (!st)
         st = fill_cells(c);
     for (i = 0; i < c->used && !st; i++)
-        st = cell_pairs(c, c->start[c->order[i]], c->end[c->order[i]]);
+        st = cell_pairs(c, c->run[i], c->run[i + 1]);
     if (!st && nb)
         st = big_pairs(c, nb);
     return st;
@@ -428,6 +433,6 @@ svam_status svam__csg_box_pairs(svam_ctx *ctx, const double *box, const uint8_t 
     table_free(&c);
     svam__free(ctx, c.val);
     svam__free(ctx, c.tag);
-    svam__free(ctx, c.order);
+    svam__free(ctx, c.run);
     return st;
 }

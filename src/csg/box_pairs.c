@@ -69,10 +69,12 @@ static double median_extent(const double *ob, size_t no)
     return n ? e[n / 2] : 0.0;
 }
 
-/* Cells of about the median box size over the boxes ob (#no×6), at most 2^20 per axis. */
+/* Cells somewhat larger than the median box over the boxes ob (#no×6), at most 2^20 per
+ * axis (on bench (c) 1.4 times the median beat 1.0, 1.25 and 1.6 by 2-4%: fewer entries
+ * and big boxes against a few more pairs per cell). */
 static void cgrid_init(cgrid *g, const double *ob, size_t no)
 {
-    double hi[3], cell = median_extent(ob, no);
+    double hi[3], cell = 1.4 * median_extent(ob, no);
     size_t i;
     int k;
     for (k = 0; k < 3; k++) {

@@ -70,7 +70,7 @@ static double median_extent(const double *ob, size_t no)
 }
 
 /* Cells somewhat larger than the median box over the boxes ob (#no×6), at most 2^20 per
- * axis (on bench (c) 1.4 times the median beat 1.0, 1.25 and 1.6 by 2-4%: fewer entries
+ * axis (on bench (c) 1.4 times the median beat 1.0, 1.25 and 1.6 by 1-4%: fewer entries
  * and big boxes against a few more pairs per cell). */
 static void cgrid_init(cgrid *g, const double *ob, size_t no)
 {

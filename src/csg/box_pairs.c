@@ -397,6 +397,8 @@ static svam_status grid_pairs(bgrid *c)
         c->nk += n > 8 ? 0 : n;
         nb += n > 8;
     }
+    if (c->nk > UINT32_MAX)
+        return svam__fail(c->ctx, SVAM_E_LIMIT, "csg check: too many triangles (%zu cell entries)", c->nk);
     while (size < c->n / 4)
         size *= 2;
     c->run = (uint32_t *)svam__malloc_array(c->ctx, size + 1, sizeof(uint32_t));

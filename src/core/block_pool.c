@@ -65,11 +65,7 @@ static void *pool_malloc(void *user, size_t n)
     svam_pool *p = (svam_pool *)user;
     pool_header *h;
     size_t cap = n ? n : 1;
-    int cls = -1;
-    if (cap >= POOL_LARGE)
-        cls = size_class(cap, &cap);
-    if (cls < 0)
-        cap = n ? n : 1;
+    int cls = cap >= POOL_LARGE ? size_class(cap, &cap) : -1; /* sets cap only for a class */
     if (cls >= 0 && cls < POOL_CLASSES && p->free_list[cls]) {
         h = p->free_list[cls];
         p->free_list[cls] = h->next;

@@ -29,7 +29,7 @@ static svam_status check_edges(svam_ctx *ctx, const svam_mesh *m)
         key[i] = u < v ? (u << 32 | v) << 1 : (v << 32 | u) << 1 | 1;
         val[i] = (uint32_t)i;
     }
-    st = svam__radix_sort_u64(ctx, key, val, ne, UINT64_MAX);
+    st = svam__radix_sort_u64(ctx, key, val, ne);
     if (st)
         goto done;
     for (i = 0; i < ne && !st; i += 2) {
@@ -108,26 +108,6 @@ typedef struct chk {
     fplane *plane;  /* the rounded triangles' planes */
 } chk;
 
-/* orient2d of a, b, c projected on coordinates u, v: a floating-point filter (the bound
- * of Shewchuk's first stage, with margin), the exact predicate when it cannot tell. */
-static int o2d(const double *a, const double *b, const double *c, int u, int v)
-{
-    double p[2], q[2], r[2];
-    double dl = (a[u] - c[u]) * (b[v] - c[v]), dr = (a[v] - c[v]) * (b[u] - c[u]), det = dl - dr;
-    double bound = 4e-16 * (fabs(dl) + fabs(dr));
-    if (det > bound)
-        return 1;
-    if (-det > bound)
-        return -1;
-    p[0] = a[u];
-    p[1] = a[v];
-    q[0] = b[u];
-    q[1] = b[v];
-    r[0] = c[u];
-    r[1] = c[v];
-    return svam_orient2d_sign(p, q, r);
-}
-
 /* orient2d(p, q, r) of points in the plane: a floating-point filter (the bound of
  * Shewchuk's first stage, with margin), the exact predicate when it cannot tell. */
 static int o2(const double *p, const double *q, const double *r)
@@ -139,6 +119,19 @@ static int o2(const double *p, const double *q, const double *r)
     if (-det > bound)
         return -1;
     return svam_orient2d_sign(p, q, r);
+}
+
+/* orient2d of a, b, c projected on coordinates u, v (o2 of the projections). */
+static int o2d(const double *a, const double *b, const double *c, int u, int v)
+{
+    double p[2], q[2], r[2];
+    p[0] = a[u];
+    p[1] = a[v];
+    q[0] = b[u];
+    q[1] = b[v];
+    r[0] = c[u];
+    r[1] = c[v];
+    return o2(p, q, r);
 }
 
 /* Are the (closed, projected along ax) triangles a, b, with no common vertex, separated
@@ -455,9 +448,10 @@ svam_status svam__csg_check_result(csg_state *S, svam_csg_result *out, const uin
         st = svam__nomem(ctx, "csg check");
         goto done;
     }
-    for (t = 0; t < nt; t++) {
+    for (t = 0; t < nt; t++) { /* class 2 here, the unchanged ones' classes below */
         const uint32_t *T = m->T + 3 * t;
-        nn += outv[T[0]] >= norig || outv[T[1]] >= norig || outv[T[2]] >= norig;
+        c.cls[t] = outv[T[0]] >= norig || outv[T[1]] >= norig || outv[T[2]] >= norig ? 2 : 0;
+        nn += c.cls[t] == 2;
     }
     c.plane = (fplane *)svam__malloc_array(ctx, nn ? nn : 1, sizeof(fplane));
     if (!c.plane) {
@@ -467,9 +461,8 @@ svam_status svam__csg_check_result(csg_state *S, svam_csg_result *out, const uin
     for (t = 0, nn = 0; t < nt && !st; t++) {
         const uint32_t *T = m->T + 3 * t;
         svam__tri_box(m, t, box + 6 * t);
-        if (outv[T[0]] >= norig || outv[T[1]] >= norig || outv[T[2]] >= norig) {
+        if (c.cls[t] == 2) {
             uint64_t id;
-            c.cls[t] = 2;
             c.rec[4 * t] = (uint32_t)nn;
             fplane_init(&c.plane[nn++], corner(&c, (uint32_t)t, 0, &id), corner(&c, (uint32_t)t, 1, &id),
                         corner(&c, (uint32_t)t, 2, &id));

@@ -434,7 +434,7 @@ static svam_status original_vertices(csg_state *S)
                  (uint64_t)(p[2] + 65536);
         val[i] = (uint32_t)i;
     }
-    st = svam__radix_sort_u64(S->ctx, key, val, n, UINT64_MAX >> 13);
+    st = svam__radix_sort_u64(S->ctx, key, val, n);
     if (!st && svam__vec_reserve(S->ctx, &S->verts, n + n / 4 + 64))
         st = svam__nomem(S->ctx, "csg vertices"); /* + room for the first new vertices */
     for (i = 0; i < n && !st; i++) {

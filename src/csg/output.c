@@ -84,7 +84,6 @@ static svam_status pindex_build(svam_ctx *ctx, pindex *ix, const double *pt, con
                                 size_t n, double cell)
 {
     size_t i;
-    uint64_t mx = 0;
     svam_status st;
     ix->n = n;
     ix->cell = cell;
@@ -100,10 +99,8 @@ static svam_status pindex_build(svam_ctx *ctx, pindex *ix, const double *pt, con
     for (i = 0; i < n; i++) {
         ix->key[i] = cell_key(pt + 3 * (size_t)ids[i], cell);
         ix->id[i] = ids[i];
-        if (ix->key[i] > mx)
-            mx = ix->key[i];
     }
-    st = svam__radix_sort_u64(ctx, ix->key, ix->id, n, mx);
+    st = svam__radix_sort_u64(ctx, ix->key, ix->id, n);
     if (st)
         return st;
     for (i = 0; i < ix->hsize; i++)
@@ -307,7 +304,7 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
             vv[j] = (uint32_t)j;
         }
     }
-    st = svam__radix_sort_u64(S->ctx, kk, vv, nh, UINT64_MAX);
+    st = svam__radix_sort_u64(S->ctx, kk, vv, nh);
     if (st)
         goto done;
     /* mark unbalanced groups: their half-edges are candidates for splitting */
@@ -610,7 +607,7 @@ static svam_status split_nonmanifold(svam_ctx *ctx, svam__vec *tris, const svam_
         key[i] = u < v ? (u << 32 | v) << 1 : (v << 32 | u) << 1 | 1;
         val[i] = (uint32_t)i;
     }
-    st = svam__radix_sort_u64(ctx, key, val, ne, UINT64_MAX);
+    st = svam__radix_sort_u64(ctx, key, val, ne);
     for (i = 0; i < ne && !st; i = j) {
         size_t n0 = 0, n1 = 0;
         for (j = i; j < ne && (key[j] >> 1) == (key[i] >> 1); j++) {

@@ -97,7 +97,7 @@ static svam_status morton_order(svam_ctx *ctx, const double *boxes, size_t n, ui
         perm[i] = (uint32_t)i;
         code[i] = morton(boxes + 6 * i, lo, scale);
     }
-    st = svam__radix_sort_u64(ctx, code, perm, n, (uint64_t)1 << 63);
+    st = svam__radix_sort_u64(ctx, code, perm, n);
     svam__free(ctx, code);
     return st;
 }

@@ -9,11 +9,9 @@
 
 /* ---- Sorting ------------------------------------------------------------------------ */
 
-/* Sort the pairs (keys[i], vals[i]) by key, stably (equal keys keep their order).
- * maxkey bounds every key (kept for the callers; the passes follow the digits the keys
- * actually use, found in one read). O(n) extra memory. */
-svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, size_t n,
-                                 uint64_t maxkey);
+/* Sort the pairs (keys[i], vals[i]) by key, stably (equal keys keep their order). The
+ * passes follow the digits the keys use (found in one read of them). O(n) extra memory. */
+svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, size_t n);
 
 /* order[0..n) = 0..n-1 sorted by (bucket[i], key[i], i); buckets < nbuckets. A counting
  * sort on the bucket, then each bucket by key (for many small buckets: edges by their

@@ -265,8 +265,7 @@ double svam_mesh_volume(const svam_mesh *m)
 #define RADIX_BITS 11
 #define RADIX_SIZE (1u << RADIX_BITS)
 
-svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, size_t n,
-                                 uint64_t maxkey)
+svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, size_t n)
 {
     uint64_t *k2, *tk;
     uint32_t *v2, *cnt, *tv;
@@ -276,9 +275,8 @@ svam_status svam__radix_sort_u64(svam_ctx *ctx, uint64_t *keys, uint32_t *vals, 
     uint64_t bits = 0;
     if (n < 2)
         return SVAM_OK;
-    for (i = 0; i < n; i++) /* the digits in use: callers' bounds are often loose */
+    for (i = 0; i < n; i++) /* the digits in use: passes over zero high digits are skipped */
         bits |= keys[i];
-    (void)maxkey; /* a bound of every key, so of their OR's highest bit too */
     while (npass * RADIX_BITS < 64 && (bits >> (npass * RADIX_BITS)) != 0)
         npass++;
     k2 = (uint64_t *)svam__malloc_array(ctx, n, sizeof *k2);
@@ -348,7 +346,7 @@ static svam_status radix_by_key(svam_ctx *ctx, uint32_t *idx, size_t n, const ui
         return svam__nomem(ctx, "sort");
     for (i = 0; i < n; i++)
         k[i] = key[idx[i]];
-    st = svam__radix_sort_u64(ctx, k, idx, n, UINT64_MAX);
+    st = svam__radix_sort_u64(ctx, k, idx, n);
     svam__free(ctx, k);
     return st;
 }

@@ -135,7 +135,7 @@ static svam_status build_cells(svam_ctx *ctx, const work *w, double tol, cell_in
         for (i = 0; i < w->nv; i++)
             keys[i] = (uint64_t)ci->cell[3 * (size_t)ci->order[i] + (size_t)axis] ^
                       ((uint64_t)1 << 63);
-        st = svam__radix_sort_u64(ctx, keys, ci->order, w->nv, UINT64_MAX);
+        st = svam__radix_sort_u64(ctx, keys, ci->order, w->nv);
     }
     svam__free(ctx, keys);
     return st;

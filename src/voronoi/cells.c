@@ -918,7 +918,7 @@ static svam_status verify_cells(svam_ctx *ctx, svam_cells *out)
                     p[0][1] * (p[1][0] * p[2][2] - p[1][2] * p[2][0]) +
                     p[0][2] * (p[1][0] * p[2][1] - p[1][1] * p[2][0])) / 6.0;
         }
-        if ((st = svam__radix_sort_u64(ctx, key, val, n, UINT64_MAX)) != SVAM_OK)
+        if ((st = svam__radix_sort_u64(ctx, key, val, n)) != SVAM_OK)
             goto done;
         for (i = 0; i < n; i += 2) {
             if (i + 1 >= n || key[i + 1] != key[i] || val[i] == val[i + 1] ||

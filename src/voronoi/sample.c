@@ -87,7 +87,7 @@ svam_status svam__sample_mesh(svam_ctx *ctx, const svam_mesh *m, double h, int32
             ne++;
         }
     }
-    if ((st = svam__radix_sort_u64(ctx, ek, ev, ne, UINT64_MAX)) != SVAM_OK)
+    if ((st = svam__radix_sort_u64(ctx, ek, ev, ne)) != SVAM_OK)
         goto done;
     for (i = 0; i < ne && !st; i++) {
         const double *a, *b;

@@ -47,7 +47,9 @@
  * Thread safety: reentrant; fork() duplicates only the calling thread, and the child
  * only runs TetGen and writes to its pipe before _exit(), so hosts with other threads
  * (Blender) are safe as long as they do not hold the C library's malloc lock across
- * fork, which glibc prevents. Mesh size is bounded by max_tets.
+ * fork, which glibc prevents (an allocator that takes no lock around fork, such as GCC
+ * 12's AddressSanitizer, can leave the child waiting on a lock another thread held:
+ * max_seconds then ends the wait). Mesh size is bounded by max_tets.
  */
 #ifndef SVAM_TET_H
 #define SVAM_TET_H

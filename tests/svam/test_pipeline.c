@@ -213,10 +213,21 @@ TEST(generate_is_deterministic_and_reentrant_across_threads)
     memset(&a, 0, sizeof a), memset(&b, 0, sizeof b), memset(&c, 0, sizeof c);
     a.s = b.s = c.s = &s;
     generate_thread(&c); /* alone */
+#if defined(__SANITIZE_ADDRESS__)
+    /* One thread at a time under ASan: the sanitizer allocator of this toolchain (GCC 12)
+     * takes no lock around fork, so a TetGen child forked while the other thread is
+     * inside malloc can inherit a held allocator lock and wait forever (seen once in CI).
+     * glibc's malloc is fork-safe, so the other builds run the two threads at once. */
+    pthread_create(&ta, NULL, generate_thread, &a);
+    pthread_join(ta, NULL);
+    pthread_create(&tb, NULL, generate_thread, &b);
+    pthread_join(tb, NULL);
+#else
     pthread_create(&ta, NULL, generate_thread, &a);
     pthread_create(&tb, NULL, generate_thread, &b);
     pthread_join(ta, NULL);
     pthread_join(tb, NULL);
+#endif
     CHECK_STATUS(a.st, SVAM_OK);
     CHECK_STATUS(b.st, SVAM_OK);
     CHECK_STATUS(c.st, SVAM_OK);

@@ -11,7 +11,17 @@
  *     SAME ctx (or one with the same allocator).
  *   - The library never prints, never calls exit()/abort(), and has no global mutable
  *     state: separate contexts may be used from separate threads at the same time. One
- *     context must not be used by two threads at once.
+ *     context must not be used by two threads at once. A call never changes the caller's
+ *     fields of the context (allocator, callbacks and their user pointers). Read
+ *     ctx->message after a failure: a call that succeeds may leave there the text of a
+ *     failure it recovered from (svam_generate leaves the message as it found it).
+ *   - Options structs (svam_options, svam_*_options, svam_render_style) begin with
+ *     size_t struct_size, which their _init function sets to sizeof the struct. One rule
+ *     for all of them: a function accepts NULL (every option at its default) or a struct
+ *     whose struct_size is exactly sizeof that struct in this library's header; anything
+ *     else (0: a struct not made by _init; smaller or larger: a struct from another
+ *     version's header) is refused with SVAM_E_INVALID_ARG naming the struct. So: call
+ *     _init, then set the fields you need.
  */
 #ifndef SVAM_COMMON_H
 #define SVAM_COMMON_H
@@ -50,9 +60,10 @@ typedef enum svam_status {
 /* Short constant name of a status ("SVAM_E_NOMEM"); never NULL. */
 const char *svam_status_name(svam_status s);
 
-/* Caller-supplied allocator. Any member left NULL falls back to the C library
- * (all three must then be NULL: mixing is refused by svam_ctx_init's users as
- * SVAM_E_INVALID_ARG). realloc(p, n) must behave like C realloc, including p == NULL.
+/* Caller-supplied allocator: all three functions set, or all three NULL (the C library).
+ * A partly filled one is refused: every call that allocates through such a context
+ * returns SVAM_E_INVALID_ARG, and svam never calls a NULL member.
+ * realloc(p, n) must behave like C realloc, including p == NULL.
  * free(NULL) must be harmless.
  * On Linux, every block of 4 MiB or more that svam allocates or grows (with either
  * allocator) is advised as a candidate for transparent huge pages (madvise MADV_HUGEPAGE)
@@ -76,6 +87,8 @@ typedef void (*svam_log_fn)(void *user, int level, const char *text);
 
 #define SVAM_MESSAGE_SIZE 512
 
+/* A context whose struct_size is not sizeof(svam_ctx) (one not made by svam_ctx_init)
+ * is refused like a partly filled allocator: SVAM_E_INVALID_ARG. */
 typedef struct svam_ctx {
     size_t struct_size;          /* = sizeof(svam_ctx); set by svam_ctx_init */
     svam_allocator allocator;    /* all NULL = malloc/realloc/free */

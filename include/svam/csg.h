@@ -3,8 +3,8 @@
  *
  * How it works (and what "exact" means here):
  *   1. Both inputs are snapped to one common integer grid: a power-of-two step chosen so
- *      that the combined bounding box spans at most 2^17 steps per axis (or the step you
- *      give, rounded down to a power of two). The step used is reported. Snapping is the
+ *      that the combined bounding box spans at most SVAM_CSG_GRID_SPAN (2^17 − 4) steps
+ *      per axis (or the step you give, rounded down to a power of two). The step used is reported. Snapping is the
  *      only approximation of the input: features smaller than a step may vanish.
  *   2. Every face becomes a plane with integer coefficients; every new vertex is kept
  *      implicitly as the intersection of three such planes (plane-based geometry). Each
@@ -71,15 +71,25 @@ typedef enum svam_csg_op {
 
 typedef struct svam_csg_options {
     size_t struct_size; /* = sizeof(svam_csg_options); set by svam_csg_options_init */
-    double grid_step;   /* snapping step in model units; 0 (default) = automatic (the
-                           smallest power of two giving at most 2^17 steps across the
-                           combined bounding box). A given step is rounded down to a power
-                           of two; if it gives more than 2^17 steps: SVAM_E_LIMIT. */
+    double grid_step;   /* snapping step in model units; 0 (default) = automatic:
+                           svam_csg_grid_step of the combined bounding box's largest side.
+                           A given step is rounded down to a power of two; if it gives more
+                           than SVAM_CSG_GRID_SPAN steps across that box: SVAM_E_LIMIT. */
     int check_inputs;   /* default 1: refuse open / non-manifold / misoriented inputs */
     int float_output;   /* default 0. 1: round the result to a lattice whose every point is
                            a float32 (24-bit significand), so that writing it as binary STL
                            changes nothing; the final check then holds for the floats. */
 } svam_csg_options;
+
+/* Most grid steps across the combined bounding box, per axis: 2^17 − 4 (exact arithmetic
+ * in doubles needs coordinates within ±2^16, with slack for centring and rounding). */
+#define SVAM_CSG_GRID_SPAN 131068
+
+/* The automatic snapping step for inputs whose bounding box has largest side `extent`:
+ * the smallest power of two giving at most SVAM_CSG_GRID_SPAN steps across it. 0 for
+ * an extent that is 0, negative or not finite. Callers that clip several meshes against
+ * one grid (as svam_generate does) pass it as grid_step for the box of all of them. */
+double svam_csg_grid_step(double extent);
 
 /* Defaults: automatic step, inputs checked. */
 void svam_csg_options_init(svam_csg_options *opt);

@@ -1,5 +1,5 @@
 /* svam/layers.h — interval volumes: from a P1 field on a tetrahedral mesh to the two
- * closed material solids of a layered metamaterial (pipeline step 5, DESIGN.md §2).
+ * closed material solids of a layered metamaterial (pipeline step 6, docs/design.md §2).
  * Based on: marching tetrahedra over intervals ("interval volumes", Nielson & Sung 1997),
  * symbolic perturbation of ties, the truncated-power formula for band volumes.
  *
@@ -51,8 +51,8 @@
  * welds vertices by coordinates still sees the touching.)
  *
  * Volumes are computed independently of the surfaces, per tet, from the exact formula
- * for the volume of {x ∈ tet : u(x) < c} (DESIGN.md §5) in a cancellation-free form that
- * is valid for equal vertex values, summed with compensated summation.
+ * for the volume of {x ∈ tet : u(x) < c} (docs/design.md §5) in a cancellation-free form
+ * that is valid for equal vertex values, summed with compensated summation.
  *
  * Cost: one pass over the tets, O(nt + output). Memory: 12 bytes per mesh vertex (band and
  * point map), 16 bytes per tet for the neighbour table unless the caller passes one
@@ -186,7 +186,7 @@ svam_status svam_layers_tet_neighbors(svam_ctx *ctx, const svam_tetmesh *m,
 void svam_layers_neighbors_free(svam_ctx *ctx, uint32_t *neighbors);
 
 /* Volume of {x ∈ tet : u(x) < c} divided by the tet's volume, for a linear field with
- * vertex values f[0..3] (any order, ties allowed), in [0, 1]. Exact formula of DESIGN.md
+ * vertex values f[0..3] (any order, ties allowed), in [0, 1]. Exact formula of docs/design.md
  * §5 in a form without cancellation. */
 double svam_layers_fraction_below(const double f[4], double c);
 

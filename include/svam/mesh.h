@@ -194,12 +194,16 @@ svam_status svam_mesh_repair(svam_ctx *ctx, const svam_mesh *in, const svam_repa
 /* ---- Rounding to float32 ------------------------------------------------------------ */
 
 typedef struct svam_round_report {
-    size_t struct_size;    /* = sizeof(svam_round_report) (set it; older sizes get a prefix) */
+    size_t struct_size;    /* = sizeof(svam_round_report); set by svam_round_report_init
+                              (a smaller size from an older header gets that prefix) */
     size_t edges_collapsed;/* edges collapsed to undo folds and degeneracies of the rounding */
     size_t passes;         /* check-and-repair passes made (1 = the rounding broke nothing) */
     size_t sheets_separated;/* sheets that touched another at a single point and were
                                given a vertex of their own, 4 float ulps off it */
 } svam_round_report;
+
+/* Zero a report and set struct_size. */
+void svam_round_report_init(svam_round_report *rep);
 
 /* Round the n meshes' coordinates to the nearest float32 (what binary STL stores) so that
  * each stays what it was: closed, oriented, 2-manifold and free of self-intersections.

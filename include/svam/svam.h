@@ -56,6 +56,9 @@ extern "C" {
 
 /* ---- Options ---------------------------------------------------------------------- */
 
+/* The wall time svam_generate allows its TetGen child even without max_seconds, s. */
+#define SVAM_GENERATE_TETGEN_MAX_SECONDS 900.0
+
 typedef struct svam_options {
     size_t struct_size;      /* = sizeof(svam_options); set by svam_options_init */
     int layers;              /* N, number of layers (bands of u), 1..1000; default 8 */
@@ -63,12 +66,16 @@ typedef struct svam_options {
     double eps1, eps2;       /* relative permittivities of material 1 and 2; 10 and 2.5 */
     double box_scale;        /* bounding box side / largest component distance; 5 */
     double spacing;          /* surface sampling spacing h for the Voronoi sites; 0 = auto */
-    double mesh_size;        /* target tet edge length near components; 0 = auto */
+    double mesh_size;        /* H, mm: no tet larger than a regular tet of edge 4 H (the
+                                far box; near the components the tets follow the
+                                components' and cell walls' triangles); 0 = auto: edge
+                                = box side / 12 */
     double quality;          /* TetGen radius-edge bound (>= 1.2), 0 = none; 1.6 */
     double solver_tol;       /* relative residual of the Laplace solve; 1e-8 */
     double min_wall;         /* thinnest printable layer (warning below it), mm; 0.4 */
     double design_frequency; /* Hz; 0 = none. Reported against f_c. */
-    size_t max_tets;         /* stop with SVAM_E_LIMIT beyond this many tets; 0 = 20M */
+    size_t max_tets;         /* stop with SVAM_E_LIMIT beyond this many tets; 0 =
+                                SVAM_TET_DEFAULT_MAX_TETS (20M) */
     int check_outputs;       /* verify the material solids exactly (slower); 1 */
     int fill_by_volume;      /* 1 (default): place the level between the two materials of
                                 each period so that material 1 holds the fraction `fill`
@@ -80,10 +87,13 @@ typedef struct svam_options {
                                 that would fold a sliver collapses its tiny edge instead:
                                 svam_mesh_round_float32; if even that fails, the doubles
                                 stay and the report warns); 0: exact doubles */
-    double max_seconds;      /* wall-clock budget of the whole call, s; 0 (default) = none.
-                                Checked at every progress point (and given to TetGen's
-                                child as its time cap): past it, SVAM_E_LIMIT "time limit
-                                (max_seconds) of S s reached during STAGE, after T s" */
+    double max_seconds;      /* wall-clock budget of the whole call, s; 0 (default) = no
+                                budget for the call. Checked at every progress point (and
+                                given to TetGen's child as its time cap): past it,
+                                SVAM_E_LIMIT "time limit (max_seconds) of S s reached
+                                during STAGE, after T s". Whatever it is, TetGen alone
+                                never runs longer than SVAM_GENERATE_TETGEN_MAX_SECONDS
+                                (a runaway refinement ends as SVAM_E_LIMIT, not a hang) */
     size_t max_memory_mb;    /* peak-memory budget, MiB; 0 (default) = none. Before each
                                 heavy stage svam estimates its memory from the sizes known
                                 then (sites before the cells, box volume / largest tet
@@ -108,10 +118,6 @@ typedef struct svam_input {
 
 #define SVAM_MAX_WARNINGS 16
 
-typedef struct svam_stage_stats {
-    double seconds;
-} svam_stage_stats;
-
 typedef struct svam_report {
     size_t struct_size;
     /* sizes */
@@ -132,7 +138,7 @@ typedef struct svam_report {
     double volume_outline;
     double volume_error;       /* |V1 + V2 + Vc - Vo| / Vo */
     double fill_measured;      /* V1 / (V1 + V2) */
-    /* physics (DESIGN.md §2) */
+    /* physics (docs/design.md §2) */
     double eps_o, eps_e;       /* ordinary (along layers) and extraordinary permittivity */
     double stretch;            /* a = sqrt(eps_o / eps_e) */
     double eps_transform;      /* sqrt(eps_o * eps_e) */
@@ -157,9 +163,20 @@ typedef struct svam_result {
 
 /* Run the whole method. components: #n inputs (n >= 1); outline: the shapefile, a closed
  * outward mesh that the result is clipped to (NULL = no clipping: the bounding box).
- * Progress goes to ctx->progress with stages "validate", "cells", "tetgen", "fem",
- * "layers", "clip", "check"; a nonzero return cancels (SVAM_E_CANCELLED). On failure
- * *out is zeroed and ctx->message names the component / defect. */
+ * Progress goes to ctx->progress. The stages, in order, with the nested stages of the
+ * modules each one calls (a stage name may repeat, its fraction restarting at 0):
+ *   "validate"  the inputs (and "diagnose", "self-intersections" for each mesh)
+ *   "cells"     the Voronoi cells ("delaunay" of the samples, "clean" of the walls)
+ *   "tetgen"    the tet mesh
+ *   "fem"       the Laplace solve
+ *   "layers"    the material solids in the tets
+ *   "clip"      the clip to the outline ("csg" for each Boolean)
+ *   "float rounding"  svam_mesh_round_float32 (or the touching-sheet separation)
+ *   "check"     the exact final check ("diagnose", "self-intersections")
+ * A nonzero return cancels (SVAM_E_CANCELLED). With max_seconds set, the deadline is
+ * checked at the same points (through svam_generate's own copy of the context: ctx's
+ * callback and fields are never changed). On failure *out is zeroed and ctx->message
+ * names the component / defect; on success ctx->message is left as it was. */
 svam_status svam_generate(svam_ctx *ctx, const svam_input *components, size_t n,
                           const svam_mesh *outline, const svam_options *opt,
                           svam_result *out);
@@ -185,8 +202,11 @@ size_t svam_sizeof_result(void);
  * "spacing", "mesh_size", "quality", "solver_tol", "min_wall", "design_frequency",
  * "max_tets", "check_outputs", "fill_by_volume", "float_output", "max_seconds",
  * "max_memory_mb").
- * SVAM_E_INVALID_ARG for an unknown name. The value is
- * checked by svam_generate, not here. */
+ * SVAM_E_INVALID_ARG for an unknown name, and for a value the field cannot hold: "layers"
+ * outside ±1e9, "max_tets" or "max_memory_mb" negative or above 1e15, NaN or infinite
+ * for any of the three (the option is then unchanged). Integer fields take the value
+ * truncated toward zero. Every other value is stored as given and checked by
+ * svam_generate. */
 svam_status svam_options_set(svam_options *opt, const char *name, double value);
 /* Material k (0 or 1) of a result; NULL for another k. */
 const svam_mesh *svam_result_material(const svam_result *res, int k);

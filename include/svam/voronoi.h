@@ -1,5 +1,5 @@
 /* svam/voronoi.h — exact 3D Delaunay tetrahedralization and one Voronoi cell per
- * component (step 2 of the svam pipeline, DESIGN.md §2).
+ * component (step 3 of the svam pipeline, docs/design.md §2).
  *
  * 1. svam_delaunay3d: incremental Delaunay (Bowyer–Watson cavities) of a point set,
  *    points inserted in a BRIO order (random rounds, Hilbert-sorted inside a round) and
@@ -90,6 +90,9 @@ void svam_delaunay_free(svam_ctx *ctx, svam_delaunay *d);
 
 /* ---- Voronoi cells ----------------------------------------------------------------- */
 
+/* The most sites a cell build samples by default (svam_cells_options.max_sites). */
+#define SVAM_CELLS_DEFAULT_MAX_SITES ((size_t)4000000)
+
 typedef struct svam_cells_options {
     size_t struct_size;   /* = sizeof(svam_cells_options); set by _init */
     double box_scale;     /* default 5: the box is a cube centred on the centre of the
@@ -110,9 +113,11 @@ typedef struct svam_cells_options {
                              diagonal) / 20; while h > d/3, where d is the smallest
                              distance between two samples of different components (a
                              Delaunay edge), set h = d/3 and resample (at most 6 times);
-                             then, while a cell facet meets a component, halve h (at most
-                             8 times). max_sites bounds the result. */
-    size_t max_sites;     /* 0 = 4,000,000: refuse (SVAM_E_LIMIT) finer samplings */
+                             then, while a cell facet meets a component, halve h (until
+                             8 resamplings in all, counting the ones before). max_sites
+                             bounds the result. */
+    size_t max_sites;     /* 0 = SVAM_CELLS_DEFAULT_MAX_SITES: refuse (SVAM_E_LIMIT)
+                             finer samplings */
     int has_extra_bbox;   /* nonzero: extra_bbox is set (e.g. the shapefile's bbox) */
     double extra_bbox[6]; /* {xmin, ymin, zmin, xmax, ymax, zmax} the box must contain */
     int skip_checks;      /* nonzero: skip the exact "no cell facet crosses a component"

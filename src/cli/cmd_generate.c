@@ -49,14 +49,16 @@ static void usage(FILE *out)
         "  --eps2 E          relative permittivity of material 2 (default 2.5)\n"
         "  --box-scale K     bounding box side / largest distance between components (5)\n"
         "  --spacing H       surface sampling spacing for the Voronoi cells, mm (0 = auto)\n"
-        "  --mesh-size H     tet edge length near the components, mm (0 = the spacing)\n"
+        "  --mesh-size H     largest tets: regular of edge 4 H, mm (near the components\n"
+        "                    the tets follow their triangles; 0 = edge box side / 12)\n"
         "  --quality Q       TetGen radius-edge bound, 0 or >= 1.2 (default 1.6)\n"
         "  --tol T           relative residual of the Laplace solve (default 1e-8)\n"
         "  --min-wall W      warn about layers thinner than W mm (default 0.4)\n"
         "  --frequency HZ    design frequency, checked against the f_c the layers hold to\n"
         "  --max-tets N      stop with an error beyond N tetrahedra (default 20000000)\n"
         "  --max-seconds S   stop with an error (exit 1) when the generation has taken\n"
-        "                    longer than S seconds of wall time (default 0: no limit)\n"
+        "                    longer than S seconds of wall time (default 0: no limit;\n"
+        "                    TetGen alone is still stopped after 900 s)\n"
         "  --max-memory MB   refuse (exit 1) before a stage whose estimated memory would\n"
         "                    exceed MB MiB; TetGen is held to it too (default 0: none)\n"
         "  --format FMT      stl (default), obj (material_*.obj as well: exact doubles) or\n"
@@ -264,7 +266,7 @@ static int load_inputs(svam_ctx *ctx, char **files, size_t nfiles, const char *s
 
 /* STL meshes from files are unwelded triangle soups: weld them exactly first so the
  * mesh checks see the surface, and say so. */
-static int weld_inputs(svam_ctx *ctx, inputs *in, int quiet)
+static int weld_inputs(svam_ctx *ctx, inputs *in)
 {
     svam_repair_options ro;
     svam_repair_report rr;
@@ -283,7 +285,6 @@ static int weld_inputs(svam_ctx *ctx, inputs *in, int quiet)
         }
         svam_mesh_free(ctx, m);
         *m = fixed;
-        (void)quiet;
     }
     return 1;
 }
@@ -574,7 +575,7 @@ int svam_cli_generate(int argc, char **argv)
     ctx.log_user = &cs;
     signal(SIGINT, on_sigint);
 
-    if (!load_inputs(&ctx, files, nfiles, shape, &in) || !weld_inputs(&ctx, &in, cs.quiet)) {
+    if (!load_inputs(&ctx, files, nfiles, shape, &in) || !weld_inputs(&ctx, &in)) {
         inputs_free(&ctx, &in);
         free(files);
         return EXIT_USAGE;

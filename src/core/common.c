@@ -37,6 +37,21 @@ void svam_ctx_init(svam_ctx *ctx)
     ctx->struct_size = sizeof *ctx;
 }
 
+/* What is wrong with a context the library must refuse (common.h), or NULL when it is
+ * usable: a struct_size other than this library's (a context not made by svam_ctx_init,
+ * or one from another version's header), or an allocator with some members set and
+ * others NULL (svam would call the NULL one, or free a block with the wrong allocator). */
+static const char *ctx_defect(const svam_ctx *ctx)
+{
+    const svam_allocator *a = &ctx->allocator;
+    int set = (a->malloc_fn != NULL) + (a->realloc_fn != NULL) + (a->free_fn != NULL);
+    if (ctx->struct_size != sizeof *ctx)
+        return "struct_size is not this library's sizeof(svam_ctx) (call svam_ctx_init)";
+    if (set != 0 && set != 3)
+        return "the allocator is partly filled (set malloc_fn, realloc_fn and free_fn, or none)";
+    return NULL;
+}
+
 static int uses_custom_allocator(const svam_ctx *ctx)
 {
     return ctx->allocator.malloc_fn != NULL;
@@ -74,6 +89,8 @@ static void *advise_huge(void *p, size_t bytes)
 
 void *svam__malloc(svam_ctx *ctx, size_t size)
 {
+    if (ctx_defect(ctx))
+        return NULL; /* the failure is reported as SVAM_E_INVALID_ARG by svam__fail */
     if (size == 0)
         size = 1;
     if (uses_custom_allocator(ctx))
@@ -104,6 +121,8 @@ void *svam__realloc_array(svam_ctx *ctx, void *ptr, size_t n, size_t size)
     bytes = n * size;
     if (bytes == 0)
         bytes = 1;
+    if (ctx_defect(ctx))
+        return NULL;
     if (uses_custom_allocator(ctx))
         return advise_huge(ctx->allocator.realloc_fn(ctx->allocator.user, ptr, bytes), bytes);
     return advise_huge(realloc(ptr, bytes), bytes);
@@ -113,15 +132,42 @@ void svam__free(svam_ctx *ctx, void *ptr)
 {
     if (!ptr)
         return;
-    if (uses_custom_allocator(ctx))
+    if (ctx->allocator.free_fn)
         ctx->allocator.free_fn(ctx->allocator.user, ptr);
-    else
+    else if (!ctx->allocator.malloc_fn && !ctx->allocator.realloc_fn)
         free(ptr);
+    /* else a partly filled allocator without free_fn: svam__malloc refused it, so the block
+     * is not svam's, and there is no function to free it with */
+}
+
+svam_status svam__ctx_check(svam_ctx *ctx)
+{
+    const char *defect = ctx_defect(ctx);
+    if (defect)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "svam_ctx: %s", defect);
+    return SVAM_OK;
+}
+
+svam_status svam__options_check(svam_ctx *ctx, const void *opt, size_t size, const char *name)
+{
+    size_t given;
+    if (!opt)
+        return SVAM_OK;
+    memcpy(&given, opt, sizeof given); /* struct_size is every options struct's first member */
+    if (given != size)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "%s: struct_size %lu is not this library's %lu (call %s_init)", name,
+                          (unsigned long)given, (unsigned long)size, name);
+    return SVAM_OK;
 }
 
 svam_status svam__fail(svam_ctx *ctx, svam_status status, const char *fmt, ...)
 {
     va_list ap;
+    /* An allocation refused because the context is unusable is the caller's argument
+     * error, not a lack of memory. */
+    if (status == SVAM_E_NOMEM && ctx_defect(ctx))
+        return svam__ctx_check(ctx);
     va_start(ap, fmt);
     vsnprintf(ctx->message, sizeof ctx->message, fmt, ap);
     va_end(ap);

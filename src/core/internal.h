@@ -27,6 +27,16 @@ void *svam__malloc_array(svam_ctx *ctx, size_t n, size_t size); /* overflow-chec
 void *svam__realloc_array(svam_ctx *ctx, void *ptr, size_t n, size_t size);
 void svam__free(svam_ctx *ctx, void *ptr);
 
+/* SVAM_E_INVALID_ARG (with a message) when ctx is one the library refuses (common.h: a
+ * struct_size other than sizeof(svam_ctx), a partly filled allocator), else SVAM_OK.
+ * svam__malloc and svam__realloc_array refuse to allocate through such a context, and
+ * svam__fail turns the resulting SVAM_E_NOMEM into this status, so every call that
+ * allocates refuses it; entry points that may not allocate call this first. */
+svam_status svam__ctx_check(svam_ctx *ctx);
+/* The one struct_size rule of options structs (common.h): SVAM_OK for opt NULL or for
+ * a struct whose struct_size (its first member) is size, this library's sizeof; else
+ * SVAM_E_INVALID_ARG naming the struct type `name` (whose _init the message points to). */
+svam_status svam__options_check(svam_ctx *ctx, const void *opt, size_t size, const char *name);
 /* Write a formatted message into ctx->message and return status. */
 svam_status svam__fail(svam_ctx *ctx, svam_status status, const char *fmt, ...)
     SVAM__PRINTF(3, 4);

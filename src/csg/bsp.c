@@ -181,7 +181,7 @@ static int chord_meets(const csg_state *S, const bsp *B, lpoly P, int32_t sup, i
     svam__hom hc[5];
     int have[5] = {0, 0, 0, 0, 0};
     svam__plane E[3];
-    int nc = 0, nend, j, k;
+    int nc = 0, j, k;
     uint32_t i;
     for (i = 0; i < P.n && nc < 2; i++) {
         uint32_t prev = (i + P.n - 1) % P.n;
@@ -202,7 +202,6 @@ static int chord_meets(const csg_state *S, const bsp *B, lpoly P, int32_t sup, i
             E[j].d = -E[j].d;
         }
     }
-    nend = nc;
     for (j = 0; j < 3; j++) {
         int s0 = side_tmp(&c[0], pl, &hc[0], &have[0], &E[j]);
         int s1 = side_tmp(&c[1], pl, &hc[1], &have[1], &E[j]);
@@ -219,7 +218,6 @@ static int chord_meets(const csg_state *S, const bsp *B, lpoly P, int32_t sup, i
         if (in)
             return 1;
     }
-    (void)nend;
     return 0;
 }
 

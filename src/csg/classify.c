@@ -222,7 +222,7 @@ static svam_status ray_winding(csg_state *S, const ray *R, int oi, int w[2])
     return SVAM_OK;
 }
 
-static void make_ray(const csg_state *S, const csg_frag *f, int side, ray *R, svam__plane *tmp)
+static void make_ray(const csg_state *S, const csg_frag *f, int side, ray *R)
 {
     const svam__plane *pl = (const svam__plane *)S->planes.data;
     const csg_mesh *M = &S->m[f->mesh];
@@ -244,7 +244,6 @@ static void make_ray(const csg_state *S, const csg_frag *f, int side, ray *R, sv
     R->s2 = -svam__det3n_sign(&R->B0, R->S, &R->B1);
     R->side = side;
     svam__vtx_point(R->v, pl, R->pt);
-    (void)tmp;
 }
 
 static int op_in(svam_csg_op op, int a, int b)
@@ -347,7 +346,7 @@ static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo, own_c
         wb[1] = memo[3];
     } else {
         int *wown = f->mesh ? wb : wa, *woth = f->mesh ? wa : wb;
-        make_ray(S, f, 1, &R, NULL);
+        make_ray(S, f, 1, &R);
         st = ray_winding(S, &R, 1 - f->mesh, woth);
         if (!st && own && own->valid && own->tri == f->tri) {
             wown[0] = own->w[0];

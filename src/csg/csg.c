@@ -46,6 +46,21 @@ static int32_t add_plane(csg_state *S, int64_t a, int64_t b, int64_t c, int64_t 
     return (int32_t)(S->planes.len - 1);
 }
 
+double svam_csg_grid_step(double extent)
+{
+    double step;
+    int e;
+    if (!(extent > 0 && extent < HUGE_VAL))
+        return 0.0;
+    frexp(extent / CSG_GRID_SPAN, &e);
+    step = ldexp(1.0, e);
+    while (extent / (step * 0.5) <= CSG_GRID_SPAN)
+        step *= 0.5;
+    while (extent / step > CSG_GRID_SPAN)
+        step *= 2.0;
+    return step;
+}
+
 static svam_status choose_step(csg_state *S, const svam_mesh *a, const svam_mesh *b,
                                const svam_csg_options *opt)
 {
@@ -80,15 +95,8 @@ static svam_status choose_step(csg_state *S, const svam_mesh *a, const svam_mesh
             return svam__fail(S->ctx, SVAM_E_LIMIT,
                               "csg: grid_step %g gives %.0f steps across the inputs (at most %d)",
                               opt->grid_step, ext / step, CSG_GRID_SPAN);
-    } else if (ext == 0.0) {
-        step = 1.0;
     } else {
-        frexp(ext / CSG_GRID_SPAN, &e);
-        step = ldexp(1.0, e);
-        while (ext / (step * 0.5) <= CSG_GRID_SPAN)
-            step *= 0.5;
-        while (ext / step > CSG_GRID_SPAN)
-            step *= 2.0;
+        step = ext == 0.0 ? 1.0 : svam_csg_grid_step(ext);
     }
     S->step = step;
     for (k = 0; k < 3; k++)
@@ -548,8 +556,8 @@ svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh 
         return ctx ? svam__fail(ctx, SVAM_E_INVALID_ARG, "csg: NULL argument") : SVAM_E_INVALID_ARG;
     if (op != SVAM_CSG_UNION && op != SVAM_CSG_INTERSECTION && op != SVAM_CSG_DIFFERENCE)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "csg: unknown operation %d", (int)op);
-    if (opt && opt->struct_size < sizeof *opt)
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "csg: options struct_size too small");
+    if (svam__options_check(ctx, opt, sizeof *opt, "svam_csg_options"))
+        return SVAM_E_INVALID_ARG;
     if ((a->nv + b->nv) >= (size_t)INT32_MAX / 2 || a->nt >= (size_t)INT32_MAX / 8 ||
         b->nt >= (size_t)INT32_MAX / 8)
         return svam__fail(ctx, SVAM_E_LIMIT, "csg: meshes too large");

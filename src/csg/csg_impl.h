@@ -6,10 +6,12 @@
 #include "csg/internal.h"
 #include "geom/internal.h"
 
-/* Steps across the combined bounding box (per axis). With 2^17 the grid coordinates are
- * within ±2^16, support-plane normals within 2^35 and offsets within 2^53 (exact in
- * doubles), which is what the filters in exact.c assume. */
-#define CSG_GRID_SPAN 131068
+/* Most steps across the combined bounding box (per axis): 2^17 − 4. The origin is the
+ * box centre rounded to the grid (half a step off) and every point rounds to its nearest
+ * grid point (another half step), so snapped coordinates stay within ±(2^16 − 1); then
+ * support-plane normals are within 2^35 and offsets within 2^53 (exact in doubles), which
+ * is what the filters in exact.c assume. */
+#define CSG_GRID_SPAN SVAM_CSG_GRID_SPAN
 
 /* Snapped input mesh. */
 typedef struct csg_mesh {

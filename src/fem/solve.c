@@ -26,19 +26,15 @@ void svam_solver_report_init(svam_solver_report *rep)
     rep->struct_size = sizeof *rep;
 }
 
-/* Defaults overlaid with the caller's fields that its struct_size covers. */
+/* The caller's options (the struct_size rule of common.h), or the defaults. */
 static svam_status read_options(svam_ctx *ctx, const svam_solver_options *in,
                                 svam_solver_options *o)
 {
     svam_solver_options_init(o);
-    if (in) {
-        size_t n = in->struct_size < sizeof *o ? in->struct_size : sizeof *o;
-        if (n < sizeof(size_t))
-            return svam__fail(ctx, SVAM_E_INVALID_ARG,
-                              "fem: solver options without struct_size (call svam_solver_options_init)");
-        memcpy(o, in, n);
-        o->struct_size = sizeof *o;
-    }
+    if (svam__options_check(ctx, in, sizeof *in, "svam_solver_options"))
+        return SVAM_E_INVALID_ARG;
+    if (in)
+        *o = *in;
     if (o->precond != SVAM_PRECOND_JACOBI && o->precond != SVAM_PRECOND_IC0 &&
         o->precond != SVAM_PRECOND_AMG)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "fem: unknown preconditioner %d",

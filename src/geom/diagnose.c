@@ -769,10 +769,9 @@ static svam_status diagnose(svam_ctx *ctx, const svam_mesh *m, const svam_diagno
     svam__topo tp;
     svam_status st;
     report_init(out);
-    if (opt && opt->struct_size < sizeof *opt) {
+    if (svam__options_check(ctx, opt, sizeof *opt, "svam_diagnose_options")) {
         memset(out, 0, sizeof *out);
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "svam_diagnose_options: struct_size %zu is "
-                          "not that of this library (%zu)", opt->struct_size, sizeof *opt);
+        return SVAM_E_INVALID_ARG;
     }
     st = svam__progress(ctx, "diagnose", 0.0);
     if (st == SVAM_OK)

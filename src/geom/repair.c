@@ -550,9 +550,8 @@ svam_status svam_mesh_repair(svam_ctx *ctx, const svam_mesh *in, const svam_repa
         svam_repair_options_init(&defaults);
         opt = &defaults;
     }
-    if (opt->struct_size < sizeof *opt)
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "svam_repair_options: struct_size %zu is not "
-                          "that of this library (%zu)", opt->struct_size, sizeof *opt);
+    if (svam__options_check(ctx, opt, sizeof *opt, "svam_repair_options"))
+        return SVAM_E_INVALID_ARG;
     if (opt->flags & ~(unsigned)0x7F)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "unknown repair flags 0x%x", opt->flags);
     st = svam__mesh_validate(ctx, in);

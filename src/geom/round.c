@@ -810,8 +810,7 @@ static svam_status round_meshes(svam_ctx *ctx, svam_mesh *meshes, size_t n,
     char why[200] = "";
     if (!ctx || (!meshes && n))
         return SVAM_E_INVALID_ARG;
-    memset(&r, 0, sizeof r);
-    r.struct_size = sizeof r;
+    svam_round_report_init(&r);
     for (k = 0; k < n; k++) {
         st = svam__mesh_validate(ctx, &meshes[k]);
         if (st != SVAM_OK)
@@ -872,6 +871,12 @@ static svam_status round_meshes(svam_ctx *ctx, svam_mesh *meshes, size_t n,
         memcpy(rep, &r, sz);
     }
     return st;
+}
+
+void svam_round_report_init(svam_round_report *rep)
+{
+    memset(rep, 0, sizeof *rep);
+    rep->struct_size = sizeof *rep;
 }
 
 svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,

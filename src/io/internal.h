@@ -17,7 +17,10 @@ typedef struct svam__read_limits {
     svam_mesh_format format;
 } svam__read_limits;
 
-void svam__read_limits_resolve(const svam_read_options *opt, svam__read_limits *out);
+/* opt's limits with the defaults filled in; SVAM_E_INVALID_ARG for a struct_size other
+ * than this library's (common.h). */
+svam_status svam__read_limits_resolve(svam_ctx *ctx, const svam_read_options *opt,
+                                      svam__read_limits *out);
 
 /* A cursor over text in memory. Lines are counted from 1. */
 typedef struct svam__text {

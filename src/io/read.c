@@ -23,22 +23,18 @@ void svam_read_options_init(svam_read_options *o)
     o->struct_size = sizeof *o;
 }
 
-/* A field is present if the caller's struct (of size struct_size) reaches past it. */
-#define HAS_FIELD(o, f) ((o)->struct_size >= offsetof(svam_read_options, f) + sizeof((o)->f))
-
-void svam__read_limits_resolve(const svam_read_options *opt, svam__read_limits *out)
+svam_status svam__read_limits_resolve(svam_ctx *ctx, const svam_read_options *opt,
+                                      svam__read_limits *out)
 {
     size_t maxv;
     memset(out, 0, sizeof *out);
+    if (svam__options_check(ctx, opt, sizeof *opt, "svam_read_options"))
+        return SVAM_E_INVALID_ARG;
     if (opt) {
-        if (HAS_FIELD(opt, max_triangles))
-            out->max_triangles = opt->max_triangles;
-        if (HAS_FIELD(opt, max_file_bytes))
-            out->max_file_bytes = opt->max_file_bytes;
-        if (HAS_FIELD(opt, max_vertices))
-            out->max_vertices = opt->max_vertices;
-        if (HAS_FIELD(opt, format))
-            out->format = opt->format;
+        out->max_triangles = opt->max_triangles;
+        out->max_file_bytes = opt->max_file_bytes;
+        out->max_vertices = opt->max_vertices;
+        out->format = opt->format;
     }
     if (!out->max_triangles)
         out->max_triangles = SVAM_IO_DEFAULT_MAX_TRIANGLES;
@@ -52,6 +48,7 @@ void svam__read_limits_resolve(const svam_read_options *opt, svam__read_limits *
         out->max_vertices = maxv;
     if (out->max_vertices > UINT32_MAX)
         out->max_vertices = UINT32_MAX;
+    return SVAM_OK;
 }
 
 void *svam__shrink(svam_ctx *ctx, svam__vec *v)
@@ -207,7 +204,8 @@ svam_status svam_io_read_mesh_memory(svam_ctx *ctx, const void *data, size_t siz
     memset(out, 0, sizeof *out);
     if (!name)
         name = "<memory>";
-    svam__read_limits_resolve(opt, &lim);
+    if (svam__read_limits_resolve(ctx, opt, &lim))
+        return SVAM_E_INVALID_ARG;
     if (fmt == SVAM_FORMAT_AUTO)
         fmt = lim.format;
     if (!data && size)
@@ -337,7 +335,8 @@ svam_status svam_io_read_mesh(svam_ctx *ctx, const char *path, const svam_read_o
     memset(out, 0, sizeof *out);
     if (!path)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "NULL path");
-    svam__read_limits_resolve(opt, &lim);
+    if (svam__read_limits_resolve(ctx, opt, &lim))
+        return SVAM_E_INVALID_ARG;
     fd = open(path, O_RDONLY);
     if (fd < 0)
         return io_error(ctx, "open", path, errno);

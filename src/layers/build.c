@@ -1,7 +1,7 @@
 /* layers/build.c — the layers driver: classify vertices, walk the tets once (band volumes,
  * level polygons, clipped boundary faces), then clean and assemble both material meshes.
  * Based on: interval volumes (Nielson & Sung 1997); exact per-tet band volumes
- * (DESIGN.md §5) accumulated with Neumaier's compensated summation. */
+ * (docs/design.md §5) accumulated with Neumaier's compensated summation. */
 #include "layers/internal.h"
 #include <math.h>
 
@@ -262,9 +262,8 @@ svam_status svam_layers_build(svam_ctx *ctx, const svam_tetmesh *m, const double
     if (!opt) {
         svam_layers_options_init(&def);
         opt = &def;
-    } else if (opt->struct_size != sizeof *opt) {
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers: options struct_size %zu, expected %zu "
-                          "(call svam_layers_options_init)", opt->struct_size, sizeof *opt);
+    } else if (svam__options_check(ctx, opt, sizeof *opt, "svam_layers_options")) {
+        return SVAM_E_INVALID_ARG;
     }
     st = svam__layers_check_input(ctx, m, u);
     if (!st && !(opt->level_clearance >= 0 && isfinite(opt->level_clearance)))

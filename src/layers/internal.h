@@ -1,6 +1,6 @@
 /* layers/internal.h — private cross-file helpers of the layers module (interval volumes).
  * Based on: marching tetrahedra / interval volumes (Nielson & Sung 1997), exact per-tet
- * band volumes (DESIGN.md §5). */
+ * band volumes (docs/design.md §5). */
 #ifndef SVAM_LAYERS_INTERNAL_H
 #define SVAM_LAYERS_INTERNAL_H
 

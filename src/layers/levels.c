@@ -1,8 +1,8 @@
 /* layers/levels.c — options, interface levels, vertex classification and the exact
  * per-tet volume fraction below a level.
  * Based on: the truncated-power (B-spline) formula for the distribution of a linear
- * function over a simplex, Σ_i (c − f_i)_+³ / Π_{j≠i}(f_j − f_i) (DESIGN.md §5), rewritten
- * per case so that every term is a non-negative ratio (no cancellation, ties allowed). */
+ * function over a simplex, Σ_i (c − f_i)_+³ / Π_{j≠i}(f_j − f_i) (docs/design.md §5),
+ * rewritten per case so that every term is a non-negative ratio (no cancellation, ties allowed). */
 #include "layers/internal.h"
 #include <math.h>
 #include <string.h>

@@ -108,9 +108,8 @@ static svam_status make_frame(svam_ctx *ctx, const svam_render_style *st,
 
 static svam_status check_style(svam_ctx *ctx, const svam_render_style *st)
 {
-    if (st->struct_size != sizeof *st)
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "render: style not initialised "
-                          "(svam_render_style_init)");
+    if (svam__options_check(ctx, st, sizeof *st, "svam_render_style"))
+        return SVAM_E_INVALID_ARG;
     if (st->width == 0 || st->width > MAX_SIDE || st->height > MAX_SIDE)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "render: picture size %lux%lu is not in "
                           "1..%u", (unsigned long)st->width, (unsigned long)st->height, MAX_SIDE);

@@ -44,8 +44,8 @@ svam_status svam__limits_check_options(svam_ctx *ctx, const svam_options *o)
     return SVAM_OK;
 }
 
-/* Installed as ctx->progress for the whole run: the deadline first, then the caller's
- * own callback (which may still cancel). */
+/* The progress callback of svam_generate's own copy of the context (never the caller's):
+ * the deadline first, then the caller's own callback (which may still cancel). */
 static int limits_progress(void *user, const char *stage, double fraction)
 {
     svam__limits *L = (svam__limits *)user;
@@ -83,8 +83,6 @@ static svam_status time_limit_reached(svam__limits *L, const char *stage, double
 
 svam_status svam__limits_end(svam__limits *L, svam_status st)
 {
-    L->ctx->progress = L->user_fn;
-    L->ctx->progress_user = L->user_data;
     if (st == SVAM_E_CANCELLED && L->late_stage)
         return time_limit_reached(L, L->late_stage, L->late_elapsed);
     return st;

@@ -7,7 +7,7 @@
 
 typedef struct svam__limits {
     svam_ctx *ctx;
-    svam_progress_fn user_fn; /* the caller's progress callback, restored at the end */
+    svam_progress_fn user_fn; /* the caller's progress callback, called after the deadline */
     void *user_data;
     double start, max_seconds;
     size_t max_memory_mb;
@@ -18,9 +18,10 @@ typedef struct svam__limits {
 
 /* max_seconds finite and >= 0, max_memory_mb at most 2^40. */
 svam_status svam__limits_check_options(svam_ctx *ctx, const svam_options *o);
-/* Start the clock; with a time limit, route ctx's progress through the deadline check. */
+/* Start the clock; with a time limit, route ctx's progress through the deadline check.
+ * ctx is svam_generate's own copy of the caller's context, never the caller's. */
 void svam__limits_begin(svam__limits *L, svam_ctx *ctx, const svam_options *o);
-/* Restore ctx's callback; a cancel that came from the deadline becomes SVAM_E_LIMIT. */
+/* st, except that a cancel that came from the deadline becomes SVAM_E_LIMIT. */
 svam_status svam__limits_end(svam__limits *L, svam_status st);
 /* The cells' max_sites: built_in, or fewer when the budget holds fewer sites. */
 size_t svam__limits_max_sites(svam__limits *L, size_t built_in);

@@ -1,5 +1,6 @@
 /* svam/pipeline.c — svam_generate: components and outline in, two material solids and a
- * report out, one module per stage (DESIGN.md §2).
+ * report out, one module per stage (docs/design.md §2; the stage names are the
+ * progress stages listed at svam_generate in svam.h).
  * Based on: the SVAM method for 3D volumetric circuits (Voronoi cells per component,
  * Laplace field per cell, layers at its isosurfaces, clipped to the outline). */
 #define _XOPEN_SOURCE 700
@@ -13,6 +14,23 @@
 #define COMPONENT_MARKER_BASE 10 /* facet marker of component c's surface: base + c */
 #define INTERFACE_MARKER 1       /* a facet between two cells */
 #define BOX_MARKER 2             /* a piece of the bounding box */
+
+/* 6√2: a regular tet of edge a has volume a³ / (6√2). */
+#define REGULAR_TET_VOLUME_DIVISOR 8.48528137423857
+/* Without mesh_size the largest tet is a regular one of edge box side / 12. */
+#define AUTO_BOX_EDGE_DIVISOR 12.0
+/* mesh_size H bounds the largest tet to a regular one of edge 4 H: near the components
+ * the tets are as fine as the components' and walls' own triangles, so the bound acts
+ * in the far box, which only carries the boundary value u = 1. */
+#define MESH_SIZE_TO_LARGEST_EDGE 4.0
+/* CG iterations of the Laplace solve: AMG converges in tens; 5000 only ends a solve
+ * that stalls, as SVAM_E_NOT_CONVERGED. */
+#define LAPLACE_MAX_ITERATIONS 5000
+/* Above this many triangle visits (tets × outline triangles) the fill measure decides
+ * "inside the outline" by the outline's bounding box instead of the winding number: the
+ * exact test would take longer than the rest of the run. It changes only which pieces
+ * count towards the fill-by-volume levels and the report's volumes near the outline. */
+#define WINDING_VISITS_MAX 4e8
 
 void svam_options_init(svam_options *o)
 {
@@ -42,11 +60,8 @@ static int is_finite_positive(double x) { return isfinite(x) && x > 0; }
 
 static svam_status check_options(svam_ctx *ctx, const svam_options *o)
 {
-    if (o->struct_size < sizeof *o)
-        return svam__fail(ctx, SVAM_E_INVALID_ARG,
-                          "options: struct_size %lu is smaller than this library's %lu "
-                          "(call svam_options_init)",
-                          (unsigned long)o->struct_size, (unsigned long)sizeof *o);
+    if (svam__options_check(ctx, o, sizeof *o, "svam_options"))
+        return SVAM_E_INVALID_ARG;
     if (o->layers < 1 || o->layers > 1000)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers must be 1..1000 (got %d)",
                           o->layers);
@@ -90,16 +105,7 @@ static void component_label(const svam_input *in, size_t i, char *buf, size_t si
         snprintf(buf, size, "component %lu", (unsigned long)i + 1);
 }
 
-/* ---- stage 1: validation ---------------------------------------------------------- */
-
-static int bbox_inside(const double in[6], const double out[6])
-{
-    int k;
-    for (k = 0; k < 3; k++)
-        if (in[k] < out[k] || in[k + 3] > out[k + 3])
-            return 0;
-    return 1;
-}
+/* ---- stage "validate": the inputs --------------------------------------------------- */
 
 static svam_status validate_inputs(svam_ctx *ctx, const svam_input *comps, size_t n,
                                    const svam_mesh *outline)
@@ -138,11 +144,10 @@ static svam_status validate_inputs(svam_ctx *ctx, const svam_input *comps, size_
                               what);
         }
     }
-    (void)bbox_inside;
     return SVAM_OK;
 }
 
-/* ---- stage 3: the PLC ------------------------------------------------------------- */
+/* ---- stage "tetgen": the PLC -------------------------------------------------------- */
 
 /* Ray from c along d: the nearest crossing of another triangle than skip (Möller–Trumbore),
  * HUGE_VAL when none. */
@@ -331,7 +336,7 @@ static svam_status build_plc(svam_ctx *ctx, const svam_input *comps, size_t n,
     return st;
 }
 
-/* ---- stage 4: Dirichlet data, cells per tet --------------------------------------- */
+/* ---- stage "fem": Dirichlet data, cells per tet -------------------------------------- */
 
 static svam_status dirichlet_from_faces(svam_ctx *ctx, const svam_tetmesh *tm, uint8_t **fixed,
                                         double **u)
@@ -400,7 +405,7 @@ static svam_status tet_cells(svam_ctx *ctx, const svam_tetmesh *tm, const plc_bu
     return SVAM_OK;
 }
 
-/* ---- stage 7: layer thickness inside the outline ----------------------------------- */
+/* ---- stage "check" (the report): layer thickness inside the outline ----------------- */
 
 
 static double tet_volume(const svam_tetmesh *tm, size_t t)
@@ -418,8 +423,8 @@ static double tet_volume(const svam_tetmesh *tm, size_t t)
 /* Which tets lie inside the outline, and the pieces of them that do. A tet whose four
  * vertices are inside is inside whole; one with some vertices in and some out is split
  * twice by midpoints (64 equal sub-tets, u interpolated) and each sub-tet whose centroid
- * is inside counts. The generalised winding number decides inside; beyond about 4e8
- * triangle visits only the outline's bounding box does. */
+ * is inside counts. The generalised winding number decides inside; beyond
+ * WINDING_VISITS_MAX triangle visits only the outline's bounding box does. */
 typedef struct fill_piece {
     double f[4]; /* u at the corners */
     double vol;
@@ -495,7 +500,7 @@ static svam_status tets_inside_outline(svam_ctx *ctx, const svam_tetmesh *tm, co
     size_t t, v;
     int k;
     it.outline = outline;
-    it.use_winding = outline && (double)tm->nt * (double)outline->nt <= 4e8;
+    it.use_winding = outline && (double)tm->nt * (double)outline->nt <= WINDING_VISITS_MAX;
     if (outline)
         svam_mesh_bbox(outline, it.box);
     if (!vin || !mask) {
@@ -587,8 +592,8 @@ static svam_status layer_thickness(svam_ctx *ctx, const svam_tetmesh *tm, const 
  * factor f BY VOLUME inside the outline: the period boundaries stay at 2p/N, the level
  * between the two materials of period p is moved to where the material-1 part holds
  * the fraction f of the period's volume (bisection on the exact per-tet volume
- * formula). The field rule (2p+2f)/N of DESIGN.md §2 gives the same levels where |grad u|
- * is constant across a period; where it is not (the layers thicken away from a
+ * formula). The field rule (2p+2f)/N of docs/design.md §2 gives the same levels where
+ * |grad u| is constant across a period; where it is not (the layers thicken away from a
  * component) it leaves material 1 short of f. */
 static double volume_below(const svam__vec *pieces, double c, double lo, double hi)
 {
@@ -649,7 +654,7 @@ static svam_status balanced_levels(svam_ctx *ctx, const svam__vec *pieces, int n
     return SVAM_OK;
 }
 
-/* ---- stage 5: which tets the layers are built in ---------------------------------- */
+/* ---- stage "layers": which tets the layers are built in ----------------------------- */
 
 /* Only the tets whose bounding boxes meet the outline's (grown by 1% of its diagonal)
  * can end up inside it: building the solids there alone keeps the Boolean with the
@@ -684,7 +689,7 @@ static svam_status tets_near_outline(svam_ctx *ctx, const svam_tetmesh *tm,
     return SVAM_OK;
 }
 
-/* ---- stage 6b: coordinates a binary STL keeps ------------------------------------------
+/* ---- stage "float rounding": coordinates a binary STL keeps ---------------------------
  * Rounding the exact result to floats can fold a sliver that is thinner than a float step
  * (seen where layers meet the outline's faces at grazing angles, edges of ~1e-4 mm), and
  * the clip can leave two sheets touching at a point (a layer tip snapped onto an outline
@@ -700,13 +705,11 @@ static svam_status make_solids_safe(svam_ctx *ctx, svam_mesh mat[2], svam_report
     svam_round_report rr;
     svam_status st;
     *checked = 0;
-    memset(&rr, 0, sizeof rr);
-    rr.struct_size = sizeof rr;
+    svam_round_report_init(&rr);
     st = to_float ? svam_mesh_round_float32(ctx, mat, 2, &rr)
                   : svam_mesh_separate_touching_sheets(ctx, mat, 2, &rr);
     if (st == SVAM_E_GEOMETRY && to_float) {
         svam__log(ctx, 1, "%s", ctx->message);
-        ctx->message[0] = 0;
         svam__report_warn(rep, "float32 rounding would break the solids: coordinates kept as "
                                "doubles (binary STL will round them)");
         return SVAM_OK;
@@ -784,21 +787,16 @@ static svam_status count_shells(svam_ctx *ctx, const svam_mesh *m, size_t *shell
     return st;
 }
 
-/* The smallest power of two giving at most 2^17 steps over the box lo..hi (0 for an
- * empty or flat box: the Boolean then chooses). */
+/* The Boolean's own automatic step for the box lo..hi (0 for an empty or flat box: the
+ * Boolean then chooses). */
 static double grid_step_for_box(const double lo[3], const double hi[3])
 {
-    double ext = 0, step;
+    double ext = 0;
     int k;
     for (k = 0; k < 3; k++)
         if (hi[k] - lo[k] > ext)
             ext = hi[k] - lo[k];
-    if (!(ext > 0))
-        return 0;
-    step = ldexp(1.0, (int)ceil(log2(ext / 131072.0)));
-    while (ext / step > 131072.0)
-        step *= 2;
-    return step;
+    return svam_csg_grid_step(ext);
 }
 
 static void box_include(double lo[3], double hi[3], const double b[6])
@@ -941,7 +939,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     svam_cells_options_init(&co);
     co.box_scale = o->box_scale;
     co.spacing = o->spacing;
-    co.max_sites = svam__limits_max_sites(&p->limits, co.max_sites ? co.max_sites : 4000000);
+    co.max_sites = svam__limits_max_sites(&p->limits, co.max_sites ? co.max_sites : SVAM_CELLS_DEFAULT_MAX_SITES);
     if (outline) {
         co.has_extra_bbox = 1;
         svam_mesh_bbox(outline, co.extra_bbox);
@@ -978,11 +976,12 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     svam_tet_options_init(&to);
     to.radius_edge_ratio = o->quality;
     side = p->cells.box[3] - p->cells.box[0];
-    to.max_volume = pow(side / 12.0, 3) / 8.48528137423857; /* regular tet of edge side/12 */
+    to.max_volume = pow(side / AUTO_BOX_EDGE_DIVISOR, 3) / REGULAR_TET_VOLUME_DIVISOR;
     if (o->mesh_size > 0)
-        to.max_volume = pow(o->mesh_size * 4.0, 3) / 8.48528137423857;
-    to.max_tets = o->max_tets ? o->max_tets : 20000000u;
-    to.max_seconds = 900; /* a runaway refinement becomes an error, not a hang */
+        to.max_volume = pow(o->mesh_size * MESH_SIZE_TO_LARGEST_EDGE, 3) /
+                        REGULAR_TET_VOLUME_DIVISOR;
+    to.max_tets = o->max_tets ? o->max_tets : SVAM_TET_DEFAULT_MAX_TETS;
+    to.max_seconds = SVAM_GENERATE_TETGEN_MAX_SECONDS; /* a runaway refinement: an error */
     st = svam__limits_before_tetgen(&p->limits, p->cells.box, comps, n, &to);
     if (st)
         return st;
@@ -1006,7 +1005,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
         return st;
     svam_solver_options_init(&so);
     so.rel_tol = o->solver_tol;
-    so.max_iter = 5000;
+    so.max_iter = LAPLACE_MAX_ITERATIONS;
     svam_solver_report_init(&sr);
     st = svam_fem_solve_laplace(ctx, &res->tets, p->fixed, res->u, &so, &sr);
     if (st)
@@ -1135,6 +1134,7 @@ svam_status svam_generate(svam_ctx *ctx, const svam_input *components, size_t n,
                           svam_result *out)
 {
     svam_options defaults;
+    svam_ctx work; /* the run's own context: the caller's callbacks and message stay theirs */
     pipeline p;
     svam_status st;
     memset(out, 0, sizeof *out);
@@ -1144,14 +1144,19 @@ svam_status svam_generate(svam_ctx *ctx, const svam_input *components, size_t n,
         svam_options_init(&defaults);
         opt = &defaults;
     }
-    st = check_options(ctx, opt);
-    if (!st) {
-        svam__limits_begin(&p.limits, ctx, opt);
-        st = svam__limits_end(&p.limits, run(ctx, components, n, outline, opt, &p, out));
-    }
-    pipeline_free(ctx, &p);
+    st = svam__ctx_check(ctx);
+    if (!st)
+        st = check_options(ctx, opt);
     if (st)
-        svam_result_free(ctx, out);
+        return st;
+    work = *ctx;
+    svam__limits_begin(&p.limits, &work, opt);
+    st = svam__limits_end(&p.limits, run(&work, components, n, outline, opt, &p, out));
+    pipeline_free(&work, &p);
+    if (st) {
+        svam_result_free(&work, out);
+        memcpy(ctx->message, work.message, sizeof ctx->message);
+    }
     return st;
 }
 

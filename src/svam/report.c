@@ -177,10 +177,18 @@ size_t svam_sizeof_ctx(void) { return sizeof(svam_ctx); }
 size_t svam_sizeof_options(void) { return sizeof(svam_options); }
 size_t svam_sizeof_result(void) { return sizeof(svam_result); }
 
+/* Whether v can be stored in an integer field whose values lie in lo..hi (1e15: beyond
+ * that a double no longer holds every integer exactly). */
+static int fits(double v, double lo, double hi) { return isfinite(v) && v >= lo && v <= hi; }
+
 svam_status svam_options_set(svam_options *o, const char *name, double v)
 {
-    if (!strcmp(name, "layers"))
-        o->layers = isfinite(v) && fabs(v) < 1e9 ? (int)v : 0;
+    int is_int = !strcmp(name, "layers");
+    int is_size = !strcmp(name, "max_tets") || !strcmp(name, "max_memory_mb");
+    if ((is_int && !fits(v, -1e9, 1e9)) || (is_size && !fits(v, 0, 1e15)))
+        return SVAM_E_INVALID_ARG; /* the field cannot hold it: refused, field unchanged */
+    if (is_int)
+        o->layers = (int)v;
     else if (!strcmp(name, "fill"))
         o->fill = v;
     else if (!strcmp(name, "eps1"))
@@ -202,7 +210,7 @@ svam_status svam_options_set(svam_options *o, const char *name, double v)
     else if (!strcmp(name, "design_frequency"))
         o->design_frequency = v;
     else if (!strcmp(name, "max_tets"))
-        o->max_tets = isfinite(v) && v >= 0 && v < 1e15 ? (size_t)v : 0;
+        o->max_tets = (size_t)v;
     else if (!strcmp(name, "check_outputs"))
         o->check_outputs = v != 0;
     else if (!strcmp(name, "fill_by_volume"))
@@ -211,8 +219,8 @@ svam_status svam_options_set(svam_options *o, const char *name, double v)
         o->float_output = v != 0;
     else if (!strcmp(name, "max_seconds"))
         o->max_seconds = v;
-    else if (!strcmp(name, "max_memory_mb")) /* out of range: refused by svam_generate */
-        o->max_memory_mb = isfinite(v) && v >= 0 && v < 1e15 ? (size_t)v : (size_t)-1;
+    else if (!strcmp(name, "max_memory_mb"))
+        o->max_memory_mb = (size_t)v;
     else
         return SVAM_E_INVALID_ARG;
     return SVAM_OK;

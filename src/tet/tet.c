@@ -28,17 +28,14 @@ int svam_tet_available(void)
 #endif
 }
 
-/* Copy the caller's options over the defaults (older, shorter structs keep defaults). */
+/* The caller's options (the struct_size rule of common.h), or the defaults. */
 static svam_status read_options(svam_ctx *ctx, const svam_tet_options *in, svam_tet_options *o)
 {
     svam_tet_options_init(o);
-    if (in) {
-        size_t n = in->struct_size < sizeof *o ? in->struct_size : sizeof *o;
-        if (n < sizeof(size_t))
-            return svam__fail(ctx, SVAM_E_INVALID_ARG, "tet options: struct_size not set (use svam_tet_options_init)");
-        memcpy(o, in, n);
-        o->struct_size = sizeof *o;
-    }
+    if (svam__options_check(ctx, in, sizeof *in, "svam_tet_options"))
+        return SVAM_E_INVALID_ARG;
+    if (in)
+        *o = *in;
     if (isnan(o->max_volume) || isinf(o->max_volume))
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "tet options: max_volume %g is not finite", o->max_volume);
     if (!(o->radius_edge_ratio == 0 || (o->radius_edge_ratio > 1.0 && o->radius_edge_ratio < 1e6)))

@@ -10,6 +10,13 @@
 #include <math.h>
 
 #define NONE 0xFFFFFFFFu
+/* Automatic spacing: resamplings counted by one counter (svam_cells_options.spacing). The
+ * first SPACING_TRIES_CLOSEST may lower h to a third of the closest approach; any before
+ * SPACING_TRIES may halve h where a wall meets a component; after that a wall meeting a
+ * component is the SVAM_E_GEOMETRY naming both. Each resampling rebuilds the Delaunay,
+ * so these bound the cost at about 8 cell builds. */
+#define SPACING_TRIES_CLOSEST 6
+#define SPACING_TRIES 8
 
 /* Edge identities (what line a polygon edge lies on). */
 enum { EK_VE = 0, EK_FP = 1, EK_BE = 2 };
@@ -1113,7 +1120,6 @@ static void make_box(const svam_mesh *comp, size_t ncomp, const svam_cells_optio
     double all[6], ctr[3], half = 0, dmax = 0;
     size_t i, j;
     int a;
-    double *bb = NULL;
     for (a = 0; a < 3; a++) {
         all[a] = HUGE_VAL;
         all[a + 3] = -HUGE_VAL;
@@ -1143,7 +1149,6 @@ static void make_box(const svam_mesh *comp, size_t ncomp, const svam_cells_optio
             dmax = sqrt(dd);
         }
     }
-    (void)bb;
     if (!(dmax > 0)) {
         double dd = 0;
         for (a = 0; a < 3; a++)
@@ -1201,7 +1206,7 @@ static svam_status attempt(svam_ctx *ctx, const svam_mesh *comp, size_t ncomp,
     cx c;
     svam_status st = SVAM_OK;
     int32_t *vlab = NULL;
-    size_t i, maxs = o->max_sites ? o->max_sites : 4000000;
+    size_t i, maxs = o->max_sites ? o->max_sites : SVAM_CELLS_DEFAULT_MAX_SITES;
     double est = 8, L = out->box[3] - out->box[0];
     memset(&d, 0, sizeof d);
     memset(&c, 0, sizeof c);
@@ -1327,12 +1332,10 @@ svam_status svam_voronoi_cells(svam_ctx *ctx, const svam_mesh *components, size_
     if (!components || ncomp == 0)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "cells: no components");
     svam_cells_options_init(&o);
-    if (opt) {
-        if (opt->struct_size < sizeof(size_t) || opt->struct_size > sizeof o)
-            return svam__fail(ctx, SVAM_E_INVALID_ARG, "cells: options not initialised");
-        memcpy(&o, opt, opt->struct_size);
-        o.struct_size = sizeof o;
-    }
+    if (svam__options_check(ctx, opt, sizeof *opt, "svam_cells_options"))
+        return SVAM_E_INVALID_ARG;
+    if (opt)
+        o = *opt;
     if (!(o.box_scale >= 1.0) || !(o.spacing >= 0) || !isfinite(o.spacing) || !isfinite(o.box_scale))
         return svam__fail(ctx, SVAM_E_INVALID_ARG,
                           "cells: box_scale must be >= 1 and spacing >= 0 (got %g, %g)",
@@ -1374,7 +1377,7 @@ svam_status svam_voronoi_cells(svam_ctx *ctx, const svam_mesh *components, size_
             goto done;
         out->spacing = h;
         /* automatic spacing: at most a third of the closest approach of two components */
-        if (o.spacing == 0 && ncomp > 1 && h > dmin / 3.0 && tries < 6) {
+        if (o.spacing == 0 && ncomp > 1 && h > dmin / 3.0 && tries < SPACING_TRIES_CLOSEST) {
             h = dmin / 3.0;
             clear_cells(ctx, out);
             continue;
@@ -1383,7 +1386,7 @@ svam_status svam_voronoi_cells(svam_ctx *ctx, const svam_mesh *components, size_
             break;
         st = check_facets(ctx, components, &sc, out, &ca, &cb);
         if (st == SVAM_E_GEOMETRY) {
-            if (o.spacing == 0 && tries < 8) {
+            if (o.spacing == 0 && tries < SPACING_TRIES) {
                 h *= 0.5;
                 clear_cells(ctx, out);
                 continue;

@@ -1079,8 +1079,6 @@ static svam_status push_short_edges(cl_state *s)
     return SVAM_OK;
 }
 
-static double max_cos(const double *p, const double *q, const double *r);
-
 /* Push the shortest edge of every needle: a triangle whose smallest angle is below
  * NEEDLE_DEG, when that edge is shorter than the spacing. */
 static svam_status push_needle_edges(cl_state *s)
@@ -1090,11 +1088,9 @@ static svam_status push_needle_edges(cl_state *s)
     double lim = cos(NEEDLE_DEG * 3.14159265358979323846 / 180.0);
     for (t = 0; t < s->nt; t++) {
         const uint32_t *tv = s->T + 3 * t;
-        double best = HUGE_VAL;
-        int k, kb = 0;
+        int k;
         if (!s->alive[t] || !(max_cos(VX(s, tv[0]), VX(s, tv[1]), VX(s, tv[2])) > lim))
             continue;
-        (void)best, (void)kb;
         for (k = 0; k < 3; k++)
             if (dist(VX(s, tv[k]), VX(s, tv[(k + 1) % 3])) < s->needle_len &&
                 (st = heap_push(s, tv[k], tv[(k + 1) % 3])))
@@ -1308,12 +1304,10 @@ static svam_status check_args(svam_ctx *ctx, const svam_cells *cells,
 {
     size_t t;
     svam_cells_clean_options_init(o);
-    if (opt) {
-        if (opt->struct_size < sizeof(size_t) || opt->struct_size > sizeof *o)
-            return svam__fail(ctx, SVAM_E_INVALID_ARG, "clean: bad options struct_size");
-        memcpy(o, opt, opt->struct_size);
-        o->struct_size = sizeof *o;
-    }
+    if (svam__options_check(ctx, opt, sizeof *opt, "svam_cells_clean_options"))
+        return SVAM_E_INVALID_ARG;
+    if (opt)
+        *o = *opt;
     if (!cells || (ncomp && !components))
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "clean: NULL argument");
     if (ncomp != cells->ncomp)

@@ -749,8 +749,8 @@ svam_status svam_delaunay3d(svam_ctx *ctx, const double *pts, size_t n,
     memset(out, 0, sizeof *out);
     if (!pts && n)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "delaunay: NULL points");
-    if (opt && opt->struct_size < sizeof(size_t))
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "delaunay: options not initialised");
+    if (svam__options_check(ctx, opt, sizeof *opt, "svam_delaunay_options"))
+        return SVAM_E_INVALID_ARG;
     if (n > MAX_TETS / 8)
         return svam__fail(ctx, SVAM_E_LIMIT, "delaunay: %zu points is too many", n);
     for (i = 0; i < 3 * n; i++)

@@ -495,12 +495,12 @@ TEST(io_larger_than_limits_gives_limit_status)
     opt.max_vertices = 49;
     CHECK_STATUS(svam_io_read_mesh(&ctx, path, &opt, &m), SVAM_E_LIMIT);
     CHECK(strstr(ctx.message, "max_vertices") != NULL);
-    /* An options struct from an older caller (only struct_size + max_triangles) works. */
+    /* An options struct of another size (another header's) is refused, naming it
+     * (common.h's one struct_size rule), before the file is opened. */
     opt.struct_size = sizeof(size_t) * 2;
-    opt.max_triangles = 20;  /* default max_vertices = 60: enough for the 50 vertices */
-    opt.max_vertices = 1; /* beyond struct_size: ignored */
-    CHECK_STATUS(svam_io_read_mesh(&ctx, path, &opt, &m), SVAM_E_LIMIT);
-    CHECK_MSG(strstr(ctx.message, "max_triangles") != NULL, "%s", ctx.message);
+    CHECK_STATUS(svam_io_read_mesh(&ctx, path, &opt, &m), SVAM_E_INVALID_ARG);
+    CHECK_MSG(strstr(ctx.message, "svam_read_options") != NULL, "%s", ctx.message);
+    CHECK(mesh_is_zeroed(&m));
     CHECK_NO_LEAKS(&ta);
     free(big.V);
     free(big.T);

@@ -2,7 +2,7 @@
  * 2-manifold (counted by index), free of degenerate/duplicate triangles; volumes against
  * the exact per-tet formula (independent long-double evaluation) and analytic slabs;
  * provenance; ties at vertex values; allocation-failure injection.
- * Based on: the truncated-power volume formula (DESIGN.md §5) as the independent oracle,
+ * Based on: the truncated-power volume formula (docs/design.md §5) as the independent oracle,
  * the divergence theorem for mesh volumes, edge/fan counting for manifoldness. */
 #include "harness.h"
 #include "layers_grid.h"

@@ -32,7 +32,7 @@ more_svam_tests = {
   'test_bindings': [
     'bindings_sizeof_functions_match_the_public_structs',
     'bindings_options_set_writes_only_the_named_field',
-    'bindings_options_set_maps_unrepresentable_integers_to_zero',
+    'bindings_options_set_refuses_values_an_integer_field_cannot_hold',
     'bindings_options_set_refuses_unknown_names_and_changes_nothing',
     'bindings_result_material_is_null_outside_0_and_1'],
   'test_options': [
@@ -51,6 +51,12 @@ more_svam_tests = {
     'hostile_scene_of_1e9_mm_gives_valid_solids'],
   'test_clearance': [
     'clip_of_layers_with_clearance_stays_solid_near_saddle_vertices'],
+  'test_contract': [
+    'contract_partly_filled_allocator_is_refused_by_every_call',
+    'contract_context_struct_size_is_checked',
+    'contract_every_options_struct_follows_the_one_struct_size_rule',
+    'contract_generate_leaves_the_callers_context_and_accepts_its_own_grid_step',
+    'csg_grid_step_is_one_the_boolean_accepts_at_the_span_limit'],
 }
 foreach name, cases : more_svam_tests
   exe = executable(name, files(name + '.c', '../layers/layers_grid.c'),

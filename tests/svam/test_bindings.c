@@ -58,23 +58,29 @@ TEST(bindings_options_set_writes_only_the_named_field)
     CHECK(o.check_outputs == 1);
 }
 
-/* Integer fields cannot hold NaN, infinities or huge values: they become 0, which
- * svam_generate refuses (layers) or reads as its default (max_tets), never an
- * undefined conversion. */
-TEST(bindings_options_set_maps_unrepresentable_integers_to_zero)
+/* Integer fields cannot hold NaN, infinities, negative sizes or huge values: every one
+ * of them is refused the same way, the field unchanged (never an undefined conversion,
+ * never a silent default). */
+TEST(bindings_options_set_refuses_values_an_integer_field_cannot_hold)
 {
-    svam_options o;
+    static const char *const fields[] = { "layers", "max_tets", "max_memory_mb" };
+    static const double bad[] = { NAN, INFINITY, -INFINITY, 1e300 };
+    svam_options o, before;
+    size_t i, j;
     svam_options_init(&o);
-    CHECK_STATUS(svam_options_set(&o, "layers", NAN), SVAM_OK);
-    CHECK(o.layers == 0);
-    o.layers = 8;
-    CHECK_STATUS(svam_options_set(&o, "layers", 1e300), SVAM_OK);
-    CHECK(o.layers == 0);
-    CHECK_STATUS(svam_options_set(&o, "max_tets", -1), SVAM_OK);
+    o.layers = 8, o.max_tets = 7, o.max_memory_mb = 9;
+    before = o;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < sizeof bad / sizeof bad[0]; j++)
+            CHECK_STATUS(svam_options_set(&o, fields[i], bad[j]), SVAM_E_INVALID_ARG);
+    CHECK_STATUS(svam_options_set(&o, "max_tets", -1), SVAM_E_INVALID_ARG);
+    CHECK_STATUS(svam_options_set(&o, "max_memory_mb", -1), SVAM_E_INVALID_ARG);
+    CHECK(o.layers == before.layers && o.max_tets == before.max_tets &&
+          o.max_memory_mb == before.max_memory_mb);
+    CHECK_STATUS(svam_options_set(&o, "max_tets", 0), SVAM_OK);
     CHECK(o.max_tets == 0);
-    o.max_tets = 7;
-    CHECK_STATUS(svam_options_set(&o, "max_tets", INFINITY), SVAM_OK);
-    CHECK(o.max_tets == 0);
+    CHECK_STATUS(svam_options_set(&o, "layers", -3), SVAM_OK); /* held: generate refuses it */
+    CHECK(o.layers == -3);
 }
 
 TEST(bindings_options_set_refuses_unknown_names_and_changes_nothing)
@@ -86,7 +92,8 @@ TEST(bindings_options_set_refuses_unknown_names_and_changes_nothing)
     memcpy(&before, &o, sizeof o);
     for (i = 0; i < N_CASES(bad); i++)
         CHECK_STATUS(svam_options_set(&o, bad[i], 1), SVAM_E_INVALID_ARG);
-    CHECK(memcmp(&o, &before, sizeof o) == 0);
+    CHECK(o.layers == before.layers && o.max_tets == before.max_tets &&
+          o.max_memory_mb == before.max_memory_mb);
 }
 
 TEST(bindings_result_material_is_null_outside_0_and_1)
@@ -103,7 +110,7 @@ TEST(bindings_result_material_is_null_outside_0_and_1)
 static const test_case cases[] = {
     T(bindings_sizeof_functions_match_the_public_structs),
     T(bindings_options_set_writes_only_the_named_field),
-    T(bindings_options_set_maps_unrepresentable_integers_to_zero),
+    T(bindings_options_set_refuses_values_an_integer_field_cannot_hold),
     T(bindings_options_set_refuses_unknown_names_and_changes_nothing),
     T(bindings_result_material_is_null_outside_0_and_1),
 };

@@ -612,7 +612,7 @@ TEST(generate_refuses_bad_limits_with_a_message)
     o.max_seconds = -1;
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
     svam_options_init(&o);
-    CHECK_STATUS(svam_options_set(&o, "max_memory_mb", -5), SVAM_OK);
+    CHECK_STATUS(svam_options_set(&o, "max_memory_mb", 2e12), SVAM_OK); /* above 2^40 */
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
     CHECK(strstr(ctx.message, "max_memory_mb") != NULL);
     scene_free(&ctx, &s);

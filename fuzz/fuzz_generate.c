@@ -7,6 +7,7 @@
  * leaves the result empty; on success the materials must be closed, oriented, finite
  * meshes with finite volumes. A counting allocator proves nothing leaks.
  * Based on: libFuzzer's LLVMFuzzerTestOneInput contract. */
+#include "fuzz_bytes.h"
 #include "svam/svam.h"
 #include <math.h>
 #include <stdio.h>
@@ -15,55 +16,6 @@
 #include <string.h>
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-
-static void fuzz_require(int ok)
-{
-    if (!ok)
-        __builtin_trap();
-}
-
-/* The fuzz bytes as a stream; past the end it reads zeros. */
-typedef struct bytes {
-    const uint8_t *p;
-    size_t n, at;
-} bytes;
-
-static unsigned take(bytes *b) { return b->at < b->n ? b->p[b->at++] : 0; }
-
-/* A value in [lo, hi] from 16 bits. */
-static double take_range(bytes *b, double lo, double hi)
-{
-    unsigned v = take(b) << 8;
-    v |= take(b);
-    return lo + (hi - lo) * (double)v / 65535.0;
-}
-
-typedef struct counter {
-    long live;
-} counter;
-
-static void *count_malloc(void *user, size_t size)
-{
-    void *p = malloc(size);
-    if (p)
-        ((counter *)user)->live++;
-    return p;
-}
-
-static void *count_realloc(void *user, void *ptr, size_t size)
-{
-    void *p = realloc(ptr, size);
-    if (p && !ptr)
-        ((counter *)user)->live++;
-    return p;
-}
-
-static void count_free(void *user, void *ptr)
-{
-    if (ptr)
-        ((counter *)user)->live--;
-    free(ptr);
-}
 
 static void take_placement(bytes *b, svam_placement *p)
 {
@@ -194,11 +146,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     size_t n, i, made = 0;
     int has_outline;
     b.p = data, b.n = size, b.at = 0;
-    svam_ctx_init(&ctx);
-    ctx.allocator.malloc_fn = count_malloc;
-    ctx.allocator.realloc_fn = count_realloc;
-    ctx.allocator.free_fn = count_free;
-    ctx.allocator.user = &live;
+    fuzz_ctx_init(&ctx, &live);
     memset(&outline, 0, sizeof outline);
     take_options(&b, &o);
     n = 1 + take(&b) % 3;

@@ -14,6 +14,13 @@ foreach name : ['stl_binary', 'stl_ascii', 'obj']
     build_by_default: true)}
 endforeach
 
+# The exact Boolean on fuzzed closed meshes: core, geom and csg with the fuzz flags.
+fuzz_csg_sources = files('../src/core/common.c', '../src/core/block_pool.c') + geom_sources + \
+  csg_sources
+fuzz_targets += {'csg': executable('fuzz_csg', ['fuzz_csg.c'] + fuzz_csg_sources,
+  include_directories: inc, c_args: fuzz_flags, link_args: fuzz_flags, dependencies: [m_dep],
+  build_by_default: true)}
+
 # svam_generate on small scenes: every module compiled with the fuzz flags (TetGen itself,
 # a system library, is not instrumented; it runs in the forked child anyway).
 fuzz_all_sources = files('../src/core/common.c') + geom_sources + io_sources + voronoi_sources + \

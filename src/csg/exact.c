@@ -1,9 +1,11 @@
-/* csg/exact.c — multiword integers and the filtered exact predicates on plane-based
- * vertices used by the Boolean.
+/* csg/exact.c — multiword integers (on geom/limbs.h, the limb arithmetic the fixed-point
+ * predicates use too) and the filtered exact predicates on plane-based vertices used by
+ * the Boolean.
  * Based on: plane-based geometry (Bernstein & Fussell 2009; Campen & Kobbelt 2010),
  * floating-point filters with a priori error bounds (Shewchuk 1997), falling back to
  * exact integer evaluation (the coefficients are integers of known size). */
 #include "csg/internal.h"
+#include "geom/limbs.h"
 #include <math.h>
 
 #define NL SVAM__BIG_LIMBS
@@ -13,54 +15,33 @@
 
 void svam__big_set(svam__big *r, int64_t v)
 {
-    uint64_t u = (uint64_t)v;
-    uint32_t fill = v < 0 ? 0xffffffffu : 0u;
     int i;
-    r->w[0] = (uint32_t)u;
-    r->w[1] = (uint32_t)(u >> 32);
-    for (i = 2; i < NL; i++)
-        r->w[i] = fill;
+    r->w[0] = (svam__limb)v;
+    for (i = 1; i < NL; i++)
+        r->w[i] = svam__limb_neg_mask((svam__limb)v);
 }
 
 void svam__big_add(svam__big *r, const svam__big *a, const svam__big *b)
 {
-    uint64_t carry = 0;
-    int i;
-    for (i = 0; i < NL; i++) {
-        uint64_t t = (uint64_t)a->w[i] + b->w[i] + carry;
-        r->w[i] = (uint32_t)t;
-        carry = t >> 32;
-    }
+    svam__big t = *a;
+    svam__limbs_add(t.w, b->w, NL);
+    *r = t;
 }
 
 static void big_neg(svam__big *r, const svam__big *a)
 {
-    uint64_t carry = 1;
-    int i;
-    for (i = 0; i < NL; i++) {
-        uint64_t t = (uint64_t)(uint32_t)~a->w[i] + carry;
-        r->w[i] = (uint32_t)t;
-        carry = t >> 32;
-    }
+    *r = *a;
+    svam__limbs_negate(r->w, NL);
 }
 
 void svam__big_sub(svam__big *r, const svam__big *a, const svam__big *b)
 {
-    svam__big nb;
-    big_neg(&nb, b);
-    svam__big_add(r, a, &nb);
+    svam__big t = *a;
+    svam__limbs_sub(t.w, b->w, NL);
+    *r = t;
 }
 
-int svam__big_sign(const svam__big *a)
-{
-    int i;
-    if (a->w[NL - 1] & 0x80000000u)
-        return -1;
-    for (i = 0; i < NL; i++)
-        if (a->w[i])
-            return 1;
-    return 0;
-}
+int svam__big_sign(const svam__big *a) { return svam__limbs_sign(a->w, NL); }
 
 int svam__big_cmp(const svam__big *a, const svam__big *b)
 {
@@ -94,16 +75,20 @@ void svam__big_mul(svam__big *r, const svam__big *a, const svam__big *b)
     lb = big_len(&mb);
     memset(&out, 0, sizeof out);
     for (i = 0; i < la; i++) {
-        uint64_t carry = 0;
+        svam__limb carry = 0;
         if (!ma.w[i])
             continue;
         for (j = 0; j < lb && i + j < NL; j++) {
-            uint64_t t = (uint64_t)ma.w[i] * mb.w[j] + out.w[i + j] + carry;
-            out.w[i + j] = (uint32_t)t;
-            carry = t >> 32;
+            svam__limb hi, lo;
+            svam__limb_mul(ma.w[i], mb.w[j], &hi, &lo);
+            lo += carry;
+            hi += lo < carry;
+            out.w[i + j] += lo;
+            hi += out.w[i + j] < lo;
+            carry = hi; /* a·b + 2(2^64 − 1) < 2^128: no carry out of hi */
         }
         if (i + j < NL)
-            out.w[i + j] = (uint32_t)carry;
+            out.w[i + j] = carry;
     }
     if (sa * sb < 0)
         big_neg(r, &out);
@@ -120,8 +105,10 @@ double svam__big_to_double(const svam__big *a)
         big_neg(&m, a);
     else
         m = *a;
-    for (i = NL - 1; i >= 0; i--)
-        x = x * 4294967296.0 + (double)m.w[i];
+    for (i = NL - 1; i >= 0; i--) { /* by 32-bit halves, each step exact until the last */
+        x = x * 4294967296.0 + (double)(uint32_t)(m.w[i] >> 32);
+        x = x * 4294967296.0 + (double)(uint32_t)m.w[i];
+    }
     return s < 0 ? -x : x;
 }
 
@@ -141,48 +128,25 @@ static void s192_set(s192 *r, int64_t v)
 
 static void s192_add(s192 *r, const s192 *a, const s192 *b)
 {
-    uint64_t s0 = a->w[0] + b->w[0], c0 = s0 < a->w[0];
-    uint64_t s1 = a->w[1] + b->w[1], c1 = s1 < a->w[1];
-    s1 += c0;
-    c1 |= s1 < c0;
-    r->w[0] = s0;
-    r->w[1] = s1;
-    r->w[2] = a->w[2] + b->w[2] + c1;
+    s192 t = *a;
+    svam__limbs_add(t.w, b->w, 3);
+    *r = t;
 }
 
 static void s192_neg(s192 *r, const s192 *a)
 {
-    s192 one;
-    s192_set(&one, 1);
-    r->w[0] = ~a->w[0];
-    r->w[1] = ~a->w[1];
-    r->w[2] = ~a->w[2];
-    s192_add(r, r, &one);
+    *r = *a;
+    svam__limbs_negate(r->w, 3);
 }
 
 static void s192_sub(s192 *r, const s192 *a, const s192 *b)
 {
-    s192 nb;
-    s192_neg(&nb, b);
-    s192_add(r, a, &nb);
+    s192 t = *a;
+    svam__limbs_sub(t.w, b->w, 3);
+    *r = t;
 }
 
-static int s192_sign(const s192 *a)
-{
-    if (a->w[2] >> 63)
-        return -1;
-    return (a->w[0] | a->w[1] | a->w[2]) != 0;
-}
-
-/* x·y = hi·2^64 + lo, from 32-bit halves. */
-static void mul64(uint64_t x, uint64_t y, uint64_t *hi, uint64_t *lo)
-{
-    uint64_t x0 = x & 0xffffffffu, x1 = x >> 32, y0 = y & 0xffffffffu, y1 = y >> 32;
-    uint64_t p00 = x0 * y0, p01 = x0 * y1, p10 = x1 * y0, p11 = x1 * y1;
-    uint64_t mid = (p00 >> 32) + (p01 & 0xffffffffu) + (p10 & 0xffffffffu);
-    *lo = (mid << 32) | (p00 & 0xffffffffu);
-    *hi = p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
-}
+static int s192_sign(const s192 *a) { return svam__limbs_sign(a->w, 3); }
 
 /* r = a·b (|a·b| < 2^191; b an integer-valued double with |b| <= 2^53). */
 static void s192_mul(s192 *r, const s192 *a, double b)
@@ -199,8 +163,8 @@ static void s192_mul(s192 *r, const s192 *a, double b)
         b = -b;
     }
     ub = (uint64_t)b;
-    mul64(m.w[0], ub, &h0, &l0);
-    mul64(m.w[1], ub, &h1, &l1);
+    svam__limb_mul(m.w[0], ub, &h0, &l0);
+    svam__limb_mul(m.w[1], ub, &h1, &l1);
     r1 = h0 + l1;
     r->w[0] = l0;
     r->w[1] = r1;
@@ -238,12 +202,10 @@ static void det3_s192(const double m[9], s192 *out)
 static void s192_to_big(const s192 *d, svam__big *out)
 {
     int i;
-    for (i = 0; i < 3; i++) {
-        out->w[2 * i] = (uint32_t)d->w[i];
-        out->w[2 * i + 1] = (uint32_t)(d->w[i] >> 32);
-    }
-    for (i = 6; i < NL; i++)
-        out->w[i] = s192_sign(d) < 0 ? 0xffffffffu : 0u;
+    for (i = 0; i < 3; i++)
+        out->w[i] = d->w[i];
+    for (i = 3; i < NL; i++)
+        out->w[i] = svam__limb_neg_mask(d->w[2]);
 }
 
 /* Nearest-ish double of d (a few ulps; for approximate points only). */

@@ -7,13 +7,14 @@
 #include "svam/csg.h"
 #include <stdint.h>
 
-/* Fixed-width two's complement integer, 12×32 = 384 bits: the largest quantity the
- * Boolean forms (a vertex coordinate numerator times another vertex's denominator,
- * about 2^234 for a 2^17 grid) fits with a wide margin. Overflow is impossible by
- * the bounds in csg.c (grid at most 2^17 steps per axis). */
-#define SVAM__BIG_LIMBS 12
+/* Fixed-width two's complement integer, 6×64 = 384 bits in the limbs of geom/limbs.h
+ * (least significant first): the largest quantity the Boolean forms (a vertex coordinate
+ * numerator times another vertex's denominator, about 2^234 for a 2^17 grid) fits with a
+ * wide margin. Overflow is impossible by the bounds in csg.c (grid at most
+ * SVAM_CSG_GRID_SPAN steps per axis). */
+#define SVAM__BIG_LIMBS 6
 typedef struct svam__big {
-    uint32_t w[SVAM__BIG_LIMBS];
+    uint64_t w[SVAM__BIG_LIMBS];
 } svam__big;
 
 void svam__big_set(svam__big *r, int64_t v);
@@ -39,10 +40,10 @@ typedef struct svam__vtx {
     float e[4];     /* rounded up: a bound needs no more precision, and the record fits 64 bytes */
 } svam__vtx;
 
-/* 192-bit two's complement integer (three 64-bit words, least significant first): holds
- * every determinant of plane coefficients the Boolean forms (below 2^128 for three
- * planes, 2^166 for four, by the bounds below) and every plane value at an exact vertex
- * (below 2^166). */
+/* 192-bit two's complement integer (three limbs of geom/limbs.h, least significant
+ * first): holds every determinant of plane coefficients the Boolean forms (below 2^128
+ * for three planes, 2^166 for four, by the bounds below) and every plane value at an
+ * exact vertex (below 2^166). */
 typedef struct svam__s192 {
     uint64_t w[3];
 } svam__s192;

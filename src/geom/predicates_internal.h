@@ -1,4 +1,4 @@
-/* geom/predicates_internal.h — internals of predicates.c exported under svam__ names: the
+/* geom/predicates_internal.h — internals of predicates.c and fixed.c under svam__ names:
  * error-free transformations, so that tests/geom can check them (and, with them, that the
  * build really compiles predicates.c without floating-point contraction), and a cheap
  * structural shortcut of the perturbed insphere for the Delaunay code. */
@@ -14,7 +14,11 @@
  * cannot decide: it asks this first, when its floating-point filter fails. */
 int svam__insphere_sos_factored(const double *const p[5], const uint64_t id[5], int *s);
 
-/* ---- Fixed-point points (exact integer evaluation) ----
+/* order[] = 0..4 by increasing id: by decreasing perturbation of the lift (the order in
+ * which the perturbation's cofactors decide, in predicates.c and fixed.c alike). */
+void svam__id_order(const uint64_t id[5], int order[5]);
+
+/* ---- Fixed-point points (exact integer evaluation, fixed.c) ----
  * A point set whose coordinates are all integers X = x·scale, |X| <= 2^61, at one power
  * of two `scale` (most grid and surface samples: see svam__fixed_scale) has its
  * orientation and insphere signs computed exactly in integer arithmetic, a few times

@@ -5,8 +5,11 @@
 # verdict, not more of the library's code paths), then prints gcovr's figures per file
 # and per module, ending with one line:
 #   coverage: lines 91.2% (12345/13533), branches 70.1% (4567/6512) of src/
-# Exit status: 0 when the report was produced (failing tests are reported by the
-# release and sanitizer runs of scripts/test.sh, not here), 1 otherwise.
+# Exit status: 0 when the report was produced and both figures are at least their floor,
+# 1 otherwise (failing tests are reported by the release and sanitizer runs of
+# scripts/test.sh, not here). The floors, SVAM_COVERAGE_MIN_LINES (default 94.0) and
+# SVAM_COVERAGE_MIN_BRANCHES (85.5), sit just under the figures of ee649bb (lines 94.9%,
+# branches 86.4%) so that coverage cannot fall silently; raise them as it grows.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 dir="${1:-build-cov}"
@@ -45,7 +48,7 @@ fi
 bad=$(grep -c "Exception during parsing" "$dir.gcovr.log" || true)
 [ "$bad" = 0 ] || echo "coverage: $bad gcov line(s) could not be parsed and were left out (see $dir.gcovr.log)"
 # One row per file, least covered lines first, then the total line.
-python3 - "$summary" <<'PY'
+python3 - "$summary" "${SVAM_COVERAGE_MIN_LINES:-94.0}" "${SVAM_COVERAGE_MIN_BRANCHES:-85.5}" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
 def pct(c, t): return 100.0 * c / t if t else 100.0
@@ -62,7 +65,11 @@ for f in s["files"]:
 for name, m in sorted(mods.items()):
     print("module %-10s lines %5.1f%% %11s   branches %5.1f%% %11s" % (name, pct(m[0], m[1]),
         "%d/%d" % (m[0], m[1]), pct(m[2], m[3]), "%d/%d" % (m[2], m[3])))
+lines, branches = pct(s["line_covered"], s["line_total"]), pct(s["branch_covered"], s["branch_total"])
 print("coverage: lines %.1f%% (%d/%d), branches %.1f%% (%d/%d) of src/" % (
-    pct(s["line_covered"], s["line_total"]), s["line_covered"], s["line_total"],
-    pct(s["branch_covered"], s["branch_total"]), s["branch_covered"], s["branch_total"]))
+    lines, s["line_covered"], s["line_total"], branches, s["branch_covered"], s["branch_total"]))
+min_lines, min_branches = float(sys.argv[2]), float(sys.argv[3])
+if lines < min_lines or branches < min_branches:
+    print("coverage: below the floor (lines %.1f%%, branches %.1f%%)" % (min_lines, min_branches))
+    sys.exit(1)
 PY

@@ -11,7 +11,7 @@ if [ ! -f build-fuzz/build.ninja ]; then
     CC=clang CXX=clang++ meson setup build-fuzz -Dfuzz=true -Dtests=false \
         -Dbuildtype=debugoptimized >/dev/null || exit 2
 fi
-targets="stl_binary stl_ascii obj"
+targets="stl_binary stl_ascii obj csg"
 # fuzz_generate exists when the build has TetGen
 ninja -C build-fuzz -t targets all 2>/dev/null | grep -q '^fuzz/fuzz_generate:' && targets="$targets generate"
 ninja -C build-fuzz -j2 $(for t in $targets; do printf 'fuzz/fuzz_%s ' "$t"; done) >/dev/null || exit 2
@@ -25,6 +25,8 @@ for t in $targets; do
     generate) # libFuzzer runs its whole corpus before the time limit counts: at about a
         # second a run, a corpus kept from earlier runs would outgrow the budget
         rm -rf "$work/corpus"; mkdir -p "$work/corpus"
+        extra="-max_len=512 -timeout=20" ;;
+    csg) # two small meshes and an operation from a few hundred bytes
         extra="-max_len=512 -timeout=20" ;;
     *) extra="-max_len=65536 -timeout=10 -dict=fuzz/$t.dict" ;;
     esac

@@ -4,8 +4,12 @@ import ctypes
 import json
 import os
 
+# Values of include/svam/common.h's svam_status and io.h's svam_mesh_format that the
+# add-on uses (tests/blender/test_constants.py checks them against the headers).
 SVAM_OK = 0
+SVAM_E_INVALID_ARG = 2
 SVAM_E_CANCELLED = 9
+SVAM_FORMAT_STL_BINARY = 1
 
 _PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_double)
 _LOG_FN = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p)
@@ -103,7 +107,8 @@ class Library:
         ctx = Ctx()
         self.lib.svam_ctx_init(ctypes.byref(ctx))
         m, keep = _mesh(verts, tris)
-        st = self.lib.svam_io_write_mesh(ctypes.byref(ctx), path.encode(), ctypes.byref(m), 1)
+        st = self.lib.svam_io_write_mesh(ctypes.byref(ctx), path.encode(), ctypes.byref(m),
+                                         SVAM_FORMAT_STL_BINARY)
         if st:
             raise SvamError(st, ctx.message.decode(errors="replace"))
 
@@ -125,8 +130,9 @@ class Library:
         opt = ctypes.create_string_buffer(self.lib.svam_sizeof_options())
         self.lib.svam_options_init(opt)
         for k, v in options.items():
-            if self.lib.svam_options_set(opt, k.encode(), float(v)):
-                raise SvamError(2, "unknown svam option %r" % k)
+            if self.lib.svam_options_set(opt, k.encode(), float(v)) != SVAM_OK:
+                raise SvamError(SVAM_E_INVALID_ARG,
+                                "svam option %r: unknown, or %r is not a value it can hold" % (k, v))
         keep = []
         inputs = (Input * len(components))()
         names = []

@@ -1147,16 +1147,16 @@ svam_status svam_generate(svam_ctx *ctx, const svam_input *components, size_t n,
     st = svam__ctx_check(ctx);
     if (!st)
         st = check_options(ctx, opt);
-    if (st)
-        return st;
-    work = *ctx;
-    svam__limits_begin(&p.limits, &work, opt);
-    st = svam__limits_end(&p.limits, run(&work, components, n, outline, opt, &p, out));
-    pipeline_free(&work, &p);
-    if (st) {
-        svam_result_free(&work, out);
-        memcpy(ctx->message, work.message, sizeof ctx->message);
+    if (!st) {
+        work = *ctx;
+        svam__limits_begin(&p.limits, &work, opt);
+        st = svam__limits_end(&p.limits, run(&work, components, n, outline, opt, &p, out));
+        pipeline_free(&work, &p);
+        if (st)
+            memcpy(ctx->message, work.message, sizeof ctx->message);
     }
+    if (st)
+        svam_result_free(ctx, out);
     return st;
 }
 

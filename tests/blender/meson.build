@@ -10,3 +10,10 @@ if blender_prog.found() and get_option('b_sanitize') == 'none'
            meson.project_source_root() / 'blender', meson.current_build_dir() / 'svam_blender.png'],
     env: blender_env, depends: libsvam.get_shared_lib(), suite: 'blender', timeout: 300)
 endif
+
+# The add-on's copies of enum values against the headers (plain Python, no Blender).
+python3_prog = find_program('python3', required: false)
+if python3_prog.found()
+  test('addon_constants_match_the_headers', python3_prog,
+    args: [files('test_constants.py'), meson.project_source_root()], suite: 'blender')
+endif

@@ -358,7 +358,8 @@ TEST(generate_refuses_overlapping_components_naming_both)
     scene_outline(&ctx, &s, 18, 10, 8);
     st = svam_generate(&ctx, s.in, s.n, &s.outline, NULL, &r);
     CHECK_STATUS(st, SVAM_E_GEOMETRY);
-    CHECK_MSG(strstr(ctx.message, "1") && strstr(ctx.message, "2"), "message: %s", ctx.message);
+    CHECK_MSG(strstr(ctx.message, "components 1 and 2 overlap or touch") != NULL, "message: %s",
+              ctx.message);
     scene_free(&ctx, &s);
 }
 
@@ -377,29 +378,49 @@ TEST(generate_refuses_a_component_outside_the_outline)
     scene_free(&ctx, &s);
 }
 
+/* The report of a real run with f = 0.3, ε1 = 10, ε2 = 2.5, worked out by hand:
+ *   ε_o = 0.3·10 + 0.7·2.5 = 4.75
+ *   1/ε_e = 0.3/10 + 0.7/2.5 = 0.31, ε_e = 3.2258064516129...
+ *   a = √(ε_o/ε_e) = √(4.75·0.31) = √1.4725 = 1.21346610995116
+ *   ε = √(ε_o ε_e) = √(4.75/0.31) = 3.91440680629406
+ *   f_c = c0 / (4 t_max √10), c0 = 299792458 m/s = 2.99792458e11 mm/s
+ * f ≠ 1/2 so that swapping f and 1 − f (ε_o would be 7.75) cannot pass. */
 TEST(report_json_states_the_physics)
 {
     svam_ctx ctx;
-    svam_report rep;
+    scene s;
     svam_options o;
-    char *json;
+    svam_result r;
+    svam_status st;
+    char *json = NULL;
     svam_ctx_init(&ctx);
+    two_box_scene(&ctx, &s);
     svam_options_init(&o);
-    memset(&rep, 0, sizeof rep);
-    rep.eps_o = 0.5 * 10 + 0.5 * 2.5;
-    rep.eps_e = 1.0 / (0.5 / 10 + 0.5 / 2.5);
-    rep.stretch = sqrt(rep.eps_o / rep.eps_e);
-    CHECK_NEAR(rep.eps_o, 6.25, 1e-15);
-    CHECK_NEAR(rep.eps_e, 4.0, 1e-15);
-    CHECK_NEAR(rep.stretch, 1.25, 1e-15);
-    CHECK_STATUS(svam_report_json(&ctx, &rep, &o, NULL, 0, &json), SVAM_OK);
-    CHECK(strstr(json, "\"eps_o\": 6.25") != NULL);
-    CHECK(strstr(json, "\"eps_e\": 4") != NULL);
-    CHECK(strstr(json, "\"stretch\": 1.25") != NULL);
-    CHECK(strstr(json, "\"layers\": 8") != NULL);
-    svam_free(&ctx, json);
+    o.layers = 4;
+    o.fill = 0.3;
+    o.spacing = 0.5;
+    o.check_outputs = 0;
+    st = svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r);
+    CHECK_MSG(st == SVAM_OK, "%s: %s", svam_status_name(st), ctx.message);
+    if (st == SVAM_OK) {
+        const svam_report *rep = &r.report;
+        CHECK_NEAR(rep->eps_o, 4.75, 1e-14);
+        CHECK_NEAR(rep->eps_e, 3.2258064516129032, 1e-14);
+        CHECK_NEAR(rep->stretch, 1.2134661099511597, 1e-14);
+        CHECK_NEAR(rep->eps_transform, 3.9144068062940636, 1e-14);
+        CHECK(rep->t_max > 0 && rep->t_max < 18);
+        CHECK_NEAR(rep->f_c * 4.0 * rep->t_max * 3.1622776601683795, 2.99792458e11, 1e-12);
+        CHECK_STATUS(svam_report_json(&ctx, rep, &o, NULL, 0, &json), SVAM_OK);
+        CHECK(json && strstr(json, "\"eps_o\": 4.75") != NULL);
+        CHECK(json && strstr(json, "\"eps_e\": 3.225806452") != NULL);
+        CHECK(json && strstr(json, "\"stretch\": 1.21346611") != NULL);
+        CHECK(json && strstr(json, "\"layers\": 4") != NULL);
+        CHECK(json && strstr(json, "\"fill\": 0.3") != NULL);
+        svam_free(&ctx, json);
+    }
+    svam_result_free(&ctx, &r);
+    scene_free(&ctx, &s);
 }
-
 
 /* Fail allocation k of a run of generate on the two-box scene, for k = 1, 1 + step, ...
  * (every k for step 1): each run returns SVAM_E_NOMEM (or succeeds, where the failed

@@ -5,9 +5,10 @@
  * that is mostly not a solid), pick the operation and the options (grid step, float
  * output, input check). Every run must end in a status: an error must say why and leave
  * the result empty (valid checked inputs at the automatic step may only fail for memory
- * or with SVAM_E_INTERNAL, the Boolean's own check catching a bug); a result must be closed, 2-manifold, consistently oriented and free
- * of self-intersections (by the library's own exact diagnosis), with finite coordinates,
- * sources in range and a volume no larger than the inputs allow. A counting allocator
+ * or with SVAM_E_INTERNAL, the Boolean's own check catching a bug); a result must pair
+ * every directed edge with its reverse (closed, oriented, edge-manifold), be free of
+ * crossing triangles where no sheets touch (by the library's own exact diagnosis), and
+ * have finite coordinates, sources in range and a volume no larger than the inputs allow. A counting allocator
  * proves nothing leaks.
  * Based on: libFuzzer's LLVMFuzzerTestOneInput contract. */
 #include "fuzz_bytes.h"

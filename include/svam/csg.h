@@ -4,8 +4,9 @@
  * How it works (and what "exact" means here):
  *   1. Both inputs are snapped to one common integer grid: a power-of-two step chosen so
  *      that the combined bounding box spans at most SVAM_CSG_GRID_SPAN (2^17 − 4) steps
- *      per axis (or the step you give, rounded down to a power of two). The step used is reported. Snapping is the
- *      only approximation of the input: features smaller than a step may vanish.
+ *      per axis (or the step you give, rounded down to a power of two). The step used
+ *      is reported. Snapping is the only approximation of the input: features smaller
+ *      than a step may vanish.
  *   2. Every face becomes a plane with integer coefficients; every new vertex is kept
  *      implicitly as the intersection of three such planes (plane-based geometry). Each
  *      triangle is cut by the planes of the other mesh's triangles that meet it (a small

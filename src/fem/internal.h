@@ -103,7 +103,7 @@ svam_status svam__check_mesh(svam_ctx *ctx, const svam_tetmesh *m);
 svam_status svam__morton_number(svam_ctx *ctx, const svam_tetmesh *m, uint32_t *map,
                                 size_t *nfree);
 
-/* ---- preconditioners (precond.c, amg.c) ---------------------------------------------- */
+/* ---- preconditioners (ic0.c, amg.c, amg_cycle.c) -------------------------------- */
 typedef struct svam__amg svam__amg;
 svam_status svam__amg_setup(svam_ctx *ctx, svam__team *team, const svam_csr *A,
                             svam__amg **out);

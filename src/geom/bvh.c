@@ -154,18 +154,22 @@ typedef struct node_pair {
     uint32_t a, b;
 } node_pair;
 
+/* Nodes the query's stack can hold. Every range is halved, so a tree of fewer than 2^32
+ * boxes is at most 32 levels deep and the stack holds at most one node per level plus
+ * two: no allocation, and so no failure, in the innermost loops of its callers. */
+#define QUERY_STACK 128
+
 svam_status svam__bvh_query(svam_ctx *ctx, const svam__bvh *b, const double q[6],
                             svam__bvh_hit_fn fn, void *user)
 {
-    svam__vec stack;
+    uint32_t stack[QUERY_STACK];
+    size_t n = 0;
     svam_status st = SVAM_OK;
-    uint32_t root = 0;
     if (b->nnodes == 0)
         return SVAM_OK;
-    svam__vec_init(&stack, sizeof(uint32_t));
-    st = svam__vec_push(ctx, &stack, &root, 1);
-    while (st == SVAM_OK && stack.len > 0) {
-        uint32_t nd = SVAM__VEC_AT(&stack, uint32_t, --stack.len);
+    stack[n++] = 0;
+    while (st == SVAM_OK && n > 0) {
+        uint32_t nd = stack[--n];
         if (!box_overlap(b->nbox + 6 * (size_t)nd, q))
             continue;
         if (b->left[nd] == SVAM_NONE) {
@@ -173,14 +177,13 @@ svam_status svam__bvh_query(svam_ctx *ctx, const svam__bvh *b, const double q[6]
             for (i = b->first[nd]; i < b->first[nd] + b->count[nd] && st == SVAM_OK; i++)
                 if (box_overlap(b->box + 6 * (size_t)i, q))
                     st = fn(user, b->perm[i]);
+        } else if (n + 2 <= QUERY_STACK) {
+            stack[n++] = b->left[nd] + 1;
+            stack[n++] = b->left[nd];
         } else {
-            uint32_t kids[2];
-            kids[0] = b->left[nd] + 1;
-            kids[1] = b->left[nd];
-            st = svam__vec_push(ctx, &stack, kids, 2);
+            return svam__fail(ctx, SVAM_E_INTERNAL, "BVH deeper than its build allows");
         }
     }
-    svam__vec_free(ctx, &stack);
     return st;
 }
 

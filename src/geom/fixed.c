@@ -14,9 +14,10 @@ typedef svam__limb limb;
 /* Samples of grids and surfaces mostly have coordinates that are integers at one common
  * power-of-two scale with at most 62 significant bits (see svam__fixed_scale). Their
  * differences are then exact in int64 and every determinant is an exact integer of at most
- * 317 bits, evaluated here in fixed-width two's complement with 64-bit limbs (geom/limbs.h): a few dozen
- * limb products, where the expansions cost thousands of operations on an exact zero (and
- * the cofactors the perturbation needs come as a by-product). Two's complement sums are
+ * 317 bits, evaluated here in fixed-width two's complement with 64-bit limbs
+ * (geom/limbs.h): a few dozen limb products, where the expansions cost thousands of
+ * operations on an exact zero (and the cofactors the perturbation needs come as a
+ * by-product). Two's complement sums are
  * exact modulo 2^(64·n), so only the final value of each quantity has to fit its width.
  * Bounds, with D = 2^62 ≥ |difference|: 2×2 minors < 2^125 (2 limbs), 3×3 minors
  * < 6·D³ < 2^189 (3 limbs), sums of four 3×3 minors (orient3d of the four first rows)

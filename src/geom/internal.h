@@ -159,7 +159,8 @@ void svam__bvh_free(svam_ctx *ctx, svam__bvh *b);
 typedef svam_status (*svam__bvh_hit_fn)(void *user, uint32_t i);
 typedef svam_status (*svam__bvh_pair_fn)(void *user, uint32_t i, uint32_t j);
 
-/* Every box i overlapping q, in no particular (but deterministic) order. */
+/* Every box i overlapping q, in no particular (but deterministic) order. Allocates
+ * nothing (a fixed stack: the tree is balanced), so it fails only when fn does. */
 svam_status svam__bvh_query(svam_ctx *ctx, const svam__bvh *b, const double q[6],
                             svam__bvh_hit_fn fn, void *user);
 /* Every unordered pair i < j of overlapping boxes of b, once each. */

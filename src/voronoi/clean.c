@@ -443,34 +443,6 @@ refuse:
     return SVAM_E_GEOMETRY;
 }
 
-/* svam__bvh_query without allocation: the tree is balanced (ranges halved), so its depth
- * is below 40 and the stack never holds more than 2 entries per level. */
-static svam_status query(const svam__bvh *b, const double q[6], svam__bvh_hit_fn fn, void *user)
-{
-    uint32_t stk[128];
-    size_t n = 0;
-    svam_status st = SVAM_OK;
-    if (b->nnodes == 0)
-        return SVAM_OK;
-    stk[n++] = 0;
-    while (n && st == SVAM_OK) {
-        uint32_t nd = stk[--n], i;
-        if (!overlap(b->nbox + 6 * (size_t)nd, q))
-            continue;
-        if (b->left[nd] == SVAM_NONE) {
-            for (i = b->first[nd]; i < b->first[nd] + b->count[nd] && st == SVAM_OK; i++)
-                if (overlap(b->box + 6 * (size_t)i, q))
-                    st = fn(user, b->perm[i]);
-        } else if (n + 2 <= sizeof stk / sizeof stk[0]) {
-            stk[n++] = b->left[nd] + 1;
-            stk[n++] = b->left[nd];
-        } else {
-            return SVAM_E_INTERNAL;
-        }
-    }
-    return st;
-}
-
 /* Run the component and complex queries of q; *ok = 0 when refused. */
 static svam_status run_query(cl_state *s, safety_q *q, int *ok)
 {
@@ -480,9 +452,9 @@ static svam_status run_query(cl_state *s, safety_q *q, int *ok)
     for (j = 0; j < q->ntest; j++)
         box_of(s, q->test[j], 3, q->test_box[j]);
     q->s = s, q->refused = 0;
-    st = query(&s->cbvh, q->tet_box, comp_hit, q);
+    st = svam__bvh_query(s->ctx, &s->cbvh, q->tet_box, comp_hit, q);
     if (!q->refused && st == SVAM_OK)
-        st = query(&s->tbvh, q->tet_box, complex_hit, q);
+        st = svam__bvh_query(s->ctx, &s->tbvh, q->tet_box, complex_hit, q);
     *ok = !q->refused;
     if (st && !q->refused)
         return svam__fail(s->ctx, st, "clean: BVH deeper than expected");
@@ -703,7 +675,7 @@ static int tri_clear(cl_state *s, const uint32_t *nt)
     box_of(s, nt, 3, box);
     for (k = 0; k < 3; k++)
         box[k] -= q.need, box[k + 3] += q.need;
-    return query(&s->sbvh, box, clear_hit, &q) == SVAM_OK && !q.close;
+    return svam__bvh_query(s->ctx, &s->sbvh, box, clear_hit, &q) == SVAM_OK && !q.close;
 }
 
 static int clearance_ok(cl_state *s, uint32_t a, uint32_t b)

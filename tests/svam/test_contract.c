@@ -348,7 +348,10 @@ static int count_progress(void *user, const char *stage, double fraction)
     return 0;
 }
 
-static void log_ignore(void *user, int level, const char *text) { (void)user, (void)level, (void)text; }
+static void log_ignore(void *user, int level, const char *text)
+{
+    (void)user, (void)level, (void)text;
+}
 
 /* Two unit boxes 16 apart in a cube outline of side L, centred on them. The cell box is
  * then 2 (L/2 + 0.1 × 16) × 1.0000000372529 wide (cells.c: the outline plus a tenth of

@@ -50,6 +50,19 @@ void svam__log(svam_ctx *ctx, int level, const char *fmt, ...) SVAM__PRINTF(3, 4
 /* Report progress; returns SVAM_E_CANCELLED (with message) if the callback asks to stop. */
 svam_status svam__progress(svam_ctx *ctx, const char *stage, double fraction);
 
+/* The low 21 bits of x spread to every third bit (bit i to bit 3i): one coordinate of a
+ * 63-bit Morton or Hilbert key (voronoi's insertion order, fem's unknown numbering). */
+static inline uint64_t svam__spread3(uint64_t x)
+{
+    x &= 0x1FFFFFu;
+    x = (x | x << 32) & 0x1F00000000FFFFull;
+    x = (x | x << 16) & 0x1F0000FF0000FFull;
+    x = (x | x << 8) & 0x100F00F00F00F00Full;
+    x = (x | x << 4) & 0x10C30C30C30C30C3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+}
+
 /* Growable array of fixed-size elements. */
 typedef struct svam__vec {
     void *data;

@@ -8,18 +8,6 @@
 #define RADIX_BITS 11
 #define RADIX_PASSES 6 /* 6 × 11 >= 3 × 21 */
 
-/* Spread the low 21 bits of q to every third bit. */
-static uint64_t spread3(uint64_t q)
-{
-    q &= 0x1FFFFFu;
-    q = (q | q << 32) & 0x1F00000000FFFFull;
-    q = (q | q << 16) & 0x1F0000FF0000FFull;
-    q = (q | q << 8) & 0x100F00F00F00F00Full;
-    q = (q | q << 4) & 0x10C30C30C30C30C3ull;
-    q = (q | q << 2) & 0x1249249249249249ull;
-    return q;
-}
-
 static uint64_t quantize(double x, double lo, double scale)
 {
     double t = (x - lo) * scale;
@@ -101,9 +89,9 @@ svam_status svam__morton_number(svam_ctx *ctx, const svam_tetmesh *m, uint32_t *
     bounding_box(m, idx, n, lo, scale);
     for (i = 0; i < n; i++) {
         const double *x = m->V + 3 * (size_t)idx[i];
-        key[i] = spread3(quantize(x[0], lo[0], scale[0])) |
-                 spread3(quantize(x[1], lo[1], scale[1])) << 1 |
-                 spread3(quantize(x[2], lo[2], scale[2])) << 2;
+        key[i] = svam__spread3(quantize(x[0], lo[0], scale[0])) |
+                 svam__spread3(quantize(x[1], lo[1], scale[1])) << 1 |
+                 svam__spread3(quantize(x[2], lo[2], scale[2])) << 2;
     }
     radix_sort(key, idx, k2, i2, n);
     for (i = 0; i < n; i++)

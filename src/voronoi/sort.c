@@ -4,18 +4,6 @@
 #include "voronoi/internal.h"
 #include <math.h>
 
-/* Spread the 21 low bits of x to every third bit. */
-static uint64_t spread3(uint64_t x)
-{
-    x &= 0x1fffffu;
-    x = (x | x << 32) & 0x1f00000000ffffull;
-    x = (x | x << 16) & 0x1f0000ff0000ffull;
-    x = (x | x << 8) & 0x100f00f00f00f00full;
-    x = (x | x << 4) & 0x10c30c30c30c30c3ull;
-    x = (x | x << 2) & 0x1249249249249249ull;
-    return x;
-}
-
 /* Skilling's transform of axes to the "transposed" Hilbert index, then bit interleave
  * (branch-free: the branches of the textbook form are unpredictable on random input). */
 uint64_t svam__hilbert3(uint32_t x, uint32_t y, uint32_t z, int bits)
@@ -42,7 +30,7 @@ uint64_t svam__hilbert3(uint32_t x, uint32_t y, uint32_t z, int bits)
         t ^= (0u - ((X[2] >> b) & 1u)) & ((1u << b) - 1);
     for (i = 0; i < 3; i++)
         X[i] ^= t;
-    return spread3(X[0]) << 2 | spread3(X[1]) << 1 | spread3(X[2]);
+    return svam__spread3(X[0]) << 2 | svam__spread3(X[1]) << 1 | svam__spread3(X[2]);
 }
 
 /* LSD radix sort of (key, val) pairs on keys of 11·passes bits, 11 bits a pass; the

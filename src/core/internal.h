@@ -51,7 +51,8 @@ void svam__log(svam_ctx *ctx, int level, const char *fmt, ...) SVAM__PRINTF(3, 4
 svam_status svam__progress(svam_ctx *ctx, const char *stage, double fraction);
 
 /* The low 21 bits of x spread to every third bit (bit i to bit 3i): one coordinate of a
- * 63-bit Morton or Hilbert key (voronoi's insertion order, fem's unknown numbering). */
+ * 63-bit Morton or Hilbert key (geom's BVH build, voronoi's insertion order, fem's
+ * unknown numbering). */
 static inline uint64_t svam__spread3(uint64_t x)
 {
     x &= 0x1FFFFFu;

@@ -19,18 +19,6 @@ static int box_overlap(const double *a, const double *b)
            b[2] <= a[5];
 }
 
-/* Spread the low 21 bits of x so that there are two zero bits between any two. */
-static uint64_t spread3(uint64_t x)
-{
-    x &= 0x1FFFFF;
-    x = (x | x << 32) & 0x1F00000000FFFFull;
-    x = (x | x << 16) & 0x1F0000FF0000FFull;
-    x = (x | x << 8) & 0x100F00F00F00F00Full;
-    x = (x | x << 4) & 0x10C30C30C30C30C3ull;
-    x = (x | x << 2) & 0x1249249249249249ull;
-    return x;
-}
-
 /* Morton code of the box centre quantised on a 2^21 grid over the centres' bounds */
 static uint64_t morton(const double *box, const double *lo, const double *scale)
 {
@@ -40,7 +28,7 @@ static uint64_t morton(const double *box, const double *lo, const double *scale)
         double c = 0.5 * box[k] + 0.5 * box[k + 3];
         double q = (c - lo[k]) * scale[k];
         uint64_t u = q <= 0 ? 0 : q >= 2097151.0 ? 2097151u : (uint64_t)q;
-        code |= spread3(u) << k;
+        code |= svam__spread3(u) << k;
     }
     return code;
 }

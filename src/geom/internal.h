@@ -55,6 +55,11 @@ int svam__exact_range(const svam_mesh *m);
  * messages. */
 svam_status svam__mesh_validate(svam_ctx *ctx, const svam_mesh *m);
 
+/* A point strictly inside the closed outward mesh m (its winding number 1), in out[3]:
+ * 1, or 0 when none was found (degenerate or open meshes). For holes and region points
+ * of a PLC. */
+int svam__mesh_interior_point(const svam_mesh *m, double out[3]);
+
 /* Exact weld: vid[i] (#nv) is the welded id of input vertex i; ids are numbered in order
  * of first occurrence; rep[id] (#nu) is the smallest input index of id. Both allocated. */
 svam_status svam__weld_exact(svam_ctx *ctx, const double *V, size_t nv, uint32_t **vid,

@@ -1,7 +1,8 @@
 /* geom/mesh.c — mesh basics: bbox, signed volume, stable radix sort, exact weld, edge
- * topology (sorted half-edges), shells by union-find.
+ * topology (sorted half-edges), shells by union-find, a point inside a closed mesh.
  * Based on: LSD radix sort (Knuth, TAOCP vol. 3, 5.2.5); Neumaier's improved Kahan
- * summation (Neumaier 1974); union-find with path halving (Tarjan & van Leeuwen 1984). */
+ * summation (Neumaier 1974); union-find with path halving (Tarjan & van Leeuwen 1984);
+ * Möller & Trumbore 1997 (ray–triangle intersection). */
 #include "internal.h"
 #include <math.h>
 
@@ -713,4 +714,89 @@ double svam_mesh_winding_number(const svam_mesh *m, const double p[3])
         sum += 2.0 * atan2(det, den);
     }
     return sum / (4.0 * 3.14159265358979323846);
+}
+
+/* Ray from c along d: the nearest crossing of another triangle than skip (Möller–Trumbore),
+ * HUGE_VAL when none. */
+static double ray_hit(const svam_mesh *m, size_t skip, const double c[3], const double d[3])
+{
+    double tmin = HUGE_VAL;
+    size_t t;
+    for (t = 0; t < m->nt; t++) {
+        const double *a = m->V + 3 * m->T[3 * t], *b = m->V + 3 * m->T[3 * t + 1],
+                     *e = m->V + 3 * m->T[3 * t + 2];
+        double e1[3], e2[3], p[3], q[3], s[3], det, inv, uu, vv, tt;
+        int k;
+        if (t == skip)
+            continue;
+        for (k = 0; k < 3; k++)
+            e1[k] = b[k] - a[k], e2[k] = e[k] - a[k], s[k] = c[k] - a[k];
+        p[0] = d[1] * e2[2] - d[2] * e2[1];
+        p[1] = d[2] * e2[0] - d[0] * e2[2];
+        p[2] = d[0] * e2[1] - d[1] * e2[0];
+        det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
+        if (det == 0)
+            continue;
+        inv = 1.0 / det;
+        uu = (s[0] * p[0] + s[1] * p[1] + s[2] * p[2]) * inv;
+        if (uu < 0 || uu > 1)
+            continue;
+        q[0] = s[1] * e1[2] - s[2] * e1[1];
+        q[1] = s[2] * e1[0] - s[0] * e1[2];
+        q[2] = s[0] * e1[1] - s[1] * e1[0];
+        vv = (d[0] * q[0] + d[1] * q[1] + d[2] * q[2]) * inv;
+        if (vv < 0 || uu + vv > 1)
+            continue;
+        tt = (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) * inv;
+        if (tt > 0 && tt < tmin)
+            tmin = tt;
+    }
+    return tmin;
+}
+
+/* See geom/internal.h: from the centroid of a large triangle, half-way along the inward
+ * normal to the next surface crossing; the first candidate (largest triangles first, up
+ * to 16) whose point has winding number 1 wins. */
+int svam__mesh_interior_point(const svam_mesh *m, double out[3])
+{
+    size_t tried, t, last = 0;
+    double last_area = HUGE_VAL;
+    for (tried = 0; tried < 16; tried++) {
+        size_t best = m->nt;
+        double best_area = -1, c[3], nrm[3] = {0, 0, 0}, nlen, hit;
+        int k;
+        for (t = 0; t < m->nt; t++) { /* the next largest triangle */
+            const double *a = m->V + 3 * m->T[3 * t], *b = m->V + 3 * m->T[3 * t + 1],
+                         *d = m->V + 3 * m->T[3 * t + 2];
+            double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+            double v[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+            double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2],
+                   z = u[0] * v[1] - u[1] * v[0];
+            double area = x * x + y * y + z * z;
+            int after_last = area < last_area || (area == last_area && t > last);
+            if (after_last && area > best_area) {
+                best_area = area, best = t;
+                nrm[0] = x, nrm[1] = y, nrm[2] = z;
+            }
+        }
+        if (best == m->nt)
+            return 0;
+        last_area = best_area, last = best;
+        nlen = sqrt(best_area);
+        if (!(nlen > 0))
+            return 0;
+        for (k = 0; k < 3; k++) {
+            c[k] = (m->V[3 * m->T[3 * best] + k] + m->V[3 * m->T[3 * best + 1] + k] +
+                    m->V[3 * m->T[3 * best + 2] + k]) / 3.0;
+            nrm[k] = -nrm[k] / nlen; /* inward */
+        }
+        hit = ray_hit(m, best, c, nrm);
+        if (!isfinite(hit))
+            continue;
+        for (k = 0; k < 3; k++)
+            out[k] = c[k] + 0.5 * hit * nrm[k];
+        if (svam_mesh_winding_number(m, out) > 0.5)
+            return 1;
+    }
+    return 0;
 }

@@ -142,6 +142,28 @@ svam_status svam_fem_solve_laplace(svam_ctx *ctx, const svam_tetmesh *m,
 svam_status svam_fem_gradient(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
                               double *grad);
 
+/* Estimated interpolation error of the P1 field in each tet: err[t] ≈ the largest
+ * |u − I_h u| inside tet t, where u is the exact field and I_h u its linear interpolant,
+ * estimated as h_t² ‖H_t‖₂ / 8 with h_t the tet's longest edge and H_t a recovered
+ * Hessian: the gradient, in the tet, of the linear interpolant of a recovered nodal
+ * gradient (at each vertex, the volume-weighted mean of the element gradients of the
+ * tets around it that belong to the same piece as t), symmetrised. A level set of u_h
+ * then lies about err[t] / |∇u_h| from the exact one (the error of the nodal values
+ * themselves is not included: it shrinks with the mesh like the interpolation error).
+ * It errs on the safe side: on the spherical capacitor (tests/fem/test_estimate.c) the
+ * estimated level-set displacement is 3 to 4 times the measured one.
+ * Exact for fields whose recovered gradient is exact: 0 for a linear u; for a quadratic
+ * u, H_t is its Hessian in every tet whose vertices' patches see only tets of a
+ * translation-invariant lattice.
+ *   u:     #nv doubles, the field;
+ *   piece: #nt int32 or NULL: tets of different pieces are never averaged together
+ *          (the gradient of the field jumps across the walls between pieces, e.g. the
+ *          Voronoi cells of the SVAM); NULL = one piece;
+ *   err:   #nt doubles, caller-allocated, out (units of u).
+ * Errors: SVAM_E_INVALID_ARG, SVAM_E_BAD_MESH (as for assembly), SVAM_E_NOMEM. */
+svam_status svam_fem_interpolation_error(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
+                                         const int32_t *piece, double *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -9,7 +9,7 @@
 
 /* Canonical element geometry: c[l] = D ∇λ_l with D = 6·volume. Computed from the tet's
  * own vertex order only, so every row that visits the tet sees the same doubles. */
-static double tet_grads(const double *V, const uint32_t *t, double c[4][3])
+double svam__tet_grads(const double *V, const uint32_t *t, double c[4][3])
 {
     const double *x0 = V + 3 * (size_t)t[0], *x1 = V + 3 * (size_t)t[1];
     const double *x2 = V + 3 * (size_t)t[2], *x3 = V + 3 * (size_t)t[3];
@@ -50,7 +50,7 @@ static void chk_worker(void *arg, int tid)
     double c[4][3];
     j->bad[tid] = (size_t)-1;
     for (t = t0; t < t1; t++) {
-        double d = tet_grads(j->m->V, j->m->T + 4 * t, c);
+        double d = svam__tet_grads(j->m->V, j->m->T + 4 * t, c);
         if (!(d > 0.0) || !isfinite(d)) {
             j->bad[tid] = t;
             return;
@@ -89,7 +89,7 @@ static svam_status check_orientation(svam_ctx *ctx, svam__team *team, const svam
             bad = j.bad[i];
     if (bad != (size_t)-1) {
         double c[4][3];
-        double d = tet_grads(m->V, m->T + 4 * bad, c);
+        double d = svam__tet_grads(m->V, m->T + 4 * bad, c);
         return svam__fail(ctx, SVAM_E_BAD_MESH,
                           "fem: tet %lu (vertices %lu %lu %lu %lu) is not positively oriented "
                           "(6·volume = %g)", (unsigned long)bad,
@@ -273,7 +273,7 @@ static void accumulate_row(const asm_job *j, uint32_t v, const uint32_t *pos, do
         const uint32_t *t = T + 4 * (size_t)j->a->tet[k];
         double c[4][3], s, diag = 0.0;
         int l, me = 0;
-        s = 1.0 / (6.0 * tet_grads(j->m->V, t, c));
+        s = 1.0 / (6.0 * svam__tet_grads(j->m->V, t, c));
         for (l = 1; l < 4; l++)
             if (t[l] == v)
                 me = l;
@@ -440,7 +440,7 @@ svam_status svam_fem_gradient(svam_ctx *ctx, const svam_tetmesh *m, const double
     }
     for (t = 0; t < m->nt; t++) {
         const uint32_t *T = m->T + 4 * t;
-        double c[4][3], d = tet_grads(m->V, T, c);
+        double c[4][3], d = svam__tet_grads(m->V, T, c);
         double d1 = u[T[1]] - u[T[0]], d2 = u[T[2]] - u[T[0]], d3 = u[T[3]] - u[T[0]];
         int k;
         for (k = 0; k < 3; k++)

@@ -97,6 +97,10 @@ svam_status svam__assemble(svam_ctx *ctx, svam__team *team, const svam_tetmesh *
                            const uint32_t *map, size_t nrows, const double *u, double *rhs,
                            svam_csr *K);
 svam_status svam__check_mesh(svam_ctx *ctx, const svam_tetmesh *m);
+/* Element geometry of tet t (#4 vertex ids into V): c[l] = D ∇λ_l for the barycentric
+ * coordinates λ_l, with D = 6·volume returned (> 0 for a positively oriented tet).
+ * Computed from the tet's own vertex order only (assemble.c). */
+double svam__tet_grads(const double *V, const uint32_t *t, double c[4][3]);
 
 /* order.c: renumber the vertices with map[v] != NONE (in: any value but NONE) 0..n-1 along
  * a Morton curve of their coordinates; *nfree = n. */

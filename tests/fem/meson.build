@@ -24,3 +24,14 @@ module_tests += {'fem': [test_fem, [
   'fem_a_mesh_piece_without_dirichlet_vertices_gets_zero',
   'fem_pcg_refuses_a_non_positive_diagonal_with_every_preconditioner',
 ]]}
+
+test_estimate = executable('test_estimate', files('test_estimate.c', 'fem_meshes.c'),
+  include_directories: [inc, include_directories('..')], link_with: harness,
+  dependencies: [fem_dep, m_dep, thread_dep])
+foreach c : [
+  'fem_interpolation_error_of_a_linear_field_is_zero',
+  'fem_recovered_hessian_of_a_quadratic_is_exact_inside_a_regular_lattice',
+  'fem_estimated_level_set_error_tracks_the_spherical_capacitor',
+  'fem_interpolation_error_allocation_failures_return_nomem_and_leak_nothing']
+  test(c, test_estimate, args: [c], env: test_env, suite: 'fem', timeout: 600)
+endforeach

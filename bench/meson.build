@@ -80,3 +80,11 @@ bench_pipeline = executable('pipeline_bench', files('pipeline_bench.c'),
   dependencies: [svam_dep],
   link_language: tetgen_found ? 'cpp' : 'c')
 bench_programs += {'pipeline_bench': bench_pipeline}
+
+# the layers' convergence with the interface tolerance on the demo: time, passes, tets,
+# and the z = 0 section's difference to the next tolerance (converge_bench [TOL ...])
+bench_converge = executable('converge_bench', files('converge_bench.c', '../tests/svam/section_compare.c'),
+  include_directories: [inc, include_directories('../tests/svam')],
+  dependencies: [svam_dep],
+  link_language: tetgen_found ? 'cpp' : 'c')
+bench_programs += {'converge_bench': bench_converge}

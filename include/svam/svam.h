@@ -93,7 +93,20 @@ typedef struct svam_options {
                                 X MiB for ..." when the estimate exceeds it; TetGen's child
                                 may grow its address space by at most this much. The
                                 estimate counts svam's heap, not the host's. */
+    double tolerance;        /* mm: how far, at most, an interface inside the outline may
+                                lie from the same level set of the converged field
+                                (estimated per tet from a recovered Hessian of u divided
+                                by |∇u|, conservative by about 3 on smooth fields). The
+                                tet mesh is refined where the layers are kept until the
+                                estimate is below it (at most SVAM_MAX_MESH_PASSES
+                                meshings, fewer when a pass no longer reduces what is
+                                above the tolerance: the report gives the estimate
+                                reached and where it is still above, with a warning).
+                                0 = one mesh, no estimate. Default 0.1 */
 } svam_options;
+
+/* How many times svam_generate meshes the cells at most to reach options.tolerance. */
+#define SVAM_MAX_MESH_PASSES 5
 
 void svam_options_init(svam_options *opt);
 
@@ -139,6 +152,13 @@ typedef struct svam_report {
     double t_max, t_min, t_mean;  /* layer thickness found inside the outline, mm */
     double thickness_spread;   /* (t_max - t_min) / t_mean */
     double f_c;                /* c0 / (4 t_max sqrt(eps_max)), Hz */
+    /* mesh adaptation to options.tolerance */
+    int mesh_passes;             /* TetGen runs made (1 without a tolerance) */
+    double interface_error;      /* estimated largest interface displacement inside the
+                                    outline's reach on the final mesh, mm (0 if none) */
+    double interface_over_fraction; /* fraction of that volume where the estimate is
+                                    still above options.tolerance */
+    size_t tets_inside, tets_outside; /* final tets within / beyond the outline's reach */
     /* warnings and repairs, each one line */
     int nwarnings;
     char warnings[SVAM_MAX_WARNINGS][160];
@@ -184,7 +204,7 @@ size_t svam_sizeof_result(void);
 /* Set one option by its field name ("layers", "fill", "eps1", "eps2", "box_scale",
  * "spacing", "mesh_size", "quality", "solver_tol", "min_wall", "design_frequency",
  * "max_tets", "check_outputs", "fill_by_volume", "float_output", "max_seconds",
- * "max_memory_mb").
+ * "max_memory_mb", "tolerance").
  * SVAM_E_INVALID_ARG for an unknown name. The value is
  * checked by svam_generate, not here. */
 svam_status svam_options_set(svam_options *opt, const char *name, double value);

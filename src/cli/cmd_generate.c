@@ -51,6 +51,9 @@ static void usage(FILE *out)
         "  --spacing H       surface sampling spacing for the Voronoi cells, mm (0 = auto)\n"
         "  --mesh-size H     tet edge length near the components, mm (0 = the spacing)\n"
         "  --quality Q       TetGen radius-edge bound, 0 or >= 1.2 (default 1.6)\n"
+        "  --tolerance MM    how far an interface inside the outline may lie from the\n"
+        "                    converged field's (estimated; the tet mesh is refined there\n"
+        "                    until it holds; 0 = one mesh, no estimate; default 0.1)\n"
         "  --tol T           relative residual of the Laplace solve (default 1e-8)\n"
         "  --min-wall W      warn about layers thinner than W mm (default 0.4)\n"
         "  --frequency HZ    design frequency, checked against the f_c the layers hold to\n"
@@ -506,6 +509,8 @@ int svam_cli_generate(int argc, char **argv)
             ok = parse_double(a, v, &opt.mesh_size);
         else if (!strcmp(a, "--quality"))
             ok = parse_double(a, v, &opt.quality);
+        else if (!strcmp(a, "--tolerance"))
+            ok = parse_double(a, v, &opt.tolerance);
         else if (!strcmp(a, "--tol"))
             ok = parse_double(a, v, &opt.solver_tol);
         else if (!strcmp(a, "--min-wall"))

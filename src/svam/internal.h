@@ -8,4 +8,40 @@
  * the thicknesses already in rep. */
 void svam__report_physics(svam_report *rep, const svam_options *opt);
 void svam__report_warn(svam_report *rep, const char *fmt, ...) SVAM__PRINTF(2, 3);
+
+/* ---- mesh adaptation (adapt.c) ----------------------------------------------------- */
+
+/* Signed volume of tet t of tm (positive for a positively oriented tet). */
+double svam__tet_volume(const svam_tetmesh *tm, size_t t);
+
+/* Below this fraction of the median |∇u| the interface estimate stops dividing by the
+ * gradient (see gradient_floor in adapt.c). */
+#define SVAM__ADAPT_GRADIENT_FLOOR 0.05
+/* Edges are split down to this fraction of what the O(h²) estimate says would just reach
+ * the tolerance, so that one more pass is rarely needed. */
+#define SVAM__ADAPT_MARGIN 0.8
+/* Refinement stops when a pass leaves more than this fraction of the previous pass's
+ * volume beyond the tolerance: what remains does not shrink under bisection (tets on
+ * cell walls whose edges lie on the walls), and another pass would only add tets. */
+#define SVAM__ADAPT_STALL 0.8
+/* No level is placed within this fraction of one band (1/N) of a cell wall's u = 1. */
+#define SVAM__ADAPT_WALL_BAND 0.25
+
+typedef struct svam__adapt_step {
+    svam__vec points;    /* doubles, #n×3: midpoints of the edges to split (owned) */
+    double max_error;    /* largest estimated interface displacement over counted tets */
+    size_t counted;      /* tets that count (inside the outline's reach) */
+    size_t over;         /* of those, how many exceed the tolerance */
+    double counted_volume, over_volume; /* their volumes */
+} svam__adapt_step;
+
+/* Estimate, per tet, how far the interfaces of the field u (#nv; fixed #nv marks the
+ * boundary values) lie from the converged field's (svam_fem_interpolation_error /
+ * |∇u|, cells never averaged together: cell #nt), over the tets that count (reach #nt
+ * nonzero: inside the outline's reach; not all four vertices fixed; not wholly at
+ * u >= wall_level), and the midpoints of the edges of the tets beyond tol that are
+ * longer than the O(h²) estimate allows (none on a facet, none shorter than tol). */
+svam_status svam__adapt_refine(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
+                               const uint8_t *fixed, const int32_t *cell, const uint8_t *reach,
+                               double tol, double wall_level, svam__adapt_step *out);
 #endif

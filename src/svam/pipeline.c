@@ -29,6 +29,7 @@ void svam_options_init(svam_options *o)
     o->check_outputs = 1;
     o->fill_by_volume = 1;
     o->float_output = 1;
+    o->tolerance = 0.1;
 }
 
 static double now_seconds(void)
@@ -76,6 +77,10 @@ static svam_status check_options(svam_ctx *ctx, const svam_options *o)
     if (!(isfinite(o->min_wall) && o->min_wall >= 0))
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "minimum wall must be >= 0 (got %g)",
                           o->min_wall);
+    if (!(isfinite(o->tolerance) && o->tolerance >= 0))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG,
+                          "tolerance must be >= 0 mm (0 = no mesh adaptation; got %g)",
+                          o->tolerance);
     if (!(isfinite(o->design_frequency) && o->design_frequency >= 0))
         return svam__fail(ctx, SVAM_E_INVALID_ARG,
                           "design frequency must be >= 0 Hz (got %g)", o->design_frequency);
@@ -403,18 +408,6 @@ static svam_status tet_cells(svam_ctx *ctx, const svam_tetmesh *tm, const plc_bu
 /* ---- stage 7: layer thickness inside the outline ----------------------------------- */
 
 
-static double tet_volume(const svam_tetmesh *tm, size_t t)
-{
-    const double *a = tm->V + 3 * tm->T[4 * t], *b = tm->V + 3 * tm->T[4 * t + 1],
-                 *c = tm->V + 3 * tm->T[4 * t + 2], *d = tm->V + 3 * tm->T[4 * t + 3];
-    double e1[3], e2[3], e3[3];
-    int k;
-    for (k = 0; k < 3; k++)
-        e1[k] = b[k] - a[k], e2[k] = c[k] - a[k], e3[k] = d[k] - a[k];
-    return (e1[0] * (e2[1] * e3[2] - e2[2] * e3[1]) - e1[1] * (e2[0] * e3[2] - e2[2] * e3[0]) +
-            e1[2] * (e2[0] * e3[1] - e2[1] * e3[0])) / 6.0;
-}
-
 /* Which tets lie inside the outline, and the pieces of them that do. A tet whose four
  * vertices are inside is inside whole; one with some vertices in and some out is split
  * twice by midpoints (64 equal sub-tets, u interpolated) and each sub-tet whose centroid
@@ -521,7 +514,7 @@ static svam_status tets_inside_outline(svam_ctx *ctx, const svam_tetmesh *tm, co
         if (nin == 0)
             continue;
         mask[t] = nin == 4 || point_inside(&it, c);
-        st = push_inside_parts(ctx, &it, (const double(*)[3])P, f, tet_volume(tm, t),
+        st = push_inside_parts(ctx, &it, (const double(*)[3])P, f, svam__tet_volume(tm, t),
                                nin == 4 ? 0 : 2, pieces);
     }
     svam__free(ctx, vin);
@@ -568,7 +561,7 @@ static svam_status layer_thickness(svam_ctx *ctx, const svam_tetmesh *tm, const 
             hi = levels[j];
         width = hi - lo;
         thick = width / g;
-        vol = tet_volume(tm, t);
+        vol = svam__tet_volume(tm, t);
         if (thick > rep->t_max)
             rep->t_max = thick;
         if (thick < rep->t_min)
@@ -907,19 +900,206 @@ static svam_status check_output(svam_ctx *ctx, const svam_mesh *m, const char *n
     return SVAM_OK;
 }
 
+/* ---- stages 3-4: tet mesh and field, adapted to the tolerance ---------------------- */
+
+/* Free vertices for the next TetGen run, after the PLC's own: every interior vertex of
+ * the last mesh (so the next mesh is at least as fine anywhere) and the midpoints of the
+ * edges the adaptation splits. TetGen meshes them in as they are. */
+typedef struct mesh_seeds {
+    svam__vec points; /* doubles, #n×3 */
+} mesh_seeds;
+
+static svam_status mesh_seeds_update(svam_ctx *ctx, const svam_tetmesh *tm, size_t nplc,
+                                     const svam__adapt_step *step, mesh_seeds *ms)
+{
+    uint8_t *interior = (uint8_t *)svam__calloc(ctx, tm->nv ? tm->nv : 1, 1);
+    svam_status st = SVAM_OK;
+    size_t i;
+    if (!interior)
+        return svam__nomem(ctx, "mesh refinement");
+    for (i = 0; i < 4 * tm->nt; i++)
+        interior[tm->T[i]] = 1;
+    for (i = 0; i < 3 * tm->nf; i++) /* TetGen crashes on a free vertex lying on a facet */
+        interior[tm->F[i]] = 0;
+    ms->points.len = 0;
+    for (i = nplc; i < tm->nv && !st; i++)
+        if (interior[i])
+            st = svam__vec_push(ctx, &ms->points, tm->V + 3 * i, 3);
+    if (!st)
+        st = svam__vec_push(ctx, &ms->points, step->points.data, step->points.len);
+    svam__free(ctx, interior);
+    return st;
+}
+
+/* One TetGen run over the PLC (with the free vertices of ms when it is not NULL), the
+ * cell of each tet, the boundary values and the Laplace solve, into res->tets,
+ * res->tet_cell, res->u and p->fixed. */
+static svam_status mesh_and_solve(svam_ctx *ctx, const svam_input *comps, size_t n,
+                                  const svam_options *o, pipeline *p, const mesh_seeds *ms,
+                                  svam_result *res)
+{
+    svam__vec allV;
+    svam_report *rep = &res->report;
+    svam_tet_options to;
+    svam_solver_options so;
+    svam_solver_report sr;
+    svam_plc plc;
+    double t = now_seconds(), side;
+    svam_status st;
+    memset(&plc, 0, sizeof plc);
+    plc.V = (const double *)p->plc.V.data;
+    plc.nv = p->plc.V.len / 3;
+    plc.T = (const uint32_t *)p->plc.T.data;
+    plc.nt = p->plc.T.len / 3;
+    plc.marker = (const int32_t *)p->plc.marker.data;
+    plc.holes = (const double *)p->plc.holes.data;
+    plc.nholes = p->plc.holes.len / 3;
+    svam__vec_init(&allV, sizeof(double));
+    if (ms) { /* the PLC's vertices, then the free ones */
+        st = svam__vec_push(ctx, &allV, plc.V, 3 * plc.nv);
+        if (!st)
+            st = svam__vec_push(ctx, &allV, ms->points.data, ms->points.len);
+        if (st) {
+            svam__vec_free(ctx, &allV);
+            return st;
+        }
+        plc.V = (const double *)allV.data;
+        plc.nv = allV.len / 3;
+    }
+    svam_tet_options_init(&to);
+    to.radius_edge_ratio = o->quality;
+    side = p->cells.box[3] - p->cells.box[0];
+    to.max_volume = pow(side / 12.0, 3) / 8.48528137423857; /* regular tet of edge side/12 */
+    if (o->mesh_size > 0)
+        to.max_volume = pow(o->mesh_size * 4.0, 3) / 8.48528137423857;
+    to.max_tets = o->max_tets ? o->max_tets : 20000000u;
+    to.max_seconds = 900; /* a runaway refinement becomes an error, not a hang */
+    st = svam__limits_before_tetgen(&p->limits, p->cells.box, comps, n, &to);
+    if (!st)
+        st = svam__limits_after_tetgen(&p->limits,
+                                       svam_tet_mesh_plc(ctx, &plc, &to, &res->tets),
+                                       res->tets.nt);
+    svam__vec_free(ctx, &allV);
+    if (st)
+        return st;
+    rep->tet_vertices = res->tets.nv;
+    rep->tets = res->tets.nt;
+    st = tet_cells(ctx, &res->tets, &p->plc, n, &res->tet_cell);
+    if (st)
+        return st;
+    rep->t_tetgen += now_seconds() - t;
+    if ((st = svam__progress(ctx, "tetgen", 1.0)))
+        return st;
+
+    t = now_seconds();
+    st = dirichlet_from_faces(ctx, &res->tets, &p->fixed, &res->u);
+    if (st)
+        return st;
+    svam_solver_options_init(&so);
+    so.rel_tol = o->solver_tol;
+    so.max_iter = 5000;
+    svam_solver_report_init(&sr);
+    st = svam_fem_solve_laplace(ctx, &res->tets, p->fixed, res->u, &so, &sr);
+    if (st)
+        return st;
+    rep->unknowns = sr.unknowns;
+    rep->cg_iterations = sr.iterations;
+    rep->cg_residual = sr.rel_residual;
+    rep->t_fem += now_seconds() - t;
+    return SVAM_OK;
+}
+
+/* Which tets the layers can be kept in: near the outline, or all without one. */
+static svam_status outline_reach(svam_ctx *ctx, const svam_tetmesh *tm, const svam_mesh *outline,
+                                 uint8_t **mask)
+{
+    if (outline)
+        return tets_near_outline(ctx, tm, outline, mask);
+    *mask = (uint8_t *)svam__malloc(ctx, tm->nt ? tm->nt : 1);
+    if (!*mask)
+        return svam__nomem(ctx, "layer domain");
+    memset(*mask, 1, tm->nt);
+    return SVAM_OK;
+}
+
+/* Drop the mesh and field of one pass. */
+static void drop_pass(svam_ctx *ctx, pipeline *p, svam_result *res)
+{
+    svam_tetmesh_free(ctx, &res->tets);
+    svam__free(ctx, res->u);
+    svam__free(ctx, res->tet_cell);
+    svam__free(ctx, p->fixed);
+    svam__free(ctx, p->in_domain);
+    res->u = NULL, res->tet_cell = NULL, p->fixed = NULL, p->in_domain = NULL;
+}
+
+static svam_status mesh_and_solve_to_tolerance(svam_ctx *ctx, const svam_input *comps, size_t n,
+                                               const svam_mesh *outline, const svam_options *o,
+                                               pipeline *p, svam_result *res)
+{
+    svam_report *rep = &res->report;
+    mesh_seeds ms;
+    svam_status st;
+    double last_over_volume = 0;
+    int pass, done = 0;
+    svam__vec_init(&ms.points, sizeof(double));
+    for (pass = 1;; pass++) {
+        svam__adapt_step step;
+        size_t t;
+        st = mesh_and_solve(ctx, comps, n, o, p, pass > 1 ? &ms : NULL, res);
+        if (!st)
+            st = outline_reach(ctx, &res->tets, outline, &p->in_domain);
+        if (st)
+            break;
+        rep->mesh_passes = pass;
+        rep->tets_inside = 0;
+        for (t = 0; t < res->tets.nt; t++)
+            rep->tets_inside += p->in_domain[t] != 0;
+        rep->tets_outside = res->tets.nt - rep->tets_inside;
+        if (!(o->tolerance > 0))
+            break;
+        st = svam__adapt_refine(ctx, &res->tets, res->u, p->fixed, res->tet_cell,
+                               p->in_domain, o->tolerance,
+                               1.0 - SVAM__ADAPT_WALL_BAND / o->layers, &step);
+        if (st)
+            break;
+        rep->interface_error = step.max_error;
+        rep->interface_over_fraction =
+            step.counted_volume > 0 ? step.over_volume / step.counted_volume : 0;
+        done = step.over == 0 || pass == SVAM_MAX_MESH_PASSES ||
+               (pass > 1 && step.over_volume > SVAM__ADAPT_STALL * last_over_volume);
+        last_over_volume = step.over_volume;
+        if (done) {
+            if (step.over)
+                svam__report_warn(rep, "interfaces estimated beyond the tolerance %.3g mm "
+                                  "(up to %.3g mm) in %.2g%% of the volume near the outline "
+                                  "after %d meshings", o->tolerance, step.max_error,
+                                  100 * rep->interface_over_fraction, pass);
+        } else {
+            svam__log(ctx, 0, "mesh pass %d: %lu tets, %lu of %lu near the outline estimated "
+                      "beyond %g mm (largest %.3g mm): refining", pass,
+                      (unsigned long)res->tets.nt, (unsigned long)step.over,
+                      (unsigned long)step.counted, o->tolerance, step.max_error);
+            st = mesh_seeds_update(ctx, &res->tets, p->plc.V.len / 3, &step, &ms);
+        }
+        svam__vec_free(ctx, &step.points);
+        if (st || done)
+            break;
+        drop_pass(ctx, p, res);
+    }
+    svam__vec_free(ctx, &ms.points);
+    return st;
+}
+
 static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
                        const svam_mesh *outline, const svam_options *o, pipeline *p,
                        svam_result *res)
 {
     svam_report *rep = &res->report;
     svam_cells_options co;
-    svam_tet_options to;
-    svam_solver_options so;
-    svam_solver_report sr;
     svam_layers_options lo;
-    svam_plc plc;
     svam_mesh *meshes = NULL;
-    double t0 = now_seconds(), t, side, grid;
+    double t0 = now_seconds(), t, grid;
     svam_status st;
     size_t c;
     int k, checked = 0;
@@ -962,71 +1142,23 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     if ((st = svam__progress(ctx, "cells", 1.0)))
         return st;
 
-    /* 3. tetrahedral mesh of the box minus the components */
-    t = now_seconds();
+    /* 3-4. tet mesh of the box minus the components and the Laplace field on it
+     * (u = 0 on components, 1 on cell walls), refined where the layers are kept until
+     * the interfaces are within the tolerance */
     st = build_plc(ctx, comps, n, &p->cells, &p->plc);
     if (st)
         return st;
-    memset(&plc, 0, sizeof plc);
-    plc.V = (const double *)p->plc.V.data;
-    plc.nv = p->plc.V.len / 3;
-    plc.T = (const uint32_t *)p->plc.T.data;
-    plc.nt = p->plc.T.len / 3;
-    plc.marker = (const int32_t *)p->plc.marker.data;
-    plc.holes = (const double *)p->plc.holes.data;
-    plc.nholes = p->plc.holes.len / 3;
-    svam_tet_options_init(&to);
-    to.radius_edge_ratio = o->quality;
-    side = p->cells.box[3] - p->cells.box[0];
-    to.max_volume = pow(side / 12.0, 3) / 8.48528137423857; /* regular tet of edge side/12 */
-    if (o->mesh_size > 0)
-        to.max_volume = pow(o->mesh_size * 4.0, 3) / 8.48528137423857;
-    to.max_tets = o->max_tets ? o->max_tets : 20000000u;
-    to.max_seconds = 900; /* a runaway refinement becomes an error, not a hang */
-    st = svam__limits_before_tetgen(&p->limits, p->cells.box, comps, n, &to);
+    st = mesh_and_solve_to_tolerance(ctx, comps, n, outline, o, p, res);
     if (st)
         return st;
-    st = svam__limits_after_tetgen(&p->limits, svam_tet_mesh_plc(ctx, &plc, &to, &res->tets),
-                                   res->tets.nt);
-    if (st)
-        return st;
-    rep->tet_vertices = res->tets.nv;
-    rep->tets = res->tets.nt;
-    st = tet_cells(ctx, &res->tets, &p->plc, n, &res->tet_cell);
-    if (st)
-        return st;
-    rep->t_tetgen = now_seconds() - t;
-    if ((st = svam__progress(ctx, "tetgen", 1.0)))
-        return st;
-
-    /* 4. Laplace: u = 0 on components, 1 on cell walls */
-    t = now_seconds();
-    st = dirichlet_from_faces(ctx, &res->tets, &p->fixed, &res->u);
-    if (st)
-        return st;
-    svam_solver_options_init(&so);
-    so.rel_tol = o->solver_tol;
-    so.max_iter = 5000;
-    svam_solver_report_init(&sr);
-    st = svam_fem_solve_laplace(ctx, &res->tets, p->fixed, res->u, &so, &sr);
-    if (st)
-        return st;
-    rep->unknowns = sr.unknowns;
-    rep->cg_iterations = sr.iterations;
-    rep->cg_residual = sr.rel_residual;
-    rep->t_fem = now_seconds() - t;
 
     /* 5. layers */
     t = now_seconds();
     svam_layers_options_init(&lo);
     lo.layers = o->layers;
     lo.fill = o->fill;
-    if (outline) {
-        st = tets_near_outline(ctx, &res->tets, outline, &p->in_domain);
-        if (st)
-            return st;
+    if (outline)
         lo.tet_in_domain = p->in_domain;
-    }
     {
         svam__vec pieces;
         svam__vec_init(&pieces, sizeof(fill_piece));

@@ -113,6 +113,7 @@ svam_status svam_report_json(svam_ctx *ctx, const svam_report *r, const svam_opt
     jb_number(&jb, "solver_tol", o->solver_tol, 0);
     jb_number(&jb, "min_wall", o->min_wall, 0);
     jb_number(&jb, "design_frequency", o->design_frequency, 0);
+    jb_number(&jb, "tolerance", o->tolerance, 0);
     jb_printf(&jb, "    \"fill_by_volume\": %s\n", o->fill_by_volume ? "true" : "false");
     jb_printf(&jb, "  },\n  \"stages\": {\n");
     jb_printf(&jb, "    \"validate\": {\"seconds\": %.4f, \"components\": %lu},\n", r->t_validate,
@@ -121,8 +122,12 @@ svam_status svam_report_json(svam_ctx *ctx, const svam_report *r, const svam_opt
                    "\"cell_triangles\": %lu, \"spacing\": %.6g},\n",
               r->t_cells, (unsigned long)r->sites, (unsigned long)r->delaunay_tets,
               (unsigned long)r->cell_triangles, r->spacing_used);
-    jb_printf(&jb, "    \"tetgen\": {\"seconds\": %.4f, \"vertices\": %lu, \"tets\": %lu},\n",
-              r->t_tetgen, (unsigned long)r->tet_vertices, (unsigned long)r->tets);
+    jb_printf(&jb, "    \"tetgen\": {\"seconds\": %.4f, \"vertices\": %lu, \"tets\": %lu, "
+                   "\"passes\": %d, \"tets_inside_outline\": %lu, \"tets_outside_outline\": %lu, "
+                   "\"interface_error_mm\": %.4g, \"volume_fraction_above_tolerance\": %.4g},\n",
+              r->t_tetgen, (unsigned long)r->tet_vertices, (unsigned long)r->tets,
+              r->mesh_passes, (unsigned long)r->tets_inside, (unsigned long)r->tets_outside,
+              r->interface_error, r->interface_over_fraction);
     jb_printf(&jb, "    \"fem\": {\"seconds\": %.4f, \"unknowns\": %lu, \"cg_iterations\": %d, "
                    "\"cg_residual\": %.3e},\n",
               r->t_fem, (unsigned long)r->unknowns, r->cg_iterations, r->cg_residual);
@@ -211,6 +216,8 @@ svam_status svam_options_set(svam_options *o, const char *name, double v)
         o->float_output = v != 0;
     else if (!strcmp(name, "max_seconds"))
         o->max_seconds = v;
+    else if (!strcmp(name, "tolerance"))
+        o->tolerance = v;
     else if (!strcmp(name, "max_memory_mb")) /* out of range: refused by svam_generate */
         o->max_memory_mb = isfinite(v) && v >= 0 && v < 1e15 ? (size_t)v : (size_t)-1;
     else

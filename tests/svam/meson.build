@@ -60,3 +60,15 @@ foreach name, cases : more_svam_tests
     test(c, exe, args: [c], env: test_env, suite: 'svam', timeout: 600)
   endforeach
 endforeach
+
+# Convergence with the interface tolerance (measured on the output meshes' sections).
+test_converge = executable('test_converge', files('test_converge.c', 'section_compare.c'),
+  include_directories: [inc, include_directories('..')], link_with: harness,
+  dependencies: [svam_dep], link_language: tetgen_found ? 'cpp' : 'c')
+foreach c : [
+  'generate_interfaces_at_tolerance_t_lie_within_t_of_those_at_t_over_4',
+  'generate_refines_the_mesh_where_the_layers_are_kept',
+  'generate_refuses_a_negative_or_non_finite_tolerance_naming_it',
+  'report_json_states_the_tolerance_and_the_estimate_reached']
+  test(c, test_converge, args: [c], env: test_env, suite: 'svam', timeout: 900)
+endforeach

@@ -24,6 +24,22 @@ static inline void scene_free(svam_ctx *ctx, scene *s)
     memset(s, 0, sizeof *s);
 }
 
+/* The library's demo circuit (svam_demo_circuit) as a scene. */
+static inline void scene_demo(svam_ctx *ctx, scene *s)
+{
+    svam_mesh *parts;
+    const char *const *names;
+    size_t i;
+    memset(s, 0, sizeof *s);
+    CHECK_STATUS(svam_demo_circuit(ctx, &parts, &names, &s->n, &s->outline), SVAM_OK);
+    for (i = 0; i < s->n; i++) {
+        s->parts[i] = parts[i];
+        s->in[i].mesh = &s->parts[i];
+        s->in[i].name = names[i];
+    }
+    svam_free(ctx, parts);
+}
+
 static inline void scene_add_box(svam_ctx *ctx, scene *s, double sx, double sy, double sz,
                           double x, double y, double z, double rx, double ry, double rz)
 {

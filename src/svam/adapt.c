@@ -12,7 +12,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <stdio.h>
 
 double svam__tet_volume(const svam_tetmesh *tm, size_t t)
 {

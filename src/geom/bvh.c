@@ -19,18 +19,6 @@ static int box_overlap(const double *a, const double *b)
            b[2] <= a[5];
 }
 
-/* Spread the low 21 bits of x so that there are two zero bits between any two. */
-static uint64_t spread3(uint64_t x)
-{
-    x &= 0x1FFFFF;
-    x = (x | x << 32) & 0x1F00000000FFFFull;
-    x = (x | x << 16) & 0x1F0000FF0000FFull;
-    x = (x | x << 8) & 0x100F00F00F00F00Full;
-    x = (x | x << 4) & 0x10C30C30C30C30C3ull;
-    x = (x | x << 2) & 0x1249249249249249ull;
-    return x;
-}
-
 /* Morton code of the box centre quantised on a 2^21 grid over the centres' bounds */
 static uint64_t morton(const double *box, const double *lo, const double *scale)
 {
@@ -40,7 +28,7 @@ static uint64_t morton(const double *box, const double *lo, const double *scale)
         double c = 0.5 * box[k] + 0.5 * box[k + 3];
         double q = (c - lo[k]) * scale[k];
         uint64_t u = q <= 0 ? 0 : q >= 2097151.0 ? 2097151u : (uint64_t)q;
-        code |= spread3(u) << k;
+        code |= svam__spread3(u) << k;
     }
     return code;
 }
@@ -154,18 +142,22 @@ typedef struct node_pair {
     uint32_t a, b;
 } node_pair;
 
+/* Nodes the query's stack can hold. Every range is halved, so a tree of fewer than 2^32
+ * boxes is at most 32 levels deep and the stack holds at most one node per level plus
+ * two: no allocation, and so no failure, in the innermost loops of its callers. */
+#define QUERY_STACK 128
+
 svam_status svam__bvh_query(svam_ctx *ctx, const svam__bvh *b, const double q[6],
                             svam__bvh_hit_fn fn, void *user)
 {
-    svam__vec stack;
+    uint32_t stack[QUERY_STACK];
+    size_t n = 0;
     svam_status st = SVAM_OK;
-    uint32_t root = 0;
     if (b->nnodes == 0)
         return SVAM_OK;
-    svam__vec_init(&stack, sizeof(uint32_t));
-    st = svam__vec_push(ctx, &stack, &root, 1);
-    while (st == SVAM_OK && stack.len > 0) {
-        uint32_t nd = SVAM__VEC_AT(&stack, uint32_t, --stack.len);
+    stack[n++] = 0;
+    while (st == SVAM_OK && n > 0) {
+        uint32_t nd = stack[--n];
         if (!box_overlap(b->nbox + 6 * (size_t)nd, q))
             continue;
         if (b->left[nd] == SVAM_NONE) {
@@ -173,14 +165,13 @@ svam_status svam__bvh_query(svam_ctx *ctx, const svam__bvh *b, const double q[6]
             for (i = b->first[nd]; i < b->first[nd] + b->count[nd] && st == SVAM_OK; i++)
                 if (box_overlap(b->box + 6 * (size_t)i, q))
                     st = fn(user, b->perm[i]);
+        } else if (n + 2 <= QUERY_STACK) {
+            stack[n++] = b->left[nd] + 1;
+            stack[n++] = b->left[nd];
         } else {
-            uint32_t kids[2];
-            kids[0] = b->left[nd] + 1;
-            kids[1] = b->left[nd];
-            st = svam__vec_push(ctx, &stack, kids, 2);
+            return svam__fail(ctx, SVAM_E_INTERNAL, "BVH deeper than its build allows");
         }
     }
-    svam__vec_free(ctx, &stack);
     return st;
 }
 

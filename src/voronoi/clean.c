@@ -443,34 +443,6 @@ refuse:
     return SVAM_E_GEOMETRY;
 }
 
-/* svam__bvh_query without allocation: the tree is balanced (ranges halved), so its depth
- * is below 40 and the stack never holds more than 2 entries per level. */
-static svam_status query(const svam__bvh *b, const double q[6], svam__bvh_hit_fn fn, void *user)
-{
-    uint32_t stk[128];
-    size_t n = 0;
-    svam_status st = SVAM_OK;
-    if (b->nnodes == 0)
-        return SVAM_OK;
-    stk[n++] = 0;
-    while (n && st == SVAM_OK) {
-        uint32_t nd = stk[--n], i;
-        if (!overlap(b->nbox + 6 * (size_t)nd, q))
-            continue;
-        if (b->left[nd] == SVAM_NONE) {
-            for (i = b->first[nd]; i < b->first[nd] + b->count[nd] && st == SVAM_OK; i++)
-                if (overlap(b->box + 6 * (size_t)i, q))
-                    st = fn(user, b->perm[i]);
-        } else if (n + 2 <= sizeof stk / sizeof stk[0]) {
-            stk[n++] = b->left[nd] + 1;
-            stk[n++] = b->left[nd];
-        } else {
-            return SVAM_E_INTERNAL;
-        }
-    }
-    return st;
-}
-
 /* Run the component and complex queries of q; *ok = 0 when refused. */
 static svam_status run_query(cl_state *s, safety_q *q, int *ok)
 {
@@ -480,9 +452,9 @@ static svam_status run_query(cl_state *s, safety_q *q, int *ok)
     for (j = 0; j < q->ntest; j++)
         box_of(s, q->test[j], 3, q->test_box[j]);
     q->s = s, q->refused = 0;
-    st = query(&s->cbvh, q->tet_box, comp_hit, q);
+    st = svam__bvh_query(s->ctx, &s->cbvh, q->tet_box, comp_hit, q);
     if (!q->refused && st == SVAM_OK)
-        st = query(&s->tbvh, q->tet_box, complex_hit, q);
+        st = svam__bvh_query(s->ctx, &s->tbvh, q->tet_box, complex_hit, q);
     *ok = !q->refused;
     if (st && !q->refused)
         return svam__fail(s->ctx, st, "clean: BVH deeper than expected");
@@ -703,7 +675,7 @@ static int tri_clear(cl_state *s, const uint32_t *nt)
     box_of(s, nt, 3, box);
     for (k = 0; k < 3; k++)
         box[k] -= q.need, box[k + 3] += q.need;
-    return query(&s->sbvh, box, clear_hit, &q) == SVAM_OK && !q.close;
+    return svam__bvh_query(s->ctx, &s->sbvh, box, clear_hit, &q) == SVAM_OK && !q.close;
 }
 
 static int clearance_ok(cl_state *s, uint32_t a, uint32_t b)
@@ -1079,8 +1051,6 @@ static svam_status push_short_edges(cl_state *s)
     return SVAM_OK;
 }
 
-static double max_cos(const double *p, const double *q, const double *r);
-
 /* Push the shortest edge of every needle: a triangle whose smallest angle is below
  * NEEDLE_DEG, when that edge is shorter than the spacing. */
 static svam_status push_needle_edges(cl_state *s)
@@ -1090,11 +1060,9 @@ static svam_status push_needle_edges(cl_state *s)
     double lim = cos(NEEDLE_DEG * 3.14159265358979323846 / 180.0);
     for (t = 0; t < s->nt; t++) {
         const uint32_t *tv = s->T + 3 * t;
-        double best = HUGE_VAL;
-        int k, kb = 0;
+        int k;
         if (!s->alive[t] || !(max_cos(VX(s, tv[0]), VX(s, tv[1]), VX(s, tv[2])) > lim))
             continue;
-        (void)best, (void)kb;
         for (k = 0; k < 3; k++)
             if (dist(VX(s, tv[k]), VX(s, tv[(k + 1) % 3])) < s->needle_len &&
                 (st = heap_push(s, tv[k], tv[(k + 1) % 3])))
@@ -1308,12 +1276,10 @@ static svam_status check_args(svam_ctx *ctx, const svam_cells *cells,
 {
     size_t t;
     svam_cells_clean_options_init(o);
-    if (opt) {
-        if (opt->struct_size < sizeof(size_t) || opt->struct_size > sizeof *o)
-            return svam__fail(ctx, SVAM_E_INVALID_ARG, "clean: bad options struct_size");
-        memcpy(o, opt, opt->struct_size);
-        o->struct_size = sizeof *o;
-    }
+    if (svam__options_check(ctx, opt, sizeof *opt, "svam_cells_clean_options"))
+        return SVAM_E_INVALID_ARG;
+    if (opt)
+        *o = *opt;
     if (!cells || (ncomp && !components))
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "clean: NULL argument");
     if (ncomp != cells->ncomp)

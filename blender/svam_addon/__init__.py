@@ -58,6 +58,7 @@ class SVAM_Settings(bpy.types.PropertyGroup):
     eps1: FloatProperty(name="ε1", default=10.0, min=1.0, description="Permittivity of material 1 (touches the components)")
     eps2: FloatProperty(name="ε2", default=2.5, min=1.0, description="Permittivity of material 2")
     mesh_size: FloatProperty(name="Mesh size", default=0.0, min=0.0, description="Tet edge length near components (0 = automatic)")
+    tolerance: FloatProperty(name="Tolerance", default=0.1, min=0.0, description="How far an interface may lie from the converged field's, mm (the mesh is refined until it holds; 0 = one mesh, faster)")
     export_dir: StringProperty(name="Export to", subtype="DIR_PATH", default="//svam_print/")
     # the last run's figures, shown in the panel
     summary: StringProperty(default="")
@@ -143,7 +144,7 @@ def _gather(context, op):
             return None
         outline = library(context).read_mesh(bpy.path.abspath(s.outline_file))
     options = {"layers": s.layers, "fill": s.fill, "eps1": s.eps1, "eps2": s.eps2,
-               "mesh_size": s.mesh_size}
+               "mesh_size": s.mesh_size, "tolerance": s.tolerance}
     return components, outline, options
 
 
@@ -275,6 +276,7 @@ class SVAM_PT_panel(bpy.types.Panel):
         row.prop(s, "eps1")
         row.prop(s, "eps2")
         col.prop(s, "mesh_size")
+        col.prop(s, "tolerance")
         col.operator("svam.create", icon="MOD_ARRAY")
         if s.summary:
             box = col.box()

@@ -60,6 +60,7 @@ for c in comps:
 bpy.context.view_layer.objects.active = comps[0]
 s = bpy.context.scene.svam
 s.layers = 4
+s.tolerance = 0  # one mesh: this test is about the add-on, not convergence
 s.outline_source = "OBJECT"
 s.outline_object = outline
 

@@ -71,9 +71,15 @@ endforeach
 test_converge = executable('test_converge', files('test_converge.c', 'section_compare.c'),
   include_directories: [inc, include_directories('..')], link_with: harness,
   dependencies: [svam_dep], link_language: tetgen_found ? 'cpp' : 'c')
+# The two that mesh the demo at several tolerances are suite 'converge': the release
+# build runs them, the sanitizer and coverage builds leave them out (minutes each there;
+# the cheap cases below run the same adaptation code).
 foreach c : [
   'generate_interfaces_at_tolerance_t_lie_within_t_of_those_at_t_over_4',
-  'generate_refines_the_mesh_where_the_layers_are_kept',
+  'generate_refines_the_mesh_where_the_layers_are_kept']
+  test(c, test_converge, args: [c], env: test_env, suite: 'converge', timeout: 900)
+endforeach
+foreach c : [
   'generate_refuses_a_negative_or_non_finite_tolerance_naming_it',
   'report_json_states_the_tolerance_and_the_estimate_reached']
   test(c, test_converge, args: [c], env: test_env, suite: 'svam', timeout: 900)

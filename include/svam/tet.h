@@ -126,6 +126,8 @@ typedef struct svam_tet_options {
                                  SVAM_E_LIMIT.
                                  0 (default): none. Either way the child volunteers to be
                                  the first victim of the Linux OOM killer. */
+    int single_try;           /* 1: the caller's switches only, no retries with other
+                                 switch sets after a TetGen failure (tests); default 0 */
 } svam_tet_options;
 
 #define SVAM_TET_DEFAULT_MAX_TETS ((size_t)20000000)
@@ -140,6 +142,16 @@ int svam_tet_available(void);
  * for the defaults). Constrained Delaunay when there is no quality bound; with one,
  * TetGen adds Steiner points to meet radius_edge_ratio, max_volume and the regions'
  * volume bounds.
+ * TetGen 1.5.0 crashes, fails assertions (insphere_s: oriB != 0.0 during refinement)
+ * or returns faces of no tet on some valid PLCs (thin slabs between a component and a
+ * nearly flat wall, coplanar cocircular vertices of different facets). When a run fails
+ * so (SVAM_E_TETGEN, or an output that fails the checks), the same PLC is meshed again
+ * with other switch sets, each result checked the same way: the quality bound alone
+ * (ratio at least 2.0), the volume bound alone, then the plain constrained Delaunay
+ * tetrahedralization (no Steiner points away from the facets). The first valid mesh is
+ * returned and a warning (ctx log level 1) names the switches that gave it; when all
+ * fail, the message is the first failure's, with the count of the others and the last
+ * one's message. max_seconds applies to each run. single_try = 1 turns the retries off.
  * Errors: SVAM_E_INVALID_ARG (bad options, NULL arrays, non-finite values, index out of
  *         range, hole/region point on a facet or outside the surface),
  *         SVAM_E_BAD_MESH (fewer than 4 points, all coplanar, degenerate or duplicate

@@ -28,6 +28,7 @@
  *    box corner), so neighbouring cells share their facets exactly. Co-spherical
  *    Delaunay tets (exact svam_insphere == 0 across a face) are one Voronoi vertex.
  *    Samples are moved by a deterministic pseudo-random offset of at most 1e-3 h per axis
+ *    (1e-3 of the gap for the mirrored samples of a gap narrower than h)
  *    before triangulating: symmetric inputs (boxes facing each other) otherwise make
  *    exactly co-circular sites of different components, where the union of one
  *    component's cells is genuinely non-manifold (two of its cells touching along an
@@ -106,12 +107,16 @@ typedef struct svam_cells_options {
                              ceil(length / h) steps, each triangle into a barycentric grid
                              of ceil(longest edge / h) steps). If a cell facet then meets
                              a component: SVAM_E_GEOMETRY naming the two components.
-                             0 = automatic: start from h = (largest component bbox
-                             diagonal) / 20; while h > d/3, where d is the smallest
-                             distance between two samples of different components (a
-                             Delaunay edge), set h = d/3 and resample (at most 6 times);
-                             then, while a cell facet meets a component, halve h (at most
-                             8 times). max_sites bounds the result. */
+                             0 = automatic: h = (largest component bbox diagonal) / 20,
+                             halved while a cell facet meets a component (at most 8
+                             times). Either way, where two components come within 2 h
+                             of each other, every sample of one whose closest point on
+                             the other is a mutual closest point (faces facing each
+                             other across the gap) gets that point as a sample of the
+                             other: the two sides of a narrow gap are sampled as mirror
+                             images, so the facets between them lie on its mid-surface
+                             at any spacing, and the cost does not grow with
+                             (size / gap)^2. max_sites bounds the result. */
     size_t max_sites;     /* 0 = 4,000,000: refuse (SVAM_E_LIMIT) finer samplings */
     int has_extra_bbox;   /* nonzero: extra_bbox is set (e.g. the shapefile's bbox) */
     double extra_bbox[6]; /* {xmin, ymin, zmin, xmax, ymax, zmax} the box must contain */

@@ -443,13 +443,101 @@ static svam_status estimate_size(svam_ctx *ctx, const svam_plc *plc, const svam_
     return SVAM_OK;
 }
 
+/* Failures worth another switch set: TetGen crashed, asserted or reported an error, or
+ * its output failed the checks of finish() (faces of no tet, a broken neighbour table).
+ * Limits, cancellation, memory and refused input are final. */
+static int retry_may_help(svam_status st)
+{
+    return st == SVAM_E_TETGEN || st == SVAM_E_INTERNAL;
+}
+
+/* The switch sets tried in turn (TetGen 1.5.0 asserts, crashes or returns inconsistent
+ * faces on some PLCs, and which step fails depends on the switches): rung 0 the
+ * caller's options; rung 1 the quality bound only (its Steiner points are placed
+ * differently when no volume bound interleaves them), with a looser ratio; rung 2
+ * the volume bound only; rung 3 the plain constrained Delaunay tetrahedralization, no
+ * Steiner points away from the facets. 0 when rung r does not apply (it would repeat
+ * an earlier one). */
+static int ladder_rung(const svam_tet_options *o, int r, svam_tet_options *out)
+{
+    *out = *o;
+    switch (r) {
+    case 0:
+        return 1;
+    case 1:
+        if (!(o->radius_edge_ratio > 0))
+            return 0;
+        out->max_volume = 0;
+        out->min_dihedral = 0;
+        out->radius_edge_ratio = o->radius_edge_ratio > 2.0 ? o->radius_edge_ratio : 2.0;
+        return 1;
+    case 2:
+        if (!(o->max_volume > 0) || !(o->radius_edge_ratio > 0))
+            return 0;
+        out->radius_edge_ratio = 0;
+        out->min_dihedral = 0;
+        return 1;
+    case 3:
+        if (!(o->max_volume > 0) && !(o->radius_edge_ratio > 0))
+            return 0;
+        out->radius_edge_ratio = 0;
+        out->min_dihedral = 0;
+        out->max_volume = 0;
+        return 1;
+    default:
+        return 0;
+    }
+}
+
+#define LADDER_RUNGS 4
+
+static svam_status mesh_validated_plc(svam_ctx *ctx, const svam_plc *plc, const svam_tet_options *o,
+                                      svam_tetmesh *out)
+{
+    svam__tg_input in;
+    svam__tg_job job;
+    char sw[160], what[96], first_msg[sizeof ctx->message];
+    svam_status st = SVAM_OK, first = SVAM_OK;
+    int r, tried = 0;
+    in.V = plc->V, in.nv = (int)plc->nv, in.T = plc->T, in.nt = (int)plc->nt, in.marker = plc->marker;
+    in.holes = plc->holes, in.nholes = (int)plc->nholes, in.regions = plc->regions;
+    in.nregions = (int)plc->nregions;
+    snprintf(what, sizeof what, "a PLC of %lu vertices and %lu facets", (unsigned long)plc->nv,
+             (unsigned long)plc->nt);
+    first_msg[0] = '\0';
+    for (r = 0; r < LADDER_RUNGS; r++) {
+        svam_tet_options ro;
+        if (!ladder_rung(o, r, &ro))
+            continue;
+        plc_switches(plc, &ro, sw, sizeof sw);
+        job.in = &in, job.switches = sw, job.isolate = ro.isolate != 0, job.max_seconds = ro.max_seconds;
+        job.max_tets = ro.max_tets, job.debug_fault = ro.debug_fault, job.what = what;
+        job.max_memory_mb = ro.max_memory_mb;
+        st = run_and_finish(ctx, &job, plc->nv, steiner_cap(&ro, plc->nv), out);
+        tried++;
+        if (st == SVAM_OK && r > 0)
+            svam__log(ctx, 1, "TetGen failed with its first switches (%s); switches -%s "
+                      "gave a valid mesh", first_msg, sw);
+        if (st == SVAM_OK || !retry_may_help(st) || ro.debug_fault || ro.single_try)
+            break;
+        if (tried == 1) {
+            first = st;
+            memcpy(first_msg, ctx->message, sizeof first_msg);
+        }
+    }
+    if (st != SVAM_OK && retry_may_help(st) && tried > 1) {
+        char last_msg[sizeof ctx->message];
+        memcpy(last_msg, ctx->message, sizeof last_msg);
+        return svam__fail(ctx, first, "%s (and %d other switch sets failed too, the last "
+                          "with: %s)", first_msg, tried - 1, last_msg);
+    }
+    return st;
+}
+
 svam_status svam_tet_mesh_plc(svam_ctx *ctx, const svam_plc *plc, const svam_tet_options *opt,
                               svam_tetmesh *out)
 {
     svam_tet_options o;
-    svam__tg_input in;
-    svam__tg_job job;
-    char sw[160], what[96];
     svam_status st;
     if (!ctx || !out)
         return SVAM_E_INVALID_ARG;
@@ -467,16 +555,7 @@ svam_status svam_tet_mesh_plc(svam_ctx *ctx, const svam_plc *plc, const svam_tet
         st = estimate_size(ctx, plc, &o);
     if (st != SVAM_OK)
         return st;
-    in.V = plc->V, in.nv = (int)plc->nv, in.T = plc->T, in.nt = (int)plc->nt, in.marker = plc->marker;
-    in.holes = plc->holes, in.nholes = (int)plc->nholes, in.regions = plc->regions;
-    in.nregions = (int)plc->nregions;
-    plc_switches(plc, &o, sw, sizeof sw);
-    snprintf(what, sizeof what, "a PLC of %lu vertices and %lu facets", (unsigned long)plc->nv,
-             (unsigned long)plc->nt);
-    job.in = &in, job.switches = sw, job.isolate = o.isolate != 0, job.max_seconds = o.max_seconds;
-    job.max_tets = o.max_tets, job.debug_fault = o.debug_fault, job.what = what;
-    job.max_memory_mb = o.max_memory_mb;
-    return run_and_finish(ctx, &job, plc->nv, steiner_cap(&o, plc->nv), out);
+    return mesh_validated_plc(ctx, plc, &o, out);
 }
 
 svam_status svam_tet_delaunay(svam_ctx *ctx, const double *pts, size_t n, svam_tetmesh *out)

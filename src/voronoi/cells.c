@@ -1179,24 +1179,30 @@ static void make_box(const svam_mesh *comp, size_t ncomp, const svam_cells_optio
  * three cells and every vertex four, so each union is a 2-manifold. The offset (1e-3 h)
  * is far above the rounding of circumcentres and far below anything the cells' shape
  * depends on; the exact checks run on the true components. */
-static void jitter(double *p, size_t n, double amp)
+static void jitter(double *p, size_t n, double amp, const double *gap)
 {
     size_t i;
     for (i = 0; i < 3 * n; i++) {
         uint64_t x = (uint64_t)i * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull;
+        double a = amp;
         x ^= x >> 31;
         x *= 0xBF58476D1CE4E5B9ull;
         x ^= x >> 29;
-        p[i] += amp * ((double)(x >> 11) / 4503599627370496.0 - 1.0);
+        /* across a gap narrower than h the mirrored samples' margin is about
+         * gap^2 / h: the offset shrinks with the gap */
+        if (gap && 1e-3 * gap[i / 3] < a)
+            a = 1e-3 * gap[i / 3];
+        p[i] += a * ((double)(x >> 11) / 4503599627370496.0 - 1.0);
     }
 }
 
 /* One sampling + Delaunay + cells attempt at spacing h. */
 static svam_status attempt(svam_ctx *ctx, const svam_mesh *comp, size_t ncomp,
-                           const svam_cells_options *o, double h, svam_cells *out,
-                           double *pairmin, double *dmin)
+                           const scene *sc, const svam_cells_options *o, double h,
+                           svam_cells *out, double *pairmin, double *dmin)
 {
-    svam__vec pts, lab;
+    svam__vec pts, lab, gap;
+    svam__sample_scene ss;
     svam_delaunay d;
     cx c;
     svam_status st = SVAM_OK;
@@ -1207,6 +1213,7 @@ static svam_status attempt(svam_ctx *ctx, const svam_mesh *comp, size_t ncomp,
     memset(&c, 0, sizeof c);
     svam__vec_init(&pts, 3 * sizeof(double));
     svam__vec_init(&lab, sizeof(int32_t));
+    svam__vec_init(&gap, sizeof(double));
     for (i = 0; i < ncomp; i++)
         est += svam__sample_count(&comp[i], h);
     if (est > (double)maxs)
@@ -1214,8 +1221,11 @@ static svam_status attempt(svam_ctx *ctx, const svam_mesh *comp, size_t ncomp,
                           "cells: spacing %g would need about %.0f sites (limit %zu)", h, est, maxs);
     for (i = 0; i < ncomp && !st; i++)
         st = svam__sample_mesh(ctx, &comp[i], h, (int32_t)i, &pts, &lab);
+    ss.comp = comp, ss.bvh = &sc->bvh, ss.tri_comp = sc->tri_comp, ss.tri_local = sc->tri_local;
+    if (!st && ncomp > 1) /* mirrored samples across the narrow gaps (sample.c) */
+        st = svam__sample_feet(ctx, &ss, 2.0 * h, &pts, &lab, &gap);
     if (!st)
-        jitter((double *)pts.data, pts.len, 1e-3 * h);
+        jitter((double *)pts.data, pts.len, 1e-3 * h, gap.len ? (const double *)gap.data : NULL);
     for (i = 0; i < 8 && !st; i++) {
         double p[3];
         int a;
@@ -1298,6 +1308,7 @@ done:
     svam_delaunay_free(ctx, &d);
     svam__vec_free(ctx, &pts);
     svam__vec_free(ctx, &lab);
+    svam__vec_free(ctx, &gap);
     return st;
 }
 
@@ -1369,16 +1380,11 @@ svam_status svam_voronoi_cells(svam_ctx *ctx, const svam_mesh *components, size_
     for (tries = 0;; tries++) {
         double dmin = HUGE_VAL;
         int ca = -1, cb = -1;
-        st = attempt(ctx, components, ncomp, &o, h, out, pairmin, &dmin);
+        st = attempt(ctx, components, ncomp, &sc, &o, h, out, pairmin, &dmin);
         if (st)
             goto done;
         out->spacing = h;
-        /* automatic spacing: at most a third of the closest approach of two components */
-        if (o.spacing == 0 && ncomp > 1 && h > dmin / 3.0 && tries < 6) {
-            h = dmin / 3.0;
-            clear_cells(ctx, out);
-            continue;
-        }
+        (void)dmin; /* narrow gaps are sampled by their feet (svam__sample_feet), not by h */
         if (o.skip_checks)
             break;
         st = check_facets(ctx, components, &sc, out, &ca, &cb);

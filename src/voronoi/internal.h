@@ -25,4 +25,20 @@ double svam__sample_count(const svam_mesh *m, double h);
 svam_status svam__sample_mesh(svam_ctx *ctx, const svam_mesh *m, double h, int32_t label,
                               svam__vec *pts, svam__vec *lab);
 
+/* The components and a BVH over all their triangles (boxes of triangle g: component
+ * tri_comp[g], triangle tri_local[g] of it), for svam__sample_feet. Borrowed. */
+typedef struct svam__sample_scene {
+    const svam_mesh *comp;
+    const struct svam__bvh *bvh;
+    const uint32_t *tri_comp, *tri_local;
+} svam__sample_scene;
+
+/* For each of the pts->len samples so far (labels in lab): when another component
+ * passes within radius, append the closest point of the nearest such component as
+ * its sample (label of that component). gap (elements double) is extended to the new
+ * length: the distance to the nearest other component for the samples that have a
+ * foot and for the feet, HUGE_VAL for the others (existing entries are kept). */
+svam_status svam__sample_feet(svam_ctx *ctx, const svam__sample_scene *sc, double radius,
+                              svam__vec *pts, svam__vec *lab, svam__vec *gap);
+
 #endif

@@ -4,6 +4,7 @@
 #include "voronoi/internal.h"
 #include "geom/internal.h"
 #include <math.h>
+#include <string.h>
 
 static double dist3(const double *a, const double *b)
 {
@@ -126,5 +127,242 @@ svam_status svam__sample_mesh(svam_ctx *ctx, const svam_mesh *m, double h, int32
 done:
     svam__free(ctx, ek);
     svam__free(ctx, ev);
+    return st;
+}
+
+/* ---- feet: samples mirrored across narrow gaps ---------------------------------------
+ * Where two components come closer than a few spacings, a regular sampling would have
+ * to be about as fine as the gap for every point of each surface to lie nearer to its
+ * own samples than to the other's (cost (area / gap)^2). Instead every sample p of one
+ * component within `radius` of another gets its foot q (the closest point of the other
+ * component) as a sample of that other component. Across a locally flat gap the two
+ * sample sets are then mirror images: a point x of A and a sample b of B with foot a_b
+ * on A satisfy |x - b|^2 = |x - a_b|^2 + |b - a_b|^2 > |x - a_b|^2, so x lies in A's
+ * cells at any spacing, and the Voronoi facets between the mirrored pairs are the
+ * mid-surface of the gap. Curved or tilted places keep the exact check of the cells
+ * and its finer retries as the guard. */
+
+/* Closest point of triangle (a, b, c) to p, by the region of the triangle's plane p
+ * projects into (vertex, edge or face region). */
+static void closest_on_triangle(const double *p, const double *a, const double *b,
+                                const double *c, double *q)
+{
+    double ab[3], ac[3], ap[3], bp[3], cp[3], d1, d2, d3, d4, d5, d6, va, vb, vc, v, w, den;
+    int k;
+    for (k = 0; k < 3; k++) {
+        ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], ap[k] = p[k] - a[k];
+        bp[k] = p[k] - b[k], cp[k] = p[k] - c[k];
+    }
+#define DOT3(u, w) ((u)[0] * (w)[0] + (u)[1] * (w)[1] + (u)[2] * (w)[2])
+    d1 = DOT3(ab, ap), d2 = DOT3(ac, ap);
+    d3 = DOT3(ab, bp), d4 = DOT3(ac, bp);
+    d5 = DOT3(ab, cp), d6 = DOT3(ac, cp);
+#undef DOT3
+    if (d1 <= 0 && d2 <= 0) { /* vertex a */
+        memcpy(q, a, 3 * sizeof *q);
+        return;
+    }
+    if (d3 >= 0 && d4 <= d3) { /* vertex b */
+        memcpy(q, b, 3 * sizeof *q);
+        return;
+    }
+    if (d6 >= 0 && d5 <= d6) { /* vertex c */
+        memcpy(q, c, 3 * sizeof *q);
+        return;
+    }
+    vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) { /* edge ab */
+        v = d1 / (d1 - d3);
+        for (k = 0; k < 3; k++)
+            q[k] = a[k] + v * ab[k];
+        return;
+    }
+    vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) { /* edge ac */
+        w = d2 / (d2 - d6);
+        for (k = 0; k < 3; k++)
+            q[k] = a[k] + w * ac[k];
+        return;
+    }
+    va = d3 * d6 - d5 * d4;
+    if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) { /* edge bc */
+        w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        for (k = 0; k < 3; k++)
+            q[k] = b[k] + w * (c[k] - b[k]);
+        return;
+    }
+    den = va + vb + vc;
+    if (!(den > 0)) { /* degenerate triangle: its first vertex */
+        memcpy(q, a, 3 * sizeof *q);
+        return;
+    }
+    v = vb / den, w = vc / den;
+    for (k = 0; k < 3; k++)
+        q[k] = a[k] + v * ab[k] + w * ac[k];
+}
+
+typedef struct foot_query {
+    const svam__sample_scene *sc;
+    const double *p;
+    int32_t label; /* the triangles of this component are skipped... */
+    int32_t only;  /* ...or, when >= 0, only this component's are visited */
+    double best_d2, foot[3];
+    int32_t best_label;
+} foot_query;
+
+static svam_status foot_hit(void *user, uint32_t g)
+{
+    foot_query *f = (foot_query *)user;
+    const svam__sample_scene *sc = f->sc;
+    int32_t c = (int32_t)sc->tri_comp[g];
+    const svam_mesh *m;
+    const uint32_t *t;
+    double q[3], d2 = 0;
+    int k;
+    if (c == f->label || (f->only >= 0 && c != f->only))
+        return SVAM_OK;
+    m = &sc->comp[c];
+    t = m->T + 3 * (size_t)sc->tri_local[g];
+    closest_on_triangle(f->p, m->V + 3 * (size_t)t[0], m->V + 3 * (size_t)t[1],
+                        m->V + 3 * (size_t)t[2], q);
+    for (k = 0; k < 3; k++)
+        d2 += (q[k] - f->p[k]) * (q[k] - f->p[k]);
+    if (d2 < f->best_d2 || (d2 == f->best_d2 && c < f->best_label)) {
+        f->best_d2 = d2;
+        f->best_label = c;
+        memcpy(f->foot, q, sizeof f->foot);
+    }
+    return SVAM_OK;
+}
+
+/* Bucket of a point on a grid of step cell, with its label, hashed to 64 bits. */
+static uint64_t bucket_key(const double *p, int32_t label, double cell)
+{
+    uint64_t h = (uint64_t)(uint32_t)label * 0x9E3779B97F4A7C15ull;
+    int k;
+    for (k = 0; k < 3; k++) {
+        int64_t q = (int64_t)floor(p[k] / cell + 0.5);
+        h ^= (uint64_t)q + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2);
+        h *= 0xBF58476D1CE4E5B9ull;
+    }
+    return h ^ (h >> 31);
+}
+
+static int same_bucket(const double *p, const double *q, double cell)
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        if (floor(p[k] / cell + 0.5) != floor(q[k] / cell + 0.5))
+            return 0;
+    return 1;
+}
+
+/* Drop the feet (samples first..len-1) that fall on an earlier sample of the same
+ * component (same bucket of step cell): the two faces of a gap are often sampled on
+ * one lattice, so a foot lands on the other side's own sample up to rounding, and the
+ * pair, moved apart by the jitter, would make clusters of Voronoi vertices a few
+ * 1e-6 apart. Kept samples keep their order. */
+static svam_status drop_coincident_feet(svam_ctx *ctx, size_t first, double cell, svam__vec *pts,
+                                        svam__vec *lab, svam__vec *gap)
+{
+    size_t n = pts->len, i, j, out;
+    uint64_t *key = svam__malloc_array(ctx, n ? n : 1, sizeof *key);
+    uint32_t *idx = svam__malloc_array(ctx, n ? n : 1, sizeof *idx);
+    unsigned char *drop = svam__calloc(ctx, n ? n : 1, 1);
+    double *P = (double *)pts->data;
+    int32_t *L = (int32_t *)lab->data;
+    double *G = (double *)gap->data;
+    svam_status st = SVAM_OK;
+    if (!key || !idx || !drop) {
+        st = svam__nomem(ctx, "sample feet");
+        goto done;
+    }
+    for (i = 0; i < n; i++) {
+        key[i] = bucket_key(P + 3 * i, L[i], cell);
+        idx[i] = (uint32_t)i;
+    }
+    if ((st = svam__radix_sort_u64(ctx, key, idx, n)) != SVAM_OK)
+        goto done;
+    for (i = 0; i < n; i = j) {
+        size_t keep;
+        for (j = i + 1; j < n && key[j] == key[i]; j++)
+            ;
+        /* within one key run: each foot against the samples before it in the run */
+        for (keep = i; keep < j; keep++) {
+            size_t m;
+            uint32_t a = idx[keep];
+            if (a < first || drop[a])
+                continue;
+            for (m = i; m < j; m++) {
+                uint32_t b = idx[m];
+                if (b < a && !drop[b] && L[b] == L[a] && same_bucket(P + 3 * (size_t)a, P + 3 * (size_t)b, cell)) {
+                    drop[a] = 1;
+                    if (G[a] < G[b])
+                        G[b] = G[a];
+                    break;
+                }
+            }
+        }
+    }
+    for (i = out = 0; i < n; i++) {
+        if (drop[i])
+            continue;
+        if (out != i) {
+            memcpy(P + 3 * out, P + 3 * i, 3 * sizeof *P);
+            L[out] = L[i];
+            G[out] = G[i];
+        }
+        out++;
+    }
+    pts->len = lab->len = gap->len = out;
+done:
+    svam__free(ctx, key);
+    svam__free(ctx, idx);
+    svam__free(ctx, drop);
+    return st;
+}
+
+svam_status svam__sample_feet(svam_ctx *ctx, const svam__sample_scene *sc, double radius,
+                              svam__vec *pts, svam__vec *lab, svam__vec *gap)
+{
+    size_t i, n = pts->len;
+    svam_status st = SVAM_OK;
+    double far = HUGE_VAL;
+    while (gap->len < n && !st)
+        st = svam__vec_push(ctx, gap, &far, 1);
+    for (i = 0; i < n && !st; i++) {
+        foot_query f, back;
+        double box[6], p[3], d;
+        int k;
+        memcpy(p, (const double *)pts->data + 3 * i, sizeof p);
+        for (k = 0; k < 3; k++)
+            box[k] = p[k] - radius, box[k + 3] = p[k] + radius;
+        f.sc = sc, f.p = p, f.label = SVAM__VEC_AT(lab, int32_t, i), f.only = -1;
+        f.best_d2 = radius * radius, f.best_label = -1;
+        st = svam__bvh_query(ctx, sc->bvh, box, foot_hit, &f);
+        if (st || f.best_label < 0)
+            continue;
+        /* only mutual closest points, i.e. faces facing each other across the gap: a
+         * point on a side face next to the gap would have its foot on the other
+         * component's edge, with no mirror image of its own */
+        d = sqrt(f.best_d2);
+        back.sc = sc, back.p = f.foot, back.label = -1, back.only = f.label;
+        back.best_d2 = f.best_d2 * 1.0001, back.best_label = -1;
+        for (k = 0; k < 3; k++)
+            box[k] = f.foot[k] - d, box[k + 3] = f.foot[k] + d;
+        st = svam__bvh_query(ctx, sc->bvh, box, foot_hit, &back);
+        if (st || back.best_label < 0 || back.best_d2 < 0.98 * f.best_d2)
+            continue;
+        {
+            double *gi = &SVAM__VEC_AT(gap, double, i);
+            if (d < *gi)
+                *gi = d;
+            st = push_pt(ctx, pts, lab, f.foot, f.best_label);
+            if (!st)
+                st = svam__vec_push(ctx, gap, &d, 1);
+        }
+    }
+    if (!st && pts->len > n)
+        st = drop_coincident_feet(ctx, n, 1e-7 * radius, pts, lab, gap);
     return st;
 }

@@ -33,6 +33,7 @@ module_tests += {'tet': [test_tet, [
   'tet_delaunay_leaves_duplicate_points_unreferenced',
   'tet_neighbor_table_equals_the_face_adjacency_of_t',
   'tet_neighbor_check_refuses_asymmetric_and_mismatched_tables',
+  'tet_plc_that_made_tetgen_assert_is_meshed_by_the_retries',
 ]]}
 
 # The conversion of TetGen's face list, on hand-made raw results (no TetGen run).

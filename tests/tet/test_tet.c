@@ -11,6 +11,7 @@
 #include <math.h>
 #include <pthread.h>
 #include <signal.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -1076,6 +1077,111 @@ TEST(tet_neighbor_check_refuses_asymmetric_and_mismatched_tables)
     CHECK(strstr(ctx.message, "(3 tets)") != NULL);
 }
 
+
+/* ---- PLCs that made TetGen 1.5.0 fail: each now meshed by the retries ---------------- */
+
+/* A .poly file as svam's PLC (triangular facets with markers, holes, no regions): lines
+ * starting with '#' are comments. Arrays malloc'd into the caller's pointers. */
+typedef struct poly_file {
+    double *V, *holes;
+    uint32_t *T;
+    int32_t *marker;
+    svam_plc plc;
+} poly_file;
+
+static char *next_line(FILE *f, char *buf, int size)
+{
+    while (fgets(buf, size, f))
+        if (buf[0] != '#' && buf[0] != '\n')
+            return buf;
+    return NULL;
+}
+
+static int read_poly(const char *name, poly_file *p)
+{
+    char path[512], line[256];
+    FILE *f;
+    unsigned long nv, nt, nh, i, a, b, c, idx;
+    int mk, ok = 1;
+    memset(p, 0, sizeof *p);
+    snprintf(path, sizeof path, "%s/data/tet/%s", test_srcdir(), name);
+    f = fopen(path, "r");
+    if (!f)
+        return 0;
+    ok = next_line(f, line, sizeof line) && sscanf(line, "%lu", &nv) == 1;
+    p->V = ok ? (double *)malloc(3 * nv * sizeof *p->V) : NULL;
+    for (i = 0; ok && i < nv; i++)
+        ok = next_line(f, line, sizeof line) &&
+             sscanf(line, "%lu %lf %lf %lf", &idx, p->V + 3 * i, p->V + 3 * i + 1, p->V + 3 * i + 2) == 4;
+    ok = ok && next_line(f, line, sizeof line) && sscanf(line, "%lu", &nt) == 1;
+    p->T = ok ? (uint32_t *)malloc(3 * nt * sizeof *p->T) : NULL;
+    p->marker = ok ? (int32_t *)malloc(nt * sizeof *p->marker) : NULL;
+    for (i = 0; ok && i < nt; i++) {
+        ok = next_line(f, line, sizeof line) && sscanf(line, "%*d %*d %d", &mk) == 1 &&
+             next_line(f, line, sizeof line) && sscanf(line, "3 %lu %lu %lu", &a, &b, &c) == 3;
+        p->T[3 * i] = (uint32_t)a, p->T[3 * i + 1] = (uint32_t)b, p->T[3 * i + 2] = (uint32_t)c;
+        p->marker[i] = mk;
+    }
+    ok = ok && next_line(f, line, sizeof line) && sscanf(line, "%lu", &nh) == 1;
+    p->holes = ok ? (double *)malloc((3 * nh + 1) * sizeof *p->holes) : NULL;
+    for (i = 0; ok && i < nh; i++)
+        ok = next_line(f, line, sizeof line) &&
+             sscanf(line, "%lu %lf %lf %lf", &idx, p->holes + 3 * i, p->holes + 3 * i + 1,
+                    p->holes + 3 * i + 2) == 4;
+    fclose(f);
+    p->plc.V = p->V, p->plc.nv = nv, p->plc.T = p->T, p->plc.nt = nt, p->plc.marker = p->marker;
+    p->plc.holes = p->holes, p->plc.nholes = nh;
+    return ok;
+}
+
+static void poly_free(poly_file *p)
+{
+    free(p->V), free(p->T), free(p->marker), free(p->holes);
+    memset(p, 0, sizeof *p);
+}
+
+/* The cells of two 5x5x2 mm boxes 0.1 mm apart: TetGen's quality refinement fails the
+ * assertion insphere_s: oriB != 0.0 (the library build crashes) on it, alone; the
+ * retries give a valid mesh of the box minus the two components. */
+TEST(tet_plc_that_made_tetgen_assert_is_meshed_by_the_retries)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    poly_file p;
+    svam_tet_options o;
+    svam_tetmesh m;
+    double lo[3], hi[3], box_volume = 1;
+    size_t i;
+    int k;
+    test_ctx_init(&ctx, &ta);
+    if (!CHECK(read_poly("two_boxes_gap_0.1.poly", &p)))
+        return;
+    svam_tet_options_init(&o);
+    o.radius_edge_ratio = 1.6;
+    o.single_try = 1;
+    CHECK_STATUS(svam_tet_mesh_plc(&ctx, &p.plc, &o, &m), SVAM_E_TETGEN);
+    CHECK_MSG(strstr(ctx.message, "crashed") != NULL, "%s", ctx.message);
+    o.single_try = 0;
+    CHECK_MSG(svam_tet_mesh_plc(&ctx, &p.plc, &o, &m) == SVAM_OK, "%s", ctx.message);
+    for (k = 0; k < 3; k++)
+        lo[k] = hi[k] = p.V[k];
+    for (i = 0; i < p.plc.nv; i++)
+        for (k = 0; k < 3; k++) {
+            lo[k] = p.V[3 * i + k] < lo[k] ? p.V[3 * i + k] : lo[k];
+            hi[k] = p.V[3 * i + k] > hi[k] ? p.V[3 * i + k] : hi[k];
+        }
+    for (k = 0; k < 3; k++)
+        box_volume *= hi[k] - lo[k];
+    CHECK(m.nt > 0);
+    CHECK(negative_tets(&m) == 0);
+    CHECK_NEAR(total_volume(&m, 0, 0), box_volume - 2 * 50.0, 1e-9 * box_volume);
+    CHECK_NEAR(marked_face_volume(&m, 10), -50.0, 1e-9); /* each component, inward */
+    CHECK_NEAR(marked_face_volume(&m, 11), -50.0, 1e-9);
+    svam_tetmesh_free(&ctx, &m);
+    poly_free(&p);
+    CHECK_NO_LEAKS(&ta);
+}
+
 static const test_case cases[] = {
     T(tet_cube_volumes_sum_to_one_and_tets_are_positive),
     T(tet_internal_facet_splits_regions_of_half_volume_with_marked_faces),
@@ -1108,6 +1214,7 @@ static const test_case cases[] = {
     T(tet_delaunay_leaves_duplicate_points_unreferenced),
     T(tet_neighbor_table_equals_the_face_adjacency_of_t),
     T(tet_neighbor_check_refuses_asymmetric_and_mismatched_tables),
+    T(tet_plc_that_made_tetgen_assert_is_meshed_by_the_retries),
 };
 
 /* A build without TetGen: every case checks that the API says so. */

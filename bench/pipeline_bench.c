@@ -1,7 +1,10 @@
 /* bench/pipeline_bench.c — svam_generate end to end: the demo circuit and grids of 5, 20
- * and 100 box/cylinder components (varied rotations) inside a box outline.
+ * and 100 box/cylinder components (varied rotations) inside a box outline, and two
+ * 5×5×2 mm boxes face to face at a gap G mm (scenes gapG; the series gap0.3, gap0.1,
+ * gap0.05, gap0.01 shows how the cost follows the narrowest gap).
  * Based on: the pipeline of include/svam/svam.h; per-stage times from its report.
- * Usage: pipeline_bench [--scenes demo,5,20,100] [--layers N] [--spacing H] [--mesh-size H]
+ * Usage: pipeline_bench [--scenes demo,5,20,100,gap0.3,...] [--layers N] [--spacing H]
+ *        [--mesh-size H]
  * Each scene runs in a child process of its own, so its peak RSS (getrusage) is that
  * scene's alone; "rss_tetgen_mb" is the peak of the TetGen child (RUSAGE_CHILDREN).
  * One JSON line per scene: size = tets, seconds = t_total, throughput = tets per second,
@@ -97,6 +100,26 @@ static svam_status grid_scene(svam_ctx *ctx, size_t n, scene *s)
     return st;
 }
 
+/* Two 5×5×2 mm boxes side by side along x, gap mm apart, no outline (the box is the
+ * outline). */
+static svam_status gap_scene(svam_ctx *ctx, double gap, scene *s)
+{
+    double size[3] = {5.0, 5.0, 2.0};
+    svam_placement p;
+    svam_status st = SVAM_OK;
+    int k;
+    s->parts = (svam_mesh *)calloc(2, sizeof *s->parts);
+    if (!s->parts)
+        return SVAM_E_NOMEM;
+    s->n = 2;
+    memset(&p, 0, sizeof p);
+    for (k = 0; k < 2 && st == SVAM_OK; k++) {
+        p.translate[0] = k ? 2.5 + 0.5 * gap : -2.5 - 0.5 * gap;
+        st = svam_shape_box(ctx, size, &p, &s->parts[k]);
+    }
+    return st;
+}
+
 static void print_report(const char *name, const svam_report *r)
 {
     double tets = (double)r->tets;
@@ -152,6 +175,14 @@ static int run_scene(const char *which, const bench_opts *bo)
     if (strcmp(which, "demo") == 0) {
         st = demo_scene(&ctx, &s);
         snprintf(name, sizeof name, "pipeline_demo");
+    } else if (strncmp(which, "gap", 3) == 0) {
+        double g = strtod(which + 3, NULL);
+        if (!(g > 0 && g < 5)) {
+            fprintf(stderr, "pipeline_bench: bad scene '%s' (gapG, 0 < G < 5 mm)\n", which);
+            return 1;
+        }
+        st = gap_scene(&ctx, g, &s);
+        snprintf(name, sizeof name, "pipeline_gap_%g", g);
     } else {
         long n = strtol(which, NULL, 10);
         if (n < 1 || n > 10000) {
@@ -175,7 +206,7 @@ static int run_scene(const char *which, const bench_opts *bo)
     opt.layers = bo->layers;
     opt.spacing = bo->spacing;
     opt.mesh_size = bo->mesh_size;
-    if (svam_generate(&ctx, in, s.n, &s.outline, &opt, &res) == SVAM_OK) {
+    if (svam_generate(&ctx, in, s.n, s.outline.nt ? &s.outline : NULL, &opt, &res) == SVAM_OK) {
         print_report(name, &res.report);
         svam_result_free(&ctx, &res);
         rc = 0;
@@ -205,8 +236,8 @@ static int run_isolated(const char *which, const bench_opts *bo)
 
 static int usage(void)
 {
-    fprintf(stderr, "usage: pipeline_bench [--scenes demo,5,20,100] [--layers N] [--spacing H] "
-                    "[--mesh-size H]\n");
+    fprintf(stderr, "usage: pipeline_bench [--scenes demo,5,20,100,gap0.3,gap0.1,gap0.05,gap0.01] "
+                    "[--layers N] [--spacing H] [--mesh-size H]\n");
     return 2;
 }
 

@@ -19,6 +19,7 @@ module_tests += {'voronoi': [test_voronoi, [
   'cells_six_spheres_and_boxes_partition_the_box',
   'cells_single_component_fills_the_box',
   'cells_reject_overlapping_and_too_close_components',
+  'cells_narrow_gap_costs_no_more_sites_and_its_wall_is_on_the_mid_plane',
   'cells_allocation_failures_leak_nothing',
 ]]}
 

@@ -296,6 +296,59 @@ TEST(cells_reject_overlapping_and_too_close_components)
     free_meshes(comp, 2);
 }
 
+/* Two 5x5x2 boxes face to face 0.3 and 0.01 apart, automatic spacing: the narrow gap is
+ * sampled by mirrored samples, not by a spacing of a third of the gap (which needed
+ * about 4.5e7 sites at 0.01), so the narrower gap takes no finer spacing and about as
+ * many sites, and
+ * the wall between the facing faces lies near the gap's mid-plane. */
+TEST(cells_narrow_gap_costs_no_more_sites_and_its_wall_is_on_the_mid_plane)
+{
+    static const double gaps[2] = {0.3, 0.01};
+    svam_mesh comp[2];
+    svam_cells cells;
+    svam_ctx ctx;
+    test_alloc ta;
+    size_t sites[2] = {0, 0}, i, in_gap;
+    double spacing[2] = {0, 0};
+    int g, k;
+    test_ctx_init(&ctx, &ta);
+    for (g = 0; g < 2; g++) {
+        double mid = 5.0 + 0.5 * gaps[g], worst = 0;
+        box_mesh(0, 0, 0, 5, 5, 2, &comp[0]);
+        box_mesh(5.0 + gaps[g], 0, 0, 5, 5, 2, &comp[1]);
+        CHECK_MSG(svam_voronoi_cells(&ctx, comp, 2, NULL, &cells) == SVAM_OK, "gap %g: %s",
+                  gaps[g], ctx.message);
+        if (cells.nt)
+            check_cells(&cells, comp, 2);
+        sites[g] = cells.nsites, spacing[g] = cells.spacing;
+        in_gap = 0;
+        for (i = 0; i < cells.nt; i++) {
+            int inside = cells.label[2 * i + 1] >= 0;
+            for (k = 0; k < 3 && inside; k++) {
+                const double *v = cells.V + 3 * (size_t)cells.T[3 * i + k];
+                inside = v[0] > 4.99 && v[0] < 5.01 + gaps[g] && v[1] > 0 && v[1] < 5 &&
+                         v[2] > 0 && v[2] < 2;
+            }
+            if (!inside)
+                continue;
+            in_gap++;
+            for (k = 0; k < 3; k++) {
+                double d = fabs(cells.V[3 * (size_t)cells.T[3 * i + k]] - mid);
+                worst = d > worst ? d : worst;
+            }
+        }
+        CHECK_MSG(in_gap > 0, "gap %g: no wall triangle between the faces", gaps[g]);
+        CHECK_MSG(worst < 0.25 * gaps[g], "gap %g: the wall strays %g from the mid-plane",
+                  gaps[g], worst);
+        svam_cells_free(&ctx, &cells);
+        free_meshes(comp, 2);
+    }
+    CHECK_MSG(spacing[1] >= 0.999 * spacing[0], "spacing %g at 0.01, %g at 0.3", spacing[1], spacing[0]);
+    CHECK_MSG((double)sites[1] < 1.5 * (double)sites[0], "%lu sites at 0.01, %lu at 0.3",
+              (unsigned long)sites[1], (unsigned long)sites[0]);
+    CHECK_NO_LEAKS(&ta);
+}
+
 TEST(cells_allocation_failures_leak_nothing)
 {
     svam_mesh comp[2];
@@ -328,4 +381,5 @@ TEST(cells_allocation_failures_leak_nothing)
     T(cells_six_spheres_and_boxes_partition_the_box), \
     T(cells_single_component_fills_the_box), \
     T(cells_reject_overlapping_and_too_close_components), \
+    T(cells_narrow_gap_costs_no_more_sites_and_its_wall_is_on_the_mid_plane), \
     T(cells_allocation_failures_leak_nothing)

@@ -151,7 +151,8 @@ int svam_tet_available(void);
  * tetrahedralization (no Steiner points away from the facets). The first valid mesh is
  * returned and a warning (ctx log level 1) names the switches that gave it; when all
  * fail, the message is the first failure's, with the count of the others and the last
- * one's message. max_seconds applies to each run. single_try = 1 turns the retries off.
+ * one's message. max_seconds bounds all the runs together (a retry gets what is left). single_try = 1
+ * turns the retries off.
  * Errors: SVAM_E_INVALID_ARG (bad options, NULL arrays, non-finite values, index out of
  *         range, hole/region point on a facet or outside the surface),
  *         SVAM_E_BAD_MESH (fewer than 4 points, all coplanar, degenerate or duplicate

@@ -10,6 +10,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 void svam_tet_options_init(svam_tet_options *o)
 {
@@ -491,6 +492,13 @@ static int ladder_rung(const svam_tet_options *o, int r, svam_tet_options *out)
 
 #define LADDER_RUNGS 4
 
+static double monotonic_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static svam_status mesh_validated_plc(svam_ctx *ctx, const svam_plc *plc, const svam_tet_options *o,
                                       svam_tetmesh *out)
 {
@@ -499,6 +507,7 @@ static svam_status mesh_validated_plc(svam_ctx *ctx, const svam_plc *plc, const 
     char sw[160], what[96], first_msg[sizeof ctx->message];
     svam_status st = SVAM_OK, first = SVAM_OK;
     int r, tried = 0;
+    double start = monotonic_seconds();
     in.V = plc->V, in.nv = (int)plc->nv, in.T = plc->T, in.nt = (int)plc->nt, in.marker = plc->marker;
     in.holes = plc->holes, in.nholes = (int)plc->nholes, in.regions = plc->regions;
     in.nregions = (int)plc->nregions;
@@ -509,6 +518,12 @@ static svam_status mesh_validated_plc(svam_ctx *ctx, const svam_plc *plc, const 
         svam_tet_options ro;
         if (!ladder_rung(o, r, &ro))
             continue;
+        if (o->max_seconds > 0 && tried > 0) { /* the retries share the caller's limit */
+            ro.max_seconds = o->max_seconds - (monotonic_seconds() - start);
+            if (ro.max_seconds <= 0)
+                return svam__fail(ctx, SVAM_E_LIMIT, "%s; no time left for other switch sets "
+                                  "within the limit of %g s", first_msg, o->max_seconds);
+        }
         plc_switches(plc, &ro, sw, sizeof sw);
         job.in = &in, job.switches = sw, job.isolate = ro.isolate != 0, job.max_seconds = ro.max_seconds;
         job.max_tets = ro.max_tets, job.debug_fault = ro.debug_fault, job.what = what;

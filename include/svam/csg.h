@@ -104,6 +104,38 @@ svam_status svam_csg_boolean(svam_ctx *ctx, const svam_mesh *a, const svam_mesh 
 /* Free out's arrays and zero it. NULL-safe. */
 void svam_csg_result_free(svam_ctx *ctx, svam_csg_result *out);
 
+
+/* ---- Self-union: one valid solid from overlapping or self-crossing shells ------------
+ * CAD and ECAD exports often put several closed shells in one file that overlap or touch
+ * (a LED's lens and body, a part's pins through its body), and scans or bad exports have
+ * a shell crossing itself. svam_csg_self_union returns the solid such a mesh encloses,
+ * {points of winding number > 0}, as a valid solid: the exact Boolean of the mesh with
+ * itself (every triangle cut by the triangles crossing it; coincident copies merge).
+ * Shells must face outward where they do not cross others (svam_mesh_repair with
+ * SVAM_REPAIR_OUTWARD | SVAM_REPAIR_UNION orients crossing shells as solids of their
+ * own). A mesh that already is a valid solid comes back unchanged (copied, not snapped);
+ * otherwise the snapping of svam_csg_boolean applies (vertices move by at most half a
+ * grid step, at most 2^-18 of the bounding box). */
+typedef struct svam_csg_union_report {
+    size_t struct_size;     /* = sizeof(svam_csg_union_report) */
+    int united;             /* 1 when the Boolean ran (the mesh was not a valid solid) */
+    size_t shells_before, shells_after;
+    size_t crossing_pairs;  /* improperly intersecting triangle pairs before (exact) */
+    double volume_before;   /* signed volume of the input (overlaps counted twice) */
+    double volume_after;    /* volume of the united solid */
+    double grid_step_used;  /* the Boolean's snapping step (0 when it did not run) */
+} svam_csg_union_report;
+
+void svam_csg_union_report_init(svam_csg_union_report *rep);
+
+/* out = the solid m encloses (a new mesh; free with svam_mesh_free). opt may be NULL
+ * (defaults; check_inputs is always on). rep may be NULL. On failure *out is zeroed.
+ * Errors: SVAM_E_BAD_MESH (open, misoriented or degenerate input: the message names the
+ * first defect; or a mesh enclosing no volume), those of svam_csg_boolean, SVAM_E_INTERNAL
+ * (the result failed its exact check: please report the input). */
+svam_status svam_csg_self_union(svam_ctx *ctx, const svam_mesh *m, const svam_csg_options *opt,
+                                svam_mesh *out, svam_csg_union_report *rep);
+
 #ifdef __cplusplus
 }
 #endif

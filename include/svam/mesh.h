@@ -135,16 +135,39 @@ void svam_mesh_report_describe(const svam_mesh_report *r, char *buf, size_t size
 svam_status svam_mesh_require_solid(svam_ctx *ctx, const svam_mesh *m, const char *what);
 
 /* ---- Repairs -------------------------------------------------------------------------
- * Applied in this order, each only when its flag is set. Nothing is done silently: every
- * change is counted in svam_repair_report (and logged through ctx->log at level 0). */
+ * Applied in this order, each only when its flag is set (docs/repair.md says why):
+ *   weld, weld near (or auto), T-junctions, repeated-vertex triangles and duplicates,
+ *   holes, zero-area triangles (flip / collapse), orient, outward, unused vertices.
+ * Nothing is done silently: every change is counted in svam_repair_report (and logged
+ * through ctx->log at level 0). No step deletes a triangle that bounds anything: the
+ * triangles dropped are those with a repeated vertex (they have no edge the diagnosis
+ * counts) and exact duplicates, so a closed mesh stays closed.
+ * Self-intersections and overlapping shells are resolved by the exact Boolean, which sits
+ * above this module: svam_csg_self_union (svam/csg.h), after svam_mesh_repair. */
 enum {
     SVAM_REPAIR_WELD = 1u << 0,        /* merge vertices with identical coordinates */
-    SVAM_REPAIR_WELD_NEAR = 1u << 1,   /* merge vertices closer than weld_tolerance
-                                          (Euclidean, transitively: clusters linked by
+    SVAM_REPAIR_WELD_NEAR = 1u << 1,   /* merge vertices closer than the weld tolerance
+                                          (weld_tolerance, or automatic when it is 0:
+                                          weld_fraction × the median edge length;
+                                          Euclidean, transitively: clusters linked by
                                           such pairs); a cluster keeps the coordinates of
-                                          its smallest-index vertex */
-    SVAM_REPAIR_DEGENERATE = 1u << 2,  /* drop triangles with a repeated vertex or zero
-                                          area (exact); runs after the welds */
+                                          its smallest-index vertex. Refused (SVAM_E_BAD_MESH,
+                                          nothing returned) when it would collapse more
+                                          than 1% of the triangles (at least one) or
+                                          chain vertices more than twice the tolerance
+                                          apart into one: the tolerance is then larger
+                                          than features of the mesh, not a hair. */
+    SVAM_REPAIR_DEGENERATE = 1u << 2,  /* drop triangles with a repeated vertex (after the
+                                          welds); a zero-area triangle with three distinct
+                                          collinear vertices (exact) is removed by flipping
+                                          its longest edge with the neighbour across it
+                                          (the two new triangles tile the neighbour
+                                          exactly: the surface does not move) or, where no
+                                          flip is allowed, by collapsing its shortest edge
+                                          under the link condition (no triangle may flatten
+                                          or turn over). Deleted only when it bounds
+                                          nothing: none of its edges is used exactly twice
+                                          (a stray sliver on a closed surface). */
     SVAM_REPAIR_DUPLICATES = 1u << 3,  /* drop triangles whose vertex set repeats an
                                           earlier triangle's (the first one is kept) */
     SVAM_REPAIR_ORIENT = 1u << 4,      /* make each shell consistently oriented: breadth-
@@ -154,25 +177,60 @@ enum {
     SVAM_REPAIR_OUTWARD = 1u << 5,     /* flip closed shells whose signed volume has the
                                           wrong sign for their nesting (outer shells
                                           positive, a shell inside an odd number of others
-                                          negative) */
+                                          negative); with SVAM_REPAIR_UNION, a shell that
+                                          crosses another (exact) is taken as a solid of its
+                                          own: positive */
     SVAM_REPAIR_UNREFERENCED = 1u << 6,/* drop vertices no triangle uses (renumbering
                                           keeps the order of the rest) */
-    SVAM_REPAIR_ALL = 0x7Fu & ~(1u << 1)/* everything except near welding */
+    SVAM_REPAIR_TJUNCTIONS = 1u << 7,  /* split a boundary edge where a boundary vertex
+                                          lies within the weld tolerance of its interior
+                                          (the tolerance of SVAM_REPAIR_WELD_NEAR, automatic
+                                          when weld_tolerance is 0) */
+    SVAM_REPAIR_HOLES = 1u << 8,       /* close boundary loops of at most max_hole_edges
+                                          edges by the triangulation of the loop with the
+                                          smallest largest dihedral angle, then smallest
+                                          area (Liepa 2003), or failing its check the
+                                          smallest area; each new triangle tested exactly
+                                          (non-degenerate, crossing no triangle of the mesh
+                                          nor of the fill). Larger or failing holes stay. */
+    SVAM_REPAIR_UNION = 1u << 9,       /* the caller will unite the shells with
+                                          svam_csg_self_union: changes only OUTWARD (above) */
+    SVAM_REPAIR_ALL = 0x3FFu & ~(1u << 1) & ~(1u << 9) /* everything except near welding
+                                          and union */
 };
 
 typedef struct svam_repair_options {
     size_t struct_size;     /* = sizeof(svam_repair_options); set by _init */
     unsigned flags;         /* SVAM_REPAIR_* ; default 0 (a plain copy) */
-    double weld_tolerance;  /* for SVAM_REPAIR_WELD_NEAR: > 0 and finite; default 0 */
+    double weld_tolerance;  /* for SVAM_REPAIR_WELD_NEAR / _TJUNCTIONS: >= 0 and finite;
+                               default 0 = automatic (weld_fraction × median edge) */
+    double weld_fraction;   /* the automatic tolerance as a fraction of the median edge
+                               length of the (exactly welded) mesh; in (0, 0.5]; 1e-3 */
+    size_t max_hole_edges;  /* SVAM_REPAIR_HOLES fills loops of at most this many edges
+                               (>= 3); default 100; at most 1000 (the
+                               triangulation takes O(n^3) time, O(n^2) memory) */
 } svam_repair_options;
 
 void svam_repair_options_init(svam_repair_options *opt);
+
+/* One boundary loop met by SVAM_REPAIR_HOLES. */
+typedef struct svam_repair_hole {
+    size_t edges;           /* edges of the loop */
+    double area;            /* area of the triangles added (0 when not filled) */
+    uint32_t first_vertex;  /* a vertex of the loop (index into the repaired mesh's input,
+                               i.e. the caller's vertex array when no weld renumbered) */
+    int filled;             /* 1 filled; 0 larger than max_hole_edges; -1 every
+                               triangulation tried crossed the mesh or itself */
+} svam_repair_hole;
+
+#define SVAM_REPAIR_MAX_HOLES 32
 
 typedef struct svam_repair_report {
     size_t struct_size;              /* = sizeof(svam_repair_report) */
     size_t vertices_welded;          /* vertices removed by the exact weld */
     size_t vertices_welded_near;     /* vertices removed by the near weld */
-    size_t degenerate_removed;       /* triangles dropped as degenerate */
+    size_t degenerate_removed;       /* triangles dropped for a repeated vertex, and
+                                        stray zero-area ones bounding nothing */
     size_t duplicates_removed;       /* triangles dropped as duplicates */
     size_t triangles_flipped;        /* triangles flipped to make shells consistent */
     size_t shells_nonorientable;     /* shells where no consistent orientation exists
@@ -182,14 +240,37 @@ typedef struct svam_repair_report {
                                         are: open, not consistently oriented or of zero
                                         volume (their inside is not defined) */
     size_t unreferenced_removed;     /* vertices dropped as unused */
+    /* since 0.2 */
+    double weld_tolerance_used;      /* tolerance of the near weld / T-junctions (0: none) */
+    size_t tjunctions_split;         /* edges split at a vertex lying on them */
+    size_t degenerate_flipped;       /* zero-area triangles removed by an edge flip */
+    size_t degenerate_collapsed;     /* zero-area triangles removed by an edge collapse */
+    size_t degenerate_left;          /* zero-area triangles neither could remove */
+    size_t holes_found;              /* boundary loops met by SVAM_REPAIR_HOLES */
+    size_t holes_filled;             /* of them, closed */
+    size_t hole_triangles_added;
+    double hole_area_added;          /* total area of the triangles added */
+    size_t largest_hole_left;        /* edges of the largest loop left open (0: none) */
+    size_t shells_crossing;          /* shells crossing another, oriented as solids of
+                                        their own (SVAM_REPAIR_UNION) */
+    size_t nholes_listed;            /* entries of hole[] used (the first loops met) */
+    svam_repair_hole hole[SVAM_REPAIR_MAX_HOLES];
 } svam_repair_report;
 
 /* Repair in into *out (a new mesh owned by the caller; free with svam_mesh_free). in is
- * not modified. rep may be NULL. Triangle order is kept (minus dropped triangles);
- * vertex order is kept (minus merged/dropped vertices). On failure *out and *rep are
- * zeroed. Errors: SVAM_E_INVALID_ARG (bad tolerance or mesh), SVAM_E_NOMEM. */
+ * not modified. rep may be NULL. Triangle order is kept (minus dropped triangles; split
+ * and filled ones are appended); vertex order is kept (minus merged/dropped vertices).
+ * On failure *out and *rep are zeroed.
+ * Errors: SVAM_E_INVALID_ARG (bad option or mesh), SVAM_E_BAD_MESH (a near weld refused,
+ * see SVAM_REPAIR_WELD_NEAR; the message gives the tolerance and what it would collapse),
+ * SVAM_E_NOMEM. */
 svam_status svam_mesh_repair(svam_ctx *ctx, const svam_mesh *in, const svam_repair_options *opt,
                              svam_mesh *out, svam_repair_report *rep);
+
+/* One line per step that did something ("welded 3 vertices within 0.0012 (auto) ...;
+ * filled 2 holes (12, 40 edges; area 0.031)"), or "nothing to repair", into buf (always
+ * NUL-terminated, truncated to size). */
+void svam_repair_report_describe(const svam_repair_report *r, char *buf, size_t size);
 
 /* ---- Rounding to float32 ------------------------------------------------------------ */
 

@@ -1,5 +1,6 @@
 /* cli/cmd_check.c — `svam check`: diagnose mesh files (text or JSON), optionally repair.
  * Based on: the mesh diagnosis and repairs of svam/mesh.h. */
+#include "svam/csg.h"
 #include "svam/io.h"
 #include "svam/mesh.h"
 #include <math.h>
@@ -14,7 +15,8 @@ typedef struct check_args {
     int json;
     int skip_intersections;
     unsigned repair;
-    double tol;
+    double tol;        /* 0: automatic */
+    size_t max_hole;   /* holes=N */
     const char *out;
     int first_file, nfiles;
 } check_args;
@@ -29,12 +31,27 @@ static void check_usage(FILE *f)
             "volume, bounding box. Vertices are welded by exact coordinates first.\n"
             "  --json              one JSON object per file on stdout\n"
             "  --no-intersections  skip the self-intersection test (the expensive part)\n"
-            "  --repair LIST       comma list of: weld, weld=TOL (merge vertices closer than\n"
-            "                      TOL), degenerate, duplicates, orient (consistent and\n"
-            "                      outward), outward, unreferenced, all; needs -o and one FILE\n"
+            "  --repair LIST       comma list of (applied in this order whatever the list's):\n"
+            "                        weld        merge vertices with identical coordinates\n"
+            "                        weld=TOL    also merge vertices closer than TOL;\n"
+            "                        weld=auto   TOL = 0.001 x the median edge length\n"
+            "                        tjunctions  split edges at vertices within TOL of them\n"
+            "                        degenerate  drop repeated-vertex triangles, flip or\n"
+            "                                    collapse zero-area ones (never delete them)\n"
+            "                        duplicates  drop repeated triangles\n"
+            "                        holes[=N]   fill holes of up to N edges (default 100)\n"
+            "                        orient      consistent and outward orientation\n"
+            "                        outward     outward orientation of closed shells\n"
+            "                        union       unite overlapping or self-crossing shells\n"
+            "                                    (exact Boolean)\n"
+            "                        unreferenced  drop unused vertices\n"
+            "                        all         all of these, weld=auto unless weld=TOL\n"
+            "                      needs -o and one FILE; OUT is written only when the\n"
+            "                      repaired mesh is a valid solid\n"
             "  -o OUT              where the repaired mesh goes (format by extension)\n"
             "Exit status: 0 every file is a valid solid (after repair, if asked), 1 some is\n"
-            "not, 2 a file cannot be read or written, or bad usage.\n");
+            "not (or the repair could not make it one: nothing written), 2 a file cannot be\n"
+            "read or written, or bad usage.\n");
 }
 
 static int parse_tolerance(const char *s, double *tol)
@@ -61,14 +78,32 @@ static int parse_repair(const char *list, check_args *a)
             *save++ = '\0';
         if (!strcmp(tok, "weld"))
             a->repair |= SVAM_REPAIR_WELD;
+        else if (!strcmp(tok, "weld=auto"))
+            a->repair |= SVAM_REPAIR_WELD | SVAM_REPAIR_WELD_NEAR;
         else if (!strncmp(tok, "weld=", 5)) {
             if (!parse_tolerance(tok + 5, &a->tol)) {
                 fprintf(stderr, "svam check: weld tolerance '%s' is not a positive number\n",
                         tok + 5);
                 return 0;
             }
-            a->repair |= SVAM_REPAIR_WELD_NEAR;
-        } else if (!strcmp(tok, "degenerate"))
+            a->repair |= SVAM_REPAIR_WELD | SVAM_REPAIR_WELD_NEAR;
+        } else if (!strcmp(tok, "tjunctions"))
+            a->repair |= SVAM_REPAIR_WELD | SVAM_REPAIR_TJUNCTIONS;
+        else if (!strcmp(tok, "holes"))
+            a->repair |= SVAM_REPAIR_HOLES;
+        else if (!strncmp(tok, "holes=", 6)) {
+            char *end;
+            long n = strtol(tok + 6, &end, 10);
+            if (end == tok + 6 || *end || n < 3 || n > 1000) {
+                fprintf(stderr, "svam check: holes=%s: give the largest hole to fill in edges, "
+                        "3..1000\n", tok + 6);
+                return 0;
+            }
+            a->max_hole = (size_t)n;
+            a->repair |= SVAM_REPAIR_HOLES;
+        } else if (!strcmp(tok, "union"))
+            a->repair |= SVAM_REPAIR_UNION | SVAM_REPAIR_OUTWARD;
+        else if (!strcmp(tok, "degenerate"))
             a->repair |= SVAM_REPAIR_DEGENERATE;
         else if (!strcmp(tok, "duplicates"))
             a->repair |= SVAM_REPAIR_DUPLICATES;
@@ -79,7 +114,7 @@ static int parse_repair(const char *list, check_args *a)
         else if (!strcmp(tok, "unreferenced"))
             a->repair |= SVAM_REPAIR_UNREFERENCED;
         else if (!strcmp(tok, "all"))
-            a->repair |= SVAM_REPAIR_ALL;
+            a->repair |= SVAM_REPAIR_ALL | SVAM_REPAIR_WELD_NEAR | SVAM_REPAIR_UNION;
         else {
             fprintf(stderr, "svam check: unknown repair '%s' (try svam check --help)\n", tok);
             return 0;
@@ -253,60 +288,129 @@ static void text_report(FILE *f, const char *file, const svam_mesh_report *r)
     text_offenders(f, r);
 }
 
-static void json_repair(FILE *f, const svam_repair_report *rr)
+static void json_repair(FILE *f, const svam_repair_report *rr, const svam_csg_union_report *ur)
 {
-    fprintf(f, "\"vertices_welded\":%zu,\"vertices_welded_near\":%zu,"
-               "\"degenerate_removed\":%zu,\"duplicates_removed\":%zu,"
-               "\"triangles_flipped\":%zu,\"shells_nonorientable\":%zu,"
-               "\"shells_flipped\":%zu,\"shells_outward_skipped\":%zu,"
-               "\"unreferenced_removed\":%zu",
-            rr->vertices_welded, rr->vertices_welded_near, rr->degenerate_removed,
-            rr->duplicates_removed, rr->triangles_flipped, rr->shells_nonorientable,
+    size_t i;
+    fprintf(f, "\"vertices_welded\":%zu,\"vertices_welded_near\":%zu,\"weld_tolerance\":%.17g,"
+               "\"tjunctions_split\":%zu,\"degenerate_removed\":%zu,\"degenerate_flipped\":%zu,"
+               "\"degenerate_collapsed\":%zu,\"degenerate_left\":%zu,\"duplicates_removed\":%zu,"
+               "\"holes_found\":%zu,\"holes_filled\":%zu,\"hole_triangles_added\":%zu,"
+               "\"hole_area_added\":%.17g,\"largest_hole_left\":%zu,\"holes\":[",
+            rr->vertices_welded, rr->vertices_welded_near, rr->weld_tolerance_used,
+            rr->tjunctions_split, rr->degenerate_removed, rr->degenerate_flipped,
+            rr->degenerate_collapsed, rr->degenerate_left, rr->duplicates_removed,
+            rr->holes_found, rr->holes_filled, rr->hole_triangles_added, rr->hole_area_added,
+            rr->largest_hole_left);
+    for (i = 0; i < rr->nholes_listed; i++)
+        fprintf(f, "%s{\"edges\":%zu,\"area\":%.17g,\"vertex\":%lu,\"filled\":%s}", i ? "," : "",
+                rr->hole[i].edges, rr->hole[i].area, (unsigned long)rr->hole[i].first_vertex,
+                rr->hole[i].filled == 1 ? "true" : "false");
+    fprintf(f, "],\"triangles_flipped\":%zu,\"shells_nonorientable\":%zu,"
+               "\"shells_crossing\":%zu,\"shells_flipped\":%zu,\"shells_outward_skipped\":%zu,"
+               "\"unreferenced_removed\":%zu,\"union\":",
+            rr->triangles_flipped, rr->shells_nonorientable, rr->shells_crossing,
             rr->shells_flipped, rr->shells_outward_skipped, rr->unreferenced_removed);
+    if (!ur)
+        fprintf(f, "null");
+    else
+        fprintf(f, "{\"united\":%s,\"shells_before\":%zu,\"shells_after\":%zu,"
+                   "\"crossing_pairs\":%zu,\"volume_before\":%.17g,\"volume_after\":%.17g,"
+                   "\"grid_step\":%.17g}",
+                tf(ur->united), ur->shells_before, ur->shells_after, ur->crossing_pairs,
+                ur->volume_before, ur->volume_after, ur->grid_step_used);
 }
 
-static void text_repair(FILE *f, const char *out, const svam_repair_report *rr)
+static void text_repair(FILE *f, const svam_repair_report *rr, const svam_csg_union_report *ur)
 {
-    fprintf(f, "repaired -> %s: welded %zu vertices (exact) and %zu (near), dropped %zu "
-               "degenerate and %zu duplicate triangles, flipped %zu triangles and %zu shells, "
-               "%zu non-orientable shells, %zu shells left (open or inconsistent), dropped "
-               "%zu unused vertices\n",
-            out, rr->vertices_welded, rr->vertices_welded_near, rr->degenerate_removed,
-            rr->duplicates_removed, rr->triangles_flipped, rr->shells_flipped,
-            rr->shells_nonorientable, rr->shells_outward_skipped, rr->unreferenced_removed);
+    char text[1024];
+    svam_repair_report_describe(rr, text, sizeof text);
+    fprintf(f, "repair: %s\n", text);
+    if (ur && ur->united)
+        fprintf(f, "union: %zu shells with %zu crossing triangle pairs -> %zu shells, volume "
+                   "%.17g -> %.17g (exact Boolean, grid step %g)\n",
+                ur->shells_before, ur->crossing_pairs, ur->shells_after, ur->volume_before,
+                ur->volume_after, ur->grid_step_used);
+    else if (ur)
+        fprintf(f, "union: nothing to unite\n");
 }
 
-/* Repair m into a->out and diagnose the result into *after. 0 ok, 2 failure. */
-static int repair_and_write(svam_ctx *ctx, const check_args *a, const svam_mesh *m,
-                            const svam_diagnose_options *dopt, svam_repair_report *rr,
-                            svam_mesh_report *after)
+static int ends_with(const char *s, const char *suffix)
+{
+    size_t n = strlen(s), k = strlen(suffix), i;
+    if (n < k)
+        return 0;
+    for (i = 0; i < k; i++)
+        if ((s[n - k + i] | 0x20) != suffix[i])
+            return 0;
+    return 1;
+}
+
+/* Repair m (svam_mesh_repair, then the exact self-union if asked) into *fixed and
+ * diagnose it into *after. 0 done, 1 the mesh cannot be repaired (message printed),
+ * 2 failure. */
+static int repair_mesh(svam_ctx *ctx, const check_args *a, const svam_mesh *m,
+                       const svam_diagnose_options *dopt, svam_repair_report *rr,
+                       svam_csg_union_report *ur, svam_mesh *fixed, svam_mesh_report *after)
 {
     svam_repair_options ro;
-    svam_mesh fixed;
     svam_status st;
     svam_repair_options_init(&ro);
     ro.flags = a->repair;
     ro.weld_tolerance = a->tol;
-    st = svam_mesh_repair(ctx, m, &ro, &fixed, rr);
+    if (a->max_hole)
+        ro.max_hole_edges = a->max_hole;
+    st = svam_mesh_repair(ctx, m, &ro, fixed, rr);
     if (st == SVAM_OK)
-        st = svam_mesh_diagnose(ctx, &fixed, dopt, after);
-    if (st == SVAM_OK)
-        st = svam_io_write_mesh(ctx, a->out, &fixed, SVAM_FORMAT_AUTO);
-    svam_mesh_free(ctx, &fixed);
+        st = svam_mesh_diagnose(ctx, fixed, dopt, after);
+    /* the union needs a closed mesh: an open one keeps the report of why it is open */
+    if (st == SVAM_OK && (a->repair & SVAM_REPAIR_UNION) && after->closed &&
+        !after->misoriented_edges && !svam_mesh_report_is_solid(after)) {
+        svam_csg_options co;
+        svam_mesh united;
+        svam_csg_options_init(&co);
+        co.float_output = ends_with(a->out, ".stl"); /* binary STL keeps the checked mesh */
+        st = svam_csg_self_union(ctx, fixed, &co, &united, ur);
+        svam_mesh_free(ctx, fixed);
+        *fixed = united;
+        if (st == SVAM_OK)
+            st = svam_mesh_diagnose(ctx, fixed, dopt, after);
+    }
     if (st != SVAM_OK) {
-        fprintf(stderr, "svam check: %s\n", ctx->message);
-        return 2;
+        svam_mesh_free(ctx, fixed);
+        fprintf(stderr, "svam check: %s: cannot repair: %s\n", a->out, ctx->message);
+        return st == SVAM_E_BAD_MESH ? 1 : 2;
     }
     return 0;
 }
 
-/* Returns 0 valid solid, 1 not, 2 cannot be read/repaired/written. */
+/* Why the repaired mesh is still not a solid, in the user's terms. */
+static void explain_failure(FILE *f, const check_args *a, const svam_repair_report *rr,
+                            const svam_mesh_report *after)
+{
+    char text[SVAM_MESSAGE_SIZE];
+    svam_mesh_report_describe(after, text, sizeof text);
+    fprintf(f, "svam check: the repaired mesh is still not a valid solid: %s; %s not written",
+            text, a->out);
+    if (rr->largest_hole_left)
+        fprintf(f, " (a hole of %zu edges is larger than holes=%zu or could not be filled "
+                   "without crossing the mesh)", rr->largest_hole_left,
+                a->max_hole ? a->max_hole : (size_t)100);
+    else if (after->nonmanifold_edges || after->nonmanifold_vertices)
+        fprintf(f, " (non-manifold edges or vertices that no weld or union resolves)");
+    else if (after->self_intersections && !(a->repair & SVAM_REPAIR_UNION))
+        fprintf(f, " (add union to resolve crossing shells)");
+    fputc('\n', f);
+}
+
+/* Returns 0 valid solid, 1 not, 2 cannot be read/repaired/written. *//* Returns 0 valid solid, 1 not, 2 cannot be read/repaired/written. */
 static int check_one(const check_args *a, const char *file)
 {
     svam_ctx ctx;
     svam_mesh m;
     svam_mesh_report r, after;
     svam_repair_report rr;
+    svam_csg_union_report ur;
+    svam_mesh fixed;
     svam_diagnose_options dopt;
     svam_status st;
     int rc;
@@ -322,12 +426,23 @@ static int check_one(const check_args *a, const char *file)
         return 2;
     }
     rc = svam_mesh_report_is_solid(&r) ? 0 : 1;
+    memset(&ur, 0, sizeof ur);
     if (a->repair) {
-        if (repair_and_write(&ctx, a, &m, &dopt, &rr, &after) != 0) {
+        rc = repair_mesh(&ctx, a, &m, &dopt, &rr, &ur, &fixed, &after);
+        if (rc != 0) {
+            svam_mesh_free(&ctx, &m);
+            return rc;
+        }
+        rc = svam_mesh_report_is_solid(&after) ? 0 : 1;
+        if (rc == 0 && svam_io_write_mesh(&ctx, a->out, &fixed, SVAM_FORMAT_AUTO) != SVAM_OK) {
+            fprintf(stderr, "svam check: %s\n", ctx.message);
+            rc = 2;
+        }
+        svam_mesh_free(&ctx, &fixed);
+        if (rc == 2) {
             svam_mesh_free(&ctx, &m);
             return 2;
         }
-        rc = svam_mesh_report_is_solid(&after) ? 0 : 1;
     }
     svam_mesh_free(&ctx, &m);
     if (a->json) {
@@ -339,7 +454,7 @@ static int check_one(const check_args *a, const char *file)
             printf(",\"repair\":{\"output\":");
             svam_cli_json_string(stdout, a->out);
             putchar(',');
-            json_repair(stdout, &rr);
+            json_repair(stdout, &rr, (a->repair & SVAM_REPAIR_UNION) ? &ur : NULL);
             printf(",\"result\":{");
             json_report(stdout, &after);
             printf("}}");
@@ -348,8 +463,10 @@ static int check_one(const check_args *a, const char *file)
     } else {
         text_report(stdout, file, &r);
         if (a->repair) {
-            text_repair(stdout, a->out, &rr);
+            text_repair(stdout, &rr, (a->repair & SVAM_REPAIR_UNION) ? &ur : NULL);
             text_report(stdout, a->out, &after);
+            if (rc == 1)
+                explain_failure(stderr, a, &rr, &after);
         }
     }
     return rc;

@@ -169,4 +169,48 @@ svam_status svam__bvh_self_pairs(svam_ctx *ctx, const svam__bvh *b, svam__bvh_pa
 svam_status svam__bvh_pairs(svam_ctx *ctx, const svam__bvh *a, const svam__bvh *b,
                             svam__bvh_pair_fn fn, void *user);
 
+
+/* ---- Repair steps (repair.c drives; repair_weld.c, repair_degenerate.c, repair_holes.c) */
+
+/* The mesh being repaired: V #nv×3 doubles, T #nt×3 uint32, both owned, with room for
+ * vcap vertices and tcap triangles. */
+typedef struct svam__rmesh {
+    double *V;
+    uint32_t *T;
+    size_t nv, nt, vcap, tcap;
+} svam__rmesh;
+
+/* Room for at least nv vertices and nt triangles in total (grows geometrically). */
+svam_status svam__rmesh_reserve(svam_ctx *ctx, svam__rmesh *w, size_t nv, size_t nt);
+/* n = (b - a) × (c - a) in doubles (twice the area vector; not normalised). */
+void svam__tri_cross(const double *a, const double *b, const double *c, double n[3]);
+/* The mesh view of w (no copy). */
+svam_mesh svam__rmesh_view(const svam__rmesh *w);
+/* Renumber the vertices by target (#nv): target[i] == i keeps vertex i (in order),
+ * target[i] < i merges it into that earlier kept vertex, SVAM_NONE drops it (no triangle
+ * may use it). nkeep = number of kept vertices. */
+svam_status svam__rmesh_renumber(svam_ctx *ctx, svam__rmesh *w, const uint32_t *target,
+                                 size_t nkeep);
+/* Remove the triangles with drop[t] != 0 (#nt), keeping the order of the rest. */
+void svam__rmesh_drop(svam__rmesh *w, const unsigned char *drop);
+
+/* The tolerance the near weld and the T-junction split use: opt->weld_tolerance, or when
+ * it is 0 weld_fraction × the median length of the non-zero edges (0 for a mesh without
+ * one). */
+svam_status svam__repair_tolerance(svam_ctx *ctx, const svam__rmesh *w,
+                                   const svam_repair_options *opt, double *tol);
+/* SVAM_REPAIR_WELD_NEAR at tol (> 0): counts into rep->vertices_welded_near;
+ * SVAM_E_BAD_MESH when the weld would collapse too much (see mesh.h). */
+svam_status svam__repair_weld_near(svam_ctx *ctx, svam__rmesh *w, double tol,
+                                   svam_repair_report *rep);
+/* SVAM_REPAIR_TJUNCTIONS at tol: rep->tjunctions_split. */
+svam_status svam__repair_tjunctions(svam_ctx *ctx, svam__rmesh *w, double tol,
+                                    svam_repair_report *rep);
+/* Zero-area triangles with distinct vertices removed by flips and collapses:
+ * rep->degenerate_flipped / _collapsed / _left. */
+svam_status svam__repair_zero_area(svam_ctx *ctx, svam__rmesh *w, svam_repair_report *rep);
+/* SVAM_REPAIR_HOLES: loops of at most max_edges edges filled; rep->holes_* and hole[]. */
+svam_status svam__repair_holes(svam_ctx *ctx, svam__rmesh *w, size_t max_edges,
+                               svam_repair_report *rep);
+
 #endif

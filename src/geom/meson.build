@@ -1,6 +1,7 @@
 # Exact predicates (predicates.c), mesh core and diagnosis (mesh*.c), BVH.
 geom_sources = files()
-foreach f : ['predicates.c', 'mesh.c', 'diagnose.c', 'repair.c', 'bvh.c', 'tritri.c', 'round.c']
+foreach f : ['predicates.c', 'mesh.c', 'diagnose.c', 'repair.c', 'repair_weld.c',
+    'repair_degenerate.c', 'repair_holes.c', 'bvh.c', 'tritri.c', 'round.c']
   if import('fs').exists(f)
     geom_sources += files(f)
   endif

@@ -1,25 +1,38 @@
-/* geom/repair.c — the repairs a user asks for: exact and tolerance welding, dropping
- * degenerate/duplicate triangles and unused vertices, consistent and outward orientation.
- * Based on: grid-bucketed fixed-radius neighbour search (Bentley, Stanat & Williams 1977);
- * breadth-first orientation propagation over manifold edges; exact ray-parity nesting
- * (see diagnose.c). */
+/* geom/repair.c — the repairs a user asks for: the driver (order, options, report), exact
+ * welding, dropping repeated-vertex/duplicate triangles and unused vertices, consistent
+ * and outward orientation. (Near welding and T-junctions: repair_weld.c; zero-area
+ * triangles: repair_degenerate.c; holes: repair_holes.c.)
+ * Based on: breadth-first orientation propagation over manifold edges; exact ray-parity
+ * nesting (see diagnose.c). */
 #include "internal.h"
 #include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
 
-/* working copy: V #nv×3, T #nt×3, both owned */
-typedef struct work {
-    double *V;
-    uint32_t *T;
-    size_t nv, nt;
-} work;
+typedef svam__rmesh work;
 
 void svam_repair_options_init(svam_repair_options *opt)
 {
     memset(opt, 0, sizeof *opt);
     opt->struct_size = sizeof *opt;
+    opt->weld_fraction = 1e-3;
+    opt->max_hole_edges = 100;
 }
 
-static svam_mesh as_mesh(const work *w)
+void svam__tri_cross(const double *a, const double *b, const double *c, double n[3])
+{
+    double u[3], v[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        v[k] = c[k] - a[k];
+    }
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+}
+
+svam_mesh svam__rmesh_view(const svam__rmesh *w)
 {
     svam_mesh m;
     m.V = w->V;
@@ -29,10 +42,29 @@ static svam_mesh as_mesh(const work *w)
     return m;
 }
 
-/* Renumber the vertices by target (#nv): target[i] == i keeps vertex i (in order),
- * target[i] < i merges it into that earlier kept vertex, SVAM_NONE drops it (the caller
- * guarantees no triangle uses it). nkeep = number of kept vertices. */
-static svam_status renumber(svam_ctx *ctx, work *w, const uint32_t *target, size_t nkeep)
+static svam_status grow(svam_ctx *ctx, void **p, size_t *cap, size_t need, size_t elem)
+{
+    size_t n = *cap;
+    void *q;
+    if (need <= n)
+        return SVAM_OK;
+    n = n + n / 2 > need ? n + n / 2 : need;
+    q = svam__realloc_array(ctx, *p, n, elem);
+    if (!q)
+        return svam__nomem(ctx, "repair");
+    *p = q;
+    *cap = n;
+    return SVAM_OK;
+}
+
+svam_status svam__rmesh_reserve(svam_ctx *ctx, svam__rmesh *w, size_t nv, size_t nt)
+{
+    svam_status st = grow(ctx, (void **)&w->V, &w->vcap, nv, 3 * sizeof *w->V);
+    return st ? st : grow(ctx, (void **)&w->T, &w->tcap, nt, 3 * sizeof *w->T);
+}
+
+svam_status svam__rmesh_renumber(svam_ctx *ctx, svam__rmesh *w, const uint32_t *target,
+                                 size_t nkeep)
 {
     double *V2 = (double *)svam__malloc_array(ctx, nkeep, 3 * sizeof *V2);
     uint32_t *newid = (uint32_t *)svam__malloc_array(ctx, w->nv, sizeof *newid);
@@ -58,6 +90,7 @@ static svam_status renumber(svam_ctx *ctx, work *w, const uint32_t *target, size
     svam__free(ctx, w->V);
     w->V = V2;
     w->nv = n;
+    w->vcap = nkeep;
     return SVAM_OK;
 }
 
@@ -70,7 +103,7 @@ static svam_status weld_exact(svam_ctx *ctx, work *w, size_t *removed)
         return st;
     for (i = 0; i < w->nv; i++)
         vid[i] = rep[vid[i]]; /* target: the smallest index with these coordinates */
-    st = renumber(ctx, w, vid, nu);
+    st = svam__rmesh_renumber(ctx, w, vid, nu);
     svam__free(ctx, vid);
     svam__free(ctx, rep);
     if (st == SVAM_OK)
@@ -78,152 +111,9 @@ static svam_status weld_exact(svam_ctx *ctx, work *w, size_t *removed)
     return st;
 }
 
-/* ---- near weld ---------------------------------------------------------------------- */
-
-typedef struct cell_index {
-    int64_t *cell;   /* #nv×3 cell coordinates (cells of size 2·tol) */
-    uint32_t *order; /* vertices sorted by cell (lexicographic), then index */
-} cell_index;
-
-static int cell_cmp(const int64_t *a, const int64_t *b)
-{
-    int k;
-    for (k = 0; k < 3; k++)
-        if (a[k] != b[k])
-            return a[k] < b[k] ? -1 : 1;
-    return 0;
-}
-
-/* first position in order whose cell is >= key */
-static size_t cell_lower_bound(const cell_index *ci, size_t n, const int64_t *key)
-{
-    size_t lo = 0, hi = n;
-    while (lo < hi) {
-        size_t mid = lo + (hi - lo) / 2;
-        if (cell_cmp(ci->cell + 3 * (size_t)ci->order[mid], key) < 0)
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
-    return lo;
-}
-
-static svam_status build_cells(svam_ctx *ctx, const work *w, double tol, cell_index *ci)
-{
-    uint64_t *keys;
-    size_t i;
-    int axis;
-    svam_status st = SVAM_OK;
-    ci->cell = (int64_t *)svam__malloc_array(ctx, w->nv, 3 * sizeof *ci->cell);
-    ci->order = (uint32_t *)svam__malloc_array(ctx, w->nv, sizeof *ci->order);
-    keys = (uint64_t *)svam__malloc_array(ctx, w->nv, sizeof *keys);
-    if (!ci->cell || !ci->order || !keys) {
-        svam__free(ctx, keys);
-        return svam__nomem(ctx, "near weld");
-    }
-    for (i = 0; i < 3 * w->nv; i++) {
-        double c = floor(w->V[i] / (2.0 * tol));
-        if (!(fabs(c) < 4.0e18))
-            st = svam__fail(ctx, SVAM_E_INVALID_ARG, "weld tolerance %g is too small for "
-                            "coordinate %g of vertex %zu", tol, w->V[i], i / 3);
-        else
-            ci->cell[i] = (int64_t)c;
-    }
-    for (i = 0; i < w->nv; i++)
-        ci->order[i] = (uint32_t)i;
-    for (axis = 2; axis >= 0 && st == SVAM_OK; axis--) {
-        for (i = 0; i < w->nv; i++)
-            keys[i] = (uint64_t)ci->cell[3 * (size_t)ci->order[i] + (size_t)axis] ^
-                      ((uint64_t)1 << 63);
-        st = svam__radix_sort_u64(ctx, keys, ci->order, w->nv);
-    }
-    svam__free(ctx, keys);
-    return st;
-}
-
-static double dist2(const double *a, const double *b)
-{
-    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-    return dx * dx + dy * dy + dz * dz;
-}
-
-/* union every pair at distance <= tol; pairs lie in neighbouring cells of size 2·tol */
-static void link_near(const work *w, const cell_index *ci, double tol, svam__uf *uf)
-{
-    size_t i, n = w->nv;
-    for (i = 0; i < n; i++) {
-        uint32_t v = ci->order[i];
-        const int64_t *c = ci->cell + 3 * (size_t)v;
-        int dx, dy;
-        for (dx = -1; dx <= 1; dx++)
-            for (dy = -1; dy <= 1; dy++) {
-                int64_t lo[3], hi[3];
-                size_t j;
-                lo[0] = hi[0] = c[0] + dx;
-                lo[1] = hi[1] = c[1] + dy;
-                lo[2] = c[2] - 1;
-                hi[2] = c[2] + 1;
-                for (j = cell_lower_bound(ci, n, lo);
-                     j < n && cell_cmp(ci->cell + 3 * (size_t)ci->order[j], hi) <= 0; j++) {
-                    uint32_t u = ci->order[j];
-                    if (u > v && dist2(w->V + 3 * (size_t)u, w->V + 3 * (size_t)v) <= tol * tol)
-                        svam__uf_union(uf, u, v);
-                }
-            }
-    }
-}
-
-/* Near weld: exact duplicates are grouped first (linear time), then the distinct
- * positions are clustered; a cluster keeps its smallest input index. */
-static svam_status weld_near(svam_ctx *ctx, work *w, double tol, size_t *removed)
-{
-    cell_index ci = {NULL, NULL};
-    svam__uf uf = {NULL, 0};
-    work u = {NULL, NULL, 0, 0};
-    uint32_t *vid = NULL, *rep = NULL;
-    size_t i, nkeep = 0, nu = 0;
-    svam_status st;
-    if (!(tol > 0) || !isfinite(tol))
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "weld tolerance must be positive and "
-                          "finite (got %g)", tol);
-    st = svam__weld_exact(ctx, w->V, w->nv, &vid, &rep, &nu);
-    if (st == SVAM_OK) {
-        u.nv = nu;
-        u.V = (double *)svam__malloc_array(ctx, nu, 3 * sizeof *u.V);
-        if (!u.V)
-            st = svam__nomem(ctx, "near weld");
-        for (i = 0; st == SVAM_OK && i < nu; i++)
-            memcpy(u.V + 3 * i, w->V + 3 * (size_t)rep[i], 3 * sizeof *u.V);
-    }
-    if (st == SVAM_OK)
-        st = build_cells(ctx, &u, tol, &ci);
-    if (st == SVAM_OK)
-        st = svam__uf_init(ctx, &uf, nu);
-    if (st == SVAM_OK) {
-        link_near(&u, &ci, tol, &uf);
-        /* welded ids follow first occurrence, so the smallest root is the smallest index */
-        for (i = 0; i < w->nv; i++) {
-            vid[i] = rep[svam__uf_find(&uf, vid[i])];
-            nkeep += vid[i] == i;
-        }
-        *removed = w->nv - nkeep;
-        st = renumber(ctx, w, vid, nkeep);
-        if (st != SVAM_OK)
-            *removed = 0;
-    }
-    svam__uf_free(ctx, &uf);
-    svam__free(ctx, ci.cell);
-    svam__free(ctx, ci.order);
-    svam__free(ctx, u.V);
-    svam__free(ctx, vid);
-    svam__free(ctx, rep);
-    return st;
-}
-
 /* ---- dropping triangles and vertices ------------------------------------------------ */
 
-/* remove triangles with drop[t] != 0, keeping order */
-static void drop_triangles(work *w, const unsigned char *drop)
+void svam__rmesh_drop(svam__rmesh *w, const unsigned char *drop)
 {
     size_t t, n = 0;
     for (t = 0; t < w->nt; t++)
@@ -234,6 +124,11 @@ static void drop_triangles(work *w, const unsigned char *drop)
     w->nt = n;
 }
 
+static int same_point(const double *a, const double *b)
+{
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
 static svam_status drop_degenerate(svam_ctx *ctx, work *w, size_t *removed)
 {
     unsigned char *drop = (unsigned char *)svam__malloc_array(ctx, w->nt, 1);
@@ -241,13 +136,14 @@ static svam_status drop_degenerate(svam_ctx *ctx, work *w, size_t *removed)
     if (!drop)
         return svam__nomem(ctx, "repair");
     for (t = 0; t < w->nt; t++) {
-        const uint32_t *f = w->T + 3 * t;
-        /* collinear3 is also true for coincident vertices (a repeated vertex) */
-        drop[t] = (unsigned char)svam__collinear3(w->V + 3 * (size_t)f[0], w->V + 3 * (size_t)f[1],
-                                                  w->V + 3 * (size_t)f[2]);
+        const double *a = w->V + 3 * (size_t)w->T[3 * t], *b = w->V + 3 * (size_t)w->T[3 * t + 1],
+                     *c = w->V + 3 * (size_t)w->T[3 * t + 2];
+        /* a repeated position: the triangle has no edge the topology counts, so dropping
+           it opens nothing (zero-area ones with distinct corners are flipped instead) */
+        drop[t] = (unsigned char)(same_point(a, b) || same_point(b, c) || same_point(c, a));
         n += drop[t];
     }
-    drop_triangles(w, drop);
+    svam__rmesh_drop(w, drop);
     svam__free(ctx, drop);
     *removed = n;
     return SVAM_OK;
@@ -255,7 +151,7 @@ static svam_status drop_degenerate(svam_ctx *ctx, work *w, size_t *removed)
 
 static svam_status drop_duplicates(svam_ctx *ctx, work *w, size_t *removed)
 {
-    svam_mesh m = as_mesh(w);
+    svam_mesh m = svam__rmesh_view(w);
     svam__topo tp;
     uint32_t *dup_of;
     unsigned char *drop;
@@ -274,7 +170,7 @@ static svam_status drop_duplicates(svam_ctx *ctx, work *w, size_t *removed)
             drop[t] = dup_of[t] != SVAM_NONE;
             n += drop[t];
         }
-        drop_triangles(w, drop);
+        svam__rmesh_drop(w, drop);
         *removed = n;
     }
     svam__free(ctx, dup_of);
@@ -296,7 +192,7 @@ static svam_status drop_unreferenced(svam_ctx *ctx, work *w, size_t *removed)
         target[w->T[i]] = w->T[i];
     for (i = 0; i < w->nv; i++)
         nkeep += target[i] != SVAM_NONE;
-    st = renumber(ctx, w, target, nkeep);
+    st = svam__rmesh_renumber(ctx, w, target, nkeep);
     if (st == SVAM_OK)
         *removed = nv0 - nkeep;
     svam__free(ctx, target);
@@ -432,28 +328,55 @@ static void unjudgeable_shells(const work *w, const svam__topo *tp, unsigned cha
     }
 }
 
-static svam_status orient_outward(svam_ctx *ctx, work *w, const svam__topo *tp,
+/* cross[s] (#nshells) = 1 for shells with a triangle crossing a triangle of another
+ * shell (exact): overlapping solids, whose nesting is not defined */
+static svam_status crossing_shells(svam_ctx *ctx, const work *w, const svam__topo *tp,
+                                   unsigned char *cross)
+{
+    svam_mesh m = svam__rmesh_view(w);
+    svam_mesh_report r;
+    svam__vec pairs;
+    size_t i;
+    svam_status st;
+    svam__vec_init(&pairs, 2 * sizeof(uint32_t));
+    st = svam__mesh_diagnose_listing(ctx, &m, &r, &pairs);
+    for (i = 0; st == SVAM_OK && i < pairs.len; i++) {
+        const uint32_t *p = (const uint32_t *)pairs.data + 2 * i;
+        uint32_t s0 = tp->shell[p[0]], s1 = tp->shell[p[1]];
+        if (s0 != s1 && s0 != SVAM_NONE && s1 != SVAM_NONE)
+            cross[s0] = cross[s1] = 1;
+    }
+    svam__vec_free(ctx, &pairs);
+    return st;
+}
+
+static svam_status orient_outward(svam_ctx *ctx, work *w, const svam__topo *tp, unsigned flags,
                                   svam_repair_report *rep)
 {
-    unsigned char *open = (unsigned char *)svam__calloc(ctx, tp->nshells, 1);
-    int *sign = (int *)svam__malloc_array(ctx, tp->nshells, sizeof *sign);
-    double *vol = (double *)svam__malloc_array(ctx, tp->nshells, sizeof *vol);
-    svam_mesh m = as_mesh(w);
+    unsigned char *open = (unsigned char *)svam__calloc(ctx, tp->nshells + 1, 1);
+    unsigned char *cross = (unsigned char *)svam__calloc(ctx, tp->nshells + 1, 1);
+    int *sign = (int *)svam__malloc_array(ctx, tp->nshells + 1, sizeof *sign);
+    double *vol = (double *)svam__malloc_array(ctx, tp->nshells + 1, sizeof *vol);
+    svam_mesh m = svam__rmesh_view(w);
     uint32_t first_bad;
     size_t s, t;
-    svam_status st;
-    if (!open || !sign || !vol) {
-        svam__free(ctx, open);
-        svam__free(ctx, sign);
-        svam__free(ctx, vol);
-        return svam__nomem(ctx, "repair");
+    svam_status st = SVAM_OK;
+    if (!open || !sign || !vol || !cross)
+        st = svam__nomem(ctx, "repair");
+    if (st == SVAM_OK) {
+        unjudgeable_shells(w, tp, open);
+        st = svam__shell_volumes(ctx, &m, tp, vol, NULL);
     }
-    unjudgeable_shells(w, tp, open);
-    st = svam__shell_volumes(ctx, &m, tp, vol, NULL);
     if (st == SVAM_OK)
         st = svam__shell_signs(ctx, &m, tp, open, vol, sign, &first_bad);
+    if (st == SVAM_OK && (flags & SVAM_REPAIR_UNION) && tp->nshells > 1)
+        st = crossing_shells(ctx, w, tp, cross);
     if (st == SVAM_OK) {
         for (s = 0; s < tp->nshells; s++) {
+            if (cross[s] && !open[s]) { /* a solid of its own: positive */
+                sign[s] = vol[s] > 0 ? 1 : vol[s] < 0 ? -1 : 0;
+                rep->shells_crossing++;
+            }
             if (open[s] || sign[s] == 0)
                 rep->shells_outward_skipped++;
             else if (sign[s] < 0)
@@ -466,6 +389,7 @@ static svam_status orient_outward(svam_ctx *ctx, work *w, const svam__topo *tp,
         }
     }
     svam__free(ctx, open);
+    svam__free(ctx, cross);
     svam__free(ctx, sign);
     svam__free(ctx, vol);
     return st;
@@ -473,7 +397,7 @@ static svam_status orient_outward(svam_ctx *ctx, work *w, const svam__topo *tp,
 
 static svam_status orient(svam_ctx *ctx, work *w, unsigned flags, svam_repair_report *rep)
 {
-    svam_mesh m = as_mesh(w);
+    svam_mesh m = svam__rmesh_view(w);
     svam__topo tp;
     svam_status st = svam__topo_build(ctx, &m, &tp);
     if (st != SVAM_OK)
@@ -481,52 +405,117 @@ static svam_status orient(svam_ctx *ctx, work *w, unsigned flags, svam_repair_re
     if (flags & SVAM_REPAIR_ORIENT)
         st = orient_consistently(ctx, w, &tp, rep);
     if (st == SVAM_OK && (flags & SVAM_REPAIR_OUTWARD))
-        st = orient_outward(ctx, w, &tp, rep);
+        st = orient_outward(ctx, w, &tp, flags, rep);
     svam__topo_free(ctx, &tp);
     return st;
 }
 
 /* ---- driver ------------------------------------------------------------------------- */
 
-static void log_counts(svam_ctx *ctx, const svam_repair_report *r)
+/* append to buf (size) at *len, keeping it NUL-terminated */
+static void put(char *buf, size_t size, size_t *len, const char *fmt, ...) SVAM__PRINTF(4, 5);
+static void put(char *buf, size_t size, size_t *len, const char *fmt, ...)
 {
-    if (r->vertices_welded)
-        svam__log(ctx, 0, "repair: welded %zu vertices with identical coordinates",
-                  r->vertices_welded);
-    if (r->vertices_welded_near)
-        svam__log(ctx, 0, "repair: welded %zu vertices within the tolerance",
-                  r->vertices_welded_near);
-    if (r->degenerate_removed)
-        svam__log(ctx, 0, "repair: dropped %zu degenerate triangles", r->degenerate_removed);
-    if (r->duplicates_removed)
-        svam__log(ctx, 0, "repair: dropped %zu duplicate triangles", r->duplicates_removed);
-    if (r->triangles_flipped)
-        svam__log(ctx, 0, "repair: flipped %zu triangles to orient shells consistently",
-                  r->triangles_flipped);
-    if (r->shells_nonorientable)
-        svam__log(ctx, 1, "repair: %zu shells cannot be oriented consistently (left as found)",
-                  r->shells_nonorientable);
-    if (r->shells_flipped)
-        svam__log(ctx, 0, "repair: flipped %zu inside-out shells", r->shells_flipped);
-    if (r->shells_outward_skipped)
-        svam__log(ctx, 1, "repair: %zu shells are open or inconsistent: their outside is "
-                  "undefined, left as found", r->shells_outward_skipped);
-    if (r->unreferenced_removed)
-        svam__log(ctx, 0, "repair: dropped %zu unused vertices", r->unreferenced_removed);
+    va_list ap;
+    int n;
+    if (*len + 1 >= size)
+        return;
+    va_start(ap, fmt);
+    n = vsnprintf(buf + *len, size - *len, fmt, ap);
+    va_end(ap);
+    if (n > 0)
+        *len = *len + (size_t)n < size ? *len + (size_t)n : size - 1;
+}
+
+void svam_repair_report_describe(const svam_repair_report *r, char *buf, size_t size)
+{
+    size_t len = 0, i;
+    const char *sep = "";
+#define ITEM(cond, ...)                                  \
+    do {                                                 \
+        if (cond) {                                      \
+            put(buf, size, &len, "%s", sep);             \
+            put(buf, size, &len, __VA_ARGS__);           \
+            sep = "; ";                                  \
+        }                                                \
+    } while (0)
+    if (!size)
+        return;
+    buf[0] = '\0';
+    ITEM(r->vertices_welded, "welded %zu vertices with identical coordinates", r->vertices_welded);
+    ITEM(r->weld_tolerance_used > 0, "welded %zu vertices within %.3g", r->vertices_welded_near,
+         r->weld_tolerance_used);
+    ITEM(r->tjunctions_split, "split %zu edges at T-junctions", r->tjunctions_split);
+    ITEM(r->degenerate_removed, "dropped %zu triangles with a repeated vertex",
+         r->degenerate_removed);
+    ITEM(r->duplicates_removed, "dropped %zu duplicate triangles", r->duplicates_removed);
+    if (r->holes_found) {
+        ITEM(1, "filled %zu of %zu holes (", r->holes_filled, r->holes_found);
+        for (i = 0; i < r->nholes_listed; i++)
+            put(buf, size, &len, "%s%zu edges %s", i ? ", " : "", r->hole[i].edges,
+                r->hole[i].filled == 1 ? "filled" : r->hole[i].filled == 0 ? "too large"
+                                                                           : "would cross");
+        put(buf, size, &len, "%s; %zu triangles, area %.4g)",
+            r->nholes_listed < r->holes_found ? ", ..." : "", r->hole_triangles_added,
+            r->hole_area_added);
+    }
+    ITEM(r->degenerate_flipped, "flipped %zu zero-area triangles away", r->degenerate_flipped);
+    ITEM(r->degenerate_collapsed, "collapsed %zu zero-area triangles", r->degenerate_collapsed);
+    ITEM(r->degenerate_left, "%zu zero-area triangles left (no flip or collapse allowed)",
+         r->degenerate_left);
+    ITEM(r->triangles_flipped, "flipped %zu triangles to orient shells consistently",
+         r->triangles_flipped);
+    ITEM(r->shells_nonorientable, "%zu shells cannot be oriented", r->shells_nonorientable);
+    ITEM(r->shells_crossing, "%zu shells cross others (taken as solids)", r->shells_crossing);
+    ITEM(r->shells_flipped, "flipped %zu inside-out shells", r->shells_flipped);
+    ITEM(r->shells_outward_skipped, "%zu shells open or inconsistent, left as found",
+         r->shells_outward_skipped);
+    ITEM(r->unreferenced_removed, "dropped %zu unused vertices", r->unreferenced_removed);
+    ITEM(len == 0, "nothing to repair");
+#undef ITEM
+}
+
+static svam_status check_options(svam_ctx *ctx, const svam_repair_options *o)
+{
+    if (o->struct_size < sizeof *o)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "svam_repair_options: struct_size %zu is not "
+                          "that of this library (%zu)", o->struct_size, sizeof *o);
+    if (o->flags & ~(unsigned)0x3FF)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "unknown repair flags 0x%x", o->flags);
+    if (!(o->weld_tolerance >= 0) || !isfinite(o->weld_tolerance))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "weld tolerance must be positive and "
+                          "finite, or 0 for automatic (got %g)", o->weld_tolerance);
+    if (!(o->weld_fraction > 0 && o->weld_fraction <= 0.5))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "weld_fraction must be in (0, 0.5] (got %g)",
+                          o->weld_fraction);
+    if (o->max_hole_edges < 3 || o->max_hole_edges > 1000)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "max_hole_edges must be 3..1000 (got %zu)",
+                          o->max_hole_edges);
+    return SVAM_OK;
 }
 
 static svam_status run_repairs(svam_ctx *ctx, work *w, const svam_repair_options *o,
                                svam_repair_report *r)
 {
     svam_status st = SVAM_OK;
+    double tol = 0;
     if (o->flags & SVAM_REPAIR_WELD)
         st = weld_exact(ctx, w, &r->vertices_welded);
-    if (st == SVAM_OK && (o->flags & SVAM_REPAIR_WELD_NEAR))
-        st = weld_near(ctx, w, o->weld_tolerance, &r->vertices_welded_near);
+    if (st == SVAM_OK && (o->flags & (SVAM_REPAIR_WELD_NEAR | SVAM_REPAIR_TJUNCTIONS)))
+        st = svam__repair_tolerance(ctx, w, o, &tol);
+    if (st == SVAM_OK && (o->flags & SVAM_REPAIR_WELD_NEAR) && tol > 0)
+        st = svam__repair_weld_near(ctx, w, tol, r);
+    if (st == SVAM_OK && (o->flags & SVAM_REPAIR_TJUNCTIONS))
+        st = svam__repair_tjunctions(ctx, w, tol, r);
+    r->weld_tolerance_used = tol;
     if (st == SVAM_OK && (o->flags & SVAM_REPAIR_DEGENERATE))
         st = drop_degenerate(ctx, w, &r->degenerate_removed);
     if (st == SVAM_OK && (o->flags & SVAM_REPAIR_DUPLICATES))
         st = drop_duplicates(ctx, w, &r->duplicates_removed);
+    if (st == SVAM_OK && (o->flags & SVAM_REPAIR_HOLES))
+        st = svam__repair_holes(ctx, w, o->max_hole_edges, r);
+    if (st == SVAM_OK && (o->flags & SVAM_REPAIR_DEGENERATE))
+        st = svam__repair_zero_area(ctx, w, r);
     if (st == SVAM_OK && (o->flags & (SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD)))
         st = orient(ctx, w, o->flags, r);
     if (st == SVAM_OK && (o->flags & SVAM_REPAIR_UNREFERENCED))
@@ -543,6 +532,7 @@ svam_status svam_mesh_repair(svam_ctx *ctx, const svam_mesh *in, const svam_repa
     svam_status st;
     memset(out, 0, sizeof *out);
     memset(&r, 0, sizeof r);
+    memset(&w, 0, sizeof w);
     r.struct_size = sizeof r;
     if (rep)
         memset(rep, 0, sizeof *rep);
@@ -550,23 +540,19 @@ svam_status svam_mesh_repair(svam_ctx *ctx, const svam_mesh *in, const svam_repa
         svam_repair_options_init(&defaults);
         opt = &defaults;
     }
-    if (opt->struct_size < sizeof *opt)
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "svam_repair_options: struct_size %zu is not "
-                          "that of this library (%zu)", opt->struct_size, sizeof *opt);
-    if (opt->flags & ~(unsigned)0x7F)
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "unknown repair flags 0x%x", opt->flags);
-    st = svam__mesh_validate(ctx, in);
+    st = check_options(ctx, opt);
+    if (st == SVAM_OK)
+        st = svam__mesh_validate(ctx, in);
     if (st != SVAM_OK)
         return st;
-    w.nv = in->nv;
-    w.nt = in->nt;
-    w.V = (double *)svam__malloc_array(ctx, in->nv, 3 * sizeof *w.V);
-    w.T = (uint32_t *)svam__malloc_array(ctx, in->nt, 3 * sizeof *w.T);
-    if (!w.V || !w.T) {
+    st = svam__rmesh_reserve(ctx, &w, in->nv + 1, in->nt + 1);
+    if (st != SVAM_OK) {
         svam__free(ctx, w.V);
         svam__free(ctx, w.T);
-        return svam__nomem(ctx, "repair");
+        return st;
     }
+    w.nv = in->nv;
+    w.nt = in->nt;
     if (in->nv)
         memcpy(w.V, in->V, 3 * in->nv * sizeof *w.V);
     if (in->nt)
@@ -577,7 +563,11 @@ svam_status svam_mesh_repair(svam_ctx *ctx, const svam_mesh *in, const svam_repa
         svam__free(ctx, w.T);
         return st;
     }
-    log_counts(ctx, &r);
+    {
+        char text[SVAM_MESSAGE_SIZE];
+        svam_repair_report_describe(&r, text, sizeof text);
+        svam__log(ctx, 0, "repair: %s", text);
+    }
     out->V = w.V;
     out->T = w.T;
     out->nv = w.nv;

@@ -39,7 +39,7 @@ module_tests += {'predicates': [test_predicates, [
 # the `svam check` command is compiled in to test it without the rest of the CLI
 test_mesh = executable('test_mesh', files('test_mesh.c', 'mesh_gen.c', '../../src/cli/cmd_check.c', '../../src/cli/cli_util.c'),
   include_directories: [inc, include_directories('..')], link_with: harness,
-  dependencies: [geom_dep, io_dep, m_dep])
+  dependencies: [geom_dep, io_dep, csg_dep, m_dep])
 module_tests += {'mesh': [test_mesh, [
   'mesh_cube_is_a_valid_solid_with_exact_volume',
   'mesh_volume_is_exact_far_from_the_origin',

@@ -904,7 +904,7 @@ TEST(mesh_repair_rejects_bad_tolerance)
     test_ctx_init(&ctx, &ta);
     svam_repair_options_init(&o);
     o.flags = SVAM_REPAIR_WELD_NEAR;
-    o.weld_tolerance = 0;
+    o.weld_tolerance = -1; /* 0 is automatic */
     CHECK_STATUS(svam_mesh_repair(&ctx, &g.m, &o, &out, &rr), SVAM_E_INVALID_ARG);
     CHECK(out.V == NULL && out.nt == 0);
     o.weld_tolerance = NAN;

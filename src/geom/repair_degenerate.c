@@ -1,0 +1,358 @@
+/* geom/repair_degenerate.c — zero-area triangles (three distinct, exactly collinear
+ * corners) removed without opening the surface: the longest edge is flipped with the
+ * neighbour across it (the two new triangles tile the neighbour exactly), or where that
+ * is not allowed the shortest edge is collapsed under the link condition.
+ * Based on: edge flips and collapses of mesh optimisation (Hoppe et al. 1993), the link
+ * condition of Dey, Edelsbrunner et al. ("Topology preserving edge contraction", 1999);
+ * needle and cap removal as in Botsch & Kobbelt, "A robust procedure to eliminate
+ * degenerate faces from triangle meshes" (2001). */
+#include "internal.h"
+#include <math.h>
+
+typedef svam__rmesh work;
+
+typedef struct zstate {
+    work *w;
+    svam__topo tp;
+    uint32_t *vt_off, *vt;     /* welded vertex -> triangles (CSR, #nu+1 and #3nt) */
+    unsigned char *ttouch;     /* #nt: changed in this pass */
+    unsigned char *vtouch;     /* #nu: a vertex of a change in this pass */
+} zstate;
+
+static const double *P(const work *w, uint32_t i) { return w->V + 3 * (size_t)i; }
+
+static int zero_area(const work *w, size_t t)
+{
+    const uint32_t *f = w->T + 3 * t;
+    return svam__collinear3(P(w, f[0]), P(w, f[1]), P(w, f[2]));
+}
+
+/* corner of t holding the point between the other two (exact: the median along the axis
+ * of largest extent, on which collinear distinct points are distinct) */
+static int middle_corner(const work *w, size_t t)
+{
+    const uint32_t *f = w->T + 3 * t;
+    double ext[3];
+    int k, ax = 0, c;
+    for (k = 0; k < 3; k++) {
+        double lo = P(w, f[0])[k], hi = lo;
+        for (c = 1; c < 3; c++) {
+            double x = P(w, f[c])[k];
+            lo = x < lo ? x : lo;
+            hi = x > hi ? x : hi;
+        }
+        ext[k] = hi - lo;
+    }
+    ax = ext[1] > ext[ax] ? 1 : ax;
+    ax = ext[2] > ext[ax] ? 2 : ax;
+    for (c = 0; c < 3; c++) {
+        double x = P(w, f[c])[ax], y = P(w, f[(c + 1) % 3])[ax], z = P(w, f[(c + 2) % 3])[ax];
+        if ((y < x && x < z) || (z < x && x < y))
+            return c;
+    }
+    return -1; /* two corners coincide: not for this step */
+}
+
+/* edge index of welded pair (u, v) in tp, or SVAM_NONE */
+static uint32_t find_edge(const svam__topo *tp, uint32_t u, uint32_t v)
+{
+    uint32_t lo = 0, hi = (uint32_t)tp->ne, a = u < v ? u : v, b = u < v ? v : u;
+    while (lo < hi) {
+        uint32_t mid = lo + (hi - lo) / 2, h = tp->he[tp->edge[mid]];
+        uint32_t x = SVAM__HE_FROM(tp, h), y = SVAM__HE_TO(tp, h);
+        uint32_t p = x < y ? x : y, q = x < y ? y : x;
+        if (p < a || (p == a && q < b))
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    if (lo < tp->ne) {
+        uint32_t h = tp->he[tp->edge[lo]], x = SVAM__HE_FROM(tp, h), y = SVAM__HE_TO(tp, h);
+        if ((x == a && y == b) || (x == b && y == a))
+            return lo;
+    }
+    return SVAM_NONE;
+}
+
+/* |b - a| < |b - c| for welded vertices (positions of their representatives) */
+static int dist2_lt(const work *w, const svam__topo *tp, uint32_t b, uint32_t a, uint32_t c)
+{
+    const double *pb = P(w, tp->rep[b]), *pa = P(w, tp->rep[a]), *pc = P(w, tp->rep[c]);
+    double da = 0, dc = 0;
+    int k;
+    for (k = 0; k < 3; k++) {
+        da += (pb[k] - pa[k]) * (pb[k] - pa[k]);
+        dc += (pb[k] - pc[k]) * (pb[k] - pc[k]);
+    }
+    return da < dc;
+}
+
+static int same_point(const double *a, const double *b)
+{
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
+/* Flip the long edge c -> a of sliver t = (a, b, c) (b between a and c) with the
+ * neighbour (a, c, d): (a, b, d), (b, c, d). 1 when done, -1 when it waits for the next
+ * pass (a triangle or vertex changed in this one), 0 when it is not allowed. */
+static int try_flip(zstate *Z, uint32_t t, int mid)
+{
+    work *w = Z->w;
+    const svam__topo *tp = &Z->tp;
+    uint32_t b = w->T[3 * t + mid], c = w->T[3 * t + (mid + 1) % 3], a = w->T[3 * t + (mid + 2) % 3];
+    uint32_t h = 3 * t + (uint32_t)(mid + 1) % 3, e = find_edge(tp, tp->vid[c], tp->vid[a]);
+    uint32_t h2, t2, d;
+    if (e == SVAM_NONE || tp->edge[e + 1] - tp->edge[e] != 2)
+        return 0;
+    h2 = tp->he[tp->edge[e]] == h ? tp->he[tp->edge[e] + 1] : tp->he[tp->edge[e]];
+    t2 = h2 / 3;
+    if (t2 == t || tp->vid[w->T[h2]] != tp->vid[a])
+        return 0; /* the neighbour must run a -> c: consistently oriented */
+    if (Z->ttouch[t2])
+        return -1;
+    d = w->T[3 * t2 + (h2 % 3 + 2) % 3];
+    if (Z->vtouch[tp->vid[d]] || Z->vtouch[tp->vid[a]] || Z->vtouch[tp->vid[b]] ||
+        Z->vtouch[tp->vid[c]])
+        return -1;
+    if (tp->vid[d] == tp->vid[b] || find_edge(tp, tp->vid[b], tp->vid[d]) != SVAM_NONE)
+        return 0;
+    if (svam__collinear3(P(w, a), P(w, b), P(w, d)) || svam__collinear3(P(w, b), P(w, c), P(w, d)))
+        return 0;
+    w->T[3 * t] = a;
+    w->T[3 * t + 1] = b;
+    w->T[3 * t + 2] = d;
+    w->T[3 * t2] = b;
+    w->T[3 * t2 + 1] = c;
+    w->T[3 * t2 + 2] = d;
+    Z->ttouch[t] = Z->ttouch[t2] = 1;
+    Z->vtouch[tp->vid[a]] = Z->vtouch[tp->vid[b]] = Z->vtouch[tp->vid[c]] = Z->vtouch[tp->vid[d]] = 1;
+    return 1;
+}
+
+/* is welded vertex x a corner of triangle s? */
+static int has_vertex(const zstate *Z, uint32_t s, uint32_t x)
+{
+    const uint32_t *f = Z->w->T + 3 * (size_t)s;
+    return Z->tp.vid[f[0]] == x || Z->tp.vid[f[1]] == x || Z->tp.vid[f[2]] == x;
+}
+
+/* Collapse welded vertex b into x along edge b-x of sliver t: edge b-x manifold, the link
+ * condition (the vertices adjacent to both are the two opposite the edge), and every
+ * triangle around b that survives stays non-degenerate and keeps the side its normal
+ * faces. 1 when done. */
+static int try_collapse(zstate *Z, uint32_t t, uint32_t b, uint32_t x)
+{
+    work *w = Z->w;
+    const svam__topo *tp = &Z->tp;
+    uint32_t e = find_edge(tp, b, x), i, j, xi = tp->rep[x], common = 0;
+    if (e == SVAM_NONE || tp->edge[e + 1] - tp->edge[e] != 2 || Z->vtouch[b] || Z->vtouch[x])
+        return 0;
+    (void)t;
+    /* link condition: count vertices adjacent to both b and x */
+    for (i = Z->vt_off[b]; i < Z->vt_off[b + 1]; i++) {
+        uint32_t s = Z->vt[i];
+        const uint32_t *f = w->T + 3 * (size_t)s;
+        int k;
+        if (Z->ttouch[s])
+            return 0;
+        for (k = 0; k < 3; k++) {
+            uint32_t y = tp->vid[f[k]];
+            int seen = 0;
+            if (y == b || y == x)
+                continue;
+            for (j = Z->vt_off[b]; j < i && !seen; j++)
+                seen = has_vertex(Z, Z->vt[j], y);
+            for (j = Z->vt_off[x]; j < Z->vt_off[x + 1] && !seen; j++)
+                if (has_vertex(Z, Z->vt[j], y)) {
+                    common++;
+                    seen = 1;
+                }
+        }
+    }
+    if (common != 2)
+        return 0;
+    for (i = Z->vt_off[b]; i < Z->vt_off[b + 1]; i++) {
+        uint32_t s = Z->vt[i];
+        const uint32_t *f = w->T + 3 * (size_t)s;
+        const double *q[3];
+        double n0[3], n1[3];
+        int k;
+        if (has_vertex(Z, s, x))
+            continue; /* becomes a repeated-vertex triangle, dropped */
+        for (k = 0; k < 3; k++)
+            q[k] = tp->vid[f[k]] == b ? P(w, xi) : P(w, f[k]);
+        if (svam__collinear3(q[0], q[1], q[2]))
+            return 0;
+        if (!svam__collinear3(P(w, f[0]), P(w, f[1]), P(w, f[2]))) {
+            svam__tri_cross(P(w, f[0]), P(w, f[1]), P(w, f[2]), n0);
+            svam__tri_cross(q[0], q[1], q[2], n1);
+            if (!(n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] > 0))
+                return 0;
+        }
+    }
+    for (i = Z->vt_off[b]; i < Z->vt_off[b + 1]; i++) {
+        uint32_t s = Z->vt[i], *f = w->T + 3 * (size_t)s;
+        int k;
+        for (k = 0; k < 3; k++) {
+            if (tp->vid[f[k]] != b && tp->vid[f[k]] != x)
+                Z->vtouch[tp->vid[f[k]]] = 1;
+            if (tp->vid[f[k]] == b)
+                f[k] = xi;
+        }
+        Z->ttouch[s] = 1;
+    }
+    Z->vtouch[b] = Z->vtouch[x] = 1;
+    return 1;
+}
+
+static svam_status vertex_triangles(svam_ctx *ctx, zstate *Z)
+{
+    const svam__topo *tp = &Z->tp;
+    size_t t, i;
+    int k;
+    Z->vt_off = (uint32_t *)svam__calloc(ctx, tp->nu + 1, sizeof *Z->vt_off);
+    Z->vt = (uint32_t *)svam__malloc_array(ctx, 3 * tp->nt + 1, sizeof *Z->vt);
+    if (!Z->vt_off || !Z->vt)
+        return svam__nomem(ctx, "degenerate repair");
+    for (t = 0; t < tp->nt; t++)
+        for (k = 0; k < 3; k++)
+            if (!tp->cdeg[t])
+                Z->vt_off[tp->tw[3 * t + k] + 1]++;
+    for (i = 0; i < tp->nu; i++)
+        Z->vt_off[i + 1] += Z->vt_off[i];
+    for (t = 0; t < tp->nt; t++)
+        for (k = 0; k < 3; k++)
+            if (!tp->cdeg[t])
+                Z->vt[Z->vt_off[tp->tw[3 * t + k]]++] = (uint32_t)t;
+    /* the fill moved each offset to the end of its range; shift back */
+    for (i = tp->nu; i > 0; i--)
+        Z->vt_off[i] = Z->vt_off[i - 1];
+    Z->vt_off[0] = 0;
+    return SVAM_OK;
+}
+
+/* one pass over the zero-area triangles; *changed when something was done */
+static svam_status zero_pass(svam_ctx *ctx, work *w, svam_repair_report *rep, int *changed,
+                             size_t *left)
+{
+    svam_mesh m = svam__rmesh_view(w);
+    zstate Z;
+    unsigned char *drop = NULL;
+    size_t t, ndrop = 0;
+    svam_status st;
+    memset(&Z, 0, sizeof Z);
+    Z.w = w;
+    *changed = 0;
+    *left = 0;
+    for (t = 0; t < w->nt && !*left; t++)
+        *left = zero_area(w, t) && middle_corner(w, t) >= 0;
+    if (!*left)
+        return SVAM_OK;
+    *left = 0;
+    st = svam__topo_build(ctx, &m, &Z.tp);
+    if (st)
+        return st;
+    st = vertex_triangles(ctx, &Z);
+    Z.ttouch = (unsigned char *)svam__calloc(ctx, w->nt + 1, 1);
+    Z.vtouch = (unsigned char *)svam__calloc(ctx, Z.tp.nu + 1, 1);
+    if (!st && (!Z.ttouch || !Z.vtouch))
+        st = svam__nomem(ctx, "degenerate repair");
+    for (t = 0; !st && t < w->nt; t++) {
+        int mid, flip;
+        uint32_t b, a, c;
+        if (Z.ttouch[t] || Z.tp.cdeg[t] || !zero_area(w, t) || (mid = middle_corner(w, t)) < 0)
+            continue;
+        flip = try_flip(&Z, (uint32_t)t, mid);
+        if (flip) {
+            rep->degenerate_flipped += flip > 0;
+            *changed = 1; /* done, or another pass will try again */
+            (*left) += flip < 0;
+            continue;
+        }
+        b = Z.tp.vid[w->T[3 * t + mid]];
+        c = Z.tp.vid[w->T[3 * t + (mid + 1) % 3]];
+        a = Z.tp.vid[w->T[3 * t + (mid + 2) % 3]];
+        if (dist2_lt(w, &Z.tp, b, a, c) ? try_collapse(&Z, (uint32_t)t, b, a) || try_collapse(&Z, (uint32_t)t, b, c)
+                                 : try_collapse(&Z, (uint32_t)t, b, c) || try_collapse(&Z, (uint32_t)t, b, a)) {
+            rep->degenerate_collapsed++;
+            *changed = 1;
+            ndrop += 2;
+            continue;
+        }
+        (*left)++;
+    }
+    if (!st && ndrop) {
+        drop = (unsigned char *)svam__calloc(ctx, w->nt + 1, 1);
+        if (!drop)
+            st = svam__nomem(ctx, "degenerate repair");
+        for (t = 0; !st && t < w->nt; t++) {
+            const uint32_t *f = w->T + 3 * t;
+            drop[t] = (unsigned char)(same_point(P(w, f[0]), P(w, f[1])) ||
+                                      same_point(P(w, f[1]), P(w, f[2])) ||
+                                      same_point(P(w, f[2]), P(w, f[0])));
+        }
+        if (!st)
+            svam__rmesh_drop(w, drop);
+    }
+    svam__free(ctx, drop);
+    svam__free(ctx, Z.vt_off);
+    svam__free(ctx, Z.vt);
+    svam__free(ctx, Z.ttouch);
+    svam__free(ctx, Z.vtouch);
+    svam__topo_free(ctx, &Z.tp);
+    return st;
+}
+
+/* A zero-area triangle left over whose every edge is used once or more than twice bounds
+ * nothing: deleting it closes edges (1 -> 0 uses) or makes them manifold (3 -> 2). One
+ * with an edge used exactly twice stays (deleting it would open that edge). */
+static svam_status drop_dangling(svam_ctx *ctx, work *w, svam_repair_report *rep)
+{
+    svam_mesh m = svam__rmesh_view(w);
+    svam__topo tp;
+    unsigned char *drop;
+    size_t t, n = 0;
+    svam_status st = svam__topo_build(ctx, &m, &tp);
+    if (st)
+        return st;
+    drop = (unsigned char *)svam__calloc(ctx, w->nt + 1, 1);
+    if (!drop) {
+        svam__topo_free(ctx, &tp);
+        return svam__nomem(ctx, "degenerate repair");
+    }
+    for (t = 0; t < w->nt; t++) {
+        int k, keep = 0;
+        if (tp.cdeg[t] || !zero_area(w, t))
+            continue;
+        for (k = 0; k < 3 && !keep; k++) {
+            uint32_t e = find_edge(&tp, tp.tw[3 * t + k], tp.tw[3 * t + (k + 1) % 3]);
+            keep = e == SVAM_NONE || tp.edge[e + 1] - tp.edge[e] == 2;
+        }
+        drop[t] = (unsigned char)!keep;
+        n += drop[t];
+    }
+    if (n) {
+        svam__rmesh_drop(w, drop);
+        rep->degenerate_removed += n;
+        rep->degenerate_left -= n < rep->degenerate_left ? n : rep->degenerate_left;
+    }
+    svam__free(ctx, drop);
+    svam__topo_free(ctx, &tp);
+    return SVAM_OK;
+}
+
+svam_status svam__repair_zero_area(svam_ctx *ctx, svam__rmesh *w, svam_repair_report *rep)
+{
+    int pass, changed = 1;
+    size_t left = 0;
+    svam_status st = SVAM_OK;
+    /* a pass leaves the neighbours of each change for the next: chains of slivers need as
+       many passes as they are long, capped */
+    for (pass = 0; pass < 64 && changed && st == SVAM_OK; pass++)
+        st = zero_pass(ctx, w, rep, &changed, &left);
+    if (st == SVAM_OK)
+        rep->degenerate_left = left;
+    if (st == SVAM_OK && left)
+        st = drop_dangling(ctx, w, rep);
+    return st;
+}

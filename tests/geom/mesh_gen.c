@@ -116,3 +116,41 @@ void gen_sphere(gen_mesh *g, const double c[3], double r, int nlat, int nlon)
         gen_triangle(g, RING(nlat - 1, j), south, RING(nlat - 1, j + 1));
 #undef RING
 }
+
+void gen_grid_box(gen_mesh *g, const double size[3], int n)
+{
+    size_t side = (size_t)n + 1, i;
+    uint32_t *id = (uint32_t *)malloc(side * side * side * sizeof *id);
+    int ax, s, a, b;
+    if (!id)
+        abort();
+    for (i = 0; i < side * side * side; i++)
+        id[i] = UINT32_MAX;
+    for (ax = 0; ax < 3; ax++)
+        for (s = 0; s < 2; s++)
+            for (a = 0; a < n; a++)
+                for (b = 0; b < n; b++) {
+                    uint32_t q[4];
+                    int c;
+                    for (c = 0; c < 4; c++) {
+                        int l[3];
+                        size_t k;
+                        l[ax] = s * n;
+                        l[(ax + 1) % 3] = a + (c == 1 || c == 2);
+                        l[(ax + 2) % 3] = b + (c >= 2);
+                        k = (size_t)l[0] + side * ((size_t)l[1] + side * (size_t)l[2]);
+                        if (id[k] == UINT32_MAX)
+                            id[k] = gen_vertex(g, size[0] * l[0] / n, size[1] * l[1] / n,
+                                               size[2] * l[2] / n);
+                        q[c] = id[k];
+                    }
+                    if (s) {
+                        gen_triangle(g, q[0], q[1], q[2]);
+                        gen_triangle(g, q[0], q[2], q[3]);
+                    } else {
+                        gen_triangle(g, q[0], q[2], q[1]);
+                        gen_triangle(g, q[0], q[3], q[2]);
+                    }
+                }
+    free(id);
+}

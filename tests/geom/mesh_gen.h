@@ -25,4 +25,8 @@ size_t gen_cube_soup(gen_mesh *g, double ox, double oy, double oz, double s);
  * 2 + (nlat-1)·nlon vertices, 2·nlon·(nlat-1) triangles, outward. */
 void gen_sphere(gen_mesh *g, const double c[3], double r, int nlat, int nlon);
 
+/* Box [0, size[0]] × [0, size[1]] × [0, size[2]] with every face an n×n grid of
+ * squares, two triangles each, vertices shared (an indexed, closed, outward mesh). */
+void gen_grid_box(gen_mesh *g, const double size[3], int n);
+
 #endif

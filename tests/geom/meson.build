@@ -92,3 +92,22 @@ module_tests += {'mesh_round': [test_round, [
   'round_float32_two_tips_touching_are_pulled_apart',
   'separate_touching_sheets_in_doubles_moves_only_the_tip_by_4_ulps',
 ]]}
+
+# ---- repairs that close broken meshes (repair*.c) and the exact self-union (csg) ----
+test_repair = executable('test_repair', files('test_repair.c', 'mesh_gen.c'),
+  include_directories: [inc, include_directories('..')], link_with: harness,
+  dependencies: [geom_dep, csg_dep, m_dep])
+module_tests += {'repair': [test_repair, [
+  'repair_auto_weld_closes_a_block_with_a_corner_duplicated_a_hair_apart',
+  'repair_slivers_are_flipped_and_the_missing_triangle_filled_never_opening_the_mesh',
+  'repair_holes_of_a_small_scan_are_filled_and_reported_per_hole',
+  'repair_tjunction_split_closes_a_crack_where_one_side_has_an_extra_vertex',
+  'repair_flipped_faces_come_out_consistent_and_outward',
+  'repair_union_merges_two_overlapping_boxes_even_when_one_looks_like_a_hole',
+  'repair_union_resolves_a_shell_crossing_itself_to_its_winding_interior',
+  'repair_union_refuses_an_open_mesh_with_the_defect_named',
+  'repair_cannot_fix_a_nonmanifold_fan_and_says_so',
+  'repair_new_steps_survive_every_allocation_failure',
+  'repair_self_union_survives_every_allocation_failure',
+  'repair_rejects_bad_options',
+]]}

@@ -192,7 +192,10 @@ enum {
                                           area (Liepa 2003), or failing its check the
                                           smallest area; each new triangle tested exactly
                                           (non-degenerate, crossing no triangle of the mesh
-                                          nor of the fill). Larger or failing holes stay. */
+                                          nor of the fill; with SVAM_REPAIR_UNION a fill
+                                          may cross the rest of the mesh, which the
+                                          self-union then resolves). Larger or failing
+                                          holes stay. */
     SVAM_REPAIR_UNION = 1u << 9,       /* the caller will unite the shells with
                                           svam_csg_self_union: changes only OUTWARD (above) */
     SVAM_REPAIR_ALL = 0x3FFu & ~(1u << 1) & ~(1u << 9) /* everything except near welding
@@ -251,6 +254,8 @@ typedef struct svam_repair_report {
     size_t hole_triangles_added;
     double hole_area_added;          /* total area of the triangles added */
     size_t largest_hole_left;        /* edges of the largest loop left open (0: none) */
+    size_t holes_too_large;          /* loops left open for having over max_hole_edges */
+    size_t holes_crossing;           /* loops filled crossing the mesh (SVAM_REPAIR_UNION) */
     size_t shells_crossing;          /* shells crossing another, oriented as solids of
                                         their own (SVAM_REPAIR_UNION) */
     size_t nholes_listed;            /* entries of hole[] used (the first loops met) */

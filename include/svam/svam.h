@@ -93,6 +93,14 @@ typedef struct svam_options {
                                 X MiB for ..." when the estimate exceeds it; TetGen's child
                                 may grow its address space by at most this much. The
                                 estimate counts svam's heap, not the host's. */
+    unsigned repair;         /* 0 (default): components must be valid solids. Otherwise
+                                SVAM_REPAIR_* flags (svam/mesh.h): each component that is
+                                not a valid solid is repaired first (svam_mesh_repair; then
+                                svam_csg_self_union with SVAM_REPAIR_UNION), one report
+                                warning per repaired component says what was done; one that
+                                stays invalid is refused with SVAM_E_BAD_MESH naming it */
+    double repair_weld_tolerance; /* weld tolerance of the repairs; 0 (default) = auto */
+    size_t repair_max_hole_edges; /* largest hole the repairs fill; 0 (default) = 100 */
 } svam_options;
 
 void svam_options_init(svam_options *opt);

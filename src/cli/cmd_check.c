@@ -54,75 +54,6 @@ static void check_usage(FILE *f)
             "read or written, or bad usage.\n");
 }
 
-static int parse_tolerance(const char *s, double *tol)
-{
-    char *end;
-    double v = strtod(s, &end);
-    if (end == s || *end != '\0' || !(v > 0) || !isfinite(v))
-        return 0;
-    *tol = v;
-    return 1;
-}
-
-/* "weld,degenerate,weld=0.001" -> flags */
-static int parse_repair(const char *list, check_args *a)
-{
-    char buf[512], *tok, *save = NULL;
-    size_t n = strlen(list);
-    if (n == 0 || n >= sizeof buf)
-        return 0;
-    memcpy(buf, list, n + 1);
-    for (tok = buf; tok; tok = save) {
-        save = strchr(tok, ',');
-        if (save)
-            *save++ = '\0';
-        if (!strcmp(tok, "weld"))
-            a->repair |= SVAM_REPAIR_WELD;
-        else if (!strcmp(tok, "weld=auto"))
-            a->repair |= SVAM_REPAIR_WELD | SVAM_REPAIR_WELD_NEAR;
-        else if (!strncmp(tok, "weld=", 5)) {
-            if (!parse_tolerance(tok + 5, &a->tol)) {
-                fprintf(stderr, "svam check: weld tolerance '%s' is not a positive number\n",
-                        tok + 5);
-                return 0;
-            }
-            a->repair |= SVAM_REPAIR_WELD | SVAM_REPAIR_WELD_NEAR;
-        } else if (!strcmp(tok, "tjunctions"))
-            a->repair |= SVAM_REPAIR_WELD | SVAM_REPAIR_TJUNCTIONS;
-        else if (!strcmp(tok, "holes"))
-            a->repair |= SVAM_REPAIR_HOLES;
-        else if (!strncmp(tok, "holes=", 6)) {
-            char *end;
-            long n = strtol(tok + 6, &end, 10);
-            if (end == tok + 6 || *end || n < 3 || n > 1000) {
-                fprintf(stderr, "svam check: holes=%s: give the largest hole to fill in edges, "
-                        "3..1000\n", tok + 6);
-                return 0;
-            }
-            a->max_hole = (size_t)n;
-            a->repair |= SVAM_REPAIR_HOLES;
-        } else if (!strcmp(tok, "union"))
-            a->repair |= SVAM_REPAIR_UNION | SVAM_REPAIR_OUTWARD;
-        else if (!strcmp(tok, "degenerate"))
-            a->repair |= SVAM_REPAIR_DEGENERATE;
-        else if (!strcmp(tok, "duplicates"))
-            a->repair |= SVAM_REPAIR_DUPLICATES;
-        else if (!strcmp(tok, "orient"))
-            a->repair |= SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD;
-        else if (!strcmp(tok, "outward"))
-            a->repair |= SVAM_REPAIR_OUTWARD;
-        else if (!strcmp(tok, "unreferenced"))
-            a->repair |= SVAM_REPAIR_UNREFERENCED;
-        else if (!strcmp(tok, "all"))
-            a->repair |= SVAM_REPAIR_ALL | SVAM_REPAIR_WELD_NEAR | SVAM_REPAIR_UNION;
-        else {
-            fprintf(stderr, "svam check: unknown repair '%s' (try svam check --help)\n", tok);
-            return 0;
-        }
-    }
-    return 1;
-}
-
 /* 0 ok, 1 help printed, 2 usage error */
 static int parse_check_args(int argc, char **argv, check_args *a)
 {
@@ -144,7 +75,7 @@ static int parse_check_args(int argc, char **argv, check_args *a)
         } else if (!strcmp(s, "--no-intersections")) {
             a->skip_intersections = 1;
         } else if (!strcmp(s, "--repair") && i + 1 < argc) {
-            if (!parse_repair(argv[++i], a))
+            if (!svam_cli_parse_repair("svam check", argv[++i], &a->repair, &a->tol, &a->max_hole))
                 return 2;
         } else if (!strcmp(s, "-o") && i + 1 < argc) {
             a->out = argv[++i];
@@ -295,12 +226,13 @@ static void json_repair(FILE *f, const svam_repair_report *rr, const svam_csg_un
                "\"tjunctions_split\":%zu,\"degenerate_removed\":%zu,\"degenerate_flipped\":%zu,"
                "\"degenerate_collapsed\":%zu,\"degenerate_left\":%zu,\"duplicates_removed\":%zu,"
                "\"holes_found\":%zu,\"holes_filled\":%zu,\"hole_triangles_added\":%zu,"
-               "\"hole_area_added\":%.17g,\"largest_hole_left\":%zu,\"holes\":[",
+               "\"hole_area_added\":%.17g,\"largest_hole_left\":%zu,\"holes_too_large\":%zu,"
+               "\"holes_crossing\":%zu,\"holes\":[",
             rr->vertices_welded, rr->vertices_welded_near, rr->weld_tolerance_used,
             rr->tjunctions_split, rr->degenerate_removed, rr->degenerate_flipped,
             rr->degenerate_collapsed, rr->degenerate_left, rr->duplicates_removed,
             rr->holes_found, rr->holes_filled, rr->hole_triangles_added, rr->hole_area_added,
-            rr->largest_hole_left);
+            rr->largest_hole_left, rr->holes_too_large, rr->holes_crossing);
     for (i = 0; i < rr->nholes_listed; i++)
         fprintf(f, "%s{\"edges\":%zu,\"area\":%.17g,\"vertex\":%lu,\"filled\":%s}", i ? "," : "",
                 rr->hole[i].edges, rr->hole[i].area, (unsigned long)rr->hole[i].first_vertex,
@@ -391,10 +323,14 @@ static void explain_failure(FILE *f, const check_args *a, const svam_repair_repo
     svam_mesh_report_describe(after, text, sizeof text);
     fprintf(f, "svam check: the repaired mesh is still not a valid solid: %s; %s not written",
             text, a->out);
-    if (rr->largest_hole_left)
-        fprintf(f, " (a hole of %zu edges is larger than holes=%zu or could not be filled "
-                   "without crossing the mesh)", rr->largest_hole_left,
-                a->max_hole ? a->max_hole : (size_t)100);
+    if (rr->holes_too_large)
+        fprintf(f, " (%zu holes are larger than holes=%zu, the largest %zu edges)",
+                rr->holes_too_large, a->max_hole ? a->max_hole : (size_t)100,
+                rr->largest_hole_left);
+    else if (rr->largest_hole_left)
+        fprintf(f, " (%zu holes could not be filled without crossing the mesh%s)",
+                rr->holes_found - rr->holes_filled,
+                a->repair & SVAM_REPAIR_UNION ? " or themselves" : "; add union");
     else if (after->nonmanifold_edges || after->nonmanifold_vertices)
         fprintf(f, " (non-manifold edges or vertices that no weld or union resolves)");
     else if (after->self_intersections && !(a->repair & SVAM_REPAIR_UNION))

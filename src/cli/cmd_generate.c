@@ -3,6 +3,7 @@
  * nothing. */
 #define _XOPEN_SOURCE 700
 #include "svam/svam.h"
+#include "cli_util.h"
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -64,6 +65,9 @@ static void usage(FILE *out)
         "                    1 and material 2 on extruder 2, for a two-extruder printer)\n"
         "  --vtk FILE        also write the tet mesh with u, |grad u| and the cell id (VTK)\n"
         "  --no-check        skip the exact final check of the material solids\n"
+        "  --repair LIST     repair components that are not valid solids first, with the\n"
+        "                    repairs of svam check --repair (e.g. all, or weld=auto,union);\n"
+        "                    report.json's warnings say what was done to each\n"
         "  --doubles         keep the solids' exact double coordinates (for --format obj);\n"
         "                    by default they are rounded to float32, what binary STL\n"
         "                    stores, and checked again, so the STL files are valid too\n"
@@ -524,6 +528,10 @@ int svam_cli_generate(int argc, char **argv)
         } else if (!strcmp(a, "--max-memory")) {
             ok = parse_int(a, v, 0, 1L << 30, &n);
             opt.max_memory_mb = (size_t)n;
+        } else if (!strcmp(a, "--repair")) {
+            ok = v && svam_cli_parse_repair("svam generate", v, &opt.repair,
+                                            &opt.repair_weld_tolerance,
+                                            &opt.repair_max_hole_edges);
         } else if (!strcmp(a, "--format")) {
             ok = v && (!strcmp(v, "stl") || !strcmp(v, "obj") || !strcmp(v, "3mf"));
             obj = !ok ? 0 : !strcmp(v, "obj") ? 1 : !strcmp(v, "3mf") ? 2 : 0;

@@ -209,8 +209,9 @@ svam_status svam__repair_tjunctions(svam_ctx *ctx, svam__rmesh *w, double tol,
 /* Zero-area triangles with distinct vertices removed by flips and collapses:
  * rep->degenerate_flipped / _collapsed / _left. */
 svam_status svam__repair_zero_area(svam_ctx *ctx, svam__rmesh *w, svam_repair_report *rep);
-/* SVAM_REPAIR_HOLES: loops of at most max_edges edges filled; rep->holes_* and hole[]. */
+/* SVAM_REPAIR_HOLES: loops of at most max_edges edges filled; rep->holes_* and hole[].
+ * union_follows: a fill may cross the rest of the mesh (not itself). */
 svam_status svam__repair_holes(svam_ctx *ctx, svam__rmesh *w, size_t max_edges,
-                               svam_repair_report *rep);
+                               int union_follows, svam_repair_report *rep);
 
 #endif

@@ -443,7 +443,7 @@ void svam_repair_report_describe(const svam_repair_report *r, char *buf, size_t 
         return;
     buf[0] = '\0';
     ITEM(r->vertices_welded, "welded %zu vertices with identical coordinates", r->vertices_welded);
-    ITEM(r->weld_tolerance_used > 0, "welded %zu vertices within %.3g", r->vertices_welded_near,
+    ITEM(r->vertices_welded_near, "welded %zu vertices within %.3g", r->vertices_welded_near,
          r->weld_tolerance_used);
     ITEM(r->tjunctions_split, "split %zu edges at T-junctions", r->tjunctions_split);
     ITEM(r->degenerate_removed, "dropped %zu triangles with a repeated vertex",
@@ -451,13 +451,13 @@ void svam_repair_report_describe(const svam_repair_report *r, char *buf, size_t 
     ITEM(r->duplicates_removed, "dropped %zu duplicate triangles", r->duplicates_removed);
     if (r->holes_found) {
         ITEM(1, "filled %zu of %zu holes (", r->holes_filled, r->holes_found);
-        for (i = 0; i < r->nholes_listed; i++)
+        for (i = 0; i < r->nholes_listed && i < 8; i++)
             put(buf, size, &len, "%s%zu edges %s", i ? ", " : "", r->hole[i].edges,
                 r->hole[i].filled == 1 ? "filled" : r->hole[i].filled == 0 ? "too large"
                                                                            : "would cross");
-        put(buf, size, &len, "%s; %zu triangles, area %.4g)",
-            r->nholes_listed < r->holes_found ? ", ..." : "", r->hole_triangles_added,
-            r->hole_area_added);
+        put(buf, size, &len, "%s; %zu triangles, area %.4g%s)",
+            i < r->holes_found ? ", ..." : "", r->hole_triangles_added,
+            r->hole_area_added, r->holes_crossing ? ", some crossing the mesh, for the union" : "");
     }
     ITEM(r->degenerate_flipped, "flipped %zu zero-area triangles away", r->degenerate_flipped);
     ITEM(r->degenerate_collapsed, "collapsed %zu zero-area triangles", r->degenerate_collapsed);
@@ -466,7 +466,7 @@ void svam_repair_report_describe(const svam_repair_report *r, char *buf, size_t 
     ITEM(r->triangles_flipped, "flipped %zu triangles to orient shells consistently",
          r->triangles_flipped);
     ITEM(r->shells_nonorientable, "%zu shells cannot be oriented", r->shells_nonorientable);
-    ITEM(r->shells_crossing, "%zu shells cross others (taken as solids)", r->shells_crossing);
+    ITEM(r->shells_crossing, "oriented %zu crossing shells as solids", r->shells_crossing);
     ITEM(r->shells_flipped, "flipped %zu inside-out shells", r->shells_flipped);
     ITEM(r->shells_outward_skipped, "%zu shells open or inconsistent, left as found",
          r->shells_outward_skipped);
@@ -513,7 +513,7 @@ static svam_status run_repairs(svam_ctx *ctx, work *w, const svam_repair_options
     if (st == SVAM_OK && (o->flags & SVAM_REPAIR_DUPLICATES))
         st = drop_duplicates(ctx, w, &r->duplicates_removed);
     if (st == SVAM_OK && (o->flags & SVAM_REPAIR_HOLES))
-        st = svam__repair_holes(ctx, w, o->max_hole_edges, r);
+        st = svam__repair_holes(ctx, w, o->max_hole_edges, (o->flags & SVAM_REPAIR_UNION) != 0, r);
     if (st == SVAM_OK && (o->flags & SVAM_REPAIR_DEGENERATE))
         st = svam__repair_zero_area(ctx, w, r);
     if (st == SVAM_OK && (o->flags & (SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD)))

@@ -129,6 +129,84 @@ static void dp_collect(const dp *D, size_t i, size_t k, uint32_t *out, size_t *n
     dp_collect(D, m, k, out, nout);
 }
 
+/* ---- ear clipping in the loop's plane ------------------------------------------------ */
+
+/* Triangles (loop-local indices) of an ear-clipping triangulation of the loop projected
+ * along the dominant axis of its Newell normal (dropping a coordinate is exact, so every
+ * orient2d below is exact): an ear is a corner turning the loop's way with no other loop
+ * vertex in or on its triangle. The answer for flat holes with concave outlines (a
+ * crescent between two arcs), where the 3D optimum may fold. 0 when no ear is found. */
+static int ear_clip(const double *const *p, size_t n, uint32_t *idx, uint32_t *out,
+                    size_t *nout)
+{
+    double nrm[3] = {0, 0, 0};
+    size_t i, m = n;
+    int ax, u, v, turn;
+    for (i = 0; i < n; i++) {
+        const double *a = p[i], *b = p[(i + 1) % n];
+        nrm[0] += (a[1] - b[1]) * (a[2] + b[2]);
+        nrm[1] += (a[2] - b[2]) * (a[0] + b[0]);
+        nrm[2] += (a[0] - b[0]) * (a[1] + b[1]);
+    }
+    ax = fabs(nrm[1]) > fabs(nrm[0]) ? 1 : 0;
+    ax = fabs(nrm[2]) > fabs(nrm[ax]) ? 2 : ax;
+    u = (ax + 1) % 3;
+    v = (ax + 2) % 3;
+    turn = nrm[ax] > 0 ? 1 : -1; /* (u, v, ax) is right-handed */
+    for (i = 0; i < n; i++)
+        idx[i] = (uint32_t)i;
+    *nout = 0;
+    while (m > 3) {
+        size_t k, found = m;
+        for (k = 0; k < m && found == m; k++) {
+            uint32_t a = idx[(k + m - 1) % m], b = idx[k], c = idx[(k + 1) % m];
+            double pa[2], pb[2], pc[2];
+            size_t j;
+            int ok;
+            pa[0] = p[a][u], pa[1] = p[a][v];
+            pb[0] = p[b][u], pb[1] = p[b][v];
+            pc[0] = p[c][u], pc[1] = p[c][v];
+            ok = svam_orient2d_sign(pa, pb, pc) == turn;
+            for (j = 0; j < m && ok; j++) {
+                uint32_t q = idx[j];
+                double pq[2];
+                if (q == a || q == b || q == c)
+                    continue;
+                pq[0] = p[q][u], pq[1] = p[q][v];
+                ok = !(svam_orient2d_sign(pa, pb, pq) != -turn &&
+                       svam_orient2d_sign(pb, pc, pq) != -turn &&
+                       svam_orient2d_sign(pc, pa, pq) != -turn);
+            }
+            if (ok)
+                found = k;
+        }
+        if (found == m)
+            return 0;
+        out[3 * *nout] = idx[(found + m - 1) % m];
+        out[3 * *nout + 1] = idx[found];
+        out[3 * *nout + 2] = idx[(found + 1) % m];
+        (*nout)++;
+        memmove(idx + found, idx + found + 1, (m - found - 1) * sizeof *idx);
+        m--;
+    }
+    out[3 * *nout] = idx[0];
+    out[3 * *nout + 1] = idx[1];
+    out[3 * *nout + 2] = idx[2];
+    (*nout)++;
+    return 1;
+}
+
+static double fill_area(const double *const *p, const uint32_t *tri, size_t n)
+{
+    double a = 0, c[3];
+    size_t i;
+    for (i = 0; i < n; i++) {
+        svam__tri_cross(p[tri[3 * i]], p[tri[3 * i + 1]], p[tri[3 * i + 2]], c);
+        a += 0.5 * sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    }
+    return a;
+}
+
 /* ---- the exact check ---------------------------------------------------------------- */
 
 typedef struct fill_check {
@@ -159,8 +237,8 @@ static svam_status check_hit(void *user, uint32_t t)
     return SVAM_OK;
 }
 
-/* Do the candidate triangles (welded ids, #nc×3) cross the mesh, each other, or the
- * earlier fills (added, welded ids #na×3)? */
+/* Do the candidate triangles (welded ids, #nc×3) cross the mesh (when bvh is not NULL),
+ * each other, or the earlier fills (added, welded ids #na×3)? */
 static svam_status fill_crosses(svam_ctx *ctx, const work *w, const svam__topo *tp,
                                 const svam__bvh *bvh, const uint32_t *cand, size_t nc,
                                 const svam__vec *added, int *bad)
@@ -187,7 +265,7 @@ static svam_status fill_crosses(svam_ctx *ctx, const work *w, const svam__topo *
             }
         }
         C.bad = 0;
-        st = svam__bvh_query(ctx, bvh, box, check_hit, &C);
+        st = bvh ? svam__bvh_query(ctx, bvh, box, check_hit, &C) : SVAM_OK;
         if (C.bad) {
             *bad = 1;
             return SVAM_OK;
@@ -224,6 +302,7 @@ typedef struct holes_state {
     uint32_t *vpos;      /* #nu position of a vertex on the current path, SVAM_NONE */
     svam__vec added;     /* uint32 ×3 per element: the fills so far, welded ids */
     size_t max_edges;
+    int union_follows;   /* a fill may cross the mesh: the self-union resolves it */
     svam_repair_report *rep;
 } holes_state;
 
@@ -234,8 +313,10 @@ static void record_hole(holes_state *H, size_t edges, double area, uint32_t v, i
     if (filled == 1) {
         r->holes_filled++;
         r->hole_area_added += area;
-    } else if (edges > r->largest_hole_left) {
-        r->largest_hole_left = edges;
+    } else {
+        r->holes_too_large += filled == 0;
+        if (edges > r->largest_hole_left)
+            r->largest_hole_left = edges;
     }
     if (r->nholes_listed < SVAM_REPAIR_MAX_HOLES) {
         svam_repair_hole *h = &r->hole[r->nholes_listed++];
@@ -253,7 +334,7 @@ static svam_status fill_loop(holes_state *H, const hedge *const *E, size_t n)
     svam_ctx *ctx = H->ctx;
     work *w = H->w;
     dp D;
-    uint32_t *tri = NULL, *cand = NULL;
+    uint32_t *tri = NULL, *cand = NULL, *idx = NULL;
     size_t i, nout = 0;
     int attempt, bad = 1;
     double area = 0;
@@ -270,7 +351,8 @@ static svam_status fill_loop(holes_state *H, const hedge *const *E, size_t n)
     D.lam = (uint32_t *)svam__malloc_array(ctx, n * n, sizeof *D.lam);
     tri = (uint32_t *)svam__malloc_array(ctx, n, 3 * sizeof *tri);
     cand = (uint32_t *)svam__malloc_array(ctx, n, 3 * sizeof *cand);
-    if (!D.p || !D.nbr || !D.W || !D.lam || !tri || !cand) {
+    idx = (uint32_t *)svam__malloc_array(ctx, n, sizeof *idx);
+    if (!D.p || !D.nbr || !D.W || !D.lam || !tri || !cand || !idx) {
         st = svam__nomem(ctx, "hole filling");
         goto done;
     }
@@ -280,17 +362,34 @@ static svam_status fill_loop(holes_state *H, const hedge *const *E, size_t n)
         /* the neighbour runs the edge the other way: its normal is the fill's reference */
         tri_normal(P(w, f[0]), P(w, f[1]), P(w, f[2]), (double *)D.nbr + 3 * i);
     }
-    for (attempt = 0; attempt < 2 && bad && st == SVAM_OK; attempt++) {
-        D.area_only = attempt;
-        dp_solve(&D);
-        if (D.lam[n - 1] == SVAM_NONE)
-            break; /* every triangulation has a zero-area triangle */
+    /* Liepa's weight, then ear clipping in the loop's plane, then the smallest area */
+    for (attempt = 0; attempt < 3 && bad && st == SVAM_OK; attempt++) {
         nout = 0;
-        dp_collect(&D, 0, n - 1, tri, &nout);
+        if (attempt == 1) {
+            if (!ear_clip(D.p, n, idx, tri, &nout))
+                continue;
+            area = fill_area(D.p, tri, nout);
+        } else {
+            D.area_only = attempt == 2;
+            dp_solve(&D);
+            if (D.lam[n - 1] == SVAM_NONE)
+                continue; /* every triangulation has a zero-area triangle */
+            dp_collect(&D, 0, n - 1, tri, &nout);
+            area = D.W[n - 1].area;
+        }
         for (i = 0; i < 3 * nout; i++)
             cand[i] = E[tri[i]]->from;
+        for (i = 0; i < nout && nout; i++) /* ear clipping can make a flat triangle */
+            if (svam__collinear3(D.p[tri[3 * i]], D.p[tri[3 * i + 1]], D.p[tri[3 * i + 2]]))
+                nout = 0;
+        if (nout == 0)
+            continue;
         st = fill_crosses(ctx, w, &H->tp, &H->bvh, cand, nout, &H->added, &bad);
-        area = D.W[n - 1].area;
+        if (st == SVAM_OK && bad && H->union_follows) {
+            /* crossing the rest of the mesh is what the self-union resolves */
+            st = fill_crosses(ctx, w, &H->tp, NULL, cand, nout, &H->added, &bad);
+            H->rep->holes_crossing += st == SVAM_OK && !bad;
+        }
     }
     if (st == SVAM_OK && !bad) {
         st = svam__vec_push(ctx, &H->added, cand, nout) ? svam__nomem(ctx, "hole filling")
@@ -309,6 +408,7 @@ done:
     svam__free(ctx, D.lam);
     svam__free(ctx, tri);
     svam__free(ctx, cand);
+    svam__free(ctx, idx);
     return st;
 }
 
@@ -424,7 +524,7 @@ static svam_status append_fills(holes_state *H)
 }
 
 svam_status svam__repair_holes(svam_ctx *ctx, svam__rmesh *w, size_t max_edges,
-                               svam_repair_report *rep)
+                               int union_follows, svam_repair_report *rep)
 {
     holes_state H;
     svam_mesh m = svam__rmesh_view(w);
@@ -435,6 +535,7 @@ svam_status svam__repair_holes(svam_ctx *ctx, svam__rmesh *w, size_t max_edges,
     H.ctx = ctx;
     H.w = w;
     H.max_edges = max_edges;
+    H.union_follows = union_follows;
     H.rep = rep;
     svam__vec_init(&H.added, 3 * sizeof(uint32_t));
     st = svam__topo_build(ctx, &m, &H.tp);

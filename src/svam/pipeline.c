@@ -5,6 +5,7 @@
 #define _XOPEN_SOURCE 700
 #include "svam/internal.h"
 #include "svam/limits.h"
+#include "svam/repair_inputs.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -1136,19 +1137,26 @@ svam_status svam_generate(svam_ctx *ctx, const svam_input *components, size_t n,
 {
     svam_options defaults;
     pipeline p;
+    svam__repaired rp;
     svam_status st;
     memset(out, 0, sizeof *out);
     memset(&p, 0, sizeof p);
+    memset(&rp, 0, sizeof rp);
     out->report.struct_size = sizeof out->report;
     if (!opt) {
         svam_options_init(&defaults);
         opt = &defaults;
     }
     st = check_options(ctx, opt);
+    if (!st) /* the components the repair option fixed (repair_inputs.c) */
+        st = svam__repair_inputs(ctx, components, n, opt, &out->report, &rp);
     if (!st) {
         svam__limits_begin(&p.limits, ctx, opt);
-        st = svam__limits_end(&p.limits, run(ctx, components, n, outline, opt, &p, out));
+        st = svam__limits_end(&p.limits, run(ctx, rp.inputs ? rp.inputs
+                                                                    : components,
+                                             n, outline, opt, &p, out));
     }
+    svam__repaired_free(ctx, &rp);
     pipeline_free(ctx, &p);
     if (st)
         svam_result_free(ctx, out);

@@ -1,0 +1,121 @@
+/* svam/repair_inputs.c — `svam generate --repair LIST`: the components that are not valid
+ * solids are repaired before validation (the mesh repairs of svam/mesh.h, then the exact
+ * self-union of svam/csg.h for overlapping or self-crossing shells), and the report says
+ * what was done to each. Based on: the repairs of geom/repair*.c and csg/self_union.c. */
+#include "repair_inputs.h"
+#include "core/internal.h"
+#include "internal.h"
+#include "svam/csg.h"
+#include "svam/mesh.h"
+#include <stdio.h>
+
+void svam__repaired_free(svam_ctx *ctx, svam__repaired *r)
+{
+    size_t i;
+    for (i = 0; r->meshes && i < r->n; i++)
+        svam_mesh_free(ctx, &r->meshes[i]);
+    svam__free(ctx, r->meshes);
+    svam__free(ctx, r->inputs);
+    memset(r, 0, sizeof *r);
+}
+
+static void label(const svam_input *in, size_t i, char *buf, size_t size)
+{
+    if (in->name && in->name[0])
+        snprintf(buf, size, "component %lu (%s)", (unsigned long)i + 1, in->name);
+    else
+        snprintf(buf, size, "component %lu", (unsigned long)i + 1);
+}
+
+/* repair one mesh into *out; what was done into line (the repairs) and uline (the union,
+ * "" when it did not run) */
+static svam_status repair_one(svam_ctx *ctx, const svam_mesh *m, const svam_options *o,
+                              svam_mesh *out, char *line, size_t size, char *uline,
+                              size_t usize)
+{
+    svam_repair_options ro;
+    svam_repair_report rr;
+    svam_csg_union_report ur;
+    svam_mesh_report r;
+    svam_status st;
+    uline[0] = '\0';
+    svam_repair_options_init(&ro);
+    ro.flags = o->repair & ~(unsigned)SVAM_REPAIR_UNION;
+    ro.flags |= o->repair & SVAM_REPAIR_UNION ? SVAM_REPAIR_UNION | SVAM_REPAIR_OUTWARD : 0u;
+    ro.weld_tolerance = o->repair_weld_tolerance;
+    if (o->repair_max_hole_edges)
+        ro.max_hole_edges = o->repair_max_hole_edges;
+    st = svam_mesh_repair(ctx, m, &ro, out, &rr);
+    if (st)
+        return st;
+    svam_repair_report_describe(&rr, line, size);
+    st = svam_mesh_diagnose(ctx, out, NULL, &r);
+    if (!st && (o->repair & SVAM_REPAIR_UNION) && r.closed && !r.misoriented_edges &&
+        !svam_mesh_report_is_solid(&r)) {
+        svam_csg_options co;
+        svam_mesh united;
+        svam_csg_options_init(&co);
+        st = svam_csg_self_union(ctx, out, &co, &united, &ur);
+        svam_mesh_free(ctx, out);
+        *out = united;
+        if (!st)
+            snprintf(uline, usize, "united %lu shells (%lu crossing pairs) into %lu, volume %.6g "
+                     "-> %.6g", (unsigned long)ur.shells_before,
+                     (unsigned long)ur.crossing_pairs, (unsigned long)ur.shells_after,
+                     ur.volume_before, ur.volume_after);
+        if (!st)
+            st = svam_mesh_diagnose(ctx, out, NULL, &r);
+    }
+    if (!st && !svam_mesh_report_is_solid(&r)) {
+        char text[SVAM_MESSAGE_SIZE];
+        svam_mesh_report_describe(&r, text, sizeof text);
+        st = svam__fail(ctx, SVAM_E_BAD_MESH, "still not a valid solid after the repairs "
+                        "(%s): %s%s", line, text,
+                        rr.largest_hole_left ? " (a hole larger than the hole limit)" : "");
+    }
+    if (st)
+        svam_mesh_free(ctx, out);
+    return st;
+}
+
+svam_status svam__repair_inputs(svam_ctx *ctx, const svam_input *comps, size_t n,
+                                const svam_options *o, svam_report *rep, svam__repaired *out)
+{
+    size_t i;
+    svam_status st = SVAM_OK;
+    memset(out, 0, sizeof *out);
+    if (!o->repair || !comps || n == 0)
+        return SVAM_OK;
+    out->inputs = (svam_input *)svam__malloc_array(ctx, n, sizeof *out->inputs);
+    out->meshes = (svam_mesh *)svam__calloc(ctx, n, sizeof *out->meshes);
+    out->n = n;
+    if (!out->inputs || !out->meshes) {
+        svam__repaired_free(ctx, out);
+        return svam__nomem(ctx, "component repair");
+    }
+    for (i = 0; i < n && !st; i++) {
+        svam_mesh_report r;
+        char what[160], line[400], uline[160];
+        out->inputs[i] = comps[i];
+        if (!comps[i].mesh)
+            continue; /* validation names it */
+        st = svam_mesh_diagnose(ctx, comps[i].mesh, NULL, &r);
+        if (st || svam_mesh_report_is_solid(&r))
+            continue;
+        label(&comps[i], i, what, sizeof what);
+        st = repair_one(ctx, comps[i].mesh, o, &out->meshes[i], line, sizeof line, uline,
+                        sizeof uline);
+        if (st) {
+            st = svam__prefix(ctx, st, "%s", what);
+            break;
+        }
+        out->inputs[i].mesh = &out->meshes[i];
+        svam__report_warn(rep, "%s repaired: %s", what, line);
+        if (uline[0])
+            svam__report_warn(rep, "%s repaired: %s", what, uline);
+        svam__log(ctx, 0, "%s repaired: %s%s%s", what, line, uline[0] ? "; " : "", uline);
+    }
+    if (st)
+        svam__repaired_free(ctx, out);
+    return st;
+}

@@ -27,6 +27,13 @@ bench_mesh = executable('mesh_bench', files('mesh_bench.c', '../tests/geom/mesh_
   dependencies: [geom_dep, m_dep])
 bench_programs += {'mesh_bench': bench_mesh}
 
+# repair: everything on a ~1M-triangle perturbed soup with holes, and the exact self-union
+# of two overlapping spheres (repair_bench [triangles])
+bench_repair = executable('repair_bench', files('repair_bench.c', '../tests/geom/mesh_gen.c'),
+  include_directories: [inc, include_directories('../tests/geom')],
+  dependencies: [geom_dep, csg_dep, m_dep])
+bench_programs += {'repair_bench': bench_repair}
+
 # layers: interval volumes on a ~1M-tet grid, N = 10 (layers_bench [cells/axis] [layers])
 bench_layers = executable('layers_bench', files('layers_bench.c', '../tests/layers/layers_grid.c'),
   include_directories: [inc, include_directories('../tests/layers')],

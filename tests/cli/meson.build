@@ -20,6 +20,9 @@ cli_cases = [
   'cli_cells_of_two_cubes_partition_the_box_into_valid_solids',
   'cli_cells_bad_option_or_missing_input_is_exit_2',
   'cli_check_repair_orients_a_flipped_cube_and_bad_repairs_are_exit_2',
+  'cli_check_repair_all_unites_overlapping_cubes_and_fills_a_hole',
+  'cli_check_repair_that_cannot_close_is_exit_1_and_writes_nothing',
+  'cli_generate_repair_unites_a_component_and_reports_it',
 ]
 bash_prog = find_program('bash')
 foreach c : cli_cases

@@ -301,6 +301,49 @@ EOF2
   [ -e "$tmp/x.obj" ] && fail "a repair was written after a usage error"
   true
   ;;
+cli_check_repair_all_unites_overlapping_cubes_and_fills_a_hole)
+  cube_obj "$tmp/a.obj" 0 0 0 2
+  cube_obj "$tmp/b.obj" 1 1 1 2
+  { cat "$tmp/a.obj"; sed -e 's/^f \([0-9]*\) \([0-9]*\) \([0-9]*\)$/echo "f $((\1+8)) $((\2+8)) $((\3+8))"/e' "$tmp/b.obj"; } >"$tmp/two.obj"
+  "$svam" check "$tmp/two.obj" >"$tmp/out" 2>&1; rc=$?
+  [ "$rc" = 1 ] || fail "overlapping cubes: exit $rc"
+  "$svam" check --repair all -o "$tmp/u.stl" "$tmp/two.obj" >"$tmp/out" 2>&1 || fail "repair all: $(cat "$tmp/out")"
+  grep -q "^union: 2 shells with [0-9]* crossing triangle pairs -> 1 shells, volume 16 -> 15 " "$tmp/out" || fail "union line: $(cat "$tmp/out")"
+  "$svam" check "$tmp/u.stl" >"$tmp/out" 2>&1 || fail "united: $(cat "$tmp/out")"
+  grep -qE "shells 1, volume 15\$" "$tmp/out" || fail "united: $(cat "$tmp/out")"
+  grep -v '^f 1 3 2$' "$tmp/a.obj" >"$tmp/open.obj"   # one triangle missing
+  "$svam" check --json --repair holes -o "$tmp/closed.obj" "$tmp/open.obj" >"$tmp/out" 2>&1 || fail "holes: $(cat "$tmp/out")"
+  grep -q '"holes_filled":1,.*"holes":\[{"edges":3,"area":2,' "$tmp/out" || fail "holes json: $(cat "$tmp/out")"
+  "$svam" check "$tmp/closed.obj" >"$tmp/out" 2>&1 || fail "filled: $(cat "$tmp/out")"
+  grep -qE "volume 8\$" "$tmp/out" || fail "filled: $(cat "$tmp/out")"
+  ;;
+cli_check_repair_that_cannot_close_is_exit_1_and_writes_nothing)
+  cube_obj "$tmp/a.obj" 0 0 0 2
+  grep -v -e '^f 1 3 2$' -e '^f 1 4 3$' "$tmp/a.obj" >"$tmp/open.obj"   # a square hole
+  "$svam" check --repair all,holes=3 -o "$tmp/x.stl" "$tmp/open.obj" >/dev/null 2>"$tmp/err"; rc=$?
+  [ "$rc" = 1 ] || fail "hole above the limit: exit $rc"
+  grep -q "1 holes are larger than holes=3, the largest 4 edges" "$tmp/err" || fail "hole message: $(cat "$tmp/err")"
+  [ -e "$tmp/x.stl" ] && fail "an output was written for a mesh still open"
+  "$svam" check --repair weld=5 -o "$tmp/x.stl" "$tmp/open.obj" >/dev/null 2>"$tmp/err"; rc=$?
+  [ "$rc" = 1 ] || fail "oversized weld: exit $rc"
+  grep -q "weld tolerance 5 would" "$tmp/err" || fail "weld message: $(cat "$tmp/err")"
+  [ -e "$tmp/x.stl" ] && fail "an output was written for a refused weld"
+  "$svam" check --repair holes=2 -o "$tmp/x.stl" "$tmp/open.obj" >/dev/null 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "holes=2: exit $rc"
+  true
+  ;;
+cli_generate_repair_unites_a_component_and_reports_it)
+  cube_obj "$tmp/a.obj" 0 0 0 2
+  cube_obj "$tmp/b.obj" 1 1 1 2
+  { cat "$tmp/a.obj"; sed -e 's/^f \([0-9]*\) \([0-9]*\) \([0-9]*\)$/echo "f $((\1+8)) $((\2+8)) $((\3+8))"/e' "$tmp/b.obj"; } >"$tmp/two.obj"
+  cube_obj "$tmp/c.obj" 6 0 0 2
+  "$svam" generate --layers 2 -q "$tmp/two.obj" "$tmp/c.obj" -o "$tmp/g" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 1 ] || fail "without --repair: exit $rc"
+  grep -q "self-intersecting" "$tmp/err" || fail "without --repair: $(cat "$tmp/err")"
+  "$svam" generate --repair union --layers 2 -q "$tmp/two.obj" "$tmp/c.obj" -o "$tmp/g" 2>"$tmp/err" || fail "with --repair: $(cat "$tmp/err")"
+  grep -q "component 1 (.*two.obj) repaired: united 2 shells (.* crossing pairs) into 1, volume 16 -> 15" "$tmp/g/report.json" || fail "report: $(cat "$tmp/g/report.json")"
+  "$svam" check "$tmp/g/material_1.stl" >/dev/null 2>&1 || fail "material_1 is not a valid solid"
+  ;;
 *)
   fail "unknown case" ;;
 esac

@@ -109,8 +109,13 @@ void svam_csg_result_free(svam_ctx *ctx, svam_csg_result *out);
  * CAD and ECAD exports often put several closed shells in one file that overlap or touch
  * (a LED's lens and body, a part's pins through its body), and scans or bad exports have
  * a shell crossing itself. svam_csg_self_union returns the solid such a mesh encloses,
- * {points of winding number > 0}, as a valid solid: the exact Boolean of the mesh with
- * itself (every triangle cut by the triangles crossing it; coincident copies merge).
+ * {points of winding number > 0}, as a valid solid, by exact Booleans: the shells are
+ * split into classes of shells that do not cross each other (a greedy colouring of the
+ * graph of crossing shells: two classes for a body and its pins, one Boolean), and the
+ * classes are united in turn; shells crossing themselves are first united with
+ * themselves (the Boolean of a mesh with itself cuts every triangle by every triangle
+ * crossing it; coincident copies merge). Cost: that of the Booleans, plus the exact
+ * self-intersection test of the diagnosis.
  * Shells must face outward where they do not cross others (svam_mesh_repair with
  * SVAM_REPAIR_OUTWARD | SVAM_REPAIR_UNION orients crossing shells as solids of their
  * own). A mesh that already is a valid solid comes back unchanged (copied, not snapped);

@@ -104,6 +104,7 @@ module_tests += {'repair': [test_repair, [
   'repair_tjunction_split_closes_a_crack_where_one_side_has_an_extra_vertex',
   'repair_flipped_faces_come_out_consistent_and_outward',
   'repair_union_merges_two_overlapping_boxes_even_when_one_looks_like_a_hole',
+  'repair_union_of_three_mutually_crossing_cubes_has_the_inclusion_exclusion_volume',
   'repair_union_resolves_a_shell_crossing_itself_to_its_winding_interior',
   'repair_union_refuses_an_open_mesh_with_the_defect_named',
   'repair_cannot_fix_a_nonmanifold_fan_and_says_so',

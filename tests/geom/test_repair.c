@@ -510,6 +510,53 @@ TEST(repair_union_merges_two_overlapping_boxes_even_when_one_looks_like_a_hole)
     }
 }
 
+/* volume of the union of axis boxes {lo[3], hi[3]} by inclusion-exclusion (n <= 3) */
+static double box_union_volume(const double (*b)[6], int n)
+{
+    double v = 0;
+    unsigned mask;
+    for (mask = 1; mask < (1u << n); mask++) {
+        double lo[3] = {-1e300, -1e300, -1e300}, hi[3] = {1e300, 1e300, 1e300}, p = 1;
+        int i, k, bits = 0;
+        for (i = 0; i < n; i++)
+            if (mask & (1u << i)) {
+                bits++;
+                for (k = 0; k < 3; k++) {
+                    lo[k] = b[i][k] > lo[k] ? b[i][k] : lo[k];
+                    hi[k] = b[i][k + 3] < hi[k] ? b[i][k + 3] : hi[k];
+                }
+            }
+        for (k = 0; k < 3; k++)
+            p *= hi[k] > lo[k] ? hi[k] - lo[k] : 0;
+        v += bits % 2 ? p : -p;
+    }
+    return v;
+}
+
+TEST(repair_union_of_three_mutually_crossing_cubes_has_the_inclusion_exclusion_volume)
+{
+    const double box[3][6] = {{0, 0, 0, 2, 2, 2}, {1, 1, 1, 3, 3, 3}, {0.5, 1.5, 0.25, 2.5, 3.5, 2.25}};
+    gen_mesh g;
+    svam_repair_report rr;
+    svam_csg_union_report ur;
+    svam_mesh_report after;
+    svam_mesh fixed, out;
+    int i;
+    gen_init(&g);
+    for (i = 0; i < 3; i++)
+        gen_cube(&g, box[i][0], box[i][1], box[i][2], 2, i == 1);
+    fixed = repair(&g.m, ALL | SVAM_REPAIR_UNION, 0, 0, &rr);
+    CHECK(rr.shells_crossing == 3);
+    out = unite(&fixed, &ur);
+    after = diagnose(&out);
+    CHECK(svam_mesh_report_is_solid(&after) && after.shells == 1 && ur.shells_before == 3);
+    CHECK_NEAR(after.volume, box_union_volume(box, 3), 1e-9);
+    check_winding_interior(&fixed, &out, 12);
+    free_plain(&out);
+    free_plain(&fixed);
+    gen_free(&g);
+}
+
 TEST(repair_union_resolves_a_shell_crossing_itself_to_its_winding_interior)
 {
     gen_mesh g;
@@ -690,6 +737,7 @@ static const test_case cases[] = {
     T(repair_tjunction_split_closes_a_crack_where_one_side_has_an_extra_vertex),
     T(repair_flipped_faces_come_out_consistent_and_outward),
     T(repair_union_merges_two_overlapping_boxes_even_when_one_looks_like_a_hole),
+    T(repair_union_of_three_mutually_crossing_cubes_has_the_inclusion_exclusion_volume),
     T(repair_union_resolves_a_shell_crossing_itself_to_its_winding_interior),
     T(repair_union_refuses_an_open_mesh_with_the_defect_named),
     T(repair_cannot_fix_a_nonmanifold_fan_and_says_so),

@@ -184,8 +184,12 @@ enum {
                                           keeps the order of the rest) */
     SVAM_REPAIR_TJUNCTIONS = 1u << 7,  /* split a boundary edge where a boundary vertex
                                           lies within the weld tolerance of its interior
-                                          (the tolerance of SVAM_REPAIR_WELD_NEAR, automatic
-                                          when weld_tolerance is 0) */
+                                          (the tolerance of SVAM_REPAIR_WELD_NEAR; when it
+                                          is automatic and edges stay open, again at 10
+                                          and 30 times it: cracks between two
+                                          tessellations of one curved CAD edge are as wide
+                                          as the chords' sagitta). Only boundary edges are
+                                          split, at boundary vertices; nothing moves. */
     SVAM_REPAIR_HOLES = 1u << 8,       /* close boundary loops of at most max_hole_edges
                                           edges by the triangulation of the loop with the
                                           smallest largest dihedral angle, then smallest
@@ -246,6 +250,7 @@ typedef struct svam_repair_report {
     /* since 0.2 */
     double weld_tolerance_used;      /* tolerance of the near weld / T-junctions (0: none) */
     size_t tjunctions_split;         /* edges split at a vertex lying on them */
+    double tjunction_tolerance_used; /* the largest tolerance the splits used */
     size_t degenerate_flipped;       /* zero-area triangles removed by an edge flip */
     size_t degenerate_collapsed;     /* zero-area triangles removed by an edge collapse */
     size_t degenerate_left;          /* zero-area triangles neither could remove */

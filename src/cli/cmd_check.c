@@ -223,13 +223,15 @@ static void json_repair(FILE *f, const svam_repair_report *rr, const svam_csg_un
 {
     size_t i;
     fprintf(f, "\"vertices_welded\":%zu,\"vertices_welded_near\":%zu,\"weld_tolerance\":%.17g,"
-               "\"tjunctions_split\":%zu,\"degenerate_removed\":%zu,\"degenerate_flipped\":%zu,"
+               "\"tjunctions_split\":%zu,\"tjunction_tolerance\":%.17g,"
+               "\"degenerate_removed\":%zu,\"degenerate_flipped\":%zu,"
                "\"degenerate_collapsed\":%zu,\"degenerate_left\":%zu,\"duplicates_removed\":%zu,"
                "\"holes_found\":%zu,\"holes_filled\":%zu,\"hole_triangles_added\":%zu,"
                "\"hole_area_added\":%.17g,\"largest_hole_left\":%zu,\"holes_too_large\":%zu,"
                "\"holes_crossing\":%zu,\"holes\":[",
             rr->vertices_welded, rr->vertices_welded_near, rr->weld_tolerance_used,
-            rr->tjunctions_split, rr->degenerate_removed, rr->degenerate_flipped,
+            rr->tjunctions_split, rr->tjunction_tolerance_used, rr->degenerate_removed,
+            rr->degenerate_flipped,
             rr->degenerate_collapsed, rr->degenerate_left, rr->duplicates_removed,
             rr->holes_found, rr->holes_filled, rr->hole_triangles_added, rr->hole_area_added,
             rr->largest_hole_left, rr->holes_too_large, rr->holes_crossing);

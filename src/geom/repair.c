@@ -445,7 +445,8 @@ void svam_repair_report_describe(const svam_repair_report *r, char *buf, size_t 
     ITEM(r->vertices_welded, "welded %zu vertices with identical coordinates", r->vertices_welded);
     ITEM(r->vertices_welded_near, "welded %zu vertices within %.3g", r->vertices_welded_near,
          r->weld_tolerance_used);
-    ITEM(r->tjunctions_split, "split %zu edges at T-junctions", r->tjunctions_split);
+    ITEM(r->tjunctions_split, "split %zu edges at T-junctions within %.3g", r->tjunctions_split,
+         r->tjunction_tolerance_used);
     ITEM(r->degenerate_removed, "dropped %zu triangles with a repeated vertex",
          r->degenerate_removed);
     ITEM(r->duplicates_removed, "dropped %zu duplicate triangles", r->duplicates_removed);
@@ -494,6 +495,39 @@ static svam_status check_options(svam_ctx *ctx, const svam_repair_options *o)
     return SVAM_OK;
 }
 
+static svam_status boundary_edges(svam_ctx *ctx, const work *w, size_t *n)
+{
+    svam_mesh m = svam__rmesh_view(w);
+    svam__topo tp;
+    size_t e;
+    svam_status st = svam__topo_build(ctx, &m, &tp);
+    *n = 0;
+    for (e = 0; st == SVAM_OK && e < tp.ne; e++)
+        *n += tp.edge[e + 1] - tp.edge[e] == 1;
+    svam__topo_free(ctx, &tp);
+    return st;
+}
+
+/* T-junctions at tol; with the automatic tolerance, cracks still open get 10 and then 30
+ * times that: two tessellations of one curved edge (a CAD face and its neighbour sampled
+ * differently) leave gaps as wide as the chords' sagitta, far above a weld's hair. Only
+ * boundary edges are split, at boundary vertices: closed parts are not touched. */
+static svam_status tjunctions(svam_ctx *ctx, work *w, double tol, int ladder,
+                              svam_repair_report *r)
+{
+    static const double step[3] = {1, 10, 30};
+    size_t open = 1;
+    int i;
+    svam_status st = SVAM_OK;
+    for (i = 0; i < (ladder ? 3 : 1) && open && st == SVAM_OK; i++) {
+        st = svam__repair_tjunctions(ctx, w, tol * step[i], r);
+        r->tjunction_tolerance_used = tol * step[i];
+        if (st == SVAM_OK && ladder)
+            st = boundary_edges(ctx, w, &open);
+    }
+    return st;
+}
+
 static svam_status run_repairs(svam_ctx *ctx, work *w, const svam_repair_options *o,
                                svam_repair_report *r)
 {
@@ -506,7 +540,7 @@ static svam_status run_repairs(svam_ctx *ctx, work *w, const svam_repair_options
     if (st == SVAM_OK && (o->flags & SVAM_REPAIR_WELD_NEAR) && tol > 0)
         st = svam__repair_weld_near(ctx, w, tol, r);
     if (st == SVAM_OK && (o->flags & SVAM_REPAIR_TJUNCTIONS))
-        st = svam__repair_tjunctions(ctx, w, tol, r);
+        st = tjunctions(ctx, w, tol, o->weld_tolerance == 0, r);
     r->weld_tolerance_used = tol;
     if (st == SVAM_OK && (o->flags & SVAM_REPAIR_DEGENERATE))
         st = drop_degenerate(ctx, w, &r->degenerate_removed);

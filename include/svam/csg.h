@@ -135,9 +135,12 @@ void svam_csg_union_report_init(svam_csg_union_report *rep);
 
 /* out = the solid m encloses (a new mesh; free with svam_mesh_free). opt may be NULL
  * (defaults; check_inputs is always on). rep may be NULL. On failure *out is zeroed.
+ * Where the united solid touches itself at single points, each sheet there but one gets
+ * a vertex of its own (svam_mesh_separate_touching_sheets).
  * Errors: SVAM_E_BAD_MESH (open, misoriented or degenerate input: the message names the
- * first defect; or a mesh enclosing no volume), those of svam_csg_boolean, SVAM_E_INTERNAL
- * (the result failed its exact check: please report the input). */
+ * first defect; a mesh enclosing no volume; or a united solid touching itself along an
+ * edge, which no 2-manifold can), those of svam_csg_boolean, SVAM_E_INTERNAL (the result
+ * failed its exact check otherwise: please report the input). */
 svam_status svam_csg_self_union(svam_ctx *ctx, const svam_mesh *m, const svam_csg_options *opt,
                                 svam_mesh *out, svam_csg_union_report *rep);
 

@@ -249,11 +249,28 @@ svam_status svam_csg_self_union(svam_ctx *ctx, const svam_mesh *m, const svam_cs
                           "(winding number nowhere positive)");
     }
     st = svam_mesh_diagnose(ctx, &res.mesh, NULL, &after);
+    if (st == SVAM_OK && !svam_mesh_report_is_solid(&after) && after.nonmanifold_vertices &&
+        !after.nonmanifold_edges) {
+        /* the solid touches itself at points (the Boolean keeps a copy of such a vertex
+           per sheet, at one position): each sheet but one gets a vertex of its own */
+        st = svam_mesh_separate_touching_sheets(ctx, &res.mesh, 1, NULL);
+        if (st == SVAM_OK)
+            st = svam_mesh_diagnose(ctx, &res.mesh, NULL, &after);
+        else if (st == SVAM_E_GEOMETRY)
+            st = SVAM_OK; /* reported below from the diagnosis */
+    }
     if (st == SVAM_OK && !svam_mesh_report_is_solid(&after)) {
         char text[SVAM_MESSAGE_SIZE];
         svam_mesh_report_describe(&after, text, sizeof text);
-        st = svam__fail(ctx, SVAM_E_INTERNAL, "self-union: the united mesh failed its check: "
-                        "%s (please report this input)", text);
+        st = svam__fail(ctx, after.nonmanifold_edges || after.nonmanifold_vertices
+                                 ? SVAM_E_BAD_MESH : SVAM_E_INTERNAL,
+                        "self-union: the united solid %s: %s%s",
+                        after.nonmanifold_edges || after.nonmanifold_vertices
+                            ? "touches itself along an edge or at a point, which no closed "
+                              "2-manifold can (move the parts apart or merge them)"
+                            : "failed its check",
+                        text, after.nonmanifold_edges || after.nonmanifold_vertices
+                                  ? "" : " (please report this input)");
     }
     if (st != SVAM_OK) {
         svam_csg_result_free(ctx, &res);

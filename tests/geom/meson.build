@@ -110,5 +110,6 @@ module_tests += {'repair': [test_repair, [
   'repair_cannot_fix_a_nonmanifold_fan_and_says_so',
   'repair_new_steps_survive_every_allocation_failure',
   'repair_self_union_survives_every_allocation_failure',
+  'repair_survives_random_soups_on_a_grid',
   'repair_rejects_bad_options',
 ]]}

@@ -704,6 +704,74 @@ TEST(repair_self_union_survives_every_allocation_failure)
     gen_free(&g);
 }
 
+/* random soups on a small integer grid (repeated vertices, collinear and coincident
+ * triangles, coplanar overlaps, fans around one vertex): every repair returns a mesh whose
+ * indices are in range, or refuses with a message; a result the diagnosis calls closed
+ * and oriented goes through the self-union or is refused with a message. */
+TEST(repair_survives_random_soups_on_a_grid)
+{
+    unsigned long long seed = 12345;
+    int round;
+    for (round = 0; round < 300; round++) {
+        gen_mesh g;
+        svam_ctx ctx;
+        test_alloc ta;
+        svam_repair_options o;
+        svam_repair_report rr;
+        svam_mesh out;
+        svam_status st;
+        int nv = 4 + round % 13, nt = 2 + round % 29, i;
+        gen_init(&g);
+        for (i = 0; i < nv; i++) {
+            double p[3];
+            int k;
+            for (k = 0; k < 3; k++) {
+                seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+                p[k] = (double)((seed >> 33) % 3);
+            }
+            gen_vertex(&g, p[0], p[1], p[2]);
+        }
+        for (i = 0; i < nt; i++) {
+            uint32_t f[3];
+            int k;
+            for (k = 0; k < 3; k++) {
+                seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+                f[k] = (uint32_t)((seed >> 33) % (unsigned long long)nv);
+            }
+            gen_triangle(&g, f[0], f[1], f[2]);
+        }
+        test_ctx_init(&ctx, &ta);
+        svam_repair_options_init(&o);
+        o.flags = ALL | SVAM_REPAIR_TJUNCTIONS | SVAM_REPAIR_UNION;
+        o.max_hole_edges = 3 + (size_t)round % 20;
+        st = svam_mesh_repair(&ctx, &g.m, &o, &out, &rr);
+        CHECK_MSG(st == SVAM_OK || (st == SVAM_E_BAD_MESH && ctx.message[0]), "round %d: %s",
+                  round, ctx.message);
+        if (st == SVAM_OK) {
+            svam_mesh_report r;
+            size_t k;
+            for (k = 0; k < 3 * out.nt; k++)
+                CHECK(out.T[k] < out.nv);
+            CHECK(svam_mesh_diagnose(&ctx, &out, NULL, &r) == SVAM_OK);
+            if (r.closed && r.oriented && !svam_mesh_report_is_solid(&r)) {
+                svam_mesh u;
+                svam_csg_union_report ur;
+                st = svam_csg_self_union(&ctx, &out, NULL, &u, &ur);
+                CHECK_MSG(st == SVAM_OK || st == SVAM_E_BAD_MESH || st == SVAM_E_GEOMETRY,
+                          "round %d: %s", round, ctx.message);
+                if (st == SVAM_OK) {
+                    CHECK(svam_mesh_diagnose(&ctx, &u, NULL, &r) == SVAM_OK);
+                    CHECK_MSG(svam_mesh_report_is_solid(&r), "round %d", round);
+                    svam_mesh_free(&ctx, &u);
+                }
+            }
+            svam_mesh_free(&ctx, &out);
+        }
+        CHECK_NO_LEAKS(&ta);
+        gen_free(&g);
+    }
+}
+
 TEST(repair_rejects_bad_options)
 {
     gen_mesh g;
@@ -743,6 +811,7 @@ static const test_case cases[] = {
     T(repair_cannot_fix_a_nonmanifold_fan_and_says_so),
     T(repair_new_steps_survive_every_allocation_failure),
     T(repair_self_union_survives_every_allocation_failure),
+    T(repair_survives_random_soups_on_a_grid),
     T(repair_rejects_bad_options),
 };
 

@@ -451,14 +451,23 @@ void svam_repair_report_describe(const svam_repair_report *r, char *buf, size_t 
          r->degenerate_removed);
     ITEM(r->duplicates_removed, "dropped %zu duplicate triangles", r->duplicates_removed);
     if (r->holes_found) {
-        ITEM(1, "filled %zu of %zu holes (", r->holes_filled, r->holes_found);
-        for (i = 0; i < r->nholes_listed && i < 8; i++)
-            put(buf, size, &len, "%s%zu edges %s", i ? ", " : "", r->hole[i].edges,
-                r->hole[i].filled == 1 ? "filled" : r->hole[i].filled == 0 ? "too large"
-                                                                           : "would cross");
-        put(buf, size, &len, "%s; %zu triangles, area %.4g%s)",
-            i < r->holes_found ? ", ..." : "", r->hole_triangles_added,
-            r->hole_area_added, r->holes_crossing ? ", some crossing the mesh, for the union" : "");
+        size_t lo = SIZE_MAX, hi = 0, nleft = 0;
+        for (i = 0; i < r->nholes_listed; i++)
+            if (r->hole[i].filled == 1) {
+                lo = r->hole[i].edges < lo ? r->hole[i].edges : lo;
+                hi = r->hole[i].edges > hi ? r->hole[i].edges : hi;
+            }
+        ITEM(1, "filled %zu of %zu holes", r->holes_filled, r->holes_found);
+        if (r->holes_filled)
+            put(buf, size, &len, " (%zu..%zu edges, %zu triangles, area %.4g%s)", lo, hi,
+                r->hole_triangles_added, r->hole_area_added,
+                r->holes_crossing ? ", some crossing the mesh, for the union" : "");
+        for (i = 0; i < r->nholes_listed && nleft < 4; i++)
+            if (r->hole[i].filled != 1)
+                put(buf, size, &len, "%s%zu edges %s", nleft++ ? ", " : "; left: ",
+                    r->hole[i].edges, r->hole[i].filled == 0 ? "too large" : "would cross");
+        if (r->holes_found - r->holes_filled > nleft && nleft)
+            put(buf, size, &len, ", ...");
     }
     ITEM(r->degenerate_flipped, "flipped %zu zero-area triangles away", r->degenerate_flipped);
     ITEM(r->degenerate_collapsed, "collapsed %zu zero-area triangles", r->degenerate_collapsed);

@@ -110,7 +110,8 @@ svam_status svam__repair_inputs(svam_ctx *ctx, const svam_input *comps, size_t n
             break;
         }
         out->inputs[i].mesh = &out->meshes[i];
-        svam__report_warn(rep, "%s repaired: %s", what, line);
+        if (strcmp(line, "nothing to repair") || !uline[0])
+            svam__report_warn(rep, "%s repaired: %s", what, line);
         if (uline[0])
             svam__report_warn(rep, "%s repaired: %s", what, uline);
         svam__log(ctx, 0, "%s repaired: %s%s%s", what, line, uline[0] ? "; " : "", uline);

@@ -330,6 +330,12 @@ cli_check_repair_that_cannot_close_is_exit_1_and_writes_nothing)
   [ -e "$tmp/x.stl" ] && fail "an output was written for a refused weld"
   "$svam" check --repair holes=2 -o "$tmp/x.stl" "$tmp/open.obj" >/dev/null 2>"$tmp/err"; rc=$?
   [ "$rc" = 2 ] || fail "holes=2: exit $rc"
+  cube_obj "$tmp/b.obj" 2 2 0 2   # shares only the edge x = y = 2 with a.obj
+  { cat "$tmp/a.obj"; sed -e 's/^f \([0-9]*\) \([0-9]*\) \([0-9]*\)$/echo "f $((\1+8)) $((\2+8)) $((\3+8))"/e' "$tmp/b.obj"; } >"$tmp/fan.obj"
+  "$svam" check --repair all -o "$tmp/x.stl" "$tmp/fan.obj" >/dev/null 2>"$tmp/err"; rc=$?
+  [ "$rc" = 1 ] || fail "non-manifold edge: exit $rc"
+  grep -q "touches itself along an edge" "$tmp/err" || fail "non-manifold message: $(cat "$tmp/err")"
+  [ -e "$tmp/x.stl" ] && fail "an output was written for a non-manifold mesh"
   true
   ;;
 cli_generate_repair_unites_a_component_and_reports_it)

@@ -152,11 +152,12 @@ enum {
                                           Euclidean, transitively: clusters linked by
                                           such pairs); a cluster keeps the coordinates of
                                           its smallest-index vertex. Refused (SVAM_E_BAD_MESH,
-                                          nothing returned) when it would collapse more
-                                          than 1% of the triangles (at least one) or
-                                          chain vertices more than twice the tolerance
-                                          apart into one: the tolerance is then larger
-                                          than features of the mesh, not a hair. */
+                                          nothing returned) when the triangles it would
+                                          collapse hold more than 1% of the surface's
+                                          area (needles and slivers hold next to none),
+                                          or it would chain vertices more than twice the
+                                          tolerance apart into one: the tolerance is then
+                                          larger than features of the mesh, not a hair. */
     SVAM_REPAIR_DEGENERATE = 1u << 2,  /* drop triangles with a repeated vertex (after the
                                           welds); a zero-area triangle with three distinct
                                           collinear vertices (exact) is removed by flipping

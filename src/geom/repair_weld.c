@@ -150,23 +150,36 @@ static void link_near(const double *V, size_t n, const cell_index *ci, double to
     }
 }
 
-/* Would merging by target (#nv) erase more than hairs? Counts the triangles of distinct
- * (exactly welded) corners that it collapses, and the vertices it moves farther than
- * 2·tol (chains of near pairs). Fails with the figures when either is too many. */
+static double tri_area(const work *w, const uint32_t *f)
+{
+    double n[3];
+    svam__tri_cross(w->V + 3 * (size_t)f[0], w->V + 3 * (size_t)f[1], w->V + 3 * (size_t)f[2], n);
+    return 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+}
+
+/* Would merging by target (#nv) erase more than hairs? The triangles of distinct
+ * (exactly welded) corners it collapses may hold at most 1% of the surface's area
+ * (needles and slivers hold next to none), and no vertex may move farther than 2·tol
+ * (chains of near pairs). Fails with the figures otherwise. */
 static svam_status weld_acceptable(svam_ctx *ctx, const work *w, const uint32_t *exact,
                                    const uint32_t *target, double tol)
 {
-    size_t t, i, collapsed = 0, far = 0, limit = w->nt / 100;
+    size_t t, i, collapsed = 0, far = 0;
+    double area = 0, lost = 0;
     uint32_t first_t = SVAM_NONE, first_v = SVAM_NONE;
     for (t = 0; t < w->nt; t++) {
         const uint32_t *f = w->T + 3 * t;
+        double a;
         if (exact[f[0]] == exact[f[1]] || exact[f[1]] == exact[f[2]] || exact[f[2]] == exact[f[0]])
             continue;
+        a = tri_area(w, f);
+        area += a;
         if (target[f[0]] == target[f[1]] || target[f[1]] == target[f[2]] ||
             target[f[2]] == target[f[0]]) {
             if (first_t == SVAM_NONE)
                 first_t = (uint32_t)t;
             collapsed++;
+            lost += a;
         }
     }
     for (i = 0; i < w->nv; i++)
@@ -181,12 +194,12 @@ static svam_status weld_acceptable(svam_ctx *ctx, const work *w, const uint32_t 
                           "twice as far (first: vertex %lu into %lu): it is larger than the "
                           "mesh's features; use a smaller tolerance or weld=auto", tol, far,
                           (unsigned long)first_v, (unsigned long)target[first_v]);
-    if (collapsed > limit && collapsed > 2)
+    if (lost > 0.01 * area)
         return svam__fail(ctx, SVAM_E_BAD_MESH,
-                          "weld tolerance %g would collapse %zu of %zu triangles (first: "
-                          "triangle %lu), more than 1%%: it is larger than the mesh's features; "
-                          "use a smaller tolerance or weld=auto", tol, collapsed, w->nt,
-                          (unsigned long)first_t);
+                          "weld tolerance %g would collapse %zu of %zu triangles holding %.3g%% "
+                          "of the surface's area (first: triangle %lu): it is larger than the "
+                          "mesh's features; use a smaller tolerance or weld=auto", tol,
+                          collapsed, w->nt, 100.0 * lost / area, (unsigned long)first_t);
     return SVAM_OK;
 }
 

@@ -99,6 +99,7 @@ test_repair = executable('test_repair', files('test_repair.c', 'mesh_gen.c'),
   dependencies: [geom_dep, csg_dep, m_dep])
 module_tests += {'repair': [test_repair, [
   'repair_auto_weld_closes_a_block_with_a_corner_duplicated_a_hair_apart',
+  'repair_auto_weld_collapses_many_needles_because_they_hold_no_area',
   'repair_slivers_are_flipped_and_the_missing_triangle_filled_never_opening_the_mesh',
   'repair_holes_of_a_small_scan_are_filled_and_reported_per_hole',
   'repair_tjunction_split_closes_a_crack_where_one_side_has_an_extra_vertex',

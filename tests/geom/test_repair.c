@@ -174,6 +174,90 @@ TEST(repair_auto_weld_closes_a_block_with_a_corner_duplicated_a_hair_apart)
     gen_free(&g);
 }
 
+/* Split vertex v of the closed mesh g into v and a copy a hair away: half of its fan (in
+ * order around v) moves to the copy and two needle triangles bridge the seam, so the mesh
+ * stays closed with two needles more. 0 when v's fan is not a single disc. */
+static int split_into_needles(gen_mesh *g, uint32_t v, double hair)
+{
+    uint32_t fan[16], cnt = 0, t, k, copy, first, cur;
+    size_t nt = g->m.nt;
+    /* the triangle after t around v (counter-clockwise): the one with edge v -> (t's
+       corner before v) */
+    first = UINT32_MAX;
+    for (t = 0; t < nt && first == UINT32_MAX; t++)
+        for (k = 0; k < 3; k++)
+            if (g->m.T[3 * t + k] == v)
+                first = t;
+    cur = first;
+    do {
+        const uint32_t *f = g->m.T + 3 * (size_t)cur;
+        uint32_t prev = 0, nxt = UINT32_MAX;
+        for (k = 0; k < 3; k++)
+            if (f[k] == v)
+                prev = f[(k + 2) % 3];
+        for (t = 0; t < nt && nxt == UINT32_MAX; t++)
+            for (k = 0; k < 3; k++)
+                if (g->m.T[3 * t + k] == v && g->m.T[3 * t + (k + 1) % 3] == prev)
+                    nxt = t;
+        if (cnt == 16 || nxt == UINT32_MAX)
+            return 0;
+        fan[cnt++] = cur;
+        cur = nxt;
+    } while (cur != first);
+    if (cnt < 4)
+        return 0;
+    copy = gen_vertex(g, g->m.V[3 * v] + hair, g->m.V[3 * v + 1] + 0.5 * hair, g->m.V[3 * v + 2]);
+    {
+        uint32_t a_end = 0, a_start = 0, h = cnt / 2;
+        for (t = h; t < cnt; t++)
+            for (k = 0; k < 3; k++)
+                if (g->m.T[3 * fan[t] + k] == v)
+                    g->m.T[3 * fan[t] + k] = copy;
+        /* seam 1: the corner after v in fan[h] (shared with fan[h-1]); seam 2: the corner
+           after v in fan[0] (shared with fan[cnt-1]) */
+        for (k = 0; k < 3; k++) {
+            if (g->m.T[3 * fan[h] + k] == copy)
+                a_end = g->m.T[3 * fan[h] + (k + 1) % 3];
+            if (g->m.T[3 * fan[0] + k] == v)
+                a_start = g->m.T[3 * fan[0] + (k + 1) % 3];
+        }
+        gen_triangle(g, v, a_end, copy);
+        gen_triangle(g, copy, a_start, v);
+    }
+    return 1;
+}
+
+TEST(repair_auto_weld_collapses_many_needles_because_they_hold_no_area)
+{
+    gen_mesh g;
+    const double size[3] = {4, 2, 2};
+    svam_repair_report rr;
+    svam_mesh_report before, after;
+    svam_mesh out;
+    size_t nt0, v, nv0, made = 0;
+    gen_init(&g);
+    gen_grid_box(&g, size, 8);
+    nt0 = g.m.nt;
+    nv0 = g.m.nv;
+    for (v = 0; v < nv0; v += 3)
+        made += (size_t)split_into_needles(&g, (uint32_t)v, 1e-6);
+    before = diagnose(&g.m);
+    CHECK_MSG(before.boundary_edges == 0 && before.closed, "%zu boundary edges",
+              before.boundary_edges);
+    CHECK(before.triangles == nt0 + 2 * made);
+    /* far more than 1% of the triangles collapse, next to none of the area */
+    CHECK(2 * made > (nt0 + 2 * made) / 100 && made > 20);
+    out = repair(&g.m, ALL, 0, 0, &rr);
+    after = diagnose(&out);
+    CHECK_MSG(svam_mesh_report_is_solid(&after), "%zu boundary", after.boundary_edges);
+    CHECK(rr.vertices_welded_near == made && rr.degenerate_removed == 2 * made);
+    CHECK(out.nt == nt0);
+    CHECK(farthest_input_vertex(&g.m, &out) <= rr.weld_tolerance_used);
+    CHECK_NEAR(after.volume, 16.0, 1e-4);
+    free_plain(&out);
+    gen_free(&g);
+}
+
 /* ---- slivers and a missing triangle ------------------------------------------------ */
 
 /* Dyadic grid box with nsliver exact zero-area triangles: on an edge p -> q of triangle
@@ -800,6 +884,7 @@ TEST(repair_rejects_bad_options)
 
 static const test_case cases[] = {
     T(repair_auto_weld_closes_a_block_with_a_corner_duplicated_a_hair_apart),
+    T(repair_auto_weld_collapses_many_needles_because_they_hold_no_area),
     T(repair_slivers_are_flipped_and_the_missing_triangle_filled_never_opening_the_mesh),
     T(repair_holes_of_a_small_scan_are_filled_and_reported_per_hole),
     T(repair_tjunction_split_closes_a_crack_where_one_side_has_an_extra_vertex),

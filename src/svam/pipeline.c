@@ -7,6 +7,7 @@
 #include "svam/internal.h"
 #include "geom/internal.h"
 #include "svam/limits.h"
+#include "svam/repair_inputs.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -1184,9 +1185,11 @@ svam_status svam_generate(svam_ctx *ctx, const svam_input *components, size_t n,
     svam_options defaults;
     svam_ctx work; /* the run's own context: the caller's callbacks and message stay theirs */
     pipeline p;
+    svam__repaired rp;
     svam_status st;
     memset(out, 0, sizeof *out);
     memset(&p, 0, sizeof p);
+    memset(&rp, 0, sizeof rp);
     out->report.struct_size = sizeof out->report;
     if (!opt) {
         svam_options_init(&defaults);
@@ -1197,8 +1200,14 @@ svam_status svam_generate(svam_ctx *ctx, const svam_input *components, size_t n,
         st = check_options(ctx, opt);
     if (!st) {
         work = *ctx;
-        svam__limits_begin(&p.limits, &work, opt);
-        st = svam__limits_end(&p.limits, run(&work, components, n, outline, opt, &p, out));
+        /* the components the repair option fixed (repair_inputs.c) */
+        st = svam__repair_inputs(&work, components, n, opt, &out->report, &rp);
+        if (!st) {
+            svam__limits_begin(&p.limits, &work, opt);
+            st = svam__limits_end(&p.limits, run(&work, rp.inputs ? rp.inputs : components, n,
+                                                 outline, opt, &p, out));
+        }
+        svam__repaired_free(&work, &rp);
         pipeline_free(&work, &p);
         if (st)
             memcpy(ctx->message, work.message, sizeof ctx->message);

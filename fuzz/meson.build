@@ -8,7 +8,7 @@ endif
 fuzz_flags = ['-fsanitize=fuzzer,address,undefined', '-fno-sanitize-recover=undefined', '-g']
 fuzz_lib_sources = io_sources + files('../src/core/common.c')
 fuzz_targets = {}
-foreach name : ['stl_binary', 'stl_ascii', 'obj']
+foreach name : ['stl_binary', 'stl_ascii', 'obj', 'vrml']
   fuzz_targets += {name: executable('fuzz_' + name, ['fuzz_' + name + '.c'] + fuzz_lib_sources,
     include_directories: inc, c_args: fuzz_flags, link_args: fuzz_flags, dependencies: [m_dep],
     build_by_default: true)}

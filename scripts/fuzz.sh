@@ -11,7 +11,7 @@ if [ ! -f build-fuzz/build.ninja ]; then
     CC=clang CXX=clang++ meson setup build-fuzz -Dfuzz=true -Dtests=false \
         -Dbuildtype=debugoptimized >/dev/null || exit 2
 fi
-targets="stl_binary stl_ascii obj"
+targets="stl_binary stl_ascii obj vrml"
 # fuzz_generate exists when the build has TetGen
 ninja -C build-fuzz -t targets all 2>/dev/null | grep -q '^fuzz/fuzz_generate:' && targets="$targets generate"
 ninja -C build-fuzz -j2 $(for t in $targets; do printf 'fuzz/fuzz_%s ' "$t"; done) >/dev/null || exit 2

@@ -1,4 +1,5 @@
-/* svam/io.h — reading and writing meshes (STL binary/ASCII, OBJ; writing also legacy VTK,
+/* svam/io.h — reading and writing meshes (STL binary/ASCII, OBJ, reading VRML 2.0; writing
+ * also legacy VTK,
  * two-material 3MF and PNG pictures), and all-or-nothing file writing (one file or a
  * transaction of several).
  *
@@ -9,7 +10,8 @@
  *       count), whatever the header says ("solid ..." headers are common in binary files);
  *     - ASCII STL when it does not match that size, has no NUL byte and starts with
  *       the keyword `solid`; several `solid ... endsolid` blocks are concatenated;
- *     - OBJ when the extension is .obj, or when the text starts with an OBJ statement.
+ *     - OBJ when the extension is .obj, or when the text starts with an OBJ statement;
+ *     - VRML 2.0 when the extension is .wrl or the file starts with "#VRML".
  *   STL vertices are NOT welded (triangle t uses vertices 3t, 3t+1, 3t+2: the mesh core
  *   welds them); OBJ keeps its own indexing (polygons are fan-split: (0,k,k+1)).
  *   A file with no triangle at all is an error (SVAM_E_PARSE, "no triangles").
@@ -23,6 +25,24 @@
  *   usemtl mtllib l p` and the free-form statements are accepted and ignored; '#'
  *   comments anywhere; '\' at the end of a line continues it; CRLF; any other
  *   statement is an error (a text file that is not OBJ is refused, not ignored).
+ *   VRML 2.0 (VRML97, e.g. the KiCad 3D models): the first line must start with
+ *   "#VRML V2.0 utf8" (VRML 1.0 is SVAM_E_UNSUPPORTED). Every IndexedFaceSet (coord
+ *   Coordinate { point [...] }, coordIndex [...] with -1 ending each polygon, the last
+ *   one optionally) under Transform / Group / Anchor / Collision / Shape nodes becomes
+ *   triangles (a Switch contributes its whichChoice child only), placed by the enclosing
+ *   Transforms (translation, rotation, scale,
+ *   scaleOrientation, center); DEF / USE share nodes (a USE must follow its DEF's
+ *   end); ccw FALSE and mirroring Transforms flip the triangles so that orientation is
+ *   kept. Polygons of more than 3 corners are fan-split and must be convex (every
+ *   corner and every fan triangle turning one way), else SVAM_E_PARSE; convex FALSE
+ *   with such polygons is SVAM_E_UNSUPPORTED. Nodes without surfaces (Appearance,
+ *   Material, lights, IndexedLineSet, ...) are parsed and ignored; geometry that is not
+ *   an IndexedFaceSet (Box, Sphere, Cylinder, Cone, Extrusion, ElevationGrid, Text,
+ *   Inline, LOD, Billboard, PROTO) is SVAM_E_UNSUPPORTED rather than dropped;
+ *   an unknown node or a field its node does not have is SVAM_E_PARSE. Coordinates
+ *   are kept in the file's units (KiCad writes 0.1 inch: scale by 2.54 for mm).
+ *   Vertices are not welded (a soup, like STL). Nesting deeper than 100 nodes or a
+ *   graph expanding into more than 2^24 node instances is SVAM_E_LIMIT.
  *   Binary STL: the normal and attribute bytes are ignored; NaN/Inf coordinates are
  *   errors naming the triangle and vertex.
  *   Progress: ctx->progress is called with stage "read" every 2^16 triangles / lines;
@@ -69,8 +89,9 @@ typedef enum svam_mesh_format {
     SVAM_FORMAT_STL_BINARY,
     SVAM_FORMAT_STL_ASCII,
     SVAM_FORMAT_OBJ,
-    SVAM_FORMAT_3MF           /* writing only: one object of one part (svam_io_write_3mf
+    SVAM_FORMAT_3MF,          /* writing only: one object of one part (svam_io_write_3mf
                                  for several); reading a zip/3MF is SVAM_E_UNSUPPORTED */
+    SVAM_FORMAT_VRML          /* reading only: VRML 2.0 (.wrl), see above */
 } svam_mesh_format;
 
 #define SVAM_IO_DEFAULT_MAX_TRIANGLES ((size_t)50000000)

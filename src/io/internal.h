@@ -56,6 +56,26 @@ svam_status svam__read_stl_ascii(svam_ctx *ctx, const char *data, size_t size,
                                  const char *name, const svam__read_limits *lim, svam_mesh *out);
 svam_status svam__read_obj(svam_ctx *ctx, const char *data, size_t size, const char *name,
                            const svam__read_limits *lim, svam_mesh *out);
+svam_status svam__read_vrml(svam_ctx *ctx, const char *data, size_t size, const char *name,
+                            const svam__read_limits *lim, svam_mesh *out);
+
+/* VRML geometry (vrml_geom.c). Affine maps are row-major 3×4 doubles. */
+typedef struct svam__vrml_transform {
+    double translation[3], rotation[4], scale[3], scale_orientation[4], center[3];
+} svam__vrml_transform;
+void svam__vrml_affine_identity(double m[12]);
+/* out = a · b (out may alias a or b). */
+void svam__vrml_affine_mul(const double a[12], const double b[12], double out[12]);
+/* Rotation by r[3] radians about the axis r[0..2] (not zero). */
+void svam__vrml_affine_rotation(const double r[4], double m[12]);
+void svam__vrml_affine_translation(double x, double y, double z, double m[12]);
+double svam__vrml_affine_det(const double m[12]);
+/* The Transform node's map to its parent. */
+void svam__vrml_transform_matrix(const svam__vrml_transform *f, double m[12]);
+/* out = m · p (p, out: 3 doubles). */
+void svam__vrml_apply(const double m[12], const double *p, double *out);
+/* May polygon q (k corners, indices into pts: 3 doubles each) be fan-split from q[0]? */
+int svam__vrml_polygon_is_convex(const double *pts, const int32_t *q, size_t k);
 
 /* Release v's buffer shrunk to its length (the unshrunk one if realloc fails). */
 void *svam__shrink(svam_ctx *ctx, svam__vec *v);

@@ -1,6 +1,6 @@
-# src/io — mesh readers (STL, OBJ), writers (STL, OBJ, VTK) and atomic file writing.
+# src/io — mesh readers (STL, OBJ, VRML), writers (STL, OBJ, VTK) and atomic file writing.
 # Depends on core only.
-io_sources = files('text.c', 'read.c', 'stl_read.c', 'obj_read.c', 'writer.c',
+io_sources = files('text.c', 'read.c', 'stl_read.c', 'obj_read.c', 'vrml_read.c', 'vrml_geom.c', 'writer.c',
   'mesh_write.c', 'vtk_write.c')
 foreach f : ['zip.c', 'threemf_write.c', 'png_write.c']
   if import('fs').exists(f)

@@ -239,6 +239,8 @@ static svam_status read_memory(svam_ctx *ctx, const unsigned char *d, size_t siz
         return svam__read_stl_ascii(ctx, (const char *)d, size, name, lim, out);
     case SVAM_FORMAT_OBJ:
         return svam__read_obj(ctx, (const char *)d, size, name, lim, out);
+    case SVAM_FORMAT_VRML:
+        return svam__read_vrml(ctx, (const char *)d, size, name, lim, out);
     case SVAM_FORMAT_3MF:
         return svam__fail(ctx, SVAM_E_UNSUPPORTED,
                           "%s: reading 3MF is not supported (export STL or OBJ)", name);
@@ -254,6 +256,8 @@ static svam_status read_memory(svam_ctx *ctx, const unsigned char *d, size_t siz
                           name);
     if (svam__has_extension(name, ".obj"))
         return svam__read_obj(ctx, (const char *)d, size, name, lim, out);
+    if (svam__has_extension(name, ".wrl") || (size >= 5 && memcmp(d, "#VRML", 5) == 0))
+        return svam__read_vrml(ctx, (const char *)d, size, name, lim, out);
     if (svam__has_extension(name, ".stl") || binary_size_matches(d, size) ||
         starts_with_solid(d, size))
         return read_stl_auto(ctx, d, size, name, lim, out);

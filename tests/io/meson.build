@@ -44,3 +44,17 @@ foreach c : ['io_forced_format_is_parsed_as_that_format_only',
              'io_stream_is_read_like_a_file_and_stopped_at_the_limit']
   test(c, test_read_paths, args: [c], env: test_env, suite: 'io', timeout: 600)
 endforeach
+
+# The VRML reader, a third executable in the suite.
+test_vrml = executable('test_vrml', files('test_vrml.c'),
+  include_directories: [inc, include_directories('..')], link_with: harness, dependencies: [io_dep])
+foreach c : ['vrml_kicad_style_face_set_reads_exact_coordinates_outward',
+             'vrml_transform_applies_scale_rotation_center_translation_in_order',
+             'vrml_use_instances_again_and_mirrors_keep_the_outward_orientation',
+             'vrml_switch_contributes_only_its_chosen_child',
+             'vrml_convex_polygons_are_fan_split_from_the_first_corner',
+             'vrml_hostile_inputs_fail_with_status_file_line_and_defect',
+             'vrml_exponential_use_chains_stop_at_the_limit',
+             'vrml_extension_or_header_selects_the_reader']
+  test(c, test_vrml, args: [c], env: test_env, suite: 'io', timeout: 600)
+endforeach

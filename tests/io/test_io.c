@@ -767,6 +767,10 @@ TEST(io_every_reader_survives_failure_of_every_allocation)
                                    SVAM_FORMAT_OBJ};
     const char *quads = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nf 1 2 3 4\n"
                         "f 5 4 3 2 1\nf 1/1 2/1 3/1\n";
+    const char *vrml = "#VRML V2.0 utf8\nDEF M Material { }\nDEF T Transform { rotation 1 1 0 "
+                       "0.5 children [ DEF S Shape { geometry IndexedFaceSet { coordIndex "
+                       "[0 2 1 -1 0 1 3] coord Coordinate { point [0 0 0, 1 0 0, 0 1 0, 0 0 1] }"
+                       " } } ] }\nSwitch { whichChoice 0 choice [ USE T ] }\n";
     int i;
     svam_ctx_init(&ctx);
     for (i = 0; i < 3; i++) {
@@ -780,6 +784,7 @@ TEST(io_every_reader_survives_failure_of_every_allocation)
         free(d);
     }
     nomem_loop_read(NULL, quads, strlen(quads), "quads.obj");
+    nomem_loop_read(NULL, vrml, strlen(vrml), "nomem.wrl");
     free(w.V);
     free(w.T);
 }

@@ -126,6 +126,8 @@ int svam__parse_double(const svam__text *s, const char *tok, size_t len, double 
     double x;
     if (len > NUM_MAX)
         return SVAM__NUM_TOO_LONG;
+    if (len == 0)
+        return SVAM__NUM_SYNTAX; /* the grammar would match it, the fast path would read on */
     if (decimal_grammar(tok, tok + len) != len)
         return svam__is_nonfinite_word(tok, len) ? SVAM__NUM_NONFINITE : SVAM__NUM_SYNTAX;
     if (!out)

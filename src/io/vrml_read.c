@@ -193,7 +193,8 @@ static svam_status progress(vrml_parser *P)
 static svam_status number(vrml_parser *P, const char *field, double *out)
 {
     char shown[40];
-    int r = svam__parse_double(&P->s, P->tok.p, P->tok.len, out);
+    int r = P->tok.kind == TK_WORD ? svam__parse_double(&P->s, P->tok.p, P->tok.len, out)
+                                   : SVAM__NUM_SYNTAX; /* never an empty token */
     if (P->tok.kind == TK_WORD && r == SVAM__NUM_OK)
         return lex(P);
     svam__token_show(P->tok.p, P->tok.len, shown);

@@ -207,6 +207,8 @@ static const hostile_vrml hostile[] = {
      SVAM_E_PARSE, "expected an integer, found '2.5'", "line 2"},
     {"no_value.wrl", HEADER "Material { diffuseColor }", SVAM_E_PARSE,
      "field 'diffuseColor' has no value", "line 2"},
+    {"eof_number.wrl", HEADER "DEF T Transform { translation ", SVAM_E_PARSE,
+     "expected a number, found the end of the file", "line 2"},
     {"twice.wrl", HEADER "Shape { geometry IndexedFaceSet { coordIndex [0 1 2] coordIndex [0]"
      " } }", SVAM_E_PARSE, "coordIndex given twice", "line 2"},
 };

@@ -19,6 +19,7 @@ cli_cases = [
   'cli_boolean_bad_operation_or_open_input_is_a_clear_error',
   'cli_cells_of_two_cubes_partition_the_box_into_valid_solids',
   'cli_cells_bad_option_or_missing_input_is_exit_2',
+  'cli_cells_of_two_rotated_waveguides_are_valid_after_float32_rounding',
   'cli_check_repair_orients_a_flipped_cube_and_bad_repairs_are_exit_2',
 ]
 bash_prog = find_program('bash')

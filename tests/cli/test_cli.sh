@@ -262,6 +262,36 @@ per = [cell["sites"] for cell in c["cells"]]
 assert all(k > 0 for k in per) and sum(per) <= c["sites"], (per, c["sites"])
 PY
   ;;
+cli_cells_of_two_rotated_waveguides_are_valid_after_float32_rounding)
+  # Two 20x4x2 mm rectangular waveguides, rotated about skew axes: their raw cells held
+  # walls that float32 rounding (binary STL) folded into degenerate triangles, and `svam
+  # cells` wrote them with exit 0. Every cell written must pass the exact check.
+  python3 - "$tmp" <<'PY' || fail "cannot write the waveguides"
+import math, sys
+def box(fn, c, s, ax, ang):
+    n = math.sqrt(sum(a * a for a in ax)); x, y, z = (a / n for a in ax)
+    C, S = math.cos(ang), math.sin(ang); t = 1 - C
+    R = [[t*x*x + C, t*x*y - S*z, t*x*z + S*y], [t*x*y + S*z, t*y*y + C, t*y*z - S*x],
+         [t*x*z - S*y, t*y*z + S*x, t*z*z + C]]
+    with open(fn, 'w') as f:
+        for k in range(8):
+            p = [(s[i] / 2) * (1 if (k >> i) & 1 else -1) for i in range(3)]
+            f.write('v %.17g %.17g %.17g\n' % tuple(sum(R[i][j] * p[j] for j in range(3)) + c[i]
+                                                   for i in range(3)))
+        for a, b, c2, d in [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2),
+                            (1, 3, 7, 5)]:
+            f.write('f %d %d %d\nf %d %d %d\n' % (a + 1, b + 1, c2 + 1, a + 1, c2 + 1, d + 1))
+box(sys.argv[1] + '/a.obj', [0, 0, 0], [20, 4, 2], [0.6229016948897019, 0.7417869892607294,
+    0.7951935655656966], 2.827350851331151)
+box(sys.argv[1] + '/b.obj', [0, 14, 1], [20, 4, 2], [0.7398985747399307, 0.922324996665417,
+    0.029005228283614737], 1.3968679631343162)
+PY
+  "$svam" cells "$tmp/a.obj" "$tmp/b.obj" -o "$tmp/cells" >"$tmp/out" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 0 ] || fail "cells: exit $rc: $(cat "$tmp/err")"
+  for k in 0 1; do
+    "$svam" check "$tmp/cells/cell_$k.stl" >"$tmp/check" 2>&1 || fail "cell_$k: $(head -1 "$tmp/check")"
+  done
+  ;;
 cli_cells_bad_option_or_missing_input_is_exit_2)
   cube_obj "$tmp/a.obj" 0 0 0 1; cube_obj "$tmp/b.obj" 3 0 0 1
   "$svam" cells --spacing -0.5 "$tmp/a.obj" "$tmp/b.obj" -o "$tmp/cells" 2>"$tmp/err"; rc=$?

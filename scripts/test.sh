@@ -10,6 +10,9 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/deps.sh --test || { echo "deps: installation failed"; echo "0 passed, 1 failed"; exit 1; }
+# The real-component corpus (Debian packages, extracted at test time into build-corpus/):
+# without it the suite "real" skips, so it is fetched here.
+bash scripts/corpus.sh || echo "corpus: not available: the real-scene tests (suite real) will skip"
 
 passed=0; failed=0
 count_log() {   # add up meson's per-test results from a testlog.json

@@ -1,0 +1,182 @@
+/* tests/real/test_real_scenes.c — svam generate on scenes of real component meshes (the
+ * Debian corpus): exit 0, both materials valid solids with zero defects, the volumes
+ * balance (V1 + V2 + V(components ∩ outline) = V(outline) to 1e-6 relative, the last
+ * term computed independently by scene.c) and material 1 holds --fill of the volume
+ * within 0.02. Coarse options keep each run short. Skips (exit 77) only when the corpus
+ * has not been extracted (scripts/corpus.sh; scripts/test.sh runs it first).
+ * Based on: tests/real/scene.h. */
+#define _XOPEN_SOURCE 700
+#include "harness.h"
+#include "scene.h"
+#include "svam/io.h"
+#include "svam/mesh.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#define SKIP 77
+#define FILL 0.5
+
+static const char *svam_exe; /* argv[2]: the svam program under test */
+
+static int corpus_ready(char *corpus, size_t size)
+{
+    const char *env = getenv("SVAM_CORPUS_DIR");
+    char ready[4200];
+    struct stat st;
+    if (env && env[0])
+        snprintf(corpus, size, "%s", env);
+    else
+        snprintf(corpus, size, "%s/../build-corpus/extracted", test_srcdir());
+    snprintf(ready, sizeof ready, "%s/../READY", corpus);
+    return stat(ready, &st) == 0;
+}
+
+/* Run argv (argv[0] a path), stdout and stderr to log; the exit status, or -1. */
+static int run(char *const argv[], const char *log)
+{
+    pid_t pid = fork();
+    int status;
+    if (pid < 0)
+        return -1;
+    if (pid == 0) {
+        FILE *f = freopen(log, "w", stdout);
+        if (!f || dup2(fileno(stdout), 2) < 0)
+            _exit(126);
+        execv(argv[0], argv);
+        _exit(127);
+    }
+    if (waitpid(pid, &status, 0) != pid)
+        return -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+static void print_file(const char *path)
+{
+    char line[1024];
+    FILE *f = fopen(path, "r");
+    while (f && fgets(line, sizeof line, f))
+        fprintf(stderr, "  | %s", line);
+    if (f)
+        fclose(f);
+}
+
+/* Read path and check it is a valid solid; its volume into *v. */
+static int valid_solid(const char *path, double *v)
+{
+    svam_ctx ctx;
+    svam_mesh m;
+    svam_mesh_report r;
+    char what[256];
+    int ok;
+    svam_ctx_init(&ctx);
+    *v = 0;
+    if (!CHECK_MSG(svam_io_read_mesh(&ctx, path, NULL, &m) == SVAM_OK, "%s", ctx.message))
+        return 0;
+    ok = CHECK_MSG(svam_mesh_diagnose(&ctx, &m, NULL, &r) == SVAM_OK, "%s", ctx.message);
+    if (ok) {
+        svam_mesh_report_describe(&r, what, sizeof what);
+        ok = CHECK_MSG(svam_mesh_report_is_solid(&r) && r.self_intersections_tested, "%s: %s",
+                       path, what);
+        *v = r.volume;
+    }
+    svam_mesh_free(&ctx, &m);
+    return ok;
+}
+
+static void check_scene(const char *name)
+{
+    static real_built b;
+    const real_scene *s = real_scene_find(name);
+    const char *svam = svam_exe;
+    char corpus[4096], prov[4096], dir[4200], out[4300], log[4300], m1[4400], m2[4400],
+        err[1024];
+    char *argv[REAL_MAX_PARTS + 16];
+    double v1, v2, balance;
+    size_t i;
+    int k = 0, rc;
+    if (!corpus_ready(corpus, sizeof corpus)) {
+        printf("SKIP: the real-component corpus is not extracted in %s (run scripts/corpus.sh: "
+               "it needs apt-get download of the Debian packages in tests/data/real/PROVENANCE)\n",
+               corpus);
+        exit(SKIP);
+    }
+    if (!CHECK_MSG(s != NULL, "no scene %s", name) || !CHECK_MSG(svam != NULL, "usage: test_real_scenes CASE SVAM"))
+        return;
+    snprintf(prov, sizeof prov, "%s/data/real/PROVENANCE", test_srcdir());
+    snprintf(dir, sizeof dir, "%s/%s", test_tmpdir(), name);
+    rc = real_scene_build(prov, corpus, s, dir, &b, err, sizeof err);
+    if (!CHECK_MSG(rc == 0, "building %s: %s", name, err))
+        return;
+    snprintf(out, sizeof out, "%s/out", dir);
+    snprintf(log, sizeof log, "%s/generate.log", dir);
+    argv[k++] = (char *)svam;
+    argv[k++] = "generate";
+    argv[k++] = "--layers";
+    argv[k++] = "4";
+    argv[k++] = "--mesh-size";
+    argv[k++] = "2";
+    argv[k++] = "--max-seconds";
+    argv[k++] = "240";
+    if (s->needs_union) {
+        argv[k++] = "--repair";
+        argv[k++] = "union";
+    }
+    argv[k++] = "--shape";
+    argv[k++] = b.outline;
+    for (i = 0; i < b.n; i++)
+        argv[k++] = b.files[i];
+    argv[k++] = "-o";
+    argv[k++] = out;
+    argv[k] = NULL;
+    printf("%s\n", b.command);
+    rc = run(argv, log);
+    if (!CHECK_MSG(rc == 0, "%s: svam generate exit %d; its output:", name, rc)) {
+        print_file(log);
+        return;
+    }
+    snprintf(m1, sizeof m1, "%s/material_1.stl", out);
+    snprintf(m2, sizeof m2, "%s/material_2.stl", out);
+    if (!valid_solid(m1, &v1) | !valid_solid(m2, &v2))
+        return;
+    balance = (v1 + v2 + b.v_inside - b.v_outline) / b.v_outline;
+    printf("%s: V1 %.9g, V2 %.9g, V(components inside) %.9g, V(outline) %.9g: balance %.3g, "
+           "fill %.4f\n",
+           name, v1, v2, b.v_inside, b.v_outline, balance, v1 / (v1 + v2));
+    CHECK_MSG(fabs(balance) <= 1e-6, "%s: V1 + V2 + V(components inside) - V(outline) = %.3g "
+              "of V(outline), more than 1e-6", name, balance);
+    CHECK_MSG(fabs(v1 / (v1 + v2) - FILL) <= 0.02, "%s: material 1 holds %.4f of the volume "
+              "for --fill %.1f", name, v1 / (v1 + v2), FILL);
+}
+
+/* One case per scene the CI runs; the expected failures are listed in meson.build. */
+TEST(real_r01_resistor_disc_is_valid_and_balanced) { check_scene("r01_resistor_disc"); }
+TEST(real_r02_led_to92_opto_is_valid_and_balanced) { check_scene("r02_led_to92_opto"); }
+TEST(real_r03_five_tht_is_valid_and_balanced) { check_scene("r03_five_tht"); }
+TEST(real_r06_twelve_is_valid_and_balanced) { check_scene("r06_twelve"); }
+TEST(real_r08_outline_cuts_a_part_is_valid_and_balanced) { check_scene("r08_outline_cuts_a_part"); }
+TEST(real_r10_smd_close_is_valid_and_balanced) { check_scene("r10_smd_close"); }
+TEST(real_r13_usb_overlapping_shells_is_valid_and_balanced)
+{
+    check_scene("r13_usb_overlapping_shells");
+}
+
+static const test_case cases[] = {
+    T(real_r01_resistor_disc_is_valid_and_balanced),
+    T(real_r02_led_to92_opto_is_valid_and_balanced),
+    T(real_r03_five_tht_is_valid_and_balanced),
+    T(real_r06_twelve_is_valid_and_balanced),
+    T(real_r08_outline_cuts_a_part_is_valid_and_balanced),
+    T(real_r10_smd_close_is_valid_and_balanced),
+    T(real_r13_usb_overlapping_shells_is_valid_and_balanced),
+};
+
+int main(int argc, char **argv)
+{
+    svam_exe = argc > 2 ? argv[2] : NULL;
+    return test_main(argc, argv, cases, N_CASES(cases));
+}

@@ -5,23 +5,19 @@ real_scene_lib = static_library('real_scene', files('scene.c'),
 scene_maker = executable('scene_maker', files('scene_maker.c'), link_with: real_scene_lib,
   include_directories: inc, dependencies: [io_dep, geom_dep, m_dep])
 
-# The scenes CI runs (coarse options). EXPECTED TO FAIL today, each for a reason in the
-# failure catalogue of the README's "Real circuits" section; remove a name when the fix
-# lands (meson then counts an unexpected pass as a failure until it is removed).
+# The scenes CI runs (coarse options: --layers 4 --mesh-size 2; about 1 min in all). The
+# heavier ones (r03 r06 r07 ...) are in bench/real_scenes.sh. EXPECTED TO FAIL today, each
+# for the reason given (the README's "Real circuits" section, measured at 12:15 UTC):
+# remove a name when its fix lands (meson then reports an unexpected pass as a failure
+# until the name is removed).
 real_expected_fail = [
-  'real_r01_resistor_disc_is_valid_and_balanced',        # balance 7e-6 > 1e-6
-  'real_r02_led_to92_opto_is_valid_and_balanced',        # balance 1e-5 > 1e-6
-  'real_r03_five_tht_is_valid_and_balanced',             # balance 1e-5 > 1e-6
-  'real_r06_twelve_is_valid_and_balanced',               # final check: non-manifold edges, exit 4
-  'real_r08_outline_cuts_a_part_is_valid_and_balanced',  # balance 2e-5 > 1e-6
-  'real_r10_smd_close_is_valid_and_balanced',            # balance 4e-6 > 1e-6
-  'real_r13_usb_overlapping_shells_is_valid_and_balanced', # no --repair union yet
+  'real_r02_led_to92_opto_is_valid_and_balanced',          # balance -1.6e-6: off-grid outline snapped by the clip
+  'real_r10_smd_close_is_valid_and_balanced',              # balance -3.7e-5: the same
+  'real_r13_usb_overlapping_shells_is_valid_and_balanced', # generate has no --repair union (exit 2)
 ]
 real_cases = [
   'real_r01_resistor_disc_is_valid_and_balanced',
   'real_r02_led_to92_opto_is_valid_and_balanced',
-  'real_r03_five_tht_is_valid_and_balanced',
-  'real_r06_twelve_is_valid_and_balanced',
   'real_r08_outline_cuts_a_part_is_valid_and_balanced',
   'real_r10_smd_close_is_valid_and_balanced',
   'real_r13_usb_overlapping_shells_is_valid_and_balanced',

@@ -23,10 +23,11 @@ static void check_usage(FILE *f)
 {
     fprintf(f,
             "usage: svam check [--json] [--no-intersections] [--repair LIST -o OUT] FILE...\n"
-            "Diagnose triangle meshes (STL binary/ASCII, OBJ): boundary, non-manifold and\n"
-            "misoriented edges, non-manifold vertices, degenerate and duplicate triangles,\n"
-            "self-intersecting triangle pairs (exact), shells, closed, oriented, outward,\n"
-            "volume, bounding box. Vertices are welded by exact coordinates first.\n"
+            "Diagnose triangle meshes (STL binary/ASCII, OBJ, VRML 2.0 .wrl): boundary,\n"
+            "non-manifold and misoriented edges, non-manifold vertices, degenerate and\n"
+            "duplicate triangles, self-intersecting triangle pairs (exact), shells, closed,\n"
+            "oriented, outward, volume, bounding box. Vertices are welded by exact\n"
+            "coordinates first.\n"
             "  --json              one JSON object per file on stdout\n"
             "  --no-intersections  skip the self-intersection test (the expensive part)\n"
             "  --repair LIST       comma list of: weld, weld=TOL (merge vertices closer than\n"

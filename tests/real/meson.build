@@ -16,6 +16,7 @@ real_expected_fail = [
   'real_r13_usb_overlapping_shells_is_valid_and_balanced', # generate has no --repair union (exit 2)
 ]
 real_cases = [
+  'real_scene_maker_writes_identical_bytes_when_rerun',
   'real_r01_resistor_disc_is_valid_and_balanced',
   'real_r02_led_to92_opto_is_valid_and_balanced',
   'real_r08_outline_cuts_a_part_is_valid_and_balanced',

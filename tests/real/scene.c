@@ -353,6 +353,7 @@ int real_scene_build(const char *prov, const char *corpus, const real_scene *s, 
             rc = 2;
         }
         out->v_inside += volume_below_x(&parts[i], hi[0]);
+        out->v_whole += svam_mesh_volume(&parts[i]);
         used += (size_t)snprintf(out->command + used, sizeof out->command - used, " %s",
                                  out->files[i]);
     }

@@ -37,6 +37,7 @@ typedef struct real_built {
     double v_outline;   /* V(outline) */
     double v_inside;    /* V(components ∩ outline), by the divergence theorem on the
                            components clipped to the outline's cutting half-space */
+    double v_whole;     /* the components' whole volume (svam_mesh_volume) */
     char command[16384];/* the svam generate command line (without options) */
 } real_built;
 

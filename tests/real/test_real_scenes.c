@@ -155,6 +155,50 @@ static void check_scene(const char *name)
               "for --fill %.1f", name, v1 / (v1 + v2), FILL);
 }
 
+static int same_bytes(const char *a, const char *b)
+{
+    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+    int ca, cb, same = fa && fb;
+    while (same) {
+        ca = getc(fa), cb = getc(fb);
+        same = ca == cb;
+        if (ca == EOF)
+            break;
+    }
+    if (fa)
+        fclose(fa);
+    if (fb)
+        fclose(fb);
+    return same;
+}
+
+/* The same scene built twice: byte-identical files (the PRNG is ours, nothing depends on
+ * the clock or the machine). */
+TEST(real_scene_maker_writes_identical_bytes_when_rerun)
+{
+    static real_built a, b;
+    const real_scene *s = real_scene_find("r08_outline_cuts_a_part");
+    char corpus[4096], prov[4096], da[4200], db[4200], err[1024];
+    size_t i;
+    if (!corpus_ready(corpus, sizeof corpus)) {
+        printf("SKIP: the real-component corpus is not extracted in %s\n", corpus);
+        exit(SKIP);
+    }
+    snprintf(prov, sizeof prov, "%s/data/real/PROVENANCE", test_srcdir());
+    snprintf(da, sizeof da, "%s/a", test_tmpdir());
+    snprintf(db, sizeof db, "%s/b", test_tmpdir());
+    CHECK(real_scene_build(prov, corpus, s, da, &a, err, sizeof err) == 0);
+    CHECK(real_scene_build(prov, corpus, s, db, &b, err, sizeof err) == 0);
+    CHECK(a.n == 3 && b.n == 3 && a.v_inside == b.v_inside && a.v_outline == b.v_outline);
+    CHECK_MSG(same_bytes(a.outline, b.outline), "%s differs from %s", a.outline, b.outline);
+    for (i = 0; i < a.n && i < b.n; i++)
+        CHECK_MSG(same_bytes(a.files[i], b.files[i]), "%s differs from %s", a.files[i],
+                  b.files[i]);
+    /* the outline cuts the disc capacitor (27.6 mm^3) about through its middle */
+    CHECK_MSG(a.v_whole - a.v_inside > 5 && a.v_whole - a.v_inside < 20, "whole %g, inside %g",
+              a.v_whole, a.v_inside);
+}
+
 /* One case per scene the CI runs; the expected failures are listed in meson.build. */
 TEST(real_r01_resistor_disc_is_valid_and_balanced) { check_scene("r01_resistor_disc"); }
 TEST(real_r02_led_to92_opto_is_valid_and_balanced) { check_scene("r02_led_to92_opto"); }
@@ -166,6 +210,7 @@ TEST(real_r13_usb_overlapping_shells_is_valid_and_balanced)
 }
 
 static const test_case cases[] = {
+    T(real_scene_maker_writes_identical_bytes_when_rerun),
     T(real_r01_resistor_disc_is_valid_and_balanced),
     T(real_r02_led_to92_opto_is_valid_and_balanced),
     T(real_r08_outline_cuts_a_part_is_valid_and_balanced),

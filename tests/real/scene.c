@@ -18,7 +18,7 @@
 /* Parts, by PROVENANCE id. Scenes marked cut have the outline's +x face through one part;
  * offgrid scenes have an outline at arbitrary float coordinates (a margin of 2.3 mm plus a
  * scene-dependent fraction) rather than on multiples of 1/1024 mm;
- * r11-r13 hold parts with defects (open, degenerate, self-intersecting, overlapping
+ * r11-r13 and r15 hold parts with defects (open, degenerate, self-intersecting, overlapping
  * shells): they must stop with a precise message (or be repaired), not crash. */
 const real_scene real_scenes[] = {
     {"r01_resistor_disc", 1, 1.0, 0, 0, 0, {"r_axial_0207", "cap_disc_d5", NULL}},
@@ -46,6 +46,8 @@ const real_scene real_scenes[] = {
     {"r14_relay_buzzer_terminal", 14, 1.5, 0, 0, 0,
      {"relay_schrack_ryii", "buzzer_12", "terminal_mkds_2", "sw_push_6mm", NULL}},
     {"r15_packages", 15, 0.5, 0, 0, 0, {"lqfp32", "tfbga64", "dip8", "r_axial_0204", NULL}},
+    {"r16_outline_cuts_the_relay", 31, 1.0, 1, 0, 0,
+     {"relay_schrack_ryii", "led_d3", "c_0603", "sot23", "opto_itr8307", NULL}},
 };
 const size_t real_n_scenes = sizeof real_scenes / sizeof real_scenes[0];
 

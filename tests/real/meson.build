@@ -5,7 +5,7 @@ real_scene_lib = static_library('real_scene', files('scene.c'),
 scene_maker = executable('scene_maker', files('scene_maker.c'), link_with: real_scene_lib,
   include_directories: inc, dependencies: [io_dep, geom_dep, m_dep])
 
-# The scenes CI runs (coarse options: --layers 4 --mesh-size 2; about 1 min in all). The
+# The scenes CI runs (coarse options: --layers 4 --mesh-size 2; about 2 min in all). The
 # heavier ones (r03 r06 r07 ...) are in bench/real_scenes.sh. EXPECTED TO FAIL today, each
 # for the reason given (the README's "Real circuits" section, measured at 12:15 UTC):
 # remove a name when its fix lands (meson then reports an unexpected pass as a failure
@@ -14,6 +14,8 @@ real_expected_fail = [
   'real_r02_led_to92_opto_is_valid_and_balanced',          # balance -1.6e-6: off-grid outline snapped by the clip
   'real_r10_smd_close_is_valid_and_balanced',              # balance -3.7e-5: the same
   'real_r13_usb_overlapping_shells_is_valid_and_balanced', # generate has no --repair union (exit 2)
+  'real_r16_outline_cuts_the_relay_is_valid_and_balanced', # exit 0, but both materials self-intersect
+                                                           # (84 and 31 pairs) on the cut face
 ]
 real_cases = [
   'real_scene_maker_writes_identical_bytes_when_rerun',
@@ -22,6 +24,7 @@ real_cases = [
   'real_r08_outline_cuts_a_part_is_valid_and_balanced',
   'real_r10_smd_close_is_valid_and_balanced',
   'real_r13_usb_overlapping_shells_is_valid_and_balanced',
+  'real_r16_outline_cuts_the_relay_is_valid_and_balanced',
 ]
 test_real = executable('test_real_scenes', files('test_real_scenes.c'), link_with: [real_scene_lib, harness],
   include_directories: [inc, include_directories('..')], dependencies: [io_dep, geom_dep, m_dep])

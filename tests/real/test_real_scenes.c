@@ -204,6 +204,10 @@ TEST(real_r01_resistor_disc_is_valid_and_balanced) { check_scene("r01_resistor_d
 TEST(real_r02_led_to92_opto_is_valid_and_balanced) { check_scene("r02_led_to92_opto"); }
 TEST(real_r08_outline_cuts_a_part_is_valid_and_balanced) { check_scene("r08_outline_cuts_a_part"); }
 TEST(real_r10_smd_close_is_valid_and_balanced) { check_scene("r10_smd_close"); }
+TEST(real_r16_outline_cuts_the_relay_is_valid_and_balanced)
+{
+    check_scene("r16_outline_cuts_the_relay");
+}
 TEST(real_r13_usb_overlapping_shells_is_valid_and_balanced)
 {
     check_scene("r13_usb_overlapping_shells");
@@ -216,6 +220,7 @@ static const test_case cases[] = {
     T(real_r08_outline_cuts_a_part_is_valid_and_balanced),
     T(real_r10_smd_close_is_valid_and_balanced),
     T(real_r13_usb_overlapping_shells_is_valid_and_balanced),
+    T(real_r16_outline_cuts_the_relay_is_valid_and_balanced),
 };
 
 int main(int argc, char **argv)

@@ -29,6 +29,9 @@ real_cases = [
 test_real = executable('test_real_scenes', files('test_real_scenes.c'), link_with: [real_scene_lib, harness],
   include_directories: [inc, include_directories('..')], dependencies: [io_dep, geom_dep, m_dep])
 foreach c : real_cases
-  test(c, test_real, args: [c, svam_exe], env: test_env, suite: 'real', timeout: 900,
-    should_fail: real_expected_fail.contains(c))
+  # without TetGen generate cannot run; the scene maker's own case still can
+  if tetgen_found or c == 'real_scene_maker_writes_identical_bytes_when_rerun'
+    test(c, test_real, args: [c, svam_exe], env: test_env, suite: 'real', timeout: 900,
+      should_fail: real_expected_fail.contains(c))
+  endif
 endforeach

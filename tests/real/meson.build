@@ -28,9 +28,13 @@ real_cases = [
 ]
 test_real = executable('test_real_scenes', files('test_real_scenes.c'), link_with: [real_scene_lib, harness],
   include_directories: [inc, include_directories('..')], dependencies: [io_dep, geom_dep, m_dep])
+# The sanitizer builds run the quicker scenes only (ASan makes generate several times slower).
+real_heavy = ['real_r02_led_to92_opto_is_valid_and_balanced',
+              'real_r16_outline_cuts_the_relay_is_valid_and_balanced']
 foreach c : real_cases
   # without TetGen generate cannot run; the scene maker's own case still can
-  if tetgen_found or c == 'real_scene_maker_writes_identical_bytes_when_rerun'
+  if (tetgen_found or c == 'real_scene_maker_writes_identical_bytes_when_rerun') and \
+     (get_option('b_sanitize') == 'none' or not real_heavy.contains(c))
     test(c, test_real, args: [c, svam_exe], env: test_env, suite: 'real', timeout: 900,
       should_fail: real_expected_fail.contains(c))
   endif

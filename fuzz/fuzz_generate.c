@@ -71,6 +71,7 @@ static void take_options(bytes *b, svam_options *o)
 {
     unsigned flags = take(b);
     svam_options_init(o);
+    o->tolerance = 0; /* one mesh per input: fuzzing wants many runs */
     o->layers = (int)(take(b) % 21); /* 0 is refused: an error path too */
     o->fill = take_range(b, 0, 1);
     o->eps1 = take_range(b, 0, 20);

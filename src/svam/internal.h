@@ -24,6 +24,11 @@ double svam__tet_volume(const svam_tetmesh *tm, size_t t);
  * volume beyond the tolerance: what remains does not shrink under bisection (tets on
  * cell walls whose edges lie on the walls), and another pass would only add tets. */
 #define SVAM__ADAPT_STALL 0.8
+/* Tets of the next meshing per tet of this one, beyond the growth in vertices: TetGen's
+ * quality refinement grades the mesh around the new vertices (measured on the demo at
+ * tolerance 0.3: 1.46 for the first refinement, 1.05 to 1.17 for the later ones, so this
+ * over-predicts). Refinement stops before a meshing predicted past half of max_tets. */
+#define SVAM__ADAPT_GROWTH 1.5
 /* No level is placed within this fraction of one band (1/N) of a cell wall's u = 1. */
 #define SVAM__ADAPT_WALL_BAND 0.25
 

@@ -956,8 +956,9 @@ static svam_status mesh_and_solve_to_tolerance(svam_ctx *ctx, const svam_input *
     svam_report *rep = &res->report;
     mesh_seeds ms;
     svam_status st;
-    double last_over_volume = 0;
-    int pass, done = 0;
+    double last_over_volume = 0, next_tets;
+    size_t max_tets = o->max_tets ? o->max_tets : SVAM_TET_DEFAULT_MAX_TETS;
+    int pass, done = 0, too_many;
     svam__vec_init(&ms.points, sizeof(double));
     for (pass = 1;; pass++) {
         svam__adapt_step step;
@@ -982,20 +983,31 @@ static svam_status mesh_and_solve_to_tolerance(svam_ctx *ctx, const svam_input *
         rep->interface_error = step.max_error;
         rep->interface_over_fraction =
             step.counted_volume > 0 ? step.over_volume / step.counted_volume : 0;
-        done = step.over == 0 || pass == SVAM_MAX_MESH_PASSES ||
+        /* tets grow about like vertices, and TetGen's quality refinement adds some */
+        next_tets = (double)res->tets.nt * SVAM__ADAPT_GROWTH *
+                    (1.0 + (double)(step.points.len / 3) / (double)res->tets.nv);
+        too_many = next_tets > 0.5 * (double)max_tets;
+        done = step.over == 0 || pass == SVAM_MAX_MESH_PASSES || too_many ||
                (pass > 1 && step.over_volume > SVAM__ADAPT_STALL * last_over_volume);
         last_over_volume = step.over_volume;
         if (done) {
-            if (step.over)
+            if (step.over && too_many)
+                svam__report_warn(rep, "interfaces estimated beyond the tolerance %.3g mm "
+                                  "(up to %.3g mm) after %d meshings: the next would need "
+                                  "about %.3g tets, more than half of max_tets %lu",
+                                  o->tolerance, step.max_error, pass, next_tets,
+                                  (unsigned long)max_tets);
+            else if (step.over)
                 svam__report_warn(rep, "interfaces estimated beyond the tolerance %.3g mm "
                                   "(up to %.3g mm) in %.2g%% of the volume near the outline "
                                   "after %d meshings", o->tolerance, step.max_error,
                                   100 * rep->interface_over_fraction, pass);
         } else {
             svam__log(ctx, 0, "mesh pass %d: %lu tets, %lu of %lu near the outline estimated "
-                      "beyond %g mm (largest %.3g mm): refining", pass,
-                      (unsigned long)res->tets.nt, (unsigned long)step.over,
-                      (unsigned long)step.counted, o->tolerance, step.max_error);
+                      "beyond %g mm (largest %.3g mm): refining with %lu new vertices "
+                      "(about %.3g tets)", pass, (unsigned long)res->tets.nt,
+                      (unsigned long)step.over, (unsigned long)step.counted, o->tolerance,
+                      step.max_error, (unsigned long)(step.points.len / 3), next_tets);
             st = mesh_seeds_update(ctx, &res->tets, p->plc.V.len / 3, &step, &ms);
         }
         svam__vec_free(ctx, &step.points);

@@ -97,7 +97,7 @@ static void check_scene(const char *name)
     const char *svam = svam_exe;
     char corpus[4096], prov[4096], dir[4200], out[4300], log[4300], m1[4400], m2[4400],
         err[1024];
-    char *argv[REAL_MAX_PARTS + 16];
+    char *argv[REAL_MAX_PARTS + 20];
     double v1, v2, balance;
     size_t i;
     int k = 0, rc;
@@ -122,6 +122,8 @@ static void check_scene(const char *name)
     argv[k++] = "4";
     argv[k++] = "--mesh-size";
     argv[k++] = "2";
+    argv[k++] = "--tolerance"; /* one mesh: the bench runs the scenes at the defaults */
+    argv[k++] = "0";
     argv[k++] = "--max-seconds";
     argv[k++] = "240";
     if (s->needs_union) {

@@ -371,6 +371,7 @@ static void wide_scene(svam_ctx *ctx, svam_mesh *a, svam_mesh *b, svam_mesh *out
     svam_options_init(o);
     o->layers = 2;
     o->spacing = 1.0;
+    o->tolerance = 0;
     o->mesh_size = 16.0;
     o->quality = 0;
     o->check_outputs = 0;

@@ -23,6 +23,7 @@ static void expect(scene *s, svam_status want, const char *w1, const char *w2, c
     test_ctx_init(&ctx, &ta);
     svam_options_init(&o);
     o.layers = 2, o.spacing = 1.0;
+    o.tolerance = 0; /* one mesh: these scenes test refusals and scale, not convergence */
     st = svam_generate(&ctx, s->in, s->n, s->outline.nt ? &s->outline : NULL, &o, &r);
     CHECK_MSG(st == want, "status %s, wanted %s (%s)", svam_status_name(st),
               svam_status_name(want), ctx.message);
@@ -191,6 +192,7 @@ static void scaled_scene_is_valid(double k)
     svam_options_init(&o);
     o.layers = 2;
     o.spacing = 1.0 * k;
+    o.tolerance = 0; /* one mesh: an absolute tolerance means nothing across scales */
     if (CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_OK)) {
         double vol = 0;
         for (m = 0; m < 2; m++) {

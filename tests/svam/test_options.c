@@ -104,6 +104,7 @@ TEST(generate_float_output_is_float32_exact_or_warned_and_solids_stay_valid)
     svam_options_init(&o);
     o.layers = 4;
     o.float_output = 1;
+    o.tolerance = 0;
     if (CHECK_STATUS(svam_generate(&ctx, in, 2, &outline, &o, &r), SVAM_OK)) {
         for (w = 0; w < r.report.nwarnings; w++)
             warned += strstr(r.report.warnings[w], "float32 rounding would break") != NULL;

@@ -14,7 +14,7 @@ fail() { echo "FAIL valgrind demo: $*" >&2; exit 1; }
 # failure: child errors fail the run even before the logs are read.
 "$valgrind" --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect \
   --show-leak-kinds=definite,indirect --child-silent-after-fork=no --suppressions="$supp" \
-  --log-file="$tmp/memcheck.%p.log" "$svam" generate -q -o "$tmp/out"
+  --log-file="$tmp/memcheck.%p.log" "$svam" generate -q --tolerance 0 -o "$tmp/out"
 rc=$?
 logs=("$tmp"/memcheck.*.log)
 [ -e "${logs[0]}" ] || fail "valgrind wrote no log"

@@ -13,10 +13,11 @@ scene_maker = executable('scene_maker', files('scene_maker.c'), link_with: real_
 real_expected_fail = [
   'real_r02_led_to92_opto_is_valid_and_balanced',          # balance -1.6e-6: off-grid outline snapped by the clip
   'real_r10_smd_close_is_valid_and_balanced',              # balance -3.7e-5: the same
-  'real_r13_usb_overlapping_shells_is_valid_and_balanced', # generate has no --repair union (exit 2)
-  'real_r16_outline_cuts_the_relay_is_valid_and_balanced', # exit 0, but both materials self-intersect
-                                                           # (84 and 31 pairs) on the cut face
+  'real_r13_usb_overlapping_shells_is_valid_and_balanced', # --repair union refuses it: the union of
+                                                           # the rotated USB's shells touches itself
+                                                           # along an edge (exit 1, says where)
 ]
+# r16 (the outline cuts the relay) passes since the narrow-gap sampling landed.
 real_cases = [
   'real_scene_maker_writes_identical_bytes_when_rerun',
   'real_r01_resistor_disc_is_valid_and_balanced',

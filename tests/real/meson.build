@@ -17,7 +17,8 @@ real_expected_fail = [
                                                            # the rotated USB's shells touches itself
                                                            # along an edge (exit 1, says where)
 ]
-# r16 (the outline cuts the relay) passes since the narrow-gap sampling landed.
+# r16 (the outline cuts the relay) failed on the corpus branch alone and passes once the
+# other branches are merged (not traced to one change).
 real_cases = [
   'real_scene_maker_writes_identical_bytes_when_rerun',
   'real_r01_resistor_disc_is_valid_and_balanced',

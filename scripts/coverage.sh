@@ -28,7 +28,7 @@ ninja -C "$dir" -j 2 >"$dir.build.log" 2>&1 \
 # Counters accumulate across runs: start from zero so the figures are this run's alone.
 find "$dir" -name '*.gcda' -delete
 meson test -C "$dir" --num-processes 2 --no-suite blender --no-suite embed \
-  --no-suite valgrind ${SVAM_TEST_ARGS:-} \
+  --no-suite valgrind --no-suite converge ${SVAM_TEST_ARGS:-} \
   >"$dir.test.log" 2>&1 || echo "coverage: some tests failed (see $dir.test.log)"
 
 # (TetGen's forked child leaves with _exit, which writes no counters: the lines only it

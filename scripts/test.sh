@@ -26,7 +26,7 @@ count_log() {   # add up meson's per-test results from a testlog.json
     passed=$((passed + ok)); failed=$((failed + bad))
   fi
 }
-run_suite() {   # run_suite BUILDDIR [meson setup args...]
+run_suite() {   # run_suite BUILDDIR [meson setup args...]; $SUITE_ARGS: extra meson test args
   local dir="$1"; shift
   if [ ! -d "$dir" ]; then
     meson setup "$dir" --werror "$@" >"$dir.setup.log" 2>&1 || { cat "$dir.setup.log"; failed=$((failed + 1)); return; }
@@ -35,7 +35,8 @@ run_suite() {   # run_suite BUILDDIR [meson setup args...]
     tail -40 "$dir.build.log"; echo "build failed: $dir"; failed=$((failed + 1)); return
   fi
   rm -f "$dir/meson-logs/testlog.json"
-  meson test -C "$dir" --num-processes 2 --print-errorlogs ${SVAM_TEST_ARGS:-} || true
+  # shellcheck disable=SC2086
+  meson test -C "$dir" --num-processes 2 --print-errorlogs ${SUITE_ARGS:-} ${SVAM_TEST_ARGS:-} || true
   count_log "$dir"
 }
 
@@ -50,7 +51,8 @@ fi
 run_suite build-test --buildtype=release
 if [ "${SVAM_SKIP_SANITIZERS:-0}" != 1 ]; then
   # the sanitizer build also takes the portable 64x64-bit products of the predicates
-  ASAN_OPTIONS=detect_leaks=1 run_suite build-asan --buildtype=debugoptimized -Db_sanitize=address,undefined -Db_lundef=false -Dc_args=-DSVAM_PORTABLE_INT128
+  # suite converge (the demo meshed at several tolerances) runs in the release build only
+  SUITE_ARGS="--no-suite converge" ASAN_OPTIONS=detect_leaks=1 run_suite build-asan --buildtype=debugoptimized -Db_sanitize=address,undefined -Db_lundef=false -Dc_args=-DSVAM_PORTABLE_INT128
 fi
 if [ "${SVAM_SKIP_SANITIZERS:-0}" != 1 ]; then
   # ThreadSanitizer: only the tests that run threads (about a minute). TetGen's forked

@@ -24,6 +24,7 @@ subdir('src/tet')
 subdir('src/layers')
 subdir('src/csg')
 subdir('src/render')
+subdir('src/em')
 subdir('src/svam')
 
 symbol_map = meson.current_source_dir() / 'src' / 'svam.map'

@@ -27,9 +27,9 @@
  *   a source at p equals the field at p of the same source at q).
  * Solver: direct, block tridiagonal along y (rows of nx cells): Schur complements of the
  *   rows from the bottom, each row's inverted densely (nx³); a row identical to the one
- *   below whose complement has stopped changing (to 1e-9 relative, as in a long
+ *   below whose complement has stopped changing (to 3e-4 relative, as along a long
  *   uniform guide) reuses it, and iterative refinement against the exact matrix removes
- *   the difference. Memory: one nx×nx complex matrix per distinct complement, cost nx³
+ *   the difference (restarted GMRES preconditioned by the factorisation). Memory: one nx×nx complex matrix per distinct complement, cost nx³
  *   each and nx² per row per refinement sweep: keep nx the smaller dimension.
  */
 #ifndef SVAM_EM_H
@@ -80,7 +80,7 @@ svam_status svam_em_solve(svam_ctx *ctx, const svam_em_grid *grid, const double 
                           double *field, svam_em_stats *stats);
 
 /* Complex Hankel function of the second kind, order 0: H0^(2)(x) = J0(x) − i Y0(x), x > 0
- * (power series below 8, asymptotic expansion above; about 1e-12 relative). out: 2 doubles. */
+ * (long-double power series below 20, asymptotic expansion above; about 1e-12). out: 2 doubles. */
 void svam_em_hankel2_0(double x, double out[2]);
 
 /* ---- Exact supermodes of symmetric layered slab couplers ---------------------------- */
@@ -139,9 +139,9 @@ svam_status svam_em_coupler_exact(svam_ctx *ctx, const svam_em_coupler *c,
 
 typedef struct svam_em_coupler_options {
     size_t struct_size;   /* = sizeof(svam_em_coupler_options); set by _init */
-    double dx;            /* largest cell width across the guides (λ0); default 0.01 */
+    double dx;            /* largest cell width across the guides (λ0); default 0.0075 */
     double dy;            /* cell height along the guides (λ0); default 0.0125 */
-    double margin;        /* cladding beyond each core before the absorber (λ0); 0.8 */
+    double margin;        /* cladding beyond each core before the absorber (λ0); 0.3 */
     double max_length;    /* longest guide simulated (λ0); beyond: "no transfer"; 200 */
     int want_field;       /* nonzero: return |H| of the whole grid */
 } svam_em_coupler_options;

@@ -10,7 +10,7 @@ test_env.set('ASAN_OPTIONS', 'detect_leaks=1:abort_on_error=1')
 test_env.set('UBSAN_OPTIONS', 'print_stacktrace=1:halt_on_error=1')
 
 module_tests = {}
-foreach m : ['core', 'geom', 'io', 'voronoi', 'fem', 'tet', 'layers', 'csg', 'render', 'svam', 'cli', 'blender', 'embed', 'valgrind']
+foreach m : ['core', 'geom', 'io', 'voronoi', 'fem', 'tet', 'layers', 'csg', 'render', 'em', 'svam', 'cli', 'blender', 'embed', 'valgrind']
   if import('fs').exists(m / 'meson.build')
     subdir(m)
   endif

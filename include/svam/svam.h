@@ -16,6 +16,7 @@
  *   layers   interval volumes of the field: two closed material solids     (svam/layers.h)
  *   csg      exact Booleans (clip the solids to the outline)               (svam/csg.h)
  *   render   exact plane sections, SVG/PNG pictures of them                (svam/render.h)
+ *   em       2D full-wave FDFD, the slab coupler and its exact supermodes  (svam/em.h)
  *   svam     this header: the pipeline that ties them together
  *
  * Units: svam does not care, but the report's physics (wavelengths, printable wall)
@@ -49,6 +50,7 @@
 #include "svam/layers.h"
 #include "svam/csg.h"
 #include "svam/render.h"
+#include "svam/em.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -11,6 +11,8 @@ int svam_cli_boolean(int argc, char **argv);
 int svam_cli_generate(int argc, char **argv);
 int svam_cli_export(int argc, char **argv);
 int svam_cli_slice(int argc, char **argv);
+int svam_cli_coupler(int argc, char **argv);
+int svam_cli_crosstalk(int argc, char **argv);
 
 typedef struct command {
     const char *name;
@@ -37,6 +39,12 @@ static const command commands[] = {
 #endif
 #ifdef SVAM_CLI_HAVE_SLICE
     {"slice", svam_cli_slice, "draw a cross-section of a generated SVAM (SVG/PNG)"},
+#endif
+#ifdef SVAM_CLI_HAVE_COUPLER
+    {"coupler", svam_cli_coupler, "simulate the paper's Fig. 2 coupler (homogeneous, NUM, layers)"},
+#endif
+#ifdef SVAM_CLI_HAVE_CROSSTALK
+    {"crosstalk", svam_cli_crosstalk, "2D full-wave coupling between two components of a design"},
 #endif
     {NULL, NULL, NULL}
 };

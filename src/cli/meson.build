@@ -2,7 +2,7 @@
 # subcommand is compiled in when its file exists.
 cli_sources = files('main.c')
 cli_args = []
-foreach name : ['check', 'cells', 'boolean', 'generate', 'export', 'slice']
+foreach name : ['check', 'cells', 'boolean', 'generate', 'export', 'slice', 'coupler', 'crosstalk']
   if import('fs').exists('cmd_' + name + '.c')
     cli_sources += files('cmd_' + name + '.c')
     cli_args += '-DSVAM_CLI_HAVE_' + name.to_upper()

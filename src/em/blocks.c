@@ -220,7 +220,7 @@ static double max_diff(const em_cplx *a, const em_cplx *b, size_t n)
     return m;
 }
 
-static svam_status factorise(svam_ctx *ctx, const em_system *s, factor *f)
+static svam_status factorise(svam_ctx *ctx, const em_system *s, int reuse, factor *f)
 {
     size_t nx = s->nx, ny = s->ny, nn = nx * nx, j;
     em_cplx *prev = NULL, *tmp = NULL, *cur = NULL;
@@ -239,7 +239,7 @@ static svam_status factorise(svam_ctx *ctx, const em_system *s, factor *f)
         goto done;
     }
     for (j = 0; j < ny; j++) {
-        int same = j > 0 && rows_equal(s, j, j - 1);
+        int same = reuse && j > 0 && rows_equal(s, j, j - 1);
         if (same && settled) {
             f->which[j] = f->which[j - 1];
             continue;
@@ -427,8 +427,8 @@ svam_status svam__em_solve_system(svam_ctx *ctx, const em_system *s, const em_cp
     em_cplx *v = NULL, *z = NULL, *t1 = NULL, *t2 = NULL;
     double rn = 0;
     svam_status st;
-    if ((st = factorise(ctx, s, &f)) != SVAM_OK)
-        return st;
+    int reuse;
+    memset(&f, 0, sizeof f);
     v = (em_cplx *)svam__malloc_array(ctx, n, (EM_RESTART + 1) * sizeof *v);
     z = (em_cplx *)svam__malloc_array(ctx, n, sizeof *z);
     t1 = (em_cplx *)svam__malloc_array(ctx, s->nx, sizeof *t1);
@@ -437,12 +437,21 @@ svam_status svam__em_solve_system(svam_ctx *ctx, const em_system *s, const em_cp
         st = svam__nomem(ctx, "em: solve vectors");
         goto done;
     }
-    factor_solve(s, &f, b, h, t1, t2);
-    rn = gmres(s, &f, b, h, v, z, t1, t2, &iters);
-    if (stats) {
-        stats->complements = f.count;
-        stats->refinements = iters;
-        stats->residual = rn;
+    /* Reusing settled complements first; if GMRES on that does not converge (coarse
+     * rows along a guide), the exact factorisation of every row. */
+    for (reuse = 1; reuse >= 0; reuse--) {
+        if ((st = factorise(ctx, s, reuse, &f)) != SVAM_OK)
+            goto done;
+        factor_solve(s, &f, b, h, t1, t2);
+        rn = gmres(s, &f, b, h, v, z, t1, t2, &iters);
+        if (stats) {
+            stats->complements = f.count;
+            stats->refinements = iters;
+            stats->residual = rn;
+        }
+        if (rn <= EM_TOLERANCE || f.count == s->ny)
+            break;
+        factor_free(ctx, &f);
     }
     if (!(rn <= EM_TOLERANCE))
         st = svam__fail(ctx, SVAM_E_NOT_CONVERGED, "em: GMRES stopped at residual %.3g "

@@ -21,3 +21,8 @@ module_tests += {'em': [test_em, [
   'coupler_refuses_bad_parameters_with_a_message',
   'coupler_every_allocation_failure_is_clean',
 ]]}
+# The command built on this module (svam coupler).
+foreach c : ['coupler_cli_json_form_and_num_longer_than_homogeneous', 'coupler_cli_bad_usage_is_exit_2']
+  test(c, find_program('bash'), args: [files('test_cli_coupler.sh'), svam_exe, c],
+    env: test_env, suite: 'em', timeout: 600)
+endforeach

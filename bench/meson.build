@@ -80,3 +80,11 @@ bench_pipeline = executable('pipeline_bench', files('pipeline_bench.c'),
   dependencies: [svam_dep],
   link_language: tetgen_found ? 'cpp' : 'c')
 bench_programs += {'pipeline_bench': bench_pipeline}
+
+# em: the default coupler (six claddings) at the default grid and at half its steps:
+# coupling lengths, seconds, change when halved, error against the exact supermodes
+# (em_bench [--no-halved])
+bench_em = executable('em_bench', files('em_bench.c'),
+  include_directories: inc,
+  dependencies: [em_dep, m_dep])
+bench_programs += {'em_bench': bench_em}

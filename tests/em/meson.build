@@ -26,3 +26,8 @@ foreach c : ['coupler_cli_json_form_and_num_longer_than_homogeneous', 'coupler_c
   test(c, find_program('bash'), args: [files('test_cli_coupler.sh'), svam_exe, c],
     env: test_env, suite: 'em', timeout: 600)
 endforeach
+# svam crosstalk on a hand-made output directory.
+foreach c : ['crosstalk_cli_k_to_l_equals_l_to_k', 'crosstalk_cli_bad_usage_is_exit_2']
+  test(c, find_program('bash'), args: [files('test_cli_crosstalk.sh'), svam_exe, c],
+    env: test_env, suite: 'em', timeout: 600)
+endforeach

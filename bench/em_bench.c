@@ -53,7 +53,7 @@ int main(int argc, char **argv)
             bench_json_num("error_pct", 100 * (r.coupling_length / exact - 1));
             bench_json_num("max_transfer", r.max_transfer);
             bench_json_num("complements", (double)r.stats.complements);
-            bench_json_num("gmres_iterations", (double)r.stats.refinements);
+            bench_json_num("gmres_iterations", (double)r.stats.iterations);
             if (pass == 1) {
                 double ch = 100 * (r.coupling_length / len[0][k] - 1);
                 bench_json_num("change_when_halved_pct", ch);

@@ -25,12 +25,14 @@
  *   s = 1 − iσ, σ cubic in the depth) on the outer cells of the grid; the grid's outer
  *   faces are walls. The matrix is complex symmetric (reciprocal: the field at cell q of
  *   a source at p equals the field at p of the same source at q).
- * Solver: direct, block tridiagonal along y (rows of nx cells): Schur complements of the
- *   rows from the bottom, each row's inverted densely (nx³); a row identical to the one
- *   below whose complement has stopped changing (to 3e-4 relative, as along a long
- *   uniform guide) reuses it, and iterative refinement against the exact matrix removes
- *   the difference (restarted GMRES preconditioned by the factorisation). Memory: one nx×nx complex matrix per distinct complement, cost nx³
- *   each and nx² per row per refinement sweep: keep nx the smaller dimension.
+ * Solver: block LU along y (rows of nx cells): the Schur complement of the rows below
+ *   each row, inverted densely (nx³). Along a uniform guide that complement converges to
+ *   the map of a semi-infinite guide, so a row identical to the one below whose complement
+ *   changed by less than 3e-4 (relative) reuses it; the factorisation then preconditions
+ *   restarted GMRES on the exact matrix (relative residual 1e-9). If that does not
+ *   converge, every row is factorised exactly and the solve repeated. Memory: one nx×nx
+ *   complex matrix per distinct complement (every row of a general grid) plus 14 vectors
+ *   of the grid; work nx³ per complement: keep nx the smaller dimension.
  */
 #ifndef SVAM_EM_H
 #define SVAM_EM_H
@@ -62,7 +64,7 @@ typedef struct svam_em_grid {
 /* What a solve did. */
 typedef struct svam_em_stats {
     size_t complements;     /* distinct Schur complements inverted (each nx³) */
-    size_t refinements;     /* refinement sweeps after the first solve */
+    size_t iterations;      /* GMRES iterations after the first block solve */
     double residual;        /* final ‖b − A h‖₂ / ‖b‖₂ */
 } svam_em_stats;
 
@@ -74,8 +76,8 @@ typedef struct svam_em_stats {
  *   stats:  may be NULL.
  * SVAM_OK; SVAM_E_INVALID_ARG (sizes, edges not increasing, ε not positive definite or
  * not finite, PML wider than the grid); SVAM_E_NOMEM; SVAM_E_LIMIT (more than 2^31 cells
- * or nx > 4096); SVAM_E_NOT_CONVERGED (refinement did not reach 1e-9: a singular or
- * near-resonant system). */
+ * or nx > 4096); SVAM_E_NOT_CONVERGED  (GMRES did not reach 1e-9 even on the exact factorisation: a singular or
+ * near-resonant system). Progress stage "em" (cancel: SVAM_E_CANCELLED). */
 svam_status svam_em_solve(svam_ctx *ctx, const svam_em_grid *grid, const double *source,
                           double *field, svam_em_stats *stats);
 

@@ -1,19 +1,20 @@
 /* em/blocks.c — direct solution of the block-tridiagonal FDFD system: Schur complements
- * row by row, reused where the structure repeats, and iterative refinement.
+ * row by row, reused where the structure repeats, as the preconditioner of GMRES.
  * Based on: block LU (block Thomas) factorisation; the observation behind sweeping
  * preconditioners (Engquist & Ying 2011) that along a uniform guide the complement is
- * the outgoing half-space map and stops changing; Wilkinson's iterative refinement. */
+ * the outgoing half-space map and stops changing; restarted GMRES (Saad & Schultz 1986)
+ * with right preconditioning and complex Givens rotations. */
 #include "em/internal.h"
 #include <math.h>
 #include <string.h>
 
 /* Relative change below which a complement counts as settled along identical rows.
  * Along a guide the change decays slowly (grazing waves that the absorbers take in
- * late), so this is loose: refinement converges at about 0.2 per sweep with it, and a
- * tighter value costs more inversions than it saves sweeps (measured on the coupler). */
+ * late), so this is loose: GMRES needs 5-10 iterations with it on the coupler, and a
+ * tighter value costs more inversions than it saves iterations (measured). */
 #define EM_SETTLED 3e-4
 #define EM_TOLERANCE 1e-9
-#define EM_MAX_SWEEPS 60
+#define EM_MAX_ITERATIONS 60
 #define EM_RESTART 12
 
 /* The factorisation: per row the index of its inverse complement. */
@@ -351,13 +352,13 @@ static double gmres(const em_system *s, const factor *f, const em_cplx *b, em_cp
             v[q] = b[q] - v[q];
         beta = norm2(v, n);
         rn = beta / bn;
-        if (!(rn > EM_TOLERANCE) || done >= EM_MAX_SWEEPS || !isfinite(rn))
+        if (!(rn > EM_TOLERANCE) || done >= EM_MAX_ITERATIONS || !isfinite(rn))
             break;
         for (q = 0; q < n; q++)
             v[q] /= beta;
         memset(g, 0, sizeof g);
         g[0] = beta;
-        for (k = 0; k < EM_RESTART && done < EM_MAX_SWEEPS; k++, done++) {
+        for (k = 0; k < EM_RESTART && done < EM_MAX_ITERATIONS; k++, done++) {
             em_cplx *w = v + (k + 1) * n;
             double wn;
             factor_solve(s, f, v + k * n, z, t1, t2);
@@ -446,7 +447,7 @@ svam_status svam__em_solve_system(svam_ctx *ctx, const em_system *s, const em_cp
         rn = gmres(s, &f, b, h, v, z, t1, t2, &iters);
         if (stats) {
             stats->complements = f.count;
-            stats->refinements = iters;
+            stats->iterations = iters;
             stats->residual = rn;
         }
         if (rn <= EM_TOLERANCE || f.count == s->ny)

@@ -76,13 +76,15 @@ typedef struct svam_em_stats {
  *   stats:  may be NULL.
  * SVAM_OK; SVAM_E_INVALID_ARG (sizes, edges not increasing, ε not positive definite or
  * not finite, PML wider than the grid); SVAM_E_NOMEM; SVAM_E_LIMIT (more than 2^31 cells
- * or nx > 4096); SVAM_E_NOT_CONVERGED  (GMRES did not reach 1e-9 even on the exact factorisation: a singular or
- * near-resonant system). Progress stage "em" (cancel: SVAM_E_CANCELLED). */
+ * or nx > 4096); SVAM_E_NOT_CONVERGED (GMRES did not reach 1e-9 even on the exact
+ * factorisation: a singular or near-resonant system). Progress stage "em" (cancel:
+ * SVAM_E_CANCELLED). */
 svam_status svam_em_solve(svam_ctx *ctx, const svam_em_grid *grid, const double *source,
                           double *field, svam_em_stats *stats);
 
 /* Complex Hankel function of the second kind, order 0: H0^(2)(x) = J0(x) − i Y0(x), x > 0
- * (long-double power series below 20, asymptotic expansion above; about 1e-12). out: 2 doubles. */
+ * (long-double power series below 20, asymptotic expansion above; about 1e-12).
+ * out: 2 doubles (re, im). */
 void svam_em_hankel2_0(double x, double out[2]);
 
 /* ---- Exact supermodes of symmetric layered slab couplers ---------------------------- */
@@ -143,7 +145,8 @@ typedef struct svam_em_coupler_options {
     size_t struct_size;   /* = sizeof(svam_em_coupler_options); set by _init */
     double dx;            /* largest cell width across the guides (λ0); default 0.0075 */
     double dy;            /* cell height along the guides (λ0); default 0.0125 */
-    double margin;        /* cladding beyond each core before the absorber (λ0); 0.3 */
+    double margin;        /* cladding beyond each core before the absorber (λ0); 0.3,
+                             more where the odd supermode's tail is longer than 1/3 */
     double max_length;    /* longest guide simulated (λ0); beyond: "no transfer"; 200 */
     int want_field;       /* nonzero: return |H| of the whole grid */
 } svam_em_coupler_options;

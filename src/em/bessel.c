@@ -29,7 +29,8 @@ static void series(double xd, double *j0, double *y0)
 static void asymptotic(double x, double *j0, double *y0)
 {
     const double pi = 3.14159265358979323846;
-    /* a_k = (−1)^k (1·3·…(2k−1))² / (k! 8^k); P = Σ(−1)^k a_2k / x^2k, Q = Σ(−1)^k a_2k+1 / x^2k+1 */
+    /* a_k = (−1)^k (1·3·…(2k−1))² / (k! 8^k);
+     * P = Σ(−1)^k a_2k / x^2k, Q = Σ(−1)^k a_2k+1 / x^2k+1 */
     double p = 0, q = 0, a = 1, last = 1e300, chi, amp;
     int k;
     for (k = 0; k < 60; k++) {

@@ -164,7 +164,8 @@ static void complement(const em_system *s, size_t j, const em_cplx *g, em_cplx *
     size_t nx = s->nx, o = j * nx, a, b;
     memset(out, 0, nx * nx * sizeof *out);
     if (g) {
-        const em_cplx *ey = s->ey + o, *ep = s->ep ? s->ep + o : NULL, *em = s->em ? s->em + o : NULL;
+        const em_cplx *ey = s->ey + o, *ep = s->ep ? s->ep + o : NULL;
+        const em_cplx *em = s->em ? s->em + o : NULL;
         /* tmp = L G */
         for (a = 0; a < nx; a++) {
             for (b = 0; b < nx; b++) {

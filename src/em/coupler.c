@@ -69,7 +69,8 @@ static svam_status build_x(svam_ctx *ctx, const svam_em_coupler *c, double dx, d
     size_t nb = 0, cap, k, m, n = 0, half;
     cap = 8;
     if (c->cladding == SVAM_EM_LAYERS)
-        cap += 2 * svam__em_gap_stripes(c, NULL, NULL) + 2 * (size_t)((x_end - face_out) / c->period) + 8;
+        cap += 2 * svam__em_gap_stripes(c, NULL, NULL) +
+               2 * (size_t)((x_end - face_out) / c->period) + 8;
     b = (double *)svam__malloc_array(ctx, cap, sizeof *b);
     if (!b)
         return svam__nomem(ctx, "em: coupler grid");
@@ -261,6 +262,21 @@ svam_status svam_em_coupler_run(svam_ctx *ctx, const svam_em_coupler *c,
                           "max_length must be positive");
     if ((st = svam__em_check_coupler(ctx, c)) != SVAM_OK)
         return st;
+    {
+        /* Cladding beyond the cores: at least 3 decay lengths of the odd supermode's tail
+         * (the absorber must not touch it), measured in the outer medium's stretched
+         * metric (layers: their homogenized ε_e, ε_o). */
+        double ne, no, ex = c->eps_x, ey = c->eps_y, q;
+        if ((st = svam_em_coupler_exact(ctx, c, NULL, &ne, &no)) != SVAM_OK)
+            return st;
+        if (c->cladding == SVAM_EM_LAYERS) {
+            ex = 1 / (c->fill / c->eps1 + (1 - c->fill) / c->eps2);
+            ey = c->fill * c->eps1 + (1 - c->fill) * c->eps2;
+        }
+        q = ey / ex * (no * no - ex);
+        if (q > 0 && 3 / (2 * EM_PI * sqrt(q)) > o.margin)
+            o.margin = 3 / (2 * EM_PI * sqrt(q));
+    }
     if ((st = build_x(ctx, c, o.dx, o.margin, &xe, &nx, &npx)) != SVAM_OK)
         return st;
     memset(&L, 0, sizeof L);

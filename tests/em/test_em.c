@@ -357,8 +357,14 @@ static void layers(double periods_per_wavelength, const char *name)
 TEST(fdfd_coupling_length_in_air_within_2_percent_of_exact) { uniform(1, 1, "air"); }
 TEST(fdfd_coupling_length_in_eps_2_5_within_2_percent_of_exact) { uniform(2.5, 2.5, "eps 2.5"); }
 TEST(fdfd_coupling_length_in_eps_4_within_2_percent_of_exact) { uniform(4, 4, "eps 4"); }
-TEST(fdfd_coupling_length_in_eps_6_25_within_2_percent_of_exact) { uniform(6.25, 6.25, "eps 6.25"); }
-TEST(fdfd_coupling_length_uniaxial_4_6_25_within_2_percent_of_exact) { uniform(4, 6.25, "uniaxial"); }
+TEST(fdfd_coupling_length_in_eps_6_25_within_2_percent_of_exact)
+{
+    uniform(6.25, 6.25, "eps 6.25");
+}
+TEST(fdfd_coupling_length_uniaxial_4_6_25_within_2_percent_of_exact)
+{
+    uniform(4, 6.25, "uniaxial");
+}
 TEST(fdfd_coupling_length_layers_period_20_within_2_percent_of_exact) { layers(20, "layers /20"); }
 TEST(fdfd_coupling_length_layers_period_40_within_2_percent_of_exact) { layers(40, "layers /40"); }
 TEST(fdfd_coupling_length_layers_period_80_within_2_percent_of_exact) { layers(80, "layers /80"); }

@@ -423,9 +423,14 @@ int svam_cli_crosstalk(int argc, char **argv)
             emax = comp_eps;
         s.wavelength = SPEED_OF_LIGHT_MM_PER_S / freq;
         lmin = s.wavelength / sqrt(emax);
+        span = hi[0] - lo[0] > hi[1] - lo[1] ? hi[0] - lo[0] : hi[1] - lo[1];
+        /* air around: a quarter wavelength, at most half the design */
+        pad = 0.25 * s.wavelength < 0.5 * span ? 0.25 * s.wavelength : 0.5 * span;
+        span += 2 * pad;
+        /* the finer of 20 cells per wavelength and the finest grid affordable */
         s.r.h = lmin / CELLS_PER_WAVELENGTH;
-        pad = 0.25 * s.wavelength;
-        span = (hi[0] - lo[0] > hi[1] - lo[1] ? hi[0] - lo[0] : hi[1] - lo[1]) + 2 * pad;
+        if (span / (MAX_CELLS - 2 * PML_CELLS) < s.r.h)
+            s.r.h = span / (MAX_CELLS - 2 * PML_CELLS);
         if (span / s.r.h + 2 * PML_CELLS > MAX_CELLS)
             s.r.h = span / (MAX_CELLS - 2 * PML_CELLS);
         s.r.nx = (size_t)ceil((hi[0] - lo[0] + 2 * pad) / s.r.h) + 2 * PML_CELLS;

@@ -4,7 +4,8 @@
  * outline, the coupling to component L; the same with the layers replaced by air, ε_o
  * and ε2. Prints dB, writes an |H| picture.
  * Based on: svam/render.h (exact plane sections), svam/em.h (FDFD); ports as rings of
- * cells around each component, coupling |Z_LK|² / (|Z_KK| |Z_LL|) (reciprocal). */
+ * cells around each component, the two-port's maximum power efficiency from its
+ * impedance matrix (as in wireless power transfer), reciprocal. */
 #define _XOPEN_SOURCE 700
 #include "svam/em.h"
 #include "svam/io.h"
@@ -37,8 +38,9 @@ static void crosstalk_usage(FILE *f)
             "shapes, the components OUTDIR/inputs/component_<k+1>.stl (k: the component's index in\n"
             "the report, from 0) as perfect conductors (or permittivity E), air elsewhere, absorbing\n"
             "layers all round. A line source on component K's outline (the ring of cells around\n"
-            "it) drives the section; the coupling to L is |Z_LK|^2 / (|Z_KK| |Z_LL|) in dB, Z_LK the\n"
-            "field summed over L's ring (reciprocal: K->L = L->K). The same with the layers\n"
+            "it) drives the section; Z_LK is the field summed over L's ring. Printed: the largest\n"
+            "share of K's power a load on L can take (two-port maximum efficiency, dB; reciprocal:\n"
+            "K->L = L->K) and |Z_LK - Z_KL| / |Z_LK|. The same with the layers\n"
             "replaced by air, by eps_o and by eps2, for comparison. Lengths in mm.\n"
             "  -o PICTURE  |H| of the layered section, source K (default OUTDIR/crosstalk_K_L.png)\n"
             "Exit status: 0 done, 1 a solve failed, 2 bad usage or unreadable input.\n");
@@ -155,6 +157,22 @@ static double complex ring_sum(const double *field, const uint8_t *ringm, size_t
         if (ringm[c])
             s += field[2 * c] + I * field[2 * c + 1];
     return s;
+}
+
+/* The largest fraction of the power a source on port K delivers that a passive load on
+ * port L can take (the two-port's maximum efficiency): with R = −Im Z (exp(+iωt): the
+ * power-carrying part, J0/4 for a point source), χ = |Z_LK|² / (R_KK R_LL − R_LK²),
+ * η = χ / (1 + √(1 + χ))² ≤ 1. z: Z_KK, Z_LK, Z_KL, Z_LL. */
+static double best_transfer(const double complex z[4])
+{
+    double complex m = 0.5 * (z[1] + z[2]);
+    double r11 = -cimag(z[0]), r22 = -cimag(z[3]), r21 = -cimag(m);
+    double den = r11 * r22 - r21 * r21, chi, t;
+    if (!(den > 0))
+        return NAN;
+    chi = creal(m * conj(m)) / den;
+    t = 1 + sqrt(1 + chi);
+    return chi / (t * t);
 }
 
 static void heat(double t, uint8_t *rgb)
@@ -494,7 +512,7 @@ int svam_cli_crosstalk(int argc, char **argv)
             }
             /* z[1] = Z_LK (source K), z[2] = Z_KL (source L) */
             rec = cabs(z[1] - z[2]) / cabs(z[1]);
-            db[q] = 10 * log10(cabs(z[1]) * cabs(z[2]) / (cabs(z[0]) * cabs(z[3])));
+            db[q] = 10 * log10(best_transfer(z));
             printf("%-8s %10.2f %14.2e\n", label[q], db[q], rec);
         }
         printf("layers against air %+.2f dB, eps_o %+.2f dB, eps2 %+.2f dB\n", db[0] - db[1],

@@ -1,8 +1,9 @@
 #!/bin/bash
 # tests/em/test_cli_crosstalk.sh — `svam crosstalk` on a small hand-made output directory
-# (two layers as boxes, two box components): K→L equals L→K within 1% (reciprocity of
-# the discrete operator through the CLI's rasterisation and ports), a picture is
-# written, bad usage is exit 2. Usage: test_cli_crosstalk.sh SVAM CASE.
+# (two layers as boxes, two box components): K→L equals L→K within 1% — the printed
+# |Z_LK − Z_KL| / |Z_LK| of two independent solves (reciprocity of the discrete operator
+# through the CLI's rasterisation and ports) and the dB of both directions —, the
+# transfer is a power share (≤ 0 dB), a picture is written, bad usage is exit 2. Usage: test_cli_crosstalk.sh SVAM CASE.
 set -u
 svam="$1"; case_name="$2"
 tmp="${SVAM_TEST_TMP:-/tmp}/em-$case_name"
@@ -43,7 +44,7 @@ crosstalk_cli_k_to_l_equals_l_to_k)
     r=$(awk -v s=$s '$1 == s {print $3}' "$tmp/kl")
     [ -n "$a" ] && [ -n "$b" ] || fail "no $s row"
     # 1% in power is 0.043 dB; the printed reciprocity is |Z_LK - Z_KL| / |Z_LK|
-    awk -v a="$a" -v b="$b" -v r="$r" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= 0.043 && r + 0 < 0.01) }' ||
+    awk -v a="$a" -v b="$b" -v r="$r" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= 0.043 && r + 0 < 0.01 && a + 0 <= 0) }' ||
       fail "$s: K->L $a dB, L->K $b dB, reciprocity $r"
   done
   for f in kl.png lk.png; do

@@ -24,19 +24,22 @@ static void coupler_usage(FILE *f)
             "usage: svam coupler [--core-eps 10] [--core-width 0.15] [--gap 0.3] [--eps1 10]\n"
             "                    [--eps2 2.5] [--fill 0.5] [--period 0.05] [--dx 0.0075]\n"
             "                    [--dy 0.0125] [--json] [-o DIR]\n"
-            "Simulate the directional coupler of the paper's Fig. 2 with the 2D FDFD solver (H out\n"
-            "of the plane): two slab guides (core permittivity, width, gap in free-space\n"
-            "wavelengths) with six claddings: air, eps2, eps_e and eps_o (series and parallel\n"
-            "mixtures of eps1 and eps2 at fill), the homogenized NUM (eps_x = eps_e across the\n"
-            "gap, eps_y = eps_o along the guides) and the actual layers (eps1 stripes fill*period\n"
-            "thick touching each core, then eps2, outwards on both sides). Power is launched in\n"
-            "one guide; the coupling length is where the other guide's power first peaks.\n"
-            "  --json      print {\"wavelength\":1,\"cases\":[{\"name\":...,\"eps_x\":...,\"eps_y\":...,\n"
-            "              \"coupling_length\":...,\"max_transfer\":...},...]} (\"inf\": no transfer)\n"
-            "  -o DIR      also write DIR/coupler_<case>.png: |H|, guides vertical, source at the\n"
-            "              bottom, core faces as white lines\n"
+            "Simulate the directional coupler of the paper's Fig. 2 with the 2D FDFD solver\n"
+            "(H out of the plane): two slab guides (core permittivity, width, gap in\n"
+            "free-space wavelengths) with six claddings: air, eps2, eps_e and eps_o (series\n"
+            "and parallel mixtures of eps1 and eps2 at fill), the homogenized NUM (eps_x =\n"
+            "eps_e across the gap, eps_y = eps_o along the guides) and the actual layers\n"
+            "(eps1 stripes fill*period thick touching each core, then eps2, outwards on both\n"
+            "sides). Power is launched in one guide; the coupling length is where the other\n"
+            "guide's power first peaks.\n"
+            "  --json      print {\"wavelength\":1,\"cases\":[{\"name\":...,\"eps_x\":...,\n"
+            "              \"eps_y\":...,\"coupling_length\":...,\"max_transfer\":...},...]}\n"
+            "              (\"inf\": no transfer)\n"
+            "  -o DIR      also write DIR/coupler_<case>.png: |H|, guides vertical, source\n"
+            "              at the bottom, core faces as white lines\n"
             "  --dx, --dy  grid steps across and along the guides (wavelengths)\n"
-            "Exit status: 0 done, 1 a simulation failed, 2 bad usage or a file cannot be written.\n");
+            "Exit status: 0 done, 1 a simulation failed, 2 bad usage or a file cannot be\n"
+            "written.\n");
 }
 
 static int parse_num(const char *opt, const char *s, double *out)
@@ -212,13 +215,14 @@ int svam_cli_coupler(int argc, char **argv)
             failed = 1;
             break;
         }
-        if (outdir) {
-            char path[4096];
-            snprintf(path, sizeof path, "%s/coupler_%s.png", outdir, names[k]);
-            if (write_picture(&ctx, path, &cs[k], &res[k])) {
-                fprintf(stderr, "svam coupler: cannot write %s: %s\n", path, ctx.message);
-                failed = 2;
-            }
+    }
+    /* pictures only once every case ran: no partial set of files */
+    for (k = 0; outdir && !failed && k < N_CASES; k++) {
+        char path[4096];
+        snprintf(path, sizeof path, "%s/coupler_%s.png", outdir, names[k]);
+        if (write_picture(&ctx, path, &cs[k], &res[k])) {
+            fprintf(stderr, "svam coupler: cannot write %s: %s\n", path, ctx.message);
+            failed = 2;
         }
     }
     if (!failed && json) {

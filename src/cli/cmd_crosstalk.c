@@ -33,16 +33,18 @@ static void crosstalk_usage(FILE *f)
     fprintf(f,
             "usage: svam crosstalk OUTDIR --plane AXIS=VALUE --frequency HZ --from K --to L\n"
             "                      [--component-eps E] [-o PICTURE.png]\n"
-            "Solve the 2D full-wave problem (H out of the plane) on a plane section of a generated\n"
-            "SVAM: material_1 (eps1) and material_2 (eps2) of OUTDIR/report.json in their real\n"
-            "shapes, the components OUTDIR/inputs/component_<k+1>.stl (k: the component's index in\n"
-            "the report, from 0) as perfect conductors (or permittivity E), air elsewhere, absorbing\n"
-            "layers all round. A line source on component K's outline (the ring of cells around\n"
-            "it) drives the section; Z_LK is the field summed over L's ring. Printed: the largest\n"
-            "share of K's power a load on L can take (two-port maximum efficiency, dB; reciprocal:\n"
-            "K->L = L->K) and |Z_LK - Z_KL| / |Z_LK|. The same with the layers\n"
-            "replaced by air, by eps_o and by eps2, for comparison. Lengths in mm.\n"
-            "  -o PICTURE  |H| of the layered section, source K (default OUTDIR/crosstalk_K_L.png)\n"
+            "Solve the 2D full-wave problem (H out of the plane) on a plane section of a\n"
+            "generated SVAM: material_1 (eps1) and material_2 (eps2) of OUTDIR/report.json in\n"
+            "their real shapes, the components OUTDIR/inputs/component_<k+1>.stl (k: the\n"
+            "component's index in the report, from 0) as perfect conductors (or permittivity\n"
+            "E), air elsewhere, absorbing layers all round. A line source on component K's\n"
+            "outline (the ring of cells around it) drives the section; Z_LK is the field\n"
+            "summed over L's ring. Printed: the largest share of K's power a load on L can\n"
+            "take (the two-port's maximum efficiency, dB; reciprocal: K->L = L->K) and\n"
+            "|Z_LK - Z_KL| / |Z_LK|. The same with the layers replaced by air, by eps_o and by\n"
+            "eps2, for comparison. Lengths in mm.\n"
+            "  -o PICTURE  |H| of the layered section, source K (default\n"
+            "              OUTDIR/crosstalk_K_L.png)\n"
             "Exit status: 0 done, 1 a solve failed, 2 bad usage or unreadable input.\n");
 }
 

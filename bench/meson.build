@@ -95,3 +95,11 @@ bench_converge = executable('converge_bench', files('converge_bench.c', '../test
   dependencies: [svam_dep],
   link_language: tetgen_found ? 'cpp' : 'c')
 bench_programs += {'converge_bench': bench_converge}
+
+# em: the default coupler (six claddings) at the default grid and at half its steps:
+# coupling lengths, seconds, change when halved, error against the exact supermodes
+# (em_bench [--no-halved])
+bench_em = executable('em_bench', files('em_bench.c'),
+  include_directories: inc,
+  dependencies: [em_dep, m_dep])
+bench_programs += {'em_bench': bench_em}

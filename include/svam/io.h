@@ -218,6 +218,10 @@ typedef struct svam_3mf_part {
  *     <basematerials> group with one base per part (triangles of part i use base i);
  *   Metadata/Slic3r_PE_model.config: PrusaSlicer's volumes, part i = its triangle range
  *     [first_i, last_i] with its name and extruder;
+ *   Metadata/Slic3r_PE.config: the project's printer, with as many extruders as the
+ *     largest part extruder (nozzle_diameter 0.4 each, extruder and filament colours from
+ *     the parts, a wipe tower), so that PrusaSlicer, opening the file or slicing it with
+ *     no options, prints each part with its own extruder (T0, T1, ...);
  *   [Content_Types].xml and _rels/.rels of the Open Packaging Conventions.
  * The zip is store-only with CRC-32 and a fixed 1980-01-01 timestamp: byte-reproducible.
  * object_name NULL = "svam". Each part needs at least one triangle; checked like

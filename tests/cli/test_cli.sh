@@ -148,10 +148,18 @@ cli_generate_3mf_slices_on_two_extruders)
   "$svam" generate --layers 4 -q --format 3mf -o "$tmp/demo" || fail "demo run failed"
   if command -v unzip >/dev/null; then unzip -tq "$tmp/demo/circuit.3mf" >/dev/null || fail "unzip -t"; fi
   command -v prusa-slicer >/dev/null || exit 77
-  timeout 300 prusa-slicer --export-gcode --nozzle-diameter 0.4,0.4 -o "$tmp/c.gcode" \
-    "$tmp/demo/circuit.3mf" >"$tmp/slicer.log" 2>&1 || { cat "$tmp/slicer.log" >&2; fail "prusa-slicer refused the 3MF"; }
-  grep -q "^T0" "$tmp/c.gcode" || fail "no T0 in the G-code"
-  grep -q "^T1" "$tmp/c.gcode" || fail "no T1 in the G-code"
+  # exactly as a user would: no option but the file (the 3MF carries the printer)
+  (cd "$tmp/demo" && timeout 300 prusa-slicer --export-gcode circuit.3mf) >"$tmp/slicer.log" 2>&1 \
+    || { cat "$tmp/slicer.log" >&2; fail "prusa-slicer refused the 3MF"; }
+  g=$(ls "$tmp/demo"/*.gcode 2>/dev/null | head -1)  # named after the object
+  [ -s "$g" ] || fail "no G-code written"
+  grep -q "^T0" "$g" || fail "no T0 in the G-code"
+  grep -q "^T1" "$g" || fail "no T1 in the G-code"
+  # both extruders print filament (material 1 on T0, material 2 on T1, ~equal volumes)
+  used=$(sed -n 's/^; filament used \[mm\] = //p' "$g" | head -1)
+  a=${used%%,*}; b=${used#*, }
+  awk -v a="$a" -v b="$b" 'BEGIN { exit !(a > 0 && b > 0 && a / b > 0.5 && a / b < 2) }' \
+    || fail "filament used per extruder: '$used' (want both > 0, in a ratio near 1)"
   ;;
 cli_limits_stop_with_exit_1_naming_the_limit_and_write_nothing)
   "$svam" generate --max-memory 1 -o "$tmp/x" 2>"$tmp/err"; rc=$?

@@ -1214,7 +1214,7 @@ TEST(io_3mf_is_one_object_with_two_parts_in_a_valid_stored_zip)
         return;
     model = zip_entry(zip, n, "3D/3dmodel.model", &nm, &entries);
     config = zip_entry(zip, n, "Metadata/Slic3r_PE_model.config", &nc, &entries);
-    CHECK(entries == 4);
+    CHECK(entries == 5);
     CHECK(zip_entry(zip, n, "[Content_Types].xml", &nc, &entries) != NULL);
     CHECK(zip_entry(zip, n, "_rels/.rels", &nc, &entries) != NULL);
     config = zip_entry(zip, n, "Metadata/Slic3r_PE_model.config", &nc, &entries);
@@ -1234,6 +1234,8 @@ TEST(io_3mf_is_one_object_with_two_parts_in_a_valid_stored_zip)
         CHECK(count_substr(config, nc, "<volume firstid=\"12\" lastid=\"23\">") == 1);
         CHECK(count_substr(config, nc, "key=\"extruder\" value=\"1\"") == 1);
         CHECK(count_substr(config, nc, "key=\"extruder\" value=\"2\"") == 1);
+        config = zip_entry(zip, n, "Metadata/Slic3r_PE.config", &nc, &entries);
+        CHECK(config && count_substr(config, nc, "\n; nozzle_diameter = 0.4,0.4\n") == 1);
     }
     free(zip);
     if (system("unzip -v >/dev/null 2>&1") == 0) {
@@ -1257,8 +1259,9 @@ TEST(io_3mf_is_one_object_with_two_parts_in_a_valid_stored_zip)
     CHECK_NO_LEAKS(&ta);
 }
 
-/* PrusaSlicer (when installed) slices our 3MF as one object of two parts printed by
- * two extruders: its G-code changes tools between T0 and T1. */
+/* PrusaSlicer (when installed) slices our 3MF, with no option of its own, as one object
+ * of two parts printed by two extruders: its G-code changes tools between T0 and T1
+ * (the package's project settings carry the two-extruder printer). */
 TEST(io_3mf_prusaslicer_prints_the_parts_with_two_extruders)
 {
     svam_ctx ctx;
@@ -1276,7 +1279,7 @@ TEST(io_3mf_prusaslicer_prints_the_parts_with_two_extruders)
     write_two_cubes_3mf(&ctx, path, SVAM_OK);
     snprintf(cmd, sizeof cmd,
              "prusa-slicer --info '%s' >'%s' 2>/dev/null && prusa-slicer --export-gcode "
-             "--nozzle-diameter 0.4,0.4 --output '%s' '%s' >/dev/null 2>&1",
+             "--output '%s' '%s' >/dev/null 2>&1",
              path, info, gcode, path);
     CHECK(system(cmd) == 0);
     g = slurp(info, &n);

@@ -185,6 +185,64 @@ svam_status svam_layers_tet_neighbors(svam_ctx *ctx, const svam_tetmesh *m,
                                       uint32_t **neighbors);
 void svam_layers_neighbors_free(svam_ctx *ctx, uint32_t *neighbors);
 
+/* ---- Layer thickness ---------------------------------------------------------------
+ * The thickness of a layer at a point is the distance between the two interfaces that
+ * bound it, measured along the field line of u through the point (the interfaces' common
+ * normal direction): the line is traced through the mesh both ways (in each tet along
+ * the tet's constant ∇u, leaving through the exit face) until u reaches the band's lower
+ * and upper level. The first band ends on the component (where the mesh ends); the last
+ * band has no upper level and its line turns over the ridge u = 1 of a cell wall into the
+ * neighbouring cell, whose last band is the other half of the same layer of the same
+ * material. A line ends early where the mesh ends or where it enters a tet of weight 0
+ * (the caller's weights say which tets are measured, e.g. the volume of each tet inside
+ * an outline), so a layer is measured only as far as it is kept.
+ * One sample per measured tet: the line through its centroid, weighted by weight[t].
+ * Flat tets (shape quality 6√2·volume / longest edge³ below 1e-3) start no sample, and a
+ * line that needs more than 4096 steps (it circles an edge where neighbouring gradients
+ * point against each other) or is longer than max_length (> 0; 0 = no bound: a layer
+ * cannot be thicker than the measured region is wide) is dropped; all are counted in
+ * *dropped. The figures are
+ * weighted percentiles: no single tet decides one, except max, the thickest sample. */
+typedef struct svam_layers_thickness {
+    double p1, p5, p50, p95, max; /* length units; the fraction q of the weighted volume
+                                     lies in layers thinner than pq */
+    double mean;                  /* weighted mean */
+    double volume;                /* Σ weight of the samples */
+    size_t samples;
+} svam_layers_thickness;
+
+/* out[k]: the samples whose band is material k+1 (SVAM_LAYERS_BAND_MATERIAL). levels
+ * (#nlevels ascending, in u units, as svam_layers_result.levels), weight (#nt doubles,
+ * >= 0; tets of weight 0 are neither sampled nor crossed) and neighbors (#nt×4, or NULL:
+ * computed) are borrowed. Cost: O(samples × tets per line). Errors: SVAM_E_INVALID_ARG,
+ * SVAM_E_BAD_MESH (from the neighbour table), SVAM_E_NOMEM, SVAM_E_CANCELLED. */
+svam_status svam_layers_measure_thickness(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
+                                          const double *levels, size_t nlevels,
+                                          const double *weight, const uint32_t *neighbors,
+                                          double max_length, svam_layers_thickness out[2],
+                                          size_t *dropped);
+
+/* ---- Equal layers --------------------------------------------------------------------
+ * The levels k/N of u crowd the layers against small components (|∇u| falls away from
+ * them like 1/r²) and spread them far out. svam_layers_equalize writes a field u_out
+ * (#nv doubles, caller-allocated) whose level sets are level sets of u (each cell's u
+ * remapped by an increasing piecewise-linear φ_c with φ_c(0) = 0 and φ_c(1) = 1), placed
+ * so that the levels k/N of u_out bound layers of equal MEAN thickness in each cell,
+ * measured over the weighted region (weight: #nt, e.g. each tet's volume inside the
+ * outline): by the coarea formula the mean distance carried by a step du of u is the
+ * area-weighted mean of 1/|∇u| over that level set, binned in 2048 steps of u per cell.
+ * The last band of a cell is given half the thickness: it meets the last band of the
+ * neighbouring cell across the wall (u = 1 on both sides), and the two make one layer.
+ * Because walls (u = 1) and components (u = 0) keep their values, u_out is continuous
+ * across cells. Level placement cannot remove the variation of |∇u| ALONG one level
+ * set; it removes the variation from layer to layer. cell: #nt cell ids (< 0: none; the
+ * vertices of a tet take its cell). A cell without measured volume keeps u. Borrowed
+ * arrays; *cells_equalized (may be NULL) counts the cells remapped. Errors:
+ * SVAM_E_INVALID_ARG, SVAM_E_NOMEM. */
+svam_status svam_layers_equalize(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
+                                 const int32_t *cell, const double *weight, int layers,
+                                 double *u_out, size_t *cells_equalized);
+
 /* Volume of {x ∈ tet : u(x) < c} divided by the tet's volume, for a linear field with
  * vertex values f[0..3] (any order, ties allowed), in [0, 1]. Exact formula of DESIGN.md
  * §5 in a form without cancellation. */

@@ -58,7 +58,11 @@ extern "C" {
 
 typedef struct svam_options {
     size_t struct_size;      /* = sizeof(svam_options); set by svam_options_init */
-    int layers;              /* N, number of layers (bands of u), 1..1000; default 8 */
+    int layers;              /* N, number of layers (bands of u), 1..1000; default 8.
+                                0 with a design_frequency: the fewest layers whose
+                                thickest (p95) holds the quarter wave c0/(4 f √ε_max)
+                                inside the outline, with the thinnest (p1) no thinner
+                                than min_wall (else SVAM_E_GEOMETRY with the numbers) */
     double fill;             /* fill factor f of material 1 in each period, (0,1); 0.5 */
     double eps1, eps2;       /* relative permittivities of material 1 and 2; 10 and 2.5 */
     double box_scale;        /* bounding box side / largest component distance; 5 */
@@ -67,7 +71,8 @@ typedef struct svam_options {
     double quality;          /* TetGen radius-edge bound (>= 1.2), 0 = none; 1.6 */
     double solver_tol;       /* relative residual of the Laplace solve; 1e-8 */
     double min_wall;         /* thinnest printable layer (warning below it), mm; 0.4 */
-    double design_frequency; /* Hz; 0 = none. Reported against f_c. */
+    double design_frequency; /* Hz; 0 = none. Reported against f_c; sets N when
+                                layers = 0 */
     size_t max_tets;         /* stop with SVAM_E_LIMIT beyond this many tets; 0 = 20M */
     int check_outputs;       /* verify the material solids exactly (slower); 1 */
     int fill_by_volume;      /* 1 (default): place the level between the two materials of
@@ -93,7 +98,15 @@ typedef struct svam_options {
                                 X MiB for ..." when the estimate exceeds it; TetGen's child
                                 may grow its address space by at most this much. The
                                 estimate counts svam's heap, not the host's. */
+    int level_rule;          /* SVAM_LEVELS_EQUAL (default): in each cell the interfaces
+                                are the level sets of u placed so that the layers have
+                                equal mean thickness inside the outline
+                                (svam_layers_equalize); SVAM_LEVELS_FIELD: the levels
+                                u = k/N (thin near small components, thick far out) */
 } svam_options;
+
+#define SVAM_LEVELS_EQUAL 0
+#define SVAM_LEVELS_FIELD 1
 
 void svam_options_init(svam_options *opt);
 
@@ -136,12 +149,24 @@ typedef struct svam_report {
     double eps_o, eps_e;       /* ordinary (along layers) and extraordinary permittivity */
     double stretch;            /* a = sqrt(eps_o / eps_e) */
     double eps_transform;      /* sqrt(eps_o * eps_e) */
-    double t_max, t_min, t_mean;  /* layer thickness found inside the outline, mm */
-    double thickness_spread;   /* (t_max - t_min) / t_mean */
-    double f_c;                /* c0 / (4 t_max sqrt(eps_max)), Hz */
+    double t_max, t_min, t_mean;  /* layer thickness inside the outline, mm, from
+                                     layer_thickness below: the thickest sample of either
+                                     material, the smaller p1 (what the min-wall check
+                                     uses) and the volume-weighted mean of both */
+    double thickness_spread;   /* t_p95 / the smaller p5 */
+    double f_c;                /* c0 / (4 t_p95 sqrt(eps_max)), Hz: the frequency up to
+                                  which 95% of the volume holds the quarter-wave rule */
     /* warnings and repairs, each one line */
     int nwarnings;
     char warnings[SVAM_MAX_WARNINGS][160];
+    /* Layer thickness inside the outline as a distribution by volume, per material
+     * (index 0 = material 1): the distance between the two interfaces bounding a layer
+     * along the field line through each tet's centroid, weighted by the tet's volume
+     * inside the outline (svam_layers_measure_thickness). */
+    svam_layers_thickness layer_thickness[2];
+    double t_p95;              /* the larger p95 of the two materials, mm */
+    size_t thickness_dropped;  /* flat tets and unresolved lines, not counted */
+    int layers_used;           /* N (chosen from design_frequency when options.layers = 0) */
 } svam_report;
 
 /* ---- Generation ------------------------------------------------------------------- */
@@ -184,7 +209,7 @@ size_t svam_sizeof_result(void);
 /* Set one option by its field name ("layers", "fill", "eps1", "eps2", "box_scale",
  * "spacing", "mesh_size", "quality", "solver_tol", "min_wall", "design_frequency",
  * "max_tets", "check_outputs", "fill_by_volume", "float_output", "max_seconds",
- * "max_memory_mb").
+ * "max_memory_mb", "level_rule": SVAM_LEVELS_EQUAL or SVAM_LEVELS_FIELD).
  * SVAM_E_INVALID_ARG for an unknown name. The value is
  * checked by svam_generate, not here. */
 svam_status svam_options_set(svam_options *opt, const char *name, double value);

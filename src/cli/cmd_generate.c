@@ -52,8 +52,16 @@ static void usage(FILE *out)
         "  --mesh-size H     tet edge length near the components, mm (0 = the spacing)\n"
         "  --quality Q       TetGen radius-edge bound, 0 or >= 1.2 (default 1.6)\n"
         "  --tol T           relative residual of the Laplace solve (default 1e-8)\n"
-        "  --min-wall W      warn about layers thinner than W mm (default 0.4)\n"
-        "  --frequency HZ    design frequency, checked against the f_c the layers hold to\n"
+        "  --levels RULE     equal (default): in each cell the interfaces are level sets\n"
+        "                    of u placed for layers of equal mean thickness inside the\n"
+        "                    outline; field: the levels u = k/N (thin near components)\n"
+        "  --min-wall W      thinnest printable layer, mm (default 0.4): a warning, and\n"
+        "                    with --frequency and no --layers a hard floor (exit 1)\n"
+        "  --frequency HZ    design frequency. Without --layers it sets N: the fewest\n"
+        "                    layers whose thickest (p95) holds the quarter wave\n"
+        "                    c0/(4 f sqrt(eps_max)) inside the outline (exit 1 with the\n"
+        "                    numbers when that breaks the min wall); with --layers it is\n"
+        "                    checked against the f_c the layers hold to\n"
         "  --max-tets N      stop with an error beyond N tetrahedra (default 20000000)\n"
         "  --max-seconds S   stop with an error (exit 1) when the generation has taken\n"
         "                    longer than S seconds of wall time (default 0: no limit)\n"
@@ -436,14 +444,14 @@ static void print_summary(const svam_report *r, const char *outdir)
             "svam: %lu components, %lu sites, %lu tets, %lu unknowns (%d CG iterations)\n"
             "  material_1: %.6g mm^3 in %lu triangles, material_2: %.6g mm^3 in %lu "
             "triangles (fill %.3f)\n"
-            "  eps_o %.4g, eps_e %.4g, stretch a = %.4g; layers %.3g..%.3g mm, "
-            "holds to f_c = %.4g GHz\n"
+            "  eps_o %.4g, eps_e %.4g, stretch a = %.4g; layers %.3g (p1) .. %.3g (p95) "
+            ".. %.3g mm, holds to f_c = %.4g GHz (p95)\n"
             "  %.2f s in all; written to %s/\n",
             (unsigned long)r->components, (unsigned long)r->sites, (unsigned long)r->tets,
             (unsigned long)r->unknowns, r->cg_iterations, r->volume[0],
             (unsigned long)r->output_triangles[0], r->volume[1],
             (unsigned long)r->output_triangles[1], r->fill_measured, r->eps_o, r->eps_e,
-            r->stretch, r->t_min, r->t_max, r->f_c * 1e-9, r->t_total, outdir);
+            r->stretch, r->t_min, r->t_p95, r->t_max, r->f_c * 1e-9, r->t_total, outdir);
 }
 
 static void print_stages(const svam_report *r)
@@ -465,7 +473,7 @@ int svam_cli_generate(int argc, char **argv)
     char **files;
     size_t nfiles = 0;
     const char *outdir = NULL, *shape = NULL, *vtk = NULL;
-    int i, obj = 0, rc, is_demo_cmd = !strcmp(argv[0], "demo");
+    int i, obj = 0, rc, is_demo_cmd = !strcmp(argv[0], "demo"), layers_given = 0;
     char *json = NULL;
     svam_status st;
 
@@ -492,6 +500,7 @@ int svam_cli_generate(int argc, char **argv)
         else if (!strcmp(a, "--layers")) {
             ok = parse_int(a, v, 1, 1000, &n);
             opt.layers = (int)n;
+            layers_given = 1;
         } else if (!strcmp(a, "--fill"))
             ok = parse_double(a, v, &opt.fill);
         else if (!strcmp(a, "--eps1"))
@@ -524,6 +533,11 @@ int svam_cli_generate(int argc, char **argv)
         } else if (!strcmp(a, "--max-memory")) {
             ok = parse_int(a, v, 0, 1L << 30, &n);
             opt.max_memory_mb = (size_t)n;
+        } else if (!strcmp(a, "--levels")) {
+            ok = v && (!strcmp(v, "equal") || !strcmp(v, "field"));
+            opt.level_rule = ok && !strcmp(v, "field") ? SVAM_LEVELS_FIELD : SVAM_LEVELS_EQUAL;
+            if (!ok)
+                fprintf(stderr, "svam generate: --levels wants equal or field\n");
         } else if (!strcmp(a, "--format")) {
             ok = v && (!strcmp(v, "stl") || !strcmp(v, "obj") || !strcmp(v, "3mf"));
             obj = !ok ? 0 : !strcmp(v, "obj") ? 1 : !strcmp(v, "3mf") ? 2 : 0;
@@ -555,6 +569,8 @@ int svam_cli_generate(int argc, char **argv)
         }
         i += takes;
     }
+    if (opt.design_frequency > 0 && !layers_given)
+        opt.layers = 0; /* N from the frequency */
     if (!outdir && is_demo_cmd)
         outdir = "svam-demo";
     if (!outdir) {

@@ -62,6 +62,9 @@ svam_status svam__layers_clear_levels(svam_ctx *ctx, const svam_tetmesh *m, cons
 svam_status svam__layers_classify(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
                                   const double *lev, size_t nlev, uint32_t **cls);
 
+/* thickness.c: |∇u| in tet t (0 for a flat tet). */
+double svam__layers_gradient_norm(const svam_tetmesh *m, const double *u, size_t t);
+
 /* extract.c */
 svam_status svam__lx_init(svam__lx *x, svam_ctx *ctx, const svam_tetmesh *m, const double *u);
 void svam__lx_free(svam__lx *x);

@@ -8,4 +8,41 @@
  * the thicknesses already in rep. */
 void svam__report_physics(svam_report *rep, const svam_options *opt);
 void svam__report_warn(svam_report *rep, const char *fmt, ...) SVAM__PRINTF(2, 3);
+
+/* layer_levels.c: what stage 5 hands the layers. */
+typedef struct svam__levels {
+    uint8_t *inside;        /* #nt: 1 where the tet's centroid is inside the outline */
+    double *inside_volume;  /* #nt: volume of each tet inside the outline */
+    const double *field;    /* #nv: the field whose levels are the interfaces: u itself,
+                               or own_field (equal layers) */
+    double *own_field;
+    double *levels;         /* #nlevels interface levels (NULL: from N and f) */
+    size_t nlevels;
+    size_t cells_equalized;
+    int layers;             /* N used (chosen from the design frequency when o->layers = 0) */
+} svam__levels;
+
+/* The tets inside the outline (domain: #nt, the tets the layers are built in, or NULL),
+ * the field (equalised per cell, tet_cell #nt, unless o->level_rule is
+ * SVAM_LEVELS_FIELD) and the levels (fill by volume unless o->fill_by_volume is 0), for
+ * o->layers layers, or, when o->layers is 0, for the fewest layers whose thickest (p95)
+ * holds the quarter wave of o->design_frequency: SVAM_E_GEOMETRY with the numbers when
+ * that needs more than 1000 layers or makes the thinnest (p1) thinner than o->min_wall.
+ * The levels are always given (lv->levels). */
+svam_status svam__layer_levels(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
+                               const int32_t *tet_cell, const svam_mesh *outline,
+                               const uint8_t *domain, const svam_options *o, svam__levels *lv);
+void svam__levels_free(svam_ctx *ctx, svam__levels *lv);
+
+/* report_layers.c: measure the layers (field u, interface levels, #nt volumes of the
+ * tets inside the outline), fill rep's thickness figures and physics, and warn about
+ * layers below the printable wall or too thick for the design frequency. */
+svam_status svam__report_layers(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
+                                const double *levels, size_t nlevels,
+                                const double *inside_volume, const svam_mesh *outline,
+                                const svam_options *o, svam_report *rep);
+/* c0 / (4 f sqrt(eps_max)) in mm: the thickest layer the quarter-wave rule allows at f. */
+double svam__quarter_wave_mm(double frequency_hz, const svam_options *o);
+/* Diagonal of the outline's bounding box (of the tet mesh's when outline is NULL). */
+double svam__outline_diagonal(const svam_tetmesh *tm, const svam_mesh *outline);
 #endif

@@ -47,9 +47,9 @@ static svam_status check_options(svam_ctx *ctx, const svam_options *o)
                           "options: struct_size %lu is smaller than this library's %lu "
                           "(call svam_options_init)",
                           (unsigned long)o->struct_size, (unsigned long)sizeof *o);
-    if (o->layers < 1 || o->layers > 1000)
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers must be 1..1000 (got %d)",
-                          o->layers);
+    if (o->layers < (o->design_frequency > 0 ? 0 : 1) || o->layers > 1000)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "layers must be 1..1000, or 0 with a "
+                          "design frequency (got %d)", o->layers);
     if (!(isfinite(o->fill) && o->fill > 0 && o->fill < 1))
         return svam__fail(ctx, SVAM_E_INVALID_ARG,
                           "fill factor must be strictly between 0 and 1 (got %g)", o->fill);
@@ -76,6 +76,9 @@ static svam_status check_options(svam_ctx *ctx, const svam_options *o)
     if (!(isfinite(o->min_wall) && o->min_wall >= 0))
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "minimum wall must be >= 0 (got %g)",
                           o->min_wall);
+    if (o->level_rule != SVAM_LEVELS_EQUAL && o->level_rule != SVAM_LEVELS_FIELD)
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "level rule must be SVAM_LEVELS_EQUAL or "
+                          "SVAM_LEVELS_FIELD (got %d)", o->level_rule);
     if (!(isfinite(o->design_frequency) && o->design_frequency >= 0))
         return svam__fail(ctx, SVAM_E_INVALID_ARG,
                           "design frequency must be >= 0 Hz (got %g)", o->design_frequency);
@@ -400,255 +403,6 @@ static svam_status tet_cells(svam_ctx *ctx, const svam_tetmesh *tm, const plc_bu
     return SVAM_OK;
 }
 
-/* ---- stage 7: layer thickness inside the outline ----------------------------------- */
-
-
-static double tet_volume(const svam_tetmesh *tm, size_t t)
-{
-    const double *a = tm->V + 3 * tm->T[4 * t], *b = tm->V + 3 * tm->T[4 * t + 1],
-                 *c = tm->V + 3 * tm->T[4 * t + 2], *d = tm->V + 3 * tm->T[4 * t + 3];
-    double e1[3], e2[3], e3[3];
-    int k;
-    for (k = 0; k < 3; k++)
-        e1[k] = b[k] - a[k], e2[k] = c[k] - a[k], e3[k] = d[k] - a[k];
-    return (e1[0] * (e2[1] * e3[2] - e2[2] * e3[1]) - e1[1] * (e2[0] * e3[2] - e2[2] * e3[0]) +
-            e1[2] * (e2[0] * e3[1] - e2[1] * e3[0])) / 6.0;
-}
-
-/* Which tets lie inside the outline, and the pieces of them that do. A tet whose four
- * vertices are inside is inside whole; one with some vertices in and some out is split
- * twice by midpoints (64 equal sub-tets, u interpolated) and each sub-tet whose centroid
- * is inside counts. The generalised winding number decides inside; beyond about 4e8
- * triangle visits only the outline's bounding box does. */
-typedef struct fill_piece {
-    double f[4]; /* u at the corners */
-    double vol;
-} fill_piece;
-
-typedef struct inside_test {
-    const svam_mesh *outline;
-    double box[6];
-    int use_winding;
-} inside_test;
-
-static int point_inside(const inside_test *it, const double c[3])
-{
-    if (!it->outline)
-        return 1;
-    if (c[0] < it->box[0] || c[1] < it->box[1] || c[2] < it->box[2] || c[0] > it->box[3] ||
-        c[1] > it->box[4] || c[2] > it->box[5])
-        return 0;
-    return !it->use_winding || svam_mesh_winding_number(it->outline, c) >= 0.5;
-}
-
-/* Split (P, f) by midpoints depth times; push the sub-tets whose centroid is inside. */
-static svam_status push_inside_parts(svam_ctx *ctx, const inside_test *it, const double P[4][3],
-                                     const double f[4], double vol, int depth, svam__vec *out)
-{
-    static const int kids[8][4] = {{0, 4, 5, 6}, {4, 1, 7, 8}, {5, 7, 2, 9}, {6, 8, 9, 3},
-                                   {5, 8, 4, 7}, {5, 8, 7, 9}, {5, 8, 9, 6}, {5, 8, 6, 4}};
-    static const int mid[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
-    double Q[10][3], g[10];
-    int i, k;
-    if (depth == 0) {
-        double c[3];
-        fill_piece pc;
-        for (k = 0; k < 3; k++)
-            c[k] = 0.25 * (P[0][k] + P[1][k] + P[2][k] + P[3][k]);
-        if (!point_inside(it, c))
-            return SVAM_OK;
-        memcpy(pc.f, f, sizeof pc.f);
-        pc.vol = vol;
-        return svam__vec_push(ctx, out, &pc, 1);
-    }
-    for (i = 0; i < 4; i++) {
-        memcpy(Q[i], P[i], sizeof Q[i]);
-        g[i] = f[i];
-    }
-    for (i = 0; i < 6; i++) { /* m01 m02 m03 m12 m13 m23 = 4..9 */
-        for (k = 0; k < 3; k++)
-            Q[4 + i][k] = 0.5 * (P[mid[i][0]][k] + P[mid[i][1]][k]);
-        g[4 + i] = 0.5 * (f[mid[i][0]] + f[mid[i][1]]);
-    }
-    for (i = 0; i < 8; i++) {
-        double CP[4][3], cf[4];
-        svam_status st;
-        for (k = 0; k < 4; k++) {
-            memcpy(CP[k], Q[kids[i][k]], sizeof CP[k]);
-            cf[k] = g[kids[i][k]];
-        }
-        st = push_inside_parts(ctx, it, (const double(*)[3])CP, cf, vol / 8.0, depth - 1, out);
-        if (st)
-            return st;
-    }
-    return SVAM_OK;
-}
-
-static svam_status tets_inside_outline(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
-                                       const svam_mesh *outline, const uint8_t *domain,
-                                       uint8_t **mask_out, svam__vec *pieces)
-{
-    inside_test it;
-    uint8_t *vin = (uint8_t *)svam__calloc(ctx, tm->nv, 1);
-    uint8_t *mask = (uint8_t *)svam__calloc(ctx, tm->nt, 1);
-    svam_status st = SVAM_OK;
-    size_t t, v;
-    int k;
-    it.outline = outline;
-    it.use_winding = outline && (double)tm->nt * (double)outline->nt <= 4e8;
-    if (outline)
-        svam_mesh_bbox(outline, it.box);
-    if (!vin || !mask) {
-        svam__free(ctx, vin), svam__free(ctx, mask);
-        return svam__nomem(ctx, "tets inside the outline");
-    }
-    /* 2 = not classified yet, then 0/1 */
-    memset(vin, 2, tm->nv);
-    for (t = 0; t < tm->nt && !st; t++) {
-        double P[4][3], f[4], c[3] = {0, 0, 0};
-        int nin = 0;
-        if (domain && !domain[t])
-            continue;
-        for (k = 0; k < 4; k++) {
-            v = tm->T[4 * t + k];
-            if (vin[v] == 2)
-                vin[v] = (uint8_t)point_inside(&it, tm->V + 3 * v);
-            nin += vin[v];
-            memcpy(P[k], tm->V + 3 * v, sizeof P[k]);
-            f[k] = u[v];
-            c[0] += 0.25 * P[k][0], c[1] += 0.25 * P[k][1], c[2] += 0.25 * P[k][2];
-        }
-        if (nin == 0)
-            continue;
-        mask[t] = nin == 4 || point_inside(&it, c);
-        st = push_inside_parts(ctx, &it, (const double(*)[3])P, f, tet_volume(tm, t),
-                               nin == 4 ? 0 : 2, pieces);
-    }
-    svam__free(ctx, vin);
-    if (st) {
-        svam__free(ctx, mask);
-        return st;
-    }
-    *mask_out = mask;
-    return SVAM_OK;
-}
-
-/* Layer thickness from the field: the width (in u) of the band holding the tet's centroid
- * value over |grad u|, over the tets inside the outline. */
-static svam_status layer_thickness(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
-                                   const uint8_t *inside, const double *levels,
-                                   size_t nlevels, svam_report *rep)
-{
-    double *grad = (double *)svam__malloc_array(ctx, tm->nt * 3, sizeof(double));
-    double wsum = 0, tsum = 0;
-    size_t t;
-    svam_status st;
-    if (!grad)
-        return svam__nomem(ctx, "layer thickness");
-    st = svam_fem_gradient(ctx, tm, u, grad);
-    if (st) {
-        svam__free(ctx, grad);
-        return st;
-    }
-    rep->t_max = 0, rep->t_min = HUGE_VAL;
-    for (t = 0; t < tm->nt; t++) {
-        double g, uc, lo = 0, hi = 1, width, thick, vol;
-        size_t j;
-        if (!inside[t])
-            continue;
-        g = sqrt(grad[3 * t] * grad[3 * t] + grad[3 * t + 1] * grad[3 * t + 1] +
-                 grad[3 * t + 2] * grad[3 * t + 2]);
-        if (!(g > 0))
-            continue;
-        uc = 0.25 * (u[tm->T[4 * t]] + u[tm->T[4 * t + 1]] + u[tm->T[4 * t + 2]] +
-                     u[tm->T[4 * t + 3]]);
-        for (j = 0; j < nlevels && levels[j] <= uc; j++)
-            lo = levels[j];
-        if (j < nlevels)
-            hi = levels[j];
-        width = hi - lo;
-        thick = width / g;
-        vol = tet_volume(tm, t);
-        if (thick > rep->t_max)
-            rep->t_max = thick;
-        if (thick < rep->t_min)
-            rep->t_min = thick;
-        wsum += vol;
-        tsum += vol * thick;
-    }
-    svam__free(ctx, grad);
-    if (!(rep->t_min < HUGE_VAL))
-        rep->t_min = 0;
-    rep->t_mean = wsum > 0 ? tsum / wsum : 0;
-    return SVAM_OK;
-}
-
-/* Interface levels that give each period of two bands (2p/N <= u < (2p+2)/N) the fill
- * factor f BY VOLUME inside the outline: the period boundaries stay at 2p/N, the level
- * between the two materials of period p is moved to where the material-1 part holds
- * the fraction f of the period's volume (bisection on the exact per-tet volume
- * formula). The field rule (2p+2f)/N of DESIGN.md §2 gives the same levels where |grad u|
- * is constant across a period; where it is not (the layers thicken away from a
- * component) it leaves material 1 short of f. */
-static double volume_below(const svam__vec *pieces, double c, double lo, double hi)
-{
-    const fill_piece *pc = (const fill_piece *)pieces->data;
-    double sum = 0;
-    size_t i;
-    for (i = 0; i < pieces->len; i++) {
-        const double *f = pc[i].f;
-        double mn = f[0], mx = f[0];
-        int k;
-        for (k = 1; k < 4; k++)
-            mn = f[k] < mn ? f[k] : mn, mx = f[k] > mx ? f[k] : mx;
-        if (mx <= lo || mn >= hi)
-            continue;
-        sum += pc[i].vol * (svam_layers_fraction_below(f, c) - svam_layers_fraction_below(f, lo));
-    }
-    return sum;
-}
-
-static svam_status balanced_levels(svam_ctx *ctx, const svam__vec *pieces, int n, double fill,
-                                   double **out, size_t *nout)
-{
-    double *lev = (double *)svam__malloc_array(ctx, 2 * (size_t)n + 1, sizeof(double));
-    size_t cnt = 0;
-    int p;
-    svam_status st = SVAM_OK;
-    if (!lev)
-        return svam__nomem(ctx, "fill levels");
-    for (p = 0; 2 * p < n && !st; p++) {
-        double s0 = 2.0 * p / n, s1 = (2.0 * p + 2.0) / n, field = (2.0 * p + 2.0 * fill) / n;
-        double total, a = s0, b = s1;
-        int it;
-        if (p > 0)
-            lev[cnt++] = s0;
-        if (field >= 1.0)
-            continue;
-        total = s1 > 1.0 ? 0 : volume_below(pieces, s1, s0, s1);
-        if (!(total > 0)) { /* odd N's last half period, or no volume: the field rule */
-            lev[cnt++] = field;
-            continue;
-        }
-        for (it = 0; it < 40; it++) {
-            double m = 0.5 * (a + b);
-            if (volume_below(pieces, m, s0, s1) < fill * total)
-                a = m;
-            else
-                b = m;
-        }
-        lev[cnt++] = 0.5 * (a + b);
-        st = svam__progress(ctx, "layers", (2.0 * p + 2.0) / n);
-    }
-    if (st) {
-        svam__free(ctx, lev);
-        return st;
-    }
-    *out = lev;
-    *nout = cnt;
-    return SVAM_OK;
-}
-
 /* ---- stage 5: which tets the layers are built in ---------------------------------- */
 
 /* Only the tets whose bounding boxes meet the outline's (grown by 1% of its diagonal)
@@ -750,8 +504,7 @@ typedef struct pipeline {
     svam_layers_result layers;
     uint8_t *fixed;
     uint8_t *in_domain;
-    uint8_t *inside;
-    double *levels;
+    svam__levels levels;
     svam_mesh box_outline;
     svam__limits limits;
 } pipeline;
@@ -763,8 +516,7 @@ static void pipeline_free(svam_ctx *ctx, pipeline *p)
     svam_layers_result_free(ctx, &p->layers);
     svam__free(ctx, p->fixed);
     svam__free(ctx, p->in_domain);
-    svam__free(ctx, p->inside);
-    svam__free(ctx, p->levels);
+    svam__levels_free(ctx, &p->levels);
     svam_mesh_free(ctx, &p->box_outline);
 }
 
@@ -1019,7 +771,6 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     /* 5. layers */
     t = now_seconds();
     svam_layers_options_init(&lo);
-    lo.layers = o->layers;
     lo.fill = o->fill;
     if (outline) {
         st = tets_near_outline(ctx, &res->tets, outline, &p->in_domain);
@@ -1027,21 +778,17 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
             return st;
         lo.tet_in_domain = p->in_domain;
     }
-    {
-        svam__vec pieces;
-        svam__vec_init(&pieces, sizeof(fill_piece));
-        st = tets_inside_outline(ctx, &res->tets, res->u, outline, p->in_domain, &p->inside,
-                                 &pieces);
-        if (!st && o->fill_by_volume)
-            st = balanced_levels(ctx, &pieces, o->layers, o->fill, &p->levels, &lo.nlevels);
-        svam__vec_free(ctx, &pieces);
-        if (st)
-            return st;
-    }
-    lo.levels = p->levels;
+    st = svam__layer_levels(ctx, &res->tets, res->u, res->tet_cell, outline, p->in_domain, o,
+                            &p->levels);
+    if (st)
+        return st;
+    lo.nlevels = p->levels.nlevels;
+    lo.layers = p->levels.layers;
+    rep->layers_used = p->levels.layers;
+    lo.levels = p->levels.levels;
     lo.neighbors = res->tets.N;
     lo.level_clearance = layer_clearance(&res->tets, outline);
-    st = svam_layers_build(ctx, &res->tets, res->u, &lo, &p->layers);
+    st = svam_layers_build(ctx, &res->tets, p->levels.field, &lo, &p->layers);
     if (st)
         return st;
     if (p->layers.values_cleared)
@@ -1110,19 +857,10 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     rep->fill_measured = rep->volume[0] + rep->volume[1] > 0
                              ? rep->volume[0] / (rep->volume[0] + rep->volume[1])
                              : 0;
-    st = layer_thickness(ctx, &res->tets, res->u, p->inside, p->layers.levels,
-                         p->layers.nlevels, rep);
+    st = svam__report_layers(ctx, &res->tets, p->levels.field, p->layers.levels,
+                             p->layers.nlevels, p->levels.inside_volume, outline, o, rep);
     if (st)
         return st;
-    svam__report_physics(rep, o);
-    if (rep->t_min > 0 && rep->t_min < o->min_wall)
-        svam__report_warn(rep, "thinnest layer %.3g mm is below the printable wall %.3g mm",
-                          rep->t_min, o->min_wall);
-    if (o->design_frequency > 0 && rep->f_c > 0 && o->design_frequency > rep->f_c)
-        svam__report_warn(rep,
-                          "design frequency %.4g GHz is above f_c = %.4g GHz: the layers are "
-                          "too thick for the effective medium to hold",
-                          o->design_frequency * 1e-9, rep->f_c * 1e-9);
     if (rep->volume_error > 1e-6)
         svam__report_warn(rep, "volume balance off by %.3g (relative)", rep->volume_error);
     rep->t_check = now_seconds() - t;

@@ -20,8 +20,7 @@ void svam__report_physics(svam_report *rep, const svam_options *opt)
     rep->eps_e = 1.0 / (f / e1 + (1.0 - f) / e2);
     rep->stretch = sqrt(rep->eps_o / rep->eps_e);
     rep->eps_transform = sqrt(rep->eps_o * rep->eps_e);
-    rep->f_c = rep->t_max > 0 ? SPEED_OF_LIGHT_MM_PER_S / (4.0 * rep->t_max * sqrt(emax)) : 0.0;
-    rep->thickness_spread = rep->t_mean > 0 ? (rep->t_max - rep->t_min) / rep->t_mean : 0.0;
+    rep->f_c = rep->t_p95 > 0 ? SPEED_OF_LIGHT_MM_PER_S / (4.0 * rep->t_p95 * sqrt(emax)) : 0.0;
 }
 
 void svam__report_warn(svam_report *rep, const char *fmt, ...)
@@ -113,7 +112,8 @@ svam_status svam_report_json(svam_ctx *ctx, const svam_report *r, const svam_opt
     jb_number(&jb, "solver_tol", o->solver_tol, 0);
     jb_number(&jb, "min_wall", o->min_wall, 0);
     jb_number(&jb, "design_frequency", o->design_frequency, 0);
-    jb_printf(&jb, "    \"fill_by_volume\": %s\n", o->fill_by_volume ? "true" : "false");
+    jb_printf(&jb, "    \"fill_by_volume\": %s,\n", o->fill_by_volume ? "true" : "false");
+    jb_printf(&jb, "    \"levels\": \"%s\"\n", o->level_rule == SVAM_LEVELS_FIELD ? "field" : "equal");
     jb_printf(&jb, "  },\n  \"stages\": {\n");
     jb_printf(&jb, "    \"validate\": {\"seconds\": %.4f, \"components\": %lu},\n", r->t_validate,
               (unsigned long)r->components);
@@ -149,10 +149,27 @@ svam_status svam_report_json(svam_ctx *ctx, const svam_report *r, const svam_opt
     jb_number(&jb, "eps_e", r->eps_e, 0);
     jb_number(&jb, "stretch", r->stretch, 0);
     jb_number(&jb, "eps_transform", r->eps_transform, 0);
+    jb_printf(&jb, "    \"layers_used\": %d,\n", r->layers_used);
+    jb_printf(&jb, "    \"layer_thickness_mm\": {\n");
+    for (i = 0; i < 2; i++) {
+        const svam_layers_thickness *t = &r->layer_thickness[i];
+        jb_printf(&jb, "      \"material_%lu\": {\"p1\": %.6g, \"p5\": %.6g, \"p50\": %.6g, "
+                       "\"p95\": %.6g, \"max\": %.6g, \"mean\": %.6g, \"volume\": %.6g, "
+                       "\"samples\": %lu}%s\n",
+                  (unsigned long)i + 1, t->p1, t->p5, t->p50, t->p95, t->max, t->mean,
+                  t->volume, (unsigned long)t->samples, i ? "" : ",");
+    }
+    jb_printf(&jb, "    },\n    \"layer_thickness_measure\": \"distance between the two "
+                   "interfaces of a layer along the field line through each tet centroid "
+                   "inside the outline, percentiles by volume\",\n");
+    jb_printf(&jb, "    \"thickness_dropped_tets\": %lu,\n", (unsigned long)r->thickness_dropped);
     jb_number(&jb, "thickest_layer_mm", r->t_max, 0);
     jb_number(&jb, "thinnest_layer_mm", r->t_min, 0);
     jb_number(&jb, "mean_layer_mm", r->t_mean, 0);
     jb_number(&jb, "thickness_spread", r->thickness_spread, 0);
+    jb_number(&jb, "f_c_thickness_mm", r->t_p95, 0);
+    jb_printf(&jb, "    \"f_c_from\": \"p95 of the layer thickness (the larger of the two "
+                   "materials): c0 / (4 p95 sqrt(eps_max))\",\n");
     jb_number(&jb, "f_c_hz", r->f_c, 0);
     jb_number(&jb, "f_c_ghz", r->f_c * 1e-9, 1);
     jb_printf(&jb, "  },\n  \"warnings\": [");
@@ -209,6 +226,8 @@ svam_status svam_options_set(svam_options *o, const char *name, double v)
         o->fill_by_volume = v != 0;
     else if (!strcmp(name, "float_output"))
         o->float_output = v != 0;
+    else if (!strcmp(name, "level_rule")) /* out of range: refused by svam_generate */
+        o->level_rule = v == SVAM_LEVELS_EQUAL || v == SVAM_LEVELS_FIELD ? (int)v : -1;
     else if (!strcmp(name, "max_seconds"))
         o->max_seconds = v;
     else if (!strcmp(name, "max_memory_mb")) /* out of range: refused by svam_generate */

@@ -10,6 +10,7 @@ cli_cases = [
   'cli_failed_run_leaves_earlier_outputs_untouched',
   'cli_generate_from_files_with_obj_format_and_vtk',
   'cli_generate_3mf_slices_on_two_extruders',
+  'cli_frequency_beyond_the_min_wall_is_exit_1_naming_both_and_writes_nothing',
   'cli_limits_stop_with_exit_1_naming_the_limit_and_write_nothing',
   'cli_output_under_a_regular_file_is_exit_3_naming_it',
   'cli_read_only_output_directory_is_exit_3_and_keeps_earlier_outputs',

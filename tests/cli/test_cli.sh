@@ -161,6 +161,15 @@ cli_generate_3mf_slices_on_two_extruders)
   awk -v a="$a" -v b="$b" 'BEGIN { exit !(a > 0 && b > 0 && a / b > 0.5 && a / b < 2) }' \
     || fail "filament used per extruder: '$used' (want both > 0, in a ratio near 1)"
   ;;
+cli_frequency_beyond_the_min_wall_is_exit_1_naming_both_and_writes_nothing)
+  "$svam" generate --frequency 50e9 -o "$tmp/f" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 1 ] || fail "--frequency 50e9: exit $rc: $(cat "$tmp/err")"
+  one_line frequency "50 GHz needs layers <= 0.474 mm.*< 0.4 mm min wall"
+  [ ! -e "$tmp/f/report.json" ] || fail "a report was written"
+  "$svam" generate --levels sideways -o "$tmp/f" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "--levels sideways: exit $rc"
+  one_line levels "levels wants equal or field"
+  ;;
 cli_limits_stop_with_exit_1_naming_the_limit_and_write_nothing)
   "$svam" generate --max-memory 1 -o "$tmp/x" 2>"$tmp/err"; rc=$?
   [ "$rc" = 1 ] || fail "max-memory: exit $rc: $(cat "$tmp/err")"

@@ -51,6 +51,11 @@ more_svam_tests = {
     'hostile_scene_of_1e9_mm_gives_valid_solids'],
   'test_clearance': [
     'clip_of_layers_with_clearance_stays_solid_near_saddle_vertices'],
+  'test_layer_thickness': [
+    'report_layer_thickness_matches_chords_on_the_output_meshes',
+    'equal_levels_narrow_the_thickness_spread_measured_on_the_meshes',
+    'design_frequency_5ghz_holds_the_quarter_wave_or_names_the_min_wall',
+    'design_frequency_50ghz_exits_naming_the_conflict_with_the_min_wall'],
 }
 foreach name, cases : more_svam_tests
   exe = executable(name, files(name + '.c', '../layers/layers_grid.c'),

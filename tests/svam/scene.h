@@ -55,4 +55,20 @@ static inline void two_box_scene(svam_ctx *ctx, scene *s)
     scene_outline(ctx, s, 18, 10, 8);
 }
 
+/* The library's demo circuit (six components in its outline). */
+static inline void scene_demo(svam_ctx *ctx, scene *s)
+{
+    svam_mesh *parts;
+    const char *const *names;
+    size_t i;
+    memset(s, 0, sizeof *s);
+    CHECK_STATUS(svam_demo_circuit(ctx, &parts, &names, &s->n, &s->outline), SVAM_OK);
+    for (i = 0; i < s->n; i++) {
+        s->parts[i] = parts[i];
+        s->in[i].mesh = &s->parts[i];
+        s->in[i].name = names[i];
+    }
+    svam_free(ctx, parts);
+}
+
 #endif

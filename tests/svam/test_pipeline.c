@@ -12,22 +12,6 @@
 
 #include "scene.h"
 
-static void demo_scene(svam_ctx *ctx, scene *s)
-{
-    svam_mesh *parts;
-    const char *const *names;
-    size_t i;
-    memset(s, 0, sizeof *s);
-    CHECK_STATUS(svam_demo_circuit(ctx, &parts, &names, &s->n, &s->outline), SVAM_OK);
-    for (i = 0; i < s->n; i++) {
-        s->parts[i] = parts[i];
-        s->in[i].mesh = &s->parts[i];
-        s->in[i].name = names[i];
-    }
-    svam_free(ctx, parts);
-}
-
-
 /* Every property the issue asks of a result. */
 static void check_result(svam_ctx *ctx, const scene *s, const svam_result *r, double fill,
                          double fill_tol)
@@ -111,7 +95,7 @@ static void run_demo(int layers, double fill)
     svam_ctx ctx;
     scene s;
     svam_ctx_init(&ctx);
-    demo_scene(&ctx, &s);
+    scene_demo(&ctx, &s);
     run_scene(&s, layers, fill, 0.02);
     scene_free(&ctx, &s);
 }

@@ -1,0 +1,336 @@
+/* svam/layer_levels.c — pipeline stage 5a: which tets lie inside the outline (and how
+ * much of each), the field whose levels become the interfaces (equal layers by default)
+ * and the interface levels (fill factor by volume by default).
+ * Based on: interval volumes of a P1 field (the exact per-tet volume below a level),
+ * the coarea formula for equal layers (layers/equalize.c). */
+#define _XOPEN_SOURCE 700
+#include "svam/internal.h"
+#include <math.h>
+#include <string.h>
+
+static double tet_volume(const svam_tetmesh *tm, size_t t)
+{
+    const double *a = tm->V + 3 * tm->T[4 * t], *b = tm->V + 3 * tm->T[4 * t + 1],
+                 *c = tm->V + 3 * tm->T[4 * t + 2], *d = tm->V + 3 * tm->T[4 * t + 3];
+    double e1[3], e2[3], e3[3];
+    int k;
+    for (k = 0; k < 3; k++)
+        e1[k] = b[k] - a[k], e2[k] = c[k] - a[k], e3[k] = d[k] - a[k];
+    return (e1[0] * (e2[1] * e3[2] - e2[2] * e3[1]) - e1[1] * (e2[0] * e3[2] - e2[2] * e3[0]) +
+            e1[2] * (e2[0] * e3[1] - e2[1] * e3[0])) / 6.0;
+}
+
+/* Which tets lie inside the outline, and the pieces of them that do. A tet whose four
+ * vertices are inside is inside whole; one with some vertices in and some out is split
+ * twice by midpoints (64 equal sub-tets, u interpolated) and each sub-tet whose centroid
+ * is inside counts. The generalised winding number decides inside; beyond about 4e8
+ * triangle visits only the outline's bounding box does. */
+typedef struct fill_piece {
+    double f[4]; /* u at the corners */
+    double vol;
+} fill_piece;
+
+typedef struct inside_test {
+    const svam_mesh *outline;
+    double box[6];
+    int use_winding;
+} inside_test;
+
+static int point_inside(const inside_test *it, const double c[3])
+{
+    if (!it->outline)
+        return 1;
+    if (c[0] < it->box[0] || c[1] < it->box[1] || c[2] < it->box[2] || c[0] > it->box[3] ||
+        c[1] > it->box[4] || c[2] > it->box[5])
+        return 0;
+    return !it->use_winding || svam_mesh_winding_number(it->outline, c) >= 0.5;
+}
+
+/* Split (P, f) by midpoints depth times; push the sub-tets whose centroid is inside. */
+static svam_status push_inside_parts(svam_ctx *ctx, const inside_test *it, const double P[4][3],
+                                     const double f[4], double vol, int depth, svam__vec *out)
+{
+    static const int kids[8][4] = {{0, 4, 5, 6}, {4, 1, 7, 8}, {5, 7, 2, 9}, {6, 8, 9, 3},
+                                   {5, 8, 4, 7}, {5, 8, 7, 9}, {5, 8, 9, 6}, {5, 8, 6, 4}};
+    static const int mid[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+    double Q[10][3], g[10];
+    int i, k;
+    if (depth == 0) {
+        double c[3];
+        fill_piece pc;
+        for (k = 0; k < 3; k++)
+            c[k] = 0.25 * (P[0][k] + P[1][k] + P[2][k] + P[3][k]);
+        if (!point_inside(it, c))
+            return SVAM_OK;
+        memcpy(pc.f, f, sizeof pc.f);
+        pc.vol = vol;
+        return svam__vec_push(ctx, out, &pc, 1);
+    }
+    for (i = 0; i < 4; i++) {
+        memcpy(Q[i], P[i], sizeof Q[i]);
+        g[i] = f[i];
+    }
+    for (i = 0; i < 6; i++) { /* m01 m02 m03 m12 m13 m23 = 4..9 */
+        for (k = 0; k < 3; k++)
+            Q[4 + i][k] = 0.5 * (P[mid[i][0]][k] + P[mid[i][1]][k]);
+        g[4 + i] = 0.5 * (f[mid[i][0]] + f[mid[i][1]]);
+    }
+    for (i = 0; i < 8; i++) {
+        double CP[4][3], cf[4];
+        svam_status st;
+        for (k = 0; k < 4; k++) {
+            memcpy(CP[k], Q[kids[i][k]], sizeof CP[k]);
+            cf[k] = g[kids[i][k]];
+        }
+        st = push_inside_parts(ctx, it, (const double(*)[3])CP, cf, vol / 8.0, depth - 1, out);
+        if (st)
+            return st;
+    }
+    return SVAM_OK;
+}
+
+/* *mask_out: #nt bytes, 1 where the tet's centroid is inside; *weight_out: #nt doubles,
+ * the volume of each tet's pieces inside (what the layer statistics weigh). */
+static svam_status tets_inside_outline(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
+                                       const svam_mesh *outline, const uint8_t *domain,
+                                       uint8_t **mask_out, double **weight_out,
+                                       svam__vec *pieces)
+{
+    inside_test it;
+    uint8_t *vin = (uint8_t *)svam__calloc(ctx, tm->nv, 1);
+    uint8_t *mask = (uint8_t *)svam__calloc(ctx, tm->nt, 1);
+    double *weight = (double *)svam__calloc(ctx, tm->nt ? tm->nt : 1, sizeof(double));
+    svam_status st = SVAM_OK;
+    size_t t, v;
+    int k;
+    it.outline = outline;
+    it.use_winding = outline && (double)tm->nt * (double)outline->nt <= 4e8;
+    if (outline)
+        svam_mesh_bbox(outline, it.box);
+    if (!vin || !mask || !weight) {
+        svam__free(ctx, vin), svam__free(ctx, mask), svam__free(ctx, weight);
+        return svam__nomem(ctx, "tets inside the outline");
+    }
+    /* 2 = not classified yet, then 0/1 */
+    memset(vin, 2, tm->nv);
+    for (t = 0; t < tm->nt && !st; t++) {
+        double P[4][3], f[4], c[3] = {0, 0, 0};
+        size_t first = pieces->len, i;
+        int nin = 0;
+        if (domain && !domain[t])
+            continue;
+        for (k = 0; k < 4; k++) {
+            v = tm->T[4 * t + k];
+            if (vin[v] == 2)
+                vin[v] = (uint8_t)point_inside(&it, tm->V + 3 * v);
+            nin += vin[v];
+            memcpy(P[k], tm->V + 3 * v, sizeof P[k]);
+            f[k] = u[v];
+            c[0] += 0.25 * P[k][0], c[1] += 0.25 * P[k][1], c[2] += 0.25 * P[k][2];
+        }
+        if (nin == 0)
+            continue;
+        mask[t] = nin == 4 || point_inside(&it, c);
+        st = push_inside_parts(ctx, &it, (const double(*)[3])P, f, tet_volume(tm, t),
+                               nin == 4 ? 0 : 2, pieces);
+        for (i = first; i < pieces->len; i++)
+            weight[t] += ((const fill_piece *)pieces->data)[i].vol;
+    }
+    svam__free(ctx, vin);
+    if (st) {
+        svam__free(ctx, mask), svam__free(ctx, weight);
+        return st;
+    }
+    *mask_out = mask;
+    *weight_out = weight;
+    return SVAM_OK;
+}
+
+/* Interface levels that give each period of two bands (2p/N <= u < (2p+2)/N) the fill
+ * factor f BY VOLUME inside the outline: the period boundaries stay at 2p/N, the level
+ * between the two materials of period p is moved to where the material-1 part holds
+ * the fraction f of the period's volume (bisection on the exact per-tet volume
+ * formula). The field rule (2p+2f)/N of DESIGN.md §2 gives the same levels where |grad u|
+ * is constant across a period; where it is not (the layers thicken away from a
+ * component) it leaves material 1 short of f. */
+static double volume_below(const svam__vec *pieces, double c, double lo, double hi)
+{
+    const fill_piece *pc = (const fill_piece *)pieces->data;
+    double sum = 0;
+    size_t i;
+    for (i = 0; i < pieces->len; i++) {
+        const double *f = pc[i].f;
+        double mn = f[0], mx = f[0];
+        int k;
+        for (k = 1; k < 4; k++)
+            mn = f[k] < mn ? f[k] : mn, mx = f[k] > mx ? f[k] : mx;
+        if (mx <= lo || mn >= hi)
+            continue;
+        sum += pc[i].vol * (svam_layers_fraction_below(f, c) - svam_layers_fraction_below(f, lo));
+    }
+    return sum;
+}
+
+static svam_status balanced_levels(svam_ctx *ctx, const svam__vec *pieces, int n, double fill,
+                                   double **out, size_t *nout)
+{
+    double *lev = (double *)svam__malloc_array(ctx, 2 * (size_t)n + 1, sizeof(double));
+    size_t cnt = 0;
+    int p;
+    svam_status st = SVAM_OK;
+    if (!lev)
+        return svam__nomem(ctx, "fill levels");
+    for (p = 0; 2 * p < n && !st; p++) {
+        double s0 = 2.0 * p / n, s1 = (2.0 * p + 2.0) / n, field = (2.0 * p + 2.0 * fill) / n;
+        double total, a = s0, b = s1;
+        int it;
+        if (p > 0)
+            lev[cnt++] = s0;
+        if (field >= 1.0)
+            continue;
+        total = s1 > 1.0 ? 0 : volume_below(pieces, s1, s0, s1);
+        if (!(total > 0)) { /* odd N's last half period, or no volume: the field rule */
+            lev[cnt++] = field;
+            continue;
+        }
+        for (it = 0; it < 40; it++) {
+            double m = 0.5 * (a + b);
+            if (volume_below(pieces, m, s0, s1) < fill * total)
+                a = m;
+            else
+                b = m;
+        }
+        lev[cnt++] = 0.5 * (a + b);
+        st = svam__progress(ctx, "layers", (2.0 * p + 2.0) / n);
+    }
+    if (st) {
+        svam__free(ctx, lev);
+        return st;
+    }
+    *out = lev;
+    *nout = cnt;
+    return SVAM_OK;
+}
+
+void svam__levels_free(svam_ctx *ctx, svam__levels *lv)
+{
+    svam__free(ctx, lv->inside);
+    svam__free(ctx, lv->inside_volume);
+    svam__free(ctx, lv->own_field);
+    svam__free(ctx, lv->levels);
+    memset(lv, 0, sizeof *lv);
+}
+
+/* The field rule of the levels, 2p/N and (2p + 2f)/N inside (0, 1). */
+static svam_status field_levels(svam_ctx *ctx, int n, double fill, double **out, size_t *nout)
+{
+    double *lev = (double *)svam__malloc_array(ctx, 2 * (size_t)n + 1, sizeof(double));
+    size_t cnt = 0;
+    int p;
+    if (!lev)
+        return svam__nomem(ctx, "layer levels");
+    for (p = 0; 2 * p < n; p++) {
+        if (p > 0)
+            lev[cnt++] = 2.0 * p / n;
+        if ((2.0 * p + 2.0 * fill) / n < 1.0)
+            lev[cnt++] = (2.0 * p + 2.0 * fill) / n;
+    }
+    *out = lev;
+    *nout = cnt;
+    return SVAM_OK;
+}
+
+/* Field and levels for N = n layers: the field u itself (SVAM_LEVELS_FIELD) or u
+ * remapped per cell for equal layers (svam_layers_equalize). */
+static svam_status levels_for(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
+                              const int32_t *tet_cell, const svam_mesh *outline,
+                              const uint8_t *domain, const svam_options *o, int n,
+                              svam__levels *lv)
+{
+    svam__vec pieces;
+    svam_status st;
+    memset(lv, 0, sizeof *lv);
+    lv->field = u;
+    lv->layers = n;
+    svam__vec_init(&pieces, sizeof(fill_piece));
+    st = tets_inside_outline(ctx, tm, u, outline, domain, &lv->inside, &lv->inside_volume,
+                             &pieces);
+    if (!st && o->level_rule == SVAM_LEVELS_EQUAL && n > 1) {
+        uint8_t *mask = NULL;
+        double *weight = NULL;
+        lv->own_field = (double *)svam__malloc_array(ctx, tm->nv ? tm->nv : 1, sizeof(double));
+        if (!lv->own_field)
+            st = svam__nomem(ctx, "equal layers");
+        if (!st)
+            st = svam_layers_equalize(ctx, tm, u, tet_cell, lv->inside_volume, n,
+                                      lv->own_field, &lv->cells_equalized);
+        if (!st) { /* the fill pieces again, in the remapped field */
+            lv->field = lv->own_field;
+            pieces.len = 0;
+            st = tets_inside_outline(ctx, tm, lv->field, outline, domain, &mask, &weight,
+                                     &pieces);
+            svam__free(ctx, mask);
+            svam__free(ctx, weight);
+        }
+    }
+    if (!st)
+        st = o->fill_by_volume ? balanced_levels(ctx, &pieces, n, o->fill, &lv->levels,
+                                                 &lv->nlevels)
+                               : field_levels(ctx, n, o->fill, &lv->levels, &lv->nlevels);
+    svam__vec_free(ctx, &pieces);
+    if (st)
+        svam__levels_free(ctx, lv);
+    return st;
+}
+
+/* The thickest (p95) and thinnest (p1) layers the levels give, inside the outline. */
+static svam_status measure(svam_ctx *ctx, const svam_tetmesh *tm, const svam_mesh *outline,
+                           const svam__levels *lv, double *p95, double *p1)
+{
+    svam_layers_thickness th[2];
+    svam_status st = svam_layers_measure_thickness(ctx, tm, lv->field, lv->levels, lv->nlevels,
+                                                   lv->inside_volume, tm->N,
+                                                   svam__outline_diagonal(tm, outline), th,
+                                                   NULL);
+    *p95 = th[0].p95 > th[1].p95 ? th[0].p95 : th[1].p95;
+    *p1 = !th[1].samples || (th[0].samples && th[0].p1 < th[1].p1) ? th[0].p1 : th[1].p1;
+    return st;
+}
+
+svam_status svam__layer_levels(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
+                               const int32_t *tet_cell, const svam_mesh *outline,
+                               const uint8_t *domain, const svam_options *o, svam__levels *lv)
+{
+    double target, p95 = 0, p1 = 0;
+    int n = 8, round, tried_max = 0;
+    svam_status st;
+    if (o->layers > 0)
+        return levels_for(ctx, tm, u, tet_cell, outline, domain, o, o->layers, lv);
+    /* N from the design frequency: the layers thin about as 1/N, so a few rounds of
+       N <- N·p95/target (rounded up, 5% to spare) reach p95 <= target */
+    target = svam__quarter_wave_mm(o->design_frequency, o);
+    for (round = 0; round < 8; round++) {
+        if ((st = levels_for(ctx, tm, u, tet_cell, outline, domain, o, n, lv)) ||
+            (st = measure(ctx, tm, outline, lv, &p95, &p1)))
+            return st;
+        if (p95 <= target || tried_max)
+            break;
+        svam__levels_free(ctx, lv);
+        n = (int)ceil(n * (p95 / target) * 1.05);
+        if (n >= 1000)
+            n = 1000, tried_max = 1;
+    }
+    if (p95 > target)
+        st = svam__fail(ctx, SVAM_E_GEOMETRY, "%.4g GHz needs layers <= %.3g mm; %d layers "
+                        "still make the thickest (p95) %.3g mm; use a lower frequency",
+                        o->design_frequency * 1e-9, target, lv->layers, p95);
+    else if (p1 < o->min_wall)
+        st = svam__fail(ctx, SVAM_E_GEOMETRY, "%.4g GHz needs layers <= %.3g mm (%d "
+                        "layers); the field would make the thinnest (p1) %.3g mm < %.3g mm "
+                        "min wall; use fewer layers, a lower frequency or a smaller "
+                        "--min-wall", o->design_frequency * 1e-9, target, lv->layers, p1,
+                        o->min_wall);
+    if (st)
+        svam__levels_free(ctx, lv);
+    return st;
+}

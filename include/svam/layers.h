@@ -195,7 +195,10 @@ void svam_layers_neighbors_free(svam_ctx *ctx, uint32_t *neighbors);
  * neighbouring cell, whose last band is the other half of the same layer of the same
  * material. A line ends early where the mesh ends or where it enters a tet of weight 0
  * (the caller's weights say which tets are measured, e.g. the volume of each tet inside
- * an outline), so a layer is measured only as far as it is kept.
+ * an outline). When outline is given, a chord that crosses a tet with whole[t] = 0 (#nt
+ * bytes: 0 for the tets the outline cuts) counts only if both its ends are inside the
+ * outline (winding number): a chord that reaches the outline is not a chord of the kept
+ * layer, and a layer is measured only where it is kept.
  * One sample per measured tet: the line through its centroid, weighted by weight[t].
  * Flat tets (shape quality 6√2·volume / longest edge³ below 1e-3) start no sample, and a
  * line that needs more than 4096 steps (it circles an edge where neighbouring gradients
@@ -213,12 +216,13 @@ typedef struct svam_layers_thickness {
 
 /* out[k]: the samples whose band is material k+1 (SVAM_LAYERS_BAND_MATERIAL). levels
  * (#nlevels ascending, in u units, as svam_layers_result.levels), weight (#nt doubles,
- * >= 0; tets of weight 0 are neither sampled nor crossed) and neighbors (#nt×4, or NULL:
- * computed) are borrowed. Cost: O(samples × tets per line). Errors: SVAM_E_INVALID_ARG,
+ * >= 0; tets of weight 0 are neither sampled nor crossed), whole and outline (both or neither; NULL: no check) and
+ * neighbors (#nt×4, or NULL: computed) are borrowed. Cost: O(samples × tets per line). Errors: SVAM_E_INVALID_ARG,
  * SVAM_E_BAD_MESH (from the neighbour table), SVAM_E_NOMEM, SVAM_E_CANCELLED. */
 svam_status svam_layers_measure_thickness(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
                                           const double *levels, size_t nlevels,
-                                          const double *weight, const uint32_t *neighbors,
+                                          const double *weight, const uint8_t *whole,
+                                          const svam_mesh *outline, const uint32_t *neighbors,
                                           double max_length, svam_layers_thickness out[2],
                                           size_t *dropped);
 

@@ -4,6 +4,7 @@
  * Based on: streamline tracing in piecewise-linear fields (the exit-face walk of
  * tetrahedral particle tracing, Kipfer et al. 2003 style), weighted percentiles. */
 #include "layers/internal.h"
+#include "svam/mesh.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -99,6 +100,8 @@ typedef struct tracer {
     size_t nlev;
     const uint32_t *nb;
     const double *weight;
+    const uint8_t *whole;
+    const svam_mesh *outline;
     double max_length;
 } tracer;
 
@@ -112,7 +115,7 @@ typedef struct tracer {
  * too many steps (it runs along an edge and circles it) or grows longer than
  * max_length. */
 static double trace(const tracer *tr, const double x0[3], size_t t, uint32_t j,
-                    const double d[3])
+                    const double d[3], int *cut)
 {
     double x[3], dist = 0;
     double lo = j > 0 ? tr->lev[j - 1] : -HUGE_VAL, hi = j < tr->nlev ? tr->lev[j] : HUGE_VAL;
@@ -155,8 +158,25 @@ static double trace(const tracer *tr, const double x0[3], size_t t, uint32_t j,
         if (next == SVAM_LAYERS_NO_TET || !(tr->weight[next] > 0))
             return -1; /* the layer goes on beyond what is measured */
         t = next;
+        if (tr->whole && !tr->whole[t])
+            *cut = 1;
     }
     return -1;
+}
+
+/* 1 if both ends of the chord x − down·d .. x + up·d lie inside the outline (winding
+ * number): a chord that crosses the outline is not a chord of the kept layer. */
+static int chord_inside(const tracer *tr, const double x[3], const double d[3], double up,
+                        double down)
+{
+    double a[3], b[3];
+    int i;
+    if (!tr->outline)
+        return 1;
+    for (i = 0; i < 3; i++)
+        a[i] = x[i] + up * d[i], b[i] = x[i] - down * d[i];
+    return svam_mesh_winding_number(tr->outline, a) >= 0.5 &&
+           svam_mesh_winding_number(tr->outline, b) >= 0.5;
 }
 
 /* The thickness at x: the shortest chord of the layer through x (both ways along a
@@ -190,9 +210,11 @@ static double thickness_at(const tracer *tr, const double x[3], size_t t, uint32
                 d[i] = cos(th) * g[i] + sin(th) * (cos(ph) * a[i] + sin(ph) * b[i]);
                 back[i] = -d[i];
             }
-            up = trace(tr, x, t, j, d);
-            down = up < 0 ? -1 : trace(tr, x, t, j, back);
-            if (up >= 0 && down >= 0 && up + down < best)
+            int cut = tr->whole && !tr->whole[t];
+            up = trace(tr, x, t, j, d, &cut);
+            down = up < 0 ? -1 : trace(tr, x, t, j, back, &cut);
+            if (up >= 0 && down >= 0 && up + down < best &&
+                (!cut || chord_inside(tr, x, d, up, down)))
                 best = up + down;
         }
     return best < HUGE_VAL ? best : -1;
@@ -308,7 +330,8 @@ static void sample_tet(const tracer *tr, size_t t, const frame *f, sample *smp[2
 
 svam_status svam_layers_measure_thickness(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
                                           const double *levels, size_t nlevels,
-                                          const double *weight, const uint32_t *neighbors,
+                                          const double *weight, const uint8_t *whole,
+                                          const svam_mesh *outline, const uint32_t *neighbors,
                                           double max_length, svam_layers_thickness out[2],
                                           size_t *dropped)
 {
@@ -342,6 +365,8 @@ svam_status svam_layers_measure_thickness(svam_ctx *ctx, const svam_tetmesh *m, 
     }
     tr.m = m, tr.u = u, tr.lev = levels, tr.nlev = nlevels, tr.nb = neighbors;
     tr.weight = weight;
+    tr.whole = whole;
+    tr.outline = outline;
     tr.max_length = max_length > 0 ? max_length : HUGE_VAL;
     for (t = 0; t < m->nt; t++) {
         double quality;

@@ -11,7 +11,7 @@ void svam__report_warn(svam_report *rep, const char *fmt, ...) SVAM__PRINTF(2, 3
 
 /* layer_levels.c: what stage 5 hands the layers. */
 typedef struct svam__levels {
-    uint8_t *inside;        /* #nt: 1 where the tet's centroid is inside the outline */
+    uint8_t *whole;         /* #nt: 1 where the tet's four vertices are inside the outline */
     double *inside_volume;  /* #nt: volume of each tet inside the outline */
     const double *field;    /* #nv: the field whose levels are the interfaces: u itself,
                                or own_field (equal layers) */
@@ -39,7 +39,8 @@ void svam__levels_free(svam_ctx *ctx, svam__levels *lv);
  * layers below the printable wall or too thick for the design frequency. */
 svam_status svam__report_layers(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
                                 const double *levels, size_t nlevels,
-                                const double *inside_volume, const svam_mesh *outline,
+                                const double *inside_volume, const uint8_t *whole,
+                                const svam_mesh *outline,
                                 const svam_options *o, svam_report *rep);
 /* c0 / (4 f sqrt(eps_max)) in mm: the thickest layer the quarter-wave rule allows at f. */
 double svam__quarter_wave_mm(double frequency_hz, const svam_options *o);

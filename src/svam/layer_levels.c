@@ -89,7 +89,7 @@ static svam_status push_inside_parts(svam_ctx *ctx, const inside_test *it, const
     return SVAM_OK;
 }
 
-/* *mask_out: #nt bytes, 1 where the tet's centroid is inside; *weight_out: #nt doubles,
+/* *mask_out: #nt bytes, 1 where the tet's four vertices are inside; *weight_out: #nt doubles,
  * the volume of each tet's pieces inside (what the layer statistics weigh). */
 static svam_status tets_inside_outline(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
                                        const svam_mesh *outline, const uint8_t *domain,
@@ -130,7 +130,7 @@ static svam_status tets_inside_outline(svam_ctx *ctx, const svam_tetmesh *tm, co
         }
         if (nin == 0)
             continue;
-        mask[t] = nin == 4 || point_inside(&it, c);
+        mask[t] = nin == 4;
         st = push_inside_parts(ctx, &it, (const double(*)[3])P, f, tet_volume(tm, t),
                                nin == 4 ? 0 : 2, pieces);
         for (i = first; i < pieces->len; i++)
@@ -214,7 +214,7 @@ static svam_status balanced_levels(svam_ctx *ctx, const svam__vec *pieces, int n
 
 void svam__levels_free(svam_ctx *ctx, svam__levels *lv)
 {
-    svam__free(ctx, lv->inside);
+    svam__free(ctx, lv->whole);
     svam__free(ctx, lv->inside_volume);
     svam__free(ctx, lv->own_field);
     svam__free(ctx, lv->levels);
@@ -253,7 +253,7 @@ static svam_status levels_for(svam_ctx *ctx, const svam_tetmesh *tm, const doubl
     lv->field = u;
     lv->layers = n;
     svam__vec_init(&pieces, sizeof(fill_piece));
-    st = tets_inside_outline(ctx, tm, u, outline, domain, &lv->inside, &lv->inside_volume,
+    st = tets_inside_outline(ctx, tm, u, outline, domain, &lv->whole, &lv->inside_volume,
                              &pieces);
     if (!st && o->level_rule == SVAM_LEVELS_EQUAL && n > 1) {
         uint8_t *mask = NULL;
@@ -289,7 +289,7 @@ static svam_status measure(svam_ctx *ctx, const svam_tetmesh *tm, const svam_mes
 {
     svam_layers_thickness th[2];
     svam_status st = svam_layers_measure_thickness(ctx, tm, lv->field, lv->levels, lv->nlevels,
-                                                   lv->inside_volume, tm->N,
+                                                   lv->inside_volume, lv->whole, outline, tm->N,
                                                    svam__outline_diagonal(tm, outline), th,
                                                    NULL);
     *p95 = th[0].p95 > th[1].p95 ? th[0].p95 : th[1].p95;
@@ -301,34 +301,56 @@ svam_status svam__layer_levels(svam_ctx *ctx, const svam_tetmesh *tm, const doub
                                const int32_t *tet_cell, const svam_mesh *outline,
                                const uint8_t *domain, const svam_options *o, svam__levels *lv)
 {
-    double target, p95 = 0, p1 = 0;
-    int n = 8, round, tried_max = 0;
+    double quarter, target, p95 = 0, p1 = 0, held_p95 = 0, held_p1 = 0;
+    int n = 8, round, tried_max = 0, last_n = 8;
+    svam__levels held;
     svam_status st;
     if (o->layers > 0)
         return levels_for(ctx, tm, u, tet_cell, outline, domain, o, o->layers, lv);
-    /* N from the design frequency: the layers thin about as 1/N, so a few rounds of
-       N <- N·p95/target (rounded up, 5% to spare) reach p95 <= target */
-    target = svam__quarter_wave_mm(o->design_frequency, o);
+    /* N from the design frequency: the layers thin about as 1/N, so rounds of
+       N <- N·p95/target (rounded up, 5% to spare when too thick) move towards the fewest
+       layers with p95 <= target; the fewest that held is kept */
+    quarter = svam__quarter_wave_mm(o->design_frequency, o);
+    target = 0.9 * quarter; /* the field's p95 reads up to ~15% below the meshes' chords */
+    memset(&held, 0, sizeof held);
     for (round = 0; round < 8; round++) {
+        int next;
+        last_n = n;
         if ((st = levels_for(ctx, tm, u, tet_cell, outline, domain, o, n, lv)) ||
-            (st = measure(ctx, tm, outline, lv, &p95, &p1)))
+            (st = measure(ctx, tm, outline, lv, &p95, &p1))) {
+            svam__levels_free(ctx, &held);
             return st;
-        if (p95 <= target || tried_max)
-            break;
-        svam__levels_free(ctx, lv);
-        n = (int)ceil(n * (p95 / target) * 1.05);
-        if (n >= 1000)
-            n = 1000, tried_max = 1;
+        }
+        if (p95 <= target) { /* holds: keep it, try fewer */
+            svam__levels_free(ctx, &held);
+            held = *lv, held_p95 = p95, held_p1 = p1;
+            memset(lv, 0, sizeof *lv);
+            next = (int)ceil(n * (p95 / target));
+            if (next >= n || n == 1)
+                break;
+        } else {
+            svam__levels_free(ctx, lv);
+            if (held.levels || tried_max)
+                break; /* n + 1 or more held already, or 1000 does not */
+            next = (int)ceil(n * (p95 / target) * 1.05);
+            if (next >= 1000)
+                next = 1000, tried_max = 1;
+        }
+        n = next < 1 ? 1 : next;
+    }
+    if (held.levels) {
+        *lv = held;
+        p95 = held_p95, p1 = held_p1, last_n = lv->layers;
     }
     if (p95 > target)
         st = svam__fail(ctx, SVAM_E_GEOMETRY, "%.4g GHz needs layers <= %.3g mm; %d layers "
                         "still make the thickest (p95) %.3g mm; use a lower frequency",
-                        o->design_frequency * 1e-9, target, lv->layers, p95);
+                        o->design_frequency * 1e-9, quarter, last_n, p95);
     else if (p1 < o->min_wall)
         st = svam__fail(ctx, SVAM_E_GEOMETRY, "%.4g GHz needs layers <= %.3g mm (%d "
                         "layers); the field would make the thinnest (p1) %.3g mm < %.3g mm "
                         "min wall; use fewer layers, a lower frequency or a smaller "
-                        "--min-wall", o->design_frequency * 1e-9, target, lv->layers, p1,
+                        "--min-wall", o->design_frequency * 1e-9, quarter, last_n, p1,
                         o->min_wall);
     if (st)
         svam__levels_free(ctx, lv);

@@ -858,7 +858,8 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
                              ? rep->volume[0] / (rep->volume[0] + rep->volume[1])
                              : 0;
     st = svam__report_layers(ctx, &res->tets, p->levels.field, p->layers.levels,
-                             p->layers.nlevels, p->levels.inside_volume, outline, o, rep);
+                             p->layers.nlevels, p->levels.inside_volume, p->levels.whole,
+                             outline, o, rep);
     if (st)
         return st;
     if (rep->volume_error > 1e-6)

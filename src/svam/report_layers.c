@@ -49,11 +49,13 @@ static void summarize(svam_report *rep)
 
 svam_status svam__report_layers(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
                                 const double *levels, size_t nlevels,
-                                const double *inside_volume, const svam_mesh *outline,
-                                const svam_options *o, svam_report *rep)
+                                const double *inside_volume, const uint8_t *whole,
+                                const svam_mesh *outline, const svam_options *o,
+                                svam_report *rep)
 {
     svam_status st = svam_layers_measure_thickness(ctx, tm, u, levels, nlevels, inside_volume,
-                                                   tm->N, svam__outline_diagonal(tm, outline),
+                                                   whole, outline, tm->N,
+                                                   svam__outline_diagonal(tm, outline),
                                                    rep->layer_thickness,
                                                    &rep->thickness_dropped);
     if (st)

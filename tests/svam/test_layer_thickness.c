@@ -137,7 +137,7 @@ TEST(design_frequency_5ghz_holds_the_quarter_wave_or_names_the_min_wall)
         svam_mesh_bbox(&s.outline, ob);
         CHECK(chord_measure(r.material, ob, 3000, cs));
         for (k = 0; k < 2; k++)
-            CHECK_MSG(cs[k].p95 <= quarter * 1.05, "material %d: measured p95 %g > %g", k + 1,
+            CHECK_MSG(cs[k].p95 <= quarter, "material %d: measured p95 %g > %g", k + 1,
                       cs[k].p95, quarter);
         CHECK(r.report.layers_used >= 1);
         svam_result_free(&ctx, &r);
@@ -145,6 +145,20 @@ TEST(design_frequency_5ghz_holds_the_quarter_wave_or_names_the_min_wall)
         CHECK_STATUS(st, SVAM_E_GEOMETRY);
         CHECK_MSG(strstr(ctx.message, "5 GHz needs layers <= 4.74 mm") &&
                   strstr(ctx.message, "min wall"), "message: %s", ctx.message);
+        /* with a wall the demo's layers allow, the quarter wave holds on the meshes */
+        o.min_wall = 0.25;
+        CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_OK);
+        if (r.material[0].nt) {
+            double ob[6];
+            chord_stats cs[2];
+            int k;
+            svam_mesh_bbox(&s.outline, ob);
+            CHECK(chord_measure(r.material, ob, 3000, cs));
+            for (k = 0; k < 2; k++)
+                CHECK_MSG(cs[k].p95 <= quarter, "min wall 0.25: material %d: measured p95 %g "
+                          "> %g", k + 1, cs[k].p95, quarter);
+            svam_result_free(&ctx, &r);
+        }
     }
     scene_free(&ctx, &s);
 }

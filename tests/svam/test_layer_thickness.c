@@ -114,6 +114,19 @@ TEST(equal_levels_narrow_the_thickness_spread_measured_on_the_meshes)
     scene_free(&ctx, &s);
 }
 
+/* Both materials' p95, measured on the meshes, at most quarter. */
+static void check_chords_hold(const svam_result *r, const scene *s, double quarter)
+{
+    double ob[6];
+    chord_stats cs[2];
+    int k;
+    svam_mesh_bbox(&s->outline, ob);
+    CHECK(chord_measure(r->material, ob, 3000, cs));
+    for (k = 0; k < 2; k++)
+        CHECK_MSG(cs[k].p95 <= quarter, "material %d (%d layers): measured p95 %g > %g",
+                  k + 1, r->report.layers_used, cs[k].p95, quarter);
+}
+
 /* --frequency without --layers: either the output's layers, measured on the meshes, hold
  * the quarter wave c0/(4 f sqrt(eps_max)) at p95, or the run stops naming both numbers. */
 TEST(design_frequency_5ghz_holds_the_quarter_wave_or_names_the_min_wall)
@@ -131,14 +144,7 @@ TEST(design_frequency_5ghz_holds_the_quarter_wave_or_names_the_min_wall)
     o.layers = 0;
     st = svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r);
     if (st == SVAM_OK) {
-        double ob[6];
-        chord_stats cs[2];
-        int k;
-        svam_mesh_bbox(&s.outline, ob);
-        CHECK(chord_measure(r.material, ob, 3000, cs));
-        for (k = 0; k < 2; k++)
-            CHECK_MSG(cs[k].p95 <= quarter, "material %d: measured p95 %g > %g", k + 1,
-                      cs[k].p95, quarter);
+        check_chords_hold(&r, &s, quarter);
         CHECK(r.report.layers_used >= 1);
         svam_result_free(&ctx, &r);
     } else {
@@ -149,14 +155,7 @@ TEST(design_frequency_5ghz_holds_the_quarter_wave_or_names_the_min_wall)
         o.min_wall = 0.25;
         CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_OK);
         if (r.material[0].nt) {
-            double ob[6];
-            chord_stats cs[2];
-            int k;
-            svam_mesh_bbox(&s.outline, ob);
-            CHECK(chord_measure(r.material, ob, 3000, cs));
-            for (k = 0; k < 2; k++)
-                CHECK_MSG(cs[k].p95 <= quarter, "min wall 0.25: material %d: measured p95 %g "
-                          "> %g", k + 1, cs[k].p95, quarter);
+            check_chords_hold(&r, &s, quarter);
             svam_result_free(&ctx, &r);
         }
     }

@@ -57,6 +57,11 @@ more_svam_tests = {
     'contract_every_options_struct_follows_the_one_struct_size_rule',
     'contract_generate_leaves_the_callers_context_and_accepts_its_own_grid_step',
     'csg_grid_step_is_one_the_boolean_accepts_at_the_span_limit'],
+  'test_layer_thickness': [
+    'report_layer_thickness_matches_chords_on_the_output_meshes',
+    'equal_levels_narrow_the_thickness_spread_measured_on_the_meshes',
+    'design_frequency_5ghz_holds_the_quarter_wave_or_names_the_min_wall',
+    'design_frequency_50ghz_exits_naming_the_conflict_with_the_min_wall'],
 }
 foreach name, cases : more_svam_tests
   exe = executable(name, files(name + '.c', '../layers/layers_grid.c'),

@@ -8,7 +8,7 @@ rm -rf "$tmp"; mkdir -p "$tmp"
 fail() { echo "FAIL $case_name: $*" >&2; exit 1; }
 
 demo() {  # a demo run shared by several cases (4 layers keeps it quick)
-  "$svam" generate --layers 4 -q -o "$tmp/demo" || fail "demo run failed"
+  "$svam" generate --tolerance 0 --layers 4 -q -o "$tmp/demo" || fail "demo run failed"
 }
 one_line() {  # $tmp/err holds exactly one line, naming $2 (a grep pattern); $1 says what ran
   [ "$(wc -l < "$tmp/err")" = 1 ] || fail "$1: not one line: $(cat "$tmp/err")"
@@ -70,7 +70,7 @@ cli_generate_demo_writes_meshes_report_and_inputs)
 cli_generate_outputs_pass_svam_check)
   # The OBJ outputs carry the exact double coordinates the pipeline checked; the binary
   # STLs are their float32 rounding (see the README on float32).
-  "$svam" generate --layers 4 -q --format obj -o "$tmp/demo" || fail "demo run failed"
+  "$svam" generate --tolerance 0 --layers 4 -q --format obj -o "$tmp/demo" || fail "demo run failed"
   "$svam" check "$tmp/demo/material_1.obj" "$tmp/demo/material_2.obj" || fail "svam check finds defects"
   ;;
 cli_generate_outputs_pass_admesh)
@@ -97,13 +97,13 @@ cli_prusa_slicer_accepts_material_meshes)
   done
   ;;
 cli_generate_is_byte_identical_when_rerun)
-  "$svam" generate --layers 4 -q -o "$tmp/a" || fail "run a"
-  "$svam" generate --layers 4 -q -o "$tmp/b" || fail "run b"
+  "$svam" generate --tolerance 0 --layers 4 -q -o "$tmp/a" || fail "run a"
+  "$svam" generate --tolerance 0 --layers 4 -q -o "$tmp/b" || fail "run b"
   cmp "$tmp/a/material_1.stl" "$tmp/b/material_1.stl" || fail "material_1 differs"
   cmp "$tmp/a/material_2.stl" "$tmp/b/material_2.stl" || fail "material_2 differs"
   ;;
 cli_bad_option_is_one_line_and_exit_2)
-  "$svam" generate --layers zero -o "$tmp/x" 2>"$tmp/err"; rc=$?
+  "$svam" generate --tolerance 0 --layers zero -o "$tmp/x" 2>"$tmp/err"; rc=$?
   [ "$rc" = 2 ] || fail "exit $rc"
   [ "$(wc -l < "$tmp/err")" = 1 ] || fail "not one line: $(cat "$tmp/err")"
   grep -q -- "--layers" "$tmp/err" || fail "message does not name --layers"
@@ -137,7 +137,7 @@ PY
   ;;
 cli_generate_from_files_with_obj_format_and_vtk)
   demo
-  "$svam" generate --layers 2 -q --format obj --vtk "$tmp/field.vtk" --shape "$tmp/demo/inputs/outline.stl" \
+  "$svam" generate --tolerance 0 --layers 2 -q --format obj --vtk "$tmp/field.vtk" --shape "$tmp/demo/inputs/outline.stl" \
     "$tmp/demo/inputs/component_1.stl" "$tmp/demo/inputs/component_3.stl" -o "$tmp/two" || fail "generate from files"
   [ -s "$tmp/two/material_1.obj" ] || fail "no OBJ"
   grep -q "^v " "$tmp/two/material_1.obj" || fail "OBJ has no vertices"
@@ -145,7 +145,7 @@ cli_generate_from_files_with_obj_format_and_vtk)
   grep -q "cell" "$tmp/field.vtk" || fail "VTK has no cell id"
   ;;
 cli_generate_3mf_slices_on_two_extruders)
-  "$svam" generate --layers 4 -q --format 3mf -o "$tmp/demo" || fail "demo run failed"
+  "$svam" generate --tolerance 0 --layers 4 -q --format 3mf -o "$tmp/demo" || fail "demo run failed"
   if command -v unzip >/dev/null; then unzip -tq "$tmp/demo/circuit.3mf" >/dev/null || fail "unzip -t"; fi
   command -v prusa-slicer >/dev/null || exit 77
   # exactly as a user would: no option but the file (the 3MF carries the printer)
@@ -188,7 +188,7 @@ cli_limits_stop_with_exit_1_naming_the_limit_and_write_nothing)
   ;;
 cli_output_under_a_regular_file_is_exit_3_naming_it)
   touch "$tmp/file"
-  "$svam" generate --layers 2 -q -o "$tmp/file/out" 2>"$tmp/err"; rc=$?
+  "$svam" generate --tolerance 0 --layers 2 -q -o "$tmp/file/out" 2>"$tmp/err"; rc=$?
   [ "$rc" = 3 ] || fail "exit $rc: $(cat "$tmp/err")"
   one_line "-o file/out" "$tmp/file exists and is not a directory"
   ;;
@@ -198,7 +198,7 @@ cli_read_only_output_directory_is_exit_3_and_keeps_earlier_outputs)
   demo
   save_outputs
   unshare -m bash -c 'mount --bind "$1" "$1" && mount -o remount,ro,bind "$1" || exit 77
-    exec "$2" generate --layers 4 -q -o "$1"' _ "$tmp/demo" "$svam" 2>"$tmp/err"; rc=$?
+    exec "$2" generate --tolerance 0 --layers 4 -q -o "$1"' _ "$tmp/demo" "$svam" 2>"$tmp/err"; rc=$?
   [ "$rc" = 77 ] && exit 77
   check_write_failure "$rc" "$tmp/demo/material_1.stl: cannot create a temporary file: Read-only file system"
   ;;
@@ -208,7 +208,7 @@ cli_full_device_is_exit_3_and_keeps_earlier_outputs)
   demo
   save_outputs
   rm "$tmp/demo/material_2.stl"; ln -s /dev/full "$tmp/demo/material_2.stl"
-  "$svam" generate --layers 4 -q -o "$tmp/demo" 2>"$tmp/err"; rc=$?
+  "$svam" generate --tolerance 0 --layers 4 -q -o "$tmp/demo" 2>"$tmp/err"; rc=$?
   check_write_failure "$rc" "$tmp/demo/material_2.stl: write failed: No space left on device"
   ;;
 cli_usage_lists_commands_and_unknown_command_is_exit_2)
@@ -390,10 +390,10 @@ cli_generate_repair_unites_a_component_and_reports_it)
   cube_obj "$tmp/b.obj" 1 1 1 2
   { cat "$tmp/a.obj"; sed -e 's/^f \([0-9]*\) \([0-9]*\) \([0-9]*\)$/echo "f $((\1+8)) $((\2+8)) $((\3+8))"/e' "$tmp/b.obj"; } >"$tmp/two.obj"
   cube_obj "$tmp/c.obj" 6 0 0 2
-  "$svam" generate --layers 2 -q "$tmp/two.obj" "$tmp/c.obj" -o "$tmp/g" 2>"$tmp/err"; rc=$?
+  "$svam" generate --tolerance 0 --layers 2 -q "$tmp/two.obj" "$tmp/c.obj" -o "$tmp/g" 2>"$tmp/err"; rc=$?
   [ "$rc" = 1 ] || fail "without --repair: exit $rc"
   grep -q "self-intersecting" "$tmp/err" || fail "without --repair: $(cat "$tmp/err")"
-  "$svam" generate --repair union --layers 2 -q "$tmp/two.obj" "$tmp/c.obj" -o "$tmp/g" 2>"$tmp/err" || fail "with --repair: $(cat "$tmp/err")"
+  "$svam" generate --tolerance 0 --repair union --layers 2 -q "$tmp/two.obj" "$tmp/c.obj" -o "$tmp/g" 2>"$tmp/err" || fail "with --repair: $(cat "$tmp/err")"
   grep -q "component 1 (.*two.obj) repaired: united 2 shells (.* crossing pairs) into 1, volume 16 -> 15" "$tmp/g/report.json" || fail "report: $(cat "$tmp/g/report.json")"
   "$svam" check "$tmp/g/material_1.stl" >/dev/null 2>&1 || fail "material_1 is not a valid solid"
   ;;

@@ -214,7 +214,7 @@ if [ -n "$libtet" ] && [ -f "$libtet" ]; then
   fi
 fi
 start=\$(date +%s.%N)
-LD_LIBRARY_PATH= "$bin" generate --layers 2 --spacing 2 --mesh-size 4 -q -o "$tmp/demo"
+LD_LIBRARY_PATH= "$bin" generate --tolerance 0 --layers 2 --spacing 2 --mesh-size 4 -q -o "$tmp/demo"
 end=\$(date +%s.%N)
 echo "demo seconds: \$(echo "\$end - \$start" | bc)"
 SH

@@ -16,6 +16,7 @@ module_tests += {'svam': [test_pipeline, [
   'report_json_states_the_physics',
   'generate_allocation_failures_return_nomem_and_leak_nothing',
   'generate_every_allocation_failure_returns_nomem_and_leaks_nothing',
+  'generate_allocation_failures_while_adapting_the_mesh_return_nomem_and_leak_nothing',
   'generate_single_component_and_tiny_scale_scenes',
   'generate_tiny_memory_limit_stops_before_the_cells_naming_the_sites',
   'generate_memory_limit_refuses_a_tet_mesh_too_fine_before_tetgen',

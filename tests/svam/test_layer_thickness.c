@@ -72,6 +72,7 @@ TEST(report_layer_thickness_matches_chords_on_the_output_meshes)
     svam_ctx_init(&ctx);
     scene_demo(&ctx, &s);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_OK);
     check_figures_possible(&r, &s);
     check_report_matches_chords(&r, &s, 4000);
@@ -101,6 +102,7 @@ TEST(equal_levels_narrow_the_thickness_spread_measured_on_the_meshes)
     svam_ctx_init(&ctx);
     scene_demo(&ctx, &s);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_OK);
     equal = chord_spread(&r, &s);
     svam_result_free(&ctx, &r);
@@ -140,6 +142,7 @@ TEST(design_frequency_5ghz_holds_the_quarter_wave_or_names_the_min_wall)
     svam_ctx_init(&ctx);
     scene_demo(&ctx, &s);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.design_frequency = 5e9;
     o.layers = 0;
     st = svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r);
@@ -171,6 +174,7 @@ TEST(design_frequency_50ghz_exits_naming_the_conflict_with_the_min_wall)
     svam_ctx_init(&ctx);
     scene_demo(&ctx, &s);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.design_frequency = 50e9;
     o.layers = 0;
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_GEOMETRY);

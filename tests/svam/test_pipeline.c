@@ -80,6 +80,7 @@ static void run_scene(scene *s, int layers, double fill, double fill_tol)
     svam_result r;
     svam_ctx_init(&ctx);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.layers = layers;
     o.fill = fill;
     if (!CHECK_STATUS(svam_generate(&ctx, s->in, s->n, &s->outline, &o, &r), SVAM_OK)) {
@@ -176,6 +177,7 @@ static void *generate_thread(void *arg)
     svam_options o;
     svam_ctx_init(&ctx);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.layers = 4;
     o.check_outputs = 0;
     j->st = svam_generate(&ctx, j->s->in, j->s->n, &j->s->outline, &o, &j->r);
@@ -249,6 +251,7 @@ TEST(generate_cancelled_at_every_progress_call_frees_everything)
     test_ctx_init(&ctx, &ta);
     two_box_scene(&ctx, &s);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.layers = 2;
     o.check_outputs = 0;
     o.spacing = 1.0;
@@ -293,17 +296,21 @@ TEST(generate_refuses_bad_options_with_a_message)
     scene_add_box(&ctx, &s, 3, 2, 2, -4, 0, 0, 0, 0, 0);
     scene_outline(&ctx, &s, 18, 10, 8);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.layers = 0;
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
     CHECK(strstr(ctx.message, "layers") != NULL);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.layers = 10000;
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.fill = NAN;
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
     CHECK(strstr(ctx.message, "fill") != NULL);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.eps1 = -1;
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
     CHECK(strstr(ctx.message, "permittivit") != NULL);
@@ -380,6 +387,7 @@ TEST(report_json_states_the_physics)
     svam_ctx_init(&ctx);
     two_box_scene(&ctx, &s);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.layers = 4;
     o.fill = 0.3;
     o.spacing = 0.5;
@@ -456,6 +464,7 @@ TEST(generate_allocation_failures_return_nomem_and_leak_nothing)
 {
     svam_options o;
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.layers = 2;
     o.check_outputs = 0;
     o.spacing = 1.0;
@@ -469,6 +478,7 @@ TEST(generate_every_allocation_failure_returns_nomem_and_leaks_nothing)
 {
     svam_options o;
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.layers = 2;
     o.spacing = 2.0;
     o.mesh_size = 6.0;
@@ -476,6 +486,33 @@ TEST(generate_every_allocation_failure_returns_nomem_and_leaks_nothing)
     CHECK(sweep_allocation_failures(&o, 0, 240) > 100);
 #else
     CHECK(sweep_allocation_failures(&o, 1L << 30, 0) > 1000);
+#endif
+}
+
+/* The mesh adaptation's own allocations (estimate, refinement points, the next PLC):
+ * about 300 failures spread over a run that meshes at least twice. */
+TEST(generate_allocation_failures_while_adapting_the_mesh_return_nomem_and_leak_nothing)
+{
+    svam_ctx ctx;
+    scene s;
+    svam_result r;
+    svam_options o;
+    svam_options_init(&o);
+    o.layers = 2;
+    o.spacing = 2.0;
+    o.mesh_size = 6.0;
+    o.tolerance = 0.5;
+    svam_ctx_init(&ctx);
+    two_box_scene(&ctx, &s);
+    CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_OK);
+    CHECK_MSG(r.report.mesh_passes >= 2, "%d meshings: the sweep would not adapt",
+              r.report.mesh_passes);
+    svam_result_free(&ctx, &r);
+    scene_free(&ctx, &s);
+#if defined(__SANITIZE_ADDRESS__)
+    CHECK(sweep_allocation_failures(&o, 0, 60) > 30);
+#else
+    CHECK(sweep_allocation_failures(&o, 0, 300) > 100);
 #endif
 }
 
@@ -545,6 +582,7 @@ static int check_memory_limit(double spacing, double mesh_size, size_t mb, const
     stage_log sl;
     char prefix[80];
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.layers = 2, o.spacing = spacing, o.mesh_size = mesh_size, o.max_memory_mb = mb;
     snprintf(prefix, sizeof prefix, "memory limit (max_memory_mb) of %lu MiB", (unsigned long)mb);
     check_limit(&o, prefix, word1, word2, &sl);
@@ -574,6 +612,7 @@ TEST(generate_tiny_time_limit_stops_at_the_first_progress_point)
     svam_options o;
     stage_log sl;
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.layers = 2, o.spacing = 1.0, o.max_seconds = 1e-9;
     check_limit(&o, "time limit (max_seconds) of 1e-09 s reached during ", ", after ", " s", &sl);
     CHECK(sl.calls == 0); /* the deadline is checked before the caller is told */
@@ -589,6 +628,7 @@ TEST(generate_limits_not_reached_change_nothing)
     svam_ctx_init(&ctx);
     two_box_scene(&ctx, &s);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.layers = 2, o.spacing = 1.0, o.check_outputs = 0;
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &a), SVAM_OK);
     CHECK_STATUS(svam_options_set(&o, "max_seconds", 3600), SVAM_OK);
@@ -611,12 +651,14 @@ TEST(generate_refuses_bad_limits_with_a_message)
     svam_ctx_init(&ctx);
     two_box_scene(&ctx, &s);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     o.max_seconds = NAN;
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
     CHECK(strstr(ctx.message, "max_seconds") != NULL);
     o.max_seconds = -1;
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
     svam_options_init(&o);
+    o.tolerance = 0; /* one mesh: convergence is test_converge.c's */
     CHECK_STATUS(svam_options_set(&o, "max_memory_mb", 2e12), SVAM_OK); /* above 2^40 */
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_E_INVALID_ARG);
     CHECK(strstr(ctx.message, "max_memory_mb") != NULL);
@@ -638,6 +680,7 @@ static const test_case cases[] = {
     T(report_json_states_the_physics),
     T(generate_allocation_failures_return_nomem_and_leak_nothing),
     T(generate_every_allocation_failure_returns_nomem_and_leaks_nothing),
+    T(generate_allocation_failures_while_adapting_the_mesh_return_nomem_and_leak_nothing),
     T(generate_single_component_and_tiny_scale_scenes),
     T(generate_tiny_memory_limit_stops_before_the_cells_naming_the_sites),
     T(generate_memory_limit_refuses_a_tet_mesh_too_fine_before_tetgen),

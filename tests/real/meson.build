@@ -41,3 +41,9 @@ foreach c : real_cases
       should_fail: real_expected_fail.contains(c))
   endif
 endforeach
+
+# Every broken corpus mesh repairs into a valid solid (svam check --repair all, checked by
+# a second svam check).
+test('real_broken_corpus_meshes_repair_into_valid_solids', find_program('bash'),
+  args: [files('test_repair_corpus.sh'), svam_exe, meson.project_source_root()],
+  env: test_env, suite: 'real', timeout: 600)

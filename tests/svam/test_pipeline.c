@@ -374,7 +374,8 @@ TEST(generate_refuses_a_component_outside_the_outline)
  *   1/ε_e = 0.3/10 + 0.7/2.5 = 0.31, ε_e = 3.2258064516129...
  *   a = √(ε_o/ε_e) = √(4.75·0.31) = √1.4725 = 1.21346610995116
  *   ε = √(ε_o ε_e) = √(4.75/0.31) = 3.91440680629406
- *   f_c = c0 / (4 t_max √10), c0 = 299792458 m/s = 2.99792458e11 mm/s
+ *   f_c = c0 / (4 t_p95 √10), c0 = 299792458 m/s = 2.99792458e11 mm/s (t_p95: the larger
+ *   95th percentile of the two materials' thicknesses)
  * f ≠ 1/2 so that swapping f and 1 − f (ε_o would be 7.75) cannot pass. */
 TEST(report_json_states_the_physics)
 {
@@ -400,8 +401,8 @@ TEST(report_json_states_the_physics)
         CHECK_NEAR(rep->eps_e, 3.2258064516129032, 1e-14);
         CHECK_NEAR(rep->stretch, 1.2134661099511597, 1e-14);
         CHECK_NEAR(rep->eps_transform, 3.9144068062940636, 1e-14);
-        CHECK(rep->t_max > 0 && rep->t_max < 18);
-        CHECK_NEAR(rep->f_c * 4.0 * rep->t_max * 3.1622776601683795, 2.99792458e11, 1e-12);
+        CHECK(rep->t_p95 > 0 && rep->t_p95 <= rep->t_max && rep->t_max < 18);
+        CHECK_NEAR(rep->f_c * 4.0 * rep->t_p95 * 3.1622776601683795, 2.99792458e11, 1e-12);
         CHECK_STATUS(svam_report_json(&ctx, rep, &o, NULL, 0, &json), SVAM_OK);
         CHECK(json && strstr(json, "\"eps_o\": 4.75") != NULL);
         CHECK(json && strstr(json, "\"eps_e\": 3.225806452") != NULL);

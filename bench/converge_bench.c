@@ -7,7 +7,7 @@
  * converge_bench [TOL ...]   (default: 0.4 0.2 0.1 0.05)
  * Based on: nothing beyond the pipeline it measures. */
 #define _XOPEN_SOURCE 700
-#include "bench_util.h"
+#include "bench_report.h"
 #include "section_compare.h"
 #include "svam/svam.h"
 
@@ -73,12 +73,7 @@ int main(int argc, char **argv)
         bench_json_num("tets_inside_outline", (double)r->tets_inside);
         bench_json_num("tets_outside_outline", (double)r->tets_outside);
         bench_json_num("estimate_mm", r->interface_error);
-        bench_json_num("t_cells", r->t_cells);
-        bench_json_num("t_tetgen", r->t_tetgen);
-        bench_json_num("t_fem", r->t_fem);
-        bench_json_num("t_layers", r->t_layers);
-        bench_json_num("t_clip", r->t_clip);
-        bench_json_num("t_check", r->t_check);
+        bench_json_stage_seconds(r);
         if (i + 1 < nt && runs[i + 1].ok) {
             bench_json_num("vs_next_tolerance", tols[i + 1]);
             bench_json_num("section_disagreement", d.disagreement);

@@ -11,7 +11,7 @@
  * t_* the report's stage times, cpu_seconds this scene's CPU (self + TetGen). */
 #define _XOPEN_SOURCE 700
 #include "svam/svam.h"
-#include "bench_util.h"
+#include "bench_report.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -125,13 +125,7 @@ static void print_report(const char *name, const svam_report *r)
     double tets = (double)r->tets;
     bench_json_begin(name, tets, r->t_total, r->t_total > 0 ? tets / r->t_total : 0.0);
     bench_json_num("components", (double)r->components);
-    bench_json_num("t_validate", r->t_validate);
-    bench_json_num("t_cells", r->t_cells);
-    bench_json_num("t_tetgen", r->t_tetgen);
-    bench_json_num("t_fem", r->t_fem);
-    bench_json_num("t_layers", r->t_layers);
-    bench_json_num("t_clip", r->t_clip);
-    bench_json_num("t_check", r->t_check);
+    bench_json_stage_seconds(r);
     bench_json_num("t_total", r->t_total);
     bench_json_num("cpu_seconds", bench_cpu_seconds());
     bench_json_num("sites", (double)r->sites);

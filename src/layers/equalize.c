@@ -3,7 +3,7 @@
  * measured region.
  * Based on: the coarea formula (the volume between two level sets is the integral over
  * the levels of ∫ dA/|∇u|, their area ∫ |∇u| dV), the exact per-tet distribution of a
- * linear function (DESIGN.md §5), piecewise-linear inverse maps. */
+ * linear function (docs/design.md §5), piecewise-linear inverse maps. */
 #include "layers/internal.h"
 #include <math.h>
 #include <string.h>

@@ -144,7 +144,7 @@ static svam_status tets_inside_outline(svam_ctx *ctx, const svam_tetmesh *tm, co
  * factor f BY VOLUME inside the outline: the period boundaries stay at 2p/N, the level
  * between the two materials of period p is moved to where the material-1 part holds
  * the fraction f of the period's volume (bisection on the exact per-tet volume
- * formula). The field rule (2p+2f)/N of DESIGN.md §2 gives the same levels where |grad u|
+ * formula). The field rule (2p+2f)/N of docs/design.md §2 gives the same levels where |grad u|
  * is constant across a period; where it is not (the layers thicken away from a
  * component) it leaves material 1 short of f. */
 static double volume_below(const svam__vec *pieces, double c, double lo, double hi)

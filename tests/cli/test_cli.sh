@@ -111,6 +111,14 @@ cli_bad_option_is_one_line_and_exit_2)
   [ "$rc" = 2 ] || fail "fill 2: exit $rc"
   grep -q "fill" "$tmp/err" || fail "message does not name the fill factor"
   [ -e "$tmp/x/material_1.stl" ] && fail "wrote output after a bad option"
+  for bad in -0.1 nan inf; do
+    "$svam" generate --tolerance "$bad" -o "$tmp/x" 2>"$tmp/err"; rc=$?
+    [ "$rc" = 2 ] || fail "tolerance $bad: exit $rc"
+    grep -q "tolerance" "$tmp/err" || fail "tolerance $bad: message does not name it: $(cat "$tmp/err")"
+  done
+  "$svam" generate --tolerance -o "$tmp/x" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "--tolerance without a value: exit $rc"
+  [ -e "$tmp/x/material_1.stl" ] && fail "wrote output after a bad option"
   true
   ;;
 cli_missing_input_names_the_file_and_exit_2)

@@ -199,12 +199,17 @@ void svam_layers_neighbors_free(svam_ctx *ctx, uint32_t *neighbors);
  * bytes: 0 for the tets the outline cuts) counts only if both its ends are inside the
  * outline (winding number): a chord that reaches the outline is not a chord of the kept
  * layer, and a layer is measured only where it is kept.
- * One sample per measured tet: the line through its centroid, weighted by weight[t].
+ * One sample per band a measured tet meets, from a point of the tet in that band,
+ * weighted by the band's share of weight[t]. When more than 16384 tets have weight, about
+ * 16384 are traced, tet t with probability p = min(1, 16384·weight[t] / Σ weight) chosen
+ * by a hash of t (the same on every run), and its samples weigh 1/p more: the
+ * percentiles are unbiased estimates of the volume's, within about 1% of its rank
+ * (binomial standard error), and max is the thickest traced sample.
  * Flat tets (shape quality 6√2·volume / longest edge³ below 1e-3) start no sample, and a
  * line that needs more than 4096 steps (it circles an edge where neighbouring gradients
  * point against each other) or is longer than max_length (> 0; 0 = no bound: a layer
  * cannot be thicker than the measured region is wide) is dropped; all are counted in
- * *dropped. The figures are
+ * *dropped (of the traced tets). The figures are
  * weighted percentiles: no single tet decides one, except max, the thickest sample. */
 typedef struct svam_layers_thickness {
     double p1, p5, p50, p95, max; /* length units; the fraction q of the weighted volume
@@ -217,7 +222,7 @@ typedef struct svam_layers_thickness {
 /* out[k]: the samples whose band is material k+1 (SVAM_LAYERS_BAND_MATERIAL). levels
  * (#nlevels ascending, in u units, as svam_layers_result.levels), weight (#nt doubles,
  * >= 0; tets of weight 0 are neither sampled nor crossed), whole and outline (both or neither; NULL: no check) and
- * neighbors (#nt×4, or NULL: computed) are borrowed. Cost: O(samples × tets per line). Errors: SVAM_E_INVALID_ARG,
+ * neighbors (#nt×4, or NULL: computed) are borrowed. Cost: O(min(#weighted tets, 16384) × tets per line). Errors: SVAM_E_INVALID_ARG,
  * SVAM_E_BAD_MESH (from the neighbour table), SVAM_E_NOMEM, SVAM_E_CANCELLED. */
 svam_status svam_layers_measure_thickness(svam_ctx *ctx, const svam_tetmesh *m, const double *u,
                                           const double *levels, size_t nlevels,

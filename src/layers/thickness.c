@@ -21,6 +21,23 @@
 /* Chord directions: ∇u, then rings of 8 every 20° up to 20·(RINGS − 1)°. */
 #define RINGS 5
 
+/* About this many tets are traced at most. Each line walks tens of tets through up to 33
+ * directions, so tracing every tet of a mesh adapted to 0.1 mm (a million tets) took a
+ * minute; a sample of this size puts a percentile within about 1% of the volume's rank
+ * (binomial standard error sqrt(q(1-q)/n) <= 0.004 at n = 16384). */
+#define SAMPLE_TETS 16384
+
+/* A uniform number in [0, 1) from a tet index (splitmix64's finalizer): the choice of the
+ * sampled tets is the same on every run and every machine. */
+static double unit_hash(size_t t)
+{
+    uint64_t z = (uint64_t)t + UINT64_C(0x9E3779B97F4A7C15);
+    z = (z ^ (z >> 30)) * UINT64_C(0xBF58476D1CE4E5B9);
+    z = (z ^ (z >> 27)) * UINT64_C(0x94D049BB133111EB);
+    z ^= z >> 31;
+    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
 typedef struct frame {
     double p0[3];
     double G[4][3]; /* gradients of the barycentric coordinates */
@@ -292,8 +309,8 @@ static void point_on_level(const svam_tetmesh *m, const uint32_t *q, const doubl
  * middle of the band's part of the tet's range of u, weighted by the band's share of
  * the tet's weight (the exact volume fraction of a linear function): a tet larger than
  * the layers gives each of them its own volume. */
-static void sample_tet(const tracer *tr, size_t t, const frame *f, sample *smp[2],
-                       size_t cnt[2], size_t *lost)
+static void sample_tet(const tracer *tr, size_t t, const frame *f, double scale,
+                       sample *smp[2], size_t cnt[2], size_t *lost)
 {
     const svam_tetmesh *m = tr->m;
     const uint32_t *q = m->T + 4 * t;
@@ -323,7 +340,7 @@ static void sample_tet(const tracer *tr, size_t t, const frame *f, sample *smp[2
             continue;
         }
         smp[mat][cnt[mat]].thickness = thick;
-        smp[mat][cnt[mat]].weight = share * tr->weight[t];
+        smp[mat][cnt[mat]].weight = share * tr->weight[t] * scale;
         cnt[mat]++;
     }
 }
@@ -338,7 +355,8 @@ svam_status svam_layers_measure_thickness(svam_ctx *ctx, const svam_tetmesh *m, 
     tracer tr;
     uint32_t *own_nb = NULL;
     sample *smp[2] = {NULL, NULL};
-    size_t cnt[2] = {0, 0}, cap[2], t, i, lost = 0;
+    size_t cnt[2] = {0, 0}, cap[2], t, i, lost = 0, weighted = 0, traced = 0;
+    double total = 0, rate;
     svam_status st;
     memset(out, 0, 2 * sizeof *out);
     if (dropped)
@@ -368,10 +386,21 @@ svam_status svam_layers_measure_thickness(svam_ctx *ctx, const svam_tetmesh *m, 
     tr.whole = whole;
     tr.outline = outline;
     tr.max_length = max_length > 0 ? max_length : HUGE_VAL;
+    for (t = 0; t < m->nt; t++)
+        if (weight[t] > 0)
+            weighted++, total += weight[t];
+    /* More weighted tets than SAMPLE_TETS: tet t is traced with probability
+       p = min(1, SAMPLE_TETS·weight/total) (proportional to its volume, so the thick and
+       the thin layers are drawn as often as they fill), and its samples weigh 1/p more
+       (Horvitz–Thompson): every percentile stays an unbiased estimate of the volume's. */
+    rate = weighted > SAMPLE_TETS && total > 0 ? SAMPLE_TETS / total : HUGE_VAL;
     for (t = 0; t < m->nt; t++) {
-        double quality;
+        double quality, p;
         frame f;
         if (!(weight[t] > 0))
+            continue;
+        p = weight[t] * rate < 1.0 ? weight[t] * rate : 1.0;
+        if (p < 1.0 && unit_hash(t) >= p)
             continue;
         if (!tet_frame_q(m, u, t, &f, &quality) || quality < FLAT_QUALITY || !(f.gn > 0)) {
             lost++;
@@ -389,8 +418,10 @@ svam_status svam_layers_measure_thickness(svam_ctx *ctx, const svam_tetmesh *m, 
                     smp[i] = grown, cap[i] = want;
                 }
         }
-        sample_tet(&tr, t, &f, smp, cnt, &lost);
-        if ((t & 4095) == 0 && (st = svam__progress(ctx, "layers", (double)t / (double)m->nt)))
+        sample_tet(&tr, t, &f, 1.0 / p, smp, cnt, &lost);
+        /* a traced tet costs up to 66 line walks: ask about cancellation every 256 */
+        if ((++traced & 255) == 0 &&
+            (st = svam__progress(ctx, "layers", (double)t / (double)m->nt)))
             goto done;
     }
     summarize(smp[0], cnt[0], &out[0]);

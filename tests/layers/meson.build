@@ -35,3 +35,11 @@ module_tests += {'layers': [test_layers, [
   'layers_clearance_keeps_every_level_crossing_away_from_mesh_vertices',
   'layers_clearance_leaves_values_far_from_levels_alone',
 ]]}
+
+test_thickness = executable('test_thickness', files('test_thickness.c', 'layers_grid.c'),
+  include_directories: [inc, include_directories('..')], link_with: harness,
+  dependencies: [layers_dep, geom_dep, core_dep, m_dep])
+module_tests += {'layers_thickness': [test_thickness, [
+  'thickness_of_slabs_is_their_width_by_weighted_volume_when_every_tet_is_traced',
+  'thickness_of_slabs_is_their_width_by_weighted_volume_when_the_tets_are_sampled',
+]]}

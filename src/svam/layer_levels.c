@@ -147,49 +147,79 @@ static svam_status tets_inside_outline(svam_ctx *ctx, const svam_tetmesh *tm, co
  * formula). The field rule (2p+2f)/N of docs/design.md §2 gives the same levels where |grad u|
  * is constant across a period; where it is not (the layers thicken away from a
  * component) it leaves material 1 short of f. */
-static double volume_below(const svam__vec *pieces, double c, double lo, double hi)
+typedef struct period_piece {
+    double f[4];
+    double vol;
+    double below_s0; /* its volume fraction below the period's start */
+} period_piece;
+
+/* The pieces whose range of u meets (s0, s1), with their fraction below s0: the only
+ * ones whose volume between s0 and a level c in the period depends on c. */
+static size_t period_pieces(const svam__vec *pieces, double s0, double s1, period_piece *out)
 {
     const fill_piece *pc = (const fill_piece *)pieces->data;
-    double sum = 0;
-    size_t i;
+    size_t i, n = 0;
     for (i = 0; i < pieces->len; i++) {
         const double *f = pc[i].f;
         double mn = f[0], mx = f[0];
         int k;
         for (k = 1; k < 4; k++)
             mn = f[k] < mn ? f[k] : mn, mx = f[k] > mx ? f[k] : mx;
-        if (mx <= lo || mn >= hi)
+        if (mx <= s0 || mn >= s1)
             continue;
-        sum += pc[i].vol * (svam_layers_fraction_below(f, c) - svam_layers_fraction_below(f, lo));
+        memcpy(out[n].f, f, sizeof out[n].f);
+        out[n].vol = pc[i].vol;
+        out[n].below_s0 = svam_layers_fraction_below(f, s0);
+        n++;
     }
+    return n;
+}
+
+/* The volume of the pieces between s0 and c. */
+static double volume_from_start(const period_piece *pp, size_t n, double c)
+{
+    double sum = 0;
+    size_t i;
+    for (i = 0; i < n; i++)
+        sum += pp[i].vol * (svam_layers_fraction_below(pp[i].f, c) - pp[i].below_s0);
     return sum;
 }
+
+/* Bisection steps on a level inside a period of width 2/N: 2^-36 of it puts the level
+ * within 1e-11 of u, far below the volume balance the report checks (1e-6). */
+#define FILL_BISECTIONS 36
 
 static svam_status balanced_levels(svam_ctx *ctx, const svam__vec *pieces, int n, double fill,
                                    double **out, size_t *nout)
 {
     double *lev = (double *)svam__malloc_array(ctx, 2 * (size_t)n + 1, sizeof(double));
+    period_piece *pp = (period_piece *)svam__malloc_array(ctx, pieces->len ? pieces->len : 1,
+                                                          sizeof(period_piece));
     size_t cnt = 0;
     int p;
     svam_status st = SVAM_OK;
-    if (!lev)
+    if (!lev || !pp) {
+        svam__free(ctx, lev), svam__free(ctx, pp);
         return svam__nomem(ctx, "fill levels");
+    }
     for (p = 0; 2 * p < n && !st; p++) {
         double s0 = 2.0 * p / n, s1 = (2.0 * p + 2.0) / n, field = (2.0 * p + 2.0 * fill) / n;
         double total, a = s0, b = s1;
+        size_t npp;
         int it;
         if (p > 0)
             lev[cnt++] = s0;
         if (field >= 1.0)
             continue;
-        total = s1 > 1.0 ? 0 : volume_below(pieces, s1, s0, s1);
+        npp = period_pieces(pieces, s0, s1, pp);
+        total = s1 > 1.0 ? 0 : volume_from_start(pp, npp, s1);
         if (!(total > 0)) { /* odd N's last half period, or no volume: the field rule */
             lev[cnt++] = field;
             continue;
         }
-        for (it = 0; it < 40; it++) {
+        for (it = 0; it < FILL_BISECTIONS; it++) {
             double m = 0.5 * (a + b);
-            if (volume_below(pieces, m, s0, s1) < fill * total)
+            if (volume_from_start(pp, npp, m) < fill * total)
                 a = m;
             else
                 b = m;
@@ -197,6 +227,7 @@ static svam_status balanced_levels(svam_ctx *ctx, const svam__vec *pieces, int n
         lev[cnt++] = 0.5 * (a + b);
         st = svam__progress(ctx, "layers", (2.0 * p + 2.0) / n);
     }
+    svam__free(ctx, pp);
     if (st) {
         svam__free(ctx, lev);
         return st;

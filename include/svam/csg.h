@@ -23,8 +23,9 @@
  *      mesh is checked: every directed edge once with its reverse once (closed, oriented,
  *      2-manifold), and every triangle with a rounded (new) vertex tested exactly for
  *      degeneracy and against every triangle near it (svam_tri_tri_improper). Triangles
- *      whose corners are all snapped input vertices are pieces of input triangles and are
- *      not re-tested. If the check fails, the Boolean is redone once with a thorough
+ *      whose corners are all snapped input vertices are pieces of input triangles: two
+ *      such are tested when neither input triangle's plane separates the other (pieces of
+ *      A and B that only touch, edge on edge, are not cut by each other's planes). If the check fails, the Boolean is redone once with a thorough
  *      search for self-intersections that snapping may have created inside an input;
  *      if it still fails the call returns SVAM_E_INTERNAL rather than a broken mesh.
  *   Snapping can fold tiny or thin triangles and make touching parts of one input cross:

@@ -345,6 +345,7 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
         f.tri = t;
         f.mesh = (uint8_t)mi;
         f.keep = 0;
+        f.near_other = 0;
         if (S->frags.len < S->frags.cap) /* reserved */
             SVAM__VEC_AT(&S->frags, csg_frag, S->frags.len++) = f;
         else if (svam__vec_push(S->ctx, &S->frags, &f, 1))
@@ -437,6 +438,7 @@ static svam_status process_triangle(csg_state *S, bsp *B, int mi, uint32_t t)
         f.tri = t;
         f.mesh = (uint8_t)mi;
         f.keep = 0;
+        f.near_other = nc > 0;
         if (svam__vec_push(S->ctx, &S->fes, (const csg_fe *)B->fe.data + P.off, P.n) ||
             svam__vec_push(S->ctx, &S->frags, &f, 1))
             return svam__nomem(S->ctx, "csg fragments");

@@ -102,7 +102,7 @@ typedef struct chk {
     const uint32_t *posid; /* vertex -> first copy at its position */
     const csg_state *S;
     svam_ctx *ctx;
-    uint8_t *cls;   /* #nt: 0, 1 an unchanged piece of input 0, 1; 2 with a rounded vertex */
+    uint8_t *cls;   /* #nt: 0 an unchanged piece of an input triangle, 2 with a rounded vertex */
     uint32_t *rec;  /* #nt×4 for unchanged ones: source << 31 | input face, its snapped
                        corners' vertex records; for rounded ones: its slot in plane */
     fplane *plane;  /* the rounded triangles' planes */
@@ -372,12 +372,12 @@ static svam_status chk_pair(const chk *c, uint32_t i, uint32_t j)
     return SVAM_OK;
 }
 
-/* Are the snapped corners of input triangle fb strictly on one side of input triangle
- * fa's support plane (mesh src)? Exact. */
-static int plane_separates(const csg_state *S, int src, uint32_t fa, uint32_t fb)
+/* Are the snapped corners of input triangle fb (mesh mb) strictly on one side of the
+ * support plane of input triangle fa (mesh ma)? Exact (both inputs share one grid). */
+static int plane_separates(const csg_state *S, int ma, uint32_t fa, int mb, uint32_t fb)
 {
-    const csg_mesh *M = &S->m[src];
-    const svam__plane *p = (const svam__plane *)S->planes.data + M->sup[fa];
+    const svam__plane *p = (const svam__plane *)S->planes.data + S->m[ma].sup[fa];
+    const csg_mesh *M = &S->m[mb];
     int lt = 0, gt = 0, k;
     for (k = 0; k < 3; k++) {
         int64_t v = svam__csg_plane_at(p, M->P + 3 * M->T[3 * fb + k]);
@@ -387,25 +387,27 @@ static int plane_separates(const csg_state *S, int src, uint32_t fa, uint32_t fb
     return lt != gt;
 }
 
-/* Two unchanged triangles t, u of one input that share no snapped vertex and are pieces
- * of different input triangles: apart when either input's plane separates the other. */
+/* Two unchanged triangles t, u, pieces of different input triangles (of one input or of
+ * both): apart when either input triangle's plane separates the other's corners; else
+ * the exact test. */
 static SVAM__NOINLINE svam_status chk_unchanged_apart(const chk *c, uint32_t t, uint32_t u)
 {
     const uint32_t *x = c->rec + 4 * (size_t)t, *y = c->rec + 4 * (size_t)u;
-    int src = (int)(x[0] >> 31);
-    if (plane_separates(c->S, src, x[0] & 0x7fffffffu, y[0] & 0x7fffffffu) ||
-        plane_separates(c->S, src, y[0] & 0x7fffffffu, x[0] & 0x7fffffffu))
+    int sx = (int)(x[0] >> 31), sy = (int)(y[0] >> 31);
+    if (plane_separates(c->S, sx, x[0] & 0x7fffffffu, sy, y[0] & 0x7fffffffu) ||
+        plane_separates(c->S, sy, y[0] & 0x7fffffffu, sx, x[0] & 0x7fffffffu))
         return SVAM_OK;
     return chk_pair(c, t < u ? t : u, t < u ? u : t);
 }
 
 /* Result triangles t, u with overlapping boxes: any pair with a rounded triangle by the
- * exact pair test. Two unchanged ones, pieces of input triangles, can cross only where
- * snapping made their inputs cross and the search for that did not pair them. Pieces of
- * different inputs were split by each other's planes (box pairs of those are not
- * reported), pieces of one triangle are apart, and triangles of one input sharing a
- * snapped vertex were tested exactly (mark_fan_pairs in candidates.c); the others are
- * tested here. */
+ * exact pair test. Two unchanged ones, pieces of input triangles: pieces of one triangle
+ * are apart, and triangles of one input sharing a snapped vertex were tested exactly
+ * (mark_fan_pairs in candidates.c); the others are tested here: of one input, they cross
+ * only where snapping made their inputs cross and the search for that did not pair them;
+ * of different inputs, the split by each other's support planes does not separate
+ * pieces that only touch (an edge of A along an edge of B, a vertex of one inside the
+ * other's edge, with no vertex in common: touching solids the split leaves whole). */
 static svam_status chk_box_pair(void *user, uint32_t t, uint32_t u)
 {
     const chk *c = (const chk *)user;
@@ -413,11 +415,12 @@ static svam_status chk_box_pair(void *user, uint32_t t, uint32_t u)
     int k;
     if (c->cls[t] == 2 || c->cls[u] == 2)
         return chk_pair(c, t, u);
-    if ((x[0] ^ y[0]) >> 31 || x[0] == y[0])
+    if (x[0] == y[0])
         return SVAM_OK;
-    for (k = 1; k < 4; k++)
-        if (x[k] == y[1] || x[k] == y[2] || x[k] == y[3])
-            return SVAM_OK;
+    if (!((x[0] ^ y[0]) >> 31))
+        for (k = 1; k < 4; k++)
+            if (x[k] == y[1] || x[k] == y[2] || x[k] == y[3])
+                return SVAM_OK;
     return chk_unchanged_apart(c, t, u);
 }
 
@@ -472,7 +475,7 @@ svam_status svam__csg_check_result(csg_state *S, svam_csg_result *out, const uin
         } else {
             uint32_t src = out->tri_source[t], f = out->tri_face[t];
             const uint32_t *vm = S->vmap + S->vbase[src], *F = S->m[src].T + 3 * (size_t)f;
-            c.cls[t] = (uint8_t)src;
+            c.cls[t] = 0; /* both inputs: box_pairs then reports pairs across them too */
             c.rec[4 * t] = src << 31 | f;
             c.rec[4 * t + 1] = vm[F[0]];
             c.rec[4 * t + 2] = vm[F[1]];

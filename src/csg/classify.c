@@ -388,8 +388,38 @@ static svam_status classify_fragment(csg_state *S, csg_frag *f, int *memo, own_c
     return SVAM_OK;
 }
 
+/* *out (#norig, 1 per snapped input vertex record): the record holds input vertices of
+ * mesh mi at different positions (snapping merged them). An input edge with such an end
+ * may be shared after snapping with triangles that are not its neighbours in the input
+ * (two sheets closer than a step meeting along it): the winding numbers on either side
+ * of it then need not agree. */
+static svam_status snap_merged_vertices(csg_state *S, int mi, uint8_t **out)
+{
+    const uint32_t *vm = S->vmap + S->vbase[mi], *wid = S->topo[mi].vid;
+    uint32_t *owner = (uint32_t *)svam__malloc_array(S->ctx, S->norig ? S->norig : 1, sizeof(uint32_t));
+    uint8_t *merged = (uint8_t *)svam__calloc(S->ctx, S->norig ? S->norig : 1, 1);
+    size_t v;
+    *out = merged;
+    if (!owner || !merged) {
+        svam__free(S->ctx, owner);
+        return svam__nomem(S->ctx, "csg classification");
+    }
+    for (v = 0; v < S->norig; v++)
+        owner[v] = UINT32_MAX;
+    for (v = 0; v < S->m[mi].nv; v++) {
+        uint32_t r = vm[v];
+        if (owner[r] == UINT32_MAX)
+            owner[r] = wid[v];
+        else if (owner[r] != wid[v])
+            merged[r] = 1;
+    }
+    svam__free(S->ctx, owner);
+    return SVAM_OK;
+}
+
 /* Triangles no candidate touches are whole fragments; edge-connected groups of them
- * share one classification (one ray per group). */
+ * share one classification (one ray per group), except across an edge that snapping
+ * may have joined to other triangles (snap_merged_vertices). */
 svam_status svam__csg_classify_all(csg_state *S)
 {
     int mi;
@@ -400,7 +430,7 @@ svam_status svam__csg_classify_all(csg_state *S)
         svam__uf uf;
         svam__vec memo; /* int ×4 per group of untouched triangles */
         uint32_t *fof = NULL;
-        uint8_t *untouched = NULL;
+        uint8_t *untouched = NULL, *merged = NULL;
         uint32_t f, e;
         own_cache own;
         own.valid = 0;
@@ -425,8 +455,12 @@ svam_status svam__csg_classify_all(csg_state *S)
             for (t = 0; t < M->nt; t++)
                 untouched[t] = fof[t] < UINT32_MAX - 1 && S->coff[mi][t + 1] == S->coff[mi][t] &&
                                S->soff[mi][t + 1] == S->soff[mi][t];
-            for (e = 0; e < tpp->ne; e++) {
+            st = snap_merged_vertices(S, mi, &merged);
+            for (e = 0; e < tpp->ne && !st; e++) {
                 uint32_t h0 = tpp->he[tpp->edge[e]], k;
+                const uint32_t *vm = S->vmap + S->vbase[mi];
+                if (merged[vm[M->T[h0]]] || merged[vm[M->T[3 * (h0 / 3) + (h0 % 3 + 1) % 3]]])
+                    continue; /* snapping may have put other triangles on this edge */
                 for (k = tpp->edge[e] + 1; k < tpp->edge[e + 1]; k++) {
                     uint32_t h1 = tpp->he[k];
                     if (untouched[h0 / 3] && untouched[h1 / 3])
@@ -460,6 +494,7 @@ svam_status svam__csg_classify_all(csg_state *S)
         svam__vec_free(S->ctx, &memo);
         svam__free(S->ctx, fof);
         svam__free(S->ctx, untouched);
+        svam__free(S->ctx, merged);
         svam__uf_free(S->ctx, &uf);
     }
     return st;

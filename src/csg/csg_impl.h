@@ -43,6 +43,9 @@ typedef struct csg_frag {
     uint32_t tri;
     uint8_t mesh;
     int8_t keep; /* 0 drop, 1 keep as is, -1 keep reversed */
+    uint8_t near_other; /* its triangle's box meets a triangle of the other input: it may
+                           touch that one without being cut (edge on edge, a vertex in an
+                           edge), so output.c looks for T-junctions on all its edges */
 } csg_frag;
 
 /* 2D grid over the (y, z) projections of a mesh's triangles, for rays along +x. */

@@ -307,12 +307,17 @@ static svam_status find_tjunctions(outb *O, const uint32_t *kept, size_t nk, sva
     st = svam__radix_sort_u64(S->ctx, kk, vv, nh);
     if (st)
         goto done;
-    /* mark unbalanced groups: their half-edges are candidates for splitting */
+    /* mark unbalanced groups, and those with an edge of a fragment near the other input
+       (where the inputs may touch without cutting each other: a vertex of one lies inside
+       an edge of the other that is balanced): their half-edges are candidates for
+       splitting, their ends candidates for insertion */
     for (i = 0; i < nh; i = j) {
-        int bal = 0;
-        for (j = i; j < nh && kk[j] == kk[i]; j++)
+        int bal = 0, near = 0;
+        for (j = i; j < nh && kk[j] == kk[i]; j++) {
             bal += H[vv[j]].fwd ? 1 : -1;
-        if (bal != 0) {
+            near |= SVAM__VEC_AT(&S->frags, csg_frag, kept[H[vv[j]].poly]).near_other;
+        }
+        if (bal != 0 || near) {
             for (k = i; k < j; k++) {
                 uint32_t e[2];
                 e[0] = (uint32_t)(kk[k] >> 32);

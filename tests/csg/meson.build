@@ -32,4 +32,6 @@ module_tests += {'csg': [test_csg, [
   'csg_check_reports_a_fold_of_edge_sharing_triangles_made_coplanar',
   'csg_check_pair_test_agrees_with_the_exact_improper_test',
   'csg_check_box_pairs_are_the_overlapping_pairs_once',
+  'csg_union_of_boxes_touching_along_part_of_an_edge_is_valid',
+  'csg_sheets_snapping_merges_onto_one_edge_are_classified_apart',
 ]]}

@@ -1202,6 +1202,106 @@ TEST(csg_exact_determinants_match_multiword_arithmetic)
     CHECK(zeros >= 20000 / 4);
 }
 
+/* Lattice boxes that touch along part of an edge, with no vertex in common (the cases
+ * fuzz_csg found, once in fuzz/known/): nothing cuts either box (their planes only touch),
+ * so the union is the two boxes, and each box's vertices that lie inside the other's
+ * edge must be inserted there (T-junctions on edges whose triangles balance) for the
+ * result to touch itself only along shared edges. Before, the union kept the 24 triangles
+ * as they were, crossing along the segment, and the final check missed it (it did not
+ * test unchanged pieces of A against unchanged pieces of B), or one rounded triangle
+ * crossed another (SVAM_E_INTERNAL). Each must now give closed, oriented, 2-manifold by
+ * index, no crossing pair in the diagnosis, the exact volume; with the boxes in either
+ * order, and for the intersection (empty) and differences too. step: the grid step (0:
+ * automatic); va, vb: the boxes' volumes after snapping. */
+static void edge_touching_boxes(const double *la, const double *ha, const double *lb, const double *hb,
+                                double step, double va, double vb)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, b;
+    svam_csg_options opt;
+    int order, ok = 1;
+    test_ctx_init(&ctx, &ta);
+    boxes(&ctx, &a, &b, la, ha, lb, hb);
+    svam_csg_options_init(&opt);
+    opt.grid_step = step;
+    for (order = 0; order < 2; order++) {
+        const svam_mesh *x = order ? &b : &a, *y = order ? &a : &b;
+        svam_csg_result r;
+        svam_mesh_report rep;
+        svam_status st = svam_csg_boolean(&ctx, x, y, SVAM_CSG_UNION, &opt, &r);
+        CHECK_MSG(st == SVAM_OK, "order %d: %s", order, ctx.message);
+        if (st != SVAM_OK)
+            continue;
+        CHECK_NEAR(svam_mesh_volume(&r.mesh), va + vb, 1e-12 * (va + vb));
+        CHECK(manifold_by_index(&r.mesh));
+        CHECK(provenance_ok(&r, x, y));
+        CHECK_STATUS(svam_mesh_diagnose(&ctx, &r.mesh, NULL, &rep), SVAM_OK);
+        CHECK_MSG(rep.closed && rep.oriented && rep.self_intersections == 0 && rep.degenerate_triangles == 0,
+                  "order %d: %lu self-intersecting pairs, %lu degenerate", order,
+                  (unsigned long)rep.self_intersections, (unsigned long)rep.degenerate_triangles);
+        svam_csg_result_free(&ctx, &r);
+        CHECK_NEAR(vol_op_step(&ctx, x, y, SVAM_CSG_INTERSECTION, step, 1, &ok), 0.0, 1e-12);
+        CHECK_NEAR(vol_op_step(&ctx, x, y, SVAM_CSG_DIFFERENCE, step, 1, &ok), order ? vb : va,
+                   1e-12 * (va + vb));
+    }
+    CHECK_MSG(ok, "an intersection or difference failed or was invalid");
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
+TEST(csg_union_of_boxes_touching_along_part_of_an_edge_is_valid)
+{
+    /* each box's edge end inside the other's edge (was SVAM_E_INTERNAL) */
+    double la[3] = {-3, -5, 1}, ha[3] = {-1, 1, 3}, lb[3] = {-1, -1, -5}, hb[3] = {5, 5, 1};
+    /* B's edge inside A's edge (was SVAM_OK with 16 crossing pairs) */
+    double lc[3] = {-3, -3, -3}, hc[3] = {-1, -1, -1}, ld[3] = {-1, -1, -2.5}, hd[3] = {1, 1, -1.5};
+    /* a step coarser than B snaps it onto A's edge (was SVAM_OK with 12 crossing pairs) */
+    double le[3] = {-0.75, -0.75, -4.25}, he[3] = {0.75, 0.75, 1.25};
+    double lf[3] = {-1.75, -1.75, -2}, hf[3] = {-1.25, -1.25, -1.5};
+    edge_touching_boxes(la, ha, lb, hb, 0.0, 24.0, 216.0);
+    edge_touching_boxes(lc, hc, ld, hd, 0.0, 8.0, 4.0);
+    edge_touching_boxes(le, he, lf, hf, 1.0, 20.0, 1.0); /* snapped: [-1,1]^2x[-4,1], [-2,-1]^2x[-2,-1] */
+}
+
+/* A piece of a layered solid from a real scene (s06_twelve, 402 triangles around one
+ * spot, closed by a cone to a far apex) clipped by a small box on the scene's grid of
+ * 2^-11 mm. Snapping merges vertices of two sheets closer than a step, so two edges of
+ * the input become one, used by four triangles; the winding numbers on the two sides of
+ * that edge differ (2 and 1 on one side, 1 and 0 on the other), yet the untouched
+ * triangles on both sides were classified as one group (one ray for the group joined by
+ * input edges): the result came out open ("not closed at the edge", SVAM_E_INTERNAL
+ * after the thorough rerun; in the scene, exit 4). The groups must not join across an
+ * edge with a merged end, and the result be a valid solid. */
+TEST(csg_sheets_snapping_merges_onto_one_edge_are_classified_apart)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh a, b;
+    svam_csg_options opt;
+    svam_csg_result r;
+    svam_status st;
+    test_ctx_init(&ctx, &ta);
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    CHECK_STATUS(svam_io_read_mesh(&ctx, CSG_DATA_DIR "/snapped_sheets_meet_on_an_edge.obj", NULL, &a), SVAM_OK);
+    CHECK_STATUS(svam_io_read_mesh(&ctx, CSG_DATA_DIR "/snapped_sheets_box.obj", NULL, &b), SVAM_OK);
+    svam_csg_options_init(&opt);
+    opt.grid_step = ldexp(1.0, -11);
+    st = svam_csg_boolean(&ctx, &a, &b, SVAM_CSG_INTERSECTION, &opt, &r);
+    CHECK_MSG(st == SVAM_OK, "%s", ctx.message);
+    if (st == SVAM_OK) {
+        CHECK(result_is_valid(&ctx, &r));
+        CHECK(manifold_by_index(&r.mesh));
+        CHECK(svam_mesh_volume(&r.mesh) > 0.0);
+        svam_csg_result_free(&ctx, &r);
+    }
+    svam_mesh_free(&ctx, &a);
+    svam_mesh_free(&ctx, &b);
+    CHECK_NO_LEAKS(&ta);
+}
+
 static const test_case cases[] = {
     T(csg_two_offset_cubes_volume_identities),
     T(csg_random_cube_pairs_satisfy_volume_identities),
@@ -1231,6 +1331,8 @@ static const test_case cases[] = {
     T(csg_check_reports_a_fold_of_edge_sharing_triangles_made_coplanar),
     T(csg_check_pair_test_agrees_with_the_exact_improper_test),
     T(csg_check_box_pairs_are_the_overlapping_pairs_once),
+    T(csg_union_of_boxes_touching_along_part_of_an_edge_is_valid),
+    T(csg_sheets_snapping_merges_onto_one_edge_are_classified_apart),
 };
 
 int main(int argc, char **argv)

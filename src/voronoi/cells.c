@@ -1,20 +1,17 @@
-/* voronoi/cells.c — one Voronoi cell per component: the union of its samples' Voronoi
- * cells clipped to the bounding box, built combinatorially from the Delaunay
- * tetrahedralization so that neighbouring cells share their facets exactly.
+/* voronoi/cells.c — the interface complex of a labelled Delaunay tetrahedralization: for
+ * each component the union of its samples' Voronoi cells clipped to the bounding box,
+ * built combinatorially from the Delaunay so that neighbouring cells share their facets
+ * exactly; then welded, listed per cell and checked closed, oriented and filling the box.
+ * The sampling, the box and the retries are cells_driver.c's; the exact checks against
+ * the component surfaces are cells_check.c's.
  * Based on: Voronoi/Delaunay duality (Aurenhammer 1991); Sutherland & Hodgman 1974
  * (convex polygon clipping); symbolic identification of constructed vertices as in
  * Attene's / Cherchi et al.'s exact mesh Booleans (a vertex is named by what defines it). */
 #include "voronoi/internal.h"
-#include "geom/internal.h"
-#include "svam/mesh.h"
 #include <math.h>
+#include <string.h>
 
 #define NONE 0xFFFFFFFFu
-/* Automatic spacing: any resampling before SPACING_TRIES may halve h where a wall meets a
- * component; after that a wall meeting a component is the SVAM_E_GEOMETRY naming both.
- * (Narrow gaps are sampled by their mirrored feet, not by a smaller h.) Each resampling
- * rebuilds the Delaunay, so this bounds the cost at about 8 cell builds. */
-#define SPACING_TRIES 8
 
 /* Edge identities (what line a polygon edge lies on). */
 enum { EK_VE = 0, EK_FP = 1, EK_BE = 2 };
@@ -695,7 +692,6 @@ static void cx_free(cx *c)
     svam__free(c->ctx, c->hk1);
     svam__free(c->ctx, c->hk2);
     svam__free(c->ctx, c->hv);
-    svam__free(c->ctx, c->pairmin);
     svam__vec_free(c->ctx, &c->V);
     svam__vec_free(c->ctx, &c->voc);
     svam__vec_free(c->ctx, &c->T);
@@ -737,70 +733,6 @@ static svam_status build_cells(cx *c)
         if ((st = do_site(c, (uint32_t)s)) != SVAM_OK)
             return st;
     }
-    return SVAM_OK;
-}
-
-/* ---- public ------------------------------------------------------------------------ */
-
-void svam_cells_options_init(svam_cells_options *opt)
-{
-    memset(opt, 0, sizeof *opt);
-    opt->struct_size = sizeof *opt;
-    opt->box_scale = 5.0;
-}
-
-void svam_cells_free(svam_ctx *ctx, svam_cells *c)
-{
-    if (!c)
-        return;
-    svam__free(ctx, c->V);
-    svam__free(ctx, c->T);
-    svam__free(ctx, c->label);
-    svam__free(ctx, c->cell_first);
-    svam__free(ctx, c->cell_tris);
-    svam__free(ctx, c->cell_flip);
-    svam__free(ctx, c->cell_volume);
-    svam__free(ctx, c->sites);
-    svam__free(ctx, c->site_label);
-    memset(c, 0, sizeof *c);
-}
-
-svam_status svam_cells_extract(svam_ctx *ctx, const svam_cells *cells, size_t c, svam_mesh *out)
-{
-    size_t a, b, i, nv = 0;
-    uint32_t *map;
-    memset(out, 0, sizeof *out);
-    if (!cells || c >= cells->ncomp)
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "cells: no cell %zu", c);
-    a = cells->cell_first[c];
-    b = cells->cell_first[c + 1];
-    map = svam__malloc_array(ctx, cells->nv ? cells->nv : 1, sizeof *map);
-    out->T = svam__malloc_array(ctx, b - a, 3 * sizeof *out->T);
-    out->V = svam__malloc_array(ctx, 3 * (b - a), 3 * sizeof *out->V);
-    if (!map || !out->T || !out->V) {
-        svam__free(ctx, map);
-        svam_mesh_free(ctx, out);
-        return svam__nomem(ctx, "cell mesh");
-    }
-    for (i = 0; i < cells->nv; i++)
-        map[i] = NONE;
-    for (i = a; i < b; i++) {
-        const uint32_t *t = cells->T + 3 * (size_t)cells->cell_tris[i];
-        int k;
-        for (k = 0; k < 3; k++) {
-            int kk = cells->cell_flip[i] ? (k == 1 ? 2 : k == 2 ? 1 : 0) : k;
-            uint32_t v = t[kk];
-            if (map[v] == NONE) {
-                map[v] = (uint32_t)nv;
-                memcpy(out->V + 3 * nv, cells->V + 3 * (size_t)v, 3 * sizeof(double));
-                nv++;
-            }
-            out->T[3 * (i - a) + (size_t)k] = map[v];
-        }
-    }
-    out->nv = nv;
-    out->nt = b - a;
-    svam__free(ctx, map);
     return SVAM_OK;
 }
 
@@ -950,319 +882,18 @@ done:
     return st;
 }
 
-/* ---- exact checks against the component surfaces ---------------------------------- */
+/* ---- entry ------------------------------------------------------------------------- */
 
-typedef struct chk {
-    const svam_mesh *comp;
-    const uint32_t *tri_comp;  /* #all component triangles -> component */
-    const uint32_t *tri_local; /* -> triangle index in its component */
-    const double *q[3];
-    uint32_t qi;               /* query triangle (cells) or first triangle (pairs) */
-    uint32_t hit, hit2;
-} chk;
-
-static void tri_of(const chk *k, uint32_t g, const double *p[3])
+svam_status svam__cells_from_delaunay(svam_ctx *ctx, const svam_delaunay *d,
+                                      const int32_t *vlab, size_t ncomp, double *pairmin,
+                                      svam_cells *out)
 {
-    const svam_mesh *m = &k->comp[k->tri_comp[g]];
-    const uint32_t *t = m->T + 3 * (size_t)k->tri_local[g];
-    int j;
-    for (j = 0; j < 3; j++)
-        p[j] = m->V + 3 * (size_t)t[j];
-}
-
-static svam_status hit_cell(void *user, uint32_t g)
-{
-    chk *k = user;
-    const double *p[3];
-    tri_of(k, g, p);
-    if (svam_tri_tri_intersect(k->q, p)) {
-        k->hit = g;
-        return SVAM_E_GEOMETRY;
-    }
-    return SVAM_OK;
-}
-
-static svam_status hit_pair(void *user, uint32_t g, uint32_t h)
-{
-    chk *k = user;
-    const double *p[3], *q[3];
-    if (k->tri_comp[g] == k->tri_comp[h])
-        return SVAM_OK;
-    tri_of(k, g, p);
-    tri_of(k, h, q);
-    if (svam_tri_tri_intersect(p, q)) {
-        k->hit = g;
-        k->hit2 = h;
-        return SVAM_E_GEOMETRY;
-    }
-    return SVAM_OK;
-}
-
-typedef struct scene {
-    svam__bvh bvh;
-    uint32_t *tri_comp, *tri_local;
-    size_t ntri;
-} scene;
-
-static void scene_free(svam_ctx *ctx, scene *sc)
-{
-    svam__bvh_free(ctx, &sc->bvh);
-    svam__free(ctx, sc->tri_comp);
-    svam__free(ctx, sc->tri_local);
-}
-
-static svam_status scene_build(svam_ctx *ctx, const svam_mesh *comp, size_t ncomp, scene *sc)
-{
-    size_t c, t, g = 0;
-    double *boxes;
-    svam_status st;
-    memset(sc, 0, sizeof *sc);
-    for (c = 0; c < ncomp; c++)
-        sc->ntri += comp[c].nt;
-    boxes = svam__malloc_array(ctx, sc->ntri, 6 * sizeof *boxes);
-    sc->tri_comp = svam__malloc_array(ctx, sc->ntri, sizeof *sc->tri_comp);
-    sc->tri_local = svam__malloc_array(ctx, sc->ntri, sizeof *sc->tri_local);
-    if (!boxes || !sc->tri_comp || !sc->tri_local) {
-        svam__free(ctx, boxes);
-        scene_free(ctx, sc);
-        return svam__nomem(ctx, "component triangles");
-    }
-    for (c = 0; c < ncomp; c++)
-        for (t = 0; t < comp[c].nt; t++, g++) {
-            int j, a;
-            for (a = 0; a < 3; a++) {
-                boxes[6 * g + (size_t)a] = HUGE_VAL;
-                boxes[6 * g + 3 + (size_t)a] = -HUGE_VAL;
-            }
-            for (j = 0; j < 3; j++) {
-                const double *p = comp[c].V + 3 * (size_t)comp[c].T[3 * t + (size_t)j];
-                for (a = 0; a < 3; a++) {
-                    if (p[a] < boxes[6 * g + (size_t)a]) boxes[6 * g + (size_t)a] = p[a];
-                    if (p[a] > boxes[6 * g + 3 + (size_t)a]) boxes[6 * g + 3 + (size_t)a] = p[a];
-                }
-            }
-            sc->tri_comp[g] = (uint32_t)c;
-            sc->tri_local[g] = (uint32_t)t;
-        }
-    st = svam__bvh_build(ctx, boxes, sc->ntri, &sc->bvh);
-    svam__free(ctx, boxes);
-    if (st)
-        scene_free(ctx, sc);
-    return st;
-}
-
-/* No two components share a point (exact). */
-static svam_status check_overlap(svam_ctx *ctx, const svam_mesh *comp, const scene *sc)
-{
-    chk k;
-    svam_status st;
-    memset(&k, 0, sizeof k);
-    k.comp = comp;
-    k.tri_comp = sc->tri_comp;
-    k.tri_local = sc->tri_local;
-    st = svam__bvh_self_pairs(ctx, &sc->bvh, hit_pair, &k);
-    if (st == SVAM_E_GEOMETRY) {
-        uint32_t a = sc->tri_comp[k.hit], b = sc->tri_comp[k.hit2];
-        return svam__fail(ctx, SVAM_E_GEOMETRY,
-                          "components %u and %u overlap or touch (triangle %u of component "
-                          "%u meets triangle %u of component %u)",
-                          (a < b ? a : b) + 1, (a < b ? b : a) + 1, sc->tri_local[k.hit],
-                          a + 1, sc->tri_local[k.hit2], b + 1);
-    }
-    return st;
-}
-
-/* No cell facet meets a component surface (exact). On failure *ca, *cb name the pair. */
-static svam_status check_facets(svam_ctx *ctx, const svam_mesh *comp, const scene *sc,
-                                const svam_cells *cells, int *ca, int *cb)
-{
-    chk k;
-    size_t i;
-    svam_status st = SVAM_OK;
-    memset(&k, 0, sizeof k);
-    k.comp = comp;
-    k.tri_comp = sc->tri_comp;
-    k.tri_local = sc->tri_local;
-    for (i = 0; i < cells->nt && !st; i++) {
-        double q[6];
-        int j, a;
-        for (j = 0; j < 3; j++)
-            k.q[j] = cells->V + 3 * (size_t)cells->T[3 * i + (size_t)j];
-        for (a = 0; a < 3; a++) {
-            q[a] = q[a + 3] = k.q[0][a];
-            for (j = 1; j < 3; j++) {
-                if (k.q[j][a] < q[a]) q[a] = k.q[j][a];
-                if (k.q[j][a] > q[a + 3]) q[a + 3] = k.q[j][a];
-            }
-        }
-        st = svam__bvh_query(ctx, &sc->bvh, q, hit_cell, &k);
-        if (st == SVAM_E_GEOMETRY) {
-            int l0 = cells->label[2 * i], l1 = cells->label[2 * i + 1];
-            int hc = (int)sc->tri_comp[k.hit];
-            *ca = hc;
-            *cb = hc == l0 ? l1 : l0;
-        }
-    }
-    return st;
-}
-
-static void comp_bbox(const svam_mesh *m, double *b)
-{
-    svam_mesh_bbox(m, b);
-}
-
-/* The box: see svam_cells_options. */
-static void make_box(const svam_mesh *comp, size_t ncomp, const svam_cells_options *o,
-                     double *box, double *D)
-{
-    double all[6], ctr[3], half = 0, dmax = 0;
-    size_t i, j;
-    int a;
-    for (a = 0; a < 3; a++) {
-        all[a] = HUGE_VAL;
-        all[a + 3] = -HUGE_VAL;
-    }
-    for (i = 0; i < ncomp; i++) {
-        double b[6], ci[3];
-        comp_bbox(&comp[i], b);
-        for (a = 0; a < 3; a++) {
-            if (b[a] < all[a]) all[a] = b[a];
-            if (b[a + 3] > all[a + 3]) all[a + 3] = b[a + 3];
-            ci[a] = 0.5 * (b[a] + b[a + 3]);
-        }
-        for (j = 0; j < i; j++) {
-            double bj[6], dd = 0;
-            comp_bbox(&comp[j], bj);
-            for (a = 0; a < 3; a++) {
-                double x = ci[a] - 0.5 * (bj[a] + bj[a + 3]);
-                dd += x * x;
-            }
-            if (sqrt(dd) > dmax)
-                dmax = sqrt(dd);
-        }
-        if (ncomp == 1) {
-            double dd = 0;
-            for (a = 0; a < 3; a++)
-                dd += (b[a + 3] - b[a]) * (b[a + 3] - b[a]);
-            dmax = sqrt(dd);
-        }
-    }
-    if (!(dmax > 0)) {
-        double dd = 0;
-        for (a = 0; a < 3; a++)
-            dd += (all[a + 3] - all[a]) * (all[a + 3] - all[a]);
-        dmax = dd > 0 ? sqrt(dd) : 1.0;
-    }
-    for (a = 0; a < 3; a++)
-        ctr[a] = 0.5 * (all[a] + all[a + 3]);
-    half = 0.5 * o->box_scale * dmax;
-    for (a = 0; a < 3; a++) {
-        double need = (all[a + 3] - all[a]) * 0.5 + 0.1 * dmax;
-        if (need > half) half = need;
-        if (o->has_extra_bbox) {
-            double e1 = ctr[a] - o->extra_bbox[a] + 0.1 * dmax, e2 = o->extra_bbox[a + 3] - ctr[a] + 0.1 * dmax;
-            if (e1 > half) half = e1;
-            if (e2 > half) half = e2;
-        }
-    }
-    /* an irrational-looking factor keeps the planes off lattice-aligned Voronoi vertices */
-    half *= 1.0000000372529;
-    for (a = 0; a < 3; a++) {
-        box[a] = ctr[a] - half;
-        box[a + 3] = ctr[a] + half;
-    }
-    *D = dmax;
-}
-
-/* Move every sample by a deterministic pseudo-random offset of at most amp per axis.
- * Samples of meshes with symmetries (boxes facing each other, lattice coordinates) are
- * exactly co-circular across labels; the union of one label's Voronoi cells is then
- * genuinely non-manifold (two cells of a component touching along a Voronoi edge whose
- * dual facet has zero area). Generic sites have none of that: every Voronoi edge has
- * three cells and every vertex four, so each union is a 2-manifold. The offset (1e-3 h)
- * is far above the rounding of circumcentres and far below anything the cells' shape
- * depends on; the exact checks run on the true components. */
-static void jitter(double *p, size_t n, double amp, const double *gap)
-{
-    size_t i;
-    for (i = 0; i < 3 * n; i++) {
-        uint64_t x = (uint64_t)i * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull;
-        double a = amp;
-        x ^= x >> 31;
-        x *= 0xBF58476D1CE4E5B9ull;
-        x ^= x >> 29;
-        /* across a gap narrower than h the mirrored samples' margin is about
-         * gap^2 / h: the offset shrinks with the gap */
-        if (gap && 1e-3 * gap[i / 3] < a)
-            a = 1e-3 * gap[i / 3];
-        p[i] += a * ((double)(x >> 11) / 4503599627370496.0 - 1.0);
-    }
-}
-
-/* One sampling + Delaunay + cells attempt at spacing h. */
-static svam_status attempt(svam_ctx *ctx, const svam_mesh *comp, size_t ncomp,
-                           const scene *sc, const svam_cells_options *o, double h,
-                           svam_cells *out, double *pairmin, double *dmin)
-{
-    svam__vec pts, lab, gap;
-    svam__sample_scene ss;
-    svam_delaunay d;
     cx c;
-    svam_status st = SVAM_OK;
-    int32_t *vlab = NULL;
-    size_t i, maxs = o->max_sites ? o->max_sites : SVAM_CELLS_DEFAULT_MAX_SITES;
-    double est = 8, L = out->box[3] - out->box[0];
-    memset(&d, 0, sizeof d);
+    svam_status st;
+    size_t i;
     memset(&c, 0, sizeof c);
-    svam__vec_init(&pts, 3 * sizeof(double));
-    svam__vec_init(&lab, sizeof(int32_t));
-    svam__vec_init(&gap, sizeof(double));
-    for (i = 0; i < ncomp; i++)
-        est += svam__sample_count(&comp[i], h);
-    if (est > (double)maxs)
-        return svam__fail(ctx, SVAM_E_LIMIT,
-                          "cells: spacing %g would need about %.0f sites (limit %zu)", h, est, maxs);
-    for (i = 0; i < ncomp && !st; i++)
-        st = svam__sample_mesh(ctx, &comp[i], h, (int32_t)i, &pts, &lab);
-    ss.comp = comp, ss.bvh = &sc->bvh, ss.tri_comp = sc->tri_comp, ss.tri_local = sc->tri_local;
-    if (!st && ncomp > 1) /* mirrored samples across the narrow gaps (sample.c) */
-        st = svam__sample_feet(ctx, &ss, 2.0 * h, &pts, &lab, &gap);
-    if (!st)
-        jitter((double *)pts.data, pts.len, 1e-3 * h, gap.len ? (const double *)gap.data : NULL);
-    for (i = 0; i < 8 && !st; i++) {
-        double p[3];
-        int a;
-        for (a = 0; a < 3; a++)
-            p[a] = 0.5 * (out->box[a] + out->box[a + 3]) + ((i >> a) & 1 ? 3.0 : -3.0) * L;
-        st = svam__vec_push(ctx, &pts, p, 1);
-        if (!st) {
-            int32_t m1 = -1;
-            st = svam__vec_push(ctx, &lab, &m1, 1);
-        }
-    }
-    if (st)
-        goto done;
-    if ((st = svam_delaunay3d(ctx, (const double *)pts.data, pts.len, NULL, &d)) != SVAM_OK)
-        goto done;
-    vlab = svam__malloc_array(ctx, d.nv, sizeof *vlab);
-    if (!vlab) {
-        st = svam__nomem(ctx, "site labels");
-        goto done;
-    }
-    for (i = 0; i < d.nv; i++)
-        vlab[i] = -2;
-    for (i = 0; i < pts.len; i++) {
-        int32_t l = SVAM__VEC_AT(&lab, int32_t, i);
-        uint32_t v = d.vmap[i];
-        if (vlab[v] != -2 && vlab[v] != l) {
-            st = svam__fail(ctx, SVAM_E_GEOMETRY, "components %d and %d touch (a common point)",
-                            (vlab[v] < l ? vlab[v] : l) + 1, (vlab[v] < l ? l : vlab[v]) + 1);
-            goto done;
-        }
-        vlab[v] = l;
-    }
     c.ctx = ctx;
-    c.d = &d;
+    c.d = d;
     c.vlab = vlab;
     c.ncomp = ncomp;
     for (i = 0; i < 3; i++) {
@@ -1283,134 +914,13 @@ static svam_status attempt(svam_ctx *ctx, const svam_mesh *comp, size_t ncomp,
     svam__vec_init(&c.segs, sizeof(seg));
     svam__vec_init(&c.poly, sizeof(uint32_t));
     c.pairmin = pairmin;
-    for (i = 0; i < ncomp * ncomp; i++)
+    for (i = 0; pairmin && i < ncomp * ncomp; i++)
         pairmin[i] = HUGE_VAL;
-    if ((st = build_cells(&c)) != SVAM_OK)
-        goto done;
-    *dmin = HUGE_VAL;
-    for (i = 0; i < ncomp * ncomp; i++)
-        if (pairmin[i] < *dmin)
-            *dmin = pairmin[i];
-    out->ntets = d.nt;
-    out->nsites = d.nv;
-    out->sites = svam__malloc_array(ctx, d.nv, 3 * sizeof *out->sites);
-    out->site_label = svam__malloc_array(ctx, d.nv, sizeof *out->site_label);
-    if (!out->sites || !out->site_label) {
-        st = svam__nomem(ctx, "cells output");
-        goto done;
-    }
-    memcpy(out->sites, d.V, d.nv * 3 * sizeof *d.V);
-    memcpy(out->site_label, vlab, d.nv * sizeof *vlab);
-    if ((st = finish_cells(ctx, &c, ncomp, out)) != SVAM_OK)
-        goto done;
-    st = verify_cells(ctx, out);
-done:
-    c.pairmin = NULL; /* the caller's */
+    st = build_cells(&c);
+    if (!st)
+        st = finish_cells(ctx, &c, ncomp, out);
+    if (!st)
+        st = verify_cells(ctx, out);
     cx_free(&c);
-    svam__free(ctx, vlab);
-    svam_delaunay_free(ctx, &d);
-    svam__vec_free(ctx, &pts);
-    svam__vec_free(ctx, &lab);
-    svam__vec_free(ctx, &gap);
-    return st;
-}
-
-static void clear_cells(svam_ctx *ctx, svam_cells *out)
-{
-    double box[6];
-    size_t n = out->ncomp;
-    memcpy(box, out->box, sizeof box);
-    svam_cells_free(ctx, out);
-    memcpy(out->box, box, sizeof box);
-    out->ncomp = n;
-}
-
-svam_status svam_voronoi_cells(svam_ctx *ctx, const svam_mesh *components, size_t ncomp,
-                               const svam_cells_options *opt, svam_cells *out)
-{
-    svam_cells_options o;
-    scene sc;
-    svam_status st;
-    double D, h, maxdiag = 0;
-    size_t i;
-    int tries;
-    double *pairmin = NULL;
-    if (!ctx || !out)
-        return SVAM_E_INVALID_ARG;
-    memset(out, 0, sizeof *out);
-    if (!components || ncomp == 0)
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "cells: no components");
-    svam_cells_options_init(&o);
-    if (svam__options_check(ctx, opt, sizeof *opt, "svam_cells_options"))
-        return SVAM_E_INVALID_ARG;
-    if (opt)
-        o = *opt;
-    if (!(o.box_scale >= 1.0) || !(o.spacing >= 0) || !isfinite(o.spacing) || !isfinite(o.box_scale))
-        return svam__fail(ctx, SVAM_E_INVALID_ARG,
-                          "cells: box_scale must be >= 1 and spacing >= 0 (got %g, %g)",
-                          o.box_scale, o.spacing);
-    for (i = 0; i < ncomp; i++) {
-        double b[6], dd = 0;
-        int a;
-        if ((st = svam__mesh_validate(ctx, &components[i])) != SVAM_OK)
-            return svam__prefix(ctx, st, "component %zu", i + 1);
-        if (components[i].nt == 0)
-            return svam__fail(ctx, SVAM_E_INVALID_ARG, "component %zu has no triangles", i + 1);
-        svam_mesh_bbox(&components[i], b);
-        for (a = 0; a < 3; a++)
-            dd += (b[a + 3] - b[a]) * (b[a + 3] - b[a]);
-        if (sqrt(dd) > maxdiag)
-            maxdiag = sqrt(dd);
-    }
-    if (!(maxdiag > 0))
-        return svam__fail(ctx, SVAM_E_INVALID_ARG, "cells: the components have no extent");
-    if (ncomp > 4096)
-        return svam__fail(ctx, SVAM_E_LIMIT, "cells: %zu components (at most 4096)", ncomp);
-    pairmin = svam__malloc_array(ctx, ncomp * ncomp, sizeof *pairmin);
-    if (!pairmin)
-        return svam__nomem(ctx, "cells");
-    if ((st = scene_build(ctx, components, ncomp, &sc)) != SVAM_OK) {
-        svam__free(ctx, pairmin);
-        return st;
-    }
-    if ((st = check_overlap(ctx, components, &sc)) != SVAM_OK)
-        goto done;
-    make_box(components, ncomp, &o, out->box, &D);
-    out->ncomp = ncomp;
-    h = o.spacing > 0 ? o.spacing : maxdiag / 20.0;
-    for (tries = 0;; tries++) {
-        double dmin = HUGE_VAL;
-        int ca = -1, cb = -1;
-        st = attempt(ctx, components, ncomp, &sc, &o, h, out, pairmin, &dmin);
-        if (st)
-            goto done;
-        out->spacing = h;
-        if (o.skip_checks)
-            break;
-        st = check_facets(ctx, components, &sc, out, &ca, &cb);
-        if (st == SVAM_E_GEOMETRY) {
-            if (o.spacing == 0 && tries < SPACING_TRIES) {
-                h *= 0.5;
-                clear_cells(ctx, out);
-                continue;
-            }
-            st = svam__fail(ctx, SVAM_E_GEOMETRY,
-                            "components %d and %d are too close for spacing %g: a cell facet "
-                            "between them meets component %d (closest samples %g apart)",
-                            (ca < cb ? ca : cb) + 1, (ca < cb ? cb : ca) + 1, h, ca + 1,
-                            ca >= 0 && cb >= 0
-                                ? pairmin[(size_t)ca * ncomp + (size_t)cb] <
-                                          pairmin[(size_t)cb * ncomp + (size_t)ca]
-                                      ? pairmin[(size_t)ca * ncomp + (size_t)cb]
-                                      : pairmin[(size_t)cb * ncomp + (size_t)ca]
-                                : 0.0);
-        }
-        break;
-    }
-done:
-    scene_free(ctx, &sc);
-    svam__free(ctx, pairmin);
-    if (st)
-        svam_cells_free(ctx, out);
     return st;
 }

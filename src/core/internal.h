@@ -64,6 +64,22 @@ static inline uint64_t svam__spread3(uint64_t x)
     return x;
 }
 
+/* n = (b - a) × (c - a) in doubles (twice the area vector; not normalised): geom's
+ * repairs, io's STL facet normals and voronoi's clean share this one rounding. */
+static inline void svam__tri_cross(const double *a, const double *b, const double *c,
+                                   double n[3])
+{
+    double u[3], v[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        v[k] = c[k] - a[k];
+    }
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+}
+
 /* Growable array of fixed-size elements. */
 typedef struct svam__vec {
     void *data;

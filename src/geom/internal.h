@@ -188,8 +188,6 @@ typedef struct svam__rmesh {
 
 /* Room for at least nv vertices and nt triangles in total (grows geometrically). */
 svam_status svam__rmesh_reserve(svam_ctx *ctx, svam__rmesh *w, size_t nv, size_t nt);
-/* n = (b - a) × (c - a) in doubles (twice the area vector; not normalised). */
-void svam__tri_cross(const double *a, const double *b, const double *c, double n[3]);
 /* The mesh view of w (no copy). */
 svam_mesh svam__rmesh_view(const svam__rmesh *w);
 /* Renumber the vertices by target (#nv): target[i] == i keeps vertex i (in order),

@@ -768,15 +768,14 @@ int svam__mesh_interior_point(const svam_mesh *m, double out[3])
         for (t = 0; t < m->nt; t++) { /* the next largest triangle */
             const double *a = m->V + 3 * m->T[3 * t], *b = m->V + 3 * m->T[3 * t + 1],
                          *d = m->V + 3 * m->T[3 * t + 2];
-            double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-            double v[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-            double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2],
-                   z = u[0] * v[1] - u[1] * v[0];
-            double area = x * x + y * y + z * z;
-            int after_last = area < last_area || (area == last_area && t > last);
+            double x[3], area;
+            int after_last;
+            svam__tri_cross(a, b, d, x);
+            area = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+            after_last = area < last_area || (area == last_area && t > last);
             if (after_last && area > best_area) {
                 best_area = area, best = t;
-                nrm[0] = x, nrm[1] = y, nrm[2] = z;
+                nrm[0] = x[0], nrm[1] = x[1], nrm[2] = x[2];
             }
         }
         if (best == m->nt)

@@ -19,19 +19,6 @@ void svam_repair_options_init(svam_repair_options *opt)
     opt->max_hole_edges = 100;
 }
 
-void svam__tri_cross(const double *a, const double *b, const double *c, double n[3])
-{
-    double u[3], v[3];
-    int k;
-    for (k = 0; k < 3; k++) {
-        u[k] = b[k] - a[k];
-        v[k] = c[k] - a[k];
-    }
-    n[0] = u[1] * v[2] - u[2] * v[1];
-    n[1] = u[2] * v[0] - u[0] * v[2];
-    n[2] = u[0] * v[1] - u[1] * v[0];
-}
-
 svam_mesh svam__rmesh_view(const svam__rmesh *w)
 {
     svam_mesh m;

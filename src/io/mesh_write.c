@@ -50,15 +50,9 @@ static void triangle_normal(const svam_mesh *m, size_t t, double n[3])
 {
     const double *a = m->V + 3 * (size_t)m->T[3 * t], *b = m->V + 3 * (size_t)m->T[3 * t + 1],
                  *c = m->V + 3 * (size_t)m->T[3 * t + 2];
-    double u[3], v[3], len;
+    double len;
     int k;
-    for (k = 0; k < 3; k++) {
-        u[k] = b[k] - a[k];
-        v[k] = c[k] - a[k];
-    }
-    n[0] = u[1] * v[2] - u[2] * v[1];
-    n[1] = u[2] * v[0] - u[0] * v[2];
-    n[2] = u[0] * v[1] - u[1] * v[0];
+    svam__tri_cross(a, b, c, n);
     len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     for (k = 0; k < 3; k++)
         n[k] = (len > 0 && isfinite(len)) ? n[k] / len : 0.0;

@@ -109,12 +109,8 @@ int svam__vrml_polygon_is_convex(const double *pts, const int32_t *q, size_t k)
     for (i = 1; i + 1 < k; i++) {
         const double *a = pts + 3 * (size_t)q[0], *b = pts + 3 * (size_t)q[i],
                      *c = pts + 3 * (size_t)q[i + 1];
-        double u[3], v[3], x[3];
-        int j;
-        for (j = 0; j < 3; j++)
-            u[j] = b[j] - a[j], v[j] = c[j] - a[j];
-        x[0] = u[1] * v[2] - u[2] * v[1], x[1] = u[2] * v[0] - u[0] * v[2];
-        x[2] = u[0] * v[1] - u[1] * v[0];
+        double x[3];
+        svam__tri_cross(a, b, c, x);
         if (x[0] * n[0] + x[1] * n[1] + x[2] * n[2] <= 0)
             return 0;
     }

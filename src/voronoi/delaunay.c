@@ -518,15 +518,8 @@ static svam_status initial(dt *d, const uint32_t *order, size_t n, uint32_t q[4]
     best = -1;
     for (i = 1; i < n; i++) {
         const double *b = pt(d, order[ib]), *c = pt(d, order[i]);
-        double u[3], w[3], x[3], l;
-        int k;
-        for (k = 0; k < 3; k++) {
-            u[k] = b[k] - a[k];
-            w[k] = c[k] - a[k];
-        }
-        x[0] = u[1] * w[2] - u[2] * w[1];
-        x[1] = u[2] * w[0] - u[0] * w[2];
-        x[2] = u[0] * w[1] - u[1] * w[0];
+        double x[3], l;
+        svam__tri_cross(a, b, c, x);
         l = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
         if (l > best) {
             best = l;

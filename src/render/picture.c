@@ -462,18 +462,38 @@ svam_status svam_render_section_png_to(svam_ctx *ctx, svam_io_writer *w,
     return st;
 }
 
+/* A picture written by one of the _to functions. */
+typedef svam_status (*section_writer)(svam_ctx *ctx, svam_io_writer *w,
+                                      const svam_render_layer *layers, size_t n, int axis,
+                                      double value, const svam_render_style *style);
+
+/* The picture of fn written to path all or nothing (a transaction of one file: a failure
+ * leaves whatever was at path untouched). */
+static svam_status section_to_file(svam_ctx *ctx, const char *path, section_writer fn,
+                                   const svam_render_layer *layers, size_t n, int axis,
+                                   double value, const svam_render_style *style)
+{
+    svam_io_txn *t;
+    svam_io_writer *w;
+    svam_status st = svam_io_txn_begin(ctx, NULL, &t);
+    if (st)
+        return st;
+    st = svam_io_txn_add(t, path, &w);
+    if (!st)
+        st = fn(ctx, w, layers, n, axis, value, style);
+    if (st) {
+        svam_io_txn_abort(t);
+        return st;
+    }
+    return svam_io_txn_commit(t);
+}
+
 svam_status svam_render_section_png(svam_ctx *ctx, const char *path,
                                     const svam_render_layer *layers, size_t n, int axis,
                                     double value, const svam_render_style *style)
 {
-    uint8_t *rgb;
-    uint32_t wd, ht;
-    svam_status st = svam_render_section_rgb(ctx, layers, n, axis, value, style, &rgb, &wd, &ht);
-    if (st)
-        return st;
-    st = svam_io_write_png(ctx, path, wd, ht, rgb);
-    svam__free(ctx, rgb);
-    return st;
+    return section_to_file(ctx, path, svam_render_section_png_to, layers, n, axis, value,
+                           style);
 }
 
 /* ---- SVG --------------------------------------------------------------------------- */
@@ -608,17 +628,6 @@ svam_status svam_render_section_svg(svam_ctx *ctx, const char *path,
                                     const svam_render_layer *layers, size_t n, int axis,
                                     double value, const svam_render_style *style)
 {
-    svam_io_txn *t;
-    svam_io_writer *w;
-    svam_status st = svam_io_txn_begin(ctx, NULL, &t);
-    if (st)
-        return st;
-    st = svam_io_txn_add(t, path, &w);
-    if (!st)
-        st = svam_render_section_svg_to(ctx, w, layers, n, axis, value, style);
-    if (st) {
-        svam_io_txn_abort(t);
-        return st;
-    }
-    return svam_io_txn_commit(t);
+    return section_to_file(ctx, path, svam_render_section_svg_to, layers, n, axis, value,
+                           style);
 }

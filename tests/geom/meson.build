@@ -37,7 +37,7 @@ module_tests += {'predicates': [test_predicates, [
 
 # ---- mesh core (mesh.c, diagnose.c, repair.c, bvh.c) ----
 # the `svam check` command is compiled in to test it without the rest of the CLI
-test_mesh = executable('test_mesh', files('test_mesh.c', 'mesh_gen.c', '../../src/cli/cmd_check.c', '../../src/cli/cli_util.c'),
+test_mesh = executable('test_mesh', files('test_mesh.c', 'mesh_gen.c', 'repair_util.c', '../../src/cli/cmd_check.c', '../../src/cli/cli_util.c'),
   include_directories: [inc, include_directories('..')], link_with: harness,
   dependencies: [geom_dep, io_dep, csg_dep, m_dep])
 module_tests += {'mesh': [test_mesh, [
@@ -94,7 +94,7 @@ module_tests += {'mesh_round': [test_round, [
 ]]}
 
 # ---- repairs that close broken meshes (repair*.c) and the exact self-union (csg) ----
-test_repair = executable('test_repair', files('test_repair.c', 'mesh_gen.c'),
+test_repair = executable('test_repair', files('test_repair.c', 'mesh_gen.c', 'repair_util.c'),
   include_directories: [inc, include_directories('..')], link_with: harness,
   dependencies: [geom_dep, csg_dep, m_dep])
 module_tests += {'repair': [test_repair, [

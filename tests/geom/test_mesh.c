@@ -6,25 +6,12 @@
 #include <fcntl.h>
 #include <unistd.h>
 #include "mesh_gen.h"
+#include "repair_util.h"
 #include "svam/mesh.h"
 #include "geom/internal.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-static svam_mesh repair_ok(const svam_mesh *m, unsigned flags, double tol,
-                           svam_repair_report *rr);
-
-static svam_mesh_report diagnose_ok(const svam_mesh *m)
-{
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_mesh_report r;
-    test_ctx_init(&ctx, &ta);
-    CHECK_STATUS(svam_mesh_diagnose(&ctx, m, NULL, &r), SVAM_OK);
-    CHECK_NO_LEAKS(&ta);
-    return r;
-}
 
 static int report_is_clean(const svam_mesh_report *r)
 {
@@ -536,7 +523,7 @@ TEST(mesh_moebius_strip_cannot_be_oriented)
     r = diagnose_ok(&g.m);
     CHECK(r.misoriented_edges == 1 && r.boundary_edges == 16 && r.shells == 1);
     CHECK(r.nonmanifold_edges == 0 && r.nonmanifold_vertices == 0 && r.self_intersections == 0);
-    out = repair_ok(&g.m, SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD, 0, &rr);
+    out = repair_ok(&g.m, SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD, 0, 0, &rr);
     CHECK(rr.shells_nonorientable == 1 && rr.triangles_flipped == 0);
     CHECK(rr.shells_flipped == 0 && rr.shells_outward_skipped == 1);
     CHECK(out.nt == g.m.nt && memcmp(out.T, g.m.T, 3 * g.m.nt * sizeof(uint32_t)) == 0);
@@ -713,38 +700,6 @@ TEST(mesh_counts_are_invariant_under_rotation_and_renumbering)
 
 /* ---- repairs ---------------------------------------------------------------------- */
 
-static svam_mesh repair_ok(const svam_mesh *m, unsigned flags, double tol, svam_repair_report *rr)
-{
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_repair_options o;
-    svam_mesh out;
-    test_ctx_init(&ctx, &ta);
-    svam_repair_options_init(&o);
-    o.flags = flags;
-    o.weld_tolerance = tol;
-    CHECK_STATUS(svam_mesh_repair(&ctx, m, &o, &out, rr), SVAM_OK);
-    /* hand the arrays over to malloc ownership so the caller can free them plainly */
-    {
-        svam_mesh copy;
-        copy.nv = out.nv;
-        copy.nt = out.nt;
-        copy.V = (double *)malloc(3 * out.nv * sizeof(double) + 1);
-        copy.T = (uint32_t *)malloc(3 * out.nt * sizeof(uint32_t) + 1);
-        memcpy(copy.V, out.V, 3 * out.nv * sizeof(double));
-        memcpy(copy.T, out.T, 3 * out.nt * sizeof(uint32_t));
-        svam_mesh_free(&ctx, &out);
-        CHECK_NO_LEAKS(&ta);
-        return copy;
-    }
-}
-
-static void free_plain(svam_mesh *m)
-{
-    free(m->V);
-    free(m->T);
-}
-
 TEST(mesh_repair_orient_fixes_a_flipped_face)
 {
     gen_mesh g;
@@ -755,7 +710,7 @@ TEST(mesh_repair_orient_fixes_a_flipped_face)
     gen_init(&g);
     gen_cube(&g, 0, 0, 0, 1, 0);
     x = g.m.T[3 * 5 + 1], g.m.T[3 * 5 + 1] = g.m.T[3 * 5 + 2], g.m.T[3 * 5 + 2] = x;
-    out = repair_ok(&g.m, SVAM_REPAIR_ORIENT, 0, &rr);
+    out = repair_ok(&g.m, SVAM_REPAIR_ORIENT, 0, 0, &rr);
     CHECK(rr.triangles_flipped == 1 && rr.shells_nonorientable == 0 && rr.shells_flipped == 0);
     r = diagnose_ok(&out);
     CHECK(svam_mesh_report_is_solid(&r) && r.volume == 1.0);
@@ -763,7 +718,7 @@ TEST(mesh_repair_orient_fixes_a_flipped_face)
     /* flipped seed: the consistent orientation is inward, OUTWARD turns the shell */
     x = g.m.T[3 * 5 + 1], g.m.T[3 * 5 + 1] = g.m.T[3 * 5 + 2], g.m.T[3 * 5 + 2] = x;
     x = g.m.T[1], g.m.T[1] = g.m.T[2], g.m.T[2] = x;
-    out = repair_ok(&g.m, SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD, 0, &rr);
+    out = repair_ok(&g.m, SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD, 0, 0, &rr);
     CHECK(rr.triangles_flipped == 11 && rr.shells_flipped == 1);
     r = diagnose_ok(&out);
     CHECK(svam_mesh_report_is_solid(&r) && r.volume == 1.0);
@@ -780,7 +735,7 @@ TEST(mesh_repair_outward_flips_inverted_shells_by_nesting)
     svam_mesh_report r;
     gen_init(&g);
     gen_cube(&g, 0, 0, 0, 1, 1);
-    out = repair_ok(&g.m, SVAM_REPAIR_OUTWARD, 0, &rr);
+    out = repair_ok(&g.m, SVAM_REPAIR_OUTWARD, 0, 0, &rr);
     CHECK(rr.shells_flipped == 1 && rr.shells_outward_skipped == 0);
     r = diagnose_ok(&out);
     CHECK(svam_mesh_report_is_solid(&r) && r.volume == 1.0);
@@ -790,7 +745,7 @@ TEST(mesh_repair_outward_flips_inverted_shells_by_nesting)
     gen_init(&g);
     gen_cube(&g, 0, 0, 0, 3, 0);
     gen_cube(&g, 1, 1, 1, 1, 0);
-    out = repair_ok(&g.m, SVAM_REPAIR_OUTWARD, 0, &rr);
+    out = repair_ok(&g.m, SVAM_REPAIR_OUTWARD, 0, 0, &rr);
     CHECK(rr.shells_flipped == 1);
     r = diagnose_ok(&out);
     CHECK(svam_mesh_report_is_solid(&r) && r.volume == 26.0);
@@ -801,7 +756,7 @@ TEST(mesh_repair_outward_flips_inverted_shells_by_nesting)
     gen_init(&g);
     gen_cube(&g, 0, 0, 0, 1, 1);
     g.m.nt = 11;
-    out = repair_ok(&g.m, SVAM_REPAIR_OUTWARD, 0, &rr);
+    out = repair_ok(&g.m, SVAM_REPAIR_OUTWARD, 0, 0, &rr);
     CHECK(rr.shells_flipped == 0 && rr.shells_outward_skipped == 1);
     CHECK(memcmp(out.T, g.m.T, 33 * sizeof(uint32_t)) == 0);
     free_plain(&out);
@@ -819,7 +774,7 @@ TEST(mesh_repair_weld_merges_split_vertices)
     gen_cube_soup(&g, 0, 0, 0, 1);
     r = diagnose_ok(&g.m); /* the diagnosis welds by itself */
     CHECK(r.vertices == 8 && svam_mesh_report_is_solid(&r));
-    out = repair_ok(&g.m, SVAM_REPAIR_WELD, 0, &rr);
+    out = repair_ok(&g.m, SVAM_REPAIR_WELD, 0, 0, &rr);
     CHECK(rr.vertices_welded == 28 && out.nv == 8 && out.nt == 12);
     r = diagnose_ok(&out);
     CHECK(svam_mesh_report_is_solid(&r) && r.volume == 1.0);
@@ -829,11 +784,11 @@ TEST(mesh_repair_weld_merges_split_vertices)
         g.m.V[3 * i] += 1e-9;
     r = diagnose_ok(&g.m);
     CHECK(r.boundary_edges > 0);
-    out = repair_ok(&g.m, SVAM_REPAIR_WELD, 0, &rr);
+    out = repair_ok(&g.m, SVAM_REPAIR_WELD, 0, 0, &rr);
     r = diagnose_ok(&out);
     CHECK(!r.closed);
     free_plain(&out);
-    out = repair_ok(&g.m, SVAM_REPAIR_WELD_NEAR, 1e-6, &rr);
+    out = repair_ok(&g.m, SVAM_REPAIR_WELD_NEAR, 1e-6, 0, &rr);
     CHECK(rr.vertices_welded_near == 28 && out.nv == 8);
     r = diagnose_ok(&out);
     CHECK(svam_mesh_report_is_solid(&r));
@@ -858,7 +813,7 @@ TEST(mesh_repair_near_weld_links_chains_and_keeps_far_points)
     gen_triangle(&g, 0, 3, 4);
     gen_triangle(&g, 2, 3, 4);
     gen_triangle(&g, 1, 4, 3);
-    out = repair_ok(&g.m, SVAM_REPAIR_WELD_NEAR, 1e-3, &rr);
+    out = repair_ok(&g.m, SVAM_REPAIR_WELD_NEAR, 1e-3, 0, &rr);
     CHECK(rr.vertices_welded_near == 2 && out.nv == 3);
     CHECK(out.V[0] == 0 && out.V[3] == 1.2e-3 && out.V[4] == 1.5e-3);
     CHECK(out.T[0] == 0 && out.T[3] == 0 && out.T[6] == 0);
@@ -881,7 +836,7 @@ TEST(mesh_repair_drops_degenerate_duplicate_and_unused)
     gen_triangle(&g, g.m.T[9], g.m.T[10], g.m.T[11]);
     gen_triangle(&g, g.m.T[11], g.m.T[10], g.m.T[9]); /* same set, other orientation */
     out = repair_ok(&g.m, SVAM_REPAIR_DEGENERATE | SVAM_REPAIR_DUPLICATES |
-                              SVAM_REPAIR_UNREFERENCED, 0, &rr);
+                              SVAM_REPAIR_UNREFERENCED, 0, 0, &rr);
     CHECK(rr.degenerate_removed == 2 && rr.duplicates_removed == 2);
     CHECK(rr.unreferenced_removed == 1 && out.nv == 8 && out.nt == 12);
     CHECK(memcmp(out.T, g.m.T, 36 * sizeof(uint32_t)) == 0);
@@ -1145,36 +1100,16 @@ TEST(mesh_repair_survives_every_allocation_failure)
 {
     gen_mesh g;
     svam_repair_options o;
-    svam_repair_report rr, ref;
-    long k;
-    int reached_ok = 0;
+    svam_repair_report ref;
     fill_everything(&g);
     svam_repair_options_init(&o);
     o.flags = SVAM_REPAIR_ALL | SVAM_REPAIR_WELD_NEAR;
     o.weld_tolerance = 1e-3;
     {
-        svam_mesh out = repair_ok(&g.m, o.flags, o.weld_tolerance, &ref);
+        svam_mesh out = repair_ok(&g.m, o.flags, o.weld_tolerance, 0, &ref);
         free_plain(&out);
     }
-    for (k = 1; k < 10000 && !reached_ok; k++) {
-        svam_ctx ctx;
-        test_alloc ta;
-        svam_mesh out;
-        svam_status st;
-        test_ctx_init(&ctx, &ta);
-        ta.fail_at = k;
-        st = svam_mesh_repair(&ctx, &g.m, &o, &out, &rr);
-        if (st == SVAM_OK) {
-            reached_ok = 1;
-            CHECK(memcmp(&rr, &ref, sizeof rr) == 0);
-            svam_mesh_free(&ctx, &out);
-        } else {
-            CHECK_STATUS(st, SVAM_E_NOMEM);
-            CHECK(out.V == NULL && out.T == NULL && rr.struct_size == 0);
-        }
-        CHECK_NO_LEAKS(&ta);
-    }
-    CHECK(reached_ok);
+    repair_survives_allocation_failures(&g.m, &o, &ref, 10000);
     gen_free(&g);
 }
 

@@ -6,6 +6,7 @@
 #include "geom/internal.h"
 #include "harness.h"
 #include "mesh_gen.h"
+#include "repair_util.h"
 #include "svam/csg.h"
 #include "svam/mesh.h"
 #include <math.h>
@@ -13,50 +14,6 @@
 #include <string.h>
 
 /* ---- helpers ---------------------------------------------------------------------- */
-
-static svam_mesh_report diagnose(const svam_mesh *m)
-{
-    svam_ctx ctx;
-    svam_mesh_report r;
-    svam_ctx_init(&ctx);
-    CHECK_MSG(svam_mesh_diagnose(&ctx, m, NULL, &r) == SVAM_OK, "%s", ctx.message);
-    return r;
-}
-
-/* repair with flags (tolerance tol, 0 = auto); the result is owned by ctx (malloc) */
-static svam_mesh repair(const svam_mesh *m, unsigned flags, double tol, size_t max_hole,
-                        svam_repair_report *rr)
-{
-    svam_ctx ctx;
-    test_alloc ta;
-    svam_repair_options o;
-    svam_mesh out, copy;
-    test_ctx_init(&ctx, &ta);
-    svam_repair_options_init(&o);
-    o.flags = flags;
-    o.weld_tolerance = tol;
-    if (max_hole)
-        o.max_hole_edges = max_hole;
-    CHECK_MSG(svam_mesh_repair(&ctx, m, &o, &out, rr) == SVAM_OK, "%s", ctx.message);
-    copy.nv = out.nv;
-    copy.nt = out.nt;
-    copy.V = (double *)malloc(3 * out.nv * sizeof(double) + 1);
-    copy.T = (uint32_t *)malloc(3 * out.nt * sizeof(uint32_t) + 1);
-    if (out.nv)
-        memcpy(copy.V, out.V, 3 * out.nv * sizeof(double));
-    if (out.nt)
-        memcpy(copy.T, out.T, 3 * out.nt * sizeof(uint32_t));
-    svam_mesh_free(&ctx, &out);
-    CHECK_NO_LEAKS(&ta);
-    return copy;
-}
-
-static void free_plain(svam_mesh *m)
-{
-    free(m->V);
-    free(m->T);
-    memset(m, 0, sizeof *m);
-}
 
 static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
@@ -155,15 +112,15 @@ TEST(repair_auto_weld_closes_a_block_with_a_corner_duplicated_a_hair_apart)
                 g.m.T[3 * t + i] = copy;
                 moved++;
             }
-    before = diagnose(&g.m);
+    before = diagnose_ok(&g.m);
     CHECK(before.boundary_edges == 4);
     /* an exact weld cannot close it */
-    out = repair(&g.m, SVAM_REPAIR_WELD | SVAM_REPAIR_DEGENERATE, 0, 0, &rr);
-    after = diagnose(&out);
+    out = repair_ok(&g.m, SVAM_REPAIR_WELD | SVAM_REPAIR_DEGENERATE, 0, 0, &rr);
+    after = diagnose_ok(&out);
     CHECK(!svam_mesh_report_is_solid(&after));
     free_plain(&out);
-    out = repair(&g.m, ALL, 0, 0, &rr);
-    after = diagnose(&out);
+    out = repair_ok(&g.m, ALL, 0, 0, &rr);
+    after = diagnose_ok(&out);
     CHECK_MSG(svam_mesh_report_is_solid(&after), "boundary %zu", after.boundary_edges);
     CHECK(rr.vertices_welded_near == 1);
     /* auto: 1e-3 of the median edge (2.5 .. 5 here), far above the hair, far below a feature */
@@ -241,14 +198,14 @@ TEST(repair_auto_weld_collapses_many_needles_because_they_hold_no_area)
     nv0 = g.m.nv;
     for (v = 0; v < nv0; v += 3)
         made += (size_t)split_into_needles(&g, (uint32_t)v, 1e-6);
-    before = diagnose(&g.m);
+    before = diagnose_ok(&g.m);
     CHECK_MSG(before.boundary_edges == 0 && before.closed, "%zu boundary edges",
               before.boundary_edges);
     CHECK(before.triangles == nt0 + 2 * made);
     /* far more than 1% of the triangles collapse, next to none of the area */
     CHECK(2 * made > (nt0 + 2 * made) / 100 && made > 20);
-    out = repair(&g.m, ALL, 0, 0, &rr);
-    after = diagnose(&out);
+    out = repair_ok(&g.m, ALL, 0, 0, &rr);
+    after = diagnose_ok(&out);
     CHECK_MSG(svam_mesh_report_is_solid(&after), "%zu boundary", after.boundary_edges);
     CHECK(rr.vertices_welded_near == made && rr.degenerate_removed == 2 * made);
     CHECK(out.nt == nt0);
@@ -316,18 +273,18 @@ TEST(repair_slivers_are_flipped_and_the_missing_triangle_filled_never_opening_th
     svam_mesh_report before, after;
     svam_mesh out, out2;
     sliver_box(&g, 34, 1);
-    before = diagnose(&g.m);
+    before = diagnose_ok(&g.m);
     CHECK(before.boundary_edges == 3 && before.degenerate_triangles == 34);
     /* degenerate alone keeps it as closed as it was: 3 boundary edges, not 55 */
-    out = repair(&g.m, SVAM_REPAIR_WELD | SVAM_REPAIR_DEGENERATE, 0, 0, &rr);
-    after = diagnose(&out);
+    out = repair_ok(&g.m, SVAM_REPAIR_WELD | SVAM_REPAIR_DEGENERATE, 0, 0, &rr);
+    after = diagnose_ok(&out);
     CHECK_MSG(after.boundary_edges == 3 && after.degenerate_triangles == 0, "%zu boundary, %zu "
               "degenerate", after.boundary_edges, after.degenerate_triangles);
     CHECK(rr.degenerate_flipped == 34 && rr.degenerate_collapsed == 0 && rr.degenerate_left == 0);
     CHECK(out.nt == g.m.nt); /* a flip keeps the count: nothing deleted */
     free_plain(&out);
-    out = repair(&g.m, ALL, 0, 0, &rr);
-    after = diagnose(&out);
+    out = repair_ok(&g.m, ALL, 0, 0, &rr);
+    after = diagnose_ok(&out);
     CHECK_MSG(svam_mesh_report_is_solid(&after), "%zu boundary, %zu degenerate, %zu crossing",
               after.boundary_edges, after.degenerate_triangles, after.self_intersections);
     CHECK(rr.holes_found == 1 && rr.holes_filled == 1 && rr.hole[0].edges == 3);
@@ -336,7 +293,7 @@ TEST(repair_slivers_are_flipped_and_the_missing_triangle_filled_never_opening_th
     CHECK(after.volume == 16.0);
     CHECK(farthest_input_vertex(&g.m, &out) == 0.0);
     /* deterministic: the same input gives the same mesh */
-    out2 = repair(&g.m, ALL, 0, 0, &rr2);
+    out2 = repair_ok(&g.m, ALL, 0, 0, &rr2);
     CHECK(out2.nt == out.nt && out2.nv == out.nv);
     CHECK(memcmp(out.T, out2.T, 3 * out.nt * sizeof(uint32_t)) == 0);
     CHECK(memcmp(out.V, out2.V, 3 * out.nv * sizeof(double)) == 0);
@@ -393,13 +350,13 @@ TEST(repair_holes_of_a_small_scan_are_filled_and_reported_per_hole)
     const int nlat = 24, nlon = 32;
     size_t i, total_edges = 0;
     bumpy_sphere(&g, nlat, nlon);
-    closed = diagnose(&g.m);
+    closed = diagnose_ok(&g.m);
     CHECK(svam_mesh_report_is_solid(&closed));
     /* the bottom pole's fan (a 32-edge hole) and the triangles around one vertex (a 6-edge
        hole), as a scan's base and a dropout */
     remove_around(&g, (uint32_t)g.m.nv - 1, (uint32_t)g.m.nv);
     remove_around(&g, 1 + 10 * nlon + 5, 1 + 10 * nlon + 6);
-    before = diagnose(&g.m);
+    before = diagnose_ok(&g.m);
     CHECK(before.boundary_edges == 38);
     /* an absolute 0.01 would weld the whole bunny away: refused with a message instead */
     {
@@ -416,8 +373,8 @@ TEST(repair_holes_of_a_small_scan_are_filled_and_reported_per_hole)
         CHECK(bad.nt == 0 && bad.V == NULL && rr.struct_size == 0);
         CHECK_NO_LEAKS(&ta);
     }
-    out = repair(&g.m, ALL, 0, 0, &rr);
-    after = diagnose(&out);
+    out = repair_ok(&g.m, ALL, 0, 0, &rr);
+    after = diagnose_ok(&out);
     CHECK_MSG(svam_mesh_report_is_solid(&after), "%zu boundary %zu crossing",
               after.boundary_edges, after.self_intersections);
     CHECK(rr.holes_found == 2 && rr.holes_filled == 2 && rr.nholes_listed == 2);
@@ -434,8 +391,8 @@ TEST(repair_holes_of_a_small_scan_are_filled_and_reported_per_hole)
               after.volume, closed.volume);
     free_plain(&out);
     /* holes=20: the 32-edge loop stays, reported; the mesh is not a solid */
-    out = repair(&g.m, ALL, 0, 20, &rr);
-    after = diagnose(&out);
+    out = repair_ok(&g.m, ALL, 0, 20, &rr);
+    after = diagnose_ok(&out);
     CHECK(!svam_mesh_report_is_solid(&after) && after.boundary_edges == 32);
     CHECK(rr.holes_found == 2 && rr.holes_filled == 1 && rr.largest_hole_left == 32);
     free_plain(&out);
@@ -474,10 +431,10 @@ TEST(repair_tjunction_split_closes_a_crack_where_one_side_has_an_extra_vertex)
                 break;
             }
     }
-    before = diagnose(&g.m);
+    before = diagnose_ok(&g.m);
     CHECK(before.boundary_edges == 3);
-    out = repair(&g.m, ALL | SVAM_REPAIR_TJUNCTIONS, 0, 0, &rr);
-    after = diagnose(&out);
+    out = repair_ok(&g.m, ALL | SVAM_REPAIR_TJUNCTIONS, 0, 0, &rr);
+    after = diagnose_ok(&out);
     CHECK_MSG(svam_mesh_report_is_solid(&after), "%zu boundary", after.boundary_edges);
     CHECK(rr.tjunctions_split == 1 && rr.holes_found == 0);
     CHECK(farthest_input_vertex(&g.m, &out) == 0.0);
@@ -503,10 +460,10 @@ TEST(repair_flipped_faces_come_out_consistent_and_outward)
         g.m.T[3 * t + 1] = g.m.T[3 * t + 2];
         g.m.T[3 * t + 2] = x;
     }
-    before = diagnose(&g.m);
+    before = diagnose_ok(&g.m);
     CHECK(before.misoriented_edges > 0);
-    out = repair(&g.m, ALL, 0, 0, &rr);
-    after = diagnose(&out);
+    out = repair_ok(&g.m, ALL, 0, 0, &rr);
+    after = diagnose_ok(&out);
     CHECK(svam_mesh_report_is_solid(&after) && after.volume == 1.0);
     CHECK(rr.triangles_flipped > 0 && rr.holes_found == 0);
     free_plain(&out);
@@ -573,10 +530,10 @@ TEST(repair_union_merges_two_overlapping_boxes_even_when_one_looks_like_a_hole)
         gen_init(&g);
         gen_cube(&g, 0, 0, 0, 2, 0);
         gen_cube(&g, 1, 1, 1, 2, inverted); /* its corner is inside the first box */
-        fixed = repair(&g.m, ALL | SVAM_REPAIR_UNION, 0, 0, &rr);
+        fixed = repair_ok(&g.m, ALL | SVAM_REPAIR_UNION, 0, 0, &rr);
         CHECK(rr.shells_crossing == 2 && rr.shells_flipped == (size_t)inverted);
         out = unite(&fixed, &ur);
-        after = diagnose(&out);
+        after = diagnose_ok(&out);
         CHECK(svam_mesh_report_is_solid(&after) && after.shells == 1);
         CHECK(ur.united == 1 && ur.shells_before == 2 && ur.shells_after == 1 &&
               ur.crossing_pairs > 0);
@@ -629,10 +586,10 @@ TEST(repair_union_of_three_mutually_crossing_cubes_has_the_inclusion_exclusion_v
     gen_init(&g);
     for (i = 0; i < 3; i++)
         gen_cube(&g, box[i][0], box[i][1], box[i][2], 2, i == 1);
-    fixed = repair(&g.m, ALL | SVAM_REPAIR_UNION, 0, 0, &rr);
+    fixed = repair_ok(&g.m, ALL | SVAM_REPAIR_UNION, 0, 0, &rr);
     CHECK(rr.shells_crossing == 3);
     out = unite(&fixed, &ur);
-    after = diagnose(&out);
+    after = diagnose_ok(&out);
     CHECK(svam_mesh_report_is_solid(&after) && after.shells == 1 && ur.shells_before == 3);
     CHECK_NEAR(after.volume, box_union_volume(box, 3), 1e-9);
     check_winding_interior(&fixed, &out, 12);
@@ -656,10 +613,10 @@ TEST(repair_union_resolves_a_shell_crossing_itself_to_its_winding_interior)
             g.m.V[3 * i] = -1;
             g.m.V[3 * i + 1] = g.m.V[3 * i + 2] = 1;
         }
-    before = diagnose(&g.m);
+    before = diagnose_ok(&g.m);
     CHECK(before.shells == 1 && before.closed && before.self_intersections > 0);
     out = unite(&g.m, &ur);
-    after = diagnose(&out);
+    after = diagnose_ok(&out);
     CHECK(svam_mesh_report_is_solid(&after));
     CHECK(ur.united == 1 && ur.crossing_pairs == before.self_intersections);
     check_winding_interior(&g.m, &out, 14);
@@ -707,8 +664,8 @@ TEST(repair_cannot_fix_a_nonmanifold_fan_and_says_so)
     gen_init(&g);
     gen_cube(&g, 0, 0, 0, 1, 0);
     gen_cube(&g, 1, 1, 0, 1, 0);
-    out = repair(&g.m, ALL, 0, 0, &rr);
-    after = diagnose(&out);
+    out = repair_ok(&g.m, ALL, 0, 0, &rr);
+    after = diagnose_ok(&out);
     CHECK(!svam_mesh_report_is_solid(&after) && after.nonmanifold_edges == 1);
     svam_mesh_report_describe(&after, text, sizeof text);
     CHECK_MSG(strstr(text, "non-manifold") != NULL, "%s", text);
@@ -722,38 +679,18 @@ TEST(repair_new_steps_survive_every_allocation_failure)
 {
     gen_mesh g;
     svam_repair_options o;
-    svam_repair_report rr, ref;
-    long k;
-    int reached_ok = 0;
+    svam_repair_report ref;
     sliver_box(&g, 6, 3);
     {   /* add a second, overlapping shell so every step has work */
         svam_mesh out;
         gen_cube(&g, 3.5, 1.5, 1.5, 1, 0);
-        out = repair(&g.m, ALL | SVAM_REPAIR_TJUNCTIONS | SVAM_REPAIR_UNION, 0, 0, &ref);
+        out = repair_ok(&g.m, ALL | SVAM_REPAIR_TJUNCTIONS | SVAM_REPAIR_UNION, 0, 0, &ref);
         CHECK(ref.degenerate_flipped == 6 && ref.holes_filled == 1 && ref.shells_crossing == 2);
         free_plain(&out);
     }
     svam_repair_options_init(&o);
     o.flags = ALL | SVAM_REPAIR_TJUNCTIONS | SVAM_REPAIR_UNION;
-    for (k = 1; k < 100000 && !reached_ok; k++) {
-        svam_ctx ctx;
-        test_alloc ta;
-        svam_mesh out;
-        svam_status st;
-        test_ctx_init(&ctx, &ta);
-        ta.fail_at = k;
-        st = svam_mesh_repair(&ctx, &g.m, &o, &out, &rr);
-        if (st == SVAM_OK) {
-            reached_ok = 1;
-            CHECK(memcmp(&rr, &ref, sizeof rr) == 0);
-            svam_mesh_free(&ctx, &out);
-        } else {
-            CHECK_STATUS(st, SVAM_E_NOMEM);
-            CHECK(out.V == NULL && out.T == NULL && rr.struct_size == 0);
-        }
-        CHECK_NO_LEAKS(&ta);
-    }
-    CHECK(reached_ok);
+    repair_survives_allocation_failures(&g.m, &o, &ref, 100000);
     gen_free(&g);
 }
 

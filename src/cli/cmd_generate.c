@@ -282,12 +282,12 @@ static int load_inputs(svam_ctx *ctx, char **files, size_t nfiles, const char *s
 }
 
 /* STL meshes from files are unwelded triangle soups: weld them exactly first so the
- * mesh checks see the surface, and say so. */
+ * mesh checks see the surface, and say so in one line when anything was welded. */
 static int weld_inputs(svam_ctx *ctx, inputs *in)
 {
     svam_repair_options ro;
     svam_repair_report rr;
-    size_t i;
+    size_t i, welded = 0, unused = 0, meshes = 0;
     svam_repair_options_init(&ro);
     ro.flags = SVAM_REPAIR_WELD | SVAM_REPAIR_UNREFERENCED;
     for (i = 0; i <= in->n; i++) {
@@ -302,6 +302,16 @@ static int weld_inputs(svam_ctx *ctx, inputs *in)
         }
         svam_mesh_free(ctx, m);
         *m = fixed;
+        welded += rr.vertices_welded;
+        unused += rr.unreferenced_removed;
+        meshes += rr.vertices_welded || rr.unreferenced_removed;
+    }
+    if ((welded || unused) && ctx->log) {
+        char text[200];
+        snprintf(text, sizeof text, "inputs: welded %lu coincident vertices and dropped %lu "
+                 "unused ones in %lu meshes", (unsigned long)welded, (unsigned long)unused,
+                 (unsigned long)meshes);
+        ctx->log(ctx->log_user, 0, text);
     }
     return 1;
 }

@@ -592,11 +592,6 @@ svam_status svam_mesh_repair(svam_ctx *ctx, const svam_mesh *in, const svam_repa
         svam__free(ctx, w.T);
         return st;
     }
-    {
-        char text[SVAM_MESSAGE_SIZE];
-        svam_repair_report_describe(&r, text, sizeof text);
-        svam__log(ctx, 0, "repair: %s", text);
-    }
     out->V = w.V;
     out->T = w.T;
     out->nv = w.nv;

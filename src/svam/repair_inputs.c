@@ -81,7 +81,7 @@ static svam_status repair_one(svam_ctx *ctx, const svam_mesh *m, const svam_opti
 svam_status svam__repair_inputs(svam_ctx *ctx, const svam_input *comps, size_t n,
                                 const svam_options *o, svam_report *rep, svam__repaired *out)
 {
-    size_t i;
+    size_t i, repaired = 0;
     svam_status st = SVAM_OK;
     memset(out, 0, sizeof *out);
     if (!o->repair || !comps || n == 0)
@@ -114,9 +114,17 @@ svam_status svam__repair_inputs(svam_ctx *ctx, const svam_input *comps, size_t n
             svam__report_warn(rep, "%s repaired: %s", what, line);
         if (uline[0])
             svam__report_warn(rep, "%s repaired: %s", what, uline);
-        svam__log(ctx, 0, "%s repaired: %s%s%s", what, line, uline[0] ? "; " : "", uline);
+        repaired++;
     }
-    if (st)
+    if (st) {
         svam__repaired_free(ctx, out);
-    return st;
+        return st;
+    }
+    /* one line for the run: what was done to each component is in the report's warnings */
+    if (repaired)
+        svam__log(ctx, 0, "repair: %lu of %lu components repaired (see the warnings)",
+                  (unsigned long)repaired, (unsigned long)n);
+    else
+        svam__log(ctx, 0, "repair: nothing to repair (every component is a valid solid)");
+    return SVAM_OK;
 }

@@ -25,6 +25,7 @@ cli_cases = [
   'cli_check_repair_all_unites_overlapping_cubes_and_fills_a_hole',
   'cli_check_repair_that_cannot_close_is_exit_1_and_writes_nothing',
   'cli_generate_repair_unites_a_component_and_reports_it',
+  'cli_generate_verbose_says_in_one_line_what_was_repaired_or_welded',
 ]
 bash_prog = find_program('bash')
 foreach c : cli_cases

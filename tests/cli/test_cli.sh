@@ -405,6 +405,26 @@ cli_generate_repair_unites_a_component_and_reports_it)
   grep -q "component 1 (.*two.obj) repaired: united 2 shells (.* crossing pairs) into 1, volume 16 -> 15" "$tmp/g/report.json" || fail "report: $(cat "$tmp/g/report.json")"
   "$svam" check "$tmp/g/material_1.stl" >/dev/null 2>&1 || fail "material_1 is not a valid solid"
   ;;
+cli_generate_verbose_says_in_one_line_what_was_repaired_or_welded)
+  # nothing asked and nothing welded: no repair line; --repair: one line for the run;
+  # an STL soup: one line saying what the weld did
+  cube_obj "$tmp/a.obj" 0 0 0 2
+  cube_obj "$tmp/b.obj" 1 1 1 2
+  { cat "$tmp/a.obj"; sed -e 's/^f \([0-9]*\) \([0-9]*\) \([0-9]*\)$/echo "f $((\1+8)) $((\2+8)) $((\3+8))"/e' "$tmp/b.obj"; } >"$tmp/two.obj"
+  cube_obj "$tmp/c.obj" 6 0 0 2
+  "$svam" check --repair orient -o "$tmp/c.stl" "$tmp/c.obj" >/dev/null 2>&1 || fail "writing c.stl"
+  "$svam" generate --tolerance 0 --layers 2 -v "$tmp/a.obj" "$tmp/c.obj" -o "$tmp/g" 2>"$tmp/err" || fail "plain run: $(cat "$tmp/err")"
+  grep -q -e "^repair" -e "^inputs:" "$tmp/err" && fail "plain run talks of repairs: $(cat "$tmp/err")"
+  "$svam" generate --tolerance 0 --layers 2 -v --repair all "$tmp/a.obj" "$tmp/c.obj" -o "$tmp/g" 2>"$tmp/err" || fail "--repair all: $(cat "$tmp/err")"
+  [ "$(grep -c -e "^repair" -e "^inputs:" "$tmp/err")" = 1 ] || fail "--repair all, not one line: $(cat "$tmp/err")"
+  grep -q "^repair: nothing to repair (every component is a valid solid)$" "$tmp/err" || fail "--repair all: $(cat "$tmp/err")"
+  "$svam" generate --tolerance 0 --layers 2 -v --repair union "$tmp/two.obj" "$tmp/c.obj" -o "$tmp/g" 2>"$tmp/err" || fail "--repair union: $(cat "$tmp/err")"
+  [ "$(grep -c -e "^repair" -e "^inputs:" "$tmp/err")" = 1 ] || fail "--repair union, not one line: $(cat "$tmp/err")"
+  grep -q "^repair: 1 of 2 components repaired" "$tmp/err" || fail "--repair union: $(cat "$tmp/err")"
+  "$svam" generate --tolerance 0 --layers 2 -v "$tmp/a.obj" "$tmp/c.stl" -o "$tmp/g" 2>"$tmp/err" || fail "STL run: $(cat "$tmp/err")"
+  [ "$(grep -c -e "^repair" -e "^inputs:" "$tmp/err")" = 1 ] || fail "STL run, not one line: $(cat "$tmp/err")"
+  grep -q "^inputs: welded 28 coincident vertices and dropped 0 unused ones in 1 meshes$" "$tmp/err" || fail "STL run: $(cat "$tmp/err")"
+  ;;
 *)
   fail "unknown case" ;;
 esac

@@ -153,6 +153,16 @@ static int name_ok(const char *s)
     return 1;
 }
 
+/* style, or the defaults written to *def when style is NULL */
+static const svam_render_style *style_or_default(const svam_render_style *style,
+                                                 svam_render_style *def)
+{
+    if (style)
+        return style;
+    svam_render_style_init(def);
+    return def;
+}
+
 static svam_status scene_build(svam_ctx *ctx, const svam_render_layer *layers, size_t n,
                                int axis, double value, const svam_render_style *style,
                                scene *sc)
@@ -161,10 +171,7 @@ static svam_status scene_build(svam_ctx *ctx, const svam_render_layer *layers, s
     size_t i;
     svam_status st;
     memset(sc, 0, sizeof *sc);
-    if (!style) {
-        svam_render_style_init(&def);
-        style = &def;
-    }
+    style = style_or_default(style, &def);
     if (!layers || n == 0)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "render: no layers");
     for (i = 0; i < n; i++) {
@@ -432,10 +439,7 @@ svam_status svam_render_section_rgb(svam_ctx *ctx, const svam_render_layer *laye
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "render: no output");
     *rgb = NULL;
     *width = *height = 0;
-    if (!style) {
-        svam_render_style_init(&def);
-        style = &def;
-    }
+    style = style_or_default(style, &def);
     st = scene_build(ctx, layers, n, axis, value, style, &sc);
     if (st)
         return st;
@@ -598,10 +602,7 @@ svam_status svam_render_section_svg_to(svam_ctx *ctx, svam_io_writer *w,
     scene sc;
     size_t i;
     svam_status st;
-    if (!style) {
-        svam_render_style_init(&def);
-        style = &def;
-    }
+    style = style_or_default(style, &def);
     st = scene_build(ctx, layers, n, axis, value, style, &sc);
     if (st)
         return st;

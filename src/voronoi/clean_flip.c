@@ -92,8 +92,8 @@ static svam_status try_flip(cl_state *s, uint32_t u, uint32_t v, int *done)
     }
     if (!cl_turn_ok(s, n1, n2, s->cos_flip) || !cl_turn_ok(s, n1, o1, s->cos_flip) ||
         !cl_turn_ok(s, n1, o2, s->cos_flip) || !cl_turn_ok(s, n2, o1, s->cos_flip) ||
-        !cl_turn_ok(s, n2, o2, s->cos_flip) || svam__clean_improper(s, n1, n2) || !svam__clean_tri_clear(s, n1) ||
-        !svam__clean_tri_clear(s, n2))
+        !cl_turn_ok(s, n2, o2, s->cos_flip) || svam__clean_improper(s, n1, n2) ||
+        !svam__clean_tri_clear(s, n1) || !svam__clean_tri_clear(s, n2))
         return SVAM_OK;
     if ((st = svam__clean_star(s, p, &s->sb)))
         return st;

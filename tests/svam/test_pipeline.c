@@ -502,7 +502,7 @@ TEST(generate_allocation_failures_while_adapting_the_mesh_return_nomem_and_leak_
     o.layers = 2;
     o.spacing = 2.0;
     o.mesh_size = 6.0;
-    o.tolerance = 0.5;
+    o.tolerance = 2.0; /* four meshings of ~4k tets: 0.2 s a run */
     svam_ctx_init(&ctx);
     two_box_scene(&ctx, &s);
     CHECK_STATUS(svam_generate(&ctx, s.in, s.n, &s.outline, &o, &r), SVAM_OK);

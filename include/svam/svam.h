@@ -171,8 +171,8 @@ typedef struct svam_report {
     double spacing_used;       /* surface sampling h actually used */
     double volume[2];          /* of each material solid after clipping */
     double volume_components;  /* of the components inside the outline */
-    double volume_outline;
-    double volume_error;       /* |V1 + V2 + Vc - Vo| / Vo */
+    double volume_outline;     /* of the outline as given */
+    double volume_error;       /* |V1 + V2 + Vc - Vg| / Vg, Vg = volume_outline_on_grid */
     double fill_measured;      /* V1 / (V1 + V2) */
     /* physics (docs/design.md §2) */
     double eps_o, eps_e;       /* ordinary (along layers) and extraordinary permittivity */
@@ -196,13 +196,17 @@ typedef struct svam_report {
     int nwarnings;
     char warnings[SVAM_MAX_WARNINGS][160];
     /* Layer thickness inside the outline as a distribution by volume, per material
-     * (index 0 = material 1): the distance between the two interfaces bounding a layer
-     * along the field line through each tet's centroid, weighted by the tet's volume
-     * inside the outline (svam_layers_measure_thickness). */
+     * (index 0 = material 1): the shortest chord between the two interfaces bounding a
+     * layer, around ∇u, from points of up to about 16384 tets drawn by volume, weighted
+     * by the volume inside the outline (svam_layers_measure_thickness). */
     svam_layers_thickness layer_thickness[2];
     double t_p95;              /* the larger p95 of the two materials, mm */
     size_t thickness_dropped;  /* flat tets and unresolved lines, not counted */
     int layers_used;           /* N (chosen from design_frequency when options.layers = 0) */
+    /* the clip's snapping: the materials' faces on the outline lie on the outline with its
+       vertices moved to the nearest multiple of grid_step (svam_csg_snapped_volume) */
+    double grid_step;              /* model units; 0 when nothing was clipped */
+    double volume_outline_on_grid; /* the volume of that snapped outline */
 } svam_report;
 
 /* ---- Generation ------------------------------------------------------------------- */

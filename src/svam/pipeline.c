@@ -538,15 +538,19 @@ static svam_status clip_to_outline(svam_ctx *ctx, const svam_mesh *solid,
     return SVAM_OK;
 }
 
+/* Σ V(component ∩ outline), each clipped on the materials' grid where it fits (so that
+ * the outline's faces move as they moved for the materials), else on its own. */
 static svam_status components_in_outline_volume(svam_ctx *ctx, const svam_input *comps,
                                                 size_t n, const svam_mesh *outline,
-                                                double *vol)
+                                                double grid_step, double *vol)
 {
     size_t c;
     *vol = 0;
     for (c = 0; c < n; c++) {
         svam_mesh clipped = {0};
-        svam_status st = clip_to_outline(ctx, comps[c].mesh, outline, 0, &clipped);
+        svam_status st = clip_to_outline(ctx, comps[c].mesh, outline, grid_step, &clipped);
+        if (st == SVAM_E_LIMIT)
+            st = clip_to_outline(ctx, comps[c].mesh, outline, 0, &clipped);
         if (st)
             return st;
         *vol += svam_mesh_volume(&clipped);
@@ -886,6 +890,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     if (st)
         return st;
     grid = common_grid_step(&p->layers.material[0], &p->layers.material[1], outline);
+    svam__log(ctx, 0, "clip: snapping grid step %.3g", grid);
     for (k = 0; k < 2; k++) {
         st = clip_to_outline(ctx, &p->layers.material[k], outline, grid, &res->material[k]);
         if (st)
@@ -915,12 +920,18 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
         if (st)
             return st;
     }
-    st = components_in_outline_volume(ctx, comps, n, outline, &rep->volume_components);
+    st = components_in_outline_volume(ctx, comps, n, outline, grid,
+                                      &rep->volume_components);
     if (st)
         return st;
+    /* The clip moved the outline's faces onto its grid (by up to half a step): the
+       materials fill that outline, so the balance is taken against it; against the
+       given outline it would measure the snapping of its faces, not a gap or an overlap. */
+    rep->grid_step = grid;
     rep->volume_outline = svam_mesh_volume(outline);
+    rep->volume_outline_on_grid = svam_csg_snapped_volume(outline, grid);
     rep->volume_error = fabs(rep->volume[0] + rep->volume[1] + rep->volume_components -
-                             rep->volume_outline) / rep->volume_outline;
+                             rep->volume_outline_on_grid) / rep->volume_outline_on_grid;
     rep->fill_measured = rep->volume[0] + rep->volume[1] > 0
                              ? rep->volume[0] / (rep->volume[0] + rep->volume[1])
                              : 0;

@@ -147,6 +147,8 @@ svam_status svam_report_json(svam_ctx *ctx, const svam_report *r, const svam_opt
     jb_printf(&jb, "  ],\n  \"volumes\": {\n");
     jb_number(&jb, "components_in_outline", r->volume_components, 0);
     jb_number(&jb, "outline", r->volume_outline, 0);
+    jb_number(&jb, "outline_on_grid", r->volume_outline_on_grid, 0);
+    jb_number(&jb, "grid_step", r->grid_step, 0);
     jb_number(&jb, "relative_error", r->volume_error, 0);
     jb_number(&jb, "fill_measured", r->fill_measured, 1);
     jb_printf(&jb, "  },\n  \"physics\": {\n");

@@ -11,8 +11,6 @@ scene_maker = executable('scene_maker', files('scene_maker.c'), link_with: real_
 # remove a name when its fix lands (meson then reports an unexpected pass as a failure
 # until the name is removed).
 real_expected_fail = [
-  'real_r02_led_to92_opto_is_valid_and_balanced',          # balance -1.6e-6: off-grid outline snapped by the clip
-  'real_r10_smd_close_is_valid_and_balanced',              # balance -3.7e-5: the same
   'real_r13_usb_overlapping_shells_is_valid_and_balanced', # --repair union refuses it: the union of
                                                            # the rotated USB's shells touches itself
                                                            # along an edge (exit 1, says where)

@@ -369,6 +369,8 @@ int real_scene_build(const char *prov, const char *corpus, const real_scene *s, 
             rc = 2;
         }
         out->v_outline = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+        memcpy(out->lo, lo, sizeof out->lo);
+        memcpy(out->hi, hi, sizeof out->hi);
         snprintf(out->command + used, sizeof out->command - used, " -o %s/out", dir);
     }
     for (i = 0; i < REAL_MAX_PARTS; i++)

@@ -35,6 +35,7 @@ typedef struct real_built {
     size_t n;
     char outline[1024];
     double v_outline;   /* V(outline) */
+    double lo[3], hi[3];/* the outline box's corners */
     double v_inside;    /* V(components ∩ outline), by the divergence theorem on the
                            components clipped to the outline's cutting half-space */
     double v_whole;     /* the components' whole volume (svam_mesh_volume) */

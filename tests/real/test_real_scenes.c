@@ -1,7 +1,8 @@
 /* tests/real/test_real_scenes.c — svam generate on scenes of real component meshes (the
  * Debian corpus): exit 0, both materials valid solids with zero defects, the volumes
- * balance (V1 + V2 + V(components ∩ outline) = V(outline) to 1e-6 relative, the last
- * term computed independently by scene.c) and material 1 holds --fill of the volume
+ * balance (V1 + V2 + V(components ∩ outline) = V(outline) to 1e-6 relative, the outline
+ * with its corners on the clip's snapping grid, which report.json names, and the
+ * components' part computed independently by scene.c) and material 1 holds --fill of the volume
  * within 0.02. Coarse options keep each run short. Skips (exit 77) only when the corpus
  * has not been extracted (scripts/corpus.sh; scripts/test.sh runs it first).
  * Based on: tests/real/scene.h. */
@@ -90,6 +91,35 @@ static int valid_solid(const char *path, double *v)
     return ok;
 }
 
+/* The "grid_step" of report.json in out (the clip's snapping step), or 0. */
+static double report_grid_step(const char *out)
+{
+    char path[4400], line[512];
+    double step = 0;
+    FILE *f;
+    snprintf(path, sizeof path, "%s/report.json", out);
+    f = fopen(path, "r");
+    while (f && fgets(line, sizeof line, f)) {
+        const char *key = strstr(line, "\"grid_step\":");
+        if (key && sscanf(key + strlen("\"grid_step\":"), "%lf", &step) == 1)
+            break;
+    }
+    if (f)
+        fclose(f);
+    return step;
+}
+
+/* The outline box lo..hi with its corners on the nearest multiples of step: what the
+ * clip's faces on the outline enclose. */
+static double box_volume_on_grid(const double lo[3], const double hi[3], double step)
+{
+    double v = 1;
+    int k;
+    for (k = 0; k < 3; k++)
+        v *= (floor(hi[k] / step + 0.5) - floor(lo[k] / step + 0.5)) * step;
+    return v;
+}
+
 static void check_scene(const char *name)
 {
     static real_built b;
@@ -98,7 +128,7 @@ static void check_scene(const char *name)
     char corpus[4096], prov[4096], dir[4200], out[4300], log[4300], m1[4400], m2[4400],
         err[1024];
     char *argv[REAL_MAX_PARTS + 20];
-    double v1, v2, balance;
+    double v1, v2, balance, step, v_grid;
     size_t i;
     int k = 0, rc;
     if (!corpus_ready(corpus, sizeof corpus)) {
@@ -147,12 +177,20 @@ static void check_scene(const char *name)
     snprintf(m2, sizeof m2, "%s/material_2.stl", out);
     if (!valid_solid(m1, &v1) | !valid_solid(m2, &v2))
         return;
-    balance = (v1 + v2 + b.v_inside - b.v_outline) / b.v_outline;
-    printf("%s: V1 %.9g, V2 %.9g, V(components inside) %.9g, V(outline) %.9g: balance %.3g, "
-           "fill %.4f\n",
-           name, v1, v2, b.v_inside, b.v_outline, balance, v1 / (v1 + v2));
-    CHECK_MSG(fabs(balance) <= 1e-6, "%s: V1 + V2 + V(components inside) - V(outline) = %.3g "
-              "of V(outline), more than 1e-6", name, balance);
+    /* The clip puts the outline's faces on its grid (half a step at most away): the
+       materials must fill that box exactly. The step must be fine: below 2^-14 of the
+       outline's largest side (about 6e-5 of it). */
+    step = report_grid_step(out);
+    CHECK_MSG(step > 0 && step <= ldexp(fmax(b.hi[0] - b.lo[0], fmax(b.hi[1] - b.lo[1],
+                                                                      b.hi[2] - b.lo[2])), -14),
+              "%s: report.json's grid_step %g is missing or coarse", name, step);
+    v_grid = step > 0 ? box_volume_on_grid(b.lo, b.hi, step) : b.v_outline;
+    balance = (v1 + v2 + b.v_inside - v_grid) / v_grid;
+    printf("%s: V1 %.9g, V2 %.9g, V(components inside) %.9g, V(outline) %.9g, on the clip's "
+           "grid (step %g) %.9g: balance %.3g, fill %.4f\n",
+           name, v1, v2, b.v_inside, b.v_outline, step, v_grid, balance, v1 / (v1 + v2));
+    CHECK_MSG(fabs(balance) <= 1e-6, "%s: V1 + V2 + V(components inside) - V(outline on the "
+              "grid) = %.3g of it, more than 1e-6", name, balance);
     CHECK_MSG(fabs(v1 / (v1 + v2) - FILL) <= 0.02, "%s: material 1 holds %.4f of the volume "
               "for --fill %.1f", name, v1 / (v1 + v2), FILL);
 }

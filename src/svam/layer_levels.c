@@ -185,9 +185,44 @@ static double volume_from_start(const period_piece *pp, size_t n, double c)
     return sum;
 }
 
-/* Bisection steps on a level inside a period of width 2/N: 2^-36 of it puts the level
- * within 1e-11 of u, far below the volume balance the report checks (1e-6). */
-#define FILL_BISECTIONS 36
+/* The fill level of a period is found by regula falsi on the volume between s0 and c
+ * (continuous, nondecreasing, a piecewise cubic in c), with the Illinois rule (the side
+ * that stays halves its weight, so neither end sticks) and a bisection whenever a step
+ * would leave the bracket. It stops when the volume is within FILL_VOLUME_TOL of the
+ * period's, far below the volume balance the report checks (1e-6), or after
+ * FILL_STEPS_MAX steps (bisection alone would reach 2^-60 of the period by then). */
+#define FILL_VOLUME_TOL 1e-12
+#define FILL_STEPS_MAX 60
+
+/* The level c in (s0, s1) where the pieces' volume from s0 is target (0 < target < total
+ * = that volume at s1). */
+static double fill_level(const period_piece *pp, size_t n, double s0, double s1,
+                         double target, double total)
+{
+    double a = s0, b = s1, fa = -target, fb = total - target, c = 0.5 * (s0 + s1);
+    int it, side = 0;
+    for (it = 0; it < FILL_STEPS_MAX; it++) {
+        double fc;
+        c = fb != fa ? b - fb * (b - a) / (fb - fa) : 0.5 * (a + b);
+        if (!(c > a && c < b))
+            c = 0.5 * (a + b);
+        fc = volume_from_start(pp, n, c) - target;
+        if (fabs(fc) <= FILL_VOLUME_TOL * total || !(b - a > 0))
+            break;
+        if (fc < 0) {
+            a = c, fa = fc;
+            if (side == -1)
+                fb *= 0.5;
+            side = -1;
+        } else {
+            b = c, fb = fc;
+            if (side == 1)
+                fa *= 0.5;
+            side = 1;
+        }
+    }
+    return c;
+}
 
 static svam_status balanced_levels(svam_ctx *ctx, const svam__vec *pieces, int n, double fill,
                                    double **out, size_t *nout)
@@ -204,9 +239,8 @@ static svam_status balanced_levels(svam_ctx *ctx, const svam__vec *pieces, int n
     }
     for (p = 0; 2 * p < n && !st; p++) {
         double s0 = 2.0 * p / n, s1 = (2.0 * p + 2.0) / n, field = (2.0 * p + 2.0 * fill) / n;
-        double total, a = s0, b = s1;
+        double total;
         size_t npp;
-        int it;
         if (p > 0)
             lev[cnt++] = s0;
         if (field >= 1.0)
@@ -217,14 +251,7 @@ static svam_status balanced_levels(svam_ctx *ctx, const svam__vec *pieces, int n
             lev[cnt++] = field;
             continue;
         }
-        for (it = 0; it < FILL_BISECTIONS; it++) {
-            double m = 0.5 * (a + b);
-            if (volume_from_start(pp, npp, m) < fill * total)
-                a = m;
-            else
-                b = m;
-        }
-        lev[cnt++] = 0.5 * (a + b);
+        lev[cnt++] = fill_level(pp, npp, s0, s1, fill * total, total);
         st = svam__progress(ctx, "layers", (2.0 * p + 2.0) / n);
     }
     svam__free(ctx, pp);

@@ -2,6 +2,7 @@
 # bench/real_scenes.sh — svam generate on every real-circuit scene (tests/real/scene.c) and
 # a line per scene: exit status, wall time, tetrahedra, whether both materials pass
 # svam check, the volume balance (V1 + V2 + V(components inside) - V(outline)) / V(outline)
+# (against the outline on the clip's grid, report.json volumes.outline_on_grid)
 # and material 1's share of the volume; the message of a failed run.
 # Usage: bench/real_scenes.sh [BUILD_DIR [-- GENERATE_OPTIONS...]]
 #   (default build; options default to none, i.e. svam's defaults; e.g.
@@ -40,12 +41,16 @@ for dir in "$scenes"/r*/; do
 import json, sys
 a, b = json.loads(sys.argv[1]), json.loads(sys.argv[2])
 vin, vout = float(sys.argv[3]), float(sys.argv[4])
+try:  # the clip moved the outline onto its grid: the materials fill that outline
+    vout = json.load(open(sys.argv[5]))["volumes"]["outline_on_grid"]
+except (OSError, KeyError, ValueError):
+    pass
 v1, v2 = a["volume"], b["volume"]
 print("valid=%s" % ("yes" if a["solid"] and b["solid"] else "NO"))
 print("balance=%.2e" % ((v1 + v2 + vin - vout) / vout))
 print("fill=%.4f" % (v1 / (v1 + v2)))
 d = [x["defect"] for x in (a, b) if x["defect"]]
-print("msg=%s" % repr("; ".join(d)))' "$j1" "$j2" "$vin" "$vout")"
+print("msg=%s" % repr("; ".join(d)))' "$j1" "$j2" "$vin" "$vout" "$dir/out/report.json")"
     else
         msg=$(grep -m 1 -E 'svam generate:|error' "$dir/generate.log" | cut -c1-200)
     fi

@@ -3,6 +3,7 @@
 #define SVAM_PIPELINE_INTERNAL_H
 #include "svam/svam.h"
 #include "core/internal.h"
+#include "svam/voronoi.h"
 
 /* Fill eps_o, eps_e, stretch, eps_transform, f_c, thickness_spread from the options and
  * the thicknesses already in rep. */
@@ -49,6 +50,35 @@ typedef struct svam__adapt_step {
 svam_status svam__adapt_refine(svam_ctx *ctx, const svam_tetmesh *tm, const double *u,
                                const uint8_t *fixed, const int32_t *cell, const uint8_t *reach,
                                double tol, double wall_level, svam__adapt_step *out);
+
+/* ---- the TetGen input (plc.c) ------------------------------------------------------- */
+
+/* "component I (NAME)" (1-based, as users count) into buf. */
+void svam__component_label(const svam_input *in, size_t i, char *buf, size_t size);
+
+/* The PLC TetGen meshes: the cell walls and box pieces (each vertex used once), then
+ * every component's surface, marked per component, with a point inside each as a hole. */
+typedef struct svam__plc {
+    svam__vec V;       /* doubles, #nv×3 */
+    svam__vec T;       /* uint32, #nt×3 */
+    svam__vec marker;  /* int32, #nt: the facet markers of plc.c */
+    svam__vec holes;   /* doubles, #n×3 */
+    size_t comp_vertex_first; /* component vertices start here in V */
+    size_t *comp_vfirst;      /* #n+1: component c's vertices are [comp_vfirst[c], [c+1]) */
+} svam__plc;
+
+svam_status svam__plc_build(svam_ctx *ctx, const svam_input *comps, size_t n,
+                            const svam_cells *cells, svam__plc *p);
+void svam__plc_free(svam_ctx *ctx, svam__plc *p);
+/* *fixed, *u (#tm->nv, owned by the caller): u = 1 on the vertices of cell-wall and box
+ * faces, then u = 0 on component faces (a vertex on both would be a component touching
+ * a wall, which the cells stage refuses). */
+svam_status svam__plc_dirichlet(svam_ctx *ctx, const svam_tetmesh *tm, uint8_t **fixed,
+                                double **u);
+/* *out (#tm->nt, owned by the caller): the component whose cell holds each tet (TetGen's
+ * region → the component whose surface vertices the region's tets touch), -1 for none. */
+svam_status svam__plc_tet_cells(svam_ctx *ctx, const svam_tetmesh *tm, const svam__plc *p,
+                                size_t n, int32_t **out);
 
 /* layer_levels.c: what stage 5 hands the layers. */
 typedef struct svam__levels {

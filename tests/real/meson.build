@@ -5,8 +5,8 @@ real_scene_lib = static_library('real_scene', files('scene.c'),
 scene_maker = executable('scene_maker', files('scene_maker.c'), link_with: real_scene_lib,
   include_directories: inc, dependencies: [io_dep, geom_dep, m_dep])
 
-# The scenes CI runs (coarse options: --layers 4 --mesh-size 2; about 2 min in all). The
-# heavier ones (r03 r06 r07 ...) are in bench/real_scenes.sh. EXPECTED TO FAIL today, each
+# The scenes CI runs (coarse options: --layers 4 --mesh-size 2 --tolerance 0; about a
+# minute in all). The heavier ones (r06 r07 r14 ...) are in bench/real_scenes.sh. EXPECTED TO FAIL, each
 # for the reason given (the README's "Real circuits" section, measured at 12:15 UTC):
 # remove a name when its fix lands (meson then reports an unexpected pass as a failure
 # until the name is removed).
@@ -21,7 +21,10 @@ real_cases = [
   'real_scene_maker_writes_identical_bytes_when_rerun',
   'real_r01_resistor_disc_is_valid_and_balanced',
   'real_r02_led_to92_opto_is_valid_and_balanced',
+  'real_r03_five_tht_is_valid_and_balanced',
+  'real_r04_smd_carrier_is_valid_and_balanced',
   'real_r08_outline_cuts_a_part_is_valid_and_balanced',
+  'real_r09_screw_nut_opto_is_valid_and_balanced',
   'real_r10_smd_close_is_valid_and_balanced',
   'real_r13_usb_overlapping_shells_is_valid_and_balanced',
   'real_r16_outline_cuts_the_relay_is_valid_and_balanced',
@@ -30,6 +33,9 @@ test_real = executable('test_real_scenes', files('test_real_scenes.c'), link_wit
   include_directories: [inc, include_directories('..')], dependencies: [io_dep, geom_dep, m_dep])
 # The sanitizer builds run the quicker scenes only (ASan makes generate several times slower).
 real_heavy = ['real_r02_led_to92_opto_is_valid_and_balanced',
+              'real_r03_five_tht_is_valid_and_balanced',
+              'real_r04_smd_carrier_is_valid_and_balanced',
+              'real_r09_screw_nut_opto_is_valid_and_balanced',
               'real_r16_outline_cuts_the_relay_is_valid_and_balanced']
 foreach c : real_cases
   # without TetGen generate cannot run; the scene maker's own case still can

@@ -242,7 +242,10 @@ TEST(real_scene_maker_writes_identical_bytes_when_rerun)
 /* One case per scene the CI runs; the expected failures are listed in meson.build. */
 TEST(real_r01_resistor_disc_is_valid_and_balanced) { check_scene("r01_resistor_disc"); }
 TEST(real_r02_led_to92_opto_is_valid_and_balanced) { check_scene("r02_led_to92_opto"); }
+TEST(real_r03_five_tht_is_valid_and_balanced) { check_scene("r03_five_tht"); }
+TEST(real_r04_smd_carrier_is_valid_and_balanced) { check_scene("r04_smd_carrier"); }
 TEST(real_r08_outline_cuts_a_part_is_valid_and_balanced) { check_scene("r08_outline_cuts_a_part"); }
+TEST(real_r09_screw_nut_opto_is_valid_and_balanced) { check_scene("r09_screw_nut_opto"); }
 TEST(real_r10_smd_close_is_valid_and_balanced) { check_scene("r10_smd_close"); }
 TEST(real_r16_outline_cuts_the_relay_is_valid_and_balanced)
 {
@@ -257,7 +260,10 @@ static const test_case cases[] = {
     T(real_scene_maker_writes_identical_bytes_when_rerun),
     T(real_r01_resistor_disc_is_valid_and_balanced),
     T(real_r02_led_to92_opto_is_valid_and_balanced),
+    T(real_r03_five_tht_is_valid_and_balanced),
+    T(real_r04_smd_carrier_is_valid_and_balanced),
     T(real_r08_outline_cuts_a_part_is_valid_and_balanced),
+    T(real_r09_screw_nut_opto_is_valid_and_balanced),
     T(real_r10_smd_close_is_valid_and_balanced),
     T(real_r13_usb_overlapping_shells_is_valid_and_balanced),
     T(real_r16_outline_cuts_the_relay_is_valid_and_balanced),

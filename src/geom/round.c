@@ -21,7 +21,7 @@
  * "3D snap rounding"), with edge collapses under the link condition of Dey, Edelsbrunner,
  * Guha & Nekhayev 1999 ("Topology preserving edge contraction").
  */
-#include "geom/internal.h"
+#include "geom/round_internal.h"
 
 #include "svam/predicates.h"
 
@@ -31,26 +31,7 @@
 
 #define ROUND_MAX_PASSES 12
 
-typedef struct rmesh {
-    uint32_t *T;    /* #nt×3 global vertex ids, rewritten through the collapses */
-    size_t nt;
-    uint32_t *off;  /* #ng+1 vertex -> incident triangles (rebuilt every pass) */
-    uint32_t *inc;
-} rmesh;
-
-typedef struct rstate {
-    svam_ctx *ctx;
-    size_t n, ng;
-    rmesh *m;
-    double *P;        /* #ng×3 float-exact positions */
-    uint32_t *alias;  /* #ng union-find parent: a collapsed vertex points at its survivor */
-    uint32_t *mark;   /* #ng pass stamp: a vertex touched by a collapse in this pass */
-    double max_disp;  /* largest mean surface displacement a collapse may make: 1e-5 of
-                         the bounding box diagonal (0.5 µm on a 50 mm circuit) */
-    int to_float;     /* 1: positions are rounded to float32; 0: kept as doubles */
-} rstate;
-
-static uint32_t root(uint32_t *alias, uint32_t v)
+uint32_t svam__round_root(uint32_t *alias, uint32_t v)
 {
     while (alias[v] != v) {
         alias[v] = alias[alias[v]];
@@ -60,12 +41,12 @@ static uint32_t root(uint32_t *alias, uint32_t v)
 }
 
 /* Map every triangle through alias and drop the ones that repeat a vertex. */
-static void compact_triangles(rstate *S, rmesh *m)
+void svam__round_compact(rstate *S, rmesh *m)
 {
     size_t t, w = 0;
     for (t = 0; t < m->nt; t++) {
-        uint32_t a = root(S->alias, m->T[3 * t]), b = root(S->alias, m->T[3 * t + 1]);
-        uint32_t c = root(S->alias, m->T[3 * t + 2]);
+        uint32_t a = svam__round_root(S->alias, m->T[3 * t]), b = svam__round_root(S->alias, m->T[3 * t + 1]);
+        uint32_t c = svam__round_root(S->alias, m->T[3 * t + 2]);
         if (a == b || b == c || c == a)
             continue;
         m->T[3 * w] = a, m->T[3 * w + 1] = b, m->T[3 * w + 2] = c;
@@ -74,7 +55,7 @@ static void compact_triangles(rstate *S, rmesh *m)
     m->nt = w;
 }
 
-static svam_status build_incidence(rstate *S, rmesh *m)
+svam_status svam__round_incidence(rstate *S, rmesh *m)
 {
     size_t i;
     svam__free(S->ctx, m->off);
@@ -95,10 +76,22 @@ static svam_status build_incidence(rstate *S, rmesh *m)
     return SVAM_OK;
 }
 
-static int tri_has(const uint32_t *f, uint32_t v)
+int svam__round_tri_has(const uint32_t *f, uint32_t v)
 {
     return f[0] == v || f[1] == v || f[2] == v;
 }
+
+void svam__round_tri_normal(const double *a, const double *b, const double *c, double n[3])
+{
+    double e1[3], e2[3];
+    int k;
+    for (k = 0; k < 3; k++)
+        e1[k] = b[k] - a[k], e2[k] = c[k] - a[k];
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+}
+
 
 /* Link condition for collapsing edge (u, v) in one mesh: the vertices adjacent to both u
  * and v are exactly the apexes of the (two) triangles on the edge. A mesh that uses u
@@ -111,7 +104,7 @@ static int link_ok(const rmesh *m, uint32_t u, uint32_t v)
         return 1;
     for (i = m->off[u]; i < m->off[u + 1]; i++) {
         const uint32_t *f = m->T + 3 * (size_t)m->inc[i];
-        if (!tri_has(f, v))
+        if (!svam__round_tri_has(f, v))
             continue;
         if (napex == 2)
             return 0; /* a non-manifold edge */
@@ -128,7 +121,7 @@ static int link_ok(const rmesh *m, uint32_t u, uint32_t v)
             if (w == u || w == v || w == apex[0] || w == apex[1])
                 continue;
             for (j = m->off[v]; j < m->off[v + 1]; j++)
-                if (tri_has(m->T + 3 * (size_t)m->inc[j], w))
+                if (svam__round_tri_has(m->T + 3 * (size_t)m->inc[j], w))
                     return 0;
         }
     }
@@ -152,17 +145,6 @@ static double det3_about(const double *const p[3], const double *const q[3], con
             a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]));
 }
 
-static void tri_normal(const double *a, const double *b, const double *c, double n[3])
-{
-    double e1[3], e2[3];
-    int k;
-    for (k = 0; k < 3; k++)
-        e1[k] = b[k] - a[k], e2[k] = c[k] - a[k];
-    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
-}
-
 /* Moving u onto v: every triangle of u that survives (does not contain v) must keep its
  * facing (a positive dot product of old and new normals, well away from 90 degrees) and
  * stay non-degenerate; *dvol gets the change of the enclosed volume (times 6) and *area
@@ -183,10 +165,10 @@ static int move_ok(const rstate *S, const rmesh *m, uint32_t u, uint32_t v, doub
         }
         /* the swept volume: det of the triangle before minus after, about u's old place */
         *dvol += det3_about(p, q, S->P + 3 * (size_t)u);
-        if (tri_has(f, v))
+        if (svam__round_tri_has(f, v))
             continue;
-        tri_normal(p[0], p[1], p[2], n0);
-        tri_normal(q[0], q[1], q[2], n1);
+        svam__round_tri_normal(p[0], p[1], p[2], n0);
+        svam__round_tri_normal(q[0], q[1], q[2], n1);
         d = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
         l0 = sqrt(n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]);
         *area += 0.5 * l0;
@@ -264,6 +246,29 @@ static int collapse_in_triangle(rstate *S, const uint32_t *f, uint32_t pass)
     }
     S->mark[best_u] = S->mark[best_v] = pass;
     return 1;
+}
+
+svam_status svam__round_grow(rstate *S)
+{
+    size_t cap = S->cap < 16 ? 16 : 2 * S->cap;
+    double *P;
+    uint32_t *alias, *mark;
+    if (S->ng < S->cap)
+        return SVAM_OK;
+    P = (double *)svam__realloc_array(S->ctx, S->P, 3 * cap, sizeof *P);
+    if (!P)
+        return svam__nomem(S->ctx, "float rounding");
+    S->P = P;
+    alias = (uint32_t *)svam__realloc_array(S->ctx, S->alias, cap, sizeof *alias);
+    if (!alias)
+        return svam__nomem(S->ctx, "float rounding");
+    S->alias = alias;
+    mark = (uint32_t *)svam__realloc_array(S->ctx, S->mark, cap, sizeof *mark);
+    if (!mark)
+        return svam__nomem(S->ctx, "float rounding");
+    S->mark = mark;
+    S->cap = cap;
+    return SVAM_OK;
 }
 
 /* Mesh k of the state as an svam_mesh viewing the global positions (T is borrowed). */
@@ -355,7 +360,7 @@ static svam_status pass_once(rstate *S, uint32_t pass, int full, int *clean, int
     svam_status st = SVAM_OK;
     *clean = 1, *progress = 0;
     for (k = 0; k < S->n && st == SVAM_OK; k++)
-        st = build_incidence(S, &S->m[k]);
+        st = svam__round_incidence(S, &S->m[k]);
     for (k = 0; k < S->n && st == SVAM_OK; k++) {
         rmesh *m = &S->m[k];
         svam__vec pairs;
@@ -400,263 +405,7 @@ static svam_status pass_once(rstate *S, uint32_t pass, int full, int *clean, int
     }
     if (st == SVAM_OK && *progress)
         for (k = 0; k < S->n; k++)
-            compact_triangles(S, &S->m[k]);
-    return st;
-}
-
-/* ---- sheets that touch at a point ------------------------------------------------------
- * A Boolean result can hold two sheets that meet at a single point: coincident vertices of
- * separate fans, where snapping put the tip of one surface onto another (a layer grazing
- * an outline face). The exact result is a valid solid in index terms, but one position
- * with two fans is no valid STL (a slicer welds by position). Each such sheet but the
- * flattest gets a vertex of its own, 4 float steps along its normal, into whichever
- * side does not make it cross the other sheets there (tested exactly); the full check of
- * the first pass then tests everything as usual. */
-
-typedef struct sheet_corner {
-    uint32_t k, t;   /* mesh, triangle */
-    uint32_t c;      /* corner of t at the vertex */
-    uint32_t sheet;  /* index into the vertex's neighbour table, then its root */
-} sheet_corner;
-
-typedef struct sheet_scratch {
-    svam__vec corners;   /* sheet_corner */
-    svam__vec nbr;       /* uint32_t global ids of the neighbours */
-    svam__vec parent;    /* uint32_t union-find over nbr */
-    size_t cap;          /* capacity of S->P / alias / mark in vertices */
-} sheet_scratch;
-
-static uint32_t nbr_root(uint32_t *par, uint32_t x)
-{
-    while (par[x] != x)
-        x = par[x] = par[par[x]];
-    return x;
-}
-
-/* Index of global vertex v in the neighbour table, added when new. */
-static svam_status nbr_index(rstate *S, sheet_scratch *w, uint32_t v, uint32_t *idx)
-{
-    size_t i;
-    svam_status st;
-    for (i = 0; i < w->nbr.len; i++)
-        if (SVAM__VEC_AT(&w->nbr, uint32_t, i) == v) {
-            *idx = (uint32_t)i;
-            return SVAM_OK;
-        }
-    *idx = (uint32_t)w->nbr.len;
-    st = svam__vec_push(S->ctx, &w->nbr, &v, 1);
-    if (st == SVAM_OK)
-        st = svam__vec_push(S->ctx, &w->parent, idx, 1);
-    return st;
-}
-
-/* The corners of every mesh at vertex g, each labelled with its sheet (the union of the
- * edges at g that triangles share, across all meshes). *nsheets = how many sheets. */
-static svam_status gather_sheets(rstate *S, sheet_scratch *w, uint32_t g, size_t *nsheets)
-{
-    size_t k, i;
-    svam_status st = SVAM_OK;
-    w->corners.len = w->nbr.len = w->parent.len = 0;
-    for (k = 0; k < S->n && st == SVAM_OK; k++) {
-        const rmesh *m = &S->m[k];
-        for (i = m->off[g]; i < m->off[g + 1] && st == SVAM_OK; i++) {
-            sheet_corner sc;
-            uint32_t a, b, ia = 0, ib = 0, *par;
-            sc.k = (uint32_t)k, sc.t = m->inc[i];
-            sc.c = m->T[3 * sc.t] == g ? 0 : m->T[3 * sc.t + 1] == g ? 1 : 2;
-            a = m->T[3 * sc.t + (sc.c + 1) % 3];
-            b = m->T[3 * sc.t + (sc.c + 2) % 3];
-            st = nbr_index(S, w, a, &ia);
-            if (st == SVAM_OK)
-                st = nbr_index(S, w, b, &ib);
-            if (st != SVAM_OK)
-                break;
-            par = (uint32_t *)w->parent.data;
-            par[nbr_root(par, ia)] = nbr_root(par, ib);
-            sc.sheet = ia;
-            st = svam__vec_push(S->ctx, &w->corners, &sc, 1);
-        }
-    }
-    *nsheets = 0;
-    if (st == SVAM_OK) {
-        uint32_t *par = (uint32_t *)w->parent.data;
-        for (i = 0; i < w->corners.len; i++) {
-            sheet_corner *sc = &SVAM__VEC_AT(&w->corners, sheet_corner, i);
-            sc->sheet = nbr_root(par, sc->sheet);
-        }
-        for (i = 0; i < w->nbr.len; i++)
-            *nsheets += par[i] == i;
-    }
-    return st;
-}
-
-/* Sum of the (g, a, b) normals of a sheet's corners in its first mesh (in later meshes the
- * shared faces appear reversed and would cancel), and its flatness |Σn| / Σ|n|. */
-static void sheet_normal(const rstate *S, const sheet_scratch *w, uint32_t sheet, double n[3],
-                         double *flatness)
-{
-    const sheet_corner *cs = (const sheet_corner *)w->corners.data;
-    uint32_t first = UINT32_MAX;
-    double sum_len = 0;
-    size_t i;
-    n[0] = n[1] = n[2] = 0;
-    for (i = 0; i < w->corners.len; i++)
-        if (cs[i].sheet == sheet && cs[i].k < first)
-            first = cs[i].k;
-    for (i = 0; i < w->corners.len; i++) {
-        const uint32_t *f = S->m[cs[i].k].T + 3 * (size_t)cs[i].t;
-        double q[3];
-        if (cs[i].sheet != sheet || cs[i].k != first)
-            continue;
-        tri_normal(S->P + 3 * (size_t)f[0], S->P + 3 * (size_t)f[1], S->P + 3 * (size_t)f[2], q);
-        n[0] += q[0], n[1] += q[1], n[2] += q[2];
-        sum_len += sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
-    }
-    *flatness = sum_len > 0 ? sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) / sum_len : 0;
-}
-
-/* 1 if the sheet's triangles, with g at position p (id pid), cross a triangle of another
- * sheet at g in the same mesh (exact). */
-static int sheet_crosses(const rstate *S, const sheet_scratch *w, uint32_t sheet, uint32_t g,
-                         const double *p, uint32_t pid)
-{
-    const sheet_corner *cs = (const sheet_corner *)w->corners.data;
-    size_t i, j;
-    int c;
-    for (i = 0; i < w->corners.len; i++) {
-        const uint32_t *f;
-        const double *A[3];
-        uint64_t ia[3];
-        if (cs[i].sheet != sheet)
-            continue;
-        f = S->m[cs[i].k].T + 3 * (size_t)cs[i].t;
-        for (c = 0; c < 3; c++) {
-            A[c] = f[c] == g ? p : S->P + 3 * (size_t)f[c];
-            ia[c] = f[c] == g ? pid : f[c];
-        }
-        for (j = 0; j < w->corners.len; j++) {
-            const uint32_t *h;
-            const double *B[3];
-            uint64_t ib[3];
-            if (cs[j].sheet == sheet || cs[j].k != cs[i].k)
-                continue;
-            h = S->m[cs[j].k].T + 3 * (size_t)cs[j].t;
-            for (c = 0; c < 3; c++)
-                B[c] = S->P + 3 * (size_t)h[c], ib[c] = h[c];
-            if (svam_tri_tri_improper(A, ia, B, ib))
-                return 1;
-        }
-    }
-    return 0;
-}
-
-/* Room for one more global vertex. */
-static svam_status grow_vertices(rstate *S, sheet_scratch *w)
-{
-    size_t cap = w->cap < 16 ? 16 : 2 * w->cap;
-    double *P;
-    uint32_t *alias, *mark;
-    if (S->ng < w->cap)
-        return SVAM_OK;
-    P = (double *)svam__realloc_array(S->ctx, S->P, 3 * cap, sizeof *P);
-    if (!P)
-        return svam__nomem(S->ctx, "float rounding");
-    S->P = P;
-    alias = (uint32_t *)svam__realloc_array(S->ctx, S->alias, cap, sizeof *alias);
-    if (!alias)
-        return svam__nomem(S->ctx, "float rounding");
-    S->alias = alias;
-    mark = (uint32_t *)svam__realloc_array(S->ctx, S->mark, cap, sizeof *mark);
-    if (!mark)
-        return svam__nomem(S->ctx, "float rounding");
-    S->mark = mark;
-    w->cap = cap;
-    return SVAM_OK;
-}
-
-/* Give sheet `sheet` at g a vertex of its own, moved 4 float ulps along ±its normal:
- * the first side that crosses nothing. *done = 1 when it moved. */
-static svam_status move_sheet(rstate *S, sheet_scratch *w, uint32_t g, uint32_t sheet, int *done)
-{
-    const double *pg;
-    double n[3], flat, len, mag, step, p[3];
-    int side, c;
-    size_t i;
-    svam_status st;
-    *done = 0;
-    sheet_normal(S, w, sheet, n, &flat);
-    len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (!(len > 0))
-        return SVAM_OK;
-    st = grow_vertices(S, w);
-    if (st != SVAM_OK)
-        return st;
-    pg = S->P + 3 * (size_t)g; /* after the growth, which may move S->P */
-    mag = fmax(fabs(pg[0]), fmax(fabs(pg[1]), fabs(pg[2])));
-    if (S->to_float) /* 4 ulps at g of the coordinates kept */
-        step = 4.0 * ldexp(1.0, (mag > 0 ? ilogb(mag) : -126) - 23);
-    else
-        step = 4.0 * ldexp(1.0, (mag > 0 ? ilogb(mag) : -1022) - 52);
-    for (side = -1; side <= 1 && !*done; side += 2) { /* into the first mesh's solid first */
-        for (c = 0; c < 3; c++)
-            p[c] = S->to_float ? (double)(float)(pg[c] + side * step * n[c] / len)
-                               : pg[c] + side * step * n[c] / len;
-        if ((p[0] == pg[0] && p[1] == pg[1] && p[2] == pg[2]) ||
-            sheet_crosses(S, w, sheet, g, p, (uint32_t)S->ng))
-            continue;
-        memcpy(S->P + 3 * S->ng, p, sizeof p);
-        S->alias[S->ng] = (uint32_t)S->ng;
-        S->mark[S->ng] = 0;
-        for (i = 0; i < w->corners.len; i++) {
-            const sheet_corner *sc = &SVAM__VEC_AT(&w->corners, sheet_corner, i);
-            if (sc->sheet == sheet)
-                S->m[sc->k].T[3 * (size_t)sc->t + sc->c] = (uint32_t)S->ng;
-        }
-        S->ng++;
-        *done = 1;
-    }
-    return SVAM_OK;
-}
-
-/* Separate the sheets at every vertex where several meet; *separated counts the moved
- * sheets. Vertices stay float-exact. */
-static svam_status separate_touching_sheets(rstate *S, size_t *separated)
-{
-    sheet_scratch w;
-    size_t k, ng0 = S->ng;
-    uint32_t g;
-    svam_status st = SVAM_OK;
-    memset(&w, 0, sizeof w);
-    w.cap = S->ng;
-    svam__vec_init(&w.corners, sizeof(sheet_corner));
-    svam__vec_init(&w.nbr, sizeof(uint32_t));
-    svam__vec_init(&w.parent, sizeof(uint32_t));
-    for (k = 0; k < S->n && st == SVAM_OK; k++)
-        st = build_incidence(S, &S->m[k]);
-    for (g = 0; g < ng0 && st == SVAM_OK; g++) {
-        size_t nsheets = 0, i;
-        uint32_t keep = UINT32_MAX;
-        double best = -1;
-        st = gather_sheets(S, &w, g, &nsheets);
-        if (st != SVAM_OK || nsheets < 2)
-            continue;
-        for (i = 0; i < w.nbr.len; i++) /* the flattest sheet stays */
-            if (SVAM__VEC_AT(&w.parent, uint32_t, i) == i) {
-                double n[3], flat;
-                sheet_normal(S, &w, (uint32_t)i, n, &flat);
-                if (flat > best)
-                    best = flat, keep = (uint32_t)i;
-            }
-        for (i = 0; i < w.nbr.len && st == SVAM_OK; i++)
-            if (SVAM__VEC_AT(&w.parent, uint32_t, i) == i && i != keep) {
-                int done = 0;
-                st = move_sheet(S, &w, g, (uint32_t)i, &done);
-                *separated += (size_t)done;
-            }
-    }
-    svam__vec_free(S->ctx, &w.corners);
-    svam__vec_free(S->ctx, &w.nbr);
-    svam__vec_free(S->ctx, &w.parent);
+            svam__round_compact(S, &S->m[k]);
     return st;
 }
 
@@ -729,7 +478,7 @@ static svam_status state_init(rstate *S, const svam_mesh *meshes)
     }
     st = svam__weld_exact(S->ctx, all, total, &vid, &rep, &nu);
     if (st == SVAM_OK) {
-        S->ng = nu;
+        S->ng = S->cap = nu;
         S->P = (double *)svam__malloc_array(S->ctx, 3 * (nu ? nu : 1), sizeof *S->P);
         S->alias = (uint32_t *)svam__malloc_array(S->ctx, nu ? nu : 1, sizeof *S->alias);
         S->mark = (uint32_t *)svam__calloc(S->ctx, nu ? nu : 1, sizeof *S->mark);
@@ -764,7 +513,7 @@ static svam_status state_init(rstate *S, const svam_mesh *meshes)
         for (i = 0; i < 3 * m->nt; i++)
             m->T[i] = vid[base + meshes[k].T[i]];
         base += meshes[k].nv;
-        compact_triangles(S, m);
+        svam__round_compact(S, m);
     }
     svam__free(S->ctx, all);
     svam__free(S->ctx, vid);
@@ -820,7 +569,7 @@ static svam_status round_meshes(svam_ctx *ctx, svam_mesh *meshes, size_t n,
     S.ctx = ctx, S.n = n, S.to_float = to_float;
     st = state_init(&S, meshes);
     if (st == SVAM_OK)
-        st = separate_touching_sheets(&S, &r.sheets_separated);
+        st = svam__round_separate_point_sheets(&S, &r.sheets_separated);
     /* Pass 1 checks everything exactly; later passes test only the triangles around what
      * the last one moved (against every triangle near them), until that is clean. The
      * collapses keep the topology by construction; a last topology-only diagnosis

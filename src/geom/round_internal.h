@@ -1,0 +1,45 @@
+/* geom/round_internal.h — the state shared by the float rounding (round.c) and the
+ * separation of touching sheets (round_sheets.c). Not installed. */
+#ifndef SVAM_GEOM_ROUND_INTERNAL_H
+#define SVAM_GEOM_ROUND_INTERNAL_H
+
+#include "geom/internal.h"
+
+typedef struct rmesh {
+    uint32_t *T;    /* #nt×3 global vertex ids, rewritten through the collapses */
+    size_t nt;
+    uint32_t *off;  /* #ng+1 vertex -> incident triangles (rebuilt every pass) */
+    uint32_t *inc;
+} rmesh;
+
+typedef struct rstate {
+    svam_ctx *ctx;
+    size_t n, ng;
+    size_t cap;       /* capacity of P, alias and mark in vertices (>= ng) */
+    rmesh *m;
+    double *P;        /* #ng×3 float-exact positions */
+    uint32_t *alias;  /* #ng union-find parent: a collapsed vertex points at its survivor */
+    uint32_t *mark;   /* #ng pass stamp: a vertex touched by a collapse in this pass */
+    double max_disp;  /* largest mean surface displacement a collapse may make: 1e-5 of
+                         the bounding box diagonal (0.5 µm on a 50 mm circuit) */
+    int to_float;     /* 1: positions are rounded to float32; 0: kept as doubles */
+} rstate;
+
+/* Union-find root of v through S->alias (path halving). */
+uint32_t svam__round_root(uint32_t *alias, uint32_t v);
+/* Map every triangle of m through S->alias and drop the ones that repeat a vertex. */
+void svam__round_compact(rstate *S, rmesh *m);
+/* Rebuild m's vertex -> triangle incidence over the S->ng global vertices. */
+svam_status svam__round_incidence(rstate *S, rmesh *m);
+/* 1 if triangle f (3 global ids) has vertex v. */
+int svam__round_tri_has(const uint32_t *f, uint32_t v);
+/* n = (b - a) x (c - a), not normalised. */
+void svam__round_tri_normal(const double *a, const double *b, const double *c, double n[3]);
+/* Room for one more global vertex (P, alias, mark grown to S->cap). */
+svam_status svam__round_grow(rstate *S);
+
+/* Sheets touching at single points get vertices of their own (round_sheets.c);
+ * *separated counts the moved sheets. */
+svam_status svam__round_separate_point_sheets(rstate *S, size_t *separated);
+
+#endif

@@ -292,6 +292,9 @@ typedef struct svam_round_report {
     size_t passes;         /* check-and-repair passes made (1 = the rounding broke nothing) */
     size_t sheets_separated;/* sheets that touched another at a single point and were
                                given a vertex of their own, 4 float ulps off it */
+    size_t edge_copies_moved;/* vertices of sheets that touched another of their solid
+                               along edges, kept apart and moved 4 (or 16) float ulps
+                               into their own solid */
 } svam_round_report;
 
 /* Zero a report and set struct_size. */
@@ -308,13 +311,22 @@ void svam_round_report_init(svam_round_report *rep);
  * Before that, where sheets touch at a single point (coincident vertices of separate fans,
  * as a Boolean leaves where snapping put the tip of one surface onto another), every
  * sheet there but the flattest gets a vertex of its own 4 float ulps along its normal, to
- * the side (tested exactly) where it crosses nothing. The meshes are rounded together:
- * vertices with the same coordinates in several meshes are one vertex, collapsed in all
- * of them alike, so surfaces two solids share stay identical and they cannot overlap.
+ * the side (tested exactly) where it crosses nothing. Where a mesh touches itself along
+ * edges (a chain of them), with a vertex copy per sheet as the exact Boolean leaves it
+ * (svam/csg.h), the copies stay separate vertices and all but one (the one whose faces the
+ * other meshes share most) move 4, 16 or 64 float ulps into their own solid: strictly
+ * behind every triangle around them where some direction allows it (then the sheet only
+ * retreats), else any such move that turns no triangle and, tested exactly, crosses none
+ * of that mesh's triangles there (it may then overlap a solid sharing those faces by as
+ * many ulps). The meshes are rounded together: vertices with the same
+ * coordinates in several meshes are one vertex, collapsed in all of them alike, so
+ * surfaces two solids share stay identical (but where a copy at an edge contact moved:
+ * there a gap of those few ulps opens) and they cannot overlap.
  * Precondition: each mesh is a solid (svam_mesh_report_is_solid) but for sheets touching
- * at points, coordinates finite and within float range. A vertex moves by at most half a
- * float ulp (4.5 at a point where sheets touched), plus the length of the (tiny) edges
- * collapsed into it.
+ * at points or, with vertex copies of their own, along edges; coordinates finite and
+ * within float range. A vertex moves by at most half a float ulp (4.5 at a point where
+ * sheets touched, 64.5 at an edge contact), plus the length of the (tiny) edges collapsed
+ * into it.
  * On success each meshes[k] is replaced by a new mesh (the old arrays are freed; vertices
  * renumbered, unused ones dropped; triangle order kept minus the collapsed ones).
  * On failure the meshes are untouched. rep may be NULL.
@@ -325,7 +337,7 @@ svam_status svam_mesh_round_float32(svam_ctx *ctx, svam_mesh *meshes, size_t n,
 
 /* The same without the rounding, for meshes kept in doubles: sheets touching at single
  * points get their own vertices (4 double ulps along the sheet's normal, the side tested
- * exactly), then the exact check and, if it finds a defect, the same collapses. A mesh
+ * exactly), copies at edge contacts move 4 to 64 double ulps as above, then the exact check and, if it finds a defect, the same collapses. A mesh
  * with no touching sheets comes back with the same triangles and coordinates (unused
  * vertices dropped, exact duplicates merged). Same contract and errors as
  * svam_mesh_round_float32 (the message starts "separating touching sheets"). */

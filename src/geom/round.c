@@ -456,8 +456,9 @@ static void state_free(rstate *S)
 
 /* The global vertex table: all meshes' vertices welded by exact coordinates, rounded to
  * float (when S->to_float); vertices that round to the same float point are one vertex
- * from the start. */
-static svam_status state_init(rstate *S, const svam_mesh *meshes)
+ * from the start, except copies of one position that a mesh keeps apart where it touches
+ * itself along edges (recorded in splits). */
+static svam_status state_init(rstate *S, const svam_mesh *meshes, svam__vec *splits)
 {
     size_t k, i, total = 0, base = 0, nu = 0;
     double *all;
@@ -513,8 +514,11 @@ static svam_status state_init(rstate *S, const svam_mesh *meshes)
         for (i = 0; i < 3 * m->nt; i++)
             m->T[i] = vid[base + meshes[k].T[i]];
         base += meshes[k].nv;
-        svam__round_compact(S, m);
     }
+    if (st == SVAM_OK)
+        st = svam__round_split_edge_contacts(S, meshes, splits);
+    for (k = 0; st == SVAM_OK && k < S->n; k++)
+        svam__round_compact(S, &S->m[k]);
     svam__free(S->ctx, all);
     svam__free(S->ctx, vid);
     svam__free(S->ctx, rep);
@@ -549,6 +553,7 @@ static svam_status round_meshes(svam_ctx *ctx, svam_mesh *meshes, size_t n,
                                 svam_round_report *rep, int to_float)
 {
     rstate S;
+    svam__vec splits;
     svam_round_report r;
     svam_status st = SVAM_OK;
     svam_mesh *out = NULL;
@@ -567,7 +572,11 @@ static svam_status round_meshes(svam_ctx *ctx, svam_mesh *meshes, size_t n,
     }
     memset(&S, 0, sizeof S);
     S.ctx = ctx, S.n = n, S.to_float = to_float;
-    st = state_init(&S, meshes);
+    svam__round_splits_init(&splits);
+    st = state_init(&S, meshes, &splits);
+    if (st == SVAM_OK)
+        st = svam__round_move_edge_copies(&S, &splits, &r.edge_copies_moved);
+    svam__vec_free(ctx, &splits);
     if (st == SVAM_OK)
         st = svam__round_separate_point_sheets(&S, &r.sheets_separated);
     /* Pass 1 checks everything exactly; later passes test only the triangles around what

@@ -42,4 +42,15 @@ svam_status svam__round_grow(rstate *S);
  * *separated counts the moved sheets. */
 svam_status svam__round_separate_point_sheets(rstate *S, size_t *separated);
 
+/* Sheets touching along edges (round_sheets.c). Before the triangles are compacted, while
+ * corner i of S->m[k] is still corner i of meshes[k]: copies of one input vertex position
+ * in one mesh, where that mesh has an edge used more than twice, become separate global
+ * vertices (recorded in splits, an svam__vec of the internal record, in id order). */
+svam_status svam__round_split_edge_contacts(rstate *S, const svam_mesh *meshes,
+                                            svam__vec *splits);
+/* Then each split copy moves a few steps into its own solid where that is safe (tested
+ * exactly); *moved counts them. */
+svam_status svam__round_move_edge_copies(rstate *S, svam__vec *splits, size_t *moved);
+void svam__round_splits_init(svam__vec *splits);
+
 #endif

@@ -237,3 +237,339 @@ svam_status svam__round_separate_point_sheets(rstate *S, size_t *separated)
     return st;
 }
 
+/* ---- sheets that touch along edges ----------------------------------------------------
+ * Where a solid touches itself along an edge (or a chain of edges), the exact Boolean
+ * keeps a separate copy of each vertex there for each sheet, so it stays 2-manifold in
+ * index terms (svam/csg.h). The weld by coordinates would merge the copies into a
+ * non-manifold edge, so copies of one mesh at one position stay separate vertices
+ * wherever that mesh has an edge used more than twice; each copy but one is then moved a
+ * few float (or double) steps into its own solid, along its sheet's normal. Inward, the
+ * sheet only retreats: it cannot reach another solid it shares a face with (it leaves a
+ * gap of those few steps there instead, of no volume to speak of), and whether it
+ * crosses its own mesh's other sheet there is tested exactly. The copy kept in place is
+ * the one whose triangles the other meshes share most, so the gaps are fewest. */
+
+typedef struct edge_split {
+    uint32_t id;      /* the copy's new global vertex */
+    uint32_t origin;  /* the vertex it was split from (same position until it moves) */
+    uint32_t k;       /* its mesh */
+    uint32_t moved;   /* 1 once it has a position of its own */
+} edge_split;
+
+void svam__round_splits_init(svam__vec *splits)
+{
+    svam__vec_init(splits, sizeof(edge_split));
+}
+
+/* Number of triangles of m at g that have vertex x too (the uses of edge g-x). */
+static uint32_t edge_uses(const rmesh *m, uint32_t g, uint32_t x)
+{
+    uint32_t i, n = 0;
+    for (i = m->off[g]; i < m->off[g + 1]; i++)
+        n += (uint32_t)svam__round_tri_has(m->T + 3 * (size_t)m->inc[i], x);
+    return n;
+}
+
+static int degenerate_ids(const uint32_t *f)
+{
+    return f[0] == f[1] || f[1] == f[2] || f[2] == f[0];
+}
+
+/* 1 if a mesh other than k has a triangle with the vertices of f, which has g (looked up
+ * at g: the other corners may be copies split off already, which only mesh k has). */
+static int shared_elsewhere(const rstate *S, size_t k, uint32_t g, const uint32_t *f)
+{
+    size_t j;
+    uint32_t i;
+    for (j = 0; j < S->n; j++) {
+        const rmesh *o = &S->m[j];
+        if (j == k)
+            continue;
+        for (i = o->off[g]; i < o->off[g + 1]; i++) {
+            const uint32_t *h = o->T + 3 * (size_t)o->inc[i];
+            if (svam__round_tri_has(h, f[0]) && svam__round_tri_has(h, f[1]) &&
+                svam__round_tri_has(h, f[2]))
+                return 1;
+        }
+    }
+    return 0;
+}
+
+/* Split the copies of mesh k at g (corners told apart by their vertex in the input mesh
+ * `orig`): all but the most shared get new global ids, recorded in splits. */
+static svam_status split_copies(rstate *S, size_t k, const svam_mesh *orig, uint32_t g,
+                                svam__vec *splits)
+{
+    enum { MAX_COPIES = 16 };
+    rmesh *m = &S->m[k];
+    uint32_t copy[MAX_COPIES], score[MAX_COPIES], newid[MAX_COPIES], i, c, ncopies = 0, keep = 0;
+    svam_status st = SVAM_OK;
+    for (i = m->off[g]; i < m->off[g + 1]; i++) {
+        size_t t = m->inc[i];
+        const uint32_t *f = m->T + 3 * t;
+        uint32_t o;
+        int corner = f[0] == g ? 0 : f[1] == g ? 1 : 2;
+        if (degenerate_ids(f) || !svam__round_tri_has(f, g))
+            continue;
+        o = orig->T[3 * t + (size_t)corner];
+        for (c = 0; c < ncopies && copy[c] != o; c++)
+            ;
+        if (c == ncopies) {
+            if (ncopies == MAX_COPIES)
+                return SVAM_OK; /* not a contact the Boolean leaves: left to the check */
+            copy[ncopies] = o, score[ncopies++] = 0;
+        }
+        score[c] += (uint32_t)shared_elsewhere(S, k, g, f);
+    }
+    if (ncopies < 2)
+        return SVAM_OK;
+    for (c = 1; c < ncopies; c++) /* vertices the float rounding merged are no contact */
+        if (memcmp(orig->V + 3 * (size_t)copy[c], orig->V + 3 * (size_t)copy[0],
+                   3 * sizeof(double)) != 0)
+            return SVAM_OK;
+    for (c = 1; c < ncopies; c++)
+        if (score[c] > score[keep])
+            keep = c;
+    for (c = 0; c < ncopies && st == SVAM_OK; c++) {
+        edge_split sp;
+        newid[c] = g;
+        if (c == keep)
+            continue;
+        st = svam__round_grow(S);
+        if (st != SVAM_OK)
+            break;
+        newid[c] = (uint32_t)S->ng;
+        memcpy(S->P + 3 * S->ng, S->P + 3 * (size_t)g, 3 * sizeof(double));
+        S->alias[S->ng] = (uint32_t)S->ng;
+        S->mark[S->ng] = 0;
+        S->ng++;
+        sp.id = newid[c], sp.origin = g, sp.k = (uint32_t)k, sp.moved = 0;
+        st = svam__vec_push(S->ctx, splits, &sp, 1);
+    }
+    for (i = m->off[g]; st == SVAM_OK && i < m->off[g + 1]; i++) {
+        size_t t = m->inc[i];
+        uint32_t *f = m->T + 3 * t;
+        int corner;
+        if (degenerate_ids(f) || !svam__round_tri_has(f, g))
+            continue;
+        corner = f[0] == g ? 0 : f[1] == g ? 1 : 2;
+        for (c = 0; c < ncopies && copy[c] != orig->T[3 * t + (size_t)corner]; c++)
+            ;
+        f[corner] = newid[c];
+    }
+    return st;
+}
+
+svam_status svam__round_split_edge_contacts(rstate *S, const svam_mesh *meshes,
+                                            svam__vec *splits)
+{
+    size_t k, ng0 = S->ng;
+    uint32_t g, i;
+    svam_status st = SVAM_OK;
+    uint8_t *contact = (uint8_t *)svam__malloc_array(S->ctx, ng0 ? ng0 : 1, 1);
+    if (!contact)
+        return svam__nomem(S->ctx, "float rounding");
+    for (k = 0; k < S->n && st == SVAM_OK; k++)
+        st = svam__round_incidence(S, &S->m[k]);
+    for (k = 0; k < S->n && st == SVAM_OK; k++) {
+        rmesh *m = &S->m[k];
+        size_t nmarked = 0;
+        memset(contact, 0, ng0 ? ng0 : 1);
+        /* first every end of an edge used more than twice, then the splits: splitting at
+         * one end must not hide the contact from the other */
+        for (g = 0; g < ng0; g++)
+            for (i = m->off[g]; i < m->off[g + 1]; i++) {
+                const uint32_t *f = m->T + 3 * (size_t)m->inc[i];
+                int c;
+                if (degenerate_ids(f))
+                    continue;
+                for (c = 0; c < 3; c++)
+                    if (f[c] > g && edge_uses(m, g, f[c]) > 2) {
+                        contact[g] = contact[f[c]] = 1;
+                        nmarked++;
+                    }
+            }
+        for (g = 0; nmarked && g < ng0 && st == SVAM_OK; g++)
+            if (contact[g])
+                st = split_copies(S, k, &meshes[k], g, splits);
+        /* the splits changed corners the incidence lists: rebuild for the next mesh */
+        if (nmarked && st == SVAM_OK)
+            st = svam__round_incidence(S, m);
+    }
+    svam__free(S->ctx, contact);
+    return st;
+}
+
+/* id as the exact tests should see it: a copy still at its origin's position is that
+ * vertex (two ids at one point would look like a crossing). */
+static uint64_t canonical(const svam__vec *splits, uint32_t base, uint32_t x)
+{
+    const edge_split *sp;
+    if (x < base || x - base >= splits->len)
+        return x;
+    sp = &SVAM__VEC_AT(splits, edge_split, x - base);
+    return sp->moved ? x : sp->origin;
+}
+
+/* 1 when vertex v of mesh k is a neighbour of the origin g or of another copy of g in
+ * that mesh (an end of the contact edges, not a vertex of the sheet alone). */
+static int on_other_sheet(const rstate *S, const svam__vec *splits, const edge_split *sp,
+                          uint32_t v)
+{
+    const rmesh *m = &S->m[sp->k];
+    uint32_t i;
+    size_t s;
+    for (s = 0; s <= splits->len; s++) {
+        const edge_split *o = s < splits->len ? &SVAM__VEC_AT(splits, edge_split, s) : NULL;
+        uint32_t w = o ? o->id : sp->origin;
+        if (o && (o->id == sp->id || o->origin != sp->origin || o->k != sp->k))
+            continue;
+        for (i = m->off[w]; i < m->off[w + 1]; i++)
+            if (svam__round_tri_has(m->T + 3 * (size_t)m->inc[i], v))
+                return 1;
+    }
+    return 0;
+}
+
+/* 1 if the fan of copy sp, with it at p, is refused: a triangle of the fan that turns
+ * (facing changes by more than 60 degrees) or becomes degenerate; a triangle of the fan
+ * that crosses one of mesh k's triangles at the origin or at another copy of it (exact);
+ * with strict, also a p not strictly behind (inside) every triangle of the fan. */
+static int copy_blocked(const rstate *S, const svam__vec *splits, uint32_t base,
+                        const edge_split *sp, const double *p, int strict)
+{
+    const rmesh *m = &S->m[sp->k];
+    uint32_t i, j;
+    size_t s;
+    int c;
+    for (i = m->off[sp->id]; i < m->off[sp->id + 1]; i++) {
+        const uint32_t *f = m->T + 3 * (size_t)m->inc[i];
+        const double *A[3];
+        double n0[3], n1[3];
+        uint64_t ia[3];
+        for (c = 0; c < 3; c++) {
+            A[c] = f[c] == sp->id ? p : S->P + 3 * (size_t)f[c];
+            ia[c] = f[c] == sp->id ? sp->id : canonical(splits, base, f[c]);
+        }
+        if (strict && !(svam_orient3d(S->P + 3 * (size_t)f[0], S->P + 3 * (size_t)f[1],
+                                      S->P + 3 * (size_t)f[2], p) < 0))
+            return 1;
+        svam__round_tri_normal(S->P + 3 * (size_t)f[0], S->P + 3 * (size_t)f[1],
+                               S->P + 3 * (size_t)f[2], n0);
+        svam__round_tri_normal(A[0], A[1], A[2], n1);
+        if (svam__collinear3(A[0], A[1], A[2]) ||
+            !(n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] >
+              0.5 * sqrt((n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]) *
+                         (n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2]))))
+            return 1;
+        /* the other sheets there: the triangles at g and at g's other copies */
+        for (s = 0; s <= splits->len; s++) {
+            const edge_split *o = s < splits->len ? &SVAM__VEC_AT(splits, edge_split, s) : NULL;
+            uint32_t v = o ? o->id : sp->origin;
+            if (o && (o->id == sp->id || o->origin != sp->origin || o->k != sp->k))
+                continue;
+            for (j = m->off[v]; j < m->off[v + 1]; j++) {
+                const uint32_t *h = m->T + 3 * (size_t)m->inc[j];
+                const double *B[3];
+                uint64_t ib[3];
+                if (svam__round_tri_has(h, sp->id))
+                    continue;
+                for (c = 0; c < 3; c++)
+                    B[c] = S->P + 3 * (size_t)h[c], ib[c] = canonical(splits, base, h[c]);
+                if (svam_tri_tri_improper(A, ia, B, ib))
+                    return 1;
+            }
+        }
+    }
+    return 0;
+}
+
+enum { EDGE_DIRS = 3 };
+
+/* Directions into the copy's own solid, best first: against its area-weighted normal,
+ * against the sum of its unit normals (the bisector of a wedge whose two sides are
+ * unequally triangulated), and towards the mean of its neighbours off the contact (into
+ * a thin blade, whose normals nearly cancel). Zero where undefined. */
+static void inward_directions(const rstate *S, const svam__vec *splits, const edge_split *sp,
+                              double d[EDGE_DIRS][3])
+{
+    const rmesh *m = &S->m[sp->k];
+    const double *pg = S->P + 3 * (size_t)sp->origin;
+    uint32_t i, nn = 0;
+    int c, k;
+    memset(d, 0, sizeof(double) * 3 * EDGE_DIRS);
+    for (i = m->off[sp->id]; i < m->off[sp->id + 1]; i++) {
+        const uint32_t *f = m->T + 3 * (size_t)m->inc[i];
+        double q[3], l;
+        svam__round_tri_normal(S->P + 3 * (size_t)f[0], S->P + 3 * (size_t)f[1],
+                               S->P + 3 * (size_t)f[2], q);
+        l = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+        for (c = 0; c < 3; c++) {
+            d[0][c] -= q[c];
+            d[1][c] -= l > 0 ? q[c] / l : 0;
+        }
+        for (k = 0; k < 3; k++) /* each neighbour twice (two triangles): the mean is alike */
+            if (f[k] != sp->id && !on_other_sheet(S, splits, sp, f[k])) {
+                for (c = 0; c < 3; c++)
+                    d[2][c] += S->P[3 * (size_t)f[k] + c] - pg[c];
+                nn++;
+            }
+    }
+    for (k = 0; k < EDGE_DIRS; k++) {
+        double l = sqrt(d[k][0] * d[k][0] + d[k][1] * d[k][1] + d[k][2] * d[k][2]);
+        for (c = 0; c < 3; c++)
+            d[k][c] = l > 0 && (k < 2 || nn) ? d[k][c] / l : 0;
+    }
+}
+
+static void round_to_float(double p[3])
+{
+    float f[3];
+    int c;
+    for (c = 0; c < 3; c++)
+        f[c] = (float)p[c];
+    for (c = 0; c < 3; c++)
+        p[c] = (double)f[c];
+}
+
+svam_status svam__round_move_edge_copies(rstate *S, svam__vec *splits, size_t *moved)
+{
+    static const double steps[] = {4, 16, 64}; /* float (or double) ulps */
+    uint32_t base;
+    size_t k, s;
+    svam_status st = SVAM_OK;
+    if (splits->len == 0)
+        return SVAM_OK;
+    base = SVAM__VEC_AT(splits, edge_split, 0).id;
+    for (k = 0; k < S->n && st == SVAM_OK; k++)
+        st = svam__round_incidence(S, &S->m[k]);
+    for (s = 0; s < splits->len && st == SVAM_OK; s++) {
+        edge_split *sp = &SVAM__VEC_AT(splits, edge_split, s);
+        const double *pg = S->P + 3 * (size_t)sp->origin;
+        double d[EDGE_DIRS][3], mag, ulp, p[3];
+        size_t j;
+        int c, dir, strict;
+        inward_directions(S, splits, sp, d);
+        mag = fmax(fabs(pg[0]), fmax(fabs(pg[1]), fabs(pg[2])));
+        ulp = S->to_float ? ldexp(1.0, (mag > 0 ? ilogb(mag) : -126) - 23)
+                          : ldexp(1.0, (mag > 0 ? ilogb(mag) : -1022) - 52);
+        /* strictly inside every triangle of the fan first (then the sheet only retreats
+         * and cannot reach another solid); where the fan is not convex, any of these
+         * moves that folds and crosses nothing */
+        for (strict = 1; strict >= 0 && !sp->moved; strict--)
+            for (dir = 0; dir < EDGE_DIRS && !sp->moved; dir++)
+                for (j = 0; j < sizeof steps / sizeof steps[0] && !sp->moved; j++) {
+                    for (c = 0; c < 3; c++)
+                        p[c] = pg[c] + steps[j] * ulp * d[dir][c];
+                    if (S->to_float)
+                        round_to_float(p);
+                    if ((p[0] == pg[0] && p[1] == pg[1] && p[2] == pg[2]) ||
+                        copy_blocked(S, splits, base, sp, p, strict))
+                        continue;
+                    memcpy(S->P + 3 * (size_t)sp->id, p, sizeof p);
+                    sp->moved = 1;
+                    ++*moved;
+                }
+    }
+    return st;
+}

@@ -91,6 +91,10 @@ module_tests += {'mesh_round': [test_round, [
   'round_float32_tip_touching_a_face_gets_a_vertex_of_its_own_off_the_face',
   'round_float32_two_tips_touching_are_pulled_apart',
   'separate_touching_sheets_in_doubles_moves_only_the_tip_by_4_ulps',
+  'round_float32_two_boxes_touching_along_an_edge_keep_their_own_vertices',
+  'round_float32_checkerboard_of_two_solids_around_an_edge_separates_both',
+  'separate_touching_sheets_in_doubles_separates_an_edge_checkerboard',
+  'round_float32_blades_touching_edge_on_edge_are_pulled_apart',
 ]]}
 
 # ---- repairs that close broken meshes (repair*.c) and the exact self-union (csg) ----

@@ -58,6 +58,12 @@ static void prism(svam_mesh *m, double y0, double y1, double yp, double z0, doub
     }
 }
 
+static double dist2p(const double *a, const double *b)
+{
+    return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+           (a[2] - b[2]) * (a[2] - b[2]);
+}
+
 static void free_plain(svam_mesh *m)
 {
     free(m->V);
@@ -332,6 +338,226 @@ TEST(separate_touching_sheets_in_doubles_moves_only_the_tip_by_4_ulps)
     CHECK_NO_LEAKS(&ta);
 }
 
+/* ---- sheets touching along edges -------------------------------------------------------
+ * The exact Boolean keeps, where a solid touches itself along an edge, a vertex copy per
+ * sheet (svam/csg.h): these meshes are built that way, every box or wedge with vertices of
+ * its own. */
+
+/* Append to m (malloc'd arrays) the box lo..hi with 8 vertices of its own; outward. */
+static void add_box(svam_mesh *m, const double lo[3], const double hi[3])
+{
+    static const uint32_t faces[36] = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4,
+                                       2, 3, 7, 2, 7, 6, 1, 2, 6, 1, 6, 5, 3, 0, 4, 3, 4, 7};
+    uint32_t v0 = (uint32_t)m->nv, i;
+    m->V = (double *)realloc(m->V, 3 * (m->nv + 8) * sizeof(double));
+    m->T = (uint32_t *)realloc(m->T, 3 * (m->nt + 12) * sizeof(uint32_t));
+    for (i = 0; i < 8; i++) { /* 0-3 the bottom CCW from +z, 4-7 above them */
+        m->V[3 * (v0 + i)] = (i & 3) == 1 || (i & 3) == 2 ? hi[0] : lo[0];
+        m->V[3 * (v0 + i) + 1] = (i & 3) >= 2 ? hi[1] : lo[1];
+        m->V[3 * (v0 + i) + 2] = i >= 4 ? hi[2] : lo[2];
+    }
+    for (i = 0; i < 36; i++)
+        m->T[3 * m->nt + i] = v0 + faces[i];
+    m->nv += 8;
+    m->nt += 12;
+}
+
+/* Append the wedge (a triangular prism, z in [z0, z1]) over the xy triangle a, b, c
+ * (counter-clockwise); vertices of its own; outward. */
+static void add_wedge(svam_mesh *m, const double a[2], const double b[2], const double c[2],
+                      double z0, double z1)
+{
+    static const uint32_t faces[24] = {0, 2, 1, 3, 4, 5, 0, 1, 4, 0, 4, 3,
+                                       1, 2, 5, 1, 5, 4, 2, 0, 3, 2, 3, 5};
+    const double *xy[3];
+    uint32_t v0 = (uint32_t)m->nv, i;
+    xy[0] = a, xy[1] = b, xy[2] = c;
+    m->V = (double *)realloc(m->V, 3 * (m->nv + 6) * sizeof(double));
+    m->T = (uint32_t *)realloc(m->T, 3 * (m->nt + 8) * sizeof(uint32_t));
+    for (i = 0; i < 6; i++) {
+        m->V[3 * (v0 + i)] = xy[i % 3][0];
+        m->V[3 * (v0 + i) + 1] = xy[i % 3][1];
+        m->V[3 * (v0 + i) + 2] = i < 3 ? z0 : z1;
+    }
+    for (i = 0; i < 24; i++)
+        m->T[3 * m->nt + i] = v0 + faces[i];
+    m->nv += 6;
+    m->nt += 8;
+}
+
+/* Vertices of m that are no vertex of ref; each must lie strictly inside one of the
+ * boxes lo[b]..hi[b] (the sheet retreated into its own solid), within `reach` of p0 or p1
+ * (the ends of the contact edge). */
+static size_t moved_inside(const svam_mesh *m, const svam_mesh *ref, const double (*lo)[3],
+                           const double (*hi)[3], size_t nbox, const double *p0,
+                           const double *p1, double reach, int *all_inside)
+{
+    size_t i, j, moved = 0;
+    *all_inside = 1;
+    for (i = 0; i < m->nv; i++) {
+        const double *p = m->V + 3 * i;
+        int found = 0, inside = 0;
+        for (j = 0; j < ref->nv && !found; j++)
+            found = !memcmp(p, ref->V + 3 * j, 3 * sizeof(double));
+        if (found)
+            continue;
+        moved++;
+        for (j = 0; j < nbox; j++)
+            inside |= p[0] > lo[j][0] && p[0] < hi[j][0] && p[1] > lo[j][1] &&
+                      p[1] < hi[j][1] && p[2] > lo[j][2] && p[2] < hi[j][2];
+        if (!inside || (sqrt(dist2p(p, p0)) > reach && sqrt(dist2p(p, p1)) > reach))
+            *all_inside = 0;
+    }
+    return moved;
+}
+
+TEST(round_float32_two_boxes_touching_along_an_edge_keep_their_own_vertices)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh m, ref;
+    svam_mesh_report r;
+    svam_round_report rr;
+    const double lo[2][3] = {{10, 20, 30}, {11, 21, 30}}, hi[2][3] = {{11, 21, 31}, {12, 22, 31}};
+    const double e0[3] = {11, 21, 30}, e1[3] = {11, 21, 31};
+    const double ulp = ldexp(1.0, 4 - 23); /* of 31 */
+    int inside;
+    test_ctx_init(&ctx, &ta);
+    memset(&m, 0, sizeof m);
+    memset(&ref, 0, sizeof ref);
+    add_box(&m, lo[0], hi[0]);
+    add_box(&m, lo[1], hi[1]);
+    add_box(&ref, lo[0], hi[0]);
+    add_box(&ref, lo[1], hi[1]);
+    CHECK(!is_solid(&ctx, &m, &r)); /* welded by position: the edge is used 4 times */
+    CHECK(r.nonmanifold_edges == 1);
+    to_ctx(&ctx, &m);
+    svam_round_report_init(&rr);
+    CHECK_STATUS(svam_mesh_round_float32(&ctx, &m, 1, &rr), SVAM_OK);
+    CHECK(rr.edge_copies_moved == 2 && rr.edges_collapsed == 0);
+    CHECK(float_exact(&m));
+    CHECK(m.nv == 16 && m.nt == 24);
+    CHECK_MSG(is_solid(&ctx, &m, &r), "after rounding: nme %lu nmv %lu si %lu",
+              (unsigned long)r.nonmanifold_edges, (unsigned long)r.nonmanifold_vertices,
+              (unsigned long)r.self_intersections);
+    CHECK(r.shells == 2);
+    CHECK_NEAR(r.volume, 2, 64 * ulp); /* at most a slab of 64 ulps under a unit face */
+    /* the two ends of one box's copy of the edge moved, into that box, by a few ulps */
+    CHECK(moved_inside(&m, &ref, lo, hi, 2, e0, e1, 64 * ulp, &inside) == 2 && inside);
+    free_plain(&ref);
+    svam_mesh_free(&ctx, &m);
+    CHECK_NO_LEAKS(&ta);
+}
+
+/* Two solids as a checkerboard around one edge: material 1 the boxes A and C, material 2
+ * the boxes B and D, each solid touching itself along the edge x = 1, y = 1; the faces
+ * around it are shared. Both solids stay valid and no moved vertex enters the other. */
+static void checker_boxes(double lo[4][3], double hi[4][3])
+{
+    int b, c;
+    for (b = 0; b < 4; b++)
+        for (c = 0; c < 3; c++) {
+            int bit = c == 0 ? (b == 1 || b == 2) : c == 1 ? (b >= 2) : 0;
+            lo[b][c] = c == 2 ? -0.5 : bit ? 1 : 0;
+            hi[b][c] = c == 2 ? 0.5 : bit ? 2 : 1;
+        }
+}
+
+static void checker_case(int to_float)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh m[2], ref[2];
+    svam_mesh_report r;
+    svam_round_report rr;
+    double lo[4][3], hi[4][3], mlo[2][3], mhi[2][3];
+    const double e0[3] = {1, 1, -0.5}, e1[3] = {1, 1, 0.5};
+    int k, c, inside;
+    test_ctx_init(&ctx, &ta);
+    checker_boxes(lo, hi); /* A = 0, B = 1, C = 2 (diagonal to A), D = 3 */
+    memset(m, 0, sizeof m);
+    memset(ref, 0, sizeof ref);
+    for (k = 0; k < 2; k++) {
+        add_box(&m[k], lo[k], hi[k]);          /* A | B */
+        add_box(&m[k], lo[k + 2], hi[k + 2]);  /* C | D */
+        add_box(&ref[k], lo[k], hi[k]);
+        add_box(&ref[k], lo[k + 2], hi[k + 2]);
+        CHECK(!is_solid(&ctx, &m[k], &r) && r.nonmanifold_edges == 1);
+        to_ctx(&ctx, &m[k]);
+    }
+    svam_round_report_init(&rr);
+    CHECK_STATUS(to_float ? svam_mesh_round_float32(&ctx, m, 2, &rr)
+                          : svam_mesh_separate_touching_sheets(&ctx, m, 2, &rr), SVAM_OK);
+    CHECK(rr.edge_copies_moved == 4 && rr.edges_collapsed == 0);
+    for (k = 0; k < 2; k++) {
+        CHECK_MSG(is_solid(&ctx, &m[k], &r), "mesh %d: nme %lu nmv %lu si %lu", k,
+                  (unsigned long)r.nonmanifold_edges, (unsigned long)r.nonmanifold_vertices,
+                  (unsigned long)r.self_intersections);
+        CHECK_NEAR(r.volume, 2, 1e-5); /* moves of 64 float ulps at most */
+        for (c = 0; c < 3; c++) {
+            mlo[0][c] = lo[k][c], mhi[0][c] = hi[k][c];
+            mlo[1][c] = lo[k + 2][c], mhi[1][c] = hi[k + 2][c];
+        }
+        /* strictly inside its own boxes: not in the other material's */
+        CHECK(moved_inside(&m[k], &ref[k], (const double(*)[3])mlo, (const double(*)[3])mhi,
+                           2, e0, e1, 1e-5, &inside) == 2 && inside);
+        free_plain(&ref[k]);
+        svam_mesh_free(&ctx, &m[k]);
+    }
+    CHECK_NO_LEAKS(&ta);
+}
+
+TEST(round_float32_checkerboard_of_two_solids_around_an_edge_separates_both)
+{
+    checker_case(1);
+}
+
+TEST(separate_touching_sheets_in_doubles_separates_an_edge_checkerboard)
+{
+    checker_case(0);
+}
+
+/* Two thin blades (wedges of angle 0.002) of one solid meeting edge on edge, as a layer
+ * thinning out to the outline on both sides leaves them: their normals nearly cancel, so
+ * the way in is along the blade. */
+TEST(round_float32_blades_touching_edge_on_edge_are_pulled_apart)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    svam_mesh m;
+    svam_mesh_report r;
+    svam_round_report rr;
+    const double tip[2] = {0.3, -0.2}, a0[2] = {-0.7, -0.199}, a1[2] = {-0.7, -0.201};
+    const double b0[2] = {1.3, -0.201}, b1[2] = {1.3, -0.199};
+    size_t i, moved = 0;
+    test_ctx_init(&ctx, &ta);
+    memset(&m, 0, sizeof m);
+    add_wedge(&m, tip, a0, a1, 0, 1);
+    add_wedge(&m, tip, b0, b1, 0, 1);
+    CHECK(!is_solid(&ctx, &m, &r) && r.nonmanifold_edges == 1);
+    to_ctx(&ctx, &m);
+    svam_round_report_init(&rr);
+    CHECK_STATUS(svam_mesh_round_float32(&ctx, &m, 1, &rr), SVAM_OK);
+    CHECK(rr.edge_copies_moved == 2);
+    CHECK(float_exact(&m));
+    CHECK_MSG(is_solid(&ctx, &m, &r), "after rounding: nme %lu nmv %lu si %lu",
+              (unsigned long)r.nonmanifold_edges, (unsigned long)r.nonmanifold_vertices,
+              (unsigned long)r.self_intersections);
+    CHECK(r.shells == 2);
+    CHECK_NEAR(r.volume, 2 * 0.001, 2e-8); /* the rounding of the widths */
+    for (i = 0; i < m.nv; i++) { /* the moved tip: off the other blade, along its own */
+        const double *p = m.V + 3 * i;
+        double dx = p[0] - (double)(float)tip[0], dy = p[1] - (double)(float)tip[1];
+        if (dx * dx + dy * dy > 0 && dx * dx + dy * dy < 1e-10) {
+            moved++;
+            CHECK(fabs(dy) < 0.0011 * fabs(dx));
+        }
+    }
+    CHECK(moved == 2);
+    svam_mesh_free(&ctx, &m);
+    CHECK_NO_LEAKS(&ta);
+}
+
 TEST(round_float32_survives_every_allocation_failure_leaving_the_mesh_untouched)
 {
     double y0, y1, yp;
@@ -390,6 +616,10 @@ static const test_case cases[] = {
     T(round_float32_tip_touching_a_face_gets_a_vertex_of_its_own_off_the_face),
     T(round_float32_two_tips_touching_are_pulled_apart),
     T(separate_touching_sheets_in_doubles_moves_only_the_tip_by_4_ulps),
+    T(round_float32_two_boxes_touching_along_an_edge_keep_their_own_vertices),
+    T(round_float32_checkerboard_of_two_solids_around_an_edge_separates_both),
+    T(separate_touching_sheets_in_doubles_separates_an_edge_checkerboard),
+    T(round_float32_blades_touching_edge_on_edge_are_pulled_apart),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

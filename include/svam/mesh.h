@@ -295,6 +295,8 @@ typedef struct svam_round_report {
     size_t edge_copies_moved;/* vertices of sheets that touched another of their solid
                                along edges, kept apart and moved 4 (or 16) float ulps
                                into their own solid */
+    size_t vertices_nudged; /* vertices whose rounding turned a triangle over (a flat
+                               sliver), moved to a neighbouring float point instead */
 } svam_round_report;
 
 /* Zero a report and set struct_size. */

@@ -349,6 +349,108 @@ static svam_status local_defects(rstate *S, const rmesh *m, uint32_t stamp, svam
     return st;
 }
 
+/* ---- nudging a vertex to a neighbouring float point ----------------------------------
+ * A flat sliver (a triangle thinner than a float step but with long edges, as the
+ * outline's faces get where a layer meets them at a grazing angle) can be turned over by
+ * the rounding of its vertices; collapsing one of its long edges would move a vertex far
+ * along the face and fold the triangles around it. Rounding to the nearest float is only
+ * one choice: every float point within one ulp per coordinate is as good an output. Of
+ * those, the one nearest the exact position at which no triangle around the vertex (in
+ * any mesh) faces otherwise than it did before the rounding, nor is degenerate, is taken;
+ * the exact check of the next pass decides as for a collapse. */
+
+/* Smallest cosine, over the triangles of every mesh around v with v at q, between the
+ * triangle's normal and its normal at the exact positions; -2 for a degenerate one. */
+static double star_facing(const rstate *S, uint32_t v, const double *q)
+{
+    double worst = 1;
+    size_t k;
+    uint32_t i;
+    int c;
+    for (k = 0; k < S->n; k++) {
+        const rmesh *m = &S->m[k];
+        for (i = m->off[v]; i < m->off[v + 1]; i++) {
+            const uint32_t *f = m->T + 3 * (size_t)m->inc[i];
+            const double *a[3], *e[3];
+            double n0[3], n1[3], l0, l1, d;
+            for (c = 0; c < 3; c++) {
+                if (f[c] >= S->ng0)
+                    return -2; /* a vertex split off later has no exact position here */
+                a[c] = f[c] == v ? q : S->P + 3 * (size_t)f[c];
+                e[c] = S->P0 + 3 * (size_t)f[c];
+            }
+            if (svam__collinear3(a[0], a[1], a[2]))
+                return -2;
+            svam__round_tri_normal(e[0], e[1], e[2], n0);
+            svam__round_tri_normal(a[0], a[1], a[2], n1);
+            l0 = sqrt(n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]);
+            l1 = sqrt(n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2]);
+            d = l0 > 0 && l1 > 0 ? (n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2]) / (l0 * l1)
+                                 : -2;
+            worst = d < worst ? d : worst;
+        }
+    }
+    return worst;
+}
+
+/* Nudge one vertex of f whose rounding turned a triangle around it over. 1 = nudged. */
+static int nudge_in_triangle(rstate *S, const uint32_t *f, uint32_t pass)
+{
+    int i;
+    for (i = 0; i < 3; i++) {
+        uint32_t v = f[i];
+        const double *p = S->P + 3 * (size_t)v, *e;
+        double q[3], best[3], best_d = HUGE_VAL;
+        int dx, dy, dz, c;
+        size_t k;
+        if (v >= S->ng0 || S->mark[v] == pass || !(star_facing(S, v, p) <= 0))
+            continue;
+        e = S->P0 + 3 * (size_t)v;
+        for (dx = -1; dx <= 1; dx++)
+            for (dy = -1; dy <= 1; dy++)
+                for (dz = -1; dz <= 1; dz++) {
+                    const int o[3] = {dx, dy, dz};
+                    double d = 0;
+                    for (c = 0; c < 3; c++) {
+                        float x = (float)p[c];
+                        q[c] = o[c] ? (double)nextafterf(x, o[c] > 0 ? HUGE_VALF : -HUGE_VALF)
+                                    : (double)x;
+                        d += (q[c] - e[c]) * (q[c] - e[c]);
+                    }
+                    if ((dx || dy || dz) && d < best_d && star_facing(S, v, q) > 0)
+                        best_d = d, memcpy(best, q, sizeof q);
+                }
+        if (best_d == HUGE_VAL)
+            continue;
+        memcpy(S->P + 3 * (size_t)v, best, sizeof best);
+        for (k = 0; k < S->n; k++) { /* the one-ring changed: left alone for this pass */
+            const rmesh *m = &S->m[k];
+            uint32_t j;
+            for (j = m->off[v]; j < m->off[v + 1]; j++) {
+                const uint32_t *g = m->T + 3 * (size_t)m->inc[j];
+                S->mark[g[0]] = S->mark[g[1]] = S->mark[g[2]] = pass;
+            }
+        }
+        S->mark[v] = pass;
+        S->nudged++;
+        return 1;
+    }
+    return 0;
+}
+
+/* Repair one defective triangle: a nudge where the rounding turned it over, else a
+ * collapse. */
+static int repair_triangle(rstate *S, const uint32_t *f, uint32_t pass, size_t *collapses)
+{
+    if (S->to_float && nudge_in_triangle(S, f, pass))
+        return 1;
+    if (collapse_in_triangle(S, f, pass)) {
+        ++*collapses;
+        return 1;
+    }
+    return 0;
+}
+
 /* One pass: find the defects of every mesh — all of them (full: the exact check of
  * svam_mesh_diagnose) or only around the vertices the previous pass moved — and collapse
  * an edge at each. *clean = 1 when no defect was found; *progress = 0 when no collapse
@@ -390,15 +492,15 @@ static svam_status pass_once(rstate *S, uint32_t pass, int full, int *clean, int
                 const uint32_t *f = m->T + 3 * i;
                 if (svam__collinear3(S->P + 3 * (size_t)f[0], S->P + 3 * (size_t)f[1],
                                      S->P + 3 * (size_t)f[2]) &&
-                    collapse_in_triangle(S, f, pass))
-                    ++*collapses, *progress = 1;
+                    repair_triangle(S, f, pass, collapses))
+                    *progress = 1;
             }
             for (i = 0; i < pairs.len; i++) {
                 const uint32_t *ab = &SVAM__VEC_AT(&pairs, uint32_t, 2 * i);
                 int j;
                 for (j = 0; j < 2; j++)
-                    if (collapse_in_triangle(S, m->T + 3 * (size_t)ab[j], pass))
-                        ++*collapses, *progress = 1;
+                    if (repair_triangle(S, m->T + 3 * (size_t)ab[j], pass, collapses))
+                        *progress = 1;
             }
         }
         svam__vec_free(S->ctx, &pairs);
@@ -452,6 +554,7 @@ static void state_free(rstate *S)
     svam__free(S->ctx, S->P);
     svam__free(S->ctx, S->alias);
     svam__free(S->ctx, S->mark);
+    svam__free(S->ctx, S->P0);
 }
 
 /* The global vertex table: all meshes' vertices welded by exact coordinates, rounded to
@@ -489,6 +592,19 @@ static svam_status state_init(rstate *S, const svam_mesh *meshes, svam__vec *spl
     for (i = 0; st == SVAM_OK && i < nu; i++) {
         memcpy(S->P + 3 * i, all + 3 * (size_t)rep[i], 3 * sizeof(double));
         S->alias[i] = (uint32_t)i;
+    }
+    if (st == SVAM_OK) { /* the exact positions (of one of the vertices merged into each) */
+        S->ng0 = nu;
+        S->P0 = (double *)svam__malloc_array(S->ctx, 3 * (nu ? nu : 1), sizeof *S->P0);
+        if (!S->P0)
+            st = svam__nomem(S->ctx, "float rounding");
+        for (k = 0, base = 0; st == SVAM_OK && k < S->n; k++) {
+            for (i = 0; i < meshes[k].nv; i++)
+                if (rep[vid[base + i]] == base + i)
+                    memcpy(S->P0 + 3 * (size_t)vid[base + i], meshes[k].V + 3 * i,
+                           3 * sizeof(double));
+            base += meshes[k].nv;
+        }
     }
     if (st == SVAM_OK) {
         double box[6] = {0, 0, 0, 0, 0, 0}, b[6], d2 = 0;
@@ -624,6 +740,7 @@ static svam_status round_meshes(svam_ctx *ctx, svam_mesh *meshes, size_t n,
     svam__free(ctx, out);
     svam__free(ctx, local);
     state_free(&S);
+    r.vertices_nudged = S.nudged;
     if (st == SVAM_OK && rep) {
         size_t sz = rep->struct_size && rep->struct_size < sizeof r ? rep->struct_size : sizeof r;
         memcpy(rep, &r, sz);

@@ -18,6 +18,9 @@ typedef struct rstate {
     size_t cap;       /* capacity of P, alias and mark in vertices (>= ng) */
     rmesh *m;
     double *P;        /* #ng×3 float-exact positions */
+    double *P0;       /* #ng0×3 the exact positions before the rounding */
+    size_t ng0;       /* vertices of the weld (the ones split off later come after) */
+    size_t nudged;    /* vertices moved to a neighbouring float point */
     uint32_t *alias;  /* #ng union-find parent: a collapsed vertex points at its survivor */
     uint32_t *mark;   /* #ng pass stamp: a vertex touched by a collapse in this pass */
     double max_disp;  /* largest mean surface displacement a collapse may make: 1e-5 of

@@ -120,12 +120,17 @@ TEST(round_float32_folded_needle_is_collapsed_and_the_solid_stays_valid)
     memset(&rr, 0, sizeof rr);
     rr.struct_size = sizeof rr;
     CHECK_STATUS(svam_mesh_round_float32(&ctx, &m, 1, &rr), SVAM_OK);
-    CHECK(rr.edges_collapsed >= 1 && rr.passes >= 2);
+    /* P's rounding turned the needle over: P goes to a neighbouring float point instead
+     * (a nudge), or, where none is right, the needle's edge collapses */
+    CHECK(rr.edges_collapsed + rr.vertices_nudged >= 1 && rr.passes >= 2);
     CHECK(float_exact(&m));
     CHECK_MSG(is_solid(&ctx, &m, &r), "after rounding: si %lu deg %lu nm %lu",
               (unsigned long)r.self_intersections, (unsigned long)r.degenerate_triangles,
               (unsigned long)r.nonmanifold_edges);
-    CHECK(m.nt == 12 && m.nv == 8); /* P is gone: the top is two triangles */
+    if (rr.vertices_nudged) /* P stays, one float step off its nearest */
+        CHECK(m.nt == 14 && m.nv == 9);
+    else /* P is gone: the top is two triangles */
+        CHECK(m.nt == 12 && m.nv == 8);
     CHECK_NEAR(r.volume, v0, 1e-6 * v0);
     svam_mesh_free(&ctx, &m);
     CHECK_NO_LEAKS(&ta);
@@ -154,7 +159,7 @@ TEST(round_float32_shared_face_of_two_solids_stays_shared)
     svam_mesh m[2];
     svam_mesh_report r;
     double y0, y1, yp;
-    int k, shared = 0;
+    int k, shared = 0, on_face = 0;
     size_t a;
     test_ctx_init(&ctx, &ta);
     fold_ys(&y0, &y1, &yp);
@@ -178,13 +183,16 @@ TEST(round_float32_shared_face_of_two_solids_stays_shared)
             p[j] = m[0].V + 3 * (size_t)m[0].T[3 * a + (size_t)j], on &= p[j][2] == 10;
         if (!on)
             continue;
+        on_face++;
         for (b = 0; b < m[1].nt; b++)
             if (reversed_triangle(p, &m[1], b)) {
                 shared++;
                 break;
             }
     }
-    CHECK_MSG(shared == 2, "%d shared triangles at z = 10, wanted 2", shared);
+    /* two when P collapsed, four when it was nudged: all of them shared */
+    CHECK_MSG(shared == on_face && on_face >= 2, "%d shared triangles at z = 10, wanted %d",
+              shared, on_face);
     svam_mesh_free(&ctx, &m[0]);
     svam_mesh_free(&ctx, &m[1]);
     CHECK_NO_LEAKS(&ta);
@@ -578,7 +586,7 @@ TEST(round_float32_survives_every_allocation_failure_leaving_the_mesh_untouched)
         ta.fail_at = 0;
         if (st == SVAM_OK) {
             reached_ok = 1;
-            CHECK(m.nt == 12);
+            CHECK(m.nt == 12 || m.nt == 14); /* P collapsed or nudged */
         } else {
             CHECK_STATUS(st, SVAM_E_NOMEM);
             CHECK(m.nt == ref.nt && !memcmp(m.V, ref.V, 3 * ref.nv * sizeof *ref.V));

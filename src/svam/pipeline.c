@@ -211,6 +211,13 @@ static svam_status make_solids_safe(svam_ctx *ctx, svam_mesh mat[2], svam_report
         svam__log(ctx, 0, "%s: %lu sheets that touched another at one point (a surface "
                   "snapped onto another) moved 4 %s steps off it", what,
                   (unsigned long)rr.sheets_separated, to_float ? "float" : "double");
+    if (st == SVAM_OK && rr.edge_copies_moved)
+        svam__log(ctx, 0, "%s: %lu vertices of sheets that touched another along edges moved "
+                  "a few %s steps into their own solid", what,
+                  (unsigned long)rr.edge_copies_moved, to_float ? "float" : "double");
+    if (st == SVAM_OK && rr.vertices_nudged)
+        svam__log(ctx, 0, "%s: %lu vertices moved to a neighbouring float point (their "
+                  "rounding turned a sliver over)", what, (unsigned long)rr.vertices_nudged);
     *checked = st == SVAM_OK;
     return st;
 }

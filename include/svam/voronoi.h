@@ -126,6 +126,9 @@ typedef struct svam_cells_options {
     double extra_bbox[6]; /* {xmin, ymin, zmin, xmax, ymax, zmax} the box must contain */
     int skip_checks;      /* nonzero: skip the exact "no cell facet crosses a component"
                              test (for benchmarks) */
+    const char *const *names; /* NULL, or #ncomp names (e.g. the file names) the messages
+                             give besides the components' numbers; borrowed, NULL or ""
+                             entries are left out */
 } svam_cells_options;
 
 void svam_cells_options_init(svam_cells_options *opt);

@@ -229,11 +229,12 @@ int svam_cli_cells(int argc, char **argv)
         }
     }
     t0 = seconds_now();
+    o.names = (const char *const *)files; /* the messages name the files */
     st = svam_voronoi_cells(&ctx, comp, n, &o, &cells);
     if (st) {
         fprintf(stderr, "svam cells: %s\n", ctx.message);
         for (i = 0; i < n; i++) /* the library numbers components; say which file is which */
-            fprintf(stderr, "  component %zu = %s\n", i, files[i]);
+            fprintf(stderr, "  component %zu = %s\n", i + 1, files[i]);
         rc = 1;
         goto done;
     }

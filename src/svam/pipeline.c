@@ -786,6 +786,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     svam_cells_options co;
     svam_layers_options lo;
     svam_mesh *meshes = NULL;
+    const char **names = NULL; /* the cells stage's messages name the components */
     double t0 = now_seconds(), t, grid;
     svam_status st;
     size_t c;
@@ -801,11 +802,16 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     /* 2. Voronoi cells */
     t = now_seconds();
     meshes = (svam_mesh *)svam__malloc_array(ctx, n, sizeof *meshes);
-    if (!meshes)
+    names = (const char **)svam__malloc_array(ctx, n, sizeof *names);
+    if (!meshes || !names) {
+        svam__free(ctx, meshes);
+        svam__free(ctx, (void *)names);
         return svam__nomem(ctx, "component list");
+    }
     for (c = 0; c < n; c++)
-        meshes[c] = *comps[c].mesh;
+        meshes[c] = *comps[c].mesh, names[c] = comps[c].name;
     svam_cells_options_init(&co);
+    co.names = names;
     co.box_scale = o->box_scale;
     co.spacing = o->spacing;
     co.max_sites = svam__limits_max_sites(&p->limits, co.max_sites ? co.max_sites : SVAM_CELLS_DEFAULT_MAX_SITES);
@@ -817,6 +823,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     if (!st) /* tiny Voronoi edges would make TetGen crawl */
         st = svam_cells_clean(ctx, &p->cells, meshes, n, NULL, NULL);
     svam__free(ctx, meshes);
+    svam__free(ctx, (void *)names);
     st = svam__limits_after_cells(&p->limits, st);
     if (st)
         return st;

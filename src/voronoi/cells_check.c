@@ -4,6 +4,7 @@
  * mirrored feet and clean.c's safety tests query too).
  * Based on: exact triangle-triangle intersection of svam/predicates.h (tritri.c). */
 #include "voronoi/internal.h"
+#include <stdio.h>
 #include <string.h>
 
 typedef struct chk {
@@ -93,8 +94,86 @@ svam_status svam__comp_tris_build(svam_ctx *ctx, const svam_mesh *comp, size_t n
     return st;
 }
 
+/* A point where triangles a and b meet (for messages; they do meet, by the exact test):
+ * of the vertices of each and the crossings of each one's edges with the other's plane,
+ * the one closest to the other triangle, halfway to its closest point there. Precision:
+ * rounding for crossings and vertices lying on the other triangle, which covers every
+ * non-coplanar contact; two coplanar triangles overlapping with no vertex inside the
+ * other give a point of both within their distance of the overlap. */
+static void contact_point(const double *const a[3], const double *const b[3], double out[3])
+{
+    double best = HUGE_VAL;
+    int side, i, k;
+    for (side = 0; side < 2; side++) {
+        const double *const *s = side ? b : a, *const *o = side ? a : b;
+        double e1[3], e2[3], n[3], sd[3];
+        for (k = 0; k < 3; k++)
+            e1[k] = o[1][k] - o[0][k], e2[k] = o[2][k] - o[0][k];
+        n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        for (i = 0; i < 3; i++)
+            sd[i] = n[0] * (s[i][0] - o[0][0]) + n[1] * (s[i][1] - o[0][1]) +
+                    n[2] * (s[i][2] - o[0][2]);
+        for (i = 0; i < 6; i++) { /* 0..2 the vertices, 3..5 the crossing of edge i-3 */
+            double x[3], c[3], d2 = 0;
+            int j = i % 3, j2 = (j + 1) % 3;
+            if (i < 3)
+                memcpy(x, s[j], sizeof x);
+            else if ((sd[j] < 0 && sd[j2] > 0) || (sd[j] > 0 && sd[j2] < 0))
+                for (k = 0; k < 3; k++)
+                    x[k] = s[j][k] + sd[j] / (sd[j] - sd[j2]) * (s[j2][k] - s[j][k]);
+            else
+                continue;
+            svam__closest_on_triangle(x, o[0], o[1], o[2], c);
+            for (k = 0; k < 3; k++)
+                d2 += (x[k] - c[k]) * (x[k] - c[k]);
+            if (d2 < best) {
+                best = d2;
+                for (k = 0; k < 3; k++)
+                    out[k] = 0.5 * (x[k] + c[k]);
+            }
+        }
+    }
+}
+
+/* Names longer than this keep their last NAME_TAIL characters (the file name) behind
+ * "...": the message of svam__cells_touch_fail stays within SVAM_MESSAGE_SIZE. */
+#define NAME_TAIL 40
+
+/* "N" or "N (name)" into buf, with *hint the name (its tail) or fallback. */
+static void comp_label(const char *const *names, size_t i, const char *fallback, char *buf,
+                       size_t size, char *hint, size_t hsize)
+{
+    const char *nm = names && names[i] && names[i][0] ? names[i] : NULL;
+    size_t len = nm ? strlen(nm) : 0;
+    const char *dots = len > NAME_TAIL ? "..." : "";
+    const char *tail = nm + (len > NAME_TAIL ? len - NAME_TAIL : 0);
+    if (nm) {
+        snprintf(buf, size, "%zu (%s%s)", i + 1, dots, tail);
+        snprintf(hint, hsize, "%s%s", dots, tail);
+    } else {
+        snprintf(buf, size, "%zu", i + 1);
+        snprintf(hint, hsize, "%s", fallback);
+    }
+}
+
+svam_status svam__cells_touch_fail(svam_ctx *ctx, const char *const *names, size_t a,
+                                   size_t b, const double p[3], const char *detail)
+{
+    char la[NAME_TAIL + 32], lb[NAME_TAIL + 32], ha[NAME_TAIL + 4], hb[NAME_TAIL + 4];
+    comp_label(names, a < b ? a : b, "A.stl", la, sizeof la, ha, sizeof ha);
+    comp_label(names, a < b ? b : a, "B.stl", lb, sizeof lb, hb, sizeof hb);
+    return svam__fail(ctx, SVAM_E_GEOMETRY,
+                      "components %s and %s overlap or touch near (%.6g, %.6g, %.6g)%s; "
+                      "merge them into one component file (svam boolean %s union %s -o "
+                      "MERGED.stl) or move them apart (any gap > 0; twice the min wall "
+                      "leaves each a printable layer)",
+                      la, lb, p[0], p[1], p[2], detail, ha, hb);
+}
+
 svam_status svam__cells_check_overlap(svam_ctx *ctx, const svam_mesh *comp,
-                                      const svam__comp_tris *sc)
+                                      const svam__comp_tris *sc, const char *const *names)
 {
     chk k;
     svam_status st;
@@ -105,11 +184,15 @@ svam_status svam__cells_check_overlap(svam_ctx *ctx, const svam_mesh *comp,
     st = svam__bvh_self_pairs(ctx, &sc->bvh, hit_pair, &k);
     if (st == SVAM_E_GEOMETRY) {
         uint32_t a = sc->tri_comp[k.hit], b = sc->tri_comp[k.hit2];
-        return svam__fail(ctx, SVAM_E_GEOMETRY,
-                          "components %u and %u overlap or touch (triangle %u of component "
-                          "%u meets triangle %u of component %u)",
-                          (a < b ? a : b) + 1, (a < b ? b : a) + 1, sc->tri_local[k.hit],
-                          a + 1, sc->tri_local[k.hit2], b + 1);
+        const double *pa[3], *pb[3];
+        double p[3];
+        char detail[64];
+        tri_of(&k, k.hit, pa);
+        tri_of(&k, k.hit2, pb);
+        contact_point(pa, pb, p);
+        snprintf(detail, sizeof detail, " (triangle %u of %u meets triangle %u of %u)",
+                 sc->tri_local[k.hit], a + 1, sc->tri_local[k.hit2], b + 1);
+        return svam__cells_touch_fail(ctx, names, a, b, p, detail);
     }
     return st;
 }

@@ -154,9 +154,11 @@ static svam_status attempt(svam_ctx *ctx, const svam_mesh *comp, size_t ncomp,
     for (i = 0; i < pts.len; i++) {
         int32_t l = SVAM__VEC_AT(&lab, int32_t, i);
         uint32_t v = d.vmap[i];
-        if (vlab[v] != -2 && vlab[v] != l) {
-            st = svam__fail(ctx, SVAM_E_GEOMETRY, "components %d and %d touch (a common point)",
-                            (vlab[v] < l ? vlab[v] : l) + 1, (vlab[v] < l ? l : vlab[v]) + 1);
+        if (vlab[v] != -2 && vlab[v] != l) { /* samples of two components at one point */
+            st = vlab[v] < 0 || l < 0 /* the far sentinels lie 3 box sides out */
+                     ? svam__fail(ctx, SVAM_E_INTERNAL, "cells: a sample on a box sentinel")
+                     : svam__cells_touch_fail(ctx, o->names, (size_t)vlab[v], (size_t)l,
+                                              d.V + 3 * (size_t)v, " (a common sample point)");
             goto done;
         }
         vlab[v] = l;
@@ -240,7 +242,7 @@ svam_status svam_voronoi_cells(svam_ctx *ctx, const svam_mesh *components, size_
         svam__free(ctx, pairmin);
         return st;
     }
-    if ((st = svam__cells_check_overlap(ctx, components, &sc)) != SVAM_OK)
+    if ((st = svam__cells_check_overlap(ctx, components, &sc, o.names)) != SVAM_OK)
         goto done;
     make_box(components, ncomp, &o, out->box);
     out->ncomp = ncomp;

@@ -43,6 +43,11 @@ typedef struct svam__sample_scene {
 svam_status svam__sample_feet(svam_ctx *ctx, const svam__sample_scene *sc, double radius,
                               svam__vec *pts, svam__vec *lab, svam__vec *gap);
 
+/* q = the point of triangle (a, b, c) closest to p (any p; a degenerate triangle gives a
+ * point of it). */
+void svam__closest_on_triangle(const double *p, const double *a, const double *b,
+                               const double *c, double *q);
+
 /* ---- cells: cells.c (the complex), cells_check.c (exact checks), cells_driver.c ---- */
 
 /* The components' triangles in one BVH: box g is triangle tri_local[g] of component
@@ -58,10 +63,17 @@ svam_status svam__comp_tris_build(svam_ctx *ctx, const svam_mesh *comp, size_t n
                                   svam__comp_tris *ct);
 void svam__comp_tris_free(svam_ctx *ctx, svam__comp_tris *ct);
 
-/* SVAM_E_GEOMETRY naming both components and triangles when two components share a
+/* SVAM_E_GEOMETRY naming both components (by names[i] too when names is not NULL), a
+ * point where they meet, their triangles and how to proceed when two components share a
  * point (exact), else SVAM_OK. */
 svam_status svam__cells_check_overlap(svam_ctx *ctx, const svam_mesh *comp,
-                                      const svam__comp_tris *sc);
+                                      const svam__comp_tris *sc, const char *const *names);
+
+/* The SVAM_E_GEOMETRY of two components a != b (0-based; names as above) that touch or
+ * overlap near the point p: both named, p, detail (a parenthesis, or ""), and the two
+ * ways to proceed (merge them into one component file, or move them apart). */
+svam_status svam__cells_touch_fail(svam_ctx *ctx, const char *const *names, size_t a,
+                                   size_t b, const double p[3], const char *detail);
 
 /* SVAM_E_GEOMETRY when a facet of cells meets a component surface (exact); *ca gets the
  * component met and *cb the other cell of that facet (-1: the box). No message set. */

@@ -144,8 +144,8 @@ done:
 
 /* Closest point of triangle (a, b, c) to p, by the region of the triangle's plane p
  * projects into (vertex, edge or face region). */
-static void closest_on_triangle(const double *p, const double *a, const double *b,
-                                const double *c, double *q)
+void svam__closest_on_triangle(const double *p, const double *a, const double *b,
+                               const double *c, double *q)
 {
     double ab[3], ac[3], ap[3], bp[3], cp[3], d1, d2, d3, d4, d5, d6, va, vb, vc, v, w, den;
     int k;
@@ -223,8 +223,8 @@ static svam_status foot_hit(void *user, uint32_t g)
         return SVAM_OK;
     m = &sc->comp[c];
     t = m->T + 3 * (size_t)sc->tri_local[g];
-    closest_on_triangle(f->p, m->V + 3 * (size_t)t[0], m->V + 3 * (size_t)t[1],
-                        m->V + 3 * (size_t)t[2], q);
+    svam__closest_on_triangle(f->p, m->V + 3 * (size_t)t[0], m->V + 3 * (size_t)t[1],
+                              m->V + 3 * (size_t)t[2], q);
     for (k = 0; k < 3; k++)
         d2 += (q[k] - f->p[k]) * (q[k] - f->p[k]);
     if (d2 < f->best_d2 || (d2 == f->best_d2 && c < f->best_label)) {

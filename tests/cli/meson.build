@@ -26,6 +26,7 @@ cli_cases = [
   'cli_check_repair_that_cannot_close_is_exit_1_and_writes_nothing',
   'cli_generate_repair_unites_a_component_and_reports_it',
   'cli_generate_verbose_says_in_one_line_what_was_repaired_or_welded',
+  'cli_touching_components_name_both_files_the_point_and_how_to_proceed',
 ]
 bash_prog = find_program('bash')
 foreach c : cli_cases

@@ -425,6 +425,31 @@ cli_generate_verbose_says_in_one_line_what_was_repaired_or_welded)
   [ "$(grep -c -e "^repair" -e "^inputs:" "$tmp/err")" = 1 ] || fail "STL run, not one line: $(cat "$tmp/err")"
   grep -q "^inputs: welded 28 coincident vertices and dropped 0 unused ones in 1 meshes$" "$tmp/err" || fail "STL run: $(cat "$tmp/err")"
   ;;
+cli_touching_components_name_both_files_the_point_and_how_to_proceed)
+  # a 2 mm cube and one face to face with it at x = 2: generate and cells refuse them in
+  # one line naming both files, a point of the common face, and the two ways on; the
+  # first way (the union the message spells out) then generates
+  cube_obj "$tmp/a.obj" 0 0 0 2
+  cube_obj "$tmp/b.obj" 2 0 0 2
+  cube_obj "$tmp/c.obj" 8 0 0 2
+  for cmd in generate cells; do
+    "$svam" $cmd "$tmp/a.obj" "$tmp/b.obj" -o "$tmp/g" 2>"$tmp/err"; rc=$?
+    [ "$rc" = 1 ] || fail "$cmd: exit $rc: $(cat "$tmp/err")"
+    line=$(head -n 1 "$tmp/err")
+    for w in "components 1 (" "a.obj) and 2 (" "b.obj) overlap or touch near (" "merge them into one component file" \
+             "a.obj union " "b.obj -o MERGED.stl" "move them apart"; do
+      [[ "$line" == *"$w"* ]] || fail "$cmd: no '$w' in: $line"
+    done
+    pt=$(echo "$line" | sed -n 's/.* near (\([^)]*\)).*/\1/p')
+    echo "$pt" | awk -F', ' '{ exit !(NF == 3 && $1 == 2 && $2 >= 0 && $2 <= 2 && $3 >= 0 && $3 <= 2) }' \
+      || fail "$cmd: point '$pt' is not on the common face x = 2"
+  done
+  [ "$(wc -l < "$tmp/err")" = 3 ] || fail "cells: not the message and one line per file: $(cat "$tmp/err")"
+  [ -z "$(ls -A "$tmp/g" 2>/dev/null)" ] || fail "a refused run wrote $(ls "$tmp/g")"
+  "$svam" boolean "$tmp/a.obj" union "$tmp/b.obj" -o "$tmp/ab.stl" >/dev/null || fail "the union the message gives failed"
+  "$svam" generate --tolerance 0 --layers 2 -q "$tmp/ab.stl" "$tmp/c.obj" -o "$tmp/g" 2>"$tmp/err" \
+    || fail "the merged component does not generate: $(cat "$tmp/err")"
+  ;;
 *)
   fail "unknown case" ;;
 esac

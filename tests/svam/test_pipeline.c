@@ -349,8 +349,8 @@ TEST(generate_refuses_overlapping_components_naming_both)
     scene_outline(&ctx, &s, 18, 10, 8);
     st = svam_generate(&ctx, s.in, s.n, &s.outline, NULL, &r);
     CHECK_STATUS(st, SVAM_E_GEOMETRY);
-    CHECK_MSG(strstr(ctx.message, "components 1 and 2 overlap or touch") != NULL, "message: %s",
-              ctx.message);
+    CHECK_MSG(strstr(ctx.message, "components 1 (box) and 2 (box) overlap or touch") != NULL,
+              "message: %s", ctx.message);
     scene_free(&ctx, &s);
 }
 

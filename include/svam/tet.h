@@ -128,6 +128,11 @@ typedef struct svam_tet_options {
                                  the first victim of the Linux OOM killer. */
     int single_try;           /* 1: the caller's switches only, no retries with other
                                  switch sets after a TetGen failure (tests); default 0 */
+    /* Optional: names PLC facet `facet` (an index into plc->T) for the message of a run
+     * that failed on every switch set (e.g. "component 2 (relay.stl)"), writing at most
+     * size bytes into buf. NULL (default): "PLC facet N (marker M)". */
+    void (*describe_facet)(void *user, size_t facet, char *buf, size_t size);
+    void *describe_user;
 } svam_tet_options;
 
 #define SVAM_TET_DEFAULT_MAX_TETS ((size_t)20000000)
@@ -150,8 +155,11 @@ int svam_tet_available(void);
  * (ratio at least 2.0), the volume bound alone, then the plain constrained Delaunay
  * tetrahedralization (no Steiner points away from the facets). The first valid mesh is
  * returned and a warning (ctx log level 1) names the switches that gave it; when all
- * fail, the message is the first failure's, with the count of the others and the last
- * one's message. max_seconds bounds all the runs together (a retry gets what is left). single_try = 1
+ * fail, the message says where: near the centroid of a face TetGen left in no tet, on
+ * the facet nearest to it, or, when TetGen gave no place (a crash, a failed assertion),
+ * at the PLC's tightest place (the vertex nearest to a facet it is not on, relative to
+ * its shortest edge), naming both facets (describe_facet); then the first failure's
+ * message, with the count of the others and the last one's message. max_seconds bounds all the runs together (a retry gets what is left). single_try = 1
  * turns the retries off.
  * Errors: SVAM_E_INVALID_ARG (bad options, NULL arrays, non-finite values, index out of
  *         range, hole/region point on a facet or outside the surface),

@@ -218,4 +218,9 @@ svam_status svam__repair_zero_area(svam_ctx *ctx, svam__rmesh *w, svam_repair_re
 svam_status svam__repair_holes(svam_ctx *ctx, svam__rmesh *w, size_t max_edges,
                                int union_follows, svam_repair_report *rep);
 
+/* q = the point of triangle (a, b, c) closest to p, in doubles (any p; a degenerate
+ * triangle gives a point of it). For distances and messages, not for decisions. (tritri.c) */
+void svam__closest_on_triangle(const double *p, const double *a, const double *b,
+                               const double *c, double *q);
+
 #endif

@@ -605,6 +605,33 @@ static svam_status mesh_seeds_update(svam_ctx *ctx, const svam_tetmesh *tm, size
     return st;
 }
 
+/* TetGen's failure messages name PLC facets by what they are: the PLC holds the cells'
+ * triangles first, in order (plc_add_complex), then each component's. */
+typedef struct facet_names {
+    const svam_input *comps;
+    const svam_cells *cells;
+    const int32_t *marker;
+} facet_names;
+
+static void describe_facet(void *user, size_t f, char *buf, size_t size)
+{
+    const facet_names *fn = (const facet_names *)user;
+    char a[160], b[160];
+    int32_t l0, l1;
+    if (f >= fn->cells->nt) {
+        component_label(fn->comps, (size_t)(fn->marker[f] - COMPONENT_MARKER_BASE), buf, size);
+        return;
+    }
+    l0 = fn->cells->label[2 * f], l1 = fn->cells->label[2 * f + 1];
+    component_label(fn->comps, (size_t)l0, a, sizeof a);
+    if (l1 < 0) {
+        snprintf(buf, size, "the box face of the cell of %s", a);
+        return;
+    }
+    component_label(fn->comps, (size_t)l1, b, sizeof b);
+    snprintf(buf, size, "the wall between the cells of %s and %s", a, b);
+}
+
 /* One TetGen run over the PLC (with the free vertices of ms when it is not NULL), the
  * cell of each tet, the boundary values and the Laplace solve, into res->tets,
  * res->tet_cell, res->u and p->fixed. */
@@ -618,6 +645,7 @@ static svam_status mesh_and_solve(svam_ctx *ctx, const svam_input *comps, size_t
     svam_solver_options so;
     svam_solver_report sr;
     svam_plc plc;
+    facet_names fn;
     double t = now_seconds(), side;
     svam_status st;
     memset(&plc, 0, sizeof plc);
@@ -649,6 +677,8 @@ static svam_status mesh_and_solve(svam_ctx *ctx, const svam_input *comps, size_t
                         REGULAR_TET_VOLUME_DIVISOR;
     to.max_tets = o->max_tets ? o->max_tets : SVAM_TET_DEFAULT_MAX_TETS;
     to.max_seconds = SVAM_GENERATE_TETGEN_MAX_SECONDS; /* a runaway refinement: an error */
+    fn.comps = comps, fn.cells = &p->cells, fn.marker = plc.marker;
+    to.describe_facet = describe_facet, to.describe_user = &fn;
     st = svam__limits_before_tetgen(&p->limits, p->cells.box, comps, n, &to);
     if (!st)
         st = svam__limits_after_tetgen(&p->limits,

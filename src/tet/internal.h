@@ -79,8 +79,10 @@ svam_status svam__tg_raw_alloc(svam_ctx *ctx, svam__tg_raw *r, int has_attr, int
 
 /* Orient every listed face out of its tet with the smallest (region, index) (for a
  * boundary face: out of the domain), first swapping in the flipped pair for two listed
- * faces that a late 2-2 flip of TetGen replaced in its tets (tet.c). region: #nt. */
-svam_status svam__tet_orient_faces(svam_ctx *ctx, svam__tg_raw *r, const int32_t *region);
+ * faces that a late 2-2 flip of TetGen replaced in its tets (tet.c). region: #nt. When a
+ * face is in no tet and where is not NULL, where (3 doubles) gets its centroid. */
+svam_status svam__tet_orient_faces(svam_ctx *ctx, svam__tg_raw *r, const int32_t *region,
+                                   double *where);
 
 /* How to run TetGen (tet_run.c). */
 typedef struct svam__tg_job {
@@ -104,6 +106,14 @@ svam_status svam__tet_check_plc(svam_ctx *ctx, const svam_plc *plc, int self_int
  * is UINT32_MAX, and every named neighbour names t back across a face with the same
  * three vertices. SVAM_E_TETGEN otherwise. */
 svam_status svam__tet_check_neighbors(svam_ctx *ctx, const uint32_t *T, const uint32_t *N, size_t nt);
+/* The size of one facet's name in svam__tet_where's text. */
+#define SVAM__TET_NAME_SIZE 160
+/* Where a PLC that TetGen failed on is in trouble, as text "near (x, y, z), ..." into
+ * buf (empty when nothing can be said): on the facet nearest to point (a place TetGen's
+ * output gave) or, with point NULL, the PLC's tightest place (tet_where.c). Facets are
+ * named by o->describe_facet when set. ctx->message is kept. */
+void svam__tet_where(svam_ctx *ctx, const svam_plc *plc, const svam_tet_options *o,
+                     const double *point, char *buf, size_t size);
 /* Index (0..3) in tet q of the vertex not in face f (3 ids), or 4 if f is not a face of q. */
 int svam__tet_opposite(const uint32_t *q, const uint32_t *f);
 #endif

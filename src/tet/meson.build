@@ -1,7 +1,7 @@
 # src/tet — the TetGen shim: the only C++ in svam (tetgen_shim.cpp); the C files hold
 # the public API, the exact validation and the process isolation.
 tet_deps = []
-tet_sources = files('tet.c', 'tet_check.c', 'tet_run.c')
+tet_sources = files('tet.c', 'tet_check.c', 'tet_run.c', 'tet_where.c')
 tet_c_args = []
 tetgen_found = false
 if get_option('tetgen').allowed()

@@ -247,7 +247,8 @@ static int take_flipped_pair(const incidence *inc, const uint32_t *T, uint32_t *
  * of its triangles are tet faces and the two listed ones carry the same marker; any
  * other missing face is an error. */
 #define MAX_FLIPPED_FACES 64
-static svam_status repair_flipped_faces(svam_ctx *ctx, svam__tg_raw *r, const incidence *inc)
+static svam_status repair_flipped_faces(svam_ctx *ctx, svam__tg_raw *r, const incidence *inc,
+                                       double *where)
 {
     const uint32_t *T = (const uint32_t *)r->T;
     uint32_t *F = (uint32_t *)r->F;
@@ -266,23 +267,38 @@ static svam_status repair_flipped_faces(svam_ctx *ctx, svam__tg_raw *r, const in
                 fixed += 2;
             }
         }
-    if (nmiss > fixed)
+    if (nmiss > fixed) { /* the first one left: where TetGen went wrong */
+        double c[3] = {0, 0, 0};
+        int k, a;
+        for (i = 0; i < nmiss && i < MAX_FLIPPED_FACES && miss[i] == SIZE_MAX; i++)
+            ;
+        if (i == nmiss || i == MAX_FLIPPED_FACES) /* more missing faces than were kept */
+            i = 0;
+        for (k = 0; k < 3; k++)
+            for (a = 0; a < 3; a++)
+                c[a] += r->V[3 * (size_t)F[3 * miss[i] + (size_t)k] + (size_t)a] / 3.0;
+        if (where)
+            memcpy(where, c, sizeof c);
         return svam__fail(ctx, SVAM_E_INTERNAL, "TetGen returned faces that belong to no tet "
-                          "(%lu of %lu)", (unsigned long)(nmiss - fixed), (unsigned long)r->nf);
+                          "(%lu of %lu, the first near (%.6g, %.6g, %.6g), facet marker %ld)",
+                          (unsigned long)(nmiss - fixed), (unsigned long)r->nf, c[0], c[1], c[2],
+                          (long)(r->fmarker ? r->fmarker[miss[i]] : 0));
+    }
     if (fixed)
         svam__log(ctx, 1, "TetGen listed %lu facet triangles that a final flip had replaced "
                   "in its tets: the flipped ones are used", (unsigned long)fixed);
     return SVAM_OK;
 }
 
-svam_status svam__tet_orient_faces(svam_ctx *ctx, svam__tg_raw *r, const int32_t *region)
+svam_status svam__tet_orient_faces(svam_ctx *ctx, svam__tg_raw *r, const int32_t *region,
+                                   double *where)
 {
     incidence inc;
     size_t i;
     svam_status st = build_incidence(ctx, r, &inc);
     if (st != SVAM_OK)
         return st;
-    st = repair_flipped_faces(ctx, r, &inc);
+    st = repair_flipped_faces(ctx, r, &inc, where);
     for (i = 0; st == SVAM_OK && i < r->nf; i++)
         st = orient_face(ctx, (uint32_t *)r->F + 3 * i, &inc, (const uint32_t *)r->T, region);
     svam__free(ctx, inc.off);
@@ -293,7 +309,8 @@ svam_status svam__tet_orient_faces(svam_ctx *ctx, svam__tg_raw *r, const int32_t
 /* Take raw's arrays into out (raw is emptied either way). TetGen's tets are already
  * positively oriented in svam's sense: its orient3d (Shewchuk's, det[a−d, b−d, c−d])
  * is negative for them, which is det[b−a, c−a, d−a] > 0. */
-static svam_status finish(svam_ctx *ctx, svam__tg_raw *raw, size_t nv_in, const char *what, svam_tetmesh *out)
+static svam_status finish(svam_ctx *ctx, svam__tg_raw *raw, size_t nv_in, const char *what,
+                          double *where, svam_tetmesh *out)
 {
     svam_status st = check_raw(ctx, raw, nv_in, what);
     size_t i;
@@ -308,7 +325,7 @@ static svam_status finish(svam_ctx *ctx, svam__tg_raw *raw, size_t nv_in, const 
     for (i = 0; st == SVAM_OK && raw->attr && i < raw->nt; i++)
         region[i] = (int32_t)raw->attr[i];
     if (st == SVAM_OK)
-        st = svam__tet_orient_faces(ctx, raw, region);
+        st = svam__tet_orient_faces(ctx, raw, region, where);
     if (st == SVAM_OK && raw->N) /* TetGen's -1 is SVAM_LAYERS_NO_TET as uint32 */
         st = svam__tet_check_neighbors(ctx, (const uint32_t *)raw->T, (const uint32_t *)raw->N,
                                        raw->nt);
@@ -383,8 +400,10 @@ static svam_status restore_points(svam_ctx *ctx, svam__tg_raw *r, const double *
     return SVAM_OK;
 }
 
+/* where (3 doubles, or NULL): a place TetGen's output showed it went wrong, when the
+ * run fails so (its value is kept otherwise). */
 static svam_status run_and_finish(svam_ctx *ctx, const svam__tg_job *job, size_t nv_in, size_t steiner,
-                                  svam_tetmesh *out)
+                                  double *where, svam_tetmesh *out)
 {
     svam__tg_raw raw;
     size_t added = 0;
@@ -406,7 +425,7 @@ static svam_status run_and_finish(svam_ctx *ctx, const svam__tg_job *job, size_t
         svam__tg_raw_free(ctx, &raw);
         return st;
     }
-    st = finish(ctx, &raw, nv_in, job->what, out);
+    st = finish(ctx, &raw, nv_in, job->what, where, out);
     if (st == SVAM_OK)
         st = svam__progress(ctx, "tetgen", 1.0);
     if (st != SVAM_OK)
@@ -504,7 +523,7 @@ static svam_status mesh_validated_plc(svam_ctx *ctx, const svam_plc *plc, const 
     char sw[160], what[96], first_msg[sizeof ctx->message];
     svam_status st = SVAM_OK, first = SVAM_OK;
     int r, tried = 0;
-    double start = monotonic_seconds();
+    double start = monotonic_seconds(), place[3] = {NAN, NAN, NAN}; /* TetGen's first place */
     in.V = plc->V, in.nv = (int)plc->nv, in.T = plc->T, in.nt = (int)plc->nt, in.marker = plc->marker;
     in.holes = plc->holes, in.nholes = (int)plc->nholes, in.regions = plc->regions;
     in.nregions = (int)plc->nregions;
@@ -525,7 +544,8 @@ static svam_status mesh_validated_plc(svam_ctx *ctx, const svam_plc *plc, const 
         job.in = &in, job.switches = sw, job.isolate = ro.isolate != 0, job.max_seconds = ro.max_seconds;
         job.max_tets = ro.max_tets, job.debug_fault = ro.debug_fault, job.what = what;
         job.max_memory_mb = ro.max_memory_mb;
-        st = run_and_finish(ctx, &job, plc->nv, steiner_cap(&ro, plc->nv), out);
+        st = run_and_finish(ctx, &job, plc->nv, steiner_cap(&ro, plc->nv),
+                            isnan(place[0]) ? place : NULL, out);
         tried++;
         if (st == SVAM_OK && r > 0)
             svam__log(ctx, 1, "TetGen failed with its first switches (%s); switches -%s "
@@ -537,11 +557,15 @@ static svam_status mesh_validated_plc(svam_ctx *ctx, const svam_plc *plc, const 
             memcpy(first_msg, ctx->message, sizeof first_msg);
         }
     }
-    if (st != SVAM_OK && retry_may_help(st) && tried > 1) {
-        char last_msg[sizeof ctx->message];
+    if (st != SVAM_OK && retry_may_help(st) && !o->debug_fault) {
+        char last_msg[sizeof ctx->message], where[3 * SVAM__TET_NAME_SIZE];
         memcpy(last_msg, ctx->message, sizeof last_msg);
-        return svam__fail(ctx, first, "%s (and %d other switch sets failed too, the last "
-                          "with: %s)", first_msg, tried - 1, last_msg);
+        svam__tet_where(ctx, plc, o, isnan(place[0]) ? NULL : place, where, sizeof where);
+        if (tried > 1)
+            return svam__fail(ctx, first, "TetGen failed%s%s: %s (and %d other switch sets "
+                              "failed too, the last with: %s)", where[0] ? " " : "", where,
+                              first_msg, tried - 1, last_msg);
+        return where[0] ? svam__fail(ctx, st, "TetGen failed %s: %s", where, last_msg) : st;
     }
     return st;
 }
@@ -594,5 +618,5 @@ svam_status svam_tet_delaunay(svam_ctx *ctx, const double *pts, size_t n, svam_t
     job.in = &in, job.switches = "zn", job.isolate = 1, job.max_seconds = 0;
     job.max_tets = (size_t)INT_MAX, job.debug_fault = 0, job.what = what;
     job.max_memory_mb = 0;
-    return run_and_finish(ctx, &job, n, 0, out);
+    return run_and_finish(ctx, &job, n, 0, NULL, out);
 }

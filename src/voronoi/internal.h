@@ -43,11 +43,6 @@ typedef struct svam__sample_scene {
 svam_status svam__sample_feet(svam_ctx *ctx, const svam__sample_scene *sc, double radius,
                               svam__vec *pts, svam__vec *lab, svam__vec *gap);
 
-/* q = the point of triangle (a, b, c) closest to p (any p; a degenerate triangle gives a
- * point of it). */
-void svam__closest_on_triangle(const double *p, const double *a, const double *b,
-                               const double *c, double *q);
-
 /* ---- cells: cells.c (the complex), cells_check.c (exact checks), cells_driver.c ---- */
 
 /* The components' triangles in one BVH: box g is triangle tri_local[g] of component

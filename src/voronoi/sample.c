@@ -142,65 +142,6 @@ done:
  * mid-surface of the gap. Curved or tilted places keep the exact check of the cells
  * and its finer retries as the guard. */
 
-/* Closest point of triangle (a, b, c) to p, by the region of the triangle's plane p
- * projects into (vertex, edge or face region). */
-void svam__closest_on_triangle(const double *p, const double *a, const double *b,
-                               const double *c, double *q)
-{
-    double ab[3], ac[3], ap[3], bp[3], cp[3], d1, d2, d3, d4, d5, d6, va, vb, vc, v, w, den;
-    int k;
-    for (k = 0; k < 3; k++) {
-        ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], ap[k] = p[k] - a[k];
-        bp[k] = p[k] - b[k], cp[k] = p[k] - c[k];
-    }
-#define DOT3(u, w) ((u)[0] * (w)[0] + (u)[1] * (w)[1] + (u)[2] * (w)[2])
-    d1 = DOT3(ab, ap), d2 = DOT3(ac, ap);
-    d3 = DOT3(ab, bp), d4 = DOT3(ac, bp);
-    d5 = DOT3(ab, cp), d6 = DOT3(ac, cp);
-#undef DOT3
-    if (d1 <= 0 && d2 <= 0) { /* vertex a */
-        memcpy(q, a, 3 * sizeof *q);
-        return;
-    }
-    if (d3 >= 0 && d4 <= d3) { /* vertex b */
-        memcpy(q, b, 3 * sizeof *q);
-        return;
-    }
-    if (d6 >= 0 && d5 <= d6) { /* vertex c */
-        memcpy(q, c, 3 * sizeof *q);
-        return;
-    }
-    vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) { /* edge ab */
-        v = d1 / (d1 - d3);
-        for (k = 0; k < 3; k++)
-            q[k] = a[k] + v * ab[k];
-        return;
-    }
-    vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) { /* edge ac */
-        w = d2 / (d2 - d6);
-        for (k = 0; k < 3; k++)
-            q[k] = a[k] + w * ac[k];
-        return;
-    }
-    va = d3 * d6 - d5 * d4;
-    if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) { /* edge bc */
-        w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        for (k = 0; k < 3; k++)
-            q[k] = b[k] + w * (c[k] - b[k]);
-        return;
-    }
-    den = va + vb + vc;
-    if (!(den > 0)) { /* degenerate triangle: its first vertex */
-        memcpy(q, a, 3 * sizeof *q);
-        return;
-    }
-    v = vb / den, w = vc / den;
-    for (k = 0; k < 3; k++)
-        q[k] = a[k] + v * ab[k] + w * ac[k];
-}
-
 typedef struct foot_query {
     const svam__sample_scene *sc;
     const double *p;

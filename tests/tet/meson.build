@@ -34,6 +34,7 @@ module_tests += {'tet': [test_tet, [
   'tet_neighbor_table_equals_the_face_adjacency_of_t',
   'tet_neighbor_check_refuses_asymmetric_and_mismatched_tables',
   'tet_plc_that_made_tetgen_assert_is_meshed_by_the_retries',
+  'tet_plc_failing_every_switch_set_names_the_place_and_facets',
 ]]}
 
 # The conversion of TetGen's face list, on hand-made raw results (no TetGen run).

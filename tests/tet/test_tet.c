@@ -1140,6 +1140,77 @@ static void poly_free(poly_file *p)
     memset(p, 0, sizeof *p);
 }
 
+/* describe_facet of the svam's markers: 1 a wall between cells, 2 the box, 10 + c a
+ * component (user: the PLC) */
+static void name_by_marker(void *user, size_t f, char *buf, size_t size)
+{
+    const svam_plc *plc = (const svam_plc *)user;
+    int32_t mk = plc->marker[f];
+    if (mk >= 10)
+        snprintf(buf, size, "component %d (marker %d)", mk - 9, mk);
+    else
+        snprintf(buf, size, "%s (marker %d)", mk == 1 ? "the cell wall" : "the box", mk);
+}
+
+/* A failure message that says where: "TetGen failed near (x, y, z), where A comes
+ * within d of B (... tightest ...)", A named with `name`; a vertex of the PLC and a
+ * facet it is not on lie within d of the point, d/2 from it up to rounding. */
+static void check_failure_place(svam_ctx *ctx, const svam_plc *plc, const char *name)
+{
+    double p[3], d, dv = HUGE_VAL, df = HUGE_VAL;
+    const char *w = strstr(ctx->message, "TetGen failed near (");
+    size_t i, f;
+    int k;
+    CHECK_MSG(w == ctx->message, "%s", ctx->message);
+    CHECK_MSG(w && sscanf(w, "TetGen failed near (%lf, %lf, %lf), where", p, p + 1, p + 2) == 3,
+              "%s", ctx->message);
+    w = strstr(ctx->message, " comes within ");
+    CHECK_MSG(w && sscanf(w, " comes within %lf of ", &d) == 1 && d > 0, "%s", ctx->message);
+    CHECK_MSG(strstr(ctx->message, name) && strstr(ctx->message, "tightest"), "%s", ctx->message);
+    if (!w)
+        return;
+    for (i = 0; i < plc->nv; i++) {
+        double e = 0;
+        for (k = 0; k < 3; k++)
+            e += (plc->V[3 * i + k] - p[k]) * (plc->V[3 * i + k] - p[k]);
+        dv = sqrt(e) < dv ? sqrt(e) : dv;
+    }
+    for (f = 0; f < plc->nt; f++) { /* distance to the facet's plane inside its box */
+        const double *a = plc->V + 3 * plc->T[3 * f], *b = plc->V + 3 * plc->T[3 * f + 1],
+                     *c = plc->V + 3 * plc->T[3 * f + 2];
+        double n[3], len, s = 0, lo, hi;
+        int in = 1;
+        n[0] = (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1]);
+        n[1] = (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2]);
+        n[2] = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+        len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (k = 0; k < 3; k++) {
+            s += n[k] * (p[k] - a[k]) / len;
+            lo = fmin(a[k], fmin(b[k], c[k])), hi = fmax(a[k], fmax(b[k], c[k]));
+            in &= p[k] >= lo - d && p[k] <= hi + d;
+        }
+        if (in && fabs(s) < df)
+            df = fabs(s);
+    }
+    CHECK_MSG(dv <= 0.51 * d + 1e-9 && df <= 0.51 * d + 1e-9, "vertex %g, facet %g from the point,"
+              " d %g: %s", dv, df, d, ctx->message);
+}
+
+/* The PLC of two_boxes_gap_0.1.poly into p, meshed with its one failing switch set
+ * (quality 1.6, single_try) into o: 1 when that failed as TetGen does (SVAM_E_TETGEN). */
+static int gap_plc_fails_alone(svam_ctx *ctx, test_alloc *ta, poly_file *p, svam_tet_options *o)
+{
+    svam_tetmesh m;
+    test_ctx_init(ctx, ta);
+    if (!CHECK(read_poly("two_boxes_gap_0.1.poly", p)))
+        return 0;
+    svam_tet_options_init(o);
+    o->radius_edge_ratio = 1.6;
+    o->single_try = 1;
+    CHECK_STATUS(svam_tet_mesh_plc(ctx, &p->plc, o, &m), SVAM_E_TETGEN);
+    return 1;
+}
+
 /* The cells of two 5x5x2 mm boxes 0.1 mm apart: TetGen's quality refinement fails the
  * assertion insphere_s: oriB != 0.0 (the library build crashes) on it, alone; the
  * retries give a valid mesh of the box minus the two components. */
@@ -1153,13 +1224,8 @@ TEST(tet_plc_that_made_tetgen_assert_is_meshed_by_the_retries)
     double lo[3], hi[3], box_volume = 1;
     size_t i;
     int k;
-    test_ctx_init(&ctx, &ta);
-    if (!CHECK(read_poly("two_boxes_gap_0.1.poly", &p)))
+    if (!gap_plc_fails_alone(&ctx, &ta, &p, &o))
         return;
-    svam_tet_options_init(&o);
-    o.radius_edge_ratio = 1.6;
-    o.single_try = 1;
-    CHECK_STATUS(svam_tet_mesh_plc(&ctx, &p.plc, &o, &m), SVAM_E_TETGEN);
     CHECK_MSG(strstr(ctx.message, "crashed") != NULL, "%s", ctx.message);
     o.single_try = 0;
     CHECK_MSG(svam_tet_mesh_plc(&ctx, &p.plc, &o, &m) == SVAM_OK, "%s", ctx.message);
@@ -1178,6 +1244,31 @@ TEST(tet_plc_that_made_tetgen_assert_is_meshed_by_the_retries)
     CHECK_NEAR(marked_face_volume(&m, 10), -50.0, 1e-9); /* each component, inward */
     CHECK_NEAR(marked_face_volume(&m, 11), -50.0, 1e-9);
     svam_tetmesh_free(&ctx, &m);
+    poly_free(&p);
+    CHECK_NO_LEAKS(&ta);
+}
+
+/* The same PLC on a one-rung ladder (single_try): the run that fails says where (TetGen
+ * names no place when it asserts: the PLC's tightest one), with the facets named by
+ * describe_facet, or by index and marker without it. */
+TEST(tet_plc_failing_every_switch_set_names_the_place_and_facets)
+{
+    svam_ctx ctx;
+    test_alloc ta;
+    poly_file p;
+    svam_tet_options o;
+    svam_tetmesh m;
+    if (!gap_plc_fails_alone(&ctx, &ta, &p, &o))
+        return;
+    check_failure_place(&ctx, &p.plc, "PLC facet ");
+    CHECK_MSG(strstr(ctx.message, "(marker ") && strstr(ctx.message, "crashed"), "%s", ctx.message);
+    o.describe_facet = name_by_marker;
+    o.describe_user = &p.plc;
+    CHECK_STATUS(svam_tet_mesh_plc(&ctx, &p.plc, &o, &m), SVAM_E_TETGEN);
+    check_failure_place(&ctx, &p.plc, "the cell wall (marker 1)");
+    CHECK_MSG(strstr(ctx.message, "of itself") || strstr(ctx.message, "of the box") ||
+                  strstr(ctx.message, "of component") || strstr(ctx.message, "of the cell wall"),
+              "%s", ctx.message);
     poly_free(&p);
     CHECK_NO_LEAKS(&ta);
 }
@@ -1215,6 +1306,7 @@ static const test_case cases[] = {
     T(tet_neighbor_table_equals_the_face_adjacency_of_t),
     T(tet_neighbor_check_refuses_asymmetric_and_mismatched_tables),
     T(tet_plc_that_made_tetgen_assert_is_meshed_by_the_retries),
+    T(tet_plc_failing_every_switch_set_names_the_place_and_facets),
 };
 
 /* A build without TetGen: every case checks that the API says so. */

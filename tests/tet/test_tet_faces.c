@@ -42,7 +42,7 @@ TEST(tet_faces_stale_flipped_pair_is_replaced_by_the_tets_faces)
     test_ctx_init(&ctx, &ta);
     pyramid(&ctx, &r, stale);
     CHECK(r.F != NULL);
-    CHECK_STATUS(svam__tet_orient_faces(&ctx, &r, region), SVAM_OK);
+    CHECK_STATUS(svam__tet_orient_faces(&ctx, &r, region, NULL), SVAM_OK);
     CHECK(same_set(r.F, 0, 1, 2) || same_set(r.F, 0, 2, 3));
     CHECK(same_set(r.F + 3, 0, 1, 2) || same_set(r.F + 3, 0, 2, 3));
     CHECK(!same_set(r.F, 0, 1, 2) || !same_set(r.F + 3, 0, 1, 2));
@@ -65,11 +65,18 @@ TEST(tet_faces_a_face_of_no_tet_is_an_internal_error)
     svam__tg_raw r;
     static const int32_t bad[6] = {0, 1, 2, 1, 3, 4}; /* (1,3,4) is no tet's face */
     int32_t region[2] = {0, 0};
+    double where[3] = {-1, -1, -1};
     test_ctx_init(&ctx, &ta);
     pyramid(&ctx, &r, bad);
     CHECK(r.F != NULL);
-    CHECK_STATUS(svam__tet_orient_faces(&ctx, &r, region), SVAM_E_INTERNAL);
-    CHECK(strstr(ctx.message, "faces that belong to no tet (1 of 2)") != NULL);
+    CHECK_STATUS(svam__tet_orient_faces(&ctx, &r, region, where), SVAM_E_INTERNAL);
+    CHECK(strstr(ctx.message, "faces that belong to no tet (1 of 2") != NULL);
+    /* it says where: the centroid of (1,3,4), on the facet of marker 7 */
+    CHECK_NEAR(where[0], 0.5, 1e-15);
+    CHECK_NEAR(where[1], 0.5, 1e-15);
+    CHECK_NEAR(where[2], 1.0 / 3.0, 1e-15);
+    CHECK_MSG(strstr(ctx.message, "the first near (0.5, 0.5, 0.333333), facet marker 7") != NULL,
+              "%s", ctx.message);
     svam__tg_raw_free(&ctx, &r);
     CHECK_NO_LEAKS(&ta);
 }

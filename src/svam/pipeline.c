@@ -28,6 +28,10 @@
 /* CG iterations of the Laplace solve: AMG converges in tens; 5000 only ends a solve
  * that stalls, as SVAM_E_NOT_CONVERGED. */
 #define LAPLACE_MAX_ITERATIONS 5000
+/* Fewer Laplace unknowns than this per component: the field is a tet or two across each
+ * layer (e.g. when TetGen's retries ended on the plain CDT, which adds no vertex off
+ * the facets), and the layers show the mesh rather than the field: a warning. */
+#define FEW_UNKNOWNS_PER_COMPONENT 100
 
 void svam_options_init(svam_options *o)
 {
@@ -968,6 +972,10 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
         return st;
     if (rep->volume_error > 1e-6)
         svam__report_warn(rep, "volume balance off by %.3g (relative)", rep->volume_error);
+    if (rep->unknowns < FEW_UNKNOWNS_PER_COMPONENT * n)
+        svam__report_warn(rep, "only %lu Laplace unknowns for %lu components: the layers "
+                          "follow single tets, not the field (a --tolerance above 0 "
+                          "refines the mesh)", (unsigned long)rep->unknowns, (unsigned long)n);
     rep->t_check = now_seconds() - t;
     rep->t_total = now_seconds() - t0;
     return svam__progress(ctx, "check", 1.0);

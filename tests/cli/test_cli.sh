@@ -450,6 +450,25 @@ cli_touching_components_name_both_files_the_point_and_how_to_proceed)
   "$svam" generate --tolerance 0 --layers 2 -q "$tmp/ab.stl" "$tmp/c.obj" -o "$tmp/g" 2>"$tmp/err" \
     || fail "the merged component does not generate: $(cat "$tmp/err")"
   ;;
+cli_few_laplace_unknowns_are_a_warning_naming_the_number)
+  # two cubes meshed with no refinement at all (no quality bound, tets of any size,
+  # --tolerance 0): the FEM has a few tens of unknowns, and report.json says so with the
+  # number it reports; the default mesh has thousands and no such warning
+  cube_obj "$tmp/a.obj" 0 0 0 2
+  cube_obj "$tmp/c.obj" 6 0 0 2
+  "$svam" generate --tolerance 0 --quality 0 --mesh-size 1000 --layers 2 -q "$tmp/a.obj" "$tmp/c.obj" \
+    -o "$tmp/few" 2>"$tmp/err" || fail "coarse run: $(cat "$tmp/err")"
+  n=$(grep -o '"unknowns": [0-9]*' "$tmp/few/report.json" | grep -o '[0-9]*$')
+  [ -n "$n" ] && [ "$n" -lt 200 ] || fail "coarse run has $n unknowns"
+  grep -q "\"only $n Laplace unknowns for 2 components" "$tmp/few/report.json" \
+    || fail "no warning naming $n unknowns: $(grep -A3 warnings "$tmp/few/report.json")"
+  "$svam" generate --tolerance 0 --layers 2 -q "$tmp/a.obj" "$tmp/c.obj" -o "$tmp/fine" 2>"$tmp/err" \
+    || fail "default run: $(cat "$tmp/err")"
+  n=$(grep -o '"unknowns": [0-9]*' "$tmp/fine/report.json" | grep -o '[0-9]*$')
+  [ "$n" -ge 200 ] || fail "default run has only $n unknowns"
+  grep -q "Laplace unknowns" "$tmp/fine/report.json" && fail "default run warns of few unknowns"
+  true
+  ;;
 *)
   fail "unknown case" ;;
 esac

@@ -28,9 +28,9 @@ int main(int argc, char **argv)
     int n = argc > 1 ? atoi(argv[1]) : 1000;
     svam_mesh t = torus(3, 1, n, n / 2), s = sphere(0, 0, 0, 1.5, n, n / 2),
               b = box(-4.5, -4.5, -1.2, 4.5, 4.5, 1.2);
-    svam_render_layer L[3] = {{NULL, SVAM_RENDER_RGB_MATERIAL_2, 0, "box"},
-                              {NULL, SVAM_RENDER_RGB_MATERIAL_1, 0, "torus"},
-                              {NULL, SVAM_RENDER_RGB_COMPONENT, 0, "sphere"}};
+    svam_render_layer L[3] = {{NULL, SVAM_RENDER_RGB_MATERIAL_2, 0, "box", NULL, NULL, 0},
+                              {NULL, SVAM_RENDER_RGB_MATERIAL_1, 0, "torus", NULL, NULL, 0},
+                              {NULL, SVAM_RENDER_RGB_COMPONENT, 0, "sphere", NULL, NULL, 0}};
     svam_ctx ctx;
     svam_polygons p;
     uint8_t *rgb;

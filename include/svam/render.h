@@ -88,6 +88,15 @@ typedef struct svam_render_layer {
                                of style->line_width pixels, not filled */
     const char *name;       /* SVG id of the layer's path; letters, digits, '_', '-' only;
                                NULL = "layer_<i+1>" */
+    /* Optional, filled layers: colour the section's loops by group. loop_group has one
+     * entry per loop of the section (svam_render_section of this mesh by the same plane,
+     * in its order): a group 0..ngroups-1, or -1 for the layer's rgb. Each group's loops
+     * are filled together (an outer loop and its holes must share a group), the -1 loops
+     * first, then group 0, 1, ... in group_rgb[g]; in SVG each non-empty group is a path
+     * of id "<name>_<g>". NULL (default): one colour. */
+    const int32_t *loop_group;
+    const uint32_t *group_rgb;
+    size_t ngroups;
 } svam_render_layer;
 
 enum { SVAM_RENDER_NONZERO = 0, SVAM_RENDER_EVEN_ODD = 1 };
@@ -114,6 +123,28 @@ void svam_render_style_init(svam_render_style *s);
  * v. A PNG pixel takes a filled layer's colour when its centre is inside that layer's
  * polygons (style->fill_rule), so a layer's pixel count ≈ its section area · s².
  * Zero-extent views (a flat mesh) are widened to 1 unit. */
+
+/* The layer index of every loop of a SVAM's section by one plane: m1 and m2 the
+ * sections of material_1 and material_2, comp[0..ncomp) those of the components, by the
+ * same plane (ncomp may be 0). Each material's loops are grouped into regions (an outer,
+ * counter-clockwise loop with the clockwise holes it immediately contains). Layer 0: a
+ * material-1 region with a hole that shares no point with material 2 (a component's
+ * hole), or whose boundary passes within eps of the first point of a component loop.
+ * Two regions of different materials are neighbours when their loops share a point
+ * exactly (the output meshes share their interface triangles, and a section point is
+ * computed from its edge's two end points alone, so both sections hold it bitwise), and
+ * neighbouring bands differ by one, up from layer 0: into the region around (whose hole
+ * holds this one) one more, into a region in a hole of this one one less (the bands
+ * around a component the plane passes above or below, met from outside), and, last,
+ * between regions side by side (bands cut by the outline) one more unless that passes
+ * max_index (the number of layers - 1; -1 = not known), else one less.
+ * idx1 (#m1->nloops) and idx2 (#m2->nloops) receive it per loop, -1 for the loops of a
+ * region the graph does not reach (cut off by the outline in this plane).
+ * Errors: SVAM_E_NOMEM. */
+svam_status svam_render_layer_index(svam_ctx *ctx, const svam_polygons *m1,
+                                    const svam_polygons *m2, const svam_polygons *comp,
+                                    size_t ncomp, double eps, int max_index, int32_t *idx1,
+                                    int32_t *idx2);
 
 /* Write the section of layers[0..n-1] by the plane {x_axis = value} as an SVG file:
  * a background rectangle, then one <path> per layer whose section is not empty (fill =

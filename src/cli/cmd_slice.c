@@ -5,6 +5,7 @@
 #include "svam/io.h"
 #include "svam/mesh.h"
 #include "svam/render.h"
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,7 +23,7 @@ static void slice_usage(FILE *f)
 {
     fprintf(f,
             "usage: svam slice OUTDIR --plane AXIS=VALUE [--plane ...] -o OUT.svg|OUT.png\n"
-            "                  [--size WIDTH]\n"
+            "                  [--size WIDTH] [--colour material|layer]\n"
             "Draw the exact section of a generated SVAM through a plane: material_1.stl (blue),\n"
             "material_2.stl (orange), inputs/component_<k>.stl (grey) and the outline\n"
             "inputs/outline.stl (dark line) of OUTDIR. x cuts are drawn in (y, z), y cuts in\n"
@@ -33,6 +34,15 @@ static void slice_usage(FILE *f)
             "                      -o cut.png --plane z=0 --plane x=1.5 writes cut_z0.png and\n"
             "                      cut_x1.5.png\n"
             "  --size WIDTH        picture width in pixels (default 1200; height from the view)\n"
+            "  --colour layer      colour each band by its layer index, counted outward from\n"
+            "                      the components in this section: 0 = the material-1 band\n"
+            "                      touching a component, then each band across an interface\n"
+            "                      one more (material 1 even, blue; material 2 odd, orange;\n"
+            "                      each lighter to darker outward). A band the section cuts\n"
+            "                      off from every component (by the outline) keeps the plain\n"
+            "                      material colour. Prints one legend line per picture; SVG\n"
+            "                      paths are material_<m>_<index>. --colour material\n"
+            "                      (default): one colour per material\n"
             "Exit status: 0 done, 1 a section failed (open mesh, ...), 2 bad usage or a file\n"
             "cannot be read or written.\n");
 }
@@ -128,22 +138,154 @@ static int ends_with(const char *s, const char *suffix)
     return 1;
 }
 
+/* Sequential palettes, lighter to darker outward: material 1's bands 0, 2, 4, ... and
+ * material 2's 1, 3, 5, ... each from LIGHT to DARK (none passes through the plain
+ * material colour, which marks bands of unknown index). */
+#define LAYER_1_LIGHT 0xA9C4F5u
+#define LAYER_1_DARK 0x0A2A78u
+#define LAYER_2_LIGHT 0xFCD3A1u
+#define LAYER_2_DARK 0x8A3C00u
+/* A material-1 section within this fraction of the view's diagonal from a component's
+ * section touches it (the meshes are float32: their surfaces agree to about 1e-7). */
+#define TOUCH_EPS 1e-5
+/* Bands of a larger index keep the plain material colour. */
+#define MAX_LAYER_INDEX 2047
+
+static uint32_t mix_rgb(uint32_t a, uint32_t b, double t)
+{
+    uint32_t c = 0;
+    int s;
+    for (s = 0; s <= 16; s += 8) {
+        double x = (double)((a >> s) & 255u) * (1 - t) + (double)((b >> s) & 255u) * t;
+        c |= (uint32_t)(x + 0.5) << s;
+    }
+    return c;
+}
+
+/* The sections of one plane and the loop groups and colours of the two materials. */
+typedef struct band_colours {
+    svam_polygons sec[MAX_MESHES];
+    int32_t *group[2];
+    uint32_t rgb[2][MAX_LAYER_INDEX + 1];
+} band_colours;
+
+/* Colour layers[0], layers[1] (the materials; then ncomp components) by layer index for
+ * plane pl: group = the index, its colour its material's shade index / 2, arrays in bc (band_colours_free
+ * releases them); *top = the largest index found, *unknown = loops of unknown index. */
+static svam_status colour_bands(svam_ctx *ctx, svam_render_layer *layers, size_t nl, size_t ncomp,
+                                int nlayers, const plane *pl, band_colours *bc, int *top,
+                                size_t *unknown)
+{
+    double b[6], all[6] = {0, 0, 0, 0, 0, 0}, diag = 0;
+    size_t i, k;
+    int m, shades[2];
+    svam_status st = SVAM_OK;
+    memset(bc, 0, sizeof *bc);
+    for (i = 0; i < 2 + ncomp && !st; i++)
+        st = svam_render_section(ctx, layers[i].mesh, pl->axis, pl->value, &bc->sec[i]);
+    for (m = 0; m < 2 && !st; m++) {
+        bc->group[m] = (int32_t *)calloc(bc->sec[m].nloops + 1, sizeof *bc->group[m]);
+        if (!bc->group[m])
+            st = SVAM_E_NOMEM;
+    }
+    if (st)
+        return st;
+    for (i = 0; i < nl; i++) { /* the diagonal of all meshes' box */
+        svam_mesh_bbox(layers[i].mesh, b);
+        for (k = 0; k < 3; k++) {
+            all[k] = !i || b[k] < all[k] ? b[k] : all[k];
+            all[k + 3] = !i || b[k + 3] > all[k + 3] ? b[k + 3] : all[k + 3];
+        }
+    }
+    for (k = 0; k < 3; k++)
+        diag += (all[k + 3] - all[k]) * (all[k + 3] - all[k]);
+    st = svam_render_layer_index(ctx, &bc->sec[0], &bc->sec[1], bc->sec + 2, ncomp,
+                                 TOUCH_EPS * sqrt(diag), nlayers - 1, bc->group[0], bc->group[1]);
+    if (st)
+        return st;
+    *top = -1, *unknown = 0;
+    for (m = 0; m < 2; m++)
+        for (k = 0; k < bc->sec[m].nloops; k++) {
+            if (bc->group[m][k] > MAX_LAYER_INDEX || bc->group[m][k] % 2 != m) /* not this material's */
+                bc->group[m][k] = -1;
+            if (bc->group[m][k] < 0)
+                ++*unknown;
+            else
+                *top = bc->group[m][k] > *top ? bc->group[m][k] : *top;
+        }
+    for (m = 0; m < 2; m++) { /* group = layer index; its colour the shade index / 2 */
+        shades[m] = *top < m ? 0 : (*top - m) / 2 + 1;
+        for (k = (size_t)m; (int)k <= *top; k += 2)
+            bc->rgb[m][k] = mix_rgb(m ? LAYER_2_LIGHT : LAYER_1_LIGHT, m ? LAYER_2_DARK : LAYER_1_DARK,
+                                    shades[m] > 1 ? (double)(k / 2) / (shades[m] - 1) : 0);
+        layers[m].loop_group = bc->group[m];
+        layers[m].group_rgb = bc->rgb[m];
+        layers[m].ngroups = (size_t)(*top + 1);
+    }
+    return SVAM_OK;
+}
+
+static void band_colours_free(svam_ctx *ctx, band_colours *bc, svam_render_layer *layers)
+{
+    size_t i;
+    for (i = 0; i < MAX_MESHES; i++)
+        svam_polygons_free(ctx, &bc->sec[i]);
+    free(bc->group[0]);
+    free(bc->group[1]);
+    layers[0].loop_group = layers[1].loop_group = NULL;
+    layers[0].ngroups = layers[1].ngroups = 0;
+}
+
+/* The number of layers of OUTDIR's report.json ("layers_used"), 0 when not found. */
+static int report_layers(const char *dir)
+{
+    char path[4096], line[512];
+    FILE *f;
+    int n = 0;
+    snprintf(path, sizeof path, "%s/report.json", dir);
+    f = fopen(path, "r");
+    while (f && fgets(line, sizeof line, f))
+        if (sscanf(line, " \"layers_used\": %d", &n) == 1)
+            break;
+    if (f)
+        fclose(f);
+    return n > 0 ? n : 0;
+}
+
 static int draw_planes(svam_ctx *ctx, const char *out, int png, const plane *planes,
-                       int nplanes, const svam_render_layer *layers, size_t nl,
-                       const svam_render_style *style)
+                       int nplanes, svam_render_layer *layers, size_t nl, size_t ncomp,
+                       int by_layer, int nlayers, const svam_render_style *style)
 {
     int i;
     for (i = 0; i < nplanes; i++) {
         char path[4096];
-        svam_status st;
+        svam_status st = SVAM_OK;
+        band_colours *bc = NULL;
         if (nplanes == 1)
             snprintf(path, sizeof path, "%s", out);
         else
             plane_path(out, &planes[i], path, sizeof path);
-        st = png ? svam_render_section_png(ctx, path, layers, nl, planes[i].axis, planes[i].value,
-                                           style)
-                 : svam_render_section_svg(ctx, path, layers, nl, planes[i].axis, planes[i].value,
-                                           style);
+        if (by_layer) {
+            int top;
+            size_t unknown;
+            bc = (band_colours *)malloc(sizeof *bc);
+            st = bc ? colour_bands(ctx, layers, nl, ncomp, nlayers, &planes[i], bc, &top, &unknown)
+                    : SVAM_E_NOMEM;
+            if (!st)
+                printf("%s: %s: layers 0..%d, material 1 (blue) even, material 2 (orange) odd, "
+                       "lighter to darker outward; %lu loops of unknown layer\n", path,
+                       planes[i].text, top, (unsigned long)unknown);
+        }
+        if (!st)
+            st = png ? svam_render_section_png(ctx, path, layers, nl, planes[i].axis,
+                                               planes[i].value, style)
+                     : svam_render_section_svg(ctx, path, layers, nl, planes[i].axis,
+                                               planes[i].value, style);
+        if (bc)
+            band_colours_free(ctx, bc, layers);
+        free(bc);
+        if (st == SVAM_E_NOMEM && !ctx->message[0])
+            snprintf(ctx->message, sizeof ctx->message, "out of memory (layer colours)");
         if (st) {
             fprintf(stderr, "svam slice: %s: %s\n", path, ctx->message);
             return st == SVAM_E_IO ? 2 : 1;
@@ -153,7 +295,7 @@ static int draw_planes(svam_ctx *ctx, const char *out, int png, const plane *pla
 }
 
 static int parse_slice_args(int argc, char **argv, const char **dir, const char **out,
-                            plane *planes, int *nplanes, svam_render_style *style)
+                            plane *planes, int *nplanes, svam_render_style *style, int *by_layer)
 {
     int i;
     for (i = 1; i < argc; i++) {
@@ -177,6 +319,13 @@ static int parse_slice_args(int argc, char **argv, const char **dir, const char 
                 return 2;
             }
             style->width = (uint32_t)w;
+        } else if ((!strcmp(argv[i], "--colour") || !strcmp(argv[i], "--color")) && i + 1 < argc) {
+            ++i;
+            if (strcmp(argv[i], "layer") && strcmp(argv[i], "material")) {
+                fprintf(stderr, "svam slice: --colour '%s' is not material or layer\n", argv[i]);
+                return 2;
+            }
+            *by_layer = !strcmp(argv[i], "layer");
         } else if (!*dir && argv[i][0] != '-') {
             *dir = argv[i];
         } else {
@@ -201,14 +350,14 @@ int svam_cli_slice(int argc, char **argv)
 {
     const char *dir = NULL, *out = NULL;
     plane planes[MAX_PLANES];
-    int nplanes = 0, rc, has_outline;
+    int nplanes = 0, rc, has_outline, by_layer = 0;
     svam_render_style style;
     svam_mesh meshes[MAX_MESHES];
     svam_render_layer layers[MAX_MESHES];
     size_t n, ncomp, i;
     svam_ctx ctx;
     svam_render_style_init(&style);
-    rc = parse_slice_args(argc, argv, &dir, &out, planes, &nplanes, &style);
+    rc = parse_slice_args(argc, argv, &dir, &out, planes, &nplanes, &style, &by_layer);
     if (rc >= 0)
         return rc;
     svam_ctx_init(&ctx);
@@ -228,7 +377,8 @@ int svam_cli_slice(int argc, char **argv)
         layers[n - 1].outline = 1;
         layers[n - 1].name = "outline";
     }
-    rc = draw_planes(&ctx, out, ends_with(out, ".png"), planes, nplanes, layers, n, &style);
+    rc = draw_planes(&ctx, out, ends_with(out, ".png"), planes, nplanes, layers, n, ncomp, by_layer,
+                     by_layer ? report_layers(dir) : 0, &style);
     for (i = 0; i < n; i++)
         svam_mesh_free(&ctx, &meshes[i]);
     return rc;

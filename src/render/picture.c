@@ -196,12 +196,19 @@ static svam_status scene_build(svam_ctx *ctx, const svam_render_layer *layers, s
         return svam__nomem(ctx, "render layers");
     sc->n = n;
     for (i = 0; i < n && !st; i++) {
+        char name[64];
+        size_t k;
+        layer_name(&layers[i], i, name, sizeof name);
         st = svam_render_section(ctx, layers[i].mesh, axis, value, &sc->poly[i]);
-        if (st) {
-            char name[64];
-            layer_name(&layers[i], i, name, sizeof name);
+        if (st)
             svam__prefix(ctx, st, "%s", name);
-        }
+        for (k = 0; !st && layers[i].loop_group && k < sc->poly[i].nloops; k++)
+            if (layers[i].loop_group[k] < -1 || layers[i].loop_group[k] >= (int32_t)layers[i].ngroups ||
+                !layers[i].group_rgb)
+                st = svam__fail(ctx, SVAM_E_INVALID_ARG, "render: %s: loop %lu has group %ld "
+                                "(of %lu, group_rgb %s)", name, (unsigned long)k,
+                                (long)layers[i].loop_group[k], (unsigned long)layers[i].ngroups,
+                                layers[i].group_rgb ? "set" : "NULL");
     }
     if (st)
         scene_free(ctx, sc);
@@ -402,6 +409,52 @@ static void stroke_polygons(const frame *f, const svam_polygons *p, double width
     }
 }
 
+/* The loops of p in group g (grp: one per loop) as polygons of their own (copied). */
+static svam_status group_loops(svam_ctx *ctx, const svam_polygons *p, const int32_t *grp,
+                               int32_t g, svam_polygons *out)
+{
+    size_t k, np = 0, nl = 0;
+    memset(out, 0, sizeof *out);
+    for (k = 0; k < p->nloops; k++)
+        if (grp[k] == g)
+            np += p->start[k + 1] - p->start[k], nl++;
+    if (!nl)
+        return SVAM_OK;
+    out->P = (double *)svam__malloc_array(ctx, np, 2 * sizeof *out->P);
+    out->start = (size_t *)svam__malloc_array(ctx, nl + 1, sizeof *out->start);
+    if (!out->P || !out->start) {
+        svam_polygons_free(ctx, out);
+        return svam__nomem(ctx, "render groups");
+    }
+    for (k = 0; k < p->nloops; k++)
+        if (grp[k] == g) {
+            size_t n = p->start[k + 1] - p->start[k];
+            out->start[out->nloops++] = out->np;
+            memcpy(out->P + 2 * out->np, p->P + 2 * p->start[k], 2 * n * sizeof *out->P);
+            out->np += n;
+        }
+    out->start[out->nloops] = out->np;
+    return SVAM_OK;
+}
+
+/* Fill layer l's section p: all in l->rgb, or group by group (-1 first). */
+static svam_status fill_layer(svam_ctx *ctx, const frame *f, const svam_polygons *p,
+                              const svam_render_layer *l, int rule, uint8_t *rgb)
+{
+    svam_status st = SVAM_OK;
+    int32_t g;
+    if (!l->loop_group)
+        return fill_polygons(ctx, f, p, rule, l->rgb, rgb);
+    for (g = -1; g < (int32_t)l->ngroups && !st; g++) {
+        svam_polygons sub;
+        st = group_loops(ctx, p, l->loop_group, g, &sub);
+        if (!st && sub.nloops)
+            st = fill_polygons(ctx, f, &sub, rule, g < 0 ? l->rgb : l->group_rgb[g], rgb);
+        svam_polygons_free(ctx, &sub);
+    }
+    return st;
+}
+
 static svam_status raster(svam_ctx *ctx, const scene *sc, const svam_render_layer *layers,
                           const svam_render_style *style, uint8_t **out)
 {
@@ -418,7 +471,7 @@ static svam_status raster(svam_ctx *ctx, const scene *sc, const svam_render_laye
         if (layers[i].outline)
             stroke_polygons(f, &sc->poly[i], style->line_width, layers[i].rgb, rgb);
         else
-            st = fill_polygons(ctx, f, &sc->poly[i], style->fill_rule, layers[i].rgb, rgb);
+            st = fill_layer(ctx, f, &sc->poly[i], &layers[i], style->fill_rule, rgb);
     }
     if (st) {
         svam__free(ctx, rgb);
@@ -561,17 +614,18 @@ static svam_status svg_path_data(svam_io_writer *w, const frame *f, const svam_p
     return st;
 }
 
-static svam_status svg_layer(svam_io_writer *w, const scene *sc, const svam_render_layer *l,
-                             size_t i, const svam_render_style *style)
+/* One <path> of layer l: p in colour rgb, id name (and "_<g>" for g >= 0). */
+static svam_status svg_path(svam_io_writer *w, const scene *sc, const svam_render_layer *l,
+                            const char *name, int32_t g, uint32_t rgb, const svam_polygons *p,
+                            const svam_render_style *style)
 {
-    char name[64];
     svam_status st;
-    layer_name(l, i, name, sizeof name);
-    st = svam_io_printf(w, "<path id=\"%s\" ", name);
+    st = g < 0 ? svam_io_printf(w, "<path id=\"%s\" ", name)
+               : svam_io_printf(w, "<path id=\"%s_%ld\" ", name, (long)g);
     if (!st && l->outline) {
         st = svam_io_puts(w, "fill=\"none\" stroke=\"");
         if (!st)
-            st = put_hex(w, l->rgb);
+            st = put_hex(w, rgb);
         if (!st)
             st = svam_io_puts(w, "\" stroke-linejoin=\"round\" stroke-width=\"");
         if (!st)
@@ -583,14 +637,33 @@ static svam_status svg_layer(svam_io_writer *w, const scene *sc, const svam_rend
         if (!st)
             st = svam_io_puts(w, "\" fill=\"");
         if (!st)
-            st = put_hex(w, l->rgb);
+            st = put_hex(w, rgb);
     }
     if (!st)
         st = svam_io_puts(w, "\" d=\"");
     if (!st)
-        st = svg_path_data(w, &sc->f, &sc->poly[i]);
+        st = svg_path_data(w, &sc->f, p);
     if (!st)
         st = svam_io_puts(w, "\"/>\n");
+    return st;
+}
+
+static svam_status svg_layer(svam_ctx *ctx, svam_io_writer *w, const scene *sc,
+                             const svam_render_layer *l, size_t i, const svam_render_style *style)
+{
+    char name[64];
+    svam_status st = SVAM_OK;
+    int32_t g;
+    layer_name(l, i, name, sizeof name);
+    if (!l->loop_group || l->outline)
+        return svg_path(w, sc, l, name, -1, l->rgb, &sc->poly[i], style);
+    for (g = -1; g < (int32_t)l->ngroups && !st; g++) {
+        svam_polygons sub;
+        st = group_loops(ctx, &sc->poly[i], l->loop_group, g, &sub);
+        if (!st && sub.nloops)
+            st = svg_path(w, sc, l, name, g, g < 0 ? l->rgb : l->group_rgb[g], &sub, style);
+        svam_polygons_free(ctx, &sub);
+    }
     return st;
 }
 
@@ -618,7 +691,7 @@ svam_status svam_render_section_svg_to(svam_ctx *ctx, svam_io_writer *w,
         st = svam_io_puts(w, "\"/>\n");
     for (i = 0; i < n && !st; i++)
         if (sc.poly[i].nloops)
-            st = svg_layer(w, &sc, &layers[i], i, style);
+            st = svg_layer(ctx, w, &sc, &layers[i], i, style);
     if (!st)
         st = svam_io_puts(w, "</svg>\n");
     scene_free(ctx, &sc);

@@ -18,6 +18,7 @@ module_tests += {'render': [test_render, [
 ]]}
 # The commands built on this module (svam slice, svam export), on a hand-made OUTDIR.
 foreach c : ['slice_cli_writes_one_picture_per_plane', 'slice_cli_bad_usage_is_exit_2',
+             'slice_cli_colours_each_layer_of_a_generated_section_by_its_index',
              'export_cli_writes_one_object_on_two_extruders']
   test(c, find_program('bash'), args: [files('test_cli_render.sh'), svam_exe, c],
     env: test_env, suite: 'render', timeout: 600)

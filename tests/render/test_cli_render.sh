@@ -44,6 +44,32 @@ slice_cli_writes_one_picture_per_plane)
   "$svam" slice "$tmp/d" --plane z=2 -o "$tmp/again.svg" || fail "svg rerun"
   cmp -s "$tmp/cut.svg" "$tmp/again.svg" || fail "SVG not byte-identical"
   ;;
+slice_cli_colours_each_layer_of_a_generated_section_by_its_index)
+  # two 2 mm cubes in 4 layers (generate, no outline): the section through their middle
+  # shows bands 0..3 around each; --colour layer gives them 4 distinct colours, one SVG
+  # path per index, material 1 on the even ones; plain colours give 2
+  cube() {  # cube X0: an OBJ cube [X0, X0+2] x [0, 2] x [0, 2]
+    local x1=$(($1 + 2))
+    printf 'v %s 0 0\nv %s 0 0\nv %s 2 0\nv %s 2 0\nv %s 0 2\nv %s 0 2\nv %s 2 2\nv %s 2 2\n' \
+      "$1" "$x1" "$x1" "$1" "$1" "$x1" "$x1" "$1"
+    printf 'f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 4 8 7\nf 4 7 3\nf 1 5 8\nf 1 8 4\nf 2 3 7\nf 2 7 6\n'
+  }
+  cube 0 >"$tmp/a.obj"; cube 6 >"$tmp/b.obj"
+  "$svam" generate --tolerance 0 --layers 4 -q "$tmp/a.obj" "$tmp/b.obj" -o "$tmp/g" 2>"$tmp/err" \
+    || fail "generate: $(cat "$tmp/err")"
+  "$svam" slice "$tmp/g" --plane z=1 --colour layer -o "$tmp/l.svg" >"$tmp/out" || fail "slice --colour layer"
+  grep -q "layers 0..3, .*; 0 loops of unknown layer" "$tmp/out" || fail "legend: $(cat "$tmp/out")"
+  ids=$(grep -o '<path id="material_[12]_[0-9]*"' "$tmp/l.svg" | sed 's/.*_\([12]\)_\([0-9]*\)"/\1 \2/' | sort -k2n | tr '\n' ',')
+  [ "$ids" = "1 0,2 1,1 2,2 3," ] || fail "paths by material and index: $ids"
+  n=$(grep -o '<path id="material_[^"]*" [^>]*fill="#[0-9a-f]*"' "$tmp/l.svg" | grep -o 'fill="#[0-9a-f]*"' | sort -u | wc -l)
+  [ "$n" = 4 ] || fail "$n distinct layer colours, not 4"
+  "$svam" slice "$tmp/g" --plane z=1 --colour layer -o "$tmp/l.png" >/dev/null || fail "png run"
+  "$svam" slice "$tmp/g" --plane z=1 -o "$tmp/m.svg" || fail "plain run"
+  n=$(grep -o 'fill="#[0-9a-f]*"' "$tmp/m.svg" | sort -u | wc -l)
+  [ "$n" = 3 ] || fail "plain colours: $n fills (background and two materials expected)"
+  "$svam" slice "$tmp/g" --plane z=1 --colour depth -o "$tmp/x.svg" 2>/dev/null; rc=$?
+  [ "$rc" = 2 ] || fail "bad --colour: exit $rc"
+  ;;
 slice_cli_bad_usage_is_exit_2)
   "$svam" slice "$tmp/d" --plane w=2 -o "$tmp/c.svg" 2>"$tmp/err"; rc=$?
   [ "$rc" = 2 ] || fail "bad plane: exit $rc"

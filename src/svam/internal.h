@@ -2,12 +2,32 @@
 #ifndef SVAM_PIPELINE_INTERNAL_H
 #define SVAM_PIPELINE_INTERNAL_H
 #include "svam/svam.h"
+#include "svam/voronoi.h"
 #include "core/internal.h"
 
 /* Fill eps_o, eps_e, stretch, eps_transform, f_c, thickness_spread from the options and
  * the thicknesses already in rep. */
 void svam__report_physics(svam_report *rep, const svam_options *opt);
 void svam__report_warn(svam_report *rep, const char *fmt, ...) SVAM__PRINTF(2, 3);
+
+/* ---- the PLC's facets (plc_names.c) ------------------------------------------------ */
+
+#define SVAM__COMPONENT_MARKER_BASE 10 /* facet marker of component c's surface: base + c */
+#define SVAM__INTERFACE_MARKER 1       /* a facet between two cells */
+#define SVAM__BOX_MARKER 2             /* a piece of the bounding box */
+
+/* "component N (name)", or "component N" without a name (i: 0-based index into in). */
+void svam__component_label(const svam_input *in, size_t i, char *buf, size_t size);
+
+/* What PLC facet f is, for TetGen's failure messages (svam_tet_options.describe_facet;
+ * user: a svam__facet_names). The PLC holds the cells' triangles first, in their order,
+ * then each component's triangles (marker base + component). */
+typedef struct svam__facet_names {
+    const svam_input *comps;
+    const svam_cells *cells;
+    const int32_t *marker;
+} svam__facet_names;
+void svam__describe_plc_facet(void *user, size_t f, char *buf, size_t size);
 
 /* ---- mesh adaptation (adapt.c) ----------------------------------------------------- */
 

@@ -13,9 +13,9 @@
 #include <stdlib.h>
 #include <time.h>
 
-#define COMPONENT_MARKER_BASE 10 /* facet marker of component c's surface: base + c */
-#define INTERFACE_MARKER 1       /* a facet between two cells */
-#define BOX_MARKER 2             /* a piece of the bounding box */
+#define COMPONENT_MARKER_BASE SVAM__COMPONENT_MARKER_BASE
+#define INTERFACE_MARKER SVAM__INTERFACE_MARKER
+#define BOX_MARKER SVAM__BOX_MARKER
 
 /* 6√2: a regular tet of edge a has volume a³ / (6√2). */
 #define REGULAR_TET_VOLUME_DIVISOR 8.48528137423857
@@ -106,14 +106,6 @@ static svam_status check_options(svam_ctx *ctx, const svam_options *o)
     return svam__limits_check_options(ctx, o);
 }
 
-static void component_label(const svam_input *in, size_t i, char *buf, size_t size)
-{
-    if (in[i].name && in[i].name[0])
-        snprintf(buf, size, "component %lu (%s)", (unsigned long)i + 1, in[i].name);
-    else
-        snprintf(buf, size, "component %lu", (unsigned long)i + 1);
-}
-
 /* ---- stage "validate": the inputs --------------------------------------------------- */
 
 static svam_status validate_inputs(svam_ctx *ctx, const svam_input *comps, size_t n,
@@ -126,7 +118,7 @@ static svam_status validate_inputs(svam_ctx *ctx, const svam_input *comps, size_
     if (n < 1 || !comps)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "no components given");
     for (i = 0; i < n; i++) {
-        component_label(comps, i, what, sizeof what);
+        svam__component_label(comps, i, what, sizeof what);
         if (!comps[i].mesh)
             return svam__fail(ctx, SVAM_E_INVALID_ARG, "%s: no mesh", what);
         st = svam_mesh_require_solid(ctx, comps[i].mesh, what);
@@ -146,7 +138,7 @@ static svam_status validate_inputs(svam_ctx *ctx, const svam_input *comps, size_
         svam_mesh_bbox(comps[i].mesh, cbox);
         if (cbox[3] <= obox[0] || cbox[0] >= obox[3] || cbox[4] <= obox[1] ||
             cbox[1] >= obox[4] || cbox[5] <= obox[2] || cbox[2] >= obox[5]) {
-            component_label(comps, i, what, sizeof what);
+            svam__component_label(comps, i, what, sizeof what);
             return svam__fail(ctx, SVAM_E_GEOMETRY,
                               "%s lies outside the outline (its bounding box does not meet "
                               "the outline's)",
@@ -247,7 +239,7 @@ static svam_status build_plc(svam_ctx *ctx, const svam_input *comps, size_t n,
         p->comp_vfirst[c] = p->V.len / 3;
         st = plc_add_mesh(ctx, p, comps[c].mesh, (int32_t)(COMPONENT_MARKER_BASE + c));
         if (!st && !svam__mesh_interior_point(comps[c].mesh, inside)) {
-            component_label(comps, c, what, sizeof what);
+            svam__component_label(comps, c, what, sizeof what);
             st = svam__fail(ctx, SVAM_E_BAD_MESH, "%s: no interior point found (flat mesh?)",
                             what);
         }
@@ -412,7 +404,7 @@ static svam_status nothing_to_fill(svam_ctx *ctx, const svam_input *comps, size_
     size_t c;
     for (c = 0; c < n && outline->nv; c++)
         if (svam_mesh_winding_number(comps[c].mesh, outline->V) > 0.5) {
-            component_label(comps, c, what, sizeof what);
+            svam__component_label(comps, c, what, sizeof what);
             return svam__fail(ctx, SVAM_E_GEOMETRY, "%s covers the outline: nothing is left to "
                               "fill (the outline must be larger than the components)", what);
         }
@@ -609,33 +601,6 @@ static svam_status mesh_seeds_update(svam_ctx *ctx, const svam_tetmesh *tm, size
     return st;
 }
 
-/* TetGen's failure messages name PLC facets by what they are: the PLC holds the cells'
- * triangles first, in order (plc_add_complex), then each component's. */
-typedef struct facet_names {
-    const svam_input *comps;
-    const svam_cells *cells;
-    const int32_t *marker;
-} facet_names;
-
-static void describe_facet(void *user, size_t f, char *buf, size_t size)
-{
-    const facet_names *fn = (const facet_names *)user;
-    char a[160], b[160];
-    int32_t l0, l1;
-    if (f >= fn->cells->nt) {
-        component_label(fn->comps, (size_t)(fn->marker[f] - COMPONENT_MARKER_BASE), buf, size);
-        return;
-    }
-    l0 = fn->cells->label[2 * f], l1 = fn->cells->label[2 * f + 1];
-    component_label(fn->comps, (size_t)l0, a, sizeof a);
-    if (l1 < 0) {
-        snprintf(buf, size, "the box face of the cell of %s", a);
-        return;
-    }
-    component_label(fn->comps, (size_t)l1, b, sizeof b);
-    snprintf(buf, size, "the wall between the cells of %s and %s", a, b);
-}
-
 /* One TetGen run over the PLC (with the free vertices of ms when it is not NULL), the
  * cell of each tet, the boundary values and the Laplace solve, into res->tets,
  * res->tet_cell, res->u and p->fixed. */
@@ -649,7 +614,7 @@ static svam_status mesh_and_solve(svam_ctx *ctx, const svam_input *comps, size_t
     svam_solver_options so;
     svam_solver_report sr;
     svam_plc plc;
-    facet_names fn;
+    svam__facet_names fn;
     double t = now_seconds(), side;
     svam_status st;
     memset(&plc, 0, sizeof plc);
@@ -682,7 +647,7 @@ static svam_status mesh_and_solve(svam_ctx *ctx, const svam_input *comps, size_t
     to.max_tets = o->max_tets ? o->max_tets : SVAM_TET_DEFAULT_MAX_TETS;
     to.max_seconds = SVAM_GENERATE_TETGEN_MAX_SECONDS; /* a runaway refinement: an error */
     fn.comps = comps, fn.cells = &p->cells, fn.marker = plc.marker;
-    to.describe_facet = describe_facet, to.describe_user = &fn;
+    to.describe_facet = svam__describe_plc_facet, to.describe_user = &fn;
     st = svam__limits_before_tetgen(&p->limits, p->cells.box, comps, n, &to);
     if (!st)
         st = svam__limits_after_tetgen(&p->limits,

@@ -25,6 +25,10 @@
 /* CG iterations of the Laplace solve: AMG converges in tens; 5000 only ends a solve
  * that stalls, as SVAM_E_NOT_CONVERGED. */
 #define LAPLACE_MAX_ITERATIONS 5000
+/* Fewer Laplace unknowns than this per component: the field is a tet or two across each
+ * layer (e.g. when TetGen's retries ended on the plain CDT, which adds no vertex off
+ * the facets), and the layers show the mesh rather than the field: a warning. */
+#define FEW_UNKNOWNS_PER_COMPONENT 100
 
 void svam_options_init(svam_options *o)
 {
@@ -445,6 +449,7 @@ static svam_status mesh_and_solve(svam_ctx *ctx, const svam_input *comps, size_t
     svam_solver_options so;
     svam_solver_report sr;
     svam_plc plc;
+    svam__facet_names fn;
     double t = now_seconds(), side;
     svam_status st;
     memset(&plc, 0, sizeof plc);
@@ -476,6 +481,8 @@ static svam_status mesh_and_solve(svam_ctx *ctx, const svam_input *comps, size_t
                         REGULAR_TET_VOLUME_DIVISOR;
     to.max_tets = o->max_tets ? o->max_tets : SVAM_TET_DEFAULT_MAX_TETS;
     to.max_seconds = SVAM_GENERATE_TETGEN_MAX_SECONDS; /* a runaway refinement: an error */
+    fn.comps = comps, fn.cells = &p->cells, fn.marker = plc.marker;
+    to.describe_facet = svam__describe_plc_facet, to.describe_user = &fn;
     st = svam__limits_before_tetgen(&p->limits, p->cells.box, comps, n, &to);
     if (!st)
         st = svam__limits_after_tetgen(&p->limits,
@@ -613,6 +620,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     svam_cells_options co;
     svam_layers_options lo;
     svam_mesh *meshes = NULL;
+    const char **names = NULL; /* the cells stage's messages name the components */
     double t0 = now_seconds(), t, grid;
     svam_status st;
     size_t c;
@@ -628,11 +636,16 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     /* 2. Voronoi cells */
     t = now_seconds();
     meshes = (svam_mesh *)svam__malloc_array(ctx, n, sizeof *meshes);
-    if (!meshes)
+    names = (const char **)svam__malloc_array(ctx, n, sizeof *names);
+    if (!meshes || !names) {
+        svam__free(ctx, meshes);
+        svam__free(ctx, (void *)names);
         return svam__nomem(ctx, "component list");
+    }
     for (c = 0; c < n; c++)
-        meshes[c] = *comps[c].mesh;
+        meshes[c] = *comps[c].mesh, names[c] = comps[c].name;
     svam_cells_options_init(&co);
+    co.names = names;
     co.box_scale = o->box_scale;
     co.spacing = o->spacing;
     co.max_sites = svam__limits_max_sites(&p->limits, co.max_sites ? co.max_sites : SVAM_CELLS_DEFAULT_MAX_SITES);
@@ -644,6 +657,7 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
     if (!st) /* tiny Voronoi edges would make TetGen crawl */
         st = svam_cells_clean(ctx, &p->cells, meshes, n, NULL, NULL);
     svam__free(ctx, meshes);
+    svam__free(ctx, (void *)names);
     st = svam__limits_after_cells(&p->limits, st);
     if (st)
         return st;
@@ -765,6 +779,10 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
         return st;
     if (rep->volume_error > 1e-6)
         svam__report_warn(rep, "volume balance off by %.3g (relative)", rep->volume_error);
+    if (rep->unknowns < FEW_UNKNOWNS_PER_COMPONENT * n)
+        svam__report_warn(rep, "only %lu Laplace unknowns for %lu components: the layers "
+                          "follow single tets, not the field (a --tolerance above 0 "
+                          "refines the mesh)", (unsigned long)rep->unknowns, (unsigned long)n);
     rep->t_check = now_seconds() - t;
     rep->t_total = now_seconds() - t0;
     return svam__progress(ctx, "check", 1.0);

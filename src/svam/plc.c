@@ -5,19 +5,6 @@
 #include "geom/internal.h"
 #include <stdio.h>
 
-/* Facet markers of the PLC, read back from TetGen's boundary faces. */
-#define COMPONENT_MARKER_BASE 10 /* facet marker of component c's surface: base + c */
-#define INTERFACE_MARKER 1       /* a facet between two cells */
-#define BOX_MARKER 2             /* a piece of the bounding box */
-
-void svam__component_label(const svam_input *in, size_t i, char *buf, size_t size)
-{
-    if (in[i].name && in[i].name[0])
-        snprintf(buf, size, "component %lu (%s)", (unsigned long)i + 1, in[i].name);
-    else
-        snprintf(buf, size, "component %lu", (unsigned long)i + 1);
-}
-
 void svam__plc_free(svam_ctx *ctx, svam__plc *p)
 {
     svam__vec_free(ctx, &p->V);
@@ -58,7 +45,7 @@ static svam_status plc_add_complex(svam_ctx *ctx, svam__plc *p, const svam_cells
     for (i = 0; i < cells->nv; i++)
         map[i] = UINT32_MAX;
     for (t = 0; t < cells->nt && !st; t++) {
-        int32_t mk = cells->label[2 * t + 1] < 0 ? BOX_MARKER : INTERFACE_MARKER;
+        int32_t mk = cells->label[2 * t + 1] < 0 ? SVAM__BOX_MARKER : SVAM__INTERFACE_MARKER;
         uint32_t tri[3];
         int k;
         for (k = 0; k < 3 && !st; k++) {
@@ -96,7 +83,7 @@ svam_status svam__plc_build(svam_ctx *ctx, const svam_input *comps, size_t n,
         double inside[3];
         char what[160];
         p->comp_vfirst[c] = p->V.len / 3;
-        st = plc_add_mesh(ctx, p, comps[c].mesh, (int32_t)(COMPONENT_MARKER_BASE + c));
+        st = plc_add_mesh(ctx, p, comps[c].mesh, (int32_t)(SVAM__COMPONENT_MARKER_BASE + c));
         if (!st && !svam__mesh_interior_point(comps[c].mesh, inside)) {
             svam__component_label(comps, c, what, sizeof what);
             st = svam__fail(ctx, SVAM_E_BAD_MESH, "%s: no interior point found (flat mesh?)",
@@ -125,13 +112,13 @@ svam_status svam__plc_dirichlet(svam_ctx *ctx, const svam_tetmesh *tm, uint8_t *
     /* Cell boundaries first (u = 1), then component surfaces (u = 0): a vertex on both
      * would be a component touching a cell wall, which the cells stage refuses. */
     for (f = 0; f < tm->nf; f++)
-        if (tm->fmarker[f] == INTERFACE_MARKER || tm->fmarker[f] == BOX_MARKER) {
+        if (tm->fmarker[f] == SVAM__INTERFACE_MARKER || tm->fmarker[f] == SVAM__BOX_MARKER) {
             int k;
             for (k = 0; k < 3; k++)
                 (*fixed)[tm->F[3 * f + k]] = 1, (*u)[tm->F[3 * f + k]] = 1.0;
         }
     for (f = 0; f < tm->nf; f++)
-        if (tm->fmarker[f] >= COMPONENT_MARKER_BASE) {
+        if (tm->fmarker[f] >= SVAM__COMPONENT_MARKER_BASE) {
             int k;
             for (k = 0; k < 3; k++)
                 (*fixed)[tm->F[3 * f + k]] = 1, (*u)[tm->F[3 * f + k]] = 0.0;

@@ -233,10 +233,10 @@ static void check_result(svam_ctx *ctx, const svam_csg_result *r, const svam_mes
     /* Where sheets of the result touch at a vertex (a union of solids that meet along an
      * edge has no manifold form), the triangles around it meet improperly in the
      * diagnosis's sense by construction (svam_mesh_separate_touching_sheets is for
-     * them); everywhere else no two triangles may cross. Lattice inputs that touch along
-     * an edge still give crossing triangles the final check misses (an open finding:
-     * fuzz/known/csg_union_of_edge_touching_boxes_self_intersects), so there only in
-     * strict mode. */
+     * them); everywhere else no two triangles may cross. Lattice inputs that touched
+     * along an edge gave crossings the final check missed (fixed: the seed
+     * fuzz/corpus/csg/known_fixed_edge_touching_boxes_self_intersects); the property is
+     * checked on them in strict mode only until fuzz/known/ is empty. */
     if (!lattice || strict())
         fuzz_require(rep.nonmanifold_vertices > 0 || rep.self_intersections == 0);
     /* Snapping moves every vertex by at most half a step per axis: allow that much over
@@ -272,9 +272,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     opt.float_output = (flags & 2) != 0;
     opt.check_inputs = (flags & 4) == 0;
     /* A given step: one at most the automatic step (finer ones may hit SVAM_E_LIMIT).
-     * Steps coarser than the inputs' features only in strict mode: they still give
-     * self-intersecting results that pass the final check
-     * (fuzz/known/csg_union_given_step_1_self_intersects). */
+     * Steps coarser than the inputs' features only in strict mode: they gave
+     * self-intersecting results that passed the final check (fixed: the seed
+     * fuzz/corpus/csg/known_fixed_given_step_1_self_intersects), kept out of the bounded
+     * CI run until fuzz/known/ is empty. */
     if (flags & 8)
         opt.grid_step = ldexp(1.0, -(int)(take(&b) % 24) - (strict() ? 0 : 8));
     solid = svam_mesh_require_solid(&ctx, &ma, "A") == SVAM_OK &&
@@ -289,7 +290,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         fuzz_require(res.mesh.nt == 0 && res.mesh.V == NULL && res.tri_source == NULL);
         /* Valid closed inputs, checked, at the automatic step: the Boolean must succeed,
          * or say SVAM_E_INTERNAL (its own check caught a bug, a clean error), which strict
-         * mode treats as a finding (fuzz/known/csg_union_of_lattice_boxes_internal). */
+         * mode treats as a finding (fuzz/known/csg_union_rounding_to_doubles_internal). */
         if (solid && opt.check_inputs && !(flags & 8))
             fuzz_require(st == SVAM_E_NOMEM || (st == SVAM_E_INTERNAL && !strict()));
     }

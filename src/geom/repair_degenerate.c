@@ -1,13 +1,29 @@
-/* geom/repair_degenerate.c — zero-area triangles (three distinct, exactly collinear
- * corners) removed without opening the surface: the longest edge is flipped with the
- * neighbour across it (the two new triangles tile the neighbour exactly), or where that
- * is not allowed the shortest edge is collapsed under the link condition.
+/* geom/repair_degenerate.c — zero-area triangles (three distinct corners collinear,
+ * exactly or up to rounding) and folded pairs removed without opening the surface: the
+ * longest edge is flipped with the neighbour across it (the two new triangles tile the
+ * neighbour), or where that is not allowed the shortest edge is collapsed under the link
+ * condition. A fold (a triangle lying back on its neighbour across their shared edge, the
+ * apex inside the neighbour) is undone by flipping that edge.
+ * Why "up to rounding": TetGen 1.5 tests collinearity and coplanarity with a relative
+ * tolerance (1e-8), so a cap whose apex is 1e-15 of its base off the base line, which the
+ * exact test calls a triangle, is a degenerate facet to it and crashes its constrained
+ * Delaunay step (measured on the corpus' DIP8, SOIC8 and TFBGA64 models), as does a
+ * hole fill folded flat onto its neighbour (the HC49 crystal).
  * Based on: edge flips and collapses of mesh optimisation (Hoppe et al. 1993), the link
  * condition of Dey, Edelsbrunner et al. ("Topology preserving edge contraction", 1999);
  * needle and cap removal as in Botsch & Kobbelt, "A robust procedure to eliminate
  * degenerate faces from triangle meshes" (2001). */
 #include "internal.h"
 #include <math.h>
+
+/* A triangle whose smallest height is at most this fraction of its longest edge counts
+ * as zero-area: TetGen's relative tolerance (-T, 1e-8). Removing it moves the surface by
+ * that height at most. */
+#define NEAR_ZERO_REL 1e-8
+/* A pair of adjacent triangles is folded when the apex of one lies within this fraction
+ * of the other's longest edge of the other's plane, on its inner side of the shared edge
+ * (inside it in projection), the two normals pointing opposite ways. */
+#define FOLD_REL 1e-8
 
 typedef svam__rmesh work;
 
@@ -21,14 +37,40 @@ typedef struct zstate {
 
 static const double *P(const work *w, uint32_t i) { return w->V + 3 * (size_t)i; }
 
+static double dot3(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static double dist2(const double *a, const double *b)
+{
+    double d[3];
+    d[0] = a[0] - b[0], d[1] = a[1] - b[1], d[2] = a[2] - b[2];
+    return dot3(d, d);
+}
+
+/* a, b, c collinear exactly, or up to NEAR_ZERO_REL (twice the area <= REL × L², L the
+ * longest edge: the smallest height is at most REL × L) */
+static int flat3(const double *a, const double *b, const double *c)
+{
+    double n[3], l2 = dist2(a, b), m;
+    if (svam__collinear3(a, b, c))
+        return 1;
+    m = dist2(b, c), l2 = m > l2 ? m : l2;
+    m = dist2(c, a), l2 = m > l2 ? m : l2;
+    svam__tri_cross(a, b, c, n);
+    return sqrt(dot3(n, n)) <= NEAR_ZERO_REL * l2;
+}
+
 static int zero_area(const work *w, size_t t)
 {
     const uint32_t *f = w->T + 3 * t;
-    return svam__collinear3(P(w, f[0]), P(w, f[1]), P(w, f[2]));
+    return flat3(P(w, f[0]), P(w, f[1]), P(w, f[2]));
 }
 
-/* corner of t holding the point between the other two (exact: the median along the axis
- * of largest extent, on which collinear distinct points are distinct) */
+/* corner of t holding the point between the other two (the median along the axis of
+ * largest extent, on which collinear distinct points are distinct; for a near-collinear
+ * one the corner whose projection falls inside the opposite edge) */
 static int middle_corner(const work *w, size_t t)
 {
     const uint32_t *f = w->T + 3 * t;
@@ -92,16 +134,20 @@ static int same_point(const double *a, const double *b)
     return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
 }
 
-/* Flip the long edge c -> a of sliver t = (a, b, c) (b between a and c) with the
- * neighbour (a, c, d): (a, b, d), (b, c, d). 1 when done, -1 when it waits for the next
- * pass (a triangle or vertex changed in this one), 0 when it is not allowed. */
-static int try_flip(zstate *Z, uint32_t t, int mid)
+/* Flip the edge c -> a of t = (a, b, c) (b its corner mid) with the neighbour (a, c, d):
+ * (a, b, d), (b, c, d). For a sliver (b between a and c) the new triangles tile the
+ * neighbour; for a fold (d over t) they tile t minus the neighbour. Both must be proper
+ * triangles facing the way ref (the neighbour's normal for a sliver, t's for a fold)
+ * does. 1 when done, -1 when it waits for the next pass (a triangle or vertex changed in
+ * this one), 0 when it is not allowed. */
+static int try_flip(zstate *Z, uint32_t t, int mid, int fold)
 {
     work *w = Z->w;
     const svam__topo *tp = &Z->tp;
     uint32_t b = w->T[3 * t + mid], c = w->T[3 * t + (mid + 1) % 3], a = w->T[3 * t + (mid + 2) % 3];
     uint32_t h = 3 * t + (uint32_t)(mid + 1) % 3, e = find_edge(tp, tp->vid[c], tp->vid[a]);
     uint32_t h2, t2, d;
+    double ref[3], n[3];
     if (e == SVAM_NONE || tp->edge[e + 1] - tp->edge[e] != 2)
         return 0;
     h2 = tp->he[tp->edge[e]] == h ? tp->he[tp->edge[e] + 1] : tp->he[tp->edge[e]];
@@ -116,7 +162,17 @@ static int try_flip(zstate *Z, uint32_t t, int mid)
         return -1;
     if (tp->vid[d] == tp->vid[b] || find_edge(tp, tp->vid[b], tp->vid[d]) != SVAM_NONE)
         return 0;
-    if (svam__collinear3(P(w, a), P(w, b), P(w, d)) || svam__collinear3(P(w, b), P(w, c), P(w, d)))
+    if (flat3(P(w, a), P(w, b), P(w, d)) || flat3(P(w, b), P(w, c), P(w, d)))
+        return 0;
+    if (fold)
+        svam__tri_cross(P(w, a), P(w, b), P(w, c), ref);
+    else
+        svam__tri_cross(P(w, a), P(w, c), P(w, d), ref);
+    svam__tri_cross(P(w, a), P(w, b), P(w, d), n);
+    if (!(dot3(n, ref) > 0))
+        return 0;
+    svam__tri_cross(P(w, b), P(w, c), P(w, d), n);
+    if (!(dot3(n, ref) > 0))
         return 0;
     w->T[3 * t] = a;
     w->T[3 * t + 1] = b;
@@ -127,6 +183,57 @@ static int try_flip(zstate *Z, uint32_t t, int mid)
     Z->ttouch[t] = Z->ttouch[t2] = 1;
     Z->vtouch[tp->vid[a]] = Z->vtouch[tp->vid[b]] = Z->vtouch[tp->vid[c]] = Z->vtouch[tp->vid[d]] = 1;
     return 1;
+}
+
+/* The corner of t opposite an edge along which t's neighbour is folded back onto t (its
+ * apex d within FOLD_REL of t's plane and strictly inside t in projection, its normal
+ * opposite t's), or -1. */
+static int fold_corner(const zstate *Z, uint32_t t)
+{
+    const work *w = Z->w;
+    const svam__topo *tp = &Z->tp;
+    const uint32_t *f = w->T + 3 * (size_t)t;
+    double n[3], l2 = 0, nn;
+    int k;
+    svam__tri_cross(P(w, f[0]), P(w, f[1]), P(w, f[2]), n);
+    nn = dot3(n, n);
+    for (k = 0; k < 3; k++) {
+        double m = dist2(P(w, f[k]), P(w, f[(k + 1) % 3]));
+        l2 = m > l2 ? m : l2;
+    }
+    if (!(nn > 0))
+        return -1;
+    for (k = 0; k < 3; k++) {
+        uint32_t a = f[(k + 2) % 3], c = f[(k + 1) % 3], h = 3 * t + (uint32_t)(k + 1) % 3, h2;
+        uint32_t e = find_edge(tp, tp->vid[c], tp->vid[a]);
+        const double *pd;
+        double n2[3], u[3], dist;
+        int i, inside = 1;
+        if (e == SVAM_NONE || tp->edge[e + 1] - tp->edge[e] != 2)
+            continue;
+        h2 = tp->he[tp->edge[e]] == h ? tp->he[tp->edge[e] + 1] : tp->he[tp->edge[e]];
+        if (h2 / 3 == t || tp->cdeg[h2 / 3])
+            continue;
+        pd = P(w, w->T[3 * (h2 / 3) + (h2 % 3 + 2) % 3]);
+        svam__tri_cross(P(w, w->T[3 * (h2 / 3)]), P(w, w->T[3 * (h2 / 3) + 1]),
+                        P(w, w->T[3 * (h2 / 3) + 2]), n2);
+        if (!(dot3(n, n2) < 0))
+            continue;
+        for (i = 0; i < 3; i++)
+            u[i] = pd[i] - P(w, f[0])[i];
+        dist = fabs(dot3(u, n)) / sqrt(nn);
+        if (!(dist <= FOLD_REL * sqrt(l2)))
+            continue;
+        /* inside: d on the inner side of each edge of t (sub-triangle normals along n) */
+        for (i = 0; i < 3 && inside; i++) {
+            double m[3];
+            svam__tri_cross(P(w, f[i]), P(w, f[(i + 1) % 3]), pd, m);
+            inside = dot3(m, n) > 0;
+        }
+        if (inside)
+            return k;
+    }
+    return -1;
 }
 
 /* is welded vertex x a corner of triangle s? */
@@ -181,9 +288,9 @@ static int try_collapse(zstate *Z, uint32_t t, uint32_t b, uint32_t x)
             continue; /* becomes a repeated-vertex triangle, dropped */
         for (k = 0; k < 3; k++)
             q[k] = tp->vid[f[k]] == b ? P(w, xi) : P(w, f[k]);
-        if (svam__collinear3(q[0], q[1], q[2]))
+        if (flat3(q[0], q[1], q[2]))
             return 0;
-        if (!svam__collinear3(P(w, f[0]), P(w, f[1]), P(w, f[2]))) {
+        if (!flat3(P(w, f[0]), P(w, f[1]), P(w, f[2]))) {
             svam__tri_cross(P(w, f[0]), P(w, f[1]), P(w, f[2]), n0);
             svam__tri_cross(q[0], q[1], q[2], n1);
             if (!(n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] > 0))
@@ -244,11 +351,6 @@ static svam_status zero_pass(svam_ctx *ctx, work *w, svam_repair_report *rep, in
     Z.w = w;
     *changed = 0;
     *left = 0;
-    for (t = 0; t < w->nt && !*left; t++)
-        *left = zero_area(w, t) && middle_corner(w, t) >= 0;
-    if (!*left)
-        return SVAM_OK;
-    *left = 0;
     st = svam__topo_build(ctx, &m, &Z.tp);
     if (st)
         return st;
@@ -260,9 +362,20 @@ static svam_status zero_pass(svam_ctx *ctx, work *w, svam_repair_report *rep, in
     for (t = 0; !st && t < w->nt; t++) {
         int mid, flip;
         uint32_t b, a, c;
-        if (Z.ttouch[t] || Z.tp.cdeg[t] || !zero_area(w, t) || (mid = middle_corner(w, t)) < 0)
+        if (Z.ttouch[t] || Z.tp.cdeg[t])
             continue;
-        flip = try_flip(&Z, (uint32_t)t, mid);
+        if (!zero_area(w, t)) {
+            /* a fold: counted with the flipped slivers (a fold is a zero-volume wedge) */
+            if ((mid = fold_corner(&Z, (uint32_t)t)) >= 0 &&
+                (flip = try_flip(&Z, (uint32_t)t, mid, 1)) != 0) {
+                rep->degenerate_flipped += flip > 0;
+                *changed = 1;
+            }
+            continue;
+        }
+        if ((mid = middle_corner(w, t)) < 0)
+            continue;
+        flip = try_flip(&Z, (uint32_t)t, mid, 0);
         if (flip) {
             rep->degenerate_flipped += flip > 0;
             *changed = 1; /* done, or another pass will try again */

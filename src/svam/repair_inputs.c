@@ -78,6 +78,36 @@ static svam_status repair_one(svam_ctx *ctx, const svam_mesh *m, const svam_opti
     return st;
 }
 
+/* A valid solid can still hold triangles that are flat up to rounding (collinear to 1e-8
+ * of their size, which TetGen's tolerance takes as degenerate facets and crashes on) or
+ * pairs folded flat onto each other: with the degenerate repair asked, they are flipped
+ * or collapsed away (svam_mesh_repair, SVAM_REPAIR_DEGENERATE) and the result is used
+ * when that changed something and it is still a valid solid. *changed = 0 leaves *out
+ * empty. */
+static svam_status flatten_solid(svam_ctx *ctx, const svam_mesh *m, svam_mesh *out,
+                                 int *changed, char *line, size_t size)
+{
+    svam_repair_options ro;
+    svam_repair_report rr;
+    svam_mesh_report r;
+    svam_status st;
+    *changed = 0;
+    svam_repair_options_init(&ro);
+    ro.flags = SVAM_REPAIR_WELD | SVAM_REPAIR_DEGENERATE;
+    st = svam_mesh_repair(ctx, m, &ro, out, &rr);
+    if (st)
+        return st;
+    if (rr.degenerate_flipped + rr.degenerate_collapsed + rr.degenerate_removed) {
+        st = svam_mesh_diagnose(ctx, out, NULL, &r);
+        *changed = !st && svam_mesh_report_is_solid(&r);
+    }
+    if (*changed)
+        svam_repair_report_describe(&rr, line, size);
+    else
+        svam_mesh_free(ctx, out);
+    return st;
+}
+
 svam_status svam__repair_inputs(svam_ctx *ctx, const svam_input *comps, size_t n,
                                 const svam_options *o, svam_report *rep, svam__repaired *out)
 {
@@ -100,9 +130,25 @@ svam_status svam__repair_inputs(svam_ctx *ctx, const svam_input *comps, size_t n
         if (!comps[i].mesh)
             continue; /* validation names it */
         st = svam_mesh_diagnose(ctx, comps[i].mesh, NULL, &r);
-        if (st || svam_mesh_report_is_solid(&r))
-            continue;
+        if (st)
+            break;
         label(&comps[i], i, what, sizeof what);
+        if (svam_mesh_report_is_solid(&r)) {
+            int changed = 0;
+            if (o->repair & SVAM_REPAIR_DEGENERATE)
+                st = flatten_solid(ctx, comps[i].mesh, &out->meshes[i], &changed, line,
+                                   sizeof line);
+            if (st) {
+                st = svam__prefix(ctx, st, "%s", what);
+                break;
+            }
+            if (changed) {
+                out->inputs[i].mesh = &out->meshes[i];
+                svam__report_warn(rep, "%s repaired: %s", what, line);
+                repaired++;
+            }
+            continue;
+        }
         st = repair_one(ctx, comps[i].mesh, o, &out->meshes[i], line, sizeof line, uline,
                         sizeof uline);
         if (st) {

@@ -160,7 +160,10 @@ enum {
                                           larger than features of the mesh, not a hair. */
     SVAM_REPAIR_DEGENERATE = 1u << 2,  /* drop triangles with a repeated vertex (after the
                                           welds); a zero-area triangle with three distinct
-                                          collinear vertices (exact) is removed by flipping
+                                          collinear vertices (exactly, or up to rounding:
+                                          smallest height at most 1e-8 of the longest edge
+                                          or flat_tolerance, which TetGen's tolerance takes
+                                          as degenerate) is removed by flipping
                                           its longest edge with the neighbour across it
                                           (the two new triangles tile the neighbour
                                           exactly: the surface does not move) or, where no
@@ -168,7 +171,10 @@ enum {
                                           under the link condition (no triangle may flatten
                                           or turn over). Deleted only when it bounds
                                           nothing: none of its edges is used exactly twice
-                                          (a stray sliver on a closed surface). */
+                                          (a stray sliver on a closed surface). A triangle
+                                          folded flat back onto its neighbour (the
+                                          neighbour's apex inside it, as close to its
+                                          plane) has the shared edge flipped. */
     SVAM_REPAIR_DUPLICATES = 1u << 3,  /* drop triangles whose vertex set repeats an
                                           earlier triangle's (the first one is kept) */
     SVAM_REPAIR_ORIENT = 1u << 4,      /* make each shell consistently oriented: breadth-
@@ -217,6 +223,12 @@ typedef struct svam_repair_options {
     size_t max_hole_edges;  /* SVAM_REPAIR_HOLES fills loops of at most this many edges
                                (>= 3); default 100; at most 1000 (the
                                triangulation takes O(n^3) time, O(n^2) memory) */
+    /* since 0.3 */
+    double flat_tolerance;  /* SVAM_REPAIR_DEGENERATE also takes a triangle whose smallest
+                               height is at most this (absolute, >= 0 and finite) as
+                               zero-area, and a folded pair whose apex lies this close to
+                               the other's plane as a fold; default 0: only the relative
+                               bound (1e-8 of the triangle's longest edge, TetGen's) */
 } svam_repair_options;
 
 void svam_repair_options_init(svam_repair_options *opt);

@@ -210,9 +210,11 @@ svam_status svam__repair_weld_near(svam_ctx *ctx, svam__rmesh *w, double tol,
 /* SVAM_REPAIR_TJUNCTIONS at tol: rep->tjunctions_split. */
 svam_status svam__repair_tjunctions(svam_ctx *ctx, svam__rmesh *w, double tol,
                                     svam_repair_report *rep);
-/* Zero-area triangles with distinct vertices removed by flips and collapses:
+/* Zero-area triangles with distinct vertices (flat to 1e-8 of their size or to the
+ * absolute flat_tol >= 0) and folded pairs removed by flips and collapses:
  * rep->degenerate_flipped / _collapsed / _left. */
-svam_status svam__repair_zero_area(svam_ctx *ctx, svam__rmesh *w, svam_repair_report *rep);
+svam_status svam__repair_zero_area(svam_ctx *ctx, svam__rmesh *w, double flat_tol,
+                                   svam_repair_report *rep);
 /* SVAM_REPAIR_HOLES: loops of at most max_edges edges filled; rep->holes_* and hole[].
  * union_follows: a fill may cross the rest of the mesh (not itself). */
 svam_status svam__repair_holes(svam_ctx *ctx, svam__rmesh *w, size_t max_edges,

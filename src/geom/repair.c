@@ -484,6 +484,9 @@ static svam_status check_options(svam_ctx *ctx, const svam_repair_options *o)
     if (!(o->weld_fraction > 0 && o->weld_fraction <= 0.5))
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "weld_fraction must be in (0, 0.5] (got %g)",
                           o->weld_fraction);
+    if (!(o->flat_tolerance >= 0) || !isfinite(o->flat_tolerance))
+        return svam__fail(ctx, SVAM_E_INVALID_ARG, "flat tolerance must be >= 0 and finite "
+                          "(got %g)", o->flat_tolerance);
     if (o->max_hole_edges < 3 || o->max_hole_edges > 1000)
         return svam__fail(ctx, SVAM_E_INVALID_ARG, "max_hole_edges must be 3..1000 (got %zu)",
                           o->max_hole_edges);
@@ -544,7 +547,7 @@ static svam_status run_repairs(svam_ctx *ctx, work *w, const svam_repair_options
     if (st == SVAM_OK && (o->flags & SVAM_REPAIR_HOLES))
         st = svam__repair_holes(ctx, w, o->max_hole_edges, (o->flags & SVAM_REPAIR_UNION) != 0, r);
     if (st == SVAM_OK && (o->flags & SVAM_REPAIR_DEGENERATE))
-        st = svam__repair_zero_area(ctx, w, r);
+        st = svam__repair_zero_area(ctx, w, o->flat_tolerance, r);
     if (st == SVAM_OK && (o->flags & (SVAM_REPAIR_ORIENT | SVAM_REPAIR_OUTWARD)))
         st = orient(ctx, w, o->flags, r);
     if (st == SVAM_OK && (o->flags & SVAM_REPAIR_UNREFERENCED))

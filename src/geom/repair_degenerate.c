@@ -29,6 +29,7 @@ typedef svam__rmesh work;
 
 typedef struct zstate {
     work *w;
+    double tol;                /* absolute flatness tolerance (0: the relative one only) */
     svam__topo tp;
     uint32_t *vt_off, *vt;     /* welded vertex -> triangles (CSR, #nu+1 and #3nt) */
     unsigned char *ttouch;     /* #nt: changed in this pass */
@@ -50,8 +51,9 @@ static double dist2(const double *a, const double *b)
 }
 
 /* a, b, c collinear exactly, or up to NEAR_ZERO_REL (twice the area <= REL × L², L the
- * longest edge: the smallest height is at most REL × L) */
-static int flat3(const double *a, const double *b, const double *c)
+ * longest edge: the smallest height is at most REL × L) or to the absolute tol (the
+ * smallest height is at most tol) */
+static int flat3(const double *a, const double *b, const double *c, double tol)
 {
     double n[3], l2 = dist2(a, b), m;
     if (svam__collinear3(a, b, c))
@@ -59,13 +61,14 @@ static int flat3(const double *a, const double *b, const double *c)
     m = dist2(b, c), l2 = m > l2 ? m : l2;
     m = dist2(c, a), l2 = m > l2 ? m : l2;
     svam__tri_cross(a, b, c, n);
-    return sqrt(dot3(n, n)) <= NEAR_ZERO_REL * l2;
+    return sqrt(dot3(n, n)) <= (NEAR_ZERO_REL * sqrt(l2) > tol ? NEAR_ZERO_REL * sqrt(l2) : tol) *
+                                   sqrt(l2);
 }
 
-static int zero_area(const work *w, size_t t)
+static int zero_area(const work *w, size_t t, double tol)
 {
     const uint32_t *f = w->T + 3 * t;
-    return flat3(P(w, f[0]), P(w, f[1]), P(w, f[2]));
+    return flat3(P(w, f[0]), P(w, f[1]), P(w, f[2]), tol);
 }
 
 /* corner of t holding the point between the other two (the median along the axis of
@@ -162,7 +165,7 @@ static int try_flip(zstate *Z, uint32_t t, int mid, int fold)
         return -1;
     if (tp->vid[d] == tp->vid[b] || find_edge(tp, tp->vid[b], tp->vid[d]) != SVAM_NONE)
         return 0;
-    if (flat3(P(w, a), P(w, b), P(w, d)) || flat3(P(w, b), P(w, c), P(w, d)))
+    if (flat3(P(w, a), P(w, b), P(w, d), Z->tol) || flat3(P(w, b), P(w, c), P(w, d), Z->tol))
         return 0;
     if (fold)
         svam__tri_cross(P(w, a), P(w, b), P(w, c), ref);
@@ -222,7 +225,7 @@ static int fold_corner(const zstate *Z, uint32_t t)
         for (i = 0; i < 3; i++)
             u[i] = pd[i] - P(w, f[0])[i];
         dist = fabs(dot3(u, n)) / sqrt(nn);
-        if (!(dist <= FOLD_REL * sqrt(l2)))
+        if (!(dist <= FOLD_REL * sqrt(l2) || dist <= Z->tol))
             continue;
         /* inside: d on the inner side of each edge of t (sub-triangle normals along n) */
         for (i = 0; i < 3 && inside; i++) {
@@ -288,9 +291,9 @@ static int try_collapse(zstate *Z, uint32_t t, uint32_t b, uint32_t x)
             continue; /* becomes a repeated-vertex triangle, dropped */
         for (k = 0; k < 3; k++)
             q[k] = tp->vid[f[k]] == b ? P(w, xi) : P(w, f[k]);
-        if (flat3(q[0], q[1], q[2]))
+        if (flat3(q[0], q[1], q[2], Z->tol))
             return 0;
-        if (!flat3(P(w, f[0]), P(w, f[1]), P(w, f[2]))) {
+        if (!flat3(P(w, f[0]), P(w, f[1]), P(w, f[2]), Z->tol)) {
             svam__tri_cross(P(w, f[0]), P(w, f[1]), P(w, f[2]), n0);
             svam__tri_cross(q[0], q[1], q[2], n1);
             if (!(n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] > 0))
@@ -339,8 +342,8 @@ static svam_status vertex_triangles(svam_ctx *ctx, zstate *Z)
 }
 
 /* one pass over the zero-area triangles; *changed when something was done */
-static svam_status zero_pass(svam_ctx *ctx, work *w, svam_repair_report *rep, int *changed,
-                             size_t *left)
+static svam_status zero_pass(svam_ctx *ctx, work *w, double tol, svam_repair_report *rep,
+                             int *changed, size_t *left)
 {
     svam_mesh m = svam__rmesh_view(w);
     zstate Z;
@@ -349,6 +352,7 @@ static svam_status zero_pass(svam_ctx *ctx, work *w, svam_repair_report *rep, in
     svam_status st;
     memset(&Z, 0, sizeof Z);
     Z.w = w;
+    Z.tol = tol;
     *changed = 0;
     *left = 0;
     st = svam__topo_build(ctx, &m, &Z.tp);
@@ -364,7 +368,7 @@ static svam_status zero_pass(svam_ctx *ctx, work *w, svam_repair_report *rep, in
         uint32_t b, a, c;
         if (Z.ttouch[t] || Z.tp.cdeg[t])
             continue;
-        if (!zero_area(w, t)) {
+        if (!zero_area(w, t, tol)) {
             /* a fold: counted with the flipped slivers (a fold is a zero-volume wedge) */
             if ((mid = fold_corner(&Z, (uint32_t)t)) >= 0 &&
                 (flip = try_flip(&Z, (uint32_t)t, mid, 1)) != 0) {
@@ -419,7 +423,7 @@ static svam_status zero_pass(svam_ctx *ctx, work *w, svam_repair_report *rep, in
 /* A zero-area triangle left over whose every edge is used once or more than twice bounds
  * nothing: deleting it closes edges (1 -> 0 uses) or makes them manifold (3 -> 2). One
  * with an edge used exactly twice stays (deleting it would open that edge). */
-static svam_status drop_dangling(svam_ctx *ctx, work *w, svam_repair_report *rep)
+static svam_status drop_dangling(svam_ctx *ctx, work *w, double tol, svam_repair_report *rep)
 {
     svam_mesh m = svam__rmesh_view(w);
     svam__topo tp;
@@ -435,7 +439,7 @@ static svam_status drop_dangling(svam_ctx *ctx, work *w, svam_repair_report *rep
     }
     for (t = 0; t < w->nt; t++) {
         int k, keep = 0;
-        if (tp.cdeg[t] || !zero_area(w, t))
+        if (tp.cdeg[t] || !zero_area(w, t, tol))
             continue;
         for (k = 0; k < 3 && !keep; k++) {
             uint32_t e = find_edge(&tp, tp.tw[3 * t + k], tp.tw[3 * t + (k + 1) % 3]);
@@ -454,7 +458,8 @@ static svam_status drop_dangling(svam_ctx *ctx, work *w, svam_repair_report *rep
     return SVAM_OK;
 }
 
-svam_status svam__repair_zero_area(svam_ctx *ctx, svam__rmesh *w, svam_repair_report *rep)
+svam_status svam__repair_zero_area(svam_ctx *ctx, svam__rmesh *w, double tol,
+                                   svam_repair_report *rep)
 {
     int pass, changed = 1;
     size_t left = 0;
@@ -462,10 +467,10 @@ svam_status svam__repair_zero_area(svam_ctx *ctx, svam__rmesh *w, svam_repair_re
     /* a pass leaves the neighbours of each change for the next: chains of slivers need as
        many passes as they are long, capped */
     for (pass = 0; pass < 64 && changed && st == SVAM_OK; pass++)
-        st = zero_pass(ctx, w, rep, &changed, &left);
+        st = zero_pass(ctx, w, tol, rep, &changed, &left);
     if (st == SVAM_OK)
         rep->degenerate_left = left;
     if (st == SVAM_OK && left)
-        st = drop_dangling(ctx, w, rep);
+        st = drop_dangling(ctx, w, tol, rep);
     return st;
 }

@@ -27,6 +27,51 @@ static void label(const svam_input *in, size_t i, char *buf, size_t size)
         snprintf(buf, size, "component %lu", (unsigned long)i + 1);
 }
 
+/* The exact self-union snaps its input to a grid, and where surfaces overlapped it leaves
+ * features at that scale: vertices a grid step apart, triangles a grid step high, pairs
+ * folded flat onto each other. A valid solid, but TetGen (whose tolerances are relative)
+ * crashes on them (measured: the corpus' 0805 resistor). They are welded, flipped and
+ * collapsed at UNION_CLEAN_STEPS grid steps; the result is kept when it is still a valid
+ * solid and something changed. */
+#define UNION_CLEAN_STEPS 2.0
+
+static svam_status clean_union(svam_ctx *ctx, svam_mesh *m, double grid_step, char *line,
+                               size_t size)
+{
+    svam_repair_options ro;
+    svam_repair_report rr;
+    svam_mesh_report r;
+    svam_mesh out;
+    svam_status st;
+    size_t n;
+    if (!(grid_step > 0))
+        return SVAM_OK;
+    svam_repair_options_init(&ro);
+    ro.flags = SVAM_REPAIR_WELD | SVAM_REPAIR_WELD_NEAR | SVAM_REPAIR_DEGENERATE |
+               SVAM_REPAIR_DUPLICATES | SVAM_REPAIR_UNREFERENCED;
+    ro.weld_tolerance = UNION_CLEAN_STEPS * grid_step;
+    ro.flat_tolerance = UNION_CLEAN_STEPS * grid_step;
+    st = svam_mesh_repair(ctx, m, &ro, &out, &rr);
+    if (st == SVAM_E_BAD_MESH)
+        return SVAM_OK; /* the weld was refused: the union's mesh stays */
+    if (st)
+        return st;
+    n = rr.vertices_welded_near + rr.degenerate_flipped + rr.degenerate_collapsed +
+        rr.degenerate_removed + rr.duplicates_removed;
+    st = n ? svam_mesh_diagnose(ctx, &out, NULL, &r) : SVAM_OK;
+    if (!st && n && svam_mesh_report_is_solid(&r)) {
+        size_t k = strlen(line);
+        svam_mesh_free(ctx, m);
+        *m = out;
+        snprintf(line + k, size - k, "; at the union's grid scale: ");
+        k = strlen(line);
+        svam_repair_report_describe(&rr, line + k, size - k);
+        return SVAM_OK;
+    }
+    svam_mesh_free(ctx, &out);
+    return st;
+}
+
 /* repair one mesh into *out; what was done into line (the repairs) and uline (the union,
  * "" when it did not run) */
 static svam_status repair_one(svam_ctx *ctx, const svam_mesh *m, const svam_options *o,
@@ -63,6 +108,8 @@ static svam_status repair_one(svam_ctx *ctx, const svam_mesh *m, const svam_opti
                      "-> %.6g", (unsigned long)ur.shells_before,
                      (unsigned long)ur.crossing_pairs, (unsigned long)ur.shells_after,
                      ur.volume_before, ur.volume_after);
+        if (!st)
+            st = clean_union(ctx, out, ur.grid_step_used, uline, usize);
         if (!st)
             st = svam_mesh_diagnose(ctx, out, NULL, &r);
     }

@@ -96,7 +96,8 @@ module_tests += {'mesh_round': [test_round, [
 # ---- repairs that close broken meshes (repair*.c) and the exact self-union (csg) ----
 test_repair = executable('test_repair', files('test_repair.c', 'mesh_gen.c', 'repair_util.c'),
   include_directories: [inc, include_directories('..')], link_with: harness,
-  dependencies: [geom_dep, csg_dep, m_dep])
+  dependencies: [geom_dep, csg_dep, io_dep, tet_dep, m_dep, thread_dep],
+  link_language: tetgen_found ? 'cpp' : 'c')
 module_tests += {'repair': [test_repair, [
   'repair_auto_weld_closes_a_block_with_a_corner_duplicated_a_hair_apart',
   'repair_auto_weld_collapses_many_needles_because_they_hold_no_area',
@@ -110,6 +111,7 @@ module_tests += {'repair': [test_repair, [
   'repair_union_refuses_an_open_mesh_with_the_defect_named',
   'repair_cannot_fix_a_nonmanifold_fan_and_says_so',
   'repair_new_steps_survive_every_allocation_failure',
+  'repair_a_cap_flat_up_to_rounding_is_flipped_and_tetgen_then_meshes_the_solid',
   'repair_self_union_survives_every_allocation_failure',
   'repair_survives_random_soups_on_a_grid',
   'repair_rejects_bad_options',

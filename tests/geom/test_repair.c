@@ -8,7 +8,9 @@
 #include "mesh_gen.h"
 #include "repair_util.h"
 #include "svam/csg.h"
+#include "svam/io.h"
 #include "svam/mesh.h"
+#include "svam/tet.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -819,6 +821,78 @@ TEST(repair_rejects_bad_options)
     gen_free(&g);
 }
 
+/* ---- triangles flat up to rounding, as TetGen sees them ------------------------------ */
+
+/* svam_tet_mesh_plc on the closed surface m alone, the caller's switches only: the sum
+ * of the tets' volumes into *vol. */
+static svam_status mesh_surface(svam_ctx *ctx, const svam_mesh *m, double *vol)
+{
+    svam_plc plc;
+    svam_tet_options o;
+    svam_tetmesh tm;
+    svam_status st;
+    size_t t;
+    memset(&plc, 0, sizeof plc);
+    plc.V = m->V, plc.nv = m->nv, plc.T = m->T, plc.nt = m->nt;
+    svam_tet_options_init(&o);
+    o.single_try = 1;
+    st = svam_tet_mesh_plc(ctx, &plc, &o, &tm);
+    *vol = 0;
+    for (t = 0; !st && t < tm.nt; t++) {
+        const uint32_t *q = tm.T + 4 * t;
+        double u[3], v[3], w[3], n[3];
+        int k;
+        for (k = 0; k < 3; k++) {
+            u[k] = tm.V[3 * q[1] + k] - tm.V[3 * q[0] + k];
+            v[k] = tm.V[3 * q[2] + k] - tm.V[3 * q[0] + k];
+            w[k] = tm.V[3 * q[3] + k] - tm.V[3 * q[0] + k];
+        }
+        n[0] = u[1] * v[2] - u[2] * v[1], n[1] = u[2] * v[0] - u[0] * v[2], n[2] = u[0] * v[1] - u[1] * v[0];
+        *vol += dot3(n, w) / 6;
+    }
+    if (!st)
+        svam_tetmesh_free(ctx, &tm);
+    return st;
+}
+
+/* tests/data/repair/box_edge_cap.obj: a box whose edge carries a cap 1e-12 mm high. The
+ * exact diagnosis calls it a valid solid, TetGen crashes on it (the corpus' DIP8 in
+ * small); the degenerate repair flips the cap away (flat to 1e-8 of its size), moving the
+ * surface by no more than the cap's height, and TetGen then meshes the box's volume. */
+TEST(repair_a_cap_flat_up_to_rounding_is_flipped_and_tetgen_then_meshes_the_solid)
+{
+    svam_ctx ctx;
+    svam_mesh m, out;
+    svam_repair_report rr;
+    svam_mesh_report before, after;
+    char path[512];
+    double vol = 0;
+    svam_ctx_init(&ctx);
+    snprintf(path, sizeof path, "%s/data/repair/box_edge_cap.obj", test_srcdir());
+    if (!CHECK_MSG(svam_io_read_mesh(&ctx, path, NULL, &m) == SVAM_OK, "%s", ctx.message))
+        return;
+    before = diagnose_ok(&m);
+    CHECK(svam_mesh_report_is_solid(&before) && before.degenerate_triangles == 0);
+    if (svam_tet_available())
+        CHECK_MSG(mesh_surface(&ctx, &m, &vol) == SVAM_E_TETGEN, "TetGen no longer crashes on "
+                  "the cap: the regression test tests nothing (%s)", ctx.message);
+    out = repair_ok(&m, SVAM_REPAIR_WELD | SVAM_REPAIR_DEGENERATE, 0, 0, &rr);
+    after = diagnose_ok(&out);
+    CHECK(svam_mesh_report_is_solid(&after));
+    CHECK_MSG(rr.degenerate_flipped == 1 && rr.degenerate_collapsed == 0 &&
+              rr.degenerate_left == 0, "%zu flipped, %zu collapsed, %zu left",
+              rr.degenerate_flipped, rr.degenerate_collapsed, rr.degenerate_left);
+    CHECK(out.nt == m.nt && out.nv == m.nv); /* a flip: nothing deleted, nothing moved */
+    CHECK(farthest_input_vertex(&m, &out) <= 1e-12);
+    CHECK_MSG(fabs(after.volume - 160) < 1e-9, "volume %.17g", after.volume);
+    if (svam_tet_available()) {
+        CHECK_MSG(mesh_surface(&ctx, &out, &vol) == SVAM_OK, "%s", ctx.message);
+        CHECK_MSG(fabs(vol - 160) < 1e-9, "tets hold %.17g", vol);
+    }
+    free_plain(&out);
+    svam_mesh_free(&ctx, &m);
+}
+
 static const test_case cases[] = {
     T(repair_auto_weld_closes_a_block_with_a_corner_duplicated_a_hair_apart),
     T(repair_auto_weld_collapses_many_needles_because_they_hold_no_area),
@@ -835,6 +909,7 @@ static const test_case cases[] = {
     T(repair_self_union_survives_every_allocation_failure),
     T(repair_survives_random_soups_on_a_grid),
     T(repair_rejects_bad_options),
+    T(repair_a_cap_flat_up_to_rounding_is_flipped_and_tetgen_then_meshes_the_solid),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

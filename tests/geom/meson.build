@@ -112,6 +112,7 @@ module_tests += {'repair': [test_repair, [
   'repair_cannot_fix_a_nonmanifold_fan_and_says_so',
   'repair_new_steps_survive_every_allocation_failure',
   'repair_a_cap_flat_up_to_rounding_is_flipped_and_tetgen_then_meshes_the_solid',
+  'repair_a_hole_fill_folded_onto_its_neighbour_is_flipped_flat',
   'repair_self_union_survives_every_allocation_failure',
   'repair_survives_random_soups_on_a_grid',
   'repair_rejects_bad_options',

@@ -855,6 +855,18 @@ static svam_status mesh_surface(svam_ctx *ctx, const svam_mesh *m, double *vol)
     return st;
 }
 
+/* the repaired m (diagnosed as d) holds volume, and so do the tets TetGen makes of it */
+static void check_volume_and_tets(svam_ctx *ctx, const svam_mesh *m, const svam_mesh_report *d,
+                                  double volume)
+{
+    double vol = 0;
+    CHECK_MSG(fabs(d->volume - volume) < 1e-9, "volume %.17g", d->volume);
+    if (!svam_tet_available())
+        return;
+    CHECK_MSG(mesh_surface(ctx, m, &vol) == SVAM_OK, "%s", ctx->message);
+    CHECK_MSG(fabs(vol - volume) < 1e-9, "tets hold %.17g", vol);
+}
+
 /* tests/data/repair/box_edge_cap.obj: a box whose edge carries a cap 1e-12 mm high. The
  * exact diagnosis calls it a valid solid, TetGen crashes on it (the corpus' DIP8 in
  * small); the degenerate repair flips the cap away (flat to 1e-8 of its size), moving the
@@ -884,11 +896,57 @@ TEST(repair_a_cap_flat_up_to_rounding_is_flipped_and_tetgen_then_meshes_the_soli
               rr.degenerate_flipped, rr.degenerate_collapsed, rr.degenerate_left);
     CHECK(out.nt == m.nt && out.nv == m.nv); /* a flip: nothing deleted, nothing moved */
     CHECK(farthest_input_vertex(&m, &out) <= 1e-12);
-    CHECK_MSG(fabs(after.volume - 160) < 1e-9, "volume %.17g", after.volume);
-    if (svam_tet_available()) {
-        CHECK_MSG(mesh_surface(&ctx, &out, &vol) == SVAM_OK, "%s", ctx.message);
-        CHECK_MSG(fabs(vol - 160) < 1e-9, "tets hold %.17g", vol);
-    }
+    check_volume_and_tets(&ctx, &out, &after, 160);
+    free_plain(&out);
+    svam_mesh_free(&ctx, &m);
+}
+
+/* the smallest dot product of the unit normals of two triangles sharing an edge (-1: a
+ * pair folded flat onto each other) */
+static double flattest_fold(const svam_mesh *m)
+{
+    double worst = 1;
+    size_t s, t;
+    for (s = 0; s < m->nt; s++)
+        for (t = s + 1; t < m->nt; t++) {
+            const uint32_t *f = m->T + 3 * s, *g = m->T + 3 * t;
+            double n[3], o[3];
+            int i, j, shared = 0;
+            for (i = 0; i < 3; i++)
+                for (j = 0; j < 3; j++)
+                    shared += f[i] == g[j];
+            if (shared != 2)
+                continue;
+            svam__tri_cross(m->V + 3 * f[0], m->V + 3 * f[1], m->V + 3 * f[2], n);
+            svam__tri_cross(m->V + 3 * g[0], m->V + 3 * g[1], m->V + 3 * g[2], o);
+            worst = fmin(worst, dot3(n, o) / sqrt(dot3(n, n) * dot3(o, o)));
+        }
+    return worst;
+}
+
+/* tests/data/repair/box_folded_fill.obj: the only fill of a triangular hole folds flat
+ * onto its neighbour (the hole's third corner lies inside it). The repair flips the
+ * shared edge: a valid solid of the box's volume with no folded pair, which TetGen
+ * meshes. */
+TEST(repair_a_hole_fill_folded_onto_its_neighbour_is_flipped_flat)
+{
+    svam_ctx ctx;
+    svam_mesh m, out;
+    svam_repair_report rr;
+    svam_mesh_report after;
+    char path[512];
+    svam_ctx_init(&ctx);
+    snprintf(path, sizeof path, "%s/data/repair/box_folded_fill.obj", test_srcdir());
+    if (!CHECK_MSG(svam_io_read_mesh(&ctx, path, NULL, &m) == SVAM_OK, "%s", ctx.message))
+        return;
+    out = repair_ok(&m, ALL | SVAM_REPAIR_UNION, 0, 0, &rr);
+    after = diagnose_ok(&out);
+    CHECK(svam_mesh_report_is_solid(&after));
+    CHECK(rr.holes_filled == 1 && rr.hole_triangles_added == 1 && out.nt == m.nt + 1);
+    CHECK_MSG(rr.degenerate_flipped == 1, "%zu flipped", rr.degenerate_flipped);
+    CHECK_MSG(flattest_fold(&out) > -0.5, "a folded pair is left (cos %.17g)", flattest_fold(&out));
+    CHECK(farthest_input_vertex(&m, &out) == 0.0);
+    check_volume_and_tets(&ctx, &out, &after, 160);
     free_plain(&out);
     svam_mesh_free(&ctx, &m);
 }
@@ -910,6 +968,7 @@ static const test_case cases[] = {
     T(repair_survives_random_soups_on_a_grid),
     T(repair_rejects_bad_options),
     T(repair_a_cap_flat_up_to_rounding_is_flipped_and_tetgen_then_meshes_the_solid),
+    T(repair_a_hole_fill_folded_onto_its_neighbour_is_flipped_flat),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

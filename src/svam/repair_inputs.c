@@ -7,7 +7,9 @@
 #include "internal.h"
 #include "svam/csg.h"
 #include "svam/mesh.h"
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 void svam__repaired_free(svam_ctx *ctx, svam__repaired *r)
 {
@@ -35,6 +37,60 @@ static void label(const svam_input *in, size_t i, char *buf, size_t size)
  * solid and something changed. */
 #define UNION_CLEAN_STEPS 2.0
 
+typedef struct xkey {
+    double x;
+    uint32_t v;
+} xkey;
+
+static int xkey_cmp(const void *a, const void *b)
+{
+    const xkey *p = (const xkey *)a, *q = (const xkey *)b;
+    return p->x < q->x ? -1 : p->x > q->x ? 1 : (p->v > q->v) - (p->v < q->v);
+}
+
+/* do vertices u and v share an edge of m? */
+static int joined(const svam_mesh *m, uint32_t u, uint32_t v)
+{
+    size_t t;
+    for (t = 0; t < m->nt; t++) {
+        const uint32_t *f = m->T + 3 * t;
+        if ((f[0] == u || f[1] == u || f[2] == u) && (f[0] == v || f[1] == v || f[2] == v))
+            return 1;
+    }
+    return 0;
+}
+
+/* The closest two vertices of m closer than tol that share no edge (sheets the union
+ * left all but touching), by a sweep along x: *found = 0 when there are none. The edge
+ * test is a scan of the triangles, made for at most MAX_NEAR_PAIRS candidates. */
+#define MAX_NEAR_PAIRS 256
+static svam_status near_sheets(svam_ctx *ctx, const svam_mesh *m, double tol, int *found,
+                               uint32_t *a, uint32_t *b, double *dist)
+{
+    xkey *k = (xkey *)svam__malloc_array(ctx, m->nv + 1, sizeof *k);
+    size_t i, j, tried = 0;
+    *found = 0;
+    if (!k)
+        return svam__nomem(ctx, "component repair");
+    for (i = 0; i < m->nv; i++)
+        k[i].x = m->V[3 * i], k[i].v = (uint32_t)i;
+    qsort(k, m->nv, sizeof *k, xkey_cmp);
+    for (i = 0; i < m->nv && tried < MAX_NEAR_PAIRS; i++)
+        for (j = i + 1; j < m->nv && k[j].x - k[i].x < tol && tried < MAX_NEAR_PAIRS; j++) {
+            const double *p = m->V + 3 * (size_t)k[i].v, *q = m->V + 3 * (size_t)k[j].v;
+            double d = sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
+                            (p[2] - q[2]) * (p[2] - q[2]));
+            if (!(d < tol) || (*found && d >= *dist))
+                continue;
+            tried++;
+            if (joined(m, k[i].v, k[j].v))
+                continue;
+            *found = 1, *a = k[i].v, *b = k[j].v, *dist = d;
+        }
+    svam__free(ctx, k);
+    return SVAM_OK;
+}
+
 static svam_status clean_union(svam_ctx *ctx, svam_mesh *m, double grid_step, char *line,
                                size_t size)
 {
@@ -44,6 +100,9 @@ static svam_status clean_union(svam_ctx *ctx, svam_mesh *m, double grid_step, ch
     svam_mesh out;
     svam_status st;
     size_t n;
+    int found = 0;
+    uint32_t a = 0, b = 0;
+    double d = 0;
     if (!(grid_step > 0))
         return SVAM_OK;
     svam_repair_options_init(&ro);
@@ -52,23 +111,34 @@ static svam_status clean_union(svam_ctx *ctx, svam_mesh *m, double grid_step, ch
     ro.weld_tolerance = UNION_CLEAN_STEPS * grid_step;
     ro.flat_tolerance = UNION_CLEAN_STEPS * grid_step;
     st = svam_mesh_repair(ctx, m, &ro, &out, &rr);
-    if (st == SVAM_E_BAD_MESH)
-        return SVAM_OK; /* the weld was refused: the union's mesh stays */
-    if (st)
+    if (st && st != SVAM_E_BAD_MESH)
         return st;
-    n = rr.vertices_welded_near + rr.degenerate_flipped + rr.degenerate_collapsed +
-        rr.degenerate_removed + rr.duplicates_removed;
-    st = n ? svam_mesh_diagnose(ctx, &out, NULL, &r) : SVAM_OK;
-    if (!st && n && svam_mesh_report_is_solid(&r)) {
-        size_t k = strlen(line);
-        svam_mesh_free(ctx, m);
-        *m = out;
-        snprintf(line + k, size - k, "; at the union's grid scale: ");
-        k = strlen(line);
-        svam_repair_report_describe(&rr, line + k, size - k);
-        return SVAM_OK;
+    if (!st) {
+        n = rr.vertices_welded_near + rr.degenerate_flipped + rr.degenerate_collapsed +
+            rr.degenerate_removed + rr.duplicates_removed;
+        st = n ? svam_mesh_diagnose(ctx, &out, NULL, &r) : SVAM_OK;
+        if (!st && n && svam_mesh_report_is_solid(&r)) {
+            size_t k = strlen(line);
+            svam_mesh_free(ctx, m);
+            *m = out;
+            snprintf(line + k, size - k, "; at the union's grid scale: ");
+            k = strlen(line);
+            svam_repair_report_describe(&rr, line + k, size - k);
+            return SVAM_OK;
+        }
+        svam_mesh_free(ctx, &out);
+        if (st)
+            return st;
     }
-    svam_mesh_free(ctx, &out);
+    /* the cleanup could not be kept (a weld refused, or one that pinches the surface):
+       sheets closer than the grid scale are what TetGen crashes on (measured) */
+    st = near_sheets(ctx, m, UNION_CLEAN_STEPS * grid_step, &found, &a, &b, &d);
+    if (!st && found)
+        st = svam__fail(ctx, SVAM_E_BAD_MESH, "the self-union's result has two sheets %.3g mm "
+                        "apart (vertices %lu and %lu, within %g grid steps of %.3g mm: the "
+                        "model's overlapping parts meet at a hair), which TetGen cannot mesh; "
+                        "separate or fuse those parts in the model", d, (unsigned long)a + 1,
+                        (unsigned long)b + 1, UNION_CLEAN_STEPS, grid_step);
     return st;
 }
 

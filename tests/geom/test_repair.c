@@ -8,7 +8,9 @@
 #include "mesh_gen.h"
 #include "repair_util.h"
 #include "svam/csg.h"
+#include "svam/io.h"
 #include "svam/mesh.h"
+#include "svam/tet.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -819,6 +821,136 @@ TEST(repair_rejects_bad_options)
     gen_free(&g);
 }
 
+/* ---- triangles flat up to rounding, as TetGen sees them ------------------------------ */
+
+/* svam_tet_mesh_plc on the closed surface m alone, the caller's switches only: the sum
+ * of the tets' volumes into *vol. */
+static svam_status mesh_surface(svam_ctx *ctx, const svam_mesh *m, double *vol)
+{
+    svam_plc plc;
+    svam_tet_options o;
+    svam_tetmesh tm;
+    svam_status st;
+    size_t t;
+    memset(&plc, 0, sizeof plc);
+    plc.V = m->V, plc.nv = m->nv, plc.T = m->T, plc.nt = m->nt;
+    svam_tet_options_init(&o);
+    o.single_try = 1;
+    st = svam_tet_mesh_plc(ctx, &plc, &o, &tm);
+    *vol = 0;
+    for (t = 0; !st && t < tm.nt; t++) {
+        const uint32_t *q = tm.T + 4 * t;
+        double u[3], v[3], w[3], n[3];
+        int k;
+        for (k = 0; k < 3; k++) {
+            u[k] = tm.V[3 * q[1] + k] - tm.V[3 * q[0] + k];
+            v[k] = tm.V[3 * q[2] + k] - tm.V[3 * q[0] + k];
+            w[k] = tm.V[3 * q[3] + k] - tm.V[3 * q[0] + k];
+        }
+        n[0] = u[1] * v[2] - u[2] * v[1], n[1] = u[2] * v[0] - u[0] * v[2], n[2] = u[0] * v[1] - u[1] * v[0];
+        *vol += dot3(n, w) / 6;
+    }
+    if (!st)
+        svam_tetmesh_free(ctx, &tm);
+    return st;
+}
+
+/* the repaired m (diagnosed as d) holds volume, and so do the tets TetGen makes of it */
+static void check_volume_and_tets(svam_ctx *ctx, const svam_mesh *m, const svam_mesh_report *d,
+                                  double volume)
+{
+    double vol = 0;
+    CHECK_MSG(fabs(d->volume - volume) < 1e-9, "volume %.17g", d->volume);
+    if (!svam_tet_available())
+        return;
+    CHECK_MSG(mesh_surface(ctx, m, &vol) == SVAM_OK, "%s", ctx->message);
+    CHECK_MSG(fabs(vol - volume) < 1e-9, "tets hold %.17g", vol);
+}
+
+/* tests/data/repair/box_edge_cap.obj: a box whose edge carries a cap 1e-12 mm high. The
+ * exact diagnosis calls it a valid solid, TetGen crashes on it (the corpus' DIP8 in
+ * small); the degenerate repair flips the cap away (flat to 1e-8 of its size), moving the
+ * surface by no more than the cap's height, and TetGen then meshes the box's volume. */
+TEST(repair_a_cap_flat_up_to_rounding_is_flipped_and_tetgen_then_meshes_the_solid)
+{
+    svam_ctx ctx;
+    svam_mesh m, out;
+    svam_repair_report rr;
+    svam_mesh_report before, after;
+    char path[512];
+    double vol = 0;
+    svam_ctx_init(&ctx);
+    snprintf(path, sizeof path, "%s/data/repair/box_edge_cap.obj", test_srcdir());
+    if (!CHECK_MSG(svam_io_read_mesh(&ctx, path, NULL, &m) == SVAM_OK, "%s", ctx.message))
+        return;
+    before = diagnose_ok(&m);
+    CHECK(svam_mesh_report_is_solid(&before) && before.degenerate_triangles == 0);
+    if (svam_tet_available())
+        CHECK_MSG(mesh_surface(&ctx, &m, &vol) == SVAM_E_TETGEN, "TetGen no longer crashes on "
+                  "the cap: the regression test tests nothing (%s)", ctx.message);
+    out = repair_ok(&m, SVAM_REPAIR_WELD | SVAM_REPAIR_DEGENERATE, 0, 0, &rr);
+    after = diagnose_ok(&out);
+    CHECK(svam_mesh_report_is_solid(&after));
+    CHECK_MSG(rr.degenerate_flipped == 1 && rr.degenerate_collapsed == 0 &&
+              rr.degenerate_left == 0, "%zu flipped, %zu collapsed, %zu left",
+              rr.degenerate_flipped, rr.degenerate_collapsed, rr.degenerate_left);
+    CHECK(out.nt == m.nt && out.nv == m.nv); /* a flip: nothing deleted, nothing moved */
+    CHECK(farthest_input_vertex(&m, &out) <= 1e-12);
+    check_volume_and_tets(&ctx, &out, &after, 160);
+    free_plain(&out);
+    svam_mesh_free(&ctx, &m);
+}
+
+/* the smallest dot product of the unit normals of two triangles sharing an edge (-1: a
+ * pair folded flat onto each other) */
+static double flattest_fold(const svam_mesh *m)
+{
+    double worst = 1;
+    size_t s, t;
+    for (s = 0; s < m->nt; s++)
+        for (t = s + 1; t < m->nt; t++) {
+            const uint32_t *f = m->T + 3 * s, *g = m->T + 3 * t;
+            double n[3], o[3];
+            int i, j, shared = 0;
+            for (i = 0; i < 3; i++)
+                for (j = 0; j < 3; j++)
+                    shared += f[i] == g[j];
+            if (shared != 2)
+                continue;
+            svam__tri_cross(m->V + 3 * f[0], m->V + 3 * f[1], m->V + 3 * f[2], n);
+            svam__tri_cross(m->V + 3 * g[0], m->V + 3 * g[1], m->V + 3 * g[2], o);
+            worst = fmin(worst, dot3(n, o) / sqrt(dot3(n, n) * dot3(o, o)));
+        }
+    return worst;
+}
+
+/* tests/data/repair/box_folded_fill.obj: the only fill of a triangular hole folds flat
+ * onto its neighbour (the hole's third corner lies inside it). The repair flips the
+ * shared edge: a valid solid of the box's volume with no folded pair, which TetGen
+ * meshes. */
+TEST(repair_a_hole_fill_folded_onto_its_neighbour_is_flipped_flat)
+{
+    svam_ctx ctx;
+    svam_mesh m, out;
+    svam_repair_report rr;
+    svam_mesh_report after;
+    char path[512];
+    svam_ctx_init(&ctx);
+    snprintf(path, sizeof path, "%s/data/repair/box_folded_fill.obj", test_srcdir());
+    if (!CHECK_MSG(svam_io_read_mesh(&ctx, path, NULL, &m) == SVAM_OK, "%s", ctx.message))
+        return;
+    out = repair_ok(&m, ALL | SVAM_REPAIR_UNION, 0, 0, &rr);
+    after = diagnose_ok(&out);
+    CHECK(svam_mesh_report_is_solid(&after));
+    CHECK(rr.holes_filled == 1 && rr.hole_triangles_added == 1 && out.nt == m.nt + 1);
+    CHECK_MSG(rr.degenerate_flipped == 1, "%zu flipped", rr.degenerate_flipped);
+    CHECK_MSG(flattest_fold(&out) > -0.5, "a folded pair is left (cos %.17g)", flattest_fold(&out));
+    CHECK(farthest_input_vertex(&m, &out) == 0.0);
+    check_volume_and_tets(&ctx, &out, &after, 160);
+    free_plain(&out);
+    svam_mesh_free(&ctx, &m);
+}
+
 static const test_case cases[] = {
     T(repair_auto_weld_closes_a_block_with_a_corner_duplicated_a_hair_apart),
     T(repair_auto_weld_collapses_many_needles_because_they_hold_no_area),
@@ -835,6 +967,8 @@ static const test_case cases[] = {
     T(repair_self_union_survives_every_allocation_failure),
     T(repair_survives_random_soups_on_a_grid),
     T(repair_rejects_bad_options),
+    T(repair_a_cap_flat_up_to_rounding_is_flipped_and_tetgen_then_meshes_the_solid),
+    T(repair_a_hole_fill_folded_onto_its_neighbour_is_flipped_flat),
 };
 
 int main(int argc, char **argv) { return test_main(argc, argv, cases, N_CASES(cases)); }

@@ -26,7 +26,9 @@ real_cases = [
   'real_r08_outline_cuts_a_part_is_valid_and_balanced',
   'real_r09_screw_nut_opto_is_valid_and_balanced',
   'real_r10_smd_close_is_valid_and_balanced',
+  'real_r12_open_parts_is_valid_and_balanced',
   'real_r13_usb_overlapping_shells_is_valid_and_balanced',
+  'real_r15_packages_is_valid_and_balanced',
   'real_r16_outline_cuts_the_relay_is_valid_and_balanced',
 ]
 test_real = executable('test_real_scenes', files('test_real_scenes.c'), link_with: [real_scene_lib, harness],
@@ -36,6 +38,8 @@ real_heavy = ['real_r02_led_to92_opto_is_valid_and_balanced',
               'real_r03_five_tht_is_valid_and_balanced',
               'real_r04_smd_carrier_is_valid_and_balanced',
               'real_r09_screw_nut_opto_is_valid_and_balanced',
+              'real_r12_open_parts_is_valid_and_balanced',
+              'real_r15_packages_is_valid_and_balanced',
               'real_r16_outline_cuts_the_relay_is_valid_and_balanced']
 foreach c : real_cases
   # without TetGen generate cannot run; the scene maker's own case still can

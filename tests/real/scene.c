@@ -40,12 +40,12 @@ const real_scene real_scenes[] = {
     {"r08_outline_cuts_a_part", 20, 1.0, 1, 0, 1, {"r_axial_0207", "to92", "cap_disc_d5", NULL}},
     {"r09_screw_nut_opto", 9, 1.0, 0, 0, 0, {"m3x10_screw", "m3_nut", "opto_kps5130", NULL}},
     {"r10_smd_close", 10, 0.3, 0, 0, 1, {"sot23", "c_0603", "xtal_smd3225", NULL}},
-    {"r11_broken_inputs", 11, 1.0, 0, 0, 0, {"cap_elec_d5", "r_0805", "soic8", "qfn16", NULL}},
-    {"r12_open_parts", 12, 1.0, 0, 0, 0, {"led_d5", "to220", "xtal_hc49", NULL}},
+    {"r11_broken_inputs", 11, 1.0, 0, 2, 0, {"cap_elec_d5", "r_0805", "soic8", "qfn16", NULL}},
+    {"r12_open_parts", 12, 1.0, 0, 2, 0, {"led_d5", "to220", "xtal_hc49", NULL}},
     {"r13_usb_overlapping_shells", 13, 1.0, 0, 1, 0, {"usb_a", "r_axial_0204", NULL}},
     {"r14_relay_buzzer_terminal", 14, 1.5, 0, 0, 0,
      {"relay_schrack_ryii", "buzzer_12", "terminal_mkds_2", "sw_push_6mm", NULL}},
-    {"r15_packages", 15, 0.5, 0, 0, 0, {"lqfp32", "tfbga64", "dip8", "r_axial_0204", NULL}},
+    {"r15_packages", 15, 0.5, 0, 2, 0, {"lqfp32", "tfbga64", "dip8", "r_axial_0204", NULL}},
     {"r16_outline_cuts_the_relay", 31, 1.0, 1, 0, 0,
      {"relay_schrack_ryii", "led_d3", "c_0603", "sot23", "opto_itr8307", NULL}},
 };
@@ -346,7 +346,8 @@ int real_scene_build(const char *prov, const char *corpus, const real_scene *s, 
         }
     }
     used = (size_t)snprintf(out->command, sizeof out->command, "svam generate%s --shape %s/outline.stl",
-                            s->needs_union ? " --repair union" : "", dir);
+                            s->needs_union == 2 ? " --repair all" : s->needs_union ? " --repair union" : "",
+                            dir);
     for (i = 0; i < n && !rc; i++) {
         snprintf(out->files[i], sizeof out->files[i], "%s/c%02zu_%s%s", dir, i, s->parts[i],
                  suffix[i % 3]);

@@ -21,7 +21,8 @@ typedef struct real_scene {
     double gap;         /* mm, at least, between the parts' axis-aligned boxes */
     int cut;            /* the outline's +x face passes through the part that reaches
                            furthest along +x (through its box centre) */
-    int needs_union;    /* a part has shells that overlap: generate needs --repair union */
+    int needs_union;    /* 1: a part has shells that overlap: generate needs --repair union;
+                           2: parts are open or degenerate: generate needs --repair all */
     int offgrid;        /* the outline's coordinates are arbitrary floats, not multiples
                            of 1/1024 mm */
     const char *parts[REAL_MAX_PARTS + 1]; /* PROVENANCE ids, NULL-terminated */

@@ -34,7 +34,7 @@ static int make(const char *prov, const char *corpus, const char *outdir, const 
         return 2;
     printf("%s (%zu parts%s%s): %s\n  V(outline) %.17g, V(components inside) %.17g\n", s->name,
            b.n, s->cut ? ", the outline cuts a part" : "",
-           s->needs_union ? ", needs --repair union" : "", b.command, b.v_outline, b.v_inside);
+           s->needs_union == 2 ? ", needs --repair all" : s->needs_union ? ", needs --repair union" : "", b.command, b.v_outline, b.v_inside);
     return 0;
 }
 

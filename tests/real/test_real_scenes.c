@@ -91,22 +91,23 @@ static int valid_solid(const char *path, double *v)
     return ok;
 }
 
-/* The "grid_step" of report.json in out (the clip's snapping step), or 0. */
-static double report_grid_step(const char *out)
+/* The number after "key": in report.json in out (the first one), or -1. */
+static double report_number(const char *out, const char *key)
 {
-    char path[4400], line[512];
-    double step = 0;
+    char path[4400], line[512], quoted[64];
+    double x = -1;
     FILE *f;
     snprintf(path, sizeof path, "%s/report.json", out);
+    snprintf(quoted, sizeof quoted, "\"%s\":", key);
     f = fopen(path, "r");
     while (f && fgets(line, sizeof line, f)) {
-        const char *key = strstr(line, "\"grid_step\":");
-        if (key && sscanf(key + strlen("\"grid_step\":"), "%lf", &step) == 1)
+        const char *at = strstr(line, quoted);
+        if (at && sscanf(at + strlen(quoted), "%lf", &x) == 1)
             break;
     }
     if (f)
         fclose(f);
-    return step;
+    return x;
 }
 
 /* The outline box lo..hi with its corners on the nearest multiples of step: what the
@@ -158,7 +159,7 @@ static void check_scene(const char *name)
     argv[k++] = "240";
     if (s->needs_union) {
         argv[k++] = "--repair";
-        argv[k++] = "union";
+        argv[k++] = s->needs_union == 2 ? "all" : "union";
     }
     argv[k++] = "--shape";
     argv[k++] = b.outline;
@@ -180,11 +181,23 @@ static void check_scene(const char *name)
     /* The clip puts the outline's faces on its grid (half a step at most away): the
        materials must fill that box exactly. The step must be fine: below 2^-14 of the
        outline's largest side (about 6e-5 of it). */
-    step = report_grid_step(out);
+    step = report_number(out, "grid_step");
     CHECK_MSG(step > 0 && step <= ldexp(fmax(b.hi[0] - b.lo[0], fmax(b.hi[1] - b.lo[1],
                                                                       b.hi[2] - b.lo[2])), -14),
               "%s: report.json's grid_step %g is missing or coarse", name, step);
     v_grid = step > 0 ? box_volume_on_grid(b.lo, b.hi, step) : b.v_outline;
+    if (s->needs_union == 2) {
+        /* Open parts: the volume of an open mesh is not defined, and the repair's hole
+           fills decide it (the divergence-theorem figure of an open mesh even depends on
+           the origin). Their volume in the balance is svam's (report.json), which must
+           stay within 1% of that figure of the raw parts (r12: +0.21%, the LED's open
+           base filled). */
+        double v_repaired = report_number(out, "components_in_outline");
+        CHECK_MSG(fabs(v_repaired - b.v_inside) <= 1e-2 * b.v_inside,
+                  "%s: the repaired parts' volume %.9g is not within 1%% of the raw parts' "
+                  "%.9g", name, v_repaired, b.v_inside);
+        b.v_inside = v_repaired;
+    }
     balance = (v1 + v2 + b.v_inside - v_grid) / v_grid;
     printf("%s: V1 %.9g, V2 %.9g, V(components inside) %.9g, V(outline) %.9g, on the clip's "
            "grid (step %g) %.9g: balance %.3g, fill %.4f\n",
@@ -251,6 +264,8 @@ TEST(real_r16_outline_cuts_the_relay_is_valid_and_balanced)
 {
     check_scene("r16_outline_cuts_the_relay");
 }
+TEST(real_r12_open_parts_is_valid_and_balanced) { check_scene("r12_open_parts"); }
+TEST(real_r15_packages_is_valid_and_balanced) { check_scene("r15_packages"); }
 TEST(real_r13_usb_overlapping_shells_is_valid_and_balanced)
 {
     check_scene("r13_usb_overlapping_shells");
@@ -265,7 +280,9 @@ static const test_case cases[] = {
     T(real_r08_outline_cuts_a_part_is_valid_and_balanced),
     T(real_r09_screw_nut_opto_is_valid_and_balanced),
     T(real_r10_smd_close_is_valid_and_balanced),
+    T(real_r12_open_parts_is_valid_and_balanced),
     T(real_r13_usb_overlapping_shells_is_valid_and_balanced),
+    T(real_r15_packages_is_valid_and_balanced),
     T(real_r16_outline_cuts_the_relay_is_valid_and_balanced),
 };
 

@@ -494,6 +494,8 @@ int svam_cli_generate(int argc, char **argv)
     size_t nfiles = 0;
     const char *outdir = NULL, *shape = NULL, *vtk = NULL;
     int i, obj = 0, rc, is_demo_cmd = !strcmp(argv[0], "demo"), layers_given = 0;
+    int outdir_is_new;
+    struct stat outdir_stat;
     char *json = NULL;
     svam_status st;
 
@@ -622,6 +624,10 @@ int svam_cli_generate(int argc, char **argv)
         return EXIT_USAGE;
     }
     free(files);
+    /* The directory is made before the run, so that one that cannot be made fails at
+       once, not after minutes; a refused run removes it again if it made it (rmdir only
+       removes it empty), so nothing is left behind. */
+    outdir_is_new = stat(outdir, &outdir_stat) != 0;
     if (!make_dir(outdir)) {
         inputs_free(&ctx, &in);
         return EXIT_WRITE_FAILED;
@@ -632,6 +638,8 @@ int svam_cli_generate(int argc, char **argv)
     if (st) {
         fprintf(stderr, "svam generate: %s\n", ctx.message);
         inputs_free(&ctx, &in);
+        if (outdir_is_new)
+            rmdir(outdir);
         return exit_code_for(st);
     }
     st = svam_report_json(&ctx, &res.report, &opt, in.list, in.n, &json);

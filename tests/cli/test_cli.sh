@@ -446,6 +446,9 @@ cli_touching_components_name_both_files_the_point_and_how_to_proceed)
   done
   [ "$(wc -l < "$tmp/err")" = 3 ] || fail "cells: not the message and one line per file: $(cat "$tmp/err")"
   [ -z "$(ls -A "$tmp/g" 2>/dev/null)" ] || fail "a refused run wrote $(ls "$tmp/g")"
+  [ ! -e "$tmp/g" ] || fail "a refused generate left its new output directory behind"
+  mkdir "$tmp/kept"; "$svam" generate "$tmp/a.obj" "$tmp/b.obj" -o "$tmp/kept" 2>/dev/null
+  [ -d "$tmp/kept" ] || fail "a refused generate removed an output directory it did not make"
   "$svam" boolean "$tmp/a.obj" union "$tmp/b.obj" -o "$tmp/ab.stl" >/dev/null || fail "the union the message gives failed"
   "$svam" generate --tolerance 0 --layers 2 -q "$tmp/ab.stl" "$tmp/c.obj" -o "$tmp/g" 2>"$tmp/err" \
     || fail "the merged component does not generate: $(cat "$tmp/err")"

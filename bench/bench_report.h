@@ -18,4 +18,14 @@ static inline void bench_json_stage_seconds(const svam_report *r)
     bench_json_num("t_check", r->t_check);
 }
 
+/* The mesh the tolerance loop ended on: meshings, tets within / beyond the outline's
+ * reach, and the interface estimate reached (mm). */
+static inline void bench_json_mesh_figures(const svam_report *r)
+{
+    bench_json_num("passes", r->mesh_passes);
+    bench_json_num("tets_inside_outline", (double)r->tets_inside);
+    bench_json_num("tets_outside_outline", (double)r->tets_outside);
+    bench_json_num("estimate_mm", r->interface_error);
+}
+
 #endif

@@ -69,10 +69,7 @@ int main(int argc, char **argv)
         snprintf(name, sizeof name, "converge_demo_tol_%g", tols[i]);
         bench_json_begin(name, (double)r->tets, runs[i].seconds, r->tets / runs[i].seconds);
         bench_json_num("tolerance_mm", tols[i]);
-        bench_json_num("passes", r->mesh_passes);
-        bench_json_num("tets_inside_outline", (double)r->tets_inside);
-        bench_json_num("tets_outside_outline", (double)r->tets_outside);
-        bench_json_num("estimate_mm", r->interface_error);
+        bench_json_mesh_figures(r);
         bench_json_stage_seconds(r);
         if (i + 1 < nt && runs[i + 1].ok) {
             bench_json_num("vs_next_tolerance", tols[i + 1]);

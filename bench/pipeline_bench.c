@@ -4,11 +4,12 @@
  * gap0.05, gap0.01 shows how the cost follows the narrowest gap).
  * Based on: the pipeline of include/svam/svam.h; per-stage times from its report.
  * Usage: pipeline_bench [--scenes demo,5,20,100,gap0.3,...] [--layers N] [--spacing H]
- *        [--mesh-size H]
+ *        [--mesh-size H] [--tolerance MM] (default: the library's, 0.1 mm)
  * Each scene runs in a child process of its own, so its peak RSS (getrusage) is that
  * scene's alone; "rss_tetgen_mb" is the peak of the TetGen child (RUSAGE_CHILDREN).
  * One JSON line per scene: size = tets, seconds = t_total, throughput = tets per second,
- * t_* the report's stage times, cpu_seconds this scene's CPU (self + TetGen). */
+ * t_* the report's stage times, the meshings and the tets within / beyond the outline's
+ * reach, cpu_seconds this scene's CPU (self + TetGen). */
 #define _XOPEN_SOURCE 700
 #include "svam/svam.h"
 #include "bench_report.h"
@@ -24,6 +25,7 @@
 typedef struct bench_opts {
     int layers;
     double spacing, mesh_size;
+    double tolerance; /* < 0: the library's default */
 } bench_opts;
 
 typedef struct scene {
@@ -126,6 +128,7 @@ static void print_report(const char *name, const svam_report *r)
     bench_json_begin(name, tets, r->t_total, r->t_total > 0 ? tets / r->t_total : 0.0);
     bench_json_num("components", (double)r->components);
     bench_json_stage_seconds(r);
+    bench_json_mesh_figures(r);
     bench_json_num("t_total", r->t_total);
     bench_json_num("cpu_seconds", bench_cpu_seconds());
     bench_json_num("sites", (double)r->sites);
@@ -200,6 +203,8 @@ static int run_scene(const char *which, const bench_opts *bo)
     opt.layers = bo->layers;
     opt.spacing = bo->spacing;
     opt.mesh_size = bo->mesh_size;
+    if (bo->tolerance >= 0)
+        opt.tolerance = bo->tolerance;
     if (svam_generate(&ctx, in, s.n, s.outline.nt ? &s.outline : NULL, &opt, &res) == SVAM_OK) {
         print_report(name, &res.report);
         svam_result_free(&ctx, &res);
@@ -231,14 +236,14 @@ static int run_isolated(const char *which, const bench_opts *bo)
 static int usage(void)
 {
     fprintf(stderr, "usage: pipeline_bench [--scenes demo,5,20,100,gap0.3,gap0.1,gap0.05,gap0.01] "
-                    "[--layers N] [--spacing H] [--mesh-size H]\n");
+                    "[--layers N] [--spacing H] [--mesh-size H] [--tolerance MM]\n");
     return 2;
 }
 
 int main(int argc, char **argv)
 {
     char scenes[256] = "demo,5,20,100";
-    bench_opts bo = {8, 0.0, 0.0};
+    bench_opts bo = {8, 0.0, 0.0, -1.0};
     char *tok;
     int i, failed = 0;
 
@@ -253,6 +258,8 @@ int main(int argc, char **argv)
             bo.spacing = atof(argv[++i]);
         else if (strcmp(argv[i], "--mesh-size") == 0)
             bo.mesh_size = atof(argv[++i]);
+        else if (strcmp(argv[i], "--tolerance") == 0)
+            bo.tolerance = atof(argv[++i]);
         else
             return usage();
     }

@@ -542,21 +542,82 @@ static void drop_pass(svam_ctx *ctx, pipeline *p, svam_result *res)
     res->u = NULL, res->tet_cell = NULL, p->fixed = NULL, p->in_domain = NULL;
 }
 
+/* The last good meshing and its field, kept while the next one is made: when TetGen
+ * fails on a refined PLC (it can on one with hundreds of thousands of free vertices where
+ * the first meshings went through), the run goes on with the last good one. */
+typedef struct held_pass {
+    svam_tetmesh tets;
+    double *u;
+    int32_t *tet_cell;
+    uint8_t *fixed, *in_domain;
+    size_t tet_vertices, ntets, unknowns;
+    int cg_iterations;
+    double cg_residual;
+    int held;
+} held_pass;
+
+static void hold_pass(pipeline *p, svam_result *res, held_pass *h)
+{
+    const svam_report *rep = &res->report;
+    h->tets = res->tets, h->u = res->u, h->tet_cell = res->tet_cell;
+    h->fixed = p->fixed, h->in_domain = p->in_domain;
+    h->tet_vertices = rep->tet_vertices, h->ntets = rep->tets, h->unknowns = rep->unknowns;
+    h->cg_iterations = rep->cg_iterations, h->cg_residual = rep->cg_residual;
+    h->held = 1;
+    memset(&res->tets, 0, sizeof res->tets);
+    res->u = NULL, res->tet_cell = NULL, p->fixed = NULL, p->in_domain = NULL;
+}
+
+static void restore_pass(svam_ctx *ctx, pipeline *p, svam_result *res, held_pass *h)
+{
+    svam_report *rep = &res->report;
+    drop_pass(ctx, p, res); /* what the failed meshing left */
+    res->tets = h->tets, res->u = h->u, res->tet_cell = h->tet_cell;
+    p->fixed = h->fixed, p->in_domain = h->in_domain;
+    rep->tet_vertices = h->tet_vertices, rep->tets = h->ntets, rep->unknowns = h->unknowns;
+    rep->cg_iterations = h->cg_iterations, rep->cg_residual = h->cg_residual;
+    h->held = 0;
+}
+
+static void free_held(svam_ctx *ctx, held_pass *h)
+{
+    if (!h->held)
+        return;
+    svam_tetmesh_free(ctx, &h->tets);
+    svam__free(ctx, h->u);
+    svam__free(ctx, h->tet_cell);
+    svam__free(ctx, h->fixed);
+    svam__free(ctx, h->in_domain);
+    h->held = 0;
+}
+
 static svam_status mesh_and_solve_to_tolerance(svam_ctx *ctx, const svam_input *comps, size_t n,
                                                const svam_mesh *outline, const svam_options *o,
                                                pipeline *p, svam_result *res)
 {
     svam_report *rep = &res->report;
     mesh_seeds ms;
+    held_pass held;
     svam_status st;
     double last_over_volume = 0, next_tets;
     size_t max_tets = o->max_tets ? o->max_tets : SVAM_TET_DEFAULT_MAX_TETS;
     int pass, done = 0, too_many;
     svam__vec_init(&ms.points, sizeof(double));
+    memset(&held, 0, sizeof held);
     for (pass = 1;; pass++) {
         svam__adapt_step step;
         size_t t;
         st = mesh_and_solve(ctx, comps, n, o, p, pass > 1 ? &ms : NULL, res);
+        if (st == SVAM_E_TETGEN && held.held) {
+            svam__log(ctx, 1, "mesh pass %d: %s", pass, ctx->message);
+            restore_pass(ctx, p, res, &held);
+            svam__report_warn(rep, "TetGen failed on meshing %d (the refined PLC, see the "
+                              "log): the layers come from meshing %d, estimated within "
+                              "%.3g mm", pass, pass - 1, rep->interface_error);
+            st = SVAM_OK;
+            break;
+        }
+        free_held(ctx, &held);
         if (!st)
             st = outline_reach(ctx, &res->tets, outline, &p->in_domain);
         if (st)
@@ -606,8 +667,9 @@ static svam_status mesh_and_solve_to_tolerance(svam_ctx *ctx, const svam_input *
         svam__vec_free(ctx, &step.points);
         if (st || done)
             break;
-        drop_pass(ctx, p, res);
+        hold_pass(p, res, &held);
     }
+    free_held(ctx, &held);
     svam__vec_free(ctx, &ms.points);
     return st;
 }

@@ -21,14 +21,6 @@ void svam__repaired_free(svam_ctx *ctx, svam__repaired *r)
     memset(r, 0, sizeof *r);
 }
 
-static void label(const svam_input *in, size_t i, char *buf, size_t size)
-{
-    if (in->name && in->name[0])
-        snprintf(buf, size, "component %lu (%s)", (unsigned long)i + 1, in->name);
-    else
-        snprintf(buf, size, "component %lu", (unsigned long)i + 1);
-}
-
 /* The exact self-union snaps its input to a grid, and where surfaces overlapped it leaves
  * features at that scale: vertices a grid step apart, triangles a grid step high, pairs
  * folded flat onto each other. A valid solid, but TetGen (whose tolerances are relative)
@@ -249,7 +241,7 @@ svam_status svam__repair_inputs(svam_ctx *ctx, const svam_input *comps, size_t n
         st = svam_mesh_diagnose(ctx, comps[i].mesh, NULL, &r);
         if (st)
             break;
-        label(&comps[i], i, what, sizeof what);
+        svam__component_label(comps, i, what, sizeof what);
         if (svam_mesh_report_is_solid(&r)) {
             int changed = 0;
             if (o->repair & SVAM_REPAIR_DEGENERATE)

@@ -28,6 +28,7 @@ cli_cases = [
   'cli_generate_verbose_says_in_one_line_what_was_repaired_or_welded',
   'cli_touching_components_name_both_files_the_point_and_how_to_proceed',
   'cli_few_laplace_unknowns_are_a_warning_naming_the_number',
+  'cli_every_generate_option_refuses_a_bad_value_naming_it_and_writes_nothing',
 ]
 bash_prog = find_program('bash')
 foreach c : cli_cases

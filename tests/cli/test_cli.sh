@@ -121,6 +121,45 @@ cli_bad_option_is_one_line_and_exit_2)
   [ -e "$tmp/x/material_1.stl" ] && fail "wrote output after a bad option"
   true
   ;;
+cli_every_generate_option_refuses_a_bad_value_naming_it_and_writes_nothing)
+  # each option given a value it cannot take: exit 2, one line naming the option, no
+  # output directory; then the rarer output paths on two cubes: OBJ, doubles, the field
+  # rule of the levels, no final check, verbose
+  cube_obj "$tmp/a.obj" 0 0 0 2
+  cube_obj "$tmp/c.obj" 6 0 0 2
+  while read -r opt val; do
+    "$svam" generate "$opt" "$val" "$tmp/a.obj" "$tmp/c.obj" -o "$tmp/bad" 2>"$tmp/err"; rc=$?
+    [ "$rc" = 2 ] || fail "$opt $val: exit $rc: $(cat "$tmp/err")"
+    [ "$(wc -l < "$tmp/err")" = 1 ] || fail "$opt $val: not one line: $(cat "$tmp/err")"
+    grep -q -e "$opt" -e "${opt#--}" "$tmp/err" || fail "$opt $val: not named in: $(cat "$tmp/err")"
+    [ ! -e "$tmp/bad" ] || fail "$opt $val: left $tmp/bad"
+  done <<'OPTS'
+--max-seconds -1
+--max-memory lots
+--max-tets 10
+--levels stairs
+--format ply
+--repair everything
+--quality q
+--min-wall x
+--frequency 5GHz
+--mesh-size -
+--spacing abc
+--box-scale two
+--eps1 air
+OPTS
+  "$svam" generate --no-such-option "$tmp/a.obj" -o "$tmp/bad" 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] && grep -q -- "--no-such-option" "$tmp/err" || fail "unknown option: exit $rc: $(cat "$tmp/err")"
+  "$svam" generate "$tmp/a.obj" "$tmp/c.obj" -o 2>"$tmp/err"; rc=$?
+  [ "$rc" = 2 ] || fail "-o without a value: exit $rc"
+  "$svam" generate --tolerance 0 --layers 2 --levels field --format obj --doubles --no-check -v \
+    "$tmp/a.obj" "$tmp/c.obj" -o "$tmp/obj" 2>"$tmp/err" || fail "obj run: $(cat "$tmp/err")"
+  for k in 1 2; do
+    [ -s "$tmp/obj/material_$k.obj" ] || fail "no material_$k.obj"
+    "$svam" check "$tmp/obj/material_$k.obj" >/dev/null || fail "material_$k.obj is not a valid solid"
+  done
+  grep -q '"levels": "field"' "$tmp/obj/report.json" || fail "report does not say the field rule: $(grep levels "$tmp/obj/report.json")"
+  ;;
 cli_missing_input_names_the_file_and_exit_2)
   "$svam" generate --shape "$tmp/nope.stl" "$tmp/nothere.stl" -o "$tmp/x" 2>"$tmp/err"; rc=$?
   [ "$rc" = 2 ] || fail "exit $rc"

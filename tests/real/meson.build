@@ -11,6 +11,10 @@ scene_maker = executable('scene_maker', files('scene_maker.c'), link_with: real_
 # remove a name when its fix lands (meson then reports an unexpected pass as a failure
 # until the name is removed).
 real_expected_fail = [
+  'real_r11_broken_inputs_is_valid_and_balanced',          # --repair all: the 0805's self-union
+                                                           # leaves two sheets 3.7e-15 mm apart,
+                                                           # which TetGen cannot mesh (exit 1,
+                                                           # names the part and the vertices)
   'real_r13_usb_overlapping_shells_is_valid_and_balanced', # --repair union refuses it: the union of
                                                            # the rotated USB's shells touches itself
                                                            # along an edge (exit 1, says where)
@@ -26,6 +30,7 @@ real_cases = [
   'real_r08_outline_cuts_a_part_is_valid_and_balanced',
   'real_r09_screw_nut_opto_is_valid_and_balanced',
   'real_r10_smd_close_is_valid_and_balanced',
+  'real_r11_broken_inputs_is_valid_and_balanced',
   'real_r12_open_parts_is_valid_and_balanced',
   'real_r13_usb_overlapping_shells_is_valid_and_balanced',
   'real_r15_packages_is_valid_and_balanced',

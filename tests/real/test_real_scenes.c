@@ -264,6 +264,7 @@ TEST(real_r16_outline_cuts_the_relay_is_valid_and_balanced)
 {
     check_scene("r16_outline_cuts_the_relay");
 }
+TEST(real_r11_broken_inputs_is_valid_and_balanced) { check_scene("r11_broken_inputs"); }
 TEST(real_r12_open_parts_is_valid_and_balanced) { check_scene("r12_open_parts"); }
 TEST(real_r15_packages_is_valid_and_balanced) { check_scene("r15_packages"); }
 TEST(real_r13_usb_overlapping_shells_is_valid_and_balanced)
@@ -280,6 +281,7 @@ static const test_case cases[] = {
     T(real_r08_outline_cuts_a_part_is_valid_and_balanced),
     T(real_r09_screw_nut_opto_is_valid_and_balanced),
     T(real_r10_smd_close_is_valid_and_balanced),
+    T(real_r11_broken_inputs_is_valid_and_balanced),
     T(real_r12_open_parts_is_valid_and_balanced),
     T(real_r13_usb_overlapping_shells_is_valid_and_balanced),
     T(real_r15_packages_is_valid_and_balanced),

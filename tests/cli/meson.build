@@ -29,6 +29,7 @@ cli_cases = [
   'cli_touching_components_name_both_files_the_point_and_how_to_proceed',
   'cli_few_laplace_unknowns_are_a_warning_naming_the_number',
   'cli_every_generate_option_refuses_a_bad_value_naming_it_and_writes_nothing',
+  'cli_cells_check_and_boolean_refuse_bad_usage_with_exit_2_and_take_their_options',
 ]
 bash_prog = find_program('bash')
 foreach c : cli_cases

@@ -160,6 +160,37 @@ OPTS
   done
   grep -q '"levels": "field"' "$tmp/obj/report.json" || fail "report does not say the field rule: $(grep levels "$tmp/obj/report.json")"
   ;;
+cli_cells_check_and_boolean_refuse_bad_usage_with_exit_2_and_take_their_options)
+  # each refusal exits 2 with a message and writes nothing; then the options themselves
+  cube_obj "$tmp/a.obj" 0 0 0 2
+  cube_obj "$tmp/c.obj" 6 0 0 2
+  cube_obj "$tmp/d.obj" 1 1 1 2
+  expect2() { "$@" >"$tmp/out" 2>"$tmp/err"; rc=$?; [ "$rc" = 2 ] || fail "$*: exit $rc: $(cat "$tmp/err")"; [ -s "$tmp/err" ] || fail "$*: no message"; }
+  expect2 "$svam" cells --spacing -1 "$tmp/a.obj" "$tmp/c.obj" -o "$tmp/cells"
+  expect2 "$svam" cells --box-scale x "$tmp/a.obj" "$tmp/c.obj" -o "$tmp/cells"
+  expect2 "$svam" cells --max-sites 0 "$tmp/a.obj" "$tmp/c.obj" -o "$tmp/cells"
+  expect2 "$svam" cells --bogus "$tmp/a.obj" "$tmp/c.obj" -o "$tmp/cells"
+  expect2 "$svam" cells "$tmp/a.obj" "$tmp/c.obj"
+  expect2 "$svam" cells "$tmp/a.obj" "$tmp/nothere.obj" -o "$tmp/cells"
+  [ ! -e "$tmp/cells" ] || fail "a refused svam cells wrote $tmp/cells"
+  expect2 "$svam" check
+  expect2 "$svam" check --bogus "$tmp/a.obj"
+  expect2 "$svam" check --repair all "$tmp/a.obj"
+  expect2 "$svam" check --repair nonsense -o "$tmp/r.obj" "$tmp/a.obj"
+  expect2 "$svam" check -o "$tmp/r.obj" "$tmp/a.obj" "$tmp/c.obj"
+  expect2 "$svam" boolean "$tmp/a.obj" xor "$tmp/d.obj" -o "$tmp/x.obj"
+  expect2 "$svam" boolean "$tmp/a.obj" union "$tmp/d.obj"
+  expect2 "$svam" boolean "$tmp/a.obj" union "$tmp/d.obj" -o "$tmp/x.obj" --grid-step nan
+  [ ! -e "$tmp/x.obj" ] && [ ! -e "$tmp/r.obj" ] || fail "a refused command wrote its output"
+  "$svam" cells --spacing 0.5 --box-scale 4 --max-sites 200000 "$tmp/a.obj" "$tmp/c.obj" -o "$tmp/cells" \
+    >/dev/null 2>"$tmp/err" || fail "cells with options: $(cat "$tmp/err")"
+  [ -n "$(ls "$tmp/cells")" ] || fail "cells wrote nothing"
+  "$svam" check --json --no-intersections -- "$tmp/a.obj" >"$tmp/j" || fail "check --json --no-intersections"
+  grep -q '"solid":true' "$tmp/j" || fail "check --json: $(cat "$tmp/j")"
+  "$svam" boolean "$tmp/a.obj" difference "$tmp/d.obj" -o "$tmp/x.obj" --grid-step 0.001 --no-check-inputs \
+    >/dev/null || fail "boolean difference with a grid step"
+  "$svam" check "$tmp/x.obj" >/dev/null || fail "the difference is not a valid solid"
+  ;;
 cli_missing_input_names_the_file_and_exit_2)
   "$svam" generate --shape "$tmp/nope.stl" "$tmp/nothere.stl" -o "$tmp/x" 2>"$tmp/err"; rc=$?
   [ "$rc" = 2 ] || fail "exit $rc"

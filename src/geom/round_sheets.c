@@ -7,6 +7,8 @@
 #include <math.h>
 #include <string.h>
 
+static void round_to_float(double p[3]);
+
 /* ---- sheets that touch at a point ------------------------------------------------------
  * A Boolean result can hold two sheets that meet at a single point: coincident vertices of
  * separate fans, where snapping put the tip of one surface onto another (a layer grazing
@@ -177,8 +179,9 @@ static svam_status move_sheet(rstate *S, sheet_scratch *w, uint32_t g, uint32_t 
         step = 4.0 * ldexp(1.0, (mag > 0 ? ilogb(mag) : -1022) - 52);
     for (side = -1; side <= 1 && !*done; side += 2) { /* into the first mesh's solid first */
         for (c = 0; c < 3; c++)
-            p[c] = S->to_float ? (double)(float)(pg[c] + side * step * n[c] / len)
-                               : pg[c] + side * step * n[c] / len;
+            p[c] = pg[c] + side * step * n[c] / len;
+        if (S->to_float)
+            round_to_float(p);
         if ((p[0] == pg[0] && p[1] == pg[1] && p[2] == pg[2]) ||
             sheet_crosses(S, w, sheet, g, p, (uint32_t)S->ng))
             continue;
@@ -522,14 +525,18 @@ static void inward_directions(const rstate *S, const svam__vec *splits, const ed
     }
 }
 
+/* Each coordinate through a volatile float: with gcc 12.2 at -O2 (and, for the earlier
+ * form, -O3) the plain loop `f[c] = (float)p[c]; p[c] = f[c];` left two of the three
+ * coordinates unrounded (measured in the debugoptimized and coverage builds by
+ * tests/geom/test_round.c's float-exactness check; valgrind saw no uninitialised read;
+ * the cause was not traced further). The volatile store forces one conversion each. */
 static void round_to_float(double p[3])
 {
-    float f[3];
     int c;
-    for (c = 0; c < 3; c++)
-        f[c] = (float)p[c];
-    for (c = 0; c < 3; c++)
-        p[c] = (double)f[c];
+    for (c = 0; c < 3; c++) {
+        volatile float f = (float)p[c];
+        p[c] = (double)f;
+    }
 }
 
 svam_status svam__round_move_edge_copies(rstate *S, svam__vec *splits, size_t *moved)

@@ -93,13 +93,15 @@ typedef struct svam_csg_options {
  * one grid (as svam_generate does) pass it as grid_step for the box of all of them. */
 double svam_csg_grid_step(double extent);
 
-/* The volume of m (closed, outward) once every coordinate x is moved to the Boolean's
- * grid, the nearest multiple step·floor(x/step + 1/2) (the origin the Boolean centres
- * its integers on is itself a multiple of step, so it moves no vertex differently): the
- * volume a result's faces on m's faces enclose. step > 0, as the Boolean used it (see
- * svam_csg_result.grid_step_used or svam_csg_grid_step); 0 or less gives m's own volume. m is
- * borrowed. */
-double svam_csg_snapped_volume(const svam_mesh *m, double step);
+/* *volume: the volume of m (closed, outward; svam_mesh_volume) once every coordinate x
+ * is moved to the Boolean's grid, the nearest multiple step·floor(x/step + 1/2) (the
+ * origin the Boolean centres its integers on is itself a multiple of step, so it moves
+ * no vertex differently): the volume a result's faces on m's faces enclose. step > 0, as
+ * the Boolean used it (see svam_csg_result.grid_step_used or svam_csg_grid_step); 0 or
+ * less gives m's own volume. m is borrowed. Errors: SVAM_E_NOMEM (a copy of the
+ * vertices). */
+svam_status svam_csg_snapped_volume(svam_ctx *ctx, const svam_mesh *m, double step,
+                                    double *volume);
 
 /* Defaults: automatic step, inputs checked. */
 void svam_csg_options_init(svam_csg_options *opt);

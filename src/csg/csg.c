@@ -66,21 +66,21 @@ static double snap_coordinate(double x, double step)
     return step > 0 ? floor(x / step + 0.5) * step : x;
 }
 
-double svam_csg_snapped_volume(const svam_mesh *m, double step)
+svam_status svam_csg_snapped_volume(svam_ctx *ctx, const svam_mesh *m, double step,
+                                    double *volume)
 {
-    double sum = 0.0;
-    size_t t;
-    for (t = 0; t < m->nt; t++) {
-        double p[3][3];
-        int i, k;
-        for (i = 0; i < 3; i++)
-            for (k = 0; k < 3; k++)
-                p[i][k] = snap_coordinate(m->V[3 * (size_t)m->T[3 * t + i] + k], step);
-        sum += p[0][0] * (p[1][1] * p[2][2] - p[1][2] * p[2][1]) -
-               p[0][1] * (p[1][0] * p[2][2] - p[1][2] * p[2][0]) +
-               p[0][2] * (p[1][0] * p[2][1] - p[1][1] * p[2][0]);
-    }
-    return sum / 6.0;
+    svam_mesh snapped = *m;
+    double *V = (double *)svam__malloc_array(ctx, 3 * m->nv + 1, sizeof(double));
+    size_t i;
+    *volume = 0.0;
+    if (!V)
+        return svam__nomem(ctx, "csg snapped volume");
+    for (i = 0; i < 3 * m->nv; i++)
+        V[i] = snap_coordinate(m->V[i], step);
+    snapped.V = V;
+    *volume = svam_mesh_volume(&snapped); /* its exact summation, on the moved vertices */
+    svam__free(ctx, V);
+    return SVAM_OK;
 }
 
 static svam_status choose_step(csg_state *S, const svam_mesh *a, const svam_mesh *b,

@@ -828,7 +828,9 @@ static svam_status run(svam_ctx *ctx, const svam_input *comps, size_t n,
        given outline it would measure the snapping of its faces, not a gap or an overlap. */
     rep->grid_step = grid;
     rep->volume_outline = svam_mesh_volume(outline);
-    rep->volume_outline_on_grid = svam_csg_snapped_volume(outline, grid);
+    st = svam_csg_snapped_volume(ctx, outline, grid, &rep->volume_outline_on_grid);
+    if (st)
+        return st;
     rep->volume_error = fabs(rep->volume[0] + rep->volume[1] + rep->volume_components -
                              rep->volume_outline_on_grid) / rep->volume_outline_on_grid;
     rep->fill_measured = rep->volume[0] + rep->volume[1] > 0

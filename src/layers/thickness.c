@@ -374,7 +374,16 @@ svam_status svam_layers_measure_thickness(svam_ctx *ctx, const svam_tetmesh *m, 
             return st;
         neighbors = own_nb;
     }
-    cap[0] = cap[1] = m->nt + nlevels + 1;
+    for (t = 0; t < m->nt; t++)
+        if (weight[t] > 0)
+            weighted++, total += weight[t];
+    /* More weighted tets than SAMPLE_TETS: tet t is traced with probability
+       p = min(1, SAMPLE_TETS·weight/total) (proportional to its volume, so the thick and
+       the thin layers are drawn as often as they fill), and its samples weigh 1/p more
+       (Horvitz–Thompson): every percentile stays an unbiased estimate of the volume's. */
+    rate = weighted > SAMPLE_TETS && total > 0 ? SAMPLE_TETS / total : HUGE_VAL;
+    /* room for the tets expected to be traced (the arrays grow when more are) */
+    cap[0] = cap[1] = (weighted < SAMPLE_TETS ? weighted : SAMPLE_TETS) + nlevels + 1;
     smp[0] = (sample *)svam__malloc_array(ctx, cap[0], sizeof(sample));
     smp[1] = (sample *)svam__malloc_array(ctx, cap[1], sizeof(sample));
     if (!smp[0] || !smp[1]) {
@@ -386,14 +395,6 @@ svam_status svam_layers_measure_thickness(svam_ctx *ctx, const svam_tetmesh *m, 
     tr.whole = whole;
     tr.outline = outline;
     tr.max_length = max_length > 0 ? max_length : HUGE_VAL;
-    for (t = 0; t < m->nt; t++)
-        if (weight[t] > 0)
-            weighted++, total += weight[t];
-    /* More weighted tets than SAMPLE_TETS: tet t is traced with probability
-       p = min(1, SAMPLE_TETS·weight/total) (proportional to its volume, so the thick and
-       the thin layers are drawn as often as they fill), and its samples weigh 1/p more
-       (Horvitz–Thompson): every percentile stays an unbiased estimate of the volume's. */
-    rate = weighted > SAMPLE_TETS && total > 0 ? SAMPLE_TETS / total : HUGE_VAL;
     for (t = 0; t < m->nt; t++) {
         double quality, p;
         frame f;
